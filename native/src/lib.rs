@@ -1,0 +1,36 @@
+//! ABTF — Approximate Bi-directional Texturing Function materials.
+//!
+//! A material is a stack of images of a flat sample, one per measured light direction (θ, φ), seen from
+//! straight above. This crate holds the file format ([`MaterialFile`], [`Writer`]; native/FORMAT.md),
+//! the one definition of the θ/φ lookup ([`lookup`]), the CPU reference evaluation
+//! ([`Material::evaluate`]) and the C ABI (`ffi`, header native/include/abtf.h).
+//!
+//! Conventions: tangent space has x along u (left → right), y along v (bottom → top), z along the normal;
+//! angles are degrees; stored values are linear radiance ratios with cos θ included.
+#![warn(unsafe_op_in_unsafe_fn)]
+
+pub mod compression;
+pub mod error;
+pub mod grid;
+pub mod image;
+pub mod layout;
+pub mod limits;
+pub mod lookup;
+pub mod material;
+pub mod metadata;
+pub mod reader;
+pub mod sampler;
+pub mod texel;
+pub mod writer;
+
+pub use error::{Error, Result};
+pub use grid::AngleGrid;
+pub use image::LinearImage;
+pub use layout::Compression;
+pub use limits::Limits;
+pub use lookup::{Interpolation, Taps};
+pub use material::Material;
+pub use metadata::{Metadata, ObserverFalloff};
+pub use reader::MaterialFile;
+pub use texel::TexelFormat;
+pub use writer::{write_material, WriteOptions, Writer};

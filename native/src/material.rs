@@ -1,0 +1,151 @@
+//! A material ready for evaluation: an open file, a cache of decoded layers, and the CPU reference
+//! `evaluate` — the value a shader must produce for (u, v), a light and a view.
+
+use crate::error::{Error, Result};
+use crate::lookup::{normalize, Interpolation, Taps};
+use crate::metadata::ObserverFalloff;
+use crate::reader::MaterialFile;
+use crate::sampler::LayerView;
+use std::collections::HashMap;
+use std::ops::Deref;
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+
+/// Mip-0 layers kept decoded for evaluation, up to a byte budget (oldest dropped first).
+#[derive(Debug, Default)]
+struct LayerCache {
+    layers: HashMap<u32, (u64, Arc<[u8]>)>,
+    bytes: u64,
+    tick: u64,
+}
+
+/// An open material. Reading methods take `&self` and may run on several threads at once.
+#[derive(Debug)]
+pub struct Material {
+    file: MaterialFile,
+    cache: Mutex<LayerCache>,
+    cache_budget: u64,
+}
+
+impl Deref for Material {
+    type Target = MaterialFile;
+    fn deref(&self) -> &MaterialFile {
+        &self.file
+    }
+}
+
+impl From<MaterialFile> for Material {
+    fn from(file: MaterialFile) -> Self {
+        Material {
+            file,
+            cache: Mutex::default(),
+            cache_budget: 1 << 30,
+        }
+    }
+}
+
+impl Material {
+    /// Opens a file with the default limits.
+    pub fn open(path: impl AsRef<Path>) -> Result<Self> {
+        Ok(MaterialFile::open(path)?.into())
+    }
+
+    /// The open file underneath.
+    pub fn file(&self) -> &MaterialFile {
+        &self.file
+    }
+
+    /// Sets how many bytes of decoded layers evaluation may keep (default 1 GiB; at least one layer is
+    /// always kept while in use).
+    pub fn set_cache_budget(&mut self, bytes: u64) {
+        self.cache_budget = bytes;
+    }
+
+    /// The taps for a tangent-space light direction: see [`crate::lookup`].
+    pub fn lookup(&self, light: [f32; 3], mode: Interpolation) -> Result<Taps> {
+        self.grid().lookup(light, mode)
+    }
+
+    /// The CPU reference: linear RGB for texture coordinates (u, v) (repeat), a tangent-space light and
+    /// view direction (any non-zero length), using the file's observer fall-off.
+    pub fn evaluate(
+        &self,
+        u: f32,
+        v: f32,
+        light: [f32; 3],
+        view: [f32; 3],
+        mode: Interpolation,
+    ) -> Result<[f32; 3]> {
+        self.evaluate_with(u, v, light, view, mode, &self.metadata().observer_falloff)
+    }
+
+    /// [`Material::evaluate`] with an explicit observer fall-off (an override of the file's).
+    pub fn evaluate_with(
+        &self,
+        u: f32,
+        v: f32,
+        light: [f32; 3],
+        view: [f32; 3],
+        mode: Interpolation,
+        falloff: &ObserverFalloff,
+    ) -> Result<[f32; 3]> {
+        if !(u.is_finite() && v.is_finite()) {
+            return Err(Error::invalid(format!(
+                "texture coordinates ({u}, {v}) must be finite"
+            )));
+        }
+        falloff.validate()?;
+        let view = normalize(view, "view")?;
+        let taps = self.lookup(light, mode)?;
+        let f = falloff.factor(view[2]);
+        let mut rgb = [0.0f64; 3];
+        if f > 0.0 {
+            for (layer, w) in taps.iter() {
+                let texels = self.cached_layer(layer)?;
+                let t = LayerView {
+                    texels: &texels,
+                    format: self.texel_format(),
+                    width: self.width(),
+                    height: self.height(),
+                }
+                .sample(u, v);
+                for c in 0..3 {
+                    rgb[c] += w as f64 * t[c] as f64;
+                }
+            }
+        }
+        Ok(rgb.map(|c| (c * f) as f32))
+    }
+
+    /// Mip 0 of `layer`, decoded, from the cache or the file.
+    pub fn cached_layer(&self, layer: u32) -> Result<Arc<[u8]>> {
+        {
+            let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+            c.tick += 1;
+            let tick = c.tick;
+            if let Some(entry) = c.layers.get_mut(&layer) {
+                entry.0 = tick;
+                return Ok(entry.1.clone());
+            }
+        }
+        let data: Arc<[u8]> = self.read_layer_vec(layer, 0)?.into();
+        let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+        let len = data.len() as u64;
+        while c.bytes + len > self.cache_budget && !c.layers.is_empty() {
+            let oldest = *c
+                .layers
+                .iter()
+                .min_by_key(|(_, e)| e.0)
+                .map(|(k, _)| k)
+                .unwrap();
+            if let Some((_, old)) = c.layers.remove(&oldest) {
+                c.bytes -= old.len() as u64;
+            }
+        }
+        let tick = c.tick;
+        if c.layers.insert(layer, (tick, data.clone())).is_none() {
+            c.bytes += len;
+        }
+        Ok(data)
+    }
+}

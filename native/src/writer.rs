@@ -1,0 +1,359 @@
+//! Writing a file: layers stream to a temporary file next to the target, then the tables, then an
+//! atomic rename. A crash or an error never leaves a partial file under the final name.
+
+use crate::compression::compress;
+use crate::error::{Error, Result};
+use crate::grid::AngleGrid;
+use crate::image::{full_mip_count, mip_size, LinearImage};
+use crate::layout::*;
+use crate::metadata::Metadata;
+use crate::texel::TexelFormat;
+use std::fs::{File, OpenOptions};
+use std::io::{Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+/// How a file is written.
+#[derive(Clone, Debug)]
+pub struct WriteOptions {
+    pub texel_format: TexelFormat,
+    /// Write a full mip chain per layer (box-filtered in linear space), or only mip 0.
+    pub mips: bool,
+    /// Compression of every blob; a blob that would not shrink is stored raw.
+    pub compression: Compression,
+    pub metadata: Metadata,
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions {
+            texel_format: TexelFormat::Rgba8Srgb,
+            mips: false,
+            compression: Compression::None,
+            metadata: Metadata::default(),
+        }
+    }
+}
+
+/// Streams a material to disk. Push the grid layers in layer order (θ-major: all φ of ring 0 first),
+/// then call [`Writer::finish`]; the pole layer is computed from ring 0. Dropping a writer before
+/// `finish` deletes the temporary file.
+pub struct Writer {
+    final_path: PathBuf,
+    tmp_path: PathBuf,
+    file: Option<File>,
+    grid: AngleGrid,
+    width: u32,
+    height: u32,
+    mip_count: u32,
+    opts: WriteOptions,
+    meta_json: Vec<u8>,
+    entries: Vec<LayerEntry>,
+    next_offset: u64,
+    pushed: u32,
+    /// Running sum of ring 0's images (linear), for the pole layer.
+    pole_sum: Vec<[f64; 4]>,
+}
+
+impl Writer {
+    /// Starts a file of `width × height` layers on `grid`.
+    pub fn create(
+        path: impl AsRef<Path>,
+        grid: AngleGrid,
+        width: u32,
+        height: u32,
+        opts: WriteOptions,
+    ) -> Result<Writer> {
+        if width == 0 || height == 0 {
+            return Err(Error::invalid(format!("image size {width}×{height}")));
+        }
+        opts.metadata.validate()?;
+        let final_path = path.as_ref().to_path_buf();
+        let file_name = final_path
+            .file_name()
+            .ok_or_else(|| Error::invalid(format!("{} is not a file path", final_path.display())))?
+            .to_string_lossy()
+            .into_owned();
+        let tmp_path =
+            final_path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
+        let file = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&tmp_path)
+            .map_err(|e| Error::io(format!("cannot create {}", tmp_path.display()), e))?;
+        let mip_count = if opts.mips {
+            full_mip_count(width, height)
+        } else {
+            1
+        };
+        let meta_json = opts.metadata.to_json();
+        let layer_count = grid.layer_count();
+        let mut w = Writer {
+            final_path,
+            tmp_path,
+            file: Some(file),
+            width,
+            height,
+            mip_count,
+            meta_json,
+            entries: Vec::with_capacity((layer_count * mip_count) as usize),
+            next_offset: 0,
+            pushed: 0,
+            pole_sum: vec![[0.0; 4]; width as usize * height as usize],
+            grid,
+            opts,
+        };
+        // Reserve room for the header and tables; they are written last, once offsets are known.
+        let tables_end = w.tables_len();
+        w.next_offset = align_up(tables_end);
+        let len = w.next_offset;
+        let res = w.file().set_len(len);
+        res.map_err(|e| w.io(e))?;
+        Ok(w)
+    }
+
+    fn chunk_count(&self) -> u32 {
+        3
+    }
+
+    fn tables_len(&self) -> u64 {
+        let angles = 4 * (self.grid.theta_count() + self.grid.phi_count()) as u64;
+        let layers = (self.grid.layer_count() * self.mip_count) as u64 * LAYER_ENTRY_LEN as u64;
+        HEADER_LEN as u64
+            + self.chunk_count() as u64 * CHUNK_ENTRY_LEN as u64
+            + angles
+            + self.meta_json.len() as u64
+            + layers
+    }
+
+    fn file(&mut self) -> &mut File {
+        self.file.as_mut().expect("writer is open")
+    }
+
+    fn io(&self, e: std::io::Error) -> Error {
+        Error::io(format!("writing {}", self.tmp_path.display()), e)
+    }
+
+    /// Layers pushed so far.
+    pub fn pushed(&self) -> u32 {
+        self.pushed
+    }
+
+    /// Appends the next grid layer (linear RGBA, bottom row first). NaN or infinite values are refused;
+    /// negative values (noise after dark subtraction) are clamped to 0.
+    pub fn push_layer(&mut self, image: &LinearImage) -> Result<()> {
+        let layer = self.pushed;
+        if layer >= self.grid.grid_layer_count() {
+            return Err(Error::invalid(format!(
+                "all {} grid layers are already written",
+                self.grid.grid_layer_count()
+            )));
+        }
+        if (image.width, image.height) != (self.width, self.height)
+            || image.texels.len() != self.width as usize * self.height as usize
+        {
+            return Err(Error::invalid(format!(
+                "layer {layer} is {}×{}, the file is {}×{}",
+                image.width, image.height, self.width, self.height
+            )));
+        }
+        if let Some(i) = image
+            .texels
+            .iter()
+            .position(|t| t.iter().any(|c| !c.is_finite()))
+        {
+            return Err(Error::invalid(format!(
+                "layer {layer} has a NaN or infinite value at texel ({}, {})",
+                i % self.width as usize,
+                i / self.width as usize
+            )));
+        }
+        let clamped = LinearImage {
+            width: image.width,
+            height: image.height,
+            texels: image.texels.iter().map(|t| t.map(|c| c.max(0.0))).collect(),
+        };
+        if layer < self.grid.phi_count() {
+            for (acc, t) in self.pole_sum.iter_mut().zip(&clamped.texels) {
+                for c in 0..4 {
+                    acc[c] += t[c] as f64;
+                }
+            }
+        }
+        self.write_layer(clamped)?;
+        self.pushed += 1;
+        Ok(())
+    }
+
+    fn write_layer(&mut self, mut image: LinearImage) -> Result<()> {
+        for mip in 0..self.mip_count {
+            if mip > 0 {
+                image = image.downsample();
+            }
+            debug_assert_eq!(
+                (image.width, image.height),
+                mip_size(self.width, self.height, mip)
+            );
+            let raw = encode(&image, self.opts.texel_format);
+            let (stored, compression) = match compress(self.opts.compression, &raw) {
+                Some(c) => (c, self.opts.compression),
+                None => (raw.clone(), Compression::None),
+            };
+            let offset = self.next_offset;
+            let entry = LayerEntry {
+                offset,
+                stored_len: stored.len() as u64,
+                decoded_len: raw.len() as u64,
+                compression: compression as u32,
+                crc32: crc32fast::hash(&stored),
+            };
+            let padded = align_up(offset + stored.len() as u64);
+            let pad = (padded - offset - stored.len() as u64) as usize;
+            let f = self.file();
+            let res = f
+                .seek(SeekFrom::Start(offset))
+                .and_then(|_| f.write_all(&stored))
+                .and_then(|_| f.write_all(&vec![0u8; pad]));
+            res.map_err(|e| self.io(e))?;
+            self.next_offset = padded;
+            self.entries.push(entry);
+        }
+        Ok(())
+    }
+
+    /// Writes the pole layer and the tables, syncs, and renames the file into place.
+    pub fn finish(mut self) -> Result<()> {
+        let expected = self.grid.grid_layer_count();
+        if self.pushed != expected {
+            return Err(Error::invalid(format!(
+                "{} of {expected} grid layers were written",
+                self.pushed
+            )));
+        }
+        let n = self.grid.phi_count() as f64;
+        let pole = LinearImage {
+            width: self.width,
+            height: self.height,
+            texels: self
+                .pole_sum
+                .iter()
+                .map(|a| a.map(|c| (c / n) as f32))
+                .collect(),
+        };
+        self.write_layer(pole)?;
+
+        let mut angles = Vec::new();
+        for a in self.grid.theta_deg().iter().chain(self.grid.phi_deg()) {
+            angles.extend_from_slice(&a.to_le_bytes());
+        }
+        let layers: Vec<u8> = self.entries.iter().flat_map(|e| e.to_bytes()).collect();
+        let chunks_start = (HEADER_LEN + self.chunk_count() as usize * CHUNK_ENTRY_LEN) as u64;
+        let mut offset = chunks_start;
+        let mut table = Vec::new();
+        let mut body = Vec::new();
+        for (tag, flags, bytes) in [
+            (TAG_ANGLES, CHUNK_REQUIRED, &angles),
+            (TAG_META, 0, &self.meta_json),
+            (TAG_LAYERS, CHUNK_REQUIRED, &layers),
+        ] {
+            let e = ChunkEntry {
+                tag,
+                flags,
+                offset,
+                length: bytes.len() as u64,
+                crc32: crc32fast::hash(bytes),
+            };
+            table.extend_from_slice(&e.to_bytes());
+            body.extend_from_slice(bytes);
+            offset += bytes.len() as u64;
+        }
+        let mut header = Header {
+            version_major: VERSION_MAJOR,
+            version_minor: VERSION_MINOR,
+            header_len: HEADER_LEN as u32,
+            width: self.width,
+            height: self.height,
+            theta_count: self.grid.theta_count(),
+            phi_count: self.grid.phi_count(),
+            layer_count: self.grid.layer_count(),
+            mip_count: self.mip_count,
+            texel_format: self.opts.texel_format.code(),
+            chunk_count: self.chunk_count(),
+            chunk_table_offset: HEADER_LEN as u64,
+            flags: 0,
+            header_crc32: 0,
+        };
+        header.header_crc32 = header_crc(&header.to_bytes(), &table);
+        let hb = header.to_bytes();
+        let f = self.file();
+        let res = f
+            .seek(SeekFrom::Start(0))
+            .and_then(|_| f.write_all(&hb))
+            .and_then(|_| f.write_all(&table))
+            .and_then(|_| f.write_all(&body))
+            .and_then(|_| f.sync_all());
+        res.map_err(|e| self.io(e))?;
+        drop(self.file.take());
+        std::fs::rename(&self.tmp_path, &self.final_path).map_err(|e| {
+            Error::io(
+                format!(
+                    "cannot rename {} to {}",
+                    self.tmp_path.display(),
+                    self.final_path.display()
+                ),
+                e,
+            )
+        })?;
+        // Make the rename durable where the platform allows syncing a directory.
+        if let Some(dir) = self.final_path.parent() {
+            let dir = if dir.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                dir
+            };
+            if let Ok(d) = File::open(dir) {
+                let _ = d.sync_all();
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Writer {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp_path);
+        }
+    }
+}
+
+fn align_up(x: u64) -> u64 {
+    x.div_ceil(BLOB_ALIGN) * BLOB_ALIGN
+}
+
+/// Encodes an image into tightly packed texels of `format`, rows bottom first.
+pub fn encode(image: &LinearImage, format: TexelFormat) -> Vec<u8> {
+    let bpt = format.bytes_per_texel();
+    let mut out = vec![0u8; image.texels.len() * bpt];
+    for (t, o) in image.texels.iter().zip(out.chunks_exact_mut(bpt)) {
+        format.encode(*t, o);
+    }
+    out
+}
+
+/// Writes a whole material held in memory (tests, small files): `layers` in layer order.
+pub fn write_material(
+    path: impl AsRef<Path>,
+    grid: AngleGrid,
+    layers: &[LinearImage],
+    opts: WriteOptions,
+) -> Result<()> {
+    let first = layers
+        .first()
+        .ok_or_else(|| Error::invalid("no layers to write"))?;
+    let mut w = Writer::create(path, grid, first.width, first.height, opts)?;
+    for l in layers {
+        w.push_layer(l)?;
+    }
+    w.finish()
+}
