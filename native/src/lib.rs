@@ -11,6 +11,7 @@
 
 pub mod compression;
 pub mod error;
+pub mod ffi;
 pub mod grid;
 pub mod image;
 pub mod layout;
