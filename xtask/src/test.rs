@@ -1,0 +1,37 @@
+//! `cargo xtask test`: every test, in the order that fails fastest.
+
+use crate::run::{cargo, status};
+use std::path::Path;
+
+/// Seconds the fuzzer runs during the test command.
+const FUZZ_SECONDS: u32 = 30;
+
+pub fn run(root: &Path) -> Result<(), String> {
+    crate::system::ensure_packages(crate::system::TEST_PACKAGES)?;
+    crate::system::ensure_rust_components()?;
+    step("formatting");
+    status(cargo().current_dir(root).args(["fmt", "--all", "--check"]))?;
+    step("clippy");
+    status(cargo().current_dir(root).args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]))?;
+    step("unit, property, round-trip, hostile-file, header and CLI tests");
+    status(cargo().current_dir(root).args(["test", "--workspace"]))?;
+    step("benchmarks compile");
+    status(cargo().current_dir(root).args(["bench", "--workspace", "--no-run"]))?;
+    step("C ABI under AddressSanitizer");
+    crate::c_abi::run(root)?;
+    step("fuzzing briefly");
+    crate::fuzz::run(root, FUZZ_SECONDS)?;
+    step("all tests passed");
+    Ok(())
+}
+
+fn step(what: &str) {
+    eprintln!("\n===== xtask test: {what} =====");
+}
