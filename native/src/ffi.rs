@@ -1,1 +1,1254 @@
-//! The C ABI (filled in below).
+//! The C ABI: the functions, types and status codes of native/include/abtf.h (generated from this file
+//! by cbindgen; the doc comments here become the header's comments).
+//!
+//! Every exported function runs its body inside [`boundary`]: a panic becomes [`AbtfStatus::Panic`]
+//! and never unwinds into C. Every pointer is checked for NULL first ([`AbtfStatus::NullArgument`],
+//! naming the argument). Every failure stores a message in a thread-local slot that
+//! `abtf_last_error_message` copies out. Buffers belong to the caller and come with explicit lengths.
+//!
+//! Enums that C passes *in* are taken as `u32` ([`AbtfInterpolationCode`], [`AbtfStatusCode`]): an
+//! out-of-range value in a Rust enum would be undefined behaviour, a `u32` is just checked. cbindgen
+//! renames those aliases to the enum's C name, so the header still reads `AbtfInterpolation mode`.
+
+use crate::error::Error;
+use crate::limits::Limits;
+use crate::lookup::{Interpolation, Taps};
+use crate::material::Material;
+use crate::metadata::ObserverFalloff;
+use crate::reader::MaterialFile;
+use std::cell::RefCell;
+use std::ffi::{c_char, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// The version of this C ABI. It changes only when an existing function, type or status changes
+/// meaning; additions (new functions, new status codes at the end) keep it.
+pub const ABTF_ABI_VERSION: u32 = 1;
+
+/// The result of every fallible function. 0 is success; on any other value a message describing the
+/// failure can be read on the same thread with `abtf_last_error_message`.
+///
+/// Codes are never renumbered or reused; new codes may be added at the end, so treat an unknown code
+/// as a failure.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AbtfStatus {
+    /// Success.
+    Ok = 0,
+    /// A required pointer argument was NULL (the message names it).
+    NullArgument = 1,
+    /// The caller passed something unusable: an out-of-range layer or mip, a short buffer, an unknown
+    /// interpolation mode, a zero/NaN/infinite direction, a path that is not UTF-8, ...
+    InvalidArgument = 2,
+    /// Reading the file failed (missing file, permission, I/O error).
+    Io = 3,
+    /// The file breaks the ABTF format (bad signature, truncated, offsets out of range, ...).
+    Format = 4,
+    /// A stored checksum does not match; the message names the part (e.g. "layer 4 mip 0").
+    Checksum = 5,
+    /// The file uses a version, texel format, compression or required chunk this library does not know.
+    Unsupported = 6,
+    /// A size in the file exceeds a limit (see `AbtfLimits`).
+    Limit = 7,
+    /// An allocation failed.
+    OutOfMemory = 8,
+    /// A bug: the library panicked. The panic was caught; the message says where.
+    Panic = 9,
+}
+
+/// Every status, in code order (private: cbindgen would export a public one as a macro).
+const ALL_STATUSES: [AbtfStatus; 10] = [
+    AbtfStatus::Ok,
+    AbtfStatus::NullArgument,
+    AbtfStatus::InvalidArgument,
+    AbtfStatus::Io,
+    AbtfStatus::Format,
+    AbtfStatus::Checksum,
+    AbtfStatus::Unsupported,
+    AbtfStatus::Limit,
+    AbtfStatus::OutOfMemory,
+    AbtfStatus::Panic,
+];
+
+impl AbtfStatus {
+    /// The status for a code, or `None` for a code this library does not define.
+    pub fn from_code(code: u32) -> Option<Self> {
+        ALL_STATUSES.get(code as usize).copied()
+    }
+
+    /// The C name, e.g. "ABTF_STATUS_CHECKSUM".
+    pub fn name(self) -> &'static CStr {
+        match self {
+            AbtfStatus::Ok => c"ABTF_STATUS_OK",
+            AbtfStatus::NullArgument => c"ABTF_STATUS_NULL_ARGUMENT",
+            AbtfStatus::InvalidArgument => c"ABTF_STATUS_INVALID_ARGUMENT",
+            AbtfStatus::Io => c"ABTF_STATUS_IO",
+            AbtfStatus::Format => c"ABTF_STATUS_FORMAT",
+            AbtfStatus::Checksum => c"ABTF_STATUS_CHECKSUM",
+            AbtfStatus::Unsupported => c"ABTF_STATUS_UNSUPPORTED",
+            AbtfStatus::Limit => c"ABTF_STATUS_LIMIT",
+            AbtfStatus::OutOfMemory => c"ABTF_STATUS_OUT_OF_MEMORY",
+            AbtfStatus::Panic => c"ABTF_STATUS_PANIC",
+        }
+    }
+}
+
+impl From<&Error> for AbtfStatus {
+    fn from(e: &Error) -> Self {
+        match e {
+            Error::Io { .. } => AbtfStatus::Io,
+            Error::Format(_) => AbtfStatus::Format,
+            Error::Checksum(_) => AbtfStatus::Checksum,
+            Error::Unsupported(_) => AbtfStatus::Unsupported,
+            Error::Limit(_) => AbtfStatus::Limit,
+            Error::InvalidArgument(_) => AbtfStatus::InvalidArgument,
+            Error::OutOfMemory(_) => AbtfStatus::OutOfMemory,
+        }
+    }
+}
+
+/// An `AbtfStatus` value passed in from C (checked, never trusted to be in range).
+pub type AbtfStatusCode = u32;
+
+/// How to blend the measured images for a light direction (see native/src/lookup.rs for the rules).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AbtfInterpolation {
+    /// One image: the nearest node in (θ, φ).
+    Nearest = 0,
+    /// Up to four images: linear in θ between rings, linear in φ within each ring.
+    Bilinear = 1,
+}
+
+/// An `AbtfInterpolation` value passed in from C (checked: an unknown value is
+/// ABTF_STATUS_INVALID_ARGUMENT).
+pub type AbtfInterpolationCode = u32;
+
+/// An open material file.
+///
+/// Created by `abtf_open` / `abtf_open_with_limits`, owned by the caller, freed with `abtf_close`.
+/// Every other function only reads it and may be called on the same material from several threads at
+/// once; `abtf_close` must not race with any other call on that material.
+pub struct AbtfMaterial {
+    inner: Material,
+}
+
+// The header promises that one material may be read from several threads at once: keep that true.
+const _: fn() = || {
+    fn shareable<T: Send + Sync>() {}
+    shareable::<AbtfMaterial>();
+};
+
+/// What a file holds, as `abtf_get_info` reports it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfInfo {
+    /// Width of mip 0, texels.
+    pub width: u32,
+    /// Height of mip 0, texels.
+    pub height: u32,
+    /// Number of measured light polar angles θ (rings).
+    pub theta_count: u32,
+    /// Number of measured light azimuths φ.
+    pub phi_count: u32,
+    /// All layers: theta_count × phi_count measured layers, then the pole layer.
+    pub layer_count: u32,
+    /// Mip levels per layer (1 = mip 0 only).
+    pub mip_count: u32,
+    /// On-disk texel format code: 1 = RGBA8 sRGB (RGB sRGB-encoded, A linear), 2 = RGBA8 linear,
+    /// 3 = RGBA16F linear (little-endian IEEE 754 binary16).
+    pub texel_format: u32,
+    /// Bytes per texel (4 or 8).
+    pub bytes_per_texel: u32,
+    /// Index of the pole layer (the value at θ = 0; the mean of ring 0's images) = layer_count − 1.
+    pub pole_layer: u32,
+    /// 1 when stored values include the cosine of the light's θ (captured data), else 0.
+    pub cosine_included: u32,
+    /// Decoded bytes of one layer at mip 0.
+    pub layer_bytes: u64,
+    /// Decoded bytes of one layer over all its mips.
+    pub layer_bytes_all_mips: u64,
+    /// Physical size of the whole image (mip 0) in millimetres: [width, height].
+    pub size_mm: [f32; 2],
+    /// The file's observer fall-off strength, in [0, 1] (see `AbtfFalloff`).
+    pub falloff_strength: f32,
+    /// The file's observer fall-off exponent, ≥ 0 (see `AbtfFalloff`).
+    pub falloff_exponent: f32,
+    /// Format version the file declares (major).
+    pub version_major: u32,
+    /// Format version the file declares (minor).
+    pub version_minor: u32,
+}
+
+/// The layers and weights a light direction selects (`abtf_lookup`). The colour is
+/// Σ weights[i] · texel(layers[i]) over i < count; unused slots have layer 0 and weight 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfLookup {
+    /// Used slots, 0..=4 (0 for a light at or below the horizon).
+    pub count: u32,
+    /// Layer indices (into 0..layer_count).
+    pub layers: [u32; 4],
+    /// Weights, ≥ 0; they sum to 1, except in the grazing fade past the last ring (where they sum to
+    /// the fade factor) and below the horizon (0).
+    pub weights: [f32; 4],
+}
+
+impl From<Taps> for AbtfLookup {
+    fn from(t: Taps) -> Self {
+        AbtfLookup {
+            count: t.count,
+            layers: t.layers,
+            weights: t.weights,
+        }
+    }
+}
+
+/// Upper bounds a reader enforces on a file before allocating anything sized by it.
+/// Start from `abtf_default_limits` and raise what you need.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AbtfLimits {
+    /// Largest width or height of mip 0, texels.
+    pub max_dimension: u32,
+    /// Most layers (measured layers + the pole layer).
+    pub max_layers: u32,
+    /// Most decoded bytes of one layer's mip 0.
+    pub max_layer_bytes: u64,
+    /// Most decoded bytes over all layers and mips.
+    pub max_total_bytes: u64,
+    /// Largest metadata (JSON) chunk, bytes.
+    pub max_metadata_bytes: u64,
+    /// Most chunks in the file's chunk table.
+    pub max_chunks: u32,
+}
+
+impl From<Limits> for AbtfLimits {
+    fn from(l: Limits) -> Self {
+        AbtfLimits {
+            max_dimension: l.max_dimension,
+            max_layers: l.max_layers,
+            max_layer_bytes: l.max_layer_bytes,
+            max_total_bytes: l.max_total_bytes,
+            max_metadata_bytes: l.max_metadata_bytes,
+            max_chunks: l.max_chunks,
+        }
+    }
+}
+
+impl From<AbtfLimits> for Limits {
+    fn from(l: AbtfLimits) -> Self {
+        Limits {
+            max_dimension: l.max_dimension,
+            max_layers: l.max_layers,
+            max_layer_bytes: l.max_layer_bytes,
+            max_total_bytes: l.max_total_bytes,
+            max_metadata_bytes: l.max_metadata_bytes,
+            max_chunks: l.max_chunks,
+        }
+    }
+}
+
+/// The observer fall-off: the factor applied for a view direction with elevation θv is
+/// `f = 1 − strength · (1 − cos(θv)^exponent)` for a view above the surface, 0 at or below it.
+/// f is 1 for a view along the normal; strength 0 turns the fall-off off.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfFalloff {
+    /// In [0, 1].
+    pub strength: f32,
+    /// Finite, ≥ 0.
+    pub exponent: f32,
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The boundary: panics, NULL checks, the last error message.
+
+/// A failed call: the status to return and the message to store.
+#[derive(Debug)]
+pub(crate) struct Failure {
+    status: AbtfStatus,
+    message: String,
+}
+
+impl Failure {
+    fn new(status: AbtfStatus, message: impl Into<String>) -> Self {
+        Failure {
+            status,
+            message: message.into(),
+        }
+    }
+
+    fn invalid(message: impl Into<String>) -> Self {
+        Failure::new(AbtfStatus::InvalidArgument, message)
+    }
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        Failure::new(AbtfStatus::from(&e), e.to_string())
+    }
+}
+
+type FfiResult<T = ()> = Result<T, Failure>;
+
+thread_local! {
+    /// The message of the most recent failure on this thread (not cleared by a success).
+    static LAST_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+fn set_last_error(function: &str, message: &str) {
+    // C reads the message as a NUL-terminated string: an interior NUL would hide the rest.
+    let text = format!("{function}: {message}").replace('\0', "\u{FFFD}");
+    // `try_with`: during thread teardown the slot may be gone; losing the message beats aborting.
+    let _ = LAST_ERROR.try_with(|m| *m.borrow_mut() = text);
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s
+    } else {
+        "(no message)"
+    }
+}
+
+/// Runs `body` so that no panic crosses into C: a panic stores a message and returns `on_panic`.
+/// Every exported function's body runs inside this (directly or through [`status_boundary`]).
+pub(crate) fn boundary<T>(function: &'static str, on_panic: T, body: impl FnOnce() -> T) -> T {
+    // AssertUnwindSafe: after a panic we only return a code; no state the body touched is reused
+    // except the material's layer cache, whose Mutex recovers from poisoning.
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(v) => v,
+        Err(payload) => {
+            let msg = format!(
+                "panic (a bug in libabtf; please report it): {}",
+                panic_message(payload.as_ref())
+            );
+            set_last_error(function, &msg);
+            on_panic
+        }
+    }
+}
+
+/// [`boundary`] for the functions that return a status: a `Failure` stores its message and becomes
+/// its status, a panic becomes [`AbtfStatus::Panic`].
+pub(crate) fn status_boundary(
+    function: &'static str,
+    body: impl FnOnce() -> FfiResult,
+) -> AbtfStatus {
+    boundary(function, AbtfStatus::Panic, || match body() {
+        Ok(()) => AbtfStatus::Ok,
+        Err(f) => {
+            set_last_error(function, &f.message);
+            f.status
+        }
+    })
+}
+
+/// `Err(NullArgument)` naming `name` when `p` is NULL.
+fn non_null<P: NullCheck>(p: P, name: &str) -> FfiResult<P> {
+    if p.is_null_ptr() {
+        Err(Failure::new(
+            AbtfStatus::NullArgument,
+            format!("{name} is NULL"),
+        ))
+    } else {
+        Ok(p)
+    }
+}
+
+trait NullCheck: Copy {
+    fn is_null_ptr(self) -> bool;
+}
+impl<T: ?Sized> NullCheck for *const T {
+    fn is_null_ptr(self) -> bool {
+        self.is_null()
+    }
+}
+impl<T: ?Sized> NullCheck for *mut T {
+    fn is_null_ptr(self) -> bool {
+        self.is_null()
+    }
+}
+
+/// The material behind a non-NULL handle.
+///
+/// # Safety
+/// `m` is NULL or a live pointer from `abtf_open*` not yet passed to `abtf_close`.
+unsafe fn material_ref<'a>(m: *const AbtfMaterial) -> FfiResult<&'a Material> {
+    let m = non_null(m, "material")?;
+    // SAFETY: non-NULL, and by the contract above a live Box<AbtfMaterial>.
+    Ok(unsafe { &(*m).inner })
+}
+
+/// Reads a 3-vector from C.
+///
+/// # Safety
+/// `p` is NULL or points at 3 readable floats.
+unsafe fn vec3(p: *const f32, name: &str) -> FfiResult<[f32; 3]> {
+    let p = non_null(p, name)?;
+    // SAFETY: non-NULL and 3 readable floats by contract. Unaligned: a C caller may pass a pointer
+    // into packed data, and the copy costs nothing.
+    Ok(unsafe { std::ptr::read_unaligned(p.cast::<[f32; 3]>()) })
+}
+
+fn interpolation(mode: AbtfInterpolationCode) -> FfiResult<Interpolation> {
+    Interpolation::from_code(mode).ok_or_else(|| {
+        Failure::invalid(format!(
+            "mode {mode} is not an AbtfInterpolation (0 = NEAREST, 1 = BILINEAR)"
+        ))
+    })
+}
+
+/// A path from C: NUL-terminated UTF-8.
+///
+/// # Safety
+/// `p` is NULL or a NUL-terminated string.
+unsafe fn path_arg<'a>(p: *const c_char, name: &str) -> FfiResult<&'a str> {
+    let p = non_null(p, name)?;
+    // SAFETY: non-NULL and NUL-terminated by contract.
+    let s = unsafe { CStr::from_ptr(p) };
+    s.to_str().map_err(|e| {
+        Failure::invalid(format!(
+            "{name} is not valid UTF-8 (invalid byte at offset {})",
+            e.valid_up_to()
+        ))
+    })
+}
+
+/// Copies `text` into a C buffer of `buf_len` bytes as a NUL-terminated string, truncated at a UTF-8
+/// character boundary to at most `buf_len − 1` bytes; returns the bytes copied (without the NUL).
+///
+/// # Safety
+/// `buf` points at `buf_len` writable bytes (or `buf_len` is 0).
+unsafe fn copy_c_string(text: &str, buf: *mut c_char, buf_len: usize) -> usize {
+    if buf.is_null() || buf_len == 0 {
+        return 0;
+    }
+    let mut n = text.len().min(buf_len - 1);
+    while !text.is_char_boundary(n) {
+        n -= 1;
+    }
+    // SAFETY: n + 1 <= buf_len writable bytes by contract; the source is a separate Rust string.
+    unsafe {
+        std::ptr::copy_nonoverlapping(text.as_ptr(), buf.cast::<u8>(), n);
+        *buf.add(n) = 0;
+    }
+    n
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The exported functions.
+
+/// The version of this C ABI (1). Compare it with the version the caller was built against.
+#[no_mangle]
+pub extern "C" fn abtf_abi_version() -> u32 {
+    boundary("abtf_abi_version", 0, || ABTF_ABI_VERSION)
+}
+
+/// Writes the default limits (they accept any real capture and refuse hostile sizes) to `*out_limits`.
+///
+/// # Safety
+/// `out_limits` is NULL or points at a writable `AbtfLimits`.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_default_limits(out_limits: *mut AbtfLimits) -> AbtfStatus {
+    status_boundary("abtf_default_limits", || {
+        let out = non_null(out_limits, "out_limits")?;
+        // SAFETY: non-NULL and writable by contract.
+        unsafe { out.write(Limits::default().into()) };
+        Ok(())
+    })
+}
+
+/// Opens and validates the file at `path_utf8` (a NUL-terminated UTF-8 path) with the default limits.
+///
+/// On success `*out_material` is a new material the caller owns and must free with `abtf_close`; on
+/// failure it is set to NULL. Opening checks the header, tables and metadata; layer checksums are
+/// checked when a layer is read.
+///
+/// # Safety
+/// `path_utf8` is NULL or a NUL-terminated string; `out_material` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_open(
+    path_utf8: *const c_char,
+    out_material: *mut *mut AbtfMaterial,
+) -> AbtfStatus {
+    status_boundary("abtf_open", || {
+        // SAFETY: forwarded contract.
+        unsafe { open(path_utf8, None, out_material) }
+    })
+}
+
+/// `abtf_open` with explicit limits (`*limits` is copied; the pointer is not kept).
+///
+/// # Safety
+/// As `abtf_open`; `limits` is NULL or points at a readable `AbtfLimits`.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_open_with_limits(
+    path_utf8: *const c_char,
+    limits: *const AbtfLimits,
+    out_material: *mut *mut AbtfMaterial,
+) -> AbtfStatus {
+    status_boundary("abtf_open_with_limits", || {
+        // SAFETY: forwarded contract.
+        unsafe { open(path_utf8, Some(limits), out_material) }
+    })
+}
+
+/// # Safety
+/// As `abtf_open`.
+/// `limits` is `None` for the defaults, else a pointer that must not be NULL.
+unsafe fn open(
+    path: *const c_char,
+    limits: Option<*const AbtfLimits>,
+    out_material: *mut *mut AbtfMaterial,
+) -> FfiResult {
+    let out = non_null(out_material, "out_material")?;
+    // SAFETY: non-NULL and writable by contract. NULL first, so every failure below leaves it NULL.
+    unsafe { out.write(std::ptr::null_mut()) };
+    let limits = match limits {
+        None => Limits::default(),
+        // SAFETY: non-NULL and readable by contract.
+        Some(p) => unsafe { non_null(p, "limits")?.read_unaligned() }.into(),
+    };
+    // SAFETY: forwarded contract.
+    let path = unsafe { path_arg(path, "path_utf8")? };
+    let file = MaterialFile::open_with_limits(path, limits)?;
+    let boxed = Box::new(AbtfMaterial {
+        inner: Material::from(file),
+    });
+    // SAFETY: as above.
+    unsafe { out.write(Box::into_raw(boxed)) };
+    Ok(())
+}
+
+/// Frees a material from `abtf_open*`. NULL is a no-op. The material must not be used afterwards, and
+/// no other call on it may be running on another thread.
+///
+/// # Safety
+/// `material` is NULL or a live pointer from `abtf_open*`, not yet closed.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_close(material: *mut AbtfMaterial) {
+    boundary("abtf_close", (), || {
+        if !material.is_null() {
+            // SAFETY: a live Box from abtf_open* by contract, freed exactly once.
+            drop(unsafe { Box::from_raw(material) });
+        }
+    })
+}
+
+/// Writes what the file holds to `*out_info` (zeroed on failure).
+///
+/// # Safety
+/// `material` is NULL or live; `out_info` is NULL or points at a writable `AbtfInfo`.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_get_info(
+    material: *const AbtfMaterial,
+    out_info: *mut AbtfInfo,
+) -> AbtfStatus {
+    status_boundary("abtf_get_info", || {
+        let out = non_null(out_info, "out_info")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(AbtfInfo::default()) };
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        let info = info(m)?;
+        // SAFETY: as above.
+        unsafe { out.write(info) };
+        Ok(())
+    })
+}
+
+fn info(m: &Material) -> FfiResult<AbtfInfo> {
+    let grid = m.grid();
+    let meta = m.metadata();
+    let mut all_mips = 0u64;
+    for mip in 0..m.mip_count() {
+        all_mips += m.entry(0, mip)?.decoded_len;
+    }
+    let (major, minor) = m.version();
+    Ok(AbtfInfo {
+        width: m.width(),
+        height: m.height(),
+        theta_count: grid.theta_count(),
+        phi_count: grid.phi_count(),
+        layer_count: m.layer_count(),
+        mip_count: m.mip_count(),
+        texel_format: m.texel_format().code(),
+        bytes_per_texel: m.texel_format().bytes_per_texel() as u32,
+        pole_layer: grid.pole_layer(),
+        cosine_included: meta.cosine_included as u32,
+        layer_bytes: m.entry(0, 0)?.decoded_len,
+        layer_bytes_all_mips: all_mips,
+        size_mm: meta.size_mm.map(|s| s as f32),
+        falloff_strength: meta.observer_falloff.strength,
+        falloff_exponent: meta.observer_falloff.exponent,
+        version_major: major as u32,
+        version_minor: minor as u32,
+    })
+}
+
+/// Copies the measured angles, degrees: θ (polar angle from the normal, increasing, in [0, 90]) into
+/// `theta_deg[0..theta_count]` and φ (azimuth, counter-clockwise from +u, increasing, in [0, 360)) into
+/// `phi_deg[0..phi_count]` (counts from `abtf_get_info`). A capacity below the count is
+/// ABTF_STATUS_INVALID_ARGUMENT. Entries past the counts are left alone; on failure the first
+/// `capacity` entries of each array are zeroed.
+///
+/// # Safety
+/// `material` is NULL or live; `theta_deg` / `phi_deg` are NULL or point at `theta_capacity` /
+/// `phi_capacity` writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_get_angles(
+    material: *const AbtfMaterial,
+    theta_deg: *mut f32,
+    theta_capacity: u32,
+    phi_deg: *mut f32,
+    phi_capacity: u32,
+) -> AbtfStatus {
+    status_boundary("abtf_get_angles", || {
+        let theta_out = non_null(theta_deg, "theta_deg")?;
+        let phi_out = non_null(phi_deg, "phi_deg")?;
+        // SAFETY: live or NULL by contract.
+        let res = unsafe { material_ref(material) }.and_then(|m| {
+            let (theta, phi) = (m.grid().theta_deg(), m.grid().phi_deg());
+            for (name, have, need) in [
+                ("theta_capacity", theta_capacity, theta.len()),
+                ("phi_capacity", phi_capacity, phi.len()),
+            ] {
+                if (have as usize) < need {
+                    return Err(Failure::invalid(format!(
+                        "{name} is {have}; the file has {need} angles"
+                    )));
+                }
+            }
+            Ok((theta, phi))
+        });
+        // SAFETY: both arrays hold `capacity` writable floats by contract, and on success the counts
+        // fit the capacities (checked above). Raw copies: the caller's arrays may be uninitialised.
+        unsafe {
+            match res {
+                Ok((theta, phi)) => {
+                    std::ptr::copy_nonoverlapping(theta.as_ptr(), theta_out, theta.len());
+                    std::ptr::copy_nonoverlapping(phi.as_ptr(), phi_out, phi.len());
+                    Ok(())
+                }
+                Err(f) => {
+                    theta_out.write_bytes(0, theta_capacity as usize);
+                    phi_out.write_bytes(0, phi_capacity as usize);
+                    Err(f)
+                }
+            }
+        }
+    })
+}
+
+/// Writes the decoded size in bytes of one layer at `mip` to `*out_bytes` (0 on failure). A mip
+/// beyond `mip_count` is ABTF_STATUS_INVALID_ARGUMENT.
+///
+/// # Safety
+/// `material` is NULL or live; `out_bytes` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_layer_size(
+    material: *const AbtfMaterial,
+    mip: u32,
+    out_bytes: *mut usize,
+) -> AbtfStatus {
+    status_boundary("abtf_layer_size", || {
+        let out = non_null(out_bytes, "out_bytes")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(0) };
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        let n = m.layer_len(mip)?;
+        // SAFETY: as above.
+        unsafe { out.write(n) };
+        Ok(())
+    })
+}
+
+/// Reads `layer` at `mip` into `dst` as GPU-ready texels: the file's texel format (see
+/// `AbtfInfo::texel_format`), rows bottom first, tightly packed — what Unity's
+/// `Texture2DArray.GetPixelData` expects. Checks the layer's checksum (ABTF_STATUS_CHECKSUM names the
+/// layer) and decompresses.
+///
+/// `dst_len` must be at least `abtf_layer_size(mip)` (only that many bytes are written); a shorter
+/// buffer, or a layer or mip out of range, is ABTF_STATUS_INVALID_ARGUMENT. On failure the bytes this
+/// call may have written are zeroed: `dst` never holds a partial or unverified layer.
+///
+/// # Safety
+/// `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_read_layer(
+    material: *const AbtfMaterial,
+    layer: u32,
+    mip: u32,
+    dst: *mut c_void,
+    dst_len: usize,
+) -> AbtfStatus {
+    status_boundary("abtf_read_layer", || {
+        let dst = non_null(dst, "dst")?.cast::<u8>();
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        let need = m.entry(layer, mip)?.decoded_len as usize;
+        if dst_len < need {
+            return Err(Failure::invalid(format!(
+                "dst_len is {dst_len} bytes; layer {layer} mip {mip} needs {need} bytes"
+            )));
+        }
+        // SAFETY: `need` <= dst_len writable bytes by contract. The caller's buffer may be
+        // uninitialised (malloc); zeroing it first makes it a valid &mut [u8].
+        let out = unsafe {
+            dst.write_bytes(0, need);
+            std::slice::from_raw_parts_mut(dst, need)
+        };
+        let res = m.read_layer(layer, mip, out);
+        if res.is_err() {
+            out.fill(0);
+        }
+        Ok(res?)
+    })
+}
+
+/// Copies the file's metadata as UTF-8 JSON (an object: name, size_mm, capture_date, rig, camera,
+/// color_space, cosine_included, observer_falloff, software, notes and any extra members) into `buf`,
+/// NUL-terminated.
+///
+/// `*out_len` is always set to the full JSON length in bytes without the NUL (0 on other failures).
+/// When `buf_len` ≤ that length the call returns ABTF_STATUS_INVALID_ARGUMENT and `buf` holds an empty
+/// string; call with `buf = NULL, buf_len = 0` to ask the size, then with `buf_len = *out_len + 1`.
+///
+/// # Safety
+/// `material` is NULL or live; `buf` is NULL (only with `buf_len` 0) or points at `buf_len` writable
+/// bytes; `out_len` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_get_metadata_json(
+    material: *const AbtfMaterial,
+    buf: *mut c_char,
+    buf_len: usize,
+    out_len: *mut usize,
+) -> AbtfStatus {
+    status_boundary("abtf_get_metadata_json", || {
+        let out_len = non_null(out_len, "out_len")?;
+        // SAFETY: writable by contract.
+        unsafe { out_len.write(0) };
+        if buf_len > 0 {
+            let buf = non_null(buf, "buf")?;
+            // SAFETY: at least one writable byte.
+            unsafe { buf.write(0) };
+        }
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        let json = m.metadata().to_json();
+        // SAFETY: as above.
+        unsafe { out_len.write(json.len()) };
+        if buf_len <= json.len() {
+            return Err(Failure::invalid(format!(
+                "buf_len is {buf_len} bytes; the metadata needs {} (JSON + NUL)",
+                json.len() + 1
+            )));
+        }
+        // SAFETY: json.len() + 1 <= buf_len writable bytes. serde_json escapes control characters, so
+        // the JSON has no interior NUL.
+        unsafe {
+            std::ptr::copy_nonoverlapping(json.as_ptr(), buf.cast::<u8>(), json.len());
+            *buf.add(json.len()) = 0;
+        }
+        Ok(())
+    })
+}
+
+/// The layers and weights for a tangent-space light direction `light_ts` (3 floats: x along u, y along
+/// v, z along the normal; any non-zero finite length). A light at or below the horizon gives count 0.
+/// `mode` is an `AbtfInterpolation` value. A zero, NaN or infinite direction or an unknown mode is
+/// ABTF_STATUS_INVALID_ARGUMENT; on any failure `*out_lookup` is all zeros.
+///
+/// # Safety
+/// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_lookup(
+    material: *const AbtfMaterial,
+    light_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    out_lookup: *mut AbtfLookup,
+) -> AbtfStatus {
+    status_boundary("abtf_lookup", || {
+        let out = non_null(out_lookup, "out_lookup")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(AbtfLookup::default()) };
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        // SAFETY: NULL or 3 floats by contract.
+        let light = unsafe { vec3(light_ts, "light_ts")? };
+        let mode = interpolation(mode)?;
+        let taps = m.lookup(light, mode)?;
+        // SAFETY: as above.
+        unsafe { out.write(taps.into()) };
+        Ok(())
+    })
+}
+
+/// The CPU reference: linear RGB at texture coordinates (u, v) (repeat addressing; u = 0 at the
+/// image's left edge, v = 0 at its bottom edge) for a tangent-space light and view direction (3 floats
+/// each, any non-zero finite length), with the file's observer fall-off. This is the value the shader
+/// must produce. A light or view at or below the horizon gives exactly 0.
+///
+/// Non-finite u/v, a zero/NaN/infinite direction or an unknown `mode` is ABTF_STATUS_INVALID_ARGUMENT;
+/// on any failure `out_rgb` is set to 0, 0, 0. Decoded layers are cached inside the material.
+///
+/// # Safety
+/// `material` is NULL or live; `light_ts`, `view_ts` are NULL or point at 3 floats; `out_rgb` is NULL or
+/// points at 3 writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_evaluate(
+    material: *const AbtfMaterial,
+    u: f32,
+    v: f32,
+    light_ts: *const f32,
+    view_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    out_rgb: *mut f32,
+) -> AbtfStatus {
+    status_boundary("abtf_evaluate", || {
+        // SAFETY: forwarded contract.
+        unsafe { evaluate(material, u, v, light_ts, view_ts, mode, None, out_rgb) }
+    })
+}
+
+/// `abtf_evaluate` with an explicit observer fall-off (`*falloff` overrides the file's; an
+/// out-of-range strength or exponent is ABTF_STATUS_INVALID_ARGUMENT).
+///
+/// # Safety
+/// As `abtf_evaluate`; `falloff` is NULL or points at a readable `AbtfFalloff`.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_evaluate_with_falloff(
+    material: *const AbtfMaterial,
+    u: f32,
+    v: f32,
+    light_ts: *const f32,
+    view_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    falloff: *const AbtfFalloff,
+    out_rgb: *mut f32,
+) -> AbtfStatus {
+    status_boundary("abtf_evaluate_with_falloff", || {
+        let falloff = non_null(falloff, "falloff")?;
+        // SAFETY: non-NULL and readable by contract.
+        let f = unsafe { falloff.read_unaligned() };
+        let f = ObserverFalloff {
+            strength: f.strength,
+            exponent: f.exponent,
+        };
+        // SAFETY: forwarded contract.
+        unsafe { evaluate(material, u, v, light_ts, view_ts, mode, Some(f), out_rgb) }
+    })
+}
+
+/// # Safety
+/// As `abtf_evaluate`.
+#[allow(clippy::too_many_arguments)]
+unsafe fn evaluate(
+    material: *const AbtfMaterial,
+    u: f32,
+    v: f32,
+    light_ts: *const f32,
+    view_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    falloff: Option<ObserverFalloff>,
+    out_rgb: *mut f32,
+) -> FfiResult {
+    let out = non_null(out_rgb, "out_rgb")?.cast::<[f32; 3]>();
+    // SAFETY: 3 writable floats by contract (unaligned writes: C promises only float alignment).
+    unsafe { out.write_unaligned([0.0; 3]) };
+    // SAFETY: live or NULL by contract.
+    let m = unsafe { material_ref(material)? };
+    // SAFETY: NULL or 3 floats by contract.
+    let (light, view) = unsafe { (vec3(light_ts, "light_ts")?, vec3(view_ts, "view_ts")?) };
+    let mode = interpolation(mode)?;
+    let rgb = match falloff {
+        None => m.evaluate(u, v, light, view, mode)?,
+        Some(f) => m.evaluate_with(u, v, light, view, mode, &f)?,
+    };
+    // SAFETY: as above.
+    unsafe { out.write_unaligned(rgb) };
+    Ok(())
+}
+
+/// Copies this thread's most recent error message (set by every failing call, not cleared by a
+/// success) into `buf` as NUL-terminated UTF-8, truncated to at most `buf_len − 1` bytes at a character
+/// boundary. Returns the full message length in bytes without the NUL (0 when there is none), so a
+/// return value ≥ `buf_len` means it was truncated. `buf` may be NULL when `buf_len` is 0.
+///
+/// # Safety
+/// `buf` is NULL or points at `buf_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_last_error_message(buf: *mut c_char, buf_len: usize) -> usize {
+    boundary("abtf_last_error_message", 0, || {
+        LAST_ERROR
+            .try_with(|m| {
+                let m = m.borrow();
+                // SAFETY: `buf_len` writable bytes by contract (nothing is written when NULL or 0).
+                unsafe { copy_c_string(&m, buf, buf_len) };
+                m.len()
+            })
+            .unwrap_or(0)
+    })
+}
+
+/// The C name of a status as a static NUL-terminated string ("ABTF_STATUS_OK", ...), or
+/// "ABTF_STATUS_UNKNOWN" for a value this library does not define. Never NULL; do not free it.
+#[no_mangle]
+pub extern "C" fn abtf_status_name(status: AbtfStatusCode) -> *const c_char {
+    const UNKNOWN: &CStr = c"ABTF_STATUS_UNKNOWN";
+    boundary("abtf_status_name", UNKNOWN.as_ptr(), || {
+        AbtfStatus::from_code(status)
+            .map_or(UNKNOWN, AbtfStatus::name)
+            .as_ptr()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ptr::{null, null_mut};
+
+    fn last_error() -> String {
+        let n = unsafe { abtf_last_error_message(null_mut(), 0) };
+        let mut buf = vec![0 as c_char; n + 1];
+        let m = unsafe { abtf_last_error_message(buf.as_mut_ptr(), buf.len()) };
+        assert_eq!(m, n);
+        unsafe { CStr::from_ptr(buf.as_ptr()) }
+            .to_str()
+            .unwrap()
+            .to_owned()
+    }
+
+    #[test]
+    fn every_error_kind_maps_to_its_status() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let cases = [
+            (Error::io("cannot open x", io), AbtfStatus::Io),
+            (Error::Format("bad".into()), AbtfStatus::Format),
+            (
+                Error::Checksum("layer 4 mip 0".into()),
+                AbtfStatus::Checksum,
+            ),
+            (Error::Unsupported("v9".into()), AbtfStatus::Unsupported),
+            (Error::Limit("big".into()), AbtfStatus::Limit),
+            (
+                Error::InvalidArgument("no".into()),
+                AbtfStatus::InvalidArgument,
+            ),
+            (Error::OutOfMemory("1 TiB".into()), AbtfStatus::OutOfMemory),
+        ];
+        for (e, status) in cases {
+            let text = e.to_string();
+            let f = Failure::from(e);
+            assert_eq!(f.status, status);
+            assert_eq!(f.message, text);
+        }
+    }
+
+    #[test]
+    fn status_codes_are_fixed_and_named() {
+        for (code, s) in ALL_STATUSES.iter().enumerate() {
+            assert_eq!(*s as u32, code as u32);
+            assert_eq!(AbtfStatus::from_code(code as u32), Some(*s));
+        }
+        assert_eq!(AbtfStatus::Panic as u32, 9);
+        let name = |c| {
+            unsafe { CStr::from_ptr(abtf_status_name(c)) }
+                .to_str()
+                .unwrap()
+        };
+        assert_eq!(name(0), "ABTF_STATUS_OK");
+        assert_eq!(name(5), "ABTF_STATUS_CHECKSUM");
+        assert_eq!(name(9), "ABTF_STATUS_PANIC");
+        assert_eq!(name(10), "ABTF_STATUS_UNKNOWN");
+        assert_eq!(name(u32::MAX), "ABTF_STATUS_UNKNOWN");
+    }
+
+    #[test]
+    fn null_arguments_are_refused_naming_the_argument() {
+        unsafe {
+            // Any non-NULL value: a failed open must overwrite it with NULL.
+            let mut m = std::ptr::NonNull::<AbtfMaterial>::dangling().as_ptr();
+            assert_eq!(abtf_open(null(), &mut m), AbtfStatus::NullArgument);
+            assert!(m.is_null(), "out_material is NULL after a failure");
+            assert!(
+                last_error().contains("path_utf8 is NULL"),
+                "{}",
+                last_error()
+            );
+            assert_eq!(
+                abtf_open(c"x".as_ptr(), null_mut()),
+                AbtfStatus::NullArgument
+            );
+            assert!(last_error().contains("out_material"));
+            assert_eq!(abtf_default_limits(null_mut()), AbtfStatus::NullArgument);
+            assert!(last_error().contains("out_limits"));
+
+            let mut info = AbtfInfo {
+                width: 7,
+                ..Default::default()
+            };
+            assert_eq!(abtf_get_info(null(), &mut info), AbtfStatus::NullArgument);
+            assert_eq!(info, AbtfInfo::default(), "out_info is zeroed on failure");
+            assert!(last_error().contains("material is NULL"));
+
+            let mut rgb = [9.0f32; 3];
+            let light = [0.0f32, 0.0, 1.0];
+            let st = abtf_evaluate(
+                null(),
+                0.5,
+                0.5,
+                light.as_ptr(),
+                null(),
+                1,
+                rgb.as_mut_ptr(),
+            );
+            assert_eq!(st, AbtfStatus::NullArgument);
+            assert_eq!(rgb, [0.0; 3]);
+
+            let mut lookup = AbtfLookup::default();
+            let st = abtf_lookup(null(), light.as_ptr(), 1, &mut lookup);
+            assert_eq!(st, AbtfStatus::NullArgument);
+            let mut n = 0usize;
+            assert_eq!(abtf_layer_size(null(), 0, &mut n), AbtfStatus::NullArgument);
+            let mut byte = 0u8;
+            let st = abtf_read_layer(null(), 0, 0, (&mut byte as *mut u8).cast(), 1);
+            assert_eq!(st, AbtfStatus::NullArgument);
+            assert_eq!(
+                abtf_read_layer(null(), 0, 0, null_mut(), 0),
+                AbtfStatus::NullArgument
+            );
+            assert!(last_error().contains("dst is NULL"));
+            abtf_close(null_mut());
+        }
+    }
+
+    #[test]
+    fn paths_that_are_not_utf8_are_invalid_arguments() {
+        let mut m = null_mut();
+        let st = unsafe { abtf_open(c"\xff\xfe.abtf".as_ptr(), &mut m) };
+        assert_eq!(st, AbtfStatus::InvalidArgument);
+        assert!(last_error().contains("not valid UTF-8"));
+    }
+
+    #[test]
+    fn a_missing_file_is_an_io_error() {
+        let mut m = null_mut();
+        let st = unsafe { abtf_open(c"/nonexistent/abtf/missing.abtf".as_ptr(), &mut m) };
+        assert_eq!(st, AbtfStatus::Io);
+        assert!(m.is_null());
+        assert!(last_error().contains("missing.abtf"));
+    }
+
+    #[test]
+    fn the_last_error_message_is_truncated_at_a_utf8_boundary() {
+        // "abtf_x: " is 8 bytes, then "θ" is 2 bytes (0xCE 0xB8): a 10-byte buffer fits 8 + 1 NUL, not θ.
+        set_last_error("abtf_x", "θθ");
+        let full = "abtf_x: θθ";
+        let mut buf = [0x55 as c_char; 10];
+        let n = unsafe { abtf_last_error_message(buf.as_mut_ptr(), buf.len()) };
+        assert_eq!(n, full.len());
+        let got = unsafe { CStr::from_ptr(buf.as_ptr()) }.to_bytes();
+        assert_eq!(got, b"abtf_x: ");
+        // 11 bytes: the first θ fits (8 + 2 + NUL).
+        let mut buf = [0x55 as c_char; 11];
+        unsafe { abtf_last_error_message(buf.as_mut_ptr(), buf.len()) };
+        let got = unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap();
+        assert_eq!(got, "abtf_x: θ");
+        // A 1-byte buffer gets just the NUL; a NULL buffer with length 0 only reports the length.
+        let mut one = [0x55 as c_char; 1];
+        unsafe { abtf_last_error_message(one.as_mut_ptr(), 1) };
+        assert_eq!(one[0], 0);
+        assert_eq!(
+            unsafe { abtf_last_error_message(null_mut(), 0) },
+            full.len()
+        );
+        assert_eq!(last_error(), full);
+    }
+
+    #[test]
+    fn interior_nul_does_not_hide_the_rest_of_a_message() {
+        set_last_error("abtf_x", "a\0b");
+        assert_eq!(last_error(), "abtf_x: a\u{FFFD}b");
+    }
+
+    #[test]
+    fn a_panic_inside_the_boundary_becomes_the_panic_status() {
+        let st = status_boundary("abtf_test", || panic!("boom {}", 42));
+        assert_eq!(st, AbtfStatus::Panic);
+        let msg = last_error();
+        assert!(msg.starts_with("abtf_test: panic"), "{msg}");
+        assert!(msg.contains("boom 42"), "{msg}");
+        assert_eq!(boundary("abtf_test", 7u32, || panic!("static")), 7);
+        assert!(last_error().contains("static"));
+    }
+
+    #[test]
+    fn failures_store_their_message_and_successes_keep_it() {
+        let st = status_boundary("abtf_test", || {
+            Err(Error::Checksum("layer 3 mip 1".into()).into())
+        });
+        assert_eq!(st, AbtfStatus::Checksum);
+        assert_eq!(
+            last_error(),
+            "abtf_test: checksum mismatch in layer 3 mip 1"
+        );
+        assert_eq!(status_boundary("abtf_test", || Ok(())), AbtfStatus::Ok);
+        assert_eq!(
+            last_error(),
+            "abtf_test: checksum mismatch in layer 3 mip 1"
+        );
+    }
+
+    #[test]
+    fn unknown_interpolation_modes_are_invalid_arguments() {
+        assert_eq!(interpolation(0).unwrap(), Interpolation::Nearest);
+        assert_eq!(interpolation(1).unwrap(), Interpolation::Bilinear);
+        let f = interpolation(7).unwrap_err();
+        assert_eq!(f.status, AbtfStatus::InvalidArgument);
+        assert!(f.message.contains("mode 7"));
+        assert_eq!(AbtfInterpolation::Nearest as u32, 0);
+        assert_eq!(AbtfInterpolation::Bilinear as u32, 1);
+    }
+
+    /// A 4×2 RGBA8 file on θ = [0, 30, 60], φ = [0, 180], layer i filled with i / 8; returns its path.
+    fn small_file(dir: &std::path::Path) -> std::ffi::CString {
+        use crate::{AngleGrid, LinearImage, TexelFormat, WriteOptions};
+        let grid = AngleGrid::new(vec![0.0, 30.0, 60.0], vec![0.0, 180.0]).unwrap();
+        let layers: Vec<_> = (0..grid.grid_layer_count())
+            .map(|i| LinearImage::filled(4, 2, [i as f32 / 8.0, 0.5, 0.25, 1.0]))
+            .collect();
+        let path = dir.join("small.abtf");
+        let opts = WriteOptions {
+            texel_format: TexelFormat::Rgba8Unorm,
+            ..WriteOptions::default()
+        };
+        crate::write_material(&path, grid, &layers, opts).unwrap();
+        std::ffi::CString::new(path.to_str().unwrap()).unwrap()
+    }
+
+    #[test]
+    fn a_written_material_reads_through_the_abi() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = small_file(dir.path());
+        unsafe {
+            let mut m = null_mut();
+            assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
+            let mut info = AbtfInfo::default();
+            assert_eq!(abtf_get_info(m, &mut info), AbtfStatus::Ok);
+            assert_eq!((info.width, info.height, info.layer_count), (4, 2, 7));
+            assert_eq!(
+                (info.pole_layer, info.bytes_per_texel, info.layer_bytes),
+                (6, 4, 32)
+            );
+
+            let mut n = 0;
+            assert_eq!(abtf_layer_size(m, 0, &mut n), AbtfStatus::Ok);
+            assert_eq!(n, 32);
+            let mut buf = vec![0u8; n];
+            let st = abtf_read_layer(m, 4, 0, buf.as_mut_ptr().cast(), n);
+            assert_eq!(st, AbtfStatus::Ok);
+            assert_eq!(&buf[..4], &[128, 128, 64, 255]);
+            let st = abtf_read_layer(m, 4, 0, buf.as_mut_ptr().cast(), n - 1);
+            assert_eq!(st, AbtfStatus::InvalidArgument);
+            assert!(last_error().contains("needs 32 bytes"), "{}", last_error());
+            let st = abtf_read_layer(m, 7, 0, buf.as_mut_ptr().cast(), n);
+            assert_eq!(st, AbtfStatus::InvalidArgument);
+
+            // θ = 45°, φ = 90°: half ring 30, half ring 60; half φ 0, half φ 180.
+            let t = 45f32.to_radians();
+            let light = [0.0, t.sin(), t.cos()];
+            let mut lookup = AbtfLookup::default();
+            assert_eq!(
+                abtf_lookup(m, light.as_ptr(), 1, &mut lookup),
+                AbtfStatus::Ok
+            );
+            assert_eq!(lookup.count, 4);
+            assert_eq!(lookup.layers, [2, 3, 4, 5]);
+            for w in lookup.weights {
+                assert!((w - 0.25).abs() < 1e-5, "{w}");
+            }
+            let up = [0.0f32, 0.0, 1.0];
+            let mut rgb = [0.0f32; 3];
+            let st = abtf_evaluate(
+                m,
+                0.5,
+                0.5,
+                light.as_ptr(),
+                up.as_ptr(),
+                1,
+                rgb.as_mut_ptr(),
+            );
+            assert_eq!(st, AbtfStatus::Ok);
+            // Layers 2..=5 hold 2/8..5/8, stored as 8-bit: the blend is their mean, 3.5 / 8.
+            assert!((rgb[0] - 3.5 / 8.0).abs() < 2e-3, "{rgb:?}");
+
+            let zero = [0.0f32; 3];
+            rgb = [1.0; 3];
+            let st = abtf_evaluate(m, 0.5, 0.5, zero.as_ptr(), up.as_ptr(), 1, rgb.as_mut_ptr());
+            assert_eq!(st, AbtfStatus::InvalidArgument);
+            assert_eq!(rgb, [0.0; 3]);
+            let st = abtf_evaluate(
+                m,
+                0.5,
+                0.5,
+                light.as_ptr(),
+                up.as_ptr(),
+                7,
+                rgb.as_mut_ptr(),
+            );
+            assert_eq!(st, AbtfStatus::InvalidArgument);
+
+            let mut len = 0;
+            let st = abtf_get_metadata_json(m, null_mut(), 0, &mut len);
+            assert_eq!(st, AbtfStatus::InvalidArgument);
+            let mut json = vec![0 as c_char; len + 1];
+            let st = abtf_get_metadata_json(m, json.as_mut_ptr(), json.len(), &mut len);
+            assert_eq!(st, AbtfStatus::Ok);
+            let text = CStr::from_ptr(json.as_ptr()).to_str().unwrap();
+            assert_eq!(text.len(), len);
+            assert!(text.contains("\"observer_falloff\""));
+            abtf_close(m);
+        }
+    }
+
+    #[test]
+    fn a_flipped_layer_byte_is_a_checksum_error_naming_the_layer() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = small_file(dir.path());
+        let p = std::path::Path::new(path.to_str().unwrap());
+        let offset = MaterialFile::open(p).unwrap().entry(3, 0).unwrap().offset as usize;
+        let mut bytes = std::fs::read(p).unwrap();
+        bytes[offset + 1] ^= 0x10;
+        std::fs::write(p, bytes).unwrap();
+        unsafe {
+            let mut m = null_mut();
+            assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
+            let mut buf = [0x55u8; 32];
+            let st = abtf_read_layer(m, 3, 0, buf.as_mut_ptr().cast(), buf.len());
+            assert_eq!(st, AbtfStatus::Checksum);
+            assert!(last_error().contains("layer 3 mip 0"), "{}", last_error());
+            assert_eq!(buf, [0; 32], "no unverified texels are left in the buffer");
+            abtf_close(m);
+        }
+    }
+
+    #[test]
+    fn the_header_declares_this_abi_version() {
+        let header = include_str!("../include/abtf.h");
+        assert!(header.contains(&format!("#define ABTF_ABI_VERSION {ABTF_ABI_VERSION}\n")));
+        assert_eq!(abtf_abi_version(), 1);
+    }
+
+    #[test]
+    fn default_limits_match_the_readers() {
+        let mut l = AbtfLimits::default();
+        assert_eq!(unsafe { abtf_default_limits(&mut l) }, AbtfStatus::Ok);
+        assert_eq!(Limits::from(l), Limits::default());
+    }
+}

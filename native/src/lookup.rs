@@ -14,7 +14,7 @@
 //! - **Bilinear**: linear in θ (degrees) between the two nodes bracketing θ, and within a ring linear
 //!   in φ (degrees) between the two azimuths bracketing φ, wrapping across 360°/0°. At most 4 taps.
 //! - **Nearest**: the node nearest in θ (ties go to the lower θ) and within a ring the azimuth nearest in
-//!   circular φ distance (ties go to the lower index). One tap. "Nearest" is measured in (θ, φ)
+//!   circular φ distance (ties go to the lower index, also across the seam). One tap. "Nearest" is measured in (θ, φ)
 //!   coordinates, not along the sphere, so the shader can find it in O(log n) exactly like this code.
 //! - **Pole**: below the first ring node, the value blends from the ring toward the pole node, so φ
 //!   stops mattering as θ → 0 and the result is continuous at the normal from every azimuth.
@@ -92,7 +92,8 @@ pub fn direction_angles(dir: [f32; 3], what: &str) -> Result<Option<Angles>> {
     if n[2] <= 0.0 {
         return Ok(None);
     }
-    let theta_deg = n[2].min(1.0).acos().to_degrees();
+    // atan2 of (sin θ, cos θ) keeps full precision near the normal, where acos(z) loses it.
+    let theta_deg = n[0].hypot(n[1]).atan2(n[2]).to_degrees();
     let mut phi_deg = n[1].atan2(n[0]).to_degrees();
     if phi_deg < 0.0 {
         phi_deg += 360.0;
@@ -132,8 +133,20 @@ impl AngleGrid {
         })
     }
 
-    /// The taps for a direction already in angles (θ in [0, 90), φ in [0, 360)).
+    /// The taps for a direction already in angles, degrees. θ below 0 counts as 0 and above 90 as below
+    /// the horizon (no taps); φ is wrapped into [0, 360); a NaN or infinite angle gives no taps.
     pub fn lookup_angles(&self, a: Angles, mode: Interpolation) -> Taps {
+        if !(a.theta_deg.is_finite() && a.phi_deg.is_finite()) || a.theta_deg > 90.0 {
+            return Taps::default();
+        }
+        let mut phi_deg = a.phi_deg.rem_euclid(360.0);
+        if phi_deg >= 360.0 {
+            phi_deg = 0.0;
+        }
+        let a = Angles {
+            theta_deg: a.theta_deg.max(0.0),
+            phi_deg,
+        };
         let theta = self.theta_deg();
         // Ring nodes are the rings with θ > 0; a θ = 0 ring is the pole node.
         let first = if theta[0] == 0.0 { 1 } else { 0 };
@@ -185,7 +198,8 @@ impl AngleGrid {
                     None => taps.push(self.pole_layer(), 1.0),
                     Some(r) => {
                         let (p0, p1, w) = self.phi_bracket(a.phi_deg);
-                        let p = if w > 0.5 { p1 } else { p0 };
+                        // Ties go to the lower index (p1 < p0 only across the seam).
+                        let p = if w > 0.5 || (w == 0.5 && p1 < p0) { p1 } else { p0 };
                         let weight = if r == last { fade(t, t_last) } else { 1.0 };
                         taps.push(self.layer(r as u32, p), weight);
                     }

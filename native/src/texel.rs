@@ -78,8 +78,11 @@ impl TexelFormat {
                 bytes[at + 3] as f32 / 255.0,
             ],
             TexelFormat::Rgba16Float => {
+                // A hostile file may hold infinite or NaN halves: they read as 0, so no NaN reaches a blend.
                 let h = |i: usize| {
-                    f16::from_le_bytes([bytes[at + 2 * i], bytes[at + 2 * i + 1]]).to_f32()
+                    finite_or_zero(
+                        f16::from_le_bytes([bytes[at + 2 * i], bytes[at + 2 * i + 1]]).to_f32(),
+                    )
                 };
                 [h(0), h(1), h(2), h(3)]
             }
@@ -104,16 +107,28 @@ impl TexelFormat {
             }
             TexelFormat::Rgba16Float => {
                 for c in 0..4 {
-                    out[2 * c..2 * c + 2].copy_from_slice(&f16::from_f32(rgba[c]).to_le_bytes());
+                    // Clamp to the largest finite half so no value becomes ±infinity on disk.
+                    let v = finite_or_zero(rgba[c]).clamp(-HALF_MAX, HALF_MAX);
+                    out[2 * c..2 * c + 2].copy_from_slice(&f16::from_f32(v).to_le_bytes());
                 }
             }
         }
     }
 }
 
+/// The largest finite binary16 value.
+const HALF_MAX: f32 = 65504.0;
+
+fn finite_or_zero(x: f32) -> f32 {
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
+}
+
 fn unorm8(x: f32) -> u8 {
-    // NaN maps to 0 through `max`.
-    (x.max(0.0).min(1.0) * 255.0 + 0.5) as u8
+    (finite_or_zero(x).clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
 /// The sRGB electro-optical transfer function (IEC 61966-2-1): encoded [0, 1] → linear [0, 1].
@@ -127,7 +142,7 @@ pub fn srgb_to_linear(e: f32) -> f32 {
 
 /// The inverse of [`srgb_to_linear`]: linear → sRGB-encoded, clamped to [0, 1].
 pub fn linear_to_srgb(l: f32) -> f32 {
-    let l = l.max(0.0).min(1.0);
+    let l = finite_or_zero(l).clamp(0.0, 1.0);
     if l <= 0.003_130_8 {
         l * 12.92
     } else {

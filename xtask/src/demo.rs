@@ -7,11 +7,16 @@ use std::process::Command;
 
 pub fn run(root: &Path) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::TEST_PACKAGES)?;
-    status(cargo().current_dir(root).args(["build", "--release", "-p", "abtf-capture"]))?;
+    status(
+        cargo()
+            .current_dir(root)
+            .args(["build", "--release", "-p", "abtf-capture"]),
+    )?;
     let abtf = root.join("target/release/abtf");
     let out = root.join("target/demo");
     if out.exists() {
-        std::fs::remove_dir_all(&out).map_err(|e| format!("cannot clear {}: {e}", out.display()))?;
+        std::fs::remove_dir_all(&out)
+            .map_err(|e| format!("cannot clear {}: {e}", out.display()))?;
     }
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let material = out.join("synthetic.abtf");
@@ -53,7 +58,12 @@ pub fn run(root: &Path) -> Result<(), String> {
             "--out".into(),
             o("sphere.png"),
         ],
-        vec!["contact-sheet".into(), m.into(), "--out".into(), o("contact-sheet.png")],
+        vec![
+            "contact-sheet".into(),
+            m.into(),
+            "--out".into(),
+            o("contact-sheet.png"),
+        ],
     ];
     for args in runs {
         status(Command::new(&abtf).args(&args))?;

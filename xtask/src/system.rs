@@ -17,7 +17,11 @@ fn installed(package: &str) -> bool {
 
 /// Installs the missing ones of `packages` with apt-get (through sudo when not root).
 pub fn ensure_packages(packages: &[&str]) -> Result<(), String> {
-    if Command::new("dpkg-query").arg("--version").output().is_err() {
+    if Command::new("dpkg-query")
+        .arg("--version")
+        .output()
+        .is_err()
+    {
         eprintln!("xtask: not a Debian/Ubuntu system; make sure these are installed: {packages:?}");
         return Ok(());
     }
@@ -25,7 +29,10 @@ pub fn ensure_packages(packages: &[&str]) -> Result<(), String> {
     if missing.is_empty() {
         return Ok(());
     }
-    eprintln!("xtask: installing missing system packages: {}", missing.join(" "));
+    eprintln!(
+        "xtask: installing missing system packages: {}",
+        missing.join(" ")
+    );
     let root = Command::new("id")
         .arg("-u")
         .output()

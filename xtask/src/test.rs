@@ -23,7 +23,11 @@ pub fn run(root: &Path) -> Result<(), String> {
     step("unit, property, round-trip, hostile-file, header and CLI tests");
     status(cargo().current_dir(root).args(["test", "--workspace"]))?;
     step("benchmarks compile");
-    status(cargo().current_dir(root).args(["bench", "--workspace", "--no-run"]))?;
+    status(
+        cargo()
+            .current_dir(root)
+            .args(["bench", "--workspace", "--no-run"]),
+    )?;
     step("C ABI under AddressSanitizer");
     crate::c_abi::run(root)?;
     step("fuzzing briefly");

@@ -1,0 +1,37 @@
+//! `cargo xtask header`: regenerates native/include/abtf.h from native/src/ffi.rs with cbindgen and
+//! native/cbindgen.toml. native/tests/header.rs makes the same call and fails when the checked-in
+//! header differs, so keep the two in step (same config path, same crate directory).
+
+use std::path::Path;
+
+/// The header generated from the crate at `root/native`, as bytes.
+pub fn generate(root: &Path) -> Result<Vec<u8>, String> {
+    let crate_dir = root.join("native");
+    let config_path = crate_dir.join("cbindgen.toml");
+    let config = cbindgen::Config::from_file(&config_path)
+        .map_err(|e| format!("cannot read {}: {e}", config_path.display()))?;
+    let bindings = cbindgen::Builder::new()
+        .with_src(crate_dir.join("src/ffi.rs"))
+        .with_config(config)
+        .generate()
+        .map_err(|e| format!("cbindgen failed on {}: {e}", crate_dir.display()))?;
+    let mut out = Vec::new();
+    bindings.write(&mut out);
+    Ok(out)
+}
+
+/// Regenerates native/include/abtf.h under `root` (written to a temporary name, then renamed).
+pub fn run(root: &Path) -> Result<(), String> {
+    let header = generate(root)?;
+    let path = root.join("native/include/abtf.h");
+    if std::fs::read(&path).ok().as_deref() == Some(&header[..]) {
+        println!("{} is up to date", path.display());
+        return Ok(());
+    }
+    let tmp = path.with_extension("h.partial");
+    std::fs::write(&tmp, &header).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, &path)
+        .map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
