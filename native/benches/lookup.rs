@@ -1,1 +1,113 @@
-fn main() {}
+//! Lookups and CPU-reference evaluations per second, per interpolation mode.
+//!
+//! `lookup/*`: `AngleGrid::lookup` for random upper-hemisphere directions over the rig's 20 × 24 grid.
+//! `evaluate/*`: `Material::evaluate` at random (u, v) and light on a small file with every layer already
+//! decoded in the cache, so the figure is the lookup plus 2–4 bilinear texel fetches, not I/O.
+
+use abtf::{AngleGrid, Interpolation, LinearImage, Material, WriteOptions};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use std::hint::black_box;
+use std::time::Duration;
+
+const DIRECTIONS: usize = 4096;
+
+/// A fixed xorshift stream, so every run measures the same inputs.
+struct Rng(u64);
+
+impl Rng {
+    fn next_f32(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// Uniform directions on the upper hemisphere (z > 0), unnormalised lengths in [0.5, 1.5).
+fn directions(rng: &mut Rng) -> Vec<[f32; 3]> {
+    (0..DIRECTIONS)
+        .map(|_| {
+            let z = rng.next_f32().max(1e-3);
+            let phi = rng.next_f32() * std::f32::consts::TAU;
+            let r = (1.0 - z * z).sqrt();
+            let len = 0.5 + rng.next_f32();
+            [r * phi.cos() * len, r * phi.sin() * len, z * len]
+        })
+        .collect()
+}
+
+const MODES: [(&str, Interpolation); 2] = [
+    ("nearest", Interpolation::Nearest),
+    ("bilinear", Interpolation::Bilinear),
+];
+
+fn lookup(c: &mut Criterion) {
+    let grid = AngleGrid::uniform(20, 24).unwrap();
+    let dirs = directions(&mut Rng(0x9e37_79b9_7f4a_7c15));
+    let mut g = c.benchmark_group("lookup");
+    g.throughput(Throughput::Elements(DIRECTIONS as u64));
+    for (name, mode) in MODES {
+        g.bench_function(BenchmarkId::new("20x24", name), |b| {
+            b.iter(|| {
+                let mut acc = 0.0f32;
+                for d in &dirs {
+                    acc += grid.lookup(black_box(*d), mode).unwrap().weights[0];
+                }
+                acc
+            })
+        });
+    }
+    g.finish();
+}
+
+fn evaluate(c: &mut Criterion) {
+    let (w, h) = (32, 32);
+    let grid = AngleGrid::uniform(20, 24).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("small.abtf");
+    let layers: Vec<_> = (0..grid.grid_layer_count())
+        .map(|i| {
+            let mut img = LinearImage::filled(w, h, [0.0, 0.0, 0.0, 1.0]);
+            for (t, px) in img.texels.iter_mut().enumerate() {
+                let k = ((t as u32 * 2_654_435_761) ^ (i * 40_503)) % 251;
+                *px = [k as f32 / 251.0, 0.5, (t % 7) as f32 / 7.0, 1.0];
+            }
+            img
+        })
+        .collect();
+    abtf::write_material(&path, grid.clone(), &layers, WriteOptions::default()).unwrap();
+    let m = Material::open(&path).unwrap();
+    for layer in 0..m.layer_count() {
+        m.cached_layer(layer).unwrap();
+    }
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let dirs = directions(&mut rng);
+    let uvs: Vec<(f32, f32)> = (0..DIRECTIONS)
+        .map(|_| (rng.next_f32() * 4.0 - 2.0, rng.next_f32() * 4.0 - 2.0))
+        .collect();
+    let view = [0.2, -0.1, 1.0];
+    let mut g = c.benchmark_group("evaluate");
+    g.throughput(Throughput::Elements(DIRECTIONS as u64));
+    for (name, mode) in MODES {
+        g.bench_function(BenchmarkId::new("20x24-32px-cached", name), |b| {
+            b.iter(|| {
+                let mut acc = 0.0f32;
+                for (d, (u, v)) in dirs.iter().zip(&uvs) {
+                    acc += m.evaluate(*u, *v, black_box(*d), view, mode).unwrap()[0];
+                }
+                acc
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    targets = lookup, evaluate
+}
+criterion_main!(benches);

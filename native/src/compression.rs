@@ -1,6 +1,41 @@
 //! Per-blob lossless compression. Every blob is compressed on its own so blobs decode in parallel.
 
 use crate::layout::Compression;
+use std::cell::RefCell;
+
+thread_local! {
+    /// Per-thread buffer for stored (compressed) bytes, reused across reads so a layer read does not
+    /// allocate and zero megabytes each time. It keeps the largest blob this thread has read.
+    static SCRATCH: RefCell<Vec<u8>> = const { RefCell::new(Vec::new()) };
+    /// Per-thread zstd decoding context (creating one costs more than decoding a small blob).
+    static ZSTD: RefCell<Option<zstd::bulk::Decompressor<'static>>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` with a scratch buffer of exactly `n` bytes (its content is unspecified), or with `Err(n)`
+/// when it cannot be allocated.
+pub fn with_scratch<R>(n: usize, f: impl FnOnce(Result<&mut [u8], usize>) -> R) -> R {
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut buf) => {
+            if buf.len() < n {
+                let extra = n - buf.len();
+                if buf.try_reserve_exact(extra).is_err() {
+                    return f(Err(n));
+                }
+                buf.resize(n, 0);
+            }
+            f(Ok(&mut buf[..n]))
+        }
+        // Re-entered (cannot happen today): fall back to a fresh buffer.
+        Err(_) => {
+            let mut v = Vec::new();
+            if v.try_reserve_exact(n).is_err() {
+                return f(Err(n));
+            }
+            v.resize(n, 0);
+            f(Ok(&mut v))
+        }
+    })
+}
 
 /// Compresses `raw`; `None` when the result would not be smaller (the writer then stores it raw).
 pub fn compress(c: Compression, raw: &[u8]) -> Option<Vec<u8>> {
@@ -18,8 +53,14 @@ pub fn decompress(c: Compression, stored: &[u8], dst: &mut [u8]) -> Result<(), S
         Compression::None => unreachable!("raw blobs are not decompressed"),
         Compression::Lz4 => lz4_flex::block::decompress_into(stored, dst)
             .map_err(|e| format!("LZ4 data is corrupt: {e}"))?,
-        Compression::Zstd => zstd::bulk::Decompressor::new()
-            .and_then(|mut d| d.decompress_to_buffer(stored, dst))
+        Compression::Zstd => ZSTD
+            .with(|cell| {
+                let mut slot = cell.borrow_mut();
+                if slot.is_none() {
+                    *slot = Some(zstd::bulk::Decompressor::new()?);
+                }
+                slot.as_mut().unwrap().decompress_to_buffer(stored, dst)
+            })
             .map_err(|e| format!("zstd data is corrupt: {e}"))?,
     };
     if n != dst.len() {

@@ -146,9 +146,12 @@ impl MaterialFile {
                 h.flags
             )));
         }
-        if h.chunk_count == 0 || h.chunk_count > limits.max_chunks {
+        if h.chunk_count == 0 {
+            return Err(Error::format("the file has no chunks"));
+        }
+        if h.chunk_count > limits.max_chunks {
             return Err(Error::Limit(format!(
-                "{} chunks (allowed 1..={})",
+                "{} chunks (allowed {})",
                 h.chunk_count, limits.max_chunks
             )));
         }
@@ -452,25 +455,33 @@ impl MaterialFile {
                     return Err(Error::Checksum(what()));
                 }
             }
-            c => {
-                let mut stored = vec![0u8; e.stored_len as usize];
-                self.source
-                    .read_exact_at(e.offset, &mut stored)
-                    .map_err(io)?;
-                if crc32fast::hash(&stored) != e.crc32 {
+            c => crate::compression::with_scratch(e.stored_len as usize, |stored| {
+                let stored =
+                    stored.map_err(|n| Error::OutOfMemory(format!("{n} bytes for {}", what())))?;
+                self.source.read_exact_at(e.offset, stored).map_err(io)?;
+                if crc32fast::hash(stored) != e.crc32 {
                     return Err(Error::Checksum(what()));
                 }
-                crate::compression::decompress(c, &stored, dst)
-                    .map_err(|m| Error::format(format!("{}: {m}", what())))?;
-            }
+                crate::compression::decompress(c, stored, dst)
+                    .map_err(|m| Error::format(format!("{}: {m}", what())))
+            })?,
         }
         Ok(())
     }
 
     /// Reads (layer, mip) into a new vector.
     pub fn read_layer_vec(&self, layer: u32, mip: u32) -> Result<Vec<u8>> {
-        let mut v = vec![0u8; self.layer_len(mip)?];
+        let mut v = alloc_bytes(self.layer_len(mip)?, &format!("layer {layer} mip {mip}"))?;
         self.read_layer(layer, mip, &mut v)?;
         Ok(v)
     }
+}
+
+/// A zeroed buffer of `n` bytes, or [`Error::OutOfMemory`] instead of an abort when it cannot be had.
+fn alloc_bytes(n: usize, what: &str) -> Result<Vec<u8>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| Error::OutOfMemory(format!("{n} bytes for {what}")))?;
+    v.resize(n, 0);
+    Ok(v)
 }

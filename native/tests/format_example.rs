@@ -78,7 +78,7 @@ fn the_worked_example_opens_and_gives_the_documented_taps() {
     assert_eq!(m.grid().theta_deg(), &[0.0, 45.0]);
     assert_eq!(m.grid().phi_deg(), &[0.0, 180.0]);
     assert_eq!(m.metadata().size_mm, [100.0, 100.0], "defaults apply without META");
-    assert_eq!(m.read_layer_vec(4, 0).unwrap(), vec![188, 188, 188, 255].repeat(4));
+    assert_eq!(m.read_layer_vec(4, 0).unwrap(), [188, 188, 188, 255].repeat(4));
 
     // θ = 22.5°, φ = 90°.
     let t = 22.5f32.to_radians();

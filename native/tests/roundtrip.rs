@@ -67,9 +67,9 @@ fn every_format_mip_setting_and_compression_round_trips_bit_exact() {
                 let pole = m.read_layer_vec(grid.pole_layer(), 0).unwrap();
                 let mut mean = LinearImage::filled(13, 6, [0.0; 4]);
                 for (t, acc) in mean.texels.iter_mut().enumerate() {
-                    for p in 0..3 {
-                        for c in 0..4 {
-                            acc[c] += layers[p].texels[t][c] / 3.0;
+                    for layer in &layers[..3] {
+                        for (a, v) in acc.iter_mut().zip(layer.texels[t]) {
+                            *a += v / 3.0;
                         }
                     }
                 }
