@@ -1,0 +1,1 @@
+//! Compute harness for shaders/abtf.hlsl (being written).
