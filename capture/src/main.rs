@@ -1,1 +1,312 @@
-fn main() {}
+//! `abtf`: assemble, inspect, validate, render and contact-sheet ABTF material files.
+
+use abtf::{Compression, Interpolation, TexelFormat};
+use abtf_capture::args::{AnglePair, Roi, SizeMm};
+use abtf_capture::assemble::{assemble, AssembleOptions, InputColor};
+use abtf_capture::render::{render, RenderOptions, Shape};
+use abtf_capture::synthesize::{synthesize, FrameFormat, SynthesizeOptions};
+use abtf_capture::{contact_sheet, inspect, validate, CliError};
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "abtf",
+    version,
+    about = "ABTF material files: assemble, inspect, validate, preview"
+)]
+struct Cli {
+    /// Show no progress bars.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build an .abtf file from captured images listed in a FRAMES.csv manifest.
+    Assemble {
+        /// The manifest: header `path,theta_deg,phi_deg`, one row per image, paths relative to its folder.
+        #[arg(long)]
+        manifest: PathBuf,
+        /// The .abtf file to write (written to a temporary name and renamed when complete).
+        #[arg(long)]
+        out: PathBuf,
+        /// How 8-bit images are encoded (16-bit and float images are always read as linear).
+        #[arg(long, value_enum, default_value_t = Color::Srgb)]
+        color: Color,
+        /// Texel format stored in the file.
+        #[arg(long, value_enum, default_value_t = Texel::Rgba8Srgb)]
+        texel: Texel,
+        /// Store a full mip chain per layer.
+        #[arg(long)]
+        mips: bool,
+        /// Compression of each layer blob.
+        #[arg(long, value_enum, default_value_t = Compress::None)]
+        compress: Compress,
+        /// Crop every image to X,Y,W,H pixels (X,Y = top-left corner, row 0 at the image's top).
+        #[arg(long, value_name = "X,Y,W,H")]
+        roi: Option<Roi>,
+        /// Physical size of the (cropped) sample in millimetres [default: 100 mm wide, height by aspect].
+        #[arg(long, value_name = "W,H")]
+        size_mm: Option<SizeMm>,
+        /// Sample name stored in the metadata [default: the output file's stem].
+        #[arg(long)]
+        name: Option<String>,
+        /// Capture date (ISO 8601) stored in the metadata [default: none].
+        #[arg(long)]
+        capture_date: Option<String>,
+    },
+    /// Print what a file holds: size, texel format, grid, layers, compression, metadata.
+    Inspect {
+        file: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Read every layer and mip and check every checksum; exit 1 naming the first bad part.
+    Validate { file: PathBuf },
+    /// Render a preview through the CPU reference evaluation.
+    Render {
+        file: PathBuf,
+        /// Light direction THETA,PHI in degrees (plane: tangent frame; sphere: camera frame).
+        #[arg(long, value_name = "THETA,PHI")]
+        light: AnglePair,
+        /// View direction THETA,PHI in degrees in the tangent frame (plane only).
+        #[arg(long, value_name = "THETA,PHI", default_value = "0,0")]
+        view: AnglePair,
+        #[arg(long, value_enum, default_value_t = ShapeArg::Plane)]
+        shape: ShapeArg,
+        /// Picture width in pixels (a plane's height follows the sample's aspect; a sphere is square).
+        #[arg(long, default_value_t = 512)]
+        size: u32,
+        /// Interpolation between measured light directions.
+        #[arg(long, value_enum, default_value_t = Mode::Bilinear)]
+        mode: Mode,
+        /// Multiplies linear values before sRGB encoding.
+        #[arg(long, default_value_t = 1.0)]
+        exposure: f32,
+        /// The PNG to write (sRGB, 8-bit).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Every layer as a labelled thumbnail on one picture (rows = θ rings, columns = φ, pole first).
+    ContactSheet {
+        file: PathBuf,
+        /// The PNG to write (sRGB, 8-bit).
+        #[arg(long)]
+        out: PathBuf,
+        /// Thumbnail width in pixels (height by aspect).
+        #[arg(long, default_value_t = 96)]
+        thumb: u32,
+    },
+    /// Write a synthetic anisotropic sample as DIR/frames/*.png plus DIR/frames.csv.
+    Synthesize {
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Frame width and height in pixels.
+        #[arg(long, default_value_t = 256)]
+        size: u32,
+        /// Number of θ rings, at (i + 0.5) · 90 / N degrees.
+        #[arg(long, default_value_t = 8)]
+        thetas: u32,
+        /// Number of φ azimuths, at i · 360 / N degrees.
+        #[arg(long, default_value_t = 12)]
+        phis: u32,
+        #[arg(long, value_enum, default_value_t = Format::Png16)]
+        format: Format,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Color {
+    /// 8-bit values are sRGB-encoded (decoded with the sRGB curve).
+    Srgb,
+    /// 8-bit values are linear (divided by 255).
+    Linear,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Texel {
+    /// 8-bit RGBA, RGB sRGB-encoded.
+    #[value(name = "rgba8-srgb")]
+    Rgba8Srgb,
+    /// 8-bit RGBA, linear.
+    #[value(name = "rgba8")]
+    Rgba8,
+    /// 16-bit float RGBA, linear (keeps values above 1).
+    #[value(name = "rgba16f")]
+    Rgba16f,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Compress {
+    None,
+    Lz4,
+    Zstd,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ShapeArg {
+    Plane,
+    Sphere,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Mode {
+    Nearest,
+    Bilinear,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    /// 8-bit sRGB PNG.
+    Png8,
+    /// 16-bit linear PNG.
+    Png16,
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    let quiet = cli.quiet;
+    match cli.command {
+        Command::Assemble {
+            manifest,
+            out,
+            color,
+            texel,
+            mips,
+            compress,
+            roi,
+            size_mm,
+            name,
+            capture_date,
+        } => {
+            let done = assemble(&AssembleOptions {
+                manifest,
+                out: out.clone(),
+                color: match color {
+                    Color::Srgb => InputColor::Srgb,
+                    Color::Linear => InputColor::Linear,
+                },
+                texel_format: match texel {
+                    Texel::Rgba8Srgb => TexelFormat::Rgba8Srgb,
+                    Texel::Rgba8 => TexelFormat::Rgba8Unorm,
+                    Texel::Rgba16f => TexelFormat::Rgba16Float,
+                },
+                mips,
+                compression: match compress {
+                    Compress::None => Compression::None,
+                    Compress::Lz4 => Compression::Lz4,
+                    Compress::Zstd => Compression::Zstd,
+                },
+                roi,
+                size_mm,
+                name,
+                capture_date,
+                quiet,
+            })?;
+            if !quiet {
+                eprintln!(
+                    "wrote {}: {}×{}, {} layers",
+                    out.display(),
+                    done.width,
+                    done.height,
+                    done.layers
+                );
+            }
+        }
+        Command::Inspect { file, json } => {
+            let report = inspect::inspect(&file)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("the report serialises")
+                );
+            } else {
+                print!("{}", report.to_text());
+            }
+        }
+        Command::Validate { file } => {
+            println!("{}", validate::validate(&file, quiet)?.summary());
+        }
+        Command::Render {
+            file,
+            light,
+            view,
+            shape,
+            size,
+            mode,
+            exposure,
+            out,
+        } => {
+            render(&RenderOptions {
+                input: file,
+                out,
+                light,
+                view,
+                shape: match shape {
+                    ShapeArg::Plane => Shape::Plane,
+                    ShapeArg::Sphere => Shape::Sphere,
+                },
+                size,
+                mode: match mode {
+                    Mode::Nearest => Interpolation::Nearest,
+                    Mode::Bilinear => Interpolation::Bilinear,
+                },
+                exposure,
+                quiet,
+            })?;
+        }
+        Command::ContactSheet { file, out, thumb } => {
+            contact_sheet::contact_sheet(&file, &out, thumb, quiet)?;
+        }
+        Command::Synthesize {
+            out,
+            size,
+            thetas,
+            phis,
+            format,
+        } => {
+            let manifest = synthesize(&SynthesizeOptions {
+                out,
+                size,
+                thetas,
+                phis,
+                format: match format {
+                    Format::Png8 => FrameFormat::Png8,
+                    Format::Png16 => FrameFormat::Png16,
+                },
+                quiet,
+            })?;
+            if !quiet {
+                eprintln!("wrote {}", manifest.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version print to stdout and succeed; a usage error is a user-facing error.
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.chain());
+            ExitCode::from(1)
+        }
+    }
+}

@@ -50,7 +50,17 @@ pub fn compress(c: Compression, raw: &[u8]) -> Option<Vec<u8>> {
 /// Decompresses `stored` into exactly `dst.len()` bytes; anything else is an error message.
 pub fn decompress(c: Compression, stored: &[u8], dst: &mut [u8]) -> Result<(), String> {
     let n = match c {
-        Compression::None => unreachable!("raw blobs are not decompressed"),
+        Compression::None => {
+            if stored.len() != dst.len() {
+                return Err(format!(
+                    "a raw blob of {} bytes cannot fill {} bytes",
+                    stored.len(),
+                    dst.len()
+                ));
+            }
+            dst.copy_from_slice(stored);
+            stored.len()
+        }
         Compression::Lz4 => lz4_flex::block::decompress_into(stored, dst)
             .map_err(|e| format!("LZ4 data is corrupt: {e}"))?,
         Compression::Zstd => ZSTD

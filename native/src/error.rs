@@ -7,13 +7,11 @@ use std::io;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// Reading or writing a file failed; `context` says which file and what we were doing.
-    #[error("{context}: {source}")]
-    Io {
-        context: String,
-        #[source]
-        source: io::Error,
-    },
+    /// Reading or writing a file failed; `context` says which file and what we were doing. The I/O
+    /// error is part of the message (and deliberately not a separate `source()`, so printing a cause
+    /// chain does not repeat it).
+    #[error("{context}: {cause}")]
+    Io { context: String, cause: io::Error },
     /// The file breaks the format (bad magic, truncated, offsets out of range, overlapping parts, ...).
     #[error("invalid ABTF file: {0}")]
     Format(String),
@@ -41,7 +39,7 @@ impl Error {
     pub(crate) fn io(context: impl Into<String>, source: io::Error) -> Self {
         Error::Io {
             context: context.into(),
-            source,
+            cause: source,
         }
     }
 

@@ -52,7 +52,7 @@ pub fn run(root: &Path) -> Result<(), String> {
             "render".into(),
             m.into(),
             "--light".into(),
-            "40,60".into(),
+            "40,135".into(),
             "--shape".into(),
             "sphere".into(),
             "--out".into(),

@@ -1,0 +1,249 @@
+//! `abtf inspect`: what a file holds, as text for people or one JSON object (stable keys) for scripts.
+
+use crate::error::{Context, Result};
+use abtf::{Compression, MaterialFile, Metadata};
+use serde::Serialize;
+use std::path::Path;
+
+/// Everything `inspect` reports. Field order is the JSON key order.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub path: String,
+    /// "major.minor".
+    pub version: String,
+    pub width: u32,
+    pub height: u32,
+    /// "rgba8-srgb", "rgba8" or "rgba16f".
+    pub texel_format: String,
+    pub mip_count: u32,
+    pub theta_deg: Vec<f32>,
+    pub phi_deg: Vec<f32>,
+    pub theta_count: u32,
+    pub phi_count: u32,
+    /// A sentence on the spacing of the θ and φ axes.
+    pub grid_spacing: String,
+    pub theta_uniform: bool,
+    pub phi_uniform: bool,
+    /// Measured layers: θ count × φ count.
+    pub grid_layer_count: u32,
+    /// All layers, the pole layer included.
+    pub layer_count: u32,
+    pub pole_layer: u32,
+    pub file_bytes: u64,
+    pub compression: CompressionSummary,
+    pub metadata: Metadata,
+}
+
+/// How the (layer, mip) blobs are stored.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CompressionSummary {
+    /// Number of blobs: layer count × mip count.
+    pub blobs: u64,
+    pub none: u64,
+    pub lz4: u64,
+    pub zstd: u64,
+    pub stored_bytes: u64,
+    pub decoded_bytes: u64,
+    /// decoded / stored (1 when nothing is compressed).
+    pub ratio: f64,
+}
+
+/// Whether the steps between consecutive values are equal (to 0.001°); `wrap` adds the step from the
+/// last value around to the first + 360°.
+fn uniform(v: &[f32], wrap: bool) -> Option<f64> {
+    let mut steps: Vec<f64> = v.windows(2).map(|w| (w[1] - w[0]) as f64).collect();
+    if wrap {
+        steps.push(v[0] as f64 + 360.0 - v[v.len() - 1] as f64);
+    }
+    let first = *steps.first()?;
+    steps
+        .iter()
+        .all(|s| (s - first).abs() < 1e-3)
+        .then_some(first)
+}
+
+fn spacing(theta: &[f32], phi: &[f32]) -> (String, bool, bool) {
+    let t = match (uniform(theta, false), theta.len()) {
+        (_, 1) => format!("one θ ring at {}°", theta[0]),
+        (Some(step), _) if ((theta[0] as f64) - step / 2.0).abs() < 1e-3 => {
+            format!("θ uniform, {step:.4}° steps from half a step (equiangular rings, like the rig's arc)")
+        }
+        (Some(step), _) => format!("θ uniform, {step:.4}° steps"),
+        (None, _) => "θ non-uniform".into(),
+    };
+    let p = match (uniform(phi, true), phi.len()) {
+        (_, 1) => format!("one φ at {}°", phi[0]),
+        (Some(step), _) => format!("φ uniform, {step:.4}° steps around the full circle"),
+        (None, _) if uniform(phi, false).is_some() => {
+            "φ evenly spaced but not around the full circle".into()
+        }
+        (None, _) => "φ non-uniform".into(),
+    };
+    let tu = theta.len() == 1 || uniform(theta, false).is_some();
+    let pu = phi.len() == 1 || uniform(phi, true).is_some();
+    (format!("{t}; {p}"), tu, pu)
+}
+
+/// Opens a file and gathers the report.
+pub fn inspect(path: &Path) -> Result<Report> {
+    let f = MaterialFile::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let grid = f.grid();
+    let mut c = CompressionSummary::default();
+    for layer in 0..f.layer_count() {
+        for mip in 0..f.mip_count() {
+            let e = f.entry(layer, mip).context("the layer table")?;
+            c.blobs += 1;
+            match Compression::from_code(e.compression) {
+                Some(Compression::Lz4) => c.lz4 += 1,
+                Some(Compression::Zstd) => c.zstd += 1,
+                _ => c.none += 1,
+            }
+            c.stored_bytes += e.stored_len;
+            c.decoded_bytes += e.decoded_len;
+        }
+    }
+    c.ratio = if c.stored_bytes == 0 {
+        1.0
+    } else {
+        c.decoded_bytes as f64 / c.stored_bytes as f64
+    };
+    let (grid_spacing, theta_uniform, phi_uniform) = spacing(grid.theta_deg(), grid.phi_deg());
+    let (major, minor) = f.version();
+    Ok(Report {
+        path: path.display().to_string(),
+        version: format!("{major}.{minor}"),
+        width: f.width(),
+        height: f.height(),
+        texel_format: f.texel_format().name().into(),
+        mip_count: f.mip_count(),
+        theta_deg: grid.theta_deg().to_vec(),
+        phi_deg: grid.phi_deg().to_vec(),
+        theta_count: grid.theta_count(),
+        phi_count: grid.phi_count(),
+        grid_spacing,
+        theta_uniform,
+        phi_uniform,
+        grid_layer_count: grid.grid_layer_count(),
+        layer_count: f.layer_count(),
+        pole_layer: grid.pole_layer(),
+        file_bytes: f.file_len(),
+        compression: c,
+        metadata: f.metadata().clone(),
+    })
+}
+
+fn list(v: &[f32]) -> String {
+    v.iter()
+        .map(|a| format!("{a}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn bytes(n: u64) -> String {
+    match n {
+        n if n >= 1 << 30 => format!("{:.2} GiB", n as f64 / (1u64 << 30) as f64),
+        n if n >= 1 << 20 => format!("{:.2} MiB", n as f64 / (1u64 << 20) as f64),
+        n if n >= 1 << 10 => format!("{:.1} KiB", n as f64 / 1024.0),
+        n => format!("{n} B"),
+    }
+}
+
+impl Report {
+    /// The text form.
+    pub fn to_text(&self) -> String {
+        let c = &self.compression;
+        let m = &self.metadata;
+        let mut s = String::new();
+        let mut line = |k: &str, v: String| s.push_str(&format!("{k:<14} {v}\n"));
+        line(
+            "file",
+            format!("{} ({})", self.path, bytes(self.file_bytes)),
+        );
+        line("version", self.version.clone());
+        line("size", format!("{} × {} texels", self.width, self.height));
+        line("texel format", self.texel_format.clone());
+        line("mips", self.mip_count.to_string());
+        line(
+            "θ (deg)",
+            format!("{} rings: {}", self.theta_count, list(&self.theta_deg)),
+        );
+        line(
+            "φ (deg)",
+            format!("{} azimuths: {}", self.phi_count, list(&self.phi_deg)),
+        );
+        line("spacing", self.grid_spacing.clone());
+        line(
+            "layers",
+            format!(
+                "{} = {} θ × {} φ + 1 pole layer (layer {})",
+                self.layer_count, self.theta_count, self.phi_count, self.pole_layer
+            ),
+        );
+        line(
+            "blobs",
+            format!(
+                "{} ({} none, {} lz4, {} zstd); {} stored for {} decoded, ratio {:.2}:1",
+                c.blobs,
+                c.none,
+                c.lz4,
+                c.zstd,
+                bytes(c.stored_bytes),
+                bytes(c.decoded_bytes),
+                c.ratio
+            ),
+        );
+        line("name", m.name.clone());
+        line("size (mm)", format!("{} × {}", m.size_mm[0], m.size_mm[1]));
+        line(
+            "captured",
+            m.capture_date.clone().unwrap_or_else(|| "unknown".into()),
+        );
+        if let Some(r) = &m.rig {
+            line("rig", r.clone());
+        }
+        if let Some(cam) = &m.camera {
+            line("camera", cam.clone());
+        }
+        line("color space", m.color_space.clone());
+        line(
+            "cos θ",
+            if m.cosine_included {
+                "included"
+            } else {
+                "not included"
+            }
+            .into(),
+        );
+        line(
+            "observer",
+            format!(
+                "fall-off strength {}, exponent {}",
+                m.observer_falloff.strength, m.observer_falloff.exponent
+            ),
+        );
+        line("software", m.software.clone());
+        if !m.notes.is_empty() {
+            line("notes", m.notes.clone());
+        }
+        for (k, v) in &m.extra {
+            line(k, v.to_string());
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spacing_recognises_the_rig_grid() {
+        let g = abtf::AngleGrid::uniform(8, 12).unwrap();
+        let (text, tu, pu) = spacing(g.theta_deg(), g.phi_deg());
+        assert!(tu && pu, "{text}");
+        assert!(text.contains("equiangular"), "{text}");
+        let (text, tu, pu) = spacing(&[10.0, 20.0, 45.0], &[0.0, 90.0, 180.0]);
+        assert!(!tu && !pu, "{text}");
+        assert!(text.contains("not around the full circle"), "{text}");
+    }
+}

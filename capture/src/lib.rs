@@ -1,0 +1,18 @@
+//! The `abtf` command-line tool as a library: each command is a module with an options struct and a
+//! function, so tests and later tools (the rig simulator, `cargo xtask demo`) call the same code the
+//! binary does. `main.rs` only parses arguments and dispatches.
+
+pub mod args;
+pub mod assemble;
+pub mod contact_sheet;
+pub mod error;
+pub mod font;
+pub mod inspect;
+pub mod manifest;
+pub mod output;
+pub mod progress;
+pub mod render;
+pub mod synthesize;
+pub mod validate;
+
+pub use error::{CliError, Result};

@@ -1,0 +1,181 @@
+//! `abtf render`: a preview picture through the CPU reference ([`abtf::Material::evaluate`]).
+//!
+//! - **Plane**: the sample fills the picture (u left → right, v bottom → top; picture row 0 is the top),
+//!   lit and seen from fixed (θ, φ) directions in the sample's tangent frame.
+//! - **Sphere**: an orthographic view of a unit sphere on a dark background. Camera frame: x right, y up,
+//!   z toward the viewer; the light is a camera-space direction (θ from the view axis, φ
+//!   counter-clockwise from +x). The material is mapped by longitude/latitude, tiled so that one tile
+//!   keeps the sample's aspect at the equator.
+
+use crate::args::AnglePair;
+use crate::error::{CliError, Context, Result};
+use crate::output::{save_png, srgb8, PngEffort};
+use crate::progress::Progress;
+use abtf::{Interpolation, Material};
+use image::RgbImage;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+/// Which object is rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    Plane,
+    Sphere,
+}
+
+/// What `abtf render` was asked to do.
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    pub input: PathBuf,
+    pub out: PathBuf,
+    pub light: AnglePair,
+    /// Plane only: the view direction in tangent space (default straight down the normal).
+    pub view: AnglePair,
+    pub shape: Shape,
+    /// Picture width in pixels (the plane's height follows the sample's aspect; the sphere is square).
+    pub size: u32,
+    pub mode: Interpolation,
+    /// Multiplies linear values before sRGB encoding.
+    pub exposure: f32,
+    pub quiet: bool,
+}
+
+/// Largest picture side accepted, pixels.
+pub const MAX_SIZE: u32 = 8192;
+/// Tiles of the material around the sphere's equator.
+pub const SPHERE_TILES_AROUND: f64 = 4.0;
+/// Sub-pixel samples per axis on the sphere (smooth silhouette).
+const SPHERE_SUPERSAMPLE: u32 = 2;
+/// Linear background behind the sphere.
+const BACKGROUND: [f32; 3] = [0.008, 0.009, 0.011];
+
+/// Renders and writes the picture; returns its size.
+pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
+    if opts.size == 0 || opts.size > MAX_SIZE {
+        return Err(CliError::msg(format!(
+            "--size {} is outside 1..={MAX_SIZE} pixels",
+            opts.size
+        )));
+    }
+    if !(opts.exposure.is_finite() && opts.exposure >= 0.0) {
+        return Err(CliError::msg(format!(
+            "--exposure {} must be a finite number ≥ 0",
+            opts.exposure
+        )));
+    }
+    let material = Material::open(&opts.input)
+        .with_context(|| format!("cannot open {}", opts.input.display()))?;
+    let img = match opts.shape {
+        Shape::Plane => render_plane(&material, opts)?,
+        Shape::Sphere => render_sphere(&material, opts)?,
+    };
+    save_png(&img, &opts.out, PngEffort::Small)?;
+    Ok(img.dimensions())
+}
+
+fn to_f32(v: [f64; 3]) -> [f32; 3] {
+    v.map(|c| c as f32)
+}
+
+/// Fills a `w × h` picture row by row in parallel; `pixel(col, row)` returns linear RGB.
+fn shade<F>(w: u32, h: u32, exposure: f32, quiet: bool, pixel: F) -> Result<RgbImage>
+where
+    F: Fn(u32, u32) -> Result<[f32; 3]> + Sync,
+{
+    let progress = Progress::new(h as u64, "rows", quiet);
+    let rows: Vec<Result<Vec<u8>>> = (0..h)
+        .into_par_iter()
+        .map(|row| {
+            let mut out = Vec::with_capacity(w as usize * 3);
+            for col in 0..w {
+                let rgb = pixel(col, row)?;
+                out.extend(rgb.map(|c| srgb8(c, exposure)));
+            }
+            progress.inc(1);
+            Ok(out)
+        })
+        .collect();
+    let mut buf = Vec::with_capacity(w as usize * h as usize * 3);
+    for r in rows {
+        buf.extend(r?);
+    }
+    progress.finish();
+    Ok(RgbImage::from_raw(w, h, buf).expect("buffer sized to the picture"))
+}
+
+fn render_plane(m: &Material, opts: &RenderOptions) -> Result<RgbImage> {
+    let w = opts.size;
+    let h = ((opts.size as f64 * m.height() as f64 / m.width() as f64).round() as u32).max(1);
+    let light = to_f32(opts.light.direction());
+    let view = to_f32(opts.view.direction());
+    shade(w, h, opts.exposure, opts.quiet, |col, row| {
+        let u = (col as f32 + 0.5) / w as f32;
+        let v = 1.0 - (row as f32 + 0.5) / h as f32;
+        m.evaluate(u, v, light, view, opts.mode)
+            .context("evaluating the material")
+    })
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn render_sphere(m: &Material, opts: &RenderOptions) -> Result<RgbImage> {
+    let n = opts.size;
+    let light = opts.light.direction();
+    // One tile spans 2π / tiles of longitude and must keep the sample's aspect at the equator.
+    let tiles_u = SPHERE_TILES_AROUND;
+    let tiles_v = tiles_u / 2.0 * m.width() as f64 / m.height() as f64;
+    let ss = SPHERE_SUPERSAMPLE;
+    shade(n, n, opts.exposure, opts.quiet, |col, row| {
+        let mut acc = [0.0f32; 3];
+        for sy in 0..ss {
+            for sx in 0..ss {
+                let fx = (col as f64 + (sx as f64 + 0.5) / ss as f64) / n as f64;
+                let fy = (row as f64 + (sy as f64 + 0.5) / ss as f64) / n as f64;
+                let (x, y) = (2.0 * fx - 1.0, 1.0 - 2.0 * fy);
+                let r2 = x * x + y * y;
+                let rgb = if r2 >= 1.0 {
+                    BACKGROUND
+                } else {
+                    let z = (1.0 - r2).sqrt();
+                    let normal = [x, y, z];
+                    let lon = x.atan2(z);
+                    let lat = y.clamp(-1.0, 1.0).asin();
+                    let u = (tiles_u * (lon / (2.0 * PI) + 0.5)) as f32;
+                    let v = (tiles_v * (lat / PI + 0.5)) as f32;
+                    // ∂p/∂lon normalised; at the poles lon is undefined, any horizontal tangent will do.
+                    let tangent = if x.abs() + z.abs() > 1e-9 {
+                        [lon.cos(), 0.0, -lon.sin()]
+                    } else {
+                        [1.0, 0.0, 0.0]
+                    };
+                    let bitangent = cross(normal, tangent);
+                    let to_tangent =
+                        |d: [f64; 3]| to_f32([dot(d, tangent), dot(d, bitangent), dot(d, normal)]);
+                    m.evaluate(
+                        u,
+                        v,
+                        to_tangent(light),
+                        to_tangent([0.0, 0.0, 1.0]),
+                        opts.mode,
+                    )
+                    .context("evaluating the material")?
+                };
+                for c in 0..3 {
+                    acc[c] += rgb[c];
+                }
+            }
+        }
+        Ok(acc.map(|c| c / (ss * ss) as f32))
+    })
+}

@@ -1,0 +1,591 @@
+//! `abtf synthesize`: a synthetic, physically plausible anisotropic sample rendered for every light of a
+//! rig-like grid, written as frames + a FRAMES.csv manifest — test data until the rig simulator exists,
+//! and the sample model it will reuse ([`SampleModel`]).
+//!
+//! The sample is a 2 × 2 board of patches separated by dark grout (u right, v up, seen from above):
+//!
+//! | top-left: brushed aluminium, four tiles brushed at 0°, 45°, 90°, 135° (anisotropic Ward) | top-right: plain-weave fabric, red warp along v and gold weft along u, fibre sheen (Kajiya–Kay) |
+//! |---|---|
+//! | bottom-left: printed paper, a checker strip, "abtf" in ink, a halftone ramp, paper bump | bottom-right: deep-blue paint under a clear coat, with metallic flakes that glint for specific lights |
+//!
+//! Values are reflectance factors with the cosine included: π · BRDF(l, v) · cos θ, i.e. the radiance
+//! ratio relative to a perfect white diffuser lit along the normal (so white paper lit from above is
+//! ≈ 0.8, and every value of this model stays ≲ 1 apart from a few specular peaks, clipped on output).
+//! Everything is deterministic (fixed seed).
+
+use crate::error::{CliError, Context, Result};
+use crate::font;
+use crate::output::{save_png, temp_path, PngEffort};
+use crate::progress::Progress;
+use abtf::AngleGrid;
+use image::{ImageBuffer, Rgb};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// The fixed seed of every random choice in the sample.
+pub const SEED: u32 = 0xABF0_2024;
+
+type Vec3 = [f64; 3];
+
+fn dot(a: Vec3, b: Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn normalize(v: Vec3) -> Vec3 {
+    let l = dot(v, v).sqrt();
+    if l > 0.0 {
+        v.map(|c| c / l)
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+fn scale(v: Vec3, s: f64) -> Vec3 {
+    v.map(|c| c * s)
+}
+
+/// A 32-bit integer hash (lowbias32 by Chris Wellons), mixed with a seed.
+fn hash(a: u32, b: u32, seed: u32) -> u32 {
+    let mut x = a
+        .wrapping_mul(0x9E37_79B1)
+        .wrapping_add(b.wrapping_mul(0x85EB_CA77))
+        .wrapping_add(seed.wrapping_mul(0xC2B2_AE3D));
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7FEB_352D);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846C_A68B);
+    x ^= x >> 16;
+    x
+}
+
+/// A uniform number in [0, 1) from a lattice point.
+fn rand01(a: i64, b: i64, seed: u32) -> f64 {
+    hash(a as u32, b as u32, seed) as f64 / 4_294_967_296.0
+}
+
+/// Smooth value noise in [0, 1] at (x, y) in lattice units.
+fn value_noise(x: f64, y: f64, seed: u32) -> f64 {
+    let (xi, yi) = (x.floor(), y.floor());
+    let (fx, fy) = (x - xi, y - yi);
+    let (sx, sy) = (fx * fx * (3.0 - 2.0 * fx), fy * fy * (3.0 - 2.0 * fy));
+    let (xi, yi) = (xi as i64, yi as i64);
+    let a = rand01(xi, yi, seed);
+    let b = rand01(xi + 1, yi, seed);
+    let c = rand01(xi, yi + 1, seed);
+    let d = rand01(xi + 1, yi + 1, seed);
+    let bottom = a + (b - a) * sx;
+    let top = c + (d - c) * sx;
+    bottom + (top - bottom) * sy
+}
+
+/// Fractal noise: four octaves of value noise, in [0, 1].
+fn fbm(x: f64, y: f64, seed: u32) -> f64 {
+    let (mut sum, mut amp, mut f, mut norm) = (0.0, 0.5, 1.0, 0.0);
+    for o in 0..4 {
+        sum += amp * value_noise(x * f, y * f, seed.wrapping_add(o));
+        norm += amp;
+        amp *= 0.5;
+        f *= 2.0;
+    }
+    sum / norm
+}
+
+/// A unit normal tilted from +z by `tilt` radians toward azimuth `azimuth` radians.
+fn tilted(tilt: f64, azimuth: f64) -> Vec3 {
+    [
+        tilt.sin() * azimuth.cos(),
+        tilt.sin() * azimuth.sin(),
+        tilt.cos(),
+    ]
+}
+
+/// Ward's anisotropic specular BRDF (normalised form), with roughness `ax` along `tx` and `ay` along
+/// `ty` (both in the surface plane of `n`).
+fn ward(l: Vec3, v: Vec3, n: Vec3, tx: Vec3, ty: Vec3, ax: f64, ay: f64) -> f64 {
+    let (nl, nv) = (dot(n, l), dot(n, v));
+    if nl <= 0.0 || nv <= 0.0 {
+        return 0.0;
+    }
+    let h = normalize([l[0] + v[0], l[1] + v[1], l[2] + v[2]]);
+    let nh = dot(n, h);
+    if nh <= 0.0 {
+        return 0.0;
+    }
+    let (hx, hy) = (dot(h, tx) / ax, dot(h, ty) / ay);
+    let e = -(hx * hx + hy * hy) / (nh * nh);
+    e.exp() / (4.0 * PI * ax * ay * (nl * nv).sqrt())
+}
+
+/// What one texel of the sample is made of (precomputed once; evaluated per light).
+#[derive(Clone, Copy, Debug)]
+enum Surface {
+    /// Rough dark filler between patches.
+    Grout { albedo: f64 },
+    /// Brushed metal: brush direction angle (radians from +u), specular colour, roughness along and
+    /// across the brush.
+    Brushed {
+        brush: f64,
+        spec: Vec3,
+        along: f64,
+        across: f64,
+        diffuse: f64,
+    },
+    /// A woven thread on top at this texel: its direction angle, colour, tilted normal and tangent.
+    Thread {
+        color: Vec3,
+        normal: Vec3,
+        tangent: Vec3,
+        occlusion: f64,
+    },
+    /// Paper or ink: diffuse colour, a bumped normal, and a gloss strength (ink is slightly glossy).
+    Print {
+        albedo: Vec3,
+        normal: Vec3,
+        gloss: f64,
+    },
+    /// Clear-coated paint, optionally with a metallic flake (its normal and colour).
+    Paint {
+        base: Vec3,
+        flake: Option<(Vec3, Vec3)>,
+    },
+}
+
+/// The synthetic sample: `size × size` texels, rows bottom first (texel (x, y) at u = (x + 0.5) / size,
+/// v = (y + 0.5) / size), each with its own surface.
+pub struct SampleModel {
+    size: u32,
+    texels: Vec<Surface>,
+}
+
+/// Width of the grout lines, in sample units (the sample is 1 × 1).
+const GROUT: f64 = 0.014;
+/// Weave pitch: thread spacing in sample units.
+const WEAVE_PITCH: f64 = 1.0 / 40.0;
+/// Flake cell size in sample units.
+const FLAKE_CELL: f64 = 1.0 / 72.0;
+/// Angular width of a flake's glint, radians.
+const FLAKE_SIGMA: f64 = 0.10;
+
+impl SampleModel {
+    /// Builds the sample at `size × size` texels.
+    pub fn new(size: u32) -> SampleModel {
+        let texels = (0..size * size)
+            .into_par_iter()
+            .map(|i| {
+                let (x, y) = (i % size, i / size);
+                let s = (x as f64 + 0.5) / size as f64;
+                let t = (y as f64 + 0.5) / size as f64;
+                surface_at(s, t)
+            })
+            .collect();
+        SampleModel { size, texels }
+    }
+
+    pub fn size(&self) -> u32 {
+        self.size
+    }
+
+    /// π · BRDF · cos θ at texel (x, y) (row 0 at the bottom) for unit tangent-space light `l` and view
+    /// `v` directions: linear RGB reflectance factors, cosine included; 0 for a light below the horizon.
+    pub fn reflectance(&self, x: u32, y: u32, l: Vec3, v: Vec3) -> Vec3 {
+        if l[2] <= 0.0 || v[2] <= 0.0 {
+            return [0.0; 3];
+        }
+        let surf = self.texels[(y * self.size + x) as usize];
+        let up = [0.0, 0.0, 1.0];
+        let f: Vec3 = match surf {
+            Surface::Grout { albedo } => [albedo / PI * l[2]; 3],
+            Surface::Brushed {
+                brush,
+                spec,
+                along,
+                across,
+                diffuse,
+            } => {
+                let tx = [brush.cos(), brush.sin(), 0.0];
+                let ty = [-brush.sin(), brush.cos(), 0.0];
+                let s = ward(l, v, up, tx, ty, along, across) * l[2];
+                let d = diffuse / PI * l[2];
+                spec.map(|c| c * s + d)
+            }
+            Surface::Thread {
+                color,
+                normal,
+                tangent,
+                occlusion,
+            } => {
+                let nl = dot(normal, l).max(0.0);
+                let (tl, tv) = (dot(tangent, l), dot(tangent, v));
+                // Kajiya–Kay: fibres reflect into a cone around the thread direction.
+                let kk = ((1.0 - tl * tl).max(0.0).sqrt() * (1.0 - tv * tv).max(0.0).sqrt()
+                    - tl * tv)
+                    .max(0.0);
+                let sheen = 0.22 * kk.powi(24) * nl;
+                let d = nl * occlusion / PI;
+                color.map(|c| c * d + sheen * (0.35 + 0.65 * c))
+            }
+            Surface::Print {
+                albedo,
+                normal,
+                gloss,
+            } => {
+                let nl = dot(normal, l).max(0.0);
+                let tx = normalize([normal[2], 0.0, -normal[0]]);
+                let ty = [
+                    normal[1] * tx[2] - normal[2] * tx[1],
+                    normal[2] * tx[0] - normal[0] * tx[2],
+                    normal[0] * tx[1] - normal[1] * tx[0],
+                ];
+                let s = gloss * ward(l, v, normal, tx, ty, 0.16, 0.16) * nl;
+                albedo.map(|c| c / PI * nl + s)
+            }
+            Surface::Paint { base, flake } => {
+                let coat = 0.007 * ward(l, v, up, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 0.07, 0.07);
+                let diffuse = base.map(|c| c / PI);
+                let glint = match flake {
+                    Some((n, color)) => {
+                        let h = normalize([l[0] + v[0], l[1] + v[1], l[2] + v[2]]);
+                        let a = dot(h, n).clamp(-1.0, 1.0).acos();
+                        let g = 0.30 * (-(a / FLAKE_SIGMA).powi(2)).exp();
+                        color.map(|c| c * g)
+                    }
+                    None => [0.0; 3],
+                };
+                [0, 1, 2].map(|c| (diffuse[c] + coat) * l[2] + glint[c] * l[2].sqrt())
+            }
+        };
+        f.map(|c| c * PI)
+    }
+
+    /// The whole frame for one light, seen from straight above: linear RGB, rows bottom first.
+    pub fn frame(&self, light: Vec3) -> Vec<Vec3> {
+        let v = [0.0, 0.0, 1.0];
+        (0..self.size * self.size)
+            .into_par_iter()
+            .map(|i| self.reflectance(i % self.size, i / self.size, light, v))
+            .collect()
+    }
+}
+
+/// The surface at sample coordinates (s, t) ∈ [0, 1)², t up.
+fn surface_at(s: f64, t: f64) -> Surface {
+    let grout =
+        |a: f64| (a - 0.5).abs() < GROUT / 2.0 || !(GROUT / 2.0..=1.0 - GROUT / 2.0).contains(&a);
+    if grout(s) || grout(t) {
+        let n = value_noise(s * 180.0, t * 180.0, SEED ^ 7);
+        return Surface::Grout {
+            albedo: 0.03 + 0.03 * n,
+        };
+    }
+    let (left, top) = (s < 0.5, t >= 0.5);
+    match (left, top) {
+        (true, true) => brushed(s, t),
+        (false, true) => woven(s, t),
+        (true, false) => printed(s, t),
+        (false, false) => paint(s, t),
+    }
+}
+
+fn brushed(s: f64, t: f64) -> Surface {
+    // Four tiles inside the quadrant, separated by thin grout.
+    let (ls, lt) = ((s * 4.0).fract(), ((t - 0.5) * 4.0).fract());
+    if !(0.03..=0.97).contains(&ls) || !(0.03..=0.97).contains(&lt) {
+        return Surface::Grout { albedo: 0.04 };
+    }
+    let tile = (s * 4.0) as u32 + 2 * (((t - 0.5) * 4.0) as u32).min(1);
+    let brush = [0.0f64, 45.0, 90.0, 135.0][tile as usize % 4].to_radians();
+    // Coordinate across the brush: streaks are constant along it.
+    let across_coord = -s * brush.sin() + t * brush.cos();
+    let along_coord = s * brush.cos() + t * brush.sin();
+    let streak = value_noise(across_coord * 900.0, along_coord * 6.0, SEED ^ 11);
+    let fine = value_noise(across_coord * 2600.0, along_coord * 14.0, SEED ^ 12);
+    let k = 0.13 * (0.6 + 0.5 * streak + 0.2 * fine);
+    Surface::Brushed {
+        brush,
+        spec: [0.91 * k, 0.92 * k, 0.94 * k],
+        along: 0.10 + 0.03 * fine,
+        across: 0.38 + 0.08 * streak,
+        diffuse: 0.035 + 0.02 * streak,
+    }
+}
+
+fn woven(s: f64, t: f64) -> Surface {
+    let (gu, gv) = (s / WEAVE_PITCH, t / WEAVE_PITCH);
+    let (i, j) = (gu.floor() as i64, gv.floor() as i64);
+    let (fu, fv) = (gu - gu.floor(), gv - gv.floor());
+    // Plain weave: the warp (along v, column i) is on top where i + j is even.
+    let warp_on_top = (i + j).rem_euclid(2) == 0;
+    let slub = value_noise(s * 60.0, t * 60.0, SEED ^ 21);
+    let (across, along, thread_angle, color) = if warp_on_top {
+        let shade = 0.85 + 0.3 * rand01(i, 0, SEED ^ 22);
+        (fu, fv, PI / 2.0, [0.50 * shade, 0.06 * shade, 0.07 * shade])
+    } else {
+        let shade = 0.85 + 0.3 * rand01(0, j, SEED ^ 23);
+        (fv, fu, 0.0, [0.62 * shade, 0.43 * shade, 0.10 * shade])
+    };
+    let color = color.map(|c| c * (0.9 + 0.2 * slub));
+    // Across the thread its round cross-section tilts the normal by up to ±60°; along it, the thread
+    // rises out of one crossing and dips into the next.
+    let c = 2.0 * across - 1.0;
+    let a = 2.0 * along - 1.0;
+    let tilt_across = c * 60f64.to_radians();
+    let tilt_along = a * 22f64.to_radians();
+    let (dir, perp) = (
+        [thread_angle.cos(), thread_angle.sin(), 0.0],
+        [-thread_angle.sin(), thread_angle.cos(), 0.0],
+    );
+    let normal = normalize([
+        perp[0] * tilt_across.sin() + dir[0] * tilt_along.sin(),
+        perp[1] * tilt_across.sin() + dir[1] * tilt_along.sin(),
+        tilt_across.cos() * tilt_along.cos(),
+    ]);
+    let tangent = normalize([
+        dir[0] * tilt_along.cos(),
+        dir[1] * tilt_along.cos(),
+        -tilt_along.sin(),
+    ]);
+    // Fibres twist along the thread: faint diagonal stripes of darker fibre.
+    let twist = 0.85 + 0.15 * ((across * 2.0 + along * 3.0) * PI * 2.0).sin();
+    Surface::Thread {
+        color: color.map(|c| c * twist),
+        normal,
+        tangent,
+        occlusion: 1.0 - 0.6 * c * c * c * c,
+    }
+}
+
+fn printed(s: f64, t: f64) -> Surface {
+    let (ps, pt) = (s / 0.5, t / 0.5); // quadrant coordinates in [0, 1)
+    let fibre = fbm(s * 90.0, t * 90.0, SEED ^ 31);
+    let paper = [0.80, 0.77, 0.70].map(|c| c * (0.92 + 0.12 * fibre));
+    let blue = [0.04, 0.16, 0.45];
+    let red = [0.62, 0.07, 0.05];
+    let black = [0.03, 0.03, 0.035];
+
+    let mut ink: Option<Vec3> = None;
+    // A checker strip near the top.
+    if (0.80..0.92).contains(&pt) && (0.06..0.94).contains(&ps) {
+        let k = ((ps - 0.06) / 0.11).floor() as i64 + ((pt - 0.80) / 0.06).floor() as i64;
+        if k.rem_euclid(2) == 0 {
+            ink = Some(black);
+        }
+    }
+    // "abtf" in the middle, in the bitmap font (font y grows downward).
+    let text = "abtf";
+    let px = 0.84 / font::text_width(text, 1) as f64;
+    let (tx0, ty_top) = (0.08, 0.72);
+    if ps >= tx0 && pt <= ty_top {
+        let fx = ((ps - tx0) / px).floor() as i64;
+        let fy = ((ty_top - pt) / px).floor() as i64;
+        let ch = fx / font::ADVANCE as i64;
+        let gx = fx % font::ADVANCE as i64;
+        if let Some(c) = text.chars().nth(ch as usize) {
+            if fy < font::GLYPH_H as i64 && font::ink(c, gx as u32, fy as u32) {
+                ink = Some(if ch % 2 == 0 { blue } else { red });
+            }
+        }
+    }
+    // A halftone ramp along the bottom: dots growing from left to right.
+    if (0.06..0.28).contains(&pt) && (0.06..0.94).contains(&ps) {
+        let cell = 0.035;
+        let (cx, cy) = ((ps / cell).fract() - 0.5, (pt / cell).fract() - 0.5);
+        let radius = 0.08 + 0.42 * (ps - 0.06) / 0.88;
+        if cx * cx + cy * cy < radius * radius {
+            ink = Some(if pt < 0.17 { red } else { blue });
+        }
+    }
+    // Paper bump: the gradient of a noise field tilts the normal by a few degrees.
+    let e = 1e-3;
+    let h = |a: f64, b: f64| fbm(a * 70.0, b * 70.0, SEED ^ 32);
+    let (dx, dy) = (
+        (h(s + e, t) - h(s - e, t)) / (2.0 * e),
+        (h(s, t + e) - h(s, t - e)) / (2.0 * e),
+    );
+    let bump = 0.0022;
+    let normal = normalize([-dx * bump, -dy * bump, 1.0]);
+    match ink {
+        Some(c) => Surface::Print {
+            albedo: c.map(|v| v * (0.95 + 0.1 * fibre)),
+            normal,
+            gloss: 0.05,
+        },
+        None => Surface::Print {
+            albedo: paper,
+            normal,
+            gloss: 0.0,
+        },
+    }
+}
+
+fn paint(s: f64, t: f64) -> Surface {
+    let mottle = fbm(s * 12.0, t * 12.0, SEED ^ 41);
+    let base = [0.015, 0.045, 0.16].map(|c| c * (0.85 + 0.3 * mottle));
+    let (gx, gy) = (s / FLAKE_CELL, t / FLAKE_CELL);
+    let (ci, cj) = (gx.floor() as i64, gy.floor() as i64);
+    let mut flake = None;
+    // A flake's centre may sit in a neighbouring cell: look at the 3 × 3 block, keep the nearest hit.
+    let mut best = f64::MAX;
+    for dj in -1..=1 {
+        for di in -1..=1 {
+            let (i, j) = (ci + di, cj + dj);
+            if rand01(i, j, SEED ^ 42) > 0.6 {
+                continue;
+            }
+            let cx = i as f64 + rand01(i, j, SEED ^ 43);
+            let cy = j as f64 + rand01(i, j, SEED ^ 44);
+            let r = 0.22 + 0.18 * rand01(i, j, SEED ^ 45);
+            let d2 = (gx - cx).powi(2) + (gy - cy).powi(2);
+            if d2 < r * r && d2 < best {
+                best = d2;
+                let tilt = rand01(i, j, SEED ^ 46).sqrt() * 40f64.to_radians();
+                let az = rand01(i, j, SEED ^ 47) * 2.0 * PI;
+                let hue = rand01(i, j, SEED ^ 48);
+                let color = if hue < 0.6 {
+                    [1.0, 0.96, 0.86]
+                } else if hue < 0.85 {
+                    [0.70, 0.85, 1.0]
+                } else {
+                    [1.0, 0.75, 0.55]
+                };
+                flake = Some((tilted(tilt, az), color));
+            }
+        }
+    }
+    Surface::Paint {
+        base: if flake.is_some() {
+            scale(base, 0.5)
+        } else {
+            base
+        },
+        flake,
+    }
+}
+
+/// Output bit depth of the frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameFormat {
+    /// 8-bit sRGB-encoded PNG (assemble with `--color srgb`, the default).
+    Png8,
+    /// 16-bit linear PNG.
+    Png16,
+}
+
+/// What `abtf synthesize` was asked to do.
+#[derive(Clone, Debug)]
+pub struct SynthesizeOptions {
+    pub out: PathBuf,
+    pub size: u32,
+    pub thetas: u32,
+    pub phis: u32,
+    pub format: FrameFormat,
+    pub quiet: bool,
+}
+
+/// Largest frame side accepted, pixels.
+pub const MAX_SIZE: u32 = 8192;
+
+/// The frame's file name for (θ, φ), relative to the output folder.
+pub fn frame_name(theta: f32, phi: f32) -> String {
+    format!("frames/t{theta:06.3}_p{phi:07.3}.png")
+}
+
+/// Writes DIR/frames/*.png and DIR/frames.csv; returns the manifest's path.
+pub fn synthesize(opts: &SynthesizeOptions) -> Result<PathBuf> {
+    if opts.size == 0 || opts.size > MAX_SIZE {
+        return Err(CliError::msg(format!(
+            "--size {} is outside 1..={MAX_SIZE} pixels",
+            opts.size
+        )));
+    }
+    let grid = AngleGrid::uniform(opts.thetas, opts.phis)
+        .context("--thetas and --phis must both be at least 1")?;
+    let frames_dir = opts.out.join("frames");
+    std::fs::create_dir_all(&frames_dir)
+        .with_context(|| format!("cannot create {}", frames_dir.display()))?;
+    let model = SampleModel::new(opts.size);
+    let progress = Progress::new(grid.grid_layer_count() as u64, "frames", opts.quiet);
+    let mut csv = String::from("path,theta_deg,phi_deg\n");
+    for layer in 0..grid.grid_layer_count() {
+        let (theta, phi) = grid.angles_of(layer).expect("a grid layer");
+        let name = frame_name(theta, phi);
+        let (t, p) = ((theta as f64).to_radians(), (phi as f64).to_radians());
+        let light = [t.sin() * p.cos(), t.sin() * p.sin(), t.cos()];
+        let frame = model.frame(light);
+        write_frame(&frame, opts.size, opts.format, &opts.out.join(&name))?;
+        csv.push_str(&format!("{name},{theta},{phi}\n"));
+        progress.inc(1);
+    }
+    progress.finish();
+    let manifest = opts.out.join("frames.csv");
+    write_text(&manifest, &csv)?;
+    Ok(manifest)
+}
+
+/// Writes one frame (linear RGB, rows bottom first) as a PNG (rows top first).
+fn write_frame(frame: &[Vec3], size: u32, format: FrameFormat, path: &Path) -> Result<()> {
+    let top_first = (0..size).rev().flat_map(|y| {
+        let row = &frame[(y * size) as usize..((y + 1) * size) as usize];
+        row.iter().flat_map(|p| p.iter().copied())
+    });
+    match format {
+        FrameFormat::Png16 => {
+            let data: Vec<u16> = top_first
+                .map(|c| (c.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16)
+                .collect();
+            let img: ImageBuffer<Rgb<u16>, Vec<u16>> =
+                ImageBuffer::from_raw(size, size, data).expect("sized buffer");
+            save_png(&img, path, PngEffort::Fast)
+        }
+        FrameFormat::Png8 => {
+            let data: Vec<u8> = top_first
+                .map(|c| crate::output::srgb8(c as f32, 1.0))
+                .collect();
+            let img: ImageBuffer<Rgb<u8>, Vec<u8>> =
+                ImageBuffer::from_raw(size, size, data).expect("sized buffer");
+            save_png(&img, path, PngEffort::Fast)
+        }
+    }
+}
+
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    let tmp = temp_path(path);
+    std::fs::write(&tmp, text)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .with_context(|| format!("cannot write {}", path.display()))
+        .inspect_err(|_| {
+            let _ = std::fs::remove_file(&tmp);
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sample_is_dark_below_the_horizon_and_bounded_above() {
+        let m = SampleModel::new(48);
+        let v = [0.0, 0.0, 1.0];
+        for y in 0..48 {
+            for x in 0..48 {
+                assert_eq!(m.reflectance(x, y, [1.0, 0.0, -0.1], v), [0.0; 3]);
+                let r = m.reflectance(x, y, tilted(0.6, 1.0), v);
+                assert!(
+                    r.iter().all(|c| c.is_finite() && *c >= 0.0 && *c < 4.0),
+                    "{r:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn brushed_metal_is_brighter_with_the_light_across_the_brush() {
+        // Tile 0 (brush along u) sits near u = 0.12, v = 0.62.
+        let m = SampleModel::new(256);
+        let (x, y) = (31, 159);
+        let v = [0.0, 0.0, 1.0];
+        let along = m.reflectance(x, y, tilted(30f64.to_radians(), 0.0), v);
+        let across = m.reflectance(x, y, tilted(30f64.to_radians(), PI / 2.0), v);
+        assert!(across[0] > 3.0 * along[0], "{across:?} vs {along:?}");
+    }
+}
