@@ -199,7 +199,11 @@ impl AngleGrid {
                     Some(r) => {
                         let (p0, p1, w) = self.phi_bracket(a.phi_deg);
                         // Ties go to the lower index (p1 < p0 only across the seam).
-                        let p = if w > 0.5 || (w == 0.5 && p1 < p0) { p1 } else { p0 };
+                        let p = if w > 0.5 || (w == 0.5 && p1 < p0) {
+                            p1
+                        } else {
+                            p0
+                        };
                         let weight = if r == last { fade(t, t_last) } else { 1.0 };
                         taps.push(self.layer(r as u32, p), weight);
                     }

@@ -73,12 +73,22 @@ fn example_file() -> Vec<u8> {
 #[test]
 fn the_worked_example_opens_and_gives_the_documented_taps() {
     let m = MaterialFile::from_bytes(example_file(), Limits::default()).unwrap();
-    assert_eq!((m.width(), m.height(), m.layer_count(), m.mip_count()), (2, 2, 5, 1));
+    assert_eq!(
+        (m.width(), m.height(), m.layer_count(), m.mip_count()),
+        (2, 2, 5, 1)
+    );
     assert_eq!(m.texel_format(), TexelFormat::Rgba8Srgb);
     assert_eq!(m.grid().theta_deg(), &[0.0, 45.0]);
     assert_eq!(m.grid().phi_deg(), &[0.0, 180.0]);
-    assert_eq!(m.metadata().size_mm, [100.0, 100.0], "defaults apply without META");
-    assert_eq!(m.read_layer_vec(4, 0).unwrap(), [188, 188, 188, 255].repeat(4));
+    assert_eq!(
+        m.metadata().size_mm,
+        [100.0, 100.0],
+        "defaults apply without META"
+    );
+    assert_eq!(
+        m.read_layer_vec(4, 0).unwrap(),
+        [188, 188, 188, 255].repeat(4)
+    );
 
     // θ = 22.5°, φ = 90°.
     let t = 22.5f32.to_radians();

@@ -79,17 +79,23 @@ pub fn run(root: &Path) -> Result<(), String> {
     // The example a user copies from must build warning-free and run on a real file too.
     let example = dir.join("abtf_info");
     let mut cc = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
-    cc.args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-fsanitize=address,undefined"])
-        .arg("-I")
-        .arg(root.join("native/include"))
-        .arg(root.join("examples/c/abtf_info.c"))
-        .arg("-o")
-        .arg(&example)
-        .arg("-L")
-        .arg(&lib_dir)
-        .arg("-labtf")
-        .arg(format!("-Wl,-rpath,{}", lib_dir.display()))
-        .arg("-lm");
+    cc.args([
+        "-std=c11",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-fsanitize=address,undefined",
+    ])
+    .arg("-I")
+    .arg(root.join("native/include"))
+    .arg(root.join("examples/c/abtf_info.c"))
+    .arg("-o")
+    .arg(&example)
+    .arg("-L")
+    .arg(&lib_dir)
+    .arg("-labtf")
+    .arg(format!("-Wl,-rpath,{}", lib_dir.display()))
+    .arg("-lm");
     run_command(&mut cc, "compiling examples/c/abtf_info.c")?;
     run_command(
         Command::new(&example).arg(&fixtures[0]),
