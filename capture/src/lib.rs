@@ -3,6 +3,7 @@
 //! binary does. `main.rs` only parses arguments and dispatches.
 
 pub mod args;
+pub mod camera;
 pub mod assemble;
 pub mod contact_sheet;
 pub mod error;

@@ -26,7 +26,8 @@ use std::path::{Path, PathBuf};
 /// The fixed seed of every random choice in the sample.
 pub const SEED: u32 = 0xABF0_2024;
 
-type Vec3 = [f64; 3];
+/// A 3-vector (direction or linear RGB).
+pub type Vec3 = [f64; 3];
 
 fn dot(a: Vec3, b: Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -46,7 +47,7 @@ fn scale(v: Vec3, s: f64) -> Vec3 {
 }
 
 /// A 32-bit integer hash (lowbias32 by Chris Wellons), mixed with a seed.
-fn hash(a: u32, b: u32, seed: u32) -> u32 {
+pub(crate) fn hash(a: u32, b: u32, seed: u32) -> u32 {
     let mut x = a
         .wrapping_mul(0x9E37_79B1)
         .wrapping_add(b.wrapping_mul(0x85EB_CA77))

@@ -1,0 +1,403 @@
+//! The compute pipeline of `shaders/lookup_cs.hlsl`: its bindings, the item and result layouts (mirrors
+//! of the HLSL structs), and one dispatch over a batch of items.
+
+use crate::context::Gpu;
+use crate::resources::{HostBuffer, LayerImage, LayerSampler};
+use crate::Result;
+use abtf::MaterialFile;
+use ash::vk;
+use std::time::Duration;
+
+/// One query: `Item` in lookup_cs.hlsl (64 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Item {
+    /// Tangent-space light, xyz (w unused).
+    pub light: [f32; 4],
+    /// Tangent-space view, xyz (w unused).
+    pub view: [f32; 4],
+    /// u, v, fall-off strength, fall-off exponent.
+    pub uv_falloff: [f32; 4],
+    /// x: interpolation mode (0 nearest, 1 bilinear).
+    pub mode: [u32; 4],
+}
+
+/// One answer: `Result` in lookup_cs.hlsl (80 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuResult {
+    pub layer: [u32; 4],
+    pub weight: [f32; 4],
+    /// Evaluated linear RGB from one array (w is 0).
+    pub rgb: [f32; 4],
+    /// The same from the four-array variant.
+    pub rgb_split: [f32; 4],
+    /// x: tap count; y: 1 when `AbtfEvaluate` agreed bit for bit with the pieces.
+    pub count: [u32; 4],
+}
+
+/// `AbtfGrid` in abtf.hlsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfGrid {
+    pub theta_count: u32,
+    pub phi_count: u32,
+    pub pole_layer: u32,
+    pub layers_per_array: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+struct Params {
+    grid: AbtfGrid,
+    split_grid: AbtfGrid,
+    item_count: u32,
+    lod: f32,
+    pad: [u32; 2],
+}
+
+fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
+    // SAFETY: T is a plain #[repr(C)] struct of u32/f32 with no padding (checked by the layout
+    // assertions below); reading its bytes is fine.
+    unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
+}
+
+const _: () = {
+    assert!(std::mem::size_of::<Item>() == 64);
+    assert!(std::mem::size_of::<GpuResult>() == 80);
+    assert!(std::mem::size_of::<Params>() == 48);
+};
+
+/// A material on the GPU: its layers, the sampler, the angle lists and both grids.
+pub struct GpuMaterial<'g> {
+    pub image: LayerImage<'g>,
+    pub sampler: LayerSampler<'g>,
+    theta: HostBuffer<'g>,
+    phi: HostBuffer<'g>,
+    pub grid: AbtfGrid,
+    pub split_grid: AbtfGrid,
+}
+
+impl<'g> GpuMaterial<'g> {
+    /// Uploads `file`; the split views use ⌈layers / 4⌉ layers per array, so all four arrays are used
+    /// whenever there are at least four layers.
+    pub fn upload(gpu: &'g Gpu, file: &MaterialFile) -> Result<Self> {
+        let g = file.grid();
+        let per = file.layer_count().div_ceil(4).max(1);
+        let floats = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let grid = AbtfGrid {
+            theta_count: g.theta_count(),
+            phi_count: g.phi_count(),
+            pole_layer: g.pole_layer(),
+            layers_per_array: file.layer_count(),
+        };
+        Ok(GpuMaterial {
+            image: LayerImage::upload(gpu, file, per)?,
+            sampler: LayerSampler::new(gpu)?,
+            theta: HostBuffer::with_bytes(gpu, &floats(g.theta_deg()), usage)?,
+            phi: HostBuffer::with_bytes(gpu, &floats(g.phi_deg()), usage)?,
+            grid,
+            split_grid: AbtfGrid {
+                layers_per_array: per,
+                ..grid
+            },
+        })
+    }
+}
+
+/// The compiled compute pipeline and its descriptor set.
+pub struct LookupPipeline<'g> {
+    gpu: &'g Gpu,
+    module: vk::ShaderModule,
+    set_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    pipeline: vk::Pipeline,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    timestamps: vk::QueryPool,
+}
+
+/// (binding, type) of lookup_cs.hlsl, in binding order.
+const BINDINGS: [(u32, vk::DescriptorType); 11] = [
+    (0, vk::DescriptorType::UNIFORM_BUFFER),
+    (1, vk::DescriptorType::STORAGE_BUFFER),
+    (2, vk::DescriptorType::STORAGE_BUFFER),
+    (3, vk::DescriptorType::STORAGE_BUFFER),
+    (4, vk::DescriptorType::STORAGE_BUFFER),
+    (5, vk::DescriptorType::SAMPLED_IMAGE),
+    (6, vk::DescriptorType::SAMPLER),
+    (7, vk::DescriptorType::SAMPLED_IMAGE),
+    (8, vk::DescriptorType::SAMPLED_IMAGE),
+    (9, vk::DescriptorType::SAMPLED_IMAGE),
+    (10, vk::DescriptorType::SAMPLED_IMAGE),
+];
+
+/// Threads per workgroup (numthreads in lookup_cs.hlsl).
+const GROUP: u32 = 64;
+
+impl<'g> LookupPipeline<'g> {
+    /// Builds the pipeline from SPIR-V words of lookup_cs.hlsl.
+    pub fn new(gpu: &'g Gpu, spirv: &[u32]) -> Result<Self> {
+        let d = &gpu.device;
+        let mut p = LookupPipeline {
+            gpu,
+            module: vk::ShaderModule::null(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            pipeline: vk::Pipeline::null(),
+            pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            timestamps: vk::QueryPool::null(),
+        };
+        // SAFETY: valid create infos on a live device; on error Drop destroys what exists.
+        unsafe {
+            p.module = d
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spirv), None)
+                .map_err(|e| format!("vkCreateShaderModule: {e}"))?;
+            let bindings: Vec<_> = BINDINGS
+                .iter()
+                .map(|&(b, t)| {
+                    vk::DescriptorSetLayoutBinding::default()
+                        .binding(b)
+                        .descriptor_type(t)
+                        .descriptor_count(1)
+                        .stage_flags(vk::ShaderStageFlags::COMPUTE)
+                })
+                .collect();
+            p.set_layout = d
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                    None,
+                )
+                .map_err(|e| format!("vkCreateDescriptorSetLayout: {e}"))?;
+            let layouts = [p.set_layout];
+            p.layout = d
+                .create_pipeline_layout(
+                    &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts),
+                    None,
+                )
+                .map_err(|e| format!("vkCreatePipelineLayout: {e}"))?;
+            let stage = vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::COMPUTE)
+                .module(p.module)
+                .name(c"main");
+            let info = vk::ComputePipelineCreateInfo::default()
+                .stage(stage)
+                .layout(p.layout);
+            p.pipeline = d
+                .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
+                .map_err(|(_, e)| format!("vkCreateComputePipelines: {e}"))?[0];
+            let sizes = [
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::UNIFORM_BUFFER,
+                    descriptor_count: 1,
+                },
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::STORAGE_BUFFER,
+                    descriptor_count: 4,
+                },
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::SAMPLED_IMAGE,
+                    descriptor_count: 5,
+                },
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::SAMPLER,
+                    descriptor_count: 1,
+                },
+            ];
+            p.pool = d
+                .create_descriptor_pool(
+                    &vk::DescriptorPoolCreateInfo::default()
+                        .max_sets(1)
+                        .pool_sizes(&sizes),
+                    None,
+                )
+                .map_err(|e| format!("vkCreateDescriptorPool: {e}"))?;
+            p.set = d
+                .allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(p.pool)
+                        .set_layouts(&layouts),
+                )
+                .map_err(|e| format!("vkAllocateDescriptorSets: {e}"))?[0];
+            p.timestamps = d
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default()
+                        .query_type(vk::QueryType::TIMESTAMP)
+                        .query_count(2),
+                    None,
+                )
+                .map_err(|e| format!("vkCreateQueryPool: {e}"))?;
+        }
+        Ok(p)
+    }
+
+    /// Runs every item against `material` and returns one result per item, plus the GPU time of the
+    /// dispatch measured with timestamp queries.
+    pub fn run(
+        &self,
+        material: &GpuMaterial<'_>,
+        items: &[Item],
+        lod: f32,
+    ) -> Result<(Vec<GpuResult>, Duration)> {
+        let gpu = self.gpu;
+        let d = &gpu.device;
+        let params = Params {
+            grid: material.grid,
+            split_grid: material.split_grid,
+            item_count: items.len() as u32,
+            lod,
+            pad: [0; 2],
+        };
+        let ubo = HostBuffer::with_bytes(
+            gpu,
+            bytes_of(std::slice::from_ref(&params)),
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+        )?;
+        let input =
+            HostBuffer::with_bytes(gpu, bytes_of(items), vk::BufferUsageFlags::STORAGE_BUFFER)?;
+        let out_len = std::mem::size_of_val(items).max(1) / 64 * 80;
+        let output = HostBuffer::new(gpu, out_len as u64, vk::BufferUsageFlags::STORAGE_BUFFER)?;
+
+        let buffer = |b: &HostBuffer<'_>| vk::DescriptorBufferInfo {
+            buffer: b.buffer,
+            offset: 0,
+            range: vk::WHOLE_SIZE,
+        };
+        let buffers = [
+            buffer(&ubo),
+            buffer(&material.theta),
+            buffer(&material.phi),
+            buffer(&input),
+            buffer(&output),
+        ];
+        let image = |v: vk::ImageView| vk::DescriptorImageInfo {
+            sampler: vk::Sampler::null(),
+            image_view: v,
+            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        };
+        let img = &material.image;
+        let images = [
+            image(img.whole),
+            image(img.split[0]),
+            image(img.split[1]),
+            image(img.split[2]),
+            image(img.split[3]),
+        ];
+        let sampler = [vk::DescriptorImageInfo {
+            sampler: material.sampler.sampler,
+            image_view: vk::ImageView::null(),
+            image_layout: vk::ImageLayout::UNDEFINED,
+        }];
+        let mut writes = Vec::new();
+        for (i, &(binding, ty)) in BINDINGS.iter().enumerate() {
+            let w = vk::WriteDescriptorSet::default()
+                .dst_set(self.set)
+                .dst_binding(binding)
+                .descriptor_type(ty);
+            writes.push(match ty {
+                vk::DescriptorType::UNIFORM_BUFFER | vk::DescriptorType::STORAGE_BUFFER => {
+                    w.buffer_info(std::slice::from_ref(&buffers[i]))
+                }
+                vk::DescriptorType::SAMPLER => w.image_info(&sampler),
+                _ => {
+                    let k = if binding == 5 {
+                        0
+                    } else {
+                        binding as usize - 6
+                    };
+                    w.image_info(std::slice::from_ref(&images[k]))
+                }
+            });
+        }
+        // SAFETY: the set is not in use by any pending submission (every run waits).
+        unsafe { d.update_descriptor_sets(&writes, &[]) };
+
+        let groups = (items.len() as u32).div_ceil(GROUP);
+        gpu.submit_and_wait(|cb| {
+            let to_host = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ);
+            // SAFETY: recording into a live command buffer; every bound resource outlives the wait.
+            unsafe {
+                d.cmd_reset_query_pool(cb, self.timestamps, 0, 2);
+                d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+                d.cmd_bind_descriptor_sets(
+                    cb,
+                    vk::PipelineBindPoint::COMPUTE,
+                    self.layout,
+                    0,
+                    &[self.set],
+                    &[],
+                );
+                d.cmd_write_timestamp(cb, vk::PipelineStageFlags::TOP_OF_PIPE, self.timestamps, 0);
+                if groups > 0 {
+                    d.cmd_dispatch(cb, groups, 1, 1);
+                }
+                d.cmd_write_timestamp(
+                    cb,
+                    vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                    self.timestamps,
+                    1,
+                );
+                d.cmd_pipeline_barrier(
+                    cb,
+                    vk::PipelineStageFlags::COMPUTE_SHADER,
+                    vk::PipelineStageFlags::HOST,
+                    vk::DependencyFlags::empty(),
+                    &[to_host],
+                    &[],
+                    &[],
+                );
+            }
+        })?;
+        let mut ticks = [0u64; 2];
+        // SAFETY: both queries were written by the submission waited for above.
+        unsafe {
+            d.get_query_pool_results(
+                self.timestamps,
+                0,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .map_err(|e| format!("vkGetQueryPoolResults: {e}"))?;
+        let ns = ticks[1].saturating_sub(ticks[0]) as f64
+            * gpu.properties.limits.timestamp_period as f64;
+
+        let raw = output.read(items.len() * 80);
+        let results = raw
+            .chunks_exact(80)
+            .map(|c| {
+                let word = |i: usize| {
+                    u32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
+                };
+                let f = |i: usize| f32::from_bits(word(i));
+                GpuResult {
+                    layer: [word(0), word(1), word(2), word(3)],
+                    weight: [f(4), f(5), f(6), f(7)],
+                    rgb: [f(8), f(9), f(10), f(11)],
+                    rgb_split: [f(12), f(13), f(14), f(15)],
+                    count: [word(16), word(17), word(18), word(19)],
+                }
+            })
+            .collect();
+        Ok((results, Duration::from_nanos(ns as u64)))
+    }
+}
+
+impl Drop for LookupPipeline<'_> {
+    fn drop(&mut self) {
+        // SAFETY: not in use (every run waits); null handles are ignored.
+        unsafe {
+            let d = &self.gpu.device;
+            d.destroy_query_pool(self.timestamps, None);
+            d.destroy_descriptor_pool(self.pool, None);
+            d.destroy_pipeline(self.pipeline, None);
+            d.destroy_pipeline_layout(self.layout, None);
+            d.destroy_descriptor_set_layout(self.set_layout, None);
+            d.destroy_shader_module(self.module, None);
+        }
+    }
+}
