@@ -1,7 +1,12 @@
 //! The θ/φ lookup — the one definition. The HLSL in `shaders/` mirrors this module.
 //!
-//! A light direction in tangent space (x along u, y along v, z along the normal) becomes θ = acos(z) and
-//! φ = atan2(y, x) in [0°, 360°), and then at most four layers with weights.
+//! A light direction in tangent space (x along u, y along v, z along the normal) becomes θ = acos(z)
+//! (computed as atan2(√(x² + y²), z), which keeps full precision near the normal) and φ = atan2(y, x) in
+//! [0°, 360°), and then at most four layers with weights.
+//!
+//! Taps may carry weight 0 (e.g. exactly at the pole, bilinear gives the pole layer with weight 1 and the
+//! first ring's two azimuths with weight 0); which layers such slots name is unspecified, so compare
+//! taps by their weighted layers only.
 //!
 //! # Nodes
 //! The lookup interpolates between *nodes* along θ:

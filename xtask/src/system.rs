@@ -4,8 +4,19 @@
 use std::process::Command;
 
 /// Debian packages every test run needs: a C compiler with AddressSanitizer/UBSan runtimes (the C ABI
-/// test) and pkg-config.
-pub const TEST_PACKAGES: &[&str] = &["gcc", "libc6-dev", "libasan8", "libubsan1", "pkg-config"];
+/// test), pkg-config, and a real Vulkan driver on the CPU (lavapipe) with the Khronos validation layer
+/// and glslang for the shader and upload tests.
+pub const TEST_PACKAGES: &[&str] = &[
+    "gcc",
+    "libc6-dev",
+    "libasan8",
+    "libubsan1",
+    "pkg-config",
+    "mesa-vulkan-drivers",
+    "libvulkan1",
+    "vulkan-validationlayers",
+    "glslang-tools",
+];
 
 fn installed(package: &str) -> bool {
     Command::new("dpkg-query")
