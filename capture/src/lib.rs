@@ -6,6 +6,7 @@ pub mod args;
 pub mod camera;
 pub mod assemble;
 pub mod contact_sheet;
+pub mod diff;
 pub mod error;
 pub mod font;
 pub mod inspect;

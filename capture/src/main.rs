@@ -5,7 +5,7 @@ use abtf_capture::args::{AnglePair, Roi, SizeMm};
 use abtf_capture::assemble::{assemble, AssembleOptions, InputColor};
 use abtf_capture::render::{render, RenderOptions, Shape};
 use abtf_capture::synthesize::{synthesize, FrameFormat, SynthesizeOptions};
-use abtf_capture::{contact_sheet, inspect, validate, CliError};
+use abtf_capture::{contact_sheet, diff, inspect, validate, CliError};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -101,6 +101,17 @@ enum Command {
         /// Thumbnail width in pixels (height by aspect).
         #[arg(long, default_value_t = 96)]
         thumb: u32,
+    },
+    /// Compare two materials on the same grid: per-layer and overall PSNR and max abs error (linear).
+    Diff {
+        a: PathBuf,
+        b: PathBuf,
+        /// Write a heatmap of the per-texel RMS error over all layers (black = equal, white ≥ 0.05).
+        #[arg(long, value_name = "OUT.png")]
+        heatmap: Option<PathBuf>,
+        /// Print one JSON object (with `psnr_db`, `max_abs`, per-layer figures) instead of text.
+        #[arg(long)]
+        json: bool,
     },
     /// Write a synthetic anisotropic sample as DIR/frames/*.png plus DIR/frames.csv.
     Synthesize {
@@ -259,6 +270,22 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 exposure,
                 quiet,
             })?;
+        }
+        Command::Diff {
+            a,
+            b,
+            heatmap,
+            json,
+        } => {
+            let report = diff::diff(&a, &b, heatmap.as_deref(), quiet)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("the report serialises")
+                );
+            } else {
+                print!("{}", report.to_text());
+            }
         }
         Command::ContactSheet { file, out, thumb } => {
             contact_sheet::contact_sheet(&file, &out, thumb, quiet)?;

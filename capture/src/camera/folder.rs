@@ -19,9 +19,9 @@ impl FolderCamera {
             .with_context(|| format!("cannot list the frame folder {}", folder.display()))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| {
-                p.extension()
-                    .and_then(|e| e.to_str())
-                    .is_some_and(|e| matches!(e.to_ascii_lowercase().as_str(), "png" | "tif" | "tiff"))
+                p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                    matches!(e.to_ascii_lowercase().as_str(), "png" | "tif" | "tiff")
+                })
             })
             .collect();
         files.sort();
@@ -46,7 +46,11 @@ impl FolderCamera {
 
 impl Camera for FolderCamera {
     fn describe(&self) -> String {
-        format!("folder {} ({} frames)", self.folder.display(), self.files.len())
+        format!(
+            "folder {} ({} frames)",
+            self.folder.display(),
+            self.files.len()
+        )
     }
 
     /// Returns the next file's pixels; `exposure_us` is recorded as given (the files carry none).
@@ -58,15 +62,27 @@ impl Camera for FolderCamera {
                 self.files.len()
             ))
         })?;
-        let img = image::open(path).with_context(|| format!("cannot read frame {}", path.display()))?;
+        let img =
+            image::open(path).with_context(|| format!("cannot read frame {}", path.display()))?;
         self.next += 1;
         let (width, height) = (img.width(), img.height());
         let (channels, bit_depth, data): (u8, u8, Vec<u16>) = match img {
-            image::DynamicImage::ImageLuma8(b) => (1, 8, b.into_raw().into_iter().map(u16::from).collect()),
+            image::DynamicImage::ImageLuma8(b) => {
+                (1, 8, b.into_raw().into_iter().map(u16::from).collect())
+            }
             image::DynamicImage::ImageLuma16(b) => (1, 16, b.into_raw()),
             image::DynamicImage::ImageRgb16(b) => (3, 16, b.into_raw()),
             image::DynamicImage::ImageRgba16(_) => (3, 16, img.into_rgb16().into_raw()),
-            other => (3, 8, other.into_rgb8().into_raw().into_iter().map(u16::from).collect()),
+            other => (
+                3,
+                8,
+                other
+                    .into_rgb8()
+                    .into_raw()
+                    .into_iter()
+                    .map(u16::from)
+                    .collect(),
+            ),
         };
         Ok(Frame {
             width,

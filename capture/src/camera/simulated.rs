@@ -18,14 +18,22 @@ use abtf::LinearImage;
 use rayon::prelude::*;
 use std::sync::{Arc, Mutex};
 
+/// The LED that is on: its index on the arc, its elevation θ from the zenith (degrees) and its relative
+/// intensity in [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LitLed {
+    pub index: u32,
+    pub elevation_deg: f64,
+    pub intensity: f64,
+}
+
 /// What the simulated camera needs to know about the rig: its true state (from the emulator in a
 /// simulated scan, fixed values in tests).
 pub trait RigView: Send + Sync {
     /// The table's actual angle, degrees, counter-clockwise seen from above.
     fn table_angle_deg(&self) -> f64;
-    /// The lit LED as (index, elevation θ from the zenith in degrees, relative intensity in [0, 1]),
-    /// or `None` when all LEDs are off.
-    fn lit_led(&self) -> Option<(u32, f64, f64)>;
+    /// The lit LED, or `None` when all LEDs are off.
+    fn lit_led(&self) -> Option<LitLed>;
     /// The table's rotation centre in image pixels (x right, y down).
     fn centre_px(&self) -> (f64, f64);
 }
@@ -33,36 +41,50 @@ pub trait RigView: Send + Sync {
 /// A rig view with settable values (tests, and scenes without an emulator).
 #[derive(Debug, Default)]
 pub struct FixedRig {
-    state: Mutex<(f64, Option<(u32, f64, f64)>, (f64, f64))>,
+    state: Mutex<FixedState>,
+}
+
+#[derive(Debug, Default)]
+struct FixedState {
+    angle_deg: f64,
+    led: Option<LitLed>,
+    centre_px: (f64, f64),
 }
 
 impl FixedRig {
+    /// A rig at `angle_deg` with LED `led` = (index, elevation °, intensity) lit (or none).
     pub fn new(angle_deg: f64, led: Option<(u32, f64, f64)>, centre_px: (f64, f64)) -> Arc<Self> {
-        Arc::new(FixedRig {
-            state: Mutex::new((angle_deg, led, centre_px)),
-        })
+        let rig = Arc::new(FixedRig::default());
+        rig.set_angle(angle_deg);
+        rig.set_led(led);
+        rig.state.lock().unwrap().centre_px = centre_px;
+        rig
     }
 
     /// Moves the table to `angle_deg`.
     pub fn set_angle(&self, angle_deg: f64) {
-        self.state.lock().unwrap().0 = angle_deg;
+        self.state.lock().unwrap().angle_deg = angle_deg;
     }
 
     /// Lights LED `led` (index, elevation, intensity), or switches all off with `None`.
     pub fn set_led(&self, led: Option<(u32, f64, f64)>) {
-        self.state.lock().unwrap().1 = led;
+        self.state.lock().unwrap().led = led.map(|(index, elevation_deg, intensity)| LitLed {
+            index,
+            elevation_deg,
+            intensity,
+        });
     }
 }
 
 impl RigView for FixedRig {
     fn table_angle_deg(&self) -> f64 {
-        self.state.lock().unwrap().0
+        self.state.lock().unwrap().angle_deg
     }
-    fn lit_led(&self) -> Option<(u32, f64, f64)> {
-        self.state.lock().unwrap().1
+    fn lit_led(&self) -> Option<LitLed> {
+        self.state.lock().unwrap().led
     }
     fn centre_px(&self) -> (f64, f64) {
-        self.state.lock().unwrap().2
+        self.state.lock().unwrap().centre_px
     }
 }
 
@@ -255,7 +277,11 @@ impl SimulatedCamera {
     fn gaussian(&self, pixel: u32, channel: u32, purpose: u32) -> f64 {
         let k = (self.frame_key as u32) ^ ((self.frame_key >> 32) as u32).rotate_left(13);
         let a = hash(pixel, channel * 16 + purpose, self.seed ^ k);
-        let b = hash(pixel ^ 0x5bd1_e995, channel * 16 + purpose + 8, self.seed ^ k);
+        let b = hash(
+            pixel ^ 0x5bd1_e995,
+            channel * 16 + purpose + 8,
+            self.seed ^ k,
+        );
         let u1 = (a as f64 + 1.0) / 4_294_967_297.0;
         let u2 = b as f64 / 4_294_967_296.0;
         (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
@@ -288,12 +314,13 @@ impl Camera for SimulatedCamera {
             GAIN_PER_US
         } * exposure_us as f64;
         // The light in the sample's frame: the arc is at world azimuth 0, the sample turned by R.
-        let light = led.map(|(index, elevation, intensity)| {
-            let (st, ct) = elevation.to_radians().sin_cos();
+        let light = led.map(|led| {
+            let (st, ct) = led.elevation_deg.to_radians().sin_cos();
             let (sp, cp) = (-angle).to_radians().sin_cos();
-            let mut strength = intensity;
+            let mut strength = led.intensity;
             if e.led_variation {
-                strength *= 1.0 + LED_VARIATION * (2.0 * self.uniform_fixed(index, 0x1ED) - 1.0);
+                strength *=
+                    1.0 + LED_VARIATION * (2.0 * self.uniform_fixed(led.index, 0x1ED) - 1.0);
             }
             ([st * cp, st * sp, ct], strength)
         });
@@ -313,7 +340,8 @@ impl Camera for SimulatedCamera {
                     let mut k = strength;
                     if e.vignetting {
                         // Lens: cos⁴ of the field angle (focal length ≈ 1.2 × the half diagonal).
-                        let rr = ((x - w as f64 / 2.0).powi(2) + (y - h as f64 / 2.0).powi(2)).sqrt()
+                        let rr = ((x - w as f64 / 2.0).powi(2) + (y - h as f64 / 2.0).powi(2))
+                            .sqrt()
                             / (1.2 * half_diag);
                         k *= 1.0 / (1.0 + rr * rr).powi(2);
                         // LED beam: brighter on the side nearer the arc (+x).
@@ -355,7 +383,15 @@ mod tests {
 
     fn camera(effects: &str, rig: Arc<FixedRig>) -> SimulatedCamera {
         let model = Arc::new(SampleModel::new(48));
-        SimulatedCamera::new(model, rig, 64, 64, 48.0, Effects::parse(effects).unwrap(), 7)
+        SimulatedCamera::new(
+            model,
+            rig,
+            64,
+            64,
+            48.0,
+            Effects::parse(effects).unwrap(),
+            7,
+        )
     }
 
     #[test]
@@ -364,7 +400,10 @@ mod tests {
         assert!(e.noise && e.dark && e.backlash && !e.ambient);
         assert_eq!(Effects::parse("").unwrap(), Effects::default());
         let err = Effects::parse("noise,glare").unwrap_err().to_string();
-        assert!(err.contains("glare") && err.contains("led-variation"), "{err}");
+        assert!(
+            err.contains("glare") && err.contains("led-variation"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -377,8 +416,8 @@ mod tests {
         for (row_from_bottom, col) in [(0, 0), (10, 20), (47, 47), (25, 3)] {
             let t = truth.get(col, row_from_bottom);
             let (x, y) = (8 + col, 8 + 47 - row_from_bottom);
-            for c in 0..3 {
-                let expected = (t[c] as f64 * GAIN_PER_US * NOMINAL_EXPOSURE_US as f64).round();
+            for (c, &truth) in t[..3].iter().enumerate() {
+                let expected = (truth as f64 * GAIN_PER_US * NOMINAL_EXPOSURE_US as f64).round();
                 assert!((f.get(x, y, c as u8) as f64 - expected).abs() <= 1.0);
             }
         }
@@ -387,11 +426,19 @@ mod tests {
     #[test]
     fn all_leds_off_without_dark_or_ambient_is_black_and_dark_adds_only_the_offset() {
         let rig = FixedRig::new(0.0, None, (32.0, 32.0));
-        assert!(camera("", rig.clone()).capture(1000).unwrap().data.iter().all(|&v| v == 0));
+        assert!(camera("", rig.clone())
+            .capture(1000)
+            .unwrap()
+            .data
+            .iter()
+            .all(|&v| v == 0));
         let dark = camera("dark", rig).capture(1000).unwrap();
         let mean = dark.data.iter().map(|&v| v as f64).sum::<f64>() / dark.data.len() as f64;
         assert!((mean - DARK_COUNTS).abs() < 2.0, "{mean}");
-        assert!(dark.data.iter().all(|&v| (v as f64 - DARK_COUNTS).abs() <= DARK_PATTERN_COUNTS + 0.5));
+        assert!(dark
+            .data
+            .iter()
+            .all(|&v| (v as f64 - DARK_COUNTS).abs() <= DARK_PATTERN_COUNTS + 0.5));
     }
 
     #[test]
@@ -425,11 +472,17 @@ mod tests {
     #[test]
     fn saturation_clips_highlights_at_full_scale_and_led_variation_scales_one_led() {
         let rig = FixedRig::new(0.0, Some((2, 20.0, 1.0)), (32.0, 32.0));
-        let clipped = camera("saturation", rig.clone()).capture(NOMINAL_EXPOSURE_US).unwrap();
+        let clipped = camera("saturation", rig.clone())
+            .capture(NOMINAL_EXPOSURE_US)
+            .unwrap();
         assert!(clipped.data.iter().any(|&v| v == clipped.max_value()));
-        let plain = camera("", rig.clone()).capture(NOMINAL_EXPOSURE_US).unwrap();
+        let plain = camera("", rig.clone())
+            .capture(NOMINAL_EXPOSURE_US)
+            .unwrap();
         assert!(plain.data.iter().all(|&v| v < plain.max_value()));
-        let varied = camera("led-variation", rig).capture(NOMINAL_EXPOSURE_US).unwrap();
+        let varied = camera("led-variation", rig)
+            .capture(NOMINAL_EXPOSURE_US)
+            .unwrap();
         let ratio: Vec<f64> = plain
             .data
             .iter()
@@ -437,8 +490,13 @@ mod tests {
             .filter(|(&p, _)| p > 2000)
             .map(|(&p, &v)| v as f64 / p as f64)
             .collect();
-        let (lo, hi) = ratio.iter().fold((f64::MAX, f64::MIN), |(l, h), &r| (l.min(r), h.max(r)));
-        assert!(hi - lo < 2e-3, "one LED scales the whole frame uniformly: {lo}..{hi}");
+        let (lo, hi) = ratio
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(l, h), &r| (l.min(r), h.max(r)));
+        assert!(
+            hi - lo < 2e-3,
+            "one LED scales the whole frame uniformly: {lo}..{hi}"
+        );
         assert!((lo - 1.0).abs() <= LED_VARIATION + 1e-3);
     }
 }

@@ -1,0 +1,183 @@
+//! `abtf diff A.abtf B.abtf`: how far two materials on the same grid are apart — per layer and overall
+//! PSNR and max abs error over linear RGB, and a heatmap of where. This is how a simulated capture is
+//! checked against its truth, and how two captures of the same part are compared (damage assessment).
+//!
+//! PSNR uses a peak of 1.0 (linear reflectance of a white diffuser): PSNR = 10 · log10(1 / MSE) dB, MSE
+//! over every texel and RGB channel. Alpha is ignored. The pole layer is compared like any layer.
+
+use crate::error::{CliError, Context, Result};
+use crate::output::{save_png, PngEffort};
+use crate::progress::Progress;
+use abtf::MaterialFile;
+use image::{ImageBuffer, Rgb};
+use serde::Serialize;
+use std::path::Path;
+
+/// One layer's figures.
+#[derive(Clone, Debug, Serialize)]
+pub struct LayerDiff {
+    pub layer: u32,
+    /// θ, φ of the layer in degrees; `null` for the pole layer.
+    pub theta_deg: Option<f32>,
+    pub phi_deg: Option<f32>,
+    pub psnr_db: f64,
+    pub max_abs: f64,
+    pub rmse: f64,
+}
+
+/// The whole comparison.
+#[derive(Clone, Debug, Serialize)]
+pub struct DiffReport {
+    pub a: String,
+    pub b: String,
+    /// Over all layers, texels and channels.
+    pub psnr_db: f64,
+    pub max_abs: f64,
+    pub rmse: f64,
+    /// The layer with the lowest PSNR.
+    pub worst_layer: u32,
+    pub layers: Vec<LayerDiff>,
+}
+
+impl DiffReport {
+    /// A human-readable summary: overall figures and the five worst layers.
+    pub fn to_text(&self) -> String {
+        let mut s = format!(
+            "{} vs {}\noverall: PSNR {:.2} dB, max abs {:.5}, RMSE {:.6} (linear, peak 1)\n",
+            self.a, self.b, self.psnr_db, self.max_abs, self.rmse
+        );
+        let mut worst: Vec<&LayerDiff> = self.layers.iter().collect();
+        worst.sort_by(|x, y| x.psnr_db.total_cmp(&y.psnr_db));
+        s.push_str("worst layers:\n");
+        for l in worst.iter().take(5) {
+            let at = match (l.theta_deg, l.phi_deg) {
+                (Some(t), Some(p)) => format!("θ {t} φ {p}"),
+                _ => "pole".into(),
+            };
+            s.push_str(&format!(
+                "  layer {:4} ({at}): PSNR {:.2} dB, max abs {:.5}\n",
+                l.layer, l.psnr_db, l.max_abs
+            ));
+        }
+        s
+    }
+}
+
+fn psnr(mse: f64) -> f64 {
+    if mse <= 0.0 {
+        f64::INFINITY
+    } else {
+        -10.0 * mse.log10()
+    }
+}
+
+/// Compares `a` and `b` layer by layer (mip 0); writes a heatmap of the per-texel RMS error over all
+/// layers to `heatmap` when given (black = equal, white ≥ `HEATMAP_FULL_SCALE`).
+pub fn diff(a: &Path, b: &Path, heatmap: Option<&Path>, quiet: bool) -> Result<DiffReport> {
+    let open =
+        |p: &Path| MaterialFile::open(p).with_context(|| format!("cannot open {}", p.display()));
+    let (fa, fb) = (open(a)?, open(b)?);
+    if (fa.width(), fa.height()) != (fb.width(), fb.height()) {
+        return Err(CliError::msg(format!(
+            "{} is {}×{} but {} is {}×{}: only materials of the same size can be compared",
+            a.display(),
+            fa.width(),
+            fa.height(),
+            b.display(),
+            fb.width(),
+            fb.height()
+        )));
+    }
+    if fa.grid() != fb.grid() {
+        return Err(CliError::msg(format!(
+            "{} and {} have different angle grids ({}×{} vs {}×{}, or different angles): \
+             compare captures made with the same plan",
+            a.display(),
+            b.display(),
+            fa.grid().theta_count(),
+            fa.grid().phi_count(),
+            fb.grid().theta_count(),
+            fb.grid().phi_count()
+        )));
+    }
+    let texels = (fa.width() * fa.height()) as usize;
+    let mut per_texel = vec![0.0f64; texels];
+    let (mut sum_sq, mut max_abs) = (0.0f64, 0.0f64);
+    let mut layers = Vec::new();
+    let progress = Progress::new(fa.layer_count() as u64, "comparing layers", quiet);
+    let (mut buf_a, mut buf_b) = (Vec::new(), Vec::new());
+    for layer in 0..fa.layer_count() {
+        buf_a.resize(fa.layer_len(0).map_err(lib)?, 0);
+        buf_b.resize(fb.layer_len(0).map_err(lib)?, 0);
+        fa.read_layer(layer, 0, &mut buf_a)
+            .with_context(|| format!("reading layer {layer} of {}", a.display()))?;
+        fb.read_layer(layer, 0, &mut buf_b)
+            .with_context(|| format!("reading layer {layer} of {}", b.display()))?;
+        let (ta, tb) = (fa.texel_format(), fb.texel_format());
+        let (ba, bb) = (ta.bytes_per_texel(), tb.bytes_per_texel());
+        let (mut l_sq, mut l_max) = (0.0f64, 0.0f64);
+        for (i, acc) in per_texel.iter_mut().enumerate() {
+            let (x, y) = (ta.decode(&buf_a, i * ba), tb.decode(&buf_b, i * bb));
+            for c in 0..3 {
+                let d = (x[c] - y[c]) as f64;
+                l_sq += d * d;
+                *acc += d * d;
+                l_max = l_max.max(d.abs());
+            }
+        }
+        sum_sq += l_sq;
+        max_abs = max_abs.max(l_max);
+        let mse = l_sq / (texels * 3) as f64;
+        let angles = fa.grid().angles_of(layer);
+        layers.push(LayerDiff {
+            layer,
+            theta_deg: angles.map(|a| a.0),
+            phi_deg: angles.map(|a| a.1),
+            psnr_db: psnr(mse),
+            max_abs: l_max,
+            rmse: mse.sqrt(),
+        });
+        progress.inc(1);
+    }
+    progress.finish();
+    let n = fa.layer_count() as f64;
+    if let Some(path) = heatmap {
+        let (w, h) = (fa.width(), fa.height());
+        let img = ImageBuffer::from_fn(w, h, |x, y| {
+            // Image row 0 is the top; ABTF rows are bottom first.
+            let i = ((h - 1 - y) * w + x) as usize;
+            let rms = (per_texel[i] / (3.0 * n)).sqrt();
+            heat(rms / HEATMAP_FULL_SCALE)
+        });
+        save_png(&img, path, PngEffort::Small)?;
+    }
+    let mse = sum_sq / (texels as f64 * 3.0 * n);
+    let worst_layer = layers
+        .iter()
+        .min_by(|x, y| x.psnr_db.total_cmp(&y.psnr_db))
+        .map(|l| l.layer)
+        .unwrap_or(0);
+    Ok(DiffReport {
+        a: a.display().to_string(),
+        b: b.display().to_string(),
+        psnr_db: psnr(mse),
+        max_abs,
+        rmse: mse.sqrt(),
+        worst_layer,
+        layers,
+    })
+}
+
+/// The RMS error (linear) the heatmap shows as its brightest colour.
+pub const HEATMAP_FULL_SCALE: f64 = 0.05;
+
+fn lib(e: abtf::Error) -> CliError {
+    CliError::with_source("reading a material", e)
+}
+
+/// A black → red → yellow → white ramp for t in [0, 1] (clamped).
+fn heat(t: f64) -> Rgb<u8> {
+    let t = t.clamp(0.0, 1.0);
+    let c = |x: f64| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+    Rgb([c(3.0 * t), c(3.0 * t - 1.0), c(3.0 * t - 2.0)])
+}
