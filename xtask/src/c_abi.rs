@@ -42,6 +42,30 @@ pub fn run(root: &Path) -> Result<(), String> {
     let fixtures = write_fixtures(&dir)?;
 
     let exe = dir.join("abtf_c_test");
+    compile_c(root, &lib_dir, "tests/c/abtf_c_test.c", &exe)?;
+
+    // No LeakSanitizer suppressions are needed: the Rust runtime's allocations (thread-locals such as
+    // the last-error message) are freed by the thread-exit and exit-time destructors before LSan runs.
+    let mut test = Command::new(&exe);
+    test.args(&fixtures)
+        .env("ASAN_OPTIONS", "detect_leaks=1")
+        .env("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
+        // The panic-boundary tests live in Rust; here no panic is expected, so show it if one happens.
+        .env("RUST_BACKTRACE", "1");
+    run_command(&mut test, "tests/c/abtf_c_test")?;
+
+    // The example a user copies from must build warning-free and run on a real file too.
+    let example = dir.join("abtf_info");
+    compile_c(root, &lib_dir, "examples/c/abtf_info.c", &example)?;
+    run_command(
+        Command::new(&example).arg(&fixtures[0]),
+        "examples/c/abtf_info",
+    )
+}
+
+/// Compiles the C program `source` (relative to `root`) against the header and libabtf in `lib_dir`,
+/// with every warning an error and AddressSanitizer + UBSan on.
+fn compile_c(root: &Path, lib_dir: &Path, source: &str, exe: &Path) -> Result<(), String> {
     let mut cc = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
     cc.args([
         "-std=c11",
@@ -56,51 +80,15 @@ pub fn run(root: &Path) -> Result<(), String> {
     ])
     .arg("-I")
     .arg(root.join("native/include"))
-    .arg(root.join("tests/c/abtf_c_test.c"))
+    .arg(root.join(source))
     .arg("-o")
-    .arg(&exe)
+    .arg(exe)
     .arg("-L")
-    .arg(&lib_dir)
+    .arg(lib_dir)
     .arg("-labtf")
     .arg(format!("-Wl,-rpath,{}", lib_dir.display()))
     .arg("-lm");
-    run_command(&mut cc, "compiling tests/c/abtf_c_test.c")?;
-
-    // No LeakSanitizer suppressions are needed: the Rust runtime's allocations (thread-locals such as
-    // the last-error message) are freed by the thread-exit and exit-time destructors before LSan runs.
-    let mut test = Command::new(&exe);
-    test.args(&fixtures)
-        .env("ASAN_OPTIONS", "detect_leaks=1")
-        .env("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
-        // The panic-boundary tests live in Rust; here no panic is expected, so show it if one happens.
-        .env("RUST_BACKTRACE", "1");
-    run_command(&mut test, "tests/c/abtf_c_test")?;
-
-    // The example a user copies from must build warning-free and run on a real file too.
-    let example = dir.join("abtf_info");
-    let mut cc = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
-    cc.args([
-        "-std=c11",
-        "-Wall",
-        "-Wextra",
-        "-Werror",
-        "-fsanitize=address,undefined",
-    ])
-    .arg("-I")
-    .arg(root.join("native/include"))
-    .arg(root.join("examples/c/abtf_info.c"))
-    .arg("-o")
-    .arg(&example)
-    .arg("-L")
-    .arg(&lib_dir)
-    .arg("-labtf")
-    .arg(format!("-Wl,-rpath,{}", lib_dir.display()))
-    .arg("-lm");
-    run_command(&mut cc, "compiling examples/c/abtf_info.c")?;
-    run_command(
-        Command::new(&example).arg(&fixtures[0]),
-        "examples/c/abtf_info",
-    )
+    run_command(&mut cc, &format!("compiling {source}"))
 }
 
 /// Runs `cmd` with its output shown; an error unless it exits 0.
