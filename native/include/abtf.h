@@ -60,12 +60,60 @@ enum AbtfStatus
     ABTF_STATUS_OUT_OF_MEMORY = 8,
     // A bug: the library panicked. The panic was caught; the message says where.
     ABTF_STATUS_PANIC = 9,
+    // The GPU path failed: the driver ran out of device or host memory
+    // (VK_ERROR_OUT_OF_DEVICE_MEMORY / VK_ERROR_OUT_OF_HOST_MEMORY), lost the device, or refused a
+    // call; the message names the object and the Vulkan result. Nothing of the failed call is leaked.
+    ABTF_STATUS_GPU = 10,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
 typedef enum AbtfStatus AbtfStatus;
 #else
 typedef uint32_t AbtfStatus;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Which upload path the renderer Unity reported supports.
+enum AbtfRenderPath
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // Decode with `abtf_read_layer` into `Texture2DArray.GetPixelData`, then `Apply` (every graphics
+    // API; the only path outside Unity, on Direct3D 11/12, Metal, OpenGL, and in builds without the
+    // `vulkan` feature).
+    ABTF_RENDER_PATH_CPU = 0,
+    // Unity runs on Vulkan and the plugin holds its device: `abtf_upload_begin` works.
+    ABTF_RENDER_PATH_VULKAN = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AbtfRenderPath AbtfRenderPath;
+#else
+typedef uint32_t AbtfRenderPath;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Where an upload job stands (`abtf_upload_progress`).
+enum AbtfUploadState
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // Decoding and copying; keep issuing the render event every frame.
+    ABTF_UPLOAD_STATE_RUNNING = 0,
+    // Every layer and mip is in the arrays; stop issuing the event and free the job.
+    ABTF_UPLOAD_STATE_DONE = 1,
+    // Cancelled, and nothing of the job is in flight any more; free it.
+    ABTF_UPLOAD_STATE_CANCELLED = 2,
+    // Failed; the status of `abtf_upload_progress` and the last-error message say why. Free it.
+    ABTF_UPLOAD_STATE_FAILED = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AbtfUploadState AbtfUploadState;
+#else
+typedef uint32_t AbtfUploadState;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -94,6 +142,10 @@ typedef uint32_t AbtfInterpolation;
 // Every other function only reads it and may be called on the same material from several threads at
 // once; `abtf_close` must not race with any other call on that material.
 typedef struct AbtfMaterial AbtfMaterial;
+
+// An upload job (`abtf_upload_begin`), owned by the caller and freed with `abtf_upload_free`. It keeps
+// its material alive, so the material may be closed while the job runs.
+typedef struct AbtfUpload AbtfUpload;
 
 // Upper bounds a reader enforces on a file before allocating anything sized by it.
 // Start from `abtf_default_limits` and raise what you need.
@@ -172,6 +224,53 @@ typedef struct AbtfFalloff {
     // Finite, ≥ 0.
     float exponent;
 } AbtfFalloff;
+
+// What Vulkan offers the GPU path (`abtf_gpu_caps`).
+typedef struct AbtfGpuCaps {
+    // maxImageArrayLayers: the most layers one Texture2DArray may have on this device. A material with
+    // more layers is split over several arrays (`abtf_array_split`).
+    uint32_t max_array_layers;
+    // maxImageDimension2D, texels.
+    uint32_t max_image_dimension_2d;
+    // 1 when BC (DXT/BCn) formats may be used on the device, else 0. The uploader never hands BC data
+    // to a device without it.
+    uint32_t texture_compression_bc;
+} AbtfGpuCaps;
+
+// How a material's layers are spread over texture arrays (`abtf_array_split`): layer `l` is in array
+// `l / layers_per_array` at slice `l % layers_per_array`.
+typedef struct AbtfArraySplit {
+    // Layers in every array but the last.
+    uint32_t layers_per_array;
+    // Number of arrays to create.
+    uint32_t array_count;
+    // Layers in the last array (1..=layers_per_array).
+    uint32_t last_array_layers;
+} AbtfArraySplit;
+
+// What to upload into (`abtf_upload_begin`). Zero a field to get its default.
+typedef struct AbtfUploadDesc {
+    // `texture_count` native texture pointers (`Texture2DArray.GetNativeTexturePtr()`), one per array
+    // of the split, in array order. Each array has the file's width, height, mip count (all of the
+    // file's mips) and format (RGBA32 sRGB or linear for RGBA8 files, RGBAHalf for RGBA16F), and at
+    // least the split's layers. Unity owns them; the library never destroys them. The pointer array
+    // is copied.
+    void *const *textures;
+    // Number of entries in `textures` (= `AbtfArraySplit::array_count`).
+    uint32_t texture_count;
+    // Layers per array, as passed to `abtf_array_split`; 0 = `AbtfGpuCaps::max_array_layers`.
+    uint32_t layers_per_array;
+    // Most bytes of host-visible staging memory the job may use; 0 = 256 MiB. One row of mip 0 must
+    // fit one slot (staging_bytes / staging_slots).
+    uint64_t staging_bytes;
+    // Staging slots (≥ 2 overlaps decoding with copying); 0 = 4.
+    uint32_t staging_slots;
+    // Decode threads; 0 = one per core (at most one per slot).
+    uint32_t worker_threads;
+} AbtfUploadDesc;
+
+// The render-thread callback type of `CommandBuffer.IssuePluginEventAndData`.
+typedef void (*AbtfRenderEventFunc)(int event_id, void *data);
 
 #ifdef __cplusplus
 extern "C" {
@@ -330,6 +429,93 @@ size_t abtf_last_error_message(char *buf, size_t buf_len);
 // The C name of a status as a static NUL-terminated string ("ABTF_STATUS_OK", ...), or
 // "ABTF_STATUS_UNKNOWN" for a value this library does not define. Never NULL; do not free it.
 const char *abtf_status_name(AbtfStatus status);
+
+// The upload path for the renderer Unity reported: ABTF_RENDER_PATH_VULKAN once `UnityPluginLoad`
+// has seen a Vulkan device (and the library was built with the `vulkan` feature), else
+// ABTF_RENDER_PATH_CPU.
+AbtfRenderPath abtf_render_path(void);
+
+// Writes the Vulkan device's capabilities to `*out_caps` (zeroed on failure). On the CPU path this is
+// ABTF_STATUS_UNSUPPORTED with a message saying why (renderer, build).
+//
+// # Safety
+// `out_caps` is NULL or points at a writable `AbtfGpuCaps`.
+AbtfStatus abtf_gpu_caps(struct AbtfGpuCaps *out_caps);
+
+// How the material's layers split over arrays of at most `max_layers_per_array` layers (0 = all in
+// one array). Works on every path: the CPU path splits the same way when a material has more layers
+// than `SystemInfo.maxTextureArraySlices`. `*out_split` is zeroed on failure.
+//
+// # Safety
+// `material` is NULL or live; `out_split` is NULL or writable.
+AbtfStatus abtf_array_split(const struct AbtfMaterial *material,
+                            uint32_t max_layers_per_array,
+                            struct AbtfArraySplit *out_split);
+
+// Where `layer` (an index from `abtf_lookup`) lives when the material is split at
+// `max_layers_per_array` (as given to `abtf_array_split`): `*out_array` is the array, `*out_slice` the
+// layer inside it. A layer out of range is ABTF_STATUS_INVALID_ARGUMENT; both outputs are 0 on failure.
+//
+// # Safety
+// `material` is NULL or live; `out_array` and `out_slice` are NULL or writable.
+AbtfStatus abtf_layer_location(const struct AbtfMaterial *material,
+                               uint32_t layer,
+                               uint32_t max_layers_per_array,
+                               uint32_t *out_array,
+                               uint32_t *out_slice);
+
+// Starts uploading every layer and mip of `material` into Unity's texture arrays `desc->textures`
+// (Vulkan only). Decoding starts at once on worker threads into a bounded staging ring; the copies
+// are recorded on Unity's render thread each time the render event runs: issue
+// `CommandBuffer.IssuePluginEventAndData(abtf_get_render_event_func(), abtf_render_event_id(), job)`
+// every frame until `abtf_upload_progress` reports a state other than RUNNING.
+//
+// On success `*out_job` is a new job the caller owns and frees with `abtf_upload_free`; on failure it
+// is NULL. On the CPU path this is ABTF_STATUS_UNSUPPORTED; a desc that does not fit the material
+// or device is ABTF_STATUS_INVALID_ARGUMENT; no room for the staging ring is ABTF_STATUS_GPU.
+//
+// # Safety
+// `material` is NULL or live; `desc` is NULL or readable, its `textures` NULL or `texture_count`
+// readable pointers that stay valid textures until the job ends; `out_job` is NULL or writable.
+AbtfStatus abtf_upload_begin(const struct AbtfMaterial *material,
+                             const struct AbtfUploadDesc *desc,
+                             struct AbtfUpload **out_job);
+
+// Writes the job's progress: `*out_fraction` = bytes whose copies completed / all bytes, in [0, 1];
+// `*out_state` its state. Returns ABTF_STATUS_OK while the job is fine (RUNNING, DONE, CANCELLED);
+// for a FAILED job it returns the failure's status (ABTF_STATUS_GPU, _CHECKSUM, ...) and sets the
+// last-error message, with the outputs still written.
+//
+// # Safety
+// `job` is NULL or a live job; `out_fraction` and `out_state` are NULL or writable.
+AbtfStatus abtf_upload_progress(const struct AbtfUpload *job,
+                                float *out_fraction,
+                                AbtfUploadState *out_state);
+
+// Cancels the job: no new layers are decoded or copied; copies already recorded finish. The state
+// becomes CANCELLED once they have (keep issuing the render event until then, or just free the job:
+// a freed job's staging memory is released once Unity's frames have passed it).
+//
+// # Safety
+// `job` is NULL or a live job.
+AbtfStatus abtf_upload_cancel(const struct AbtfUpload *job);
+
+// Frees a job from `abtf_upload_begin` (cancelling it if it still runs). NULL is a no-op. Render
+// events that still name it afterwards do nothing. Staging memory still read by frames in flight is
+// released on a later render event, or at the latest when the graphics device shuts down.
+//
+// # Safety
+// `job` is NULL or a live job, not used afterwards.
+void abtf_upload_free(struct AbtfUpload *job);
+
+// The function C# passes to `CommandBuffer.IssuePluginEventAndData` (with `abtf_render_event_id()`
+// and the `AbtfUpload*` as data). Unity calls it on the render thread. Never NULL; it does nothing on
+// the CPU path or for a freed job.
+AbtfRenderEventFunc abtf_get_render_event_func(void);
+
+// The event id to pass with the render-event function: the id Unity reserved for this plugin in
+// `UnityPluginLoad` (0 before it was loaded).
+int32_t abtf_render_event_id(void);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -22,6 +22,9 @@ pub mod metadata;
 pub mod reader;
 pub mod sampler;
 pub mod texel;
+pub mod unity;
+#[cfg(feature = "vulkan")]
+pub mod vulkan;
 pub mod writer;
 
 pub use error::{Error, Result};

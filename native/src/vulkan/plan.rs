@@ -1,0 +1,226 @@
+//! The upload plan: every (layer, mip) of a material ("piece") placed into staging-slot-sized chunks.
+//! Pieces that fit a slot are packed whole (decoded straight into the mapped slot); a piece larger than
+//! a slot is split into bands of rows, each band a chunk of its own.
+
+use super::error::{GpuError, GpuResult};
+use super::memory::mib;
+use crate::image::mip_size;
+use crate::reader::MaterialFile;
+use crate::unity::array_split::ArraySplit;
+
+/// Copy offsets inside a slot are multiples of this (vkCmdCopyBufferToImage needs a multiple of 4 and
+/// of the texel size, 8 for RGBA16F).
+pub(crate) const REGION_ALIGN: u64 = 16;
+
+/// The slot size aimed for when the cap allows more (docs/gpu.md, benchmarks).
+pub(crate) const PREFERRED_SLOT_BYTES: u64 = 8 << 20;
+
+/// One (layer, mip) of the material.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Piece {
+    pub layer: u32,
+    pub mip: u32,
+    pub array: u32,
+    pub slice: u32,
+    pub width: u32,
+    pub height: u32,
+    pub bytes: u64,
+    pub row_bytes: u64,
+}
+
+/// Rows `row0 .. row0 + rows` of a piece, at `offset` in the slot.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Region {
+    pub piece: usize,
+    pub row0: u32,
+    pub rows: u32,
+    pub offset: u64,
+    /// The whole piece (decoded straight into the slot) or a band of a larger one.
+    pub whole: bool,
+}
+
+/// What one slot holds at a time.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Chunk {
+    pub regions: Vec<Region>,
+    /// Texel bytes in the chunk (progress counts these).
+    pub bytes: u64,
+}
+
+#[derive(Debug)]
+pub(crate) struct Plan {
+    pub pieces: Vec<Piece>,
+    pub chunks: Vec<Chunk>,
+    pub total_bytes: u64,
+    /// Pieces split into bands, with their band counts.
+    pub banded: Vec<(usize, u32)>,
+}
+
+fn align(x: u64) -> u64 {
+    x.div_ceil(REGION_ALIGN) * REGION_ALIGN
+}
+
+/// Every piece of `file`, layer by layer, mips in order.
+pub(crate) fn pieces(file: &MaterialFile, split: &ArraySplit) -> GpuResult<Vec<Piece>> {
+    let bpt = file.texel_format().bytes_per_texel() as u64;
+    let mut out = Vec::with_capacity((file.layer_count() * file.mip_count()) as usize);
+    for layer in 0..file.layer_count() {
+        let (array, slice) = split.locate(layer)?;
+        for mip in 0..file.mip_count() {
+            let (width, height) = mip_size(file.width(), file.height(), mip);
+            out.push(Piece {
+                layer,
+                mip,
+                array,
+                slice,
+                width,
+                height,
+                bytes: width as u64 * height as u64 * bpt,
+                row_bytes: width as u64 * bpt,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The slot size for a ring of `slots` slots within `cap` bytes: at most `cap / slots`, but no larger
+/// than a material this small needs.
+pub(crate) fn slot_bytes(pieces: &[Piece], cap: u64, slots: u32) -> GpuResult<u64> {
+    let slots = slots.max(1) as u64;
+    let per_slot = (cap / slots) / REGION_ALIGN * REGION_ALIGN;
+    let widest_row = pieces.iter().map(|p| p.row_bytes).max().unwrap_or(0);
+    if per_slot < align(widest_row) {
+        return Err(GpuError::invalid(format!(
+            "a staging cap of {cap} bytes over {slots} slots leaves {per_slot} bytes per slot; one row \
+             of mip 0 needs {widest_row} (raise the cap to at least {})",
+            align(widest_row) * slots
+        )));
+    }
+    let total: u64 = pieces.iter().map(|p| align(p.bytes)).sum();
+    let largest = pieces.iter().map(|p| align(p.bytes)).max().unwrap_or(0);
+    // Small slots pipeline finely and keep the ring's pages hot (a fresh mapping costs a page fault per
+    // 4 KiB on first touch); a slot still holds the largest piece whole when the cap allows.
+    let enough = largest
+        .max(PREFERRED_SLOT_BYTES.min(total.div_ceil(slots)))
+        .max(REGION_ALIGN);
+    Ok(per_slot.min(align(enough)))
+}
+
+/// Places `pieces` into chunks of at most `slot_bytes`.
+pub(crate) fn plan(pieces: Vec<Piece>, slot_bytes: u64) -> GpuResult<Plan> {
+    let mut chunks = Vec::new();
+    let mut banded = Vec::new();
+    let mut cur = Chunk::default();
+    let mut used = 0u64;
+    for (i, p) in pieces.iter().enumerate() {
+        if align(p.bytes) <= slot_bytes {
+            if used + p.bytes > slot_bytes {
+                chunks.push(std::mem::take(&mut cur));
+                used = 0;
+            }
+            cur.regions.push(Region {
+                piece: i,
+                row0: 0,
+                rows: p.height,
+                offset: used,
+                whole: true,
+            });
+            cur.bytes += p.bytes;
+            used = align(used + p.bytes);
+            continue;
+        }
+        let rows_per_band = (slot_bytes / p.row_bytes) as u32;
+        if rows_per_band == 0 {
+            return Err(GpuError::invalid(format!(
+                "a staging slot of {} cannot hold one row ({} bytes) of layer {} mip {}",
+                mib(slot_bytes),
+                p.row_bytes,
+                p.layer,
+                p.mip
+            )));
+        }
+        if !cur.regions.is_empty() {
+            chunks.push(std::mem::take(&mut cur));
+            used = 0;
+        }
+        let mut bands = 0;
+        let mut row0 = 0;
+        while row0 < p.height {
+            let rows = rows_per_band.min(p.height - row0);
+            chunks.push(Chunk {
+                regions: vec![Region {
+                    piece: i,
+                    row0,
+                    rows,
+                    offset: 0,
+                    whole: false,
+                }],
+                bytes: rows as u64 * p.row_bytes,
+            });
+            row0 += rows;
+            bands += 1;
+        }
+        banded.push((i, bands));
+    }
+    if !cur.regions.is_empty() {
+        chunks.push(cur);
+    }
+    let total_bytes = pieces.iter().map(|p| p.bytes).sum();
+    Ok(Plan {
+        pieces,
+        chunks,
+        total_bytes,
+        banded,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn piece(layer: u32, w: u32, h: u32) -> Piece {
+        Piece {
+            layer,
+            mip: 0,
+            array: 0,
+            slice: layer,
+            width: w,
+            height: h,
+            bytes: w as u64 * h as u64 * 4,
+            row_bytes: w as u64 * 4,
+        }
+    }
+
+    #[test]
+    fn small_pieces_pack_and_large_ones_split_into_bands() {
+        // 3 pieces of 64 B (16 texels), then one of 4 KiB into 256-byte slots.
+        let ps = vec![
+            piece(0, 4, 4),
+            piece(1, 4, 4),
+            piece(2, 4, 4),
+            piece(3, 32, 32),
+        ];
+        let p = plan(ps, 256).unwrap();
+        assert_eq!(p.chunks[0].regions.len(), 3);
+        assert_eq!(p.chunks[0].bytes, 192);
+        // 32 texels × 4 B = 128 B per row: 2 rows per band, 16 bands.
+        assert_eq!(p.chunks.len(), 1 + 16);
+        assert_eq!(p.banded, vec![(3, 16)]);
+        assert!(p.chunks[1..].iter().all(|c| c.bytes == 256));
+        let covered: u64 = p.chunks.iter().map(|c| c.bytes).sum();
+        assert_eq!(covered, p.total_bytes);
+    }
+
+    #[test]
+    fn a_slot_narrower_than_a_row_is_refused() {
+        let ps = vec![piece(0, 64, 1)];
+        let e = slot_bytes(&ps, 512, 4).unwrap_err();
+        assert!(e.message.contains("one row"), "{}", e.message);
+    }
+
+    #[test]
+    fn small_materials_get_small_slots() {
+        let ps = vec![piece(0, 4, 4), piece(1, 4, 4)];
+        assert_eq!(slot_bytes(&ps, 256 << 20, 4).unwrap(), 64);
+    }
+}

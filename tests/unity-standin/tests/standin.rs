@@ -1,0 +1,307 @@
+//! Unity's side of the GPU path, played by the stand-in (src/lib.rs) against the real libabtf.so:
+//! plugin load, device events, render events inside frames, Unity's safe frame number, texture arrays
+//! Unity owns. The validation layer is on; any message (including objects the plugin leaked on Unity's
+//! device, reported when the stand-in destroys it) fails the test.
+
+use abtf::ffi::{
+    AbtfArraySplit, AbtfGpuCaps, AbtfInfo, AbtfRenderPath, AbtfStatus, AbtfUpload, AbtfUploadDesc,
+    AbtfUploadState,
+};
+use abtf::unity::interfaces::*;
+use abtf::unity::vulkan_interface::RENDER_PASS_ENSURE_OUTSIDE;
+use abtf::{AngleGrid, Compression, LinearImage, TexelFormat, WriteOptions};
+use abtf_unity_standin::plugin::Plugin;
+use abtf_unity_standin::{c_path, cdylib_path, serial, Unity, EVENT_ID_BASE};
+use ash::vk;
+use std::ffi::c_void;
+use std::path::Path;
+use std::ptr::{null, null_mut};
+
+fn write(
+    dir: &Path,
+    (w, h): (u32, u32),
+    (nt, np): (u32, u32),
+    format: TexelFormat,
+) -> std::path::PathBuf {
+    let grid = AngleGrid::uniform(nt, np).unwrap();
+    let layers: Vec<_> = (0..grid.grid_layer_count())
+        .map(|l| {
+            let mut img = LinearImage::filled(w, h, [0.0; 4]);
+            for (i, t) in img.texels.iter_mut().enumerate() {
+                let v = ((i as u32 * 29 + l * 11) % 101) as f32 / 100.0;
+                *t = [v, 1.0 - v, (v * 3.0) % 1.0, 1.0];
+            }
+            img
+        })
+        .collect();
+    let path = dir.join("m.abtf");
+    let opts = WriteOptions {
+        texel_format: format,
+        mips: true,
+        compression: Compression::Lz4,
+        ..WriteOptions::default()
+    };
+    abtf::write_material(&path, grid, &layers, opts).unwrap();
+    path
+}
+
+fn assert_clean(unity: Unity) {
+    let log = unity.log.clone();
+    drop(unity);
+    let m = log.messages();
+    assert!(m.is_empty(), "validation messages:\n{}", m.join("\n"));
+}
+
+/// Issues the plugin's render event for `job` in frames until it leaves RUNNING (at most `max`).
+fn run_frames(unity: &Unity, p: &Plugin, job: *mut AbtfUpload, max: u32) -> (u32, AbtfUploadState) {
+    // SAFETY: the plugin's exported functions.
+    let (func, id) = unsafe {
+        (
+            (p.abtf_get_render_event_func)().unwrap(),
+            (p.abtf_render_event_id)(),
+        )
+    };
+    for n in 1..=max {
+        // SAFETY: the render-event function called inside a frame, as Unity does for
+        // CommandBuffer.IssuePluginEventAndData(func, id, job).
+        unity.frame(|| unsafe { func(id, job.cast()) });
+        // SAFETY: the job is live.
+        let (_, state, _) = unsafe { p.progress(job) };
+        if state != AbtfUploadState::Running {
+            return (n, state);
+        }
+    }
+    (max, AbtfUploadState::Running)
+}
+
+#[test]
+fn unity_on_vulkan_uploads_into_its_own_texture_arrays() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let path = c_path(&write(dir.path(), (24, 16), (3, 3), TexelFormat::Rgba8Srgb));
+    let unity = Unity::start(RENDERER_VULKAN);
+    let p = Plugin::load(&cdylib_path());
+    // SAFETY (whole block): the plugin's C ABI with valid pointers, as the C# package calls it.
+    unsafe {
+        (p.UnityPluginLoad)(unity.interfaces());
+        assert!(unity.has_device_callback());
+        assert_eq!((p.abtf_render_path)(), AbtfRenderPath::Vulkan);
+        assert_eq!((p.abtf_render_event_id)(), EVENT_ID_BASE);
+        let cfg = unity
+            .event_config(EVENT_ID_BASE)
+            .expect("ConfigureEvent was called");
+        assert_eq!(cfg.render_pass_precondition, RENDER_PASS_ENSURE_OUTSIDE);
+        let mut caps = AbtfGpuCaps::default();
+        assert_eq!((p.abtf_gpu_caps)(&mut caps), AbtfStatus::Ok);
+        assert!(caps.max_array_layers >= 2048, "{caps:?}");
+
+        let mut m = null_mut();
+        assert_eq!((p.abtf_open)(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let mut info = AbtfInfo::default();
+        assert_eq!((p.abtf_get_info)(m, &mut info), AbtfStatus::Ok);
+        assert_eq!((info.layer_count, info.mip_count), (10, 5));
+        // C# splits at 4 layers per array (as if SystemInfo.maxTextureArraySlices were 4).
+        let mut split = AbtfArraySplit::default();
+        assert_eq!((p.abtf_array_split)(m, 4, &mut split), AbtfStatus::Ok);
+        assert_eq!(
+            (
+                split.array_count,
+                split.layers_per_array,
+                split.last_array_layers
+            ),
+            (3, 4, 2)
+        );
+        let textures: Vec<*mut c_void> = (0..split.array_count)
+            .map(|a| {
+                let layers = if a + 1 == split.array_count {
+                    split.last_array_layers
+                } else {
+                    split.layers_per_array
+                };
+                unity.create_texture_array((24, 16), layers, 5, vk::Format::R8G8B8A8_SRGB)
+            })
+            .collect();
+        let desc = AbtfUploadDesc {
+            textures: textures.as_ptr(),
+            texture_count: textures.len() as u32,
+            layers_per_array: 4,
+            staging_bytes: 4096, // 4 slots of 1 KiB: many frames, bands for mip 0 (1.5 KiB)
+            staging_slots: 4,
+            worker_threads: 2,
+        };
+        let mut job = null_mut();
+        let st = (p.abtf_upload_begin)(m, &desc, &mut job);
+        assert_eq!(st, AbtfStatus::Ok, "{}", p.last_error());
+        // The material may be closed while the job runs: the job keeps it.
+        (p.abtf_close)(m);
+        let (frames, state) = run_frames(&unity, &p, job, 10_000);
+        assert_eq!(
+            state,
+            AbtfUploadState::Done,
+            "after {frames} frames: {}",
+            p.last_error()
+        );
+        assert!(
+            frames > 3,
+            "staging this small takes many frames, took {frames}"
+        );
+        let (fraction, _, st) = p.progress(job);
+        assert_eq!((fraction, st), (1.0, AbtfStatus::Ok));
+        (p.abtf_upload_free)(job);
+        // Unity tracks the layout the plugin asked for.
+        assert_eq!(
+            unity.tracked_layout(textures[0]),
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL
+        );
+
+        // Every layer and mip, at the location abtf_layer_location gives, is what abtf_read_layer says.
+        let mut m = null_mut();
+        assert_eq!((p.abtf_open)(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let arrays: Vec<_> = textures.iter().map(|&t| unity.read_texture(t, 4)).collect();
+        for layer in 0..info.layer_count {
+            let (mut a, mut s) = (0, 0);
+            assert_eq!(
+                (p.abtf_layer_location)(m, layer, 4, &mut a, &mut s),
+                AbtfStatus::Ok
+            );
+            assert_eq!((a, s), (layer / 4, layer % 4));
+            for mip in 0..info.mip_count {
+                let got = &arrays[a as usize][(s * info.mip_count + mip) as usize];
+                let mut want = vec![0u8; got.len()];
+                let st = (p.abtf_read_layer)(m, layer, mip, want.as_mut_ptr().cast(), want.len());
+                assert_eq!(st, AbtfStatus::Ok);
+                assert!(got == &want, "layer {layer} mip {mip} differs");
+            }
+        }
+        (p.abtf_close)(m);
+        (p.UnityPluginUnload)();
+        assert!(!unity.has_device_callback());
+    }
+    assert_clean(unity);
+}
+
+#[test]
+fn an_upload_cancelled_midway_then_freed_and_closed_leaks_nothing_on_unitys_device() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let path = c_path(&write(
+        dir.path(),
+        (64, 64),
+        (4, 6),
+        TexelFormat::Rgba16Float,
+    ));
+    let unity = Unity::start(RENDERER_VULKAN);
+    let p = Plugin::load(&cdylib_path());
+    // SAFETY (whole block): the plugin's C ABI with valid pointers.
+    unsafe {
+        (p.UnityPluginLoad)(unity.interfaces());
+        let mut m = null_mut();
+        assert_eq!((p.abtf_open)(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let tex = unity.create_texture_array((64, 64), 25, 7, vk::Format::R16G16B16A16_SFLOAT);
+        let desc = AbtfUploadDesc {
+            textures: &tex,
+            texture_count: 1,
+            layers_per_array: 0,
+            staging_bytes: 16 << 10,
+            staging_slots: 2,
+            worker_threads: 1,
+        };
+        let mut job = null_mut();
+        assert_eq!(
+            (p.abtf_upload_begin)(m, &desc, &mut job),
+            AbtfStatus::Ok,
+            "{}",
+            p.last_error()
+        );
+        let (func, id) = (
+            (p.abtf_get_render_event_func)().unwrap(),
+            (p.abtf_render_event_id)(),
+        );
+        // Run until something has landed, then cancel with copies still in flight.
+        for _ in 0..10_000 {
+            unity.frame(|| func(id, job.cast()));
+            if p.progress(job).0 > 0.0 {
+                break;
+            }
+        }
+        unity.frame(|| func(id, job.cast()));
+        let (f, state, _) = p.progress(job);
+        assert!(
+            f > 0.0 && f < 1.0 && state == AbtfUploadState::Running,
+            "{f} {state:?}"
+        );
+        assert_eq!((p.abtf_upload_cancel)(job), AbtfStatus::Ok);
+        // Free it and close the material while Unity's frames still read its staging memory.
+        (p.abtf_upload_free)(job);
+        (p.abtf_close)(m);
+        // An event for the freed job does nothing; the next frames retire its staging memory.
+        for _ in 0..4 {
+            unity.frame(|| func(id, job.cast()));
+        }
+        // A second job, left running, is ended by the device's Shutdown event.
+        let mut m = null_mut();
+        assert_eq!((p.abtf_open)(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let mut job2 = null_mut();
+        assert_eq!((p.abtf_upload_begin)(m, &desc, &mut job2), AbtfStatus::Ok);
+        (p.abtf_close)(m);
+        unity.frame(|| func(id, job2.cast()));
+        unity.device_event(DEVICE_EVENT_SHUTDOWN);
+        assert_eq!((p.abtf_render_path)(), AbtfRenderPath::Cpu);
+        let (_, state, st) = p.progress(job2);
+        assert!(
+            matches!(state, AbtfUploadState::Failed | AbtfUploadState::Cancelled),
+            "{state:?}"
+        );
+        if state == AbtfUploadState::Failed {
+            assert_eq!(st, AbtfStatus::Gpu);
+            assert!(p.last_error().contains("shut down"), "{}", p.last_error());
+        }
+        (p.abtf_upload_free)(job2);
+        (p.UnityPluginUnload)();
+    }
+    assert_clean(unity);
+}
+
+#[test]
+fn other_renderers_take_the_cpu_path() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let path = c_path(&write(dir.path(), (8, 8), (1, 2), TexelFormat::Rgba8Unorm));
+    let unity = Unity::start(RENDERER_D3D11);
+    let p = Plugin::load(&cdylib_path());
+    // SAFETY (whole block): the plugin's C ABI with valid pointers.
+    unsafe {
+        (p.UnityPluginLoad)(unity.interfaces());
+        assert_eq!((p.abtf_render_path)(), AbtfRenderPath::Cpu);
+        let mut caps = AbtfGpuCaps::default();
+        assert_eq!((p.abtf_gpu_caps)(&mut caps), AbtfStatus::Unsupported);
+        assert!(p.last_error().contains("Direct3D 11"), "{}", p.last_error());
+        let mut m = null_mut();
+        assert_eq!((p.abtf_open)(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let desc = AbtfUploadDesc {
+            textures: null(),
+            texture_count: 0,
+            layers_per_array: 0,
+            staging_bytes: 0,
+            staging_slots: 0,
+            worker_threads: 0,
+        };
+        let mut job = std::ptr::dangling_mut::<AbtfUpload>();
+        assert_eq!(
+            (p.abtf_upload_begin)(m, &desc, &mut job),
+            AbtfStatus::Unsupported
+        );
+        assert!(job.is_null());
+        assert!(
+            p.last_error().contains("abtf_read_layer"),
+            "{}",
+            p.last_error()
+        );
+        // The render event is harmless on the CPU path, whatever the data.
+        let func = (p.abtf_get_render_event_func)().unwrap();
+        unity.frame(|| func(0, 0xdead_beef_usize as *mut c_void));
+        (p.abtf_close)(m);
+        (p.UnityPluginUnload)();
+    }
+    assert_clean(unity);
+}
