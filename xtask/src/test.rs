@@ -20,8 +20,27 @@ pub fn run(root: &Path) -> Result<(), String> {
         "-D",
         "warnings",
     ]))?;
-    step("unit, property, round-trip, hostile-file, header and CLI tests");
-    status(cargo().current_dir(root).args(["test", "--workspace"]))?;
+    step("unit, property, round-trip, hostile-file, header, CLI, shader and GPU-upload tests");
+    // The Unity stand-in loads the real plugin library, built with the Vulkan path.
+    status(cargo().current_dir(root).args([
+        "build",
+        "-p",
+        "abtf",
+        "--features",
+        "vulkan",
+        "--lib",
+    ]))?;
+    let cdylib = root.join("target/debug").join(format!(
+        "{}abtf{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    ));
+    status(
+        cargo()
+            .current_dir(root)
+            .args(["test", "--workspace"])
+            .env("ABTF_CDYLIB", &cdylib),
+    )?;
     step("benchmarks compile");
     status(
         cargo()
