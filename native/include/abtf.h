@@ -215,6 +215,19 @@ typedef struct AbtfLookup {
     float weights[4];
 } AbtfLookup;
 
+// `abtf_lookup` for a material split over several texture arrays (`abtf_array_split`): each tap as
+// (array, slice inside it) and weight. Unused slots are 0.
+typedef struct AbtfSplitLookup {
+    // Used slots, 0..=4.
+    uint32_t count;
+    // The texture array of each tap.
+    uint32_t arrays[4];
+    // The slice inside that array.
+    uint32_t slices[4];
+    // Weights, as in `AbtfLookup`.
+    float weights[4];
+} AbtfSplitLookup;
+
 // The observer fall-off: the factor applied for a view direction with elevation θv is
 // `f = 1 − strength · (1 − cos(θv)^exponent)` for a view above the surface, 0 at or below it.
 // f is 1 for a view along the normal; strength 0 turns the fall-off off.
@@ -383,6 +396,19 @@ AbtfStatus abtf_lookup(const struct AbtfMaterial *material,
                        const float *light_ts,
                        AbtfInterpolation mode,
                        struct AbtfLookup *out_lookup);
+
+// `abtf_lookup` for a material split at `max_layers_per_array` layers per texture array (as given to
+// `abtf_array_split`; 0 means one array): each tap comes back as (array, slice). Errors as for
+// `abtf_lookup`; on any failure `*out_lookup` is all zeros.
+//
+// # Safety
+// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
+// writable.
+AbtfStatus abtf_lookup_split(const struct AbtfMaterial *material,
+                             const float *light_ts,
+                             AbtfInterpolation mode,
+                             uint32_t max_layers_per_array,
+                             struct AbtfSplitLookup *out_lookup);
 
 // The CPU reference: linear RGB at texture coordinates (u, v) (repeat addressing; u = 0 at the
 // image's left edge, v = 0 at its bottom edge) for a tangent-space light and view direction (3 floats

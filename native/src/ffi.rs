@@ -210,6 +210,21 @@ impl From<Taps> for AbtfLookup {
     }
 }
 
+/// `abtf_lookup` for a material split over several texture arrays (`abtf_array_split`): each tap as
+/// (array, slice inside it) and weight. Unused slots are 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfSplitLookup {
+    /// Used slots, 0..=4.
+    pub count: u32,
+    /// The texture array of each tap.
+    pub arrays: [u32; 4],
+    /// The slice inside that array.
+    pub slices: [u32; 4],
+    /// Weights, as in `AbtfLookup`.
+    pub weights: [f32; 4],
+}
+
 /// Upper bounds a reader enforces on a file before allocating anything sized by it.
 /// Start from `abtf_default_limits` and raise what you need.
 #[repr(C)]
@@ -792,6 +807,47 @@ pub unsafe extern "C" fn abtf_lookup(
         let taps = m.lookup(light, mode)?;
         // SAFETY: as above.
         unsafe { out.write(taps.into()) };
+        Ok(())
+    })
+}
+
+/// `abtf_lookup` for a material split at `max_layers_per_array` layers per texture array (as given to
+/// `abtf_array_split`; 0 means one array): each tap comes back as (array, slice). Errors as for
+/// `abtf_lookup`; on any failure `*out_lookup` is all zeros.
+///
+/// # Safety
+/// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_lookup_split(
+    material: *const AbtfMaterial,
+    light_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    max_layers_per_array: u32,
+    out_lookup: *mut AbtfSplitLookup,
+) -> AbtfStatus {
+    status_boundary("abtf_lookup_split", || {
+        let out = non_null(out_lookup, "out_lookup")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(AbtfSplitLookup::default()) };
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        // SAFETY: NULL or 3 floats by contract.
+        let light = unsafe { vec3(light_ts, "light_ts")? };
+        let mode = interpolation(mode)?;
+        let split =
+            crate::unity::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        let taps = m.lookup(light, mode)?;
+        let mut r = AbtfSplitLookup {
+            count: taps.count,
+            weights: taps.weights,
+            ..AbtfSplitLookup::default()
+        };
+        for (i, (layer, _)) in taps.iter().enumerate() {
+            (r.arrays[i], r.slices[i]) = split.locate(layer)?;
+        }
+        // SAFETY: as above.
+        unsafe { out.write(r) };
         Ok(())
     })
 }
@@ -1588,6 +1644,28 @@ mod tests {
             for w in lookup.weights {
                 assert!((w - 0.25).abs() < 1e-5, "{w}");
             }
+            // Split at 3 layers per array: layers 2, 3, 4, 5 are (0, 2), (1, 0), (1, 1), (1, 2).
+            let mut split = AbtfSplitLookup::default();
+            assert_eq!(
+                abtf_lookup_split(m, light.as_ptr(), 1, 3, &mut split),
+                AbtfStatus::Ok
+            );
+            assert_eq!(split.count, 4);
+            assert_eq!(split.arrays, [0, 1, 1, 1]);
+            assert_eq!(split.slices, [2, 0, 1, 2]);
+            assert_eq!(split.weights, lookup.weights);
+            // 0 means one array holding every layer.
+            assert_eq!(
+                abtf_lookup_split(m, light.as_ptr(), 1, 0, &mut split),
+                AbtfStatus::Ok
+            );
+            assert_eq!((split.arrays, split.slices), ([0; 4], lookup.layers));
+            let zero = [0.0f32; 3];
+            assert_eq!(
+                abtf_lookup_split(m, zero.as_ptr(), 1, 3, &mut split),
+                AbtfStatus::InvalidArgument
+            );
+            assert_eq!(split, AbtfSplitLookup::default());
             let up = [0.0f32, 0.0, 1.0];
             let mut rgb = [0.0f32; 3];
             let st = abtf_evaluate(
