@@ -3,8 +3,8 @@
 //! binary does. `main.rs` only parses arguments and dispatches.
 
 pub mod args;
-pub mod camera;
 pub mod assemble;
+pub mod camera;
 pub mod contact_sheet;
 pub mod diff;
 pub mod error;
