@@ -12,8 +12,14 @@ pub mod font;
 pub mod inspect;
 pub mod manifest;
 pub mod output;
+#[cfg(feature = "registration")]
+pub mod process;
 pub mod progress;
+#[cfg(feature = "registration")]
+pub mod register;
 pub mod render;
+pub mod rig;
+pub mod session;
 pub mod synthesize;
 pub mod validate;
 

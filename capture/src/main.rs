@@ -113,6 +113,36 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Register, correct and crop a raw session folder (capture/SESSION.md) into an .abtf file.
+    #[cfg(feature = "registration")]
+    Process {
+        /// The session folder (session.json, journal.csv, frames/).
+        dir: PathBuf,
+        /// The .abtf file to write (written to a temporary name and renamed when complete).
+        #[arg(long)]
+        out: PathBuf,
+        /// Registration model fitted by RANSAC to the tracked corners.
+        #[arg(long, value_enum, default_value_t = RegModel::Similarity)]
+        model: RegModel,
+        /// How each frame is resampled (once) into the 0° frame.
+        #[arg(long, value_enum, default_value_t = Resample::Lanczos4)]
+        resample: Resample,
+        /// Texel format stored in the file.
+        #[arg(long, value_enum, default_value_t = Texel::Rgba16f)]
+        texel: Texel,
+        /// Store a full mip chain per layer.
+        #[arg(long)]
+        mips: bool,
+        /// Compression of each layer blob.
+        #[arg(long, value_enum, default_value_t = Compress::None)]
+        compress: Compress,
+        /// A calibration file (rotation centre, LED gains) instead of DIR/calibration.json.
+        #[arg(long)]
+        calibration: Option<PathBuf>,
+        /// Store the rotation centre fitted from the registrations here, for later scans.
+        #[arg(long, value_name = "FILE.json")]
+        save_calibration: Option<PathBuf>,
+    },
     /// Write a synthetic anisotropic sample as DIR/frames/*.png plus DIR/frames.csv.
     Synthesize {
         /// Output folder (created if missing).
@@ -151,6 +181,24 @@ enum Texel {
     /// 16-bit float RGBA, linear (keeps values above 1).
     #[value(name = "rgba16f")]
     Rgba16f,
+}
+
+#[cfg(feature = "registration")]
+#[derive(Clone, Copy, ValueEnum)]
+enum RegModel {
+    /// Rotation + uniform scale + translation per rotation (the default; stable under lighting changes).
+    Similarity,
+    /// Full projective per rotation (overfits under changed lighting).
+    Homography,
+    /// One rotation centre shared by all rotations, one angle each (fitted jointly).
+    Table,
+}
+
+#[cfg(feature = "registration")]
+#[derive(Clone, Copy, ValueEnum)]
+enum Resample {
+    Linear,
+    Lanczos4,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -289,6 +337,63 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
         Command::ContactSheet { file, out, thumb } => {
             contact_sheet::contact_sheet(&file, &out, thumb, quiet)?;
+        }
+        #[cfg(feature = "registration")]
+        Command::Process {
+            dir,
+            out,
+            model,
+            resample,
+            texel,
+            mips,
+            compress,
+            calibration,
+            save_calibration,
+        } => {
+            use abtf_capture::process::{process, ProcessOptions, Resampling};
+            use abtf_capture::register::Model;
+            let mut opts = ProcessOptions::new(dir, out.clone());
+            opts.model = match model {
+                RegModel::Similarity => Model::Similarity,
+                RegModel::Homography => Model::Homography,
+                RegModel::Table => Model::Table,
+            };
+            opts.resampling = match resample {
+                Resample::Linear => Resampling::Linear,
+                Resample::Lanczos4 => Resampling::Lanczos4,
+            };
+            opts.texel_format = match texel {
+                Texel::Rgba8Srgb => TexelFormat::Rgba8Srgb,
+                Texel::Rgba8 => TexelFormat::Rgba8Unorm,
+                Texel::Rgba16f => TexelFormat::Rgba16Float,
+            };
+            opts.mips = mips;
+            opts.compression = match compress {
+                Compress::None => Compression::None,
+                Compress::Lz4 => Compression::Lz4,
+                Compress::Zstd => Compression::Zstd,
+            };
+            opts.calibration = calibration;
+            opts.save_calibration = save_calibration;
+            opts.quiet = quiet;
+            let done = process(&opts)?;
+            if !quiet {
+                let worst = done
+                    .rotations
+                    .iter()
+                    .map(|r| r.residual_px)
+                    .fold(0.0, f64::max);
+                eprintln!(
+                    "wrote {}: {}×{}, {} layers; rotation centre {:.2}, {:.2} px; worst registration \
+                     residual {worst:.3} px",
+                    out.display(),
+                    done.width,
+                    done.height,
+                    done.layers,
+                    done.centre_px[0],
+                    done.centre_px[1]
+                );
+            }
         }
         Command::Synthesize {
             out,

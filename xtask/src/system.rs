@@ -5,7 +5,7 @@ use std::process::Command;
 
 /// Debian packages every test run needs: a C compiler with AddressSanitizer/UBSan runtimes (the C ABI
 /// test), pkg-config, and a real Vulkan driver on the CPU (lavapipe) with the Khronos validation layer
-/// and glslang for the shader and upload tests.
+/// and glslang for the shader and upload tests, and OpenCV with clang (bindgen) for frame registration.
 pub const TEST_PACKAGES: &[&str] = &[
     "gcc",
     "libc6-dev",
@@ -16,6 +16,9 @@ pub const TEST_PACKAGES: &[&str] = &[
     "libvulkan1",
     "vulkan-validationlayers",
     "glslang-tools",
+    "libopencv-dev",
+    "clang",
+    "libclang-dev",
 ];
 
 fn installed(package: &str) -> bool {

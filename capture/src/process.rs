@@ -1,0 +1,727 @@
+//! `abtf process DIR --out X.abtf`: a raw session (capture/SESSION.md) → a registered, corrected,
+//! cropped material file.
+//!
+//! 1. Check everything cheap first: the session against its plan, every frame's header and size.
+//! 2. Register each rotation's reference-lighting frame onto the reference frame of the rotation nearest
+//!    0° ([`crate::register`]), starting from the reached angles and the rotation centre
+//!    (`--calibration`, DIR/calibration.json, the plan's nominal centre, else the image centre).
+//! 3. Fit the rotation centre from those registrations and compose each rotation's transform back to
+//!    the true 0° frame; check the ROI lies inside every rotated frame (the error says by how much).
+//! 4. Per rotation (one at a time: bounded memory), in parallel over its LEDs: dark subtraction (mean of
+//!    the dark frames at the same exposure), conversion to reflectance
+//!    `(counts − dark) / (counts_per_unit_per_us · exposure · LED gain)`, an HDR merge of brackets
+//!    (unsaturated samples, weighted by exposure), then one warp per frame straight into the ROI (32-bit
+//!    float). Each result goes to a scratch file, because the file wants layers θ-major while a scan
+//!    delivers them rotation by rotation.
+//! 5. Stream the layers into [`abtf::Writer`] (temporary name, renamed at the end). Any error drops the
+//!    writer and the scratch folder: no output is left.
+//!
+//! φ: a table turned by R shows the sample lit from azimuth −R, so rotation j's images are stored at
+//! φ = (−reached_j) mod 360 — the angle the table reported, not the one commanded — and the grid's φ
+//! list is the sorted set of those.
+
+use crate::camera::Frame;
+use crate::error::{CliError, Context, Result};
+use crate::progress::Progress;
+use crate::register::{self, fit_centre, table_turn, GrayFrame, Model, RegisterOptions, Transform};
+use crate::session::{Calibration, JournalEntry, Session};
+use abtf::{AngleGrid, Compression, LinearImage, Metadata, TexelFormat, WriteOptions, Writer};
+use opencv::imgproc;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// How each frame is resampled (once) into the 0° frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Resampling {
+    /// Bilinear: smooths noise, blurs fine texture slightly.
+    Linear,
+    /// Lanczos (8 × 8 taps): keeps fine texture.
+    Lanczos4,
+}
+
+impl Resampling {
+    fn cv_flag(self) -> i32 {
+        match self {
+            Resampling::Linear => imgproc::INTER_LINEAR,
+            Resampling::Lanczos4 => imgproc::INTER_LANCZOS4,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Resampling::Linear => "linear",
+            Resampling::Lanczos4 => "lanczos4",
+        }
+    }
+}
+
+/// What `abtf process` was asked to do.
+#[derive(Clone, Debug)]
+pub struct ProcessOptions {
+    pub session: PathBuf,
+    pub out: PathBuf,
+    pub model: Model,
+    pub resampling: Resampling,
+    pub texel_format: TexelFormat,
+    pub compression: Compression,
+    pub mips: bool,
+    /// A calibration file to use instead of DIR/calibration.json.
+    pub calibration: Option<PathBuf>,
+    /// Where to store the rotation centre fitted from the registrations, for later scans.
+    pub save_calibration: Option<PathBuf>,
+    /// Frame → 0° transforms to use instead of registering, one per rotation in plan order (OpenCV
+    /// coordinates): for re-processing with geometry known from elsewhere, and for measuring what the
+    /// corrections and resampling alone cost.
+    pub known_transforms: Option<Vec<Transform>>,
+    pub quiet: bool,
+}
+
+impl ProcessOptions {
+    /// Defaults: similarity registration, Lanczos resampling, half-float texels, no compression.
+    pub fn new(session: impl Into<PathBuf>, out: impl Into<PathBuf>) -> Self {
+        ProcessOptions {
+            session: session.into(),
+            out: out.into(),
+            model: Model::Similarity,
+            resampling: Resampling::Lanczos4,
+            texel_format: TexelFormat::Rgba16Float,
+            compression: Compression::None,
+            mips: false,
+            calibration: None,
+            save_calibration: None,
+            known_transforms: None,
+            quiet: true,
+        }
+    }
+}
+
+/// One rotation's registration, as reported and stored in the metadata.
+#[derive(Clone, Debug, Serialize)]
+pub struct RotationReport {
+    pub rotation: u32,
+    pub commanded_deg: f64,
+    pub reached_deg: f64,
+    /// Where its images are stored: (−reached) mod 360.
+    pub phi_deg: f32,
+    /// RMS distance of the inlier corners from the fitted model, pixels (0 for the base rotation).
+    pub residual_px: f64,
+    pub inliers: usize,
+    pub tracked: usize,
+    /// Frame of this rotation → the 0° frame (OpenCV pixel coordinates), row-major 3 × 3.
+    pub transform: [[f64; 3]; 3],
+}
+
+/// What was written.
+#[derive(Clone, Debug, Serialize)]
+pub struct Processed {
+    pub width: u32,
+    pub height: u32,
+    pub layers: u32,
+    /// The rotation centre the registration started from, pixels (rig convention).
+    pub prior_centre_px: [f64; 2],
+    /// The rotation centre fitted from the registrations, pixels (rig convention).
+    pub centre_px: [f64; 2],
+    pub model: &'static str,
+    pub rotations: Vec<RotationReport>,
+    pub corrections: Vec<String>,
+}
+
+impl Processed {
+    /// The transform of rotation `j` as a [`Transform`].
+    pub fn transform(&self, j: usize) -> Transform {
+        Transform {
+            m: self.rotations[j].transform,
+        }
+    }
+}
+
+/// The scratch folder that holds processed layers until they are written; removed on drop.
+struct Scratch {
+    dir: PathBuf,
+}
+
+impl Scratch {
+    fn create(out: &Path) -> Result<Scratch> {
+        let name = out
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "output".into());
+        let dir = out.with_file_name(format!(".{name}.{}.work", std::process::id()));
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create the scratch folder {}", dir.display()))?;
+        Ok(Scratch { dir })
+    }
+
+    fn path(&self, led: usize, rotation: usize) -> PathBuf {
+        self.dir.join(format!("{led}-{rotation}.f32"))
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// Linear RGB (or grey) planes of one frame, f32, top row first.
+struct Planes {
+    width: u32,
+    height: u32,
+    planes: Vec<Vec<f32>>,
+}
+
+/// Mean dark frame per exposure (per sample, interleaved like the frames).
+struct Darks {
+    by_exposure: BTreeMap<u32, Vec<f32>>,
+    channels: u8,
+}
+
+impl Darks {
+    fn load(session: &Session) -> Result<Darks> {
+        let mut by_exposure = BTreeMap::new();
+        let mut channels = 0;
+        for (&e, frames) in &session.darks {
+            let mut sum: Vec<f64> = Vec::new();
+            for f in frames {
+                let frame = session.load(f)?;
+                if sum.is_empty() {
+                    sum = vec![0.0; frame.data.len()];
+                    channels = frame.channels;
+                }
+                if frame.data.len() != sum.len() {
+                    return Err(CliError::msg(format!(
+                        "dark frame {} has {} channels, the others {channels}",
+                        f.index, frame.channels
+                    )));
+                }
+                for (s, &v) in sum.iter_mut().zip(&frame.data) {
+                    *s += v as f64;
+                }
+            }
+            let n = frames.len() as f64;
+            by_exposure.insert(e, sum.into_iter().map(|s| (s / n) as f32).collect());
+        }
+        Ok(Darks {
+            by_exposure,
+            channels,
+        })
+    }
+
+    /// The dark frame at exposure `e`, or the one nearest to it.
+    fn at(&self, e: u32) -> &[f32] {
+        self.by_exposure
+            .iter()
+            .min_by_key(|(&k, _)| k.abs_diff(e))
+            .map(|(_, v)| v.as_slice())
+            .expect("a session has dark frames")
+    }
+}
+
+/// Dark-subtracted reflectance planes of a bracket of frames of one (rotation, LED), merged: each pixel
+/// is Σ(counts − dark) / (scale · Σ exposure) over the frames where no channel is saturated; where all
+/// are, the shortest exposure's (clipped) value.
+fn reflectance(
+    frames: &[Frame],
+    darks: &Darks,
+    scale: f64,
+    entries: &[JournalEntry],
+) -> Result<Planes> {
+    let f0 = &frames[0];
+    let (w, h, ch) = (f0.width, f0.height, f0.channels as usize);
+    if darks.channels as usize != ch {
+        return Err(CliError::msg(format!(
+            "frame {} has {ch} channels but the dark frames {}",
+            entries[0].index, darks.channels
+        )));
+    }
+    for (f, e) in frames.iter().zip(entries) {
+        if f.channels as usize != ch {
+            return Err(CliError::msg(format!(
+                "frame {} has {} channels, frame {} {ch}",
+                e.index, f.channels, entries[0].index
+            )));
+        }
+    }
+    let sat = (f0.max_value() as f32 * 0.98) as u16;
+    let shortest = (0..frames.len())
+        .min_by_key(|&i| frames[i].exposure_us)
+        .expect("a bracket has frames");
+    let n = (w * h) as usize;
+    let mut planes = vec![vec![0f32; n]; ch];
+    let dark: Vec<&[f32]> = frames.iter().map(|f| darks.at(f.exposure_us)).collect();
+    for px in 0..n {
+        let (mut sum, mut exposure) = ([0f64; 3], 0f64);
+        for (f, d) in frames.iter().zip(&dark) {
+            let s = &f.data[px * ch..px * ch + ch];
+            if s.iter().any(|&v| v >= sat) && frames.len() > 1 {
+                continue;
+            }
+            for c in 0..ch {
+                sum[c] += s[c] as f64 - d[px * ch + c] as f64;
+            }
+            exposure += f.exposure_us as f64;
+        }
+        if exposure == 0.0 {
+            let f = &frames[shortest];
+            for c in 0..ch {
+                sum[c] = f.data[px * ch + c] as f64 - dark[shortest][px * ch + c] as f64;
+            }
+            exposure = f.exposure_us as f64;
+        }
+        for c in 0..ch {
+            planes[c][px] = (sum[c] / (scale * exposure)) as f32;
+        }
+    }
+    Ok(Planes {
+        width: w,
+        height: h,
+        planes,
+    })
+}
+
+/// The reference frame of a rotation as a luminance image with its saturated pixels flagged.
+fn reference_gray(session: &Session, e: &JournalEntry, darks: &Darks) -> Result<GrayFrame> {
+    let frame = session.load(e)?;
+    let ch = frame.channels as usize;
+    let dark = darks.at(frame.exposure_us);
+    if dark.len() != frame.data.len() {
+        return Err(CliError::msg(format!(
+            "reference frame {} has {ch} channels but the dark frames {}",
+            e.index, darks.channels
+        )));
+    }
+    let sat = (frame.max_value() as f32 * 0.98) as u16;
+    let n = (frame.width * frame.height) as usize;
+    let mut data = Vec::with_capacity(n);
+    let mut bad = Vec::with_capacity(n);
+    for px in 0..n {
+        let s = &frame.data[px * ch..px * ch + ch];
+        let d = &dark[px * ch..px * ch + ch];
+        let sum: f32 = s.iter().zip(d).map(|(&v, &d)| v as f32 - d).sum();
+        data.push(sum / ch as f32);
+        bad.push(s.iter().any(|&v| v >= sat) as u8);
+    }
+    Ok(GrayFrame {
+        width: frame.width,
+        height: frame.height,
+        data,
+        bad,
+    })
+}
+
+/// (−angle) mod 360 in [0, 360), as the file stores it.
+pub fn sample_phi(reached_deg: f64) -> f32 {
+    let p = (-reached_deg).rem_euclid(360.0) as f32;
+    if p >= 360.0 {
+        0.0
+    } else {
+        p
+    }
+}
+
+/// How far (pixels) the ROI's corner pixel centres fall outside a frame when mapped by `to_frame`
+/// (0° frame → that rotation's frame); 0 when inside.
+pub fn roi_outside_px(
+    roi: (u32, u32, u32, u32),
+    to_frame: &Transform,
+    width: u32,
+    height: u32,
+) -> f64 {
+    let (x, y, w, h) = roi;
+    let (x0, y0, x1, y1) = (x as f64, y as f64, (x + w - 1) as f64, (y + h - 1) as f64);
+    let (xm, ym) = ((width - 1) as f64, (height - 1) as f64);
+    [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+        .iter()
+        .map(|&p| {
+            let (u, v) = to_frame.apply(p);
+            (-u).max(u - xm).max(-v).max(v - ym).max(0.0)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Runs the whole processing.
+pub fn process(opts: &ProcessOptions) -> Result<Processed> {
+    let session = Session::open(&opts.session)?;
+    let plan = &session.plan;
+    let cam = &plan.camera;
+
+    // 1. Every frame's header, before anything is written.
+    let mut all: Vec<&JournalEntry> = session.darks.values().flatten().collect();
+    for r in &session.rotations {
+        all.push(&r.reference);
+        all.extend(r.leds.iter().flatten());
+    }
+    all.par_iter()
+        .map(|e| session.check_header(e))
+        .collect::<Result<Vec<()>>>()?;
+
+    let calibration = match &opts.calibration {
+        Some(p) => Some(Calibration::load(p)?),
+        None => session.calibration.clone(),
+    };
+    let prior_centre = calibration
+        .as_ref()
+        .map(|c| (c.centre_px[0], c.centre_px[1]))
+        .or(plan.centre_px.map(|c| (c[0], c[1])))
+        .unwrap_or((cam.width as f64 / 2.0, cam.height as f64 / 2.0));
+    let darks = Darks::load(&session)?;
+
+    // 2. Registration of every rotation onto the base rotation (the one nearest 0°).
+    let rotations = &session.rotations;
+    let wrap = |a: f64| {
+        let m = a.rem_euclid(360.0);
+        m.min(360.0 - m)
+    };
+    let base = (0..rotations.len())
+        .min_by(|&a, &b| wrap(rotations[a].reached_deg).total_cmp(&wrap(rotations[b].reached_deg)))
+        .expect("a plan has rotations");
+    let target = reference_gray(&session, &rotations[base].reference, &darks)?;
+    let reg_opts = RegisterOptions {
+        model: opts.model,
+        ..RegisterOptions::default()
+    };
+    let progress = Progress::new(rotations.len() as u64, "registering rotations", opts.quiet);
+    let to_base = |j: usize, centre: (f64, f64)| {
+        table_turn(rotations[base].reached_deg, centre)
+            .inverse()
+            .then_after(&table_turn(rotations[j].reached_deg, centre))
+    };
+    let mut registrations: Vec<register::Registration> = (0..rotations.len())
+        .into_par_iter()
+        .map(|j| {
+            let r = if j == base {
+                register::Registration {
+                    transform: Transform::identity(),
+                    residual_px: 0.0,
+                    inliers: 0,
+                    tracked: 0,
+                    pairs: Vec::new(),
+                }
+            } else {
+                let moving = reference_gray(&session, &rotations[j].reference, &darks)?;
+                register::register(&target, &moving, &to_base(j, prior_centre), &reg_opts).map_err(
+                    |e| {
+                        CliError::with_source(
+                            format!(
+                                "cannot register rotation {j} (table at {}°, frame {})",
+                                rotations[j].reached_deg, rotations[j].reference.index
+                            ),
+                            e,
+                        )
+                    },
+                )?
+            };
+            progress.inc(1);
+            Ok(r)
+        })
+        .collect::<Result<_>>()?;
+    progress.finish();
+
+    // 3. The centre from the registrations, and each rotation's transform to the true 0° frame.
+    let others: Vec<Transform> = registrations
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j != base)
+        .map(|(_, r)| r.transform)
+        .collect();
+    let mut centre = fit_centre(&others)
+        .map(|(x, y)| (x + 0.5, y + 0.5))
+        .unwrap_or(prior_centre);
+    if opts.model == Model::Table && !others.is_empty() {
+        let sets: Vec<_> = registrations.iter().map(|r| r.pairs.clone()).collect();
+        let (c, turns) = register::fit_table(&sets, (centre.0 - 0.5, centre.1 - 0.5));
+        centre = (c.0 + 0.5, c.1 + 0.5);
+        for (r, t) in registrations.iter_mut().zip(turns) {
+            if !r.pairs.is_empty() {
+                let sq: f64 = r
+                    .pairs
+                    .iter()
+                    .map(|&(p, q)| {
+                        let m = t.apply(p);
+                        (m.0 - q.0).powi(2) + (m.1 - q.1).powi(2)
+                    })
+                    .sum();
+                r.residual_px = (sq / r.pairs.len() as f64).sqrt();
+            }
+            r.transform = t;
+        }
+    }
+    let base_turn = table_turn(rotations[base].reached_deg, centre);
+    let transforms: Vec<Transform> = registrations
+        .iter()
+        .map(|r| base_turn.then_after(&r.transform))
+        .collect();
+    let transforms = match &opts.known_transforms {
+        Some(t) if t.len() != rotations.len() => {
+            return Err(CliError::msg(format!(
+                "{} known transforms were given for {} rotations",
+                t.len(),
+                rotations.len()
+            )))
+        }
+        Some(t) => t.clone(),
+        None => transforms,
+    };
+    let roi = plan.roi;
+    let roi_t = (roi.x, roi.y, roi.width, roi.height);
+    for (j, t) in transforms.iter().enumerate() {
+        let out = roi_outside_px(roi_t, &t.inverse(), cam.width, cam.height);
+        if out > 0.0 {
+            return Err(CliError::msg(format!(
+                "the ROI {},{} {}×{} is not inside the frame of rotation {j} (table at {}°): it falls \
+                 {out:.1} px outside; choose a smaller ROI, or one centred on the rotation centre \
+                 ({:.1}, {:.1})",
+                roi.x, roi.y, roi.width, roi.height, rotations[j].reached_deg, centre.0, centre.1
+            )));
+        }
+    }
+
+    // The grid: θ rings from the plan's LEDs, φ from the reached angles.
+    let mut theta_order: Vec<usize> = (0..plan.leds.len()).collect();
+    theta_order.sort_by(|&a, &b| plan.leds[a].theta_deg.total_cmp(&plan.leds[b].theta_deg));
+    let phis: Vec<f32> = rotations
+        .iter()
+        .map(|r| sample_phi(r.reached_deg))
+        .collect();
+    let mut phi_order: Vec<usize> = (0..rotations.len()).collect();
+    phi_order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
+    let grid = AngleGrid::new(
+        theta_order
+            .iter()
+            .map(|&i| plan.leds[i].theta_deg as f32)
+            .collect(),
+        phi_order.iter().map(|&j| phis[j]).collect(),
+    )
+    .map_err(|e| {
+        CliError::with_source(
+            "the reached table angles do not give distinct sample azimuths",
+            e,
+        )
+    })?;
+
+    // 4. Corrections and one warp per frame, rotation by rotation.
+    let gains: Vec<f64> = plan
+        .leds
+        .iter()
+        .map(|l| {
+            calibration
+                .as_ref()
+                .and_then(|c| c.led_gain.get(&l.index).copied())
+                .unwrap_or(l.gain)
+        })
+        .collect();
+    let scratch = Scratch::create(&opts.out)?;
+    let (rw, rh) = (roi.width, roi.height);
+    let frames_total = (rotations.len() * plan.leds.len()) as u64;
+    let progress = Progress::new(frames_total, "correcting and warping", opts.quiet);
+    for (j, rot) in rotations.iter().enumerate() {
+        let to_roi = Transform {
+            m: [
+                [1.0, 0.0, -(roi.x as f64)],
+                [0.0, 1.0, -(roi.y as f64)],
+                [0.0, 0.0, 1.0],
+            ],
+        }
+        .then_after(&transforms[j]);
+        (0..plan.leds.len())
+            .into_par_iter()
+            .map(|l| {
+                let entries = &rot.leds[l];
+                let frames = entries
+                    .iter()
+                    .map(|e| session.load(e))
+                    .collect::<Result<Vec<Frame>>>()?;
+                let scale = plan.counts_per_unit_per_us * gains[l];
+                let planes = reflectance(&frames, &darks, scale, entries)?;
+                drop(frames);
+                let warped = planes
+                    .planes
+                    .iter()
+                    .map(|p| {
+                        register::warp_f32(
+                            p,
+                            planes.width,
+                            planes.height,
+                            &to_roi,
+                            (rw, rh),
+                            opts.resampling.cv_flag(),
+                            0.0,
+                        )
+                    })
+                    .collect::<Result<Vec<Vec<f32>>>>()?;
+                write_scratch(&scratch.path(l, j), &warped, rw, rh)?;
+                progress.inc(1);
+                Ok(())
+            })
+            .collect::<Result<Vec<()>>>()?;
+    }
+    progress.finish();
+
+    // 5. The file, θ-major.
+    let reports: Vec<RotationReport> = rotations
+        .iter()
+        .enumerate()
+        .map(|(j, r)| RotationReport {
+            rotation: r.index,
+            commanded_deg: r.commanded_deg,
+            reached_deg: r.reached_deg,
+            phi_deg: phis[j],
+            residual_px: registrations[j].residual_px,
+            inliers: registrations[j].inliers,
+            tracked: registrations[j].tracked,
+            transform: transforms[j].m,
+        })
+        .collect();
+    let mut corrections = vec![format!(
+        "dark subtraction (mean of {} frames per exposure)",
+        plan.dark_frames
+    )];
+    corrections.push(format!(
+        "absolute scale {} counts per unit reflectance per µs",
+        plan.counts_per_unit_per_us
+    ));
+    corrections.push(if gains.iter().all(|&g| g == 1.0) {
+        "per-LED gain: none (all 1)".to_string()
+    } else {
+        format!("per-LED gain {gains:?}")
+    });
+    if plan.exposures_us.len() > 1 {
+        corrections.push(format!("HDR merge of {:?} µs", plan.exposures_us));
+    }
+    corrections.push(format!(
+        "registration: {} (LK + RANSAC), {} resampling once",
+        opts.model.name(),
+        opts.resampling.name()
+    ));
+    let processed = Processed {
+        width: rw,
+        height: rh,
+        layers: grid.layer_count(),
+        prior_centre_px: [prior_centre.0, prior_centre.1],
+        centre_px: [centre.0, centre.1],
+        model: opts.model.name(),
+        rotations: reports,
+        corrections,
+    };
+    let mut metadata = Metadata {
+        name: plan.name.clone(),
+        size_mm: plan
+            .size_mm
+            .unwrap_or([100.0, 100.0 * rh as f64 / rw as f64]),
+        rig: Some(plan.rig.clone()),
+        camera: Some(cam.description.clone()),
+        cosine_included: true,
+        software: concat!("abtf-capture ", env!("CARGO_PKG_VERSION")).into(),
+        notes: notes(&processed),
+        ..Metadata::default()
+    };
+    metadata.extra.insert(
+        "capture".into(),
+        serde_json::json!({
+            "plan_hash": session.plan_hash,
+            "exposures_us": plan.exposures_us,
+            "reference": { "led": plan.reference.led, "theta_deg": plan.reference.theta_deg,
+                           "exposure_us": plan.reference.exposure_us },
+            "corrections": processed.corrections,
+            "registration": {
+                "model": processed.model,
+                "prior_centre_px": processed.prior_centre_px,
+                "centre_px": processed.centre_px,
+                "rotations": processed.rotations,
+            },
+        }),
+    );
+    let write = WriteOptions {
+        texel_format: opts.texel_format,
+        mips: opts.mips,
+        compression: opts.compression,
+        metadata,
+    };
+    let mut writer = Writer::create(&opts.out, grid, rw, rh, write)
+        .with_context(|| format!("cannot start writing {}", opts.out.display()))?;
+    for &l in &theta_order {
+        for &j in &phi_order {
+            let image = read_scratch(&scratch.path(l, j), rw, rh)?;
+            writer.push_layer(&image).with_context(|| {
+                format!(
+                    "cannot write the layer of LED {} at rotation {j}",
+                    plan.leds[l].index
+                )
+            })?;
+        }
+    }
+    writer
+        .finish()
+        .with_context(|| format!("cannot finish {}", opts.out.display()))?;
+    drop(scratch);
+    if let Some(path) = &opts.save_calibration {
+        Calibration {
+            centre_px: processed.centre_px,
+            source: "registration".into(),
+            led_gain: calibration.map(|c| c.led_gain).unwrap_or_default(),
+        }
+        .save(path)?;
+    }
+    Ok(processed)
+}
+
+fn notes(p: &Processed) -> String {
+    let mut s = format!(
+        "abtf process: {} registration, rotation centre {:.2}, {:.2} px (prior {:.2}, {:.2}); \
+         residual per rotation (px):",
+        p.model, p.centre_px[0], p.centre_px[1], p.prior_centre_px[0], p.prior_centre_px[1]
+    );
+    for r in &p.rotations {
+        s.push_str(&format!(
+            " {}@{:.3}°={:.4}",
+            r.rotation, r.reached_deg, r.residual_px
+        ));
+    }
+    s
+}
+
+/// Warped planes → scratch: f32 little-endian, RGB interleaved (grey repeated), rows top first.
+fn write_scratch(path: &Path, planes: &[Vec<f32>], w: u32, h: u32) -> Result<()> {
+    let n = (w * h) as usize;
+    let mut bytes = Vec::with_capacity(n * 12);
+    for i in 0..n {
+        for c in 0..3 {
+            let p = &planes[c.min(planes.len() - 1)];
+            bytes.extend_from_slice(&p[i].to_le_bytes());
+        }
+    }
+    std::fs::File::create(path)
+        .and_then(|mut f| f.write_all(&bytes))
+        .with_context(|| format!("cannot write the scratch file {}", path.display()))
+}
+
+/// Scratch → a linear image, rows bottom first (ABTF's order), alpha 1.
+fn read_scratch(path: &Path, w: u32, h: u32) -> Result<LinearImage> {
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_to_end(&mut bytes))
+        .with_context(|| format!("cannot read the scratch file {}", path.display()))?;
+    let n = (w * h) as usize;
+    if bytes.len() != n * 12 {
+        return Err(CliError::msg(format!(
+            "the scratch file {} is truncated",
+            path.display()
+        )));
+    }
+    let f = |i: usize| f32::from_le_bytes(bytes[i * 4..i * 4 + 4].try_into().expect("4 bytes"));
+    let mut texels = Vec::with_capacity(n);
+    for row in (0..h as usize).rev() {
+        for col in 0..w as usize {
+            let i = (row * w as usize + col) * 3;
+            texels.push([f(i), f(i + 1), f(i + 2), 1.0]);
+        }
+    }
+    Ok(LinearImage {
+        width: w,
+        height: h,
+        texels,
+    })
+}

@@ -1,0 +1,718 @@
+//! Registration of a rotated frame back to the 0° frame (shared/FACTS.md, "Registering a rotated
+//! frame"): start from the table's reached angle and the calibrated rotation centre, refine with sparse
+//! optical flow (pyramidal Lucas–Kanade) on 8-bit conversions of the reference-lighting frames, with
+//! saturated and specular pixels masked, and a RANSAC fit of a similarity (default) or a homography.
+//!
+//! Coordinates here are OpenCV's: pixel (i, j)'s centre is at (i, j), x right, y down. The rig and the
+//! session state the rotation centre with the origin at the top-left pixel's *corner*; subtract 0.5
+//! ([`table_turn`] does).
+
+use crate::error::{CliError, Result};
+use opencv::core::{self, Mat, Point2f, Scalar, Size, TermCriteria, Vector};
+use opencv::prelude::*;
+use opencv::{calib3d, imgproc, video};
+
+/// A planar projective transform, row-major 3 × 3, mapping a point of one frame to another.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub m: [[f64; 3]; 3],
+}
+
+impl Transform {
+    pub fn identity() -> Transform {
+        Transform {
+            m: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        }
+    }
+
+    /// A 2 × 3 affine matrix as a transform.
+    pub fn affine(a: [[f64; 3]; 2]) -> Transform {
+        Transform {
+            m: [a[0], a[1], [0.0, 0.0, 1.0]],
+        }
+    }
+
+    /// Rotation of the picture by `angle_deg` counter-clockwise *as seen on the table from above* (v
+    /// up), about `centre` in OpenCV pixel coordinates (y down).
+    pub fn rotation_about(angle_deg: f64, centre: (f64, f64)) -> Transform {
+        let (s, c) = angle_deg.to_radians().sin_cos();
+        // In image coordinates (y down) a counter-clockwise turn seen from above is [[c, s], [−s, c]].
+        let (cx, cy) = centre;
+        Transform {
+            m: [
+                [c, s, cx - c * cx - s * cy],
+                [-s, c, cy + s * cx - c * cy],
+                [0.0, 0.0, 1.0],
+            ],
+        }
+    }
+
+    /// Maps a point.
+    pub fn apply(&self, p: (f64, f64)) -> (f64, f64) {
+        let m = &self.m;
+        let w = m[2][0] * p.0 + m[2][1] * p.1 + m[2][2];
+        (
+            (m[0][0] * p.0 + m[0][1] * p.1 + m[0][2]) / w,
+            (m[1][0] * p.0 + m[1][1] * p.1 + m[1][2]) / w,
+        )
+    }
+
+    /// `self ∘ other`: first `other`, then `self`.
+    pub fn then_after(&self, other: &Transform) -> Transform {
+        let mut m = [[0.0; 3]; 3];
+        for (i, row) in m.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = (0..3).map(|k| self.m[i][k] * other.m[k][j]).sum();
+            }
+        }
+        Transform { m }
+    }
+
+    /// The inverse (the transform must be invertible).
+    pub fn inverse(&self) -> Transform {
+        let m = &self.m;
+        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        let cof = |r0: usize, r1: usize, c0: usize, c1: usize| {
+            m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+        };
+        let inv = [
+            [cof(1, 2, 1, 2), -cof(0, 2, 1, 2), cof(0, 1, 1, 2)],
+            [-cof(1, 2, 0, 2), cof(0, 2, 0, 2), -cof(0, 1, 0, 2)],
+            [cof(1, 2, 0, 1), -cof(0, 2, 0, 1), cof(0, 1, 0, 1)],
+        ];
+        Transform {
+            m: inv.map(|r| r.map(|v| v / det)),
+        }
+    }
+
+    /// Whether the last row is (0, 0, 1) (so `warpAffine` applies).
+    pub fn is_affine(&self) -> bool {
+        self.m[2][0].abs() < 1e-12
+            && self.m[2][1].abs() < 1e-12
+            && (self.m[2][2] - 1.0).abs() < 1e-12
+    }
+
+    /// The rotation angle of the linear part, degrees, counter-clockwise seen from above.
+    pub fn angle_deg(&self) -> f64 {
+        self.m[0][1].atan2(self.m[0][0]).to_degrees()
+    }
+
+    /// As an OpenCV matrix: 2 × 3 when affine, else 3 × 3 (CV_64F).
+    pub fn to_mat(&self) -> Result<Mat> {
+        let rows: Vec<[f64; 3]> = if self.is_affine() {
+            self.m[..2].to_vec()
+        } else {
+            self.m.to_vec()
+        };
+        Mat::from_slice_2d(&rows).map_err(cv)
+    }
+}
+
+/// The prior for a frame taken with the table at `angle_deg`: the transform from that frame back to the
+/// 0° frame, a turn by −angle about `centre_px` (rig convention: origin at the top-left pixel's corner).
+pub fn table_turn(angle_deg: f64, centre_px: (f64, f64)) -> Transform {
+    Transform::rotation_about(-angle_deg, (centre_px.0 - 0.5, centre_px.1 - 0.5))
+}
+
+/// A correspondence: (point in the moving frame, point in the target frame), OpenCV pixels.
+pub type Pair = ((f64, f64), (f64, f64));
+
+/// Which model RANSAC fits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// Rotation, uniform scale, translation (estimateAffinePartial2D): 4 degrees of freedom.
+    Similarity,
+    /// Full projective (findHomography): 8 degrees of freedom; overfits under changed lighting.
+    Homography,
+    /// A rotary table: every rotation a rigid turn about one centre shared by all rotations (1 degree
+    /// of freedom per rotation + 2 for the centre), fitted jointly ([`fit_table`]) on the inliers of a
+    /// per-rotation RANSAC similarity.
+    Table,
+}
+
+impl Model {
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Similarity => "similarity",
+            Model::Homography => "homography",
+            Model::Table => "table",
+        }
+    }
+}
+
+/// A linear single-channel image (luminance, dark subtracted) with the pixels that must not be
+/// trusted (saturated in any channel).
+#[derive(Clone, Debug)]
+pub struct GrayFrame {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major, top row first.
+    pub data: Vec<f32>,
+    /// 1 where a pixel is saturated (or otherwise unusable), same layout.
+    pub bad: Vec<u8>,
+}
+
+/// Tuning of the registration.
+#[derive(Clone, Debug)]
+pub struct RegisterOptions {
+    pub model: Model,
+    /// Corners tracked (goodFeaturesToTrack's cap).
+    pub max_corners: i32,
+    /// Pixels brighter than this quantile of the target's luminance count as specular and are masked.
+    pub specular_quantile: f64,
+    /// RANSAC inlier threshold, pixels.
+    pub ransac_px: f64,
+    /// Forward–backward flow disagreement above which a track is dropped, pixels.
+    pub max_fb_px: f32,
+    /// Re-warp with the refined transform and track again this many times in all.
+    pub passes: u32,
+    /// Fewest inliers accepted.
+    pub min_inliers: usize,
+    /// The fraction of tracks kept, those whose patches differ least between the two frames.
+    pub keep_alike: f64,
+}
+
+impl Default for RegisterOptions {
+    fn default() -> Self {
+        RegisterOptions {
+            model: Model::Similarity,
+            max_corners: 3000,
+            specular_quantile: 0.995,
+            ransac_px: 0.5,
+            max_fb_px: 0.1,
+            passes: 2,
+            min_inliers: 12,
+            // Measured on the simulated session (tests/process_simulated.rs): all tracks 0.045 px RMS,
+            // the most alike half 0.030, a quarter 0.017, an eighth 0.017.
+            keep_alike: 0.25,
+        }
+    }
+}
+
+/// The outcome for one frame.
+#[derive(Clone, Debug)]
+pub struct Registration {
+    /// Moving frame → target frame.
+    pub transform: Transform,
+    /// RMS distance of the inliers from the fitted model, pixels.
+    pub residual_px: f64,
+    pub inliers: usize,
+    /// Tracks that survived flow and the forward–backward check.
+    pub tracked: usize,
+    /// The inlier correspondences of the last pass: (point in the moving frame, point in the target).
+    pub pairs: Vec<Pair>,
+}
+
+pub(crate) fn cv(e: opencv::Error) -> CliError {
+    CliError::with_source("OpenCV failed", e)
+}
+
+/// Warps a single-channel float image by `t` (source → destination) into a `size` destination.
+pub fn warp_f32(
+    data: &[f32],
+    width: u32,
+    height: u32,
+    t: &Transform,
+    size: (u32, u32),
+    interpolation: i32,
+    border: f64,
+) -> Result<Vec<f32>> {
+    let src = Mat::new_rows_cols_with_data(height as i32, width as i32, data).map_err(cv)?;
+    let mut dst = Mat::default();
+    let m = t.to_mat()?;
+    let dsize = Size::new(size.0 as i32, size.1 as i32);
+    if t.is_affine() {
+        imgproc::warp_affine(
+            &src,
+            &mut dst,
+            &m,
+            dsize,
+            interpolation,
+            core::BORDER_CONSTANT,
+            Scalar::all(border),
+        )
+    } else {
+        imgproc::warp_perspective(
+            &src,
+            &mut dst,
+            &m,
+            dsize,
+            interpolation,
+            core::BORDER_CONSTANT,
+            Scalar::all(border),
+        )
+    }
+    .map_err(cv)?;
+    Ok(dst.data_typed::<f32>().map_err(cv)?.to_vec())
+}
+
+/// 8-bit conversion for flow: √(v / peak), so dark texture keeps contrast; the same `peak` for both
+/// images of a pair.
+fn to_u8(data: &[f32], peak: f32) -> Vec<u8> {
+    data.iter()
+        .map(|&v| ((v.max(0.0) / peak).min(1.0).sqrt() * 255.0 + 0.5) as u8)
+        .collect()
+}
+
+fn quantile(data: &[f32], bad: &[u8], q: f64) -> f32 {
+    let mut v: Vec<f32> = data
+        .iter()
+        .zip(bad)
+        .filter(|(_, &b)| b == 0)
+        .map(|(&v, _)| v)
+        .collect();
+    if v.is_empty() {
+        return 1.0;
+    }
+    let k = ((v.len() - 1) as f64 * q) as usize;
+    let (_, x, _) = v.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+    x.max(f32::MIN_POSITIVE)
+}
+
+/// Registers `moving` onto `target`, starting from `prior` (moving → target).
+pub fn register(
+    target: &GrayFrame,
+    moving: &GrayFrame,
+    prior: &Transform,
+    opts: &RegisterOptions,
+) -> Result<Registration> {
+    let (w, h) = (target.width, target.height);
+    let peak = quantile(&target.data, &target.bad, opts.specular_quantile);
+    // Usable pixels of the target: not saturated, not specular; dilated so windows avoid them too.
+    let target_ok: Vec<u8> = target
+        .data
+        .iter()
+        .zip(&target.bad)
+        .map(|(&v, &b)| if b == 0 && v < peak { 0 } else { 255 })
+        .collect();
+    let target_ok = invert(&dilate(&target_ok, w, h, 7)?);
+    let target8 = to_u8(&target.data, peak);
+    let bad_moving: Vec<f32> = moving.bad.iter().map(|&b| b as f32).collect();
+    let mut current = *prior;
+    let mut last = None;
+    let mut pairs = Vec::new();
+    for _ in 0..opts.passes.max(1) {
+        let warped = warp_f32(
+            &moving.data,
+            moving.width,
+            moving.height,
+            &current,
+            (w, h),
+            imgproc::INTER_CUBIC,
+            0.0,
+        )?;
+        // Outside the moving frame counts as bad, like saturated pixels.
+        let warped_bad = warp_f32(
+            &bad_moving,
+            moving.width,
+            moving.height,
+            &current,
+            (w, h),
+            imgproc::INTER_LINEAR,
+            1.0,
+        )?;
+        let moving_bad: Vec<u8> = warped_bad
+            .iter()
+            .zip(&warped)
+            .map(|(&b, &v)| if b > 0.0 || v >= peak { 255 } else { 0 })
+            .collect();
+        let moving_bad = dilate(&moving_bad, w, h, 7)?;
+        let moving8 = to_u8(&warped, peak);
+        let mask: Vec<u8> = target_ok
+            .iter()
+            .zip(&moving_bad)
+            .map(|(&t, &m)| if t == 255 && m == 0 { 255 } else { 0 })
+            .collect();
+        let (from, to) = track(&target8, &moving8, &mask, w, h, opts)?;
+        // `from` in the target, `to` in the warped moving frame: fit warped → target.
+        let (correction, inlier_idx) = fit(&to, &from, opts)?;
+        let unwarp = current.inverse();
+        pairs = inlier_idx
+            .iter()
+            .map(|&i| {
+                (
+                    unwarp.apply((to[i].x as f64, to[i].y as f64)),
+                    (from[i].x as f64, from[i].y as f64),
+                )
+            })
+            .collect();
+        current = correction.then_after(&current);
+        let residual = {
+            let sq: f64 = inlier_idx
+                .iter()
+                .map(|&i| {
+                    let p = correction.apply((to[i].x as f64, to[i].y as f64));
+                    (p.0 - from[i].x as f64).powi(2) + (p.1 - from[i].y as f64).powi(2)
+                })
+                .sum();
+            (sq / inlier_idx.len().max(1) as f64).sqrt()
+        };
+        last = Some((residual, inlier_idx.len(), from.len()));
+    }
+    let (residual_px, inliers, tracked) = last.expect("at least one pass");
+    Ok(Registration {
+        transform: current,
+        residual_px,
+        inliers,
+        tracked,
+        pairs,
+    })
+}
+
+fn invert(m: &[u8]) -> Vec<u8> {
+    m.iter().map(|&v| 255 - v).collect()
+}
+
+fn dilate(m: &[u8], w: u32, h: u32, k: i32) -> Result<Vec<u8>> {
+    let src = Mat::new_rows_cols_with_data(h as i32, w as i32, m).map_err(cv)?;
+    let kernel = imgproc::get_structuring_element(
+        imgproc::MORPH_ELLIPSE,
+        Size::new(k, k),
+        core::Point::new(-1, -1),
+    )
+    .map_err(cv)?;
+    let mut dst = Mat::default();
+    imgproc::dilate(
+        &src,
+        &mut dst,
+        &kernel,
+        core::Point::new(-1, -1),
+        1,
+        core::BORDER_CONSTANT,
+        Scalar::all(0.0),
+    )
+    .map_err(cv)?;
+    Ok(dst.data_typed::<u8>().map_err(cv)?.to_vec())
+}
+
+/// Corners of `a` (within `mask`) tracked into `b` and back; returns the pairs that agree.
+fn track(
+    a: &[u8],
+    b: &[u8],
+    mask: &[u8],
+    w: u32,
+    h: u32,
+    opts: &RegisterOptions,
+) -> Result<(Vec<Point2f>, Vec<Point2f>)> {
+    let (rows, cols) = (h as i32, w as i32);
+    let ma = Mat::new_rows_cols_with_data(rows, cols, a).map_err(cv)?;
+    let mb = Mat::new_rows_cols_with_data(rows, cols, b).map_err(cv)?;
+    let mm = Mat::new_rows_cols_with_data(rows, cols, mask).map_err(cv)?;
+    let mut corners: Vector<Point2f> = Vector::new();
+    imgproc::good_features_to_track(
+        &ma,
+        &mut corners,
+        opts.max_corners,
+        0.002,
+        3.0,
+        &mm,
+        3,
+        false,
+        0.04,
+    )
+    .map_err(cv)?;
+    if corners.len() < opts.min_inliers {
+        return Err(CliError::msg(format!(
+            "only {} trackable corners outside saturated and specular areas (at least {} needed): \
+             the reference frame has too little texture",
+            corners.len(),
+            opts.min_inliers
+        )));
+    }
+    let criteria = TermCriteria::new(core::TermCriteria_COUNT + core::TermCriteria_EPS, 50, 1e-4)
+        .map_err(cv)?;
+    let win = Size::new(21, 21);
+    let flow = |from: &opencv::boxed_ref::BoxedRef<Mat>,
+                to: &opencv::boxed_ref::BoxedRef<Mat>,
+                pts: &Vector<Point2f>|
+     -> Result<(Vector<Point2f>, Vector<u8>, Vector<f32>)> {
+        let mut next: Vector<Point2f> = pts.clone();
+        let mut status: Vector<u8> = Vector::new();
+        let mut err: Vector<f32> = Vector::new();
+        video::calc_optical_flow_pyr_lk(
+            from,
+            to,
+            pts,
+            &mut next,
+            &mut status,
+            &mut err,
+            win,
+            3,
+            criteria,
+            video::OPTFLOW_USE_INITIAL_FLOW,
+            1e-4,
+        )
+        .map_err(cv)?;
+        Ok((next, status, err))
+    };
+    let (fwd, s1, e1) = flow(&ma, &mb, &corners)?;
+    let (back, s2, _) = flow(&mb, &ma, &fwd)?;
+    // Patches whose appearance changed most with the light (LK's mean absolute difference) bias the
+    // fit: keep the most alike fraction.
+    let mut errs: Vec<f32> = e1.iter().collect();
+    let k = ((errs.len() as f64 * opts.keep_alike).ceil() as usize).clamp(1, errs.len());
+    let (_, &mut limit, _) = errs.select_nth_unstable_by(k - 1, f32::total_cmp);
+    let mut from = Vec::new();
+    let mut to = Vec::new();
+    for i in 0..corners.len() {
+        let (p, q, r) = (
+            corners.get(i).map_err(cv)?,
+            fwd.get(i).map_err(cv)?,
+            back.get(i).map_err(cv)?,
+        );
+        let ok = s1.get(i).map_err(cv)? == 1 && s2.get(i).map_err(cv)? == 1;
+        let fb = ((p.x - r.x).powi(2) + (p.y - r.y).powi(2)).sqrt();
+        let inside = q.x >= 0.0 && q.y >= 0.0 && q.x < w as f32 && q.y < h as f32;
+        if ok && inside && fb <= opts.max_fb_px && e1.get(i).map_err(cv)? <= limit {
+            from.push(p);
+            to.push(q);
+        }
+    }
+    Ok((from, to))
+}
+
+/// RANSAC fit `src → dst`; returns the model and the inliers' indices.
+fn fit(
+    src: &[Point2f],
+    dst: &[Point2f],
+    opts: &RegisterOptions,
+) -> Result<(Transform, Vec<usize>)> {
+    if src.len() < opts.min_inliers {
+        return Err(CliError::msg(format!(
+            "only {} corners could be followed between the rotated and the 0° reference frame (at \
+             least {} needed): the prior (reached angle, rotation centre) is too far off or the \
+             lighting differs too much",
+            src.len(),
+            opts.min_inliers
+        )));
+    }
+    let s: Vector<Point2f> = Vector::from_slice(src);
+    let d: Vector<Point2f> = Vector::from_slice(dst);
+    let mut inliers = Mat::default();
+    let m = match opts.model {
+        Model::Similarity | Model::Table => calib3d::estimate_affine_partial_2d(
+            &s,
+            &d,
+            &mut inliers,
+            calib3d::RANSAC,
+            opts.ransac_px,
+            4000,
+            0.999,
+            20,
+        ),
+        Model::Homography => calib3d::find_homography_ext(
+            &s,
+            &d,
+            calib3d::RANSAC,
+            opts.ransac_px,
+            &mut inliers,
+            4000,
+            0.999,
+        ),
+    }
+    .map_err(cv)?;
+    if m.empty() {
+        return Err(CliError::msg(format!(
+            "RANSAC found no {} consistent with the tracked corners",
+            opts.model.name()
+        )));
+    }
+    let v = m.data_typed::<f64>().map_err(cv)?;
+    let t = match opts.model {
+        Model::Similarity | Model::Table => {
+            Transform::affine([[v[0], v[1], v[2]], [v[3], v[4], v[5]]])
+        }
+        Model::Homography => Transform {
+            m: [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]],
+        },
+    };
+    let flags = inliers.data_typed::<u8>().map_err(cv)?;
+    let idx: Vec<usize> = flags
+        .iter()
+        .enumerate()
+        .filter(|(_, &f)| f != 0)
+        .map(|(i, _)| i)
+        .collect();
+    if idx.len() < opts.min_inliers {
+        return Err(CliError::msg(format!(
+            "only {} of {} tracked corners fit one {} (at least {} needed)",
+            idx.len(),
+            src.len(),
+            opts.model.name(),
+            opts.min_inliers
+        )));
+    }
+    Ok((t, idx))
+}
+
+/// Least-squares rotation centre from transforms that each turn frame j onto frame 0: for each,
+/// t = (I − L) c, with L its linear part and t its translation. Returns OpenCV coordinates, or `None`
+/// when no transform turns by enough to tell.
+pub fn fit_centre(transforms: &[Transform]) -> Option<(f64, f64)> {
+    let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
+    for t in transforms {
+        let m = &t.m;
+        let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
+        let tv = [m[0][2], m[1][2]];
+        for i in 0..2 {
+            for j in 0..2 {
+                a[i][j] += k[0][i] * k[0][j] + k[1][i] * k[1][j];
+            }
+            b[i] += k[0][i] * tv[0] + k[1][i] * tv[1];
+        }
+    }
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    if det.abs() < 1e-6 {
+        return None;
+    }
+    Some((
+        (a[1][1] * b[0] - a[0][1] * b[1]) / det,
+        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+    ))
+}
+
+/// The rigid turn about `c` that best maps the `pairs` (moving → target), least squares.
+pub fn turn_about(pairs: &[Pair], c: (f64, f64)) -> Transform {
+    let (mut sc, mut ss) = (0.0, 0.0);
+    for &((px, py), (qx, qy)) in pairs {
+        let (a, b) = (px - c.0, py - c.1);
+        let (u, v) = (qx - c.0, qy - c.1);
+        sc += a * u + b * v;
+        ss += a * v - b * u;
+    }
+    // q − c = [[cos, −sin], [sin, cos]] (p − c) in image coordinates.
+    let t = ss.atan2(sc);
+    let (s, co) = t.sin_cos();
+    Transform::affine([
+        [co, -s, c.0 - co * c.0 + s * c.1],
+        [s, co, c.1 - s * c.0 - co * c.1],
+    ])
+}
+
+/// The rotary-table model fitted jointly: one centre for all rotations and one angle per rotation,
+/// minimising the squared distances of all correspondences (alternating: angles given the centre, then
+/// the centre given the angles, which is linear). `sets[j]` are rotation j's pairs (moving → target);
+/// an empty set (the target's own rotation) gets the identity. Starts from `centre` (OpenCV
+/// coordinates); returns the centre and the transforms.
+pub fn fit_table(sets: &[Vec<Pair>], centre: (f64, f64)) -> ((f64, f64), Vec<Transform>) {
+    let mut c = centre;
+    for _ in 0..50 {
+        let ts: Vec<Transform> = sets
+            .iter()
+            .map(|p| {
+                if p.is_empty() {
+                    Transform::identity()
+                } else {
+                    turn_about(p, c)
+                }
+            })
+            .collect();
+        // q − R p = (I − R) c for every pair: normal equations in c.
+        let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
+        for (t, pairs) in ts.iter().zip(sets) {
+            let m = &t.m;
+            let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
+            for &((px, py), (qx, qy)) in pairs {
+                let r = [
+                    qx - (m[0][0] * px + m[0][1] * py),
+                    qy - (m[1][0] * px + m[1][1] * py),
+                ];
+                for i in 0..2 {
+                    for j in 0..2 {
+                        a[i][j] += k[0][i] * k[0][j] + k[1][i] * k[1][j];
+                    }
+                    b[i] += k[0][i] * r[0] + k[1][i] * r[1];
+                }
+            }
+        }
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        if det.abs() < 1e-9 {
+            break;
+        }
+        let next = (
+            (a[1][1] * b[0] - a[0][1] * b[1]) / det,
+            (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+        );
+        let moved = (next.0 - c.0).hypot(next.1 - c.1);
+        c = next;
+        if moved < 1e-7 {
+            break;
+        }
+    }
+    let ts = sets
+        .iter()
+        .map(|p| {
+            if p.is_empty() {
+                Transform::identity()
+            } else {
+                turn_about(p, c)
+            }
+        })
+        .collect();
+    (c, ts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_table_turn_moves_points_like_the_simulated_camera() {
+        // The simulated camera: a point at (du, dv) from the centre (v up) seen at 0° is seen at
+        // (−dv, du) after +90°. The prior maps the 90° frame back to 0°.
+        let centre = (30.0, 35.0);
+        let t = table_turn(90.0, centre);
+        let (x, y) = (40.5, 20.5);
+        let (du, dv) = (x - centre.0, centre.1 - y);
+        let (x90, y90) = (centre.0 - dv, centre.1 - du);
+        let back = t.apply((x90 - 0.5, y90 - 0.5));
+        assert!(
+            (back.0 - (x - 0.5)).abs() < 1e-9 && (back.1 - (y - 0.5)).abs() < 1e-9,
+            "{back:?}"
+        );
+        let i = t.inverse().then_after(&t);
+        assert!((i.m[0][0] - 1.0).abs() < 1e-12 && i.m[0][2].abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_centre_is_recovered_from_turns_about_it() {
+        let c = (131.3, 120.7);
+        let ts: Vec<Transform> = [10.0, 60.0, 200.0]
+            .iter()
+            .map(|&a| Transform::rotation_about(a, c))
+            .collect();
+        let f = fit_centre(&ts).unwrap();
+        assert!((f.0 - c.0).abs() < 1e-9 && (f.1 - c.1).abs() < 1e-9);
+        assert!(fit_centre(&[Transform::identity()]).is_none());
+    }
+
+    #[test]
+    fn the_table_model_recovers_the_centre_and_angles_from_correspondences() {
+        let c = (131.3, 120.7);
+        let pts: Vec<(f64, f64)> = (0..50)
+            .map(|i| (40.0 + 3.0 * i as f64, 200.0 - 2.5 * i as f64))
+            .collect();
+        let sets: Vec<Vec<Pair>> = [0.0, 61.0, -118.0]
+            .iter()
+            .map(|&a| {
+                if a == 0.0 {
+                    return Vec::new();
+                }
+                let t = Transform::rotation_about(a, c);
+                pts.iter().map(|&p| (p, t.apply(p))).collect()
+            })
+            .collect();
+        let (fc, ts) = fit_table(&sets, (128.0, 128.0));
+        assert!(
+            (fc.0 - c.0).abs() < 1e-6 && (fc.1 - c.1).abs() < 1e-6,
+            "{fc:?}"
+        );
+        assert!(
+            (ts[1].angle_deg() - 61.0).abs() < 1e-6,
+            "{}",
+            ts[1].angle_deg()
+        );
+    }
+}
