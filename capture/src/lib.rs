@@ -19,7 +19,10 @@ pub mod progress;
 pub mod register;
 pub mod render;
 pub mod rig;
+pub mod scan;
 pub mod session;
+#[cfg(feature = "registration")]
+pub mod simulate;
 pub mod synthesize;
 pub mod validate;
 

@@ -10,6 +10,21 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Writes to stdout; a closed pipe (`abtf inspect --json | head`) ends the output quietly instead of
+/// panicking.
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($t)*);
+    }};
+}
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     name = "abtf",
@@ -142,6 +157,90 @@ enum Command {
         /// Store the rotation centre fitted from the registrations here, for later scans.
         #[arg(long, value_name = "FILE.json")]
         save_calibration: Option<PathBuf>,
+        /// A session of a white diffuse target (same LEDs and camera): per-LED flat fields.
+        #[arg(long, value_name = "DIR")]
+        flat: Option<PathBuf>,
+    },
+    /// Drive a rig over a serial port and journal every frame to a session folder (resumable).
+    Scan {
+        /// The rig controller's serial port (/dev/ttyUSB0, COM3, or the rig emulator's pty).
+        #[arg(long)]
+        port: String,
+        /// The camera: aravis:[NAME], opencv:INDEX, opencv:PATH_OR_PIPELINE or folder:DIR.
+        #[arg(long)]
+        camera: String,
+        /// Table angles, equally spaced from 0°.
+        #[arg(long)]
+        rotations: u32,
+        /// Region of the 0° frame that becomes the material, X,Y,W,H pixels (row 0 at the top).
+        #[arg(long, value_name = "X,Y,W,H")]
+        roi: Roi,
+        /// The session folder; the same command on the same folder resumes.
+        #[arg(long)]
+        session: PathBuf,
+        /// Use this many LEDs spread along the arc [default: all].
+        #[arg(long)]
+        leds: Option<u32>,
+        /// Exposure of every frame, microseconds.
+        #[arg(long, default_value_t = 20_000)]
+        exposure_us: u32,
+        /// Dark frames taken at the start.
+        #[arg(long, default_value_t = 4)]
+        dark_frames: u32,
+        /// Sensor counts per unit reflectance per µs (from a white-target measurement).
+        #[arg(long, default_value_t = 1.0)]
+        counts_per_unit_per_us: f64,
+        /// LED intensity, fraction of the maximum.
+        #[arg(long, default_value_t = 1.0)]
+        intensity: f32,
+        /// Physical size of the ROI in millimetres [default: 100 mm wide].
+        #[arg(long, value_name = "W,H")]
+        size_mm: Option<SizeMm>,
+    },
+    /// Run the real scan against the rig emulator and the simulated camera; write the session plus
+    /// DIR/truth.abtf and DIR/truth.json.
+    #[cfg(feature = "registration")]
+    Simulate {
+        /// The session folder; the same command on the same folder resumes.
+        #[arg(long)]
+        session: PathBuf,
+        /// Table angles, equally spaced from 0°.
+        #[arg(long, default_value_t = 12)]
+        rotations: u32,
+        /// Use this many LEDs spread along the 20-LED arc [default: all].
+        #[arg(long)]
+        leds: Option<u32>,
+        /// Frame side in pixels.
+        #[arg(long, default_value_t = 256)]
+        size: u32,
+        /// Comma list of noise, dark, vignetting, led-variation, saturation, ambient, backlash (or none).
+        #[arg(long, default_value = "none")]
+        effects: String,
+        /// The rotation centre's offset from the image centre, pixels.
+        #[arg(long, value_name = "DX,DY", default_value = "0,0", allow_hyphen_values = true)]
+        centre_offset: String,
+        #[arg(long, default_value_t = 1)]
+        seed: u32,
+        /// Rig faults, e.g. drop-bytes=0.01,corrupt=0.02,delay-ms=50,disconnect-after=40,stall-at=3,led-fail=7.
+        #[arg(long, default_value = "")]
+        faults: String,
+        /// Region of the 0° frame, X,Y,W,H [default: a centred square of 45 % of the side].
+        #[arg(long, value_name = "X,Y,W,H")]
+        roi: Option<Roi>,
+    },
+    /// Run the rig emulator on a pseudo-terminal and print its port, until Ctrl-C.
+    RigEmulator {
+        /// Rig faults (as for `simulate`).
+        #[arg(long, default_value = "")]
+        faults: String,
+        #[arg(long, default_value_t = 0x5EED)]
+        seed: u64,
+        /// A fast table and short watchdog/duty windows (tests), instead of the production rig.
+        #[arg(long)]
+        fast: bool,
+        /// Also make this path a symbolic link to the pty (e.g. /tmp/abtf-rig).
+        #[arg(long)]
+        link: Option<PathBuf>,
     },
     /// Write a synthetic anisotropic sample as DIR/frames/*.png plus DIR/frames.csv.
     Synthesize {
@@ -280,16 +379,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Inspect { file, json } => {
             let report = inspect::inspect(&file)?;
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::to_string_pretty(&report).expect("the report serialises")
                 );
             } else {
-                print!("{}", report.to_text());
+                out!("{}", report.to_text());
             }
         }
         Command::Validate { file } => {
-            println!("{}", validate::validate(&file, quiet)?.summary());
+            outln!("{}", validate::validate(&file, quiet)?.summary());
         }
         Command::Render {
             file,
@@ -327,12 +426,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
         } => {
             let report = diff::diff(&a, &b, heatmap.as_deref(), quiet)?;
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::to_string_pretty(&report).expect("the report serialises")
                 );
             } else {
-                print!("{}", report.to_text());
+                out!("{}", report.to_text());
             }
         }
         Command::ContactSheet { file, out, thumb } => {
@@ -349,6 +448,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             compress,
             calibration,
             save_calibration,
+            flat,
         } => {
             use abtf_capture::process::{process, ProcessOptions, Resampling};
             use abtf_capture::register::Model;
@@ -375,6 +475,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             };
             opts.calibration = calibration;
             opts.save_calibration = save_calibration;
+            opts.flat = flat;
             opts.quiet = quiet;
             let done = process(&opts)?;
             if !quiet {
@@ -394,6 +495,150 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     done.centre_px[1]
                 );
             }
+        }
+        Command::Scan {
+            port,
+            camera,
+            rotations,
+            roi,
+            session,
+            leds,
+            exposure_us,
+            dark_frames,
+            counts_per_unit_per_us,
+            intensity,
+            size_mm,
+        } => {
+            use abtf_capture::rig::{safety, Rig, RigOptions};
+            use abtf_capture::scan::{open_camera, plan, scan, PlanOptions, ScanOptions};
+            use abtf_capture::session::PlanRoi;
+            safety::install_ctrlc_handler()
+                .map_err(|e| CliError::with_source("cannot install the Ctrl-C handler", e))?;
+            let rig = Rig::open(&port, RigOptions::default())
+                .map_err(|e| CliError::with_source(format!("cannot talk to the rig on {port}"), e))?;
+            let mut cam = open_camera(&camera, exposure_us)?;
+            roi.check(cam.info.width, cam.info.height)
+                .map_err(CliError::msg)?;
+            let name = session
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "sample".into());
+            let plan = plan(
+                rig.identity(),
+                &cam.info,
+                &PlanOptions {
+                    name,
+                    rotations,
+                    leds,
+                    exposure_us,
+                    dark_frames,
+                    roi: PlanRoi {
+                        x: roi.x,
+                        y: roi.y,
+                        width: roi.width,
+                        height: roi.height,
+                    },
+                    counts_per_unit_per_us,
+                    centre_px: None,
+                    size_mm: size_mm.map(|s| [s.width, s.height]),
+                },
+            )?;
+            let report = scan(
+                &rig,
+                cam.camera.as_mut(),
+                cam.replays_frames,
+                &plan,
+                &session,
+                &ScanOptions { intensity, quiet },
+            )?;
+            if !quiet {
+                eprintln!(
+                    "{}: {} frames journaled ({} resumed, {} retaken)",
+                    session.display(),
+                    report.resumed_from + report.captured,
+                    report.resumed_from,
+                    report.retakes
+                );
+            }
+        }
+        #[cfg(feature = "registration")]
+        Command::Simulate {
+            session,
+            rotations,
+            leds,
+            size,
+            effects,
+            centre_offset,
+            seed,
+            faults,
+            roi,
+        } => {
+            use abtf_capture::camera::simulated::Effects;
+            use abtf_capture::session::PlanRoi;
+            use abtf_capture::simulate::{simulate, SimulateOptions};
+            let offset = parse_pair(&centre_offset, "--centre-offset")?;
+            let mut o = SimulateOptions::new(&session, rotations);
+            o.leds = leds;
+            o.size = size;
+            o.effects = Effects::parse(&effects)?;
+            o.centre_offset = offset;
+            o.seed = seed;
+            o.faults = faults
+                .parse()
+                .map_err(|e| CliError::with_source("--faults", e))?;
+            o.roi = roi.map(|r| PlanRoi {
+                x: r.x,
+                y: r.y,
+                width: r.width,
+                height: r.height,
+            });
+            o.quiet = quiet;
+            let done = simulate(&o)?;
+            if !quiet {
+                eprintln!(
+                    "{}: {} frames ({} resumed); truth in {}",
+                    session.display(),
+                    done.report.resumed_from + done.report.captured,
+                    done.report.resumed_from,
+                    done.truth_abtf.display()
+                );
+            }
+        }
+        Command::RigEmulator {
+            faults,
+            seed,
+            fast,
+            link,
+        } => {
+            use abtf_capture::rig::{spawn_pty, EmulatorConfig};
+            let faults = faults
+                .parse()
+                .map_err(|e| CliError::with_source("--faults", e))?;
+            let base = if fast {
+                EmulatorConfig::fast()
+            } else {
+                EmulatorConfig::default()
+            };
+            let emu = spawn_pty(EmulatorConfig { seed, ..base }.with_faults(faults))
+                .map_err(|e| CliError::with_source("cannot start the rig emulator", e))?;
+            if let Some(link) = &link {
+                let _ = std::fs::remove_file(link);
+                std::os::unix::fs::symlink(emu.port_path(), link).map_err(|e| {
+                    CliError::with_source(format!("cannot link {}", link.display()), e)
+                })?;
+            }
+            outln!("{}", emu.port_path().display());
+            let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let flag = stop.clone();
+            ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
+                .map_err(|e| CliError::with_source("cannot install the Ctrl-C handler", e))?;
+            while !stop.load(std::sync::atomic::Ordering::SeqCst) {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+            if let Some(link) = &link {
+                let _ = std::fs::remove_file(link);
+            }
+            emu.stop();
         }
         Command::Synthesize {
             out,
@@ -440,5 +685,21 @@ fn main() -> ExitCode {
             eprintln!("error: {}", e.chain());
             ExitCode::from(1)
         }
+    }
+}
+
+/// "DX,DY" → two finite numbers.
+#[cfg(feature = "registration")]
+fn parse_pair(s: &str, what: &str) -> Result<(f64, f64), CliError> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| CliError::msg(format!("{what} {s:?}: expected two numbers DX,DY")))?;
+    match v[..] {
+        [a, b] if a.is_finite() && b.is_finite() => Ok((a, b)),
+        _ => Err(CliError::msg(format!(
+            "{what} {s:?}: expected two numbers DX,DY"
+        ))),
     }
 }

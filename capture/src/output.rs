@@ -74,3 +74,18 @@ pub fn srgb8(linear: f32, exposure: f32) -> u8 {
     let e = abtf::texel::linear_to_srgb(linear * exposure);
     (e * 255.0 + 0.5) as u8
 }
+
+/// Writes `bytes` to `path` atomically: a temporary name next to it, fsync, rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let tmp = temp_path(path);
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path)) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    Ok(())
+}

@@ -26,12 +26,15 @@ use crate::progress::Progress;
 use crate::register::{self, fit_centre, table_turn, GrayFrame, Model, RegisterOptions, Transform};
 use crate::session::{Calibration, JournalEntry, Session};
 use abtf::{AngleGrid, Compression, LinearImage, Metadata, TexelFormat, WriteOptions, Writer};
+use opencv::core::Mat;
 use opencv::imgproc;
+use opencv::prelude::*;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// How each frame is resampled (once) into the 0° frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,6 +79,17 @@ pub struct ProcessOptions {
     /// coordinates): for re-processing with geometry known from elsewhere, and for measuring what the
     /// corrections and resampling alone cost.
     pub known_transforms: Option<Vec<Transform>>,
+    /// A session folder of a white diffuse target shot with the same LEDs and camera (`--flat`): its LED
+    /// frames (every rotation, every exposure) give each LED's flat field. Overrides flat frames in
+    /// the session itself (the plan's `flat`).
+    pub flat: Option<PathBuf>,
+    /// The white target's reflectance factor when the flat session's plan does not state one.
+    pub flat_reflectance: f64,
+    /// Gaussian smoothing of each flat (σ, pixels): vignetting and LED beams are smooth, the white
+    /// frames' noise is not. 0: none.
+    pub flat_sigma_px: f64,
+    /// Ignore the session's own flat frames (to measure what the flat field corrects).
+    pub no_flat: bool,
     pub quiet: bool,
 }
 
@@ -93,6 +107,10 @@ impl ProcessOptions {
             calibration: None,
             save_calibration: None,
             known_transforms: None,
+            flat: None,
+            flat_reflectance: 0.99,
+            flat_sigma_px: 3.0,
+            no_flat: false,
             quiet: true,
         }
     }
@@ -127,6 +145,24 @@ pub struct Processed {
     pub model: &'static str,
     pub rotations: Vec<RotationReport>,
     pub corrections: Vec<String>,
+    /// Where the time went (wall clock).
+    pub timings: Timings,
+}
+
+/// Wall-clock seconds of each phase of [`process`].
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Timings {
+    /// Opening the session, checking every frame's header, loading darks (and flats).
+    pub setup_s: f64,
+    /// Registering every rotation's reference frame (parallel over rotations).
+    pub registration_s: f64,
+    /// Loading, correcting and warping every LED frame (parallel over LEDs).
+    pub corrections_s: f64,
+    /// Writing the file from the scratch layers.
+    pub write_s: f64,
+    pub total_s: f64,
+    /// LED frames processed (brackets count once per exposure).
+    pub led_frames: usize,
 }
 
 impl Processed {
@@ -157,6 +193,10 @@ impl Scratch {
 
     fn path(&self, led: usize, rotation: usize) -> PathBuf {
         self.dir.join(format!("{led}-{rotation}.f32"))
+    }
+
+    fn flat_path(&self, led: usize) -> PathBuf {
+        self.dir.join(format!("flat-{led}.f32"))
     }
 }
 
@@ -223,10 +263,14 @@ impl Darks {
 /// Dark-subtracted reflectance planes of a bracket of frames of one (rotation, LED), merged: each pixel
 /// is Σ(counts − dark) / (scale · Σ exposure) over the frames where no channel is saturated; where all
 /// are, the shortest exposure's (clipped) value.
+///
+/// With a flat field (`flat`: per channel, counts per µs per unit reflectance at each pixel), each
+/// pixel's own `flat` value replaces `scale`.
 fn reflectance(
     frames: &[Frame],
     darks: &Darks,
     scale: f64,
+    flat: Option<&[Vec<f32>]>,
     entries: &[JournalEntry],
 ) -> Result<Planes> {
     let f0 = &frames[0];
@@ -272,7 +316,8 @@ fn reflectance(
             exposure = f.exposure_us as f64;
         }
         for c in 0..ch {
-            planes[c][px] = (sum[c] / (scale * exposure)) as f32;
+            let k = flat.map_or(scale, |f| f[c][px] as f64);
+            planes[c][px] = (sum[c] / (k * exposure)) as f32;
         }
     }
     Ok(Planes {
@@ -312,6 +357,139 @@ fn reference_gray(session: &Session, e: &JournalEntry, darks: &Darks) -> Result<
     })
 }
 
+/// The reference (or any) frames of a session as dark-subtracted luminance with saturated pixels
+/// flagged — what [`register::register`] and the comparison methods take (benchmarks, tools).
+pub fn gray_frames(session: &Session, entries: &[&JournalEntry]) -> Result<Vec<GrayFrame>> {
+    let darks = Darks::load(session)?;
+    entries
+        .iter()
+        .map(|e| reference_gray(session, e, &darks))
+        .collect()
+}
+
+/// One LED's flat field from frames of a white diffuse target of reflectance factor `rho` (cosine of
+/// `theta_deg` included, as for a Lambertian target): per channel, the mean of (counts − dark) /
+/// exposure over the frames, divided by ρ·cos θ and smoothed — counts per µs per unit reflectance at
+/// each pixel, which replaces `counts_per_unit_per_us · LED gain` for that LED's frames.
+fn build_flat(
+    session: &Session,
+    darks: &Darks,
+    entries: &[&JournalEntry],
+    theta_deg: f64,
+    rho: f64,
+    sigma_px: f64,
+    led: u32,
+) -> Result<Vec<Vec<f32>>> {
+    let mut sum: Vec<Vec<f64>> = Vec::new();
+    let (mut w, mut h) = (0, 0);
+    let mut saturated = 0usize;
+    for e in entries {
+        let f = session.load(e)?;
+        let ch = f.channels as usize;
+        let dark = darks.at(f.exposure_us);
+        if dark.len() != f.data.len() {
+            return Err(CliError::msg(format!(
+                "flat frame {} has {ch} channels but the dark frames {}",
+                e.index, darks.channels
+            )));
+        }
+        if sum.is_empty() {
+            sum = vec![vec![0.0; (f.width * f.height) as usize]; ch];
+            (w, h) = (f.width, f.height);
+        }
+        if sum.len() != ch || (f.width, f.height) != (w, h) {
+            return Err(CliError::msg(format!(
+                "flat frame {} differs in size or channels from the other flat frames of LED {led}",
+                e.index
+            )));
+        }
+        let sat = (f.max_value() as f32 * 0.98) as u16;
+        let t = f.exposure_us as f64;
+        for (i, (&v, &d)) in f.data.iter().zip(dark).enumerate() {
+            saturated += (v >= sat) as usize;
+            sum[i % ch][i / ch] += (v as f64 - d as f64) / t;
+        }
+    }
+    let n = entries.len() as f64;
+    let total = (w * h) as usize * sum.len() * entries.len();
+    if saturated * 1000 > total {
+        return Err(CliError::msg(format!(
+            "the flat frames of LED {led} are saturated in {saturated} of {total} samples: shoot the \
+             white target with a shorter exposure"
+        )));
+    }
+    let expected = rho * theta_deg.to_radians().cos();
+    if expected.is_nan() || expected <= 1e-3 {
+        return Err(CliError::msg(format!(
+            "LED {led} at θ {theta_deg}° lights a white target of reflectance {rho} too little for a \
+             flat field"
+        )));
+    }
+    let mut planes = Vec::with_capacity(sum.len());
+    for (c, plane) in sum.into_iter().enumerate() {
+        let p: Vec<f32> = plane.iter().map(|&v| (v / n / expected) as f32).collect();
+        let p = if sigma_px > 0.0 {
+            let src = Mat::new_rows_cols_with_data(h as i32, w as i32, &p).map_err(register::cv)?;
+            let mut dst = Mat::default();
+            imgproc::gaussian_blur(
+                &src,
+                &mut dst,
+                opencv::core::Size::new(0, 0),
+                sigma_px,
+                sigma_px,
+                opencv::core::BORDER_REPLICATE,
+            )
+            .map_err(register::cv)?;
+            dst.data_typed::<f32>().map_err(register::cv)?.to_vec()
+        } else {
+            p
+        };
+        let mut sorted: Vec<f32> = p.iter().step_by(97).copied().collect();
+        sorted.sort_by(f32::total_cmp);
+        let median = sorted[sorted.len() / 2];
+        if let Some(i) = p.iter().position(|&v| v.is_nan() || v <= 0.02 * median) {
+            return Err(CliError::msg(format!(
+                "the flat field of LED {led} is dark at pixel ({}, {}) of channel {c} ({} against a \
+                 median of {median}): the white target must fill the frame",
+                i as u32 % w,
+                i as u32 / w,
+                p[i]
+            )));
+        }
+        planes.push(p);
+    }
+    Ok(planes)
+}
+
+/// Planar f32 planes → a scratch file (little-endian, plane after plane).
+fn write_planes(path: &Path, planes: &[Vec<f32>]) -> Result<()> {
+    let mut bytes = Vec::with_capacity(planes.iter().map(|p| p.len() * 4).sum());
+    for p in planes {
+        for v in p {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    std::fs::File::create(path)
+        .and_then(|mut f| f.write_all(&bytes))
+        .with_context(|| format!("cannot write the scratch file {}", path.display()))
+}
+
+fn read_planes(path: &Path, channels: usize) -> Result<Vec<Vec<f32>>> {
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_to_end(&mut bytes))
+        .with_context(|| format!("cannot read the scratch file {}", path.display()))?;
+    let n = bytes.len() / 4 / channels.max(1);
+    Ok(bytes
+        .chunks_exact(n * 4)
+        .map(|c| {
+            c.chunks_exact(4)
+                .map(|b| f32::from_le_bytes(b.try_into().expect("4 bytes")))
+                .collect()
+        })
+        .collect())
+}
+
 /// (−angle) mod 360 in [0, 360), as the file stores it.
 pub fn sample_phi(reached_deg: f64) -> f32 {
     let p = (-reached_deg).rem_euclid(360.0) as f32;
@@ -344,7 +522,16 @@ pub fn roi_outside_px(
 
 /// Runs the whole processing.
 pub fn process(opts: &ProcessOptions) -> Result<Processed> {
+    let started = Instant::now();
+    let mut timings = Timings::default();
     let session = Session::open(&opts.session)?;
+    let flat_session = match &opts.flat {
+        Some(dir) => Some(
+            Session::open(dir)
+                .with_context(|| format!("the flat-field session {}", dir.display()))?,
+        ),
+        None => None,
+    };
     let plan = &session.plan;
     let cam = &plan.camera;
 
@@ -354,6 +541,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         all.push(&r.reference);
         all.extend(r.leds.iter().flatten());
     }
+    all.extend(session.flats.iter().flatten());
     all.par_iter()
         .map(|e| session.check_header(e))
         .collect::<Result<Vec<()>>>()?;
@@ -368,6 +556,63 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         .or(plan.centre_px.map(|c| (c[0], c[1])))
         .unwrap_or((cam.width as f64 / 2.0, cam.height as f64 / 2.0));
     let darks = Darks::load(&session)?;
+
+    // The flat-field frames of each plan LED: from the flat session, else the session's own.
+    let flat_sources: Option<(Vec<Vec<&JournalEntry>>, f64, &Session)> = if let Some(fs) =
+        &flat_session
+    {
+        let fc = &fs.plan.camera;
+        if (fc.width, fc.height) != (cam.width, cam.height) {
+            return Err(CliError::msg(format!(
+                "the flat-field session {} was shot at {}×{}, this session at {}×{}",
+                fs.dir.display(),
+                fc.width,
+                fc.height,
+                cam.width,
+                cam.height
+            )));
+        }
+        let mut per_led = Vec::with_capacity(plan.leds.len());
+        for led in &plan.leds {
+            let k = fs.plan.leds.iter().position(|o| o.index == led.index);
+            let k = match k {
+                Some(k) if (fs.plan.leds[k].theta_deg - led.theta_deg).abs() < 0.01 => k,
+                _ => {
+                    return Err(CliError::msg(format!(
+                        "the flat-field session {} has no frames of LED {} at θ {}°",
+                        fs.dir.display(),
+                        led.index,
+                        led.theta_deg
+                    )))
+                }
+            };
+            per_led.push(fs.rotations.iter().flat_map(|r| r.leds[k].iter()).collect());
+        }
+        per_led
+            .iter()
+            .flatten()
+            .copied()
+            .collect::<Vec<&JournalEntry>>()
+            .par_iter()
+            .map(|e| fs.check_header(e))
+            .collect::<Result<Vec<()>>>()?;
+        let rho = fs
+            .plan
+            .flat
+            .as_ref()
+            .map_or(opts.flat_reflectance, |f| f.reflectance);
+        Some((per_led, rho, fs))
+    } else if let (Some(f), false) = (&plan.flat, opts.no_flat) {
+        Some((
+            session.flats.iter().map(|v| v.iter().collect()).collect(),
+            f.reflectance,
+            &session,
+        ))
+    } else {
+        None
+    };
+    timings.setup_s = started.elapsed().as_secs_f64();
+    let phase = Instant::now();
 
     // 2. Registration of every rotation onto the base rotation (the one nearest 0°).
     let rotations = &session.rotations;
@@ -419,6 +664,8 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         })
         .collect::<Result<_>>()?;
     progress.finish();
+    timings.registration_s = phase.elapsed().as_secs_f64();
+    let phase = Instant::now();
 
     // 3. The centre from the registrations, and each rotation's transform to the true 0° frame.
     let others: Vec<Transform> = registrations
@@ -514,6 +761,38 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         })
         .collect();
     let scratch = Scratch::create(&opts.out)?;
+    if let Some((per_led, rho, fs)) = &flat_sources {
+        let flat_darks = if std::ptr::eq(*fs, &session) {
+            None
+        } else {
+            Some(Darks::load(fs)?)
+        };
+        let fd = flat_darks.as_ref().unwrap_or(&darks);
+        (0..plan.leds.len())
+            .into_par_iter()
+            .map(|l| {
+                let led = &plan.leds[l];
+                let planes = build_flat(
+                    fs,
+                    fd,
+                    &per_led[l],
+                    led.theta_deg,
+                    *rho,
+                    opts.flat_sigma_px,
+                    led.index,
+                )?;
+                if planes.len() != darks.channels as usize {
+                    return Err(CliError::msg(format!(
+                        "the flat frames of LED {} have {} channels, the session's frames {}",
+                        led.index,
+                        planes.len(),
+                        darks.channels
+                    )));
+                }
+                write_planes(&scratch.flat_path(l), &planes)
+            })
+            .collect::<Result<Vec<()>>>()?;
+    }
     let (rw, rh) = (roi.width, roi.height);
     let frames_total = (rotations.len() * plan.leds.len()) as u64;
     let progress = Progress::new(frames_total, "correcting and warping", opts.quiet);
@@ -535,7 +814,11 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                     .map(|e| session.load(e))
                     .collect::<Result<Vec<Frame>>>()?;
                 let scale = plan.counts_per_unit_per_us * gains[l];
-                let planes = reflectance(&frames, &darks, scale, entries)?;
+                let flat = match &flat_sources {
+                    Some(_) => Some(read_planes(&scratch.flat_path(l), darks.channels as usize)?),
+                    None => None,
+                };
+                let planes = reflectance(&frames, &darks, scale, flat.as_deref(), entries)?;
                 drop(frames);
                 let warped = planes
                     .planes
@@ -559,6 +842,12 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             .collect::<Result<Vec<()>>>()?;
     }
     progress.finish();
+    timings.corrections_s = phase.elapsed().as_secs_f64();
+    timings.led_frames = rotations
+        .iter()
+        .map(|r| r.leds.iter().map(Vec::len).sum::<usize>())
+        .sum();
+    let phase = Instant::now();
 
     // 5. The file, θ-major.
     let reports: Vec<RotationReport> = rotations
@@ -583,6 +872,19 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         "absolute scale {} counts per unit reflectance per µs",
         plan.counts_per_unit_per_us
     ));
+    if let Some((per_led, rho, fs)) = &flat_sources {
+        corrections.push(format!(
+            "flat field from {} frames of a white target (reflectance {rho}) per LED{}, smoothed σ \
+             {} px; it replaces the absolute scale and the LED gains",
+            per_led.iter().map(Vec::len).min().unwrap_or(0),
+            if std::ptr::eq(*fs, &session) {
+                " in this session".to_string()
+            } else {
+                format!(" in {}", fs.dir.display())
+            },
+            opts.flat_sigma_px
+        ));
+    }
     corrections.push(if gains.iter().all(|&g| g == 1.0) {
         "per-LED gain: none (all 1)".to_string()
     } else {
@@ -605,6 +907,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         model: opts.model.name(),
         rotations: reports,
         corrections,
+        timings: Timings::default(),
     };
     let mut metadata = Metadata {
         name: plan.name.clone(),
@@ -657,6 +960,10 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         .finish()
         .with_context(|| format!("cannot finish {}", opts.out.display()))?;
     drop(scratch);
+    timings.write_s = phase.elapsed().as_secs_f64();
+    timings.total_s = started.elapsed().as_secs_f64();
+    let mut processed = processed;
+    processed.timings = timings;
     if let Some(path) = &opts.save_calibration {
         Calibration {
             centre_px: processed.centre_px,

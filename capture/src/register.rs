@@ -654,6 +654,317 @@ pub fn fit_table(sets: &[Vec<Pair>], centre: (f64, f64)) -> ((f64, f64), Vec<Tra
     (c, ts)
 }
 
+/// Tuning of the ECC comparison method ([`register_ecc`]).
+#[derive(Clone, Debug)]
+pub struct EccOptions {
+    /// Iterations per pyramid level (ECC can crawl for seconds under changed lighting: FACTS.md).
+    pub max_iterations: i32,
+    /// Stop when the correlation improves by less than this.
+    pub eps: f64,
+    /// Pyramid levels (1 = full resolution only; each level halves the size).
+    pub levels: u32,
+    /// As [`RegisterOptions::specular_quantile`]: brighter pixels are masked.
+    pub specular_quantile: f64,
+    /// findTransformECC's Gaussian pre-filter size.
+    pub gauss_filter: i32,
+}
+
+impl Default for EccOptions {
+    fn default() -> Self {
+        EccOptions {
+            max_iterations: 60,
+            eps: 1e-6,
+            levels: 3,
+            specular_quantile: 0.995,
+            gauss_filter: 5,
+        }
+    }
+}
+
+/// The masks and 8-bit/normalised views both comparison methods start from: the moving frame warped
+/// by `prior` into the target's frame, and which pixels of either are usable (not saturated, not
+/// specular, inside the moving frame), dilated by 7 px.
+struct Prepared {
+    w: u32,
+    h: u32,
+    /// √(v / peak) in [0, 1], target and warped moving frame.
+    target: Vec<f32>,
+    warped: Vec<f32>,
+    /// 255 where both are usable.
+    mask: Vec<u8>,
+}
+
+fn prepare(target: &GrayFrame, moving: &GrayFrame, prior: &Transform, quantile_q: f64) -> Result<Prepared> {
+    let (w, h) = (target.width, target.height);
+    let peak = quantile(&target.data, &target.bad, quantile_q);
+    let target_bad: Vec<u8> = target
+        .data
+        .iter()
+        .zip(&target.bad)
+        .map(|(&v, &b)| if b == 0 && v < peak { 0 } else { 255 })
+        .collect();
+    let target_bad = dilate(&target_bad, w, h, 7)?;
+    let warped = warp_f32(
+        &moving.data,
+        moving.width,
+        moving.height,
+        prior,
+        (w, h),
+        imgproc::INTER_LINEAR,
+        0.0,
+    )?;
+    let bad_moving: Vec<f32> = moving.bad.iter().map(|&b| b as f32).collect();
+    let warped_bad = warp_f32(
+        &bad_moving,
+        moving.width,
+        moving.height,
+        prior,
+        (w, h),
+        imgproc::INTER_LINEAR,
+        1.0,
+    )?;
+    let moving_bad: Vec<u8> = warped_bad
+        .iter()
+        .zip(&warped)
+        .map(|(&b, &v)| if b > 0.0 || v >= peak { 255 } else { 0 })
+        .collect();
+    let moving_bad = dilate(&moving_bad, w, h, 7)?;
+    let mask = target_bad
+        .iter()
+        .zip(&moving_bad)
+        .map(|(&t, &m)| if t == 0 && m == 0 { 255 } else { 0 })
+        .collect();
+    let norm = |d: &[f32]| -> Vec<f32> {
+        d.iter()
+            .map(|&v| (v.max(0.0) / peak).min(1.0).sqrt())
+            .collect()
+    };
+    Ok(Prepared {
+        w,
+        h,
+        target: norm(&target.data),
+        warped: norm(&warped),
+        mask,
+    })
+}
+
+/// Gradient magnitude (3 × 3 Sobel) of a single-channel f32 image.
+fn gradient_magnitude(src: &Mat) -> Result<Mat> {
+    let (mut gx, mut gy, mut mag) = (Mat::default(), Mat::default(), Mat::default());
+    imgproc::sobel(src, &mut gx, core::CV_32F, 1, 0, 3, 1.0, 0.0, core::BORDER_REPLICATE)
+        .map_err(cv)?;
+    imgproc::sobel(src, &mut gy, core::CV_32F, 0, 1, 3, 1.0, 0.0, core::BORDER_REPLICATE)
+        .map_err(cv)?;
+    core::magnitude(&gx, &gy, &mut mag).map_err(cv)?;
+    Ok(mag)
+}
+
+/// The comparison method of shared/FACTS.md: ECC (findTransformECC, Euclidean motion) on gradient
+/// magnitude, highlights and saturated pixels masked, coarse to fine over [`EccOptions::levels`], with
+/// capped iterations. Slow; `abtf process` uses [`register`] — this is for the benchmark and the
+/// method table in docs/capture.md. `residual_px`, `inliers`, `tracked` and `pairs` are empty (0):
+/// ECC has no correspondences.
+pub fn register_ecc(
+    target: &GrayFrame,
+    moving: &GrayFrame,
+    prior: &Transform,
+    opts: &EccOptions,
+) -> Result<Registration> {
+    let p = prepare(target, moving, prior, opts.specular_quantile)?;
+    let (rows, cols) = (p.h as i32, p.w as i32);
+    let t0 = Mat::new_rows_cols_with_data(rows, cols, &p.target).map_err(cv)?;
+    let m0 = Mat::new_rows_cols_with_data(rows, cols, &p.warped).map_err(cv)?;
+    let k0 = Mat::new_rows_cols_with_data(rows, cols, &p.mask).map_err(cv)?;
+    // warp: template (target) point → input (warped moving) point, at the current level.
+    let mut warp = [[1.0f64, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let levels = opts.levels.max(1);
+    for level in (0..levels).rev() {
+        let f = 0.5f64.powi(level as i32);
+        let resize = |src: &opencv::boxed_ref::BoxedRef<Mat>, interp: i32| -> Result<Mat> {
+            let mut dst = Mat::default();
+            if level == 0 {
+                src.copy_to(&mut dst).map_err(cv)?;
+            } else {
+                imgproc::resize(src, &mut dst, Size::new(0, 0), f, f, interp).map_err(cv)?;
+            }
+            Ok(dst)
+        };
+        let tg = gradient_magnitude(&resize(&t0, imgproc::INTER_AREA)?)?;
+        let mg = gradient_magnitude(&resize(&m0, imgproc::INTER_AREA)?)?;
+        let mask = resize(&k0, imgproc::INTER_NEAREST)?;
+        // A point x at full resolution is x·f + (f − 1)/2 at this level: carry the warp over.
+        let off = (f - 1.0) / 2.0;
+        let at_level = |w: &[[f64; 3]; 2]| {
+            let mut o = *w;
+            for (r, row) in o.iter_mut().enumerate() {
+                // x_l = f x + off; x' = A x + t  ⇒  x'_l = A x_l + f t + off − A·(off, off)
+                row[2] = f * w[r][2] + off - (w[r][0] + w[r][1]) * off;
+            }
+            o
+        };
+        let from_level = |w: &[[f64; 3]; 2]| {
+            let mut o = *w;
+            for (r, row) in o.iter_mut().enumerate() {
+                row[2] = (w[r][2] - off + (w[r][0] + w[r][1]) * off) / f;
+            }
+            o
+        };
+        let l = at_level(&warp);
+        let mut wm = Mat::from_slice_2d(&[
+            [l[0][0] as f32, l[0][1] as f32, l[0][2] as f32],
+            [l[1][0] as f32, l[1][1] as f32, l[1][2] as f32],
+        ])
+        .map_err(cv)?;
+        let criteria = TermCriteria::new(
+            core::TermCriteria_COUNT + core::TermCriteria_EPS,
+            opts.max_iterations,
+            opts.eps,
+        )
+        .map_err(cv)?;
+        video::find_transform_ecc(
+            &tg,
+            &mg,
+            &mut wm,
+            video::MOTION_EUCLIDEAN,
+            criteria,
+            &mask,
+            opts.gauss_filter,
+        )
+        .map_err(|e| CliError::with_source("ECC did not converge", e))?;
+        let v = wm.data_typed::<f32>().map_err(cv)?;
+        warp = from_level(&[
+            [v[0] as f64, v[1] as f64, v[2] as f64],
+            [v[3] as f64, v[4] as f64, v[5] as f64],
+        ]);
+    }
+    // `warp` maps target → warped moving; the correction is its inverse.
+    let correction = Transform::affine(warp).inverse();
+    Ok(Registration {
+        transform: correction.then_after(prior),
+        residual_px: 0.0,
+        inliers: 0,
+        tracked: 0,
+        pairs: Vec::new(),
+    })
+}
+
+/// Tuning of the feature-matching comparison method ([`register_features`]).
+#[derive(Clone, Debug)]
+pub struct FeatureOptions {
+    /// AKAZE detector threshold.
+    pub threshold: f32,
+    /// Lowe's ratio test.
+    pub ratio: f32,
+    pub ransac_px: f64,
+    pub min_inliers: usize,
+    pub specular_quantile: f64,
+}
+
+impl Default for FeatureOptions {
+    fn default() -> Self {
+        FeatureOptions {
+            threshold: 0.0005,
+            ratio: 0.8,
+            ransac_px: 1.0,
+            min_inliers: 12,
+            specular_quantile: 0.995,
+        }
+    }
+}
+
+/// The feature-matching comparison method: AKAZE keypoints (binary MLDB descriptors) on the target
+/// and on the moving frame pre-warped by `prior`, brute-force Hamming matching with a ratio test, and a
+/// RANSAC similarity. For the benchmark and the method table in docs/capture.md.
+pub fn register_features(
+    target: &GrayFrame,
+    moving: &GrayFrame,
+    prior: &Transform,
+    opts: &FeatureOptions,
+) -> Result<Registration> {
+    use opencv::features2d::{self, Feature2DTrait};
+    let p = prepare(target, moving, prior, opts.specular_quantile)?;
+    let (rows, cols) = (p.h as i32, p.w as i32);
+    let to8 = |d: &[f32]| -> Vec<u8> { d.iter().map(|&v| (v * 255.0 + 0.5) as u8).collect() };
+    let (t8, m8) = (to8(&p.target), to8(&p.warped));
+    let mt = Mat::new_rows_cols_with_data(rows, cols, &t8).map_err(cv)?;
+    let mm = Mat::new_rows_cols_with_data(rows, cols, &m8).map_err(cv)?;
+    let mk = Mat::new_rows_cols_with_data(rows, cols, &p.mask).map_err(cv)?;
+    let mut akaze = features2d::AKAZE::create(
+        features2d::AKAZE_DescriptorType::DESCRIPTOR_MLDB,
+        0,
+        3,
+        opts.threshold,
+        4,
+        4,
+        features2d::KAZE_DiffusivityType::DIFF_PM_G2,
+    )
+    .map_err(cv)?;
+    let (mut kt, mut km) = (Vector::<core::KeyPoint>::new(), Vector::<core::KeyPoint>::new());
+    let (mut dt, mut dm) = (Mat::default(), Mat::default());
+    akaze
+        .detect_and_compute(&mt, &mk, &mut kt, &mut dt, false)
+        .map_err(cv)?;
+    akaze
+        .detect_and_compute(&mm, &mk, &mut km, &mut dm, false)
+        .map_err(cv)?;
+    if kt.len() < opts.min_inliers || km.len() < opts.min_inliers {
+        return Err(CliError::msg(format!(
+            "only {} and {} AKAZE keypoints (at least {} needed)",
+            kt.len(),
+            km.len(),
+            opts.min_inliers
+        )));
+    }
+    let matcher = features2d::BFMatcher::create(core::NORM_HAMMING, false).map_err(cv)?;
+    let mut knn: Vector<Vector<core::DMatch>> = Vector::new();
+    matcher
+        .knn_train_match(&dm, &dt, &mut knn, 2, &core::no_array(), false)
+        .map_err(cv)?;
+    let (mut src, mut dst) = (Vec::new(), Vec::new());
+    for m in knn.iter() {
+        if m.len() < 2 {
+            continue;
+        }
+        let (a, b) = (m.get(0).map_err(cv)?, m.get(1).map_err(cv)?);
+        if a.distance < opts.ratio * b.distance {
+            src.push(km.get(a.query_idx as usize).map_err(cv)?.pt());
+            dst.push(kt.get(a.train_idx as usize).map_err(cv)?.pt());
+        }
+    }
+    let fit_opts = RegisterOptions {
+        model: Model::Similarity,
+        ransac_px: opts.ransac_px,
+        min_inliers: opts.min_inliers,
+        ..RegisterOptions::default()
+    };
+    let tracked = src.len();
+    let (correction, idx) = fit(&src, &dst, &fit_opts)?;
+    let unwarp = prior.inverse();
+    let pairs: Vec<Pair> = idx
+        .iter()
+        .map(|&i| {
+            (
+                unwarp.apply((src[i].x as f64, src[i].y as f64)),
+                (dst[i].x as f64, dst[i].y as f64),
+            )
+        })
+        .collect();
+    let sq: f64 = idx
+        .iter()
+        .map(|&i| {
+            let q = correction.apply((src[i].x as f64, src[i].y as f64));
+            (q.0 - dst[i].x as f64).powi(2) + (q.1 - dst[i].y as f64).powi(2)
+        })
+        .sum();
+    Ok(Registration {
+        transform: correction.then_after(prior),
+        residual_px: (sq / idx.len().max(1) as f64).sqrt(),
+        inliers: idx.len(),
+        tracked,
+        pairs,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,7 +5,8 @@ use std::process::Command;
 
 /// Debian packages every test run needs: a C compiler with AddressSanitizer/UBSan runtimes (the C ABI
 /// test), pkg-config, and a real Vulkan driver on the CPU (lavapipe) with the Khronos validation layer
-/// and glslang for the shader and upload tests, and OpenCV with clang (bindgen) for frame registration.
+/// and glslang for the shader and upload tests, OpenCV with clang (bindgen) for frame registration, and
+/// Aravis (GenICam cameras; libusb's headers for its pkg-config file) with its fake GigE Vision camera.
 pub const TEST_PACKAGES: &[&str] = &[
     "gcc",
     "libc6-dev",
@@ -19,6 +20,9 @@ pub const TEST_PACKAGES: &[&str] = &[
     "libopencv-dev",
     "clang",
     "libclang-dev",
+    "libaravis-dev",
+    "libusb-1.0-0-dev",
+    "aravis-tools",
 ];
 
 fn installed(package: &str) -> bool {

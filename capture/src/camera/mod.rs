@@ -4,8 +4,13 @@
 //! Frames stay linear at the camera's bit depth (no gamma, no scaling to 8 bits), and each records the
 //! exposure time it was taken with.
 
+#[cfg(feature = "aravis")]
+pub mod aravis;
 pub mod folder;
 pub mod simulated;
+pub mod spec;
+#[cfg(feature = "registration")]
+pub mod videocapture;
 
 use crate::error::Result;
 

@@ -56,6 +56,25 @@ pub struct EmulatorConfig {
     pub faults: Faults,
 }
 
+/// Where backlash leaves a ROTATE to step `target`: this many steps off, uniform in ±`backlash` degrees,
+/// a hash of (seed, target) — the same commanded angle always lands in the same place, so a resumed
+/// scan sees the table where an uninterrupted one did.
+fn backlash_steps(cfg: &EmulatorConfig, faults: &Faults, target: i64) -> i64 {
+    if faults.backlash_deg > 0.0 {
+        let seed = faults.seed.unwrap_or(cfg.seed);
+        let offset_deg = (uniform(seed, Dice::Backlash, target as u64) * 2.0 - 1.0) * faults.backlash_deg;
+        (offset_deg * cfg.steps_per_deg()).round() as i64
+    } else {
+        0
+    }
+}
+
+/// The emulator's model of backlash for a rig started with `cfg` (its faults included): how many steps
+/// off a ROTATE to step `target` ends. The simulator's ground truth.
+pub fn backlash_offset_steps(cfg: &EmulatorConfig, target: i64) -> i64 {
+    backlash_steps(cfg, &cfg.faults, target)
+}
+
 /// Elevations of `n` LEDs spread equiangularly over the quarter arc: θ_i = (i + 0.5) · 90° / n.
 pub fn equiangular_elevations(n: u32) -> Vec<f64> {
     (0..n).map(|i| (i as f64 + 0.5) * 90.0 / n as f64).collect()
@@ -482,12 +501,7 @@ impl Firmware {
                 self.truth.rotations += 1;
                 let k = self.truth.rotations;
                 let stall = self.faults.stall_at == Some(k);
-                let offset_deg = if self.faults.backlash_deg > 0.0 {
-                    (uniform(self.seed(), Dice::Backlash, k) * 2.0 - 1.0) * self.faults.backlash_deg
-                } else {
-                    0.0
-                };
-                let to = target as f64 + (offset_deg * self.cfg.steps_per_deg()).round();
+                let to = (target as i64 + backlash_steps(&self.cfg, &self.faults, target as i64)) as f64;
                 self.commanded_steps = target as f64;
                 self.start_motion(seq, MotionKind::Rotate, to, stall, now);
                 Reply::Ack

@@ -1,0 +1,394 @@
+//! `abtf simulate`: the real `scan` code against the rig emulator on a pseudo-terminal and the simulated
+//! camera, writing the raw session plus the ground truth the processed result is checked against:
+//!
+//! - `DIR/…` — the session (capture/SESSION.md), exactly as `abtf scan` writes it;
+//! - `DIR/truth.abtf` — the same grid, perfectly aligned, noise-free, in the sample's frame, ROI applied
+//!   (RGBA16F, linear reflectance);
+//! - `DIR/truth.json` — the emulator's true rotation centre and the true table angle of every rotation,
+//!   the scenario (size, effects, seed, faults) and the ROI.
+//!
+//! Determinism: every random draw of the camera is a hash of (seed, planned frame index, pixel, channel),
+//! and the emulator's backlash is a hash of (seed, commanded step), so the same arguments give a
+//! bit-identical session — also when a run was killed and the same command resumed it.
+
+use crate::camera::simulated::{constants, Effects, LitLed, RigView, SimulatedCamera};
+use crate::error::{CliError, Context, Result};
+use crate::process::sample_phi;
+use crate::rig::emulator::{backlash_offset_steps, spawn_pty, EmulatorConfig, TruthProbe};
+use crate::rig::{Faults, Rig, RigOptions};
+use crate::scan::{plan, scan, PlanOptions, ScanOptions, ScanReport};
+use crate::session::{CameraInfo, PlanRoi, Session};
+use crate::synthesize::SampleModel;
+use abtf::{AngleGrid, Metadata, TexelFormat, WriteOptions, Writer};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Backlash (±degrees) the emulator gets with the `backlash` effect, unless `--faults` sets one.
+pub const DEFAULT_BACKLASH_DEG: f64 = 0.4;
+/// The sample covers this fraction of the frame's side.
+pub const SAMPLE_FRACTION: f64 = 0.69;
+/// The default ROI: a centred square of this fraction of the frame's side.
+pub const ROI_FRACTION: f64 = 0.45;
+
+/// What `abtf simulate` runs.
+#[derive(Clone, Debug)]
+pub struct SimulateOptions {
+    /// The session folder (created, or resumed when it holds the same plan).
+    pub session: PathBuf,
+    /// Table angles, equally spaced from 0°.
+    pub rotations: u32,
+    /// `Some(n)`: n LEDs spread over the arc; `None`: all 20.
+    pub leds: Option<u32>,
+    /// Frame side, pixels (square frames).
+    pub size: u32,
+    pub effects: Effects,
+    /// The rotation centre's offset from the image centre, pixels (x right, y down).
+    pub centre_offset: (f64, f64),
+    pub seed: u32,
+    /// Rig faults (PROTOCOL.md §9). `backlash` in the effects adds [`DEFAULT_BACKLASH_DEG`] unless this
+    /// sets a backlash of its own.
+    pub faults: Faults,
+    /// The ROI in the 0° frame; `None`: a centred square of [`ROI_FRACTION`] of the side.
+    pub roi: Option<PlanRoi>,
+    /// Exposure of every frame, microseconds.
+    pub exposure_us: u32,
+    pub quiet: bool,
+}
+
+impl SimulateOptions {
+    /// 256² frames, 20 LEDs, `rotations` rotations, no effects, centred table.
+    pub fn new(session: impl Into<PathBuf>, rotations: u32) -> Self {
+        SimulateOptions {
+            session: session.into(),
+            rotations,
+            leds: None,
+            size: 256,
+            effects: Effects::default(),
+            centre_offset: (0.0, 0.0),
+            seed: 1,
+            faults: Faults::default(),
+            roi: None,
+            exposure_us: constants::NOMINAL_EXPOSURE_US,
+            quiet: true,
+        }
+    }
+}
+
+/// What a simulation was, as written to `truth.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Truth {
+    /// The emulator's true rotation centre, pixels (x right, y down, origin at the top-left pixel's
+    /// corner).
+    pub centre_px: [f64; 2],
+    /// Per rotation (plan order): commanded and true table angles, degrees, and the sample azimuth its
+    /// images are stored at.
+    pub rotations: Vec<TruthRotation>,
+    pub size: u32,
+    pub sample_px: f64,
+    pub effects: String,
+    pub faults: String,
+    pub seed: u32,
+    pub roi: PlanRoi,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct TruthRotation {
+    pub commanded_deg: f64,
+    pub true_deg: f64,
+    pub phi_deg: f32,
+}
+
+/// The simulated camera's view of the emulator: the true angle, the LED that really shines.
+struct EmulatorView(TruthProbe);
+
+impl RigView for EmulatorView {
+    fn table_angle_deg(&self) -> f64 {
+        self.0.get().angle_deg
+    }
+    fn lit_led(&self) -> Option<LitLed> {
+        let t = self.0.get();
+        match (t.led, t.led_elevation_deg) {
+            (Some((index, intensity)), Some(elevation_deg)) => Some(LitLed {
+                index,
+                elevation_deg,
+                intensity: intensity as f64,
+            }),
+            _ => None,
+        }
+    }
+    fn centre_px(&self) -> (f64, f64) {
+        self.0.get().centre_px
+    }
+}
+
+/// Effects as a comma list (for the metadata and truth.json).
+pub fn effects_list(e: &Effects) -> String {
+    let names = [
+        (e.noise, "noise"),
+        (e.dark, "dark"),
+        (e.vignetting, "vignetting"),
+        (e.led_variation, "led-variation"),
+        (e.saturation, "saturation"),
+        (e.ambient, "ambient"),
+        (e.backlash, "backlash"),
+    ];
+    let v: Vec<&str> = names.iter().filter(|n| n.0).map(|n| n.1).collect();
+    if v.is_empty() {
+        "none".into()
+    } else {
+        v.join(",")
+    }
+}
+
+/// Faults as the comma list `--faults` takes.
+fn faults_list(f: &Faults) -> String {
+    let mut v = Vec::new();
+    if f.drop_bytes > 0.0 {
+        v.push(format!("drop-bytes={}", f.drop_bytes));
+    }
+    if f.corrupt > 0.0 {
+        v.push(format!("corrupt={}", f.corrupt));
+    }
+    if !f.delay.is_zero() {
+        v.push(format!("delay-ms={}", f.delay.as_millis()));
+    }
+    if let Some(n) = f.disconnect_after {
+        v.push(format!("disconnect-after={n}"));
+    }
+    if let Some(n) = f.stall_at {
+        v.push(format!("stall-at={n}"));
+    }
+    if f.backlash_deg > 0.0 {
+        v.push(format!("backlash={}", f.backlash_deg));
+    }
+    for n in &f.led_fail {
+        v.push(format!("led-fail={n}"));
+    }
+    if let Some(s) = f.seed {
+        v.push(format!("seed={s}"));
+    }
+    v.join(",")
+}
+
+/// What a simulation wrote.
+#[derive(Debug)]
+pub struct Simulated {
+    pub report: ScanReport,
+    pub truth: Truth,
+    pub truth_abtf: PathBuf,
+}
+
+fn check(o: &SimulateOptions) -> Result<()> {
+    if !(32..=8192).contains(&o.size) {
+        return Err(CliError::msg(format!(
+            "--size {}: frames must be 32 to 8192 pixels wide",
+            o.size
+        )));
+    }
+    let limit = o.size as f64 * (1.0 - SAMPLE_FRACTION) / 2.0;
+    let (dx, dy) = o.centre_offset;
+    if !(dx.is_finite() && dy.is_finite()) || dx.abs().max(dy.abs()) > limit {
+        return Err(CliError::msg(format!(
+            "--centre-offset {dx},{dy}: at --size {} the sample stays in the frame only for offsets \
+             within ±{limit:.0} px",
+            o.size
+        )));
+    }
+    Ok(())
+}
+
+/// Runs (or resumes) the simulated scan and writes truth.abtf and truth.json.
+pub fn simulate(o: &SimulateOptions) -> Result<Simulated> {
+    check(o)?;
+    let size = o.size;
+    let centre = (
+        size as f64 / 2.0 + o.centre_offset.0,
+        size as f64 / 2.0 + o.centre_offset.1,
+    );
+    let mut faults = o.faults.clone();
+    if o.effects.backlash && faults.backlash_deg == 0.0 {
+        faults.backlash_deg = DEFAULT_BACKLASH_DEG;
+    }
+    if !o.effects.backlash && faults.backlash_deg > 0.0 {
+        return Err(CliError::msg(
+            "--faults sets a backlash but --effects does not name `backlash`: name it in both or neither",
+        ));
+    }
+    let config = EmulatorConfig {
+        centre_px: centre,
+        seed: o.seed as u64,
+        ..EmulatorConfig::fast()
+    }
+    .with_faults(faults.clone());
+    let emulator = spawn_pty(config.clone())
+        .map_err(|e| CliError::with_source("cannot start the rig emulator on a pseudo-terminal", e))?;
+    let view = Arc::new(EmulatorView(emulator.probe()));
+    let sample_px = (size as f64 * SAMPLE_FRACTION).round();
+    // Fewer model texels than pixels: the sample is band-limited, as an optically blurred real one is.
+    let model = Arc::new(SampleModel::new(((sample_px * 0.72) as u32).clamp(16, 1024)));
+    let mut camera = SimulatedCamera::new(
+        model,
+        view.clone(),
+        size,
+        size,
+        sample_px,
+        o.effects,
+        o.seed,
+    );
+    let roi = o.roi.unwrap_or_else(|| {
+        let side = (size as f64 * ROI_FRACTION).round() as u32;
+        PlanRoi {
+            x: (size - side) / 2,
+            y: (size - side) / 2,
+            width: side,
+            height: side,
+        }
+    });
+
+    let rig = Rig::open(emulator.port_path(), RigOptions::default()).map_err(|e| {
+        CliError::with_source(
+            format!(
+                "cannot talk to the rig emulator on {}",
+                emulator.port_path().display()
+            ),
+            e,
+        )
+    })?;
+    let camera_info = CameraInfo {
+        description: crate::camera::Camera::describe(&camera),
+        width: size,
+        height: size,
+        bit_depth: constants::BIT_DEPTH,
+    };
+    let name = o
+        .session
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "simulated".into());
+    let mut plan = plan(
+        rig.identity(),
+        &camera_info,
+        &PlanOptions {
+            name,
+            rotations: o.rotations,
+            leds: o.leds,
+            exposure_us: o.exposure_us,
+            dark_frames: 4,
+            roi,
+            counts_per_unit_per_us: if o.effects.saturation {
+                constants::SATURATING_GAIN_PER_US
+            } else {
+                constants::GAIN_PER_US
+            },
+            centre_px: None,
+            size_mm: Some([100.0, 100.0 * roi.height as f64 / roi.width as f64]),
+        },
+    )?;
+    // Faults are not part of the plan: a session a faulty line interrupted resumes on a clean one.
+    plan.rig = format!(
+        "{} (emulated on a pseudo-terminal: effects {}, seed {})",
+        plan.rig,
+        effects_list(&o.effects),
+        o.seed
+    );
+    let report = scan(
+        &rig,
+        &mut camera,
+        false,
+        &plan,
+        &o.session,
+        &ScanOptions {
+            quiet: o.quiet,
+            ..ScanOptions::default()
+        },
+    )?;
+    drop(rig);
+
+    // The truth: the emulator's centre and the angles its model reaches for each commanded angle.
+    let steps_per_deg = config.steps_per_rev as f64 / 360.0;
+    let rotations: Vec<TruthRotation> = plan
+        .table_deg
+        .iter()
+        .map(|&cmd| {
+            let target = (cmd * steps_per_deg).round() as i64;
+            let steps = target + backlash_offset_steps(&config, target);
+            let true_deg = steps as f64 / steps_per_deg;
+            TruthRotation {
+                commanded_deg: cmd,
+                true_deg,
+                phi_deg: sample_phi(true_deg),
+            }
+        })
+        .collect();
+    // The session's reported angles must be the true ones (the emulator reports truthfully).
+    let session = Session::open(&o.session)?;
+    for (j, r) in session.rotations.iter().enumerate() {
+        if (r.reached_deg - rotations[j].true_deg).abs() > 1e-6 {
+            return Err(CliError::msg(format!(
+                "rotation {j}: the rig reported {}° but the emulator stands at {}°",
+                r.reached_deg, rotations[j].true_deg
+            )));
+        }
+    }
+    let truth = Truth {
+        centre_px: [centre.0, centre.1],
+        rotations,
+        size,
+        sample_px,
+        effects: effects_list(&o.effects),
+        faults: faults_list(&faults),
+        seed: o.seed,
+        roi,
+    };
+    let truth_abtf = o.session.join("truth.abtf");
+    write_truth(&camera, &plan.leds.iter().map(|l| l.theta_deg).collect::<Vec<_>>(), &truth, &truth_abtf)?;
+    let json = serde_json::to_string_pretty(&truth).expect("truth serialises");
+    crate::output::write_atomic(&o.session.join("truth.json"), json.as_bytes())?;
+    emulator.stop();
+    Ok(Simulated {
+        report,
+        truth,
+        truth_abtf,
+    })
+}
+
+/// truth.abtf: θ from the LEDs, φ = (−true angle) mod 360, both sorted — the grid `process` writes.
+fn write_truth(camera: &SimulatedCamera, thetas: &[f64], truth: &Truth, path: &Path) -> Result<()> {
+    let mut t: Vec<f32> = thetas.iter().map(|&v| v as f32).collect();
+    t.sort_by(f32::total_cmp);
+    let mut p: Vec<f32> = truth.rotations.iter().map(|r| r.phi_deg).collect();
+    p.sort_by(f32::total_cmp);
+    let grid = AngleGrid::new(t.clone(), p.clone())
+        .map_err(|e| CliError::with_source("the true angles do not form a grid", e))?;
+    let r = truth.roi;
+    let metadata = Metadata {
+        name: "simulated ground truth".into(),
+        size_mm: [100.0, 100.0 * r.height as f64 / r.width as f64],
+        cosine_included: true,
+        notes: format!(
+            "abtf simulate: noise-free, aligned truth of the synthetic sample; effects {}, seed {}",
+            truth.effects, truth.seed
+        ),
+        ..Metadata::default()
+    };
+    let opts = WriteOptions {
+        texel_format: TexelFormat::Rgba16Float,
+        metadata,
+        ..WriteOptions::default()
+    };
+    let mut w = Writer::create(path, grid, r.width, r.height, opts)
+        .with_context(|| format!("cannot start writing {}", path.display()))?;
+    for &theta in &t {
+        for &phi in &p {
+            let (st, ct) = (theta as f64).to_radians().sin_cos();
+            let (sp, cp) = (phi as f64).to_radians().sin_cos();
+            let img = camera.truth([st * cp, st * sp, ct], (r.x, r.y, r.width, r.height));
+            w.push_layer(&img)
+                .with_context(|| format!("cannot write the truth layer θ {theta}°, φ {phi}°"))?;
+        }
+    }
+    w.finish()
+        .with_context(|| format!("cannot finish {}", path.display()))?;
+    Ok(())
+}
