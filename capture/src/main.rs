@@ -217,7 +217,12 @@ enum Command {
         #[arg(long, default_value = "none")]
         effects: String,
         /// The rotation centre's offset from the image centre, pixels.
-        #[arg(long, value_name = "DX,DY", default_value = "0,0", allow_hyphen_values = true)]
+        #[arg(
+            long,
+            value_name = "DX,DY",
+            default_value = "0,0",
+            allow_hyphen_values = true
+        )]
         centre_offset: String,
         #[arg(long, default_value_t = 1)]
         seed: u32,
@@ -514,8 +519,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
             use abtf_capture::session::PlanRoi;
             safety::install_ctrlc_handler()
                 .map_err(|e| CliError::with_source("cannot install the Ctrl-C handler", e))?;
-            let rig = Rig::open(&port, RigOptions::default())
-                .map_err(|e| CliError::with_source(format!("cannot talk to the rig on {port}"), e))?;
+            let rig = Rig::open(&port, RigOptions::default()).map_err(|e| {
+                CliError::with_source(format!("cannot talk to the rig on {port}"), e)
+            })?;
             let mut cam = open_camera(&camera, exposure_us)?;
             roi.check(cam.info.width, cam.info.height)
                 .map_err(CliError::msg)?;

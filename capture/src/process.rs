@@ -558,59 +558,58 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     let darks = Darks::load(&session)?;
 
     // The flat-field frames of each plan LED: from the flat session, else the session's own.
-    let flat_sources: Option<(Vec<Vec<&JournalEntry>>, f64, &Session)> = if let Some(fs) =
-        &flat_session
-    {
-        let fc = &fs.plan.camera;
-        if (fc.width, fc.height) != (cam.width, cam.height) {
-            return Err(CliError::msg(format!(
-                "the flat-field session {} was shot at {}×{}, this session at {}×{}",
-                fs.dir.display(),
-                fc.width,
-                fc.height,
-                cam.width,
-                cam.height
-            )));
-        }
-        let mut per_led = Vec::with_capacity(plan.leds.len());
-        for led in &plan.leds {
-            let k = fs.plan.leds.iter().position(|o| o.index == led.index);
-            let k = match k {
-                Some(k) if (fs.plan.leds[k].theta_deg - led.theta_deg).abs() < 0.01 => k,
-                _ => {
-                    return Err(CliError::msg(format!(
-                        "the flat-field session {} has no frames of LED {} at θ {}°",
-                        fs.dir.display(),
-                        led.index,
-                        led.theta_deg
-                    )))
-                }
-            };
-            per_led.push(fs.rotations.iter().flat_map(|r| r.leds[k].iter()).collect());
-        }
-        per_led
-            .iter()
-            .flatten()
-            .copied()
-            .collect::<Vec<&JournalEntry>>()
-            .par_iter()
-            .map(|e| fs.check_header(e))
-            .collect::<Result<Vec<()>>>()?;
-        let rho = fs
-            .plan
-            .flat
-            .as_ref()
-            .map_or(opts.flat_reflectance, |f| f.reflectance);
-        Some((per_led, rho, fs))
-    } else if let (Some(f), false) = (&plan.flat, opts.no_flat) {
-        Some((
-            session.flats.iter().map(|v| v.iter().collect()).collect(),
-            f.reflectance,
-            &session,
-        ))
-    } else {
-        None
-    };
+    let flat_sources: Option<(Vec<Vec<&JournalEntry>>, f64, &Session)> =
+        if let Some(fs) = &flat_session {
+            let fc = &fs.plan.camera;
+            if (fc.width, fc.height) != (cam.width, cam.height) {
+                return Err(CliError::msg(format!(
+                    "the flat-field session {} was shot at {}×{}, this session at {}×{}",
+                    fs.dir.display(),
+                    fc.width,
+                    fc.height,
+                    cam.width,
+                    cam.height
+                )));
+            }
+            let mut per_led = Vec::with_capacity(plan.leds.len());
+            for led in &plan.leds {
+                let k = fs.plan.leds.iter().position(|o| o.index == led.index);
+                let k = match k {
+                    Some(k) if (fs.plan.leds[k].theta_deg - led.theta_deg).abs() < 0.01 => k,
+                    _ => {
+                        return Err(CliError::msg(format!(
+                            "the flat-field session {} has no frames of LED {} at θ {}°",
+                            fs.dir.display(),
+                            led.index,
+                            led.theta_deg
+                        )))
+                    }
+                };
+                per_led.push(fs.rotations.iter().flat_map(|r| r.leds[k].iter()).collect());
+            }
+            per_led
+                .iter()
+                .flatten()
+                .copied()
+                .collect::<Vec<&JournalEntry>>()
+                .par_iter()
+                .map(|e| fs.check_header(e))
+                .collect::<Result<Vec<()>>>()?;
+            let rho = fs
+                .plan
+                .flat
+                .as_ref()
+                .map_or(opts.flat_reflectance, |f| f.reflectance);
+            Some((per_led, rho, fs))
+        } else if let (Some(f), false) = (&plan.flat, opts.no_flat) {
+            Some((
+                session.flats.iter().map(|v| v.iter().collect()).collect(),
+                f.reflectance,
+                &session,
+            ))
+        } else {
+            None
+        };
     timings.setup_s = started.elapsed().as_secs_f64();
     let phase = Instant::now();
 

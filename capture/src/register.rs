@@ -694,7 +694,12 @@ struct Prepared {
     mask: Vec<u8>,
 }
 
-fn prepare(target: &GrayFrame, moving: &GrayFrame, prior: &Transform, quantile_q: f64) -> Result<Prepared> {
+fn prepare(
+    target: &GrayFrame,
+    moving: &GrayFrame,
+    prior: &Transform,
+    quantile_q: f64,
+) -> Result<Prepared> {
     let (w, h) = (target.width, target.height);
     let peak = quantile(&target.data, &target.bad, quantile_q);
     let target_bad: Vec<u8> = target
@@ -751,10 +756,30 @@ fn prepare(target: &GrayFrame, moving: &GrayFrame, prior: &Transform, quantile_q
 /// Gradient magnitude (3 × 3 Sobel) of a single-channel f32 image.
 fn gradient_magnitude(src: &Mat) -> Result<Mat> {
     let (mut gx, mut gy, mut mag) = (Mat::default(), Mat::default(), Mat::default());
-    imgproc::sobel(src, &mut gx, core::CV_32F, 1, 0, 3, 1.0, 0.0, core::BORDER_REPLICATE)
-        .map_err(cv)?;
-    imgproc::sobel(src, &mut gy, core::CV_32F, 0, 1, 3, 1.0, 0.0, core::BORDER_REPLICATE)
-        .map_err(cv)?;
+    imgproc::sobel(
+        src,
+        &mut gx,
+        core::CV_32F,
+        1,
+        0,
+        3,
+        1.0,
+        0.0,
+        core::BORDER_REPLICATE,
+    )
+    .map_err(cv)?;
+    imgproc::sobel(
+        src,
+        &mut gy,
+        core::CV_32F,
+        0,
+        1,
+        3,
+        1.0,
+        0.0,
+        core::BORDER_REPLICATE,
+    )
+    .map_err(cv)?;
     core::magnitude(&gx, &gy, &mut mag).map_err(cv)?;
     Ok(mag)
 }
@@ -899,7 +924,10 @@ pub fn register_features(
         features2d::KAZE_DiffusivityType::DIFF_PM_G2,
     )
     .map_err(cv)?;
-    let (mut kt, mut km) = (Vector::<core::KeyPoint>::new(), Vector::<core::KeyPoint>::new());
+    let (mut kt, mut km) = (
+        Vector::<core::KeyPoint>::new(),
+        Vector::<core::KeyPoint>::new(),
+    );
     let (mut dt, mut dm) = (Mat::default(), Mat::default());
     akaze
         .detect_and_compute(&mt, &mk, &mut kt, &mut dt, false)

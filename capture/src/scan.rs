@@ -285,7 +285,8 @@ pub fn scan(
         let next = remaining.first()?.rotation?;
         (next == j).then_some((j, e.meta.reached_deg?))
     });
-    rig.all_off().map_err(|e| rig_err("switching the LEDs off", e))?;
+    rig.all_off()
+        .map_err(|e| rig_err("switching the LEDs off", e))?;
     if remaining.iter().any(|m| m.rotation.is_some()) {
         rig.home().map_err(|e| rig_err("homing the table", e))?;
     }
@@ -368,7 +369,9 @@ fn take(
 ) -> Result<Frame> {
     let what = match (meta.kind, meta.rotation, meta.led) {
         (FrameKind::Dark, _, _) => format!("frame {index} (dark)"),
-        (kind, Some(j), Some(l)) => format!("frame {index} ({} LED {l}, rotation {j})", kind.name()),
+        (kind, Some(j), Some(l)) => {
+            format!("frame {index} ({} LED {l}, rotation {j})", kind.name())
+        }
         (kind, _, _) => format!("frame {index} ({})", kind.name()),
     };
     for _ in 0..=RETAKES {
@@ -380,7 +383,8 @@ fn take(
         let frame = camera.capture(meta.exposure_us);
         rig.all_off()
             .map_err(|e| rig_err(&format!("{what}: switching the LEDs off"), e))?;
-        let frame = frame.map_err(|e| CliError::with_source(format!("{what}: the camera failed"), e))?;
+        let frame =
+            frame.map_err(|e| CliError::with_source(format!("{what}: the camera failed"), e))?;
         let cut = rig
             .take_events()
             .into_iter()

@@ -14,10 +14,12 @@
 use crate::camera::simulated::{constants, Effects, LitLed, RigView, SimulatedCamera};
 use crate::error::{CliError, Context, Result};
 use crate::process::sample_phi;
-use crate::rig::emulator::{backlash_offset_steps, spawn_pty, EmulatorConfig, TruthProbe};
+use crate::rig::emulator::{
+    backlash_offset_steps, spawn_pty, EmulatorConfig, EmulatorHandle, TruthProbe,
+};
 use crate::rig::{Faults, Rig, RigOptions};
 use crate::scan::{plan, scan, PlanOptions, ScanOptions, ScanReport};
-use crate::session::{CameraInfo, PlanRoi, Session};
+use crate::session::{CameraInfo, Plan, PlanRoi, Session};
 use crate::synthesize::SampleModel;
 use abtf::{AngleGrid, Metadata, TexelFormat, WriteOptions, Writer};
 use serde::Serialize;
@@ -76,7 +78,7 @@ impl SimulateOptions {
 }
 
 /// What a simulation was, as written to `truth.json`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Truth {
     /// The emulator's true rotation centre, pixels (x right, y down, origin at the top-left pixel's
     /// corner).
@@ -92,7 +94,7 @@ pub struct Truth {
     pub roi: PlanRoi,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct TruthRotation {
     pub commanded_deg: f64,
     pub true_deg: f64,
@@ -200,157 +202,207 @@ fn check(o: &SimulateOptions) -> Result<()> {
 
 /// Runs (or resumes) the simulated scan and writes truth.abtf and truth.json.
 pub fn simulate(o: &SimulateOptions) -> Result<Simulated> {
-    check(o)?;
-    let size = o.size;
-    let centre = (
-        size as f64 / 2.0 + o.centre_offset.0,
-        size as f64 / 2.0 + o.centre_offset.1,
-    );
-    let mut faults = o.faults.clone();
-    if o.effects.backlash && faults.backlash_deg == 0.0 {
-        faults.backlash_deg = DEFAULT_BACKLASH_DEG;
-    }
-    if !o.effects.backlash && faults.backlash_deg > 0.0 {
-        return Err(CliError::msg(
-            "--faults sets a backlash but --effects does not name `backlash`: name it in both or neither",
+    Simulation::start(o)?.run()
+}
+
+/// A simulation set up and ready to scan: the emulator runs on its pty, the host has identified the rig
+/// and planned. Tests look at the emulator's true state through [`Simulation::emulator`], also after a
+/// scan that failed.
+pub struct Simulation {
+    opts: SimulateOptions,
+    config: EmulatorConfig,
+    faults: Faults,
+    emulator: EmulatorHandle,
+    camera: SimulatedCamera,
+    rig: Option<Rig>,
+    plan: Plan,
+    centre: (f64, f64),
+    sample_px: f64,
+}
+
+impl Simulation {
+    /// Starts the emulator, connects, identifies and plans.
+    pub fn start(o: &SimulateOptions) -> Result<Simulation> {
+        check(o)?;
+        let size = o.size;
+        let centre = (
+            size as f64 / 2.0 + o.centre_offset.0,
+            size as f64 / 2.0 + o.centre_offset.1,
+        );
+        let mut faults = o.faults.clone();
+        if o.effects.backlash && faults.backlash_deg == 0.0 {
+            faults.backlash_deg = DEFAULT_BACKLASH_DEG;
+        }
+        if !o.effects.backlash && faults.backlash_deg > 0.0 {
+            return Err(CliError::msg(
+                "--faults sets a backlash but --effects does not name `backlash`: name it in both or \
+                 neither",
+            ));
+        }
+        let config = EmulatorConfig {
+            centre_px: centre,
+            seed: o.seed as u64,
+            ..EmulatorConfig::fast()
+        }
+        .with_faults(faults.clone());
+        let emulator = spawn_pty(config.clone()).map_err(|e| {
+            CliError::with_source("cannot start the rig emulator on a pseudo-terminal", e)
+        })?;
+        let view = Arc::new(EmulatorView(emulator.probe()));
+        let sample_px = (size as f64 * SAMPLE_FRACTION).round();
+        // Fewer model texels than pixels: the sample is band-limited, as an optically blurred real
+        // one is.
+        let model = Arc::new(SampleModel::new(
+            ((sample_px * 0.72) as u32).clamp(16, 1024),
         ));
-    }
-    let config = EmulatorConfig {
-        centre_px: centre,
-        seed: o.seed as u64,
-        ..EmulatorConfig::fast()
-    }
-    .with_faults(faults.clone());
-    let emulator = spawn_pty(config.clone())
-        .map_err(|e| CliError::with_source("cannot start the rig emulator on a pseudo-terminal", e))?;
-    let view = Arc::new(EmulatorView(emulator.probe()));
-    let sample_px = (size as f64 * SAMPLE_FRACTION).round();
-    // Fewer model texels than pixels: the sample is band-limited, as an optically blurred real one is.
-    let model = Arc::new(SampleModel::new(((sample_px * 0.72) as u32).clamp(16, 1024)));
-    let mut camera = SimulatedCamera::new(
-        model,
-        view.clone(),
-        size,
-        size,
-        sample_px,
-        o.effects,
-        o.seed,
-    );
-    let roi = o.roi.unwrap_or_else(|| {
-        let side = (size as f64 * ROI_FRACTION).round() as u32;
-        PlanRoi {
-            x: (size - side) / 2,
-            y: (size - side) / 2,
-            width: side,
-            height: side,
-        }
-    });
-
-    let rig = Rig::open(emulator.port_path(), RigOptions::default()).map_err(|e| {
-        CliError::with_source(
-            format!(
-                "cannot talk to the rig emulator on {}",
-                emulator.port_path().display()
-            ),
-            e,
-        )
-    })?;
-    let camera_info = CameraInfo {
-        description: crate::camera::Camera::describe(&camera),
-        width: size,
-        height: size,
-        bit_depth: constants::BIT_DEPTH,
-    };
-    let name = o
-        .session
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "simulated".into());
-    let mut plan = plan(
-        rig.identity(),
-        &camera_info,
-        &PlanOptions {
-            name,
-            rotations: o.rotations,
-            leds: o.leds,
-            exposure_us: o.exposure_us,
-            dark_frames: 4,
-            roi,
-            counts_per_unit_per_us: if o.effects.saturation {
-                constants::SATURATING_GAIN_PER_US
-            } else {
-                constants::GAIN_PER_US
-            },
-            centre_px: None,
-            size_mm: Some([100.0, 100.0 * roi.height as f64 / roi.width as f64]),
-        },
-    )?;
-    // Faults are not part of the plan: a session a faulty line interrupted resumes on a clean one.
-    plan.rig = format!(
-        "{} (emulated on a pseudo-terminal: effects {}, seed {})",
-        plan.rig,
-        effects_list(&o.effects),
-        o.seed
-    );
-    let report = scan(
-        &rig,
-        &mut camera,
-        false,
-        &plan,
-        &o.session,
-        &ScanOptions {
-            quiet: o.quiet,
-            ..ScanOptions::default()
-        },
-    )?;
-    drop(rig);
-
-    // The truth: the emulator's centre and the angles its model reaches for each commanded angle.
-    let steps_per_deg = config.steps_per_rev as f64 / 360.0;
-    let rotations: Vec<TruthRotation> = plan
-        .table_deg
-        .iter()
-        .map(|&cmd| {
-            let target = (cmd * steps_per_deg).round() as i64;
-            let steps = target + backlash_offset_steps(&config, target);
-            let true_deg = steps as f64 / steps_per_deg;
-            TruthRotation {
-                commanded_deg: cmd,
-                true_deg,
-                phi_deg: sample_phi(true_deg),
+        let camera = SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed);
+        let roi = o.roi.unwrap_or_else(|| {
+            let side = (size as f64 * ROI_FRACTION).round() as u32;
+            PlanRoi {
+                x: (size - side) / 2,
+                y: (size - side) / 2,
+                width: side,
+                height: side,
             }
+        });
+        let rig = Rig::open(emulator.port_path(), RigOptions::default()).map_err(|e| {
+            CliError::with_source(
+                format!(
+                    "cannot talk to the rig emulator on {}",
+                    emulator.port_path().display()
+                ),
+                e,
+            )
+        })?;
+        let camera_info = CameraInfo {
+            description: crate::camera::Camera::describe(&camera),
+            width: size,
+            height: size,
+            bit_depth: constants::BIT_DEPTH,
+        };
+        let name = o
+            .session
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "simulated".into());
+        let mut plan = plan(
+            rig.identity(),
+            &camera_info,
+            &PlanOptions {
+                name,
+                rotations: o.rotations,
+                leds: o.leds,
+                exposure_us: o.exposure_us,
+                dark_frames: 4,
+                roi,
+                counts_per_unit_per_us: if o.effects.saturation {
+                    constants::SATURATING_GAIN_PER_US
+                } else {
+                    constants::GAIN_PER_US
+                },
+                centre_px: None,
+                size_mm: Some([100.0, 100.0 * roi.height as f64 / roi.width as f64]),
+            },
+        )?;
+        // Faults are not part of the plan: a session a faulty line interrupted resumes on a clean one.
+        plan.rig = format!(
+            "{} (emulated on a pseudo-terminal: effects {}, seed {})",
+            plan.rig,
+            effects_list(&o.effects),
+            o.seed
+        );
+        Ok(Simulation {
+            opts: o.clone(),
+            config,
+            faults,
+            emulator,
+            camera,
+            rig: Some(rig),
+            plan,
+            centre,
+            sample_px,
         })
-        .collect();
-    // The session's reported angles must be the true ones (the emulator reports truthfully).
-    let session = Session::open(&o.session)?;
-    for (j, r) in session.rotations.iter().enumerate() {
-        if (r.reached_deg - rotations[j].true_deg).abs() > 1e-6 {
-            return Err(CliError::msg(format!(
-                "rotation {j}: the rig reported {}° but the emulator stands at {}°",
-                r.reached_deg, rotations[j].true_deg
-            )));
-        }
     }
-    let truth = Truth {
-        centre_px: [centre.0, centre.1],
-        rotations,
-        size,
-        sample_px,
-        effects: effects_list(&o.effects),
-        faults: faults_list(&faults),
-        seed: o.seed,
-        roi,
-    };
-    let truth_abtf = o.session.join("truth.abtf");
-    write_truth(&camera, &plan.leds.iter().map(|l| l.theta_deg).collect::<Vec<_>>(), &truth, &truth_abtf)?;
-    let json = serde_json::to_string_pretty(&truth).expect("truth serialises");
-    crate::output::write_atomic(&o.session.join("truth.json"), json.as_bytes())?;
-    emulator.stop();
-    Ok(Simulated {
-        report,
-        truth,
-        truth_abtf,
-    })
+
+    /// The running emulator (its true state: `emulator().state()`).
+    pub fn emulator(&self) -> &EmulatorHandle {
+        &self.emulator
+    }
+
+    /// The plan the scan follows.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// Scans (the host's connection is closed afterwards, on every path) and writes the truth.
+    pub fn run(&mut self) -> Result<Simulated> {
+        let o = &self.opts;
+        let rig = self.rig.take().ok_or_else(|| {
+            CliError::msg("this simulation has already run: start a new one to resume")
+        })?;
+        let scanned = scan(
+            &rig,
+            &mut self.camera,
+            false,
+            &self.plan,
+            &o.session,
+            &ScanOptions {
+                quiet: o.quiet,
+                ..ScanOptions::default()
+            },
+        );
+        drop(rig);
+        let report = scanned?;
+
+        // The truth: the emulator's centre and where its model leaves the table for each commanded
+        // angle.
+        let steps_per_deg = self.config.steps_per_rev as f64 / 360.0;
+        let rotations: Vec<TruthRotation> = self
+            .plan
+            .table_deg
+            .iter()
+            .map(|&cmd| {
+                let target = (cmd * steps_per_deg).round() as i64;
+                let steps = target + backlash_offset_steps(&self.config, target);
+                let true_deg = steps as f64 / steps_per_deg;
+                TruthRotation {
+                    commanded_deg: cmd,
+                    true_deg,
+                    phi_deg: sample_phi(true_deg),
+                }
+            })
+            .collect();
+        // The angles the session reports must be the true ones (the emulator reports truthfully).
+        let session = Session::open(&o.session)?;
+        for (j, r) in session.rotations.iter().enumerate() {
+            if (r.reached_deg - rotations[j].true_deg).abs() > 1e-6 {
+                return Err(CliError::msg(format!(
+                    "rotation {j}: the rig reported {}° but the emulator stands at {}°",
+                    r.reached_deg, rotations[j].true_deg
+                )));
+            }
+        }
+        let truth = Truth {
+            centre_px: [self.centre.0, self.centre.1],
+            rotations,
+            size: o.size,
+            sample_px: self.sample_px,
+            effects: effects_list(&o.effects),
+            faults: faults_list(&self.faults),
+            seed: o.seed,
+            roi: self.plan.roi,
+        };
+        let truth_abtf = o.session.join("truth.abtf");
+        let thetas: Vec<f64> = self.plan.leds.iter().map(|l| l.theta_deg).collect();
+        write_truth(&self.camera, &thetas, &truth, &truth_abtf)?;
+        let json = serde_json::to_string_pretty(&truth).expect("truth serialises");
+        crate::output::write_atomic(&o.session.join("truth.json"), json.as_bytes())?;
+        Ok(Simulated {
+            report,
+            truth,
+            truth_abtf,
+        })
+    }
 }
 
 /// truth.abtf: θ from the LEDs, φ = (−true angle) mod 360, both sorted — the grid `process` writes.

@@ -144,7 +144,10 @@ impl SampleFormat {
     /// Decodes one frame's bytes into `width × height × channels` linear samples (RGB order).
     pub fn decode(&self, bytes: &[u8], width: u32, height: u32) -> Result<Vec<u16>> {
         let need = self.frame_bytes(width, height).ok_or_else(|| {
-            CliError::msg(format!("a {width}×{height} {} frame is too large", self.name))
+            CliError::msg(format!(
+                "a {width}×{height} {} frame is too large",
+                self.name
+            ))
         })?;
         if bytes.len() < need {
             return Err(CliError::msg(format!(
@@ -285,8 +288,14 @@ impl AravisCamera {
             .device_id()
             .map(|s| s.to_string())
             .unwrap_or_else(|_| name.unwrap_or("?").to_string());
-        let vendor = camera.vendor_name().map(|s| s.to_string()).unwrap_or_default();
-        let model = camera.model_name().map(|s| s.to_string()).unwrap_or_default();
+        let vendor = camera
+            .vendor_name()
+            .map(|s| s.to_string())
+            .unwrap_or_default();
+        let model = camera
+            .model_name()
+            .map(|s| s.to_string())
+            .unwrap_or_default();
 
         // Nothing automatic, nothing non-linear.
         if camera.is_exposure_auto_available().unwrap_or(false) {
@@ -377,8 +386,10 @@ impl AravisCamera {
                 "camera {id} reports an empty image ({width}×{height})"
             )));
         }
-        let payload = arv(camera.payload(), &format!("cannot read the payload size of {id}"))?
-            as usize;
+        let payload = arv(
+            camera.payload(),
+            &format!("cannot read the payload size of {id}"),
+        )? as usize;
         let need = format.frame_bytes(width, height).unwrap_or(usize::MAX);
         if payload < need {
             return Err(CliError::msg(format!(
@@ -469,7 +480,10 @@ impl AravisCamera {
         }
         arv(
             self.camera.set_exposure_time(want.clamp(lo, hi)),
-            &format!("cannot set the exposure to {exposure_us} µs on {}", self.label),
+            &format!(
+                "cannot set the exposure to {exposure_us} µs on {}",
+                self.label
+            ),
         )?;
         let read = arv(
             self.camera.exposure_time(),
@@ -647,7 +661,10 @@ mod tests {
     fn unpacked_formats_are_little_endian_and_clamped_to_their_depth() {
         let f = SampleFormat::from_code(0x0110_0005).unwrap();
         assert_eq!(f.bit_depth, 12);
-        assert_eq!(f.decode(&[0xFF, 0x0F, 0x00, 0xF0], 2, 1).unwrap(), [4095, 4095]);
+        assert_eq!(
+            f.decode(&[0xFF, 0x0F, 0x00, 0xF0], 2, 1).unwrap(),
+            [4095, 4095]
+        );
         let bgr = SampleFormat::from_code(0x0218_0015).unwrap();
         assert_eq!(bgr.decode(&[1, 2, 3], 1, 1).unwrap(), [3, 2, 1]);
     }

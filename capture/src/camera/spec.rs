@@ -91,9 +91,9 @@ impl CameraSpec {
             CameraSpec::Aravis(name) => open_aravis(name.as_deref()),
             CameraSpec::OpenCvIndex(i) => open_opencv_index(*i),
             CameraSpec::OpenCvSource(s) => open_opencv_source(s),
-            CameraSpec::Folder(dir) => Ok(Box::new(super::folder::FolderCamera::open(
-                Path::new(dir),
-            )?)),
+            CameraSpec::Folder(dir) => {
+                Ok(Box::new(super::folder::FolderCamera::open(Path::new(dir))?))
+            }
         }
     }
 }
@@ -191,9 +191,14 @@ mod tests {
     fn bad_specs_list_the_forms() {
         for spec in ["", "webcam", "opencv:", "folder:", "usb:3"] {
             let e = CameraSpec::parse(spec).unwrap_err().to_string();
-            assert!(e.contains("aravis:NAME") && e.contains("folder:DIR"), "{spec}: {e}");
+            assert!(
+                e.contains("aravis:NAME") && e.contains("folder:DIR"),
+                "{spec}: {e}"
+            );
         }
-        let e = CameraSpec::parse("opencv:99999999999").unwrap_err().to_string();
+        let e = CameraSpec::parse("opencv:99999999999")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("too large"), "{e}");
     }
 

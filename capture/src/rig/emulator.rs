@@ -62,7 +62,8 @@ pub struct EmulatorConfig {
 fn backlash_steps(cfg: &EmulatorConfig, faults: &Faults, target: i64) -> i64 {
     if faults.backlash_deg > 0.0 {
         let seed = faults.seed.unwrap_or(cfg.seed);
-        let offset_deg = (uniform(seed, Dice::Backlash, target as u64) * 2.0 - 1.0) * faults.backlash_deg;
+        let offset_deg =
+            (uniform(seed, Dice::Backlash, target as u64) * 2.0 - 1.0) * faults.backlash_deg;
         (offset_deg * cfg.steps_per_deg()).round() as i64
     } else {
         0
@@ -501,7 +502,8 @@ impl Firmware {
                 self.truth.rotations += 1;
                 let k = self.truth.rotations;
                 let stall = self.faults.stall_at == Some(k);
-                let to = (target as i64 + backlash_steps(&self.cfg, &self.faults, target as i64)) as f64;
+                let to =
+                    (target as i64 + backlash_steps(&self.cfg, &self.faults, target as i64)) as f64;
                 self.commanded_steps = target as f64;
                 self.start_motion(seq, MotionKind::Rotate, to, stall, now);
                 Reply::Ack

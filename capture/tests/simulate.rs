@@ -1,0 +1,318 @@
+//! `abtf simulate` end to end: the real scan over the rig emulator's pty and the simulated camera, then
+//! `process` and `diff` against the truth — registration checked against the emulator's TRUE angles
+//! and centre (truth.json), not against itself; bit-identical sessions, also after a SIGKILL and a
+//! resume; every injected rig fault either recovers or ends with a clear error, all LEDs off and a
+//! session that resumes to the same result.
+
+#![cfg(feature = "registration")]
+
+use abtf_capture::camera::simulated::Effects;
+use abtf_capture::process::{process, ProcessOptions, Processed};
+use abtf_capture::register::{table_turn, Transform};
+use abtf_capture::rig::Faults;
+use abtf_capture::simulate::{Simulation, SimulateOptions, Truth};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const ABTF: &str = env!("CARGO_BIN_EXE_abtf");
+
+/// RMS over the ROI's pixel centres of the distance between where `est` and the truth say each
+/// 0°-frame pixel comes from in rotation `j`'s frame.
+fn registration_error_px(truth: &Truth, j: usize, est: &Transform) -> f64 {
+    let centre = (truth.centre_px[0], truth.centre_px[1]);
+    let (a, b) = (
+        est.inverse(),
+        table_turn(truth.rotations[j].true_deg, centre).inverse(),
+    );
+    let r = truth.roi;
+    let mut sq = 0.0;
+    for y in r.y..r.y + r.height {
+        for x in r.x..r.x + r.width {
+            let (p, q) = (
+                a.apply((x as f64 + 0.5, y as f64 + 0.5)),
+                b.apply((x as f64 + 0.5, y as f64 + 0.5)),
+            );
+            sq += (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2);
+        }
+    }
+    (sq / (r.width * r.height) as f64).sqrt()
+}
+
+fn read_truth(dir: &Path) -> Truth {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("truth.json")).unwrap()).unwrap()
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = Command::new(ABTF).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "abtf {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn simulate_process_diff_registers_within_0_05_px_of_the_true_transform_and_reaches_40_db() {
+    let dir = tempfile::tempdir().unwrap();
+    let session = dir.path().join("session");
+    let s = session.to_str().unwrap();
+    // Centre offset ≥ 5 px, backlash, noise; the sample's specular patches and flakes are the moving
+    // highlights.
+    run_ok(&[
+        "simulate",
+        "--quiet",
+        "--session",
+        s,
+        "--rotations",
+        "8",
+        "--leds",
+        "5",
+        "--size",
+        "256",
+        "--effects",
+        "noise,dark,backlash",
+        "--centre-offset",
+        "7,-5",
+        "--seed",
+        "11",
+    ]);
+    let truth = read_truth(&session);
+    assert!(
+        truth
+            .rotations
+            .iter()
+            .any(|r| (r.true_deg - r.commanded_deg).abs() > 0.05),
+        "backlash moved the table off its commanded angles: {:?}",
+        truth.rotations
+    );
+    let out = dir.path().join("out.abtf");
+    let p: Processed = process(&ProcessOptions::new(&session, &out)).unwrap();
+    let per: Vec<f64> = (0..p.rotations.len())
+        .map(|j| registration_error_px(&truth, j, &p.transform(j)))
+        .collect();
+    let rms = (per.iter().map(|e| e * e).sum::<f64>() / per.len() as f64).sqrt();
+    let json = run_ok(&[
+        "diff",
+        "--quiet",
+        "--json",
+        out.to_str().unwrap(),
+        session.join("truth.abtf").to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let db = v["psnr_db"].as_f64().unwrap();
+    eprintln!(
+        "simulate → process → diff: registration RMS {rms:.4} px (per rotation {per:.4?}), PSNR {db:.2} dB, \
+         max abs {}, centre {:?} (true {:?})",
+        v["max_abs"], p.centre_px, truth.centre_px
+    );
+    assert!(rms <= 0.05, "registration error {rms} px RMS");
+    assert!(db >= 40.0, "PSNR {db} dB");
+}
+
+fn options(session: &Path) -> SimulateOptions {
+    let mut o = SimulateOptions::new(session, 4);
+    o.leds = Some(4);
+    o.size = 96;
+    o.effects = Effects::parse("noise,dark,backlash").unwrap();
+    o.centre_offset = (5.0, -3.0);
+    o.seed = 5;
+    o
+}
+
+/// Everything a session holds that a resume could get wrong: the plan, the journal, every journaled
+/// frame, and that no frame file is left over beside them.
+fn session_contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let journal = std::fs::read_to_string(dir.join("journal.csv")).unwrap();
+    let mut files = vec!["session.json".to_string(), "journal.csv".to_string()];
+    let mut indices = Vec::new();
+    for line in journal.lines().skip(2) {
+        let cols: Vec<&str> = line.split(',').collect();
+        indices.push(cols[0].parse::<u64>().unwrap());
+        files.push(cols[7].to_string());
+    }
+    let expect: Vec<u64> = (0..indices.len() as u64).collect();
+    assert_eq!(indices, expect, "every frame once, in order");
+    let on_disk = std::fs::read_dir(dir.join("frames"))
+        .unwrap()
+        .filter(|e| {
+            let n = e.as_ref().unwrap().file_name();
+            !n.to_string_lossy().starts_with('.')
+        })
+        .count();
+    assert_eq!(on_disk, indices.len(), "frame files beside the journal");
+    files
+        .into_iter()
+        .map(|f| {
+            let bytes = std::fs::read(dir.join(&f)).unwrap();
+            (f, bytes)
+        })
+        .collect()
+}
+
+fn assert_same_session(a: &Path, b: &Path) {
+    let (x, y) = (session_contents(a), session_contents(b));
+    assert_eq!(x.len(), y.len());
+    for ((fa, ba), (fb, bb)) in x.iter().zip(&y) {
+        assert_eq!(fa, fb);
+        assert!(ba == bb, "{fa} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+#[test]
+fn the_same_arguments_and_seed_give_a_bit_identical_session() {
+    let dir = tempfile::tempdir().unwrap();
+    // The folder's name is the sample's name: the same in every run.
+    let (a, b) = (dir.path().join("a/s"), dir.path().join("b/s"));
+    let done = abtf_capture::simulate::simulate(&options(&a)).unwrap();
+    abtf_capture::simulate::simulate(&options(&b)).unwrap();
+    assert_eq!(done.report.planned, 4 + 4 * 5);
+    assert_same_session(&a, &b);
+    assert_eq!(
+        std::fs::read(a.join("truth.abtf")).unwrap(),
+        std::fs::read(b.join("truth.abtf")).unwrap()
+    );
+    // Another seed is another session.
+    let c = dir.path().join("c/s");
+    let mut o = options(&c);
+    o.seed = 6;
+    abtf_capture::simulate::simulate(&o).unwrap();
+    let (x, y) = (session_contents(&a), session_contents(&c));
+    assert!(x.iter().zip(&y).skip(2).any(|(p, q)| p.1 != q.1));
+}
+
+fn simulate_args(session: &Path) -> Vec<String> {
+    [
+        "simulate",
+        "--quiet",
+        "--session",
+        session.to_str().unwrap(),
+        "--rotations",
+        "4",
+        "--leds",
+        "4",
+        "--size",
+        "128",
+        "--effects",
+        "noise,dark,backlash",
+        "--centre-offset",
+        "5,-3",
+        "--seed",
+        "9",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+fn journaled(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("journal.csv"))
+        .map(|j| j.lines().count().saturating_sub(2))
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_scan_killed_at_a_random_frame_resumes_to_the_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole/s");
+    run_ok(
+        &simulate_args(&whole)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    let planned = journaled(&whole);
+    assert_eq!(planned, 4 + 4 * 5);
+
+    // A random frame from the clock, printed so a failure can be replayed.
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos() as usize;
+    // Two kills, the second later than the first: the first resume is itself interrupted.
+    let first = 1 + nanos % (planned / 2);
+    let kills = [first, first + 1 + (nanos / 7919) % (planned - first - 2)];
+    let cut: PathBuf = dir.path().join("cut/s");
+    for &k in &kills {
+        eprintln!("SIGKILL once {k} frames are journaled");
+        let mut child = Command::new(ABTF)
+            .args(simulate_args(&cut))
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let until = Instant::now() + Duration::from_secs(120);
+        while journaled(&cut) < k && Instant::now() < until {
+            if child.try_wait().unwrap().is_some() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let _ = child.kill(); // SIGKILL
+        child.wait().unwrap();
+    }
+    let before = journaled(&cut);
+    eprintln!("{before} of {planned} frames journaled before the final resume");
+    assert!(before < planned, "the kills came too late to interrupt anything");
+    run_ok(
+        &simulate_args(&cut)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_same_session(&whole, &cut);
+    assert_eq!(
+        std::fs::read(whole.join("truth.abtf")).unwrap(),
+        std::fs::read(cut.join("truth.abtf")).unwrap()
+    );
+}
+
+#[test]
+fn every_injected_fault_recovers_or_stops_clearly_with_the_leds_off_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let clean = dir.path().join("clean/s");
+    abtf_capture::simulate::simulate(&options(&clean)).unwrap();
+    let cases = [
+        "drop-bytes=0.003",
+        "corrupt=0.03",
+        "delay-ms=40",
+        "stall-at=2",
+        "disconnect-after=25",
+        "led-fail=5",
+        "drop-bytes=0.002,corrupt=0.02,delay-ms=10",
+    ];
+    for (i, list) in cases.iter().enumerate() {
+        let session = dir.path().join(format!("fault-{i}/s"));
+        let mut o = options(&session);
+        let faults: Faults = list.parse().unwrap();
+        o.faults = Faults {
+            backlash_deg: 0.0,
+            ..faults
+        };
+        let mut sim = Simulation::start(&o).unwrap();
+        let result = sim.run();
+        let (state, dark) = sim
+            .emulator()
+            .wait_for(Duration::from_secs(3), |s| s.led.is_none());
+        assert!(dark, "{list}: an LED is still lit after the scan: {state:?}");
+        match result {
+            Ok(done) => eprintln!("{list}: recovered ({} retakes)", done.report.retakes),
+            Err(e) => {
+                let msg = e.chain();
+                eprintln!("{list}: stopped: {msg}");
+                assert!(
+                    msg.contains("run the same command again to resume"),
+                    "{list}: {msg}"
+                );
+                assert!(journaled(&session) < 28, "{list}");
+                // The same command on a healthy line resumes it.
+                drop(sim);
+                let mut o = options(&session);
+                o.faults = Faults::default();
+                let done = abtf_capture::simulate::simulate(&o).unwrap();
+                assert!(done.report.resumed_from > 0 || *list == "led-fail=5");
+            }
+        }
+        assert_same_session(&clean, &session);
+    }
+}
