@@ -18,8 +18,8 @@ mod process_support;
 use abtf_capture::camera::simulated::constants;
 use abtf_capture::process::{gray_frames, process, ProcessOptions, Processed};
 use abtf_capture::register::{
-    self, register_ecc, register_features, table_turn, EccOptions, FeatureOptions, GrayFrame, Model,
-    RegisterOptions, Registration, Transform,
+    self, register_ecc, register_features, table_turn, EccOptions, FeatureOptions, GrayFrame,
+    Model, RegisterOptions, Registration, Transform,
 };
 use abtf_capture::session::{PlanRoi, Session};
 use process_support::{simulate, Scene, Setup};
@@ -33,7 +33,11 @@ fn setup(n: u32) -> Setup {
             vec![2.25, 24.75, 47.25, 69.75],
         )
     } else {
-        (vec![0.0, 37.5, 200.0], vec![0.12, 0.31, -0.27], vec![2.25, 47.25])
+        (
+            vec![0.0, 37.5, 200.0],
+            vec![0.12, 0.31, -0.27],
+            vec![2.25, 47.25],
+        )
     };
     let centre = (n as f64 / 2.0 + 12.0, n as f64 / 2.0 - 8.0);
     let half = n / 4;

@@ -184,6 +184,9 @@ enum Command {
         /// Exposure of every frame, microseconds.
         #[arg(long, default_value_t = 20_000)]
         exposure_us: u32,
+        /// Further exposures of every LED frame, an HDR bracket merged where highlights clip (µs, comma list).
+        #[arg(long, value_delimiter = ',', value_name = "US,US")]
+        bracket_us: Vec<u32>,
         /// Dark frames taken at the start.
         #[arg(long, default_value_t = 4)]
         dark_frames: u32,
@@ -232,6 +235,13 @@ enum Command {
         /// Region of the 0° frame, X,Y,W,H [default: a centred square of 45 % of the side].
         #[arg(long, value_name = "X,Y,W,H")]
         roi: Option<Roi>,
+        /// Further exposures of every LED frame after the nominal 20 000 µs: an HDR bracket (µs, comma list).
+        #[arg(long, value_delimiter = ',', value_name = "US,US")]
+        bracket_us: Vec<u32>,
+        /// Shoot a white diffuse target (reflectance 0.99) instead of the sample: a flat-field session
+        /// for `abtf process --flat DIR`.
+        #[arg(long)]
+        white_target: bool,
     },
     /// Run the rig emulator on a pseudo-terminal and print its port, until Ctrl-C.
     RigEmulator {
@@ -509,6 +519,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             session,
             leds,
             exposure_us,
+            bracket_us,
             dark_frames,
             counts_per_unit_per_us,
             intensity,
@@ -537,6 +548,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     rotations,
                     leds,
                     exposure_us,
+                    bracket_us,
                     dark_frames,
                     roi: PlanRoi {
                         x: roi.x,
@@ -578,6 +590,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             seed,
             faults,
             roi,
+            bracket_us,
+            white_target,
         } => {
             use abtf_capture::camera::simulated::Effects;
             use abtf_capture::session::PlanRoi;
@@ -598,6 +612,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 width: r.width,
                 height: r.height,
             });
+            o.white_target = white_target;
+            o.bracket_us = bracket_us;
             o.quiet = quiet;
             let done = simulate(&o)?;
             if !quiet {

@@ -121,8 +121,11 @@ pub struct PlanOptions {
     pub rotations: u32,
     /// `Some(n)`: n LEDs spread evenly along the arc (index i·leds/n); `None`: every LED.
     pub leds: Option<u32>,
-    /// Exposure of every frame, microseconds (fixed: no auto-exposure).
+    /// Exposure of every frame, microseconds (fixed: no auto-exposure); also the reference frames'.
     pub exposure_us: u32,
+    /// Further exposures of every LED frame (an HDR bracket, merged by `process` where highlights
+    /// clip), microseconds; empty: none.
+    pub bracket_us: Vec<u32>,
     /// Dark frames at the start.
     pub dark_frames: u32,
     /// The region of the 0° frame that becomes the material.
@@ -177,11 +180,14 @@ pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan>
             })
             .collect(),
         table_deg,
-        exposures_us: vec![o.exposure_us],
+        exposures_us: std::iter::once(o.exposure_us)
+            .chain(o.bracket_us.iter().copied())
+            .collect(),
         reference: ReferenceLighting {
             led: reference,
             theta_deg: ref_theta,
-            exposure_us: o.exposure_us,
+            // The shortest exposure of the bracket: registration needs texture, not clipped highlights.
+            exposure_us: o.bracket_us.iter().fold(o.exposure_us, |a, &b| a.min(b)),
         },
         dark_frames: o.dark_frames,
         roi: o.roi,

@@ -30,6 +30,8 @@ use std::sync::Arc;
 pub const DEFAULT_BACKLASH_DEG: f64 = 0.4;
 /// The sample covers this fraction of the frame's side.
 pub const SAMPLE_FRACTION: f64 = 0.69;
+/// Reflectance factor of the simulated white target (`--white-target`).
+pub const WHITE_REFLECTANCE: f64 = 0.99;
 /// The default ROI: a centred square of this fraction of the frame's side.
 pub const ROI_FRACTION: f64 = 0.45;
 
@@ -55,6 +57,11 @@ pub struct SimulateOptions {
     pub roi: Option<PlanRoi>,
     /// Exposure of every frame, microseconds.
     pub exposure_us: u32,
+    /// Further exposures of every LED frame (HDR bracket), microseconds.
+    pub bracket_us: Vec<u32>,
+    /// Shoot a white diffuse target of reflectance [`WHITE_REFLECTANCE`] instead of the sample: the
+    /// session `abtf process --flat DIR` takes.
+    pub white_target: bool,
     pub quiet: bool,
 }
 
@@ -72,6 +79,8 @@ impl SimulateOptions {
             faults: Faults::default(),
             roi: None,
             exposure_us: constants::NOMINAL_EXPOSURE_US,
+            bracket_us: Vec::new(),
+            white_target: false,
             quiet: true,
         }
     }
@@ -255,7 +264,11 @@ impl Simulation {
         let model = Arc::new(SampleModel::new(
             ((sample_px * 0.72) as u32).clamp(16, 1024),
         ));
-        let camera = SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed);
+        let mut camera =
+            SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed);
+        if o.white_target {
+            camera = camera.with_white_target(WHITE_REFLECTANCE);
+        }
         let roi = o.roi.unwrap_or_else(|| {
             let side = (size as f64 * ROI_FRACTION).round() as u32;
             PlanRoi {
@@ -293,6 +306,7 @@ impl Simulation {
                 rotations: o.rotations,
                 leds: o.leds,
                 exposure_us: o.exposure_us,
+                bracket_us: o.bracket_us.clone(),
                 dark_frames: 4,
                 roi,
                 counts_per_unit_per_us: if o.effects.saturation {
@@ -306,10 +320,15 @@ impl Simulation {
         )?;
         // Faults are not part of the plan: a session a faulty line interrupted resumes on a clean one.
         plan.rig = format!(
-            "{} (emulated on a pseudo-terminal: effects {}, seed {})",
+            "{} (emulated on a pseudo-terminal: effects {}, seed {}{})",
             plan.rig,
             effects_list(&o.effects),
-            o.seed
+            o.seed,
+            if o.white_target {
+                format!(", white target of reflectance {WHITE_REFLECTANCE}")
+            } else {
+                String::new()
+            }
         );
         Ok(Simulation {
             opts: o.clone(),

@@ -80,7 +80,11 @@ fn lock() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn check_frame(f: &Frame, exposure_us: u32) {
-    assert_eq!((f.width, f.height), (512, 512), "the fake camera's default size");
+    assert_eq!(
+        (f.width, f.height),
+        (512, 512),
+        "the fake camera's default size"
+    );
     assert_eq!(f.channels, 1);
     assert_eq!(f.data.len(), 512 * 512);
     assert_eq!(f.exposure_us, exposure_us);
@@ -102,14 +106,19 @@ fn aravis_captures_linear_frames_at_set_exposures_from_the_fake_camera() {
 
     let mut frames = Vec::new();
     for exposure in [10_000, 40_000, 20_000] {
-        let f = cam.capture(exposure).unwrap_or_else(|e| panic!("{}", e.chain()));
+        let f = cam
+            .capture(exposure)
+            .unwrap_or_else(|e| panic!("{}", e.chain()));
         assert_eq!(f.bit_depth, 16);
         check_frame(&f, exposure);
         frames.push(f);
     }
     // Three frames, not one frame three times.
     assert_ne!(frames[0].data, frames[1].data);
-    println!("{d}: 3 frames, means {:?}", frames.iter().map(mean).collect::<Vec<_>>());
+    println!(
+        "{d}: 3 frames, means {:?}",
+        frames.iter().map(mean).collect::<Vec<_>>()
+    );
 }
 
 fn mean(f: &Frame) -> f64 {
@@ -127,7 +136,9 @@ fn aravis_opens_through_the_spec_and_refuses_bad_requests() {
     let mut cam = open_spec("aravis:127.0.0.1").unwrap_or_else(|e| panic!("{}", e.chain()));
     let d = cam.describe();
     assert!(d.contains(SERIAL) && d.contains("127.0.0.1"), "{d}");
-    let f = cam.capture(15_000).unwrap_or_else(|e| panic!("{}", e.chain()));
+    let f = cam
+        .capture(15_000)
+        .unwrap_or_else(|e| panic!("{}", e.chain()));
     check_frame(&f, 15_000);
 
     let e = cam.capture(u32::MAX).unwrap_err().to_string();
@@ -170,7 +181,9 @@ fn aravis_single_frame_mode_and_8_bit_frames() {
     });
     assert!(!cam.is_triggered());
     for exposure in [5_000, 30_000] {
-        let f = cam.capture(exposure).unwrap_or_else(|e| panic!("{}", e.chain()));
+        let f = cam
+            .capture(exposure)
+            .unwrap_or_else(|e| panic!("{}", e.chain()));
         assert_eq!(f.bit_depth, 8);
         check_frame(&f, exposure);
     }
@@ -184,5 +197,8 @@ fn aravis_names_the_camera_it_cannot_find() {
         .err()
         .expect("no such camera")
         .to_string();
-    assert!(e.contains("Nobody-Here-0000") && e.contains("arv-tool-0.8"), "{e}");
+    assert!(
+        e.contains("Nobody-Here-0000") && e.contains("arv-tool-0.8"),
+        "{e}"
+    );
 }

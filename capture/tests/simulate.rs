@@ -10,7 +10,7 @@ use abtf_capture::camera::simulated::Effects;
 use abtf_capture::process::{process, ProcessOptions, Processed};
 use abtf_capture::register::{table_turn, Transform};
 use abtf_capture::rig::Faults;
-use abtf_capture::simulate::{Simulation, SimulateOptions, Truth};
+use abtf_capture::simulate::{SimulateOptions, Simulation, Truth};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -156,7 +156,12 @@ fn assert_same_session(a: &Path, b: &Path) {
     assert_eq!(x.len(), y.len());
     for ((fa, ba), (fb, bb)) in x.iter().zip(&y) {
         assert_eq!(fa, fb);
-        assert!(ba == bb, "{fa} differs between {} and {}", a.display(), b.display());
+        assert!(
+            ba == bb,
+            "{fa} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
     }
 }
 
@@ -253,7 +258,10 @@ fn a_scan_killed_at_a_random_frame_resumes_to_the_uninterrupted_result() {
     }
     let before = journaled(&cut);
     eprintln!("{before} of {planned} frames journaled before the final resume");
-    assert!(before < planned, "the kills came too late to interrupt anything");
+    assert!(
+        before < planned,
+        "the kills came too late to interrupt anything"
+    );
     run_ok(
         &simulate_args(&cut)
             .iter()
@@ -294,7 +302,10 @@ fn every_injected_fault_recovers_or_stops_clearly_with_the_leds_off_and_resumes(
         let (state, dark) = sim
             .emulator()
             .wait_for(Duration::from_secs(3), |s| s.led.is_none());
-        assert!(dark, "{list}: an LED is still lit after the scan: {state:?}");
+        assert!(
+            dark,
+            "{list}: an LED is still lit after the scan: {state:?}"
+        );
         match result {
             Ok(done) => eprintln!("{list}: recovered ({} retakes)", done.report.retakes),
             Err(e) => {
@@ -315,4 +326,247 @@ fn every_injected_fault_recovers_or_stops_clearly_with_the_leds_off_and_resumes(
         }
         assert_same_session(&clean, &session);
     }
+}
+
+fn psnr_against_truth(file: &Path, session: &Path) -> f64 {
+    let json = run_ok(&[
+        "diff",
+        "--quiet",
+        "--json",
+        file.to_str().unwrap(),
+        session.join("truth.abtf").to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    v["psnr_db"].as_f64().unwrap()
+}
+
+fn sim_args<'a>(session: &'a str, effects: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![
+        "simulate",
+        "--quiet",
+        "--session",
+        session,
+        "--rotations",
+        "4",
+        "--leds",
+        "4",
+        "--size",
+        "192",
+        "--effects",
+        effects,
+        "--centre-offset",
+        "6,-4",
+    ];
+    v.extend_from_slice(extra);
+    v
+}
+
+#[test]
+fn a_white_target_session_flat_fields_vignetting_and_led_differences_away() {
+    let dir = tempfile::tempdir().unwrap();
+    let (s, w) = (dir.path().join("s"), dir.path().join("w"));
+    let effects = "noise,dark,vignetting,led-variation";
+    run_ok(&sim_args(s.to_str().unwrap(), effects, &[]));
+    run_ok(&sim_args(
+        w.to_str().unwrap(),
+        effects,
+        &["--white-target"],
+    ));
+    let (plain, flat) = (dir.path().join("plain.abtf"), dir.path().join("flat.abtf"));
+    run_ok(&[
+        "process",
+        "-q",
+        s.to_str().unwrap(),
+        "--out",
+        plain.to_str().unwrap(),
+    ]);
+    run_ok(&[
+        "process",
+        "-q",
+        s.to_str().unwrap(),
+        "--out",
+        flat.to_str().unwrap(),
+        "--flat",
+        w.to_str().unwrap(),
+    ]);
+    let (a, b) = (
+        psnr_against_truth(&plain, &s),
+        psnr_against_truth(&flat, &s),
+    );
+    eprintln!("vignetting + LED variation: {a:.2} dB without a flat field, {b:.2} dB with");
+    assert!(b >= 40.0 && b >= a + 10.0, "{a} dB → {b} dB");
+    let meta = abtf::MaterialFile::open(&flat).unwrap().metadata().clone();
+    let corrections = serde_json::to_string(&meta.extra).unwrap();
+    assert!(corrections.contains("flat"), "{corrections}");
+
+    // A flat session of another size is refused, naming both, and nothing is written.
+    let small = dir.path().join("small");
+    run_ok(&[
+        "simulate",
+        "-q",
+        "--session",
+        small.to_str().unwrap(),
+        "--rotations",
+        "1",
+        "--leds",
+        "4",
+        "--size",
+        "128",
+        "--white-target",
+    ]);
+    let bad = dir.path().join("bad.abtf");
+    let out = Command::new(ABTF)
+        .args([
+            "process",
+            "-q",
+            s.to_str().unwrap(),
+            "--out",
+            bad.to_str().unwrap(),
+            "--flat",
+        ])
+        .arg(&small)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("128×128") && err.contains("192×192"),
+        "{err}"
+    );
+    assert!(!bad.exists());
+}
+
+#[test]
+fn an_exposure_bracket_recovers_clipped_highlights() {
+    let dir = tempfile::tempdir().unwrap();
+    let h = dir.path().join("h");
+    run_ok(&sim_args(
+        h.to_str().unwrap(),
+        "noise,dark,saturation",
+        &["--bracket-us", "2500"],
+    ));
+    // The long exposure clips: some LED frame holds full-scale samples.
+    let session = abtf_capture::session::Session::open(&h).unwrap();
+    let clipped = session
+        .rotations
+        .iter()
+        .flat_map(|r| r.leds.iter())
+        .any(|bracket| {
+            let f = session.load(&bracket[0]).unwrap();
+            f.data.iter().any(|&v| v == f.max_value())
+        });
+    assert!(clipped, "the 20 ms frames should clip under `saturation`");
+    let out = dir.path().join("h.abtf");
+    run_ok(&[
+        "process",
+        "-q",
+        h.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let db = psnr_against_truth(&out, &h);
+    eprintln!("saturation with a 20 ms + 2.5 ms bracket: {db:.2} dB");
+    assert!(db >= 40.0, "{db} dB");
+}
+
+#[test]
+fn abtf_scan_drives_the_rig_emulator_over_its_pty_with_a_folder_camera_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let shots = dir.path().join("shots");
+    run_ok(&[
+        "synthesize",
+        "-q",
+        "--out",
+        shots.to_str().unwrap(),
+        "--size",
+        "64",
+        "--thetas",
+        "2",
+        "--phis",
+        "6",
+    ]);
+    let mut emu = Command::new(ABTF)
+        .args(["rig-emulator", "--fast"])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    struct Kill(std::process::Child);
+    impl Drop for Kill {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let mut line = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(emu.stdout.take().unwrap()),
+        &mut line,
+    )
+    .unwrap();
+    let _emu = Kill(emu);
+    let port = line.trim().to_string();
+    assert!(port.starts_with("/dev/pts/"), "{port}");
+    let session = dir.path().join("session");
+    let camera = format!("folder:{}", shots.join("frames").display());
+    let scan = |rotations: &str| {
+        Command::new(ABTF)
+            .args([
+                "scan",
+                "-q",
+                "--port",
+                &port,
+                "--camera",
+                &camera,
+                "--rotations",
+                rotations,
+            ])
+            .args(["--leds", "2", "--roi", "8,8,48,48", "--session"])
+            .arg(&session)
+            .output()
+            .unwrap()
+    };
+    let out = scan("2");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // 4 darks, then per rotation a reference frame and 2 LEDs.
+    assert_eq!(journaled(&session), 4 + 2 * 3);
+    let s = abtf_capture::session::Session::open(&session).unwrap();
+    assert!(
+        s.plan.camera.description.contains("folder"),
+        "{}",
+        s.plan.camera.description
+    );
+    assert_eq!(s.plan.table_deg, vec![0.0, 180.0]);
+    // Running it again resumes a finished session: nothing added.
+    assert!(scan("2").status.success());
+    assert_eq!(journaled(&session), 10);
+    // Another plan in the same folder is refused, clearly.
+    let out = scan("3");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("plan"), "{err}");
+    assert_eq!(journaled(&session), 10);
+
+    // A camera spec that names nothing lists the forms.
+    let out = Command::new(ABTF)
+        .args([
+            "scan",
+            "-q",
+            "--port",
+            &port,
+            "--camera",
+            "webcam",
+            "--rotations",
+            "2",
+        ])
+        .args(["--roi", "0,0,8,8", "--session"])
+        .arg(dir.path().join("other"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("aravis:NAME") && err.contains("folder:DIR"),
+        "{err}"
+    );
 }

@@ -184,6 +184,8 @@ pub struct SimulatedCamera {
     /// Side of the square sample in image pixels.
     sample_px: f64,
     frame_key: u64,
+    /// A white diffuse target of this reflectance factor fills the plate instead of the sample.
+    white: Option<f64>,
 }
 
 impl SimulatedCamera {
@@ -207,7 +209,16 @@ impl SimulatedCamera {
             height,
             sample_px,
             frame_key: 0,
+            white: None,
         }
+    }
+
+    /// The same camera looking at a white diffuse target of reflectance factor `reflectance` that fills
+    /// the whole frame (a flat-field session): Lambertian, cosine included, with every effect of the
+    /// scenario still applied.
+    pub fn with_white_target(mut self, reflectance: f64) -> Self {
+        self.white = Some(reflectance);
+        self
     }
 
     /// Sets the key the next frames' random draws derive from (the scan passes each planned frame's
@@ -219,6 +230,9 @@ impl SimulatedCamera {
     /// Reflectance of the sample at sample coordinates (s, t) ∈ [0, 1)² (t up), bilinear between the
     /// model's texels, for a light `l` in the sample's frame; the table top outside the sample.
     fn reflectance_at(&self, s: f64, t: f64, l: Vec3) -> Vec3 {
+        if let Some(rho) = self.white {
+            return [rho * l[2].max(0.0); 3];
+        }
         let n = self.model.size();
         if !(0.0..1.0).contains(&s) || !(0.0..1.0).contains(&t) {
             return [TABLE_ALBEDO * l[2].max(0.0); 3];
