@@ -303,22 +303,7 @@ pub fn register(
             imgproc::INTER_CUBIC,
             0.0,
         )?;
-        // Outside the moving frame counts as bad, like saturated pixels.
-        let warped_bad = warp_f32(
-            &bad_moving,
-            moving.width,
-            moving.height,
-            &current,
-            (w, h),
-            imgproc::INTER_LINEAR,
-            1.0,
-        )?;
-        let moving_bad: Vec<u8> = warped_bad
-            .iter()
-            .zip(&warped)
-            .map(|(&b, &v)| if b > 0.0 || v >= peak { 255 } else { 0 })
-            .collect();
-        let moving_bad = dilate(&moving_bad, w, h, 7)?;
+        let moving_bad = warped_bad_mask(moving, &bad_moving, &warped, &current, (w, h), peak)?;
         let moving8 = to_u8(&warped, peak);
         let mask: Vec<u8> = target_ok
             .iter()
@@ -719,21 +704,7 @@ fn prepare(
         0.0,
     )?;
     let bad_moving: Vec<f32> = moving.bad.iter().map(|&b| b as f32).collect();
-    let warped_bad = warp_f32(
-        &bad_moving,
-        moving.width,
-        moving.height,
-        prior,
-        (w, h),
-        imgproc::INTER_LINEAR,
-        1.0,
-    )?;
-    let moving_bad: Vec<u8> = warped_bad
-        .iter()
-        .zip(&warped)
-        .map(|(&b, &v)| if b > 0.0 || v >= peak { 255 } else { 0 })
-        .collect();
-    let moving_bad = dilate(&moving_bad, w, h, 7)?;
+    let moving_bad = warped_bad_mask(moving, &bad_moving, &warped, prior, (w, h), peak)?;
     let mask = target_bad
         .iter()
         .zip(&moving_bad)
@@ -782,6 +753,35 @@ fn gradient_magnitude(src: &Mat) -> Result<Mat> {
     .map_err(cv)?;
     core::magnitude(&gx, &gy, &mut mag).map_err(cv)?;
     Ok(mag)
+}
+
+/// Which pixels of the moving frame warped by `t` into a `size` target are unusable (255): saturated
+/// (`bad_moving`, its saturation flags as f32), specular (≥ `peak` in `warped`, the warped frame) or
+/// outside the moving frame — dilated by 7 px so tracking windows avoid them too.
+fn warped_bad_mask(
+    moving: &GrayFrame,
+    bad_moving: &[f32],
+    warped: &[f32],
+    t: &Transform,
+    size: (u32, u32),
+    peak: f32,
+) -> Result<Vec<u8>> {
+    // Outside the moving frame counts as bad, like saturated pixels.
+    let warped_bad = warp_f32(
+        bad_moving,
+        moving.width,
+        moving.height,
+        t,
+        size,
+        imgproc::INTER_LINEAR,
+        1.0,
+    )?;
+    let mask: Vec<u8> = warped_bad
+        .iter()
+        .zip(warped)
+        .map(|(&b, &v)| if b > 0.0 || v >= peak { 255 } else { 0 })
+        .collect();
+    dilate(&mask, size.0, size.1, 7)
 }
 
 /// The comparison method of shared/FACTS.md: ECC (findTransformECC, Euclidean motion) on gradient

@@ -39,6 +39,18 @@ fn registration_error_px(truth: &Truth, j: usize, est: &Transform) -> f64 {
     (sq / (r.width * r.height) as f64).sqrt()
 }
 
+/// `abtf diff --json FILE SESSION/truth.abtf`.
+fn diff_against_truth(file: &Path, session: &Path) -> serde_json::Value {
+    let json = run_ok(&[
+        "diff",
+        "--quiet",
+        "--json",
+        file.to_str().unwrap(),
+        session.join("truth.abtf").to_str().unwrap(),
+    ]);
+    serde_json::from_str(&json).unwrap()
+}
+
 fn read_truth(dir: &Path) -> Truth {
     serde_json::from_str(&std::fs::read_to_string(dir.join("truth.json")).unwrap()).unwrap()
 }
@@ -93,14 +105,7 @@ fn simulate_process_diff_registers_within_0_05_px_of_the_true_transform_and_reac
         .map(|j| registration_error_px(&truth, j, &p.transform(j)))
         .collect();
     let rms = (per.iter().map(|e| e * e).sum::<f64>() / per.len() as f64).sqrt();
-    let json = run_ok(&[
-        "diff",
-        "--quiet",
-        "--json",
-        out.to_str().unwrap(),
-        session.join("truth.abtf").to_str().unwrap(),
-    ]);
-    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let v = diff_against_truth(&out, &session);
     let db = v["psnr_db"].as_f64().unwrap();
     eprintln!(
         "simulate → process → diff: registration RMS {rms:.4} px (per rotation {per:.4?}), PSNR {db:.2} dB, \
@@ -329,15 +334,9 @@ fn every_injected_fault_recovers_or_stops_clearly_with_the_leds_off_and_resumes(
 }
 
 fn psnr_against_truth(file: &Path, session: &Path) -> f64 {
-    let json = run_ok(&[
-        "diff",
-        "--quiet",
-        "--json",
-        file.to_str().unwrap(),
-        session.join("truth.abtf").to_str().unwrap(),
-    ]);
-    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    v["psnr_db"].as_f64().unwrap()
+    diff_against_truth(file, session)["psnr_db"]
+        .as_f64()
+        .unwrap()
 }
 
 fn sim_args<'a>(session: &'a str, effects: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
@@ -367,11 +366,7 @@ fn a_white_target_session_flat_fields_vignetting_and_led_differences_away() {
     let (s, w) = (dir.path().join("s"), dir.path().join("w"));
     let effects = "noise,dark,vignetting,led-variation";
     run_ok(&sim_args(s.to_str().unwrap(), effects, &[]));
-    run_ok(&sim_args(
-        w.to_str().unwrap(),
-        effects,
-        &["--white-target"],
-    ));
+    run_ok(&sim_args(w.to_str().unwrap(), effects, &["--white-target"]));
     let (plain, flat) = (dir.path().join("plain.abtf"), dir.path().join("flat.abtf"));
     run_ok(&[
         "process",
