@@ -75,6 +75,15 @@ fn rms(v: &[f64]) -> f64 {
     (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt()
 }
 
+/// RMS of the successful registrations, or a dash when none succeeded.
+fn px(v: &[f64]) -> String {
+    if v.is_empty() {
+        "— (none registered)".into()
+    } else {
+        format!("{:.4} ({} registered)", rms(v), v.len())
+    }
+}
+
 fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
@@ -98,6 +107,21 @@ fn methods() -> Vec<(&'static str, Method)> {
     vec![
         ("flow + RANSAC similarity", flow(Model::Similarity)),
         ("flow + RANSAC homography", flow(Model::Homography)),
+        (
+            "flow + RANSAC similarity, then ECC (full resolution)",
+            Box::new(|t, m, p| {
+                let flow = register::register(t, m, p, &RegisterOptions::default())?;
+                register_ecc(
+                    t,
+                    m,
+                    &flow.transform,
+                    &EccOptions {
+                        levels: 1,
+                        ..EccOptions::default()
+                    },
+                )
+            }),
+        ),
         (
             "ECC Euclidean, gradient magnitude, masked",
             Box::new(|t, m, p| register_ecc(t, m, p, &EccOptions::default())),
@@ -200,17 +224,17 @@ fn run(n: u32) {
     println!("| --- | --- | --- | --- | --- |");
     for r in &results {
         println!(
-            "| {} | {:.4} | {:.4} | {:.3} | {} of {} |",
+            "| {} | {} | {} | {:.3} | {} of {} |",
             r.name,
-            rms(&r.same_px),
-            rms(&r.other_px),
+            px(&r.same_px),
+            px(&r.other_px),
             mean(&r.seconds),
             r.failures,
             r.seconds.len()
         );
     }
     let flow_reg = mean(&results[0].seconds);
-    let ecc_reg = mean(&results[2].seconds);
+    let ecc_reg = mean(&results[3].seconds);
     let flow_per_frame = tm.total_s / tm.led_frames as f64;
     let ecc_per_frame = ecc_reg + per_frame_no_reg;
     println!(

@@ -160,6 +160,9 @@ enum Command {
         /// A session of a white diffuse target (same LEDs and camera): per-LED flat fields.
         #[arg(long, value_name = "DIR")]
         flat: Option<PathBuf>,
+        /// Refine each rotation's registration with ECC (most accurate; seconds per rotation).
+        #[arg(long)]
+        refine_ecc: bool,
     },
     /// Drive a rig over a serial port and journal every frame to a session folder (resumable).
     Scan {
@@ -464,6 +467,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             calibration,
             save_calibration,
             flat,
+            refine_ecc,
         } => {
             use abtf_capture::process::{process, ProcessOptions, Resampling};
             use abtf_capture::register::Model;
@@ -491,6 +495,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             opts.calibration = calibration;
             opts.save_calibration = save_calibration;
             opts.flat = flat;
+            opts.refine_ecc = refine_ecc;
             opts.quiet = quiet;
             let done = process(&opts)?;
             if !quiet {

@@ -79,6 +79,10 @@ pub struct ProcessOptions {
     /// coordinates): for re-processing with geometry known from elsewhere, and for measuring what the
     /// corrections and resampling alone cost.
     pub known_transforms: Option<Vec<Transform>>,
+    /// Refine each rotation's flow + RANSAC transform with ECC (Euclidean, gradient magnitude, masked,
+    /// full resolution only) started from it: the most accurate registration (docs/capture.md) at a
+    /// few seconds per rotation — still one registration per rotation, not per frame.
+    pub refine_ecc: bool,
     /// A session folder of a white diffuse target shot with the same LEDs and camera (`--flat`): its LED
     /// frames (every rotation, every exposure) give each LED's flat field. Overrides flat frames in
     /// the session itself (the plan's `flat`).
@@ -107,6 +111,7 @@ impl ProcessOptions {
             calibration: None,
             save_calibration: None,
             known_transforms: None,
+            refine_ecc: false,
             flat: None,
             flat_reflectance: 0.99,
             flat_sigma_px: 3.0,
@@ -646,17 +651,35 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                 }
             } else {
                 let moving = reference_gray(&session, &rotations[j].reference, &darks)?;
-                register::register(&target, &moving, &to_base(j, prior_centre), &reg_opts).map_err(
-                    |e| {
-                        CliError::with_source(
-                            format!(
-                                "cannot register rotation {j} (table at {}°, frame {})",
-                                rotations[j].reached_deg, rotations[j].reference.index
-                            ),
-                            e,
-                        )
-                    },
-                )?
+                let what = || {
+                    format!(
+                        "cannot register rotation {j} (table at {}°, frame {})",
+                        rotations[j].reached_deg, rotations[j].reference.index
+                    )
+                };
+                let flow =
+                    register::register(&target, &moving, &to_base(j, prior_centre), &reg_opts)
+                        .map_err(|e| CliError::with_source(what(), e))?;
+                if opts.refine_ecc {
+                    let ecc = register::register_ecc(
+                        &target,
+                        &moving,
+                        &flow.transform,
+                        &register::EccOptions {
+                            levels: 1,
+                            ..register::EccOptions::default()
+                        },
+                    )
+                    .map_err(|e| {
+                        CliError::with_source(format!("{} (ECC refinement)", what()), e)
+                    })?;
+                    register::Registration {
+                        transform: ecc.transform,
+                        ..flow
+                    }
+                } else {
+                    flow
+                }
             };
             progress.inc(1);
             Ok(r)

@@ -114,6 +114,20 @@ fn simulate_process_diff_registers_within_0_05_px_of_the_true_transform_and_reac
     );
     assert!(rms <= 0.05, "registration error {rms} px RMS");
     assert!(db >= 40.0, "PSNR {db} dB");
+
+    // ECC refinement of each rotation, started from the flow result, stays close to the truth (at this
+    // small size flow alone is the better of the two: docs/capture.md).
+    let refined = dir.path().join("refined.abtf");
+    let mut o = ProcessOptions::new(&session, &refined);
+    o.refine_ecc = true;
+    let q = process(&o).unwrap();
+    let per: Vec<f64> = (0..q.rotations.len())
+        .map(|j| registration_error_px(&truth, j, &q.transform(j)))
+        .collect();
+    let rms_ecc = (per.iter().map(|e| e * e).sum::<f64>() / per.len() as f64).sqrt();
+    eprintln!("with ECC refinement: registration RMS {rms_ecc:.4} px");
+    assert!(rms_ecc <= 0.08, "registration error {rms_ecc} px RMS");
+    assert!(q.transform(1) != p.transform(1), "ECC changed nothing");
 }
 
 fn options(session: &Path) -> SimulateOptions {
