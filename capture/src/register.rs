@@ -984,8 +984,15 @@ pub fn register_features(
             (q.0 - dst[i].x as f64).powi(2) + (q.1 - dst[i].y as f64).powi(2)
         })
         .sum();
+    let transform = correction.then_after(prior);
+    if !transform.m.iter().flatten().all(|v| v.is_finite()) {
+        return Err(CliError::msg(format!(
+            "feature matching gave a degenerate transform from {} matches",
+            idx.len()
+        )));
+    }
     Ok(Registration {
-        transform: correction.then_after(prior),
+        transform,
         residual_px: (sq / idx.len().max(1) as f64).sqrt(),
         inliers: idx.len(),
         tracked,
