@@ -226,11 +226,24 @@ impl Report {
             line("notes", m.notes.clone());
         }
         for (k, v) in &m.extra {
-            line(k, v.to_string());
+            // Long values (a registration report) are cut to a line; `--json` prints them whole.
+            let text = v.to_string();
+            let cut = match text.char_indices().nth(EXTRA_CHARS) {
+                Some((i, _)) => format!(
+                    "{}… ({} characters; --json for all)",
+                    &text[..i],
+                    text.len()
+                ),
+                None => text,
+            };
+            line(k, cut);
         }
         s
     }
 }
+
+/// How much of an extra metadata value the text view shows.
+const EXTRA_CHARS: usize = 160;
 
 #[cfg(test)]
 mod tests {
