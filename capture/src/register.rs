@@ -391,7 +391,8 @@ fn track(
         &mut corners,
         opts.max_corners,
         0.002,
-        3.0,
+        // Spread the corners over the frame: at least 3 px apart, more on large frames.
+        (w.max(h) as f64 / 128.0).max(3.0),
         &mm,
         3,
         false,

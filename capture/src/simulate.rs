@@ -17,6 +17,7 @@ use crate::process::sample_phi;
 use crate::rig::emulator::{
     backlash_offset_steps, spawn_pty, EmulatorConfig, EmulatorHandle, TruthProbe,
 };
+use crate::rig::safety::DutyLimit;
 use crate::rig::{Faults, Rig, RigOptions};
 use crate::scan::{plan, scan, PlanOptions, ScanOptions, ScanReport};
 use crate::session::{CameraInfo, Plan, PlanRoi, Session};
@@ -248,9 +249,17 @@ impl Simulation {
                  neither",
             ));
         }
+        // The fast table, but the production watchdog, and no duty-cycle cut-off: rendering a large
+        // frame takes real time with the LED "on", which is not light a real LED would emit (the
+        // duty-cycle rules are tested against the emulator on their own: tests/rig_*.rs).
         let config = EmulatorConfig {
             centre_px: centre,
             seed: o.seed as u64,
+            watchdog: EmulatorConfig::default().watchdog,
+            duty: DutyLimit {
+                max_fraction: 1.0,
+                window: std::time::Duration::from_secs(1),
+            },
             ..EmulatorConfig::fast()
         }
         .with_faults(faults.clone());
