@@ -104,7 +104,7 @@ fn run_command(cmd: &mut Command, what: &str) -> Result<(), String> {
 }
 
 /// Writes the five fixtures the C program takes, in its argument order.
-fn write_fixtures(dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub(crate) fn write_fixtures(dir: &Path) -> Result<Vec<PathBuf>, String> {
     fn e(what: &'static str) -> impl Fn(abtf::Error) -> String {
         move |err| format!("{what}: {err}")
     }

@@ -7,13 +7,18 @@ mod header;
 mod run;
 mod system;
 mod test;
+mod unity;
 
 const USAGE: &str = "usage: cargo xtask <command>
   demo          synthesise a material, assemble it, validate, render previews and a contact sheet
   test          every test (installs missing system packages first)
   header        regenerate native/include/abtf.h from native/src/ffi.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
-  fuzz [SECS]   run the file-format fuzz target (default 60 s)";
+  fuzz [SECS]   run the file-format fuzz target (default 60 s)
+  unity-plugins build libabtf.so + abtf.dll into unity-package/Runtime/Plugins/x86_64
+  unity-check   the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
+                shaders through glslang, the C test under Wine
+  unity-sync    copy shaders/abtf.hlsl into unity-package/ShaderLibrary";
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -26,6 +31,9 @@ fn main() {
         Some("test") => test::run(&root),
         Some("header") => header::run(&root),
         Some("c-abi") => c_abi::run(&root),
+        Some("unity-plugins") => unity::run_plugins(&root),
+        Some("unity-check") => unity::run_check(&root),
+        Some("unity-sync") => unity::run_sync(&root),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),
             Some(Ok(secs)) => fuzz::run(&root, secs),

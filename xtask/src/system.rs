@@ -5,7 +5,8 @@ use std::process::Command;
 
 /// Debian packages every test run needs: a C compiler with AddressSanitizer/UBSan runtimes (the C ABI
 /// test), pkg-config, and a real Vulkan driver on the CPU (lavapipe) with the Khronos validation layer
-/// and glslang for the shader and upload tests, and OpenCV with clang (bindgen) for frame registration.
+/// and glslang for the shader and upload tests, OpenCV with clang (bindgen) for frame registration, and
+/// the Unity package's mono, MinGW-w64 and Wine.
 pub const TEST_PACKAGES: &[&str] = &[
     "gcc",
     "libc6-dev",
@@ -19,6 +20,23 @@ pub const TEST_PACKAGES: &[&str] = &[
     "libopencv-dev",
     "clang",
     "libclang-dev",
+    // The Unity package's checks (UNITY_PACKAGES).
+    "mono-mcs",
+    "mono-devel",
+    "gcc-mingw-w64-x86-64",
+    "wine",
+    "wine64",
+];
+
+/// Debian packages the Unity package's checks need (`cargo xtask unity-check`): mono's C# compiler
+/// and runtime, the MinGW-w64 cross compiler for the Windows plugin and C test, and Wine to run it.
+pub const UNITY_PACKAGES: &[&str] = &[
+    "mono-mcs",
+    "mono-devel",
+    "gcc-mingw-w64-x86-64",
+    "wine",
+    "wine64",
+    "glslang-tools",
 ];
 
 fn installed(package: &str) -> bool {

@@ -1,0 +1,3 @@
+//! stub
+use std::path::Path;
+pub fn check(_root: &Path) -> Result<(), String> { Ok(()) }
