@@ -64,10 +64,10 @@ pub fn run_check(root: &Path) -> Result<(), String> {
     let fixtures = fixtures::write(&fixture_dir)?;
     step("C# interop under mono against the real libabtf.so");
     csharp::interop_test(root, &built, &fixture_dir)?;
-    step("Unity-facing C# against the Unity API stand-in (type-checks only)");
-    csharp::unity_compile(root)?;
     step("shaders through glslang (HLSL, vert + frag, every keyword)");
     shaders::check(root)?;
+    step("Unity-facing C# against the Unity API stand-in (type-checks only)");
+    csharp::unity_compile(root)?;
     step("C test program against abtf.dll under Wine");
     wine::c_test(root, &built, &fixtures)?;
     step("unity-check passed");

@@ -1,0 +1,67 @@
+// What a Shader Graph (URP or HDRP) generates around a Custom Function node in File mode, reduced to
+// the parts ShaderLibrary/AbtfShaderGraph.hlsl touches: com.unity.render-pipelines.core's
+// UnityTexture2DArray (Texture.hlsl, 2022.3) and a vertex + fragment stage calling both precisions of
+// every function. Compiled by `cargo xtask unity-check`; proves the file type-checks, nothing more.
+
+struct UnityTexture2DArray
+{
+    Texture2DArray tex;
+    SamplerState samplerstate;
+};
+
+UnityTexture2DArray UnityBuildTexture2DArrayStruct(Texture2DArray t, SamplerState s)
+{
+    UnityTexture2DArray r;
+    r.tex = t;
+    r.samplerstate = s;
+    return r;
+}
+
+#include "Packages/com.abtf.unity/ShaderLibrary/AbtfShaderGraph.hlsl"
+
+Texture2DArray _AbtfLayers0;
+SamplerState sampler_AbtfLayers0;
+
+cbuffer UnityPerMaterial
+{
+    float4 _AbtfGrid;
+    float4 _AbtfAngles;
+    float4 _AbtfFalloff;
+};
+
+struct Varyings
+{
+    float4 positionCS : SV_POSITION;
+    float2 uv : TEXCOORD0;
+    float3 lightTS : TEXCOORD1;
+    float3 viewTS : TEXCOORD2;
+};
+
+Varyings vert(float4 positionOS : POSITION, float2 uv : TEXCOORD0, float3 normalOS : NORMAL)
+{
+    Varyings o;
+    o.positionCS = positionOS;
+    o.uv = uv;
+    o.lightTS = normalOS;
+    o.viewTS = float3(0.0, 0.0, 1.0);
+    float4 layers, weights;
+    AbtfLookupWeights_float(normalOS, _AbtfGrid, _AbtfAngles, 0.0, layers, weights);
+    o.positionCS.w += weights.x * 0.0;
+    return o;
+}
+
+float4 frag(Varyings i) : SV_Target
+{
+    UnityTexture2DArray layers = UnityBuildTexture2DArrayStruct(_AbtfLayers0, sampler_AbtfLayers0);
+    float3 cf;
+    AbtfEvaluate_float(layers, i.uv, 0.0, i.lightTS, i.viewTS, _AbtfGrid, _AbtfAngles, _AbtfFalloff.xy, 0.0, cf);
+    half3 ch;
+    AbtfEvaluate_half(layers, (half2)i.uv, (half)0.0, (half3)i.lightTS, (half3)i.viewTS, _AbtfGrid, _AbtfAngles,
+                      (half2)_AbtfFalloff.xy, (half)1.0, ch);
+    float4 l, w;
+    AbtfLookupWeights_float(i.lightTS, _AbtfGrid, _AbtfAngles, 1.0, l, w);
+    float4 lh;
+    half4 wh;
+    AbtfLookupWeights_half((half3)i.lightTS, _AbtfGrid, _AbtfAngles, (half)0.0, lh, wh);
+    return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz, 1.0);
+}

@@ -1,0 +1,162 @@
+// AbtfLighting.hlsl — what the Built-in and URP shaders share: the tangent frame, the per-pixel setup
+// and the per-light ABTF term, with one shader_feature_local keyword per optional effect:
+//
+//   _ABTF_NEAREST       one tap per light instead of up to four (nearest measured direction)
+//   _ABTF_ANISOTROPIC   blend in φ (set by the importer when the file has more than one azimuth)
+//   _ABTF_FALLOFF       observer fall-off (one pow per pixel)
+//   _ABTF_ANGLE_TABLE   non-uniform angle lists from a lookup texture (Loads in the binary searches)
+//   _ABTF_SPLIT_ARRAYS  the material spans up to four texture arrays (a branch per tap)
+//   (_ABTF_ADDITIONAL_LIGHTS is used by the shaders' light loops.)
+//
+// Include after AbtfInput.hlsl (which defines ABTF_THETA / ABTF_PHI) and after the pipeline's core
+// includes. All light and view vectors are world space, normalised or not.
+
+#ifndef ABTF_LIGHTING_INCLUDED
+#define ABTF_LIGHTING_INCLUDED
+
+#include "abtf.hlsl"
+
+// An orthonormal tangent frame: t along u, b along v, n the surface normal (world space).
+struct AbtfFrame
+{
+    float3 t;
+    float3 b;
+    float3 n;
+};
+
+// Any unit vector perpendicular to a unit n (Duff et al. 2017, "Building an Orthonormal Basis,
+// Revisited"): no NaN for any unit n.
+void AbtfBasisOf(float3 n, out float3 t, out float3 b)
+{
+    float s = n.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + n.z);
+    float c = n.x * n.y * a;
+    t = float3(1.0 + s * n.x * n.x * a, s * c, -s * n.x);
+    b = float3(c, s + n.y * n.y * a, -n.y);
+}
+
+// The frame from the interpolated normal and mesh tangent (w = bitangent sign, already multiplied by
+// the object's handedness). Gram-Schmidt against n; when the tangent is missing (Unity feeds 0 for a
+// mesh without tangents), parallel to n, NaN or tiny, the frame comes from the screen-space derivatives
+// of position and uv (positionWS/uv derivatives passed in, computed in uniform control flow), and when
+// those are degenerate too, from any basis around n. Never NaN; always orthonormal.
+AbtfFrame AbtfTangentFrame(float3 normalWS, float4 tangentWS, float3 dPdx, float3 dPdy, float2 dUVdx, float2 dUVdy)
+{
+    AbtfFrame f;
+    float3 n;
+    if (!AbtfNormalize(normalWS, n))
+        n = float3(0.0, 0.0, 1.0);
+    f.n = n;
+    float sign = tangentWS.w < 0.0 ? -1.0 : 1.0;
+    float3 t = tangentWS.xyz - n * dot(n, tangentWS.xyz);
+    float3 tn;
+    if (AbtfNormalize(t, tn) && dot(t, t) > 1e-12)
+    {
+        f.t = tn;
+        f.b = sign * cross(n, tn);
+        return f;
+    }
+    // Derivative frame (Schüler 2006 style): solve for the direction of increasing u in the surface.
+    float3 dp2perp = cross(dPdy, n);
+    float3 dp1perp = cross(n, dPdx);
+    float3 tu = dp2perp * dUVdx.x + dp1perp * dUVdy.x;
+    float3 tv = dp2perp * dUVdx.y + dp1perp * dUVdy.y;
+    tu = tu - n * dot(n, tu);
+    if (AbtfNormalize(tu, tn) && dot(tu, tu) > 1e-20)
+    {
+        f.t = tn;
+        // Keep the uv handedness: b follows +v.
+        float3 bn = cross(n, tn);
+        f.b = dot(bn, tv) < 0.0 ? -bn : bn;
+        return f;
+    }
+    AbtfBasisOf(n, f.t, f.b);
+    return f;
+}
+
+float3 AbtfToTangent(AbtfFrame f, float3 v)
+{
+    return float3(dot(v, f.t), dot(v, f.b), dot(v, f.n));
+}
+
+AbtfGrid AbtfMaterialGrid()
+{
+    AbtfGrid g;
+    g.thetaCount = (uint)_AbtfGrid.x;
+    g.phiCount = (uint)_AbtfGrid.y;
+    g.poleLayer = (uint)_AbtfGrid.z;
+    g.layersPerArray = max((uint)_AbtfGrid.w, 1u);
+    return g;
+}
+
+// What a pixel computes once, before its lights.
+struct AbtfPixel
+{
+    AbtfFrame frame;
+    float2 uv;
+    float lod;
+    float viewFactor; // observer fall-off × exposure; 0 when seen from below the surface
+};
+
+// uv: the material's uv (tiling applied). Must run in uniform control flow (derivatives).
+AbtfPixel AbtfSetupPixel(float2 uv, float3 positionWS, float3 normalWS, float4 tangentWS, float3 viewWS)
+{
+    AbtfPixel p;
+    p.uv = uv;
+    float3 dPdx = ddx(positionWS);
+    float3 dPdy = ddy(positionWS);
+    float2 dUVdx = ddx(uv);
+    float2 dUVdy = ddy(uv);
+    p.frame = AbtfTangentFrame(normalWS, tangentWS, dPdx, dPdy, dUVdx, dUVdy);
+    // The mip: the hardware rule (longest texel-space footprint) computed by hand, because the taps
+    // use SampleLevel inside the light loop, where implicit derivatives are undefined.
+    float2 tx = dUVdx * _AbtfTexture.xy;
+    float2 ty = dUVdy * _AbtfTexture.xy;
+    float rho2 = max(dot(tx, tx), dot(ty, ty));
+    p.lod = clamp(0.5 * log2(max(rho2, 1e-8)), 0.0, _AbtfTexture.z);
+    float3 viewTS = AbtfToTangent(p.frame, viewWS);
+#if defined(_ABTF_FALLOFF)
+    float f = AbtfObserverFalloff(viewTS, _AbtfFalloff.x, _AbtfFalloff.y);
+#else
+    float f = viewTS.z > 0.0 ? 1.0 : 0.0;
+#endif
+    p.viewFactor = f * _AbtfTexture.w;
+    return p;
+}
+
+AbtfTaps AbtfMaterialTaps(float3 lightTS, AbtfGrid grid)
+{
+#if defined(_ABTF_NEAREST)
+    uint mode = ABTF_MODE_NEAREST;
+#else
+    uint mode = ABTF_MODE_BILINEAR;
+#endif
+#if defined(_ABTF_ANISOTROPIC)
+    return AbtfLookup(lightTS, grid, mode);
+#else
+    // One azimuth: only θ matters (no atan2 for φ, no φ bracket).
+    float3 n;
+    if (!AbtfNormalize(lightTS, n) || !(n.z > 0.0))
+        return AbtfNoTaps();
+    return AbtfLookupAngles(AbtfAtan2Deg(length(n.xy), n.z), 0.0, grid, mode);
+#endif
+}
+
+// The measured response to one light: linear RGB radiance, `lightColor` × Σ weight × texel × view
+// factor. The stored values include cos θ, so there is no N·L here.
+float3 AbtfShadeLight(AbtfPixel p, float3 lightWS, float3 lightColor)
+{
+    if (!(p.viewFactor > 0.0))
+        return float3(0.0, 0.0, 0.0);
+    AbtfGrid grid = AbtfMaterialGrid();
+    AbtfTaps taps = AbtfMaterialTaps(AbtfToTangent(p.frame, lightWS), grid);
+#if defined(_ABTF_SPLIT_ARRAYS)
+    float3 rgb = AbtfSampleTaps4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0,
+                                 p.uv, p.lod, taps, grid);
+#else
+    float3 rgb = AbtfSampleTaps(_AbtfLayers0, sampler_AbtfLayers0, p.uv, p.lod, taps);
+#endif
+    return rgb * lightColor * p.viewFactor;
+}
+
+#endif // ABTF_LIGHTING_INCLUDED

@@ -1,0 +1,79 @@
+// AbtfShaderGraph.hlsl — Shader Graph Custom Function node (Type: File, this file) for URP and HDRP
+// graphs. Functions (Name field without the suffix; the graph's precision picks _float or _half):
+//
+//   AbtfEvaluate(UnityTexture2DArray Layers, float2 UV, float LOD, float3 LightTS, float3 ViewTS,
+//                float4 Grid, float4 Angles, float2 Falloff, float Nearest, out float3 Color)
+//     Layers  the importer's texture array (one array: materials split over several arrays need the
+//             hand-written shaders); its sampler state is used (linear, repeat)
+//     LOD     mip level (0 for files without mips; e.g. from a Calculate Level Of Detail node)
+//     LightTS, ViewTS  tangent-space light and view directions (Transform node World → Tangent)
+//     Grid    θ count, φ count, pole layer, layers per array  (material property _AbtfGrid)
+//     Angles  θ start, θ step, φ start, φ step, degrees       (material property _AbtfAngles)
+//             — uniform spacing only: non-uniform files need the Built-in/URP shaders' angle table
+//     Falloff observer fall-off strength, exponent             (material property _AbtfFalloff.xy)
+//     Nearest 1 = nearest measured direction, 0 = bilinear (drive it from a Keyword node to let the
+//             compiler fold it)
+//     Color   linear RGB radiance ratio (cos θ included: multiply by the light colour, not by N·L)
+//
+//   AbtfLookupWeights(float3 LightTS, float4 Grid, float4 Angles, float Nearest,
+//                     out float4 Layers, out float4 Weights)   the four taps, for custom sampling
+//
+// The lookup runs in float in both variants (see shaders/README.md: half breaks the tie rules); the
+// _half variants convert the result only.
+
+#ifndef ABTF_SHADERGRAPH_INCLUDED
+#define ABTF_SHADERGRAPH_INCLUDED
+
+// The angle accessors read these, set from the node's Angles input at the start of each call.
+static float4 g_AbtfSgAngles;
+#define ABTF_THETA(i) (g_AbtfSgAngles.x + (float)(i) * g_AbtfSgAngles.y)
+#define ABTF_PHI(i) (g_AbtfSgAngles.z + (float)(i) * g_AbtfSgAngles.w)
+#include "abtf.hlsl"
+
+AbtfGrid AbtfSgGrid(float4 grid)
+{
+    AbtfGrid g;
+    g.thetaCount = (uint)grid.x;
+    g.phiCount = (uint)grid.y;
+    g.poleLayer = (uint)grid.z;
+    g.layersPerArray = max((uint)grid.w, 1u);
+    return g;
+}
+
+void AbtfEvaluate_float(UnityTexture2DArray Layers, float2 UV, float LOD, float3 LightTS, float3 ViewTS,
+                        float4 Grid, float4 Angles, float2 Falloff, float Nearest, out float3 Color)
+{
+    g_AbtfSgAngles = Angles;
+    uint mode = Nearest > 0.5 ? ABTF_MODE_NEAREST : ABTF_MODE_BILINEAR;
+    Color = AbtfEvaluate(Layers.tex, Layers.samplerstate, UV, LOD, LightTS, ViewTS, AbtfSgGrid(Grid), mode,
+                         Falloff.x, Falloff.y);
+}
+
+void AbtfEvaluate_half(UnityTexture2DArray Layers, half2 UV, half LOD, half3 LightTS, half3 ViewTS,
+                       float4 Grid, float4 Angles, half2 Falloff, half Nearest, out half3 Color)
+{
+    float3 c;
+    AbtfEvaluate_float(Layers, (float2)UV, (float)LOD, (float3)LightTS, (float3)ViewTS, Grid, Angles,
+                       (float2)Falloff, (float)Nearest, c);
+    Color = (half3)c;
+}
+
+void AbtfLookupWeights_float(float3 LightTS, float4 Grid, float4 Angles, float Nearest, out float4 Layers,
+                             out float4 Weights)
+{
+    g_AbtfSgAngles = Angles;
+    uint mode = Nearest > 0.5 ? ABTF_MODE_NEAREST : ABTF_MODE_BILINEAR;
+    AbtfTaps t = AbtfLookup(LightTS, AbtfSgGrid(Grid), mode);
+    Layers = float4(t.layer[0], t.layer[1], t.layer[2], t.layer[3]);
+    Weights = float4(t.weight[0], t.weight[1], t.weight[2], t.weight[3]);
+}
+
+void AbtfLookupWeights_half(half3 LightTS, float4 Grid, float4 Angles, half Nearest, out float4 Layers,
+                            out half4 Weights)
+{
+    float4 w;
+    AbtfLookupWeights_float((float3)LightTS, Grid, Angles, (float)Nearest, Layers, w);
+    Weights = (half4)w;
+}
+
+#endif // ABTF_SHADERGRAPH_INCLUDED
