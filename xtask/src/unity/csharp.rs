@@ -35,11 +35,11 @@ fn sources(dir: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(out)
 }
 
-/// `mcs` with warnings as errors, unsafe code allowed (the Unity-facing CPU path writes into
-/// NativeArrays through pointers) and the package's language version.
+/// `mcs` with warnings as errors and the package's language version. Unsafe code is allowed only where
+/// the asmdef allows it (Abtf.Runtime: the CPU path writes into NativeArrays through pointers).
 fn mcs() -> Command {
     let mut c = Command::new("mcs");
-    c.args([LANG_VERSION, "-warnaserror+", "-unsafe", "-nologo", "-debug-"]);
+    c.args([LANG_VERSION, "-warnaserror+", "-nologo", "-debug-"]);
     c
 }
 
@@ -77,6 +77,9 @@ pub fn unity_compile(root: &Path) -> Result<(), String> {
         let mut cmd = mcs();
         cmd.arg("-target:library").arg(format!("-out:{}", lib(name).display()));
         // The stand-in declares members it never implements; its own warnings are not ours.
+        if name == "UnityEngine" {
+            cmd.arg("-unsafe");
+        }
         if name.starts_with("UnityEngine") || name.starts_with("UnityEditor") || name == "nunit.framework" {
             cmd.arg("-warnaserror-").arg("-nowarn:0067,0649,0169,0414,0626,0824");
         }
@@ -100,7 +103,7 @@ pub fn unity_compile(root: &Path) -> Result<(), String> {
     compile("UnityEngine", &[standin_src.join("UnityEngine")], &[], &[])?;
     compile("UnityEditor", &[standin_src.join("UnityEditor")], &["UnityEngine"], &[])?;
     compile("nunit.framework", &[standin_src.join("NUnit")], &[], &[])?;
-    compile("Abtf.Runtime", &[pkg.join("Runtime")], &["UnityEngine"], &[])?;
+    compile("Abtf.Runtime", &[pkg.join("Runtime")], &["UnityEngine"], &["-unsafe"])?;
     compile(
         "Abtf.Editor",
         &[pkg.join("Editor")],

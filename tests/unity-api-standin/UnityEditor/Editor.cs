@@ -1,0 +1,156 @@
+// Stand-in (declarations only) of Unity 2022.3 LTS UnityEditor members the package uses. See ../README.md.
+#pragma warning disable 1591
+using System;
+using UnityEngine;
+using Object = UnityEngine.Object;
+
+namespace UnityEditor
+{
+    public class Editor : ScriptableObject
+    {
+        public Object target { get { return null; } set { } }
+        public Object[] targets { get { return null; } }
+        public SerializedObject serializedObject { get { return null; } }
+        public virtual void OnInspectorGUI() { }
+        public virtual bool HasPreviewGUI() { return false; }
+        public virtual void OnInteractivePreviewGUI(Rect r, GUIStyle background) { }
+        public void Repaint() { }
+    }
+
+    [AttributeUsage(AttributeTargets.Class, AllowMultiple = true, Inherited = false)]
+    public sealed class CustomEditor : Attribute { public CustomEditor(Type inspectedType) { } }
+
+    [AttributeUsage(AttributeTargets.Method, AllowMultiple = true)]
+    public sealed class MenuItem : Attribute { public MenuItem(string itemName) { } }
+
+    public sealed class SerializedObject : IDisposable
+    {
+        public void Update() { }
+        public bool ApplyModifiedProperties() { return false; }
+        public SerializedProperty FindProperty(string propertyPath) { return null; }
+        public void Dispose() { }
+    }
+
+    public sealed class SerializedProperty
+    {
+        public bool boolValue { get { return false; } set { } }
+    }
+
+    public enum MessageType { None = 0, Info = 1, Warning = 2, Error = 3 }
+
+    public sealed class EditorGUILayout
+    {
+        public static bool PropertyField(SerializedProperty property, params GUILayoutOption[] options) { return false; }
+        public static void HelpBox(string message, MessageType type) { }
+    }
+
+    public sealed class GUILayoutOption { }
+
+    public class EditorGUI
+    {
+        public static void BeginChangeCheck() { }
+        public static bool EndChangeCheck() { return false; }
+    }
+
+    public sealed class EditorUtility
+    {
+        public static void DisplayProgressBar(string title, string info, float progress) { }
+        public static void ClearProgressBar() { }
+        public static bool DisplayDialog(string title, string message, string ok) { return false; }
+        public static void CompressTexture(Texture2D texture, TextureFormat format, TextureCompressionQuality quality) { }
+    }
+
+    public enum TextureCompressionQuality { Fast = 0, Normal = 50, Best = 100 }
+
+    public sealed class AssetDatabase
+    {
+        public static string[] FindAssets(string filter, string[] searchInFolders) { return null; }
+        public static string GUIDToAssetPath(string guid) { return null; }
+        public static T LoadAssetAtPath<T>(string assetPath) where T : Object { return null; }
+        public static void ImportAsset(string path, ImportAssetOptions options) { }
+        public static bool DeleteAsset(string path) { return false; }
+    }
+
+    [Flags]
+    public enum ImportAssetOptions { Default = 0, ForceUpdate = 1, ForceSynchronousImport = 8 }
+
+    public class AssetImporter : Object
+    {
+        public string assetPath { get { return null; } }
+        public static AssetImporter GetAtPath(string path) { return null; }
+    }
+
+    public sealed class Selection
+    {
+        public static Object activeObject { get { return null; } set { } }
+    }
+
+    public class PreviewRenderUtility
+    {
+        public PreviewRenderUtility() { }
+        public Camera camera { get { return null; } }
+        public Light[] lights { get { return null; } }
+        public void BeginPreview(Rect r, GUIStyle previewBackground) { }
+        public void DrawMesh(Mesh mesh, Matrix4x4 matrix, Material mat, int subMeshIndex) { }
+        public void Render(bool allowScriptableRenderPipeline = false, bool updatefov = true) { }
+        public void EndAndDrawPreview(Rect r) { }
+        public void Cleanup() { }
+    }
+
+    public abstract class ShaderGUI
+    {
+        public virtual void OnGUI(MaterialEditor materialEditor, MaterialProperty[] properties) { }
+    }
+
+    public class MaterialEditor : Editor
+    {
+        public void PropertiesDefaultGUI(MaterialProperty[] props) { }
+    }
+
+    public sealed class MaterialProperty { }
+}
+
+namespace UnityEditor.AssetImporters
+{
+    public abstract class ScriptedImporter : AssetImporter
+    {
+        public abstract void OnImportAsset(AssetImportContext ctx);
+    }
+
+    [AttributeUsage(AttributeTargets.Class, Inherited = false)]
+    public class ScriptedImporterAttribute : Attribute
+    {
+        public ScriptedImporterAttribute(int version, string ext) { }
+    }
+
+    public class AssetImportContext
+    {
+        public string assetPath { get { return null; } }
+        public void AddObjectToAsset(string identifier, Object obj) { }
+        public void SetMainObject(Object obj) { }
+        public void LogImportError(string msg, Object obj = null) { }
+        public void LogImportWarning(string msg, Object obj = null) { }
+    }
+
+    public abstract class AssetImporterEditor : Editor
+    {
+        public Object assetTarget { get { return null; } }
+        public virtual void OnDisable() { }
+        protected bool ApplyRevertGUI() { return false; }
+    }
+
+    public abstract class ScriptedImporterEditor : AssetImporterEditor
+    {
+    }
+}
+
+namespace UnityEditor.SceneManagement
+{
+    public enum NewSceneSetup { EmptyScene = 0, DefaultGameObjects = 1 }
+    public enum NewSceneMode { Single = 0, Additive = 1 }
+
+    public sealed class EditorSceneManager
+    {
+        public static UnityEngine.SceneManagement.Scene NewScene(NewSceneSetup setup, NewSceneMode mode) { return default(UnityEngine.SceneManagement.Scene); }
+    }
+}

@@ -1,0 +1,112 @@
+// Stand-in (declarations only) of Unity 2022.3 LTS UnityEngine core types the package uses. See ../README.md.
+#pragma warning disable 1591
+using System;
+using System.Collections.Generic;
+
+namespace UnityEngine
+{
+    public class Object
+    {
+        public string name { get { return null; } set { } }
+        public HideFlags hideFlags { get { return 0; } set { } }
+        public static void Destroy(Object obj) { }
+        public static void DestroyImmediate(Object obj) { }
+        public static void DontDestroyOnLoad(Object target) { }
+        public static T FindObjectOfType<T>() where T : Object { return null; }
+        public static implicit operator bool(Object exists) { return exists != null; }
+    }
+
+    [Flags]
+    public enum HideFlags { None = 0, HideInHierarchy = 1, HideInInspector = 2, DontSaveInEditor = 4, NotEditable = 8, DontSaveInBuild = 16, DontUnloadUnusedAsset = 32, DontSave = 52, HideAndDontSave = 61 }
+
+    public class ScriptableObject : Object
+    {
+        public static T CreateInstance<T>() where T : ScriptableObject { return null; }
+    }
+
+    public class Component : Object
+    {
+        public Transform transform { get { return null; } }
+        public GameObject gameObject { get { return null; } }
+        public T GetComponent<T>() { return default(T); }
+    }
+
+    public class Behaviour : Component
+    {
+        public bool enabled { get { return false; } set { } }
+    }
+
+    public class MonoBehaviour : Behaviour
+    {
+    }
+
+    public sealed class GameObject : Object
+    {
+        public GameObject(string name) { }
+        public GameObject(string name, params Type[] components) { }
+        public Transform transform { get { return null; } }
+        public T AddComponent<T>() where T : Component { return null; }
+        public T GetComponent<T>() { return default(T); }
+        public static GameObject CreatePrimitive(PrimitiveType type) { return null; }
+    }
+
+    public enum PrimitiveType { Sphere = 0, Capsule = 1, Cylinder = 2, Cube = 3, Plane = 4, Quad = 5 }
+
+    public class Transform : Component
+    {
+        public Vector3 position { get { return default(Vector3); } set { } }
+        public Quaternion rotation { get { return default(Quaternion); } set { } }
+        public Vector3 localScale { get { return default(Vector3); } set { } }
+        public Vector3 lossyScale { get { return default(Vector3); } }
+        public void LookAt(Vector3 worldPosition) { }
+    }
+
+    public static class Application
+    {
+        public static string streamingAssetsPath { get { return null; } }
+        public static bool isPlaying { get { return false; } }
+    }
+
+    public static class Debug
+    {
+        public static void Log(object message) { }
+        public static void LogError(object message, Object context) { }
+        public static void LogException(Exception exception) { }
+    }
+
+    public static class Time
+    {
+        public static float deltaTime { get { return 0f; } }
+    }
+
+    public static class Mathf
+    {
+        public const float Deg2Rad = 0.0174532924f;
+        public static float Sin(float f) { return 0f; }
+        public static float Cos(float f) { return 0f; }
+        public static float Abs(float f) { return 0f; }
+        public static int Min(int a, int b) { return 0; }
+        public static float Clamp(float value, float min, float max) { return 0f; }
+        public static float Repeat(float t, float length) { return 0f; }
+    }
+
+    public static class SystemInfo
+    {
+        public static int maxTextureArraySlices { get { return 0; } }
+        public static Rendering.GraphicsDeviceType graphicsDeviceType { get { return 0; } }
+    }
+
+    public static class Resources
+    {
+        public static T GetBuiltinResource<T>(string path) where T : Object { return null; }
+    }
+
+    public enum LogType { Error = 0, Assert = 1, Warning = 2, Log = 3, Exception = 4 }
+}
+
+namespace UnityEngine.SceneManagement
+{
+    public struct Scene
+    {
+    }
+}

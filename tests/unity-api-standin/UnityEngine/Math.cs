@@ -1,0 +1,71 @@
+// Stand-in (declarations only) of Unity 2022.3 LTS UnityEngine math structs the package uses. See ../README.md.
+#pragma warning disable 1591, 0660, 0661
+namespace UnityEngine
+{
+    public struct Vector2
+    {
+        public float x;
+        public float y;
+        public Vector2(float x, float y) { this.x = x; this.y = y; }
+        public static Vector2 one { get { return default(Vector2); } }
+        public static Vector2 operator /(Vector2 a, float d) { return a; }
+    }
+
+    public struct Vector2Int
+    {
+        public Vector2Int(int x, int y) { }
+        public int x { get { return 0; } set { } }
+        public int y { get { return 0; } set { } }
+    }
+
+    public struct Vector3
+    {
+        public float x;
+        public float y;
+        public float z;
+        public Vector3(float x, float y, float z) { this.x = x; this.y = y; this.z = z; }
+        public static Vector3 one { get { return default(Vector3); } }
+        public static Vector3 operator +(Vector3 a, Vector3 b) { return a; }
+        public static Vector3 operator -(Vector3 a) { return a; }
+    }
+
+    public struct Vector4
+    {
+        public float x;
+        public float y;
+        public float z;
+        public float w;
+        public Vector4(float x, float y, float z, float w) { this.x = x; this.y = y; this.z = z; this.w = w; }
+    }
+
+    public struct Quaternion
+    {
+        public static Quaternion identity { get { return default(Quaternion); } }
+        public static Quaternion Euler(float x, float y, float z) { return default(Quaternion); }
+        public static Quaternion LookRotation(Vector3 forward) { return default(Quaternion); }
+    }
+
+    public struct Matrix4x4
+    {
+        public static Matrix4x4 identity { get { return default(Matrix4x4); } }
+    }
+
+    public struct Color
+    {
+        public static Color white { get { return default(Color); } }
+    }
+
+    public struct Bounds
+    {
+        public Vector3 size { get { return default(Vector3); } set { } }
+    }
+
+    public struct Rect
+    {
+        public Rect(float x, float y, float width, float height) { }
+        public float x { get { return 0f; } set { } }
+        public float yMax { get { return 0f; } set { } }
+        public float width { get { return 0f; } set { } }
+        public bool Contains(Vector2 point) { return false; }
+    }
+}

@@ -1,0 +1,154 @@
+// Stand-in (declarations only) of Unity 2022.3 LTS textures, materials, meshes, lights and
+// UnityEngine.Rendering members the package uses. See ../README.md.
+#pragma warning disable 1591
+using System;
+using System.Collections.Generic;
+using Unity.Collections;
+
+namespace UnityEngine
+{
+    public enum TextureFormat { RGBA32 = 4, RFloat = 18, RGBAHalf = 17, BC6H = 24, BC7 = 25 }
+    public enum TextureWrapMode { Repeat = 0, Clamp = 1 }
+    public enum FilterMode { Point = 0, Bilinear = 1, Trilinear = 2 }
+
+    public class Texture : Object
+    {
+        public TextureWrapMode wrapMode { get { return 0; } set { } }
+        public FilterMode filterMode { get { return 0; } set { } }
+        public int anisoLevel { get { return 0; } set { } }
+        public IntPtr GetNativeTexturePtr() { return IntPtr.Zero; }
+    }
+
+    public sealed class Texture2D : Texture
+    {
+        public Texture2D(int width, int height, TextureFormat textureFormat, bool mipChain, bool linear) { }
+        public void SetPixelData<T>(T[] data, int mipLevel, int sourceDataStartIndex = 0) { }
+        public void SetPixelData<T>(NativeArray<T> data, int mipLevel, int sourceDataStartIndex = 0) where T : struct { }
+        public NativeArray<T> GetPixelData<T>(int mipLevel) where T : struct { return default(NativeArray<T>); }
+        public void Apply(bool updateMipmaps, bool makeNoLongerReadable) { }
+    }
+
+    public sealed class Texture2DArray : Texture
+    {
+        public Texture2DArray(int width, int height, int depth, TextureFormat textureFormat, int mipCount, bool linear) { }
+        public NativeArray<T> GetPixelData<T>(int mipLevel, int element) where T : struct { return default(NativeArray<T>); }
+        public void SetPixelData<T>(NativeArray<T> data, int mipLevel, int element, int sourceDataStartIndex = 0) where T : struct { }
+        public void Apply(bool updateMipmaps, bool makeNoLongerReadable) { }
+    }
+
+    public sealed class Shader : Object
+    {
+        public static Shader Find(string name) { return null; }
+        public static int PropertyToID(string name) { return 0; }
+    }
+
+    public class Material : Object
+    {
+        public Material(Shader shader) { }
+        public Material(Material source) { }
+        public Shader shader { get { return null; } set { } }
+        public void SetTexture(int nameID, Texture value) { }
+        public void SetTexture(string name, Texture value) { }
+        public Texture GetTexture(string name) { return null; }
+        public void SetVector(int nameID, Vector4 value) { }
+        public void SetFloat(int nameID, float value) { }
+        public void SetFloat(string name, float value) { }
+        public void EnableKeyword(string keyword) { }
+        public void DisableKeyword(string keyword) { }
+        public bool IsKeywordEnabled(string keyword) { return false; }
+        public void SetShaderPassEnabled(string passName, bool enabled) { }
+        public void CopyPropertiesFromMaterial(Material mat) { }
+    }
+
+    public sealed class Mesh : Object
+    {
+        public Bounds bounds { get { return default(Bounds); } set { } }
+        public void SetVertices(List<Vector3> inVertices) { }
+        public void SetUVs(int channel, List<Vector2> uvs) { }
+        public void SetTriangles(List<int> triangles, int submesh) { }
+        public void RecalculateNormals() { }
+        public void RecalculateTangents() { }
+        public void RecalculateBounds() { }
+    }
+
+    public sealed class MeshFilter : Component
+    {
+        public Mesh sharedMesh { get { return null; } set { } }
+    }
+
+    public class Renderer : Component
+    {
+        public Material sharedMaterial { get { return null; } set { } }
+    }
+
+    public class MeshRenderer : Renderer
+    {
+    }
+
+    public enum LightType { Spot = 0, Directional = 1, Point = 2 }
+
+    public sealed class Light : Behaviour
+    {
+        public LightType type { get { return 0; } set { } }
+        public float intensity { get { return 0f; } set { } }
+        public float range { get { return 0f; } set { } }
+        public Color color { get { return default(Color); } set { } }
+    }
+
+    public sealed class Camera : Behaviour
+    {
+        public static Camera main { get { return null; } }
+        public float fieldOfView { get { return 0f; } set { } }
+        public float nearClipPlane { get { return 0f; } set { } }
+        public float farClipPlane { get { return 0f; } set { } }
+    }
+
+    public static class Graphics
+    {
+        public static void ExecuteCommandBuffer(Rendering.CommandBuffer buffer) { }
+    }
+
+    public sealed class GUIStyle
+    {
+    }
+
+    public static class GUI
+    {
+        public static void Label(Rect position, string text) { }
+    }
+
+    public sealed class Event
+    {
+        public static Event current { get { return null; } }
+        public EventType type { get { return 0; } }
+        public Vector2 mousePosition { get { return default(Vector2); } }
+        public Vector2 delta { get { return default(Vector2); } }
+        public void Use() { }
+    }
+
+    public enum EventType { MouseDown = 0, MouseUp = 1, MouseDrag = 3, Repaint = 7 }
+}
+
+namespace UnityEngine.Rendering
+{
+    public enum GraphicsDeviceType { Direct3D11 = 2, Metal = 16, Direct3D12 = 18, Vulkan = 21 }
+
+    public class RenderPipelineAsset : ScriptableObject
+    {
+    }
+
+    public sealed class GraphicsSettings : Object
+    {
+        public static RenderPipelineAsset currentRenderPipeline { get { return null; } }
+    }
+
+    public class CommandBuffer : IDisposable
+    {
+        public CommandBuffer() { }
+        public string name { get { return null; } set { } }
+        public void Clear() { }
+        public void IssuePluginEventAndData(IntPtr callback, int eventID, IntPtr data) { }
+        public void Release() { }
+        public void Dispose() { }
+    }
+}

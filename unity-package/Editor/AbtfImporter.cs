@@ -1,0 +1,191 @@
+// The .abtf ScriptedImporter: reads the file through the native library and produces the texture
+// array(s), the angle table (non-uniform grids), an info sub-asset and a Material using the ABTF shader.
+
+using System;
+using Abtf.Interop;
+using UnityEditor;
+using UnityEditor.AssetImporters;
+using UnityEngine;
+using Object = UnityEngine.Object;
+
+namespace Abtf.Editor
+{
+    /// <summary>The texture format of the imported arrays.</summary>
+    public enum AbtfImportFormat
+    {
+        /// <summary>The file's texels as they are (RGBA8 sRGB/linear or RGBA16F).</summary>
+        FileFormat = 0,
+        /// <summary>RGBA32: 4 bytes a texel (RGBA16F files are sRGB-encoded and clipped to [0, 1]).</summary>
+        Rgba8 = 1,
+        /// <summary>RGBAHalf: 8 bytes a texel, linear, values above 1 kept.</summary>
+        Rgba16F = 2,
+        /// <summary>BC7 (sRGB or linear): 1 byte a texel through Unity's texture compressor; LDR only.</summary>
+        Bc7 = 3,
+        /// <summary>BC6H (unsigned half float): 1 byte a texel; keeps HDR values.</summary>
+        Bc6h = 4,
+    }
+
+    [ScriptedImporter(1, "abtf")]
+    public sealed class AbtfImporter : ScriptedImporter
+    {
+        [Tooltip("Largest width/height of the textures; 0 = the file's. Needs a file with mips (abtf assemble --mips).")]
+        public int maxResolution;
+
+        [Tooltip("Blend of the measured images per light.")]
+        public AbtfInterpolation interpolation = AbtfInterpolation.Bilinear;
+
+        [Tooltip("Texel format of the texture arrays.")]
+        public AbtfImportFormat textureFormat = AbtfImportFormat.FileFormat;
+
+        [Tooltip("Replace the file's observer fall-off.")]
+        public bool overrideFalloff;
+
+        [Range(0f, 1f)] public float falloffStrength;
+
+        [Min(0f)] public float falloffExponent = 1f;
+
+        [Tooltip("Shade additional lights (URP additional lights; the Built-in ForwardAdd pass).")]
+        public bool additionalLights = true;
+
+        [Tooltip("Linear multiplier of the measured values.")]
+        [Min(0f)] public float exposure = 1f;
+
+        [Tooltip("Shader to use; empty = ABTF/URP Lit under URP, else ABTF/Built-in Lit.")]
+        public Shader shader;
+
+        public override void OnImportAsset(AssetImportContext ctx)
+        {
+            AbtfFile file;
+            try
+            {
+                file = AbtfFile.Open(ctx.assetPath);
+            }
+            catch (AbtfException e)
+            {
+                ctx.LogImportError(e.Message);
+                return;
+            }
+            catch (DllNotFoundException e)
+            {
+                ctx.LogImportError("the ABTF native plugin is not available on this Editor platform: " + e.Message);
+                return;
+            }
+            using (file)
+            {
+                try
+                {
+                    Import(ctx, file);
+                }
+                catch (AbtfException e)
+                {
+                    ctx.LogImportError(e.Message);
+                }
+            }
+        }
+
+        private void Import(AssetImportContext ctx, AbtfFile file)
+        {
+            AbtfInfo info = file.Info();
+            float[] theta, phi;
+            file.Angles(out theta, out phi);
+            var grid = new AbtfAngleGrid(theta, phi);
+            string name = System.IO.Path.GetFileNameWithoutExtension(ctx.assetPath);
+
+            AbtfTexelTarget target = AbtfTexelTarget.FileFormat;
+            TextureFormat compressed = TextureFormat.RGBA32;
+            switch (textureFormat)
+            {
+                case AbtfImportFormat.Rgba8: target = AbtfTexelTarget.Rgba8; break;
+                case AbtfImportFormat.Rgba16F: target = AbtfTexelTarget.Rgba16F; break;
+                case AbtfImportFormat.Bc7: target = AbtfTexelTarget.Rgba8; compressed = TextureFormat.BC7; break;
+                case AbtfImportFormat.Bc6h: target = AbtfTexelTarget.Rgba16F; compressed = TextureFormat.BC6H; break;
+            }
+            AbtfArrayPlan plan = AbtfArrayPlan.For(info, maxResolution, SystemInfo.maxTextureArraySlices, target);
+            if (maxResolution > 0 && Math.Max(plan.Width, plan.Height) > maxResolution)
+                ctx.LogImportWarning(string.Format(
+                    "{0}: max resolution {1} needs mips, and the file has {2} (re-assemble with `abtf assemble --mips`)",
+                    name, maxResolution, info.mipCount));
+            bool compress = compressed != TextureFormat.RGBA32;
+            if (compress && (plan.Width % 4 != 0 || plan.Height % 4 != 0))
+            {
+                ctx.LogImportWarning(string.Format("{0}: {1} × {2} is not a multiple of 4 texels; BC compression skipped",
+                                                   name, plan.Width, plan.Height));
+                compress = false;
+            }
+
+            Texture2DArray[] arrays = AbtfTextureArrays.Create(plan, name);
+            byte[] scratch = null, converted = null;
+            for (int layer = 0; layer < plan.LayerCount; layer++)
+            {
+                if (layer % 16 == 0)
+                    EditorUtility.DisplayProgressBar("Importing " + name, "layer " + layer + " of " + plan.LayerCount,
+                                                     (float)layer / plan.LayerCount);
+                AbtfTextureArrays.FillLayer(file, plan, arrays, layer, ref scratch, ref converted);
+            }
+            EditorUtility.ClearProgressBar();
+            if (compress)
+                arrays = Compress(arrays, plan, compressed);
+            AbtfTextureArrays.Apply(arrays, true);
+
+            Texture2D table = AbtfMaterialSetup.AngleTable(grid, name);
+            var options = new AbtfShadingOptions
+            {
+                interpolation = interpolation,
+                overrideFalloff = overrideFalloff,
+                falloffStrength = falloffStrength,
+                falloffExponent = falloffExponent,
+                additionalLights = additionalLights,
+                exposure = exposure,
+            };
+            Shader s = shader != null ? shader : AbtfMaterialSetup.DefaultShader();
+            if (s == null)
+            {
+                ctx.LogImportError("no ABTF shader found (ABTF/Built-in Lit, ABTF/URP Lit): is the package complete?");
+                return;
+            }
+            var material = new Material(s) { name = name };
+            AbtfMaterialSetup.Configure(material, info, grid, plan, arrays, table, options);
+            AbtfMaterialInfo mi = AbtfLoader.MakeInfo(file, info, grid, plan);
+
+            for (int a = 0; a < arrays.Length; a++)
+                ctx.AddObjectToAsset("layers" + a, arrays[a]);
+            if (table != null)
+                ctx.AddObjectToAsset("angles", table);
+            ctx.AddObjectToAsset("info", mi);
+            ctx.AddObjectToAsset("material", material);
+            ctx.SetMainObject(material);
+        }
+
+        /// <summary>BC7/BC6H arrays through Unity's compressor, one (slice, mip) at a time via a Texture2D.</summary>
+        private static Texture2DArray[] Compress(Texture2DArray[] arrays, AbtfArrayPlan plan, TextureFormat format)
+        {
+            var output = new Texture2DArray[arrays.Length];
+            for (int a = 0; a < arrays.Length; a++)
+            {
+                int slices = plan.SlicesOf(a);
+                var c = new Texture2DArray(plan.Width, plan.Height, slices, format, plan.MipCount, plan.Linear);
+                c.name = arrays[a].name;
+                c.wrapMode = arrays[a].wrapMode;
+                c.filterMode = arrays[a].filterMode;
+                for (int slice = 0; slice < slices; slice++)
+                {
+                    EditorUtility.DisplayProgressBar("Compressing " + c.name, format + " slice " + slice,
+                                                     (float)slice / slices);
+                    for (int mip = 0; mip < plan.MipCount; mip++)
+                    {
+                        int w = Math.Max(1, plan.Width >> mip), h = Math.Max(1, plan.Height >> mip);
+                        var t = new Texture2D(w, h, plan.Format, false, plan.Linear);
+                        t.SetPixelData(arrays[a].GetPixelData<byte>(mip, slice), 0);
+                        EditorUtility.CompressTexture(t, format, TextureCompressionQuality.Normal);
+                        c.SetPixelData(t.GetPixelData<byte>(0), mip, slice);
+                        Object.DestroyImmediate(t);
+                    }
+                }
+                EditorUtility.ClearProgressBar();
+                Object.DestroyImmediate(arrays[a]);
+                output[a] = c;
+            }
+            return output;
+        }
+    }
+}

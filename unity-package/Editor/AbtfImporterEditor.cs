@@ -1,0 +1,138 @@
+// The .abtf import inspector: the settings, what the file holds, and a preview sphere with the
+// imported material under a light the user drags around.
+
+using Abtf.Interop;
+using UnityEditor;
+using UnityEditor.AssetImporters;
+using UnityEngine;
+
+namespace Abtf.Editor
+{
+    [CustomEditor(typeof(AbtfImporter))]
+    public sealed class AbtfImporterEditor : ScriptedImporterEditor
+    {
+        private PreviewRenderUtility _preview;
+        private Mesh _sphere;
+        // The preview light: polar angle from the view axis and azimuth, degrees.
+        private Vector2 _light = new Vector2(45f, 30f);
+
+        public override void OnInspectorGUI()
+        {
+            serializedObject.Update();
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("maxResolution"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("interpolation"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("textureFormat"));
+            SerializedProperty over = serializedObject.FindProperty("overrideFalloff");
+            EditorGUILayout.PropertyField(over);
+            if (over.boolValue)
+            {
+                EditorGUILayout.PropertyField(serializedObject.FindProperty("falloffStrength"));
+                EditorGUILayout.PropertyField(serializedObject.FindProperty("falloffExponent"));
+            }
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("additionalLights"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("exposure"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("shader"));
+            serializedObject.ApplyModifiedProperties();
+            ApplyRevertGUI();
+
+            var material = assetTarget as Material;
+            var importer = (AbtfImporter)target;
+            AbtfMaterialInfo info = AssetDatabase.LoadAssetAtPath<AbtfMaterialInfo>(importer.assetPath);
+            if (info != null)
+            {
+                EditorGUILayout.HelpBox(string.Format(
+                    "{0} × {1} texels ({2} × {3} in the file), {4} θ × {5} φ + pole = {6} layers in {7} array(s), " +
+                    "{8:0.#} × {9:0.#} mm",
+                    info.textureSize.x, info.textureSize.y, info.fileSize.x, info.fileSize.y, info.thetaDeg.Length,
+                    info.phiDeg.Length, info.layerCount, info.arrayCount, info.sizeMm.x, info.sizeMm.y), MessageType.Info);
+            }
+            else if (material == null)
+            {
+                EditorGUILayout.HelpBox("The import failed: see the Console for the library's message.", MessageType.Error);
+            }
+        }
+
+        public override bool HasPreviewGUI()
+        {
+            return assetTarget is Material;
+        }
+
+        public override void OnInteractivePreviewGUI(Rect r, GUIStyle background)
+        {
+            var material = assetTarget as Material;
+            if (material == null)
+                return;
+            Event e = Event.current;
+            if (e.type == EventType.MouseDrag && r.Contains(e.mousePosition))
+            {
+                // Drag up/down tilts the light (θ), left/right turns it (φ).
+                _light.x = Mathf.Clamp(_light.x + e.delta.y * 0.5f, 0f, 89f);
+                _light.y = Mathf.Repeat(_light.y - e.delta.x * 0.5f, 360f);
+                e.Use();
+                Repaint();
+            }
+            if (e.type != EventType.Repaint)
+                return;
+            if (_preview == null)
+            {
+                _preview = new PreviewRenderUtility();
+                _preview.camera.fieldOfView = 30f;
+                _preview.camera.nearClipPlane = 0.1f;
+                _preview.camera.farClipPlane = 20f;
+                _preview.camera.transform.position = new Vector3(0f, 0f, -4f);
+                _preview.camera.transform.rotation = Quaternion.identity;
+                _sphere = Resources.GetBuiltinResource<Mesh>("New-Sphere.fbx");
+            }
+            // The light comes from (θ, φ) around the view axis: rotate the light so it shines towards −dir.
+            float t = _light.x * Mathf.Deg2Rad, p = _light.y * Mathf.Deg2Rad;
+            var toLight = new Vector3(Mathf.Sin(t) * Mathf.Cos(p), Mathf.Sin(t) * Mathf.Sin(p), -Mathf.Cos(t));
+            Light light = _preview.lights[0];
+            light.type = LightType.Directional;
+            light.intensity = 1f;
+            light.color = Color.white;
+            light.transform.rotation = Quaternion.LookRotation(-toLight);
+            _preview.BeginPreview(r, background);
+            _preview.DrawMesh(_sphere, Matrix4x4.identity, material, 0);
+            _preview.Render(true, true);
+            _preview.EndAndDrawPreview(r);
+            GUI.Label(new Rect(r.x + 4f, r.yMax - 18f, r.width, 18f),
+                      string.Format("light θ {0:0}° φ {1:0}° (drag to move)", _light.x, _light.y));
+        }
+
+        public override void OnDisable()
+        {
+            if (_preview != null)
+            {
+                _preview.Cleanup();
+                _preview = null;
+            }
+            base.OnDisable();
+        }
+    }
+
+    /// <summary>The ABTF shaders' material inspector: the properties, what each keyword costs, and the
+    /// Built-in ForwardAdd pass kept in step with the additional-lights toggle.</summary>
+    public sealed class AbtfMaterialEditor : ShaderGUI
+    {
+        public override void OnGUI(MaterialEditor materialEditor, MaterialProperty[] properties)
+        {
+            EditorGUI.BeginChangeCheck();
+            materialEditor.PropertiesDefaultGUI(properties);
+            if (EditorGUI.EndChangeCheck())
+            {
+                foreach (Object o in materialEditor.targets)
+                {
+                    var m = o as Material;
+                    if (m != null)
+                        m.SetShaderPassEnabled(AbtfShaderIds.ForwardAddPass,
+                                               m.IsKeywordEnabled(AbtfShaderIds.KeywordAdditionalLights));
+                }
+            }
+            EditorGUILayout.HelpBox(
+                "Per pixel and light: bilinear 4 array taps (nearest 1), ~60 ALU for the lookup (two atan2, two " +
+                "binary searches; the angle table turns their compares into texture loads). Anisotropic off (one φ): " +
+                "2 taps, one atan2. Observer fall-off: one pow per pixel. Additional lights: the same again per light. " +
+                "Set by the importer from the file: anisotropy, angle table and split arrays.", MessageType.None);
+        }
+    }
+}

@@ -1,0 +1,470 @@
+// Loading an .abtf file at runtime (StreamingAssets or any path): textures and a material, without
+// blocking the main thread. GPU path on Vulkan (render-thread events through
+// CommandBuffer.IssuePluginEventAndData), CPU path everywhere else (a worker thread decodes; the main
+// thread copies into GetPixelData within a per-frame budget, then Apply).
+
+using System;
+using System.Collections.Generic;
+using System.Diagnostics;
+using System.IO;
+using System.Runtime.CompilerServices;
+using System.Threading;
+using Abtf.Interop;
+using Unity.Collections;
+using UnityEngine;
+using UnityEngine.Rendering;
+using Debug = UnityEngine.Debug;
+using Object = UnityEngine.Object;
+
+namespace Abtf
+{
+    /// <summary>How the loader builds the material.</summary>
+    [Serializable]
+    public struct AbtfLoadSettings
+    {
+        [Tooltip("Largest mip 0 width/height; 0 = the file's. Larger mips are skipped (the file needs mips).")]
+        public int maxResolution;
+
+        [Tooltip("Texel format of the arrays. Anything but the file's own format takes the CPU path.")]
+        public AbtfTexelTarget texelFormat;
+
+        [Tooltip("Let Vulkan upload on the render thread when available.")]
+        public bool allowGpuPath;
+
+        [Tooltip("Free the CPU copy of the textures after the upload (CPU path).")]
+        public bool makeNoLongerReadable;
+
+        [Tooltip("Milliseconds per frame the CPU path may spend copying decoded layers on the main thread.")]
+        public float mainThreadBudgetMs;
+
+        public AbtfShadingOptions shading;
+
+        /// <summary>Shader to use; null = the active pipeline's ABTF shader.</summary>
+        public Shader shader;
+
+        public static AbtfLoadSettings Default
+        {
+            get
+            {
+                return new AbtfLoadSettings
+                {
+                    allowGpuPath = true,
+                    makeNoLongerReadable = true,
+                    mainThreadBudgetMs = 2f,
+                    shading = AbtfShadingOptions.Default,
+                };
+            }
+        }
+    }
+
+    /// <summary>What a load made. The caller owns it: <see cref="Destroy"/> frees the GPU memory.</summary>
+    public sealed class AbtfLoadResult
+    {
+        public Material material;
+        public Texture2DArray[] arrays;
+        public Texture2D angleTable;
+        public AbtfMaterialInfo info;
+        /// <summary>True when the layers were uploaded by the plugin on the render thread (Vulkan).</summary>
+        public bool usedGpuPath;
+
+        public void Destroy()
+        {
+            if (material != null) Object.Destroy(material);
+            if (arrays != null)
+                foreach (Texture2DArray a in arrays)
+                    if (a != null) Object.Destroy(a);
+            if (angleTable != null) Object.Destroy(angleTable);
+            if (info != null) Object.Destroy(info);
+        }
+    }
+
+    /// <summary>A running load: poll <see cref="Progress"/>, subscribe to <see cref="Completed"/>, or
+    /// <c>await</c> it (the continuation runs on the main thread, from the loader's Update).</summary>
+    public sealed class AbtfLoadOperation
+    {
+        internal Action<AbtfLoadOperation> step;
+        internal Action cleanup;
+        private readonly List<Action> _continuations = new List<Action>();
+
+        /// <summary>The file being loaded.</summary>
+        public string Path { get; internal set; }
+
+        /// <summary>0 → 1.</summary>
+        public float Progress { get; internal set; }
+
+        public bool IsDone { get; private set; }
+
+        /// <summary>Why the load failed (an AbtfException carries the native message), or null.</summary>
+        public Exception Error { get; private set; }
+
+        /// <summary>Whether this load takes the Vulkan GPU path.</summary>
+        public bool UsesGpuPath { get; internal set; }
+
+        internal AbtfLoadResult result;
+
+        /// <summary>The result; throws the load's error when it failed, InvalidOperationException before it is done.</summary>
+        public AbtfLoadResult Result
+        {
+            get
+            {
+                if (!IsDone) throw new InvalidOperationException("the ABTF load of " + Path + " is still running");
+                if (Error != null) throw Error;
+                return result;
+            }
+        }
+
+        /// <summary>Runs on the main thread once the load ends (at once when it already has).</summary>
+        public event Action<AbtfLoadOperation> Completed
+        {
+            add
+            {
+                if (IsDone) value(this);
+                else _continuations.Add(() => value(this));
+            }
+            remove { }
+        }
+
+        /// <summary>Stops the load; it completes with an OperationCanceledException.</summary>
+        public void Cancel()
+        {
+            if (!IsDone) Fail(new OperationCanceledException("the ABTF load of " + Path + " was cancelled"));
+        }
+
+        internal void Succeed(AbtfLoadResult r)
+        {
+            result = r;
+            Progress = 1f;
+            Finish();
+        }
+
+        internal void Fail(Exception e)
+        {
+            Error = e;
+            Finish();
+        }
+
+        private void Finish()
+        {
+            if (IsDone) return;
+            IsDone = true;
+            if (cleanup != null) cleanup();
+            step = null;
+            foreach (Action a in _continuations)
+            {
+                try { a(); }
+                catch (Exception e) { Debug.LogException(e); }
+            }
+            _continuations.Clear();
+        }
+
+        public Awaiter GetAwaiter()
+        {
+            return new Awaiter(this);
+        }
+
+        /// <summary>The awaiter: <c>var r = await AbtfLoader.LoadAsync(path);</c></summary>
+        public struct Awaiter : INotifyCompletion
+        {
+            private readonly AbtfLoadOperation _op;
+
+            public Awaiter(AbtfLoadOperation op)
+            {
+                _op = op;
+            }
+
+            public bool IsCompleted
+            {
+                get { return _op.IsDone; }
+            }
+
+            public void OnCompleted(Action continuation)
+            {
+                _op.Completed += _ => continuation();
+            }
+
+            public AbtfLoadResult GetResult()
+            {
+                return _op.Result;
+            }
+        }
+    }
+
+    /// <summary>Loads .abtf files at runtime.</summary>
+    public static class AbtfLoader
+    {
+        /// <summary>A path under Application.streamingAssetsPath. (On Android StreamingAssets live inside the
+        /// APK and cannot be opened as files: copy them to Application.persistentDataPath first.)</summary>
+        public static string StreamingAssetsPath(string relative)
+        {
+            return System.IO.Path.Combine(Application.streamingAssetsPath, relative);
+        }
+
+        /// <summary>Starts loading <paramref name="path"/> (absolute, or relative to StreamingAssets).</summary>
+        public static AbtfLoadOperation LoadAsync(string path, AbtfLoadSettings settings)
+        {
+            var op = new AbtfLoadOperation();
+            op.Path = System.IO.Path.IsPathRooted(path) ? path : StreamingAssetsPath(path);
+            try
+            {
+                Begin(op, settings);
+                AbtfLoaderPump.Add(op);
+            }
+            catch (Exception e)
+            {
+                op.Fail(e);
+            }
+            return op;
+        }
+
+        public static AbtfLoadOperation LoadAsync(string path)
+        {
+            return LoadAsync(path, AbtfLoadSettings.Default);
+        }
+
+        /// <summary>Which path a load would take on this device, and why (for logs and the troubleshooting guide).</summary>
+        public static bool GpuPathAvailable(out string why)
+        {
+            if (SystemInfo.graphicsDeviceType != GraphicsDeviceType.Vulkan)
+            {
+                why = "the graphics API is " + SystemInfo.graphicsDeviceType + ", not Vulkan";
+                return false;
+            }
+            if (AbtfNative.abtf_render_path() != AbtfRenderPath.Vulkan)
+            {
+                why = "the plugin holds no Vulkan device (built without the vulkan feature, or loaded after device creation failed)";
+                return false;
+            }
+            why = "Vulkan";
+            return true;
+        }
+
+        private static void Begin(AbtfLoadOperation op, AbtfLoadSettings settings)
+        {
+            AbtfFile file = AbtfFile.Open(op.Path);
+            try
+            {
+                AbtfInfo info = file.Info();
+                float[] theta, phi;
+                file.Angles(out theta, out phi);
+                var grid = new AbtfAngleGrid(theta, phi);
+                AbtfArrayPlan plan = AbtfArrayPlan.For(info, settings.maxResolution,
+                                                       SystemInfo.maxTextureArraySlices, settings.texelFormat);
+                string name = System.IO.Path.GetFileNameWithoutExtension(op.Path);
+                string why;
+                bool gpu = settings.allowGpuPath && !plan.Converts && plan.FirstFileMip == 0 && GpuPathAvailable(out why);
+                op.UsesGpuPath = gpu;
+                Texture2DArray[] arrays = AbtfTextureArrays.Create(plan, name);
+                var result = new AbtfLoadResult { arrays = arrays, usedGpuPath = gpu };
+                result.info = MakeInfo(file, info, grid, plan);
+                result.angleTable = AbtfMaterialSetup.AngleTable(grid, name);
+                Shader shader = settings.shader != null ? settings.shader : AbtfMaterialSetup.DefaultShader();
+                result.material = new Material(shader) { name = name };
+                AbtfMaterialSetup.Configure(result.material, info, grid, plan, arrays, result.angleTable, settings.shading);
+                if (gpu)
+                    BeginGpu(op, file, plan, result);
+                else
+                    BeginCpu(op, file, plan, result, settings);
+            }
+            catch
+            {
+                file.Dispose();
+                throw;
+            }
+        }
+
+        /// <summary>The info object for a file (used by the importer too).</summary>
+        public static AbtfMaterialInfo MakeInfo(AbtfFile file, AbtfInfo info, AbtfAngleGrid grid, AbtfArrayPlan plan)
+        {
+            var mi = ScriptableObject.CreateInstance<AbtfMaterialInfo>();
+            mi.name = System.IO.Path.GetFileNameWithoutExtension(file.Path) + " info";
+            mi.sizeMm = new Vector2(info.sizeMmWidth, info.sizeMmHeight);
+            mi.thetaDeg = grid.ThetaDeg;
+            mi.phiDeg = grid.PhiDeg;
+            mi.fileSize = new Vector2Int((int)info.width, (int)info.height);
+            mi.textureSize = new Vector2Int(plan.Width, plan.Height);
+            mi.layerCount = plan.LayerCount;
+            mi.arrayCount = plan.ArrayCount;
+            mi.fileTexelFormat = (int)info.texelFormat;
+            mi.metadataJson = file.MetadataJson();
+            return mi;
+        }
+
+        private static void BeginGpu(AbtfLoadOperation op, AbtfFile file, AbtfArrayPlan plan, AbtfLoadResult result)
+        {
+            // The arrays must exist on the GPU before the plugin can copy into them.
+            AbtfTextureArrays.Apply(result.arrays, true);
+            var natives = new IntPtr[result.arrays.Length];
+            for (int a = 0; a < natives.Length; a++)
+                natives[a] = result.arrays[a].GetNativeTexturePtr();
+            AbtfUploadJob job = file.BeginUpload(natives, plan.LayersPerArray);
+            file.Dispose(); // the job keeps its own reference to the material
+            var cmd = new CommandBuffer { name = "ABTF upload " + result.material.name };
+            op.cleanup = () =>
+            {
+                job.Dispose();
+                cmd.Release();
+                if (op.Error != null) result.Destroy();
+            };
+            op.step = o =>
+            {
+                float fraction;
+                AbtfUploadState state = job.Progress(out fraction);
+                o.Progress = fraction;
+                if (state == AbtfUploadState.Done)
+                {
+                    o.Succeed(result);
+                    return;
+                }
+                if (state == AbtfUploadState.Cancelled)
+                {
+                    o.Fail(new OperationCanceledException("the ABTF upload of " + o.Path + " was cancelled"));
+                    return;
+                }
+                cmd.Clear();
+                cmd.IssuePluginEventAndData(AbtfUploadJob.RenderEventFunc, AbtfUploadJob.RenderEventId, job.EventData);
+                Graphics.ExecuteCommandBuffer(cmd);
+            };
+        }
+
+        /// <summary>One decoded (layer, mip), ready to copy.</summary>
+        private struct Decoded
+        {
+            public int layer;
+            public int mip;
+            public byte[] bytes;
+        }
+
+        private static void BeginCpu(AbtfLoadOperation op, AbtfFile file, AbtfArrayPlan plan, AbtfLoadResult result,
+                                     AbtfLoadSettings settings)
+        {
+            var ready = new Queue<Decoded>();
+            var gate = new object();
+            // At most this many decoded pieces wait for the main thread (bounded memory).
+            var slots = new SemaphoreSlim(8);
+            var cancel = new CancellationTokenSource();
+            Exception workerError = null;
+            int total = plan.LayerCount * plan.MipCount;
+            int copied = 0;
+            var worker = new Thread(() =>
+            {
+                try
+                {
+                    byte[] raw = null;
+                    for (int layer = 0; layer < plan.LayerCount; layer++)
+                    {
+                        for (int mip = 0; mip < plan.MipCount; mip++)
+                        {
+                            slots.Wait(cancel.Token);
+                            int fileMip = plan.FirstFileMip + mip;
+                            byte[] bytes = file.ReadLayer(layer, fileMip);
+                            if (plan.Converts)
+                            {
+                                raw = bytes;
+                                int texels = Math.Max(1, plan.Width >> mip) * Math.Max(1, plan.Height >> mip);
+                                bytes = new byte[texels * (plan.Format == TextureFormat.RGBAHalf ? 8 : 4)];
+                                if (plan.Format == TextureFormat.RGBA32)
+                                    AbtfTexels.HalfToRgba8Srgb(raw, bytes);
+                                else
+                                    AbtfTexels.Rgba8ToHalf(raw, plan.FileFormat == AbtfTexelFormat.Rgba8Srgb, bytes);
+                            }
+                            lock (gate) ready.Enqueue(new Decoded { layer = layer, mip = mip, bytes = bytes });
+                        }
+                    }
+                }
+                catch (OperationCanceledException)
+                {
+                }
+                catch (Exception e)
+                {
+                    lock (gate) workerError = e;
+                }
+            });
+            worker.IsBackground = true;
+            worker.Name = "ABTF decode";
+            op.cleanup = () =>
+            {
+                cancel.Cancel();
+                worker.Join();
+                file.Dispose();
+                cancel.Dispose();
+                if (op.Error != null) result.Destroy();
+            };
+            op.step = o =>
+            {
+                var clock = Stopwatch.StartNew();
+                double budget = settings.mainThreadBudgetMs > 0f ? settings.mainThreadBudgetMs : 2.0;
+                while (clock.Elapsed.TotalMilliseconds < budget)
+                {
+                    Decoded d;
+                    lock (gate)
+                    {
+                        if (workerError != null)
+                        {
+                            o.Fail(workerError);
+                            return;
+                        }
+                        if (ready.Count == 0) break;
+                        d = ready.Dequeue();
+                    }
+                    slots.Release();
+                    int a, slice;
+                    plan.Locate(d.layer, out a, out slice);
+                    NativeArray<byte> dst = result.arrays[a].GetPixelData<byte>(d.mip, slice);
+                    NativeArray<byte>.Copy(d.bytes, dst, dst.Length);
+                    copied++;
+                }
+                // Apply uploads everything at once: the one main-thread cost of the CPU path.
+                o.Progress = 0.95f * copied / total;
+                if (copied == total)
+                {
+                    AbtfTextureArrays.Apply(result.arrays, settings.makeNoLongerReadable);
+                    o.Succeed(result);
+                }
+            };
+            worker.Start();
+        }
+    }
+
+    /// <summary>Drives running loads from the main thread once a frame (a hidden object, created on demand).</summary>
+    [AddComponentMenu("")]
+    internal sealed class AbtfLoaderPump : MonoBehaviour
+    {
+        private static AbtfLoaderPump _instance;
+        private readonly List<AbtfLoadOperation> _running = new List<AbtfLoadOperation>();
+
+        internal static void Add(AbtfLoadOperation op)
+        {
+            if (_instance == null)
+            {
+                var go = new GameObject("ABTF loader");
+                go.hideFlags = HideFlags.HideAndDontSave;
+                if (Application.isPlaying) DontDestroyOnLoad(go);
+                _instance = go.AddComponent<AbtfLoaderPump>();
+            }
+            _instance._running.Add(op);
+        }
+
+        private void Update()
+        {
+            for (int i = _running.Count - 1; i >= 0; i--)
+            {
+                AbtfLoadOperation op = _running[i];
+                try
+                {
+                    if (!op.IsDone && op.step != null) op.step(op);
+                }
+                catch (Exception e)
+                {
+                    op.Fail(e);
+                }
+                if (op.IsDone) _running.RemoveAt(i);
+            }
+        }
+
+        private void OnDestroy()
+        {
+            foreach (AbtfLoadOperation op in _running) op.Cancel();
+            _running.Clear();
+        }
+    }
+}

@@ -1,0 +1,111 @@
+// Setting an ABTF material's properties and keywords from a file: the one place that knows how the
+// shaders read the grid (ShaderLibrary/AbtfInput.hlsl).
+
+using Abtf.Interop;
+using UnityEngine;
+using UnityEngine.Rendering;
+
+namespace Abtf
+{
+    /// <summary>Choices that are not in the file.</summary>
+    [System.Serializable]
+    public struct AbtfShadingOptions
+    {
+        [Tooltip("Bilinear blends up to 4 measured images per light; nearest takes 1 (cheaper, shows steps).")]
+        public AbtfInterpolation interpolation;
+
+        [Tooltip("Use the fall-off below instead of the file's.")]
+        public bool overrideFalloff;
+
+        [Range(0f, 1f)] public float falloffStrength;
+
+        [Min(0f)] public float falloffExponent;
+
+        [Tooltip("Shade every light, not only the main one (URP additional lights; Built-in ForwardAdd pass).")]
+        public bool additionalLights;
+
+        [Tooltip("Linear multiplier of the measured values.")]
+        [Min(0f)] public float exposure;
+
+        public static AbtfShadingOptions Default
+        {
+            get
+            {
+                return new AbtfShadingOptions
+                {
+                    interpolation = AbtfInterpolation.Bilinear,
+                    falloffStrength = 0f,
+                    falloffExponent = 1f,
+                    exposure = 1f,
+                };
+            }
+        }
+    }
+
+    public static class AbtfMaterialSetup
+    {
+        /// <summary>The shader for the active render pipeline: URP when a pipeline asset is set, else Built-in.</summary>
+        public static Shader DefaultShader()
+        {
+            bool srp = GraphicsSettings.currentRenderPipeline != null;
+            Shader s = Shader.Find(srp ? AbtfShaderIds.UrpShader : AbtfShaderIds.BuiltinShader);
+            return s != null ? s : Shader.Find(AbtfShaderIds.BuiltinShader);
+        }
+
+        /// <summary>The angle table for a non-uniform grid (RFloat, row 0 θ, row 1 φ, point-sampled), or
+        /// null for a uniform one.</summary>
+        public static Texture2D AngleTable(AbtfAngleGrid grid, string name)
+        {
+            if (grid.IsUniform)
+                return null;
+            var t = new Texture2D(grid.TableWidth, 2, TextureFormat.RFloat, false, true);
+            t.name = name + " angles";
+            t.filterMode = FilterMode.Point;
+            t.wrapMode = TextureWrapMode.Clamp;
+            t.SetPixelData(grid.TableTexels(), 0, 0);
+            t.Apply(false, true);
+            return t;
+        }
+
+        /// <summary>Binds the arrays and sets every ABTF property and keyword of <paramref name="m"/>.</summary>
+        public static void Configure(Material m, AbtfInfo info, AbtfAngleGrid grid, AbtfArrayPlan plan,
+                                     Texture2DArray[] arrays, Texture2D angleTable, AbtfShadingOptions options)
+        {
+            for (int a = 0; a < AbtfShaderIds.MaxArrays; a++)
+                m.SetTexture(AbtfShaderIds.Layers[a], arrays[Mathf.Min(a, arrays.Length - 1)]);
+            m.SetVector(AbtfShaderIds.Grid, new Vector4(grid.ThetaCount, grid.PhiCount, grid.PoleLayer, plan.LayersPerArray));
+            float ts, td, ps, pd;
+            grid.ThetaStartStep(out ts, out td);
+            grid.PhiStartStep(out ps, out pd);
+            m.SetVector(AbtfShaderIds.Angles, new Vector4(ts, td, ps, pd));
+            bool table = angleTable != null;
+            if (table)
+                m.SetTexture(AbtfShaderIds.AngleTable, angleTable);
+            float strength = options.overrideFalloff ? options.falloffStrength : info.falloffStrength;
+            float exponent = options.overrideFalloff ? options.falloffExponent : info.falloffExponent;
+            m.SetVector(AbtfShaderIds.Falloff, new Vector4(strength, exponent, 0f, 0f));
+            float exposure = options.exposure > 0f ? options.exposure : 1f;
+            m.SetVector(AbtfShaderIds.TextureParams, new Vector4(plan.Width, plan.Height, plan.MipCount - 1, exposure));
+
+            SetKeyword(m, AbtfShaderIds.KeywordNearest, AbtfShaderIds.ToggleNearest,
+                       options.interpolation == AbtfInterpolation.Nearest);
+            SetKeyword(m, AbtfShaderIds.KeywordAnisotropic, AbtfShaderIds.ToggleAnisotropic, grid.IsAnisotropic);
+            SetKeyword(m, AbtfShaderIds.KeywordFalloff, AbtfShaderIds.ToggleFalloff, strength > 0f);
+            SetKeyword(m, AbtfShaderIds.KeywordAdditionalLights, AbtfShaderIds.ToggleAdditionalLights, options.additionalLights);
+            SetKeyword(m, AbtfShaderIds.KeywordAngleTable, AbtfShaderIds.ToggleAngleTable, table);
+            SetKeyword(m, AbtfShaderIds.KeywordSplitArrays, AbtfShaderIds.ToggleSplitArrays, arrays.Length > 1);
+            // Built-in: without additional lights the ForwardAdd pass is not drawn at all.
+            m.SetShaderPassEnabled(AbtfShaderIds.ForwardAddPass, options.additionalLights);
+        }
+
+        /// <summary>Turns a keyword and its inspector toggle on or off together.</summary>
+        public static void SetKeyword(Material m, string keyword, int toggle, bool on)
+        {
+            m.SetFloat(toggle, on ? 1f : 0f);
+            if (on)
+                m.EnableKeyword(keyword);
+            else
+                m.DisableKeyword(keyword);
+        }
+    }
+}

@@ -1,0 +1,132 @@
+// Puts an ABTF material on a renderer at its true physical scale: the texture repeats every
+// size_mm millimetres of surface, whatever the mesh's uv layout or the object's scale.
+
+using UnityEngine;
+
+namespace Abtf
+{
+    /// <summary>Applies an ABTF material (imported, or loaded at runtime from <see cref="runtimePath"/>) to
+    /// this object's renderer, tiled in world space from the file's physical size in millimetres.</summary>
+    [ExecuteAlways]
+    [DisallowMultipleComponent]
+    [RequireComponent(typeof(Renderer))]
+    [AddComponentMenu("Rendering/ABTF Surface")]
+    public sealed class AbtfSurface : MonoBehaviour
+    {
+        [Tooltip("An imported ABTF material (the main object of an .abtf asset).")]
+        public Material material;
+
+        [Tooltip("The import's info sub-asset: gives the sample's size in millimetres.")]
+        public AbtfMaterialInfo info;
+
+        [Tooltip("Optional: an .abtf file loaded when playing (absolute, or relative to StreamingAssets).")]
+        public string runtimePath = "";
+
+        [Tooltip("Tile by physical size; off: the mesh's uv 0..1 shows the sample once.")]
+        public bool worldSpaceTiling = true;
+
+        [Tooltip("Size of the surface in metres along u and v; (0, 0) = from the mesh bounds × scale " +
+                 "(the two largest extents, assuming uv 0..1 spans them).")]
+        public Vector2 surfaceSizeMetres;
+
+        [Tooltip("Scene units per metre.")]
+        [Min(1e-6f)] public float unitsPerMetre = 1f;
+
+        private Material _instance;
+        private AbtfLoadResult _loaded;
+        private AbtfLoadOperation _loading;
+
+        /// <summary>Progress of a runtime load, 1 when there is none.</summary>
+        public float LoadProgress
+        {
+            get { return _loading != null && !_loading.IsDone ? _loading.Progress : 1f; }
+        }
+
+        private void OnEnable()
+        {
+            Apply();
+        }
+
+        private void Start()
+        {
+            if (!Application.isPlaying || string.IsNullOrEmpty(runtimePath))
+                return;
+            _loading = AbtfLoader.LoadAsync(runtimePath);
+            _loading.Completed += op =>
+            {
+                if (op.Error != null)
+                {
+                    Debug.LogError("ABTF: " + op.Error.Message, this);
+                    return;
+                }
+                _loaded = op.Result;
+                material = _loaded.material;
+                info = _loaded.info;
+                Apply();
+            };
+        }
+
+        private void OnValidate()
+        {
+            Apply();
+        }
+
+        /// <summary>The uv tiling that makes the texture repeat every info.sizeMm of surface.</summary>
+        public Vector2 Tiling()
+        {
+            if (!worldSpaceTiling || info == null || info.sizeMm.x <= 0f || info.sizeMm.y <= 0f)
+                return Vector2.one;
+            Vector2 surface = surfaceSizeMetres;
+            if (surface.x <= 0f || surface.y <= 0f)
+            {
+                var filter = GetComponent<MeshFilter>();
+                Vector3 size = filter != null && filter.sharedMesh != null ? filter.sharedMesh.bounds.size : Vector3.one;
+                Vector3 scale = transform.lossyScale;
+                Vector3 s = new Vector3(Mathf.Abs(size.x * scale.x), Mathf.Abs(size.y * scale.y), Mathf.Abs(size.z * scale.z));
+                // The two largest extents, in axis order (u before v).
+                if (s.x <= s.y && s.x <= s.z) surface = new Vector2(s.y, s.z);
+                else if (s.y <= s.x && s.y <= s.z) surface = new Vector2(s.x, s.z);
+                else surface = new Vector2(s.x, s.y);
+                surface /= unitsPerMetre;
+            }
+            return new Vector2(surface.x * 1000f / info.sizeMm.x, surface.y * 1000f / info.sizeMm.y);
+        }
+
+        /// <summary>Puts a per-object copy of the material, with the tiling set, on the renderer.</summary>
+        public void Apply()
+        {
+            var r = GetComponent<Renderer>();
+            if (r == null || material == null)
+                return;
+            if (_instance == null || _instance.shader != material.shader)
+            {
+                DestroyInstance();
+                _instance = new Material(material);
+                _instance.name = material.name + " (ABTF surface)";
+                _instance.hideFlags = HideFlags.DontSave;
+            }
+            else
+            {
+                _instance.CopyPropertiesFromMaterial(material);
+            }
+            Vector2 t = Tiling();
+            _instance.SetVector(AbtfShaderIds.Tiling, new Vector4(t.x, t.y, 0f, 0f));
+            r.sharedMaterial = _instance;
+        }
+
+        private void DestroyInstance()
+        {
+            if (_instance == null) return;
+            if (Application.isPlaying) Destroy(_instance);
+            else DestroyImmediate(_instance);
+            _instance = null;
+        }
+
+        private void OnDestroy()
+        {
+            DestroyInstance();
+            if (_loading != null) _loading.Cancel();
+            if (_loaded != null) _loaded.Destroy();
+        }
+    }
+}

@@ -1,0 +1,159 @@
+// Texture2DArrays for an .abtf file: the plan (size, mips, format, split over arrays) and the CPU path
+// (decode straight into GetPixelData, then Apply), shared by the importer and the runtime loader.
+
+using System;
+using Abtf.Interop;
+using Unity.Collections;
+using Unity.Collections.LowLevel.Unsafe;
+using UnityEngine;
+
+namespace Abtf
+{
+    /// <summary>The uncompressed texel format the arrays are created with.</summary>
+    public enum AbtfTexelTarget
+    {
+        /// <summary>The file's own format: no conversion, and the only choice the Vulkan GPU path takes.</summary>
+        FileFormat = 0,
+        /// <summary>RGBA32 (sRGB for colour): 4 bytes a texel; RGBA16F files are clipped to [0, 1].</summary>
+        Rgba8 = 1,
+        /// <summary>RGBAHalf, linear: 8 bytes a texel, keeps values above 1.</summary>
+        Rgba16F = 2,
+    }
+
+    /// <summary>How a file's layers become texture arrays.</summary>
+    public sealed class AbtfArrayPlan
+    {
+        /// <summary>The file mip that becomes mip 0 (dropping larger mips for a max resolution).</summary>
+        public int FirstFileMip;
+        /// <summary>Mip 0 size of the arrays.</summary>
+        public int Width, Height;
+        /// <summary>Mips in each array.</summary>
+        public int MipCount;
+        public int LayerCount;
+        public int LayersPerArray;
+        public int ArrayCount;
+        public TextureFormat Format;
+        /// <summary>False for sRGB-encoded RGBA8 (the sampler decodes to linear).</summary>
+        public bool Linear;
+        /// <summary>The file's texel format.</summary>
+        public AbtfTexelFormat FileFormat;
+        /// <summary>Whether texels are converted on the way (disables the GPU path).</summary>
+        public bool Converts;
+
+        /// <summary>Plans arrays for a file. maxResolution ≤ 0: the file's size; maxSlices: the platform's
+        /// SystemInfo.maxTextureArraySlices (or less).</summary>
+        public static AbtfArrayPlan For(AbtfInfo info, int maxResolution, int maxSlices, AbtfTexelTarget target)
+        {
+            if (maxSlices < 1)
+                throw new ArgumentOutOfRangeException("maxSlices", "at least one slice per texture array");
+            var p = new AbtfArrayPlan();
+            p.FileFormat = (AbtfTexelFormat)info.texelFormat;
+            int first = 0;
+            if (maxResolution > 0)
+            {
+                while (first + 1 < info.mipCount
+                       && Math.Max(info.width >> first, info.height >> first) > maxResolution)
+                    first++;
+            }
+            p.FirstFileMip = first;
+            p.Width = Math.Max(1, (int)info.width >> first);
+            p.Height = Math.Max(1, (int)info.height >> first);
+            p.MipCount = (int)info.mipCount - first;
+            p.LayerCount = (int)info.layerCount;
+            p.LayersPerArray = Math.Min(p.LayerCount, maxSlices);
+            p.ArrayCount = (p.LayerCount + p.LayersPerArray - 1) / p.LayersPerArray;
+            if (p.ArrayCount > AbtfShaderIds.MaxArrays)
+                throw new AbtfException(AbtfStatus.Limit, string.Format(
+                    "{0} layers need {1} texture arrays of {2} slices; the shaders bind at most {3}",
+                    p.LayerCount, p.ArrayCount, p.LayersPerArray, AbtfShaderIds.MaxArrays));
+            bool fileIs8 = p.FileFormat != AbtfTexelFormat.Rgba16Float;
+            bool want8 = target == AbtfTexelTarget.FileFormat ? fileIs8 : target == AbtfTexelTarget.Rgba8;
+            p.Format = want8 ? TextureFormat.RGBA32 : TextureFormat.RGBAHalf;
+            p.Linear = want8 ? p.FileFormat == AbtfTexelFormat.Rgba8Linear : true;
+            p.Converts = want8 != fileIs8;
+            if (want8 && !fileIs8)
+                p.Linear = false; // RGBA16F → RGBA8 is encoded with the sRGB curve
+            return p;
+        }
+
+        /// <summary>The array holding a layer and the slice in it.</summary>
+        public void Locate(int layer, out int array, out int slice)
+        {
+            array = layer / LayersPerArray;
+            slice = layer - array * LayersPerArray;
+        }
+
+        /// <summary>Slices of array a.</summary>
+        public int SlicesOf(int a)
+        {
+            return a < ArrayCount - 1 ? LayersPerArray : LayerCount - (ArrayCount - 1) * LayersPerArray;
+        }
+
+        /// <summary>GPU memory of all arrays, bytes (uncompressed).</summary>
+        public long Bytes()
+        {
+            long texel = Format == TextureFormat.RGBAHalf ? 8 : 4;
+            long total = 0;
+            for (int m = 0; m < MipCount; m++)
+                total += (long)Math.Max(1, Width >> m) * Math.Max(1, Height >> m) * texel;
+            return total * LayerCount;
+        }
+    }
+
+    /// <summary>Creating and filling the arrays on the CPU path.</summary>
+    public static class AbtfTextureArrays
+    {
+        /// <summary>New, empty arrays for a plan: linear filtering, repeat, no anisotropy.</summary>
+        public static Texture2DArray[] Create(AbtfArrayPlan plan, string name)
+        {
+            var arrays = new Texture2DArray[plan.ArrayCount];
+            for (int a = 0; a < arrays.Length; a++)
+            {
+                var t = new Texture2DArray(plan.Width, plan.Height, plan.SlicesOf(a), plan.Format, plan.MipCount, plan.Linear);
+                t.name = arrays.Length == 1 ? name : name + " " + a;
+                t.wrapMode = TextureWrapMode.Repeat;
+                t.filterMode = plan.MipCount > 1 ? FilterMode.Trilinear : FilterMode.Bilinear;
+                t.anisoLevel = 0;
+                arrays[a] = t;
+            }
+            return arrays;
+        }
+
+        /// <summary>Decodes every mip of one layer into the arrays' CPU memory (no Apply).
+        /// scratch is reused between calls when texels are converted.</summary>
+        public static unsafe void FillLayer(AbtfFile file, AbtfArrayPlan plan, Texture2DArray[] arrays, int layer,
+                                            ref byte[] scratch, ref byte[] converted)
+        {
+            int a, slice;
+            plan.Locate(layer, out a, out slice);
+            for (int mip = 0; mip < plan.MipCount; mip++)
+            {
+                int fileMip = plan.FirstFileMip + mip;
+                NativeArray<byte> dst = arrays[a].GetPixelData<byte>(mip, slice);
+                if (!plan.Converts)
+                {
+                    file.ReadLayer(layer, fileMip, (IntPtr)NativeArrayUnsafeUtility.GetUnsafePtr(dst), dst.Length);
+                    continue;
+                }
+                long n = file.LayerSize(fileMip);
+                if (scratch == null || scratch.Length != n)
+                    scratch = new byte[n];
+                file.ReadLayer(layer, fileMip, scratch);
+                if (converted == null || converted.Length != dst.Length)
+                    converted = new byte[dst.Length];
+                if (plan.Format == TextureFormat.RGBA32)
+                    AbtfTexels.HalfToRgba8Srgb(scratch, converted);
+                else
+                    AbtfTexels.Rgba8ToHalf(scratch, plan.FileFormat == AbtfTexelFormat.Rgba8Srgb, converted);
+                NativeArray<byte>.Copy(converted, dst, dst.Length);
+            }
+        }
+
+        /// <summary>Uploads the CPU memory to the GPU (mips are the file's; none are generated).</summary>
+        public static void Apply(Texture2DArray[] arrays, bool makeNoLongerReadable)
+        {
+            foreach (Texture2DArray t in arrays)
+                t.Apply(false, makeNoLongerReadable);
+        }
+    }
+}
