@@ -49,6 +49,8 @@ pub fn run(root: &Path) -> Result<(), String> {
     )?;
     step("C ABI under AddressSanitizer");
     crate::c_abi::run(root)?;
+    step("Unity package without Unity (mono interop, C# stand-in, glslang shaders, Wine)");
+    crate::unity::run_check(root)?;
     step("fuzzing briefly");
     crate::fuzz::run(root, FUZZ_SECONDS)?;
     step("all tests passed");

@@ -1,4 +1,181 @@
-//! stub
-use std::path::Path;
-pub fn check(_root: &Path) -> Result<(), String> { Ok(()) }
-pub fn sync_hlsl(_root: &Path) -> Result<(), String> { Ok(()) }
+//! The package's layout by UPM convention, checked without Unity: package.json's required fields, the
+//! folders and their asmdefs, a `.meta` with a unique GUID for every asset and folder (Unity ignores an
+//! asset without one in an immutable, git-installed package), per-platform plugin settings, and the
+//! shared HLSL lookup being byte-identical to `shaders/abtf.hlsl` (`cargo xtask unity-sync` copies it).
+
+use super::{PACKAGE_DIR, PLUGIN_DIR};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The one HLSL source of the lookup and its copy in the package.
+const HLSL_SOURCE: &str = "shaders/abtf.hlsl";
+const HLSL_COPY: &str = "ShaderLibrary/abtf.hlsl";
+
+/// What must exist in the package (relative paths; a trailing `/` is a folder).
+const REQUIRED: &[&str] = &[
+    "package.json",
+    "README.md",
+    "CHANGELOG.md",
+    "LICENSE.md",
+    "Runtime/",
+    "Runtime/Abtf.Runtime.asmdef",
+    "Runtime/Interop/",
+    "Editor/",
+    "Editor/Abtf.Editor.asmdef",
+    "Tests/Editor/Abtf.Tests.Editor.asmdef",
+    "Tests/Runtime/Abtf.Tests.Runtime.asmdef",
+    "ShaderLibrary/",
+    "Shaders/",
+    "Samples~/Demo/",
+    "Documentation~/index.md",
+];
+
+/// package.json members UPM needs or the brief asks for.
+const PACKAGE_JSON_KEYS: &[&str] = &[
+    "\"name\": \"com.abtf.unity\"",
+    "\"version\":",
+    "\"displayName\":",
+    "\"description\":",
+    "\"unity\": \"2022.3\"",
+    "\"keywords\":",
+    "\"samples\":",
+];
+
+/// Assembly names an asmdef may reference: ours, and Unity's test runners.
+const KNOWN_ASSEMBLIES: &[&str] = &[
+    "Abtf.Runtime",
+    "Abtf.Editor",
+    "UnityEngine.TestRunner",
+    "UnityEditor.TestRunner",
+];
+
+/// Plugin binaries: name → the Editor OS its .meta must enable.
+const PLUGINS: &[(&str, &str)] = &[("libabtf.so", "OS: Linux"), ("abtf.dll", "OS: Windows")];
+
+pub fn sync_hlsl(root: &Path) -> Result<(), String> {
+    let from = root.join(HLSL_SOURCE);
+    let to = root.join(PACKAGE_DIR).join(HLSL_COPY);
+    std::fs::copy(&from, &to)
+        .map_err(|e| format!("cannot copy {} to {}: {e}", from.display(), to.display()))?;
+    eprintln!("xtask: copied {} to {}", from.display(), to.display());
+    Ok(())
+}
+
+pub fn check(root: &Path) -> Result<(), String> {
+    let pkg = root.join(PACKAGE_DIR);
+    let mut problems = Vec::new();
+    for r in REQUIRED {
+        let p = pkg.join(r.trim_end_matches('/'));
+        let ok = if r.ends_with('/') { p.is_dir() } else { p.is_file() };
+        if !ok {
+            problems.push(format!("missing {r}"));
+        }
+    }
+    let manifest = std::fs::read_to_string(pkg.join("package.json")).unwrap_or_default();
+    for key in PACKAGE_JSON_KEYS {
+        if !manifest.contains(key) {
+            problems.push(format!("package.json lacks {key}"));
+        }
+    }
+    problems.extend(check_metas(&pkg)?);
+    problems.extend(check_asmdefs(&pkg)?);
+    for (name, os) in PLUGINS {
+        let meta = pkg.join(PLUGIN_DIR).join(format!("{name}.meta"));
+        match std::fs::read_to_string(&meta) {
+            Ok(t) if t.contains("PluginImporter:") && t.contains(os) => {}
+            Ok(_) => problems.push(format!("{PLUGIN_DIR}/{name}.meta is not a PluginImporter for the {os} Editor")),
+            Err(_) => problems.push(format!("missing {PLUGIN_DIR}/{name}.meta")),
+        }
+    }
+    let source = std::fs::read(root.join(HLSL_SOURCE)).map_err(|e| format!("{HLSL_SOURCE}: {e}"))?;
+    let copy = std::fs::read(pkg.join(HLSL_COPY)).unwrap_or_default();
+    if source != copy {
+        problems.push(format!(
+            "{PACKAGE_DIR}/{HLSL_COPY} differs from {HLSL_SOURCE}, the one source of the lookup: run \
+             `cargo xtask unity-sync`"
+        ));
+    }
+    if !problems.is_empty() {
+        return Err(format!("the Unity package layout:\n  {}", problems.join("\n  ")));
+    }
+    eprintln!("xtask: package layout: required files, asmdefs, .meta GUIDs and the HLSL copy are in order");
+    Ok(())
+}
+
+/// Every file and folder outside `~` folders has a `.meta` with a unique 32-hex-digit GUID; no `.meta`
+/// is left without its asset (except the plugin binaries', which exist once built).
+fn check_metas(pkg: &Path) -> Result<Vec<String>, String> {
+    let mut problems = Vec::new();
+    let mut guids: BTreeMap<String, PathBuf> = BTreeMap::new();
+    let mut assets = 0;
+    let mut stack = vec![pkg.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let entries = std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        for entry in entries {
+            let path = entry.map_err(|e| e.to_string())?.path();
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let rel = path.strip_prefix(pkg).unwrap_or(&path).display().to_string();
+            if name.starts_with('.') || name.ends_with('~') {
+                continue; // hidden, or ignored by Unity (Samples~, Documentation~)
+            }
+            if let Some(asset) = name.strip_suffix(".meta") {
+                let is_plugin = PLUGINS.iter().any(|(p, _)| *p == asset);
+                if !dir.join(asset).exists() && !is_plugin {
+                    problems.push(format!("{rel} has no asset"));
+                }
+                let text = std::fs::read_to_string(&path).unwrap_or_default();
+                match text.lines().find_map(|l| l.strip_prefix("guid: ")) {
+                    Some(g) if g.len() == 32 && g.bytes().all(|b| b.is_ascii_hexdigit()) => {
+                        if let Some(other) = guids.insert(g.to_owned(), path.clone()) {
+                            problems.push(format!("{rel} repeats the GUID of {}", other.display()));
+                        }
+                    }
+                    _ => problems.push(format!("{rel} has no 32-digit guid")),
+                }
+                continue;
+            }
+            assets += 1;
+            if !dir.join(format!("{name}.meta")).is_file() {
+                problems.push(format!("{rel} has no .meta"));
+            }
+            if path.is_dir() {
+                stack.push(path);
+            }
+        }
+    }
+    if assets == 0 {
+        problems.push("the package is empty".into());
+    }
+    Ok(problems)
+}
+
+/// Each asmdef's "name" is its file name and its references are known assemblies.
+fn check_asmdefs(pkg: &Path) -> Result<Vec<String>, String> {
+    let mut problems = Vec::new();
+    for dir in ["Runtime", "Editor", "Tests/Editor", "Tests/Runtime"] {
+        let d = pkg.join(dir);
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        let asmdefs: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "asmdef"))
+            .collect();
+        if asmdefs.len() != 1 {
+            problems.push(format!("{dir}/ has {} asmdefs, wants 1", asmdefs.len()));
+        }
+        for a in asmdefs {
+            let stem = a.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let text = std::fs::read_to_string(&a).unwrap_or_default();
+            if !text.contains(&format!("\"name\": \"{stem}\"")) {
+                problems.push(format!("{dir}/{stem}.asmdef: \"name\" is not \"{stem}\""));
+            }
+            if let Some(refs) = text.split("\"references\":").nth(1).and_then(|r| r.split(']').next()) {
+                for r in refs.split(',').map(|r| r.trim().trim_start_matches('[').trim().trim_matches('"')) {
+                    if !r.is_empty() && !KNOWN_ASSEMBLIES.contains(&r) {
+                        problems.push(format!("{dir}/{stem}.asmdef references unknown assembly {r}"));
+                    }
+                }
+            }
+        }
+    }
+    Ok(problems)
+}
