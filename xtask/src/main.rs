@@ -18,7 +18,8 @@ const USAGE: &str = "usage: cargo xtask <command>
   unity-plugins build libabtf.so + abtf.dll into unity-package/Runtime/Plugins/x86_64
   unity-check   the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
                 shaders through glslang, the C test under Wine
-  unity-sync    copy shaders/abtf.hlsl into unity-package/ShaderLibrary";
+  unity-sync    copy shaders/abtf.hlsl into unity-package/ShaderLibrary
+  unity-sample  the Unity demo sample's .abtf files (abtf synthesize + assemble) in target/unity-sample";
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -34,6 +35,7 @@ fn main() {
         Some("unity-plugins") => unity::run_plugins(&root),
         Some("unity-check") => unity::run_check(&root),
         Some("unity-sync") => unity::run_sync(&root),
+        Some("unity-sample") => unity::run_sample(&root),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),
             Some(Ok(secs)) => fuzz::run(&root, secs),

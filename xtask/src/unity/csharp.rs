@@ -49,7 +49,8 @@ pub fn interop_test(root: &Path, built: &Built, fixtures: &Path) -> Result<(), S
     let out = scratch(root, "interop")?;
     let exe = out.join("abtf_interop_test.exe");
     let mut cmd = mcs();
-    cmd.arg("-target:exe").arg(format!("-out:{}", exe.display()));
+    cmd.arg("-target:exe")
+        .arg(format!("-out:{}", exe.display()));
     cmd.args(sources(&pkg.join("Runtime/Interop"))?);
     cmd.args(sources(&pkg.join("Runtime/Core"))?);
     cmd.args(sources(&root.join("tests/unity-interop"))?);
@@ -63,7 +64,10 @@ pub fn interop_test(root: &Path, built: &Built, fixtures: &Path) -> Result<(), S
     )?;
     eprint!("{text}");
     let n = expect_all_passed("mono interop test", &text)?;
-    eprintln!("xtask: mono interop test: {n} checks passed against {}", built.linux_so.display());
+    eprintln!(
+        "xtask: mono interop test: {n} checks passed against {}",
+        built.linux_so.display()
+    );
     Ok(())
 }
 
@@ -73,37 +77,53 @@ pub fn unity_compile(root: &Path) -> Result<(), String> {
     let out = scratch(root, "unity-csharp")?;
     let standin_src = root.join("tests/unity-api-standin");
     let lib = |name: &str| out.join(format!("{name}.dll"));
-    let compile = |name: &str, dirs: &[PathBuf], refs: &[&str], extra: &[&str]| -> Result<(), String> {
-        let mut cmd = mcs();
-        cmd.arg("-target:library").arg(format!("-out:{}", lib(name).display()));
-        // The stand-in declares members it never implements; its own warnings are not ours.
-        if name == "UnityEngine" {
-            cmd.arg("-unsafe");
-        }
-        if name.starts_with("UnityEngine") || name.starts_with("UnityEditor") || name == "nunit.framework" {
-            cmd.arg("-warnaserror-").arg("-nowarn:0067,0649,0169,0414,0626,0824");
-        }
-        for r in refs {
-            cmd.arg(format!("-r:{}", lib(r).display()));
-        }
-        cmd.args(extra);
-        let mut n = 0;
-        for d in dirs {
-            let s = sources(d)?;
-            n += s.len();
-            cmd.args(s);
-        }
-        if n == 0 {
-            return Err(format!("{name}: no C# sources in {dirs:?}"));
-        }
-        output(&mut cmd)?;
-        eprintln!("xtask: {name}.dll: {n} files compiled");
-        Ok(())
-    };
+    let compile =
+        |name: &str, dirs: &[PathBuf], refs: &[&str], extra: &[&str]| -> Result<(), String> {
+            let mut cmd = mcs();
+            cmd.arg("-target:library")
+                .arg(format!("-out:{}", lib(name).display()));
+            // The stand-in declares members it never implements; its own warnings are not ours.
+            if name == "UnityEngine" {
+                cmd.arg("-unsafe");
+            }
+            if name.starts_with("UnityEngine")
+                || name.starts_with("UnityEditor")
+                || name == "nunit.framework"
+            {
+                cmd.arg("-warnaserror-")
+                    .arg("-nowarn:0067,0649,0169,0414,0626,0824");
+            }
+            for r in refs {
+                cmd.arg(format!("-r:{}", lib(r).display()));
+            }
+            cmd.args(extra);
+            let mut n = 0;
+            for d in dirs {
+                let s = sources(d)?;
+                n += s.len();
+                cmd.args(s);
+            }
+            if n == 0 {
+                return Err(format!("{name}: no C# sources in {dirs:?}"));
+            }
+            output(&mut cmd)?;
+            eprintln!("xtask: {name}.dll: {n} files compiled");
+            Ok(())
+        };
     compile("UnityEngine", &[standin_src.join("UnityEngine")], &[], &[])?;
-    compile("UnityEditor", &[standin_src.join("UnityEditor")], &["UnityEngine"], &[])?;
+    compile(
+        "UnityEditor",
+        &[standin_src.join("UnityEditor")],
+        &["UnityEngine"],
+        &[],
+    )?;
     compile("nunit.framework", &[standin_src.join("NUnit")], &[], &[])?;
-    compile("Abtf.Runtime", &[pkg.join("Runtime")], &["UnityEngine"], &["-unsafe"])?;
+    compile(
+        "Abtf.Runtime",
+        &[pkg.join("Runtime")],
+        &["UnityEngine"],
+        &["-unsafe"],
+    )?;
     compile(
         "Abtf.Editor",
         &[pkg.join("Editor")],
@@ -119,7 +139,13 @@ pub fn unity_compile(root: &Path) -> Result<(), String> {
     compile(
         "Abtf.Tests.Editor",
         &[pkg.join("Tests/Editor")],
-        &["UnityEngine", "UnityEditor", "Abtf.Runtime", "Abtf.Editor", "nunit.framework"],
+        &[
+            "UnityEngine",
+            "UnityEditor",
+            "Abtf.Runtime",
+            "Abtf.Editor",
+            "nunit.framework",
+        ],
         &[],
     )?;
     compile(

@@ -156,7 +156,12 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
             md.observer_falloff.exponent,
         ),
     );
-    let list = |v: &[f32]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ");
+    let list = |v: &[f32]| {
+        v.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     w(out, format!("theta {name} {}", list(grid.theta_deg())));
     w(out, format!("phi {name} {}", list(grid.phi_deg())));
     w(out, format!("name {name} {}", md.name));
@@ -176,7 +181,10 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
     let per = SPLIT_LAYERS;
     let arrays = f.layer_count().div_ceil(per);
     let last = f.layer_count() - (arrays - 1) * per;
-    w(out, format!("arraysplit {name} {per} {per} {arrays} {last}"));
+    w(
+        out,
+        format!("arraysplit {name} {per} {per} {arrays} {last}"),
+    );
     let views = [
         [0.0f32, 0.0, 1.0],
         direction(60.0, 0.0),
@@ -207,10 +215,26 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
                 l[0], l[1], l[2], t.count
             );
             for s in 0..4 {
-                let _ = write!(split, " {}", if s < t.count as usize { t.layers[s] / per } else { 0 });
+                let _ = write!(
+                    split,
+                    " {}",
+                    if s < t.count as usize {
+                        t.layers[s] / per
+                    } else {
+                        0
+                    }
+                );
             }
             for s in 0..4 {
-                let _ = write!(split, " {}", if s < t.count as usize { t.layers[s] % per } else { 0 });
+                let _ = write!(
+                    split,
+                    " {}",
+                    if s < t.count as usize {
+                        t.layers[s] % per
+                    } else {
+                        0
+                    }
+                );
             }
             for s in 0..4 {
                 let _ = write!(split, " {:?}", t.weights[s]);

@@ -66,7 +66,11 @@ pub fn check(root: &Path) -> Result<(), String> {
     let mut problems = Vec::new();
     for r in REQUIRED {
         let p = pkg.join(r.trim_end_matches('/'));
-        let ok = if r.ends_with('/') { p.is_dir() } else { p.is_file() };
+        let ok = if r.ends_with('/') {
+            p.is_dir()
+        } else {
+            p.is_file()
+        };
         if !ok {
             problems.push(format!("missing {r}"));
         }
@@ -83,11 +87,14 @@ pub fn check(root: &Path) -> Result<(), String> {
         let meta = pkg.join(PLUGIN_DIR).join(format!("{name}.meta"));
         match std::fs::read_to_string(&meta) {
             Ok(t) if t.contains("PluginImporter:") && t.contains(os) => {}
-            Ok(_) => problems.push(format!("{PLUGIN_DIR}/{name}.meta is not a PluginImporter for the {os} Editor")),
+            Ok(_) => problems.push(format!(
+                "{PLUGIN_DIR}/{name}.meta is not a PluginImporter for the {os} Editor"
+            )),
             Err(_) => problems.push(format!("missing {PLUGIN_DIR}/{name}.meta")),
         }
     }
-    let source = std::fs::read(root.join(HLSL_SOURCE)).map_err(|e| format!("{HLSL_SOURCE}: {e}"))?;
+    let source =
+        std::fs::read(root.join(HLSL_SOURCE)).map_err(|e| format!("{HLSL_SOURCE}: {e}"))?;
     let copy = std::fs::read(pkg.join(HLSL_COPY)).unwrap_or_default();
     if source != copy {
         problems.push(format!(
@@ -96,7 +103,10 @@ pub fn check(root: &Path) -> Result<(), String> {
         ));
     }
     if !problems.is_empty() {
-        return Err(format!("the Unity package layout:\n  {}", problems.join("\n  ")));
+        return Err(format!(
+            "the Unity package layout:\n  {}",
+            problems.join("\n  ")
+        ));
     }
     eprintln!("xtask: package layout: required files, asmdefs, .meta GUIDs and the HLSL copy are in order");
     Ok(())
@@ -113,8 +123,15 @@ fn check_metas(pkg: &Path) -> Result<Vec<String>, String> {
         let entries = std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         for entry in entries {
             let path = entry.map_err(|e| e.to_string())?.path();
-            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            let rel = path.strip_prefix(pkg).unwrap_or(&path).display().to_string();
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let rel = path
+                .strip_prefix(pkg)
+                .unwrap_or(&path)
+                .display()
+                .to_string();
             if name.starts_with('.') || name.ends_with('~') {
                 continue; // hidden, or ignored by Unity (Samples~, Documentation~)
             }
@@ -154,7 +171,9 @@ fn check_asmdefs(pkg: &Path) -> Result<Vec<String>, String> {
     let mut problems = Vec::new();
     for dir in ["Runtime", "Editor", "Tests/Editor", "Tests/Runtime"] {
         let d = pkg.join(dir);
-        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
         let asmdefs: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == "asmdef"))
@@ -163,15 +182,27 @@ fn check_asmdefs(pkg: &Path) -> Result<Vec<String>, String> {
             problems.push(format!("{dir}/ has {} asmdefs, wants 1", asmdefs.len()));
         }
         for a in asmdefs {
-            let stem = a.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let stem = a
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
             let text = std::fs::read_to_string(&a).unwrap_or_default();
             if !text.contains(&format!("\"name\": \"{stem}\"")) {
                 problems.push(format!("{dir}/{stem}.asmdef: \"name\" is not \"{stem}\""));
             }
-            if let Some(refs) = text.split("\"references\":").nth(1).and_then(|r| r.split(']').next()) {
-                for r in refs.split(',').map(|r| r.trim().trim_start_matches('[').trim().trim_matches('"')) {
+            if let Some(refs) = text
+                .split("\"references\":")
+                .nth(1)
+                .and_then(|r| r.split(']').next())
+            {
+                for r in refs
+                    .split(',')
+                    .map(|r| r.trim().trim_start_matches('[').trim().trim_matches('"'))
+                {
                     if !r.is_empty() && !KNOWN_ASSEMBLIES.contains(&r) {
-                        problems.push(format!("{dir}/{stem}.asmdef references unknown assembly {r}"));
+                        problems.push(format!(
+                            "{dir}/{stem}.asmdef references unknown assembly {r}"
+                        ));
                     }
                 }
             }

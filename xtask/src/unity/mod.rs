@@ -8,11 +8,13 @@
 //!   real `libabtf.so`, the Unity-facing C# against a declaration-only stand-in of Unity's API, every
 //!   shader through glslang, and the C test program against `abtf.dll` under Wine.
 //! - `cargo xtask unity-sync`: copies `shaders/abtf.hlsl` into the package (the check fails until then).
+//! - `cargo xtask unity-sample`: the demo sample's .abtf files, through the `abtf` CLI.
 
 mod csharp;
 mod fixtures;
 mod layout;
 mod plugins;
+mod sample;
 mod shaders;
 mod wine;
 
@@ -36,7 +38,8 @@ pub fn target_dir(root: &Path) -> PathBuf {
 fn scratch(root: &Path, name: &str) -> Result<PathBuf, String> {
     let dir = target_dir(root).join("unity-check").join(name);
     if dir.exists() {
-        std::fs::remove_dir_all(&dir).map_err(|e| format!("cannot clear {}: {e}", dir.display()))?;
+        std::fs::remove_dir_all(&dir)
+            .map_err(|e| format!("cannot clear {}: {e}", dir.display()))?;
     }
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     Ok(dir)
@@ -46,6 +49,12 @@ fn scratch(root: &Path, name: &str) -> Result<PathBuf, String> {
 pub fn run_plugins(root: &Path) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::UNITY_PACKAGES)?;
     plugins::build(root).map(|_| ())
+}
+
+/// `cargo xtask unity-sample`.
+pub fn run_sample(root: &Path) -> Result<(), String> {
+    crate::system::ensure_packages(crate::system::TEST_PACKAGES)?;
+    sample::run(root)
 }
 
 /// `cargo xtask unity-sync`.

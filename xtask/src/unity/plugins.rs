@@ -24,7 +24,15 @@ pub struct Built {
 /// binaries, stripped of debug info, into the package.
 pub fn build(root: &Path) -> Result<Built, String> {
     ensure_windows_target()?;
-    let args = ["build", "-p", "abtf", "--release", "--lib", "--features", "vulkan"];
+    let args = [
+        "build",
+        "-p",
+        "abtf",
+        "--release",
+        "--lib",
+        "--features",
+        "vulkan",
+    ];
     status(cargo().current_dir(root).args(args))?;
     status(
         cargo()
@@ -38,11 +46,7 @@ pub fn build(root: &Path) -> Result<Built, String> {
         .map_err(|e| format!("cannot create {}: {e}", plugin_dir.display()))?;
     let linux_so = plugin_dir.join("libabtf.so");
     let windows_dll = plugin_dir.join("abtf.dll");
-    copy_stripped(
-        &target.join("release/libabtf.so"),
-        &linux_so,
-        "strip",
-    )?;
+    copy_stripped(&target.join("release/libabtf.so"), &linux_so, "strip")?;
     let win_release = target.join(WINDOWS_TARGET).join("release");
     copy_stripped(
         &win_release.join("abtf.dll"),
@@ -80,7 +84,11 @@ fn ensure_windows_target() -> Result<(), String> {
     let installed = Command::new("rustup")
         .args(["target", "list", "--installed"])
         .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).lines().any(|l| l.trim() == WINDOWS_TARGET))
+        .map(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l.trim() == WINDOWS_TARGET)
+        })
         .unwrap_or(false);
     if installed {
         return Ok(());

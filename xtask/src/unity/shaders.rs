@@ -36,7 +36,8 @@ pub fn check(root: &Path) -> Result<(), String> {
         .map_err(|e| format!("cannot create {}: {e}", inc.display()))?;
     let link = inc.join("Packages").join(PACKAGE_NAME);
     std::os::unix::fs::symlink(
-        pkg.canonicalize().map_err(|e| format!("{}: {e}", pkg.display()))?,
+        pkg.canonicalize()
+            .map_err(|e| format!("{}: {e}", pkg.display()))?,
         &link,
     )
     .map_err(|e| format!("cannot link {}: {e}", link.display()))?;
@@ -79,23 +80,40 @@ pub fn check(root: &Path) -> Result<(), String> {
             for (stage, entry) in [("vert", &p.vertex), ("frag", &p.fragment)] {
                 let spv = dir.join(format!("{}-{stage}-{}.spv", p.name, set.join("+")));
                 let mut cmd = Command::new("glslangValidator");
-                cmd.args(["-D", "-V", "--target-env", "vulkan1.1", "-S", stage, "-e", entry])
-                    .arg(format!("-I{}", inc.display()))
-                    .arg(format!("-I{}", standin.display()))
-                    .arg(format!("-I{}", pkg.join("ShaderLibrary").display()))
-                    .args(["-DSHADER_API_VULKAN=1", "-DUNITY_VERSION=202203"]);
+                cmd.args([
+                    "-D",
+                    "-V",
+                    "--target-env",
+                    "vulkan1.1",
+                    "-S",
+                    stage,
+                    "-e",
+                    entry,
+                ])
+                .arg(format!("-I{}", inc.display()))
+                .arg(format!("-I{}", standin.display()))
+                .arg(format!("-I{}", pkg.join("ShaderLibrary").display()))
+                .args(["-DSHADER_API_VULKAN=1", "-DUNITY_VERSION=202203"]);
                 for k in set {
                     cmd.arg(format!("-D{k}=1"));
                 }
                 cmd.arg(&file).arg("-o").arg(&spv);
                 output(&mut cmd).map_err(|e| {
-                    format!("{} ({stage}, keywords {:?}) does not compile:\n{e}", p.name, set)
+                    format!(
+                        "{} ({stage}, keywords {:?}) does not compile:\n{e}",
+                        p.name, set
+                    )
                 })?;
                 compiles += 1;
             }
         }
         // Which package includes this program pulled in.
-        for lib in ["abtf.hlsl", "AbtfInput.hlsl", "AbtfLighting.hlsl", "AbtfShaderGraph.hlsl"] {
+        for lib in [
+            "abtf.hlsl",
+            "AbtfInput.hlsl",
+            "AbtfLighting.hlsl",
+            "AbtfShaderGraph.hlsl",
+        ] {
             if includes(&p.source, lib, &pkg.join("ShaderLibrary")) {
                 included.insert(lib.to_owned());
             }
@@ -196,7 +214,10 @@ fn extract(path: &Path) -> Result<Vec<Program>, String> {
                         continue;
                     }
                     let kind = w.next().unwrap_or("");
-                    if kind.starts_with("shader_feature") || kind == "multi_compile" || kind == "multi_compile_local" {
+                    if kind.starts_with("shader_feature")
+                        || kind == "multi_compile"
+                        || kind == "multi_compile_local"
+                    {
                         for k in w.filter(|k| *k != "_" && !k.starts_with("__")) {
                             if !keywords.iter().any(|x| x == k) {
                                 keywords.push(k.to_owned());
@@ -204,8 +225,9 @@ fn extract(path: &Path) -> Result<Vec<Program>, String> {
                         }
                     }
                 }
-                let vertex = pragma("vertex")
-                    .ok_or_else(|| format!("{}: a program without #pragma vertex", path.display()))?;
+                let vertex = pragma("vertex").ok_or_else(|| {
+                    format!("{}: a program without #pragma vertex", path.display())
+                })?;
                 let fragment = pragma("fragment").ok_or_else(|| {
                     format!("{}: a program without #pragma fragment", path.display())
                 })?;

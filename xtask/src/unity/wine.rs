@@ -31,7 +31,9 @@ pub fn c_test(root: &Path, built: &Built, fixtures: &[PathBuf]) -> Result<(), St
     )?;
     output(
         Command::new(MINGW_GCC)
-            .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-O1", "-shared", "-o"])
+            .args([
+                "-std=c11", "-Wall", "-Wextra", "-Werror", "-O1", "-shared", "-o",
+            ])
             .arg(dir.join("bcryptprimitives.dll"))
             .arg(root.join("tests/wine/bcryptprimitives_shim.c"))
             .arg("-lbcrypt"),

@@ -1,0 +1,65 @@
+//! `cargo xtask unity-sample`: the demo sample's two materials, made the way a user makes them — with
+//! the `abtf` CLI (`synthesize` frames, then `assemble` them) — into `target/unity-sample/`.
+//!
+//! - `abtf-panel.abtf`: anisotropic, 8 θ × 12 φ, 256², RGBA8 sRGB with mips, LZ4, 80 × 80 mm.
+//! - `abtf-sphere.abtf`: isotropic (one φ: the `_ABTF_ANISOTROPIC` keyword stays off), 6 θ, 128²,
+//!   RGBA16F with mips, 50 × 50 mm.
+
+use super::target_dir;
+use crate::run::{cargo, status};
+use std::path::Path;
+use std::process::Command;
+
+pub fn run(root: &Path) -> Result<(), String> {
+    status(
+        cargo()
+            .current_dir(root)
+            .args(["build", "--release", "-p", "abtf-capture"]),
+    )?;
+    let abtf = target_dir(root).join("release/abtf");
+    let out = target_dir(root).join("unity-sample");
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let s = |p: &Path| p.to_string_lossy().into_owned();
+    let materials: [(&str, &str, &str, &str, &str, &str); 2] = [
+        ("abtf-panel", "256", "8", "12", "rgba8-srgb", "80,80"),
+        ("abtf-sphere", "128", "6", "1", "rgba16f", "50,50"),
+    ];
+    for (name, size, thetas, phis, texel, mm) in materials {
+        let frames = out.join(format!("{name}-frames"));
+        status(Command::new(&abtf).args([
+            "synthesize",
+            "--out",
+            &s(&frames),
+            "--size",
+            size,
+            "--thetas",
+            thetas,
+            "--phis",
+            phis,
+        ]))?;
+        let file = out.join(format!("{name}.abtf"));
+        status(Command::new(&abtf).args([
+            "assemble",
+            "--manifest",
+            &s(&frames.join("frames.csv")),
+            "--out",
+            &s(&file),
+            "--texel",
+            texel,
+            "--mips",
+            "--compress",
+            "lz4",
+            "--size-mm",
+            mm,
+            "--name",
+            name,
+        ]))?;
+        status(Command::new(&abtf).args(["validate", &s(&file)]))?;
+    }
+    eprintln!(
+        "\nxtask unity-sample: {}/abtf-panel.abtf and abtf-sphere.abtf: copy them into a Unity project's \
+         Assets/ and run Tools ▸ ABTF ▸ Build Demo Scene",
+        out.display()
+    );
+    Ok(())
+}
