@@ -94,7 +94,7 @@ Shader "ABTF/URP Lit"
                 AbtfPixel p = AbtfSetupPixel(i.uv, i.positionWS, i.normalWS, i.tangentWS, viewWS);
                 Light mainLight = GetMainLight();
                 float3 rgb = AbtfShadeLight(p, mainLight.direction, mainLight.color * mainLight.distanceAttenuation);
-            #if defined(_ABTF_ADDITIONAL_LIGHTS) && defined(_ADDITIONAL_LIGHTS)
+            #if defined(_ABTF_ADDITIONAL_LIGHTS) && (defined(_ADDITIONAL_LIGHTS) || defined(_FORWARD_PLUS))
                 uint count = GetAdditionalLightsCount();
                 #if defined(_FORWARD_PLUS)
                 // Forward+: directional lights beyond the main one come first, then the clustered ones.

@@ -56,6 +56,7 @@ pub fn check(root: &Path) -> Result<(), String> {
         return Err("unity-package/Shaders has no .shader files".into());
     }
     programs.sort_by(|a, b| a.name.cmp(&b.name));
+    let batcher = srp_batcher_check(&pkg)?;
     let harness = std::fs::read_to_string(standin.join("shadergraph_harness.hlsl"))
         .map_err(|e| format!("shadergraph_harness.hlsl: {e}"))?;
     programs.push(Program {
@@ -132,6 +133,7 @@ pub fn check(root: &Path) -> Result<(), String> {
             ));
         }
     }
+    eprintln!("xtask: SRP Batcher layout: {batcher}");
     eprintln!(
         "xtask: shaders: {shader_files} .shader files ({} programs) + the Shader Graph file, {} \
          ShaderLibrary includes; {compiles} glslang compiles passed",
@@ -247,4 +249,71 @@ fn extract(path: &Path) -> Result<Vec<Program>, String> {
         return Err(format!("{}: no HLSLPROGRAM blocks", path.display()));
     }
     Ok(programs)
+}
+
+/// SRP Batcher compatibility as far as text can tell: every non-texture property in a `.shader`'s
+/// Properties block is declared inside the one `CBUFFER_START(UnityPerMaterial)` of AbtfInput.hlsl, and
+/// every program of that shader includes AbtfInput.hlsl (so all passes share the layout).
+fn srp_batcher_check(pkg: &Path) -> Result<String, String> {
+    let input = std::fs::read_to_string(pkg.join("ShaderLibrary/AbtfInput.hlsl"))
+        .map_err(|e| format!("AbtfInput.hlsl: {e}"))?;
+    let cbuffer = input
+        .split("CBUFFER_START(UnityPerMaterial)")
+        .nth(1)
+        .and_then(|r| r.split("CBUFFER_END").next())
+        .ok_or("AbtfInput.hlsl has no CBUFFER_START(UnityPerMaterial) … CBUFFER_END")?;
+    let declared = |name: &str| {
+        cbuffer
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .any(|w| w == name)
+    };
+    let mut checked = 0;
+    let mut problems = Vec::new();
+    for entry in std::fs::read_dir(pkg.join("Shaders")).map_err(|e| format!("Shaders/: {e}"))? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        if !path.extension().is_some_and(|x| x == "shader") {
+            continue;
+        }
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let props = text
+            .split("Properties")
+            .nth(1)
+            .and_then(|r| r.split("SubShader").next())
+            .unwrap_or("");
+        for line in props.lines() {
+            let l = line.trim();
+            let Some(start) = l.find("_Abtf") else {
+                continue;
+            };
+            let name: String = l[start..]
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            let texture = ["2D)", "2DArray)", "3D)", "Cube)"]
+                .iter()
+                .any(|t| l.contains(t));
+            if !texture {
+                checked += 1;
+                if !declared(&name) {
+                    problems.push(format!(
+                        "{}: property {name} is not in UnityPerMaterial (AbtfInput.hlsl)",
+                        path.display()
+                    ));
+                }
+            }
+        }
+        for p in extract(&path)? {
+            if !includes(&p.source, "AbtfInput.hlsl", &pkg.join("ShaderLibrary")) {
+                problems.push(format!("{}: does not include AbtfInput.hlsl", p.name));
+            }
+        }
+    }
+    if problems.is_empty() {
+        Ok(format!(
+            "{checked} non-texture properties, all in UnityPerMaterial; every pass includes AbtfInput.hlsl"
+        ))
+    } else {
+        Err(problems.join("\n"))
+    }
 }
