@@ -271,7 +271,7 @@ fn srp_batcher_check(pkg: &Path) -> Result<String, String> {
     let mut problems = Vec::new();
     for entry in std::fs::read_dir(pkg.join("Shaders")).map_err(|e| format!("Shaders/: {e}"))? {
         let path = entry.map_err(|e| e.to_string())?.path();
-        if !path.extension().is_some_and(|x| x == "shader") {
+        if path.extension().is_none_or(|x| x != "shader") {
             continue;
         }
         let text =
