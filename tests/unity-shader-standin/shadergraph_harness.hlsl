@@ -60,7 +60,7 @@ float4 frag(Varyings i) : SV_Target
                       (half2)_AbtfFalloff.xy, (half)1.0, ch);
     float4 l, w;
     AbtfLookupWeights_float(i.lightTS, _AbtfGrid, _AbtfAngles, 1.0, l, w);
-    float4 lh;
+    half4 lh;
     half4 wh;
     AbtfLookupWeights_half((half3)i.lightTS, _AbtfGrid, _AbtfAngles, (half)0.0, lh, wh);
     return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz, 1.0);

@@ -16,7 +16,7 @@
 //     Color   linear RGB radiance ratio (cos θ included: multiply by the light colour, not by N·L)
 //
 //   AbtfLookupWeights(float3 LightTS, float4 Grid, float4 Angles, float Nearest,
-//                     out float4 Layers, out float4 Weights)   the four taps, for custom sampling
+//                     out float4 Layers, out float4 Weights)   the four taps (layer indices, weights), for custom sampling
 //
 // The lookup runs in float in both variants (see shaders/README.md: half breaks the tie rules); the
 // _half variants convert the result only.
@@ -68,11 +68,13 @@ void AbtfLookupWeights_float(float3 LightTS, float4 Grid, float4 Angles, float N
     Weights = float4(t.weight[0], t.weight[1], t.weight[2], t.weight[3]);
 }
 
-void AbtfLookupWeights_half(half3 LightTS, float4 Grid, float4 Angles, half Nearest, out float4 Layers,
+void AbtfLookupWeights_half(half3 LightTS, float4 Grid, float4 Angles, half Nearest, out half4 Layers,
                             out half4 Weights)
 {
-    float4 w;
-    AbtfLookupWeights_float((float3)LightTS, Grid, Angles, (float)Nearest, Layers, w);
+    // Layer indices are whole numbers below 2048 in practice: exact in half.
+    float4 l, w;
+    AbtfLookupWeights_float((float3)LightTS, Grid, Angles, (float)Nearest, l, w);
+    Layers = (half4)l;
     Weights = (half4)w;
 }
 
