@@ -6,7 +6,8 @@ use std::process::Command;
 /// Debian packages every test run needs: a C compiler with AddressSanitizer/UBSan runtimes (the C ABI
 /// test), pkg-config, and a real Vulkan driver on the CPU (lavapipe) with the Khronos validation layer
 /// and glslang for the shader and upload tests, OpenCV with clang (bindgen) for frame registration, and
-/// Aravis (GenICam cameras; libusb's headers for its pkg-config file) with its fake GigE Vision camera.
+/// Aravis (GenICam cameras; libusb's headers for its pkg-config file) with its fake GigE Vision camera,
+/// and the Unity package's mono, MinGW-w64 and Wine.
 pub const TEST_PACKAGES: &[&str] = &[
     "gcc",
     "libc6-dev",
@@ -23,6 +24,23 @@ pub const TEST_PACKAGES: &[&str] = &[
     "libaravis-dev",
     "libusb-1.0-0-dev",
     "aravis-tools",
+    // The Unity package's checks (UNITY_PACKAGES).
+    "mono-mcs",
+    "mono-devel",
+    "gcc-mingw-w64-x86-64",
+    "wine",
+    "wine64",
+];
+
+/// Debian packages the Unity package's checks need (`cargo xtask unity-check`): mono's C# compiler
+/// and runtime, the MinGW-w64 cross compiler for the Windows plugin and C test, and Wine to run it.
+pub const UNITY_PACKAGES: &[&str] = &[
+    "mono-mcs",
+    "mono-devel",
+    "gcc-mingw-w64-x86-64",
+    "wine",
+    "wine64",
+    "glslang-tools",
 ];
 
 fn installed(package: &str) -> bool {
