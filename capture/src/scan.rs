@@ -383,7 +383,7 @@ fn take(
     for _ in 0..=RETAKES {
         let _ = rig.take_events();
         if let (Some(led), true) = (meta.led, meta.kind != FrameKind::Dark) {
-            light(rig, led, opts.intensity, &what, bar, report)?;
+            light(rig, led, opts.intensity, opts.quiet, &what, bar, report)?;
         }
         camera.set_frame_key(index);
         let frame = camera.capture(meta.exposure_us);
@@ -420,6 +420,7 @@ fn light(
     rig: &Rig,
     led: u32,
     intensity: f32,
+    quiet: bool,
     what: &str,
     bar: &ProgressBar,
     report: &mut ScanReport,
@@ -435,8 +436,12 @@ fn light(
                         "LED {led} cooling down (duty cycle): waiting {} ms",
                         wait.as_millis()
                     ));
-                    if bar.is_hidden() && !cfg!(test) {
+                    if bar.is_hidden() && !quiet {
                         // Without a bar the wait must still be visible: it is the scan standing still.
+                        eprintln!(
+                            "LED {led} cooling down (duty cycle): waiting {} ms",
+                            wait.as_millis()
+                        );
                     }
                     std::thread::sleep(wait);
                     waited += wait;
