@@ -12,6 +12,7 @@ pub mod font;
 pub mod inspect;
 pub mod manifest;
 pub mod output;
+pub mod plan;
 #[cfg(feature = "registration")]
 pub mod process;
 pub mod progress;

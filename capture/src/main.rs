@@ -92,6 +92,30 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Which layers a scene can ever read (a superset), the remap a compacted upload needs, and the
+    /// shader keywords it needs.
+    Plan {
+        file: PathBuf,
+        /// The lights: key:theta=30,phi=45[,cone=5], orbit:theta=40[,cone=2], hemisphere,
+        /// world:x=..,y=..,z=..[,cone=..]; several separated by `;` (angles in degrees).
+        #[arg(long, value_name = "SPEC")]
+        scene: String,
+        /// The interpolation the scene draws with.
+        #[arg(long, value_enum, default_value_t = Mode::Bilinear)]
+        mode: Mode,
+        /// How far (degrees) surface orientations stray from the nominal frame.
+        #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+        normal_cone: f64,
+        /// The scene does not need anisotropy: every light is looked up at the first azimuth.
+        #[arg(long)]
+        isotropic: bool,
+        /// Views stay along the normal: no observer fall-off keyword.
+        #[arg(long)]
+        no_falloff: bool,
+        /// Print one JSON object (layers, remap, keywords, bytes) instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Every layer as a labelled thumbnail on one picture (rows = θ rings, columns = φ, pole first).
     ContactSheet {
         file: PathBuf,
@@ -218,6 +242,17 @@ enum ShapeArg {
 enum Mode {
     Nearest,
     Bilinear,
+    CatmullRom,
+}
+
+impl Mode {
+    fn interpolation(self) -> Interpolation {
+        match self {
+            Mode::Nearest => Interpolation::Nearest,
+            Mode::Bilinear => Interpolation::Bilinear,
+            Mode::CatmullRom => Interpolation::CatmullRom,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -288,6 +323,32 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 print!("{}", report.to_text());
             }
         }
+        Command::Plan {
+            file,
+            scene,
+            mode,
+            normal_cone,
+            isotropic,
+            no_falloff,
+            json,
+        } => {
+            let opts = abtf_capture::plan::PlanOptions {
+                scene,
+                interpolation: mode.interpolation(),
+                normal_cone_deg: normal_cone,
+                isotropic,
+                no_falloff,
+            };
+            let report = abtf_capture::plan::plan(&file, &opts)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("the report serialises")
+                );
+            } else {
+                print!("{}", report.to_text());
+            }
+        }
         Command::Validate { file } => {
             println!("{}", validate::validate(&file, quiet)?.summary());
         }
@@ -311,10 +372,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     ShapeArg::Sphere => Shape::Sphere,
                 },
                 size,
-                mode: match mode {
-                    Mode::Nearest => Interpolation::Nearest,
-                    Mode::Bilinear => Interpolation::Bilinear,
-                },
+                mode: mode.interpolation(),
                 exposure,
                 quiet,
             })?;

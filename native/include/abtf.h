@@ -127,12 +127,70 @@ enum AbtfInterpolation
     ABTF_INTERPOLATION_NEAREST = 0,
     // Up to four images: linear in θ between rings, linear in φ within each ring.
     ABTF_INTERPOLATION_BILINEAR = 1,
+    // Up to sixteen images: Catmull-Rom in θ (4 nodes) and φ (4 azimuths), each stage clamped to its
+    // two bracketing values so the result never leaves the range of its samples. Its taps need
+    // `abtf_lookup_wide` (`abtf_lookup` refuses this mode); `abtf_evaluate` takes it.
+    ABTF_INTERPOLATION_CATMULL_ROM = 2,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
 typedef enum AbtfInterpolation AbtfInterpolation;
 #else
 typedef uint32_t AbtfInterpolation;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// What an `AbtfSceneLight` describes.
+enum AbtfSceneLightKind
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // A light fixed in tangent space at (theta_deg, phi_deg), anywhere within cone_deg of it.
+    ABTF_SCENE_LIGHT_KIND_KEY = 0,
+    // A light at elevation theta_deg (within cone_deg) turning freely around the normal.
+    ABTF_SCENE_LIGHT_KIND_ORBIT = 1,
+    // A light anywhere above the surface.
+    ABTF_SCENE_LIGHT_KIND_HEMISPHERE = 2,
+    // A world-space direction toward the light (`direction`), within cone_deg, taken into tangent
+    // space by `AbtfScene::surface_frame`.
+    ABTF_SCENE_LIGHT_KIND_WORLD = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AbtfSceneLightKind AbtfSceneLightKind;
+#else
+typedef uint32_t AbtfSceneLightKind;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// Shader keywords (`shader_feature_local`), as bits of `AbtfPlanInfo::keywords`;
+// `abtf_keyword_name` gives each one's name as the shader spells it.
+enum AbtfKeyword
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // "ABTF_NEAREST": the interpolation is NEAREST.
+    ABTF_KEYWORD_NEAREST = 1,
+    // "ABTF_BILINEAR".
+    ABTF_KEYWORD_BILINEAR = 2,
+    // "ABTF_CATMULL_ROM" (also enables the 16-tap functions of shaders/abtf.hlsl).
+    ABTF_KEYWORD_CATMULL_ROM = 4,
+    // "ABTF_ISOTROPIC": one φ in the file, or anisotropy not needed: lights are looked up at φ[0].
+    ABTF_KEYWORD_ISOTROPIC = 8,
+    // "ABTF_OBSERVER_FALLOFF": the view-dependent fall-off is applied.
+    ABTF_KEYWORD_OBSERVER_FALLOFF = 16,
+    // "ABTF_ADDITIONAL_LIGHTS": the scene has more than one light.
+    ABTF_KEYWORD_ADDITIONAL_LIGHTS = 32,
+    // "ABTF_LAYER_REMAP": the plan loads a subset; bind its remap table (`ABTF_REMAP` in abtf.hlsl).
+    ABTF_KEYWORD_LAYER_REMAP = 64,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AbtfKeyword AbtfKeyword;
+#else
+typedef uint32_t AbtfKeyword;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -215,6 +273,36 @@ typedef struct AbtfLookup {
     float weights[4];
 } AbtfLookup;
 
+// The Catmull-Rom taps (`abtf_lookup_wide`): up to 4 rows (θ nodes) × 4 columns (azimuths). The colour
+// is **not** a plain weighted sum; per RGB channel:
+// 1. each row r < rows: if bit r of `pole_row_mask` is set, the sample of `layers[r * 4]` (the pole
+//    layer); else if cols is 1, the sample of `layers[r * 4]`; else
+//    R_r = Σ_c col_weights[c] · sample(layers[r * 4 + c]), clamped to [min, max] of the samples of
+//    columns 1 and 2;
+// 2. if rows is 4: V = Σ_r row_weights[r] · R_r, clamped to [min, max] of R_1 and R_2; if rows is 1:
+//    V = R_0;
+// 3. the colour is scale · V.
+//
+// So it never leaves the range of the (up to) 2 × 2 bracketing samples. A row that repeats the row
+// before it (same layers: the clamped ends of θ) need not be sampled again. Unused entries are 0.
+typedef struct AbtfLookupWide {
+    // Rows used: 0 (light at or below the horizon), 1 (grazing past the last ring, or a file with only
+    // a θ = 0 ring) or 4 (rows 1 and 2 bracket θ).
+    uint32_t rows;
+    // Columns used: 0 (no rows), 1 (a file with one φ) or 4 (columns 1 and 2 bracket φ).
+    uint32_t cols;
+    // Bit r set: row r is the pole node (its layers are the pole layer; its value is that sample).
+    uint32_t pole_row_mask;
+    // Layer indices (into 0..layer_count), `layers[r * 4 + c]`.
+    uint32_t layers[16];
+    // Catmull-Rom weights of the rows; may be negative; sum to 1.
+    float row_weights[4];
+    // Catmull-Rom weights of the columns (the same for every ring row); may be negative; sum to 1.
+    float col_weights[4];
+    // Factor applied last: the grazing fade past the last ring (1 inside the rings, 0 with no rows).
+    float scale;
+} AbtfLookupWide;
+
 // `abtf_lookup` for a material split over several texture arrays (`abtf_array_split`): each tap as
 // (array, slice inside it) and weight. Unused slots are 0.
 typedef struct AbtfSplitLookup {
@@ -284,6 +372,57 @@ typedef struct AbtfUploadDesc {
 
 // The render-thread callback type of `CommandBuffer.IssuePluginEventAndData`.
 typedef void (*AbtfRenderEventFunc)(int event_id, void *data);
+
+// One light of a scene, or a family of positions it takes. Angles in degrees.
+typedef struct AbtfSceneLight {
+    // An `AbtfSceneLightKind` value (checked).
+    uint32_t kind;
+    // KEY, ORBIT: polar angle from the normal, [0, 90].
+    float theta_deg;
+    // KEY: azimuth, counter-clockwise from +u.
+    float phi_deg;
+    // KEY, ORBIT, WORLD: half-angle of the cone of positions around the direction, [0, 180].
+    float cone_deg;
+    // WORLD: the direction toward the light in world space (any non-zero length).
+    float direction[3];
+} AbtfSceneLight;
+
+// What a scene calls for (`abtf_plan`).
+typedef struct AbtfScene {
+    // `light_count` lights (the array is read during the call only).
+    const struct AbtfSceneLight *lights;
+    // Number of lights, ≥ 1.
+    uint32_t light_count;
+    // The interpolation the material will be drawn with (an `AbtfInterpolation` value).
+    uint32_t interpolation;
+    // 1 when the scene needs the material's φ dependence; 0 looks every light up at φ[0]
+    // (keyword ABTF_ISOTROPIC) and loads that azimuth only.
+    uint32_t anisotropy;
+    // 1 when views leave the normal and the observer fall-off is wanted.
+    uint32_t observer_falloff;
+    // How far the surfaces' orientations stray from the nominal frame, degrees, [0, 180]: widens
+    // every cone.
+    float normal_cone_deg;
+    // The nominal surface frame for WORLD lights: rows tangent (u), bitangent (v), normal, in world
+    // space (row-major 3 × 3). All zeros means the identity (world = tangent space).
+    float surface_frame[9];
+} AbtfScene;
+
+// What `abtf_plan` decided.
+typedef struct AbtfPlanInfo {
+    // Layers the plan loads (slices of the compacted array).
+    uint32_t layer_count;
+    // Layers of the whole material (entries of the remap table).
+    uint32_t material_layer_count;
+    // `AbtfKeyword` bits.
+    uint32_t keywords;
+    // 0.
+    uint32_t reserved;
+    // Decoded bytes the plan uploads (all mips).
+    uint64_t bytes;
+    // Decoded bytes of the whole material (all mips).
+    uint64_t full_bytes;
+} AbtfPlanInfo;
 
 #ifdef __cplusplus
 extern "C" {
@@ -396,6 +535,20 @@ AbtfStatus abtf_lookup(const struct AbtfMaterial *material,
                        const float *light_ts,
                        AbtfInterpolation mode,
                        struct AbtfLookup *out_lookup);
+
+// The Catmull-Rom taps (mode 2, ABTF_INTERPOLATION_CATMULL_ROM) for a tangent-space light direction
+// `light_ts` (3 floats, any non-zero finite length); see `AbtfLookupWide` for how to blend them. `mode`
+// must be ABTF_INTERPOLATION_CATMULL_ROM (the other modes' taps come from `abtf_lookup`). A light at
+// or below the horizon gives rows 0. A zero, NaN or infinite direction or another mode is
+// ABTF_STATUS_INVALID_ARGUMENT; on any failure `*out_lookup` is all zeros.
+//
+// # Safety
+// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
+// writable.
+AbtfStatus abtf_lookup_wide(const struct AbtfMaterial *material,
+                            const float *light_ts,
+                            AbtfInterpolation mode,
+                            struct AbtfLookupWide *out_lookup);
 
 // `abtf_lookup` for a material split at `max_layers_per_array` layers per texture array (as given to
 // `abtf_array_split`; 0 means one array): each tap comes back as (array, slice). Errors as for
@@ -542,6 +695,32 @@ AbtfRenderEventFunc abtf_get_render_event_func(void);
 // The event id to pass with the render-event function: the id Unity reserved for this plugin in
 // `UnityPluginLoad` (0 before it was loaded).
 int32_t abtf_render_event_id(void);
+
+// Plans a scene's load: which layers it can ever read — every layer the lookup can name, at any
+// weight, for any direction its lights take (a provable superset, native/src/plan.rs) — and the
+// shader keywords it needs.
+//
+// `*out_info` gets the counts, bytes and keyword bits (zeroed on failure). `layers` gets the loaded
+// layers, ascending (slice i of the compacted array holds layer `layers[i]`); `remap` gets, for every
+// layer of the material, its slice or −1. Either may be NULL with capacity 0 to ask the counts first;
+// a capacity below `out_info->layer_count` / `material_layer_count` is ABTF_STATUS_INVALID_ARGUMENT
+// (with `*out_info` still written). Read the subset with `abtf_read_layer` for each listed layer.
+//
+// # Safety
+// `material` is NULL or live; `scene` is NULL or readable (its `lights` as documented there); `layers`
+// / `remap` are NULL or point at `layers_capacity` / `remap_capacity` writable entries; `out_info` is
+// NULL or writable.
+AbtfStatus abtf_plan(const struct AbtfMaterial *material,
+                     const struct AbtfScene *scene,
+                     uint32_t *layers,
+                     uint32_t layers_capacity,
+                     int32_t *remap,
+                     uint32_t remap_capacity,
+                     struct AbtfPlanInfo *out_info);
+
+// The shader keyword of one `AbtfKeyword` bit ("ABTF_CATMULL_ROM", ...) as a static NUL-terminated
+// string, or NULL when `keyword` is not exactly one known bit. Do not free it.
+const char *abtf_keyword_name(uint32_t keyword);
 
 #ifdef __cplusplus
 }  // extern "C"

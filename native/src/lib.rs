@@ -19,8 +19,10 @@ pub mod limits;
 pub mod lookup;
 pub mod material;
 pub mod metadata;
+pub mod plan;
 pub mod reader;
 pub mod sampler;
+pub mod subset;
 pub mod texel;
 pub mod unity;
 #[cfg(feature = "vulkan")]
@@ -32,9 +34,13 @@ pub use grid::AngleGrid;
 pub use image::LinearImage;
 pub use layout::Compression;
 pub use limits::Limits;
+pub use lookup::{AnyTaps, WideTaps};
 pub use lookup::{Interpolation, Taps};
 pub use material::Material;
 pub use metadata::{Metadata, ObserverFalloff};
 pub use reader::MaterialFile;
 pub use texel::TexelFormat;
 pub use writer::{write_material, WriteOptions, Writer};
+// Scene-driven loading (issue 6).
+pub use plan::{Keywords, LayerPlan, Scene, SceneLight};
+pub use subset::{CompactLayers, LayerSubset};

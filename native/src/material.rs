@@ -2,10 +2,11 @@
 //! `evaluate` — the value a shader must produce for (u, v), a light and a view.
 
 use crate::error::{Error, Result};
-use crate::lookup::{normalize, Interpolation, Taps};
+use crate::lookup::{normalize, AnyTaps, Interpolation, Taps};
 use crate::metadata::ObserverFalloff;
 use crate::reader::MaterialFile;
 use crate::sampler::LayerView;
+use crate::subset::{CompactLayers, LayerSubset};
 use std::collections::HashMap;
 use std::ops::Deref;
 use std::path::Path;
@@ -95,26 +96,77 @@ impl Material {
             )));
         }
         falloff.validate()?;
+        normalize(view, "view")?;
+        let taps = self.grid().lookup_any(light, mode)?;
+        self.shade(u, v, &taps, view, falloff, |layer| self.cached_layer(layer))
+    }
+
+    /// The evaluation shared by the full material and a [`LayerSubset`] of it: `texels(i)` gives the
+    /// decoded mip 0 of the tap index `i` (an original layer, or a compacted slice). The same
+    /// arithmetic in the same order on the same bytes, so both give bit-identical results.
+    pub(crate) fn shade(
+        &self,
+        u: f32,
+        v: f32,
+        taps: &AnyTaps,
+        view: [f32; 3],
+        falloff: &ObserverFalloff,
+        texels: impl Fn(u32) -> Result<Arc<[u8]>>,
+    ) -> Result<[f32; 3]> {
+        if !(u.is_finite() && v.is_finite()) {
+            return Err(Error::invalid(format!(
+                "texture coordinates ({u}, {v}) must be finite"
+            )));
+        }
+        falloff.validate()?;
         let view = normalize(view, "view")?;
-        let taps = self.lookup(light, mode)?;
         let f = falloff.factor(view[2]);
+        let sample = |i: u32| -> Result<[f32; 3]> {
+            let t = texels(i)?;
+            let s = LayerView {
+                texels: &t,
+                format: self.texel_format(),
+                width: self.width(),
+                height: self.height(),
+            }
+            .sample(u, v);
+            Ok([s[0], s[1], s[2]])
+        };
         let mut rgb = [0.0f64; 3];
         if f > 0.0 {
-            for (layer, w) in taps.iter() {
-                let texels = self.cached_layer(layer)?;
-                let t = LayerView {
-                    texels: &texels,
-                    format: self.texel_format(),
-                    width: self.width(),
-                    height: self.height(),
+            match taps {
+                AnyTaps::Four(taps) => {
+                    for (layer, w) in taps.iter() {
+                        // A zero weight adds exactly +0 for finite texels: skipping it changes no bit
+                        // and reads no layer the weights do not call for.
+                        if w == 0.0 {
+                            continue;
+                        }
+                        let t = sample(layer)?;
+                        for c in 0..3 {
+                            rgb[c] += w as f64 * t[c] as f64;
+                        }
+                    }
                 }
-                .sample(u, v);
-                for c in 0..3 {
-                    rgb[c] += w as f64 * t[c] as f64;
-                }
+                AnyTaps::Wide(w) => rgb = w.combine(sample)?,
             }
         }
         Ok(rgb.map(|c| (c * f) as f32))
+    }
+
+    /// Decodes mip 0 of the subset's layers into a compacted stack (slice i = `subset.layers()[i]`)
+    /// that evaluates exactly like the whole material for every light whose taps it holds.
+    pub fn load_subset(self: &Arc<Self>, subset: &LayerSubset) -> Result<CompactLayers> {
+        subset.check_for(self.layer_count())?;
+        let mut texels = Vec::with_capacity(subset.len());
+        for &layer in subset.layers() {
+            texels.push(Arc::<[u8]>::from(self.read_layer_vec(layer, 0)?));
+        }
+        Ok(CompactLayers {
+            material: self.clone(),
+            subset: subset.clone(),
+            texels,
+        })
     }
 
     /// Mip 0 of `layer`, decoded, from the cache or the file.

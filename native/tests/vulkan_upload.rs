@@ -375,3 +375,74 @@ fn targets_that_do_not_fit_the_material_are_refused() {
     drop(gpu);
     assert_clean(&log);
 }
+
+#[test]
+fn a_scene_subset_uploads_only_its_layers_compacted_in_remap_order() {
+    use abtf::{Interpolation, LayerPlan, Scene, SceneLight};
+    let dir = tempfile::tempdir().unwrap();
+    // Split at 4 layers per array too, so the compacted slices cross arrays.
+    let (gpu, log) = validated(StandaloneOptions {
+        max_array_layers: Some(4),
+        ..StandaloneOptions::default()
+    });
+    let m = write(
+        dir.path(),
+        "subset.abtf",
+        (12, 8),
+        (6, 8),
+        TexelFormat::Rgba16Float,
+        true,
+        Compression::Zstd,
+    );
+    let scene = Scene {
+        lights: vec![SceneLight::Key {
+            theta_deg: 40.0,
+            phi_deg: 100.0,
+            cone_deg: 4.0,
+        }],
+        interpolation: Interpolation::CatmullRom,
+        ..Scene::default()
+    };
+    let plan = LayerPlan::for_material(&m, &scene).unwrap();
+    let subset = &plan.subset;
+    assert!(
+        subset.len() > 4 && subset.len() < m.layer_count() as usize / 2,
+        "{subset:?}"
+    );
+    let desc = TargetDesc::for_subset(&m, &gpu, subset.len() as u32, 0).unwrap();
+    assert_eq!(desc.split.layer_count, subset.len() as u32);
+    let targets = TargetArrays::create(&gpu, desc).unwrap();
+    let up = Upload::standalone_subset(
+        m.clone(),
+        targets.clone(),
+        subset,
+        &UploadOptions::default(),
+    )
+    .unwrap();
+    let p = up.wait();
+    assert_eq!(p.phase, UploadPhase::Done, "{p:?}");
+    let per_layer: u64 = (0..m.mip_count())
+        .map(|mip| m.entry(0, mip).unwrap().decoded_len)
+        .sum();
+    assert_eq!(p.total_bytes, subset.len() as u64 * per_layer);
+    assert_eq!(p.total_bytes, plan.bytes);
+    drop(up);
+    let got = readback::read_targets(&targets, 8).unwrap();
+    for (slice, &layer) in subset.layers().iter().enumerate() {
+        assert_eq!(subset.remap()[layer as usize], slice as i32);
+        for mip in 0..m.mip_count() {
+            let want = m.read_layer_vec(layer, mip).unwrap();
+            let i = slice * m.mip_count() as usize + mip as usize;
+            assert!(got[i] == want, "slice {slice} (layer {layer}) mip {mip}");
+        }
+    }
+    // Arrays shaped for the whole file do not take a subset.
+    let full = TargetArrays::create(&gpu, TargetDesc::for_material(&m, &gpu, 0).unwrap()).unwrap();
+    let e =
+        Upload::standalone_subset(m.clone(), full, subset, &UploadOptions::default()).unwrap_err();
+    assert_eq!(e.kind, GpuErrorKind::InvalidArgument);
+    assert!(e.message.contains("split covers"), "{}", e.message);
+    drop(targets);
+    drop(gpu);
+    assert_clean(&log);
+}

@@ -60,12 +60,23 @@ fn align(x: u64) -> u64 {
     x.div_ceil(REGION_ALIGN) * REGION_ALIGN
 }
 
-/// Every piece of `file`, layer by layer, mips in order.
-pub(crate) fn pieces(file: &MaterialFile, split: &ArraySplit) -> GpuResult<Vec<Piece>> {
+/// The pieces of `layers` of `file` (every layer, or a scene's subset): layer `layers[i]` goes to position i of the
+/// split (array i / per, slice i % per), mips in order.
+pub(crate) fn pieces_of(
+    file: &MaterialFile,
+    layers: &[u32],
+    split: &ArraySplit,
+) -> GpuResult<Vec<Piece>> {
     let bpt = file.texel_format().bytes_per_texel() as u64;
-    let mut out = Vec::with_capacity((file.layer_count() * file.mip_count()) as usize);
-    for layer in 0..file.layer_count() {
-        let (array, slice) = split.locate(layer)?;
+    let mut out = Vec::with_capacity(layers.len() * file.mip_count() as usize);
+    for (position, &layer) in layers.iter().enumerate() {
+        if layer >= file.layer_count() {
+            return Err(GpuError::invalid(format!(
+                "layer {layer} is out of range: the file has {} layers",
+                file.layer_count()
+            )));
+        }
+        let (array, slice) = split.locate(position as u32)?;
         for mip in 0..file.mip_count() {
             let (width, height) = mip_size(file.width(), file.height(), mip);
             out.push(Piece {

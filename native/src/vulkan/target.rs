@@ -46,6 +46,23 @@ impl TargetDesc {
     }
 }
 
+impl TargetDesc {
+    /// The arrays for `layers` layers of `file` (a scene's subset, [`crate::LayerSubset::len`]), as
+    /// [`TargetDesc::for_material`] otherwise.
+    pub fn for_subset(
+        file: &MaterialFile,
+        gpu: &Gpu,
+        layers: u32,
+        max_layers_per_array: u32,
+    ) -> GpuResult<Self> {
+        let full = TargetDesc::for_material(file, gpu, max_layers_per_array)?;
+        Ok(TargetDesc {
+            split: ArraySplit::new(layers, full.split.layers_per_array)?,
+            ..full
+        })
+    }
+}
+
 /// 2D array images created on a [`Gpu`] and destroyed on drop (after any upload into them: an upload
 /// holds an `Arc<TargetArrays>`). After a completed upload every image is in
 /// `SHADER_READ_ONLY_OPTIMAL`.

@@ -12,7 +12,7 @@
 
 use super::device::Gpu;
 use super::error::{GpuError, GpuErrorKind, GpuResult};
-use super::plan::{pieces, plan, slot_bytes, Chunk, Plan};
+use super::plan::{pieces_of, plan, slot_bytes, Chunk, Plan};
 use super::ring::Ring;
 use super::target::TargetArrays;
 use crate::material::Material;
@@ -683,8 +683,45 @@ impl Upload {
         targets: Arc<TargetArrays>,
         opts: &UploadOptions,
     ) -> GpuResult<Upload> {
+        let all: Vec<u32> = (0..material.layer_count()).collect();
+        Upload::standalone_layers(material, targets, &all, opts)
+    }
+
+    /// [`Upload::standalone`] for a scene's subset ([`crate::plan::LayerPlan`]): only
+    /// `subset.layers()` are decoded and copied, slice i of the arrays (in split order) holding layer
+    /// `subset.layers()[i]`; the shader reads through `subset.remap()`. The targets must be shaped for
+    /// the subset ([`TargetDesc::for_subset`](super::TargetDesc::for_subset)).
+    pub fn standalone_subset(
+        material: Arc<Material>,
+        targets: Arc<TargetArrays>,
+        subset: &crate::subset::LayerSubset,
+        opts: &UploadOptions,
+    ) -> GpuResult<Upload> {
+        if subset.layer_count() != material.layer_count() {
+            return Err(GpuError::invalid(format!(
+                "the subset is of a material with {} layers; this one has {}",
+                subset.layer_count(),
+                material.layer_count()
+            )));
+        }
+        Upload::standalone_layers(material, targets, subset.layers(), opts)
+    }
+
+    fn standalone_layers(
+        material: Arc<Material>,
+        targets: Arc<TargetArrays>,
+        layers: &[u32],
+        opts: &UploadOptions,
+    ) -> GpuResult<Upload> {
         let d = *targets.desc();
-        check_shape(&material, d.width, d.height, d.mip_count, &d.split)?;
+        check_shape_layers(
+            &material,
+            d.width,
+            d.height,
+            d.mip_count,
+            &d.split,
+            layers.len() as u32,
+        )?;
         if !super::format::accepts(d.format, material.texel_format()) {
             return Err(GpuError::invalid(format!(
                 "the arrays are {:?}; the file's texels are {:?}",
@@ -693,7 +730,7 @@ impl Upload {
             )));
         }
         let gpu = targets.gpu().clone();
-        let shared = Arc::new(Shared::new(&gpu, material, &d.split, opts, false)?);
+        let shared = Arc::new(Shared::new(&gpu, material, layers, &d.split, opts, false)?);
         let sub = Submitter::create(&gpu, targets, shared.ring.slots as usize)?;
         let mut up = Upload {
             shared: shared.clone(),
@@ -742,7 +779,8 @@ impl Upload {
         split: ArraySplit,
         opts: &UploadOptions,
     ) -> GpuResult<Upload> {
-        let shared = Arc::new(Shared::new(gpu, material, &split, opts, true)?);
+        let all: Vec<u32> = (0..material.layer_count()).collect();
+        let shared = Arc::new(Shared::new(gpu, material, &all, &split, opts, true)?);
         let mut up = Upload {
             shared,
             workers: Vec::new(),
@@ -947,13 +985,15 @@ fn thread_error(who: &str, e: std::io::Error) -> GpuError {
     )
 }
 
-/// The arrays must have the file's extent and mips, and room for its layers.
-pub(crate) fn check_shape(
+/// The arrays must have the file's extent and mips, and room for the `layers` layers uploaded (all of
+/// the file's, or a scene's subset).
+pub(crate) fn check_shape_layers(
     material: &Material,
     width: u32,
     height: u32,
     mips: u32,
     split: &ArraySplit,
+    layers: u32,
 ) -> GpuResult<()> {
     if (width, height) != (material.width(), material.height()) {
         return Err(GpuError::invalid(format!(
@@ -968,11 +1008,10 @@ pub(crate) fn check_shape(
             material.mip_count()
         )));
     }
-    if split.layer_count != material.layer_count() {
+    if split.layer_count != layers {
         return Err(GpuError::invalid(format!(
-            "the split covers {} layers; the file has {}",
+            "the split covers {} layers; the upload has {layers}",
             split.layer_count,
-            material.layer_count()
         )));
     }
     Ok(())
@@ -982,6 +1021,7 @@ impl Shared {
     fn new(
         gpu: &Arc<Gpu>,
         material: Arc<Material>,
+        layers: &[u32],
         split: &ArraySplit,
         opts: &UploadOptions,
         external: bool,
@@ -996,7 +1036,7 @@ impl Shared {
         } else {
             opts.slots
         };
-        let ps = pieces(&material, split)?;
+        let ps = pieces_of(&material, layers, split)?;
         let slot_bytes = slot_bytes(&ps, cap, slots)?;
         let plan = plan(ps, slot_bytes)?;
         let ring = Ring::create(gpu, slot_bytes, slots)?;

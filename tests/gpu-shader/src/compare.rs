@@ -3,7 +3,7 @@
 use crate::cases::{self, Case, Rng};
 use crate::context::Gpu;
 use crate::materials::{self, Spec};
-use crate::pipeline::{GpuMaterial, GpuResult, Item, LookupPipeline};
+use crate::pipeline::{GpuMaterial, GpuResult, Item, LookupPipeline, WideResult};
 use crate::reference::{nearest_tie_distance, CpuMaterial};
 use crate::Result;
 use abtf::ffi::{AbtfLookup, AbtfStatus};
@@ -240,5 +240,183 @@ pub fn run_material(
         run.items += items.len();
         run.per_mode.push((mode_name, stats));
     }
+    Ok(run)
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Catmull-Rom (mode 2): lookup16_cs.hlsl against abtf_lookup_wide / abtf_evaluate_with_falloff.
+
+/// The wide taps as layer → effective weight (row × column × scale; a pole row once), zero weights
+/// dropped: continuous in the direction even where the segment changes, so f32 and f64 compare.
+fn wide_map(
+    rows: u32,
+    cols: u32,
+    pole: u32,
+    layers: &[u32; 16],
+    rw: &[f32; 4],
+    cw: &[f32; 4],
+    scale: f32,
+) -> BTreeMap<u32, f32> {
+    let mut m = BTreeMap::new();
+    for r in 0..rows.min(4) as usize {
+        let ncols = if pole & (1 << r) != 0 {
+            1
+        } else {
+            cols.min(4) as usize
+        };
+        for c in 0..ncols {
+            let w = rw[r] * if ncols == 1 { 1.0 } else { cw[c] } * scale;
+            if w != 0.0 {
+                *m.entry(layers[r * 4 + c]).or_insert(0.0) += w;
+            }
+        }
+    }
+    m.retain(|_, w| *w != 0.0);
+    m
+}
+
+fn map_error(a: &BTreeMap<u32, f32>, b: &BTreeMap<u32, f32>) -> f32 {
+    a.keys()
+        .chain(b.keys())
+        .map(|k| (a.get(k).unwrap_or(&0.0) - b.get(k).unwrap_or(&0.0)).abs())
+        .fold(0.0, f32::max)
+}
+
+fn check_wide(
+    cpu: &CpuMaterial,
+    rgb_tol: f32,
+    item: &Item,
+    gpu: &WideResult,
+    denormal: bool,
+    stats: &mut Stats,
+) -> std::result::Result<(), String> {
+    let light = [item.light[0], item.light[1], item.light[2]];
+    let view = [item.view[0], item.view[1], item.view[2]];
+    let uv = [item.uv_falloff[0], item.uv_falloff[1]];
+    let falloff = [item.uv_falloff[2], item.uv_falloff[3]];
+    let (lst, taps) = cpu.lookup_wide(light);
+    let (est, rgb) = cpu.evaluate(uv, light, view, 2, falloff);
+    let g_rgb = &gpu.rgb_scale[..3];
+    let mut outputs = gpu
+        .row_weights
+        .iter()
+        .chain(&gpu.col_weights)
+        .chain(&gpu.rgb_scale);
+    if let Some(bad) = outputs.find(|x| !x.is_finite()) {
+        return Err(format!("non-finite GPU output {bad}"));
+    }
+    let [rows, cols, pole, agreed] = gpu.head;
+    if !(rows == 0 || rows == 1 || rows == 4) || cols > 4 {
+        return Err(format!("GPU rows {rows} cols {cols}"));
+    }
+    if agreed != 1 {
+        return Err(
+            "AbtfEvaluate16 differs from AbtfLookup16 + AbtfSampleTaps16 × fall-off".into(),
+        );
+    }
+    if g_rgb.iter().any(|&c| c < 0.0) {
+        return Err(format!(
+            "negative GPU RGB {g_rgb:?}: the clamps must prevent it"
+        ));
+    }
+    if denormal && rows == 0 && taps.rows > 0 {
+        if g_rgb.iter().any(|&c| c != 0.0) {
+            return Err("a flushed denormal light gave RGB".into());
+        }
+        stats.flushed_denormals += 1;
+        return Ok(());
+    }
+    if lst != AbtfStatus::Ok && rows != 0 {
+        return Err(format!("the CPU says {lst:?} but the GPU gave {rows} rows"));
+    }
+    if est != AbtfStatus::Ok {
+        if g_rgb.iter().any(|&c| c != 0.0) {
+            return Err(format!(
+                "the CPU says {est:?} but the GPU gave RGB {g_rgb:?}"
+            ));
+        }
+        stats.compared += 1;
+        return Ok(());
+    }
+    let a = wide_map(
+        taps.rows,
+        taps.cols,
+        taps.pole_row_mask,
+        &taps.layers,
+        &taps.row_weights,
+        &taps.col_weights,
+        taps.scale,
+    );
+    let b = wide_map(
+        rows,
+        cols,
+        pole,
+        &gpu.layers,
+        &gpu.row_weights,
+        &gpu.col_weights,
+        gpu.rgb_scale[3],
+    );
+    let we = map_error(&a, &b);
+    let re = max_abs(&rgb, g_rgb);
+    stats.compared += 1;
+    stats.max_weight_err = stats.max_weight_err.max(we);
+    stats.max_rgb_err = stats.max_rgb_err.max(re);
+    if we > WEIGHT_TOLERANCE || re > rgb_tol {
+        return Err(format!(
+            "weights off by {we:e}, RGB by {re:e}; CPU {taps:?} RGB {rgb:?}; GPU {gpu:?}"
+        ));
+    }
+    Ok(())
+}
+
+/// [`run_material`] for Catmull-Rom with a pipeline of lookup16_cs.hlsl.
+pub fn run_material_wide(
+    gpu: &Gpu,
+    pipeline: &LookupPipeline<'_>,
+    spec: &Spec,
+    dir: &Path,
+    random: usize,
+    rgb_tol: f32,
+) -> Result<MaterialRun> {
+    let path = materials::write(spec, dir)?;
+    let file = MaterialFile::open(&path).map_err(|e| e.to_string())?;
+    let cpu = CpuMaterial::open(&path)?;
+    let gpu_material = GpuMaterial::upload(gpu, &file)?;
+    let mut rng = Rng::new(seed_of(spec.name) ^ 0xC0B1C);
+    let mut lights: Vec<Case> = cases::hard_cases(file.grid());
+    let denormal_range = lights.len()..lights.len() + cases::denormal_cases().len();
+    lights.extend(cases::denormal_cases());
+    for i in 0..random {
+        lights.push(Case {
+            what: format!("random #{i}"),
+            light: rng.direction(0.9),
+        });
+    }
+    let mut items = cases::items(&lights, 2, &mut rng);
+    items.extend(cases::view_cases(2));
+    let (results, _) = pipeline.run_wide(&gpu_material, &items, 0.0)?;
+    let mut run = MaterialRun {
+        per_mode: Vec::new(),
+        failures: Vec::new(),
+        items: items.len(),
+    };
+    let mut stats = Stats::default();
+    for (i, (item, r)) in items.iter().zip(&results).enumerate() {
+        if let Err(e) = check_wide(
+            &cpu,
+            rgb_tol,
+            item,
+            r,
+            denormal_range.contains(&i),
+            &mut stats,
+        ) {
+            let what = lights.get(i).map_or("view case", |c| c.what.as_str());
+            run.failures.push(format!(
+                "{} catmull-rom [{what}] light {:?} view {:?} uv/falloff {:?}: {e}",
+                spec.name, item.light, item.view, item.uv_falloff
+            ));
+        }
+    }
+    run.per_mode.push(("catmull-rom", stats));
     Ok(run)
 }

@@ -62,7 +62,22 @@ fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
     unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
 }
 
+/// One Catmull-Rom answer: `WideResult` in lookup16_cs.hlsl (128 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WideResult {
+    /// rows, cols, pole-row mask, 1 when `AbtfEvaluate16` agreed bit for bit with the pieces.
+    pub head: [u32; 4],
+    /// `layers[row * 4 + col]`.
+    pub layers: [u32; 16],
+    pub row_weights: [f32; 4],
+    pub col_weights: [f32; 4],
+    /// Evaluated RGB, then the scale.
+    pub rgb_scale: [f32; 4],
+}
+
 const _: () = {
+    assert!(std::mem::size_of::<WideResult>() == 128);
     assert!(std::mem::size_of::<Item>() == 64);
     assert!(std::mem::size_of::<GpuResult>() == 80);
     assert!(std::mem::size_of::<Params>() == 48);
@@ -74,6 +89,8 @@ pub struct GpuMaterial<'g> {
     pub sampler: LayerSampler<'g>,
     theta: HostBuffer<'g>,
     phi: HostBuffer<'g>,
+    /// The remap table (binding 11): the identity for a whole material.
+    remap: HostBuffer<'g>,
     pub grid: AbtfGrid,
     pub split_grid: AbtfGrid,
 }
@@ -82,8 +99,25 @@ impl<'g> GpuMaterial<'g> {
     /// Uploads `file`; the split views use ⌈layers / 4⌉ layers per array, so all four arrays are used
     /// whenever there are at least four layers.
     pub fn upload(gpu: &'g Gpu, file: &MaterialFile) -> Result<Self> {
+        let all = abtf::LayerSubset::all(file.layer_count()).map_err(|e| e.to_string())?;
+        GpuMaterial::upload_subset(gpu, file, &all)
+    }
+
+    /// Uploads only `subset`'s layers, compacted, with its remap table at binding 11 (for shaders
+    /// compiled with `ABTF_LAYER_REMAP`).
+    pub fn upload_subset(
+        gpu: &'g Gpu,
+        file: &MaterialFile,
+        subset: &abtf::LayerSubset,
+    ) -> Result<Self> {
         let g = file.grid();
-        let per = file.layer_count().div_ceil(4).max(1);
+        let n = subset.len() as u32;
+        let per = n.div_ceil(4).max(1);
+        let remap: Vec<u8> = subset
+            .remap()
+            .iter()
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
         let floats = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let grid = AbtfGrid {
@@ -93,7 +127,8 @@ impl<'g> GpuMaterial<'g> {
             layers_per_array: file.layer_count(),
         };
         Ok(GpuMaterial {
-            image: LayerImage::upload(gpu, file, per)?,
+            image: LayerImage::upload_layers(gpu, file, subset.layers(), per)?,
+            remap: HostBuffer::with_bytes(gpu, &remap, usage)?,
             sampler: LayerSampler::new(gpu)?,
             theta: HostBuffer::with_bytes(gpu, &floats(g.theta_deg()), usage)?,
             phi: HostBuffer::with_bytes(gpu, &floats(g.phi_deg()), usage)?,
@@ -118,8 +153,8 @@ pub struct LookupPipeline<'g> {
     timestamps: vk::QueryPool,
 }
 
-/// (binding, type) of lookup_cs.hlsl, in binding order.
-const BINDINGS: [(u32, vk::DescriptorType); 11] = [
+/// (binding, type) of lookup_cs.hlsl and lookup16_cs.hlsl, in binding order (11: the remap table).
+const BINDINGS: [(u32, vk::DescriptorType); 12] = [
     (0, vk::DescriptorType::UNIFORM_BUFFER),
     (1, vk::DescriptorType::STORAGE_BUFFER),
     (2, vk::DescriptorType::STORAGE_BUFFER),
@@ -131,6 +166,7 @@ const BINDINGS: [(u32, vk::DescriptorType); 11] = [
     (8, vk::DescriptorType::SAMPLED_IMAGE),
     (9, vk::DescriptorType::SAMPLED_IMAGE),
     (10, vk::DescriptorType::SAMPLED_IMAGE),
+    (11, vk::DescriptorType::STORAGE_BUFFER),
 ];
 
 /// Threads per workgroup (numthreads in lookup_cs.hlsl).
@@ -195,7 +231,7 @@ impl<'g> LookupPipeline<'g> {
                 },
                 vk::DescriptorPoolSize {
                     ty: vk::DescriptorType::STORAGE_BUFFER,
-                    descriptor_count: 4,
+                    descriptor_count: 5,
                 },
                 vk::DescriptorPoolSize {
                     ty: vk::DescriptorType::SAMPLED_IMAGE,
@@ -241,6 +277,61 @@ impl<'g> LookupPipeline<'g> {
         items: &[Item],
         lod: f32,
     ) -> Result<(Vec<GpuResult>, Duration)> {
+        let (raw, t) = self.dispatch(material, items, lod, 80)?;
+        let results = raw
+            .chunks_exact(80)
+            .map(|c| {
+                let word = |i: usize| {
+                    u32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
+                };
+                let f = |i: usize| f32::from_bits(word(i));
+                GpuResult {
+                    layer: [word(0), word(1), word(2), word(3)],
+                    weight: [f(4), f(5), f(6), f(7)],
+                    rgb: [f(8), f(9), f(10), f(11)],
+                    rgb_split: [f(12), f(13), f(14), f(15)],
+                    count: [word(16), word(17), word(18), word(19)],
+                }
+            })
+            .collect();
+        Ok((results, t))
+    }
+
+    /// [`LookupPipeline::run`] for a pipeline of lookup16_cs.hlsl: one [`WideResult`] per item.
+    pub fn run_wide(
+        &self,
+        material: &GpuMaterial<'_>,
+        items: &[Item],
+        lod: f32,
+    ) -> Result<(Vec<WideResult>, Duration)> {
+        let (raw, t) = self.dispatch(material, items, lod, 128)?;
+        let results = raw
+            .chunks_exact(128)
+            .map(|c| {
+                let word = |i: usize| {
+                    u32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
+                };
+                let f = |i: usize| f32::from_bits(word(i));
+                WideResult {
+                    head: [word(0), word(1), word(2), word(3)],
+                    layers: std::array::from_fn(|k| word(4 + k)),
+                    row_weights: [f(20), f(21), f(22), f(23)],
+                    col_weights: [f(24), f(25), f(26), f(27)],
+                    rgb_scale: [f(28), f(29), f(30), f(31)],
+                }
+            })
+            .collect();
+        Ok((results, t))
+    }
+
+    /// One dispatch; returns `result_bytes` per item and the GPU time.
+    fn dispatch(
+        &self,
+        material: &GpuMaterial<'_>,
+        items: &[Item],
+        lod: f32,
+        result_bytes: usize,
+    ) -> Result<(Vec<u8>, Duration)> {
         let gpu = self.gpu;
         let d = &gpu.device;
         let params = Params {
@@ -257,7 +348,7 @@ impl<'g> LookupPipeline<'g> {
         )?;
         let input =
             HostBuffer::with_bytes(gpu, bytes_of(items), vk::BufferUsageFlags::STORAGE_BUFFER)?;
-        let out_len = std::mem::size_of_val(items).max(1) / 64 * 80;
+        let out_len = (items.len() * result_bytes).max(result_bytes);
         let output = HostBuffer::new(gpu, out_len as u64, vk::BufferUsageFlags::STORAGE_BUFFER)?;
 
         let buffer = |b: &HostBuffer<'_>| vk::DescriptorBufferInfo {
@@ -272,6 +363,7 @@ impl<'g> LookupPipeline<'g> {
             buffer(&input),
             buffer(&output),
         ];
+        let remap = [buffer(&material.remap)];
         let image = |v: vk::ImageView| vk::DescriptorImageInfo {
             sampler: vk::Sampler::null(),
             image_view: v,
@@ -297,6 +389,7 @@ impl<'g> LookupPipeline<'g> {
                 .dst_binding(binding)
                 .descriptor_type(ty);
             writes.push(match ty {
+                vk::DescriptorType::STORAGE_BUFFER if binding == 11 => w.buffer_info(&remap),
                 vk::DescriptorType::UNIFORM_BUFFER | vk::DescriptorType::STORAGE_BUFFER => {
                     w.buffer_info(std::slice::from_ref(&buffers[i]))
                 }
@@ -366,24 +459,10 @@ impl<'g> LookupPipeline<'g> {
         let ns = ticks[1].saturating_sub(ticks[0]) as f64
             * gpu.properties.limits.timestamp_period as f64;
 
-        let raw = output.read(items.len() * 80);
-        let results = raw
-            .chunks_exact(80)
-            .map(|c| {
-                let word = |i: usize| {
-                    u32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
-                };
-                let f = |i: usize| f32::from_bits(word(i));
-                GpuResult {
-                    layer: [word(0), word(1), word(2), word(3)],
-                    weight: [f(4), f(5), f(6), f(7)],
-                    rgb: [f(8), f(9), f(10), f(11)],
-                    rgb_split: [f(12), f(13), f(14), f(15)],
-                    count: [word(16), word(17), word(18), word(19)],
-                }
-            })
-            .collect();
-        Ok((results, Duration::from_nanos(ns as u64)))
+        Ok((
+            output.read(items.len() * result_bytes),
+            Duration::from_nanos(ns as u64),
+        ))
     }
 }
 

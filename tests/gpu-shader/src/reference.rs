@@ -3,8 +3,8 @@
 
 use crate::Result;
 use abtf::ffi::{
-    abtf_close, abtf_evaluate_with_falloff, abtf_lookup, abtf_open, AbtfFalloff, AbtfLookup,
-    AbtfMaterial, AbtfStatus,
+    abtf_close, abtf_evaluate_with_falloff, abtf_lookup, abtf_lookup_wide, abtf_open, AbtfFalloff,
+    AbtfLookup, AbtfLookupWide, AbtfMaterial, AbtfStatus,
 };
 use abtf::lookup::direction_angles;
 use abtf::AngleGrid;
@@ -33,6 +33,14 @@ impl CpuMaterial {
         let mut out = AbtfLookup::default();
         // SAFETY: a live material, 3 readable floats, a writable out struct.
         let st = unsafe { abtf_lookup(self.ptr, light.as_ptr(), mode, &mut out) };
+        (st, out)
+    }
+
+    /// `abtf_lookup_wide` (mode 2): the status and the (zeroed on failure) taps.
+    pub fn lookup_wide(&self, light: [f32; 3]) -> (AbtfStatus, AbtfLookupWide) {
+        let mut out = AbtfLookupWide::default();
+        // SAFETY: a live material, 3 readable floats, a writable out struct.
+        let st = unsafe { abtf_lookup_wide(self.ptr, light.as_ptr(), 2, &mut out) };
         (st, out)
     }
 

@@ -118,8 +118,19 @@ pub struct LayerImage<'g> {
 impl<'g> LayerImage<'g> {
     /// Uploads every layer of `file` (read with `MaterialFile::read_layer`) through a staging buffer.
     pub fn upload(gpu: &'g Gpu, file: &MaterialFile, layers_per_array: u32) -> Result<Self> {
+        let all: Vec<u32> = (0..file.layer_count()).collect();
+        LayerImage::upload_layers(gpu, file, &all, layers_per_array)
+    }
+
+    /// Uploads `layers` of `file` compacted: slice i holds layer `layers[i]` (a scene's subset).
+    pub fn upload_layers(
+        gpu: &'g Gpu,
+        file: &MaterialFile,
+        layers: &[u32],
+        layers_per_array: u32,
+    ) -> Result<Self> {
         let d = &gpu.device;
-        let (w, h, n) = (file.width(), file.height(), file.layer_count());
+        let (w, h, n) = (file.width(), file.height(), layers.len() as u32);
         let format = vk_format(file.texel_format());
         // SAFETY: a query on a live physical device.
         let fp = unsafe {
@@ -184,10 +195,10 @@ impl<'g> LayerImage<'g> {
             vk::BufferUsageFlags::TRANSFER_SRC,
         )?;
         let mut texels = vec![0u8; layer_len];
-        for layer in 0..n {
+        for (slice, &layer) in layers.iter().enumerate() {
             file.read_layer(layer, 0, &mut texels)
                 .map_err(|e| format!("reading layer {layer}: {e}"))?;
-            staging.write(layer as usize * layer_len, &texels);
+            staging.write(slice * layer_len, &texels);
         }
         let range = vk::ImageSubresourceRange {
             aspect_mask: vk::ImageAspectFlags::COLOR,
