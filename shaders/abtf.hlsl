@@ -35,6 +35,9 @@
 #if !defined(ABTF_THETA) || !defined(ABTF_PHI)
 #error "abtf.hlsl: define ABTF_THETA(i) and ABTF_PHI(i) (angle lists, degrees) before including it"
 #endif
+#if defined(ABTF_LAYER_REMAP) && !defined(ABTF_REMAP)
+#error "abtf.hlsl: with ABTF_LAYER_REMAP, define ABTF_REMAP(i) (the remap table: int slice or -1)"
+#endif
 
 // Interpolation modes; the values match the C ABI's AbtfInterpolation (native/include/abtf.h).
 #define ABTF_MODE_NEAREST 0

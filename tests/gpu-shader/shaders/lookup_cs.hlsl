@@ -6,6 +6,11 @@
 
 [[vk::binding(1, 0)]] StructuredBuffer<float> ThetaDeg;
 [[vk::binding(2, 0)]] StructuredBuffer<float> PhiDeg;
+#if defined(ABTF_LAYER_REMAP)
+// -D ABTF_LAYER_REMAP: the layers are a compacted subset; binding 11 holds the remap table.
+[[vk::binding(11, 0)]] StructuredBuffer<int> Remap;
+#define ABTF_REMAP(i) Remap[(i)]
+#endif
 
 #define ABTF_THETA(i) ThetaDeg[(i)]
 #define ABTF_PHI(i) PhiDeg[(i)]

@@ -76,12 +76,12 @@ fn the_catmull_rom_shader_matches_the_cpu_reference_on_lavapipe() {
 #[test]
 fn a_remapped_subset_on_the_gpu_shades_bit_for_bit_like_the_whole_array_in_every_mode() {
     let gpu = gpu();
-    let dir = tempfile::tempdir().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
     let spec = materials::specs()
         .into_iter()
         .find(|s| s.name == "rig-8x12-f16")
         .unwrap();
-    let path = materials::write(&spec, dir.path()).unwrap();
+    let path = materials::write(&spec, tmp.path()).unwrap();
     let file = MaterialFile::open(&path).unwrap();
     let four = compile_compute(&lookup_entry(), &["ABTF_LAYER_REMAP"]).unwrap();
     let wide = compile_compute(&wide_entry(), &["ABTF_LAYER_REMAP"]).unwrap();
