@@ -83,6 +83,30 @@ fn run() -> abtf_shader_tests::Result<()> {
             );
         }
     }
+    // Catmull-Rom (lookup16_cs.hlsl): "lookup + evaluate" samples the taps twice (AbtfSampleTaps16 and
+    // AbtfEvaluate16), the four-tap entry three times (one array, four arrays, AbtfEvaluate).
+    let wide_entry =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders/lookup16_cs.hlsl");
+    let wide_full = compile_compute(&wide_entry, &[])?;
+    let wide_lookup = compile_compute(&wide_entry, &["ABTF_BENCH_LOOKUP_ONLY"])?;
+    for (name, spirv) in [
+        ("lookup only", &wide_lookup),
+        ("lookup + evaluate", &wide_full),
+    ] {
+        let pipeline = LookupPipeline::new(&gpu, spirv)?;
+        let items = cases::items(&lights, 2, &mut rng);
+        pipeline.run_wide(&material, &items, 0.0)?;
+        let mut best = Duration::MAX;
+        for _ in 0..RUNS {
+            let (_, t) = pipeline.run_wide(&material, &items, 0.0)?;
+            best = best.min(t);
+        }
+        println!(
+            "| {name} | catmull-rom | {:.1} ms | {:.1} M |",
+            best.as_secs_f64() * 1e3,
+            QUERIES as f64 / best.as_secs_f64() / 1e6
+        );
+    }
     drop(material);
     gpu.check_validation("the benchmark")
 }
