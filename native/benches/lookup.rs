@@ -36,9 +36,10 @@ fn directions(rng: &mut Rng) -> Vec<[f32; 3]> {
         .collect()
 }
 
-const MODES: [(&str, Interpolation); 2] = [
+const MODES: [(&str, Interpolation); 3] = [
     ("nearest", Interpolation::Nearest),
     ("bilinear", Interpolation::Bilinear),
+    ("catmull-rom", Interpolation::CatmullRom),
 ];
 
 fn lookup(c: &mut Criterion) {
@@ -51,7 +52,10 @@ fn lookup(c: &mut Criterion) {
             b.iter(|| {
                 let mut acc = 0.0f32;
                 for d in &dirs {
-                    acc += grid.lookup(black_box(*d), mode).unwrap().weights[0];
+                    acc += match grid.lookup_any(black_box(*d), mode).unwrap() {
+                        abtf::AnyTaps::Four(t) => t.weights[0],
+                        abtf::AnyTaps::Wide(w) => w.row_weights[0],
+                    };
                 }
                 acc
             })

@@ -140,42 +140,57 @@ fn main() {
         }
     }
     let full = LayerSubset::all(m.layer_count()).unwrap();
-    println!("\nload time, best of {RUNS} (file in the page cache):\n");
     #[cfg(feature = "vulkan")]
     let gpu = abtf::vulkan::Gpu::standalone(&abtf::vulkan::StandaloneOptions::default()).unwrap();
-    #[cfg(feature = "vulkan")]
-    println!(
-        "| scene | interpolation | CPU load | vs full | Vulkan upload ({}) | vs full |",
-        gpu.caps().device_name
-    );
-    #[cfg(not(feature = "vulkan"))]
-    println!("| scene | interpolation | CPU load | vs full |");
-    let cpu_full = best(|| cpu_load(&m, &full));
-    #[cfg(feature = "vulkan")]
-    let gpu_full = best(|| gpu_load(&gpu, &m, &full));
-    let row = |name: &str, mode: &str, subset: &LayerSubset| {
-        let c = best(|| cpu_load(&m, subset));
-        let mut s = format!(
-            "| {name} | {mode} | {} | {:.3} |",
-            ms(c),
-            c.as_secs_f64() / cpu_full.as_secs_f64()
-        );
-        #[cfg(feature = "vulkan")]
-        {
-            let g = best(|| gpu_load(&gpu, &m, subset));
-            s += &format!(
-                " {} | {:.3} |",
-                ms(g),
-                g.as_secs_f64() / gpu_full.as_secs_f64()
-            );
-        }
-        println!("{s}");
-    };
-    row("whole file", "—", &full);
+    // The machine is shared and noisy: the whole file is loaded again before every row, and every
+    // ratio is against the best whole-file load of the run.
+    let mut rows = Vec::new();
+    let mut cpu_full = Duration::MAX;
+    #[cfg_attr(not(feature = "vulkan"), allow(unused_mut))]
+    let mut gpu_full = Duration::MAX;
     for (name, mode, p) in &plans {
         if p.subset.is_empty() {
             continue;
         }
-        row(name, &format!("{mode:?}"), &p.subset);
+        cpu_full = cpu_full.min(best(|| cpu_load(&m, &full)));
+        let c = best(|| cpu_load(&m, &p.subset));
+        #[cfg(feature = "vulkan")]
+        let g = {
+            gpu_full = gpu_full.min(best(|| gpu_load(&gpu, &m, &full)));
+            Some(best(|| gpu_load(&gpu, &m, &p.subset)))
+        };
+        #[cfg(not(feature = "vulkan"))]
+        let g: Option<Duration> = None;
+        rows.push((name, mode, c, g));
+    }
+    println!("\nload time, best of {RUNS} (file in the page cache):\n");
+    #[cfg(feature = "vulkan")]
+    println!(
+        "| scene | interpolation | CPU load | vs full | Vulkan upload ({}) | vs full |\n| --- | --- | --- | --- | --- | --- |",
+        gpu.caps().device_name
+    );
+    #[cfg(not(feature = "vulkan"))]
+    println!("| scene | interpolation | CPU load | vs full |\n| --- | --- | --- | --- |");
+    let gpu_cell = |g: Option<Duration>| match g {
+        Some(g) => format!(
+            " {} | {:.3} |",
+            ms(g),
+            g.as_secs_f64() / gpu_full.as_secs_f64()
+        ),
+        None => String::new(),
+    };
+    let full_gpu = (gpu_full != Duration::MAX).then_some(gpu_full);
+    println!(
+        "| whole file | — | {} | 1 |{}",
+        ms(cpu_full),
+        gpu_cell(full_gpu)
+    );
+    for (name, mode, c, g) in rows {
+        println!(
+            "| {name} | {mode:?} | {} | {:.3} |{}",
+            ms(c),
+            c.as_secs_f64() / cpu_full.as_secs_f64(),
+            gpu_cell(g)
+        );
     }
 }

@@ -660,6 +660,21 @@ AbtfStatus abtf_upload_begin(const struct AbtfMaterial *material,
                              const struct AbtfUploadDesc *desc,
                              struct AbtfUpload **out_job);
 
+// `abtf_upload_begin` for a scene's subset (`abtf_plan`): only `layers[0..layer_count]` (strictly
+// increasing, each < layer_count of the file; the plan's list) are decoded and copied, layer
+// `layers[i]` into position i of the arrays (array i / layers_per_array, slice i % layers_per_array).
+// The arrays are sized for `layer_count` layers (split as `abtf_array_split` would split that many);
+// the shader reads them through the plan's remap table (`ABTF_LAYER_REMAP`). An empty, unsorted,
+// repeated or out-of-range list is ABTF_STATUS_INVALID_ARGUMENT. The list is copied.
+//
+// # Safety
+// As `abtf_upload_begin`; `layers` is NULL or points at `layer_count` readable values.
+AbtfStatus abtf_upload_begin_subset(const struct AbtfMaterial *material,
+                                    const struct AbtfUploadDesc *desc,
+                                    const uint32_t *layers,
+                                    uint32_t layer_count,
+                                    struct AbtfUpload **out_job);
+
 // Writes the job's progress: `*out_fraction` = bytes whose copies completed / all bytes, in [0, 1];
 // `*out_state` its state. Returns ABTF_STATUS_OK while the job is fine (RUNNING, DONE, CANCELLED);
 // for a FAILED job it returns the failure's status (ABTF_STATUS_GPU, _CHECKSUM, ...) and sets the

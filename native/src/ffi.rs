@@ -1318,6 +1318,68 @@ pub unsafe extern "C" fn abtf_upload_begin(
     out_job: *mut *mut AbtfUpload,
 ) -> AbtfStatus {
     status_boundary("abtf_upload_begin", || {
+        // SAFETY: forwarded contract.
+        unsafe { upload_begin(material, desc, None, out_job) }
+    })
+}
+
+/// `abtf_upload_begin` for a scene's subset (`abtf_plan`): only `layers[0..layer_count]` (strictly
+/// increasing, each < layer_count of the file; the plan's list) are decoded and copied, layer
+/// `layers[i]` into position i of the arrays (array i / layers_per_array, slice i % layers_per_array).
+/// The arrays are sized for `layer_count` layers (split as `abtf_array_split` would split that many);
+/// the shader reads them through the plan's remap table (`ABTF_LAYER_REMAP`). An empty, unsorted,
+/// repeated or out-of-range list is ABTF_STATUS_INVALID_ARGUMENT. The list is copied.
+///
+/// # Safety
+/// As `abtf_upload_begin`; `layers` is NULL or points at `layer_count` readable values.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_upload_begin_subset(
+    material: *const AbtfMaterial,
+    desc: *const AbtfUploadDesc,
+    layers: *const u32,
+    layer_count: u32,
+    out_job: *mut *mut AbtfUpload,
+) -> AbtfStatus {
+    status_boundary("abtf_upload_begin_subset", || {
+        if !out_job.is_null() {
+            // SAFETY: writable by contract.
+            unsafe { out_job.write(std::ptr::null_mut()) };
+        }
+        let l = non_null(layers, "layers")?;
+        if layer_count == 0 {
+            return Err(Failure::invalid(
+                "layer_count is 0: upload at least one layer",
+            ));
+        }
+        // SAFETY: layer_count readable values by contract.
+        let list = unsafe { std::slice::from_raw_parts(l, layer_count as usize) }.to_vec();
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        if let Some(i) = (0..list.len())
+            .find(|&i| list[i] >= m.layer_count() || (i > 0 && list[i] <= list[i - 1]))
+        {
+            return Err(Failure::invalid(format!(
+                "layers[{i}] = {}: the list must be strictly increasing layers below {}",
+                list[i],
+                m.layer_count()
+            )));
+        }
+        // SAFETY: forwarded contract.
+        unsafe { upload_begin(material, desc, Some(list), out_job) }
+    })
+}
+
+/// The body of `abtf_upload_begin` / `abtf_upload_begin_subset`.
+///
+/// # Safety
+/// As `abtf_upload_begin`.
+unsafe fn upload_begin(
+    material: *const AbtfMaterial,
+    desc: *const AbtfUploadDesc,
+    layers: Option<Vec<u32>>,
+    out_job: *mut *mut AbtfUpload,
+) -> FfiResult {
+    {
         let out = non_null(out_job, "out_job")?;
         // SAFETY: writable by contract.
         unsafe { out.write(std::ptr::null_mut()) };
@@ -1351,6 +1413,7 @@ pub unsafe extern "C" fn abtf_upload_begin(
                         slots: d.staging_slots,
                         workers: d.worker_threads,
                     },
+                    layers,
                 },
             )?;
             let boxed = Box::into_raw(Box::new(AbtfUpload { job: job.clone() }));
@@ -1361,10 +1424,10 @@ pub unsafe extern "C" fn abtf_upload_begin(
         }
         #[cfg(not(feature = "vulkan"))]
         {
-            let _ = textures;
+            let _ = (textures, layers);
             Err(cpu_path_only())
         }
-    })
+    }
 }
 
 /// Writes the job's progress: `*out_fraction` = bytes whose copies completed / all bytes, in [0, 1];

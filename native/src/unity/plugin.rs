@@ -499,6 +499,8 @@ pub(crate) mod vulkan {
         pub textures: Vec<usize>,
         pub layers_per_array: u32,
         pub options: UploadOptions,
+        /// A scene's subset (`abtf_upload_begin_subset`): these layers, compacted; `None`: all.
+        pub layers: Option<Vec<u32>>,
     }
 
     /// Starts an upload into Unity's arrays (decoding starts now; copies go in with render events).
@@ -523,7 +525,11 @@ pub(crate) mod vulkan {
         } else {
             desc.layers_per_array
         };
-        let split = ArraySplit::new(material.layer_count(), per)?;
+        let layers: Vec<u32> = desc
+            .layers
+            .clone()
+            .unwrap_or_else(|| (0..material.layer_count()).collect());
+        let split = ArraySplit::new(layers.len() as u32, per)?;
         if desc.textures.len() != split.array_count as usize {
             return Err(GpuError::invalid(format!(
                 "{} textures for {} layers at {} per array; the split needs {} arrays",
@@ -543,7 +549,7 @@ pub(crate) mod vulkan {
             material.texel_format(),
         );
         let bc_allowed = caps.texture_compression_bc;
-        let upload = Upload::external(&gpu, material, split, &desc.options)?;
+        let upload = Upload::external_layers(&gpu, material, &layers, split, &desc.options)?;
         Ok(Arc::new(UnityJob {
             upload: Mutex::new(Some(upload)),
             ended: Mutex::new(None),

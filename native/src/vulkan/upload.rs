@@ -780,7 +780,26 @@ impl Upload {
         opts: &UploadOptions,
     ) -> GpuResult<Upload> {
         let all: Vec<u32> = (0..material.layer_count()).collect();
-        let shared = Arc::new(Shared::new(gpu, material, &all, &split, opts, true)?);
+        Upload::external_layers(gpu, material, &all, split, opts)
+    }
+
+    /// [`Upload::external`] for `layers` of the material (strictly increasing; a scene's subset):
+    /// layer `layers[i]` goes to position i of `split` (which covers `layers.len()` layers).
+    pub fn external_layers(
+        gpu: &Arc<Gpu>,
+        material: Arc<Material>,
+        layers: &[u32],
+        split: ArraySplit,
+        opts: &UploadOptions,
+    ) -> GpuResult<Upload> {
+        if split.layer_count as usize != layers.len() {
+            return Err(GpuError::invalid(format!(
+                "the split covers {} layers; the upload has {}",
+                split.layer_count,
+                layers.len()
+            )));
+        }
+        let shared = Arc::new(Shared::new(gpu, material, layers, &split, opts, true)?);
         let mut up = Upload {
             shared,
             workers: Vec::new(),

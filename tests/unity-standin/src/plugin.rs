@@ -50,6 +50,7 @@ plugin_fns! {
     abtf_array_split: unsafe extern "C" fn(*const AbtfMaterial, u32, *mut AbtfArraySplit) -> AbtfStatus;
     abtf_layer_location: unsafe extern "C" fn(*const AbtfMaterial, u32, u32, *mut u32, *mut u32) -> AbtfStatus;
     abtf_upload_begin: unsafe extern "C" fn(*const AbtfMaterial, *const AbtfUploadDesc, *mut *mut AbtfUpload) -> AbtfStatus;
+    abtf_upload_begin_subset: unsafe extern "C" fn(*const AbtfMaterial, *const AbtfUploadDesc, *const u32, u32, *mut *mut AbtfUpload) -> AbtfStatus;
     abtf_upload_progress: unsafe extern "C" fn(*const AbtfUpload, *mut f32, *mut AbtfUploadState) -> AbtfStatus;
     abtf_upload_cancel: unsafe extern "C" fn(*const AbtfUpload) -> AbtfStatus;
     abtf_upload_free: unsafe extern "C" fn(*mut AbtfUpload);

@@ -305,3 +305,69 @@ fn other_renderers_take_the_cpu_path() {
     }
     assert_clean(unity);
 }
+
+#[test]
+fn a_scene_subset_uploads_compacted_into_unitys_arrays() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    // 3 × 3 grid + pole = 10 layers; the scene needs 4 of them.
+    let path = c_path(&write(dir.path(), (16, 8), (3, 3), TexelFormat::Rgba8Unorm));
+    let layers = [1u32, 4, 5, 9];
+    let unity = Unity::start(RENDERER_VULKAN);
+    let p = Plugin::load(&cdylib_path());
+    // SAFETY (whole block): the plugin's C ABI with valid pointers.
+    unsafe {
+        (p.UnityPluginLoad)(unity.interfaces());
+        let mut m = null_mut();
+        assert_eq!((p.abtf_open)(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let mut info = AbtfInfo::default();
+        assert_eq!((p.abtf_get_info)(m, &mut info), AbtfStatus::Ok);
+        // Arrays of 3 layers: the 4 compacted slices span two arrays (3 + 1).
+        let textures: Vec<*mut c_void> = [3u32, 1]
+            .iter()
+            .map(|&n| {
+                unity.create_texture_array((16, 8), n, info.mip_count, vk::Format::R8G8B8A8_UNORM)
+            })
+            .collect();
+        let desc = AbtfUploadDesc {
+            textures: textures.as_ptr(),
+            texture_count: 2,
+            layers_per_array: 3,
+            staging_bytes: 0,
+            staging_slots: 0,
+            worker_threads: 1,
+        };
+        // Bad lists are refused before anything starts.
+        let mut job = null_mut();
+        for bad in [&[4u32, 1][..], &[1, 1], &[1, 10]] {
+            let st =
+                (p.abtf_upload_begin_subset)(m, &desc, bad.as_ptr(), bad.len() as u32, &mut job);
+            assert_eq!(st, AbtfStatus::InvalidArgument, "{bad:?}");
+            assert!(job.is_null());
+        }
+        let st = (p.abtf_upload_begin_subset)(m, &desc, layers.as_ptr(), 4, &mut job);
+        assert_eq!(st, AbtfStatus::Ok, "{}", p.last_error());
+        let (frames, state) = run_frames(&unity, &p, job, 10_000);
+        assert_eq!(
+            state,
+            AbtfUploadState::Done,
+            "after {frames} frames: {}",
+            p.last_error()
+        );
+        (p.abtf_upload_free)(job);
+        let arrays: Vec<_> = textures.iter().map(|&t| unity.read_texture(t, 4)).collect();
+        for (i, &layer) in layers.iter().enumerate() {
+            let (a, s) = (i / 3, (i % 3) as u32);
+            for mip in 0..info.mip_count {
+                let got = &arrays[a][(s * info.mip_count + mip) as usize];
+                let mut want = vec![0u8; got.len()];
+                let st = (p.abtf_read_layer)(m, layer, mip, want.as_mut_ptr().cast(), want.len());
+                assert_eq!(st, AbtfStatus::Ok);
+                assert!(got == &want, "slice {i} (layer {layer}) mip {mip} differs");
+            }
+        }
+        (p.abtf_close)(m);
+        (p.UnityPluginUnload)();
+    }
+    assert_clean(unity);
+}
