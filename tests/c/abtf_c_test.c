@@ -620,6 +620,62 @@ static void check_threads(const AbtfMaterial *m) {
     }
 }
 
+/* Catmull-Rom (mode 2) through abtf_lookup_wide and abtf_evaluate, and a scene plan into exactly-sized
+ * malloc'd buffers (AddressSanitizer watches their ends). */
+static void check_catmull_rom_and_plan(const AbtfMaterial *m) {
+    float light[3];
+    const float up[3] = {0.0f, 0.0f, 1.0f};
+    direction(40.0, 150.0, light);
+    AbtfLookupWide w;
+    EXPECT_STATUS(abtf_lookup_wide(m, light, ABTF_INTERPOLATION_CATMULL_ROM, &w), ABTF_STATUS_OK,
+                  "abtf_lookup_wide");
+    CHECK(w.rows == 4 && w.cols == 4);
+    double rs = 0, cs = 0, lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9};
+    for (int i = 0; i < 4; i++) {
+        rs += w.row_weights[i];
+        cs += w.col_weights[i];
+    }
+    CHECK(fabs(rs - 1.0) < 1e-5 && fabs(cs - 1.0) < 1e-5);
+    for (int i = 0; i < 16; i++) {
+        CHECK(w.layers[i] < LAYER_COUNT);
+        double c[3];
+        layer_colour(w.layers[i], c);
+        for (int k = 0; k < 3; k++) {
+            lo[k] = c[k] < lo[k] ? c[k] : lo[k];
+            hi[k] = c[k] > hi[k] ? c[k] : hi[k];
+        }
+    }
+    float rgb[3];
+    EXPECT_STATUS(abtf_evaluate(m, 0.3f, 0.6f, light, up, ABTF_INTERPOLATION_CATMULL_ROM, rgb), ABTF_STATUS_OK,
+                  "abtf_evaluate");
+    for (int k = 0; k < 3; k++) CHECK(rgb[k] >= lo[k] - 1e-3 && rgb[k] <= hi[k] + 1e-3); /* RGBA16F rounding */
+    AbtfLookup l4;
+    EXPECT_STATUS(abtf_lookup(m, light, ABTF_INTERPOLATION_CATMULL_ROM, &l4), ABTF_STATUS_INVALID_ARGUMENT,
+                  "abtf_lookup");
+    EXPECT_MESSAGE_HAS("abtf_lookup_wide");
+
+    AbtfSceneLight key = {ABTF_SCENE_LIGHT_KIND_KEY, 40.0f, 150.0f, 5.0f, {0.0f, 0.0f, 0.0f}};
+    AbtfScene scene = {&key, 1, ABTF_INTERPOLATION_BILINEAR, 1, 1, 0.0f, {0}};
+    AbtfPlanInfo info;
+    EXPECT_STATUS(abtf_plan(m, &scene, NULL, 0, NULL, 0, &info), ABTF_STATUS_OK, "abtf_plan");
+    CHECK(info.material_layer_count == LAYER_COUNT);
+    CHECK(info.layer_count > 0 && info.layer_count < LAYER_COUNT);
+    CHECK(info.bytes * LAYER_COUNT == info.full_bytes * info.layer_count);
+    uint32_t *layers = malloc(sizeof(uint32_t) * info.layer_count);
+    int32_t *remap = malloc(sizeof(int32_t) * info.material_layer_count);
+    EXPECT_STATUS(abtf_plan(m, &scene, layers, info.layer_count, remap, info.material_layer_count, &info),
+                  ABTF_STATUS_OK, "abtf_plan");
+    for (uint32_t i = 0; i < info.layer_count; i++) CHECK(remap[layers[i]] == (int32_t)i);
+    EXPECT_STATUS(abtf_plan(m, &scene, layers, info.layer_count - 1, NULL, 0, &info),
+                  ABTF_STATUS_INVALID_ARGUMENT, "abtf_plan");
+    for (uint32_t bit = 1; bit <= ABTF_KEYWORD_LAYER_REMAP; bit <<= 1)
+        if (info.keywords & bit) CHECK(abtf_keyword_name(bit) != NULL);
+    CHECK(strcmp(abtf_keyword_name(ABTF_KEYWORD_BILINEAR), "ABTF_BILINEAR") == 0);
+    CHECK(abtf_keyword_name(3) == NULL);
+    free(layers);
+    free(remap);
+}
+
 int main(int argc, char **argv) {
     if (argc != 6) {
         fprintf(stderr, "usage: %s VALID LZ4_MIPS CORRUPT_LAYER CORRUPT_HEADER TRUNCATED\n", argv[0]);
@@ -644,6 +700,7 @@ int main(int argc, char **argv) {
         check_null_arguments(m, valid);
         check_invalid_arguments(m);
         check_threads(m);
+        check_catmull_rom_and_plan(m);
         abtf_close(m);
     }
 
