@@ -514,8 +514,9 @@ impl AngleGrid {
         // φ: the columns and their weights, shared by every ring row.
         let (cols, col_weights) = self.phi_columns(a.phi_deg);
         w.cols = if self.phi_count() == 1 { 1 } else { 4 };
-        for c in 0..w.cols as usize {
-            w.col_weights[c] = col_weights[c] as f32;
+        let n = w.cols as usize;
+        for (out, &cw) in w.col_weights[..n].iter_mut().zip(&col_weights[..n]) {
+            *out = cw as f32;
         }
         let t_last = theta[last] as f64;
         // θ nodes: node 0 the pole, node n ≥ 1 ring first + n − 1.
@@ -532,8 +533,9 @@ impl AngleGrid {
                 w.pole_rows |= 1 << r;
                 w.layers[r * 4..r * 4 + w.cols as usize].fill(self.pole_layer());
             } else {
-                for c in 0..w.cols as usize {
-                    w.layers[r * 4 + c] = self.layer((first + node - 1) as u32, cols[c]);
+                let n = w.cols as usize;
+                for (slot, &j) in w.layers[r * 4..r * 4 + n].iter_mut().zip(&cols[..n]) {
+                    *slot = self.layer((first + node - 1) as u32, j);
                 }
             }
         };

@@ -91,10 +91,7 @@ fn ref_value_cr(theta: &[f32], phi: &[f32], colours: &[f64], t: f64, p: f64) -> 
     if nodes.len() == 1 || t >= last.0 {
         return value(last) * ref_fade(theta, t);
     }
-    let k = (0..nodes.len())
-        .filter(|&i| nodes[i].0 <= t)
-        .last()
-        .unwrap() as i64;
+    let k = (0..nodes.len()).rfind(|&i| nodes[i].0 <= t).unwrap() as i64;
     let at = |i: i64| nodes[i.clamp(0, nodes.len() as i64 - 1) as usize];
     let ids = [k - 1, k, k + 1, k + 2].map(at);
     ref_cr(ids.map(|n| n.0), ids.map(value), t)
@@ -128,9 +125,9 @@ fn midway_on_a_uniform_grid_the_weights_are_minus_one_sixteenth_nine_sixteenths(
     let w = wide(&g, 25.0, 45.0);
     assert_eq!((w.rows, w.cols, w.pole_rows), (4, 4, 0));
     let expect = [-1.0 / 16.0, 9.0 / 16.0, 9.0 / 16.0, -1.0 / 16.0];
-    for i in 0..4 {
-        assert!((w.row_weights[i] as f64 - expect[i]).abs() < 1e-7, "{w:?}");
-        assert!((w.col_weights[i] as f64 - expect[i]).abs() < 1e-7, "{w:?}");
+    for (i, e) in expect.iter().enumerate() {
+        assert!((w.row_weights[i] as f64 - e).abs() < 1e-7, "{w:?}");
+        assert!((w.col_weights[i] as f64 - e).abs() < 1e-7, "{w:?}");
     }
     // Rows: rings 10, 20, 30, 40 (indices 0..3); columns: azimuths 0, 30, 60, 90.
     assert_eq!(w.layer(0, 0), g.layer(0, 0));
@@ -153,8 +150,8 @@ fn below_the_first_ring_the_rows_are_pole_pole_first_second_with_the_clamped_end
     assert_eq!(w.layer(1, 2), g.pole_layer());
     // s = 0.5, A = 1, B = 1/2: (−1/8, 9/16, 5/8, −1/16).
     let expect = [-0.125, 0.5625, 0.625, -0.0625];
-    for i in 0..4 {
-        assert!((w.row_weights[i] as f64 - expect[i]).abs() < 1e-7, "{w:?}");
+    for (i, e) in expect.iter().enumerate() {
+        assert!((w.row_weights[i] as f64 - e).abs() < 1e-7, "{w:?}");
     }
     // A pole row is read once; a repeated row not at all: 1 + 4 + 4.
     assert_eq!(w.distinct_reads(), 9);
@@ -459,7 +456,7 @@ fn evaluate_stays_within_its_samples_range_on_files_with_extreme_texels() {
                 .evaluate(u, v, light, [0.0, 0.0, 1.0], CatmullRom)
                 .unwrap();
             let w = m.grid().lookup_wide(light).unwrap();
-            for ch in 0..3 {
+            for (ch, &g) in got.iter().enumerate() {
                 let samples: Vec<f64> = w
                     .iter_layers()
                     .map(|l| {
@@ -475,7 +472,7 @@ fn evaluate_stays_within_its_samples_range_on_files_with_extreme_texels() {
                     .collect();
                 let lo = samples.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = samples.iter().copied().fold(0.0, f64::max);
-                let g = got[ch] as f64;
+                let g = g as f64;
                 let slack = 1e-6 * hi.max(1.0);
                 assert!(
                     g >= 0.0 && g >= lo - slack && g <= hi + slack,
