@@ -105,6 +105,23 @@ impl LayerSubset {
         })
     }
 
+    /// Reads the subset's layers at `mip` from `file` into one compacted buffer: slice i (layer
+    /// `layers()[i]`) at offset i × layer size, GPU-ready texels as `abtf_read_layer` gives them — the
+    /// data of a Texture2DArray of `len()` slices (e.g. `SetPixelData` per slice). Checksums are
+    /// checked. (Opening the file checked all its layers' bytes against the limits; a subset is less.)
+    pub fn read_compacted(&self, file: &crate::MaterialFile, mip: u32) -> Result<Vec<u8>> {
+        self.check_for(file.layer_count())?;
+        let per = file.layer_len(mip)?;
+        let total = per.checked_mul(self.len()).ok_or_else(|| {
+            Error::Limit(format!("{} layers of {per} bytes overflow", self.len()))
+        })?;
+        let mut out = vec![0u8; total];
+        for (chunk, &layer) in out.chunks_exact_mut(per.max(1)).zip(&self.layers) {
+            file.read_layer(layer, mip, chunk)?;
+        }
+        Ok(out)
+    }
+
     /// The taps with layers replaced by slices. A tap with weight 0 whose layer is not loaded becomes
     /// slice 0 (it adds nothing); one with a non-zero weight is an invalid argument.
     pub fn remap_taps(&self, taps: &Taps) -> Result<Taps> {

@@ -853,7 +853,11 @@ fn evaluate_stays_finite_on_a_file_with_a_nan_half_texel() {
     let b = std::fs::read(corpus_dir().join("fuzz-rgba16f-nan-texel.abtf")).unwrap();
     let m = Material::from(open(&b).unwrap());
     for light in AWKWARD_DIRECTIONS {
-        for mode in [Interpolation::Nearest, Interpolation::Bilinear] {
+        for mode in [
+            Interpolation::Nearest,
+            Interpolation::Bilinear,
+            Interpolation::CatmullRom,
+        ] {
             for k in 0..84 {
                 let (u, v) = match k {
                     81 => (0.5, 0.5),

@@ -250,6 +250,40 @@ fn a_subset_load_shades_bit_for_bit_like_the_full_load_for_every_direction_of_th
 }
 
 #[test]
+fn a_compacted_read_puts_layer_i_of_the_list_at_slice_i_for_every_mip() {
+    let g = AngleGrid::uniform(4, 6).unwrap();
+    let layers: Vec<_> = (0..g.grid_layer_count())
+        .map(|l| LinearImage::filled(8, 4, [l as f32 / 30.0, 0.5, 0.25, 1.0]))
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mips.abtf");
+    let opts = abtf::WriteOptions {
+        mips: true,
+        compression: abtf::Compression::Zstd,
+        ..abtf::WriteOptions::default()
+    };
+    abtf::write_material(&path, g.clone(), &layers, opts).unwrap();
+    let m = Material::open(&path).unwrap();
+    let subset = LayerSubset::new(m.layer_count(), [24, 3, 17]).unwrap();
+    assert_eq!(subset.layers(), &[3, 17, 24]);
+    for mip in 0..m.mip_count() {
+        let got = subset.read_compacted(&m, mip).unwrap();
+        let per = m.layer_len(mip).unwrap();
+        assert_eq!(got.len(), 3 * per);
+        for (i, &l) in subset.layers().iter().enumerate() {
+            assert_eq!(
+                &got[i * per..(i + 1) * per],
+                &m.read_layer_vec(l, mip).unwrap()[..]
+            );
+        }
+    }
+    assert!(LayerSubset::new(9, [1])
+        .unwrap()
+        .read_compacted(&m, 0)
+        .is_err());
+}
+
+#[test]
 fn a_light_outside_the_subset_is_an_error_never_a_wrong_colour() {
     let g = AngleGrid::uniform(20, 24).unwrap();
     let (_dir, m) = material(&g, TexelFormat::Rgba8Unorm);

@@ -103,7 +103,11 @@ fn open_read_evaluate(data: Vec<u8>) {
     }
     let material = Material::from(file);
     for light in LIGHTS {
-        for mode in [Interpolation::Nearest, Interpolation::Bilinear] {
+        for mode in [
+            Interpolation::Nearest,
+            Interpolation::Bilinear,
+            Interpolation::CatmullRom,
+        ] {
             if let Ok(taps) = material.lookup(light, mode) {
                 let sum = taps.weight_sum();
                 assert!(
@@ -113,6 +117,13 @@ fn open_read_evaluate(data: Vec<u8>) {
                 assert!(taps
                     .iter()
                     .all(|(l, w)| l < material.layer_count() && w >= 0.0));
+            }
+            if let Ok(w) = material.grid().lookup_wide(light) {
+                assert!(
+                    w.rows <= 4 && w.cols <= 4 && w.scale >= 0.0 && w.scale <= 1.0,
+                    "{w:?}"
+                );
+                assert!(w.iter_layers().all(|l| l < material.layer_count()), "{w:?}");
             }
             for (u, v) in [(0.5, 0.5), (0.0, 1.0), (-3.25, 1e7)] {
                 if let Ok(rgb) = material.evaluate(u, v, light, [0.1, -0.2, 1.0], mode) {

@@ -226,7 +226,11 @@ pub fn open_read_evaluate(bytes: Vec<u8>, limits: Limits) -> Result<Vec<Vec<u8>>
     }
     let material = Material::from(file);
     for light in AWKWARD_DIRECTIONS {
-        for mode in [Interpolation::Nearest, Interpolation::Bilinear] {
+        for mode in [
+            Interpolation::Nearest,
+            Interpolation::Bilinear,
+            Interpolation::CatmullRom,
+        ] {
             material.evaluate(0.3, 0.7, light, [0.0, 0.0, 1.0], mode)?;
             material.evaluate(-2.5, 1e6, light, [0.3, -0.2, 0.1], mode)?;
         }
