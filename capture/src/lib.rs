@@ -6,11 +6,13 @@ pub mod args;
 pub mod assemble;
 pub mod camera;
 pub mod contact_sheet;
+pub mod convert;
 pub mod diff;
 pub mod error;
 pub mod font;
 pub mod inspect;
 pub mod manifest;
+pub mod materials;
 pub mod output;
 #[cfg(feature = "registration")]
 pub mod process;

@@ -5,7 +5,7 @@ use abtf_capture::args::{AnglePair, Roi, SizeMm};
 use abtf_capture::assemble::{assemble, AssembleOptions, InputColor};
 use abtf_capture::render::{render, RenderOptions, Shape};
 use abtf_capture::synthesize::{synthesize, FrameFormat, SynthesizeOptions};
-use abtf_capture::{contact_sheet, diff, inspect, validate, CliError};
+use abtf_capture::{contact_sheet, convert, diff, inspect, validate, CliError};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -26,6 +26,20 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Write a material in another representation: raw layers (rgba8-srgb, rgba8, rgba16f) or a PCA
+    /// with K basis functions and f16 or 8-bit coefficients (pca4-f16 … pca16-u8).
+    Convert {
+        /// The .abtf file to read.
+        input: PathBuf,
+        /// The .abtf file to write (written to a temporary name and renamed when complete).
+        output: PathBuf,
+        /// rgba8-srgb | rgba8 | rgba16f | pcaK-f16 | pcaK-u8 (K = 4, 8, 12, 16, … 64).
+        #[arg(long)]
+        representation: String,
+        /// Compression of each blob [default: none].
+        #[arg(long, value_enum)]
+        compress: Option<Compress>,
+    },
     /// Build an .abtf file from captured images listed in a FRAMES.csv manifest.
     Assemble {
         /// The manifest: header `path,theta_deg,phi_deg`, one row per image, paths relative to its folder.
@@ -231,6 +245,22 @@ enum Format {
 fn run(cli: Cli) -> Result<(), CliError> {
     let quiet = cli.quiet;
     match cli.command {
+        Command::Convert {
+            input,
+            output,
+            representation,
+            compress,
+        } => {
+            let c = compress.map(|c| match c {
+                Compress::None => Compression::None,
+                Compress::Lz4 => Compression::Lz4,
+                Compress::Zstd => Compression::Zstd,
+            });
+            let summary = convert::run(&input, &output, &representation, c)?;
+            if !quiet {
+                eprintln!("{summary}");
+            }
+        }
         Command::Assemble {
             manifest,
             out,

@@ -159,6 +159,14 @@ pub struct SampleModel {
     texels: Vec<Surface>,
 }
 
+/// The patch kinds of the sample, for [`SampleModel::single_patch`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Patch {
+    Brushed,
+    Woven,
+    Paint,
+}
+
 /// Width of the grout lines, in sample units (the sample is 1 × 1).
 const GROUT: f64 = 0.014;
 /// Weave pitch: thread spacing in sample units.
@@ -185,6 +193,27 @@ impl SampleModel {
 
     pub fn size(&self) -> u32 {
         self.size
+    }
+
+    /// A `size × size` sample made of one patch kind only (the ground-truth materials of
+    /// [`crate::materials`]): texel (x, y) gets the surface of `patch` at ((x + 0.5) / size,
+    /// (y + 0.5) / size), mapped into that patch's quadrant of the full sample where the patch needs it.
+    pub(crate) fn single_patch(size: u32, patch: Patch) -> SampleModel {
+        let texels = (0..size * size)
+            .into_par_iter()
+            .map(|i| {
+                let (x, y) = (i % size, i / size);
+                let s = (x as f64 + 0.5) / size as f64;
+                let t = (y as f64 + 0.5) / size as f64;
+                match patch {
+                    // The brushed quadrant's four tiles (0°, 45°, 90°, 135°) over the whole image.
+                    Patch::Brushed => brushed(s * 0.5, 0.5 + t * 0.4999),
+                    Patch::Woven => woven(s, t),
+                    Patch::Paint => paint(s, t),
+                }
+            })
+            .collect();
+        SampleModel { size, texels }
     }
 
     /// π · BRDF · cos θ at texel (x, y) (row 0 at the bottom) for unit tangent-space light `l` and view

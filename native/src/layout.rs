@@ -8,6 +8,9 @@ pub const MAGIC: [u8; 8] = [0x89, b'A', b'B', b'T', b'F', 0x0D, 0x0A, 0x1A];
 pub const VERSION_MAJOR: u16 = 1;
 /// The minor version this crate writes; higher minors are read (they only add optional parts).
 pub const VERSION_MINOR: u16 = 0;
+/// The minor version of files in the PCA representation (texel formats 16 and 17, chunk `PCAB`; a
+/// 1.0 reader refuses them as UNSUPPORTED because it does not know those texel-format codes).
+pub const VERSION_MINOR_PCA: u16 = 1;
 /// Size of the fixed header in bytes.
 pub const HEADER_LEN: usize = 64;
 /// Size of one chunk-table entry in bytes.

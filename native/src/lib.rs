@@ -10,6 +10,7 @@
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod compression;
+pub mod convert;
 pub mod error;
 pub mod ffi;
 pub mod grid;
@@ -19,6 +20,7 @@ pub mod limits;
 pub mod lookup;
 pub mod material;
 pub mod metadata;
+pub mod pca;
 pub mod reader;
 pub mod sampler;
 pub mod texel;
@@ -35,6 +37,7 @@ pub use limits::Limits;
 pub use lookup::{Interpolation, Taps};
 pub use material::Material;
 pub use metadata::{Metadata, ObserverFalloff};
+pub use pca::{CoefficientFormat, PcaBasis, Representation};
 pub use reader::MaterialFile;
 pub use texel::TexelFormat;
 pub use writer::{write_material, WriteOptions, Writer};

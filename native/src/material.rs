@@ -98,6 +98,9 @@ impl Material {
         let view = normalize(view, "view")?;
         let taps = self.lookup(light, mode)?;
         let f = falloff.factor(view[2]);
+        if let Some(pca) = self.pca() {
+            return self.evaluate_pca(pca, u, v, &taps, f);
+        }
         let mut rgb = [0.0f64; 3];
         if f > 0.0 {
             for (layer, w) in taps.iter() {
@@ -115,6 +118,33 @@ impl Material {
             }
         }
         Ok(rgb.map(|c| (c * f) as f32))
+    }
+
+    /// The PCA path of [`Material::evaluate_with`]: the coefficients at (u, v) (each slice bilinear,
+    /// like raw layers), the basis interpolated with the lookup's taps, Σ coefficient × basis, YCoCg →
+    /// RGB, clamped (never negative or NaN), times the fall-off `f`.
+    fn evaluate_pca(
+        &self,
+        pca: &crate::pca::PcaBasis,
+        u: f32,
+        v: f32,
+        taps: &Taps,
+        f: f64,
+    ) -> Result<[f32; 3]> {
+        if !(f > 0.0) || taps.count == 0 {
+            return Ok([0.0; 3]);
+        }
+        let mut basis = [0f32; crate::pca::MAX_BASIS as usize];
+        pca.interpolate(taps, &mut basis[..pca.basis_count() as usize]);
+        let slices: Vec<Arc<[u8]>> = (0..pca.slice_count())
+            .map(|s| self.cached_layer(s))
+            .collect::<Result<_>>()?;
+        let views: Vec<&[u8]> = slices.iter().map(|s| &s[..]).collect();
+        let mut coeffs = [[0f32; 4]; crate::pca::MAX_BASIS as usize / 2];
+        let coeffs = &mut coeffs[..views.len()];
+        crate::convert::sample_coefficients(pca, &views, self.width(), self.height(), u, v, coeffs);
+        let rgb = pca.reconstruct(coeffs, &basis);
+        Ok(rgb.map(|c| crate::pca::clamp_radiance((c as f64 * f) as f32)))
     }
 
     /// Mip 0 of `layer`, decoded, from the cache or the file.

@@ -8,6 +8,7 @@ use crate::image::{full_mip_count, mip_size};
 use crate::layout::*;
 use crate::limits::Limits;
 use crate::metadata::Metadata;
+use crate::pca::{CoefficientFormat, PcaBasis, Representation, TAG_PCA};
 use crate::texel::TexelFormat;
 use std::fs::File;
 use std::path::Path;
@@ -71,6 +72,8 @@ pub struct MaterialFile {
     grid: AngleGrid,
     metadata: Metadata,
     layers: Vec<LayerEntry>,
+    /// The basis of a PCA file (format 1.1); `None` for raw layers.
+    pca: Option<PcaBasis>,
 }
 
 impl MaterialFile {
@@ -171,8 +174,14 @@ impl MaterialFile {
         }
 
         // The header is intact; now check what it claims.
-        let texel = TexelFormat::from_code(h.texel_format)
-            .ok_or_else(|| Error::Unsupported(format!("texel format code {}", h.texel_format)))?;
+        // Texel formats 16 and 17 (format 1.1) are PCA coefficient slices stored as RGBA16F / RGBA8.
+        let pca_format = CoefficientFormat::from_code(h.texel_format);
+        let texel = match pca_format {
+            Some(c) => c.storage(),
+            None => TexelFormat::from_code(h.texel_format).ok_or_else(|| {
+                Error::Unsupported(format!("texel format code {}", h.texel_format))
+            })?,
+        };
         for (what, v) in [("width", h.width), ("height", h.height)] {
             if v == 0 || v > limits.max_dimension {
                 return Err(Error::Limit(format!(
@@ -184,7 +193,11 @@ impl MaterialFile {
         if h.theta_count == 0 || h.phi_count == 0 {
             return Err(Error::format("the grid has no θ or no φ"));
         }
-        let expected_layers = (h.theta_count as u64 * h.phi_count as u64) + 1;
+        let expected_layers = match pca_format {
+            // Checked against the PCAB chunk below.
+            Some(_) => h.layer_count.max(1) as u64,
+            None => (h.theta_count as u64 * h.phi_count as u64) + 1,
+        };
         if h.layer_count as u64 != expected_layers {
             return Err(Error::format(format!(
                 "layer count {} ≠ θ count {} × φ count {} + 1 pole layer",
@@ -221,7 +234,7 @@ impl MaterialFile {
                 "the chunk table".into(),
             ),
         ];
-        let (mut angles, mut layer_table, mut meta) = (None, None, None);
+        let (mut angles, mut layer_table, mut meta, mut pcab) = (None, None, None, None);
         for i in 0..h.chunk_count as usize {
             let c = ChunkEntry::parse(&table[i * CHUNK_ENTRY_LEN..(i + 1) * CHUNK_ENTRY_LEN]);
             let tag = c.tag_name();
@@ -229,6 +242,12 @@ impl MaterialFile {
                 TAG_ANGLES => &mut angles,
                 TAG_LAYERS => &mut layer_table,
                 TAG_META => &mut meta,
+                TAG_PCA if pca_format.is_some() => &mut pcab,
+                TAG_PCA => {
+                    return Err(Error::format(
+                        "a PCAB chunk in a file of raw layers (texel format below 16)",
+                    ))
+                }
                 _ if c.flags & CHUNK_REQUIRED != 0 => {
                     return Err(Error::Unsupported(format!("required chunk {tag}")))
                 }
@@ -240,6 +259,7 @@ impl MaterialFile {
             let max_len = match c.tag {
                 TAG_META => limits.max_metadata_bytes,
                 TAG_ANGLES => 4 * (h.theta_count as u64 + h.phi_count as u64),
+                TAG_PCA => pca_chunk_bound(h.theta_count, h.phi_count),
                 _ => expected_layers * h.mip_count as u64 * LAYER_ENTRY_LEN as u64,
             };
             if c.length > max_len {
@@ -281,6 +301,16 @@ impl MaterialFile {
         }
         let split = 4 * h.theta_count as usize;
         let grid = AngleGrid::new(floats(&angles[..split]), floats(&angles[split..]))?;
+
+        let pca = match (pca_format, pcab) {
+            (Some(f), Some(b)) => Some(PcaBasis::parse(&b, &grid, h.layer_count, f)?),
+            (Some(_), None) => {
+                return Err(Error::format(
+                    "the PCAB chunk is missing (texel format 16/17 is a PCA)",
+                ))
+            }
+            (None, _) => None,
+        };
 
         let metadata = match meta {
             Some(m) => Metadata::from_json(&m)?,
@@ -372,7 +402,30 @@ impl MaterialFile {
             grid,
             metadata,
             layers,
+            pca,
         })
+    }
+
+    /// The basis of a PCA file (format 1.1), or `None` for raw layers. In a PCA file the layers are
+    /// the coefficient slices ([`crate::pca`]) and [`MaterialFile::texel_format`] is their storage.
+    pub fn pca(&self) -> Option<&PcaBasis> {
+        self.pca.as_ref()
+    }
+
+    /// What the file stores: raw layers or a PCA.
+    pub fn representation(&self) -> Representation {
+        match &self.pca {
+            None => Representation::Raw(self.texel),
+            Some(p) => Representation::Pca {
+                basis: p.basis_count(),
+                coefficients: p.format(),
+            },
+        }
+    }
+
+    /// The texel-format code in the header (1–3 raw layers, 16–17 PCA coefficients).
+    pub fn texel_format_code(&self) -> u32 {
+        self.header.texel_format
     }
 
     /// Width of mip 0, texels.
@@ -475,6 +528,16 @@ impl MaterialFile {
         self.read_layer(layer, mip, &mut v)?;
         Ok(v)
     }
+}
+
+/// The largest PCAB chunk a T × P grid can need (checked arithmetic: T and P come from the file).
+fn pca_chunk_bound(theta_count: u32, phi_count: u32) -> u64 {
+    let k = crate::pca::MAX_BASIS as u64;
+    (theta_count as u64 + 1)
+        .checked_mul(phi_count as u64 + 1)
+        .and_then(|t| t.checked_mul(2 * k))
+        .and_then(|t| t.checked_add(crate::pca::PCA_HEADER_LEN as u64 + 16 * k))
+        .unwrap_or(u64::MAX)
 }
 
 /// A zeroed buffer of `n` bytes, or [`Error::OutOfMemory`] instead of an abort when it cannot be had.

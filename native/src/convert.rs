@@ -1,0 +1,344 @@
+//! Converting a material between representations (`abtf convert`): raw RGBA8 sRGB / RGBA8 linear /
+//! RGBA16F layers among themselves, raw → PCA (fit + projection), PCA → raw (reconstruction), and
+//! PCA → PCA (through reconstructed layers). Outputs are written to a temporary name and renamed.
+
+use crate::compression::compress;
+use crate::error::{Error, Result};
+use crate::grid::AngleGrid;
+use crate::image::{full_mip_count, LinearImage};
+use crate::layout::*;
+use crate::metadata::Metadata;
+use crate::pca::fit::{self, FitOptions, Projection};
+use crate::pca::{CoefficientFormat, PcaBasis, Representation};
+use crate::reader::MaterialFile;
+use crate::sampler::LayerView;
+use crate::texel::TexelFormat;
+use crate::writer::{encode, WriteOptions, Writer};
+use std::io::{Seek, SeekFrom, Write};
+use std::path::Path;
+
+/// How a conversion writes its output.
+#[derive(Clone, Debug, Default)]
+pub struct ConvertOptions {
+    /// Compression of every blob (a blob that would not shrink is stored raw).
+    pub compression: Option<Compression>,
+    /// Write a full mip chain (default: as the source has).
+    pub mips: Option<bool>,
+    pub fit: FitOptions,
+}
+
+/// Converts `src` into `dst` in representation `to`.
+pub fn convert(
+    src: &MaterialFile,
+    dst: &Path,
+    to: Representation,
+    opts: &ConvertOptions,
+) -> Result<()> {
+    let mips = opts.mips.unwrap_or(src.mip_count() > 1);
+    let compression = opts.compression.unwrap_or(Compression::None);
+    match (src.pca().is_some(), to) {
+        (_, Representation::Raw(f)) => {
+            let w = WriteOptions {
+                texel_format: f,
+                mips,
+                compression,
+                metadata: src.metadata().clone(),
+            };
+            let mut out = Writer::create(dst, src.grid().clone(), src.width(), src.height(), w)?;
+            let source = LayerSource::new(src)?;
+            for layer in 0..src.grid().grid_layer_count() {
+                out.push_layer(&source.layer(src, layer)?)?;
+            }
+            out.finish()
+        }
+        (
+            false,
+            Representation::Pca {
+                basis,
+                coefficients,
+            },
+        ) => {
+            let f = fit::fit(src, basis, &opts.fit)?;
+            let p = fit::project(src, &f, basis, coefficients)?;
+            write_pca(dst, src.grid(), src.metadata(), &p, mips, compression)
+        }
+        (true, Representation::Pca { .. }) => {
+            // Through reconstructed RGBA16F layers in a temporary file next to the output.
+            let tmp = dst.with_extension(format!("raw{}.partial", std::process::id()));
+            let raw = ConvertOptions {
+                compression: Some(Compression::None),
+                mips: Some(false),
+                fit: opts.fit.clone(),
+            };
+            let result = convert(
+                src,
+                &tmp,
+                Representation::Raw(TexelFormat::Rgba16Float),
+                &raw,
+            )
+            .and_then(|_| MaterialFile::open(&tmp))
+            .and_then(|m| convert(&m, dst, to, opts));
+            let _ = std::fs::remove_file(&tmp);
+            result
+        }
+    }
+}
+
+/// Where a conversion's layers come from: decoded raw layers, or reconstructions of a PCA.
+enum LayerSource {
+    Raw,
+    Pca(PcaImage),
+}
+
+impl LayerSource {
+    fn new(src: &MaterialFile) -> Result<LayerSource> {
+        Ok(match src.pca() {
+            None => LayerSource::Raw,
+            Some(_) => LayerSource::Pca(PcaImage::read(src)?),
+        })
+    }
+
+    fn layer(&self, src: &MaterialFile, layer: u32) -> Result<LinearImage> {
+        match self {
+            LayerSource::Raw => decode_layer(src, layer),
+            LayerSource::Pca(p) => Ok(p.layer(layer)),
+        }
+    }
+}
+
+/// A raw layer's mip 0 as linear RGBA.
+pub fn decode_layer(src: &MaterialFile, layer: u32) -> Result<LinearImage> {
+    let bytes = src.read_layer_vec(layer, 0)?;
+    let f = src.texel_format();
+    let bpt = f.bytes_per_texel();
+    Ok(LinearImage {
+        width: src.width(),
+        height: src.height(),
+        texels: (0..bytes.len() / bpt)
+            .map(|i| f.decode(&bytes, i * bpt))
+            .collect(),
+    })
+}
+
+/// A PCA file's decoded coefficient slices (mip 0) and basis: reconstructs any measured layer.
+pub struct PcaImage {
+    pub basis: PcaBasis,
+    /// Decoded coefficients per slice.
+    pub slices: Vec<LinearImage>,
+}
+
+impl PcaImage {
+    pub fn read(src: &MaterialFile) -> Result<PcaImage> {
+        let basis = src
+            .pca()
+            .ok_or_else(|| Error::invalid("not a PCA file"))?
+            .clone();
+        let mut slices = Vec::new();
+        for s in 0..basis.slice_count() {
+            let mut img = decode_layer(src, s)?;
+            img.texels.iter_mut().for_each(|t| *t = basis.decode(s, *t));
+            slices.push(img);
+        }
+        Ok(PcaImage { basis, slices })
+    }
+
+    /// The reconstruction of layer `layer` (a measured layer or the pole layer), linear RGBA, A = 1.
+    pub fn layer(&self, layer: u32) -> LinearImage {
+        let (r, c) = self.basis.node_of(layer);
+        let k = self.basis.basis_count();
+        let b: Vec<f32> = (0..k).map(|j| self.basis.value(j, r, c)).collect();
+        let first = &self.slices[0];
+        let mut coeffs = vec![[0f32; 4]; self.slices.len()];
+        let texels = (0..first.texels.len())
+            .map(|i| {
+                for (s, img) in self.slices.iter().enumerate() {
+                    coeffs[s] = img.texels[i];
+                }
+                let rgb = self.basis.reconstruct(&coeffs, &b);
+                [rgb[0], rgb[1], rgb[2], 1.0]
+            })
+            .collect();
+        LinearImage {
+            width: first.width,
+            height: first.height,
+            texels,
+        }
+    }
+}
+
+/// Samples the decoded coefficients of every slice at (u, v) (bilinear, repeat) from raw slice bytes.
+pub fn sample_coefficients(
+    basis: &PcaBasis,
+    slices: &[&[u8]],
+    width: u32,
+    height: u32,
+    u: f32,
+    v: f32,
+    out: &mut [[f32; 4]],
+) {
+    let format = basis.format().storage();
+    for (s, (texels, o)) in slices.iter().zip(out.iter_mut()).enumerate() {
+        let t = LayerView {
+            texels,
+            format,
+            width,
+            height,
+        }
+        .sample(u, v);
+        *o = basis.decode(s as u32, t);
+    }
+}
+
+/// Writes a PCA file (format 1.1): ANGL, META, PCAB (required), LAYR, then the coefficient slices as
+/// layers (with a mip chain when `mips`).
+pub fn write_pca(
+    path: &Path,
+    grid: &AngleGrid,
+    metadata: &Metadata,
+    p: &Projection,
+    mips: bool,
+    compression: Compression,
+) -> Result<()> {
+    metadata.validate()?;
+    let first = p
+        .slices
+        .first()
+        .ok_or_else(|| Error::invalid("no coefficient slices"))?;
+    let (width, height) = (first.width, first.height);
+    let format = p.basis.format();
+    let storage = format.storage();
+    let mip_count = if mips {
+        full_mip_count(width, height)
+    } else {
+        1
+    };
+    let slices = p.basis.slice_count();
+    let mut angles = Vec::new();
+    for a in grid.theta_deg().iter().chain(grid.phi_deg()) {
+        angles.extend_from_slice(&a.to_le_bytes());
+    }
+    let meta = metadata.to_json();
+    let pcab = p.basis.to_bytes();
+    let layer_table_len = (slices * mip_count) as usize * LAYER_ENTRY_LEN;
+    let chunk_count = 4u32;
+    let chunks_start = HEADER_LEN + chunk_count as usize * CHUNK_ENTRY_LEN;
+    let tables_end =
+        (chunks_start + angles.len() + meta.len() + pcab.len() + layer_table_len) as u64;
+
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::invalid(format!("{} is not a file path", path.display())))?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    let result = (|| -> Result<()> {
+        let io = |e| Error::io(format!("writing {}", tmp.display()), e);
+        let mut f = std::fs::File::create(&tmp)
+            .map_err(|e| Error::io(format!("cannot create {}", tmp.display()), e))?;
+        let mut next = tables_end.div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
+        let mut entries = Vec::new();
+        for s in 0..slices as usize {
+            let mut img = p.stored_slice(s);
+            for mip in 0..mip_count {
+                if mip > 0 {
+                    img = img.downsample();
+                }
+                let raw = encode(&img, storage);
+                let (stored, c) = match compress(compression, &raw) {
+                    Some(c) => (c, compression),
+                    None => (raw.clone(), Compression::None),
+                };
+                entries.push(LayerEntry {
+                    offset: next,
+                    stored_len: stored.len() as u64,
+                    decoded_len: raw.len() as u64,
+                    compression: c as u32,
+                    crc32: crc32fast::hash(&stored),
+                });
+                f.seek(SeekFrom::Start(next)).map_err(io)?;
+                f.write_all(&stored).map_err(io)?;
+                next = (next + stored.len() as u64).div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
+            }
+        }
+        f.set_len(next).map_err(io)?;
+        let layers: Vec<u8> = entries.iter().flat_map(|e| e.to_bytes()).collect();
+        let mut table = Vec::new();
+        let mut body = Vec::new();
+        let mut offset = chunks_start as u64;
+        for (tag, flags, bytes) in [
+            (TAG_ANGLES, CHUNK_REQUIRED, &angles),
+            (TAG_META, 0, &meta),
+            (crate::pca::TAG_PCA, CHUNK_REQUIRED, &pcab),
+            (TAG_LAYERS, CHUNK_REQUIRED, &layers),
+        ] {
+            let e = ChunkEntry {
+                tag,
+                flags,
+                offset,
+                length: bytes.len() as u64,
+                crc32: crc32fast::hash(bytes),
+            };
+            table.extend_from_slice(&e.to_bytes());
+            body.extend_from_slice(bytes);
+            offset += bytes.len() as u64;
+        }
+        let mut header = Header {
+            version_major: VERSION_MAJOR,
+            version_minor: VERSION_MINOR_PCA,
+            header_len: HEADER_LEN as u32,
+            width,
+            height,
+            theta_count: grid.theta_count(),
+            phi_count: grid.phi_count(),
+            layer_count: slices,
+            mip_count,
+            texel_format: format.code(),
+            chunk_count,
+            chunk_table_offset: HEADER_LEN as u64,
+            flags: 0,
+            header_crc32: 0,
+        };
+        header.header_crc32 = header_crc(&header.to_bytes(), &table);
+        f.seek(SeekFrom::Start(0)).map_err(io)?;
+        f.write_all(&header.to_bytes()).map_err(io)?;
+        f.write_all(&table).map_err(io)?;
+        f.write_all(&body).map_err(io)?;
+        f.sync_all().map_err(io)?;
+        drop(f);
+        std::fs::rename(&tmp, path).map_err(|e| {
+            Error::io(
+                format!("cannot rename {} to {}", tmp.display(), path.display()),
+                e,
+            )
+        })
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The GPU memory a material takes in representation `r` at `width × height` on `grid` (mip 0 only):
+/// texture arrays plus, for PCA, the basis texture.
+pub fn gpu_bytes(r: Representation, grid: &AngleGrid, width: u32, height: u32) -> u64 {
+    let texels = width as u64 * height as u64;
+    match r {
+        Representation::Raw(f) => grid.layer_count() as u64 * texels * f.bytes_per_texel() as u64,
+        Representation::Pca {
+            basis,
+            coefficients,
+        } => {
+            let slices = basis as u64 / 2;
+            let bpt = coefficients.storage().bytes_per_texel() as u64;
+            let basis_texels = (basis as u64 / 4)
+                * crate::pca::basis_rows(grid) as u64
+                * (grid.phi_count() as u64 + 1);
+            slices * texels * bpt + 8 * basis_texels
+        }
+    }
+}
+
+impl CoefficientFormat {
+    /// Both coefficient formats.
+    pub const ALL: [CoefficientFormat; 2] = [CoefficientFormat::Half, CoefficientFormat::Unorm8];
+}

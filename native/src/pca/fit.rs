@@ -1,0 +1,472 @@
+//! Fitting the PCA: a truncated SVD of the (texel × colour channel) × node matrix, in bounded memory.
+//!
+//! The matrix is never materialised. The basis comes from the Gram matrix `AᵀA` (nodes × nodes, 481²
+//! for the rig's grid) of a sample of at most [`FitOptions::max_sample_texels`] texels (all of them when
+//! the image is smaller), read one layer at a time; its leading eigenvectors are found by subspace
+//! iteration with oversampling and a Rayleigh–Ritz step (a small Jacobi eigensolver). Coefficients are
+//! then the least-squares projection of every texel onto the basis *as stored* (rounded to binary16),
+//! accumulated layer by layer: memory is the sample (≤ 4 · 3 · 16384 · nodes bytes) plus one f32 per
+//! texel and coefficient, whatever the number of layers.
+
+use crate::error::{Error, Result};
+use crate::grid::AngleGrid;
+use crate::image::LinearImage;
+use crate::pca::{basis_rows, rgb_to_ycocg, CoefficientFormat, PcaBasis};
+use crate::reader::MaterialFile;
+use half::f16;
+
+/// How the basis is fitted.
+#[derive(Clone, Debug)]
+pub struct FitOptions {
+    /// The Gram matrix is computed over at most this many texels (a stratified sample).
+    pub max_sample_texels: usize,
+    /// Subspace iterations.
+    pub iterations: u32,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            max_sample_texels: 16384,
+            iterations: 80,
+        }
+    }
+}
+
+/// A fitted basis: up to `k_max` functions at the grid's nodes, most significant first.
+#[derive(Clone, Debug)]
+pub struct Fit {
+    pub grid: AngleGrid,
+    /// `nodes[j][d]`: basis function j at node d (0 the pole, 1 + r·P + p ring node r, azimuth p); unit
+    /// length, orthogonal.
+    pub nodes: Vec<Vec<f64>>,
+    /// The matching eigenvalues of the sample's Gram matrix (energy captured by each function).
+    pub energy: Vec<f64>,
+}
+
+/// The layer that holds node `d` of `grid`.
+pub fn node_layer(grid: &AngleGrid, d: usize) -> u32 {
+    if d == 0 {
+        return grid.pole_layer();
+    }
+    let first = u32::from(grid.theta_deg()[0] == 0.0);
+    let p = grid.phi_count() as usize;
+    let (r, az) = ((d - 1) / p, (d - 1) % p);
+    grid.layer(r as u32 + first, az as u32)
+}
+
+/// Number of nodes (columns of the matrix) of `grid`.
+pub fn node_count(grid: &AngleGrid) -> usize {
+    (basis_rows(grid) as usize - 1) * grid.phi_count() as usize + 1
+}
+
+/// One layer of a raw file, decoded to YCoCg per texel.
+fn layer_ycocg(file: &MaterialFile, layer: u32) -> Result<Vec<[f32; 3]>> {
+    let bytes = file.read_layer_vec(layer, 0)?;
+    let f = file.texel_format();
+    let bpt = f.bytes_per_texel();
+    Ok((0..bytes.len() / bpt)
+        .map(|i| {
+            let t = f.decode(&bytes, i * bpt);
+            rgb_to_ycocg([t[0], t[1], t[2]])
+        })
+        .collect())
+}
+
+fn raw_only(file: &MaterialFile) -> Result<()> {
+    if file.pca().is_some() {
+        return Err(Error::invalid(
+            "the file is already a PCA; convert it to raw layers first",
+        ));
+    }
+    Ok(())
+}
+
+/// Fits up to `k_max` basis functions to a raw-layer file.
+pub fn fit(file: &MaterialFile, k_max: u32, opts: &FitOptions) -> Result<Fit> {
+    raw_only(file)?;
+    let grid = file.grid().clone();
+    let d = node_count(&grid);
+    let n = file.width() as usize * file.height() as usize;
+    let s = n.min(opts.max_sample_texels.max(1));
+    // Stratified sample: one texel from each of `s` equal runs, jittered by a hash so regular patterns
+    // do not alias with the stride.
+    let sample: Vec<usize> = (0..s)
+        .map(|i| {
+            let (a, b) = (i * n / s, ((i + 1) * n / s).max(i * n / s + 1));
+            let h = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 33;
+            a + (h as usize) % (b - a)
+        })
+        .collect();
+    let rows = 3 * s;
+    let mut a = vec![0f32; d * rows];
+    for node in 0..d {
+        let texels = layer_ycocg(file, node_layer(&grid, node))?;
+        let col = &mut a[node * rows..(node + 1) * rows];
+        for (i, &t) in sample.iter().enumerate() {
+            col[3 * i..3 * i + 3].copy_from_slice(&texels[t]);
+        }
+    }
+    let mut g = vec![0f64; d * d];
+    for i in 0..d {
+        for j in i..d {
+            let v = dot(&a[i * rows..(i + 1) * rows], &a[j * rows..(j + 1) * rows]);
+            g[i * d + j] = v;
+            g[j * d + i] = v;
+        }
+    }
+    drop(a);
+    let k = (k_max as usize).min(d);
+    let (mut vectors, mut values) = top_eigenvectors(&g, d, k, opts.iterations);
+    // A grid with fewer nodes than functions asked for: the rest are zero (they carry nothing).
+    while vectors.len() < k_max as usize {
+        vectors.push(vec![0.0; d]);
+        values.push(0.0);
+    }
+    Ok(Fit {
+        grid,
+        nodes: vectors,
+        energy: values,
+    })
+}
+
+/// Σ x·y in f64, from f32 lanes summed in short runs (vectorises, keeps f64 accuracy overall).
+fn dot(x: &[f32], y: &[f32]) -> f64 {
+    let mut total = 0.0f64;
+    for (cx, cy) in x.chunks(256).zip(y.chunks(256)) {
+        let mut lanes = [0f32; 8];
+        let mut ix = cx.chunks_exact(8);
+        let mut iy = cy.chunks_exact(8);
+        for (a, b) in (&mut ix).zip(&mut iy) {
+            for l in 0..8 {
+                lanes[l] += a[l] * b[l];
+            }
+        }
+        let mut sum: f64 = lanes.iter().map(|&v| v as f64).sum();
+        for (a, b) in ix.remainder().iter().zip(iy.remainder()) {
+            sum += (*a as f64) * (*b as f64);
+        }
+        total += sum;
+    }
+    total
+}
+
+/// The `k` leading eigenpairs of the symmetric positive semi-definite `g` (d × d): subspace iteration on
+/// k + 8 vectors, then Rayleigh–Ritz. Vectors are unit length; each is signed so its largest-magnitude
+/// entry is positive (deterministic output).
+fn top_eigenvectors(g: &[f64], d: usize, k: usize, iterations: u32) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let m = (k + 8).min(d);
+    let mut seed = 0x2545_F491_4F6C_DD1Du64;
+    let mut q: Vec<Vec<f64>> = (0..m)
+        .map(|_| {
+            (0..d)
+                .map(|_| {
+                    seed ^= seed << 13;
+                    seed ^= seed >> 7;
+                    seed ^= seed << 17;
+                    (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+                })
+                .collect()
+        })
+        .collect();
+    orthonormalize(&mut q);
+    let apply = |v: &[f64]| -> Vec<f64> {
+        (0..d)
+            .map(|i| {
+                let row = &g[i * d..(i + 1) * d];
+                row.iter().zip(v).map(|(a, b)| a * b).sum()
+            })
+            .collect()
+    };
+    for _ in 0..iterations {
+        q = q.iter().map(|v| apply(v)).collect();
+        orthonormalize(&mut q);
+    }
+    let gq: Vec<Vec<f64>> = q.iter().map(|v| apply(v)).collect();
+    let mut h = vec![0f64; m * m];
+    for i in 0..m {
+        for j in 0..m {
+            h[i * m + j] = q[i].iter().zip(&gq[j]).map(|(a, b)| a * b).sum();
+        }
+    }
+    let (values, vecs) = jacobi_eigen(&mut h, m);
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
+    let mut out = Vec::with_capacity(k);
+    let mut energy = Vec::with_capacity(k);
+    for &c in order.iter().take(k) {
+        let mut v = vec![0f64; d];
+        for (i, qi) in q.iter().enumerate() {
+            let w = vecs[i * m + c];
+            for (o, x) in v.iter_mut().zip(qi) {
+                *o += w * x;
+            }
+        }
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
+        let big = v
+            .iter()
+            .copied()
+            .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+        let sign = if big < 0.0 { -1.0 } else { 1.0 };
+        out.push(v.iter().map(|x| sign * x / norm).collect());
+        energy.push(values[c].max(0.0));
+    }
+    (out, energy)
+}
+
+/// Modified Gram–Schmidt, twice ("twice is enough" for orthogonality to working precision). A vector
+/// that (nearly) lies in the span of the previous ones — the matrix has lower rank than the subspace —
+/// is replaced by a unit axis not yet spanned.
+fn orthonormalize(q: &mut [Vec<f64>]) {
+    let d = q[0].len();
+    let mut axis = 0;
+    for i in 0..q.len() {
+        loop {
+            let before = q[i].iter().map(|x| x * x).sum::<f64>().sqrt();
+            for _pass in 0..2 {
+                for j in 0..i {
+                    let p: f64 = q[i].iter().zip(&q[j]).map(|(a, b)| a * b).sum();
+                    let (head, tail) = q.split_at_mut(i);
+                    for (x, y) in tail[0].iter_mut().zip(&head[j]) {
+                        *x -= p * y;
+                    }
+                }
+            }
+            let n = q[i].iter().map(|x| x * x).sum::<f64>().sqrt();
+            if n > 1e-10 * before && n > 1e-250 {
+                q[i].iter_mut().for_each(|x| *x /= n);
+                break;
+            }
+            if axis >= d {
+                // More vectors than dimensions cannot happen (m ≤ d); keep what we have.
+                break;
+            }
+            q[i] = (0..d).map(|e| f64::from(e == axis)).collect();
+            axis += 1;
+        }
+    }
+}
+
+/// Cyclic Jacobi eigen-decomposition of the symmetric m × m `a` (destroyed): (eigenvalues, eigenvectors
+/// as columns of an m × m row-major matrix).
+fn jacobi_eigen(a: &mut [f64], m: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut v = vec![0f64; m * m];
+    for i in 0..m {
+        v[i * m + i] = 1.0;
+    }
+    for _sweep in 0..100 {
+        let off: f64 = (0..m)
+            .flat_map(|i| (0..m).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i * m + j] * a[i * m + j])
+            .sum();
+        let diag: f64 = (0..m).map(|i| a[i * m + i] * a[i * m + i]).sum();
+        if off <= 1e-30 * diag.max(1e-300) {
+            break;
+        }
+        for p in 0..m {
+            for r in p + 1..m {
+                let apr = a[p * m + r];
+                if apr.abs() < 1e-300 {
+                    continue;
+                }
+                let theta = (a[r * m + r] - a[p * m + p]) / (2.0 * apr);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..m {
+                    let (akp, akr) = (a[k * m + p], a[k * m + r]);
+                    a[k * m + p] = c * akp - s * akr;
+                    a[k * m + r] = s * akp + c * akr;
+                }
+                for k in 0..m {
+                    let (apk, ark) = (a[p * m + k], a[r * m + k]);
+                    a[p * m + k] = c * apk - s * ark;
+                    a[r * m + k] = s * apk + c * ark;
+                }
+                for k in 0..m {
+                    let (vkp, vkr) = (v[k * m + p], v[k * m + r]);
+                    v[k * m + p] = c * vkp - s * vkr;
+                    v[k * m + r] = s * vkp + c * vkr;
+                }
+            }
+        }
+    }
+    ((0..m).map(|i| a[i * m + i]).collect(), v)
+}
+
+/// The coefficient images of a file for the first `k` functions of `fit`, and the basis they go with.
+pub struct Projection {
+    pub basis: PcaBasis,
+    /// `k / 2` slices of decoded (linear) coefficients, rows bottom first (see [`crate::pca`]).
+    pub slices: Vec<LinearImage>,
+}
+
+/// Solves the small normal equations (BᵀB) x = r in place for each texel, with B the stored basis.
+struct NormalEquations {
+    n: usize,
+    /// Lower Cholesky factor of BᵀB.
+    l: Vec<f64>,
+}
+
+impl NormalEquations {
+    fn new(b: &[Vec<f64>], n: usize) -> NormalEquations {
+        let mut l = vec![0f64; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                let mut s: f64 = b[i].iter().zip(&b[j]).map(|(x, y)| x * y).sum();
+                for k in 0..j {
+                    s -= l[i * n + k] * l[j * n + k];
+                }
+                l[i * n + j] = if i == j {
+                    s.max(1e-12).sqrt()
+                } else {
+                    s / l[j * n + j]
+                };
+            }
+        }
+        NormalEquations { n, l }
+    }
+
+    fn solve(&self, r: &mut [f32]) {
+        let n = self.n;
+        let mut y = [0f64; 64];
+        for i in 0..n {
+            let mut s = r[i] as f64;
+            for k in 0..i {
+                s -= self.l[i * n + k] * y[k];
+            }
+            y[i] = s / self.l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut s = y[i];
+            for k in i + 1..n {
+                s -= self.l[k * n + i] * y[k];
+            }
+            y[i] = s / self.l[i * n + i];
+        }
+        for i in 0..n {
+            r[i] = y[i] as f32;
+        }
+    }
+}
+
+/// Projects every texel of `file` onto the first `k` functions of `fit` (k a multiple of 4, at most
+/// the fit's count) and quantises the decode tables for `format`.
+pub fn project(
+    file: &MaterialFile,
+    fit: &Fit,
+    k: u32,
+    format: CoefficientFormat,
+) -> Result<Projection> {
+    raw_only(file)?;
+    if k == 0 || k % 4 != 0 || k as usize > fit.nodes.len() {
+        return Err(Error::invalid(format!(
+            "{k} basis functions: a multiple of 4 up to the {} fitted",
+            fit.nodes.len()
+        )));
+    }
+    if file.grid() != &fit.grid {
+        return Err(Error::invalid("the fit was made for another grid"));
+    }
+    let grid = &fit.grid;
+    let d = node_count(grid);
+    let ku = k as usize;
+    let kc = ku / 2;
+    // The basis as the file will hold it: rounded to binary16.
+    let stored: Vec<Vec<f64>> = fit.nodes[..ku]
+        .iter()
+        .map(|v| {
+            v.iter()
+                .map(|&x| f16::from_f32(x as f32).to_f64())
+                .collect()
+        })
+        .collect();
+    let (w, h) = (file.width(), file.height());
+    let n = w as usize * h as usize;
+    let per = ku + 2 * kc; // Y: k, Co: k/2, Cg: k/2
+    let mut acc = Vec::new();
+    acc.try_reserve_exact(n * per)
+        .map_err(|_| Error::OutOfMemory(format!("{} coefficient accumulators", n * per)))?;
+    acc.resize(n * per, 0f32);
+    for node in 0..d {
+        let texels = layer_ycocg(file, node_layer(grid, node))?;
+        let b: Vec<f32> = stored.iter().map(|v| v[node] as f32).collect();
+        for (t, a) in texels.iter().zip(acc.chunks_exact_mut(per)) {
+            let (ay, ac) = a.split_at_mut(ku);
+            for j in 0..ku {
+                ay[j] += t[0] * b[j];
+            }
+            for j in 0..kc {
+                ac[j] += t[1] * b[j];
+                ac[kc + j] += t[2] * b[j];
+            }
+        }
+    }
+    let full = NormalEquations::new(&stored, ku);
+    let chroma = NormalEquations::new(&stored[..kc], kc);
+    for a in acc.chunks_exact_mut(per) {
+        let (ay, ac) = a.split_at_mut(ku);
+        full.solve(ay);
+        let (co, cg) = ac.split_at_mut(kc);
+        chroma.solve(co);
+        chroma.solve(cg);
+    }
+    // Slices: Y four at a time, then (Co[2s], Co[2s+1], Cg[2s], Cg[2s+1]).
+    let q = ku / 4;
+    let mut slices: Vec<LinearImage> = (0..2 * q)
+        .map(|_| LinearImage::filled(w, h, [0.0; 4]))
+        .collect();
+    for (i, a) in acc.chunks_exact(per).enumerate() {
+        for s in 0..q {
+            slices[s].texels[i] = [a[4 * s], a[4 * s + 1], a[4 * s + 2], a[4 * s + 3]];
+            let (co, cg) = (&a[ku..ku + kc], &a[ku + kc..]);
+            slices[q + s].texels[i] = [co[2 * s], co[2 * s + 1], cg[2 * s], cg[2 * s + 1]];
+        }
+    }
+    drop(acc);
+    let mut scale = vec![1f32; 4 * 2 * q];
+    let mut offset = vec![0f32; 4 * 2 * q];
+    if format == CoefficientFormat::Unorm8 {
+        for (s, img) in slices.iter().enumerate() {
+            for c in 0..4 {
+                let (lo, hi) = img.texels.iter().fold((f32::MAX, f32::MIN), |(lo, hi), t| {
+                    (lo.min(t[c]), hi.max(t[c]))
+                });
+                let (lo, hi) = (lo.max(-super::HALF_MAX), hi.min(super::HALF_MAX));
+                offset[4 * s + c] = lo;
+                scale[4 * s + c] = (hi - lo).max(0.0);
+            }
+        }
+    }
+    let basis = PcaBasis::from_nodes(grid, &fit.nodes[..ku], format, scale, offset)?;
+    Ok(Projection { basis, slices })
+}
+
+impl Projection {
+    /// Slice `s`'s texels as stored (before the decode table): what is encoded into the file.
+    pub fn stored_slice(&self, s: usize) -> LinearImage {
+        let scale = &self.basis.decode_scale()[4 * s..4 * s + 4];
+        let offset = &self.basis.decode_offset()[4 * s..4 * s + 4];
+        let img = &self.slices[s];
+        LinearImage {
+            width: img.width,
+            height: img.height,
+            texels: img
+                .texels
+                .iter()
+                .map(|t| {
+                    [0, 1, 2, 3].map(|c| {
+                        if scale[c] > 0.0 {
+                            (t[c] - offset[c]) / scale[c]
+                        } else if self.basis.format() == CoefficientFormat::Half {
+                            t[c]
+                        } else {
+                            0.0
+                        }
+                    })
+                })
+                .collect(),
+        }
+    }
+}
