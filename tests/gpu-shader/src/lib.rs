@@ -12,6 +12,7 @@ pub mod compare;
 pub mod compile;
 pub mod context;
 pub mod materials;
+pub mod pca;
 pub mod pipeline;
 pub mod reference;
 pub mod resources;

@@ -118,9 +118,30 @@ pub struct LayerImage<'g> {
 impl<'g> LayerImage<'g> {
     /// Uploads every layer of `file` (read with `MaterialFile::read_layer`) through a staging buffer.
     pub fn upload(gpu: &'g Gpu, file: &MaterialFile, layers_per_array: u32) -> Result<Self> {
-        let d = &gpu.device;
         let (w, h, n) = (file.width(), file.height(), file.layer_count());
+        // The layers back to back, rows as stored (row 0 = v = 0 = the bottom row).
+        let layer_len = file.layer_len(0).map_err(|e| e.to_string())?;
+        let mut all = vec![0u8; layer_len * n as usize];
+        for (layer, texels) in all.chunks_exact_mut(layer_len).enumerate() {
+            file.read_layer(layer as u32, 0, texels)
+                .map_err(|e| format!("reading layer {layer}: {e}"))?;
+        }
         let format = vk_format(file.texel_format());
+        Self::upload_bytes(gpu, w, h, n, format, &all, layers_per_array)
+    }
+
+    /// Uploads `n` layers of `w × h` texels of `format` given back to back in `bytes` (a PCA basis, or
+    /// any layers not read from a file).
+    pub fn upload_bytes(
+        gpu: &'g Gpu,
+        w: u32,
+        h: u32,
+        n: u32,
+        format: vk::Format,
+        bytes: &[u8],
+        layers_per_array: u32,
+    ) -> Result<Self> {
+        let d = &gpu.device;
         // SAFETY: a query on a live physical device.
         let fp = unsafe {
             gpu.validated
@@ -176,19 +197,7 @@ impl<'g> LayerImage<'g> {
                 .map_err(|e| format!("vkBindImageMemory: {e}"))?;
         }
 
-        // Staging: the layers back to back, rows as stored (row 0 = v = 0 = the bottom row).
-        let layer_len = file.layer_len(0).map_err(|e| e.to_string())?;
-        let staging = HostBuffer::new(
-            gpu,
-            layer_len as u64 * n as u64,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-        )?;
-        let mut texels = vec![0u8; layer_len];
-        for layer in 0..n {
-            file.read_layer(layer, 0, &mut texels)
-                .map_err(|e| format!("reading layer {layer}: {e}"))?;
-            staging.write(layer as usize * layer_len, &texels);
-        }
+        let staging = HostBuffer::with_bytes(gpu, bytes, vk::BufferUsageFlags::TRANSFER_SRC)?;
         let range = vk::ImageSubresourceRange {
             aspect_mask: vk::ImageAspectFlags::COLOR,
             base_mip_level: 0,
@@ -319,13 +328,18 @@ pub struct LayerSampler<'g> {
 
 impl<'g> LayerSampler<'g> {
     pub fn new(gpu: &'g Gpu) -> Result<Self> {
+        Self::with_address(gpu, vk::SamplerAddressMode::REPEAT)
+    }
+
+    /// The same with another addressing mode (CLAMP_TO_EDGE for a PCA basis texture).
+    pub fn with_address(gpu: &'g Gpu, address: vk::SamplerAddressMode) -> Result<Self> {
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(vk::Filter::LINEAR)
             .min_filter(vk::Filter::LINEAR)
             .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
-            .address_mode_u(vk::SamplerAddressMode::REPEAT)
-            .address_mode_v(vk::SamplerAddressMode::REPEAT)
-            .address_mode_w(vk::SamplerAddressMode::REPEAT)
+            .address_mode_u(address)
+            .address_mode_v(address)
+            .address_mode_w(address)
             .anisotropy_enable(false)
             .min_lod(0.0)
             .max_lod(0.0)

@@ -1,0 +1,496 @@
+//! The PCA compute pipeline (`shaders/pca_cs.hlsl` over `shaders/abtf_pca.hlsl`): a PCA file's
+//! coefficient slices and basis texture on the GPU, one dispatch over a batch of [`Item`]s, and the
+//! comparison with the CPU reference (`abtf_evaluate_with_falloff`, which reconstructs from the basis).
+
+use crate::cases::{self, Case, Rng};
+use crate::compare::NEAR_TIE_DEG;
+use crate::context::Gpu;
+use crate::pipeline::{AbtfGrid, Item};
+use crate::reference::{nearest_tie_distance, CpuMaterial};
+use crate::resources::{vk_format, HostBuffer, LayerImage, LayerSampler};
+use crate::Result;
+use abtf::ffi::AbtfStatus;
+use abtf::MaterialFile;
+use ash::vk;
+use std::path::Path;
+use std::time::Duration;
+
+/// `AbtfPcaParams` in abtf_pca.hlsl (std140: 16 + 2 × 8 × 16 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+struct PcaParams {
+    basis_count: u32,
+    basis_rows: u32,
+    basis_cols: u32,
+    pad: u32,
+    scale: [[f32; 4]; 8],
+    offset: [[f32; 4]; 8],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+struct Params {
+    grid: AbtfGrid,
+    pca: PcaParams,
+    item_count: u32,
+    lod: f32,
+    pad: [u32; 2],
+}
+
+const _: () = assert!(std::mem::size_of::<Params>() == 304);
+
+/// One answer: `Result` in pca_cs.hlsl.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PcaResult {
+    /// Linear RGB with the hardware-bilinear basis sample.
+    pub rgb: [f32; 3],
+    /// The same with per-tap point loads of the basis.
+    pub rgb_load: [f32; 3],
+}
+
+/// A PCA material on the GPU.
+pub struct PcaGpuMaterial<'g> {
+    coefficients: LayerImage<'g>,
+    basis: LayerImage<'g>,
+    repeat: LayerSampler<'g>,
+    clamp: LayerSampler<'g>,
+    theta: HostBuffer<'g>,
+    phi: HostBuffer<'g>,
+    grid: AbtfGrid,
+    params: PcaParams,
+}
+
+impl<'g> PcaGpuMaterial<'g> {
+    pub fn upload(gpu: &'g Gpu, file: &MaterialFile) -> Result<Self> {
+        let p = file.pca().ok_or("not a PCA file")?;
+        if p.basis_count() > 16 {
+            return Err(format!(
+                "{} basis functions; abtf_pca.hlsl takes up to 16",
+                p.basis_count()
+            ));
+        }
+        let g = file.grid();
+        let floats = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mut params = PcaParams {
+            basis_count: p.basis_count(),
+            basis_rows: p.rows(),
+            basis_cols: p.cols(),
+            ..PcaParams::default()
+        };
+        for s in 0..p.slice_count() as usize {
+            for c in 0..4 {
+                params.scale[s][c] = p.decode_scale()[4 * s + c];
+                params.offset[s][c] = p.decode_offset()[4 * s + c];
+            }
+        }
+        let n = file.layer_count();
+        Ok(PcaGpuMaterial {
+            coefficients: LayerImage::upload(gpu, file, n)?,
+            basis: LayerImage::upload_bytes(
+                gpu,
+                p.cols(),
+                p.rows(),
+                p.basis_slices(),
+                vk::Format::R16G16B16A16_SFLOAT,
+                p.texture(),
+                p.basis_slices(),
+            )?,
+            repeat: LayerSampler::new(gpu)?,
+            clamp: LayerSampler::with_address(gpu, vk::SamplerAddressMode::CLAMP_TO_EDGE)?,
+            theta: HostBuffer::with_bytes(gpu, &floats(g.theta_deg()), usage)?,
+            phi: HostBuffer::with_bytes(gpu, &floats(g.phi_deg()), usage)?,
+            grid: AbtfGrid {
+                theta_count: g.theta_count(),
+                phi_count: g.phi_count(),
+                pole_layer: g.pole_layer(),
+                layers_per_array: g.layer_count(),
+            },
+            params,
+        })
+    }
+
+    /// The Vulkan format of the coefficient slices.
+    pub fn coefficient_format(file: &MaterialFile) -> vk::Format {
+        vk_format(file.texel_format())
+    }
+}
+
+const BINDINGS: [(u32, vk::DescriptorType); 9] = [
+    (0, vk::DescriptorType::UNIFORM_BUFFER),
+    (1, vk::DescriptorType::STORAGE_BUFFER),
+    (2, vk::DescriptorType::STORAGE_BUFFER),
+    (3, vk::DescriptorType::STORAGE_BUFFER),
+    (4, vk::DescriptorType::STORAGE_BUFFER),
+    (5, vk::DescriptorType::SAMPLED_IMAGE),
+    (6, vk::DescriptorType::SAMPLER),
+    (7, vk::DescriptorType::SAMPLED_IMAGE),
+    (8, vk::DescriptorType::SAMPLER),
+];
+
+/// The compiled pca_cs.hlsl pipeline.
+pub struct PcaPipeline<'g> {
+    gpu: &'g Gpu,
+    module: vk::ShaderModule,
+    set_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    pipeline: vk::Pipeline,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    timestamps: vk::QueryPool,
+}
+
+fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
+    // SAFETY: plain #[repr(C)] structs of u32/f32 without padding (sizes asserted).
+    unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
+}
+
+impl<'g> PcaPipeline<'g> {
+    pub fn new(gpu: &'g Gpu, spirv: &[u32]) -> Result<Self> {
+        let d = &gpu.device;
+        let mut p = PcaPipeline {
+            gpu,
+            module: vk::ShaderModule::null(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            pipeline: vk::Pipeline::null(),
+            pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            timestamps: vk::QueryPool::null(),
+        };
+        // SAFETY: valid create infos on a live device; on error Drop destroys what exists.
+        unsafe {
+            p.module = d
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spirv), None)
+                .map_err(|e| format!("vkCreateShaderModule: {e}"))?;
+            let bindings: Vec<_> = BINDINGS
+                .iter()
+                .map(|&(b, t)| {
+                    vk::DescriptorSetLayoutBinding::default()
+                        .binding(b)
+                        .descriptor_type(t)
+                        .descriptor_count(1)
+                        .stage_flags(vk::ShaderStageFlags::COMPUTE)
+                })
+                .collect();
+            p.set_layout = d
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                    None,
+                )
+                .map_err(|e| format!("vkCreateDescriptorSetLayout: {e}"))?;
+            let layouts = [p.set_layout];
+            p.layout = d
+                .create_pipeline_layout(
+                    &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts),
+                    None,
+                )
+                .map_err(|e| format!("vkCreatePipelineLayout: {e}"))?;
+            let stage = vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::COMPUTE)
+                .module(p.module)
+                .name(c"main");
+            let info = vk::ComputePipelineCreateInfo::default()
+                .stage(stage)
+                .layout(p.layout);
+            p.pipeline = d
+                .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
+                .map_err(|(_, e)| format!("vkCreateComputePipelines: {e}"))?[0];
+            let sizes = [
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::UNIFORM_BUFFER,
+                    descriptor_count: 1,
+                },
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::STORAGE_BUFFER,
+                    descriptor_count: 4,
+                },
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::SAMPLED_IMAGE,
+                    descriptor_count: 2,
+                },
+                vk::DescriptorPoolSize {
+                    ty: vk::DescriptorType::SAMPLER,
+                    descriptor_count: 2,
+                },
+            ];
+            p.pool = d
+                .create_descriptor_pool(
+                    &vk::DescriptorPoolCreateInfo::default()
+                        .max_sets(1)
+                        .pool_sizes(&sizes),
+                    None,
+                )
+                .map_err(|e| format!("vkCreateDescriptorPool: {e}"))?;
+            p.set = d
+                .allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(p.pool)
+                        .set_layouts(&layouts),
+                )
+                .map_err(|e| format!("vkAllocateDescriptorSets: {e}"))?[0];
+            p.timestamps = d
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default()
+                        .query_type(vk::QueryType::TIMESTAMP)
+                        .query_count(2),
+                    None,
+                )
+                .map_err(|e| format!("vkCreateQueryPool: {e}"))?;
+        }
+        Ok(p)
+    }
+
+    /// Runs every item and returns one result per item and the dispatch's GPU time.
+    pub fn run(
+        &self,
+        m: &PcaGpuMaterial<'_>,
+        items: &[Item],
+    ) -> Result<(Vec<PcaResult>, Duration)> {
+        let gpu = self.gpu;
+        let d = &gpu.device;
+        let params = Params {
+            grid: m.grid,
+            pca: m.params,
+            item_count: items.len() as u32,
+            lod: 0.0,
+            pad: [0; 2],
+        };
+        let ubo = HostBuffer::with_bytes(
+            gpu,
+            bytes_of(std::slice::from_ref(&params)),
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+        )?;
+        let input =
+            HostBuffer::with_bytes(gpu, bytes_of(items), vk::BufferUsageFlags::STORAGE_BUFFER)?;
+        let output = HostBuffer::new(
+            gpu,
+            (items.len() * 32) as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+        )?;
+        let buffer = |b: &HostBuffer<'_>| vk::DescriptorBufferInfo {
+            buffer: b.buffer,
+            offset: 0,
+            range: vk::WHOLE_SIZE,
+        };
+        let buffers = [
+            buffer(&ubo),
+            buffer(&m.theta),
+            buffer(&m.phi),
+            buffer(&input),
+            buffer(&output),
+        ];
+        let image = |v: vk::ImageView| vk::DescriptorImageInfo {
+            sampler: vk::Sampler::null(),
+            image_view: v,
+            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        };
+        let sampler = |s: vk::Sampler| vk::DescriptorImageInfo {
+            sampler: s,
+            image_view: vk::ImageView::null(),
+            image_layout: vk::ImageLayout::UNDEFINED,
+        };
+        let images = [
+            image(m.coefficients.whole),
+            sampler(m.repeat.sampler),
+            image(m.basis.whole),
+            sampler(m.clamp.sampler),
+        ];
+        let writes: Vec<_> = BINDINGS
+            .iter()
+            .map(|&(binding, ty)| {
+                let w = vk::WriteDescriptorSet::default()
+                    .dst_set(self.set)
+                    .dst_binding(binding)
+                    .descriptor_type(ty);
+                if binding < 5 {
+                    w.buffer_info(std::slice::from_ref(&buffers[binding as usize]))
+                } else {
+                    w.image_info(std::slice::from_ref(&images[binding as usize - 5]))
+                }
+            })
+            .collect();
+        // SAFETY: the set is not in use by any pending submission (every run waits).
+        unsafe { d.update_descriptor_sets(&writes, &[]) };
+        let groups = (items.len() as u32).div_ceil(64);
+        gpu.submit_and_wait(|cb| {
+            let to_host = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ);
+            // SAFETY: recording into a live command buffer; every bound resource outlives the wait.
+            unsafe {
+                d.cmd_reset_query_pool(cb, self.timestamps, 0, 2);
+                d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+                d.cmd_bind_descriptor_sets(
+                    cb,
+                    vk::PipelineBindPoint::COMPUTE,
+                    self.layout,
+                    0,
+                    &[self.set],
+                    &[],
+                );
+                d.cmd_write_timestamp(cb, vk::PipelineStageFlags::TOP_OF_PIPE, self.timestamps, 0);
+                if groups > 0 {
+                    d.cmd_dispatch(cb, groups, 1, 1);
+                }
+                d.cmd_write_timestamp(
+                    cb,
+                    vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                    self.timestamps,
+                    1,
+                );
+                d.cmd_pipeline_barrier(
+                    cb,
+                    vk::PipelineStageFlags::COMPUTE_SHADER,
+                    vk::PipelineStageFlags::HOST,
+                    vk::DependencyFlags::empty(),
+                    &[to_host],
+                    &[],
+                    &[],
+                );
+            }
+        })?;
+        let mut ticks = [0u64; 2];
+        // SAFETY: both queries were written by the submission waited for above.
+        unsafe {
+            d.get_query_pool_results(
+                self.timestamps,
+                0,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .map_err(|e| format!("vkGetQueryPoolResults: {e}"))?;
+        let ns = ticks[1].saturating_sub(ticks[0]) as f64
+            * gpu.properties.limits.timestamp_period as f64;
+        let raw = output.read(items.len() * 32);
+        let results = raw
+            .chunks_exact(32)
+            .map(|c| {
+                let f = |i: usize| {
+                    f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
+                };
+                PcaResult {
+                    rgb: [f(0), f(1), f(2)],
+                    rgb_load: [f(4), f(5), f(6)],
+                }
+            })
+            .collect();
+        Ok((results, Duration::from_nanos(ns as u64)))
+    }
+}
+
+impl Drop for PcaPipeline<'_> {
+    fn drop(&mut self) {
+        // SAFETY: not in use (every run waits); null handles are ignored.
+        unsafe {
+            let d = &self.gpu.device;
+            d.destroy_query_pool(self.timestamps, None);
+            d.destroy_descriptor_pool(self.pool, None);
+            d.destroy_pipeline(self.pipeline, None);
+            d.destroy_pipeline_layout(self.layout, None);
+            d.destroy_descriptor_set_layout(self.set_layout, None);
+            d.destroy_shader_module(self.module, None);
+        }
+    }
+}
+
+/// The compute entry of the PCA harness.
+pub fn pca_entry() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders/pca_cs.hlsl")
+}
+
+/// What one PCA material's run found.
+#[derive(Clone, Debug, Default)]
+pub struct PcaStats {
+    pub compared: usize,
+    pub max_rgb_err: f32,
+    pub max_load_err: f32,
+    pub near_tie_skipped: usize,
+    pub failures: Vec<String>,
+}
+
+/// Asks the GPU about every hard case, the denormal cases, `random` seeded lights and the view cases in
+/// both modes for the PCA file at `path`, and holds each answer (filtered basis and point loads) to the
+/// C ABI's `abtf_evaluate_with_falloff` within `tol`.
+pub fn run_pca_material(
+    gpu: &Gpu,
+    pipeline: &PcaPipeline<'_>,
+    path: &Path,
+    random: usize,
+    tol: f32,
+) -> Result<PcaStats> {
+    let file = MaterialFile::open(path).map_err(|e| e.to_string())?;
+    let cpu = CpuMaterial::open(path)?;
+    let m = PcaGpuMaterial::upload(gpu, &file)?;
+    let mut rng = Rng::new(0x9CA0_2026 ^ file.layer_count() as u64);
+    let mut stats = PcaStats::default();
+    for mode in [0u32, 1] {
+        let mut lights: Vec<Case> = cases::hard_cases(file.grid());
+        let denormal_start = lights.len();
+        lights.extend(cases::denormal_cases());
+        for i in 0..random {
+            lights.push(Case {
+                what: format!("random #{i}"),
+                light: rng.direction(0.9),
+            });
+        }
+        let mut items = cases::items(&lights, mode, &mut rng);
+        items.extend(cases::view_cases(mode));
+        let (results, _) = pipeline.run(&m, &items)?;
+        for (i, (it, r)) in items.iter().zip(&results).enumerate() {
+            let light = [it.light[0], it.light[1], it.light[2]];
+            let view = [it.view[0], it.view[1], it.view[2]];
+            let (st, want) = cpu.evaluate(
+                [it.uv_falloff[0], it.uv_falloff[1]],
+                light,
+                view,
+                mode,
+                [it.uv_falloff[2], it.uv_falloff[3]],
+            );
+            let what = lights.get(i).map_or("view case", |c| c.what.as_str());
+            let bad_out = r
+                .rgb
+                .iter()
+                .chain(&r.rgb_load)
+                .any(|x| !x.is_finite() || *x < 0.0);
+            if bad_out {
+                stats.failures.push(format!(
+                    "mode {mode} [{what}]: negative or non-finite {r:?}"
+                ));
+                continue;
+            }
+            let denormal = (denormal_start..denormal_start + 3).contains(&i);
+            if mode == 0 {
+                // Nearest may pick the other node this close to a tie (f32 on the GPU, f64 here).
+                if let Some(dist) = nearest_tie_distance(file.grid(), light) {
+                    if dist > 0.0 && dist <= NEAR_TIE_DEG {
+                        stats.near_tie_skipped += 1;
+                        continue;
+                    }
+                }
+            }
+            let want = if st == AbtfStatus::Ok { want } else { [0.0; 3] };
+            if denormal && r.rgb == [0.0; 3] {
+                continue; // a GPU that flushes denormals sees the zero vector
+            }
+            let e = (0..3)
+                .map(|c| (r.rgb[c] - want[c]).abs())
+                .fold(0.0, f32::max);
+            let el = (0..3)
+                .map(|c| (r.rgb_load[c] - want[c]).abs())
+                .fold(0.0, f32::max);
+            stats.compared += 1;
+            stats.max_rgb_err = stats.max_rgb_err.max(e);
+            stats.max_load_err = stats.max_load_err.max(el);
+            if e > tol || el > tol {
+                stats.failures.push(format!(
+                    "mode {mode} [{what}] light {light:?} view {view:?} uv/falloff {:?}: CPU {want:?} \
+                     GPU {:?} (point loads {:?})",
+                    it.uv_falloff, r.rgb, r.rgb_load
+                ));
+            }
+        }
+    }
+    Ok(stats)
+}
