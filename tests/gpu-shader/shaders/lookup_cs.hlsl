@@ -3,6 +3,8 @@
 // The Rust side (tests/gpu-shader/src/pipeline.rs) mirrors these layouts and bindings.
 //
 // -D ABTF_BENCH_LOOKUP_ONLY: write only the taps (the lookup's cost without texture sampling).
+// -D ABTF_BENCH_FRAME: only the one-array evaluation with fall-off (what a renderer runs per pixel and
+//    light), for frame timings.
 
 [[vk::binding(1, 0)]] StructuredBuffer<float> ThetaDeg;
 [[vk::binding(2, 0)]] StructuredBuffer<float> PhiDeg;
@@ -68,13 +70,17 @@ void main(uint3 id : SV_DispatchThreadID)
     if (f > 0.0)
     {
         r.rgb.xyz = f * AbtfSampleTaps(Layers, LayerSampler, uv, P.lod, taps);
+#ifndef ABTF_BENCH_FRAME
         r.rgbSplit.xyz = f * AbtfSampleTaps4(Split0, Split1, Split2, Split3, LayerSampler, uv, P.lod, taps,
                                              P.splitGrid);
+#endif
     }
+#ifndef ABTF_BENCH_FRAME
     // The one-call helper must agree with the pieces (same ops, same order).
     float3 whole = AbtfEvaluate(Layers, LayerSampler, uv, P.lod, it.light.xyz, it.view.xyz, P.grid,
                                 it.mode.x, it.uvFalloff.z, it.uvFalloff.w);
     r.count.y = all(whole == r.rgb.xyz) ? 1u : 0u;
+#endif
 #endif
     Results[id.x] = r;
 }
