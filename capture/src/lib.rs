@@ -14,6 +14,7 @@ pub mod inspect;
 pub mod manifest;
 pub mod materials;
 pub mod output;
+pub mod plan;
 #[cfg(feature = "registration")]
 pub mod process;
 pub mod progress;

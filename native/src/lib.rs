@@ -21,8 +21,10 @@ pub mod lookup;
 pub mod material;
 pub mod metadata;
 pub mod pca;
+pub mod plan;
 pub mod reader;
 pub mod sampler;
+pub mod subset;
 pub mod texel;
 pub mod unity;
 #[cfg(feature = "vulkan")]
@@ -34,6 +36,7 @@ pub use grid::AngleGrid;
 pub use image::LinearImage;
 pub use layout::Compression;
 pub use limits::Limits;
+pub use lookup::{AnyTaps, WideTaps};
 pub use lookup::{Interpolation, Taps};
 pub use material::Material;
 pub use metadata::{Metadata, ObserverFalloff};
@@ -41,3 +44,6 @@ pub use pca::{CoefficientFormat, PcaBasis, Representation};
 pub use reader::MaterialFile;
 pub use texel::TexelFormat;
 pub use writer::{write_material, WriteOptions, Writer};
+// Scene-driven loading (issue 6).
+pub use plan::{Keywords, LayerPlan, Scene, SceneLight};
+pub use subset::{CompactLayers, LayerSubset};

@@ -13,7 +13,10 @@ use std::path::{Path, PathBuf};
 
 const W: u32 = 12;
 const H: u32 = 8;
-const MODES: [Interpolation; 2] = [Interpolation::Nearest, Interpolation::Bilinear];
+/// Every interpolation order the library knows (Nearest, Bilinear, and whatever follows).
+fn modes() -> Vec<Interpolation> {
+    (0..).map_while(Interpolation::from_code).collect()
+}
 
 /// A low-rank material: three spatial patterns times three smooth functions of the direction, so a
 /// PCA with k ≥ 4 reproduces it to half-float precision.
@@ -173,7 +176,7 @@ fn every_hard_case_runs_against_every_representation_and_order() {
             let recon = dir_.path().join(format!("{name}-{}-recon.abtf", r.name()));
             convert_to(&path, &recon, Representation::Raw(TexelFormat::Rgba16Float));
             let reference = Material::open(&recon).unwrap();
-            for mode in MODES {
+            for mode in modes() {
                 for (what, l) in hard_lights(&grid) {
                     let centre = (4.5 / W as f32, 2.5 / H as f32);
                     for (u, v) in [(0.3, 0.6), (-1.25, 7.5), (0.0, 0.0), centre] {
@@ -185,11 +188,18 @@ fn every_hard_case_runs_against_every_representation_and_order() {
                         );
                         if matches!(r, Representation::Pca { .. }) {
                             let want = reference.evaluate(u, v, l, view, mode).unwrap();
+                            // Orders beyond Bilinear (Catmull-Rom) blend clamped node values like the
+                            // reference, so at a texel centre (no spatial filter) they agree too;
+                            // between texels their clamped stages bound nothing: finite and ≥ 0 only.
+                            let at_centre = (u, v) == centre;
+                            let wide = mode as u32 > 1;
                             let strict =
-                                exact || (mode == Interpolation::Nearest && (u, v) == centre);
+                                exact || (at_centre && (wide || mode == Interpolation::Nearest));
                             for c in 0..3 {
                                 let ok = if strict {
                                     (got[c] - want[c]).abs() < 2e-3
+                                } else if wide {
+                                    true
                                 } else {
                                     got[c] < want[c] + 2e-3
                                 };
@@ -434,7 +444,7 @@ fn hostile_coefficients_and_basis_never_give_negative_or_nan_values() {
     });
     let m = Material::open(&path).unwrap();
     let mut nonzero = 0;
-    for mode in MODES {
+    for mode in modes() {
         for (what, l) in hard_lights(&grid) {
             for i in 0..24 {
                 let (u, v) = (i as f32 * 0.137, i as f32 * 0.291);

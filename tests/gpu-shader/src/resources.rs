@@ -118,12 +118,23 @@ pub struct LayerImage<'g> {
 impl<'g> LayerImage<'g> {
     /// Uploads every layer of `file` (read with `MaterialFile::read_layer`) through a staging buffer.
     pub fn upload(gpu: &'g Gpu, file: &MaterialFile, layers_per_array: u32) -> Result<Self> {
-        let (w, h, n) = (file.width(), file.height(), file.layer_count());
+        let all: Vec<u32> = (0..file.layer_count()).collect();
+        LayerImage::upload_layers(gpu, file, &all, layers_per_array)
+    }
+
+    /// Uploads `layers` of `file` compacted: slice i holds layer `layers[i]` (a scene's subset).
+    pub fn upload_layers(
+        gpu: &'g Gpu,
+        file: &MaterialFile,
+        layers: &[u32],
+        layers_per_array: u32,
+    ) -> Result<Self> {
+        let (w, h, n) = (file.width(), file.height(), layers.len() as u32);
         // The layers back to back, rows as stored (row 0 = v = 0 = the bottom row).
         let layer_len = file.layer_len(0).map_err(|e| e.to_string())?;
         let mut all = vec![0u8; layer_len * n as usize];
-        for (layer, texels) in all.chunks_exact_mut(layer_len).enumerate() {
-            file.read_layer(layer as u32, 0, texels)
+        for (texels, &layer) in all.chunks_exact_mut(layer_len).zip(layers) {
+            file.read_layer(layer, 0, texels)
                 .map_err(|e| format!("reading layer {layer}: {e}"))?;
         }
         let format = vk_format(file.texel_format());
