@@ -4,6 +4,7 @@ mod c_abi;
 mod demo;
 mod fuzz;
 mod header;
+mod report;
 mod run;
 mod system;
 mod test;
@@ -13,7 +14,10 @@ const USAGE: &str = "usage: cargo xtask <command>
   test          every test (installs missing system packages first)
   header        regenerate native/include/abtf.h from native/src/ffi.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
-  fuzz [SECS]   run the file-format fuzz target (default 60 s)";
+  fuzz [SECS]   run the file-format fuzz target (default 60 s)
+  report [--quick] [--size N]
+                measure accuracy vs time (representations, orders, capture density, scene plans)
+                into docs/accuracy-vs-time.md and docs/images/ (--quick: a smoke run into target/)";
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -26,6 +30,7 @@ fn main() {
         Some("test") => test::run(&root),
         Some("header") => header::run(&root),
         Some("c-abi") => c_abi::run(&root),
+        Some("report") => report::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),
             Some(Ok(secs)) => fuzz::run(&root, secs),

@@ -41,6 +41,8 @@ pub fn run(root: &Path) -> Result<(), String> {
             .args(["test", "--workspace"])
             .env("ABTF_CDYLIB", &cdylib),
     )?;
+    step("accuracy report smoke run (cargo xtask report --quick, into target/report-quick)");
+    crate::report::run(root, &["--quick".to_string()])?;
     step("benchmarks compile");
     status(
         cargo()

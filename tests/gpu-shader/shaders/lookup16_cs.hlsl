@@ -68,9 +68,11 @@ void main(uint3 id : SV_DispatchThreadID)
     float f = AbtfObserverFalloff(it.view.xyz, it.uvFalloff.z, it.uvFalloff.w);
     if (f > 0.0)
         r.rgbScale.xyz = f * AbtfSampleTaps16(Layers, LayerSampler, it.uvFalloff.xy, P.lod, t);
+#ifndef ABTF_BENCH_FRAME
     float3 whole = AbtfEvaluate16(Layers, LayerSampler, it.uvFalloff.xy, P.lod, it.light.xyz, it.view.xyz,
                                   P.grid, it.uvFalloff.z, it.uvFalloff.w);
     r.head.w = all(whole == r.rgbScale.xyz) ? 1u : 0u;
+#endif
 #endif
     Results[id.x] = r;
 }

@@ -86,9 +86,6 @@ impl ErrorStats {
     pub fn mean_delta_e(&self) -> f64 {
         self.de / self.n.max(1) as f64
     }
-    pub fn count(&self) -> u64 {
-        self.n
-    }
 }
 
 /// Linear Rec. 709 RGB → CIELAB (D65 white at Y = 1). Negative inputs count as 0.
