@@ -57,7 +57,10 @@ fn plan_json_is_the_librarys_plan_and_the_key_light_loads_under_5_percent() {
     let remap: Vec<i32> = serde_json::from_value(v["remap"].clone()).unwrap();
     assert_eq!(remap, p.subset.remap());
     let kw: Vec<String> = serde_json::from_value(v["keywords"].clone()).unwrap();
-    assert_eq!(kw, ["ABTF_BILINEAR", "ABTF_OBSERVER_FALLOFF", "ABTF_LAYER_REMAP"]);
+    assert_eq!(
+        kw,
+        ["ABTF_BILINEAR", "ABTF_OBSERVER_FALLOFF", "ABTF_LAYER_REMAP"]
+    );
 
     // Catmull-Rom, isotropic, several lights, text output.
     let out = ok(&[
@@ -71,7 +74,10 @@ fn plan_json_is_the_librarys_plan_and_the_key_light_loads_under_5_percent() {
         "--no-falloff",
     ]);
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("ABTF_CATMULL_ROM ABTF_ISOTROPIC ABTF_ADDITIONAL_LIGHTS"), "{text}");
+    assert!(
+        text.contains("ABTF_CATMULL_ROM ABTF_ISOTROPIC ABTF_ADDITIONAL_LIGHTS"),
+        "{text}"
+    );
     assert!(text.contains("region: θ 25.00°..35.00°"), "{text}");
     let scene = Scene {
         lights: Scene::parse_lights("key:theta=30,phi=45,cone=5;orbit:theta=60").unwrap(),
@@ -81,7 +87,10 @@ fn plan_json_is_the_librarys_plan_and_the_key_light_loads_under_5_percent() {
         ..Scene::default()
     };
     let p = LayerPlan::for_material(&m, &scene).unwrap();
-    assert!(text.contains(&format!("loads {} of 481 layers", p.subset.len())), "{text}");
+    assert!(
+        text.contains(&format!("loads {} of 481 layers", p.subset.len())),
+        "{text}"
+    );
 }
 
 #[test]

@@ -492,6 +492,7 @@ impl AngleGrid {
 
     /// [`AngleGrid::lookup_wide`] for a direction already in angles, degrees, with the conventions of
     /// [`AngleGrid::lookup_angles`].
+    #[allow(clippy::needless_range_loop)] // rows and columns index several parallel arrays
     pub fn lookup_wide_angles(&self, a: Angles) -> WideTaps {
         let Some(a) = clean_angles(a) else {
             return WideTaps::default();

@@ -116,7 +116,7 @@ impl Material {
         taps: &AnyTaps,
         f: f64,
     ) -> Result<[f32; 3]> {
-        if !(f > 0.0) {
+        if f.is_nan() || f <= 0.0 {
             return Ok([0.0; 3]);
         }
         let slices: Vec<Arc<[u8]>> = (0..pca.slice_count())

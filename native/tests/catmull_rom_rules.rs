@@ -4,6 +4,7 @@
 //! Expected values come from an independent reference written here from FORMAT.md: brackets by linear
 //! scan, the cubic in polynomial form (a + b·x + c·x² + e·x³ solved from the end values and tangents,
 //! not the Hermite basis the code uses), clamps applied by hand.
+#![allow(clippy::needless_range_loop, clippy::double_ended_iterator_last)] // tables indexed by position
 
 mod common;
 

@@ -22,7 +22,7 @@ fn modes() -> Vec<Interpolation> {
 /// PCA with k ≥ 4 reproduces it to half-float precision.
 fn layer(grid: &AngleGrid, l: u32) -> LinearImage {
     let (t, p) = grid.angles_of(l).unwrap();
-    let (t, p) = ((t as f32).to_radians(), (p as f32).to_radians());
+    let (t, p) = (t.to_radians(), p.to_radians());
     let f = [
         t.cos(),
         t.sin() * p.cos() * 0.5 + 0.5,

@@ -328,6 +328,7 @@ impl NormalEquations {
         NormalEquations { n, l }
     }
 
+    #[allow(clippy::needless_range_loop)] // triangular solves index two arrays by the same k
     fn solve(&self, r: &mut [f32]) {
         let n = self.n;
         let mut y = [0f64; 64];

@@ -491,7 +491,7 @@ pub struct BasisCoord {
 /// nothing. Sampling there and multiplying by `scale` equals [`PcaBasis::interpolate`] up to rounding.
 pub fn basis_coord(taps: &Taps, grid: &AngleGrid) -> Option<BasisCoord> {
     let sum: f32 = taps.iter().map(|(_, w)| w).sum();
-    if !(sum > 0.0) {
+    if sum.is_nan() || sum <= 0.0 {
         return None;
     }
     let p = grid.phi_count();

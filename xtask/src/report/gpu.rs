@@ -84,8 +84,8 @@ impl Frames {
     ) -> Result<Option<Duration>, String> {
         let items = frame_items(width, height, mode as u32);
         let mut best = Duration::MAX;
-        if file.pca().is_some() {
-            if mode as u32 > 1 {
+        if let Some(pca) = file.pca() {
+            if mode as u32 > 1 || pca.basis_count() > 16 {
                 return Ok(None);
             }
             let m = PcaGpuMaterial::upload(&self.gpu, file)?;

@@ -83,6 +83,20 @@ impl Config {
     }
 }
 
+/// Every representation of [`Representation::all`], plus PCAs with 32 and 64 functions and 8-bit
+/// coefficients (still within 1/8 of RGBA8's memory on the rig's grid; CPU only — the HLSL include
+/// handles up to 16).
+fn representations() -> Vec<Representation> {
+    let mut v = Representation::all();
+    for basis in [32, 64] {
+        v.push(Representation::Pca {
+            basis,
+            coefficients: abtf::CoefficientFormat::Unorm8,
+        });
+    }
+    v
+}
+
 /// Every interpolation order the library defines, in code order.
 fn modes() -> Vec<Interpolation> {
     (0..).map_while(Interpolation::from_code).collect()
@@ -250,10 +264,10 @@ fn measure_material(
         },
         ..FitOptions::default()
     };
-    let fitted = fit::fit(&src_file, 16, &fit_opts).map_err(|e| e.to_string())?;
+    let fitted = fit::fit(&src_file, 64, &fit_opts).map_err(|e| e.to_string())?;
     let fit_time = t.elapsed();
     let mut reps = Vec::new();
-    for rep in Representation::all() {
+    for rep in representations() {
         let path = tmp.join(format!("{}-{}.abtf", g.name(), rep.name()));
         let t = Instant::now();
         match rep {
@@ -613,7 +627,12 @@ fn mib(b: u64) -> String {
 }
 
 fn ms(d: Duration) -> String {
-    format!("{:.1} ms", d.as_secs_f64() * 1e3)
+    let v = d.as_secs_f64() * 1e3;
+    if v < 1.0 {
+        format!("{:.3} ms", v)
+    } else {
+        format!("{v:.1} ms")
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -780,7 +799,11 @@ fn write_doc(
          unoptimised; arithmetic, comparison, logic, conversion and GLSL.std.450 instructions; loops \
          counted once, so this is code size, not a dynamic count). Frame: a {} × {} dispatch, one \
          light per pixel (a plane under a point light, view along the normal), the brushed-metal \
-         file, timestamp queries, best of 2 after a warm-up.\n",
+         file, timestamp queries, best of 2 after a warm-up. With one light per pixel a PCA pays its \
+         k/2 coefficient reads for that light; with L lights it pays them once. The PCA entry unrolls \
+         its loops to 16 functions with uniform guards, and lavapipe runs the guarded code for every \
+         k, so its frame time barely depends on k here; a shader variant compiled for one k would \
+         scale with k/4 + k/2 reads.\n",
         tap_text.join(", "),
         cfg.frame.0,
         cfg.frame.1
