@@ -18,8 +18,14 @@
 
 #include "abtf.hlsl"
 
-// Most basis functions this include handles (4 basis slices, 8 coefficient slices).
+// Most basis functions a variant handles: 16 unless the includer defines it (up to 64, a multiple of
+// 4). The loops unroll to this bound with uniform guards, so a variant for 64 costs more per light than
+// one for 16 even on k = 4 materials: compile the smallest that fits the materials in use.
+#ifndef ABTF_PCA_MAX_BASIS
 #define ABTF_PCA_MAX_BASIS 16
+#endif
+// Decode-table entries in AbtfPcaParams: room for k = 64 in every variant (one constant-buffer layout).
+#define ABTF_PCA_TABLE 32
 
 struct AbtfPcaParams
 {
@@ -27,8 +33,8 @@ struct AbtfPcaParams
     uint basisRows;  // 1 + rings with θ > 0
     uint basisCols;  // phiCount + 1
     uint pad;
-    float4 decodeScale[ABTF_PCA_MAX_BASIS / 2];  // per coefficient slice: decoded = offset + scale × texel
-    float4 decodeOffset[ABTF_PCA_MAX_BASIS / 2];
+    float4 decodeScale[ABTF_PCA_TABLE];  // per coefficient slice: decoded = offset + scale × texel
+    float4 decodeOffset[ABTF_PCA_TABLE];
 };
 
 // Decoded coefficients of one pixel: [0, k/4) luminance, [k/4, k/2) (Co0, Co1, Cg0, Cg1) pairs.

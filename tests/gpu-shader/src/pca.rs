@@ -15,7 +15,7 @@ use ash::vk;
 use std::path::Path;
 use std::time::Duration;
 
-/// `AbtfPcaParams` in abtf_pca.hlsl (std140: 16 + 2 × 8 × 16 bytes).
+/// `AbtfPcaParams` in abtf_pca.hlsl (std140: 16 + 2 × 32 × 16 bytes, whatever ABTF_PCA_MAX_BASIS).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 struct PcaParams {
@@ -23,8 +23,8 @@ struct PcaParams {
     basis_rows: u32,
     basis_cols: u32,
     pad: u32,
-    scale: [[f32; 4]; 8],
-    offset: [[f32; 4]; 8],
+    scale: [[f32; 4]; 32],
+    offset: [[f32; 4]; 32],
 }
 
 #[repr(C)]
@@ -37,7 +37,7 @@ struct Params {
     pad: [u32; 2],
 }
 
-const _: () = assert!(std::mem::size_of::<Params>() == 304);
+const _: () = assert!(std::mem::size_of::<Params>() == 1072);
 
 /// One answer: `Result` in pca_cs.hlsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -63,9 +63,9 @@ pub struct PcaGpuMaterial<'g> {
 impl<'g> PcaGpuMaterial<'g> {
     pub fn upload(gpu: &'g Gpu, file: &MaterialFile) -> Result<Self> {
         let p = file.pca().ok_or("not a PCA file")?;
-        if p.basis_count() > 16 {
+        if p.basis_count() > 64 {
             return Err(format!(
-                "{} basis functions; abtf_pca.hlsl takes up to 16",
+                "{} basis functions; abtf_pca.hlsl takes up to 64",
                 p.basis_count()
             ));
         }
@@ -394,6 +394,9 @@ impl Drop for PcaPipeline<'_> {
         }
     }
 }
+
+/// The `-D` define of the shader variant for materials with more than 16 basis functions.
+pub const MAX_BASIS_64: &str = "ABTF_PCA_MAX_BASIS=64";
 
 /// The compute entry of the PCA harness.
 pub fn pca_entry() -> std::path::PathBuf {

@@ -10,7 +10,7 @@ use abtf::{CoefficientFormat, MaterialFile, Representation};
 use abtf_shader_tests::compile::compile_compute;
 use abtf_shader_tests::context::{use_float_filtering_on_lavapipe, Gpu};
 use abtf_shader_tests::materials;
-use abtf_shader_tests::pca::{pca_entry, run_pca_material, PcaPipeline};
+use abtf_shader_tests::pca::{pca_entry, run_pca_material, PcaPipeline, MAX_BASIS_64};
 
 const RANDOM_PER_MODE: usize = 3000;
 const TOLERANCE: f32 = 2e-3;
@@ -21,12 +21,17 @@ fn the_pca_shader_matches_the_cpu_reference_on_lavapipe() {
     let gpu = Gpu::new().unwrap_or_else(|e| panic!("{e}"));
     let spirv = compile_compute(&pca_entry(), &[]).unwrap_or_else(|e| panic!("{e}"));
     let pipeline = PcaPipeline::new(&gpu, &spirv).unwrap_or_else(|e| panic!("{e}"));
+    // The variant for up to 64 functions, for the materials with more than 16.
+    let spirv64 = compile_compute(&pca_entry(), &[MAX_BASIS_64]).unwrap_or_else(|e| panic!("{e}"));
+    let pipeline64 = PcaPipeline::new(&gpu, &spirv64).unwrap_or_else(|e| panic!("{e}"));
     let dir = tempfile::tempdir().unwrap();
     let reps = [
         (4, CoefficientFormat::Half),
         (8, CoefficientFormat::Unorm8),
         (16, CoefficientFormat::Half),
         (12, CoefficientFormat::Unorm8),
+        (32, CoefficientFormat::Unorm8),
+        (64, CoefficientFormat::Half),
     ];
     let mut failures = Vec::new();
     for (i, spec) in materials::specs().iter().enumerate() {
@@ -39,7 +44,8 @@ fn the_pca_shader_matches_the_cpu_reference_on_lavapipe() {
         let path = dir.path().join(format!("{}-{}.abtf", spec.name, r.name()));
         let src = MaterialFile::open(&raw).unwrap();
         convert(&src, &path, r, &ConvertOptions::default()).unwrap();
-        let s = run_pca_material(&gpu, &pipeline, &path, RANDOM_PER_MODE, TOLERANCE)
+        let p = if basis > 16 { &pipeline64 } else { &pipeline };
+        let s = run_pca_material(&gpu, p, &path, RANDOM_PER_MODE, TOLERANCE)
             .unwrap_or_else(|e| panic!("{e}"));
         eprintln!(
             "{:<15} {:<9} {:>5} compared; max |ΔRGB| {:.1e} (filtered basis), {:.1e} (point loads)",

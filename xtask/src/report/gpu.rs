@@ -4,7 +4,7 @@
 use abtf::{Interpolation, MaterialFile};
 use abtf_shader_tests::compile::{compile_compute, lookup_entry};
 use abtf_shader_tests::context::{use_float_filtering_on_lavapipe, Gpu};
-use abtf_shader_tests::pca::{pca_entry, PcaGpuMaterial, PcaPipeline};
+use abtf_shader_tests::pca::{pca_entry, PcaGpuMaterial, PcaPipeline, MAX_BASIS_64};
 use abtf_shader_tests::pipeline::{GpuMaterial, Item, LookupPipeline};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -18,6 +18,7 @@ pub struct Frames {
     four: Vec<u32>,
     wide: Vec<u32>,
     pca: Vec<u32>,
+    pca64: Vec<u32>,
 }
 
 fn wide_entry() -> PathBuf {
@@ -58,14 +59,15 @@ impl Frames {
             four: compile_compute(&lookup_entry(), &d)?,
             wide: compile_compute(&wide_entry(), &d)?,
             pca: compile_compute(&pca_entry(), &d)?,
+            pca64: compile_compute(&pca_entry(), &["ABTF_BENCH_FRAME", MAX_BASIS_64])?,
             gpu,
         })
     }
 
     /// Static SPIR-V counts of the frame entry a representation and mode use.
-    pub fn counts(&self, pca: bool, mode: Interpolation) -> SpirvCounts {
-        if pca {
-            count_spirv(&self.pca)
+    pub fn counts(&self, pca: Option<u32>, mode: Interpolation) -> SpirvCounts {
+        if let Some(k) = pca {
+            count_spirv(if k > 16 { &self.pca64 } else { &self.pca })
         } else if mode as u32 > 1 {
             count_spirv(&self.wide)
         } else {
@@ -85,11 +87,16 @@ impl Frames {
         let items = frame_items(width, height, mode as u32);
         let mut best = Duration::MAX;
         if let Some(pca) = file.pca() {
-            if mode as u32 > 1 || pca.basis_count() > 16 {
+            if mode as u32 > 1 {
                 return Ok(None);
             }
             let m = PcaGpuMaterial::upload(&self.gpu, file)?;
-            let p = PcaPipeline::new(&self.gpu, &self.pca)?;
+            let spirv = if pca.basis_count() > 16 {
+                &self.pca64
+            } else {
+                &self.pca
+            };
+            let p = PcaPipeline::new(&self.gpu, spirv)?;
             p.run(&m, &items[..items.len().min(4096)])?; // first dispatch: one-time costs, not timed
             for _ in 0..RUNS {
                 best = best.min(p.run(&m, &items)?.1);

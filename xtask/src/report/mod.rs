@@ -84,8 +84,8 @@ impl Config {
 }
 
 /// Every representation of [`Representation::all`], plus PCAs with 32 and 64 functions and 8-bit
-/// coefficients (still within 1/8 of RGBA8's memory on the rig's grid; CPU only — the HLSL include
-/// handles up to 16).
+/// coefficients (still within 1/8 of RGBA8's memory on the rig's grid; on the GPU through the
+/// include's 64-function variant).
 fn representations() -> Vec<Representation> {
     let mut v = Representation::all();
     for basis in [32, 64] {
@@ -801,9 +801,10 @@ fn write_doc(
          light per pixel (a plane under a point light, view along the normal), the brushed-metal \
          file, timestamp queries, best of 2 after a warm-up. With one light per pixel a PCA pays its \
          k/2 coefficient reads for that light; with L lights it pays them once. The PCA entry unrolls \
-         its loops to 16 functions with uniform guards, and lavapipe runs the guarded code for every \
-         k, so its frame time barely depends on k here; a shader variant compiled for one k would \
-         scale with k/4 + k/2 reads.\n",
+         its loops to 16 functions (the 64-function variant, `ABTF_PCA_MAX_BASIS=64`, for k > 16) \
+         with uniform guards, and lavapipe runs the guarded code for every k, so its frame time \
+         barely depends on k within a variant; a variant compiled for one k would scale with \
+         k/4 + k/2 reads.\n",
         tap_text.join(", "),
         cfg.frame.0,
         cfg.frame.1
@@ -835,11 +836,13 @@ fn write_doc(
                             Representation::Raw(_) => (
                                 format!("{:.2}", taps.get(i).map_or(0.0, |t| t.1)),
                                 "0".to_string(),
-                                false,
+                                None,
                             ),
-                            Representation::Pca { basis, .. } => {
-                                (format!("{}", basis / 4), format!("{}", basis / 2), true)
-                            }
+                            Representation::Pca { basis, .. } => (
+                                format!("{}", basis / 4),
+                                format!("{}", basis / 2),
+                                Some(basis),
+                            ),
                         };
                         let c = f.counts(pca, *mode);
                         let frame = x.frames.get(i).copied().flatten();
