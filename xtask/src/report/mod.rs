@@ -445,6 +445,7 @@ fn measure_plans(path: &Path) -> Result<Vec<PlanRow>, String> {
         Ok(best)
     };
     let all: Vec<u32> = (0..m.layer_count()).collect();
+    load(&all)?; // warm the page cache first, so the whole file is not timed cold
     let full_load = load(&all)?;
     let mut rows = Vec::new();
     for (name, light) in scenes {
