@@ -237,11 +237,13 @@ typedef struct AbtfInfo {
     // Mip levels per layer (1 = mip 0 only).
     uint32_t mip_count;
     // On-disk texel format code: 1 = RGBA8 sRGB (RGB sRGB-encoded, A linear), 2 = RGBA8 linear,
-    // 3 = RGBA16F linear (little-endian IEEE 754 binary16).
+    // 3 = RGBA16F linear (little-endian IEEE 754 binary16); 16 / 17 = a PCA whose layers are
+    // coefficient slices stored as RGBA16F / RGBA8 (format 1.1; see `abtf_get_pca_info`).
     uint32_t texel_format;
     // Bytes per texel (4 or 8).
     uint32_t bytes_per_texel;
-    // Index of the pole layer (the value at θ = 0; the mean of ring 0's images) = layer_count − 1.
+    // Index of the pole layer (the value at θ = 0; the mean of ring 0's images) = layer_count − 1;
+    // for a PCA, theta_count × phi_count (the lookup's node numbering, not a layer of the file).
     uint32_t pole_layer;
     // 1 when stored values include the cosine of the light's θ (captured data), else 0.
     uint32_t cosine_included;
@@ -372,6 +374,25 @@ typedef struct AbtfUploadDesc {
 
 // The render-thread callback type of `CommandBuffer.IssuePluginEventAndData`.
 typedef void (*AbtfRenderEventFunc)(int event_id, void *data);
+
+// What a PCA file holds (`abtf_get_pca_info`). For a file of raw layers every field is 0.
+typedef struct AbtfPcaInfo {
+    // k, the number of basis functions (luminance Y uses all k, chroma Co and Cg the first k / 2).
+    uint32_t basis_count;
+    // Coefficient slices, k / 2: the file's layers (`abtf_read_layer`).
+    uint32_t coefficient_slices;
+    // How the slices are stored: 3 = RGBA16F, 2 = RGBA8 linear; decoded value = offset + scale ×
+    // stored (see `abtf_get_pca_decode`).
+    uint32_t coefficient_format;
+    // Basis texture slices (RGBA16F), k / 4.
+    uint32_t basis_slices;
+    // Basis texture width: the azimuths plus a copy of the first (so φ wraps with clamp addressing).
+    uint32_t basis_width;
+    // Basis texture height: the pole row plus one row per ring with θ > 0.
+    uint32_t basis_height;
+    // Bytes of the whole basis texture (`abtf_read_pca_basis`): basis_slices × width × height × 8.
+    uint64_t basis_bytes;
+} AbtfPcaInfo;
 
 // One light of a scene, or a family of positions it takes. Angles in degrees.
 typedef struct AbtfSceneLight {
@@ -710,6 +731,32 @@ AbtfRenderEventFunc abtf_get_render_event_func(void);
 // The event id to pass with the render-event function: the id Unity reserved for this plugin in
 // `UnityPluginLoad` (0 before it was loaded).
 int32_t abtf_render_event_id(void);
+
+// Fills `*out_info` for a PCA file, or with zeros (and returns ABTF_STATUS_OK) for raw layers.
+//
+// # Safety
+// `material` is NULL or live; `out_info` is NULL or writable.
+AbtfStatus abtf_get_pca_info(const struct AbtfMaterial *material, struct AbtfPcaInfo *out_info);
+
+// Copies the basis texture (RGBA16F little-endian; slice-major, each slice `basis_height` rows of
+// `basis_width` texels, row 0 the pole row; what a Texture2DArray of `basis_slices` slices takes) into
+// `dst`. A raw-layer file or `dst_len` < `basis_bytes` is ABTF_STATUS_INVALID_ARGUMENT.
+//
+// # Safety
+// `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
+AbtfStatus abtf_read_pca_basis(const struct AbtfMaterial *material, void *dst, size_t dst_len);
+
+// Copies the coefficient decode tables: 4 floats per coefficient slice into each of `scale` and
+// `offset` (`capacity` floats each, at least 4 × coefficient_slices); a slice's decoded coefficients
+// are offset + scale × the sampled (linear) texel. A raw-layer file or a short capacity is
+// ABTF_STATUS_INVALID_ARGUMENT.
+//
+// # Safety
+// `material` is NULL or live; `scale` and `offset` are NULL or point at `capacity` writable floats.
+AbtfStatus abtf_get_pca_decode(const struct AbtfMaterial *material,
+                               float *scale,
+                               float *offset,
+                               uint32_t capacity);
 
 // Plans a scene's load: which layers it can ever read — every layer the lookup can name, at any
 // weight, for any direction its lights take (a provable superset, native/src/plan.rs) — and the

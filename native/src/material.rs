@@ -96,9 +96,59 @@ impl Material {
             )));
         }
         falloff.validate()?;
-        normalize(view, "view")?;
+        let n = normalize(view, "view")?;
         let taps = self.grid().lookup_any(light, mode)?;
+        if let Some(pca) = self.pca() {
+            return self.evaluate_pca(pca, u, v, &taps, falloff.factor(n[2]));
+        }
         self.shade(u, v, &taps, view, falloff, |layer| self.cached_layer(layer))
+    }
+
+    /// The PCA path of [`Material::evaluate_with`]. Nearest / Bilinear: the coefficients at (u, v)
+    /// (each slice bilinear, like raw layers), the basis interpolated with the lookup's taps,
+    /// Σ coefficient × basis, YCoCg → RGB, clamped (never negative or NaN), times the fall-off `f`.
+    /// Catmull-Rom: its clamped two-stage blend over the reconstructed (clamped) node values.
+    fn evaluate_pca(
+        &self,
+        pca: &crate::pca::PcaBasis,
+        u: f32,
+        v: f32,
+        taps: &AnyTaps,
+        f: f64,
+    ) -> Result<[f32; 3]> {
+        if f.is_nan() || f <= 0.0 {
+            return Ok([0.0; 3]);
+        }
+        let slices: Vec<Arc<[u8]>> = (0..pca.slice_count())
+            .map(|s| self.cached_layer(s))
+            .collect::<Result<_>>()?;
+        let views: Vec<&[u8]> = slices.iter().map(|s| &s[..]).collect();
+        let mut coeffs = [[0f32; 4]; crate::pca::MAX_BASIS as usize / 2];
+        let coeffs = &mut coeffs[..views.len()];
+        crate::convert::sample_coefficients(pca, &views, self.width(), self.height(), u, v, coeffs);
+        let mut basis = [0f32; crate::pca::MAX_BASIS as usize];
+        let k = pca.basis_count() as usize;
+        let rgb = match taps {
+            AnyTaps::Four(t) => {
+                if t.count == 0 {
+                    return Ok([0.0; 3]);
+                }
+                pca.interpolate(t, &mut basis[..k]);
+                pca.reconstruct(coeffs, &basis).map(f64::from)
+            }
+            AnyTaps::Wide(w) => {
+                let node = |layer: u32| -> Result<[f32; 3]> {
+                    let (r, c) = pca.node_of(layer);
+                    let mut b = [0f32; crate::pca::MAX_BASIS as usize];
+                    for (j, o) in b.iter_mut().enumerate().take(k) {
+                        *o = pca.value(j as u32, r, c);
+                    }
+                    Ok(pca.reconstruct(coeffs, &b))
+                };
+                w.combine(node)?
+            }
+        };
+        Ok(rgb.map(|c| crate::pca::clamp_radiance((c * f) as f32)))
     }
 
     /// The evaluation shared by the full material and a [`LayerSubset`] of it: `texels(i)` gives the

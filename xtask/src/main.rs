@@ -4,13 +4,14 @@ mod c_abi;
 mod demo;
 mod fuzz;
 mod header;
+mod report;
 mod run;
 mod system;
 mod test;
 mod unity;
 
 const USAGE: &str = "usage: cargo xtask <command>
-  demo          synthesise a material, assemble it, validate, render previews and a contact sheet
+  demo          the simulated rig end to end: simulate, process, diff, validate, previews, contact sheet
   test          every test (installs missing system packages first)
   header        regenerate native/include/abtf.h from native/src/ffi.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
@@ -19,7 +20,10 @@ const USAGE: &str = "usage: cargo xtask <command>
   unity-check   the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
                 shaders through glslang, the C test under Wine
   unity-sync    copy shaders/abtf.hlsl into unity-package/ShaderLibrary
-  unity-sample  the Unity demo sample's .abtf files (abtf synthesize + assemble) in target/unity-sample";
+  unity-sample  the Unity demo sample's .abtf files (abtf synthesize + assemble) in target/unity-sample
+  report [--quick] [--size N]
+                measure accuracy vs time (representations, orders, capture density, scene plans)
+                into docs/accuracy-vs-time.md and docs/images/ (--quick: a smoke run into target/)";
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -36,6 +40,7 @@ fn main() {
         Some("unity-check") => unity::run_check(&root),
         Some("unity-sync") => unity::run_sync(&root),
         Some("unity-sample") => unity::run_sample(&root),
+        Some("report") => report::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),
             Some(Ok(secs)) => fuzz::run(&root, secs),
