@@ -35,10 +35,14 @@
 #if !defined(ABTF_THETA) || !defined(ABTF_PHI)
 #error "abtf.hlsl: define ABTF_THETA(i) and ABTF_PHI(i) (angle lists, degrees) before including it"
 #endif
+#if defined(ABTF_LAYER_REMAP) && !defined(ABTF_REMAP)
+#error "abtf.hlsl: with ABTF_LAYER_REMAP, define ABTF_REMAP(i) (the remap table: int slice or -1)"
+#endif
 
 // Interpolation modes; the values match the C ABI's AbtfInterpolation (native/include/abtf.h).
 #define ABTF_MODE_NEAREST 0
 #define ABTF_MODE_BILINEAR 1
+#define ABTF_MODE_CATMULL_ROM 2 // AbtfLookup16 only (define ABTF_CATMULL_ROM to get it)
 
 // The binary searches run at most this many steps (enough for 2^31 angles): a bounded loop for
 // compilers that dislike open-ended ones.
@@ -363,6 +367,9 @@ AbtfTaps AbtfLookup(float3 lightTS, AbtfGrid grid, uint mode)
     float phiDeg;
     if (!AbtfDirectionAngles(lightTS, thetaDeg, phiDeg))
         return AbtfNoTaps();
+#if defined(ABTF_ISOTROPIC)
+    phiDeg = ABTF_PHI(0); // keyword ABTF_ISOTROPIC: every light at the first azimuth (native/src/plan.rs)
+#endif
     return AbtfLookupAngles(thetaDeg, phiDeg, grid, mode);
 }
 
@@ -378,6 +385,18 @@ float AbtfObserverFalloff(float3 viewTS, float strength, float exponent)
     if (c >= 1.0)
         return 1.0;
     return 1.0 - strength * (1.0 - pow(c, exponent));
+}
+
+// The slice of a compacted array (a scene's subset, native/src/subset.rs) holding layer `layer`: with
+// ABTF_LAYER_REMAP defined the includer also defines ABTF_REMAP(i), the remap table (int, −1 = not
+// loaded; a tap with weight 0 may name such a layer and reads slice 0 instead). Without it, the layer.
+uint AbtfSliceIndex(uint layer)
+{
+#if defined(ABTF_LAYER_REMAP)
+    return (uint)max(ABTF_REMAP(layer), 0);
+#else
+    return layer;
+#endif
 }
 
 // The array holding global layer `layer`, and the slice within it.
@@ -402,7 +421,7 @@ float3 AbtfSampleTaps(Texture2DArray layers, SamplerState samp, float2 uv, float
     [unroll] for (uint i = 0; i < 4; ++i)
     {
         if (i < taps.count)
-            rgb += taps.weight[i] * layers.SampleLevel(samp, float3(uv, (float)taps.layer[i]), lod).rgb;
+            rgb += taps.weight[i] * layers.SampleLevel(samp, float3(uv, (float)AbtfSliceIndex(taps.layer[i])), lod).rgb;
     }
     return rgb;
 }
@@ -411,8 +430,9 @@ float3 AbtfSampleTaps(Texture2DArray layers, SamplerState samp, float2 uv, float
 float4 AbtfSampleLayer4(Texture2DArray a0, Texture2DArray a1, Texture2DArray a2, Texture2DArray a3,
                         SamplerState samp, float2 uv, float lod, uint layer, AbtfGrid grid)
 {
-    uint arr = AbtfArrayOf(layer, grid);
-    float3 c = float3(uv, (float)AbtfSliceOf(layer, grid));
+    uint slice = AbtfSliceIndex(layer); // the remap (ABTF_LAYER_REMAP) first, then the split
+    uint arr = AbtfArrayOf(slice, grid);
+    float3 c = float3(uv, (float)AbtfSliceOf(slice, grid));
     [branch] if (arr == 0)
         return a0.SampleLevel(samp, c, lod);
     else if (arr == 1)
@@ -446,5 +466,233 @@ float3 AbtfEvaluate(Texture2DArray layers, SamplerState samp, float2 uv, float l
         return float3(0.0, 0.0, 0.0);
     return f * AbtfSampleTaps(layers, samp, uv, lod, AbtfLookup(lightTS, grid, mode));
 }
+
+#if defined(ABTF_CATMULL_ROM)
+// ---------------------------------------------------------------------------------------------------
+// Catmull-Rom (mode 2; keyword ABTF_CATMULL_ROM): up to 4 θ rows × 4 φ columns, each stage clamped to
+// its two middle values, so the result never leaves the range of the 2 × 2 bracketing samples and is
+// never negative when they are not. Rules: native/src/lookup.rs ("Catmull-Rom"), FORMAT.md § 7.1;
+// the C mirror of this struct is AbtfLookupWide. Compiled only when ABTF_CATMULL_ROM is defined, so a
+// shader without the keyword pays nothing, not even compile time.
+
+struct AbtfTaps16
+{
+    uint rows;        // 0 (no light), 1 (grazing past the last ring / a θ = 0-only file) or 4
+    uint cols;        // 0, 1 (one φ) or 4
+    uint poleRowMask; // bit r: row r is the pole node (one sample of the pole layer)
+    uint layer[16];   // [row * 4 + col]; unused 0
+    float rowWeight[4];
+    float colWeight[4];
+    float scale;      // the grazing fade, applied after both clamps
+};
+
+AbtfTaps16 AbtfNoTaps16()
+{
+    AbtfTaps16 t;
+    t.rows = 0;
+    t.cols = 0;
+    t.poleRowMask = 0;
+    [unroll] for (uint i = 0; i < 16; ++i)
+        t.layer[i] = 0;
+    [unroll] for (uint j = 0; j < 4; ++j)
+    {
+        t.rowWeight[j] = 0.0;
+        t.colWeight[j] = 0.0;
+    }
+    t.scale = 0.0;
+    return t;
+}
+
+// Non-uniform Catmull-Rom weights of the values at knots k (k.x ≤ k.y < k.z ≤ k.w; a clamped end repeats
+// its knot) at s ∈ [0, 1] from k.y to k.z: the Hermite segment with tangents (p2 − p0) / (k2 − k0) and
+// (p3 − p1) / (k3 − k1). The CPU's catmull_rom_weights.
+float4 AbtfCatmullRomWeights(float4 k, float s)
+{
+    float d = k.z - k.y;
+    float s2 = s * s;
+    float s3 = s2 * s;
+    float h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+    float h10 = s3 - 2.0 * s2 + s;
+    float h01 = -2.0 * s3 + 3.0 * s2;
+    float h11 = s3 - s2;
+    float a = d / (k.z - k.x);
+    float b = d / (k.w - k.y);
+    return float4(-h10 * a, h00 - h11 * b, h01 + h10 * a, h11 * b) + 0.0;
+}
+
+// Unwrapped azimuth k (any integer): φ[k mod n] + 360° · floor(k / n).
+float AbtfPhiUnwrapped(int k, uint n)
+{
+    int ni = (int)n;
+    int q = k >= 0 ? k / ni : -((-k + ni - 1) / ni);
+    return ABTF_PHI((uint)(k - q * ni)) + 360.0 * (float)q;
+}
+
+uint AbtfPhiWrap(int k, uint n)
+{
+    int ni = (int)n;
+    int r = k % ni;
+    return (uint)(r < 0 ? r + ni : r);
+}
+
+// Row r of `t` names θ node `node` (0 = the pole, n ≥ 1 = ring first + n − 1) at columns `cols4`.
+void AbtfSetRow16(inout AbtfTaps16 t, uint r, uint node, uint first, uint4 cols4, AbtfGrid grid)
+{
+    [unroll] for (uint c = 0; c < 4; ++c)
+    {
+        if (c < t.cols)
+        {
+            uint cc = c == 0 ? cols4.x : (c == 1 ? cols4.y : (c == 2 ? cols4.z : cols4.w));
+            t.layer[r * 4 + c] = node == 0 ? grid.poleLayer : (first + node - 1) * grid.phiCount + cc;
+        }
+    }
+    if (node == 0)
+        t.poleRowMask |= 1u << r;
+}
+
+// The Catmull-Rom taps for a direction in angles (degrees), with the conventions of AbtfLookupAngles.
+AbtfTaps16 AbtfLookupAngles16(float thetaDeg, float phiDeg, AbtfGrid grid)
+{
+    AbtfTaps16 t = AbtfNoTaps16();
+    if (!(AbtfIsFinite(thetaDeg) && AbtfIsFinite(phiDeg)) || thetaDeg > 90.0 || grid.thetaCount == 0 ||
+        grid.phiCount == 0)
+        return t;
+    float phi = phiDeg - 360.0 * floor(phiDeg / 360.0);
+    if (phi >= 360.0 || phi < 0.0)
+        phi = 0.0;
+    float th = max(thetaDeg, 0.0);
+    uint first = ABTF_THETA(0) == 0.0 ? 1u : 0u;
+    uint last = grid.thetaCount - 1;
+    if (first > last)
+    {
+        t.rows = 1;
+        t.cols = 1;
+        t.poleRowMask = 1;
+        t.layer[0] = grid.poleLayer;
+        t.rowWeight[0] = 1.0;
+        t.colWeight[0] = 1.0;
+        t.scale = AbtfFade(th, 0.0);
+        return t;
+    }
+    // φ columns j − 1 .. j + 2 around the bilinear bracket, weights at unwrapped angles.
+    uint P = grid.phiCount;
+    uint4 cols4 = uint4(0, 0, 0, 0);
+    if (P == 1)
+    {
+        t.cols = 1;
+        t.colWeight[0] = 1.0;
+    }
+    else
+    {
+        AbtfPhiBracket b = AbtfBracketPhi(phi, grid);
+        int j = (int)b.p0;
+        float4 k = float4(AbtfPhiUnwrapped(j - 1, P), AbtfPhiUnwrapped(j, P), AbtfPhiUnwrapped(j + 1, P),
+                          AbtfPhiUnwrapped(j + 2, P));
+        float4 w = AbtfCatmullRomWeights(k, b.w);
+        cols4 = uint4(AbtfPhiWrap(j - 1, P), AbtfPhiWrap(j, P), AbtfPhiWrap(j + 1, P), AbtfPhiWrap(j + 2, P));
+        t.cols = 4;
+        t.colWeight[0] = w.x;
+        t.colWeight[1] = w.y;
+        t.colWeight[2] = w.z;
+        t.colWeight[3] = w.w;
+    }
+    float tLast = ABTF_THETA(last);
+    uint nodeCount = last - first + 2;
+    if (th >= tLast)
+    {
+        t.rows = 1;
+        AbtfSetRow16(t, 0, nodeCount - 1, first, cols4, grid);
+        t.rowWeight[0] = 1.0;
+        t.scale = AbtfFade(th, tLast);
+        return t;
+    }
+    // Segment kk: node kk ≤ θ < node kk + 1 (node 0 = the pole at 0°): kk = rings ≤ θ.
+    uint kk = AbtfThetaUpperBound(first, grid.thetaCount, th) - first;
+    uint n0 = kk > 0 ? kk - 1 : 0;
+    uint n3 = min(kk + 2, nodeCount - 1);
+    float4 knots;
+    knots.x = n0 == 0 ? 0.0 : ABTF_THETA(first + n0 - 1);
+    knots.y = kk == 0 ? 0.0 : ABTF_THETA(first + kk - 1);
+    knots.z = ABTF_THETA(first + kk);
+    knots.w = ABTF_THETA(first + n3 - 1);
+    float s = saturate((th - knots.y) / (knots.z - knots.y));
+    float4 rw = AbtfCatmullRomWeights(knots, s);
+    t.rows = 4;
+    AbtfSetRow16(t, 0, n0, first, cols4, grid);
+    AbtfSetRow16(t, 1, kk, first, cols4, grid);
+    AbtfSetRow16(t, 2, kk + 1, first, cols4, grid);
+    AbtfSetRow16(t, 3, n3, first, cols4, grid);
+    t.rowWeight[0] = rw.x;
+    t.rowWeight[1] = rw.y;
+    t.rowWeight[2] = rw.z;
+    t.rowWeight[3] = rw.w;
+    t.scale = 1.0;
+    return t;
+}
+
+// The Catmull-Rom taps for a tangent-space light (any non-zero finite length); rows 0 for a zero, NaN
+// or infinite vector or a light at or below the horizon.
+AbtfTaps16 AbtfLookup16(float3 lightTS, AbtfGrid grid)
+{
+    float thetaDeg;
+    float phiDeg;
+    if (!AbtfDirectionAngles(lightTS, thetaDeg, phiDeg))
+        return AbtfNoTaps16();
+#if defined(ABTF_ISOTROPIC)
+    phiDeg = ABTF_PHI(0);
+#endif
+    return AbtfLookupAngles16(thetaDeg, phiDeg, grid);
+}
+
+// Σ w · v clamped per channel to [min, max] of v1 and v2.
+float3 AbtfBlend4Clamped(float3 v0, float3 v1, float3 v2, float3 v3, float4 w)
+{
+    float3 sum = w.x * v0 + w.y * v1 + w.z * v2 + w.w * v3;
+    return clamp(sum, min(v1, v2), max(v1, v2));
+}
+
+float3 AbtfSample16(Texture2DArray layers, SamplerState samp, float2 uv, float lod, uint layer)
+{
+    return layers.SampleLevel(samp, float3(uv, (float)AbtfSliceIndex(layer)), lod).rgb;
+}
+
+// The value of row r: the pole sample, the one column, or the clamped Catmull-Rom blend of 4 columns.
+float3 AbtfRow16(Texture2DArray layers, SamplerState samp, float2 uv, float lod, AbtfTaps16 t, uint r)
+{
+    if ((t.poleRowMask & (1u << r)) != 0 || t.cols <= 1)
+        return AbtfSample16(layers, samp, uv, lod, t.layer[r * 4]);
+    float4 w = float4(t.colWeight[0], t.colWeight[1], t.colWeight[2], t.colWeight[3]);
+    return AbtfBlend4Clamped(AbtfSample16(layers, samp, uv, lod, t.layer[r * 4]),
+                             AbtfSample16(layers, samp, uv, lod, t.layer[r * 4 + 1]),
+                             AbtfSample16(layers, samp, uv, lod, t.layer[r * 4 + 2]),
+                             AbtfSample16(layers, samp, uv, lod, t.layer[r * 4 + 3]), w);
+}
+
+// The two-stage clamped blend (AbtfLookupWide in abtf.h) from one array, linear RGB (before fall-off).
+// A row repeating the one before it (the clamped ends of θ) is not sampled again.
+float3 AbtfSampleTaps16(Texture2DArray layers, SamplerState samp, float2 uv, float lod, AbtfTaps16 t)
+{
+    if (t.rows == 0)
+        return float3(0.0, 0.0, 0.0);
+    float3 r0 = AbtfRow16(layers, samp, uv, lod, t, 0);
+    if (t.rows == 1)
+        return t.scale * r0;
+    float3 r1 = t.layer[4] == t.layer[0] && t.layer[5] == t.layer[1] ? r0 : AbtfRow16(layers, samp, uv, lod, t, 1);
+    float3 r2 = AbtfRow16(layers, samp, uv, lod, t, 2);
+    float3 r3 = t.layer[12] == t.layer[8] && t.layer[13] == t.layer[9] ? r2 : AbtfRow16(layers, samp, uv, lod, t, 3);
+    float4 w = float4(t.rowWeight[0], t.rowWeight[1], t.rowWeight[2], t.rowWeight[3]);
+    return t.scale * AbtfBlend4Clamped(r0, r1, r2, r3, w);
+}
+
+// AbtfEvaluate for Catmull-Rom.
+float3 AbtfEvaluate16(Texture2DArray layers, SamplerState samp, float2 uv, float lod, float3 lightTS,
+                      float3 viewTS, AbtfGrid grid, float strength, float exponent)
+{
+    float f = AbtfObserverFalloff(viewTS, strength, exponent);
+    if (!(f > 0.0))
+        return float3(0.0, 0.0, 0.0);
+    return f * AbtfSampleTaps16(layers, samp, uv, lod, AbtfLookup16(lightTS, grid));
+}
+#endif // ABTF_CATMULL_ROM
 
 #endif // ABTF_LOOKUP_INCLUDED
