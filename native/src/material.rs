@@ -90,13 +90,7 @@ impl Material {
         mode: Interpolation,
         falloff: &ObserverFalloff,
     ) -> Result<[f32; 3]> {
-        if !(u.is_finite() && v.is_finite()) {
-            return Err(Error::invalid(format!(
-                "texture coordinates ({u}, {v}) must be finite"
-            )));
-        }
-        falloff.validate()?;
-        let n = normalize(view, "view")?;
+        let n = check_evaluate_inputs(u, v, view, falloff)?;
         let taps = self.grid().lookup_any(light, mode)?;
         if let Some(pca) = self.pca() {
             return self.evaluate_pca(pca, u, v, &taps, falloff.factor(n[2]));
@@ -250,4 +244,21 @@ impl Material {
         }
         Ok(data)
     }
+}
+
+/// What every evaluation checks before the lookup: finite texture coordinates, a valid fall-off and a
+/// usable view direction (returned normalised).
+pub(crate) fn check_evaluate_inputs(
+    u: f32,
+    v: f32,
+    view: [f32; 3],
+    falloff: &ObserverFalloff,
+) -> Result<[f64; 3]> {
+    if !(u.is_finite() && v.is_finite()) {
+        return Err(Error::invalid(format!(
+            "texture coordinates ({u}, {v}) must be finite"
+        )));
+    }
+    falloff.validate()?;
+    normalize(view, "view")
 }

@@ -205,13 +205,7 @@ impl CompactLayers {
         mode: Interpolation,
         falloff: &ObserverFalloff,
     ) -> Result<[f32; 3]> {
-        if !(u.is_finite() && v.is_finite()) {
-            return Err(Error::invalid(format!(
-                "texture coordinates ({u}, {v}) must be finite"
-            )));
-        }
-        falloff.validate()?;
-        crate::lookup::normalize(view, "view")?;
+        crate::material::check_evaluate_inputs(u, v, view, falloff)?;
         let taps = self.material.grid().lookup_any(light, mode)?;
         let taps = self.subset.remap_any(&taps)?;
         self.material.shade(u, v, &taps, view, falloff, |slice| {
