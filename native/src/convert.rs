@@ -262,26 +262,15 @@ pub fn write_pca(
         }
         f.set_len(next).map_err(io)?;
         let layers: Vec<u8> = entries.iter().flat_map(|e| e.to_bytes()).collect();
-        let mut table = Vec::new();
-        let mut body = Vec::new();
-        let mut offset = chunks_start as u64;
-        for (tag, flags, bytes) in [
-            (TAG_ANGLES, CHUNK_REQUIRED, &angles),
-            (TAG_META, 0, &meta),
-            (crate::pca::TAG_PCA, CHUNK_REQUIRED, &pcab),
-            (TAG_LAYERS, CHUNK_REQUIRED, &layers),
-        ] {
-            let e = ChunkEntry {
-                tag,
-                flags,
-                offset,
-                length: bytes.len() as u64,
-                crc32: crc32fast::hash(bytes),
-            };
-            table.extend_from_slice(&e.to_bytes());
-            body.extend_from_slice(bytes);
-            offset += bytes.len() as u64;
-        }
+        let (table, body) = ChunkEntry::table_and_body(
+            chunks_start as u64,
+            &[
+                (TAG_ANGLES, CHUNK_REQUIRED, &angles),
+                (TAG_META, 0, &meta),
+                (crate::pca::TAG_PCA, CHUNK_REQUIRED, &pcab),
+                (TAG_LAYERS, CHUNK_REQUIRED, &layers),
+            ],
+        );
         let mut header = Header {
             version_major: VERSION_MAJOR,
             version_minor: VERSION_MINOR_PCA,

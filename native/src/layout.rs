@@ -154,6 +154,27 @@ pub struct ChunkEntry {
 }
 
 impl ChunkEntry {
+    /// The chunk table and the chunks' bytes for `chunks` = (tag, flags, bytes) laid out one after
+    /// another from file offset `start`: each entry with its offset, length and CRC-32.
+    pub fn table_and_body(start: u64, chunks: &[([u8; 4], u32, &[u8])]) -> (Vec<u8>, Vec<u8>) {
+        let mut table = Vec::with_capacity(chunks.len() * CHUNK_ENTRY_LEN);
+        let mut body = Vec::new();
+        let mut offset = start;
+        for &(tag, flags, bytes) in chunks {
+            let e = ChunkEntry {
+                tag,
+                flags,
+                offset,
+                length: bytes.len() as u64,
+                crc32: crc32fast::hash(bytes),
+            };
+            table.extend_from_slice(&e.to_bytes());
+            body.extend_from_slice(bytes);
+            offset += bytes.len() as u64;
+        }
+        (table, body)
+    }
+
     pub fn parse(b: &[u8]) -> ChunkEntry {
         ChunkEntry {
             tag: b[0..4].try_into().unwrap(),

@@ -248,25 +248,14 @@ impl Writer {
         }
         let layers: Vec<u8> = self.entries.iter().flat_map(|e| e.to_bytes()).collect();
         let chunks_start = (HEADER_LEN + self.chunk_count() as usize * CHUNK_ENTRY_LEN) as u64;
-        let mut offset = chunks_start;
-        let mut table = Vec::new();
-        let mut body = Vec::new();
-        for (tag, flags, bytes) in [
-            (TAG_ANGLES, CHUNK_REQUIRED, &angles),
-            (TAG_META, 0, &self.meta_json),
-            (TAG_LAYERS, CHUNK_REQUIRED, &layers),
-        ] {
-            let e = ChunkEntry {
-                tag,
-                flags,
-                offset,
-                length: bytes.len() as u64,
-                crc32: crc32fast::hash(bytes),
-            };
-            table.extend_from_slice(&e.to_bytes());
-            body.extend_from_slice(bytes);
-            offset += bytes.len() as u64;
-        }
+        let (table, body) = ChunkEntry::table_and_body(
+            chunks_start,
+            &[
+                (TAG_ANGLES, CHUNK_REQUIRED, &angles),
+                (TAG_META, 0, &self.meta_json),
+                (TAG_LAYERS, CHUNK_REQUIRED, &layers),
+            ],
+        );
         let mut header = Header {
             version_major: VERSION_MAJOR,
             version_minor: VERSION_MINOR,
