@@ -10,6 +10,7 @@
 pub mod cases;
 pub mod compare;
 pub mod compile;
+pub mod compute;
 pub mod context;
 pub mod materials;
 pub mod pca;

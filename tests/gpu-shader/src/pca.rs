@@ -4,6 +4,7 @@
 
 use crate::cases::{self, Case, Rng};
 use crate::compare::NEAR_TIE_DEG;
+use crate::compute::ComputeObjects;
 use crate::context::Gpu;
 use crate::pipeline::{AbtfGrid, Item};
 use crate::reference::{nearest_tie_distance, CpuMaterial};
@@ -130,14 +131,7 @@ const BINDINGS: [(u32, vk::DescriptorType); 9] = [
 
 /// The compiled pca_cs.hlsl pipeline.
 pub struct PcaPipeline<'g> {
-    gpu: &'g Gpu,
-    module: vk::ShaderModule,
-    set_layout: vk::DescriptorSetLayout,
-    layout: vk::PipelineLayout,
-    pipeline: vk::Pipeline,
-    pool: vk::DescriptorPool,
-    set: vk::DescriptorSet,
-    timestamps: vk::QueryPool,
+    c: ComputeObjects<'g>,
 }
 
 fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
@@ -147,98 +141,9 @@ fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
 
 impl<'g> PcaPipeline<'g> {
     pub fn new(gpu: &'g Gpu, spirv: &[u32]) -> Result<Self> {
-        let d = &gpu.device;
-        let mut p = PcaPipeline {
-            gpu,
-            module: vk::ShaderModule::null(),
-            set_layout: vk::DescriptorSetLayout::null(),
-            layout: vk::PipelineLayout::null(),
-            pipeline: vk::Pipeline::null(),
-            pool: vk::DescriptorPool::null(),
-            set: vk::DescriptorSet::null(),
-            timestamps: vk::QueryPool::null(),
-        };
-        // SAFETY: valid create infos on a live device; on error Drop destroys what exists.
-        unsafe {
-            p.module = d
-                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spirv), None)
-                .map_err(|e| format!("vkCreateShaderModule: {e}"))?;
-            let bindings: Vec<_> = BINDINGS
-                .iter()
-                .map(|&(b, t)| {
-                    vk::DescriptorSetLayoutBinding::default()
-                        .binding(b)
-                        .descriptor_type(t)
-                        .descriptor_count(1)
-                        .stage_flags(vk::ShaderStageFlags::COMPUTE)
-                })
-                .collect();
-            p.set_layout = d
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                    None,
-                )
-                .map_err(|e| format!("vkCreateDescriptorSetLayout: {e}"))?;
-            let layouts = [p.set_layout];
-            p.layout = d
-                .create_pipeline_layout(
-                    &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts),
-                    None,
-                )
-                .map_err(|e| format!("vkCreatePipelineLayout: {e}"))?;
-            let stage = vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::COMPUTE)
-                .module(p.module)
-                .name(c"main");
-            let info = vk::ComputePipelineCreateInfo::default()
-                .stage(stage)
-                .layout(p.layout);
-            p.pipeline = d
-                .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
-                .map_err(|(_, e)| format!("vkCreateComputePipelines: {e}"))?[0];
-            let sizes = [
-                vk::DescriptorPoolSize {
-                    ty: vk::DescriptorType::UNIFORM_BUFFER,
-                    descriptor_count: 1,
-                },
-                vk::DescriptorPoolSize {
-                    ty: vk::DescriptorType::STORAGE_BUFFER,
-                    descriptor_count: 4,
-                },
-                vk::DescriptorPoolSize {
-                    ty: vk::DescriptorType::SAMPLED_IMAGE,
-                    descriptor_count: 2,
-                },
-                vk::DescriptorPoolSize {
-                    ty: vk::DescriptorType::SAMPLER,
-                    descriptor_count: 2,
-                },
-            ];
-            p.pool = d
-                .create_descriptor_pool(
-                    &vk::DescriptorPoolCreateInfo::default()
-                        .max_sets(1)
-                        .pool_sizes(&sizes),
-                    None,
-                )
-                .map_err(|e| format!("vkCreateDescriptorPool: {e}"))?;
-            p.set = d
-                .allocate_descriptor_sets(
-                    &vk::DescriptorSetAllocateInfo::default()
-                        .descriptor_pool(p.pool)
-                        .set_layouts(&layouts),
-                )
-                .map_err(|e| format!("vkAllocateDescriptorSets: {e}"))?[0];
-            p.timestamps = d
-                .create_query_pool(
-                    &vk::QueryPoolCreateInfo::default()
-                        .query_type(vk::QueryType::TIMESTAMP)
-                        .query_count(2),
-                    None,
-                )
-                .map_err(|e| format!("vkCreateQueryPool: {e}"))?;
-        }
-        Ok(p)
+        Ok(PcaPipeline {
+            c: ComputeObjects::new(gpu, spirv, &BINDINGS)?,
+        })
     }
 
     /// Runs every item and returns one result per item and the dispatch's GPU time.
@@ -247,8 +152,7 @@ impl<'g> PcaPipeline<'g> {
         m: &PcaGpuMaterial<'_>,
         items: &[Item],
     ) -> Result<(Vec<PcaResult>, Duration)> {
-        let gpu = self.gpu;
-        let d = &gpu.device;
+        let gpu = self.c.gpu;
         let params = Params {
             grid: m.grid,
             pca: m.params,
@@ -300,7 +204,7 @@ impl<'g> PcaPipeline<'g> {
             .iter()
             .map(|&(binding, ty)| {
                 let w = vk::WriteDescriptorSet::default()
-                    .dst_set(self.set)
+                    .dst_set(self.c.set)
                     .dst_binding(binding)
                     .descriptor_type(ty);
                 if binding < 5 {
@@ -310,59 +214,8 @@ impl<'g> PcaPipeline<'g> {
                 }
             })
             .collect();
-        // SAFETY: the set is not in use by any pending submission (every run waits).
-        unsafe { d.update_descriptor_sets(&writes, &[]) };
         let groups = (items.len() as u32).div_ceil(64);
-        gpu.submit_and_wait(|cb| {
-            let to_host = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ);
-            // SAFETY: recording into a live command buffer; every bound resource outlives the wait.
-            unsafe {
-                d.cmd_reset_query_pool(cb, self.timestamps, 0, 2);
-                d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-                d.cmd_bind_descriptor_sets(
-                    cb,
-                    vk::PipelineBindPoint::COMPUTE,
-                    self.layout,
-                    0,
-                    &[self.set],
-                    &[],
-                );
-                d.cmd_write_timestamp(cb, vk::PipelineStageFlags::TOP_OF_PIPE, self.timestamps, 0);
-                if groups > 0 {
-                    d.cmd_dispatch(cb, groups, 1, 1);
-                }
-                d.cmd_write_timestamp(
-                    cb,
-                    vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                    self.timestamps,
-                    1,
-                );
-                d.cmd_pipeline_barrier(
-                    cb,
-                    vk::PipelineStageFlags::COMPUTE_SHADER,
-                    vk::PipelineStageFlags::HOST,
-                    vk::DependencyFlags::empty(),
-                    &[to_host],
-                    &[],
-                    &[],
-                );
-            }
-        })?;
-        let mut ticks = [0u64; 2];
-        // SAFETY: both queries were written by the submission waited for above.
-        unsafe {
-            d.get_query_pool_results(
-                self.timestamps,
-                0,
-                &mut ticks,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-            )
-        }
-        .map_err(|e| format!("vkGetQueryPoolResults: {e}"))?;
-        let ns = ticks[1].saturating_sub(ticks[0]) as f64
-            * gpu.properties.limits.timestamp_period as f64;
+        let t = self.c.dispatch(&writes, groups)?;
         let raw = output.read(items.len() * 32);
         let results = raw
             .chunks_exact(32)
@@ -376,22 +229,7 @@ impl<'g> PcaPipeline<'g> {
                 }
             })
             .collect();
-        Ok((results, Duration::from_nanos(ns as u64)))
-    }
-}
-
-impl Drop for PcaPipeline<'_> {
-    fn drop(&mut self) {
-        // SAFETY: not in use (every run waits); null handles are ignored.
-        unsafe {
-            let d = &self.gpu.device;
-            d.destroy_query_pool(self.timestamps, None);
-            d.destroy_descriptor_pool(self.pool, None);
-            d.destroy_pipeline(self.pipeline, None);
-            d.destroy_pipeline_layout(self.layout, None);
-            d.destroy_descriptor_set_layout(self.set_layout, None);
-            d.destroy_shader_module(self.module, None);
-        }
+        Ok((results, t))
     }
 }
 
