@@ -1,37 +1,13 @@
 //! The `abtf` binary end to end: synthesize → assemble → inspect → validate → render → contact sheet,
 //! and every bad manifest exits 1 naming the row and leaves no output behind.
 
+mod cli_support;
+
+use cli_support::{abtf, fails, ok};
+
 use abtf::{MaterialFile, TexelFormat};
 use abtf_capture::contact_sheet::SheetLayout;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn abtf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_abtf"))
-        .arg("--quiet")
-        .args(args)
-        .output()
-        .expect("the abtf binary runs")
-}
-
-fn ok(args: &[&str]) -> Output {
-    let out = abtf(args);
-    assert!(
-        out.status.success(),
-        "abtf {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-/// Runs a command that must fail with exit code 1; returns stderr.
-fn fails(args: &[&str]) -> String {
-    let out = abtf(args);
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(1), "abtf {args:?}: {err}");
-    assert!(err.starts_with("error: "), "{err}");
-    err
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

@@ -1,27 +1,12 @@
 //! `abtf plan` end to end: the JSON report matches the library's plan, the text report reads, bad scene
 //! specs exit 1 saying what is wrong; `abtf render --mode catmull-rom` renders.
 
+mod cli_support;
+
+use cli_support::{abtf, ok};
+
 use abtf::{AngleGrid, Interpolation, LayerPlan, LinearImage, Material, Scene, WriteOptions};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn abtf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_abtf"))
-        .arg("--quiet")
-        .args(args)
-        .output()
-        .expect("the abtf binary runs")
-}
-
-fn ok(args: &[&str]) -> Output {
-    let out = abtf(args);
-    assert!(
-        out.status.success(),
-        "abtf {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
 
 /// A 20 × 24 material of 4 × 4 texels.
 fn material(dir: &Path) -> PathBuf {

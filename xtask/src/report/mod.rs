@@ -727,18 +727,7 @@ fn write_doc(
         }
         let _ = writeln!(s);
     }
-    for img in images
-        .iter()
-        .filter(|i| i.starts_with("accuracy") && i.ends_with(".svg"))
-    {
-        let png = img.replace(".svg", ".png");
-        let shown = if images.contains(&png) {
-            png
-        } else {
-            img.clone()
-        };
-        let _ = writeln!(s, "![{img}](images/{shown}) ([SVG](images/{img}))\n");
-    }
+    embed_plots(&mut s, images, "accuracy");
 
     // Memory and load.
     let _ = writeln!(s, "## 2. GPU memory, file size, load and conversion time\n");
@@ -976,18 +965,7 @@ fn write_doc(
         }
     }
     let _ = writeln!(s);
-    for img in images
-        .iter()
-        .filter(|i| i.starts_with("density") && i.ends_with(".svg"))
-    {
-        let png = img.replace(".svg", ".png");
-        let shown = if images.contains(&png) {
-            png
-        } else {
-            img.clone()
-        };
-        let _ = writeln!(s, "![{img}](images/{shown}) ([SVG](images/{img}))\n");
-    }
+    embed_plots(&mut s, images, "density");
 
     // Plans.
     let _ = writeln!(s, "## 5. Scene plans: memory and load time saved\n");
@@ -1113,4 +1091,17 @@ fn write_doc(
             .unwrap_or_default(),
     );
     s
+}
+
+/// Embeds every plot whose name starts with `prefix`: the PNG where there is one, with a link to the
+/// SVG.
+fn embed_plots(s: &mut String, images: &[String], prefix: &str) {
+    for img in images
+        .iter()
+        .filter(|i| i.starts_with(prefix) && i.ends_with(".svg"))
+    {
+        let png = img.replace(".svg", ".png");
+        let shown = if images.contains(&png) { &png } else { img };
+        let _ = writeln!(s, "![{img}](images/{shown}) ([SVG](images/{img}))\n");
+    }
 }
