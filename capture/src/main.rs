@@ -240,6 +240,10 @@ enum Command {
         /// Physical size of the ROI in millimetres [default: 100 mm wide].
         #[arg(long, value_name = "W,H")]
         size_mm: Option<SizeMm>,
+        /// How far the rig may report the table from where it was sent (its backlash), degrees; further
+        /// off, the position is asked again and the scan stops if it is still off.
+        #[arg(long, value_name = "DEG", default_value_t = abtf_capture::rig::client::POSITION_TOLERANCE_DEG)]
+        position_tolerance: f64,
     },
     /// Run the real scan against the rig emulator and the simulated camera; write the session plus
     /// DIR/truth.abtf and DIR/truth.json.
@@ -617,13 +621,26 @@ fn run(cli: Cli) -> Result<(), CliError> {
             counts_per_unit_per_us,
             intensity,
             size_mm,
+            position_tolerance,
         } => {
             use abtf_capture::rig::{safety, Rig, RigOptions};
             use abtf_capture::scan::{open_camera, plan, scan, PlanOptions, ScanOptions};
             use abtf_capture::session::PlanRoi;
             safety::install_ctrlc_handler()
                 .map_err(|e| CliError::with_source("cannot install the Ctrl-C handler", e))?;
-            let rig = Rig::open(&port, RigOptions::default()).map_err(|e| {
+            if !(position_tolerance.is_finite()
+                && position_tolerance > 0.0
+                && position_tolerance <= 10.0)
+            {
+                return Err(CliError::msg(format!(
+                    "--position-tolerance {position_tolerance}: give the rig's backlash in degrees, more than 0 and at most 10"
+                )));
+            }
+            let opts = RigOptions {
+                position_tolerance_deg: position_tolerance,
+                ..RigOptions::default()
+            };
+            let rig = Rig::open(&port, opts).map_err(|e| {
                 CliError::with_source(format!("cannot talk to the rig on {port}"), e)
             })?;
             let mut cam = open_camera(&camera, exposure_us)?;

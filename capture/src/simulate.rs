@@ -154,35 +154,6 @@ pub fn effects_list(e: &Effects) -> String {
 }
 
 /// Faults as the comma list `--faults` takes.
-fn faults_list(f: &Faults) -> String {
-    let mut v = Vec::new();
-    if f.drop_bytes > 0.0 {
-        v.push(format!("drop-bytes={}", f.drop_bytes));
-    }
-    if f.corrupt > 0.0 {
-        v.push(format!("corrupt={}", f.corrupt));
-    }
-    if !f.delay.is_zero() {
-        v.push(format!("delay-ms={}", f.delay.as_millis()));
-    }
-    if let Some(n) = f.disconnect_after {
-        v.push(format!("disconnect-after={n}"));
-    }
-    if let Some(n) = f.stall_at {
-        v.push(format!("stall-at={n}"));
-    }
-    if f.backlash_deg > 0.0 {
-        v.push(format!("backlash={}", f.backlash_deg));
-    }
-    for n in &f.led_fail {
-        v.push(format!("led-fail={n}"));
-    }
-    if let Some(s) = f.seed {
-        v.push(format!("seed={s}"));
-    }
-    v.join(",")
-}
-
 /// What a simulation wrote.
 #[derive(Debug)]
 pub struct Simulated {
@@ -287,7 +258,13 @@ impl Simulation {
                 height: side,
             }
         });
-        let rig = Rig::open(emulator.port_path(), RigOptions::default()).map_err(|e| {
+        // The host knows the rig's backlash as a real rig's owner would (from its datasheet).
+        let rig_opts = RigOptions {
+            position_tolerance_deg: crate::rig::client::POSITION_TOLERANCE_DEG
+                .max(faults.backlash_deg + 0.01),
+            ..RigOptions::default()
+        };
+        let rig = Rig::open(emulator.port_path(), rig_opts).map_err(|e| {
             CliError::with_source(
                 format!(
                     "cannot talk to the rig emulator on {}",
@@ -416,7 +393,7 @@ impl Simulation {
             size: o.size,
             sample_px: self.sample_px,
             effects: effects_list(&o.effects),
-            faults: faults_list(&self.faults),
+            faults: self.faults.to_string(),
             seed: o.seed,
             roi: self.plan.roi,
         };

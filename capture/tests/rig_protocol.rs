@@ -6,7 +6,8 @@ use std::time::{Duration, Instant};
 use abtf_capture::rig::command::{Command, Event, Fields, NakReason, Reply};
 use abtf_capture::rig::emulator::{EmulatorConfig, Firmware};
 use abtf_capture::rig::frame::{
-    crc8, decode, encode, next_seq, Frame, FrameError, FrameKind, Line, LineAssembler, MAX_LINE_LEN,
+    crc32c, crc8, decode, decode_with, encode, encode_with, next_seq, Frame, FrameError, FrameKind,
+    Framing, Line, LineAssembler, MAX_LINE_LEN,
 };
 use proptest::prelude::*;
 
@@ -14,20 +15,43 @@ fn line(text: &str) -> Vec<u8> {
     text.trim_end_matches('\n').as_bytes().to_vec()
 }
 
+/// A version 2 line with its length and CRC-32C, computed here from the spec (PROTOCOL.md §2.2).
+fn framed(text: &str) -> String {
+    let head = format!("{text}*{:02X}", text.len());
+    format!("{head}{:08X}", crc32c(head.as_bytes()))
+}
+
 #[test]
-fn crc8_is_smbus_with_check_value_f4() {
-    assert_eq!(crc8(b"123456789"), 0xF4);
-    assert_eq!(crc8(b""), 0x00);
+fn crc32c_is_castagnoli_with_check_value_e3069283_and_covers_the_length() {
+    assert_eq!(crc32c(b"123456789"), 0xE306_9283);
+    assert_eq!(crc32c(b""), 0x0000_0000);
     assert_eq!(
         encode(FrameKind::Command(1), "IDENTIFY"),
-        "$1 IDENTIFY*F2\n"
+        "$1 IDENTIFY*0BBC22D672\n"
+    );
+    assert_eq!(
+        encode(FrameKind::Command(1), "IDENTIFY").trim_end(),
+        framed("$1 IDENTIFY")
     );
 }
 
 #[test]
-fn every_example_line_in_protocol_md_has_a_valid_checksum() {
+fn version_1_framing_is_crc8_smbus_with_check_value_f4() {
+    assert_eq!(crc8(b"123456789"), 0xF4);
+    assert_eq!(crc8(b""), 0x00);
+    assert_eq!(
+        encode_with(Framing::V1, FrameKind::Command(1), "IDENTIFY"),
+        "$1 IDENTIFY*F2\n"
+    );
+    // Neither framing reads the other's lines.
+    assert!(decode(b"$1 IDENTIFY*F2").is_err());
+    assert!(decode_with(Framing::V1, framed("$1 IDENTIFY").as_bytes()).is_err());
+}
+
+#[test]
+fn every_example_line_in_protocol_md_has_a_valid_length_and_checksum() {
     let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/PROTOCOL.md")).unwrap();
-    let mut checked = 0;
+    let (mut checked, mut v1) = (0, 0);
     let mut in_block = false;
     for l in doc.lines() {
         if l.starts_with("```") {
@@ -35,76 +59,110 @@ fn every_example_line_in_protocol_md_has_a_valid_checksum() {
             continue;
         }
         let l = l.trim();
-        let is_frame = in_block
-            && l.starts_with(['$', '!', '#'])
-            && l.len() > 3
-            && l.as_bytes()[l.len() - 3] == b'*';
-        if is_frame && !l.contains("<") {
-            let frame = decode(l.as_bytes()).unwrap_or_else(|e| panic!("{l}: {e}"));
-            if let FrameKind::Reply(_) = frame.kind {
-                assert!(Reply::parse(&frame.body).is_some(), "{l}");
-            }
-            if let FrameKind::Command(_) = frame.kind {
-                assert!(Command::parse(&frame.body).is_ok(), "{l}");
-            }
-            checked += 1;
+        let is_frame = in_block && l.starts_with(['$', '!', '#']) && l.contains('*');
+        if !is_frame || l.contains('<') {
+            continue;
         }
+        // The one version 1 line is the probe of §2.6; every other example is version 2.
+        let framing = if l.len() > 3 && l.as_bytes()[l.len() - 3] == b'*' {
+            v1 += 1;
+            Framing::V1
+        } else {
+            Framing::V2
+        };
+        let frame = decode_with(framing, l.as_bytes()).unwrap_or_else(|e| panic!("{l}: {e}"));
+        if let FrameKind::Reply(_) = frame.kind {
+            assert!(Reply::parse(&frame.body).is_some(), "{l}");
+        }
+        if let FrameKind::Command(_) = frame.kind {
+            assert!(Command::parse(&frame.body).is_ok(), "{l}");
+        }
+        checked += 1;
     }
     assert!(
         checked >= 20,
         "only {checked} example frames found in PROTOCOL.md"
     );
+    assert_eq!(v1, 1, "PROTOCOL.md shows exactly one version 1 line (§2.6)");
 }
 
 #[test]
-fn a_bad_checksum_is_rejected_with_both_values() {
+fn a_bad_checksum_or_length_is_rejected_with_both_values() {
+    let good = framed("$3 ROTATE 9000");
+    assert_eq!(good, "$3 ROTATE 9000*0EC466CE40");
+    let received = u32::from_str_radix(&"$3 ROTATE 9000*0EC466CE41"[good.len() - 8..], 16).unwrap();
     assert_eq!(
-        decode(b"$3 ROTATE 9000*87"),
+        decode(b"$3 ROTATE 9000*0EC466CE41"),
         Err(FrameError::BadChecksum {
-            computed: 0x86,
-            received: 0x87
+            computed: 0xC466CE40,
+            received,
         })
     );
-    assert_eq!(decode(b"$3 ROTATE 9001*86").unwrap_err().to_string(), {
-        let c = crc8(b"$3 ROTATE 9001");
-        format!("checksum mismatch: line carries 86, its CRC-8 is {c:02X}")
-    });
+    // One byte dropped (the "3" of 9000 → "900"): the CRC no longer fits, and neither would the length.
+    let dropped = good.replacen("9000", "900", 1);
+    assert!(matches!(
+        decode(dropped.as_bytes()),
+        Err(FrameError::BadChecksum { .. })
+    ));
+    // A line whose CRC is right for a wrong length (a sender's bug) is refused for its length.
+    let head = "$3 ROTATE 9000*0F";
+    let wrong_length = format!("{head}{:08X}", crc32c(head.as_bytes()));
+    assert_eq!(
+        decode(wrong_length.as_bytes()),
+        Err(FrameError::BadLength {
+            actual: 14,
+            declared: 15
+        })
+    );
+    assert!(decode(wrong_length.as_bytes())
+        .unwrap_err()
+        .to_string()
+        .contains("line says 15 bytes before '*', 14 arrived"));
     assert_eq!(decode(b"$3 ROTATE 9000"), Err(FrameError::NoChecksum));
-    assert_eq!(decode(b"$3 ROTATE 9000*8G"), Err(FrameError::NoChecksum));
+    assert_eq!(
+        decode(format!("{}G", &good[..good.len() - 1]).as_bytes()),
+        Err(FrameError::NoChecksum)
+    );
+    // The old trailer is no trailer at all.
+    assert_eq!(decode(b"$3 ROTATE 9000*86"), Err(FrameError::NoChecksum));
 }
 
 #[test]
 fn lowercase_checksum_digits_and_a_trailing_cr_are_accepted() {
-    let f = decode(b"$3 ROTATE 9000*86\r").unwrap();
+    let good = framed("$3 ROTATE 9000");
+    let f = decode(format!("{good}\r").as_bytes()).unwrap();
     assert_eq!(f.body, "ROTATE 9000");
-    let l = format!("!2 DONE pos=0*{:02x}", crc8(b"!2 DONE pos=0"));
-    assert!(decode(l.as_bytes()).is_ok());
+    let l = framed("!2 DONE pos=0");
+    let (head, crc) = l.split_at(l.len() - 8);
+    assert!(decode(format!("{head}{}", crc.to_lowercase()).as_bytes()).is_ok());
 }
 
 #[test]
 fn lines_without_a_sigil_or_with_bad_sequence_numbers_are_rejected() {
-    assert_eq!(decode(b"3 ROTATE 9000*86"), Err(FrameError::NoSigil));
+    assert_eq!(
+        decode(framed("3 ROTATE 9000").as_bytes()),
+        Err(FrameError::NoSigil)
+    );
     assert_eq!(decode(b""), Err(FrameError::NoSigil));
-    let with_crc = |t: &str| format!("{t}*{:02X}", crc8(t.as_bytes()));
     assert_eq!(
-        decode(with_crc("$65536 STATUS").as_bytes()),
+        decode(framed("$65536 STATUS").as_bytes()),
         Err(FrameError::BadSequence)
     );
     assert_eq!(
-        decode(with_crc("$-1 STATUS").as_bytes()),
+        decode(framed("$-1 STATUS").as_bytes()),
         Err(FrameError::BadSequence)
     );
     assert_eq!(
-        decode(with_crc("$STATUS").as_bytes()),
+        decode(framed("$STATUS").as_bytes()),
         Err(FrameError::BadSequence)
     );
     assert_eq!(
-        decode(with_crc("$1  STATUS").as_bytes()),
+        decode(framed("$1  STATUS").as_bytes()),
         Err(FrameError::BadBody)
     );
-    assert_eq!(decode(with_crc("$1 ").as_bytes()), Err(FrameError::BadBody));
+    assert_eq!(decode(framed("$1 ").as_bytes()), Err(FrameError::BadBody));
     assert_eq!(
-        decode("$1 STATUS\u{7f}*00".as_bytes()),
+        decode(framed("$1 STATUS\u{7f}").as_bytes()),
         Err(FrameError::NotPrintable)
     );
 }
@@ -115,40 +173,43 @@ fn sequence_numbers_wrap_from_65535_to_0() {
     assert_eq!(next_seq(41), 42);
     assert_eq!(
         encode(FrameKind::Command(65_535), "STATUS"),
-        "$65535 STATUS*83\n"
+        "$65535 STATUS*0D6DB35978\n"
     );
-    assert_eq!(decode(b"$0 STATUS*01").unwrap().kind, FrameKind::Command(0));
+    assert_eq!(
+        decode(b"$0 STATUS*09962473E9").unwrap().kind,
+        FrameKind::Command(0)
+    );
 }
 
 #[test]
 fn an_overlong_line_is_dropped_whole_and_the_next_frame_still_arrives() {
     let mut asm = LineAssembler::new();
-    let long = format!("$1 {}*00\n", "A".repeat(MAX_LINE_LEN));
+    let long = format!("$1 {}*0000000000\n", "A".repeat(MAX_LINE_LEN));
     let mut bytes = long.into_bytes();
-    bytes.extend_from_slice(b"$2 HOME*C3\n");
+    let home = encode(FrameKind::Command(2), "HOME");
+    bytes.extend_from_slice(home.as_bytes());
     let lines = asm.push(&bytes);
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert_eq!(lines[0], Line::Overlong);
-    assert_eq!(lines[1], Line::Complete(line("$2 HOME*C3")));
+    assert_eq!(lines[1], Line::Complete(line(&home)));
     assert_eq!(decode(&[b'$'; MAX_LINE_LEN + 1]), Err(FrameError::TooLong));
 }
 
 #[test]
 fn garbage_between_frames_is_ignored_and_a_lost_newline_costs_one_frame() {
     let mut asm = LineAssembler::new();
-    let lines = asm.push(b"\x00\xffnoise\n$1 IDENTIFY*F2\njunk$2 HO$5 HB*75\n");
+    let (id, hb) = (framed("$1 IDENTIFY"), framed("$5 HB"));
+    let lines = asm.push(format!("\x00noise\n{id}\njunk$2 HO{hb}\n").as_bytes());
     // "$2 HO" lost its newline: the next sigil discards it.
     assert_eq!(
         lines,
-        vec![
-            Line::Complete(line("$1 IDENTIFY*F2")),
-            Line::Complete(line("$5 HB*75")),
-        ]
+        vec![Line::Complete(line(&id)), Line::Complete(line(&hb))]
     );
     // Split anywhere, the same lines come out.
     let mut asm = LineAssembler::new();
     let mut out = Vec::new();
-    for b in b"$6 OFF*7D\n!6 DONE*1A\n" {
+    let two = format!("{}\n{}\n", framed("$6 OFF"), framed("!6 DONE"));
+    for b in two.as_bytes() {
         out.extend(asm.push(&[*b]));
     }
     assert_eq!(out.len(), 2);
@@ -261,7 +322,7 @@ fn the_identify_reply_of_the_production_rig_fits_in_one_line() {
     assert_eq!(
         body,
         &format!(
-            "DONE proto=1 fw=abtf-emu/{} leds=20 steps=36000 min=0 max=35999 speed=9000 maxint=1000 wd=2000 \
+            "DONE proto=2 fw=abtf-emu/{} leds=20 steps=36000 min=0 max=35999 speed=9000 maxint=1000 wd=2000 \
              duty=25/20000 elev=225,675,1125,1575,2025,2475,2925,3375,3825,4275,4725,5175,5625,6075,6525,6975,\
              7425,7875,8325,8775",
             env!("CARGO_PKG_VERSION")
@@ -330,7 +391,7 @@ fn a_motion_answers_ack_at_once_and_done_when_the_table_arrives() {
 fn a_frame_with_a_bad_checksum_gets_silence() {
     let now = Instant::now();
     let mut fw = Firmware::new(EmulatorConfig::default(), now);
-    fw.receive(b"$3 ROTATE 9000*87\n", now);
+    fw.receive(format!("{}\n", "$3 ROTATE 9000*0EC466CE41").as_bytes(), now);
     fw.tick(now);
     assert!(fw.take_output(now).is_empty());
     assert_eq!(fw.truth().bad_frames, 1);
@@ -365,7 +426,7 @@ fn the_watchdog_darkens_a_lit_led_after_its_period_of_silence_and_says_so() {
     assert_eq!(fw.truth().watchdog_trips, 1);
     assert_eq!(
         String::from_utf8(events).unwrap(),
-        "#WATCHDOG LEDS_OFF*58\n"
+        format!("{}\n", framed("#WATCHDOG LEDS_OFF"))
     );
 }
 
@@ -399,6 +460,35 @@ proptest! {
         // Either rejected, or it still says exactly the same thing (e.g. a hex digit's case changed).
         if let Ok(f) = decode(&bytes) {
             prop_assert_eq!(f, original);
+        }
+    }
+
+    #[test]
+    fn any_dropped_or_inserted_byte_is_caught(
+        seq in any::<u16>(), body in body_strategy(), at in any::<prop::sample::Index>(), byte in any::<u8>(),
+        insert in any::<bool>()
+    ) {
+        let text = encode(FrameKind::Reply(seq), &body);
+        let original = decode(text.trim_end_matches('\n').as_bytes()).unwrap();
+        let mut bytes = text.trim_end_matches('\n').as_bytes().to_vec();
+        if insert {
+            let i = at.index(bytes.len() + 1);
+            bytes.insert(i, byte);
+        } else {
+            let i = at.index(bytes.len());
+            bytes.remove(i);
+        }
+        // Whatever the assembler makes of the damaged bytes, no line of it decodes to anything but the
+        // original (noise before the sigil is dropped whole); version 1's CRC-8 let about 1 in 256
+        // changed lines through.
+        let mut asm = LineAssembler::new();
+        bytes.push(b'\n');
+        for l in asm.push(&bytes) {
+            if let Line::Complete(l) = l {
+                if let Ok(f) = decode(&l) {
+                    prop_assert_eq!(&f, &original, "{:?} passed", String::from_utf8_lossy(&l));
+                }
+            }
         }
     }
 

@@ -13,7 +13,7 @@ use rig_support::{assert_leds_go_dark, connected, emulator, fast_opts};
 fn identify_reports_twenty_equiangular_leds_and_the_table_resolution() {
     let (_emu, rig) = connected("");
     let id = rig.identity();
-    assert_eq!(id.protocol, 1);
+    assert_eq!(id.protocol, 2);
     assert!(id.firmware.starts_with("abtf-emu/"));
     assert_eq!(id.leds, 20);
     assert_eq!(id.steps_per_rev, 36_000);

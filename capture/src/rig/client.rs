@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 use super::command::{Command, Event, Fields, NakReason, Reply, ERR_LED_FAIL, ERR_STALL};
 use super::error::RigError;
-use super::frame::{self, FrameKind, Line, LineAssembler};
+use super::frame::{self, FrameKind, Framing, Line, LineAssembler};
 use super::safety::{self, DutyLimit, DutyTracker, LedsOff};
 use super::PROTOCOL_VERSION;
 
@@ -39,6 +39,11 @@ pub const HEARTBEATS_PER_WATCHDOG: u32 = 4;
 pub const HOST_DUTY_MARGIN: f64 = 0.9;
 /// How long "all off" on an exit path waits for its reply.
 pub const OFF_TIMEOUT: Duration = Duration::from_millis(250);
+/// How far a reported table position may lie from the commanded one before the host asks again with
+/// STATUS, and stops if that agrees: the rig's backlash and step rounding must fit in it (degrees).
+pub const POSITION_TOLERANCE_DEG: f64 = 0.5;
+/// Tries of the protocol version 1 IDENTIFY that tells an old controller from a silent line.
+pub const OLD_PROTOCOL_PROBES: u32 = 2;
 /// How long one blocking read on the port waits; also how fast the reader notices a shutdown.
 pub const READ_POLL: Duration = Duration::from_millis(20);
 
@@ -59,6 +64,8 @@ pub struct RigOptions {
     pub duty_margin: f64,
     /// Reply timeout of the best-effort "all off" on exit paths.
     pub off_timeout: Duration,
+    /// How far a reported position may be from the commanded one (backlash), degrees.
+    pub position_tolerance_deg: f64,
 }
 
 impl Default for RigOptions {
@@ -71,6 +78,7 @@ impl Default for RigOptions {
             heartbeat: None,
             duty_margin: HOST_DUTY_MARGIN,
             off_timeout: OFF_TIMEOUT,
+            position_tolerance_deg: POSITION_TOLERANCE_DEG,
         }
     }
 }
@@ -102,53 +110,93 @@ pub struct Identity {
     pub duty: DutyLimit,
 }
 
+/// Limits on what IDENTIFY may report: beyond them the rig is broken or not an ABTF controller, and a
+/// value is refused with its name before it can reach a conversion (a speed of NaN or 1e-300 would
+/// make a timeout that panics or never ends).
+pub mod identify_limits {
+    /// LEDs on the arc.
+    pub const LEDS: std::ops::RangeInclusive<i64> = 1..=255;
+    /// Table steps per revolution.
+    pub const STEPS_PER_REV: std::ops::RangeInclusive<i64> = 1..=100_000_000;
+    /// ROTATE limits, steps.
+    pub const POSITION: std::ops::RangeInclusive<i64> = -(i32::MAX as i64)..=i32::MAX as i64;
+    /// Table speed, steps per second.
+    pub const SPEED: std::ops::RangeInclusive<i64> = 1..=1_000_000_000;
+    /// Largest LED intensity.
+    pub const MAX_INTENSITY: std::ops::RangeInclusive<i64> = 1..=1_000_000;
+    /// Watchdog period, ms.
+    pub const WATCHDOG_MS: std::ops::RangeInclusive<i64> = 10..=3_600_000;
+    /// Duty window, ms.
+    pub const DUTY_WINDOW_MS: std::ops::RangeInclusive<i64> = 1..=86_400_000;
+    /// LED elevation, centidegrees from the zenith.
+    pub const ELEVATION_CDEG: std::ops::RangeInclusive<i64> = 0..=9000;
+    /// A duty-cycle wait (NAK DUTY wait_ms=), ms.
+    pub const WAIT_MS: std::ops::RangeInclusive<i64> = 0..=86_400_000;
+}
+
 impl Identity {
-    /// Parses IDENTIFY's DONE fields.
+    /// Parses IDENTIFY's DONE fields, checking every number (the message names the field).
     pub fn from_fields(f: &Fields) -> Result<Identity, String> {
-        fn need<T: std::str::FromStr>(f: &Fields, key: &str) -> Result<T, String> {
-            f.parse_value(key)
-                .ok_or_else(|| format!("IDENTIFY lacks a valid {key}="))
-        }
+        use identify_limits as lim;
+        let int = |key: &str, range| f.integer(key, range).map_err(|e| format!("IDENTIFY {e}"));
         let duty = f.get("duty").ok_or("IDENTIFY lacks duty=")?;
         let (pct, window) = duty
             .split_once('/')
-            .and_then(|(p, w)| Some((p.parse::<f64>().ok()?, w.parse::<u64>().ok()?)))
-            .ok_or_else(|| format!("IDENTIFY duty={duty} is not <percent>/<window ms>"))?;
+            .and_then(|(p, w)| {
+                let p = super::command::parse_number(p).filter(|p| *p > 0.0 && *p <= 100.0)?;
+                let w =
+                    super::command::parse_integer(w).filter(|w| lim::DUTY_WINDOW_MS.contains(w))?;
+                Some((p, w as u64))
+            })
+            .ok_or_else(|| {
+                format!(
+                    "IDENTIFY duty={duty} is not <percent in (0, 100]>/<window ms in {}..={}>",
+                    lim::DUTY_WINDOW_MS.start(),
+                    lim::DUTY_WINDOW_MS.end()
+                )
+            })?;
         let elevations_deg = f
             .get("elev")
             .ok_or("IDENTIFY lacks elev=")?
             .split(',')
-            .map(|c| c.parse::<i64>().map(|c| c as f64 / 100.0))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|_| "IDENTIFY elev= is not a comma list of centidegrees".to_string())?;
+            .map(|c| {
+                super::command::parse_integer(c)
+                    .filter(|c| lim::ELEVATION_CDEG.contains(c))
+                    .map(|c| c as f64 / 100.0)
+            })
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| {
+                "IDENTIFY elev= is not a comma list of centidegrees in 0..=9000".to_string()
+            })?;
+        let firmware = f.get("fw").ok_or("IDENTIFY lacks fw=")?.to_string();
         let id = Identity {
-            protocol: need(f, "proto")?,
-            firmware: need(f, "fw")?,
-            leds: need(f, "leds")?,
+            protocol: int("proto", 0..=u32::MAX as i64)? as u32,
+            firmware,
+            leds: int("leds", lim::LEDS)? as u32,
             elevations_deg,
-            steps_per_rev: need(f, "steps")?,
-            min_steps: need(f, "min")?,
-            max_steps: need(f, "max")?,
-            speed_steps_s: need(f, "speed")?,
-            max_intensity: need(f, "maxint")?,
-            watchdog: Duration::from_millis(need(f, "wd")?),
+            steps_per_rev: int("steps", lim::STEPS_PER_REV)? as u32,
+            min_steps: int("min", lim::POSITION)? as i32,
+            max_steps: int("max", lim::POSITION)? as i32,
+            speed_steps_s: int("speed", lim::SPEED)? as f64,
+            max_intensity: int("maxint", lim::MAX_INTENSITY)? as u32,
+            watchdog: Duration::from_millis(int("wd", lim::WATCHDOG_MS)? as u64),
             duty: DutyLimit {
                 max_fraction: pct / 100.0,
                 window: Duration::from_millis(window),
             },
         };
-        if id.leds == 0 || id.elevations_deg.len() != id.leds as usize {
+        if id.elevations_deg.len() != id.leds as usize {
             return Err(format!(
                 "IDENTIFY reports {} LEDs but {} elevations",
                 id.leds,
                 id.elevations_deg.len()
             ));
         }
-        if id.steps_per_rev == 0 || id.speed_steps_s <= 0.0 || id.max_steps < id.min_steps {
-            return Err("IDENTIFY reports an impossible table (steps, speed or range)".into());
-        }
-        if id.max_intensity == 0 || !(pct > 0.0 && pct <= 100.0) || window == 0 {
-            return Err("IDENTIFY reports an impossible LED limit (maxint or duty)".into());
+        if id.max_steps < id.min_steps {
+            return Err(format!(
+                "IDENTIFY reports an empty table range min={} max={}",
+                id.min_steps, id.max_steps
+            ));
         }
         Ok(id)
     }
@@ -180,6 +228,10 @@ impl Identity {
 /// What STATUS reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Status {
+    /// Table position now, steps.
+    pub position_steps: i64,
+    /// Last commanded position, steps.
+    pub target_steps: i64,
     /// Table angle now, degrees.
     pub angle_deg: f64,
     /// Last commanded angle, degrees.
@@ -196,6 +248,56 @@ pub struct Status {
     pub watchdog_trips: u32,
 }
 
+impl Status {
+    /// Parses STATUS's DONE fields for a rig identified as `id`, checking every number (the message
+    /// names the field).
+    pub fn from_fields(id: &Identity, f: &Fields) -> Result<Status, String> {
+        let position = |key: &str| f.integer(key, reported_position_range(id));
+        let flag = |key: &str| f.integer(key, 0..=1).map(|v| v == 1);
+        let led = match f.get("led").ok_or("led= is missing")? {
+            "none" => None,
+            s => {
+                let (n, i) = s
+                    .split_once(':')
+                    .and_then(|(n, i)| {
+                        let n = super::command::parse_integer(n)
+                            .filter(|n| (0..id.leds as i64).contains(n))?;
+                        let i = super::command::parse_integer(i)
+                            .filter(|i| (0..=id.max_intensity as i64).contains(i))?;
+                        Some((n as u32, i as f32 / id.max_intensity as f32))
+                    })
+                    .ok_or_else(|| {
+                        format!(
+                            "led={s} is not none or <LED 0..{}>:<intensity 0..={}>",
+                            id.leds, id.max_intensity
+                        )
+                    })?;
+                Some((n, i))
+            }
+        };
+        let position_steps = position("pos")?;
+        let target_steps = position("target")?;
+        Ok(Status {
+            position_steps,
+            target_steps,
+            angle_deg: id.steps_to_deg(position_steps as f64),
+            target_deg: id.steps_to_deg(target_steps as f64),
+            moving: flag("moving")?,
+            homed: flag("homed")?,
+            led,
+            emergency: flag("estop")?,
+            watchdog_trips: f.integer("wd_trips", 0..=u32::MAX as i64)? as u32,
+        })
+    }
+}
+
+/// Positions a rig may report, steps: its ROTATE range widened by one turn (backlash can leave the
+/// table a little below `min`; anything further out is garbage, not a position).
+pub fn reported_position_range(id: &Identity) -> std::ops::RangeInclusive<i64> {
+    let turn = id.steps_per_rev as i64;
+    (id.min_steps as i64 - turn)..=(id.max_steps as i64 + turn)
+}
+
 /// Counters of what the host had to recover from.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RigStats {
@@ -207,6 +309,8 @@ pub struct RigStats {
     pub bad_lines: u64,
     /// Heartbeats sent.
     pub heartbeats: u64,
+    /// Reported positions outside the tolerance around the commanded one, asked again with STATUS.
+    pub position_rechecks: u64,
 }
 
 #[derive(Debug)]
@@ -235,6 +339,9 @@ struct Shared {
     stale: AtomicU64,
     bad_lines: AtomicU64,
     heartbeats: AtomicU64,
+    rechecks: AtomicU64,
+    /// Accept protocol version 1 frames too (only while asking whether the controller is an old one).
+    accept_v1: AtomicBool,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -318,13 +425,24 @@ impl Shared {
         reply_timeout: Duration,
         move_timeout: Duration,
     ) -> Result<Reply, RigError> {
+        self.exchange_framed(Framing::V2, cmd, tries, reply_timeout, move_timeout)
+    }
+
+    fn exchange_framed(
+        &self,
+        framing: Framing,
+        cmd: Command,
+        tries: u32,
+        reply_timeout: Duration,
+        move_timeout: Duration,
+    ) -> Result<Reply, RigError> {
         if self.is_lost() {
             return Err(self.lost_error());
         }
         let seq = self.next_seq();
         let (tx, rx) = mpsc::channel();
         lock(&self.pending).insert(seq, tx);
-        let line = frame::encode(FrameKind::Command(seq), &cmd.to_body());
+        let line = frame::encode_with(framing, FrameKind::Command(seq), &cmd.to_body());
         let result = (|| {
             let mut acked = false;
             for attempt in 0..tries.max(1) {
@@ -398,7 +516,14 @@ impl Shared {
             self.bad_lines.fetch_add(1, Ordering::Relaxed);
             return;
         };
-        let Ok(frame) = frame::decode(&bytes) else {
+        let decoded = frame::decode(&bytes).or_else(|e| {
+            if self.accept_v1.load(Ordering::Acquire) {
+                frame::decode_with(Framing::V1, &bytes)
+            } else {
+                Err(e)
+            }
+        });
+        let Ok(frame) = decoded else {
             self.bad_lines.fetch_add(1, Ordering::Relaxed);
             return;
         };
@@ -582,6 +707,8 @@ impl Rig {
             stale: AtomicU64::new(0),
             bad_lines: AtomicU64::new(0),
             heartbeats: AtomicU64::new(0),
+            rechecks: AtomicU64::new(0),
+            accept_v1: AtomicBool::new(false),
             opts,
         });
         let reader_shared = Arc::clone(&shared);
@@ -648,6 +775,7 @@ impl Rig {
             stale_replies: s.stale.load(Ordering::Relaxed),
             bad_lines: s.bad_lines.load(Ordering::Relaxed),
             heartbeats: s.heartbeats.load(Ordering::Relaxed),
+            position_rechecks: s.rechecks.load(Ordering::Relaxed),
         }
     }
 
@@ -670,65 +798,7 @@ impl Rig {
     }
 
     fn interpret(&self, cmd: Command, reply: Reply) -> Result<Fields, RigError> {
-        let command = cmd.to_body();
-        match reply {
-            Reply::Done(fields) => Ok(fields),
-            Reply::Ack => Err(RigError::Protocol {
-                command,
-                detail: "ACK where a final reply was due".into(),
-            }),
-            Reply::Nak { reason, text } => Err(match reason {
-                NakReason::NotHomed => RigError::NotHomed { command },
-                NakReason::Estop => RigError::EmergencyLatched { command },
-                NakReason::Duty => {
-                    let led = match cmd {
-                        Command::Led { index, .. } => index,
-                        _ => 0,
-                    };
-                    let wait = Fields::parse(&text).parse_value("wait_ms").unwrap_or(0);
-                    let limit = self.identity.duty;
-                    RigError::DutyCycle {
-                        led,
-                        used_ms: limit.budget().as_millis() as u64,
-                        window_ms: limit.window.as_millis() as u64,
-                        limit_pct: limit.max_fraction * 100.0,
-                        wait_ms: wait,
-                    }
-                }
-                _ => RigError::Refused {
-                    command,
-                    reason,
-                    text: if text.is_empty() {
-                        String::new()
-                    } else {
-                        format!(": {text}")
-                    },
-                },
-            }),
-            Reply::Err { code, text } => Err(match (code.as_str(), cmd) {
-                (ERR_STALL, _) => {
-                    let pos: f64 = Fields::parse(&text).parse_value("pos").unwrap_or(f64::NAN);
-                    let commanded = match cmd {
-                        Command::Rotate { steps } => steps as f64,
-                        _ => 0.0,
-                    };
-                    RigError::Stalled {
-                        command,
-                        commanded_deg: self.identity.steps_to_deg(commanded),
-                        stopped_deg: self.identity.steps_to_deg(pos),
-                    }
-                }
-                (ERR_LED_FAIL, Command::Led { index, .. }) => {
-                    RigError::LedFailed { led: index, text }
-                }
-                ("ESTOP", _) => RigError::EmergencyLatched { command },
-                _ => RigError::Failed {
-                    command,
-                    code,
-                    text,
-                },
-            }),
-        }
+        interpret_reply(&self.identity, cmd, reply)
     }
 
     fn host(&self) -> MutexGuard<'_, HostState> {
@@ -739,9 +809,15 @@ impl Rig {
         self.shared.opts.reply_timeout
     }
 
-    /// Asks the rig who it is (also clears the controller's duplicate cache: a new session).
+    /// Asks the rig who it is (also clears the controller's duplicate cache: a new session). A
+    /// controller that does not answer is asked once more in protocol version 1's framing: an old
+    /// controller is then named, with what to update, instead of a bare timeout.
     pub fn identify(&self) -> Result<Identity, RigError> {
-        let fields = self.run(Command::Identify, self.reply_only())?;
+        let fields = match self.run(Command::Identify, self.reply_only()) {
+            Ok(f) => f,
+            Err(e @ RigError::Timeout { .. }) => return Err(self.old_controller().unwrap_or(e)),
+            Err(e) => return Err(e),
+        };
         let id = Identity::from_fields(&fields).map_err(|detail| RigError::Protocol {
             command: "IDENTIFY".into(),
             detail,
@@ -759,16 +835,82 @@ impl Rig {
         Ok(id)
     }
 
+    /// After an unanswered IDENTIFY: the error naming an old (protocol 1) controller, if one answers
+    /// IDENTIFY framed its way.
+    fn old_controller(&self) -> Option<RigError> {
+        let s = &self.shared;
+        s.accept_v1.store(true, Ordering::Release);
+        let reply = s.exchange_framed(
+            Framing::V1,
+            Command::Identify,
+            OLD_PROTOCOL_PROBES,
+            s.opts.reply_timeout,
+            s.opts.reply_timeout,
+        );
+        s.accept_v1.store(false, Ordering::Release);
+        let Ok(Reply::Done(fields)) = reply else {
+            return None;
+        };
+        Some(RigError::OldProtocol {
+            port: s.port.clone(),
+            found: fields.get("proto").unwrap_or("?").to_string(),
+            firmware: fields.get("fw").unwrap_or("?").to_string(),
+        })
+    }
+
     fn move_timeout(&self, distance_steps: f64) -> Duration {
-        Duration::from_secs_f64(distance_steps.abs() / self.identity.speed_steps_s)
+        // speed ≥ 1 step/s and |distance| < 2³³ steps (IDENTIFY's limits): finite, far below
+        // Duration's range.
+        Duration::try_from_secs_f64(distance_steps.abs() / self.identity.speed_steps_s)
+            .unwrap_or(Duration::from_secs(86_400))
             + self.shared.opts.move_margin
     }
 
     fn reached(&self, cmd: Command, fields: &Fields) -> Result<i64, RigError> {
-        fields.parse_value("pos").ok_or_else(|| RigError::Protocol {
+        fields
+            .integer("pos", reported_position_range(&self.identity))
+            .map_err(|detail| RigError::Protocol {
+                command: cmd.to_body(),
+                detail: format!("DONE {detail}"),
+            })
+    }
+
+    /// The position the table is confirmed at after `cmd` sent it to `target` and it reported
+    /// `reported` (steps). A report outside the tolerance is asked again with STATUS; if the rig still
+    /// disagrees with what was commanded, the LEDs go off and the move is an error, so no frame is
+    /// ever journaled at an angle the host has not confirmed.
+    fn confirm(&self, cmd: Command, target: i64, reported: i64) -> Result<i64, RigError> {
+        let tolerance = self.tolerance_steps();
+        if (reported - target).abs() <= tolerance {
+            return Ok(reported);
+        }
+        self.shared.rechecks.fetch_add(1, Ordering::Relaxed);
+        let status = self.status()?;
+        if !status.moving
+            && status.target_steps == target
+            && (status.position_steps - target).abs() <= tolerance
+        {
+            return Ok(status.position_steps);
+        }
+        self.shared.best_effort_off();
+        Err(RigError::ImplausiblePosition {
             command: cmd.to_body(),
-            detail: "DONE without pos=".into(),
+            commanded_deg: self.identity.steps_to_deg(target as f64),
+            reported_deg: self.identity.steps_to_deg(reported as f64),
+            status_deg: status.angle_deg,
+            tolerance_deg: self.shared.opts.position_tolerance_deg,
         })
+    }
+
+    /// [`RigOptions::position_tolerance_deg`] in whole steps (at least one).
+    fn tolerance_steps(&self) -> i64 {
+        let t = self.shared.opts.position_tolerance_deg;
+        let steps = if t.is_finite() && t > 0.0 {
+            (t * self.identity.steps_per_rev as f64 / 360.0).ceil()
+        } else {
+            0.0
+        };
+        (steps.min(self.identity.steps_per_rev as f64) as i64).max(1)
     }
 
     /// Homes the table (seeks the index, defines 0°) and clears an emergency latch. Returns the angle
@@ -777,6 +919,7 @@ impl Rig {
         let span = (self.identity.max_steps - self.identity.min_steps) as f64;
         let fields = self.run(Command::Home, self.move_timeout(span))?;
         let pos = self.reached(Command::Home, &fields)?;
+        let pos = self.confirm(Command::Home, 0, pos)?;
         let mut host = self.host();
         host.homed = true;
         host.latched = false;
@@ -831,7 +974,16 @@ impl Rig {
                 return Err(e);
             }
         };
-        let pos = self.reached(cmd, &fields)?;
+        let pos = match self
+            .reached(cmd, &fields)
+            .and_then(|p| self.confirm(cmd, steps, p))
+        {
+            Ok(p) => p,
+            Err(e) => {
+                self.host().position = None;
+                return Err(e);
+            }
+        };
         self.host().position = Some(pos);
         Ok(self.identity.steps_to_deg(pos as f64))
     }
@@ -916,34 +1068,9 @@ impl Rig {
     /// Asks for the rig's state.
     pub fn status(&self) -> Result<Status, RigError> {
         let f = self.run(Command::Status, self.reply_only())?;
-        let bad = |key: &str| RigError::Protocol {
+        Status::from_fields(&self.identity, &f).map_err(|detail| RigError::Protocol {
             command: "STATUS".into(),
-            detail: format!("DONE without a valid {key}="),
-        };
-        let num = |key: &str| f.parse_value::<f64>(key).ok_or_else(|| bad(key));
-        let flag = |key: &str| {
-            f.parse_value::<u8>(key)
-                .map(|v| v != 0)
-                .ok_or_else(|| bad(key))
-        };
-        let led = match f.get("led").ok_or_else(|| bad("led"))? {
-            "none" => None,
-            s => {
-                let (n, i) = s
-                    .split_once(':')
-                    .and_then(|(n, i)| Some((n.parse::<u32>().ok()?, i.parse::<f32>().ok()?)))
-                    .ok_or_else(|| bad("led"))?;
-                Some((n, i / self.identity.max_intensity as f32))
-            }
-        };
-        Ok(Status {
-            angle_deg: self.identity.steps_to_deg(num("pos")?),
-            target_deg: self.identity.steps_to_deg(num("target")?),
-            moving: flag("moving")?,
-            homed: flag("homed")?,
-            led,
-            emergency: flag("estop")?,
-            watchdog_trips: f.parse_value("wd_trips").ok_or_else(|| bad("wd_trips"))?,
+            detail,
         })
     }
 
@@ -987,6 +1114,82 @@ impl Drop for Rig {
     /// LEDs off (best effort), heartbeat stopped, port closed — also while a panic unwinds.
     fn drop(&mut self) {
         self.close();
+    }
+}
+
+/// What a final reply to `cmd` means for a rig identified as `id`: DONE's fields, or the error a NAK or
+/// ERR stands for. Every number in a reply's text is checked; a malformed one is a protocol error that
+/// names it, never a panic.
+pub fn interpret_reply(id: &Identity, cmd: Command, reply: Reply) -> Result<Fields, RigError> {
+    let command = cmd.to_body();
+    match reply {
+        Reply::Done(fields) => Ok(fields),
+        Reply::Ack => Err(RigError::Protocol {
+            command,
+            detail: "ACK where a final reply was due".into(),
+        }),
+        Reply::Nak { reason, text } => Err(match reason {
+            NakReason::NotHomed => RigError::NotHomed { command },
+            NakReason::Estop => RigError::EmergencyLatched { command },
+            NakReason::Duty => {
+                let led = match cmd {
+                    Command::Led { index, .. } => index,
+                    _ => 0,
+                };
+                let wait = Fields::parse(&text)
+                    .integer("wait_ms", identify_limits::WAIT_MS)
+                    .map_err(|detail| RigError::Protocol {
+                        command: command.clone(),
+                        detail: format!("NAK DUTY {detail}"),
+                    })? as u64;
+                let limit = id.duty;
+                RigError::DutyCycle {
+                    led,
+                    used_ms: limit.budget().as_millis() as u64,
+                    window_ms: limit.window.as_millis() as u64,
+                    limit_pct: limit.max_fraction * 100.0,
+                    wait_ms: wait,
+                }
+            }
+            _ => RigError::Refused {
+                command,
+                reason,
+                text: if text.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {text}")
+                },
+            },
+        }),
+        Reply::Err { code, text } => Err(match (code.as_str(), cmd) {
+            (ERR_STALL, _) => {
+                let pos = match Fields::parse(&text).integer("pos", reported_position_range(id)) {
+                    Ok(p) => p as f64,
+                    Err(detail) => {
+                        return Err(RigError::Protocol {
+                            command,
+                            detail: format!("ERR STALL {detail}"),
+                        })
+                    }
+                };
+                let commanded = match cmd {
+                    Command::Rotate { steps } => steps as f64,
+                    _ => 0.0,
+                };
+                RigError::Stalled {
+                    command,
+                    commanded_deg: id.steps_to_deg(commanded),
+                    stopped_deg: id.steps_to_deg(pos),
+                }
+            }
+            (ERR_LED_FAIL, Command::Led { index, .. }) => RigError::LedFailed { led: index, text },
+            ("ESTOP", _) => RigError::EmergencyLatched { command },
+            _ => RigError::Failed {
+                command,
+                code,
+                text,
+            },
+        }),
     }
 }
 

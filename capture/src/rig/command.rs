@@ -3,6 +3,7 @@
 //! the two cannot drift apart.
 
 use std::fmt;
+use std::ops::RangeInclusive;
 
 /// A host → controller command. Angles travel as table steps, intensities in the controller's units
 /// (0..=`maxint` from IDENTIFY), LEDs by index 0..`leds`.
@@ -199,9 +200,39 @@ impl Fields {
             .map(|(_, v)| v.as_str())
     }
 
-    /// The value of `key` parsed as `T`.
+    /// The value of `key` parsed as `T`. For numbers from the rig use [`Fields::integer`] or
+    /// [`Fields::number`], which refuse NaN, infinities and values outside a range.
     pub fn parse_value<T: std::str::FromStr>(&self, key: &str) -> Option<T> {
         self.get(key)?.parse().ok()
+    }
+
+    /// The value of `key` as a decimal integer (an optional `-`, 1 to 18 digits) within `range`. The
+    /// error names the field, what it held and the range.
+    pub fn integer(&self, key: &str, range: RangeInclusive<i64>) -> Result<i64, String> {
+        let value = self.get(key).ok_or_else(|| format!("{key}= is missing"))?;
+        parse_integer(value)
+            .filter(|v| range.contains(v))
+            .ok_or_else(|| {
+                format!(
+                    "{key}={value} is not a decimal integer in {}..={}",
+                    range.start(),
+                    range.end()
+                )
+            })
+    }
+
+    /// The value of `key` as a finite decimal number within `range` (NaN and infinities refused).
+    pub fn number(&self, key: &str, range: RangeInclusive<f64>) -> Result<f64, String> {
+        let value = self.get(key).ok_or_else(|| format!("{key}= is missing"))?;
+        parse_number(value)
+            .filter(|v| range.contains(v))
+            .ok_or_else(|| {
+                format!(
+                    "{key}={value} is not a finite decimal number in {}..={}",
+                    range.start(),
+                    range.end()
+                )
+            })
     }
 
     /// Appends a field.
@@ -218,6 +249,38 @@ impl Fields {
             .collect::<Vec<_>>()
             .join(" ")
     }
+}
+
+/// A decimal integer as the protocol writes one: an optional `-` and 1 to 18 digits (so it always fits
+/// an i64), nothing else — no `+`, no spaces, no exponent.
+pub fn parse_integer(s: &str) -> Option<i64> {
+    let digits = s.strip_prefix('-').unwrap_or(s);
+    if digits.is_empty() || digits.len() > 18 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    s.parse().ok()
+}
+
+/// A decimal number as the protocol writes one: an integer, optionally with a `.` and digits; never
+/// NaN, an infinity or an exponent.
+pub fn parse_number(s: &str) -> Option<f64> {
+    let (int, frac) = match s.split_once('.') {
+        Some((_, "")) => return None,
+        Some((i, f)) => (i, f),
+        None => (s, ""),
+    };
+    let digits = int.strip_prefix('-').unwrap_or(int);
+    let well_formed = !digits.is_empty()
+        && digits.len() <= 18
+        && frac.len() <= 18
+        && digits
+            .bytes()
+            .chain(frac.bytes())
+            .all(|b| b.is_ascii_digit());
+    if !well_formed {
+        return None;
+    }
+    s.parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
 /// A controller → host reply (the body of a `!<seq>` frame).

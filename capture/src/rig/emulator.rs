@@ -14,8 +14,8 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::command::{Command, Event, Fields, NakReason, Reply, ERR_LED_FAIL, ERR_STALL};
-use super::faults::{uniform, Dice, Faults};
-use super::frame::{self, FrameKind, Line, LineAssembler};
+use super::faults::{damage_line, uniform, Dice, Faults, LineSchedule};
+use super::frame::{self, FrameKind, Framing, Line, LineAssembler};
 use super::pty;
 use super::safety::{DutyLimit, DutyTracker};
 use super::PROTOCOL_VERSION;
@@ -24,6 +24,8 @@ use super::PROTOCOL_VERSION;
 const EMULATOR_TICK_MS: i32 = 2;
 /// How many answered commands the firmware remembers for duplicate suppression.
 pub const DUPLICATE_CACHE_LEN: usize = 16;
+/// Bytes without a `\n` after which the emulator's line-noise model treats what it has as one line.
+const RAW_LINE_LIMIT: usize = 4 * frame::MAX_LINE_LEN;
 
 /// What the emulated rig is: geometry, speeds, limits, timings, faults.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +52,9 @@ pub struct EmulatorConfig {
     pub centre_px: (f64, f64),
     /// Firmware version string reported by IDENTIFY (no spaces).
     pub firmware: String,
+    /// The protocol version the firmware speaks (IDENTIFY's `proto=`, and its framing): 2, or 1 to
+    /// play an old controller that a host must ask to be updated.
+    pub protocol: u32,
     /// Seed of every random decision (fault dice, backlash).
     pub seed: u64,
     /// Faults to inject from the start.
@@ -99,6 +104,7 @@ impl Default for EmulatorConfig {
             stall_detect: Duration::from_millis(300),
             centre_px: (1031.7, 1018.2),
             firmware: format!("abtf-emu/{}", env!("CARGO_PKG_VERSION")),
+            protocol: PROTOCOL_VERSION,
             seed: 0x5EED,
             faults: Faults::default(),
         }
@@ -129,6 +135,12 @@ impl EmulatorConfig {
 
     /// Refuses a rig that cannot exist (the message names the field).
     pub fn check(&self) -> Result<(), String> {
+        if Framing::for_protocol(self.protocol).is_none() {
+            return Err(format!(
+                "emulator config: protocol {} is not 1 or 2",
+                self.protocol
+            ));
+        }
         if self.leds == 0 || self.elevations_deg.len() != self.leds as usize {
             return Err(format!(
                 "emulator config: {} LEDs but {} elevations",
@@ -225,6 +237,8 @@ struct Motion {
     duration: Duration,
     /// Stalls at half-way: stops there and is reported `stall_detect` later.
     stall: bool,
+    /// Its DONE reports the position without its last digit (`misreport`).
+    misreport: bool,
 }
 
 impl Motion {
@@ -262,10 +276,11 @@ pub struct Firmware {
     duty: DutyTracker,
     last_frame: Instant,
     out: VecDeque<(Instant, Vec<u8>)>,
-    rx_bytes: u64,
-    tx_bytes: u64,
-    rx_lines: u64,
-    tx_frames: u64,
+    framing: Framing,
+    /// Undamaged bytes from the host since the last `\n` (the line-noise model works on whole lines).
+    raw: Vec<u8>,
+    rx_lines: LineSchedule,
+    tx_lines: LineSchedule,
     /// Valid commands since the fault list took effect (for `disconnect-after`).
     commands_since_faults: u64,
     hung_up: bool,
@@ -296,6 +311,7 @@ impl Firmware {
             led_switch_ons: 0,
         };
         Firmware {
+            framing: Framing::for_protocol(cfg.protocol).unwrap_or(Framing::V2),
             faults: cfg.faults.clone(),
             duty: DutyTracker::new(cfg.leds, cfg.duty),
             cfg,
@@ -309,28 +325,25 @@ impl Firmware {
             led: None,
             last_frame: now,
             out: VecDeque::new(),
-            rx_bytes: 0,
-            tx_bytes: 0,
-            rx_lines: 0,
-            tx_frames: 0,
+            raw: Vec::new(),
+            rx_lines: LineSchedule::new(),
+            tx_lines: LineSchedule::new(),
             commands_since_faults: 0,
             hung_up: false,
             truth,
         }
     }
 
-    /// Replaces the injected faults from now on.
+    /// Replaces the injected faults from now on (the line schedule starts over with them).
     pub fn set_faults(&mut self, faults: Faults) {
         self.faults = faults;
         self.commands_since_faults = 0;
+        self.rx_lines = LineSchedule::new();
+        self.tx_lines = LineSchedule::new();
     }
 
     fn seed(&self) -> u64 {
         self.faults.seed.unwrap_or(self.cfg.seed)
-    }
-
-    fn roll(&self, dice: Dice, counter: u64, p: f64) -> bool {
-        p > 0.0 && uniform(self.seed(), dice, counter) < p
     }
 
     /// The rig's true state.
@@ -343,38 +356,49 @@ impl Firmware {
         self.hung_up
     }
 
-    /// Bytes arriving from the host at `now`.
+    /// Bytes arriving from the host at `now`. Line noise (drops, insertions, flips, truncations,
+    /// corruption) strikes each complete line as [`damage_line`] decides for its place in the
+    /// conversation, before the firmware's own line assembler sees it.
     pub fn receive(&mut self, bytes: &[u8], now: Instant) {
-        let mut kept = Vec::with_capacity(bytes.len());
         for &b in bytes {
-            let n = self.rx_bytes;
-            self.rx_bytes += 1;
-            if !self.roll(Dice::DropRx, n, self.faults.drop_bytes) {
-                kept.push(b);
+            self.raw.push(b);
+            if b == b'\n' || self.raw.len() >= RAW_LINE_LIMIT {
+                let raw = std::mem::take(&mut self.raw);
+                self.receive_line(&raw, now);
             }
         }
-        for line in self.assembler.push(&kept) {
+        self.publish(now);
+    }
+
+    fn receive_line(&mut self, raw: &[u8], now: Instant) {
+        let bytes = if self.faults.damages_lines() {
+            // The line's name: what the host said (its body; the sequence number depends on how
+            // many heartbeats went before), so that timing never moves the dice.
+            let text = raw.strip_suffix(b"\n").unwrap_or(raw);
+            let name = match frame::decode_with(self.framing, text) {
+                Ok(f) => f.body,
+                Err(_) => String::from_utf8_lossy(text).into_owned(),
+            };
+            let key = self.rx_lines.key(&name);
+            damage_line(&self.faults, self.seed(), key, raw, 8)
+        } else {
+            raw.to_vec()
+        };
+        for line in self.assembler.push(&bytes) {
             if self.hung_up {
                 return;
             }
             self.handle_line(line, now);
         }
-        self.publish(now);
     }
 
     fn handle_line(&mut self, line: Line, now: Instant) {
-        let n = self.rx_lines;
-        self.rx_lines += 1;
         let Line::Complete(bytes) = line else {
             self.truth.bad_frames += 1;
             return;
         };
-        if self.roll(Dice::CorruptRx, n, self.faults.corrupt) {
-            self.truth.bad_frames += 1;
-            return;
-        }
-        // A bad frame gets no answer at all: its sequence number cannot be trusted (§2.4).
-        let Ok(frame) = frame::decode(&bytes) else {
+        // A bad frame gets no answer at all: its sequence number cannot be trusted (§2.5).
+        let Ok(frame) = frame::decode_with(self.framing, &bytes) else {
             self.truth.bad_frames += 1;
             return;
         };
@@ -396,7 +420,7 @@ impl Firmware {
                     .final_reply
                     .clone()
                     .unwrap_or_else(|| Reply::Ack.to_body());
-                self.send(FrameKind::Reply(seq), &cached, now);
+                self.send(FrameKind::Reply(seq), &cached, &frame.body, now);
                 return;
             }
             // Same number, other command: the host's counter wrapped. Forget the old one.
@@ -413,15 +437,16 @@ impl Firmware {
             Err(reason) => nak(reason, ""),
         };
         let final_reply = reply.is_final().then(|| reply.to_body());
+        let body = frame.body;
+        self.send(FrameKind::Reply(seq), &reply.to_body(), &body, now);
         self.cache.push_back(CacheEntry {
             seq,
-            body: frame.body,
+            body,
             final_reply,
         });
         while self.cache.len() > DUPLICATE_CACHE_LEN {
             self.cache.pop_front();
         }
-        self.send(FrameKind::Reply(seq), &reply.to_body(), now);
     }
 
     fn execute(&mut self, cmd: Command, seq: u16, now: Instant) -> Reply {
@@ -436,7 +461,7 @@ impl Firmware {
                     .collect();
                 Reply::Done(
                     Fields::default()
-                        .with("proto", PROTOCOL_VERSION)
+                        .with("proto", self.cfg.protocol)
                         .with("fw", &self.cfg.firmware)
                         .with("leds", self.cfg.leds)
                         .with("steps", steps)
@@ -502,10 +527,14 @@ impl Firmware {
                 self.truth.rotations += 1;
                 let k = self.truth.rotations;
                 let stall = self.faults.stall_at == Some(k);
+                let misreport = self.faults.misreport_at == Some(k);
                 let to =
                     (target as i64 + backlash_steps(&self.cfg, &self.faults, target as i64)) as f64;
                 self.commanded_steps = target as f64;
                 self.start_motion(seq, MotionKind::Rotate, to, stall, now);
+                if let Some(m) = &mut self.motion {
+                    m.misreport = misreport;
+                }
                 Reply::Ack
             }
             Command::Led { index, intensity } => {
@@ -582,6 +611,7 @@ impl Firmware {
             start: now,
             duration,
             stall,
+            misreport: false,
         });
     }
 
@@ -599,10 +629,12 @@ impl Firmware {
 
     fn finish(&mut self, seq: u16, reply: Reply, now: Instant) {
         let body = reply.to_body();
+        let mut about = String::new();
         if let Some(e) = self.cache.iter_mut().find(|e| e.seq == seq) {
             e.final_reply = Some(body.clone());
+            about = e.body.clone();
         }
-        self.send(FrameKind::Reply(seq), &body, now);
+        self.send(FrameKind::Reply(seq), &body, &about, now);
     }
 
     fn leds_off(&mut self, now: Instant) {
@@ -611,17 +643,17 @@ impl Firmware {
         }
     }
 
-    fn send(&mut self, kind: FrameKind, body: &str, now: Instant) {
+    /// Queues a frame for the host; `about` is the command it answers (empty for events), which with
+    /// the frame's body names the line for the line-noise model.
+    fn send(&mut self, kind: FrameKind, body: &str, about: &str, now: Instant) {
         if self.hung_up {
             return;
         }
-        let mut bytes = frame::encode(kind, body).into_bytes();
-        let n = self.tx_frames;
-        self.tx_frames += 1;
-        if self.roll(Dice::CorruptTx, n, self.faults.corrupt) {
-            // Flip a bit of the last checksum digit: still a hex digit, never the right one.
-            let i = bytes.len() - 2;
-            bytes[i] = if bytes[i] == b'0' { b'1' } else { b'0' };
+        let mut bytes = frame::encode_with(self.framing, kind, body).into_bytes();
+        if self.faults.damages_lines() {
+            let key = self.tx_lines.key(&format!("{about} -> {body}"));
+            let digits = self.framing.trailer_len() - 1;
+            bytes = damage_line(&self.faults, self.seed(), key, &bytes, digits);
         }
         let due = (now + self.faults.delay).max(self.out.back().map_or(now, |(d, _)| *d));
         self.out.push_back((due, bytes));
@@ -650,7 +682,12 @@ impl Firmware {
                 if m.kind == MotionKind::Home {
                     self.homed = true;
                 }
-                let reply = Reply::Done(Fields::default().with("pos", m.to as i64));
+                let reported = if m.misreport {
+                    m.to as i64 / 10
+                } else {
+                    m.to as i64
+                };
+                let reply = Reply::Done(Fields::default().with("pos", reported));
                 self.finish(m.seq, reply, now);
             }
         }
@@ -658,30 +695,24 @@ impl Firmware {
         {
             self.leds_off(now);
             self.truth.watchdog_trips += 1;
-            self.send(FrameKind::Event, &Event::Watchdog.to_body(), now);
+            self.send(FrameKind::Event, &Event::Watchdog.to_body(), "", now);
         }
         if let Some((n, _)) = self.led {
             if self.duty.remaining(n, now).is_zero() {
                 self.leds_off(now);
                 self.truth.duty_cutoffs += 1;
-                self.send(FrameKind::Event, &Event::Duty { led: n }.to_body(), now);
+                self.send(FrameKind::Event, &Event::Duty { led: n }.to_body(), "", now);
             }
         }
         self.publish(now);
     }
 
-    /// Bytes due for the wire by `now` (after the drop-bytes fault took its share).
+    /// Bytes due for the wire by `now` (line noise already struck when they were queued).
     pub fn take_output(&mut self, now: Instant) -> Vec<u8> {
         let mut out = Vec::new();
         while self.out.front().is_some_and(|(due, _)| *due <= now) {
             let (_, bytes) = self.out.pop_front().expect("front checked above");
-            for b in bytes {
-                let n = self.tx_bytes;
-                self.tx_bytes += 1;
-                if !self.roll(Dice::DropTx, n, self.faults.drop_bytes) {
-                    out.push(b);
-                }
-            }
+            out.extend_from_slice(&bytes);
         }
         out
     }

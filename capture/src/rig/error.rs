@@ -83,6 +83,42 @@ pub enum RigError {
         /// Where the table stopped, degrees.
         stopped_deg: f64,
     },
+    /// The table reported a position that is not where it was sent, and STATUS did not confirm
+    /// the commanded one either. Nothing is journaled at an unconfirmed angle.
+    #[error(
+        "{command}: the rig reported the table at {reported_deg:.3}° (STATUS: {status_deg:.3}°) but it was \
+         sent to {commanded_deg:.3}° (tolerance ±{tolerance_deg}°); nothing was recorded at that angle. Check \
+         the table for a slipping belt or an obstruction and home it; if the rig's backlash is larger, \
+         raise the position tolerance (abtf scan --position-tolerance DEG)"
+    )]
+    ImplausiblePosition {
+        /// The command's wire text.
+        command: String,
+        /// Where the table was sent, degrees.
+        commanded_deg: f64,
+        /// What the final reply said, degrees.
+        reported_deg: f64,
+        /// What STATUS said afterwards, degrees.
+        status_deg: f64,
+        /// The tolerance, degrees.
+        tolerance_deg: f64,
+    },
+    /// The controller answers only protocol version 1 (CRC-8 lines).
+    #[error(
+        "the rig controller on {port} speaks ABTF rig protocol {found} (firmware {firmware}); this program \
+         needs protocol {}, which carries a length and a CRC-32C on every line so that no damaged line is \
+         ever taken for a position (capture/PROTOCOL.md §2): update the controller's firmware to protocol {}",
+        super::PROTOCOL_VERSION,
+        super::PROTOCOL_VERSION
+    )]
+    OldProtocol {
+        /// The port path.
+        port: String,
+        /// The `proto=` the controller reported.
+        found: String,
+        /// The `fw=` the controller reported.
+        firmware: String,
+    },
     /// An LED draws no current.
     #[error("LED {led} failed: {text}; check its cable and driver, or leave it out of the scan")]
     LedFailed {

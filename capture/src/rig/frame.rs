@@ -1,37 +1,83 @@
 //! Framing of the rig protocol (PROTOCOL.md §2): one ASCII line per message, a sigil that says who
-//! speaks (`$` host command, `!` controller reply, `#` controller event), a CRC-8 over the line, and a
-//! line assembler that resynchronises on the next sigil after noise.
+//! speaks (`$` host command, `!` controller reply, `#` controller event), the line's length and a
+//! CRC-32C over it, and a line assembler that resynchronises on the next sigil after noise.
+//!
+//! Version 2 (this crate's protocol) ends a line with `*LLCCCCCCCC`: LL the number of bytes before
+//! the `*`, CCCCCCCC the CRC-32C of everything before the CRC digits. A dropped or inserted byte
+//! changes the length and a changed byte the CRC (CRC-32C catches every burst up to 32 bits), so a
+//! single damaged byte is always caught; several damaged bytes pass with a chance of about 2⁻³².
+//! Version 1 ended a line with `*CC`, a CRC-8 that a dropped byte slips past once in 256 times
+//! ([`Framing::V1`] is kept only to recognise a version 1 controller and name the update it needs).
 
 use std::fmt;
 
-/// The longest line either side accepts, in bytes from the sigil up to and including the two checksum
+use crc::{Crc, CRC_32_ISCSI, CRC_8_SMBUS};
+
+/// The longest line either side accepts, in bytes from the sigil up to and including the checksum
 /// digits (the terminating `\n`, and a `\r` before it, are not counted). Longer lines are discarded whole.
 pub const MAX_LINE_LEN: usize = 250;
 
-/// Sigil of a host → controller command: `$<seq> <body>*<crc>`.
+/// Sigil of a host → controller command: `$<seq> <body>*<trailer>`.
 pub const COMMAND_SIGIL: u8 = b'$';
-/// Sigil of a controller → host reply: `!<seq> <body>*<crc>`.
+/// Sigil of a controller → host reply: `!<seq> <body>*<trailer>`.
 pub const REPLY_SIGIL: u8 = b'!';
-/// Sigil of an unsolicited controller event: `#<body>*<crc>`.
+/// Sigil of an unsolicited controller event: `#<body>*<trailer>`.
 pub const EVENT_SIGIL: u8 = b'#';
-/// Separates the checked text from its two hex checksum digits.
+/// Separates the checked text from its trailer (length and checksum digits).
 pub const CHECKSUM_MARK: u8 = b'*';
 
-/// CRC-8/SMBUS: polynomial 0x07, initial value 0x00, no reflection, no final XOR.
-/// Check value: `crc8(b"123456789") == 0xF4`.
+/// CRC-32C (Castagnoli, also called CRC-32/ISCSI): polynomial 0x1EDC6F41, reflected, initial value and
+/// final XOR 0xFFFFFFFF. Check value: `crc32c(b"123456789") == 0xE3069283`.
+const CRC32C: Crc<u32> = Crc::<u32>::new(&CRC_32_ISCSI);
+/// CRC-8/SMBUS of protocol version 1: polynomial 0x07, initial 0, no reflection, no final XOR.
+const CRC8: Crc<u8> = Crc::<u8>::new(&CRC_8_SMBUS);
+
+/// CRC-32C of `bytes` (protocol version 2). Check value: `crc32c(b"123456789") == 0xE3069283`.
+pub fn crc32c(bytes: &[u8]) -> u32 {
+    CRC32C.checksum(bytes)
+}
+
+/// CRC-8/SMBUS of `bytes` (protocol version 1). Check value: `crc8(b"123456789") == 0xF4`.
 pub fn crc8(bytes: &[u8]) -> u8 {
-    let mut crc = 0u8;
-    for &b in bytes {
-        crc ^= b;
-        for _ in 0..8 {
-            crc = if crc & 0x80 != 0 {
-                (crc << 1) ^ 0x07
-            } else {
-                crc << 1
-            };
+    CRC8.checksum(bytes)
+}
+
+/// How a line carries its check: the current version 2, or version 1 (only to talk to an old
+/// controller long enough to tell the user what to update).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Framing {
+    /// `*CC`: CRC-8/SMBUS over the text (protocol version 1).
+    V1,
+    /// `*LLCCCCCCCC`: the text's length, then CRC-32C over the text, `*` and the length digits
+    /// (protocol version 2).
+    V2,
+}
+
+impl Framing {
+    /// Characters after the text: `*` and the hex digits.
+    pub const fn trailer_len(self) -> usize {
+        match self {
+            Framing::V1 => 3,
+            Framing::V2 => 11,
         }
     }
-    crc
+
+    /// The protocol version (IDENTIFY's `proto=`) that frames lines this way.
+    pub const fn protocol(self) -> u32 {
+        match self {
+            Framing::V1 => 1,
+            Framing::V2 => 2,
+        }
+    }
+
+    /// The framing of protocol version `proto`, if this crate knows it.
+    pub fn for_protocol(proto: u32) -> Option<Framing> {
+        match proto {
+            1 => Some(Framing::V1),
+            2 => Some(Framing::V2),
+            _ => None,
+        }
+    }
 }
 
 /// Who sent a frame, with the sequence number where the frame has one.
@@ -54,7 +100,7 @@ pub struct Frame {
     pub body: String,
 }
 
-/// Why a line is not a valid frame. The controller answers none of these (PROTOCOL.md §2.4): the host's
+/// Why a line is not a valid frame. The controller answers none of these (PROTOCOL.md §2.5): the host's
 /// timeout and retry recover.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FrameError {
@@ -64,14 +110,21 @@ pub enum FrameError {
     TooLong,
     /// A byte outside printable ASCII (0x20..=0x7E).
     NotPrintable,
-    /// No `*` followed by exactly two hex digits at the end.
+    /// No `*` followed by exactly the framing's hex digits at the end.
     NoChecksum,
-    /// The checksum digits do not match the CRC-8 of the line.
+    /// The length digits do not match the number of bytes before `*` (a byte was lost or added).
+    BadLength {
+        /// Bytes before `*` as received.
+        actual: usize,
+        /// The length the line carried.
+        declared: usize,
+    },
+    /// The checksum digits do not match the line's CRC.
     BadChecksum {
-        /// CRC-8 computed over the received text.
-        computed: u8,
+        /// CRC computed over the received text.
+        computed: u32,
         /// The value the line carried.
-        received: u8,
+        received: u32,
     },
     /// The sequence number is missing, not decimal, or above 65535.
     BadSequence,
@@ -85,10 +138,16 @@ impl fmt::Display for FrameError {
             FrameError::NoSigil => f.write_str("line does not start with '$', '!' or '#'"),
             FrameError::TooLong => write!(f, "line longer than {MAX_LINE_LEN} bytes"),
             FrameError::NotPrintable => f.write_str("line holds a byte outside printable ASCII"),
-            FrameError::NoChecksum => f.write_str("line does not end in '*' and two hex digits"),
+            FrameError::NoChecksum => {
+                f.write_str("line does not end in '*' and its length and checksum digits")
+            }
+            FrameError::BadLength { actual, declared } => write!(
+                f,
+                "length mismatch: line says {declared} bytes before '*', {actual} arrived"
+            ),
             FrameError::BadChecksum { computed, received } => write!(
                 f,
-                "checksum mismatch: line carries {received:02X}, its CRC-8 is {computed:02X}"
+                "checksum mismatch: line carries {received:X}, its CRC is {computed:X}"
             ),
             FrameError::BadSequence => f.write_str("sequence number missing or outside 0..=65535"),
             FrameError::BadBody => f.write_str("empty body or a reserved character in the body"),
@@ -102,9 +161,20 @@ fn is_reserved(b: u8) -> bool {
     matches!(b, b'$' | b'!' | b'#' | b'*')
 }
 
-/// Encodes one frame, `\n` included. Panics if `body` holds a reserved or non-printable character —
-/// bodies are built by this crate's formatters, never from outside text.
+/// The longest text (sigil up to, not including, `*`) a line of this framing may carry.
+pub const fn max_text_len(framing: Framing) -> usize {
+    MAX_LINE_LEN - framing.trailer_len()
+}
+
+/// Encodes one protocol version 2 frame, `\n` included. Panics if `body` holds a reserved or
+/// non-printable character, or makes the line longer than [`MAX_LINE_LEN`] — bodies are built by this
+/// crate's formatters, never from outside text.
 pub fn encode(kind: FrameKind, body: &str) -> String {
+    encode_with(Framing::V2, kind, body)
+}
+
+/// Encodes one frame in the given framing, `\n` included (panics as [`encode`] does).
+pub fn encode_with(framing: Framing, kind: FrameKind, body: &str) -> String {
     assert!(
         !body.is_empty()
             && body
@@ -117,13 +187,38 @@ pub fn encode(kind: FrameKind, body: &str) -> String {
         FrameKind::Reply(seq) => format!("!{seq} {body}"),
         FrameKind::Event => format!("#{body}"),
     };
-    let crc = crc8(line.as_bytes());
-    line.push_str(&format!("*{crc:02X}\n"));
+    assert!(
+        line.len() <= max_text_len(framing),
+        "frame {line:?} is longer than a line may be"
+    );
+    match framing {
+        Framing::V1 => {
+            let crc = crc8(line.as_bytes());
+            line.push_str(&format!("*{crc:02X}\n"));
+        }
+        Framing::V2 => {
+            line.push_str(&format!("*{:02X}", line.len()));
+            let crc = crc32c(line.as_bytes());
+            line.push_str(&format!("{crc:08X}\n"));
+        }
+    }
     line
 }
 
-/// Decodes one line (without its `\n`; a trailing `\r` is tolerated).
+/// Decodes one protocol version 2 line (without its `\n`; a trailing `\r` is tolerated).
 pub fn decode(line: &[u8]) -> Result<Frame, FrameError> {
+    decode_with(Framing::V2, line)
+}
+
+fn hex(digits: &[u8]) -> Option<u32> {
+    if digits.is_empty() || digits.len() > 8 || !digits.iter().all(u8::is_ascii_hexdigit) {
+        return None;
+    }
+    u32::from_str_radix(std::str::from_utf8(digits).ok()?, 16).ok()
+}
+
+/// Decodes one line framed as `framing` (without its `\n`; a trailing `\r` is tolerated).
+pub fn decode_with(framing: Framing, line: &[u8]) -> Result<Frame, FrameError> {
     let line = line.strip_suffix(b"\r").unwrap_or(line);
     if line.len() > MAX_LINE_LEN {
         return Err(FrameError::TooLong);
@@ -135,18 +230,34 @@ pub fn decode(line: &[u8]) -> Result<Frame, FrameError> {
     if !line.iter().all(|b| (0x20..=0x7E).contains(b)) {
         return Err(FrameError::NotPrintable);
     }
-    if line.len() < 4 || line[line.len() - 3] != CHECKSUM_MARK {
+    let tail = framing.trailer_len();
+    if line.len() < tail + 1 || line[line.len() - tail] != CHECKSUM_MARK {
         return Err(FrameError::NoChecksum);
     }
-    let (text, digits) = line.split_at(line.len() - 3);
-    let digits = std::str::from_utf8(&digits[1..]).map_err(|_| FrameError::NoChecksum)?;
-    if !digits.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return Err(FrameError::NoChecksum);
-    }
-    let received = u8::from_str_radix(digits, 16).map_err(|_| FrameError::NoChecksum)?;
-    let computed = crc8(text);
-    if computed != received {
-        return Err(FrameError::BadChecksum { computed, received });
+    let (text, trailer) = line.split_at(line.len() - tail);
+    match framing {
+        Framing::V1 => {
+            let received = hex(&trailer[1..]).ok_or(FrameError::NoChecksum)?;
+            let computed = crc8(text) as u32;
+            if computed != received {
+                return Err(FrameError::BadChecksum { computed, received });
+            }
+        }
+        Framing::V2 => {
+            let declared = hex(&trailer[1..3]).ok_or(FrameError::NoChecksum)? as usize;
+            let received = hex(&trailer[3..]).ok_or(FrameError::NoChecksum)?;
+            // The CRC covers the length digits too, so a changed length digit is a checksum error.
+            let computed = crc32c(&line[..line.len() - 8]);
+            if computed != received {
+                return Err(FrameError::BadChecksum { computed, received });
+            }
+            if declared != text.len() {
+                return Err(FrameError::BadLength {
+                    actual: text.len(),
+                    declared,
+                });
+            }
+        }
     }
     // Printable ASCII was checked above, so this is valid UTF-8.
     let rest = std::str::from_utf8(&text[1..]).map_err(|_| FrameError::NotPrintable)?;
@@ -244,8 +355,33 @@ mod tests {
     use super::*;
 
     #[test]
-    fn crc8_check_value_is_f4() {
+    fn check_values_are_the_published_ones() {
         assert_eq!(crc8(b"123456789"), 0xF4);
+        assert_eq!(crc32c(b"123456789"), 0xE306_9283);
+    }
+
+    #[test]
+    fn a_dropped_or_inserted_byte_is_always_caught() {
+        let line = encode(FrameKind::Reply(4711), "DONE pos=27036");
+        let bytes = line.trim_end().as_bytes();
+        for i in 0..bytes.len() {
+            let mut dropped = bytes.to_vec();
+            dropped.remove(i);
+            assert!(
+                decode(&dropped).is_err(),
+                "{:?}",
+                String::from_utf8_lossy(&dropped)
+            );
+            for b in [b'0', b'7', b'A', b' ', b'='] {
+                let mut inserted = bytes.to_vec();
+                inserted.insert(i, b);
+                assert!(
+                    decode(&inserted).is_err(),
+                    "{:?}",
+                    String::from_utf8_lossy(&inserted)
+                );
+            }
+        }
     }
 
     #[test]

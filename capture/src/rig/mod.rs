@@ -23,4 +23,4 @@ pub use error::RigError;
 pub use faults::Faults;
 
 /// The protocol version this crate speaks (IDENTIFY's `proto=`).
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
