@@ -24,7 +24,6 @@ pub mod render;
 pub mod rig;
 pub mod scan;
 pub mod session;
-#[cfg(feature = "registration")]
 pub mod simulate;
 pub mod synthesize;
 pub mod validate;

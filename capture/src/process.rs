@@ -495,15 +495,7 @@ fn read_planes(path: &Path, channels: usize) -> Result<Vec<Vec<f32>>> {
         .collect())
 }
 
-/// (−angle) mod 360 in [0, 360), as the file stores it.
-pub fn sample_phi(reached_deg: f64) -> f32 {
-    let p = (-reached_deg).rem_euclid(360.0) as f32;
-    if p >= 360.0 {
-        0.0
-    } else {
-        p
-    }
-}
+pub use crate::session::sample_phi;
 
 /// How far (pixels) the ROI's corner pixel centres fall outside a frame when mapped by `to_frame`
 /// (0° frame → that rotation's frame); 0 when inside.

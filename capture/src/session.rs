@@ -31,6 +31,17 @@ const MAX_DARK_FRAMES: u32 = 1024;
 const MAX_PIXELS: u64 = 1 << 28;
 /// Frames of one rotation must report the same table angle within this (degrees).
 pub const ANGLE_AGREEMENT_DEG: f64 = 0.05;
+/// The sample azimuth φ of a frame taken with the table at `reached_deg`: (−angle) mod 360 in
+/// [0, 360), degrees, as the file stores it (a table turned by R sees the light at −R).
+pub fn sample_phi(reached_deg: f64) -> f32 {
+    let p = (-reached_deg).rem_euclid(360.0) as f32;
+    if p >= 360.0 {
+        0.0
+    } else {
+        p
+    }
+}
+
 /// A journal line's commanded angle must equal the plan's within this (degrees).
 const COMMAND_TOLERANCE_DEG: f64 = 1e-6;
 

@@ -13,14 +13,13 @@
 
 use crate::camera::simulated::{constants, Effects, LitLed, RigView, SimulatedCamera};
 use crate::error::{CliError, Context, Result};
-use crate::process::sample_phi;
 use crate::rig::emulator::{
     backlash_offset_steps, spawn_pty, EmulatorConfig, EmulatorHandle, TruthProbe,
 };
 use crate::rig::safety::DutyLimit;
 use crate::rig::{Faults, Rig, RigOptions};
 use crate::scan::{plan, scan, PlanOptions, ScanOptions, ScanReport};
-use crate::session::{CameraInfo, Plan, PlanRoi, Session};
+use crate::session::{sample_phi, CameraInfo, Plan, PlanRoi, Session};
 use crate::synthesize::SampleModel;
 use abtf::{AngleGrid, Metadata, TexelFormat, WriteOptions, Writer};
 use serde::Serialize;

@@ -6,6 +6,7 @@ mod fuzz;
 mod header;
 mod report;
 mod run;
+mod soak;
 mod system;
 mod test;
 mod unity;
@@ -15,7 +16,8 @@ const USAGE: &str = "usage: cargo xtask <command>
   test          every test (installs missing system packages first)
   header        regenerate native/include/abtf.h from native/src/ffi.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
-  fuzz [SECS]   run the file-format fuzz target (default 60 s)
+  fuzz [SECS]   run the fuzz targets: file format, rig line parser (default 60 s each)
+  soak [N]      N (default 200) faulted simulated scans: recovered / stopped clearly / wrong angles (0)
   unity-plugins build libabtf.so + abtf.dll into unity-package/Runtime/Plugins/x86_64
   unity-check   the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
                 shaders through glslang, the C test under Wine
@@ -45,6 +47,11 @@ fn main() {
             None => fuzz::run(&root, 60),
             Some(Ok(secs)) => fuzz::run(&root, secs),
             Some(Err(_)) => Err(format!("fuzz: `{}` is not a number of seconds", args[1])),
+        },
+        Some("soak") => match args.get(1).map(|s| s.parse::<u64>()) {
+            None => soak::run(&root, 200),
+            Some(Ok(n)) if n > 0 => soak::run(&root, n),
+            _ => Err(format!("soak: `{}` is not a number of scans", args[1])),
         },
         _ => Err(USAGE.to_owned()),
     };

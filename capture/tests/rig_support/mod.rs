@@ -2,6 +2,8 @@
 //! to match.
 #![allow(dead_code)]
 
+pub mod corruption;
+
 use std::time::Duration;
 
 use abtf_capture::rig::{spawn_pty, EmulatorConfig, EmulatorHandle, Faults, Rig, RigOptions};
