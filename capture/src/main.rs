@@ -274,9 +274,13 @@ enum Command {
         centre_offset: String,
         #[arg(long, default_value_t = 1)]
         seed: u32,
-        /// Rig faults, e.g. drop-bytes=0.01,corrupt=0.02,delay-ms=50,disconnect-after=40,stall-at=3,led-fail=7.
+        /// Rig faults, e.g. drop-bytes=0.01,insert-bytes=0.001,flip-bits=0.001,truncate=0.01,corrupt=0.02,
+        /// delay-ms=50,disconnect-after=40,stall-at=3,misreport=2,led-fail=7 (capture/PROTOCOL.md §9).
         #[arg(long, default_value = "")]
         faults: String,
+        /// Camera failures, FRAME:TIMES comma list: planned frame FRAME's first TIMES captures time out.
+        #[arg(long, default_value = "", value_name = "FRAME:TIMES")]
+        camera_faults: String,
         /// Region of the 0° frame, X,Y,W,H [default: a centred square of 45 % of the side].
         #[arg(long, value_name = "X,Y,W,H")]
         roi: Option<Roi>,
@@ -702,6 +706,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             roi,
             bracket_us,
             white_target,
+            camera_faults,
         } => {
             use abtf_capture::camera::simulated::Effects;
             use abtf_capture::session::PlanRoi;
@@ -723,6 +728,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 height: r.height,
             });
             o.white_target = white_target;
+            o.camera_failures = abtf_capture::simulate::parse_camera_failures(&camera_faults)?;
             o.bracket_us = bracket_us;
             o.quiet = quiet;
             let done = simulate(&o)?;

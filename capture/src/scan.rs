@@ -37,6 +37,9 @@ const REAPPROACH_BACKOFF_DEG: f64 = 2.0;
 /// A frame during which the rig switched its LEDs off (watchdog, duty cut-off) is taken again, at most
 /// this many times.
 const RETAKES: u32 = 3;
+/// A frame the camera failed to deliver (a timeout, an incomplete buffer, a camera gone) is tried again,
+/// at most this many times; then the scan stops and says so, and the same command resumes it.
+pub const CAMERA_RETAKES: u32 = 3;
 /// Longest duty-cycle wait the scan accepts before it gives up (a rig asking for more is broken).
 const MAX_DUTY_WAIT: Duration = Duration::from_secs(120);
 
@@ -234,6 +237,8 @@ pub struct ScanReport {
     pub planned: u64,
     /// Frames taken again because the rig switched the LEDs off during them.
     pub retakes: u64,
+    /// Frames taken again because the camera failed to deliver them.
+    pub camera_retakes: u64,
     /// Time spent waiting for LEDs' duty-cycle budget, milliseconds.
     pub duty_wait_ms: u64,
 }
@@ -312,7 +317,16 @@ pub fn scan(
             meta.reached_deg = at.map(|a| a.1);
         }
         let frame = take(rig, camera, plan, &meta, index, opts, &bar, &mut report)?;
-        writer.append(&meta, &frame)?;
+        writer.append(&meta, &frame).map_err(|e| {
+            CliError::with_source(
+                format!(
+                    "frame {index}: cannot save it in {} (a full disk?); the session is kept as far as \
+                     it is journaled: make room, then run the same command again to resume",
+                    dir.display()
+                ),
+                e,
+            )
+        })?;
         report.captured += 1;
         bar.inc(1);
     }
@@ -380,7 +394,9 @@ fn take(
         }
         (kind, _, _) => format!("frame {index} ({})", kind.name()),
     };
-    for _ in 0..=RETAKES {
+    let mut camera_failures = 0;
+    let mut cuts = 0;
+    while cuts <= RETAKES {
         let _ = rig.take_events();
         if let (Some(led), true) = (meta.led, meta.kind != FrameKind::Dark) {
             light(rig, led, opts.intensity, opts.quiet, &what, bar, report)?;
@@ -389,8 +405,28 @@ fn take(
         let frame = camera.capture(meta.exposure_us);
         rig.all_off()
             .map_err(|e| rig_err(&format!("{what}: switching the LEDs off"), e))?;
-        let frame =
-            frame.map_err(|e| CliError::with_source(format!("{what}: the camera failed"), e))?;
+        let frame = match frame {
+            Ok(f) => f,
+            Err(e) if camera_failures < CAMERA_RETAKES => {
+                camera_failures += 1;
+                report.camera_retakes += 1;
+                bar.println(format!(
+                    "{what}: the camera failed ({}); taking it again ({camera_failures} of {CAMERA_RETAKES})",
+                    e.chain()
+                ));
+                continue;
+            }
+            Err(e) => {
+                return Err(CliError::with_source(
+                    format!(
+                        "{what}: the camera failed {} times in a row; check its cable, power and \
+                         settings, then run the same command again to resume",
+                        CAMERA_RETAKES + 1
+                    ),
+                    e,
+                ))
+            }
+        };
         let cut = rig
             .take_events()
             .into_iter()
@@ -405,6 +441,7 @@ fn take(
             return Ok(frame);
         }
         report.retakes += 1;
+        cuts += 1;
         bar.println(format!(
             "{what}: the rig switched the LEDs off during the exposure; taking it again"
         ));

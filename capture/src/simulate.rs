@@ -62,6 +62,8 @@ pub struct SimulateOptions {
     /// Shoot a white diffuse target of reflectance [`WHITE_REFLECTANCE`] instead of the sample: the
     /// session `abtf process --flat DIR` takes.
     pub white_target: bool,
+    /// Camera failures to inject: (planned frame, how many captures of it fail in a row).
+    pub camera_failures: Vec<(u64, u32)>,
     pub quiet: bool,
 }
 
@@ -81,6 +83,7 @@ impl SimulateOptions {
             exposure_us: constants::NOMINAL_EXPOSURE_US,
             bracket_us: Vec::new(),
             white_target: false,
+            camera_failures: Vec::new(),
             quiet: true,
         }
     }
@@ -153,6 +156,25 @@ pub fn effects_list(e: &Effects) -> String {
 }
 
 /// Faults as the comma list `--faults` takes.
+/// Parses `--camera-faults`: a comma list of `FRAME:TIMES` (planned frame `FRAME`'s first `TIMES`
+/// captures fail, as a camera that times out or delivers an incomplete buffer does).
+pub fn parse_camera_failures(list: &str) -> Result<Vec<(u64, u32)>> {
+    list.split(',')
+        .map(str::trim)
+        .filter(|e| !e.is_empty())
+        .map(|e| {
+            e.split_once(':')
+                .and_then(|(f, n)| Some((f.parse().ok()?, n.parse().ok()?)))
+                .ok_or_else(|| {
+                    CliError::msg(format!(
+                        "--camera-faults {e:?}: give FRAME:TIMES (frame FRAME's first TIMES captures fail), \
+                         comma-separated"
+                    ))
+                })
+        })
+        .collect()
+}
+
 /// What a simulation wrote.
 #[derive(Debug)]
 pub struct Simulated {
@@ -248,6 +270,7 @@ impl Simulation {
         if o.white_target {
             camera = camera.with_white_target(WHITE_REFLECTANCE);
         }
+        camera = camera.with_failures(o.camera_failures.clone());
         let roi = o.roi.unwrap_or_else(|| {
             let side = (size as f64 * ROI_FRACTION).round() as u32;
             PlanRoi {

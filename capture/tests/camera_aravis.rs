@@ -202,3 +202,122 @@ fn aravis_names_the_camera_it_cannot_find() {
         "{e}"
     );
 }
+
+/// The Aravis camera of a scan whose fake camera is stopped before its `stop_at`-th capture (0-based):
+/// a camera that goes away mid-scan, at a frame fixed by the count, not by a clock.
+struct StoppedMidScan<'a> {
+    inner: AravisCamera,
+    fake: &'a mut FakeCamera,
+    captures: u32,
+    stop_at: u32,
+}
+
+impl Camera for StoppedMidScan<'_> {
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+    fn capture(&mut self, exposure_us: u32) -> abtf_capture::Result<Frame> {
+        if self.captures == self.stop_at {
+            let _ = self.fake.child.kill();
+            let _ = self.fake.child.wait();
+        }
+        self.captures += 1;
+        self.inner.capture(exposure_us)
+    }
+}
+
+impl abtf_capture::scan::ScanCamera for StoppedMidScan<'_> {}
+
+#[test]
+fn a_camera_stopped_mid_scan_is_retaken_then_stops_the_scan_clearly_and_the_scan_resumes() {
+    use abtf_capture::rig::{spawn_pty, EmulatorConfig, Rig, RigOptions};
+    use abtf_capture::scan::{plan, scan, AnyCamera, PlanOptions, ScanOptions, CAMERA_RETAKES};
+    use abtf_capture::session::{CameraInfo, PlanRoi};
+
+    let _turn = lock();
+    // No duty-cycle limit: a camera timing out keeps an LED lit far longer than a frame does.
+    let emu = spawn_pty(EmulatorConfig {
+        duty: abtf_capture::rig::safety::DutyLimit {
+            max_fraction: 1.0,
+            window: Duration::from_secs(1),
+        },
+        watchdog: Duration::from_secs(2),
+        ..EmulatorConfig::fast()
+    })
+    .unwrap();
+    let rig = Rig::open(emu.port_path(), RigOptions::default()).unwrap();
+    let mut fake = FakeCamera::start();
+    let cam = fake.open(AravisOptions {
+        frame_timeout: Duration::from_millis(500),
+        ..AravisOptions::default()
+    });
+    let info = CameraInfo {
+        description: cam.describe(),
+        width: 512,
+        height: 512,
+        bit_depth: 16,
+    };
+    let plan = plan(
+        rig.identity(),
+        &info,
+        &PlanOptions {
+            name: "aravis".into(),
+            rotations: 2,
+            leds: Some(2),
+            exposure_us: 5_000,
+            bracket_us: Vec::new(),
+            dark_frames: 1,
+            roi: PlanRoi {
+                x: 128,
+                y: 128,
+                width: 256,
+                height: 256,
+            },
+            counts_per_unit_per_us: 1.0,
+            centre_px: None,
+            size_mm: None,
+        },
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let session = dir.path().join("s");
+    let opts = ScanOptions {
+        quiet: true,
+        ..ScanOptions::default()
+    };
+    let mut stopped = StoppedMidScan {
+        inner: cam,
+        fake: &mut fake,
+        captures: 0,
+        stop_at: 3,
+    };
+    let err = scan(&rig, &mut stopped, false, &plan, &session, &opts)
+        .unwrap_err()
+        .chain();
+    assert_eq!(stopped.captures, 3 + 1 + CAMERA_RETAKES, "bounded retakes");
+    drop(stopped);
+    assert!(
+        err.contains("frame 3") && err.contains("the camera failed 4 times in a row"),
+        "{err}"
+    );
+    assert!(
+        err.contains("run the same command again to resume"),
+        "{err}"
+    );
+    assert!(
+        err.contains("ABTF01") || err.contains("127.0.0.1"),
+        "names the camera: {err}"
+    );
+    let (state, dark) = emu.wait_for(Duration::from_secs(2), |s| s.led.is_none());
+    assert!(dark, "an LED is lit after the camera stopped: {state:?}");
+
+    // The camera is back: the same command finishes the session.
+    let mut fake = FakeCamera::start();
+    let cam = fake.open(AravisOptions::default());
+    let mut camera = AnyCamera(Box::new(cam));
+    let report = scan(&rig, &mut camera, false, &plan, &session, &opts)
+        .unwrap_or_else(|e| panic!("{}", e.chain()));
+    assert_eq!(report.resumed_from, 3);
+    assert_eq!(report.resumed_from + report.captured, report.planned);
+    abtf_capture::session::Session::open(&session).unwrap();
+}

@@ -76,6 +76,22 @@ fn a_misreported_position_is_asked_again_and_the_confirmed_one_is_used() {
 }
 
 #[test]
+fn a_misreport_inside_the_tolerance_is_caught_by_the_status_that_confirms_every_move() {
+    // Backlash leaves the table off 0 at the first ROTATE; its DONE loses a digit (pos=-2 for -24, say),
+    // still within 0.5° of the target: only a second frame can tell.
+    let (emu, rig) = connected("misreport=1,backlash=0.3,seed=4");
+    rig.home().unwrap();
+    let reached = rig.rotate_to(0.0).unwrap();
+    let truth = emu.state().angle_deg;
+    assert!(
+        truth.abs() > 0.05,
+        "the seed leaves the table off 0: {truth}"
+    );
+    assert_eq!(reached, truth);
+    assert_eq!(rig.stats().position_rechecks, 1);
+}
+
+#[test]
 fn a_table_that_stands_off_its_target_is_an_error_with_the_leds_off() {
     // 2° of backlash on a host that allows 0.5°: DONE and STATUS agree, and both are off.
     let (emu, rig) = connected("backlash=2,seed=3");

@@ -15,6 +15,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+mod session_support;
+
+use session_support::{assert_same_session, journaled, session_contents};
+
 const ABTF: &str = env!("CARGO_BIN_EXE_abtf");
 
 /// RMS over the ROI's pixel centres of the distance between where `est` and the truth say each
@@ -140,50 +144,6 @@ fn options(session: &Path) -> SimulateOptions {
     o
 }
 
-/// Everything a session holds that a resume could get wrong: the plan, the journal, every journaled
-/// frame, and that no frame file is left over beside them.
-fn session_contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let journal = std::fs::read_to_string(dir.join("journal.csv")).unwrap();
-    let mut files = vec!["session.json".to_string(), "journal.csv".to_string()];
-    let mut indices = Vec::new();
-    for line in journal.lines().skip(2) {
-        let cols: Vec<&str> = line.split(',').collect();
-        indices.push(cols[0].parse::<u64>().unwrap());
-        files.push(cols[7].to_string());
-    }
-    let expect: Vec<u64> = (0..indices.len() as u64).collect();
-    assert_eq!(indices, expect, "every frame once, in order");
-    let on_disk = std::fs::read_dir(dir.join("frames"))
-        .unwrap()
-        .filter(|e| {
-            let n = e.as_ref().unwrap().file_name();
-            !n.to_string_lossy().starts_with('.')
-        })
-        .count();
-    assert_eq!(on_disk, indices.len(), "frame files beside the journal");
-    files
-        .into_iter()
-        .map(|f| {
-            let bytes = std::fs::read(dir.join(&f)).unwrap();
-            (f, bytes)
-        })
-        .collect()
-}
-
-fn assert_same_session(a: &Path, b: &Path) {
-    let (x, y) = (session_contents(a), session_contents(b));
-    assert_eq!(x.len(), y.len());
-    for ((fa, ba), (fb, bb)) in x.iter().zip(&y) {
-        assert_eq!(fa, fb);
-        assert!(
-            ba == bb,
-            "{fa} differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
-}
-
 #[test]
 fn the_same_arguments_and_seed_give_a_bit_identical_session() {
     let dir = tempfile::tempdir().unwrap();
@@ -228,12 +188,6 @@ fn simulate_args(session: &Path) -> Vec<String> {
     .iter()
     .map(|s| s.to_string())
     .collect()
-}
-
-fn journaled(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("journal.csv"))
-        .map(|j| j.lines().count().saturating_sub(2))
-        .unwrap_or(0)
 }
 
 #[test]
@@ -299,16 +253,20 @@ fn every_injected_fault_recovers_or_stops_clearly_with_the_leds_off_and_resumes(
     let dir = tempfile::tempdir().unwrap();
     let clean = dir.path().join("clean/s");
     abtf_capture::simulate::simulate(&options(&clean)).unwrap();
+    // The line noise is scheduled by line and byte position (PROTOCOL.md §9), never by time, so each
+    // case has one outcome on an idle and on a busy machine: `true` = the scan stops clearly.
     let cases = [
-        "drop-bytes=0.003",
-        "corrupt=0.03",
-        "delay-ms=40",
-        "stall-at=2",
-        "disconnect-after=25",
-        "led-fail=5",
-        "drop-bytes=0.002,corrupt=0.02,delay-ms=10",
+        ("drop-bytes=0.003", false),
+        ("corrupt=0.03", false),
+        ("insert-bytes=0.001,flip-bits=0.001,truncate=0.005", false),
+        ("delay-ms=40", false),
+        ("stall-at=2", false),
+        ("misreport=2", false),
+        ("disconnect-after=25", true),
+        ("led-fail=5", true),
+        ("drop-bytes=0.002,corrupt=0.02,delay-ms=10", false),
     ];
-    for (i, list) in cases.iter().enumerate() {
+    for (i, (list, stops)) in cases.iter().enumerate() {
         let session = dir.path().join(format!("fault-{i}/s"));
         let mut o = options(&session);
         let faults: Faults = list.parse().unwrap();
@@ -326,10 +284,14 @@ fn every_injected_fault_recovers_or_stops_clearly_with_the_leds_off_and_resumes(
             "{list}: an LED is still lit after the scan: {state:?}"
         );
         match result {
-            Ok(done) => eprintln!("{list}: recovered ({} retakes)", done.report.retakes),
+            Ok(done) => {
+                eprintln!("{list}: recovered ({} retakes)", done.report.retakes);
+                assert!(!stops, "{list}: expected a clear stop, the scan recovered");
+            }
             Err(e) => {
                 let msg = e.chain();
                 eprintln!("{list}: stopped: {msg}");
+                assert!(*stops, "{list}: expected to recover, stopped: {msg}");
                 assert!(
                     msg.contains("run the same command again to resume"),
                     "{list}: {msg}"

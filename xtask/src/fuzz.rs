@@ -1,16 +1,38 @@
-//! `cargo xtask fuzz`: a short run of the file-format fuzz target (native/fuzz, its own workspace).
+//! `cargo xtask fuzz`: a short run of each fuzz target — the file format (native/fuzz) and the rig
+//! line parser with the client's reply handling (capture/fuzz); each is a workspace of its own.
 //!
 //! The machine has a stable toolchain only; cargo-fuzz passes `-Zsanitizer=address` and friends, which
 //! stable rustc accepts when `RUSTC_BOOTSTRAP=1` is set (the sanitizer runtimes ship with stable's
-//! rust-std on x86_64 Linux). Nothing else in the project is built that way: the fuzz crate has its own
-//! target folder, native/fuzz/target.
+//! rust-std on x86_64 Linux). Nothing else in the project is built that way: each fuzz crate has its own
+//! target folder (native/fuzz/target, capture/fuzz/target).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::SystemTime;
 
-/// The fuzz target (native/fuzz/fuzz_targets/open_read_evaluate.rs).
-const TARGET: &str = "open_read_evaluate";
+/// One fuzz target: its crate folder, its name, and the folders of inputs it starts from (seeds and
+/// the regression corpus its replay test runs), relative to the crate folder.
+struct Target {
+    dir: &'static str,
+    name: &'static str,
+    inputs: &'static [&'static str],
+    regressions: &'static str,
+}
+
+/// The file format: native/fuzz/fuzz_targets/open_read_evaluate.rs.
+const FILE_FORMAT: Target = Target {
+    dir: "native/fuzz",
+    name: "open_read_evaluate",
+    inputs: &["seeds", "../tests/corpus"],
+    regressions: "native/tests/corpus",
+};
+/// The rig link: capture/fuzz/fuzz_targets/rig_reply.rs.
+const RIG_LINK: Target = Target {
+    dir: "capture/fuzz",
+    name: "rig_reply",
+    inputs: &["seeds/rig_reply", "../tests/corpus_rig"],
+    regressions: "capture/tests/corpus_rig",
+};
 /// libFuzzer's memory cap per process, MiB; the target's `Limits` keep real use far below it.
 const RSS_LIMIT_MB: u32 = 2048;
 /// One input taking longer than this, seconds, is reported as a hang.
@@ -62,32 +84,42 @@ fn new_artifacts(dir: &Path, since: SystemTime) -> Vec<PathBuf> {
     found
 }
 
-/// Runs the fuzz target for `seconds` seconds from the workspace `root`, installing cargo-fuzz first if
-/// needed. Seeds are native/fuzz/seeds and the regression corpus native/tests/corpus (read only); new
-/// inputs go to native/fuzz/corpus/open_read_evaluate (git-ignored). A crash, hang or OOM is an error
-/// that names the artifact to minimise and copy into native/tests/corpus.
+/// Runs every fuzz target for `seconds` seconds each from the workspace `root`, installing cargo-fuzz
+/// first if needed. New inputs go to <crate>/corpus/<target> (git-ignored); the seeds and regression
+/// corpora are read only. A crash, hang or OOM is an error that names the artifact to minimise and
+/// copy into the target's regression corpus.
 pub fn run(root: &Path, seconds: u32) -> Result<(), String> {
     ensure_cargo_fuzz()?;
-    let fuzz_dir = root.join("native/fuzz");
-    let corpus = fuzz_dir.join("corpus").join(TARGET);
+    for target in [FILE_FORMAT, RIG_LINK] {
+        run_target(root, &target, seconds)?;
+    }
+    Ok(())
+}
+
+fn run_target(root: &Path, target: &Target, seconds: u32) -> Result<(), String> {
+    let name = target.name;
+    let fuzz_dir = root.join(target.dir);
+    let corpus = fuzz_dir.join("corpus").join(name);
     std::fs::create_dir_all(&corpus)
         .map_err(|e| format!("cannot create {}: {e}", corpus.display()))?;
-    let artifacts = fuzz_dir.join("artifacts").join(TARGET);
+    let artifacts = fuzz_dir.join("artifacts").join(name);
     let started = SystemTime::now();
-    let args = [
+    let mut args = vec![
         "fuzz".to_string(),
         "run".into(),
-        TARGET.into(),
-        format!("corpus/{TARGET}"),
-        "seeds".into(),
-        "../tests/corpus".into(),
+        name.into(),
+        format!("corpus/{name}"),
+    ];
+    args.extend(target.inputs.iter().map(|s| s.to_string()));
+    args.extend([
         "--".into(),
         format!("-max_total_time={seconds}"),
         format!("-rss_limit_mb={RSS_LIMIT_MB}"),
         format!("-timeout={INPUT_TIMEOUT_S}"),
-    ];
+    ]);
     println!(
-        "xtask fuzz: (cd native/fuzz && RUSTC_BOOTSTRAP=1 cargo {})",
+        "xtask fuzz: (cd {} && RUSTC_BOOTSTRAP=1 cargo {})",
+        target.dir,
         args.join(" ")
     );
     let status = Command::new(cargo())
@@ -98,7 +130,7 @@ pub fn run(root: &Path, seconds: u32) -> Result<(), String> {
         .map_err(|e| format!("cannot run cargo fuzz: {e}"))?;
     let found = new_artifacts(&artifacts, started);
     if status.success() && found.is_empty() {
-        println!("xtask fuzz: {TARGET} ran {seconds} s without a finding");
+        println!("xtask fuzz: {name} ran {seconds} s without a finding");
         return Ok(());
     }
     let list = if found.is_empty() {
@@ -110,10 +142,11 @@ pub fn run(root: &Path, seconds: u32) -> Result<(), String> {
             .collect::<Vec<_>>()
             .join("\n")
     };
+    let (dir, regressions) = (target.dir, target.regressions);
     Err(format!(
-        "the fuzz target {TARGET} failed ({status}):\n{list}\n\
-         reproduce:  (cd native/fuzz && RUSTC_BOOTSTRAP=1 cargo fuzz run {TARGET} <artifact>)\n\
-         minimise:   (cd native/fuzz && RUSTC_BOOTSTRAP=1 cargo fuzz tmin {TARGET} <artifact>)\n\
-         then copy the minimised file into native/tests/corpus/ so the replay test keeps it fixed"
+        "the fuzz target {name} failed ({status}):\n{list}\n\
+         reproduce:  (cd {dir} && RUSTC_BOOTSTRAP=1 cargo fuzz run {name} <artifact>)\n\
+         minimise:   (cd {dir} && RUSTC_BOOTSTRAP=1 cargo fuzz tmin {name} <artifact>)\n\
+         then copy the minimised file into {regressions}/ so the replay test keeps it fixed"
     ))
 }

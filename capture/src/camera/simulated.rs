@@ -186,6 +186,10 @@ pub struct SimulatedCamera {
     frame_key: u64,
     /// A white diffuse target of this reflectance factor fills the plate instead of the sample.
     white: Option<f64>,
+    /// Injected camera failures: (planned frame, how many captures of it fail in a row).
+    failures: Vec<(u64, u32)>,
+    /// Failed captures so far, per planned frame.
+    failed: std::collections::HashMap<u64, u32>,
 }
 
 impl SimulatedCamera {
@@ -210,7 +214,17 @@ impl SimulatedCamera {
             sample_px,
             frame_key: 0,
             white: None,
+            failures: Vec::new(),
+            failed: std::collections::HashMap::new(),
         }
+    }
+
+    /// The same camera, failing like a real one mid-scan: each (frame, n) makes the first n captures
+    /// of planned frame `frame` fail with a frame timeout. Positional, never timed, so a test sees the
+    /// same failures on any machine.
+    pub fn with_failures(mut self, failures: Vec<(u64, u32)>) -> Self {
+        self.failures = failures;
+        self
     }
 
     /// The same camera looking at a white diffuse target of reflectance factor `reflectance` that fills
@@ -317,6 +331,17 @@ impl Camera for SimulatedCamera {
     fn capture(&mut self, exposure_us: u32) -> Result<Frame> {
         if exposure_us == 0 {
             return Err(CliError::msg("an exposure time of 0 µs gives no image"));
+        }
+        let key = self.frame_key;
+        if let Some(&(_, times)) = self.failures.iter().find(|(k, _)| *k == key) {
+            let n = self.failed.entry(key).or_insert(0);
+            if *n < times {
+                *n += 1;
+                return Err(CliError::msg(format!(
+                    "simulated camera sent no frame within its timeout (injected failure {n} of {times} \
+                     for frame {key})"
+                )));
+            }
         }
         let angle = self.rig.table_angle_deg();
         let centre = self.rig.centre_px();

@@ -223,6 +223,19 @@ impl Identity {
     pub fn speed_deg_s(&self) -> f64 {
         self.steps_to_deg(self.speed_steps_s)
     }
+
+    /// How long the table takes to travel `distance_steps` at its speed. Finite for every identity
+    /// [`Identity::from_fields`] accepts (speed ≥ 1 step/s); saturates at a day for anything larger.
+    pub fn move_time(&self, distance_steps: f64) -> Duration {
+        Duration::try_from_secs_f64(distance_steps.abs() / self.speed_steps_s)
+            .unwrap_or(Duration::from_secs(86_400))
+            .min(Duration::from_secs(86_400))
+    }
+
+    /// The heartbeat period for this rig's watchdog ([`HEARTBEATS_PER_WATCHDOG`] beats per period).
+    pub fn heartbeat_period(&self) -> Duration {
+        (self.watchdog / HEARTBEATS_PER_WATCHDOG).max(Duration::from_millis(5))
+    }
 }
 
 /// What STATUS reports.
@@ -309,7 +322,7 @@ pub struct RigStats {
     pub bad_lines: u64,
     /// Heartbeats sent.
     pub heartbeats: u64,
-    /// Reported positions outside the tolerance around the commanded one, asked again with STATUS.
+    /// Moves whose final reply and STATUS disagreed (or lay outside the tolerance), asked again.
     pub position_rechecks: u64,
 }
 
@@ -483,10 +496,12 @@ impl Shared {
     }
 
     fn tries_for(&self, cmd: Command) -> u32 {
-        if cmd.is_idempotent() {
-            1 + self.opts.retries
-        } else {
-            1
+        match cmd {
+            // The handshake's reply is the longest line of the protocol, the one line noise hits
+            // hardest, and nothing waits on it yet: it gets twice the tries.
+            Command::Identify => 1 + 2 * self.opts.retries,
+            c if c.is_idempotent() => 1 + self.opts.retries,
+            _ => 1,
         }
     }
 
@@ -742,7 +757,7 @@ impl Rig {
             .shared
             .opts
             .heartbeat
-            .unwrap_or(rig.identity.watchdog / HEARTBEATS_PER_WATCHDOG)
+            .unwrap_or(rig.identity.heartbeat_period())
             .max(Duration::from_millis(5));
         let hb = Arc::downgrade(&rig.shared);
         rig.heartbeat = std::thread::Builder::new()
@@ -859,11 +874,7 @@ impl Rig {
     }
 
     fn move_timeout(&self, distance_steps: f64) -> Duration {
-        // speed ≥ 1 step/s and |distance| < 2³³ steps (IDENTIFY's limits): finite, far below
-        // Duration's range.
-        Duration::try_from_secs_f64(distance_steps.abs() / self.identity.speed_steps_s)
-            .unwrap_or(Duration::from_secs(86_400))
-            + self.shared.opts.move_margin
+        self.identity.move_time(distance_steps) + self.shared.opts.move_margin
     }
 
     fn reached(&self, cmd: Command, fields: &Fields) -> Result<i64, RigError> {
@@ -875,29 +886,35 @@ impl Rig {
             })
     }
 
-    /// The position the table is confirmed at after `cmd` sent it to `target` and it reported
-    /// `reported` (steps). A report outside the tolerance is asked again with STATUS; if the rig still
-    /// disagrees with what was commanded, the LEDs go off and the move is an error, so no frame is
-    /// ever journaled at an angle the host has not confirmed.
+    /// The position the table is confirmed at after `cmd` sent it to `target` and its final reply
+    /// said `reported` (steps). A position is confirmed when two frames of their own say the same,
+    /// within the tolerance of the target and with the table at rest: the final reply and a STATUS, or,
+    /// when those differ, two STATUS replies. Otherwise the LEDs go off and the move is an error — no
+    /// frame is ever journaled at an angle the host has not confirmed. (A damaged line passes
+    /// protocol 2's check about once in 2³², and two never say the same thing by chance.)
     fn confirm(&self, cmd: Command, target: i64, reported: i64) -> Result<i64, RigError> {
         let tolerance = self.tolerance_steps();
-        if (reported - target).abs() <= tolerance {
+        let at_rest = |s: &Status| {
+            !s.moving && s.target_steps == target && (s.position_steps - target).abs() <= tolerance
+        };
+        let first = self.status()?;
+        if (reported - target).abs() <= tolerance
+            && at_rest(&first)
+            && first.position_steps == reported
+        {
             return Ok(reported);
         }
         self.shared.rechecks.fetch_add(1, Ordering::Relaxed);
-        let status = self.status()?;
-        if !status.moving
-            && status.target_steps == target
-            && (status.position_steps - target).abs() <= tolerance
-        {
-            return Ok(status.position_steps);
+        let second = self.status()?;
+        if at_rest(&first) && second.position_steps == first.position_steps && at_rest(&second) {
+            return Ok(second.position_steps);
         }
         self.shared.best_effort_off();
         Err(RigError::ImplausiblePosition {
             command: cmd.to_body(),
             commanded_deg: self.identity.steps_to_deg(target as f64),
             reported_deg: self.identity.steps_to_deg(reported as f64),
-            status_deg: status.angle_deg,
+            status_deg: second.angle_deg,
             tolerance_deg: self.shared.opts.position_tolerance_deg,
         })
     }

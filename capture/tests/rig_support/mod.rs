@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod corruption;
+pub mod reply_oracle;
 
 use std::time::Duration;
 
