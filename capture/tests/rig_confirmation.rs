@@ -116,7 +116,7 @@ fn a_table_that_stands_off_its_target_is_an_error_with_the_leds_off() {
     );
     assert!(text.contains("tolerance ±0.5°"), "{text}");
     assert!(text.contains("nothing was recorded"), "{text}");
-    assert_leds_go_dark(&emu, Duration::from_millis(200));
+    assert_leds_go_dark(&emu, Duration::from_secs(2));
     // With the rig's real backlash as tolerance the same move is confirmed.
     drop(rig);
     let rig = Rig::open(

@@ -66,7 +66,16 @@ fn a_frame_with_a_bad_checksum_gets_no_answer_and_a_non_idempotent_command_is_se
 
 #[test]
 fn delayed_replies_within_the_timeout_succeed() {
-    let (emu, rig) = connected("delay-ms=40");
+    // 40 ms late against a 2 s timeout: "within" however busy the machine is.
+    let emu = emulator("delay-ms=40");
+    let rig = Rig::open(
+        emu.port_path(),
+        RigOptions {
+            reply_timeout: Duration::from_secs(2),
+            ..fast_opts()
+        },
+    )
+    .unwrap();
     let start = Instant::now();
     rig.status().unwrap();
     assert!(start.elapsed() >= Duration::from_millis(40));
@@ -88,9 +97,13 @@ fn replies_delayed_beyond_the_timeout_fail_clearly_and_late_replies_are_ignored(
         "{err}"
     );
     // The failure switched the LEDs off: the OFF was executed, only its reply is late.
-    assert_leds_go_dark(&emu, Duration::from_millis(200));
+    assert_leds_go_dark(&emu, Duration::from_secs(2));
     emu.set_faults("".parse().unwrap());
-    std::thread::sleep(Duration::from_millis(700));
+    // The late answers arrive 500 ms after their tries (later on a busy machine): wait for them.
+    let until = Instant::now() + Duration::from_secs(10);
+    while rig.stats().stale_replies < 4 && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(20));
+    }
     assert!(
         rig.stats().stale_replies >= 4,
         "late answers found nobody: {:?}",

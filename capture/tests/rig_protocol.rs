@@ -430,6 +430,26 @@ fn the_watchdog_darkens_a_lit_led_after_its_period_of_silence_and_says_so() {
     );
 }
 
+#[test]
+fn the_firmware_enforces_the_duty_cycle_for_a_host_that_does_not() {
+    // On the firmware's own clock (no pty, no scheduler): 50 % of 1 s for the fast rig.
+    let mut now = Instant::now();
+    let mut fw = Firmware::new(EmulatorConfig::fast(), now);
+    assert_eq!(
+        ask(&mut fw, 1, "LED 9 1000", &mut now, Duration::ZERO),
+        vec!["DONE led=9 int=1000"]
+    );
+    // Keep the watchdog fed while the LED burns through its 500 ms budget.
+    for seq in 2..9 {
+        ask(&mut fw, seq, "HB", &mut now, Duration::from_millis(80));
+    }
+    assert_eq!(fw.truth().led, None, "cut at its budget");
+    assert_eq!(fw.truth().duty_cutoffs, 1);
+    let reply = ask(&mut fw, 20, "LED 9 1000", &mut now, Duration::ZERO);
+    assert!(reply[0].starts_with("NAK DUTY wait_ms="), "{reply:?}");
+    assert_eq!(fw.truth().led, None);
+}
+
 fn body_strategy() -> impl Strategy<Value = String> {
     "[A-Z][A-Z0-9_=.,:;()/ -]{0,60}"
         .prop_filter("no leading/trailing issues", |s| !s.starts_with(' '))

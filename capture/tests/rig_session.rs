@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use abtf_capture::rig::frame::{self, FrameKind, LineAssembler};
 use abtf_capture::rig::{Rig, RigError};
-use rig_support::{assert_leds_go_dark, connected, emulator, fast_opts};
+use rig_support::{connected, emulator, fast_opts};
 
 #[test]
 fn identify_reports_twenty_equiangular_leds_and_the_table_resolution() {
@@ -300,25 +300,4 @@ fn the_duty_cycle_limit_refuses_an_exhausted_led_and_says_how_long_to_wait() {
     std::thread::sleep(wait);
     rig.led_on(6, 1.0).unwrap();
     rig.all_off().unwrap();
-}
-
-#[test]
-fn the_firmware_enforces_the_duty_cycle_for_a_host_that_does_not() {
-    let emu = emulator("");
-    let mut port = serialport::new(emu.port_path().to_string_lossy(), 115_200)
-        .timeout(Duration::from_millis(20))
-        .open_native()
-        .unwrap();
-    assert_eq!(raw_send(&mut port, 1, "LED 9 1000"), "DONE led=9 int=1000");
-    // Keep the watchdog fed while the LED burns through its 500 ms budget.
-    for seq in 2..9 {
-        std::thread::sleep(Duration::from_millis(80));
-        raw_send(&mut port, seq, "HB");
-    }
-    let (t, dark) = emu.wait_for(Duration::from_millis(200), |t| t.led.is_none());
-    assert!(dark, "{t:?}");
-    assert_eq!(t.duty_cutoffs, 1);
-    let reply = raw_send(&mut port, 20, "LED 9 1000");
-    assert!(reply.starts_with("NAK DUTY wait_ms="), "{reply}");
-    assert_leds_go_dark(&emu, Duration::ZERO);
 }

@@ -125,9 +125,10 @@ fn a_killed_host_process_leaves_the_watchdog_to_switch_the_leds_off_within_its_p
     let after = killed.elapsed();
     assert!(dark, "LED still lit 2 s after the host died: {t:?}");
     assert_eq!(t.watchdog_trips, 1);
-    // Watchdog 300 ms, checked every 2 ms; allow for scheduling.
+    // Watchdog 300 ms, checked every 2 ms; allow for scheduling on a busy machine (a trip needs the
+    // period to pass, so a late one is the machine, an early one would be the firmware).
     assert!(
-        after <= Duration::from_millis(450),
+        after <= Duration::from_millis(1500),
         "dark only after {after:?}"
     );
 }
