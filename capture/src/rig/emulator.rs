@@ -6,7 +6,6 @@
 
 use std::collections::VecDeque;
 use std::io;
-use std::os::fd::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -21,7 +20,7 @@ use super::safety::{DutyLimit, DutyTracker};
 use super::PROTOCOL_VERSION;
 
 /// How often the emulator thread wakes up when nothing arrives: the resolution of its clocks.
-const EMULATOR_TICK_MS: i32 = 2;
+const EMULATOR_TICK: Duration = Duration::from_millis(2);
 /// How many answered commands the firmware remembers for duplicate suppression.
 pub const DUPLICATE_CACHE_LEN: usize = 16;
 /// Bytes without a `\n` after which the emulator's line-noise model treats what it has as one line.
@@ -817,11 +816,9 @@ fn run(pair: pty::PtyPair, mut fw: Firmware, shared: &EmulatorShared) {
         }
         match &pair {
             Some(p) => {
-                let fd = p.master.as_raw_fd();
                 // Errors here (EIO with no slave open) only mean "no host"; keep the firmware running.
-                if matches!(pty::poll_readable(fd, EMULATOR_TICK_MS), Ok(r) if r & libc::POLLIN != 0)
-                {
-                    while let Ok(Some(n)) = pty::read_some(fd, &mut buf) {
+                if matches!(pty::poll_readable(&p.master, EMULATOR_TICK), Ok(true)) {
+                    while let Ok(Some(n)) = pty::read_some(&p.master, &mut buf) {
                         if n == 0 {
                             break;
                         }
@@ -829,7 +826,7 @@ fn run(pair: pty::PtyPair, mut fw: Firmware, shared: &EmulatorShared) {
                     }
                 }
             }
-            None => std::thread::sleep(Duration::from_millis(EMULATOR_TICK_MS as u64)),
+            None => std::thread::sleep(EMULATOR_TICK),
         }
         let now = Instant::now();
         fw.tick(now);
@@ -844,7 +841,7 @@ fn run(pair: pty::PtyPair, mut fw: Firmware, shared: &EmulatorShared) {
         }
         if let Some(p) = &pair {
             if !pending.is_empty() {
-                if let Ok(n) = pty::write_some(p.master.as_raw_fd(), &pending) {
+                if let Ok(n) = pty::write_some(&p.master, &pending) {
                     pending.drain(..n);
                 }
             }
@@ -903,7 +900,7 @@ impl EmulatorHandle {
             if Instant::now() >= until {
                 return (s, false);
             }
-            std::thread::sleep(Duration::from_millis(EMULATOR_TICK_MS as u64));
+            std::thread::sleep(EMULATOR_TICK);
         }
     }
 

@@ -1,9 +1,16 @@
 //! A pseudo-terminal pair for the emulator: the controller model talks on the master side, the host
-//! opens the slave's path (`/dev/pts/N`) with the real serial-port code.
+//! opens the slave's path (`/dev/pts/N`) with the real serial-port code. Built on nix's safe wrappers
+//! of openpty, termios, fcntl and poll.
 
 use std::io;
-use std::os::fd::{AsRawFd, FromRawFd, OwnedFd, RawFd};
+use std::os::fd::{AsFd, OwnedFd};
 use std::path::PathBuf;
+use std::time::Duration;
+
+use nix::errno::Errno;
+use nix::fcntl::{fcntl, FcntlArg, FdFlag, OFlag};
+use nix::poll::{poll, PollFd, PollFlags, PollTimeout};
+use nix::sys::termios::{cfmakeraw, tcgetattr, tcsetattr, SetArg};
 
 /// Both ends of a pseudo-terminal. Dropping it closes both, which the slave side sees as a hang-up.
 #[derive(Debug)]
@@ -17,85 +24,28 @@ pub struct PtyPair {
     pub slave_path: PathBuf,
 }
 
-fn check(rc: libc::c_int, what: &str) -> io::Result<()> {
-    if rc < 0 {
-        let e = io::Error::last_os_error();
-        Err(io::Error::new(e.kind(), format!("{what}: {e}")))
-    } else {
-        Ok(())
+fn os(what: &'static str) -> impl Fn(Errno) -> io::Error {
+    move |e| {
+        let e = io::Error::from(e);
+        io::Error::new(e.kind(), format!("{what}: {e}"))
     }
-}
-
-fn set_cloexec(fd: RawFd) -> io::Result<()> {
-    // SAFETY: fcntl on an fd we own, with integer arguments only.
-    let flags = unsafe { libc::fcntl(fd, libc::F_GETFD) };
-    check(flags, "fcntl(F_GETFD)")?;
-    // SAFETY: as above.
-    check(
-        unsafe { libc::fcntl(fd, libc::F_SETFD, flags | libc::FD_CLOEXEC) },
-        "fcntl(F_SETFD)",
-    )
-}
-
-fn set_nonblocking(fd: RawFd) -> io::Result<()> {
-    // SAFETY: fcntl on an fd we own, with integer arguments only.
-    let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
-    check(flags, "fcntl(F_GETFL)")?;
-    // SAFETY: as above.
-    check(
-        unsafe { libc::fcntl(fd, libc::F_SETFL, flags | libc::O_NONBLOCK) },
-        "fcntl(F_SETFL)",
-    )
 }
 
 /// Opens a pty pair with the slave in raw mode (no echo, no line editing, no CR/LF translation) and
 /// both fds close-on-exec (a child process must not keep the master alive).
 pub fn open_pty() -> io::Result<PtyPair> {
-    let mut master: RawFd = -1;
-    let mut slave: RawFd = -1;
-    // SAFETY: openpty writes two fds into the pointers we pass; name, termios and winsize may be NULL.
-    check(
-        unsafe {
-            libc::openpty(
-                &mut master,
-                &mut slave,
-                std::ptr::null_mut(),
-                std::ptr::null(),
-                std::ptr::null(),
-            )
-        },
-        "openpty",
-    )?;
-    // SAFETY: openpty succeeded, so both fds are open and now owned by us alone.
-    let (master, slave) = unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
-    set_cloexec(master.as_raw_fd())?;
-    set_cloexec(slave.as_raw_fd())?;
-    set_nonblocking(master.as_raw_fd())?;
-
-    // SAFETY: termios is plain data; tcgetattr fills it before we read it.
-    let mut tio: libc::termios = unsafe { std::mem::zeroed() };
-    // SAFETY: valid fd and a valid pointer to a termios.
-    check(
-        unsafe { libc::tcgetattr(slave.as_raw_fd(), &mut tio) },
-        "tcgetattr",
-    )?;
-    // SAFETY: cfmakeraw only edits the struct.
-    unsafe { libc::cfmakeraw(&mut tio) };
-    // SAFETY: valid fd and a valid termios.
-    check(
-        unsafe { libc::tcsetattr(slave.as_raw_fd(), libc::TCSANOW, &tio) },
-        "tcsetattr",
-    )?;
-
-    let mut name = [0 as libc::c_char; 128];
-    // SAFETY: ttyname_r writes at most `name.len()` bytes, NUL included, into our buffer.
-    let rc = unsafe { libc::ttyname_r(slave.as_raw_fd(), name.as_mut_ptr(), name.len()) };
-    if rc != 0 {
-        return Err(io::Error::from_raw_os_error(rc));
+    let pair = nix::pty::openpty(None, None).map_err(os("openpty"))?;
+    let (master, slave) = (pair.master, pair.slave);
+    for fd in [&master, &slave] {
+        fcntl(fd, FcntlArg::F_SETFD(FdFlag::FD_CLOEXEC)).map_err(os("fcntl(F_SETFD)"))?;
     }
-    // SAFETY: on success the buffer holds a NUL-terminated string.
-    let path = unsafe { std::ffi::CStr::from_ptr(name.as_ptr()) };
-    let slave_path = PathBuf::from(path.to_string_lossy().into_owned());
+    let flags =
+        OFlag::from_bits_truncate(fcntl(&master, FcntlArg::F_GETFL).map_err(os("fcntl(F_GETFL)"))?);
+    fcntl(&master, FcntlArg::F_SETFL(flags | OFlag::O_NONBLOCK)).map_err(os("fcntl(F_SETFL)"))?;
+    let mut tio = tcgetattr(&slave).map_err(os("tcgetattr"))?;
+    cfmakeraw(&mut tio);
+    tcsetattr(&slave, SetArg::TCSANOW, &tio).map_err(os("tcsetattr"))?;
+    let slave_path = nix::unistd::ttyname(&slave).map_err(os("ttyname"))?;
     Ok(PtyPair {
         master,
         slave,
@@ -103,49 +53,34 @@ pub fn open_pty() -> io::Result<PtyPair> {
     })
 }
 
-/// Waits up to `timeout_ms` for `fd` to become readable. Returns the poll revents (0 on timeout).
-pub fn poll_readable(fd: RawFd, timeout_ms: i32) -> io::Result<libc::c_short> {
-    let mut pfd = libc::pollfd {
-        fd,
-        events: libc::POLLIN,
-        revents: 0,
-    };
-    // SAFETY: one valid pollfd.
-    let rc = unsafe { libc::poll(&mut pfd, 1, timeout_ms) };
-    if rc < 0 {
-        let e = io::Error::last_os_error();
-        if e.kind() == io::ErrorKind::Interrupted {
-            return Ok(0);
-        }
-        return Err(e);
+/// Waits up to `timeout` for `fd` to have bytes to read (or a hang-up to report). An interrupted
+/// wait counts as "nothing yet".
+pub fn poll_readable(fd: impl AsFd, timeout: Duration) -> io::Result<bool> {
+    let mut fds = [PollFd::new(fd.as_fd(), PollFlags::POLLIN)];
+    let timeout = PollTimeout::try_from(timeout).unwrap_or(PollTimeout::MAX);
+    match poll(&mut fds, timeout) {
+        Ok(0) | Err(Errno::EINTR) => Ok(false),
+        Ok(_) => Ok(fds[0]
+            .revents()
+            .is_some_and(|r| r.contains(PollFlags::POLLIN))),
+        Err(e) => Err(os("poll")(e)),
     }
-    Ok(if rc == 0 { 0 } else { pfd.revents })
 }
 
 /// Non-blocking read; `Ok(None)` when nothing is there.
-pub fn read_some(fd: RawFd, buf: &mut [u8]) -> io::Result<Option<usize>> {
-    // SAFETY: buf is valid for buf.len() bytes.
-    let n = unsafe { libc::read(fd, buf.as_mut_ptr().cast(), buf.len()) };
-    if n < 0 {
-        let e = io::Error::last_os_error();
-        return match e.kind() {
-            io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted => Ok(None),
-            _ => Err(e),
-        };
+pub fn read_some(fd: impl AsFd, buf: &mut [u8]) -> io::Result<Option<usize>> {
+    match nix::unistd::read(fd, buf) {
+        Ok(n) => Ok(Some(n)),
+        Err(Errno::EAGAIN | Errno::EINTR) => Ok(None),
+        Err(e) => Err(e.into()),
     }
-    Ok(Some(n as usize))
 }
 
 /// Non-blocking write; returns how many bytes went out (0 when the other side's buffer is full).
-pub fn write_some(fd: RawFd, buf: &[u8]) -> io::Result<usize> {
-    // SAFETY: buf is valid for buf.len() bytes.
-    let n = unsafe { libc::write(fd, buf.as_ptr().cast(), buf.len()) };
-    if n < 0 {
-        let e = io::Error::last_os_error();
-        return match e.kind() {
-            io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted => Ok(0),
-            _ => Err(e),
-        };
+pub fn write_some(fd: impl AsFd, buf: &[u8]) -> io::Result<usize> {
+    match nix::unistd::write(fd, buf) {
+        Ok(n) => Ok(n),
+        Err(Errno::EAGAIN | Errno::EINTR) => Ok(0),
+        Err(e) => Err(e.into()),
     }
-    Ok(n as usize)
 }
