@@ -1,19 +1,12 @@
-//! Writing pictures: PNGs go to a temporary name next to the target and are renamed into place, so a
-//! failed or interrupted run never leaves a half-written picture under the final name.
+//! Writing outputs: PNGs and text go through `abtf`'s one atomic writer ([`abtf::atomic_file`]): a
+//! fresh temporary file next to the target, renamed into place, so a failed or interrupted run never
+//! leaves a half-written file under the final name.
 
 use crate::error::{Context, Result};
+use abtf::atomic_file::AtomicFile;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ImageBuffer, Pixel, PixelWithColorType};
-use std::path::{Path, PathBuf};
-
-/// The temporary name used while `path` is written.
-pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
-    path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
-}
+use std::path::Path;
 
 /// How hard the PNG encoder works.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,39 +27,28 @@ where
     P: Pixel + PixelWithColorType,
     [P::Subpixel]: image::EncodableLayout,
 {
-    let tmp = temp_path(path);
     let level = match effort {
         PngEffort::Fast => CompressionType::Fast,
         PngEffort::Small => CompressionType::Best,
     };
-    let res = std::fs::File::create(&tmp)
-        .map_err(image::ImageError::IoError)
-        .and_then(|f| {
-            let mut w = std::io::BufWriter::new(f);
-            img.write_with_encoder(PngEncoder::new_with_quality(
-                &mut w,
-                level,
-                FilterType::Adaptive,
-            ))?;
-            w.into_inner()
-                .map_err(|e| image::ImageError::IoError(e.into_error()))?
-                .sync_all()
-                .map_err(image::ImageError::IoError)
-        })
-        .with_context(|| {
-            format!(
-                "cannot write {} (is the folder there and writable?)",
-                tmp.display()
-            )
-        })
-        .and_then(|_| {
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
-        });
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res
+    let mut out = AtomicFile::create(path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(out.file());
+    img.write_with_encoder(PngEncoder::new_with_quality(
+        &mut w,
+        level,
+        FilterType::Adaptive,
+    ))
+    .map_err(image::ImageError::from)
+    .and_then(|()| w.into_inner().map(|_| ()).map_err(|e| e.into_error().into()))
+    .with_context(|| {
+        format!(
+            "cannot write {} (is the folder there and writable?)",
+            path.display()
+        )
+    })?;
+    out.commit()
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Linear → 8-bit sRGB, after multiplying by `exposure`; clamped.
@@ -75,17 +57,8 @@ pub fn srgb8(linear: f32, exposure: f32) -> u8 {
     (e * 255.0 + 0.5) as u8
 }
 
-/// Writes `bytes` to `path` atomically: a temporary name next to it, fsync, rename.
+/// Writes `bytes` to `path` atomically (see [`abtf::atomic_file`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    use std::io::Write;
-    let tmp = temp_path(path);
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_all()
-    });
-    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path)) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("cannot write {}", path.display()));
-    }
-    Ok(())
+    abtf::atomic_file::write_atomic(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }

@@ -15,7 +15,7 @@
 
 use crate::error::{CliError, Context, Result};
 use crate::font;
-use crate::output::{save_png, temp_path, PngEffort};
+use crate::output::{save_png, write_atomic, PngEffort};
 use crate::progress::Progress;
 use abtf::AngleGrid;
 use image::{ImageBuffer, Rgb};
@@ -161,7 +161,7 @@ pub struct SampleModel {
 
 /// The patch kinds of the sample, for [`SampleModel::single_patch`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Patch {
+pub enum Patch {
     Brushed,
     Woven,
     Paint,
@@ -196,9 +196,9 @@ impl SampleModel {
     }
 
     /// A `size × size` sample made of one patch kind only (the ground-truth materials of
-    /// [`crate::materials`]): texel (x, y) gets the surface of `patch` at ((x + 0.5) / size,
+    /// `abtf_testkit::materials`): texel (x, y) gets the surface of `patch` at ((x + 0.5) / size,
     /// (y + 0.5) / size), mapped into that patch's quadrant of the full sample where the patch needs it.
-    pub(crate) fn single_patch(size: u32, patch: Patch) -> SampleModel {
+    pub fn single_patch(size: u32, patch: Patch) -> SampleModel {
         let texels = (0..size * size)
             .into_par_iter()
             .map(|i| {
@@ -579,13 +579,7 @@ fn write_frame(frame: &[Vec3], size: u32, format: FrameFormat, path: &Path) -> R
 }
 
 fn write_text(path: &Path, text: &str) -> Result<()> {
-    let tmp = temp_path(path);
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .with_context(|| format!("cannot write {}", path.display()))
-        .inspect_err(|_| {
-            let _ = std::fs::remove_file(&tmp);
-        })
+    write_atomic(path, text.as_bytes())
 }
 
 #[cfg(test)]

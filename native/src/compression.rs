@@ -38,6 +38,7 @@ pub fn with_scratch<R>(n: usize, f: impl FnOnce(Result<&mut [u8], usize>) -> R) 
 }
 
 /// Compresses `raw`; `None` when the result would not be smaller (the writer then stores it raw).
+#[cfg(feature = "write")]
 pub fn compress(c: Compression, raw: &[u8]) -> Option<Vec<u8>> {
     let out = match c {
         Compression::None => return None,

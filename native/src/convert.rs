@@ -1,22 +1,38 @@
 //! Converting a material between representations (`abtf convert`): raw RGBA8 sRGB / RGBA8 linear /
 //! RGBA16F layers among themselves, raw → PCA (fit + projection), PCA → raw (reconstruction), and
-//! PCA → PCA (through reconstructed layers). Outputs are written to a temporary name and renamed.
+//! PCA → PCA (through reconstructed layers). Outputs are written through [`crate::atomic_file`].
+//! Converting needs the `write` feature; decoding a source's layers (also used by the runtime) does not.
 
+#[cfg(feature = "write")]
+use crate::atomic_file::AtomicFile;
+#[cfg(feature = "write")]
 use crate::compression::compress;
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
-use crate::image::{full_mip_count, LinearImage};
+#[cfg(feature = "write")]
+use crate::image::full_mip_count;
+use crate::image::LinearImage;
+#[cfg(feature = "write")]
 use crate::layout::*;
+#[cfg(feature = "write")]
+use crate::limits::{Limits, Shape};
+#[cfg(feature = "write")]
 use crate::metadata::Metadata;
+#[cfg(feature = "write")]
 use crate::pca::fit::{self, FitOptions, Projection};
 use crate::pca::{CoefficientFormat, PcaBasis, Representation};
 use crate::reader::MaterialFile;
 use crate::sampler::LayerView;
+#[cfg(feature = "write")]
 use crate::texel::TexelFormat;
+#[cfg(feature = "write")]
 use crate::writer::{encode, WriteOptions, Writer};
+#[cfg(feature = "write")]
 use std::io::{Seek, SeekFrom, Write};
+#[cfg(feature = "write")]
 use std::path::Path;
 
+#[cfg(feature = "write")]
 /// How a conversion writes its output.
 #[derive(Clone, Debug, Default)]
 pub struct ConvertOptions {
@@ -27,6 +43,7 @@ pub struct ConvertOptions {
     pub fit: FitOptions,
 }
 
+#[cfg(feature = "write")]
 /// Converts `src` into `dst` in representation `to`.
 pub fn convert(
     src: &MaterialFile,
@@ -43,6 +60,7 @@ pub fn convert(
                 mips,
                 compression,
                 metadata: src.metadata().clone(),
+                ..WriteOptions::default()
             };
             let mut out = Writer::create(dst, src.grid().clone(), src.width(), src.height(), w)?;
             let source = LayerSource::new(src)?;
@@ -63,8 +81,22 @@ pub fn convert(
             write_pca(dst, src.grid(), src.metadata(), &p, mips, compression)
         }
         (true, Representation::Pca { .. }) => {
-            // Through reconstructed RGBA16F layers in a temporary file next to the output.
-            let tmp = dst.with_extension(format!("raw{}.partial", std::process::id()));
+            // Through reconstructed RGBA16F layers in a temporary file next to the output (removed
+            // when `tmp` drops, whatever happens).
+            let folder = match dst.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            let tmp = tempfile::Builder::new()
+                .prefix(".abtf-raw-")
+                .tempfile_in(folder)
+                .map_err(|e| {
+                    Error::io(
+                        format!("cannot create a temporary file in {}", folder.display()),
+                        e,
+                    )
+                })?
+                .into_temp_path();
             let raw = ConvertOptions {
                 compression: Some(Compression::None),
                 mips: Some(false),
@@ -78,18 +110,20 @@ pub fn convert(
             )
             .and_then(|_| MaterialFile::open(&tmp))
             .and_then(|m| convert(&m, dst, to, opts));
-            let _ = std::fs::remove_file(&tmp);
+            drop(tmp);
             result
         }
     }
 }
 
+#[cfg(feature = "write")]
 /// Where a conversion's layers come from: decoded raw layers, or reconstructions of a PCA.
 enum LayerSource {
     Raw,
     Pca(PcaImage),
 }
 
+#[cfg(feature = "write")]
 impl LayerSource {
     fn new(src: &MaterialFile) -> Result<LayerSource> {
         Ok(match src.pca() {
@@ -189,6 +223,7 @@ pub fn sample_coefficients(
     }
 }
 
+#[cfg(feature = "write")]
 /// Writes a PCA file (format 1.1): ANGL, META, PCAB (required), LAYR, then the coefficient slices as
 /// layers (with a mip chain when `mips`).
 pub fn write_pca(
@@ -225,86 +260,83 @@ pub fn write_pca(
     let tables_end =
         (chunks_start + angles.len() + meta.len() + pcab.len() + layer_table_len) as u64;
 
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::invalid(format!("{} is not a file path", path.display())))?
-        .to_string_lossy()
-        .into_owned();
-    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-    let result = (|| -> Result<()> {
-        let io = |e| Error::io(format!("writing {}", tmp.display()), e);
-        let mut f = std::fs::File::create(&tmp)
-            .map_err(|e| Error::io(format!("cannot create {}", tmp.display()), e))?;
-        let mut next = tables_end.div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
-        let mut entries = Vec::new();
-        for s in 0..slices as usize {
-            let mut img = p.stored_slice(s);
-            for mip in 0..mip_count {
-                if mip > 0 {
-                    img = img.downsample();
-                }
-                let raw = encode(&img, storage);
-                let (stored, c) = match compress(compression, &raw) {
-                    Some(c) => (c, compression),
-                    None => (raw.clone(), Compression::None),
-                };
-                entries.push(LayerEntry {
-                    offset: next,
-                    stored_len: stored.len() as u64,
-                    decoded_len: raw.len() as u64,
-                    compression: c as u32,
-                    crc32: crc32fast::hash(&stored),
-                });
-                f.seek(SeekFrom::Start(next)).map_err(io)?;
-                f.write_all(&stored).map_err(io)?;
-                next = (next + stored.len() as u64).div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
+    Limits::default().check(&Shape {
+        width,
+        height,
+        theta_count: grid.theta_count(),
+        phi_count: grid.phi_count(),
+        slice_count: slices,
+        mip_count,
+        bytes_per_texel: storage.bytes_per_texel() as u32,
+        metadata_bytes: meta.len() as u64,
+        chunk_count,
+    })?;
+    let mut out = AtomicFile::create(path)?;
+    let io = |out: &AtomicFile, e: std::io::Error| out.io_error(e);
+    let mut next = tables_end.div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
+    let mut entries = Vec::new();
+    for s in 0..slices as usize {
+        let mut img = p.stored_slice(s);
+        for mip in 0..mip_count {
+            if mip > 0 {
+                img = img.downsample();
             }
+            let raw = encode(&img, storage);
+            let (stored, c) = match compress(compression, &raw) {
+                Some(c) => (c, compression),
+                None => (raw.clone(), Compression::None),
+            };
+            entries.push(LayerEntry {
+                offset: next,
+                stored_len: stored.len() as u64,
+                decoded_len: raw.len() as u64,
+                compression: c as u32,
+                crc32: crc32fast::hash(&stored),
+            });
+            let f = out.file();
+            let res = f
+                .seek(SeekFrom::Start(next))
+                .and_then(|_| f.write_all(&stored));
+            res.map_err(|e| io(&out, e))?;
+            next = (next + stored.len() as u64).div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
         }
-        f.set_len(next).map_err(io)?;
-        let layers: Vec<u8> = entries.iter().flat_map(|e| e.to_bytes()).collect();
-        let (table, body) = ChunkEntry::table_and_body(
-            chunks_start as u64,
-            &[
-                (TAG_ANGLES, CHUNK_REQUIRED, &angles),
-                (TAG_META, 0, &meta),
-                (crate::pca::TAG_PCA, CHUNK_REQUIRED, &pcab),
-                (TAG_LAYERS, CHUNK_REQUIRED, &layers),
-            ],
-        );
-        let mut header = Header {
-            version_major: VERSION_MAJOR,
-            version_minor: VERSION_MINOR_PCA,
-            header_len: HEADER_LEN as u32,
-            width,
-            height,
-            theta_count: grid.theta_count(),
-            phi_count: grid.phi_count(),
-            layer_count: slices,
-            mip_count,
-            texel_format: format.code(),
-            chunk_count,
-            chunk_table_offset: HEADER_LEN as u64,
-            flags: 0,
-            header_crc32: 0,
-        };
-        header.header_crc32 = header_crc(&header.to_bytes(), &table);
-        f.seek(SeekFrom::Start(0)).map_err(io)?;
-        f.write_all(&header.to_bytes()).map_err(io)?;
-        f.write_all(&table).map_err(io)?;
-        f.write_all(&body).map_err(io)?;
-        f.sync_all().map_err(io)?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(|e| {
-            Error::io(
-                format!("cannot rename {} to {}", tmp.display(), path.display()),
-                e,
-            )
-        })
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
     }
-    result
+    let layers: Vec<u8> = entries.iter().flat_map(|e| e.to_bytes()).collect();
+    let (table, body) = ChunkEntry::table_and_body(
+        chunks_start as u64,
+        &[
+            (TAG_ANGLES, CHUNK_REQUIRED, &angles),
+            (TAG_META, 0, &meta),
+            (crate::pca::TAG_PCA, CHUNK_REQUIRED, &pcab),
+            (TAG_LAYERS, CHUNK_REQUIRED, &layers),
+        ],
+    );
+    let mut header = Header {
+        version_major: VERSION_MAJOR,
+        version_minor: VERSION_MINOR_PCA,
+        header_len: HEADER_LEN as u32,
+        width,
+        height,
+        theta_count: grid.theta_count(),
+        phi_count: grid.phi_count(),
+        layer_count: slices,
+        mip_count,
+        texel_format: format.code(),
+        chunk_count,
+        chunk_table_offset: HEADER_LEN as u64,
+        flags: 0,
+        header_crc32: 0,
+    };
+    header.header_crc32 = header_crc(&header.to_bytes(), &table);
+    let f = out.file();
+    let res = f
+        .set_len(next)
+        .and_then(|_| f.seek(SeekFrom::Start(0)))
+        .and_then(|_| f.write_all(&header.to_bytes()))
+        .and_then(|_| f.write_all(&table))
+        .and_then(|_| f.write_all(&body));
+    res.map_err(|e| io(&out, e))?;
+    out.commit()
 }
 
 /// The GPU memory a material takes in representation `r` at `width × height` on `grid` (mip 0 only):

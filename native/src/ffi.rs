@@ -318,6 +318,8 @@ impl From<AbtfLimits> for Limits {
             max_total_bytes: l.max_total_bytes,
             max_metadata_bytes: l.max_metadata_bytes,
             max_chunks: l.max_chunks,
+            // Not in the C struct yet: C callers get the default grid bound.
+            ..Limits::default()
         }
     }
 }

@@ -23,6 +23,16 @@ impl AngleGrid {
     pub fn new(theta_deg: Vec<f32>, phi_deg: Vec<f32>) -> Result<Self> {
         check_axis("θ", &theta_deg, 0.0, 90.0, true)?;
         check_axis("φ", &phi_deg, 0.0, 360.0, false)?;
+        // Node counts are u32 everywhere (with the pole node): refuse a grid they cannot count.
+        let nodes = (theta_deg.len() as u64) * (phi_deg.len() as u64);
+        if nodes >= u32::MAX as u64 {
+            return Err(Error::invalid(format!(
+                "a {} × {} grid has {nodes} nodes (at most {})",
+                theta_deg.len(),
+                phi_deg.len(),
+                u32::MAX - 1
+            )));
+        }
         Ok(AngleGrid { theta_deg, phi_deg })
     }
 

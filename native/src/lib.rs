@@ -5,16 +5,23 @@
 //! the one definition of the θ/φ lookup ([`lookup`]), the CPU reference evaluation
 //! ([`Material::evaluate`]) and the C ABI (`ffi`, header native/include/abtf.h).
 //!
+//! Features: `write` adds everything that makes files (the [`Writer`], the compressors' encode side,
+//! PCA fitting, [`convert`](crate::convert::convert), the [`atomic_file`] writer); the Unity plugin
+//! ships without it. `vulkan` adds the GPU upload path.
+//!
 //! Conventions: tangent space has x along u (left → right), y along v (bottom → top), z along the normal;
 //! angles are degrees; stored values are linear radiance ratios with cos θ included.
 #![warn(unsafe_op_in_unsafe_fn)]
 
+#[cfg(feature = "write")]
+pub mod atomic_file;
 pub mod compression;
 pub mod convert;
 pub mod error;
 pub mod ffi;
 pub mod grid;
 pub mod image;
+pub mod keyword;
 pub mod layout;
 pub mod limits;
 pub mod lookup;
@@ -29,6 +36,7 @@ pub mod texel;
 pub mod unity;
 #[cfg(feature = "vulkan")]
 pub mod vulkan;
+#[cfg(feature = "write")]
 pub mod writer;
 
 pub use error::{Error, Result};
@@ -43,6 +51,7 @@ pub use metadata::{Metadata, ObserverFalloff};
 pub use pca::{CoefficientFormat, PcaBasis, Representation};
 pub use reader::MaterialFile;
 pub use texel::TexelFormat;
+#[cfg(feature = "write")]
 pub use writer::{write_material, WriteOptions, Writer};
 // Scene-driven loading (issue 6).
 pub use plan::{Keywords, LayerPlan, Scene, SceneLight};

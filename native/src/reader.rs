@@ -193,6 +193,7 @@ impl MaterialFile {
         if h.theta_count == 0 || h.phi_count == 0 {
             return Err(Error::format("the grid has no θ or no φ"));
         }
+        limits.check_grid(h.theta_count, h.phi_count)?;
         let expected_layers = match pca_format {
             // Checked against the PCAB chunk below.
             Some(_) => h.layer_count.max(1) as u64,

@@ -1,16 +1,19 @@
-//! Writing a file: layers stream to a temporary file next to the target, then the tables, then an
-//! atomic rename. A crash or an error never leaves a partial file under the final name.
+//! Writing a file: layers stream to a temporary file next to the target ([`AtomicFile`]), then the
+//! tables, then an atomic rename. A crash or an error never leaves a partial file under the final name,
+//! and a file the reader's [`Limits`] would refuse is refused before anything is written.
 
+use crate::atomic_file::AtomicFile;
 use crate::compression::compress;
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
 use crate::image::{full_mip_count, mip_size, LinearImage};
 use crate::layout::*;
+use crate::limits::{Limits, Shape};
 use crate::metadata::Metadata;
 use crate::texel::TexelFormat;
-use std::fs::{File, OpenOptions};
+use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// How a file is written.
 #[derive(Clone, Debug)]
@@ -21,6 +24,8 @@ pub struct WriteOptions {
     /// Compression of every blob; a blob that would not shrink is stored raw.
     pub compression: Compression,
     pub metadata: Metadata,
+    /// The reader limits the file must pass: a file they would refuse is not written.
+    pub limits: Limits,
 }
 
 impl Default for WriteOptions {
@@ -30,6 +35,7 @@ impl Default for WriteOptions {
             mips: false,
             compression: Compression::None,
             metadata: Metadata::default(),
+            limits: Limits::default(),
         }
     }
 }
@@ -38,9 +44,7 @@ impl Default for WriteOptions {
 /// then call [`Writer::finish`]; the pole layer is computed from ring 0. Dropping a writer before
 /// `finish` deletes the temporary file.
 pub struct Writer {
-    final_path: PathBuf,
-    tmp_path: PathBuf,
-    file: Option<File>,
+    out: AtomicFile,
     grid: AngleGrid,
     width: u32,
     height: u32,
@@ -55,7 +59,8 @@ pub struct Writer {
 }
 
 impl Writer {
-    /// Starts a file of `width × height` layers on `grid`.
+    /// Starts a file of `width × height` layers on `grid`. Refuses (before creating anything) a file
+    /// that `opts.limits` would refuse to read.
     pub fn create(
         path: impl AsRef<Path>,
         grid: AngleGrid,
@@ -67,20 +72,6 @@ impl Writer {
             return Err(Error::invalid(format!("image size {width}×{height}")));
         }
         opts.metadata.validate()?;
-        let final_path = path.as_ref().to_path_buf();
-        let file_name = final_path
-            .file_name()
-            .ok_or_else(|| Error::invalid(format!("{} is not a file path", final_path.display())))?
-            .to_string_lossy()
-            .into_owned();
-        let tmp_path =
-            final_path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
-        let file = OpenOptions::new()
-            .write(true)
-            .create(true)
-            .truncate(true)
-            .open(&tmp_path)
-            .map_err(|e| Error::io(format!("cannot create {}", tmp_path.display()), e))?;
         let mip_count = if opts.mips {
             full_mip_count(width, height)
         } else {
@@ -88,10 +79,20 @@ impl Writer {
         };
         let meta_json = opts.metadata.to_json();
         let layer_count = grid.layer_count();
+        opts.limits.check(&Shape {
+            width,
+            height,
+            theta_count: grid.theta_count(),
+            phi_count: grid.phi_count(),
+            slice_count: layer_count,
+            mip_count,
+            bytes_per_texel: opts.texel_format.bytes_per_texel() as u32,
+            metadata_bytes: meta_json.len() as u64,
+            chunk_count: 3,
+        })?;
+        let out = AtomicFile::create(path)?;
         let mut w = Writer {
-            final_path,
-            tmp_path,
-            file: Some(file),
+            out,
             width,
             height,
             mip_count,
@@ -127,11 +128,11 @@ impl Writer {
     }
 
     fn file(&mut self) -> &mut File {
-        self.file.as_mut().expect("writer is open")
+        self.out.file()
     }
 
     fn io(&self, e: std::io::Error) -> Error {
-        Error::io(format!("writing {}", self.tmp_path.display()), e)
+        self.out.io_error(e)
     }
 
     /// Layers pushed so far.
@@ -280,39 +281,9 @@ impl Writer {
             .and_then(|_| f.write_all(&hb))
             .and_then(|_| f.write_all(&table))
             .and_then(|_| f.write_all(&body))
-            .and_then(|_| f.sync_all());
+            .and_then(|_| f.flush());
         res.map_err(|e| self.io(e))?;
-        drop(self.file.take());
-        std::fs::rename(&self.tmp_path, &self.final_path).map_err(|e| {
-            Error::io(
-                format!(
-                    "cannot rename {} to {}",
-                    self.tmp_path.display(),
-                    self.final_path.display()
-                ),
-                e,
-            )
-        })?;
-        // Make the rename durable where the platform allows syncing a directory.
-        if let Some(dir) = self.final_path.parent() {
-            let dir = if dir.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                dir
-            };
-            if let Ok(d) = File::open(dir) {
-                let _ = d.sync_all();
-            }
-        }
-        Ok(())
-    }
-}
-
-impl Drop for Writer {
-    fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp_path);
-        }
+        self.out.commit()
     }
 }
 

@@ -132,6 +132,7 @@ pub(crate) fn write_fixtures(dir: &Path) -> Result<Vec<PathBuf>, String> {
             mips,
             compression,
             metadata: metadata.clone(),
+            ..WriteOptions::default()
         };
         abtf::write_material(path, grid.clone(), &layers, opts).map_err(e("writing a fixture"))?;
     }

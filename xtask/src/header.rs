@@ -20,7 +20,7 @@ pub fn generate(root: &Path) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Regenerates native/include/abtf.h under `root` (written to a temporary name, then renamed).
+/// Regenerates native/include/abtf.h under `root` (written atomically: abtf::atomic_file).
 pub fn run(root: &Path) -> Result<(), String> {
     let header = generate(root)?;
     let path = root.join("native/include/abtf.h");
@@ -28,10 +28,7 @@ pub fn run(root: &Path) -> Result<(), String> {
         println!("{} is up to date", path.display());
         return Ok(());
     }
-    let tmp = path.with_extension("h.partial");
-    std::fs::write(&tmp, &header).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, &path)
-        .map_err(|e| format!("cannot rename {} to {}: {e}", tmp.display(), path.display()))?;
+    abtf::atomic_file::write_atomic(&path, &header).map_err(|e| e.to_string())?;
     println!("wrote {}", path.display());
     Ok(())
 }

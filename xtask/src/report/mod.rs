@@ -17,7 +17,7 @@ use abtf::{
     AngleGrid, Interpolation, LayerPlan, Material, MaterialFile, Representation, Scene, SceneLight,
     TexelFormat, WriteOptions,
 };
-use abtf_capture::materials::GroundTruth;
+use abtf_testkit::materials::GroundTruth;
 use measure::{queries, ErrorStats, Query};
 use plots::{Chart, Series};
 use std::fmt::Write as _;
@@ -189,10 +189,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
         started.elapsed(),
         &images,
     );
-    let tmp_doc = cfg.doc.with_extension("md.partial");
-    std::fs::write(&tmp_doc, doc)
-        .map_err(|e| format!("cannot write {}: {e}", tmp_doc.display()))?;
-    std::fs::rename(&tmp_doc, &cfg.doc).map_err(|e| format!("cannot rename: {e}"))?;
+    abtf::atomic_file::write_atomic(&cfg.doc, doc.as_bytes()).map_err(|e| e.to_string())?;
     let _ = std::fs::remove_dir_all(&tmp);
     eprintln!(
         "report: wrote {} and {} images in {:.0} s",
@@ -666,7 +663,7 @@ fn write_doc(
     );
     let _ = writeln!(
         s,
-        "**Setup.** Three ground-truth materials (capture/src/materials.rs, analytic spatially varying \
+        "**Setup.** Three ground-truth materials (capture/testkit/src/materials.rs, analytic spatially varying \
          BRDFs with the cosine included, evaluated at any direction): **matte fabric** (plain weave, \
          diffuse + faint Kajiya–Kay sheen), **brushed metal** (four tiles brushed at 0/45/90/135°, \
          anisotropic Ward), **coated paint** (blue base, clear coat, metallic flakes). Each is captured \
