@@ -284,7 +284,8 @@ enum Command {
         #[arg(long)]
         white_target: bool,
     },
-    /// Run the rig emulator on a pseudo-terminal and print its port, until Ctrl-C.
+    /// Run the rig emulator on a pseudo-terminal and print its port, until Ctrl-C (Unix only).
+    #[cfg(unix)]
     RigEmulator {
         /// Rig faults (as for `simulate`).
         #[arg(long, default_value = "")]
@@ -719,6 +720,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 );
             }
         }
+        #[cfg(unix)]
         Command::RigEmulator {
             faults,
             seed,

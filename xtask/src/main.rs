@@ -1,9 +1,11 @@
 //! `cargo xtask <command>`: the project's set-up, test and maintenance commands (see README.md).
 
 mod c_abi;
+mod cli_wine;
 mod demo;
 mod fuzz;
 mod header;
+mod keywords;
 mod report;
 mod run;
 mod system;
@@ -14,7 +16,9 @@ const USAGE: &str = "usage: cargo xtask <command>
   demo          the simulated rig end to end: simulate, process, diff, validate, previews, contact sheet
   test          every test (installs missing system packages first)
   header        regenerate native/include/abtf.h from native/src/ffi.rs
+  keywords      regenerate the Unity package's C# keyword names from native/src/keyword.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
+  cli-wine      cross-build abtf.exe (no default features) and check its outputs under Wine equal Linux's
   fuzz [SECS]   run the file-format fuzz target (default 60 s)
   unity-plugins build libabtf.so + abtf.dll into unity-package/Runtime/Plugins/x86_64
   unity-check   the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
@@ -35,7 +39,11 @@ fn main() {
         Some("demo") => demo::run(&root),
         Some("test") => test::run(&root),
         Some("header") => header::run(&root),
+        Some("keywords") => keywords::run(&root),
         Some("c-abi") => c_abi::run(&root),
+        Some("cli-wine") => {
+            system::ensure_packages(system::UNITY_PACKAGES).and_then(|()| cli_wine::run(&root))
+        }
         Some("unity-plugins") => unity::run_plugins(&root),
         Some("unity-check") => unity::run_check(&root),
         Some("unity-sync") => unity::run_sync(&root),

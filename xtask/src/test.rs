@@ -53,6 +53,8 @@ pub fn run(root: &Path) -> Result<(), String> {
     crate::c_abi::run(root)?;
     step("Unity package without Unity (mono interop, C# stand-in, glslang shaders, Wine)");
     crate::unity::run_check(root)?;
+    step("the abtf command line for Windows: abtf.exe under Wine gives the Linux binary's outputs");
+    crate::cli_wine::run(root)?;
     step("fuzzing briefly");
     crate::fuzz::run(root, FUZZ_SECONDS)?;
     step("all tests passed");

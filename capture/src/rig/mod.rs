@@ -10,14 +10,18 @@
 
 pub mod client;
 pub mod command;
+// The emulator runs on a pseudo-terminal: Unix only (the Windows CLI talks to real rigs).
+#[cfg(unix)]
 pub mod emulator;
 pub mod error;
 pub mod faults;
 pub mod frame;
+#[cfg(unix)]
 pub mod pty;
 pub mod safety;
 
 pub use client::{Identity, Rig, RigOptions, RigStats, Status};
+#[cfg(unix)]
 pub use emulator::{spawn_pty, EmulatorConfig, EmulatorHandle, RigTruth};
 pub use error::RigError;
 pub use faults::Faults;

@@ -13,10 +13,10 @@
 mod csharp;
 mod fixtures;
 mod layout;
-mod plugins;
+pub mod plugins;
 mod sample;
 mod shaders;
-mod wine;
+pub mod wine;
 
 use std::path::{Path, PathBuf};
 

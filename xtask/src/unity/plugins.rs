@@ -80,7 +80,7 @@ fn copy_stripped(from: &Path, to: &Path, strip: &str) -> Result<(), String> {
 }
 
 /// `rustup target add` the Windows target when its standard library is missing.
-fn ensure_windows_target() -> Result<(), String> {
+pub fn ensure_windows_target() -> Result<(), String> {
     let installed = Command::new("rustup")
         .args(["target", "list", "--installed"])
         .output()

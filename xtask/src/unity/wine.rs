@@ -29,6 +29,24 @@ pub fn c_test(root: &Path, built: &Built, fixtures: &[PathBuf]) -> Result<(), St
             .args(["-static", "-lm", "-o"])
             .arg(&exe),
     )?;
+    build_shim(root, &dir)?;
+    std::fs::copy(&built.windows_dll, dir.join("abtf.dll"))
+        .map_err(|e| format!("cannot copy {}: {e}", built.windows_dll.display()))?;
+
+    let mut cmd = command(root, &exe, &dir);
+    cmd.args(fixtures.iter().map(|f| windows_path(f)));
+    let text = output(&mut cmd)?;
+    eprint!("{text}");
+    let n = expect_all_passed("C test under Wine", &text)?;
+    eprintln!(
+        "xtask: C test under Wine: {n} checks passed against {}",
+        built.windows_dll.display()
+    );
+    Ok(())
+}
+
+/// Builds the `bcryptprimitives.dll` stand-in into `dir`, next to the program that needs it.
+pub fn build_shim(root: &Path, dir: &Path) -> Result<(), String> {
     output(
         Command::new(MINGW_GCC)
             .args([
@@ -38,10 +56,12 @@ pub fn c_test(root: &Path, built: &Built, fixtures: &[PathBuf]) -> Result<(), St
             .arg(root.join("tests/wine/bcryptprimitives_shim.c"))
             .arg("-lbcrypt"),
     )?;
-    std::fs::copy(&built.windows_dll, dir.join("abtf.dll"))
-        .map_err(|e| format!("cannot copy {}: {e}", built.windows_dll.display()))?;
+    Ok(())
+}
 
-    // A prefix of our own, kept between runs (creating one takes a while); no display, no Mono/Gecko.
+/// `exe` under Wine (with a timeout), run in `dir`: our own prefix, kept between runs (creating one
+/// takes a while); no display, no Mono/Gecko.
+pub fn command(root: &Path, exe: &Path, dir: &Path) -> Command {
     let prefix = target_dir(root).join("unity-wine-prefix");
     let wine = ["/usr/lib/wine/wine64", "/usr/bin/wine64"]
         .iter()
@@ -51,21 +71,13 @@ pub fn c_test(root: &Path, built: &Built, fixtures: &[PathBuf]) -> Result<(), St
     let mut cmd = Command::new("timeout");
     cmd.arg(WINE_TIMEOUT_S)
         .arg(&wine)
-        .arg(&exe)
-        .args(fixtures.iter().map(|f| windows_path(f)))
-        .current_dir(&dir)
+        .arg(exe)
+        .current_dir(dir)
         .env("WINEPREFIX", &prefix)
         .env("WINEDEBUG", "-all")
         .env("WINEDLLOVERRIDES", "mscoree,mshtml=")
         .env("DISPLAY", "");
-    let text = output(&mut cmd)?;
-    eprint!("{text}");
-    let n = expect_all_passed("C test under Wine", &text)?;
-    eprintln!(
-        "xtask: C test under Wine: {n} checks passed against {}",
-        built.windows_dll.display()
-    );
-    Ok(())
+    cmd
 }
 
 /// Wine maps the Unix root to drive Z:.
