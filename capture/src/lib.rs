@@ -12,7 +12,6 @@ pub mod error;
 pub mod font;
 pub mod inspect;
 pub mod manifest;
-pub mod materials;
 pub mod output;
 pub mod plan;
 #[cfg(feature = "registration")]

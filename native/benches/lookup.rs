@@ -11,26 +11,16 @@ use std::time::Duration;
 
 const DIRECTIONS: usize = 4096;
 
-/// A fixed xorshift stream, so every run measures the same inputs.
-struct Rng(u64);
-
-impl Rng {
-    fn next_f32(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
+use abtf_testkit::Rng;
 
 /// Uniform directions on the upper hemisphere (z > 0), unnormalised lengths in [0.5, 1.5).
 fn directions(rng: &mut Rng) -> Vec<[f32; 3]> {
     (0..DIRECTIONS)
         .map(|_| {
-            let z = rng.next_f32().max(1e-3);
-            let phi = rng.next_f32() * std::f32::consts::TAU;
+            let z = (rng.unit() as f32).max(1e-3);
+            let phi = (rng.unit() as f32) * std::f32::consts::TAU;
             let r = (1.0 - z * z).sqrt();
-            let len = 0.5 + rng.next_f32();
+            let len = 0.5 + (rng.unit() as f32);
             [r * phi.cos() * len, r * phi.sin() * len, z * len]
         })
         .collect()
@@ -44,7 +34,7 @@ const MODES: [(&str, Interpolation); 3] = [
 
 fn lookup(c: &mut Criterion) {
     let grid = AngleGrid::uniform(20, 24).unwrap();
-    let dirs = directions(&mut Rng(0x9e37_79b9_7f4a_7c15));
+    let dirs = directions(&mut Rng::new(0x9e37_79b9_7f4a_7c15));
     let mut g = c.benchmark_group("lookup");
     g.throughput(Throughput::Elements(DIRECTIONS as u64));
     for (name, mode) in MODES {
@@ -84,10 +74,10 @@ fn evaluate(c: &mut Criterion) {
     for layer in 0..m.layer_count() {
         m.cached_layer(layer).unwrap();
     }
-    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);
     let dirs = directions(&mut rng);
     let uvs: Vec<(f32, f32)> = (0..DIRECTIONS)
-        .map(|_| (rng.next_f32() * 4.0 - 2.0, rng.next_f32() * 4.0 - 2.0))
+        .map(|_| ((rng.unit() as f32) * 4.0 - 2.0, (rng.unit() as f32) * 4.0 - 2.0))
         .collect();
     let view = [0.2, -0.1, 1.0];
     let mut g = c.benchmark_group("evaluate");

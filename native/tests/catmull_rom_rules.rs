@@ -34,7 +34,7 @@ fn blend(w: &WideTaps, colours: &[f64]) -> f64 {
 
 /// Colours rounded to f32 (what `combine` sees), so the reference works on the same values.
 fn colours32(n: u32, seed: u64) -> Vec<f64> {
-    let mut r = Rng(seed | 1);
+    let mut r = Rng::new(seed | 1);
     (0..n).map(|_| r.unit() as f32 as f64).collect()
 }
 
@@ -295,7 +295,7 @@ fn a_file_with_only_a_theta_zero_ring_is_the_pole_layer_fading_to_the_horizon() 
 #[test]
 fn a_theta_zero_ring_is_the_pole_node_and_its_own_layers_are_never_read() {
     let g = grid(&[0.0, 30.0, 60.0], &[0.0, 90.0, 180.0, 270.0]);
-    let mut r = Rng(99);
+    let mut r = Rng::new(99);
     for _ in 0..2000 {
         let w = wide(&g, r.range(0.0, 90.0), r.range(0.0, 360.0));
         assert!(w.iter_layers().all(|l| l >= 4), "{w:?}");
@@ -308,7 +308,7 @@ fn non_uniform_spacing_uses_the_actual_angles() {
     let phi = [15.0f32, 40.0, 100.0, 200.0, 290.5];
     let g = grid(&theta, &phi);
     let colours = colours32(g.layer_count(), 23);
-    let mut r = Rng(5);
+    let mut r = Rng::new(5);
     for _ in 0..3000 {
         let (t, p) = (r.range(0.0, 90.0), r.range(0.0, 360.0));
         let want = ref_value_cr(&theta, &phi, &colours, t, p);
@@ -384,7 +384,7 @@ fn the_blend_never_leaves_the_range_of_the_bracketing_samples_even_for_extreme_v
     // bracketing samples (so within all its samples, and ≥ 0 when they are).
     let g = grid(&[10.0, 30.0, 45.0, 70.0], &[0.0, 60.0, 150.0, 200.0, 300.0]);
     let extremes = [0.0f32, 1e-38, 1e-45, 1.0, 65504.0, 3.0e38, f32::MAX];
-    let mut r = Rng(1234);
+    let mut r = Rng::new(1234);
     for i in 0..20_000 {
         let values: Vec<f32> = (0..g.layer_count())
             .map(|_| match r.below(3) {
@@ -434,7 +434,7 @@ fn evaluate_stays_within_its_samples_range_on_files_with_extreme_texels() {
         (TexelFormat::Rgba8Unorm, 1.0f32),
         (TexelFormat::Rgba16Float, 65504.0),
     ] {
-        let mut r = Rng(77);
+        let mut r = Rng::new(77);
         let layers: Vec<_> = (0..g.grid_layer_count())
             .map(|_| {
                 let mut img = LinearImage::filled(4, 4, [0.0; 4]);

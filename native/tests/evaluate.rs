@@ -141,7 +141,7 @@ fn texture_coordinates_repeat_u_plus_1_and_v_minus_3_give_the_same_value() {
     }
     // Any coordinates: u + 1 rounds in f32 (≤ 1.2e-7, i.e. ≤ 5e-7 texel on 4 texels; v − 3 ≤ 2.4e-7,
     // ≤ 5e-7 texel), and neighbouring texels differ by ≤ 2.5 here, so values agree to ≤ 2e-6.
-    let mut r = Rng(21);
+    let mut r = Rng::new(21);
     for _ in 0..500 {
         let (u, v) = (r.unit() as f32, r.unit() as f32);
         assert!(
@@ -406,7 +406,7 @@ fn zero_nan_or_infinite_light_or_view_is_an_invalid_argument() {
 #[test]
 fn unnormalised_light_and_view_give_the_same_colour() {
     let (_d, m) = patterned(TexelFormat::Rgba16Float, ObserverFalloff::default());
-    let mut r = Rng(8);
+    let mut r = Rng::new(8);
     for _ in 0..300 {
         let light = dir(r.range(0.0, 89.0), r.range(0.0, 360.0));
         let view = dir(r.range(0.0, 89.0), r.range(0.0, 360.0));
@@ -469,7 +469,7 @@ fn constant_colour_material(
     format: TexelFormat,
     seed: u64,
 ) -> (tempfile::TempDir, Material, Vec<[f64; 3]>) {
-    let mut r = Rng(seed);
+    let mut r = Rng::new(seed);
     let colours: Vec<[f32; 3]> = (0..grid.grid_layer_count())
         .map(|_| match format {
             // k/256 for k < 1024: exact in binary16, and up to ~4 (HDR values above 1).
@@ -588,7 +588,7 @@ fn done_when_inside_the_grid_evaluate_returns_the_bilinear_blend_of_the_four_sur
         let hi = *theta.last().unwrap() as f64;
         for format in [TexelFormat::Rgba16Float, TexelFormat::Rgba8Srgb] {
             let (_d, m, c) = constant_colour_material(&grid, format, 100 + gi as u64);
-            let mut r = Rng(1000 + gi as u64);
+            let mut r = Rng::new(1000 + gi as u64);
             for _ in 0..1500 {
                 // Strictly inside, away from the first and last ring by 0.01° (well above DIR_ERR).
                 let light = dir(r.range(lo + 0.01, hi - 0.01), r.range(0.0, 360.0));

@@ -73,7 +73,7 @@ fn expect_one(taps: &Taps, layer: u32, weight: f64, tol: f64, what: &str) {
 
 /// Distinct colours per layer in [0, 1], deterministic.
 fn colours(n: u32, seed: u64) -> Vec<f64> {
-    let mut r = Rng(seed | 1);
+    let mut r = Rng::new(seed | 1);
     (0..n).map(|_| r.unit()).collect()
 }
 
@@ -324,7 +324,7 @@ fn a_theta_zero_ring_is_the_pole_node_and_its_own_layers_are_never_tapped() {
         TOL_DIR,
         "θ 10 φ 60",
     );
-    let mut r = Rng(99);
+    let mut r = Rng::new(99);
     for _ in 0..2000 {
         let (t, p) = (r.range(0.0, 90.0), r.range(0.0, 360.0));
         for mode in MODES {
@@ -517,7 +517,7 @@ fn zero_nan_and_infinite_light_vectors_are_invalid_arguments() {
 #[test]
 fn scaling_the_light_by_an_exact_power_of_two_gives_bit_identical_taps() {
     let g = AngleGrid::uniform(20, 24).unwrap();
-    let mut r = Rng(5);
+    let mut r = Rng::new(5);
     for _ in 0..2000 {
         let v = dir(r.range(0.0, 89.0), r.range(0.0, 360.0));
         for mode in MODES {
@@ -548,7 +548,7 @@ fn unnormalised_light_gives_the_same_taps_within_1e_6_for_scales_1e_30_1e_3_7_an
     // 20 × 24) that moves a weight by ≤ 5.9e-6 / 4.5 ≈ 1.3e-6 in the worst case; 1e-6 is the issue's
     // requirement and holds for these directions (components ≥ 1e-3, so nothing turns subnormal).
     let g = AngleGrid::uniform(20, 24).unwrap();
-    let mut r = Rng(11);
+    let mut r = Rng::new(11);
     let (mut identical, mut total, mut worst) = (0, 0, 0.0f64);
     for _ in 0..2000 {
         let v = dir(r.range(1.0, 88.0), r.range(0.0, 360.0));

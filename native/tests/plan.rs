@@ -168,7 +168,7 @@ fn every_layer_the_lookup_reads_inside_the_plan_is_in_the_plan() {
             cone_deg: 1.0,
         }],
     ));
-    let mut rng = Rng(2026);
+    let mut rng = Rng::new(2026);
     for g in &grids {
         for (name, lights) in &extra {
             for mode in MODES3 {
@@ -219,7 +219,7 @@ fn material(grid: &AngleGrid, format: TexelFormat) -> (tempfile::TempDir, Arc<Ma
 #[test]
 fn a_subset_load_shades_bit_for_bit_like_the_full_load_for_every_direction_of_the_plan() {
     let g = AngleGrid::uniform(20, 24).unwrap();
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for format in [TexelFormat::Rgba8Srgb, TexelFormat::Rgba16Float] {
         let (_dir, m) = material(&g, format);
         for (name, lights) in scenes() {

@@ -191,29 +191,8 @@ pub fn ref_value(map: &BTreeMap<u32, f64>, colours: &[f64]) -> f64 {
     map.iter().map(|(&l, &w)| w * colours[l as usize]).sum()
 }
 
-/// A small deterministic generator (xorshift64*), so fixed-case sweeps need no seed handling.
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    pub fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n
-    }
-}
+/// The tests' seeded generator (one for the whole workspace).
+pub use abtf_testkit::Rng;
 
 /// Writes `layers` (grid layers in layer order; the writer adds the pole layer) to a temporary file and
 /// opens it. The directory must outlive the material.

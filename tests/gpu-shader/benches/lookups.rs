@@ -54,7 +54,7 @@ fn run() -> abtf_shader_tests::Result<()> {
     let lights: Vec<Case> = (0..QUERIES)
         .map(|_| Case {
             what: String::new(),
-            light: rng.direction(1.0),
+            light: cases::random_direction(&mut rng, 1.0),
         })
         .collect();
 

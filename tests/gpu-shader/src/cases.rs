@@ -181,49 +181,25 @@ pub fn denormal_cases() -> Vec<Case> {
     .collect()
 }
 
-/// A small seeded generator (SplitMix64): reproducible without a dependency.
-pub struct Rng(u64);
+pub use abtf_testkit::Rng;
 
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Rng(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// A direction uniform on the sphere, flipped into the upper hemisphere with probability
-    /// `upper`, scaled by 10^[−30, 30].
-    pub fn direction(&mut self, upper: f64) -> [f32; 3] {
-        let z = self.range(-1.0, 1.0);
-        let a = self.range(0.0, std::f64::consts::TAU);
-        let r = (1.0 - z * z).max(0.0).sqrt();
-        let z = if self.unit() < upper {
-            z.abs()
-        } else {
-            -z.abs()
-        };
-        let s = 10f64.powf(self.range(-30.0, 30.0));
-        [
-            (r * a.cos() * s) as f32,
-            (r * a.sin() * s) as f32,
-            (z * s) as f32,
-        ]
-    }
+/// A direction uniform on the sphere, flipped into the upper hemisphere with probability
+/// `upper`, scaled by 10^[−30, 30].
+pub fn random_direction(rng: &mut Rng, upper: f64) -> [f32; 3] {
+    let z = rng.range(-1.0, 1.0);
+    let a = rng.range(0.0, std::f64::consts::TAU);
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let z = if rng.unit() < upper {
+        z.abs()
+    } else {
+        -z.abs()
+    };
+    let s = 10f64.powf(rng.range(-30.0, 30.0));
+    [
+        (r * a.cos() * s) as f32,
+        (r * a.sin() * s) as f32,
+        (z * s) as f32,
+    ]
 }
 
 /// Items for `lights` in `mode`: random uv (also outside [0, 1]), random views (some below the
@@ -236,7 +212,7 @@ pub fn items(lights: &[Case], mode: u32, rng: &mut Rng) -> Vec<Item> {
             let view = match i % 11 {
                 0 => [0.0, 0.0, 2.5],
                 1 => [0.2, 0.1, -0.5],
-                _ => rng.direction(0.97),
+                _ => random_direction(rng, 0.97),
             };
             let exponent = if i % 13 == 0 {
                 0.0

@@ -220,7 +220,7 @@ pub fn run_material(
         for i in 0..random_per_mode {
             lights.push(Case {
                 what: format!("random #{i}"),
-                light: rng.direction(0.9),
+                light: cases::random_direction(&mut rng, 0.9),
             });
         }
         let mut items = cases::items(&lights, mode, &mut rng);
@@ -389,7 +389,7 @@ pub fn run_material_wide(
     for i in 0..random {
         lights.push(Case {
             what: format!("random #{i}"),
-            light: rng.direction(0.9),
+            light: cases::random_direction(&mut rng, 0.9),
         });
     }
     let mut items = cases::items(&lights, 2, &mut rng);

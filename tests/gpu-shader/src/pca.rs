@@ -273,7 +273,7 @@ pub fn run_pca_material(
         for i in 0..random {
             lights.push(Case {
                 what: format!("random #{i}"),
-                light: rng.direction(0.9),
+                light: cases::random_direction(&mut rng, 0.9),
             });
         }
         let mut items = cases::items(&lights, mode, &mut rng);

@@ -7,7 +7,7 @@
 
 use super::measure::{ErrorStats, Query};
 use abtf::{AngleGrid, Interpolation};
-use abtf_capture::materials::{direction, Material};
+use abtf_testkit::materials::{direction, Material};
 
 /// Rig timing (capture/src/rig, capture/src/camera/simulated.rs) and the stated assumptions.
 pub mod rig {
