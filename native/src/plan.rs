@@ -34,6 +34,7 @@
 
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
+use crate::keyword;
 use crate::lookup::{direction_angles, Angles, Interpolation};
 use crate::material::Material;
 use crate::subset::LayerSubset;
@@ -88,29 +89,30 @@ impl Default for Scene {
     }
 }
 
-/// Shader keywords (`shader_feature_local` in Unity), as bits. Values match `AbtfKeyword` in the C ABI.
+/// Shader keywords (`shader_feature_local` in Unity), as bits; names and bits come from
+/// [`crate::keyword`]. Values match `AbtfKeyword` in the C ABI.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Keywords(pub u32);
 
 impl Keywords {
-    pub const NEAREST: u32 = 1 << 0;
-    pub const BILINEAR: u32 = 1 << 1;
-    pub const CATMULL_ROM: u32 = 1 << 2;
-    pub const ISOTROPIC: u32 = 1 << 3;
-    pub const OBSERVER_FALLOFF: u32 = 1 << 4;
-    pub const ADDITIONAL_LIGHTS: u32 = 1 << 5;
-    pub const LAYER_REMAP: u32 = 1 << 6;
+    pub const NEAREST: u32 = keyword::NEAREST.plan_bit;
+    pub const BILINEAR: u32 = keyword::BILINEAR.plan_bit;
+    pub const CATMULL_ROM: u32 = keyword::CATMULL_ROM.plan_bit;
+    pub const ISOTROPIC: u32 = keyword::ISOTROPIC.plan_bit;
+    pub const OBSERVER_FALLOFF: u32 = keyword::OBSERVER_FALLOFF.plan_bit;
+    pub const ADDITIONAL_LIGHTS: u32 = keyword::ADDITIONAL_LIGHTS.plan_bit;
+    pub const LAYER_REMAP: u32 = keyword::LAYER_REMAP.plan_bit;
 
-    /// Every keyword: (bit, name as the shader spells it).
-    pub const ALL: [(u32, &'static str); 7] = [
-        (Self::NEAREST, "ABTF_NEAREST"),
-        (Self::BILINEAR, "ABTF_BILINEAR"),
-        (Self::CATMULL_ROM, "ABTF_CATMULL_ROM"),
-        (Self::ISOTROPIC, "ABTF_ISOTROPIC"),
-        (Self::OBSERVER_FALLOFF, "ABTF_OBSERVER_FALLOFF"),
-        (Self::ADDITIONAL_LIGHTS, "ABTF_ADDITIONAL_LIGHTS"),
-        (Self::LAYER_REMAP, "ABTF_LAYER_REMAP"),
-    ];
+    /// Every plan keyword: (bit, name as the shader spells it), from [`crate::keyword::ALL`].
+    pub const ALL: [(u32, &'static str); 7] = {
+        let mut out = [(0, ""); 7];
+        let mut i = 0;
+        while i < 7 {
+            out[i] = (keyword::ALL[i].plan_bit, keyword::ALL[i].name);
+            i += 1;
+        }
+        out
+    };
 
     pub fn contains(self, bit: u32) -> bool {
         self.0 & bit == bit

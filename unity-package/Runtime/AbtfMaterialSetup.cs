@@ -89,7 +89,7 @@ namespace Abtf
 
             SetKeyword(m, AbtfShaderIds.KeywordNearest, AbtfShaderIds.ToggleNearest,
                        options.interpolation == AbtfInterpolation.Nearest);
-            SetKeyword(m, AbtfShaderIds.KeywordAnisotropic, AbtfShaderIds.ToggleAnisotropic, grid.IsAnisotropic);
+            SetKeyword(m, AbtfShaderIds.KeywordIsotropic, AbtfShaderIds.ToggleIsotropic, !grid.IsAnisotropic);
             SetKeyword(m, AbtfShaderIds.KeywordFalloff, AbtfShaderIds.ToggleFalloff, strength > 0f);
             SetKeyword(m, AbtfShaderIds.KeywordAdditionalLights, AbtfShaderIds.ToggleAdditionalLights, options.additionalLights);
             SetKeyword(m, AbtfShaderIds.KeywordAngleTable, AbtfShaderIds.ToggleAngleTable, table);

@@ -24,20 +24,21 @@ namespace Abtf
         public static readonly int Falloff = Shader.PropertyToID("_AbtfFalloff");
         public static readonly int TextureParams = Shader.PropertyToID("_AbtfTexture");
 
-        // Keywords (shader_feature_local) and the Toggle floats the material inspector shows for them.
-        public const string KeywordNearest = "_ABTF_NEAREST";
-        public const string KeywordAnisotropic = "_ABTF_ANISOTROPIC";
-        public const string KeywordFalloff = "_ABTF_FALLOFF";
-        public const string KeywordAdditionalLights = "_ABTF_ADDITIONAL_LIGHTS";
-        public const string KeywordAngleTable = "_ABTF_ANGLE_TABLE";
-        public const string KeywordSplitArrays = "_ABTF_SPLIT_ARRAYS";
+        // Keywords (shader_feature_local) and the Toggle floats the material inspector shows for them:
+        // names from the one list (Core/AbtfKeywords.cs, generated from native/src/keyword.rs).
+        public const string KeywordNearest = AbtfKeywords.Nearest;
+        public const string KeywordIsotropic = AbtfKeywords.Isotropic;
+        public const string KeywordFalloff = AbtfKeywords.ObserverFalloff;
+        public const string KeywordAdditionalLights = AbtfKeywords.AdditionalLights;
+        public const string KeywordAngleTable = AbtfKeywords.AngleTable;
+        public const string KeywordSplitArrays = AbtfKeywords.SplitArrays;
 
-        public static readonly int ToggleNearest = Shader.PropertyToID("_AbtfNearest");
-        public static readonly int ToggleAnisotropic = Shader.PropertyToID("_AbtfAnisotropic");
-        public static readonly int ToggleFalloff = Shader.PropertyToID("_AbtfUseFalloff");
-        public static readonly int ToggleAdditionalLights = Shader.PropertyToID("_AbtfAdditionalLights");
-        public static readonly int ToggleAngleTable = Shader.PropertyToID("_AbtfUseAngleTable");
-        public static readonly int ToggleSplitArrays = Shader.PropertyToID("_AbtfSplitArrays");
+        public static readonly int ToggleNearest = Shader.PropertyToID(AbtfKeywords.NearestToggle);
+        public static readonly int ToggleIsotropic = Shader.PropertyToID(AbtfKeywords.IsotropicToggle);
+        public static readonly int ToggleFalloff = Shader.PropertyToID(AbtfKeywords.ObserverFalloffToggle);
+        public static readonly int ToggleAdditionalLights = Shader.PropertyToID(AbtfKeywords.AdditionalLightsToggle);
+        public static readonly int ToggleAngleTable = Shader.PropertyToID(AbtfKeywords.AngleTableToggle);
+        public static readonly int ToggleSplitArrays = Shader.PropertyToID(AbtfKeywords.SplitArraysToggle);
 
         /// <summary>The Built-in shader's pass for every light after the first (Material.SetShaderPassEnabled).</summary>
         public const string ForwardAddPass = "ForwardAdd";

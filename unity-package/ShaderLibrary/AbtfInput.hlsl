@@ -6,14 +6,14 @@
 #define ABTF_INPUT_INCLUDED
 
 // Up to four arrays when the material has more layers than SystemInfo.maxTextureArraySlices
-// (keyword _ABTF_SPLIT_ARRAYS); one sampler for all: linear min/mag, repeat, mips when the file has them.
+// (keyword ABTF_SPLIT_ARRAYS); one sampler for all: linear min/mag, repeat, mips when the file has them.
 Texture2DArray _AbtfLayers0;
 Texture2DArray _AbtfLayers1;
 Texture2DArray _AbtfLayers2;
 Texture2DArray _AbtfLayers3;
 SamplerState sampler_AbtfLayers0;
 
-// Non-uniform angle lists (keyword _ABTF_ANGLE_TABLE): RFloat, width = max(θ count, φ count),
+// Non-uniform angle lists (keyword ABTF_ANGLE_TABLE): RFloat, width = max(θ count, φ count),
 // row 0 = θ degrees, row 1 = φ degrees. Read with Load: no filtering, no sampler.
 Texture2D<float> _AbtfAngleTable;
 
@@ -24,14 +24,14 @@ CBUFFER_START(UnityPerMaterial)
     float4 _AbtfFalloff;  // observer fall-off strength [0, 1], exponent ≥ 0, -, -
     float4 _AbtfTexture;  // width, height (texels, mip 0), highest mip index, exposure (linear multiplier)
     float _AbtfNearest;
-    float _AbtfAnisotropic;
+    float _AbtfIsotropic;
     float _AbtfUseFalloff;
     float _AbtfAdditionalLights;
     float _AbtfUseAngleTable;
     float _AbtfSplitArrays;
 CBUFFER_END
 
-#if defined(_ABTF_ANGLE_TABLE)
+#if defined(ABTF_ANGLE_TABLE)
     #define ABTF_THETA(i) _AbtfAngleTable.Load(int3((int)(i), 0, 0))
     #define ABTF_PHI(i) _AbtfAngleTable.Load(int3((int)(i), 1, 0))
 #else

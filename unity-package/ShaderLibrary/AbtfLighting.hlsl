@@ -1,12 +1,13 @@
 // AbtfLighting.hlsl — what the Built-in and URP shaders share: the tangent frame, the per-pixel setup
 // and the per-light ABTF term, with one shader_feature_local keyword per optional effect:
 //
-//   _ABTF_NEAREST       one tap per light instead of up to four (nearest measured direction)
-//   _ABTF_ANISOTROPIC   blend in φ (set by the importer when the file has more than one azimuth)
-//   _ABTF_FALLOFF       observer fall-off (one pow per pixel)
-//   _ABTF_ANGLE_TABLE   non-uniform angle lists from a lookup texture (Loads in the binary searches)
-//   _ABTF_SPLIT_ARRAYS  the material spans up to four texture arrays (a branch per tap)
-//   (_ABTF_ADDITIONAL_LIGHTS is used by the shaders' light loops.)
+//   ABTF_NEAREST           one tap per light instead of up to four (nearest measured direction)
+//   ABTF_ISOTROPIC         no blend in φ (set by the importer when the file has one azimuth)
+//   ABTF_OBSERVER_FALLOFF  observer fall-off (one pow per pixel)
+//   ABTF_ANGLE_TABLE       non-uniform angle lists from a lookup texture (Loads in the binary searches)
+//   ABTF_SPLIT_ARRAYS      the material spans up to four texture arrays (a branch per tap)
+//   (ABTF_ADDITIONAL_LIGHTS is used by the shaders' light loops.)
+// The names are the one list of native/src/keyword.rs (C#: Runtime/Core/AbtfKeywords.cs, generated).
 //
 // Include after AbtfInput.hlsl (which defines ABTF_THETA / ABTF_PHI) and after the pipeline's core
 // includes. All light and view vectors are world space, normalised or not.
@@ -115,7 +116,7 @@ AbtfPixel AbtfSetupPixel(float2 uv, float3 positionWS, float3 normalWS, float4 t
     float rho2 = max(dot(tx, tx), dot(ty, ty));
     p.lod = clamp(0.5 * log2(max(rho2, 1e-8)), 0.0, _AbtfTexture.z);
     float3 viewTS = AbtfToTangent(p.frame, viewWS);
-#if defined(_ABTF_FALLOFF)
+#if defined(ABTF_OBSERVER_FALLOFF)
     float f = AbtfObserverFalloff(viewTS, _AbtfFalloff.x, _AbtfFalloff.y);
 #else
     float f = viewTS.z > 0.0 ? 1.0 : 0.0;
@@ -126,19 +127,19 @@ AbtfPixel AbtfSetupPixel(float2 uv, float3 positionWS, float3 normalWS, float4 t
 
 AbtfTaps AbtfMaterialTaps(float3 lightTS, AbtfGrid grid)
 {
-#if defined(_ABTF_NEAREST)
+#if defined(ABTF_NEAREST)
     uint mode = ABTF_MODE_NEAREST;
 #else
     uint mode = ABTF_MODE_BILINEAR;
 #endif
-#if defined(_ABTF_ANISOTROPIC)
+#if !defined(ABTF_ISOTROPIC)
     return AbtfLookup(lightTS, grid, mode);
 #else
-    // One azimuth: only θ matters (no atan2 for φ, no φ bracket).
+    // Isotropic: only θ matters (no atan2 for φ, no φ bracket); every light at the first azimuth.
     float3 n;
     if (!AbtfNormalize(lightTS, n) || !(n.z > 0.0))
         return AbtfNoTaps();
-    return AbtfLookupAngles(AbtfAtan2Deg(length(n.xy), n.z), 0.0, grid, mode);
+    return AbtfLookupAngles(AbtfAtan2Deg(length(n.xy), n.z), ABTF_PHI(0), grid, mode);
 #endif
 }
 
@@ -150,7 +151,7 @@ float3 AbtfShadeLight(AbtfPixel p, float3 lightWS, float3 lightColor)
         return float3(0.0, 0.0, 0.0);
     AbtfGrid grid = AbtfMaterialGrid();
     AbtfTaps taps = AbtfMaterialTaps(AbtfToTangent(p.frame, lightWS), grid);
-#if defined(_ABTF_SPLIT_ARRAYS)
+#if defined(ABTF_SPLIT_ARRAYS)
     float3 rgb = AbtfSampleTaps4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0,
                                  p.uv, p.lod, taps, grid);
 #else

@@ -1,6 +1,6 @@
 // ABTF material for the Built-in Render Pipeline: the main directional light in ForwardBase, every
 // further pixel light in ForwardAdd (one additive draw each; the importer turns that pass off unless
-// _ABTF_ADDITIONAL_LIGHTS is on, so a scene without it pays nothing). No shadows received, no
+// ABTF_ADDITIONAL_LIGHTS is on, so a scene without it pays nothing). No shadows received, no
 // lightmaps or ambient: a measured material only knows the lights it was measured under.
 Shader "ABTF/Built-in Lit"
 {
@@ -16,12 +16,12 @@ Shader "ABTF/Built-in Lit"
         _AbtfAngles ("θ start, θ step, φ start, φ step (degrees)", Vector) = (0, 0, 0, 0)
         _AbtfFalloff ("Observer fall-off strength, exponent", Vector) = (0, 1, 0, 0)
         _AbtfTexture ("Width, height, highest mip, exposure", Vector) = (1, 1, 0, 1)
-        [Toggle(_ABTF_NEAREST)] _AbtfNearest ("Nearest (else bilinear)", Float) = 0
-        [Toggle(_ABTF_ANISOTROPIC)] _AbtfAnisotropic ("Anisotropic (φ blend)", Float) = 1
-        [Toggle(_ABTF_FALLOFF)] _AbtfUseFalloff ("Observer fall-off", Float) = 1
-        [Toggle(_ABTF_ADDITIONAL_LIGHTS)] _AbtfAdditionalLights ("Additional lights", Float) = 0
-        [Toggle(_ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
-        [Toggle(_ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
+        [Toggle(ABTF_NEAREST)] _AbtfNearest ("Nearest (else bilinear)", Float) = 0
+        [Toggle(ABTF_ISOTROPIC)] _AbtfIsotropic ("Isotropic (no φ blend)", Float) = 0
+        [Toggle(ABTF_OBSERVER_FALLOFF)] _AbtfUseFalloff ("Observer fall-off", Float) = 1
+        [Toggle(ABTF_ADDITIONAL_LIGHTS)] _AbtfAdditionalLights ("Additional lights", Float) = 0
+        [Toggle(ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
+        [Toggle(ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
     }
 
     SubShader
@@ -31,11 +31,11 @@ Shader "ABTF/Built-in Lit"
         HLSLINCLUDE
         #pragma target 3.5
         #pragma require 2darray
-        #pragma shader_feature_local _ABTF_NEAREST
-        #pragma shader_feature_local _ABTF_ANISOTROPIC
-        #pragma shader_feature_local _ABTF_FALLOFF
-        #pragma shader_feature_local _ABTF_ANGLE_TABLE
-        #pragma shader_feature_local _ABTF_SPLIT_ARRAYS
+        #pragma shader_feature_local ABTF_NEAREST
+        #pragma shader_feature_local ABTF_ISOTROPIC
+        #pragma shader_feature_local ABTF_OBSERVER_FALLOFF
+        #pragma shader_feature_local ABTF_ANGLE_TABLE
+        #pragma shader_feature_local ABTF_SPLIT_ARRAYS
 
         #include "UnityCG.cginc"
         #include "UnityLightingCommon.cginc"

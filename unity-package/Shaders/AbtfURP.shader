@@ -1,5 +1,5 @@
 // ABTF material for the Universal Render Pipeline (URP 14, Unity 2022.3): the main light, plus URP's
-// additional lights (point, spot, directional) when _ABTF_ADDITIONAL_LIGHTS is on. SRP Batcher
+// additional lights (point, spot, directional) when ABTF_ADDITIONAL_LIGHTS is on. SRP Batcher
 // compatible: every material property is in UnityPerMaterial (ShaderLibrary/AbtfInput.hlsl). Forward
 // and Forward+ paths; no shadows received, no lightmaps or ambient (measured lights only).
 Shader "ABTF/URP Lit"
@@ -16,12 +16,12 @@ Shader "ABTF/URP Lit"
         _AbtfAngles ("θ start, θ step, φ start, φ step (degrees)", Vector) = (0, 0, 0, 0)
         _AbtfFalloff ("Observer fall-off strength, exponent", Vector) = (0, 1, 0, 0)
         _AbtfTexture ("Width, height, highest mip, exposure", Vector) = (1, 1, 0, 1)
-        [Toggle(_ABTF_NEAREST)] _AbtfNearest ("Nearest (else bilinear)", Float) = 0
-        [Toggle(_ABTF_ANISOTROPIC)] _AbtfAnisotropic ("Anisotropic (φ blend)", Float) = 1
-        [Toggle(_ABTF_FALLOFF)] _AbtfUseFalloff ("Observer fall-off", Float) = 1
-        [Toggle(_ABTF_ADDITIONAL_LIGHTS)] _AbtfAdditionalLights ("Additional lights", Float) = 0
-        [Toggle(_ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
-        [Toggle(_ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
+        [Toggle(ABTF_NEAREST)] _AbtfNearest ("Nearest (else bilinear)", Float) = 0
+        [Toggle(ABTF_ISOTROPIC)] _AbtfIsotropic ("Isotropic (no φ blend)", Float) = 0
+        [Toggle(ABTF_OBSERVER_FALLOFF)] _AbtfUseFalloff ("Observer fall-off", Float) = 1
+        [Toggle(ABTF_ADDITIONAL_LIGHTS)] _AbtfAdditionalLights ("Additional lights", Float) = 0
+        [Toggle(ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
+        [Toggle(ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
     }
 
     SubShader
@@ -43,12 +43,12 @@ Shader "ABTF/URP Lit"
             HLSLPROGRAM
             #pragma vertex vert
             #pragma fragment frag
-            #pragma shader_feature_local _ABTF_NEAREST
-            #pragma shader_feature_local _ABTF_ANISOTROPIC
-            #pragma shader_feature_local _ABTF_FALLOFF
-            #pragma shader_feature_local _ABTF_ADDITIONAL_LIGHTS
-            #pragma shader_feature_local _ABTF_ANGLE_TABLE
-            #pragma shader_feature_local _ABTF_SPLIT_ARRAYS
+            #pragma shader_feature_local ABTF_NEAREST
+            #pragma shader_feature_local ABTF_ISOTROPIC
+            #pragma shader_feature_local ABTF_OBSERVER_FALLOFF
+            #pragma shader_feature_local ABTF_ADDITIONAL_LIGHTS
+            #pragma shader_feature_local ABTF_ANGLE_TABLE
+            #pragma shader_feature_local ABTF_SPLIT_ARRAYS
             // URP's own switches for the additional-light data it uploads (per pixel, Forward+).
             #pragma multi_compile _ _ADDITIONAL_LIGHTS
             #pragma multi_compile _ _FORWARD_PLUS
@@ -94,7 +94,7 @@ Shader "ABTF/URP Lit"
                 AbtfPixel p = AbtfSetupPixel(i.uv, i.positionWS, i.normalWS, i.tangentWS, viewWS);
                 Light mainLight = GetMainLight();
                 float3 rgb = AbtfShadeLight(p, mainLight.direction, mainLight.color * mainLight.distanceAttenuation);
-            #if defined(_ABTF_ADDITIONAL_LIGHTS) && (defined(_ADDITIONAL_LIGHTS) || defined(_FORWARD_PLUS))
+            #if defined(ABTF_ADDITIONAL_LIGHTS) && (defined(_ADDITIONAL_LIGHTS) || defined(_FORWARD_PLUS))
                 uint count = GetAdditionalLightsCount();
                 #if defined(_FORWARD_PLUS)
                 // Forward+: directional lights beyond the main one come first, then the clustered ones.

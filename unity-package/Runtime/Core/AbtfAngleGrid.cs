@@ -1,5 +1,5 @@
 // How a file's angle lists reach the shader: uniform spacing as two scalars per axis, anything else as
-// a small lookup texture (keyword _ABTF_ANGLE_TABLE). No UnityEngine: tested under mono.
+// a small lookup texture (keyword ABTF_ANGLE_TABLE). No UnityEngine: tested under mono.
 
 using System;
 
@@ -44,7 +44,7 @@ namespace Abtf
             get { return ThetaDeg.Length * PhiDeg.Length; }
         }
 
-        /// <summary>More than one azimuth: the shader blends in φ (keyword _ABTF_ANISOTROPIC).</summary>
+        /// <summary>More than one azimuth: the shader blends in φ (else keyword ABTF_ISOTROPIC).</summary>
         public bool IsAnisotropic
         {
             get { return PhiDeg.Length > 1; }

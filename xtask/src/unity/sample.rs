@@ -2,7 +2,7 @@
 //! the `abtf` CLI (`synthesize` frames, then `assemble` them) — into `target/unity-sample/`.
 //!
 //! - `abtf-panel.abtf`: anisotropic, 8 θ × 12 φ, 256², RGBA8 sRGB with mips, LZ4, 80 × 80 mm.
-//! - `abtf-sphere.abtf`: isotropic (one φ: the `_ABTF_ANISOTROPIC` keyword stays off), 6 θ, 128²,
+//! - `abtf-sphere.abtf`: isotropic (one φ: the `ABTF_ISOTROPIC` keyword is on), 6 θ, 128²,
 //!   RGBA16F with mips, 50 × 50 mm.
 
 use super::target_dir;

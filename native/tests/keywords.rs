@@ -1,0 +1,93 @@
+//! One keyword vocabulary: the C# constants the Unity package uses are generated from
+//! native/src/keyword.rs (`cargo xtask keywords` or `ABTF_BLESS=1 cargo test -p abtf --test keywords`
+//! rewrites them), the C ABI names the same keywords, and
+//! every HLSL source tests only names from the list.
+
+use abtf::keyword::{self, ALL};
+use std::ffi::CStr;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+#[test]
+fn the_checked_in_csharp_keywords_match_the_list() {
+    let path = root().join("unity-package/Runtime/Core/AbtfKeywords.cs");
+    if std::env::var_os("ABTF_BLESS").is_some_and(|v| v == "1") {
+        std::fs::write(&path, keyword::csharp_source()).unwrap();
+        return;
+    }
+    let checked_in = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        checked_in == keyword::csharp_source(),
+        "{} is stale: run `cargo xtask keywords`",
+        path.display()
+    );
+}
+
+#[test]
+fn the_c_abi_names_every_plan_keyword_from_the_list() {
+    for k in ALL.iter().filter(|k| k.plan_bit != 0) {
+        let p = abtf::ffi::abtf_keyword_name(k.plan_bit);
+        assert!(!p.is_null(), "{}", k.name);
+        // SAFETY: a non-NULL result is a static NUL-terminated string.
+        let name = unsafe { CStr::from_ptr(p) };
+        assert_eq!(name, k.c_name);
+    }
+    assert!(abtf::ffi::abtf_keyword_name(128).is_null());
+}
+
+/// Every `ABTF_…` identifier an HLSL or ShaderLab source tests with `defined(…)` or declares as a
+/// keyword (`shader_feature_local`, `multi_compile_local`, `[Toggle(…)]`).
+fn keywords_used(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for pat in ["defined(", "shader_feature_local ", "multi_compile_local ", "[Toggle("] {
+        let mut rest = text;
+        while let Some(i) = rest.find(pat) {
+            rest = &rest[i + pat.len()..];
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            if name.contains("ABTF_") {
+                out.push(name);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_shader_spells_keywords_from_the_list() {
+    // Guards and the shader-internal switches that are not keywords (a harness defines them).
+    let not_keywords = |n: &str| {
+        n.ends_with("_INCLUDED")
+            || n == "ABTF_REMAP"
+            || n.starts_with("ABTF_BENCH_")
+            || n == "ABTF_PCA_TABLE"
+    };
+    let mut files = Vec::new();
+    for dir in ["shaders", "unity-package/ShaderLibrary", "unity-package/Shaders"] {
+        for e in std::fs::read_dir(root().join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if matches!(
+                p.extension().and_then(|x| x.to_str()),
+                Some("hlsl" | "shader")
+            ) {
+                files.push(p);
+            }
+        }
+    }
+    assert!(files.len() >= 5, "{files:?}");
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for name in keywords_used(&text) {
+            assert!(
+                not_keywords(&name) || ALL.iter().any(|k| k.name == name),
+                "{} tests `{name}`, which is not in native/src/keyword.rs",
+                f.display()
+            );
+        }
+    }
+}
