@@ -7,17 +7,24 @@ use crate::metadata::ObserverFalloff;
 use crate::reader::MaterialFile;
 use crate::sampler::LayerView;
 use crate::subset::{CompactLayers, LayerSubset};
-use std::collections::HashMap;
 use std::ops::Deref;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
-/// Mip-0 layers kept decoded for evaluation, up to a byte budget (oldest dropped first).
-#[derive(Debug, Default)]
+/// Mip-0 layers kept decoded for evaluation, up to a byte budget (least recently used dropped first).
+#[derive(Debug)]
 struct LayerCache {
-    layers: HashMap<u32, (u64, Arc<[u8]>)>,
+    layers: lru::LruCache<u32, Arc<[u8]>>,
     bytes: u64,
-    tick: u64,
+}
+
+impl Default for LayerCache {
+    fn default() -> Self {
+        LayerCache {
+            layers: lru::LruCache::unbounded(),
+            bytes: 0,
+        }
+    }
 }
 
 /// An open material. Reading methods take `&self` and may run on several threads at once.
@@ -215,33 +222,29 @@ impl Material {
 
     /// Mip 0 of `layer`, decoded, from the cache or the file.
     pub fn cached_layer(&self, layer: u32) -> Result<Arc<[u8]>> {
+        if let Some(hit) = self
+            .cache
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .layers
+            .get(&layer)
         {
-            let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
-            c.tick += 1;
-            let tick = c.tick;
-            if let Some(entry) = c.layers.get_mut(&layer) {
-                entry.0 = tick;
-                return Ok(entry.1.clone());
-            }
+            return Ok(hit.clone());
         }
         let data: Arc<[u8]> = self.read_layer_vec(layer, 0)?.into();
         let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
         let len = data.len() as u64;
-        while c.bytes + len > self.cache_budget && !c.layers.is_empty() {
-            let oldest = *c
-                .layers
-                .iter()
-                .min_by_key(|(_, e)| e.0)
-                .map(|(k, _)| k)
-                .unwrap();
-            if let Some((_, old)) = c.layers.remove(&oldest) {
-                c.bytes -= old.len() as u64;
+        while c.bytes + len > self.cache_budget {
+            match c.layers.pop_lru() {
+                Some((_, old)) => c.bytes -= old.len() as u64,
+                None => break,
             }
         }
-        let tick = c.tick;
-        if c.layers.insert(layer, (tick, data.clone())).is_none() {
-            c.bytes += len;
+        // Another thread may have decoded the same layer meanwhile: count its bytes once.
+        if let Some(old) = c.layers.put(layer, data.clone()) {
+            c.bytes -= old.len() as u64;
         }
+        c.bytes += len;
         Ok(data)
     }
 }

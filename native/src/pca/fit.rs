@@ -3,7 +3,7 @@
 //! The matrix is never materialised. The basis comes from the Gram matrix `AᵀA` (nodes × nodes, 481²
 //! for the rig's grid) of a sample of at most [`FitOptions::max_sample_texels`] texels (all of them when
 //! the image is smaller), read one layer at a time; its leading eigenvectors are found by subspace
-//! iteration with oversampling and a Rayleigh–Ritz step (a small Jacobi eigensolver). Coefficients are
+//! iteration with oversampling and a Rayleigh–Ritz step (nalgebra's symmetric eigensolver). Coefficients are
 //! then the least-squares projection of every texel onto the basis *as stored* (rounded to binary16),
 //! accumulated layer by layer: memory is the sample (≤ 4 · 3 · 16384 · nodes bytes) plus one f32 per
 //! texel and coefficient, whatever the number of layers.
@@ -189,7 +189,7 @@ fn top_eigenvectors(g: &[f64], d: usize, k: usize, iterations: u32) -> (Vec<Vec<
             h[i * m + j] = q[i].iter().zip(&gq[j]).map(|(a, b)| a * b).sum();
         }
     }
-    let (values, vecs) = jacobi_eigen(&mut h, m);
+    let (values, vecs) = symmetric_eigen(&h, m);
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
     let mut out = Vec::with_capacity(k);
@@ -247,52 +247,17 @@ fn orthonormalize(q: &mut [Vec<f64>]) {
     }
 }
 
-/// Cyclic Jacobi eigen-decomposition of the symmetric m × m `a` (destroyed): (eigenvalues, eigenvectors
-/// as columns of an m × m row-major matrix).
-fn jacobi_eigen(a: &mut [f64], m: usize) -> (Vec<f64>, Vec<f64>) {
+/// Eigen-decomposition of the symmetric m × m `a` (row-major; nalgebra's symmetric QR algorithm):
+/// (eigenvalues, eigenvectors as columns of an m × m row-major matrix).
+fn symmetric_eigen(a: &[f64], m: usize) -> (Vec<f64>, Vec<f64>) {
+    let e = nalgebra::DMatrix::from_row_slice(m, m, a).symmetric_eigen();
     let mut v = vec![0f64; m * m];
     for i in 0..m {
-        v[i * m + i] = 1.0;
-    }
-    for _sweep in 0..100 {
-        let off: f64 = (0..m)
-            .flat_map(|i| (0..m).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i * m + j] * a[i * m + j])
-            .sum();
-        let diag: f64 = (0..m).map(|i| a[i * m + i] * a[i * m + i]).sum();
-        if off <= 1e-30 * diag.max(1e-300) {
-            break;
-        }
-        for p in 0..m {
-            for r in p + 1..m {
-                let apr = a[p * m + r];
-                if apr.abs() < 1e-300 {
-                    continue;
-                }
-                let theta = (a[r * m + r] - a[p * m + p]) / (2.0 * apr);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..m {
-                    let (akp, akr) = (a[k * m + p], a[k * m + r]);
-                    a[k * m + p] = c * akp - s * akr;
-                    a[k * m + r] = s * akp + c * akr;
-                }
-                for k in 0..m {
-                    let (apk, ark) = (a[p * m + k], a[r * m + k]);
-                    a[p * m + k] = c * apk - s * ark;
-                    a[r * m + k] = s * apk + c * ark;
-                }
-                for k in 0..m {
-                    let (vkp, vkr) = (v[k * m + p], v[k * m + r]);
-                    v[k * m + p] = c * vkp - s * vkr;
-                    v[k * m + r] = s * vkp + c * vkr;
-                }
-            }
+        for c in 0..m {
+            v[i * m + c] = e.eigenvectors[(i, c)];
         }
     }
-    ((0..m).map(|i| a[i * m + i]).collect(), v)
+    (e.eigenvalues.iter().copied().collect(), v)
 }
 
 /// The coefficient images of a file for the first `k` functions of `fit`, and the basis they go with.

@@ -1,27 +1,6 @@
 //! Errors against ground truth (PSNR, max abs, CIEDE2000) and the held-out directions they are taken at.
 
-/// A seeded generator (SplitMix64).
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Rng(seed)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn below(&mut self, n: u32) -> u32 {
-        (self.unit() * n as f64) as u32 % n
-    }
-}
+use abtf_testkit::Rng;
 
 /// A held-out query: a light direction uniform over the upper hemisphere (solid angle) and a texel.
 #[derive(Clone, Copy, Debug)]
@@ -43,8 +22,8 @@ pub fn queries(seed: u64, directions: usize, per_direction: usize, size: u32) ->
         for _ in 0..per_direction {
             v.push(Query {
                 light,
-                x: rng.below(size),
-                y: rng.below(size),
+                x: rng.below(size as u64) as u32,
+                y: rng.below(size as u64) as u32,
             });
         }
     }
@@ -105,81 +84,63 @@ pub fn lab(rgb: [f64; 3]) -> [f64; 3] {
     [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
 }
 
-/// CIEDE2000 colour difference (Sharma, Wu, Dalal 2005), kL = kC = kH = 1.
+/// CIEDE2000 colour difference (Sharma, Wu, Dalal 2005), kL = kC = kH = 1, of two CIELAB colours
+/// (palette's implementation).
 pub fn delta_e2000(a: [f64; 3], b: [f64; 3]) -> f64 {
-    use std::f64::consts::PI;
-    let (l1, a1, b1) = (a[0], a[1], a[2]);
-    let (l2, a2, b2) = (b[0], b[1], b[2]);
-    let c1 = a1.hypot(b1);
-    let c2 = a2.hypot(b2);
-    let cm = 0.5 * (c1 + c2);
-    let g = 0.5 * (1.0 - (cm.powi(7) / (cm.powi(7) + 25f64.powi(7))).sqrt());
-    let (a1p, a2p) = ((1.0 + g) * a1, (1.0 + g) * a2);
-    let (c1p, c2p) = (a1p.hypot(b1), a2p.hypot(b2));
-    let hue = |b: f64, a: f64| {
-        if a == 0.0 && b == 0.0 {
-            0.0
-        } else {
-            let h = b.atan2(a).to_degrees();
-            if h < 0.0 {
-                h + 360.0
-            } else {
-                h
-            }
-        }
-    };
-    let (h1p, h2p) = (hue(b1, a1p), hue(b2, a2p));
-    let dlp = l2 - l1;
-    let dcp = c2p - c1p;
-    let dhp = if c1p * c2p == 0.0 {
-        0.0
-    } else if (h2p - h1p).abs() <= 180.0 {
-        h2p - h1p
-    } else if h2p - h1p > 180.0 {
-        h2p - h1p - 360.0
-    } else {
-        h2p - h1p + 360.0
-    };
-    let dhp_big = 2.0 * (c1p * c2p).sqrt() * (dhp.to_radians() / 2.0).sin();
-    let lpm = 0.5 * (l1 + l2);
-    let cpm = 0.5 * (c1p + c2p);
-    let hpm = if c1p * c2p == 0.0 {
-        h1p + h2p
-    } else if (h1p - h2p).abs() <= 180.0 {
-        0.5 * (h1p + h2p)
-    } else if h1p + h2p < 360.0 {
-        0.5 * (h1p + h2p + 360.0)
-    } else {
-        0.5 * (h1p + h2p - 360.0)
-    };
-    let t = 1.0 - 0.17 * (hpm - 30.0).to_radians().cos()
-        + 0.24 * (2.0 * hpm).to_radians().cos()
-        + 0.32 * (3.0 * hpm + 6.0).to_radians().cos()
-        - 0.20 * (4.0 * hpm - 63.0).to_radians().cos();
-    let dtheta = 30.0 * (-((hpm - 275.0) / 25.0).powi(2)).exp();
-    let rc = 2.0 * (cpm.powi(7) / (cpm.powi(7) + 25f64.powi(7))).sqrt();
-    let sl = 1.0 + 0.015 * (lpm - 50.0).powi(2) / (20.0 + (lpm - 50.0).powi(2)).sqrt();
-    let sc = 1.0 + 0.045 * cpm;
-    let sh = 1.0 + 0.015 * cpm * t;
-    let rt = -(2.0 * dtheta.to_radians()).sin() * rc;
-    let _ = PI;
-    ((dlp / sl).powi(2)
-        + (dcp / sc).powi(2)
-        + (dhp_big / sh).powi(2)
-        + rt * (dcp / sc) * (dhp_big / sh))
-        .sqrt()
+    use palette::color_difference::Ciede2000;
+    type Lab = palette::Lab<palette::white_point::D65, f64>;
+    Lab::new(a[0], a[1], a[2]).difference(Lab::new(b[0], b[1], b[2]))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// Sharma, Wu and Dalal's 34 test pairs (L*, a*, b* of both colours, ΔE00 to 4 decimals).
+    const SHARMA: [([f64; 3], [f64; 3], f64); 34] = [
+        ([50.0, 2.6772, -79.7751], [50.0, 0.0, -82.7485], 2.0425),
+        ([50.0, 3.1571, -77.2803], [50.0, 0.0, -82.7485], 2.8615),
+        ([50.0, 2.8361, -74.0200], [50.0, 0.0, -82.7485], 3.4412),
+        ([50.0, -1.3802, -84.2814], [50.0, 0.0, -82.7485], 1.0000),
+        ([50.0, -1.1848, -84.8006], [50.0, 0.0, -82.7485], 1.0000),
+        ([50.0, -0.9009, -85.5211], [50.0, 0.0, -82.7485], 1.0000),
+        ([50.0, 0.0, 0.0], [50.0, -1.0, 2.0], 2.3669),
+        ([50.0, -1.0, 2.0], [50.0, 0.0, 0.0], 2.3669),
+        ([50.0, 2.49, -0.001], [50.0, -2.49, 0.0009], 7.1792),
+        ([50.0, 2.49, -0.001], [50.0, -2.49, 0.0010], 7.1792),
+        ([50.0, 2.49, -0.001], [50.0, -2.49, 0.0011], 7.2195),
+        ([50.0, 2.49, -0.001], [50.0, -2.49, 0.0012], 7.2195),
+        ([50.0, -0.001, 2.49], [50.0, 0.0009, -2.49], 4.8045),
+        ([50.0, -0.001, 2.49], [50.0, 0.0010, -2.49], 4.8045),
+        ([50.0, -0.001, 2.49], [50.0, 0.0011, -2.49], 4.7461),
+        ([50.0, 2.5, 0.0], [50.0, 0.0, -2.5], 4.3065),
+        ([50.0, 2.5, 0.0], [73.0, 25.0, -18.0], 27.1492),
+        ([50.0, 2.5, 0.0], [61.0, -5.0, 29.0], 22.8977),
+        ([50.0, 2.5, 0.0], [56.0, -27.0, -3.0], 31.9030),
+        ([50.0, 2.5, 0.0], [58.0, 24.0, 15.0], 19.4535),
+        ([50.0, 2.5, 0.0], [50.0, 3.1736, 0.5854], 1.0000),
+        ([50.0, 2.5, 0.0], [50.0, 3.2972, 0.0], 1.0000),
+        ([50.0, 2.5, 0.0], [50.0, 1.8634, 0.5757], 1.0000),
+        ([50.0, 2.5, 0.0], [50.0, 3.2592, 0.3350], 1.0000),
+        ([60.2574, -34.0099, 36.2677], [60.4626, -34.1751, 39.4387], 1.2644),
+        ([63.0109, -31.0961, -5.8663], [62.8187, -29.7946, -4.0864], 1.2630),
+        ([61.2901, 3.7196, -5.3901], [61.4292, 2.2480, -4.9620], 1.8731),
+        ([35.0831, -44.1164, 3.7933], [35.0232, -40.0716, 1.5901], 1.8645),
+        ([22.7233, 20.0904, -46.6940], [23.0331, 14.9730, -42.5619], 2.0373),
+        ([36.4612, 47.8580, 18.3852], [36.2715, 50.5065, 21.2231], 1.4146),
+        ([90.8027, -2.0831, 1.4410], [91.1528, -1.6435, 0.0447], 1.4441),
+        ([90.9257, -0.5406, -0.9208], [88.6381, -0.8985, -0.7239], 1.5381),
+        ([6.7747, -0.2908, -2.4247], [5.8714, -0.0985, -2.2286], 0.6377),
+        ([2.0776, 0.0795, -1.1350], [0.9033, -0.0636, -0.5514], 0.9082),
+    ];
+
     #[test]
-    fn ciede2000_matches_sharmas_test_pairs() {
-        // Pairs 1 and 17 of Sharma, Wu and Dalal's table.
-        let d = delta_e2000([50.0, 2.6772, -79.7751], [50.0, 0.0, -82.7485]);
-        assert!((d - 2.0425).abs() < 1e-4, "{d}");
-        let d = delta_e2000([50.0, 2.5, 0.0], [73.0, 25.0, -18.0]);
-        assert!((d - 27.1492).abs() < 1e-4, "{d}");
+    fn ciede2000_matches_all_34_of_sharmas_test_pairs_both_ways() {
+        for (i, (a, b, want)) in SHARMA.iter().enumerate() {
+            for (x, y) in [(a, b), (b, a)] {
+                let d = delta_e2000(*x, *y);
+                assert!((d - want).abs() < 1e-4, "pair {}: {d} ≠ {want}", i + 1);
+            }
+        }
     }
 }
