@@ -60,12 +60,11 @@ fn keywords_used(text: &str) -> Vec<String> {
 
 #[test]
 fn every_shader_spells_keywords_from_the_list() {
-    // Guards and the shader-internal switches that are not keywords (a harness defines them).
+    // Include guards, and the accessor macros an includer defines (not keywords: abtf.hlsl reads
+    // angles, the remap table and PCA tables through them).
     let not_keywords = |n: &str| {
         n.ends_with("_INCLUDED")
-            || n == "ABTF_REMAP"
-            || n.starts_with("ABTF_BENCH_")
-            || n == "ABTF_PCA_TABLE"
+            || matches!(n, "ABTF_THETA" | "ABTF_PHI" | "ABTF_REMAP" | "ABTF_PCA_TABLE")
     };
     let mut files = Vec::new();
     for dir in ["shaders", "unity-package/ShaderLibrary", "unity-package/Shaders"] {

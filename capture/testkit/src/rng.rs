@@ -1,7 +1,7 @@
 //! The seeded generator of the tests: PCG (`rand_pcg::Pcg64Mcg`), so a seed gives the same stream on
 //! every platform and every run.
 
-use rand_core::{RngCore, SeedableRng};
+use rand_core::{Rng as _, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 /// A reproducible stream of numbers from a seed. Not for anything a user relies on: it is test input.
