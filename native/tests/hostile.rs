@@ -579,6 +579,14 @@ fn lowered_limits_refuse_the_file_as_limit_errors() {
     limit_err_with(
         &b,
         Limits {
+            max_grid_nodes: 3,
+            ..d
+        },
+        "grid has 4 nodes (allowed 3)",
+    );
+    limit_err_with(
+        &b,
+        Limits {
             max_dimension: 4,
             ..d
         },
@@ -603,6 +611,7 @@ fn lowered_limits_refuse_the_file_as_limit_errors() {
     // Exactly at the limits still opens.
     let exact = Limits {
         max_layers: 5,
+        max_grid_nodes: 4,
         max_dimension: 8,
         max_total_bytes: 1280,
         max_layer_bytes: 256,

@@ -20,6 +20,7 @@ use abtf::lookup::{direction_angles, Angles};
 use abtf::Interpolation::{Bilinear, Nearest};
 use abtf::{AngleGrid, Error, Interpolation, Taps};
 use common::*;
+use common::Rng;
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use std::collections::BTreeMap;

@@ -44,6 +44,7 @@ fn every_format_mip_setting_and_compression_round_trips_bit_exact() {
                         size_mm: [26.0, 12.0],
                         ..Metadata::default()
                     },
+                    ..WriteOptions::default()
                 };
                 write_material(&path, grid.clone(), &layers, opts).unwrap();
                 let m = MaterialFile::open(&path).unwrap();

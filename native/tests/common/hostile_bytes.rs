@@ -207,6 +207,7 @@ pub fn small_limits() -> Limits {
     Limits {
         max_dimension: 256,
         max_layers: 256,
+        max_grid_nodes: 4096,
         max_layer_bytes: 1 << 20,
         max_total_bytes: 16 << 20,
         max_metadata_bytes: 64 << 10,
