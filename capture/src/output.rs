@@ -31,8 +31,8 @@ where
         PngEffort::Fast => CompressionType::Fast,
         PngEffort::Small => CompressionType::Best,
     };
-    let mut out = AtomicFile::create(path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    let mut out =
+        AtomicFile::create(path).with_context(|| format!("cannot write {}", path.display()))?;
     let mut w = std::io::BufWriter::new(out.file());
     img.write_with_encoder(PngEncoder::new_with_quality(
         &mut w,
@@ -40,7 +40,11 @@ where
         FilterType::Adaptive,
     ))
     .map_err(image::ImageError::from)
-    .and_then(|()| w.into_inner().map(|_| ()).map_err(|e| e.into_error().into()))
+    .and_then(|()| {
+        w.into_inner()
+            .map(|_| ())
+            .map_err(|e| e.into_error().into())
+    })
     .with_context(|| {
         format!(
             "cannot write {} (is the folder there and writable?)",

@@ -77,7 +77,12 @@ fn evaluate(c: &mut Criterion) {
     let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);
     let dirs = directions(&mut rng);
     let uvs: Vec<(f32, f32)> = (0..DIRECTIONS)
-        .map(|_| ((rng.unit() as f32) * 4.0 - 2.0, (rng.unit() as f32) * 4.0 - 2.0))
+        .map(|_| {
+            (
+                (rng.unit() as f32) * 4.0 - 2.0,
+                (rng.unit() as f32) * 4.0 - 2.0,
+            )
+        })
         .collect();
     let view = [0.2, -0.1, 1.0];
     let mut g = c.benchmark_group("evaluate");

@@ -178,7 +178,9 @@ mod tests {
         for (i, k) in ALL.iter().enumerate() {
             assert!(k.name.starts_with("ABTF_"), "{}", k.name);
             assert_eq!(k.c_name.to_str().unwrap(), k.name);
-            assert!(ALL[..i].iter().all(|o| o.name != k.name && o.csharp != k.csharp));
+            assert!(ALL[..i]
+                .iter()
+                .all(|o| o.name != k.name && o.csharp != k.csharp));
         }
     }
 

@@ -8,7 +8,10 @@ use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 #[test]
@@ -42,7 +45,12 @@ fn the_c_abi_names_every_plan_keyword_from_the_list() {
 /// keyword (`shader_feature_local`, `multi_compile_local`, `[Toggle(…)]`).
 fn keywords_used(text: &str) -> Vec<String> {
     let mut out = Vec::new();
-    for pat in ["defined(", "shader_feature_local ", "multi_compile_local ", "[Toggle("] {
+    for pat in [
+        "defined(",
+        "shader_feature_local ",
+        "multi_compile_local ",
+        "[Toggle(",
+    ] {
         let mut rest = text;
         while let Some(i) = rest.find(pat) {
             rest = &rest[i + pat.len()..];
@@ -64,10 +72,17 @@ fn every_shader_spells_keywords_from_the_list() {
     // angles, the remap table and PCA tables through them).
     let not_keywords = |n: &str| {
         n.ends_with("_INCLUDED")
-            || matches!(n, "ABTF_THETA" | "ABTF_PHI" | "ABTF_REMAP" | "ABTF_PCA_TABLE")
+            || matches!(
+                n,
+                "ABTF_THETA" | "ABTF_PHI" | "ABTF_REMAP" | "ABTF_PCA_TABLE"
+            )
     };
     let mut files = Vec::new();
-    for dir in ["shaders", "unity-package/ShaderLibrary", "unity-package/Shaders"] {
+    for dir in [
+        "shaders",
+        "unity-package/ShaderLibrary",
+        "unity-package/Shaders",
+    ] {
         for e in std::fs::read_dir(root().join(dir)).unwrap() {
             let p = e.unwrap().path();
             if matches!(

@@ -95,8 +95,13 @@ fn a_writer_refuses_a_total_size_the_reader_would_refuse() {
         MaterialFile::open_with_limits(&ok, less),
         Err(Error::Limit(_))
     ));
-    let e = write_material(dir.path().join("no.abtf"), grid(), &layers(8, 8), opts(less))
-        .unwrap_err();
+    let e = write_material(
+        dir.path().join("no.abtf"),
+        grid(),
+        &layers(8, 8),
+        opts(less),
+    )
+    .unwrap_err();
     assert!(matches!(e, Error::Limit(_)), "{e}");
 }
 
@@ -151,7 +156,13 @@ fn material_files_and_conversions_replace_a_symlink_at_the_target_instead_of_fol
         basis: 4,
         coefficients: CoefficientFormat::Unorm8,
     };
-    convert(&pca, &dir.path().join("pca8.abtf"), to, &ConvertOptions::default()).unwrap();
+    convert(
+        &pca,
+        &dir.path().join("pca8.abtf"),
+        to,
+        &ConvertOptions::default(),
+    )
+    .unwrap();
     assert_eq!(
         names(dir.path()),
         ["pca.abtf", "pca8.abtf", "raw.abtf", "src.abtf", "victim"]

@@ -5,7 +5,7 @@
 use crate::run::{cargo, status};
 use crate::unity::plugins::{ensure_windows_target, WINDOWS_TARGET};
 use crate::unity::{target_dir, wine};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 /// One CLI run: its arguments (paths relative to the run folder, so both platforms print the same
@@ -65,7 +65,15 @@ const STEPS: &[Step] = &[
         outputs: &["p.abtf"],
     },
     Step {
-        args: &["convert", "m.abtf", "s.abtf", "--representation", "rgba8-srgb", "--compress", "zstd"],
+        args: &[
+            "convert",
+            "m.abtf",
+            "s.abtf",
+            "--representation",
+            "rgba8-srgb",
+            "--compress",
+            "zstd",
+        ],
         outputs: &["s.abtf"],
     },
     Step {
@@ -178,7 +186,7 @@ fn read(p: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()))
 }
 
-fn copy_dir(from: &Path, to: &PathBuf) -> Result<(), String> {
+fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
     std::fs::create_dir_all(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
     for e in std::fs::read_dir(from).map_err(|e| format!("cannot list {}: {e}", from.display()))? {
         let p = e.map_err(|e| e.to_string())?.path();

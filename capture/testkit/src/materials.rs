@@ -6,8 +6,8 @@
 //! straight above; values are π · BRDF · cos θ (reflectance factors, cosine included), linear
 //! Rec. 709 RGB, exactly what a capture stores.
 
-use abtf_capture::synthesize::{Patch, SampleModel};
 use abtf::{AngleGrid, LinearImage};
+use abtf_capture::synthesize::{Patch, SampleModel};
 
 /// The three materials of the report.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
