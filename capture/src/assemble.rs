@@ -80,6 +80,7 @@ pub fn assemble(opts: &AssembleOptions) -> Result<Assembled> {
         mips: opts.mips,
         compression: opts.compression,
         metadata,
+        ..WriteOptions::default()
     };
     let grid = manifest.grid.clone();
     let layers = grid.layer_count();

@@ -964,6 +964,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         mips: opts.mips,
         compression: opts.compression,
         metadata,
+        ..WriteOptions::default()
     };
     let mut writer = Writer::create(&opts.out, grid, rw, rh, write)
         .with_context(|| format!("cannot start writing {}", opts.out.display()))?;
