@@ -12,7 +12,6 @@ pub mod error;
 pub mod font;
 pub mod inspect;
 pub mod manifest;
-pub mod materials;
 pub mod output;
 pub mod plan;
 #[cfg(feature = "registration")]
@@ -24,6 +23,8 @@ pub mod render;
 pub mod rig;
 pub mod scan;
 pub mod session;
+// The simulated rig runs the emulator on a pseudo-terminal: Unix only.
+#[cfg(unix)]
 pub mod simulate;
 pub mod synthesize;
 pub mod validate;
