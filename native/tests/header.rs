@@ -1,4 +1,4 @@
-//! The checked-in C header is what cbindgen makes of native/src/ffi.rs with native/cbindgen.toml.
+//! The checked-in C header is what cbindgen makes of native/src/ffi/ with native/cbindgen.toml.
 //! `ABTF_BLESS=1 cargo test -p abtf --test header` (or `cargo xtask header`) rewrites it.
 
 use std::path::Path;
@@ -11,7 +11,7 @@ fn the_checked_in_header_matches_the_ffi_module() {
     let config = cbindgen::Config::from_file(&config_path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", config_path.display()));
     let bindings = cbindgen::Builder::new()
-        .with_src(crate_dir.join("src/ffi.rs"))
+        .with_src(crate_dir.join("src/ffi/mod.rs"))
         .with_config(config)
         .generate()
         .expect("cbindgen generates the header");

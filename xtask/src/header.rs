@@ -1,4 +1,4 @@
-//! `cargo xtask header`: regenerates native/include/abtf.h from native/src/ffi.rs with cbindgen and
+//! `cargo xtask header`: regenerates native/include/abtf.h from native/src/ffi/ with cbindgen and
 //! native/cbindgen.toml. native/tests/header.rs makes the same call and fails when the checked-in
 //! header differs, so keep the two in step (same config path, same crate directory).
 
@@ -11,7 +11,7 @@ pub fn generate(root: &Path) -> Result<Vec<u8>, String> {
     let config = cbindgen::Config::from_file(&config_path)
         .map_err(|e| format!("cannot read {}: {e}", config_path.display()))?;
     let bindings = cbindgen::Builder::new()
-        .with_src(crate_dir.join("src/ffi.rs"))
+        .with_src(crate_dir.join("src/ffi/mod.rs"))
         .with_config(config)
         .generate()
         .map_err(|e| format!("cbindgen failed on {}: {e}", crate_dir.display()))?;

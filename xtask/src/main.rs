@@ -13,7 +13,7 @@ mod unity;
 const USAGE: &str = "usage: cargo xtask <command>
   demo          the simulated rig end to end: simulate, process, diff, validate, previews, contact sheet
   test          every test (installs missing system packages first)
-  header        regenerate native/include/abtf.h from native/src/ffi.rs
+  header        regenerate native/include/abtf.h from native/src/ffi/
   c-abi         build libabtf and run the C test program under AddressSanitizer
   fuzz [SECS]   run the file-format fuzz target (default 60 s)
   unity-plugins build libabtf.so + abtf.dll into unity-package/Runtime/Plugins/x86_64

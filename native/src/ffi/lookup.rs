@@ -1,0 +1,235 @@
+//! The θ/φ lookup through the C ABI: which nodes of the angle grid a light direction selects, and with
+//! which weights (native/src/lookup.rs holds the rules).
+
+use super::boundary::{non_null, status_boundary, vec3, AbtfStatus, Failure, FfiResult};
+use super::material::{material_ref, AbtfMaterial};
+use crate::lookup::{Interpolation, Taps};
+
+/// How to blend the measured images for a light direction (see native/src/lookup.rs for the rules).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AbtfInterpolation {
+    /// One image: the nearest node in (θ, φ).
+    Nearest = 0,
+    /// Up to four images: linear in θ between rings, linear in φ within each ring.
+    Bilinear = 1,
+    /// Up to sixteen images: Catmull-Rom in θ (4 nodes) and φ (4 azimuths), each stage clamped to its
+    /// two bracketing values so the result never leaves the range of its samples. Its taps need
+    /// `abtf_lookup_wide` (`abtf_lookup` refuses this mode); `abtf_evaluate` takes it.
+    CatmullRom = 2,
+}
+
+/// An `AbtfInterpolation` value passed in from C (checked: an unknown value is
+/// ABTF_STATUS_INVALID_ARGUMENT).
+pub type AbtfInterpolationCode = u32;
+
+/// The layers and weights a light direction selects (`abtf_lookup`). The colour is
+/// Σ weights[i] · texel(layers[i]) over i < count; unused slots have layer 0 and weight 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfLookup {
+    /// Used slots, 0..=4 (0 for a light at or below the horizon).
+    pub count: u32,
+    /// Layer indices (into 0..layer_count).
+    pub layers: [u32; 4],
+    /// Weights, ≥ 0; they sum to 1, except in the grazing fade past the last ring (where they sum to
+    /// the fade factor) and below the horizon (0).
+    pub weights: [f32; 4],
+}
+
+impl From<Taps> for AbtfLookup {
+    fn from(t: Taps) -> Self {
+        AbtfLookup {
+            count: t.count,
+            layers: t.layers,
+            weights: t.weights,
+        }
+    }
+}
+
+/// The Catmull-Rom taps (`abtf_lookup_wide`): up to 4 rows (θ nodes) × 4 columns (azimuths). The colour
+/// is **not** a plain weighted sum; per RGB channel:
+/// 1. each row r < rows: if bit r of `pole_row_mask` is set, the sample of `layers[r * 4]` (the pole
+///    layer); else if cols is 1, the sample of `layers[r * 4]`; else
+///    R_r = Σ_c col_weights[c] · sample(layers[r * 4 + c]), clamped to [min, max] of the samples of
+///    columns 1 and 2;
+/// 2. if rows is 4: V = Σ_r row_weights[r] · R_r, clamped to [min, max] of R_1 and R_2; if rows is 1:
+///    V = R_0;
+/// 3. the colour is scale · V.
+///
+/// So it never leaves the range of the (up to) 2 × 2 bracketing samples. A row that repeats the row
+/// before it (same layers: the clamped ends of θ) need not be sampled again. Unused entries are 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfLookupWide {
+    /// Rows used: 0 (light at or below the horizon), 1 (grazing past the last ring, or a file with only
+    /// a θ = 0 ring) or 4 (rows 1 and 2 bracket θ).
+    pub rows: u32,
+    /// Columns used: 0 (no rows), 1 (a file with one φ) or 4 (columns 1 and 2 bracket φ).
+    pub cols: u32,
+    /// Bit r set: row r is the pole node (its layers are the pole layer; its value is that sample).
+    pub pole_row_mask: u32,
+    /// Layer indices (into 0..layer_count), `layers[r * 4 + c]`.
+    pub layers: [u32; 16],
+    /// Catmull-Rom weights of the rows; may be negative; sum to 1.
+    pub row_weights: [f32; 4],
+    /// Catmull-Rom weights of the columns (the same for every ring row); may be negative; sum to 1.
+    pub col_weights: [f32; 4],
+    /// Factor applied last: the grazing fade past the last ring (1 inside the rings, 0 with no rows).
+    pub scale: f32,
+}
+
+impl From<crate::lookup::WideTaps> for AbtfLookupWide {
+    fn from(t: crate::lookup::WideTaps) -> Self {
+        AbtfLookupWide {
+            rows: t.rows,
+            cols: t.cols,
+            pole_row_mask: t.pole_rows,
+            layers: t.layers,
+            row_weights: t.row_weights,
+            col_weights: t.col_weights,
+            scale: t.scale,
+        }
+    }
+}
+
+/// `abtf_lookup` for a material split over several texture arrays (`abtf_array_split`): each tap as
+/// (array, slice inside it) and weight. Unused slots are 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AbtfSplitLookup {
+    /// Used slots, 0..=4.
+    pub count: u32,
+    /// The texture array of each tap.
+    pub arrays: [u32; 4],
+    /// The slice inside that array.
+    pub slices: [u32; 4],
+    /// Weights, as in `AbtfLookup`.
+    pub weights: [f32; 4],
+}
+
+pub(crate) fn interpolation(mode: AbtfInterpolationCode) -> FfiResult<Interpolation> {
+    Interpolation::from_code(mode).ok_or_else(|| {
+        Failure::invalid(format!(
+            "mode {mode} is not an AbtfInterpolation (0 = NEAREST, 1 = BILINEAR, 2 = CATMULL_ROM)"
+        ))
+    })
+}
+
+/// A mode whose taps fit `AbtfLookup` (4 slots): not CATMULL_ROM.
+pub(crate) fn four_tap_interpolation(mode: AbtfInterpolationCode) -> FfiResult<Interpolation> {
+    match interpolation(mode)? {
+        Interpolation::CatmullRom => Err(Failure::invalid(
+            "mode 2 (CATMULL_ROM) gives up to 16 taps, more than AbtfLookup holds: use abtf_lookup_wide",
+        )),
+        m => Ok(m),
+    }
+}
+
+/// The layers and weights for a tangent-space light direction `light_ts` (3 floats: x along u, y along
+/// v, z along the normal; any non-zero finite length). A light at or below the horizon gives count 0.
+/// `mode` is an `AbtfInterpolation` value. A zero, NaN or infinite direction or an unknown mode is
+/// ABTF_STATUS_INVALID_ARGUMENT; on any failure `*out_lookup` is all zeros.
+///
+/// # Safety
+/// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_lookup(
+    material: *const AbtfMaterial,
+    light_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    out_lookup: *mut AbtfLookup,
+) -> AbtfStatus {
+    status_boundary("abtf_lookup", || {
+        let out = non_null(out_lookup, "out_lookup")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(AbtfLookup::default()) };
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        // SAFETY: NULL or 3 floats by contract.
+        let light = unsafe { vec3(light_ts, "light_ts")? };
+        let mode = four_tap_interpolation(mode)?;
+        let taps = m.lookup(light, mode)?;
+        // SAFETY: as above.
+        unsafe { out.write(taps.into()) };
+        Ok(())
+    })
+}
+
+/// The Catmull-Rom taps (mode 2, ABTF_INTERPOLATION_CATMULL_ROM) for a tangent-space light direction
+/// `light_ts` (3 floats, any non-zero finite length); see `AbtfLookupWide` for how to blend them. `mode`
+/// must be ABTF_INTERPOLATION_CATMULL_ROM (the other modes' taps come from `abtf_lookup`). A light at
+/// or below the horizon gives rows 0. A zero, NaN or infinite direction or another mode is
+/// ABTF_STATUS_INVALID_ARGUMENT; on any failure `*out_lookup` is all zeros.
+///
+/// # Safety
+/// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_lookup_wide(
+    material: *const AbtfMaterial,
+    light_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    out_lookup: *mut AbtfLookupWide,
+) -> AbtfStatus {
+    status_boundary("abtf_lookup_wide", || {
+        let out = non_null(out_lookup, "out_lookup")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(AbtfLookupWide::default()) };
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        // SAFETY: NULL or 3 floats by contract.
+        let light = unsafe { vec3(light_ts, "light_ts")? };
+        if interpolation(mode)? != Interpolation::CatmullRom {
+            return Err(Failure::invalid(format!(
+                "mode {mode}: abtf_lookup_wide serves CATMULL_ROM (2); use abtf_lookup for the others"
+            )));
+        }
+        let taps = m.grid().lookup_wide(light)?;
+        // SAFETY: as above.
+        unsafe { out.write(taps.into()) };
+        Ok(())
+    })
+}
+
+/// `abtf_lookup` for a material split at `max_layers_per_array` layers per texture array (as given to
+/// `abtf_array_split`; 0 means one array): each tap comes back as (array, slice). Errors as for
+/// `abtf_lookup`; on any failure `*out_lookup` is all zeros.
+///
+/// # Safety
+/// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_lookup_split(
+    material: *const AbtfMaterial,
+    light_ts: *const f32,
+    mode: AbtfInterpolationCode,
+    max_layers_per_array: u32,
+    out_lookup: *mut AbtfSplitLookup,
+) -> AbtfStatus {
+    status_boundary("abtf_lookup_split", || {
+        let out = non_null(out_lookup, "out_lookup")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(AbtfSplitLookup::default()) };
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        // SAFETY: NULL or 3 floats by contract.
+        let light = unsafe { vec3(light_ts, "light_ts")? };
+        let mode = four_tap_interpolation(mode)?;
+        let split =
+            crate::unity::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        let taps = m.lookup(light, mode)?;
+        let mut r = AbtfSplitLookup {
+            count: taps.count,
+            weights: taps.weights,
+            ..AbtfSplitLookup::default()
+        };
+        for (i, (layer, _)) in taps.iter().enumerate() {
+            (r.arrays[i], r.slices[i]) = split.locate(layer)?;
+        }
+        // SAFETY: as above.
+        unsafe { out.write(r) };
+        Ok(())
+    })
+}

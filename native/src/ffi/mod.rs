@@ -1,0 +1,43 @@
+//! The C ABI: the functions, types and status codes of native/include/abtf.h (generated from this
+//! folder by cbindgen; the doc comments here become the header's comments). One file per concept:
+//! [`boundary`] (status codes, the panic boundary, the last error, NULL checks), [`material`] (open,
+//! info, read), [`lookup`], [`evaluate`] (the CPU reference), [`pca`], [`plan`] (scene-driven loading)
+//! and [`gpu`] (the Vulkan upload path).
+//!
+//! Every exported function runs its body inside [`boundary::boundary`]: a panic becomes
+//! [`AbtfStatus::Panic`] and never unwinds into C. Every pointer is checked for NULL first
+//! ([`AbtfStatus::NullArgument`], naming the argument). Every failure stores a message in a
+//! thread-local slot that `abtf_last_error_message` copies out. Buffers belong to the caller and come
+//! with explicit lengths.
+//!
+//! Enums that C passes *in* are taken as `u32` ([`AbtfInterpolationCode`], [`AbtfStatusCode`]): an
+//! out-of-range value in a Rust enum would be undefined behaviour, a `u32` is just checked. cbindgen
+//! renames those aliases to the enum's C name, so the header still reads `AbtfInterpolation mode`.
+
+pub mod boundary;
+pub mod evaluate;
+pub mod gpu;
+pub mod lookup;
+pub mod material;
+pub mod pca;
+pub mod plan;
+#[cfg(test)]
+mod tests;
+
+pub use boundary::*;
+pub use evaluate::*;
+pub use gpu::*;
+pub use lookup::*;
+pub use material::*;
+pub use pca::*;
+pub use plan::*;
+
+/// The version of this C ABI. It changes only when an existing function, type or status changes
+/// meaning; additions (new functions, new status codes at the end) keep it.
+pub const ABTF_ABI_VERSION: u32 = 1;
+
+/// The version of this C ABI (1). Compare it with the version the caller was built against.
+#[no_mangle]
+pub extern "C" fn abtf_abi_version() -> u32 {
+    boundary("abtf_abi_version", 0, || ABTF_ABI_VERSION)
+}
