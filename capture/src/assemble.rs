@@ -82,7 +82,7 @@ pub fn assemble(opts: &AssembleOptions) -> Result<Assembled> {
         metadata,
     };
     let grid = manifest.grid.clone();
-    let layers = grid.layer_count();
+    let layers = grid.node_count();
     let mut writer = Writer::create(&opts.out, grid, width, height, write)
         .with_context(|| format!("cannot start writing {}", opts.out.display()))?;
 

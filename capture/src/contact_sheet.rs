@@ -1,6 +1,7 @@
-//! `abtf contact-sheet`: every layer as a labelled thumbnail on one picture.
+//! `abtf contact-sheet`: every grid node as a labelled thumbnail on one picture (for a PCA file the
+//! reconstructed nodes, through [`abtf::NodeSource`]).
 //!
-//! Row 0 holds the pole layer (θ = 0, labelled "pole"); then one row per θ ring, one column per φ.
+//! Row 0 holds the pole node (θ = 0, labelled "pole"); then one row per θ ring, one column per φ.
 //! Thumbnails are box-filtered in linear space from the smallest stored mip that is at least the
 //! thumbnail's size, then sRGB-encoded.
 
@@ -9,7 +10,7 @@ use crate::font::{draw_text, text_width, GLYPH_H};
 use crate::output::{save_png, srgb8, PngEffort};
 use crate::progress::Progress;
 use abtf::image::mip_size;
-use abtf::{AngleGrid, MaterialFile};
+use abtf::{AngleGrid, MaterialFile, NodeSource};
 use image::RgbImage;
 use rayon::prelude::*;
 use std::path::Path;
@@ -179,28 +180,24 @@ pub fn contact_sheet(input: &Path, out: &Path, thumb: u32, quiet: bool) -> Resul
         .unwrap_or(0);
     let (mw, mh) = mip_size(f.width(), f.height(), mip);
 
-    // (layer, row, col, label)
-    let mut cells = vec![(grid.pole_layer(), 0, 0, vec!["pole".to_string()])];
-    for layer in 0..grid.grid_layer_count() {
-        let (t, p) = grid.angles_of(layer).expect("a grid layer");
-        let (row, col) = (layer / grid.phi_count() + 1, layer % grid.phi_count());
-        cells.push((layer, row, col, layout.label(t, p)));
+    // (node, row, col, label)
+    let mut cells = vec![(grid.pole_node(), 0, 0, vec!["pole".to_string()])];
+    for node in 0..grid.measured_node_count() {
+        let (t, p) = grid.node_angles(node).expect("a measured node");
+        let (row, col) = (node / grid.phi_count() + 1, node % grid.phi_count());
+        cells.push((node, row, col, layout.label(t, p)));
     }
-    let progress = Progress::new(cells.len() as u64, "layers", quiet);
-    let format = f.texel_format();
-    let bpt = format.bytes_per_texel();
+    // Nodes, not stored slices: a PCA file shows its reconstruction.
+    let source =
+        NodeSource::at_mip(&f, mip).with_context(|| format!("cannot read {}", input.display()))?;
+    let progress = Progress::new(cells.len() as u64, "nodes", quiet);
     let thumbs: Vec<Result<Vec<[f32; 3]>>> = cells
         .par_iter()
-        .map(|&(layer, ..)| {
-            let bytes = f
-                .read_layer_vec(layer, mip)
-                .with_context(|| format!("cannot read layer {layer} of {}", input.display()))?;
-            let lin: Vec<[f32; 3]> = (0..(mw * mh) as usize)
-                .map(|i| {
-                    let t = format.decode(&bytes, i * bpt);
-                    [t[0], t[1], t[2]]
-                })
-                .collect();
+        .map(|&(node, ..)| {
+            let img = source
+                .node(node)
+                .with_context(|| format!("cannot read node {node} of {}", input.display()))?;
+            let lin: Vec<[f32; 3]> = img.texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
             progress.inc(1);
             Ok(box_filter(&lin, mw, mh, layout.thumb_w, layout.thumb_h))
         })

@@ -1,7 +1,7 @@
 //! `abtf inspect`: what a file holds, as text for people or one JSON object (stable keys) for scripts.
 
 use crate::error::{Context, Result};
-use abtf::{Compression, MaterialFile, Metadata};
+use abtf::{Compression, MaterialFile, Metadata, Representation};
 use serde::Serialize;
 use std::path::Path;
 
@@ -13,8 +13,12 @@ pub struct Report {
     pub version: String,
     pub width: u32,
     pub height: u32,
-    /// "rgba8-srgb", "rgba8" or "rgba16f".
+    /// How the stored slices' texels are encoded: "rgba8-srgb", "rgba8" or "rgba16f" (for a PCA file
+    /// the storage of its coefficient slices).
     pub texel_format: String,
+    /// What the file stores: the raw texel format ("rgba8-srgb", "rgba8", "rgba16f"), or
+    /// "pca K, f16 coefficients" / "pca K, u8 coefficients".
+    pub representation: String,
     pub mip_count: u32,
     pub theta_deg: Vec<f32>,
     pub phi_deg: Vec<f32>,
@@ -24,11 +28,15 @@ pub struct Report {
     pub grid_spacing: String,
     pub theta_uniform: bool,
     pub phi_uniform: bool,
-    /// Measured layers: θ count × φ count.
-    pub grid_layer_count: u32,
-    /// All layers, the pole layer included.
-    pub layer_count: u32,
-    pub pole_layer: u32,
+    /// Measured grid nodes: θ count × φ count.
+    pub measured_node_count: u32,
+    /// Every grid node, the pole node included: what a lookup returns.
+    pub node_count: u32,
+    pub pole_node: u32,
+    /// Stored slices: one raw layer per node, or the PCA's coefficient slices.
+    pub slice_count: u32,
+    /// The PCA's basis functions (0 for a raw file).
+    pub basis_count: u32,
     pub file_bytes: u64,
     pub compression: CompressionSummary,
     pub metadata: Metadata,
@@ -37,7 +45,7 @@ pub struct Report {
 /// How the (layer, mip) blobs are stored.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct CompressionSummary {
-    /// Number of blobs: layer count × mip count.
+    /// Number of blobs: slice count × mip count.
     pub blobs: u64,
     pub none: u64,
     pub lz4: u64,
@@ -84,6 +92,17 @@ fn spacing(theta: &[f32], phi: &[f32]) -> (String, bool, bool) {
     (format!("{t}; {p}"), tu, pu)
 }
 
+/// The representation as `inspect` names it: the raw texel format, or "pca K, f16|u8 coefficients".
+pub fn representation(f: &MaterialFile) -> String {
+    match f.representation() {
+        Representation::Raw(t) => t.name().into(),
+        Representation::Pca {
+            basis,
+            coefficients,
+        } => format!("pca {basis}, {} coefficients", coefficients.name()),
+    }
+}
+
 /// Opens a file and gathers the report.
 pub fn inspect(path: &Path) -> Result<Report> {
     let f = MaterialFile::open(path).with_context(|| format!("cannot open {}", path.display()))?;
@@ -115,6 +134,7 @@ pub fn inspect(path: &Path) -> Result<Report> {
         width: f.width(),
         height: f.height(),
         texel_format: f.texel_format().name().into(),
+        representation: representation(&f),
         mip_count: f.mip_count(),
         theta_deg: grid.theta_deg().to_vec(),
         phi_deg: grid.phi_deg().to_vec(),
@@ -123,9 +143,11 @@ pub fn inspect(path: &Path) -> Result<Report> {
         grid_spacing,
         theta_uniform,
         phi_uniform,
-        grid_layer_count: grid.grid_layer_count(),
-        layer_count: f.layer_count(),
-        pole_layer: grid.pole_layer(),
+        measured_node_count: grid.measured_node_count(),
+        node_count: grid.node_count(),
+        pole_node: grid.pole_node(),
+        slice_count: f.layer_count(),
+        basis_count: f.pca().map_or(0, |p| p.basis_count()),
         file_bytes: f.file_len(),
         compression: c,
         metadata: f.metadata().clone(),
@@ -161,6 +183,7 @@ impl Report {
         );
         line("version", self.version.clone());
         line("size", format!("{} × {} texels", self.width, self.height));
+        line("representation", self.representation.clone());
         line("texel format", self.texel_format.clone());
         line("mips", self.mip_count.to_string());
         line(
@@ -173,11 +196,22 @@ impl Report {
         );
         line("spacing", self.grid_spacing.clone());
         line(
-            "layers",
+            "nodes",
             format!(
-                "{} = {} θ × {} φ + 1 pole layer (layer {})",
-                self.layer_count, self.theta_count, self.phi_count, self.pole_layer
+                "{} = {} θ × {} φ + 1 pole node (node {})",
+                self.node_count, self.theta_count, self.phi_count, self.pole_node
             ),
+        );
+        line(
+            "slices",
+            if self.basis_count == 0 {
+                format!("{} stored layers, one per node", self.slice_count)
+            } else {
+                format!(
+                    "{} coefficient slices + a basis of {} functions; every node is reconstructed",
+                    self.slice_count, self.basis_count
+                )
+            },
         );
         line(
             "blobs",

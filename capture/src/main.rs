@@ -155,7 +155,8 @@ enum Command {
         #[arg(long, default_value_t = 96)]
         thumb: u32,
     },
-    /// Compare two materials on the same grid: per-layer and overall PSNR and max abs error (linear).
+    /// Compare two materials on the same grid: per-node and overall PSNR and max abs error (linear; a
+    /// PCA through its reconstructed nodes).
     Diff {
         a: PathBuf,
         b: PathBuf,

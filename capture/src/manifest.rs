@@ -36,7 +36,7 @@ pub struct Frame {
 #[derive(Clone, Debug)]
 pub struct Manifest {
     pub grid: AngleGrid,
-    /// `grid.grid_layer_count()` frames; frame `i` is layer `i`.
+    /// `grid.measured_node_count()` frames; frame `i` is layer `i`.
     pub frames: Vec<Frame>,
 }
 

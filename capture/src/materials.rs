@@ -68,9 +68,9 @@ impl Material {
     /// The layers a perfect capture on `grid` records (layer order, without the pole layer), linear
     /// RGBA with A = 1.
     pub fn capture(&self, grid: &AngleGrid) -> Vec<LinearImage> {
-        (0..grid.grid_layer_count())
+        (0..grid.measured_node_count())
             .map(|layer| {
-                let (t, p) = grid.angles_of(layer).expect("a grid layer");
+                let (t, p) = grid.node_angles(layer).expect("a grid layer");
                 let light = direction(t as f64, p as f64);
                 let frame = self.model.frame(light);
                 LinearImage {

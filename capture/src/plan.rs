@@ -1,6 +1,7 @@
-//! `abtf plan`: what a scene loads from a file — the layers its lights can ever read (a provable
-//! superset, native/src/plan.rs), the remap table a compacted upload needs, the fraction of the bytes,
-//! and the shader keywords — as text for people or one JSON object for scripts.
+//! `abtf plan`: what a scene loads from a file — the grid nodes its lights can ever read (a provable
+//! superset, native/src/plan.rs), the stored slices those nodes need (raw: the nodes' own layers; PCA:
+//! every coefficient slice and the basis, always), the remap table a compacted upload needs, the
+//! fraction of the bytes, and the shader keywords — as text for people or one JSON object for scripts.
 
 use crate::error::{CliError, Context, Result};
 use abtf::plan::Region;
@@ -30,19 +31,30 @@ pub struct Report {
     pub scene: String,
     /// "nearest", "bilinear" or "catmull-rom".
     pub interpolation: String,
-    /// Layers the plan loads, and the file's.
-    pub layer_count: u32,
-    pub material_layer_count: u32,
-    /// layer_count / material_layer_count (= the fraction of the bytes).
+    /// What the file stores, as `abtf inspect` names it.
+    pub representation: String,
+    /// Grid nodes the scene's lookups can name, and the grid's.
+    pub node_count: u32,
+    pub grid_node_count: u32,
+    /// The nodes, ascending.
+    pub nodes: Vec<u32>,
+    /// Stored slices the plan loads, and the file's.
+    pub slice_count: u32,
+    pub material_slice_count: u32,
+    /// True for a PCA file: every coefficient slice and the basis load whatever the nodes.
+    pub loads_every_slice: bool,
+    /// Bytes of the PCA basis texture loaded with the slices (0 for a raw file).
+    pub basis_bytes: u64,
+    /// slice_count / material_slice_count (= the fraction of the bytes).
     pub fraction: f64,
     /// Decoded bytes uploaded (all mips), and the whole file's.
     pub bytes: u64,
     pub full_bytes: u64,
     pub keywords: Vec<String>,
     pub keyword_bits: u32,
-    /// The loaded layers, ascending: slice i holds layers\[i\].
-    pub layers: Vec<u32>,
-    /// For every layer of the file: its slice, or −1.
+    /// The loaded slices, ascending: place i of the compacted array holds slice slices\[i\].
+    pub slices: Vec<u32>,
+    /// For every slice of the file: its place, or −1.
     pub remap: Vec<i32>,
     /// Each light's region: θ interval and φ arc (null: every φ), degrees.
     pub regions: Vec<RegionReport>,
@@ -95,14 +107,20 @@ pub fn plan(path: &Path, opts: &PlanOptions) -> Result<Report> {
         path: path.display().to_string(),
         scene: opts.scene.clone(),
         interpolation: mode_name(opts.interpolation).into(),
-        layer_count: p.subset.len() as u32,
-        material_layer_count: p.subset.layer_count(),
+        representation: crate::inspect::representation(m.file()),
+        node_count: p.nodes.len() as u32,
+        grid_node_count: m.grid().node_count(),
+        nodes: p.nodes.clone(),
+        slice_count: p.subset.len() as u32,
+        material_slice_count: p.subset.layer_count(),
+        loads_every_slice: m.pca().is_some(),
+        basis_bytes: p.basis_bytes,
         fraction: p.fraction(),
         bytes: p.bytes,
         full_bytes: p.full_bytes,
         keywords: p.keywords.names().into_iter().map(String::from).collect(),
         keyword_bits: p.keywords.0,
-        layers: p.subset.layers().to_vec(),
+        slices: p.subset.layers().to_vec(),
         remap: p.subset.remap().to_vec(),
         regions: p.regions.iter().map(RegionReport::from).collect(),
     })
@@ -111,14 +129,27 @@ pub fn plan(path: &Path, opts: &PlanOptions) -> Result<Report> {
 impl Report {
     /// A few lines for people.
     pub fn to_text(&self) -> String {
+        let loads = if self.loads_every_slice {
+            format!(
+                "a PCA ({}) always loads all {} coefficient slices and the basis ({} bytes), whatever \
+                 the nodes",
+                self.representation, self.material_slice_count, self.basis_bytes
+            )
+        } else {
+            format!(
+                "loads {} of {} stored layers ({:.1} %), one per node",
+                self.slice_count,
+                self.material_slice_count,
+                100.0 * self.fraction
+            )
+        };
         let mut s = format!(
-            "{}: scene {:?}, {}\n  loads {} of {} layers ({:.1} %), {} of {} bytes\n  keywords: {}\n",
+            "{}: scene {:?}, {}\n  reads {} of {} nodes\n  {loads}; {} of {} bytes\n  keywords: {}\n",
             self.path,
             self.scene,
             self.interpolation,
-            self.layer_count,
-            self.material_layer_count,
-            100.0 * self.fraction,
+            self.node_count,
+            self.grid_node_count,
             self.bytes,
             self.full_bytes,
             if self.keywords.is_empty() {
@@ -137,7 +168,10 @@ impl Report {
                 r.theta_deg[0], r.theta_deg[1]
             );
         }
-        s += &format!("  layers: {:?}\n", self.layers);
+        s += &format!("  nodes: {:?}\n", self.nodes);
+        if !self.loads_every_slice {
+            s += &format!("  slices: {:?}\n", self.slices);
+        }
         s
     }
 }

@@ -923,7 +923,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     let processed = Processed {
         width: rw,
         height: rh,
-        layers: grid.layer_count(),
+        layers: grid.node_count(),
         prior_centre_px: [prior_centre.0, prior_centre.1],
         centre_px: [centre.0, centre.1],
         model: opts.model.name(),

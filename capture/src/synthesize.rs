@@ -534,10 +534,10 @@ pub fn synthesize(opts: &SynthesizeOptions) -> Result<PathBuf> {
     std::fs::create_dir_all(&frames_dir)
         .with_context(|| format!("cannot create {}", frames_dir.display()))?;
     let model = SampleModel::new(opts.size);
-    let progress = Progress::new(grid.grid_layer_count() as u64, "frames", opts.quiet);
+    let progress = Progress::new(grid.measured_node_count() as u64, "frames", opts.quiet);
     let mut csv = String::from("path,theta_deg,phi_deg\n");
-    for layer in 0..grid.grid_layer_count() {
-        let (theta, phi) = grid.angles_of(layer).expect("a grid layer");
+    for layer in 0..grid.measured_node_count() {
+        let (theta, phi) = grid.node_angles(layer).expect("a grid layer");
         let name = frame_name(theta, phi);
         let (t, p) = ((theta as f64).to_radians(), (phi as f64).to_radians());
         let light = [t.sin() * p.cos(), t.sin() * p.sin(), t.cos()];

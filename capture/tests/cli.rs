@@ -75,9 +75,12 @@ fn every_texel_format_assembles_inspects_and_validates() {
         assert_eq!(v["width"], 32);
         assert_eq!(v["theta_count"], 3);
         assert_eq!(v["phi_count"], 4);
-        assert_eq!(v["grid_layer_count"], 12);
-        assert_eq!(v["layer_count"], 13);
-        assert_eq!(v["pole_layer"], 12);
+        assert_eq!(v["measured_node_count"], 12);
+        assert_eq!(v["node_count"], 13);
+        assert_eq!(v["slice_count"], 13, "a raw file stores one layer per node");
+        assert_eq!(v["pole_node"], 12);
+        assert_eq!(v["representation"], texel);
+        assert_eq!(v["basis_count"], 0);
         assert_eq!(v["mip_count"], mips);
         assert_eq!(v["theta_uniform"], true);
         let c = &v["compression"];
@@ -96,12 +99,13 @@ fn every_texel_format_assembles_inspects_and_validates() {
         assert_eq!(v["file_bytes"], std::fs::metadata(&file).unwrap().len());
 
         let text = String::from_utf8(ok(&["inspect", s(&file)]).stdout).unwrap();
-        assert!(text.contains("13 = 3 θ × 4 φ + 1 pole layer"), "{text}");
+        assert!(text.contains("13 = 3 θ × 4 φ + 1 pole node"), "{text}");
+        assert!(text.contains("13 stored layers, one per node"), "{text}");
 
         let out = String::from_utf8(ok(&["validate", s(&file)]).stdout).unwrap();
         assert_eq!(
             out.trim(),
-            format!("OK: 13 layers × {mips} mips, all checksums match")
+            format!("OK: 13 slices × {mips} mips ({texel}), 13 nodes, all checksums match")
         );
     }
 }

@@ -1,11 +1,11 @@
-//! `abtf diff`: PSNR and max abs error between two materials, per layer and overall, and a heatmap.
+//! `abtf diff`: PSNR and max abs error between two materials, per grid node and overall, and a heatmap.
 
 use abtf::{write_material, AngleGrid, LinearImage, Metadata, TexelFormat, WriteOptions};
 use std::path::Path;
 use std::process::Command;
 
 fn write(path: &Path, grid: &AngleGrid, value: impl Fn(u32, u32, u32) -> f32) {
-    let layers: Vec<LinearImage> = (0..grid.grid_layer_count())
+    let layers: Vec<LinearImage> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(8, 4, [0.0; 4]);
             for y in 0..4 {
@@ -33,7 +33,7 @@ fn abtf(args: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn a_known_offset_in_one_texel_gives_the_expected_psnr_max_abs_and_worst_layer() {
+fn a_known_offset_in_one_texel_gives_the_expected_psnr_max_abs_and_worst_node() {
     let dir = tempfile::tempdir().unwrap();
     let grid = AngleGrid::new(vec![20.0, 50.0], vec![0.0, 180.0]).unwrap();
     let (a, b) = (dir.path().join("a.abtf"), dir.path().join("b.abtf"));
@@ -72,16 +72,16 @@ fn a_known_offset_in_one_texel_gives_the_expected_psnr_max_abs_and_worst_layer()
         "{j}"
     );
     assert!((j["max_abs"].as_f64().unwrap() - 0.125).abs() < 2e-3, "{j}");
-    assert_eq!(j["worst_layer"], 2);
-    let l2 = &j["layers"][2];
+    assert_eq!(j["worst_node"], 2);
+    let l2 = &j["nodes"][2];
     assert!(
         close(l2["psnr_db"].as_f64().unwrap(), -10.0 * layer_mse.log10()),
         "{l2}"
     );
     assert_eq!(l2["theta_deg"], 50.0);
     assert!(
-        j["layers"][0]["psnr_db"].is_null(),
-        "identical layers have infinite PSNR (null in JSON)"
+        j["nodes"][0]["psnr_db"].is_null(),
+        "identical nodes have infinite PSNR (null in JSON)"
     );
     let img = image::open(&heat).unwrap().into_rgb8();
     assert_eq!(img.dimensions(), (8, 4));

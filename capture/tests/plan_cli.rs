@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 /// A 20 × 24 material of 4 × 4 texels.
 fn material(dir: &Path) -> PathBuf {
     let grid = AngleGrid::uniform(20, 24).unwrap();
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| LinearImage::filled(4, 4, [(l % 7) as f32 / 7.0, 0.5, 0.25, 1.0]))
         .collect();
     let path = dir.join("rig.abtf");
@@ -33,12 +33,22 @@ fn plan_json_is_the_librarys_plan_and_the_key_light_loads_under_5_percent() {
         ..Scene::default()
     };
     let p = LayerPlan::for_material(&m, &scene).unwrap();
-    assert_eq!(v["layer_count"], p.subset.len());
-    assert_eq!(v["material_layer_count"], 481);
+    assert_eq!(v["slice_count"], p.subset.len());
+    assert_eq!(v["material_slice_count"], 481);
+    assert_eq!(v["node_count"], p.nodes.len());
+    assert_eq!(v["grid_node_count"], 481);
+    assert_eq!(v["representation"], "rgba8-srgb");
+    assert_eq!(v["loads_every_slice"], false);
+    let nodes: Vec<u32> = serde_json::from_value(v["nodes"].clone()).unwrap();
+    assert_eq!(
+        nodes,
+        p.subset.layers(),
+        "a raw file loads the nodes' own layers"
+    );
     assert_eq!(v["interpolation"], "bilinear");
     assert!(v["fraction"].as_f64().unwrap() <= 0.05);
-    let layers: Vec<u32> = serde_json::from_value(v["layers"].clone()).unwrap();
-    assert_eq!(layers, p.subset.layers());
+    let slices: Vec<u32> = serde_json::from_value(v["slices"].clone()).unwrap();
+    assert_eq!(slices, p.subset.layers());
     let remap: Vec<i32> = serde_json::from_value(v["remap"].clone()).unwrap();
     assert_eq!(remap, p.subset.remap());
     let kw: Vec<String> = serde_json::from_value(v["keywords"].clone()).unwrap();
@@ -73,7 +83,7 @@ fn plan_json_is_the_librarys_plan_and_the_key_light_loads_under_5_percent() {
     };
     let p = LayerPlan::for_material(&m, &scene).unwrap();
     assert!(
-        text.contains(&format!("loads {} of 481 layers", p.subset.len())),
+        text.contains(&format!("loads {} of 481 stored layers", p.subset.len())),
         "{text}"
     );
 }

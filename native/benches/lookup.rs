@@ -69,7 +69,7 @@ fn evaluate(c: &mut Criterion) {
     let grid = AngleGrid::uniform(20, 24).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("small.abtf");
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|i| {
             let mut img = LinearImage::filled(w, h, [0.0, 0.0, 0.0, 1.0]);
             for (t, px) in img.texels.iter_mut().enumerate() {

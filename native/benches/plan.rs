@@ -40,7 +40,7 @@ fn scenes() -> [(&'static str, Vec<SceneLight>); 3] {
 
 fn write(dir: &std::path::Path) -> Arc<Material> {
     let grid = AngleGrid::uniform(20, 24).unwrap();
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(SIZE, SIZE, [0.0; 4]);
             for y in 0..SIZE {

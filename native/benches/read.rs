@@ -138,8 +138,8 @@ fn fixture() -> Fixture {
             Writer::create(path, grid.clone(), SIZE, SIZE, opts).unwrap()
         })
         .collect();
-    for layer in 0..grid.grid_layer_count() {
-        let (theta, phi) = grid.angles_of(layer).unwrap();
+    for layer in 0..grid.measured_node_count() {
+        let (theta, phi) = grid.node_angles(layer).unwrap();
         let img = render(&s, theta, phi, layer);
         for w in writers.iter_mut() {
             w.push_layer(&img).unwrap();

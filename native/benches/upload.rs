@@ -23,7 +23,7 @@ const RUNS: usize = 3;
 fn write(dir: &std::path::Path, name: &str, compression: Compression) -> Arc<Material> {
     let (w, h) = (512u32, 512u32);
     let grid = AngleGrid::uniform(6, 8).unwrap();
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(w, h, [0.0; 4]);
             for y in 0..h {

@@ -5,13 +5,14 @@
 use crate::compression::compress;
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
-use crate::image::{full_mip_count, LinearImage};
+use crate::image::full_mip_count;
 use crate::layout::*;
 use crate::metadata::Metadata;
 use crate::pca::fit::{self, FitOptions, Projection};
 use crate::pca::{CoefficientFormat, PcaBasis, Representation};
 use crate::reader::MaterialFile;
 use crate::sampler::LayerView;
+use crate::source::NodeSource;
 use crate::texel::TexelFormat;
 use crate::writer::{encode, WriteOptions, Writer};
 use std::io::{Seek, SeekFrom, Write};
@@ -45,9 +46,9 @@ pub fn convert(
                 metadata: src.metadata().clone(),
             };
             let mut out = Writer::create(dst, src.grid().clone(), src.width(), src.height(), w)?;
-            let source = LayerSource::new(src)?;
-            for layer in 0..src.grid().grid_layer_count() {
-                out.push_layer(&source.layer(src, layer)?)?;
+            let source = NodeSource::new(src)?;
+            for node in 0..src.grid().measured_node_count() {
+                out.push_layer(&source.node(node)?)?;
             }
             out.finish()
         }
@@ -80,88 +81,6 @@ pub fn convert(
             .and_then(|m| convert(&m, dst, to, opts));
             let _ = std::fs::remove_file(&tmp);
             result
-        }
-    }
-}
-
-/// Where a conversion's layers come from: decoded raw layers, or reconstructions of a PCA.
-enum LayerSource {
-    Raw,
-    Pca(PcaImage),
-}
-
-impl LayerSource {
-    fn new(src: &MaterialFile) -> Result<LayerSource> {
-        Ok(match src.pca() {
-            None => LayerSource::Raw,
-            Some(_) => LayerSource::Pca(PcaImage::read(src)?),
-        })
-    }
-
-    fn layer(&self, src: &MaterialFile, layer: u32) -> Result<LinearImage> {
-        match self {
-            LayerSource::Raw => decode_layer(src, layer),
-            LayerSource::Pca(p) => Ok(p.layer(layer)),
-        }
-    }
-}
-
-/// A raw layer's mip 0 as linear RGBA.
-pub fn decode_layer(src: &MaterialFile, layer: u32) -> Result<LinearImage> {
-    let bytes = src.read_layer_vec(layer, 0)?;
-    let f = src.texel_format();
-    let bpt = f.bytes_per_texel();
-    Ok(LinearImage {
-        width: src.width(),
-        height: src.height(),
-        texels: (0..bytes.len() / bpt)
-            .map(|i| f.decode(&bytes, i * bpt))
-            .collect(),
-    })
-}
-
-/// A PCA file's decoded coefficient slices (mip 0) and basis: reconstructs any measured layer.
-pub struct PcaImage {
-    pub basis: PcaBasis,
-    /// Decoded coefficients per slice.
-    pub slices: Vec<LinearImage>,
-}
-
-impl PcaImage {
-    pub fn read(src: &MaterialFile) -> Result<PcaImage> {
-        let basis = src
-            .pca()
-            .ok_or_else(|| Error::invalid("not a PCA file"))?
-            .clone();
-        let mut slices = Vec::new();
-        for s in 0..basis.slice_count() {
-            let mut img = decode_layer(src, s)?;
-            img.texels.iter_mut().for_each(|t| *t = basis.decode(s, *t));
-            slices.push(img);
-        }
-        Ok(PcaImage { basis, slices })
-    }
-
-    /// The reconstruction of layer `layer` (a measured layer or the pole layer), linear RGBA, A = 1.
-    pub fn layer(&self, layer: u32) -> LinearImage {
-        let (r, c) = self.basis.node_of(layer);
-        let k = self.basis.basis_count();
-        let b: Vec<f32> = (0..k).map(|j| self.basis.value(j, r, c)).collect();
-        let first = &self.slices[0];
-        let mut coeffs = vec![[0f32; 4]; self.slices.len()];
-        let texels = (0..first.texels.len())
-            .map(|i| {
-                for (s, img) in self.slices.iter().enumerate() {
-                    coeffs[s] = img.texels[i];
-                }
-                let rgb = self.basis.reconstruct(&coeffs, &b);
-                [rgb[0], rgb[1], rgb[2], 1.0]
-            })
-            .collect();
-        LinearImage {
-            width: first.width,
-            height: first.height,
-            texels,
         }
     }
 }
@@ -312,7 +231,7 @@ pub fn write_pca(
 pub fn gpu_bytes(r: Representation, grid: &AngleGrid, width: u32, height: u32) -> u64 {
     let texels = width as u64 * height as u64;
     match r {
-        Representation::Raw(f) => grid.layer_count() as u64 * texels * f.bytes_per_texel() as u64,
+        Representation::Raw(f) => grid.node_count() as u64 * texels * f.bytes_per_texel() as u64,
         Representation::Pca {
             basis,
             coefficients,

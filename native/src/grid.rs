@@ -1,4 +1,5 @@
-//! The angle grid: measured light elevations θ and azimuths φ, and how grid cells map to layers.
+//! The angle grid: measured light elevations θ and azimuths φ, and its *nodes* — the points a lookup
+//! returns (θ × φ measured nodes plus the pole node).
 
 use crate::error::{Error, Result};
 
@@ -9,9 +10,10 @@ use crate::error::{Error, Result};
 /// increasing within [0, 360). Spacing may be non-uniform. A θ = 0 ring is allowed: its images all show
 /// the same physical direction (the table turns under a zenith light).
 ///
-/// Layer `t * phi_count + p` holds the image for (θ\[t\], φ\[p\]); one extra layer after the grid, the
-/// *pole layer* ([`AngleGrid::pole_layer`]), holds the mean of the first ring's images and is the value of
-/// the lookup at θ = 0 (see [`crate::lookup`]).
+/// Node `t * phi_count + p` is the direction (θ\[t\], φ\[p\]); one extra node after the grid, the
+/// *pole node* ([`AngleGrid::pole_node`]), is the mean of the first ring's values and the value of the
+/// lookup at θ = 0 (see [`crate::lookup`]). Nodes are not stored slices: a raw file stores one layer per
+/// node, a PCA file coefficient slices ([`crate::source::NodeSource`] turns nodes into values).
 #[derive(Clone, Debug, PartialEq)]
 pub struct AngleGrid {
     theta_deg: Vec<f32>,
@@ -60,33 +62,34 @@ impl AngleGrid {
         self.phi_deg.len() as u32
     }
 
-    /// Layers holding measured images: theta_count × phi_count.
-    pub fn grid_layer_count(&self) -> u32 {
+    /// Measured nodes: theta_count × phi_count.
+    pub fn measured_node_count(&self) -> u32 {
         self.theta_count() * self.phi_count()
     }
 
-    /// All layers in a file with this grid: the measured ones plus the pole layer.
-    pub fn layer_count(&self) -> u32 {
-        self.grid_layer_count() + 1
+    /// Every node: the measured ones plus the pole node. A raw file stores one layer per node, in node
+    /// order; a PCA file stores coefficient slices instead (see [`crate::source`]).
+    pub fn node_count(&self) -> u32 {
+        self.measured_node_count() + 1
     }
 
-    /// The layer of ring `t`, azimuth `p`.
-    pub fn layer(&self, t: u32, p: u32) -> u32 {
+    /// The node of ring `t`, azimuth `p`.
+    pub fn node(&self, t: u32, p: u32) -> u32 {
         t * self.phi_count() + p
     }
 
-    /// The pole layer: the mean of ring 0's images, the lookup's value at θ = 0.
-    pub fn pole_layer(&self) -> u32 {
-        self.grid_layer_count()
+    /// The pole node: the mean of ring 0's values, the lookup's value at θ = 0.
+    pub fn pole_node(&self) -> u32 {
+        self.measured_node_count()
     }
 
-    /// The (θ, φ) in degrees of a measured layer, or `None` for the pole layer or beyond.
-    pub fn angles_of(&self, layer: u32) -> Option<(f32, f32)> {
-        if layer >= self.grid_layer_count() {
+    /// The (θ, φ) in degrees of a measured node, or `None` for the pole node or beyond.
+    pub fn node_angles(&self, node: u32) -> Option<(f32, f32)> {
+        if node >= self.measured_node_count() {
             return None;
         }
-        let t = layer / self.phi_count();
-        let p = layer % self.phi_count();
+        let t = node / self.phi_count();
+        let p = node % self.phi_count();
         Some((self.theta_deg[t as usize], self.phi_deg[p as usize]))
     }
 }
@@ -124,9 +127,9 @@ mod tests {
         assert_eq!(g.theta_deg()[0], 2.25);
         assert_eq!(g.theta_deg()[19], 87.75);
         assert_eq!(g.phi_deg()[1], 15.0);
-        assert_eq!(g.layer_count(), 481);
-        assert_eq!(g.pole_layer(), 480);
-        assert_eq!(g.angles_of(25), Some((6.75, 15.0)));
+        assert_eq!(g.node_count(), 481);
+        assert_eq!(g.pole_node(), 480);
+        assert_eq!(g.node_angles(25), Some((6.75, 15.0)));
     }
 
     #[test]

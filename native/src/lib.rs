@@ -9,6 +9,8 @@
 //! angles are degrees; stored values are linear radiance ratios with cos θ included.
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod array_split;
+pub mod compact;
 pub mod compression;
 pub mod convert;
 pub mod error;
@@ -24,6 +26,7 @@ pub mod pca;
 pub mod plan;
 pub mod reader;
 pub mod sampler;
+pub mod source;
 pub mod subset;
 pub mod texel;
 pub mod unity;
@@ -42,8 +45,10 @@ pub use material::Material;
 pub use metadata::{Metadata, ObserverFalloff};
 pub use pca::{CoefficientFormat, PcaBasis, Representation};
 pub use reader::MaterialFile;
+pub use source::NodeSource;
 pub use texel::TexelFormat;
 pub use writer::{write_material, WriteOptions, Writer};
 // Scene-driven loading (issue 6).
+pub use compact::CompactLayers;
 pub use plan::{Keywords, LayerPlan, Scene, SceneLight};
-pub use subset::{CompactLayers, LayerSubset};
+pub use subset::LayerSubset;

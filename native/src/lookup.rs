@@ -192,7 +192,7 @@ impl AngleGrid {
 
         if first > last {
             // Only a θ = 0 ring: the pole node fading to the horizon.
-            taps.push(self.pole_layer(), fade(t, 0.0));
+            taps.push(self.pole_node(), fade(t, 0.0));
             return taps;
         }
         let t_first = theta[first] as f64;
@@ -202,7 +202,7 @@ impl AngleGrid {
             Interpolation::Bilinear => {
                 if t < t_first {
                     let w = t / t_first;
-                    taps.push(self.pole_layer(), 1.0 - w);
+                    taps.push(self.pole_node(), 1.0 - w);
                     self.ring_bilinear(first, a.phi_deg, w, &mut taps);
                 } else if t >= t_last {
                     self.ring_bilinear(last, a.phi_deg, fade(t, t_last), &mut taps);
@@ -232,7 +232,7 @@ impl AngleGrid {
                     Some(if t1 - t < t - t0 { i + 1 } else { i })
                 };
                 match ring {
-                    None => taps.push(self.pole_layer(), 1.0),
+                    None => taps.push(self.pole_node(), 1.0),
                     Some(r) => {
                         let (p0, p1, w) = self.phi_bracket(a.phi_deg);
                         // Ties go to the lower index (p1 < p0 only across the seam).
@@ -242,7 +242,7 @@ impl AngleGrid {
                             p0
                         };
                         let weight = if r == last { fade(t, t_last) } else { 1.0 };
-                        taps.push(self.layer(r as u32, p), weight);
+                        taps.push(self.node(r as u32, p), weight);
                     }
                 }
             }
@@ -254,10 +254,10 @@ impl AngleGrid {
     fn ring_bilinear(&self, r: usize, phi: f64, scale: f64, taps: &mut Taps) {
         let (p0, p1, w) = self.phi_bracket(phi);
         if p0 == p1 {
-            taps.push(self.layer(r as u32, p0), scale);
+            taps.push(self.node(r as u32, p0), scale);
         } else {
-            taps.push(self.layer(r as u32, p0), scale * (1.0 - w));
-            taps.push(self.layer(r as u32, p1), scale * w);
+            taps.push(self.node(r as u32, p0), scale * (1.0 - w));
+            taps.push(self.node(r as u32, p1), scale * w);
         }
     }
 
@@ -506,7 +506,7 @@ impl AngleGrid {
             w.rows = 1;
             w.cols = 1;
             w.pole_rows = 1;
-            w.layers[0] = self.pole_layer();
+            w.layers[0] = self.pole_node();
             w.row_weights[0] = 1.0;
             w.col_weights[0] = 1.0;
             w.scale = fade(t, 0.0) as f32;
@@ -532,11 +532,11 @@ impl AngleGrid {
         let set_row = |w: &mut WideTaps, r: usize, node: usize| {
             if node == 0 {
                 w.pole_rows |= 1 << r;
-                w.layers[r * 4..r * 4 + w.cols as usize].fill(self.pole_layer());
+                w.layers[r * 4..r * 4 + w.cols as usize].fill(self.pole_node());
             } else {
                 let n = w.cols as usize;
                 for (slot, &j) in w.layers[r * 4..r * 4 + n].iter_mut().zip(&cols[..n]) {
-                    *slot = self.layer((first + node - 1) as u32, j);
+                    *slot = self.node((first + node - 1) as u32, j);
                 }
             }
         };

@@ -6,11 +6,14 @@ use crate::lookup::{normalize, AnyTaps, Interpolation, Taps};
 use crate::metadata::ObserverFalloff;
 use crate::reader::MaterialFile;
 use crate::sampler::LayerView;
-use crate::subset::{CompactLayers, LayerSubset};
 use std::collections::HashMap;
 use std::ops::Deref;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
+
+/// Bytes of decoded slices a material keeps for evaluation unless told otherwise (1 GiB).
+pub const DEFAULT_CACHE_BUDGET: u64 = 1 << 30;
 
 /// Mip-0 layers kept decoded for evaluation, up to a byte budget (oldest dropped first).
 #[derive(Debug, Default)]
@@ -20,12 +23,24 @@ struct LayerCache {
     tick: u64,
 }
 
+impl LayerCache {
+    /// Drops the oldest slices until `incoming` more bytes fit `budget`.
+    fn shrink_to(&mut self, budget: u64, incoming: u64) {
+        while self.bytes + incoming > budget && !self.layers.is_empty() {
+            let oldest = self.layers.iter().min_by_key(|(_, e)| e.0).map(|(k, _)| *k);
+            if let Some((_, old)) = oldest.and_then(|k| self.layers.remove(&k)) {
+                self.bytes -= old.len() as u64;
+            }
+        }
+    }
+}
+
 /// An open material. Reading methods take `&self` and may run on several threads at once.
 #[derive(Debug)]
 pub struct Material {
     file: MaterialFile,
     cache: Mutex<LayerCache>,
-    cache_budget: u64,
+    cache_budget: AtomicU64,
 }
 
 impl Deref for Material {
@@ -40,7 +55,7 @@ impl From<MaterialFile> for Material {
         Material {
             file,
             cache: Mutex::default(),
-            cache_budget: 1 << 30,
+            cache_budget: AtomicU64::new(DEFAULT_CACHE_BUDGET),
         }
     }
 }
@@ -56,10 +71,24 @@ impl Material {
         &self.file
     }
 
-    /// Sets how many bytes of decoded layers evaluation may keep (default 1 GiB; at least one layer is
-    /// always kept while in use).
-    pub fn set_cache_budget(&mut self, bytes: u64) {
-        self.cache_budget = bytes;
+    /// Sets how many bytes of decoded slices evaluation may keep ([`DEFAULT_CACHE_BUDGET`] until
+    /// set); slices beyond it are dropped at once, oldest first. A slice being evaluated stays alive
+    /// while in use, so 0 keeps nothing between calls but still evaluates. Safe to call while other
+    /// threads evaluate.
+    pub fn set_cache_budget(&self, bytes: u64) {
+        self.cache_budget.store(bytes, Ordering::Relaxed);
+        let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+        c.shrink_to(bytes, 0);
+    }
+
+    /// The decode-cache budget in bytes.
+    pub fn cache_budget(&self) -> u64 {
+        self.cache_budget.load(Ordering::Relaxed)
+    }
+
+    /// Bytes of decoded slices the cache holds now.
+    pub fn cached_bytes(&self) -> u64 {
+        self.cache.lock().unwrap_or_else(|p| p.into_inner()).bytes
     }
 
     /// The taps for a tangent-space light direction: see [`crate::lookup`].
@@ -145,7 +174,7 @@ impl Material {
         Ok(rgb.map(|c| crate::pca::clamp_radiance((c * f) as f32)))
     }
 
-    /// The evaluation shared by the full material and a [`LayerSubset`] of it: `texels(i)` gives the
+    /// The evaluation shared by the full material and a compacted subset of it ([`crate::CompactLayers`]): `texels(i)` gives the
     /// decoded mip 0 of the tap index `i` (an original layer, or a compacted slice). The same
     /// arithmetic in the same order on the same bytes, so both give bit-identical results.
     pub(crate) fn shade(
@@ -198,21 +227,6 @@ impl Material {
         Ok(rgb.map(|c| (c * f) as f32))
     }
 
-    /// Decodes mip 0 of the subset's layers into a compacted stack (slice i = `subset.layers()[i]`)
-    /// that evaluates exactly like the whole material for every light whose taps it holds.
-    pub fn load_subset(self: &Arc<Self>, subset: &LayerSubset) -> Result<CompactLayers> {
-        subset.check_for(self.layer_count())?;
-        let mut texels = Vec::with_capacity(subset.len());
-        for &layer in subset.layers() {
-            texels.push(Arc::<[u8]>::from(self.read_layer_vec(layer, 0)?));
-        }
-        Ok(CompactLayers {
-            material: self.clone(),
-            subset: subset.clone(),
-            texels,
-        })
-    }
-
     /// Mip 0 of `layer`, decoded, from the cache or the file.
     pub fn cached_layer(&self, layer: u32) -> Result<Arc<[u8]>> {
         {
@@ -227,20 +241,14 @@ impl Material {
         let data: Arc<[u8]> = self.read_layer_vec(layer, 0)?.into();
         let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
         let len = data.len() as u64;
-        while c.bytes + len > self.cache_budget && !c.layers.is_empty() {
-            let oldest = *c
-                .layers
-                .iter()
-                .min_by_key(|(_, e)| e.0)
-                .map(|(k, _)| k)
-                .unwrap();
-            if let Some((_, old)) = c.layers.remove(&oldest) {
-                c.bytes -= old.len() as u64;
+        let budget = self.cache_budget();
+        c.shrink_to(budget, len);
+        // A slice larger than the whole budget is returned but not kept.
+        if len <= budget {
+            let tick = c.tick;
+            if c.layers.insert(layer, (tick, data.clone())).is_none() {
+                c.bytes += len;
             }
-        }
-        let tick = c.tick;
-        if c.layers.insert(layer, (tick, data.clone())).is_none() {
-            c.bytes += len;
         }
         Ok(data)
     }

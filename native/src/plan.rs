@@ -146,7 +146,14 @@ pub struct Region {
 /// What a scene loads from one material.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LayerPlan {
+    /// The grid nodes the scene's lookups can name (at any weight), ascending.
+    pub nodes: Vec<u32>,
+    /// The stored slices to load and their remap. Raw: the nodes' own layers (slice i of the file is
+    /// node i). PCA: every coefficient slice, always — each texel's value at any node is reconstructed
+    /// from all of them — so no remap is needed.
     pub subset: LayerSubset,
+    /// Bytes of the PCA basis texture that must be loaded with the slices (0 for a raw file).
+    pub basis_bytes: u64,
     pub keywords: Keywords,
     /// The regions the lights cover (before padding), one per light that reaches above the horizon.
     pub regions: Vec<Region>,
@@ -158,12 +165,30 @@ pub struct LayerPlan {
 impl LayerPlan {
     /// The plan of `scene` for `material`.
     pub fn for_material(material: &Material, scene: &Scene) -> Result<Self> {
-        let mut per_layer = 0u64;
+        let mut per_slice = 0u64;
         for mip in 0..material.mip_count() {
-            per_layer += material.entry(0, mip)?.decoded_len;
+            per_slice += material.entry(0, mip)?.decoded_len;
         }
         let falloff = material.metadata().observer_falloff.strength > 0.0;
-        LayerPlan::compute(material.grid(), scene, per_layer, falloff)
+        let plan = LayerPlan::compute(material.grid(), scene, per_slice, falloff)?;
+        match material.pca() {
+            None => Ok(plan),
+            Some(p) => plan.for_pca(p.slice_count(), per_slice, p.texture().len() as u64),
+        }
+    }
+
+    /// This node plan for a PCA file of `slice_count` coefficient slices of `slice_bytes` each (all
+    /// mips) and a basis of `basis_bytes`: every slice and the basis load, whatever the nodes.
+    fn for_pca(self, slice_count: u32, slice_bytes: u64, basis_bytes: u64) -> Result<Self> {
+        let all = slice_count as u64 * slice_bytes + basis_bytes;
+        Ok(LayerPlan {
+            subset: LayerSubset::all(slice_count)?,
+            keywords: Keywords(self.keywords.0 & !Keywords::LAYER_REMAP),
+            basis_bytes,
+            bytes: all,
+            full_bytes: all,
+            ..self
+        })
     }
 
     /// The plan of `scene` for a grid whose layers are `layer_bytes` each (all mips); `file_falloff`
@@ -176,7 +201,7 @@ impl LayerPlan {
     ) -> Result<Self> {
         scene.validate()?;
         let isotropic = !scene.anisotropy || grid.phi_count() == 1;
-        let mut keep = vec![false; grid.layer_count() as usize];
+        let mut keep = vec![false; grid.node_count() as usize];
         let mut regions = Vec::new();
         for light in &scene.lights {
             let Some(region) = scene.region(light)? else {
@@ -201,8 +226,8 @@ impl LayerPlan {
             }
         }
         let subset = LayerSubset::new(
-            grid.layer_count(),
-            (0..grid.layer_count()).filter(|&l| keep[l as usize]),
+            grid.node_count(),
+            (0..grid.node_count()).filter(|&l| keep[l as usize]),
         )?;
         let mut k = Keywords::of_interpolation(scene.interpolation);
         if isotropic {
@@ -214,12 +239,14 @@ impl LayerPlan {
         if scene.lights.len() > 1 {
             k |= Keywords::ADDITIONAL_LIGHTS;
         }
-        if subset.len() < grid.layer_count() as usize {
+        if subset.len() < grid.node_count() as usize {
             k |= Keywords::LAYER_REMAP;
         }
         Ok(LayerPlan {
+            nodes: subset.layers().to_vec(),
+            basis_bytes: 0,
             bytes: subset.len() as u64 * layer_bytes,
-            full_bytes: grid.layer_count() as u64 * layer_bytes,
+            full_bytes: grid.node_count() as u64 * layer_bytes,
             subset,
             keywords: Keywords(k),
             regions,
@@ -470,10 +497,10 @@ fn analytic_layers(grid: &AngleGrid, region: &Region, mode: Interpolation) -> Ve
     let mut out = Vec::new();
     for n in kept_nodes {
         if n == 0 {
-            out.push(grid.pole_layer());
+            out.push(grid.pole_node());
         } else {
             let ring = (first + n - 1) as u32;
-            out.extend(azimuths.iter().map(|&j| grid.layer(ring, j)));
+            out.extend(azimuths.iter().map(|&j| grid.node(ring, j)));
         }
     }
     out

@@ -6,10 +6,7 @@
 //! with the whole material.
 
 use crate::error::{Error, Result};
-use crate::lookup::{AnyTaps, Interpolation, Taps, WideTaps};
-use crate::material::Material;
-use crate::metadata::ObserverFalloff;
-use std::sync::Arc;
+use crate::lookup::{AnyTaps, Taps, WideTaps};
 
 /// Which layers are loaded, in ascending order, and the remap from original layers to slices.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -153,65 +150,6 @@ impl LayerSubset {
         Ok(match taps {
             AnyTaps::Four(t) => AnyTaps::Four(self.remap_taps(t)?),
             AnyTaps::Wide(w) => AnyTaps::Wide(self.remap_wide(w)?),
-        })
-    }
-}
-
-/// A compacted stack of decoded layers ([`Material::load_subset`]): evaluates through the remap.
-#[derive(Debug)]
-pub struct CompactLayers {
-    pub(crate) material: Arc<Material>,
-    pub(crate) subset: LayerSubset,
-    /// Mip 0 of each slice, decoded.
-    pub(crate) texels: Vec<Arc<[u8]>>,
-}
-
-impl CompactLayers {
-    pub fn subset(&self) -> &LayerSubset {
-        &self.subset
-    }
-
-    /// Mip 0 texels of slice `slice` (GPU-ready, as `abtf_read_layer` gives them).
-    pub fn slice_texels(&self, slice: u32) -> Option<&[u8]> {
-        self.texels.get(slice as usize).map(|t| &t[..])
-    }
-
-    /// Decoded bytes held (mip 0 of every slice).
-    pub fn bytes(&self) -> u64 {
-        self.texels.iter().map(|t| t.len() as u64).sum()
-    }
-
-    /// [`Material::evaluate`] through the subset, with the file's observer fall-off. A light whose
-    /// taps need a layer that is not loaded is an invalid argument.
-    pub fn evaluate(
-        &self,
-        u: f32,
-        v: f32,
-        light: [f32; 3],
-        view: [f32; 3],
-        mode: Interpolation,
-    ) -> Result<[f32; 3]> {
-        let falloff = self.material.metadata().observer_falloff;
-        self.evaluate_with(u, v, light, view, mode, &falloff)
-    }
-
-    /// [`Material::evaluate_with`] through the subset.
-    pub fn evaluate_with(
-        &self,
-        u: f32,
-        v: f32,
-        light: [f32; 3],
-        view: [f32; 3],
-        mode: Interpolation,
-        falloff: &ObserverFalloff,
-    ) -> Result<[f32; 3]> {
-        crate::material::check_evaluate_inputs(u, v, view, falloff)?;
-        let taps = self.material.grid().lookup_any(light, mode)?;
-        let taps = self.subset.remap_any(&taps)?;
-        self.material.shade(u, v, &taps, view, falloff, |slice| {
-            self.texels.get(slice as usize).cloned().ok_or_else(|| {
-                Error::invalid(format!("slice {slice} is beyond the compacted stack"))
-            })
         })
     }
 }

@@ -87,7 +87,7 @@ impl Writer {
             1
         };
         let meta_json = opts.metadata.to_json();
-        let layer_count = grid.layer_count();
+        let layer_count = grid.node_count();
         let mut w = Writer {
             final_path,
             tmp_path,
@@ -118,7 +118,7 @@ impl Writer {
 
     fn tables_len(&self) -> u64 {
         let angles = 4 * (self.grid.theta_count() + self.grid.phi_count()) as u64;
-        let layers = (self.grid.layer_count() * self.mip_count) as u64 * LAYER_ENTRY_LEN as u64;
+        let layers = (self.grid.node_count() * self.mip_count) as u64 * LAYER_ENTRY_LEN as u64;
         HEADER_LEN as u64
             + self.chunk_count() as u64 * CHUNK_ENTRY_LEN as u64
             + angles
@@ -143,10 +143,10 @@ impl Writer {
     /// negative values (noise after dark subtraction) are clamped to 0.
     pub fn push_layer(&mut self, image: &LinearImage) -> Result<()> {
         let layer = self.pushed;
-        if layer >= self.grid.grid_layer_count() {
+        if layer >= self.grid.measured_node_count() {
             return Err(Error::invalid(format!(
                 "all {} grid layers are already written",
-                self.grid.grid_layer_count()
+                self.grid.measured_node_count()
             )));
         }
         if (image.width, image.height) != (self.width, self.height)
@@ -223,7 +223,7 @@ impl Writer {
 
     /// Writes the pole layer and the tables, syncs, and renames the file into place.
     pub fn finish(mut self) -> Result<()> {
-        let expected = self.grid.grid_layer_count();
+        let expected = self.grid.measured_node_count();
         if self.pushed != expected {
             return Err(Error::invalid(format!(
                 "{} of {expected} grid layers were written",
@@ -264,7 +264,7 @@ impl Writer {
             height: self.height,
             theta_count: self.grid.theta_count(),
             phi_count: self.grid.phi_count(),
-            layer_count: self.grid.layer_count(),
+            layer_count: self.grid.node_count(),
             mip_count: self.mip_count,
             texel_format: self.opts.texel_format.code(),
             chunk_count: self.chunk_count(),

@@ -109,7 +109,7 @@ fn catmull_rom_interpolates_the_measured_images_at_every_grid_point() {
         for (p, &ph) in g.phi_deg().iter().enumerate() {
             let w = wide(&g, th as f64, ph as f64);
             let v = blend(&w, &colours);
-            let want = colours[g.layer(t as u32, p as u32) as usize];
+            let want = colours[g.node(t as u32, p as u32) as usize];
             assert_eq!(v, want, "θ {th} φ {ph}: {w:?}");
         }
     }
@@ -147,8 +147,8 @@ fn below_the_first_ring_the_rows_are_pole_pole_first_second_with_the_clamped_end
     .unwrap();
     let w = wide(&g, 5.0, 100.0);
     assert_eq!(w.pole_rows, 0b0011);
-    assert_eq!(w.layer(0, 0), g.pole_layer());
-    assert_eq!(w.layer(1, 2), g.pole_layer());
+    assert_eq!(w.layer(0, 0), g.pole_node());
+    assert_eq!(w.layer(1, 2), g.pole_node());
     // s = 0.5, A = 1, B = 1/2: (−1/8, 9/16, 5/8, −1/16).
     let expect = [-0.125, 0.5625, 0.625, -0.0625];
     for (i, e) in expect.iter().enumerate() {
@@ -162,7 +162,7 @@ fn below_the_first_ring_the_rows_are_pole_pole_first_second_with_the_clamped_end
 fn as_theta_goes_to_zero_the_value_converges_to_the_pole_layer_from_every_azimuth() {
     let g = grid(&[12.0, 30.0, 60.0], &[5.0, 100.0, 190.0, 280.0]);
     let colours = colours32(g.layer_count(), 11);
-    let pole = colours[g.pole_layer() as usize];
+    let pole = colours[g.pole_node() as usize];
     for k in 0..36 {
         let p = k as f64 * 10.0 + 0.3;
         assert_eq!(blend(&wide(&g, 0.0, p), &colours), pole, "φ {p}");
@@ -274,7 +274,7 @@ fn a_single_phi_file_has_one_column_and_does_not_depend_on_phi() {
 fn a_single_theta_file_is_linear_between_the_pole_and_its_ring_since_both_ends_clamp() {
     let g = grid(&[50.0], &[0.0, 45.0, 120.0, 240.0]);
     let colours = colours32(g.layer_count(), 17);
-    let pole = colours[g.pole_layer() as usize];
+    let pole = colours[g.pole_node() as usize];
     for t in [0.0, 10.0, 25.0, 49.9] {
         let ring = ref_ring(g.phi_deg(), 0, &colours, 77.0);
         let want = pole + (ring - pole) * t / 50.0;
@@ -288,7 +288,7 @@ fn a_file_with_only_a_theta_zero_ring_is_the_pole_layer_fading_to_the_horizon() 
     let g = grid(&[0.0], &[0.0, 120.0, 240.0]);
     let w = wide(&g, 45.0, 10.0);
     assert_eq!((w.rows, w.cols, w.pole_rows), (1, 1, 1));
-    assert_eq!(w.layer(0, 0), g.pole_layer());
+    assert_eq!(w.layer(0, 0), g.pole_node());
     assert!((w.scale - 0.5).abs() < 1e-7);
 }
 
@@ -342,7 +342,7 @@ fn on_uniform_spacing_quadratics_are_reproduced_and_linear_functions_on_any_spac
                 colours[g.layer(r as u32, p) as usize] = f(t as f64);
             }
         }
-        colours[g.pole_layer() as usize] = f(0.0);
+        colours[g.pole_node() as usize] = f(0.0);
         for k in 0..200 {
             let t = lo + (hi - lo) * k as f64 / 200.0;
             let got = blend(&wide(&g, t, 33.0), &colours);
@@ -435,7 +435,7 @@ fn evaluate_stays_within_its_samples_range_on_files_with_extreme_texels() {
         (TexelFormat::Rgba16Float, 65504.0),
     ] {
         let mut r = Rng(77);
-        let layers: Vec<_> = (0..g.grid_layer_count())
+        let layers: Vec<_> = (0..g.measured_node_count())
             .map(|_| {
                 let mut img = LinearImage::filled(4, 4, [0.0; 4]);
                 for t in img.texels.iter_mut() {

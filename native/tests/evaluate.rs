@@ -251,7 +251,7 @@ fn observer_falloff_is_one_minus_strength_times_one_minus_cos_theta_v_to_the_exp
         for tv in [10.0, 45.0, 60.0, 80.0, 89.9] {
             let view = dir(tv, 33.0);
             // cos θv of the f32 view vector, in f64.
-            let (t, _) = angles_of(view).unwrap();
+            let (t, _) = node_angles(view).unwrap();
             let c = t.to_radians().cos();
             let want = 1.0 - f.strength as f64 * (1.0 - c.powf(f.exponent as f64));
             let got = m
@@ -470,7 +470,7 @@ fn constant_colour_material(
     seed: u64,
 ) -> (tempfile::TempDir, Material, Vec<[f64; 3]>) {
     let mut r = Rng(seed);
-    let colours: Vec<[f32; 3]> = (0..grid.grid_layer_count())
+    let colours: Vec<[f32; 3]> = (0..grid.measured_node_count())
         .map(|_| match format {
             // k/256 for k < 1024: exact in binary16, and up to ~4 (HDR values above 1).
             TexelFormat::Rgba16Float => [0; 3].map(|_| r.below(1024) as f32 / 256.0),
@@ -592,14 +592,14 @@ fn done_when_inside_the_grid_evaluate_returns_the_bilinear_blend_of_the_four_sur
             for _ in 0..1500 {
                 // Strictly inside, away from the first and last ring by 0.01° (well above DIR_ERR).
                 let light = dir(r.range(lo + 0.01, hi - 0.01), r.range(0.0, 360.0));
-                let (t, p) = angles_of(light).unwrap();
+                let (t, p) = node_angles(light).unwrap();
                 let (u, v) = (r.range(-3.0, 3.0) as f32, r.range(-3.0, 3.0) as f32);
                 let view = dir(r.range(0.0, 85.0), r.range(0.0, 360.0));
                 let f = ObserverFalloff {
                     strength: r.unit() as f32,
                     exponent: r.range(0.0, 4.0) as f32,
                 };
-                let (vt, _) = angles_of(view).unwrap();
+                let (vt, _) = node_angles(view).unwrap();
                 let k =
                     1.0 - f.strength as f64 * (1.0 - vt.to_radians().cos().powf(f.exponent as f64));
                 let want = four_corner_blend(theta, phi, t, p, &c).map(|x| x * k);

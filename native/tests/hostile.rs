@@ -773,7 +773,7 @@ fn the_hand_made_corpus_is_what_the_generators_write() {
     let dir = corpus_dir();
     let bless = std::env::var_os("ABTF_BLESS").is_some_and(|v| v == "1");
     let put = |name: &str, b: &[u8]| {
-        assert!(b.len() < 4096, "{name} is {} bytes", b.len());
+        assert!(b.len() < 8192, "{name} is {} bytes", b.len());
         let path = dir.join(name);
         if bless {
             std::fs::write(&path, b).unwrap();
@@ -843,6 +843,99 @@ fn the_hand_made_corpus_is_what_the_generators_write() {
     let mut b = small_file();
     append_chunk(&mut b, *b"thmb", 0, b"optional");
     put("unknown-optional-chunk.abtf", &b);
+    let cr = catmull_rom_file();
+    put("valid-catmull-rom-4x4.abtf", &cr);
+    for (name, repr, mips) in [
+        ("valid-pca8-f16.abtf", "pca8-f16", false),
+        ("valid-pca4-u8-mips.abtf", "pca4-u8", true),
+    ] {
+        put(name, &pca_file(&cr, repr, mips));
+    }
+    let mut b = pca_file(&cr, "pca8-f16", false);
+    // The decode scale of coefficient slice 0 set to the largest it may be: the file is valid, its
+    // reconstructions are wild — they must still come back clamped, finite and non-negative.
+    let mut d = chunk_data(&b, abtf::pca::TAG_PCA);
+    let at = abtf::pca::PCA_HEADER_LEN;
+    d[at..at + 4].copy_from_slice(&abtf::pca::HALF_MAX.to_le_bytes());
+    set_chunk_data(&mut b, abtf::pca::TAG_PCA, &d);
+    put("pca-huge-decode-scale.abtf", &b);
+}
+
+/// A 4 × 4 grid (θ 15…75 × φ 0…270) of 4 × 4 patterned RGBA8 sRGB texels: enough rings and azimuths
+/// for Catmull-Rom's full 4 × 4 taps away from the ends.
+fn catmull_rom_file() -> Vec<u8> {
+    let grid = AngleGrid::new(vec![15.0, 35.0, 55.0, 75.0], vec![0.0, 90.0, 180.0, 270.0]).unwrap();
+    write_bytes(&grid, 4, 4, false, Compression::None, false)
+}
+
+/// `raw` (a file's bytes) converted to the PCA `repr` by the library's converter.
+fn pca_file(raw: &[u8], repr: &str, mips: bool) -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let (src, dst) = (dir.path().join("raw.abtf"), dir.path().join("pca.abtf"));
+    std::fs::write(&src, raw).unwrap();
+    let opts = abtf::convert::ConvertOptions {
+        mips: Some(mips),
+        ..Default::default()
+    };
+    let r = abtf::pca::Representation::parse(repr).unwrap();
+    abtf::convert::convert(&MaterialFile::open(&src).unwrap(), &dst, r, &opts).unwrap();
+    std::fs::read(&dst).unwrap()
+}
+
+/// A PCA and a Catmull-Rom file open, and every node turns into finite, non-negative values; the
+/// lookup names nodes, which for a PCA are not stored slices.
+#[test]
+fn pca_and_catmull_rom_corpus_files_open_and_give_every_node() {
+    for name in [
+        "valid-catmull-rom-4x4.abtf",
+        "valid-pca8-f16.abtf",
+        "valid-pca4-u8-mips.abtf",
+        "pca-huge-decode-scale.abtf",
+    ] {
+        let b = std::fs::read(corpus_dir().join(name)).unwrap();
+        let f = open(&b).unwrap();
+        let pca = f.pca().map(|p| p.slice_count());
+        match name {
+            "valid-catmull-rom-4x4.abtf" => assert_eq!((pca, f.layer_count()), (None, 17)),
+            "valid-pca4-u8-mips.abtf" => assert_eq!((pca, f.mip_count()), (Some(2), 3)),
+            _ => assert_eq!((pca, f.layer_count()), (Some(4), 4)),
+        }
+        let source = NodeSource::new(&f).unwrap();
+        assert_eq!(source.node_count(), 17);
+        for node in 0..17 {
+            let img = source.node(node).unwrap();
+            assert!(img
+                .texels
+                .iter()
+                .all(|t| t.iter().all(|c| c.is_finite() && *c >= 0.0)));
+        }
+        match source.node(17) {
+            Err(Error::InvalidArgument(m)) => assert!(m.contains("node 17 is out of range"), "{m}"),
+            other => panic!("{other:?}"),
+        }
+        let m = Material::from(f);
+        let t = 45f32.to_radians();
+        let taps = m
+            .lookup(
+                [t.sin() * 0.6, t.sin() * 0.8, t.cos()],
+                Interpolation::Bilinear,
+            )
+            .unwrap();
+        assert_eq!(taps.count, 4);
+        assert!(taps.iter().all(|(n, _)| n < 17));
+        let wide = m.grid().lookup_wide([0.3, 0.4, 0.8]).unwrap();
+        assert_eq!((wide.rows, wide.cols), (4, 4), "{name}");
+        let rgb = m
+            .evaluate(
+                0.3,
+                0.6,
+                [0.3, 0.4, 0.8],
+                [0.0, 0.0, 1.0],
+                Interpolation::CatmullRom,
+            )
+            .unwrap();
+        assert!(rgb.iter().all(|c| c.is_finite() && *c >= 0.0), "{rgb:?}");
+    }
 }
 
 /// Found by the fuzzer (resealed input): an RGBA16F file whose layer 1 mip 0 holds a NaN binary16

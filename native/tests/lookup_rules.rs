@@ -344,7 +344,7 @@ fn as_theta_goes_to_zero_the_taps_converge_to_the_pole_layer_with_weight_one_fro
         (vec![0.0, 20.0, 50.0], 12u32),
     ] {
         let g = grid(&theta, &[0.0, 90.0, 180.0, 270.0]);
-        assert_eq!(g.pole_layer(), pole);
+        assert_eq!(g.pole_node(), pole);
         let t_first = first_node(&theta).unwrap();
         for k in 0..360 {
             let p = k as f64 + 0.37;
@@ -623,7 +623,7 @@ fn non_uniform_spacing_brackets_by_the_actual_angles() {
         &[5.0, 12.0, 40.0, 41.0, 80.0],
         &[0.0, 10.0, 30.0, 200.0, 350.0],
     );
-    assert_eq!(g.pole_layer(), 25);
+    assert_eq!(g.pole_node(), 25);
     let (a, b) = (100.0 / 170.0, 70.0 / 170.0); // φ 100 between 30 and 200
     for (t, p, want) in [
         (
@@ -728,7 +728,7 @@ fn a_single_theta_file_is_one_ring_between_the_pole_and_the_horizon() {
 #[test]
 fn a_file_with_one_ring_at_theta_zero_only_is_the_pole_layer_fading_to_the_horizon() {
     let g = grid(&[0.0], &[0.0, 90.0, 180.0, 270.0]);
-    assert_eq!(g.pole_layer(), 4);
+    assert_eq!(g.pole_node(), 4);
     for t in [0.0, 10.0, 45.0, 80.0, 89.9] {
         for p in [0.0, 45.0, 135.0, 359.0] {
             for mode in MODES {
@@ -885,7 +885,7 @@ proptest! {
                 continue;
             }
             let taps = r.unwrap();
-            let Some((t, _)) = angles_of(v) else {
+            let Some((t, _)) = node_angles(v) else {
                 prop_assert_eq!(taps, Taps::default());
                 continue;
             };
@@ -921,7 +921,7 @@ proptest! {
         // Through an f32 direction: the angle moves by ≤ DIR_ERR; a weight by ≤ DIR_ERR over the
         // smallest spacing it depends on.
         let v = dir(t, p);
-        let (vt, vp) = angles_of(v).unwrap_or((90.0, p));
+        let (vt, vp) = node_angles(v).unwrap_or((90.0, p));
         let got = weight_map(&g.lookup(v, Bilinear).unwrap());
         let want = ref_bilinear(&theta, &phi, vt, vp);
         let tol = 1e-6 + 2.0 * DIR_ERR / min_theta_gap(&theta) + 2.0 * DIR_ERR / min_phi_gap(&phi);
@@ -1031,7 +1031,7 @@ proptest! {
             if mode == Bilinear {
                 prop_assert!(d <= tol, "×{}: {:e} > {:e}", s, d, tol);
             } else if d > tol {
-                let (nt, np) = angles_of(v).unwrap();
+                let (nt, np) = node_angles(v).unwrap();
                 let near_tie = theta.windows(2).any(|w| (nt - (w[0] + w[1]) as f64 / 2.0).abs() < DIR_ERR)
                     || (nt - first_node(&theta).unwrap_or(0.0) / 2.0).abs() < DIR_ERR
                     || phi.iter().enumerate().any(|(j, &a)| {

@@ -2,9 +2,10 @@
 //! every hard case of the lookup (pole, φ seam, grazing, below the horizon, NaN / zero vectors, one φ,
 //! one θ, a θ = 0 ring, a last ring at 90°) against every representation × interpolation order.
 
-use abtf::convert::{convert, ConvertOptions, PcaImage};
+use abtf::convert::{convert, ConvertOptions};
 use abtf::layout::{header_crc, ChunkEntry, Header, CHUNK_ENTRY_LEN, HEADER_LEN};
 use abtf::pca::{CoefficientFormat, Representation, TEXEL_PCA_HALF, TEXEL_PCA_UNORM8};
+use abtf::source::PcaImage;
 use abtf::{
     write_material, AngleGrid, Error, Interpolation, LinearImage, Material, MaterialFile,
     TexelFormat, WriteOptions,
@@ -21,7 +22,7 @@ fn modes() -> Vec<Interpolation> {
 /// A low-rank material: three spatial patterns times three smooth functions of the direction, so a
 /// PCA with k ≥ 4 reproduces it to half-float precision.
 fn layer(grid: &AngleGrid, l: u32) -> LinearImage {
-    let (t, p) = grid.angles_of(l).unwrap();
+    let (t, p) = grid.node_angles(l).unwrap();
     let (t, p) = (t.to_radians(), p.to_radians());
     let f = [
         t.cos(),
@@ -43,7 +44,7 @@ fn layer(grid: &AngleGrid, l: u32) -> LinearImage {
 }
 
 fn raw_file(dir: &Path, name: &str, grid: &AngleGrid, format: TexelFormat) -> PathBuf {
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| layer(grid, l))
         .collect();
     let path = dir.join(format!("{name}.abtf"));
@@ -286,10 +287,10 @@ fn a_low_rank_material_round_trips_through_pca() {
         let back = dir_.path().join(format!("{}-back.abtf", r.name()));
         convert_to(&path, &back, Representation::Raw(TexelFormat::Rgba16Float));
         let back = MaterialFile::open(&back).unwrap();
-        assert_eq!(back.layer_count(), grid.layer_count());
-        for l in [0, 7, 20, grid.pole_layer()] {
-            let a = abtf::convert::decode_layer(raw.file(), l).unwrap();
-            let b = abtf::convert::decode_layer(&back, l).unwrap();
+        assert_eq!(back.layer_count(), grid.node_count());
+        for l in [0, 7, 20, grid.pole_node()] {
+            let a = abtf::source::decode_slice(raw.file(), l, 0).unwrap();
+            let b = abtf::source::decode_slice(&back, l, 0).unwrap();
             for (x, y) in a.texels.iter().zip(&b.texels) {
                 for c in 0..3 {
                     assert!((x[c] - y[c]).abs() < tol, "layer {l}: {x:?} vs {y:?}");
@@ -461,7 +462,7 @@ fn hostile_coefficients_and_basis_never_give_negative_or_nan_values() {
     assert!(nonzero > 0, "the hostile file still evaluates to something");
     // The reconstruction used by `convert` is clamped too.
     let img = PcaImage::read(m.file()).unwrap();
-    for l in 0..grid.layer_count() {
+    for l in 0..grid.node_count() {
         assert!(img
             .layer(l)
             .texels

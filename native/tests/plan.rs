@@ -198,7 +198,7 @@ fn every_layer_the_lookup_reads_inside_the_plan_is_in_the_plan() {
 
 /// A material on `grid` with 6 × 4 texels per layer, every texel different.
 fn material(grid: &AngleGrid, format: TexelFormat) -> (tempfile::TempDir, Arc<Material>) {
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(6, 4, [0.0; 4]);
             for (i, t) in img.texels.iter_mut().enumerate() {
@@ -225,7 +225,7 @@ fn a_subset_load_shades_bit_for_bit_like_the_full_load_for_every_direction_of_th
         for (name, lights) in scenes() {
             for mode in MODES3 {
                 let plan = LayerPlan::for_material(&m, &scene(lights.clone(), mode)).unwrap();
-                let compact = m.load_subset(&plan.subset).unwrap();
+                let compact = abtf::CompactLayers::load(&m, &plan.subset).unwrap();
                 assert_eq!(compact.subset().len(), plan.subset.len());
                 let mut compared = 0;
                 for region in &plan.regions {
@@ -252,7 +252,7 @@ fn a_subset_load_shades_bit_for_bit_like_the_full_load_for_every_direction_of_th
 #[test]
 fn a_compacted_read_puts_layer_i_of_the_list_at_slice_i_for_every_mip() {
     let g = AngleGrid::uniform(4, 6).unwrap();
-    let layers: Vec<_> = (0..g.grid_layer_count())
+    let layers: Vec<_> = (0..g.measured_node_count())
         .map(|l| LinearImage::filled(8, 4, [l as f32 / 30.0, 0.5, 0.25, 1.0]))
         .collect();
     let dir = tempfile::tempdir().unwrap();
@@ -288,7 +288,7 @@ fn a_light_outside_the_subset_is_an_error_never_a_wrong_colour() {
     let g = AngleGrid::uniform(20, 24).unwrap();
     let (_dir, m) = material(&g, TexelFormat::Rgba8Unorm);
     let plan = LayerPlan::for_material(&m, &scene(scenes()[0].1.clone(), Bilinear)).unwrap();
-    let compact = m.load_subset(&plan.subset).unwrap();
+    let compact = abtf::CompactLayers::load(&m, &plan.subset).unwrap();
     let e = compact
         .evaluate(0.5, 0.5, dir(70.0, 200.0), [0.0, 0.0, 1.0], Bilinear)
         .unwrap_err();
@@ -302,7 +302,7 @@ fn a_light_outside_the_subset_is_an_error_never_a_wrong_colour() {
     }
     // A subset of another material is refused.
     let other = LayerSubset::new(10, [1, 2]).unwrap();
-    assert!(m.load_subset(&other).is_err());
+    assert!(abtf::CompactLayers::load(&m, &other).is_err());
     assert!(LayerSubset::new(10, [10]).is_err());
 }
 

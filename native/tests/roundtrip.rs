@@ -24,7 +24,7 @@ fn pattern(w: u32, h: u32, seed: u32) -> LinearImage {
 fn every_format_mip_setting_and_compression_round_trips_bit_exact() {
     let dir = tempfile::tempdir().unwrap();
     let grid = AngleGrid::new(vec![0.0, 30.0, 60.0], vec![0.0, 90.0, 200.0]).unwrap();
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|i| pattern(13, 6, i))
         .collect();
     for format in TexelFormat::ALL {
@@ -64,7 +64,7 @@ fn every_format_mip_setting_and_compression_round_trips_bit_exact() {
                     }
                 }
                 // The pole layer is the mean of ring 0 (θ = 0 here), in linear space.
-                let pole = m.read_layer_vec(grid.pole_layer(), 0).unwrap();
+                let pole = m.read_layer_vec(grid.pole_node(), 0).unwrap();
                 let mut mean = LinearImage::filled(13, 6, [0.0; 4]);
                 for (t, acc) in mean.texels.iter_mut().enumerate() {
                     for layer in &layers[..3] {

@@ -46,7 +46,7 @@ fn write(
     } else {
         1.0
     };
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(w, h, [0.0; 4]);
             for y in 0..h {
@@ -191,7 +191,7 @@ fn layers_beyond_the_array_limit_are_split_over_several_arrays() {
     assert_eq!(desc.split.layers_per_array, 4);
     // Creating arrays larger than the limit directly is refused before Vulkan sees them.
     let mut big = desc;
-    big.split = abtf::unity::array_split::ArraySplit::new(10, 10).unwrap();
+    big.split = abtf::array_split::ArraySplit::new(10, 10).unwrap();
     let e = TargetArrays::create(&gpu, big).unwrap_err();
     assert_eq!(e.kind, GpuErrorKind::InvalidArgument);
     assert!(e.message.contains("maxImageArrayLayers 4"), "{}", e.message);
@@ -257,7 +257,7 @@ fn an_array_larger_than_device_memory_is_a_gpu_error_and_leaks_nothing() {
         height: 4096,
         mip_count: 1,
         format: vk::Format::R16G16B16A16_SFLOAT,
-        split: abtf::unity::array_split::ArraySplit::new(24, 0).unwrap(),
+        split: abtf::array_split::ArraySplit::new(24, 0).unwrap(),
     };
     let e = TargetArrays::create(&gpu, desc).unwrap_err();
     assert_eq!(e.kind, GpuErrorKind::Gpu, "{e:?}");
@@ -269,7 +269,7 @@ fn an_array_larger_than_device_memory_is_a_gpu_error_and_leaks_nothing() {
     // Two arrays of 1.5 GiB: each fits the heap, both do not. Whether the driver refuses the second
     // (then the first is destroyed again) or, like lavapipe, over-commits host memory, nothing leaks.
     let desc = TargetDesc {
-        split: abtf::unity::array_split::ArraySplit::new(24, 12).unwrap(),
+        split: abtf::array_split::ArraySplit::new(24, 12).unwrap(),
         ..desc
     };
     match TargetArrays::create(&gpu, desc) {
@@ -301,7 +301,7 @@ fn a_device_without_bc_support_is_never_handed_bc_data() {
         height: 16,
         mip_count: 1,
         format: vk::Format::BC7_UNORM_BLOCK,
-        split: abtf::unity::array_split::ArraySplit::new(2, 0).unwrap(),
+        split: abtf::array_split::ArraySplit::new(2, 0).unwrap(),
     };
     let e = TargetArrays::create(&gpu, desc).unwrap_err();
     assert_eq!(e.kind, GpuErrorKind::Unsupported);

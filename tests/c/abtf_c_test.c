@@ -180,7 +180,10 @@ static void check_info(const AbtfMaterial *m, uint32_t mip_count, uint64_t all_m
     CHECK(info.mip_count == mip_count);
     CHECK(info.texel_format == 3); /* RGBA16F */
     CHECK(info.bytes_per_texel == 8);
-    CHECK(info.pole_layer == POLE);
+    CHECK(info.pole_node == POLE);
+    CHECK(info.node_count == THETA_COUNT * PHI_COUNT + 1 && info.node_count == LAYER_COUNT); /* raw: node i = layer i */
+    CHECK(info.reserved == 0);
+    CHECK(sizeof info == 88);
     CHECK(info.cosine_included == 1);
     CHECK(info.layer_bytes == 8 * 4 * 8);
     CHECK(info.layer_bytes_all_mips == all_mips_bytes);
@@ -259,8 +262,8 @@ static void check_bilinear(const AbtfMaterial *m, double theta, double phi) {
     }
     for (int i = 0; i < want.count && i < (int)got.count; i++) {
         snprintf(what, sizeof what, "lookup (%g, %g) tap %d: layer %u weight %.6f, expected layer %u weight %.6f",
-                 theta, phi, i, got.layers[i], got.weights[i], want.layers[i], want.weights[i]);
-        check_at(got.layers[i] == want.layers[i] && fabs(got.weights[i] - want.weights[i]) < 1e-4, __LINE__,
+                 theta, phi, i, got.nodes[i], got.weights[i], want.layers[i], want.weights[i]);
+        check_at(got.nodes[i] == want.layers[i] && fabs(got.weights[i] - want.weights[i]) < 1e-4, __LINE__,
                  what);
     }
 
@@ -292,7 +295,7 @@ static void check_evaluation(const AbtfMaterial *m) {
     /* Nearest: ring 30 is nearer than 60, azimuth 120 nearer than 240: layer 1 * 3 + 1 = 4. */
     AbtfLookup got;
     EXPECT_STATUS(abtf_lookup(m, light, ABTF_INTERPOLATION_NEAREST, &got), ABTF_STATUS_OK, "abtf_lookup");
-    CHECK(got.count == 1 && got.layers[0] == 4 && got.weights[0] == 1.0f);
+    CHECK(got.count == 1 && got.nodes[0] == 4 && got.weights[0] == 1.0f);
 
     /* The observer fall-off: a view 60 degrees off the normal, strength 0.5, exponent 2:
      * f = 1 - 0.5 * (1 - cos(60)^2) = 0.625, for the file's fall-off and the same one passed in. */
@@ -429,13 +432,42 @@ static void check_null_arguments(const AbtfMaterial *m, const char *path) {
                   "abtf_evaluate_with_falloff");
     EXPECT_STATUS(abtf_evaluate_with_falloff(m, 0.5f, 0.5f, l, NULL, B, &falloff, rgb), ABTF_STATUS_NULL_ARGUMENT,
                   "abtf_evaluate_with_falloff");
+    rgb[0] = rgb[1] = rgb[2] = 7.0f;
     EXPECT_STATUS(abtf_evaluate_with_falloff(m, 0.5f, 0.5f, l, v, B, NULL, rgb), ABTF_STATUS_NULL_ARGUMENT,
                   "abtf_evaluate_with_falloff");
     EXPECT_MESSAGE_HAS("falloff");
+    CHECK(rgb[0] == 0 && rgb[1] == 0 && rgb[2] == 0); /* zeroed on every failure, a NULL falloff too */
+    rgb[0] = rgb[1] = rgb[2] = 7.0f;
+    EXPECT_STATUS(abtf_evaluate_with_falloff(m, 0.5f, 0.5f, NULL, v, B, &falloff, rgb), ABTF_STATUS_NULL_ARGUMENT,
+                  "abtf_evaluate_with_falloff");
+    CHECK(rgb[0] == 0 && rgb[1] == 0 && rgb[2] == 0);
     EXPECT_STATUS(abtf_evaluate_with_falloff(m, 0.5f, 0.5f, l, v, B, &falloff, NULL), ABTF_STATUS_NULL_ARGUMENT,
                   "abtf_evaluate_with_falloff");
+    uint64_t previous = 5;
+    EXPECT_STATUS(abtf_set_decode_cache_budget(NULL, 0, &previous), ABTF_STATUS_NULL_ARGUMENT,
+                  "abtf_set_decode_cache_budget");
+    CHECK(previous == 0);
     abtf_close(NULL); /* a no-op */
     CHECK(1);
+}
+
+/* The decode cache is bounded per material: with no cache, evaluation gives the same values. */
+static void check_decode_cache_budget(const AbtfMaterial *m) {
+    float light[3], view[3] = {0, 0, 1}, cached[3], uncached[3];
+    direction(40.0, 150.0, light);
+    EXPECT_STATUS(abtf_evaluate(m, 0.3f, 0.7f, light, view, ABTF_INTERPOLATION_BILINEAR, cached), ABTF_STATUS_OK,
+                  "abtf_evaluate");
+    uint64_t previous = 0;
+    EXPECT_STATUS(abtf_set_decode_cache_budget(m, 0, &previous), ABTF_STATUS_OK, "abtf_set_decode_cache_budget");
+    CHECK(previous == (uint64_t)1 << 30); /* the default: 1 GiB */
+    EXPECT_STATUS(abtf_evaluate(m, 0.3f, 0.7f, light, view, ABTF_INTERPOLATION_BILINEAR, uncached), ABTF_STATUS_OK,
+                  "abtf_evaluate");
+    CHECK(memcmp(cached, uncached, sizeof cached) == 0);
+    EXPECT_STATUS(abtf_set_decode_cache_budget(m, (uint64_t)1 << 30, NULL), ABTF_STATUS_OK,
+                  "abtf_set_decode_cache_budget");
+    EXPECT_STATUS(abtf_set_decode_cache_budget(m, (uint64_t)1 << 30, &previous), ABTF_STATUS_OK,
+                  "abtf_set_decode_cache_budget");
+    CHECK(previous == (uint64_t)1 << 30);
 }
 
 /* Arguments that are wrong in value. */
@@ -637,9 +669,9 @@ static void check_catmull_rom_and_plan(const AbtfMaterial *m) {
     }
     CHECK(fabs(rs - 1.0) < 1e-5 && fabs(cs - 1.0) < 1e-5);
     for (int i = 0; i < 16; i++) {
-        CHECK(w.layers[i] < LAYER_COUNT);
+        CHECK(w.nodes[i] < LAYER_COUNT);
         double c[3];
-        layer_colour(w.layers[i], c);
+        layer_colour(w.nodes[i], c);
         for (int k = 0; k < 3; k++) {
             lo[k] = c[k] < lo[k] ? c[k] : lo[k];
             hi[k] = c[k] > hi[k] ? c[k] : hi[k];
@@ -686,7 +718,7 @@ int main(int argc, char **argv) {
 
     uint32_t abi = abtf_abi_version();
     printf("abtf_abi_version() = %u\n", abi);
-    CHECK(abi == 1 && abi == ABTF_ABI_VERSION);
+    CHECK(abi == 2 && abi == ABTF_ABI_VERSION);
     check_status_names();
 
     AbtfMaterial *m = NULL;
@@ -701,6 +733,7 @@ int main(int argc, char **argv) {
         check_invalid_arguments(m);
         check_threads(m);
         check_catmull_rom_and_plan(m);
+        check_decode_cache_budget(m);
         abtf_close(m);
     }
 

@@ -122,8 +122,8 @@ static class InteropTest
 
     static void CheckBasics()
     {
-        Check(AbtfNative.abtf_abi_version() == AbtfNative.AbiVersion, "abi version 1");
-        Check(Marshal.SizeOf(typeof(AbtfInfo)) == 80, "sizeof(AbtfInfo) == 80 (C layout), got " + Marshal.SizeOf(typeof(AbtfInfo)));
+        Check(AbtfNative.abtf_abi_version() == AbtfNative.AbiVersion && AbtfNative.AbiVersion == 2, "abi version 2");
+        Check(Marshal.SizeOf(typeof(AbtfInfo)) == 88, "sizeof(AbtfInfo) == 88 (C layout), got " + Marshal.SizeOf(typeof(AbtfInfo)));
         Check(Marshal.SizeOf(typeof(AbtfLookup)) == 36, "sizeof(AbtfLookup) == 36");
         Check(Marshal.SizeOf(typeof(AbtfSplitLookup)) == 52, "sizeof(AbtfSplitLookup) == 52");
         Check(Marshal.SizeOf(typeof(AbtfLimits)) == 40, "sizeof(AbtfLimits) == 40");
@@ -161,7 +161,9 @@ static class InteropTest
                     Check(i.thetaCount == want[2] && i.phiCount == want[3], at + ": theta/phi counts");
                     Check(i.layerCount == want[4] && i.mipCount == want[5], at + ": layers/mips");
                     Check(i.texelFormat == want[6] && i.bytesPerTexel == want[7], at + ": texel format");
-                    Check(i.poleLayer == want[8] && i.cosineIncluded == want[9], at + ": pole, cosine flag");
+                    Check(i.poleNode == want[8] && i.cosineIncluded == want[9], at + ": pole, cosine flag");
+                    Check(i.nodeCount == i.thetaCount * i.phiCount + 1 && i.poleNode == i.nodeCount - 1,
+                          at + ": node count, pole node");
                     Check(i.layerBytes == want[10] && i.layerBytesAllMips == want[11], at + ": layer bytes");
                     Check(i.sizeMmWidth == F(w[14]) && i.sizeMmHeight == F(w[15]), at + ": size_mm");
                     Check(i.falloffStrength == F(w[16]) && i.falloffExponent == F(w[17]), at + ": fall-off");
@@ -304,12 +306,36 @@ static class InteropTest
         Check(below.count == 0 && below.Weight(0) == 0f, "a light below the horizon has no taps");
         float[] black = g.Evaluate(0.5f, 0.5f, new[] { 0.2f, 0.1f, -1f }, new[] { 0f, 0f, 1f }, AbtfInterpolation.Bilinear);
         Check(black[0] == 0f && black[1] == 0f && black[2] == 0f, "a light below the horizon is black");
+        // The decode cache is bounded per file; with no cache at all evaluation gives the same values.
+        float[] lit = { 0.3f, 0.2f, 0.9f }, up = { 0f, 0f, 1f };
+        float[] cached = g.Evaluate(0.4f, 0.6f, lit, up, AbtfInterpolation.Bilinear);
+        Check(g.SetDecodeCacheBudget(0) == 1UL << 30, "the default decode-cache budget is 1 GiB");
+        float[] uncached = g.Evaluate(0.4f, 0.6f, lit, up, AbtfInterpolation.Bilinear);
+        Check(uncached[0] == cached[0] && uncached[1] == cached[1] && uncached[2] == cached[2],
+              "evaluation without a cache gives the same values");
+        Check(g.SetDecodeCacheBudget(1UL << 20) == 0, "the budget reads back");
         foreach (AbtfFile f in files.Values)
             f.Dispose();
     }
 
     static void CheckErrors()
     {
+        // The loader refuses a PCA's coefficient slices as colours, with a message saying what to do.
+        Check(AbtfTexelFormats.Colour(3) == AbtfTexelFormat.Rgba16Float, "texel format 3 is a colour");
+        foreach (uint pca in new uint[] { AbtfTexelFormats.PcaHalf, AbtfTexelFormats.PcaUnorm8, 99u })
+        {
+            try
+            {
+                AbtfTexelFormats.Colour(pca);
+                Check(false, "texel format " + pca + " is refused");
+            }
+            catch (AbtfException e)
+            {
+                Check(e.Status == AbtfStatus.Unsupported, "texel format " + pca + ": UNSUPPORTED");
+                Check(pca == 99u ? e.Message.Contains("unknown") : e.Message.Contains("PCA") && e.Message.Contains("abtf convert"),
+                      "texel format " + pca + ": the message says why (got \"" + e.Message + "\")");
+            }
+        }
         string valid = P("valid.abtf");
         ExpectError("missing file", AbtfStatus.Io, "abtf_open", "does-not-exist",
                     () => AbtfFile.Open(valid + ".does-not-exist"));

@@ -47,7 +47,8 @@ namespace Abtf
             if (maxSlices < 1)
                 throw new ArgumentOutOfRangeException("maxSlices", "at least one slice per texture array");
             var p = new AbtfArrayPlan();
-            p.FileFormat = (AbtfTexelFormat)info.texelFormat;
+            // Refuses a PCA (coefficient slices are not colours) with a message, before anything is sized.
+            p.FileFormat = AbtfTexelFormats.Colour(info.texelFormat);
             int first = 0;
             if (maxResolution > 0)
             {

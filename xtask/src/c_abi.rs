@@ -109,7 +109,7 @@ pub(crate) fn write_fixtures(dir: &Path) -> Result<Vec<PathBuf>, String> {
         move |err| format!("{what}: {err}")
     }
     let grid = AngleGrid::new(vec![0.0, 30.0, 60.0], vec![0.0, 120.0, 240.0]).map_err(e("grid"))?;
-    let layers: Vec<LinearImage> = (0..grid.grid_layer_count())
+    let layers: Vec<LinearImage> = (0..grid.measured_node_count())
         .map(|i| LinearImage::filled(8, 4, layer_colour(i)))
         .collect();
     let metadata = Metadata {

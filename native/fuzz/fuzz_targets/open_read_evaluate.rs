@@ -1,5 +1,7 @@
-//! Any bytes: open them as a material; if that works, read every layer and mip and evaluate awkward
-//! directions. An error is fine; a panic, a hang, an out-of-memory or a sanitizer report is a bug.
+//! Any bytes: open them as a material; if that works, read every stored slice and mip, turn every grid
+//! node into values (a PCA reconstructs them) and evaluate awkward directions. An error is fine; a
+//! panic, a hang, an out-of-memory or a sanitizer report is a bug. The oracle holds for every
+//! representation: lookups name grid nodes (< node_count), which for a PCA are not stored slices.
 //!
 //! Each input is tried twice: as given, and *resealed* — every checksum whose part lies inside the input
 //! recomputed — because a mutation almost never keeps a CRC-32 right, and without resealing the fuzzer
@@ -10,7 +12,7 @@ use abtf::layout::{
     header_crc, ChunkEntry, Header, LayerEntry, CHUNK_ENTRY_LEN, HEADER_LEN, LAYER_ENTRY_LEN,
     TAG_LAYERS,
 };
-use abtf::{Interpolation, Limits, Material, MaterialFile};
+use abtf::{Interpolation, Limits, Material, MaterialFile, NodeSource};
 use libfuzzer_sys::fuzz_target;
 
 /// Small caps so a hostile header cannot make the fuzzer allocate gigabytes (libFuzzer's -rss_limit_mb
@@ -101,6 +103,25 @@ fn open_read_evaluate(data: Vec<u8>) {
             let _ = file.read_layer(layer, mip, &mut buf);
         }
     }
+    if let Ok(source) = NodeSource::new(&file) {
+        for node in 0..source.node_count() {
+            if let Ok(img) = source.node(node) {
+                let (w, h) = source.size();
+                assert_eq!(img.texels.len() as u64, w as u64 * h as u64);
+                if file.pca().is_some() {
+                    // Reconstructions are clamped: never negative, NaN or infinite.
+                    assert!(
+                        img.texels
+                            .iter()
+                            .all(|t| t.iter().all(|c| c.is_finite() && *c >= 0.0)),
+                        "node {node}"
+                    );
+                }
+            }
+        }
+        assert!(source.node(source.node_count()).is_err());
+    }
+    let nodes = file.grid().node_count();
     let material = Material::from(file);
     for light in LIGHTS {
         for mode in [
@@ -114,16 +135,14 @@ fn open_read_evaluate(data: Vec<u8>) {
                     taps.count <= 4 && sum.is_finite() && sum <= 1.0 + 1e-5,
                     "{taps:?}"
                 );
-                assert!(taps
-                    .iter()
-                    .all(|(l, w)| l < material.layer_count() && w >= 0.0));
+                assert!(taps.iter().all(|(n, w)| n < nodes && w >= 0.0), "{taps:?}");
             }
             if let Ok(w) = material.grid().lookup_wide(light) {
                 assert!(
                     w.rows <= 4 && w.cols <= 4 && w.scale >= 0.0 && w.scale <= 1.0,
                     "{w:?}"
                 );
-                assert!(w.iter_layers().all(|l| l < material.layer_count()), "{w:?}");
+                assert!(w.iter_layers().all(|n| n < nodes), "{w:?}");
             }
             for (u, v) in [(0.5, 0.5), (0.0, 1.0), (-3.25, 1e7)] {
                 if let Ok(rgb) = material.evaluate(u, v, light, [0.1, -0.2, 1.0], mode) {

@@ -264,6 +264,7 @@ pub(crate) unsafe fn copy_c_string(text: &str, buf: *mut c_char, buf_len: usize)
 /// return value ≥ `buf_len` means it was truncated. `buf` may be NULL when `buf_len` is 0.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `buf` is NULL or points at `buf_len` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_last_error_message(buf: *mut c_char, buf_len: usize) -> usize {

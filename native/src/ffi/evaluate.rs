@@ -26,6 +26,7 @@ pub struct AbtfFalloff {
 /// on any failure `out_rgb` is set to 0, 0, 0. Decoded layers are cached inside the material.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `light_ts`, `view_ts` are NULL or point at 3 floats; `out_rgb` is NULL or
 /// points at 3 writable floats.
 #[no_mangle]
@@ -48,6 +49,7 @@ pub unsafe extern "C" fn abtf_evaluate(
 /// out-of-range strength or exponent is ABTF_STATUS_INVALID_ARGUMENT).
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// As `abtf_evaluate`; `falloff` is NULL or points at a readable `AbtfFalloff`.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_evaluate_with_falloff(
@@ -61,6 +63,11 @@ pub unsafe extern "C" fn abtf_evaluate_with_falloff(
     out_rgb: *mut f32,
 ) -> AbtfStatus {
     status_boundary("abtf_evaluate_with_falloff", || {
+        // Zeroed before any check can fail, so every failure leaves 0, 0, 0 as documented.
+        if !out_rgb.is_null() {
+            // SAFETY: 3 writable floats by contract.
+            unsafe { out_rgb.cast::<[f32; 3]>().write_unaligned([0.0; 3]) };
+        }
         let falloff = non_null(falloff, "falloff")?;
         // SAFETY: non-NULL and readable by contract.
         let f = unsafe { falloff.read_unaligned() };

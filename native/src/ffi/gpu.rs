@@ -141,6 +141,7 @@ pub extern "C" fn abtf_render_path() -> AbtfRenderPath {
 /// ABTF_STATUS_UNSUPPORTED with a message saying why (renderer, build).
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `out_caps` is NULL or points at a writable `AbtfGpuCaps`.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_gpu_caps(out_caps: *mut AbtfGpuCaps) -> AbtfStatus {
@@ -171,6 +172,7 @@ pub unsafe extern "C" fn abtf_gpu_caps(out_caps: *mut AbtfGpuCaps) -> AbtfStatus
 /// than `SystemInfo.maxTextureArraySlices`. `*out_split` is zeroed on failure.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `out_split` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_array_split(
@@ -184,7 +186,7 @@ pub unsafe extern "C" fn abtf_array_split(
         unsafe { out.write(AbtfArraySplit::default()) };
         // SAFETY: live or NULL by contract.
         let m = unsafe { material_ref(material)? };
-        let s = crate::unity::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        let s = crate::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
         // SAFETY: as above.
         unsafe {
             out.write(AbtfArraySplit {
@@ -202,6 +204,7 @@ pub unsafe extern "C" fn abtf_array_split(
 /// layer inside it. A layer out of range is ABTF_STATUS_INVALID_ARGUMENT; both outputs are 0 on failure.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `out_array` and `out_slice` are NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_layer_location(
@@ -221,7 +224,7 @@ pub unsafe extern "C" fn abtf_layer_location(
         }
         // SAFETY: live or NULL by contract.
         let m = unsafe { material_ref(material)? };
-        let s = crate::unity::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        let s = crate::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
         let (a, sl) = s.locate(layer)?;
         // SAFETY: as above.
         unsafe {
@@ -243,6 +246,7 @@ pub unsafe extern "C" fn abtf_layer_location(
 /// or device is ABTF_STATUS_INVALID_ARGUMENT; no room for the staging ring is ABTF_STATUS_GPU.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `desc` is NULL or readable, its `textures` NULL or `texture_count`
 /// readable pointers that stay valid textures until the job ends; `out_job` is NULL or writable.
 #[no_mangle]
@@ -265,6 +269,7 @@ pub unsafe extern "C" fn abtf_upload_begin(
 /// repeated or out-of-range list is ABTF_STATUS_INVALID_ARGUMENT. The list is copied.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// As `abtf_upload_begin`; `layers` is NULL or points at `layer_count` readable values.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_upload_begin_subset(
@@ -370,6 +375,7 @@ unsafe fn upload_begin(
 /// last-error message, with the outputs still written.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `job` is NULL or a live job; `out_fraction` and `out_state` are NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_upload_progress(
@@ -420,6 +426,7 @@ pub unsafe extern "C" fn abtf_upload_progress(
 /// a freed job's staging memory is released once Unity's frames have passed it).
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `job` is NULL or a live job.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_upload_cancel(job: *const AbtfUpload) -> AbtfStatus {
@@ -439,6 +446,7 @@ pub unsafe extern "C" fn abtf_upload_cancel(job: *const AbtfUpload) -> AbtfStatu
 /// released on a later render event, or at the latest when the graphics device shuts down.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `job` is NULL or a live job, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_upload_free(job: *mut AbtfUpload) {

@@ -23,15 +23,17 @@ pub enum AbtfInterpolation {
 /// ABTF_STATUS_INVALID_ARGUMENT).
 pub type AbtfInterpolationCode = u32;
 
-/// The layers and weights a light direction selects (`abtf_lookup`). The colour is
-/// Σ weights[i] · texel(layers[i]) over i < count; unused slots have layer 0 and weight 0.
+/// The grid nodes and weights a light direction selects (`abtf_lookup`). The colour is
+/// Σ weights[i] · value(nodes[i]) over i < count; unused slots have node 0 and weight 0. For a raw file
+/// node i's value is stored layer i; for a PCA it is reconstructed from the coefficient slices and the
+/// basis at that node (`abtf_get_pca_info`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AbtfLookup {
     /// Used slots, 0..=4 (0 for a light at or below the horizon).
     pub count: u32,
-    /// Layer indices (into 0..layer_count).
-    pub layers: [u32; 4],
+    /// Node indices, into 0..`AbtfInfo::node_count` (not slices of a PCA file).
+    pub nodes: [u32; 4],
     /// Weights, ≥ 0; they sum to 1, except in the grazing fade past the last ring (where they sum to
     /// the fade factor) and below the horizon (0).
     pub weights: [f32; 4],
@@ -41,7 +43,7 @@ impl From<Taps> for AbtfLookup {
     fn from(t: Taps) -> Self {
         AbtfLookup {
             count: t.count,
-            layers: t.layers,
+            nodes: t.layers,
             weights: t.weights,
         }
     }
@@ -49,16 +51,16 @@ impl From<Taps> for AbtfLookup {
 
 /// The Catmull-Rom taps (`abtf_lookup_wide`): up to 4 rows (θ nodes) × 4 columns (azimuths). The colour
 /// is **not** a plain weighted sum; per RGB channel:
-/// 1. each row r < rows: if bit r of `pole_row_mask` is set, the sample of `layers[r * 4]` (the pole
-///    layer); else if cols is 1, the sample of `layers[r * 4]`; else
-///    R_r = Σ_c col_weights[c] · sample(layers[r * 4 + c]), clamped to [min, max] of the samples of
+/// 1. each row r < rows: if bit r of `pole_row_mask` is set, the sample of `nodes[r * 4]` (the pole
+///    node); else if cols is 1, the sample of `nodes[r * 4]`; else
+///    R_r = Σ_c col_weights[c] · sample(nodes[r * 4 + c]), clamped to [min, max] of the samples of
 ///    columns 1 and 2;
 /// 2. if rows is 4: V = Σ_r row_weights[r] · R_r, clamped to [min, max] of R_1 and R_2; if rows is 1:
 ///    V = R_0;
 /// 3. the colour is scale · V.
 ///
 /// So it never leaves the range of the (up to) 2 × 2 bracketing samples. A row that repeats the row
-/// before it (same layers: the clamped ends of θ) need not be sampled again. Unused entries are 0.
+/// before it (same nodes: the clamped ends of θ) need not be sampled again. Unused entries are 0.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AbtfLookupWide {
@@ -67,10 +69,10 @@ pub struct AbtfLookupWide {
     pub rows: u32,
     /// Columns used: 0 (no rows), 1 (a file with one φ) or 4 (columns 1 and 2 bracket φ).
     pub cols: u32,
-    /// Bit r set: row r is the pole node (its layers are the pole layer; its value is that sample).
+    /// Bit r set: row r is the pole node (its nodes are the pole node; its value is that sample).
     pub pole_row_mask: u32,
-    /// Layer indices (into 0..layer_count), `layers[r * 4 + c]`.
-    pub layers: [u32; 16],
+    /// Node indices (into 0..`AbtfInfo::node_count`), `nodes[r * 4 + c]`.
+    pub nodes: [u32; 16],
     /// Catmull-Rom weights of the rows; may be negative; sum to 1.
     pub row_weights: [f32; 4],
     /// Catmull-Rom weights of the columns (the same for every ring row); may be negative; sum to 1.
@@ -85,7 +87,7 @@ impl From<crate::lookup::WideTaps> for AbtfLookupWide {
             rows: t.rows,
             cols: t.cols,
             pole_row_mask: t.pole_rows,
-            layers: t.layers,
+            nodes: t.layers,
             row_weights: t.row_weights,
             col_weights: t.col_weights,
             scale: t.scale,
@@ -126,12 +128,14 @@ pub(crate) fn four_tap_interpolation(mode: AbtfInterpolationCode) -> FfiResult<I
     }
 }
 
-/// The layers and weights for a tangent-space light direction `light_ts` (3 floats: x along u, y along
-/// v, z along the normal; any non-zero finite length). A light at or below the horizon gives count 0.
+/// The grid nodes and weights for a tangent-space light direction `light_ts` (3 floats: x along u, y
+/// along v, z along the normal; any non-zero finite length). The indices are nodes (0..node_count of
+/// `AbtfInfo`), for every representation; for a raw file node i is stored layer i. A light at or below the horizon gives count 0.
 /// `mode` is an `AbtfInterpolation` value. A zero, NaN or infinite direction or an unknown mode is
 /// ABTF_STATUS_INVALID_ARGUMENT; on any failure `*out_lookup` is all zeros.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
 /// writable.
 #[no_mangle]
@@ -164,6 +168,7 @@ pub unsafe extern "C" fn abtf_lookup(
 /// ABTF_STATUS_INVALID_ARGUMENT; on any failure `*out_lookup` is all zeros.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
 /// writable.
 #[no_mangle]
@@ -195,9 +200,12 @@ pub unsafe extern "C" fn abtf_lookup_wide(
 
 /// `abtf_lookup` for a material split at `max_layers_per_array` layers per texture array (as given to
 /// `abtf_array_split`; 0 means one array): each tap comes back as (array, slice). Errors as for
-/// `abtf_lookup`; on any failure `*out_lookup` is all zeros.
+/// `abtf_lookup`; on any failure `*out_lookup` is all zeros. Only for raw files, where node i is stored
+/// layer i: on a PCA file (texel format 16 / 17) a node is no stored slice, and this is
+/// ABTF_STATUS_INVALID_ARGUMENT (sample every coefficient slice and the basis; `abtf_get_pca_info`).
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `light_ts` is NULL or points at 3 floats; `out_lookup` is NULL or
 /// writable.
 #[no_mangle]
@@ -217,8 +225,12 @@ pub unsafe extern "C" fn abtf_lookup_split(
         // SAFETY: NULL or 3 floats by contract.
         let light = unsafe { vec3(light_ts, "light_ts")? };
         let mode = four_tap_interpolation(mode)?;
-        let split =
-            crate::unity::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        if m.pca().is_some() {
+            return Err(Failure::invalid(
+                "the material is a PCA: its lookup names grid nodes, which are not stored slices, so                  there is no (array, slice) per tap; read every coefficient slice and the basis                  (abtf_get_pca_info) instead",
+            ));
+        }
+        let split = crate::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
         let taps = m.lookup(light, mode)?;
         let mut r = AbtfSplitLookup {
             count: taps.count,

@@ -37,7 +37,9 @@ pub struct AbtfInfo {
     pub theta_count: u32,
     /// Number of measured light azimuths φ.
     pub phi_count: u32,
-    /// All layers: theta_count × phi_count measured layers, then the pole layer.
+    /// Stored slices, the range of `abtf_read_layer`'s `layer`: for a raw file one layer per node
+    /// (= node_count: theta_count × phi_count measured layers, then the pole layer); for a PCA the
+    /// coefficient slices (`abtf_get_pca_info`), which are not nodes.
     pub layer_count: u32,
     /// Mip levels per layer (1 = mip 0 only).
     pub mip_count: u32,
@@ -47,9 +49,10 @@ pub struct AbtfInfo {
     pub texel_format: u32,
     /// Bytes per texel (4 or 8).
     pub bytes_per_texel: u32,
-    /// Index of the pole layer (the value at θ = 0; the mean of ring 0's images) = layer_count − 1;
-    /// for a PCA, theta_count × phi_count (the lookup's node numbering, not a layer of the file).
-    pub pole_layer: u32,
+    /// The pole node (the value at θ = 0; the mean of ring 0's values) = theta_count × phi_count =
+    /// node_count − 1. For a raw file it is also the stored layer holding that image; for a PCA it is
+    /// only a node (reconstructed from the coefficient slices).
+    pub pole_node: u32,
     /// 1 when stored values include the cosine of the light's θ (captured data), else 0.
     pub cosine_included: u32,
     /// Decoded bytes of one layer at mip 0.
@@ -66,6 +69,10 @@ pub struct AbtfInfo {
     pub version_major: u32,
     /// Format version the file declares (minor).
     pub version_minor: u32,
+    /// Grid nodes, what `abtf_lookup` indexes: theta_count × phi_count measured nodes + the pole node.
+    pub node_count: u32,
+    /// 0.
+    pub reserved: u32,
 }
 
 /// Upper bounds a reader enforces on a file before allocating anything sized by it.
@@ -126,6 +133,7 @@ pub(crate) unsafe fn material_ref<'a>(m: *const AbtfMaterial) -> FfiResult<&'a M
 /// Writes the default limits (they accept any real capture and refuse hostile sizes) to `*out_limits`.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `out_limits` is NULL or points at a writable `AbtfLimits`.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_default_limits(out_limits: *mut AbtfLimits) -> AbtfStatus {
@@ -144,6 +152,7 @@ pub unsafe extern "C" fn abtf_default_limits(out_limits: *mut AbtfLimits) -> Abt
 /// checked when a layer is read.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `path_utf8` is NULL or a NUL-terminated string; `out_material` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_open(
@@ -159,6 +168,7 @@ pub unsafe extern "C" fn abtf_open(
 /// `abtf_open` with explicit limits (`*limits` is copied; the pointer is not kept).
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// As `abtf_open`; `limits` is NULL or points at a readable `AbtfLimits`.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_open_with_limits(
@@ -203,6 +213,7 @@ unsafe fn open(
 /// no other call on it may be running on another thread.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or a live pointer from `abtf_open*`, not yet closed.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_close(material: *mut AbtfMaterial) {
@@ -217,6 +228,7 @@ pub unsafe extern "C" fn abtf_close(material: *mut AbtfMaterial) {
 /// Writes what the file holds to `*out_info` (zeroed on failure).
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `out_info` is NULL or points at a writable `AbtfInfo`.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_get_info(
@@ -253,7 +265,7 @@ fn info(m: &Material) -> FfiResult<AbtfInfo> {
         mip_count: m.mip_count(),
         texel_format: m.texel_format_code(),
         bytes_per_texel: m.texel_format().bytes_per_texel() as u32,
-        pole_layer: grid.pole_layer(),
+        pole_node: grid.pole_node(),
         cosine_included: meta.cosine_included as u32,
         layer_bytes: m.entry(0, 0)?.decoded_len,
         layer_bytes_all_mips: all_mips,
@@ -262,6 +274,8 @@ fn info(m: &Material) -> FfiResult<AbtfInfo> {
         falloff_exponent: meta.observer_falloff.exponent,
         version_major: major as u32,
         version_minor: minor as u32,
+        node_count: grid.node_count(),
+        reserved: 0,
     })
 }
 
@@ -272,6 +286,7 @@ fn info(m: &Material) -> FfiResult<AbtfInfo> {
 /// `capacity` entries of each array are zeroed.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `theta_deg` / `phi_deg` are NULL or point at `theta_capacity` /
 /// `phi_capacity` writable floats.
 #[no_mangle]
@@ -323,6 +338,7 @@ pub unsafe extern "C" fn abtf_get_angles(
 /// beyond `mip_count` is ABTF_STATUS_INVALID_ARGUMENT.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `out_bytes` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_layer_size(
@@ -353,6 +369,7 @@ pub unsafe extern "C" fn abtf_layer_size(
 /// call may have written are zeroed: `dst` never holds a partial or unverified layer.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_read_layer(
@@ -395,6 +412,7 @@ pub unsafe extern "C" fn abtf_read_layer(
 /// string; call with `buf = NULL, buf_len = 0` to ask the size, then with `buf_len = *out_len + 1`.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `buf` is NULL (only with `buf_len` 0) or points at `buf_len` writable
 /// bytes; `out_len` is NULL or writable.
 #[no_mangle]
@@ -429,6 +447,37 @@ pub unsafe extern "C" fn abtf_get_metadata_json(
         unsafe {
             std::ptr::copy_nonoverlapping(json.as_ptr(), buf.cast::<u8>(), json.len());
             *buf.add(json.len()) = 0;
+        }
+        Ok(())
+    })
+}
+
+/// Bounds the material's decode cache: at most `bytes` bytes of decoded mip-0 slices are kept between
+/// `abtf_evaluate*` calls (the default is 1 GiB); the oldest slices beyond it are dropped at once. 0
+/// keeps nothing (every evaluation decodes again). `*out_previous` gets the budget before this call
+/// (0 on failure); it may be NULL. May be called while other threads evaluate the same material.
+///
+/// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+/// `material` is NULL or live; `out_previous` is NULL or points at a writable `uint64_t`.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_set_decode_cache_budget(
+    material: *const AbtfMaterial,
+    bytes: u64,
+    out_previous: *mut u64,
+) -> AbtfStatus {
+    status_boundary("abtf_set_decode_cache_budget", || {
+        if !out_previous.is_null() {
+            // SAFETY: writable by contract.
+            unsafe { out_previous.write(0) };
+        }
+        // SAFETY: live or NULL by contract.
+        let m = unsafe { material_ref(material)? };
+        let previous = m.cache_budget();
+        m.set_cache_budget(bytes);
+        if !out_previous.is_null() {
+            // SAFETY: as above.
+            unsafe { out_previous.write(previous) };
         }
         Ok(())
     })

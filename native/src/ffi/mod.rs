@@ -10,6 +10,10 @@
 //! thread-local slot that `abtf_last_error_message` copies out. Buffers belong to the caller and come
 //! with explicit lengths.
 //!
+//! Alignment: every non-NULL pointer a caller passes must be aligned for its C type (what `&x`,
+//! `malloc` and arrays of that type give); byte buffers (`void *`, `char *`) need no alignment. Every
+//! `# Safety` section below assumes this rule.
+//!
 //! Enums that C passes *in* are taken as `u32` ([`AbtfInterpolationCode`], [`AbtfStatusCode`]): an
 //! out-of-range value in a Rust enum would be undefined behaviour, a `u32` is just checked. cbindgen
 //! renames those aliases to the enum's C name, so the header still reads `AbtfInterpolation mode`.
@@ -34,9 +38,16 @@ pub use plan::*;
 
 /// The version of this C ABI. It changes only when an existing function, type or status changes
 /// meaning; additions (new functions, new status codes at the end) keep it.
-pub const ABTF_ABI_VERSION: u32 = 1;
+///
+/// Version 2 (from 1) separates the grid's *nodes* (θ × φ plus the pole node: what a lookup returns)
+/// from the file's stored *slices* (raw layers, or PCA coefficient slices: what `abtf_read_layer`
+/// reads). `AbtfLookup::nodes` / `AbtfLookupWide::nodes` (were `layers`) are node indices, not slice
+/// indices; `AbtfInfo::pole_node` (was `pole_layer`) is a node; `AbtfInfo` gained `node_count` (and
+/// grew from 80 to 88 bytes); `abtf_lookup_split` refuses a PCA file (its nodes are not slices);
+/// `abtf_plan` on a PCA file lists every coefficient slice.
+pub const ABTF_ABI_VERSION: u32 = 2;
 
-/// The version of this C ABI (1). Compare it with the version the caller was built against.
+/// The version of this C ABI (2). Compare it with the version the caller was built against.
 #[no_mangle]
 pub extern "C" fn abtf_abi_version() -> u32 {
     boundary("abtf_abi_version", 0, || ABTF_ABI_VERSION)

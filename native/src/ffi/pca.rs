@@ -31,6 +31,7 @@ pub struct AbtfPcaInfo {
 /// Fills `*out_info` for a PCA file, or with zeros (and returns ABTF_STATUS_OK) for raw layers.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `out_info` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_get_pca_info(
@@ -65,6 +66,7 @@ pub unsafe extern "C" fn abtf_get_pca_info(
 /// `dst`. A raw-layer file or `dst_len` < `basis_bytes` is ABTF_STATUS_INVALID_ARGUMENT.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_read_pca_basis(
@@ -98,6 +100,7 @@ pub unsafe extern "C" fn abtf_read_pca_basis(
 /// ABTF_STATUS_INVALID_ARGUMENT.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `scale` and `offset` are NULL or point at `capacity` writable floats.
 #[no_mangle]
 pub unsafe extern "C" fn abtf_get_pca_decode(

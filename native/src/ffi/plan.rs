@@ -84,15 +84,17 @@ pub enum AbtfKeyword {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct AbtfPlanInfo {
-    /// Layers the plan loads (slices of the compacted array).
+    /// Stored slices the plan loads (slices of the compacted array). For a PCA file: every coefficient
+    /// slice, always (each texel's value at any node needs all of them).
     pub layer_count: u32,
-    /// Layers of the whole material (entries of the remap table).
+    /// Stored slices of the whole material (entries of the remap table).
     pub material_layer_count: u32,
     /// `AbtfKeyword` bits.
     pub keywords: u32,
-    /// 0.
-    pub reserved: u32,
-    /// Decoded bytes the plan uploads (all mips).
+    /// Grid nodes the scene's lookups can name (ABI version 1: reserved, 0). For a raw file these are
+    /// the loaded slices (node i is slice i), so it equals `layer_count`.
+    pub node_count: u32,
+    /// Decoded bytes the plan uploads (all mips; for a PCA file with the basis texture).
     pub bytes: u64,
     /// Decoded bytes of the whole material (all mips).
     pub full_bytes: u64,
@@ -153,17 +155,20 @@ unsafe fn scene_from_c(scene: &AbtfScene) -> FfiResult<crate::plan::Scene> {
     })
 }
 
-/// Plans a scene's load: which layers it can ever read — every layer the lookup can name, at any
-/// weight, for any direction its lights take (a provable superset, native/src/plan.rs) — and the
-/// shader keywords it needs.
+/// Plans a scene's load: which grid nodes it can ever read — every node the lookup can name, at any
+/// weight, for any direction its lights take (a provable superset, native/src/plan.rs) — the stored
+/// slices those nodes need, and the shader keywords. For a raw file the slices are the nodes' layers;
+/// for a PCA file every coefficient slice loads, always (plus the basis: `abtf_read_pca_basis`), and
+/// the remap is the identity.
 ///
-/// `*out_info` gets the counts, bytes and keyword bits (zeroed on failure). `layers` gets the loaded
-/// layers, ascending (slice i of the compacted array holds layer `layers[i]`); `remap` gets, for every
-/// layer of the material, its slice or −1. Either may be NULL with capacity 0 to ask the counts first;
+/// `*out_info` gets the counts, bytes and keyword bits (zeroed on failure). `layers` gets the stored
+/// slices to load, ascending (slice i of the compacted array holds stored slice `layers[i]`); `remap`
+/// gets, for every stored slice of the material, its place or −1. Either may be NULL with capacity 0 to ask the counts first;
 /// a capacity below `out_info->layer_count` / `material_layer_count` is ABTF_STATUS_INVALID_ARGUMENT
 /// (with `*out_info` still written). Read the subset with `abtf_read_layer` for each listed layer.
 ///
 /// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 /// `material` is NULL or live; `scene` is NULL or readable (its `lights` as documented there); `layers`
 /// / `remap` are NULL or point at `layers_capacity` / `remap_capacity` writable entries; `out_info` is
 /// NULL or writable.
@@ -192,7 +197,7 @@ pub unsafe extern "C" fn abtf_plan(
             layer_count: plan.subset.len() as u32,
             material_layer_count: plan.subset.layer_count(),
             keywords: plan.keywords.0,
-            reserved: 0,
+            node_count: plan.nodes.len() as u32,
             bytes: plan.bytes,
             full_bytes: plan.full_bytes,
         };

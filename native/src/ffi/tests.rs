@@ -99,7 +99,7 @@ fn unknown_interpolation_modes_are_invalid_arguments() {
 fn small_file(dir: &std::path::Path) -> std::ffi::CString {
     use crate::{AngleGrid, LinearImage, TexelFormat, WriteOptions};
     let grid = AngleGrid::new(vec![0.0, 30.0, 60.0], vec![0.0, 180.0]).unwrap();
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|i| LinearImage::filled(4, 2, [i as f32 / 8.0, 0.5, 0.25, 1.0]))
         .collect();
     let path = dir.join("small.abtf");

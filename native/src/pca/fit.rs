@@ -47,12 +47,12 @@ pub struct Fit {
 /// The layer that holds node `d` of `grid`.
 pub fn node_layer(grid: &AngleGrid, d: usize) -> u32 {
     if d == 0 {
-        return grid.pole_layer();
+        return grid.pole_node();
     }
     let first = u32::from(grid.theta_deg()[0] == 0.0);
     let p = grid.phi_count() as usize;
     let (r, az) = ((d - 1) / p, (d - 1) % p);
-    grid.layer(r as u32 + first, az as u32)
+    grid.node(r as u32 + first, az as u32)
 }
 
 /// Number of nodes (columns of the matrix) of `grid`.

@@ -330,7 +330,7 @@ impl PcaBasis {
             cols,
             phi_count: grid.phi_count(),
             first_ring: u32::from(grid.theta_deg()[0] == 0.0),
-            pole_layer: grid.pole_layer(),
+            pole_layer: grid.pole_node(),
             format,
             scale,
             offset,
@@ -495,7 +495,7 @@ pub fn basis_coord(taps: &Taps, grid: &AngleGrid) -> Option<BasisCoord> {
         return None;
     }
     let p = grid.phi_count();
-    let pole = grid.pole_layer();
+    let pole = grid.pole_node();
     let first = u32::from(grid.theta_deg()[0] == 0.0);
     let row_of = |l: u32| {
         if l >= pole || l / p < first {

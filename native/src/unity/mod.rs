@@ -6,7 +6,6 @@
 //! On any renderer but Vulkan (and in a build without the `vulkan` feature) the plugin only records
 //! the renderer: `abtf_render_path` answers CPU and C# decodes with `abtf_read_layer`.
 
-pub mod array_split;
 pub mod interfaces;
 pub mod plugin;
 #[cfg(feature = "vulkan")]

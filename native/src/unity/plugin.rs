@@ -9,7 +9,7 @@
 //! records the job's filled staging slots into Unity's command buffer.
 
 use super::interfaces::*;
-use crate::ffi::boundary;
+use crate::ffi::boundary::boundary;
 use std::ffi::{c_int, c_void};
 use std::sync::Mutex;
 
@@ -244,8 +244,8 @@ pub(crate) mod vulkan {
 
     use super::super::interfaces::*;
     use super::super::vulkan_interface::*;
+    use crate::array_split::ArraySplit;
     use crate::material::Material;
-    use crate::unity::array_split::ArraySplit;
     use crate::vulkan::{
         is_block_compressed, Gpu, GpuError, GpuErrorKind, GpuResult, Upload, UploadOptions,
         UploadPhase, UploadProgress,

@@ -19,7 +19,7 @@ mod ring;
 mod target;
 mod upload;
 
-pub use crate::unity::array_split::ArraySplit;
+pub use crate::array_split::ArraySplit;
 pub use device::{DeviceCaps, Gpu, StandaloneOptions, ValidationLog};
 pub use error::{GpuError, GpuErrorKind, GpuResult};
 pub use format::{is_block_compressed, texel_vk_format, upload_format};

@@ -4,9 +4,9 @@
 
 use super::error::{GpuError, GpuResult};
 use super::memory::mib;
+use crate::array_split::ArraySplit;
 use crate::image::mip_size;
 use crate::reader::MaterialFile;
-use crate::unity::array_split::ArraySplit;
 
 /// Copy offsets inside a slot are multiples of this (vkCmdCopyBufferToImage needs a multiple of 4 and
 /// of the texel size, 8 for RGBA16F).

@@ -5,8 +5,8 @@ use super::device::Gpu;
 use super::error::{GpuError, GpuResult};
 use super::format::{is_block_compressed, upload_format};
 use super::memory::{allocate, mib};
+use crate::array_split::ArraySplit;
 use crate::reader::MaterialFile;
-use crate::unity::array_split::ArraySplit;
 use ash::vk;
 use std::sync::Arc;
 

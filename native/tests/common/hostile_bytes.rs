@@ -32,7 +32,7 @@ pub fn write_bytes(
 ) -> Vec<u8> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("small.abtf");
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|i| {
             if flat {
                 LinearImage::filled(w, h, [0.25, 0.5, 0.75, 1.0])
@@ -223,6 +223,11 @@ pub fn open_read_evaluate(bytes: Vec<u8>, limits: Limits) -> Result<Vec<Vec<u8>>
         for mip in 0..file.mip_count() {
             layers.push(file.read_layer_vec(layer, mip)?);
         }
+    }
+    // Every node through the one source (a PCA reconstructs it).
+    let source = NodeSource::new(&file)?;
+    for node in 0..source.node_count() {
+        source.node(node)?;
     }
     let material = Material::from(file);
     for light in AWKWARD_DIRECTIONS {

@@ -23,7 +23,7 @@ pub fn dir(theta_deg: f64, phi_deg: f64) -> [f32; 3] {
 
 /// (θ, φ) in degrees of an f32 vector, computed independently of the crate (`atan2` for θ, which is
 /// well conditioned at the pole); `None` at or below the horizon or for the zero vector.
-pub fn angles_of(v: [f32; 3]) -> Option<(f64, f64)> {
+pub fn node_angles(v: [f32; 3]) -> Option<(f64, f64)> {
     let v = v.map(f64::from);
     let m = v.iter().fold(0.0f64, |m, c| m.max(c.abs()));
     if m == 0.0 || !m.is_finite() {

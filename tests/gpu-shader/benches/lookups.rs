@@ -29,7 +29,7 @@ fn run() -> abtf_shader_tests::Result<()> {
     let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
     // The rig's grid (20 rings × 24 azimuths, 481 layers) at 64 × 64 texels, RGBA8 sRGB.
     let grid = AngleGrid::uniform(20, 24).map_err(|e| e.to_string())?;
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = layer_image(l, TexelFormat::Rgba8Srgb);
             // Stretch the 16 × 8 pattern to 64 × 64 (nearest) so sampling touches more memory.

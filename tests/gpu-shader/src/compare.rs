@@ -61,7 +61,7 @@ fn tap_map(count: u32, layers: &[u32; 4], weights: &[f32; 4]) -> BTreeMap<u32, f
 
 /// The largest per-layer weight difference (a layer missing on one side counts as weight 0).
 fn weight_error(cpu: &AbtfLookup, gpu: &GpuResult) -> f32 {
-    let a = tap_map(cpu.count, &cpu.layers, &cpu.weights);
+    let a = tap_map(cpu.count, &cpu.nodes, &cpu.weights);
     let b = tap_map(gpu.count[0], &gpu.layer, &gpu.weight);
     a.keys()
         .chain(b.keys())
@@ -342,7 +342,7 @@ fn check_wide(
         taps.rows,
         taps.cols,
         taps.pole_row_mask,
-        &taps.layers,
+        &taps.nodes,
         &taps.row_weights,
         &taps.col_weights,
         taps.scale,

@@ -122,7 +122,7 @@ pub fn layer_image(layer: u32, format: TexelFormat) -> LinearImage {
 pub fn write(spec: &Spec, dir: &Path) -> Result<PathBuf> {
     let grid = AngleGrid::new(spec.theta_deg.clone(), spec.phi_deg.clone())
         .map_err(|e| format!("{}: {e}", spec.name))?;
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| layer_image(l, spec.format))
         .collect();
     let path = dir.join(format!("{}.abtf", spec.name));

@@ -104,7 +104,7 @@ impl<'g> PcaGpuMaterial<'g> {
             grid: AbtfGrid {
                 theta_count: g.theta_count(),
                 phi_count: g.phi_count(),
-                pole_layer: g.pole_layer(),
+                pole_layer: g.pole_node(),
                 layers_per_array: g.layer_count(),
             },
             params,

@@ -124,7 +124,7 @@ impl<'g> GpuMaterial<'g> {
         let grid = AbtfGrid {
             theta_count: g.theta_count(),
             phi_count: g.phi_count(),
-            pole_layer: g.pole_layer(),
+            pole_layer: g.pole_node(),
             layers_per_array: file.layer_count(),
         };
         Ok(GpuMaterial {

@@ -24,7 +24,7 @@ fn write(
     format: TexelFormat,
 ) -> std::path::PathBuf {
     let grid = AngleGrid::uniform(nt, np).unwrap();
-    let layers: Vec<_> = (0..grid.grid_layer_count())
+    let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(w, h, [0.0; 4]);
             for (i, t) in img.texels.iter_mut().enumerate() {

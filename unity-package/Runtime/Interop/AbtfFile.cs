@@ -95,6 +95,15 @@ namespace Abtf.Interop
             return info;
         }
 
+        /// <summary>Bounds the decode cache that Evaluate keeps for this file to <paramref name="bytes"/>
+        /// (default 1 GiB; 0 keeps nothing); returns the previous budget.</summary>
+        public ulong SetDecodeCacheBudget(ulong bytes)
+        {
+            ulong previous;
+            AbtfNative.Check(AbtfNative.abtf_set_decode_cache_budget(Handle, bytes, out previous));
+            return previous;
+        }
+
         /// <summary>The measured polar angles θ of the rings, degrees, increasing.</summary>
         public float[] ThetaDegrees()
         {

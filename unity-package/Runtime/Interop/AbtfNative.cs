@@ -1,7 +1,8 @@
-// P/Invoke declarations: one [DllImport] per C function of native/include/abtf.h (ABI version 1).
+// P/Invoke declarations: one [DllImport] per C function of native/include/abtf.h (ABI version 2).
 // Mirrors KlakNDI's and Alembic's pattern: one DllName, SafeHandles straight from the import, blittable
 // structs. Pointers to caller buffers are IntPtr or arrays (pinned by the marshaller for the call only:
-// the library keeps no pointer after a call returns).
+// the library keeps no pointer after a call returns, except the native texture handles an upload job
+// keeps until it ends).
 
 using System;
 using System.Runtime.InteropServices;
@@ -17,7 +18,7 @@ namespace Abtf.Interop
         public const string DllName = "abtf";
 
         /// <summary>The C ABI version these bindings were written against.</summary>
-        public const uint AbiVersion = 1;
+        public const uint AbiVersion = 2;
 
         [DllImport(DllName, EntryPoint = "abtf_abi_version")]
         public static extern uint abtf_abi_version();
@@ -49,6 +50,10 @@ namespace Abtf.Interop
         [DllImport(DllName, EntryPoint = "abtf_read_layer")]
         public static extern AbtfStatus abtf_read_layer(AbtfMaterialHandle material, uint layer, uint mip,
                                                         IntPtr dst, UIntPtr dstLen);
+
+        [DllImport(DllName, EntryPoint = "abtf_set_decode_cache_budget")]
+        public static extern AbtfStatus abtf_set_decode_cache_budget(AbtfMaterialHandle material, ulong bytes,
+                                                                     out ulong outPrevious);
 
         [DllImport(DllName, EntryPoint = "abtf_get_metadata_json")]
         public static extern AbtfStatus abtf_get_metadata_json(AbtfMaterialHandle material, byte[] buf,

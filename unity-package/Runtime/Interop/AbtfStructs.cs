@@ -37,16 +37,18 @@ namespace Abtf.Interop
         public uint thetaCount;
         /// <summary>Number of measured azimuths φ.</summary>
         public uint phiCount;
-        /// <summary>thetaCount × phiCount measured layers, then the pole layer.</summary>
+        /// <summary>Stored slices (what ReadLayer reads): for a raw file one layer per node (thetaCount ×
+        /// phiCount measured layers, then the pole layer); for a PCA the coefficient slices.</summary>
         public uint layerCount;
         /// <summary>Mip levels per layer (1 = mip 0 only).</summary>
         public uint mipCount;
-        /// <summary>1 = RGBA8 sRGB, 2 = RGBA8 linear, 3 = RGBA16F linear (see <see cref="AbtfTexelFormat"/>).</summary>
+        /// <summary>1 = RGBA8 sRGB, 2 = RGBA8 linear, 3 = RGBA16F linear (see <see cref="AbtfTexelFormat"/>);
+        /// 16 / 17 = a PCA's coefficient slices, not colours (see <c>AbtfTexelFormats.Colour</c>).</summary>
         public uint texelFormat;
         /// <summary>Bytes per texel (4 or 8).</summary>
         public uint bytesPerTexel;
-        /// <summary>Index of the pole layer (θ = 0) = layerCount − 1.</summary>
-        public uint poleLayer;
+        /// <summary>The pole node (θ = 0) = thetaCount × phiCount; for a raw file also its stored layer.</summary>
+        public uint poleNode;
         /// <summary>1 when the stored values include cos θ of the light.</summary>
         public uint cosineIncluded;
         /// <summary>Decoded bytes of one layer at mip 0.</summary>
@@ -65,6 +67,10 @@ namespace Abtf.Interop
         public uint versionMajor;
         /// <summary>Format version (minor).</summary>
         public uint versionMinor;
+        /// <summary>Grid nodes (what a lookup indexes): thetaCount × phiCount + the pole node.</summary>
+        public uint nodeCount;
+        /// <summary>0.</summary>
+        public uint reserved;
     }
 
     /// <summary>The on-disk texel formats (<see cref="AbtfInfo.texelFormat"/>).</summary>
@@ -78,7 +84,40 @@ namespace Abtf.Interop
         Rgba16Float = 3,
     }
 
-    /// <summary>Mirror of <c>AbtfLookup</c>: layers and weights for a light direction.</summary>
+    /// <summary>Which texel-format codes are colours the loader may upload as they are.</summary>
+    public static class AbtfTexelFormats
+    {
+        /// <summary>Texel-format code of a PCA file whose coefficient slices are RGBA16F.</summary>
+        public const uint PcaHalf = 16;
+        /// <summary>Texel-format code of a PCA file whose coefficient slices are RGBA8.</summary>
+        public const uint PcaUnorm8 = 17;
+
+        /// <summary>The colour format of a file's texel-format code. A PCA file (16 / 17) stores
+        /// coefficient slices, not colours: uploading them as a colour texture would show garbage, and this
+        /// loader does not reconstruct PCA materials yet, so it is refused with UNSUPPORTED and a message
+        /// saying what to do; so is an unknown code.</summary>
+        public static AbtfTexelFormat Colour(uint code)
+        {
+            switch (code)
+            {
+                case (uint)AbtfTexelFormat.Rgba8Srgb:
+                case (uint)AbtfTexelFormat.Rgba8Linear:
+                case (uint)AbtfTexelFormat.Rgba16Float:
+                    return (AbtfTexelFormat)code;
+                case PcaHalf:
+                case PcaUnorm8:
+                    throw new AbtfException(AbtfStatus.Unsupported,
+                        "the file stores a PCA (texel format " + code + ": coefficient slices, not colours); " +
+                        "the Unity loader does not reconstruct PCA materials yet. Convert it to raw layers: " +
+                        "abtf convert in.abtf out.abtf --representation rgba16f");
+                default:
+                    throw new AbtfException(AbtfStatus.Unsupported,
+                        "unknown texel format code " + code + " (1, 2, 3: colours; 16, 17: PCA)");
+            }
+        }
+    }
+
+    /// <summary>Mirror of <c>AbtfLookup</c>: grid nodes (layer0..3 are node indices: for a raw file node i is stored layer i) and weights for a light direction.</summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct AbtfLookup
     {

@@ -12,9 +12,9 @@ namespace Abtf.Tests
     public class AbtfRuntimeTests
     {
         [Test]
-        public void PluginSpeaksAbiVersion1()
+        public void PluginSpeaksAbiVersion2()
         {
-            Assert.AreEqual(1u, AbtfNative.abtf_abi_version());
+            Assert.AreEqual(2u, AbtfNative.abtf_abi_version());
         }
 
         [Test]

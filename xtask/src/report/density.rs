@@ -49,7 +49,7 @@ pub fn grid_error(
     for (q, &want) in queries.iter().zip(values) {
         let light = q.light.map(|c| c as f32);
         let node = |layer: u32| -> [f32; 3] {
-            let v = match grid.angles_of(layer) {
+            let v = match grid.node_angles(layer) {
                 Some((t, p)) => truth.value(q.x, q.y, direction(t as f64, p as f64)),
                 None => {
                     // The pole layer: the mean of ring 0.

@@ -33,7 +33,7 @@ fn write_gradient(path: &Path) -> Result<(), String> {
     let grid = AngleGrid::new(vec![10.0, 35.0, 70.0], vec![0.0, 90.0, 180.0, 300.0])
         .map_err(|e| format!("grid: {e}"))?;
     let (w, h) = (16u32, 8u32);
-    let layers: Vec<LinearImage> = (0..grid.grid_layer_count())
+    let layers: Vec<LinearImage> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(w, h, [0.0; 4]);
             for y in 0..h {
@@ -146,7 +146,7 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
             f.mip_count(),
             f.texel_format().code(),
             f.texel_format().bytes_per_texel(),
-            grid.pole_layer(),
+            grid.pole_node(),
             md.cosine_included as u32,
             layer_bytes,
             all_mips,

@@ -137,7 +137,7 @@ namespace Abtf.Samples.Editor
             {
                 AbtfInfo info = f.Info();
                 AbtfArrayPlan plan = AbtfArrayPlan.For(info, 0, int.MaxValue, AbtfTexelTarget.Rgba8);
-                byte[] raw = f.ReadLayer((int)info.poleLayer, 0);
+                byte[] raw = f.ReadLayer((int)info.poleNode, 0);
                 byte[] rgba8 = raw;
                 if (plan.Converts)
                 {

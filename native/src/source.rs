@@ -1,0 +1,168 @@
+//! Nodes into values, whatever the representation: the one way every consumer (diff, contact sheet,
+//! conversion, validation, the CLI's reports) gets the linear image of a grid node.
+//!
+//! A *node* is a point of the angle grid ([`crate::AngleGrid::node`], plus the pole node): what a
+//! lookup returns. A *slice* is what the file stores per texel array ([`MaterialFile::read_layer`]): for
+//! a raw file one layer per node (slice i is node i), for a PCA file the coefficient slices, from which
+//! every node is reconstructed with the basis ([`crate::pca`]).
+
+use crate::error::{Error, Result};
+use crate::image::{mip_size, LinearImage};
+use crate::pca::{PcaBasis, Representation};
+use crate::reader::MaterialFile;
+
+/// Turns nodes of one file into linear images at one mip level.
+pub struct NodeSource<'a> {
+    file: &'a MaterialFile,
+    mip: u32,
+    pca: Option<PcaImage>,
+}
+
+impl<'a> NodeSource<'a> {
+    /// The nodes of `file` at mip 0.
+    pub fn new(file: &'a MaterialFile) -> Result<Self> {
+        NodeSource::at_mip(file, 0)
+    }
+
+    /// The nodes of `file` at mip `mip` (a PCA reconstructs them from that mip of its coefficient
+    /// slices; the reconstruction is linear, so this is the mip of the reconstructed node up to the
+    /// clamp to non-negative radiance).
+    pub fn at_mip(file: &'a MaterialFile, mip: u32) -> Result<Self> {
+        if mip >= file.mip_count() {
+            return Err(Error::invalid(format!(
+                "mip {mip} is out of range (the file has {} mips)",
+                file.mip_count()
+            )));
+        }
+        let pca = match file.pca() {
+            None => None,
+            Some(_) => Some(PcaImage::read_mip(file, mip)?),
+        };
+        Ok(NodeSource { file, mip, pca })
+    }
+
+    /// The file underneath.
+    pub fn file(&self) -> &MaterialFile {
+        self.file
+    }
+
+    /// How the file stores its values.
+    pub fn representation(&self) -> Representation {
+        self.file.representation()
+    }
+
+    /// Every node of the grid: θ count × φ count + the pole node.
+    pub fn node_count(&self) -> u32 {
+        self.file.grid().node_count()
+    }
+
+    /// Width and height of the images this source gives, texels.
+    pub fn size(&self) -> (u32, u32) {
+        mip_size(self.file.width(), self.file.height(), self.mip)
+    }
+
+    /// The linear RGBA image of `node` (rows bottom first). Raw: the stored layer, decoded (sRGB →
+    /// linear). PCA: the reconstruction, never negative, A = 1. A node ≥ [`NodeSource::node_count`] is
+    /// an invalid argument.
+    pub fn node(&self, node: u32) -> Result<LinearImage> {
+        if node >= self.node_count() {
+            return Err(Error::invalid(format!(
+                "node {node} is out of range (the grid has {} nodes: {} θ × {} φ + the pole)",
+                self.node_count(),
+                self.file.grid().theta_count(),
+                self.file.grid().phi_count()
+            )));
+        }
+        match &self.pca {
+            None => decode_slice(self.file, node, self.mip),
+            Some(p) => Ok(p.node(node)),
+        }
+    }
+}
+
+/// The stored slices that loading `nodes` needs, ascending. Raw: the nodes' own layers. PCA: every
+/// coefficient slice (each texel's reconstruction at any node uses all of them), plus the basis.
+pub fn slices_for_nodes(file: &MaterialFile, nodes: &[u32]) -> Result<Vec<u32>> {
+    let count = file.grid().node_count();
+    if let Some(&n) = nodes.iter().find(|&&n| n >= count) {
+        return Err(Error::invalid(format!(
+            "node {n} is out of range (the grid has {count} nodes)"
+        )));
+    }
+    Ok(match file.pca() {
+        Some(p) => (0..p.slice_count()).collect(),
+        None => {
+            let mut v = nodes.to_vec();
+            v.sort_unstable();
+            v.dedup();
+            v
+        }
+    })
+}
+
+/// Stored slice `slice` at `mip`, decoded to linear RGBA (no PCA decode tables applied).
+pub fn decode_slice(src: &MaterialFile, slice: u32, mip: u32) -> Result<LinearImage> {
+    let bytes = src.read_layer_vec(slice, mip)?;
+    let f = src.texel_format();
+    let bpt = f.bytes_per_texel();
+    let (width, height) = mip_size(src.width(), src.height(), mip);
+    Ok(LinearImage {
+        width,
+        height,
+        texels: (0..bytes.len() / bpt)
+            .map(|i| f.decode(&bytes, i * bpt))
+            .collect(),
+    })
+}
+
+/// A PCA file's decoded coefficient slices (one mip) and basis: reconstructs any node.
+pub struct PcaImage {
+    pub basis: PcaBasis,
+    /// Decoded coefficients per slice.
+    pub slices: Vec<LinearImage>,
+}
+
+impl PcaImage {
+    /// The coefficient slices at mip 0.
+    pub fn read(src: &MaterialFile) -> Result<PcaImage> {
+        PcaImage::read_mip(src, 0)
+    }
+
+    /// The coefficient slices at `mip`.
+    pub fn read_mip(src: &MaterialFile, mip: u32) -> Result<PcaImage> {
+        let basis = src
+            .pca()
+            .ok_or_else(|| Error::invalid("not a PCA file"))?
+            .clone();
+        let mut slices = Vec::new();
+        for s in 0..basis.slice_count() {
+            let mut img = decode_slice(src, s, mip)?;
+            img.texels.iter_mut().for_each(|t| *t = basis.decode(s, *t));
+            slices.push(img);
+        }
+        Ok(PcaImage { basis, slices })
+    }
+
+    /// The reconstruction of `node` (a measured node or the pole node), linear RGBA, A = 1.
+    pub fn node(&self, node: u32) -> LinearImage {
+        let (r, c) = self.basis.node_of(node);
+        let k = self.basis.basis_count();
+        let b: Vec<f32> = (0..k).map(|j| self.basis.value(j, r, c)).collect();
+        let first = &self.slices[0];
+        let mut coeffs = vec![[0f32; 4]; self.slices.len()];
+        let texels = (0..first.texels.len())
+            .map(|i| {
+                for (s, img) in self.slices.iter().enumerate() {
+                    coeffs[s] = img.texels[i];
+                }
+                let rgb = self.basis.reconstruct(&coeffs, &b);
+                [rgb[0], rgb[1], rgb[2], 1.0]
+            })
+            .collect();
+        LinearImage {
+            width: first.width,
+            height: first.height,
+            texels,
+        }
+    }
+}
