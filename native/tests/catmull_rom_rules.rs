@@ -104,7 +104,7 @@ fn ref_value_cr(theta: &[f32], phi: &[f32], colours: &[f64], t: f64, p: f64) -> 
 #[test]
 fn catmull_rom_interpolates_the_measured_images_at_every_grid_point() {
     let g = grid(&[10.0, 30.0, 45.0, 70.0], &[0.0, 60.0, 150.0, 200.0, 300.0]);
-    let colours = colours32(g.layer_count(), 7);
+    let colours = colours32(g.node_count(), 7);
     for (t, &th) in g.theta_deg().iter().enumerate() {
         for (p, &ph) in g.phi_deg().iter().enumerate() {
             let w = wide(&g, th as f64, ph as f64);
@@ -131,8 +131,8 @@ fn midway_on_a_uniform_grid_the_weights_are_minus_one_sixteenth_nine_sixteenths(
         assert!((w.col_weights[i] as f64 - e).abs() < 1e-7, "{w:?}");
     }
     // Rows: rings 10, 20, 30, 40 (indices 0..3); columns: azimuths 0, 30, 60, 90.
-    assert_eq!(w.layer(0, 0), g.layer(0, 0));
-    assert_eq!(w.layer(3, 3), g.layer(3, 3));
+    assert_eq!(w.layer(0, 0), g.node(0, 0));
+    assert_eq!(w.layer(3, 3), g.node(3, 3));
     assert_eq!(w.scale, 1.0);
     assert_eq!(w.distinct_reads(), 16);
 }
@@ -161,7 +161,7 @@ fn below_the_first_ring_the_rows_are_pole_pole_first_second_with_the_clamped_end
 #[test]
 fn as_theta_goes_to_zero_the_value_converges_to_the_pole_layer_from_every_azimuth() {
     let g = grid(&[12.0, 30.0, 60.0], &[5.0, 100.0, 190.0, 280.0]);
-    let colours = colours32(g.layer_count(), 11);
+    let colours = colours32(g.node_count(), 11);
     let pole = colours[g.pole_node() as usize];
     for k in 0..36 {
         let p = k as f64 * 10.0 + 0.3;
@@ -180,7 +180,7 @@ fn as_theta_goes_to_zero_the_value_converges_to_the_pole_layer_from_every_azimut
 fn the_phi_seam_is_continuous_and_wraps_with_unwrapped_angles() {
     // φ does not start at 0: the gap 280° → 10° (+360°) wraps.
     let g = grid(&[20.0, 50.0], &[10.0, 100.0, 190.0, 280.0]);
-    let colours = colours32(g.layer_count(), 3);
+    let colours = colours32(g.node_count(), 3);
     for t in [10.0, 35.0, 70.0] {
         let a = blend(&wide(&g, t, 359.999), &colours);
         let b = blend(&wide(&g, t, 0.001), &colours);
@@ -201,7 +201,7 @@ fn the_phi_seam_is_continuous_and_wraps_with_unwrapped_angles() {
 #[test]
 fn beyond_the_last_ring_one_row_fades_linearly_to_exactly_zero_at_90_degrees() {
     let g = grid(&[20.0, 40.0, 60.0], &[0.0, 120.0, 240.0]);
-    let colours = colours32(g.layer_count(), 5);
+    let colours = colours32(g.node_count(), 5);
     for (t, f) in [
         (60.0, 1.0),
         (67.5, 0.75),
@@ -258,7 +258,7 @@ fn zero_nan_and_infinite_lights_are_invalid_arguments_and_the_four_tap_lookup_re
 #[test]
 fn a_single_phi_file_has_one_column_and_does_not_depend_on_phi() {
     let g = grid(&[10.0, 35.0, 70.0], &[42.0]);
-    let colours = colours32(g.layer_count(), 13);
+    let colours = colours32(g.node_count(), 13);
     for t in [3.0, 20.0, 50.0, 80.0] {
         let a = wide(&g, t, 0.0);
         assert_eq!(a.cols, 1);
@@ -273,7 +273,7 @@ fn a_single_phi_file_has_one_column_and_does_not_depend_on_phi() {
 #[test]
 fn a_single_theta_file_is_linear_between_the_pole_and_its_ring_since_both_ends_clamp() {
     let g = grid(&[50.0], &[0.0, 45.0, 120.0, 240.0]);
-    let colours = colours32(g.layer_count(), 17);
+    let colours = colours32(g.node_count(), 17);
     let pole = colours[g.pole_node() as usize];
     for t in [0.0, 10.0, 25.0, 49.9] {
         let ring = ref_ring(g.phi_deg(), 0, &colours, 77.0);
@@ -307,7 +307,7 @@ fn non_uniform_spacing_uses_the_actual_angles() {
     let theta = [7.5f32, 20.0, 41.0, 63.25, 80.0];
     let phi = [15.0f32, 40.0, 100.0, 200.0, 290.5];
     let g = grid(&theta, &phi);
-    let colours = colours32(g.layer_count(), 23);
+    let colours = colours32(g.node_count(), 23);
     let mut r = Rng(5);
     for _ in 0..3000 {
         let (t, p) = (r.range(0.0, 90.0), r.range(0.0, 360.0));
@@ -336,10 +336,10 @@ fn on_uniform_spacing_quadratics_are_reproduced_and_linear_functions_on_any_spac
     ] {
         let phi = [0.0f32, 90.0, 180.0, 270.0];
         let g = grid(&theta, &phi);
-        let mut colours = vec![0.0; g.layer_count() as usize];
+        let mut colours = vec![0.0; g.node_count() as usize];
         for (r, &t) in theta.iter().enumerate() {
             for p in 0..4 {
-                colours[g.layer(r as u32, p) as usize] = f(t as f64);
+                colours[g.node(r as u32, p) as usize] = f(t as f64);
             }
         }
         colours[g.pole_node() as usize] = f(0.0);
@@ -357,7 +357,7 @@ fn the_value_is_continuous_across_rings_and_azimuths() {
         &[8.0, 21.0, 33.0, 52.0, 70.0],
         &[0.0, 50.0, 130.0, 200.0, 260.0, 330.0],
     );
-    let colours = colours32(g.layer_count(), 41);
+    let colours = colours32(g.node_count(), 41);
     for &t in &g.theta_deg()[..4] {
         let (a, b) = (t as f64 - 1e-7, t as f64 + 1e-7);
         for p in [10.0, 99.0, 345.0] {
@@ -386,7 +386,7 @@ fn the_blend_never_leaves_the_range_of_the_bracketing_samples_even_for_extreme_v
     let extremes = [0.0f32, 1e-38, 1e-45, 1.0, 65504.0, 3.0e38, f32::MAX];
     let mut r = Rng(1234);
     for i in 0..20_000 {
-        let values: Vec<f32> = (0..g.layer_count())
+        let values: Vec<f32> = (0..g.node_count())
             .map(|_| match r.below(3) {
                 0 => extremes[r.below(extremes.len() as u64) as usize],
                 1 => r.unit() as f32,
@@ -545,14 +545,14 @@ proptest! {
         theta in theta_list(), phi in phi_list(), t in 0.0f64..=90.0, p in 0.0f64..360.0, seed in any::<u64>()
     ) {
         let g = AngleGrid::new(theta.clone(), phi.clone()).unwrap();
-        let colours = colours32(g.layer_count(), seed);
+        let colours = colours32(g.node_count(), seed);
         let w = wide(&g, t, p);
         let got = blend(&w, &colours);
         let want = ref_value_cr(&theta, &phi, &colours, t, p);
         prop_assert!((got - want).abs() < 1e-5, "θ {} φ {}: {} vs {} ({:?})", t, p, got, want, w);
         // Well-formed: counts, layers in range, finite weights summing to 1.
         prop_assert!(w.rows == 1 || w.rows == 4);
-        prop_assert!(w.iter_layers().all(|l| l < g.layer_count()));
+        prop_assert!(w.iter_layers().all(|l| l < g.node_count()));
         let rs: f32 = w.row_weights.iter().sum();
         let cs: f32 = w.col_weights.iter().sum();
         prop_assert!((rs - 1.0).abs() < 1e-5 && (cs - 1.0).abs() < 1e-5, "{:?}", w);

@@ -266,7 +266,7 @@ fn bilinear_wraps_phi_between_the_last_and_the_first_azimuth_when_phi_does_not_s
 fn the_phi_seam_is_continuous_between_359_999_and_0_001_degrees() {
     for phis in [[0.0, 90.0, 180.0, 270.0], [10.0, 100.0, 190.0, 280.0]] {
         let g = grid(&[10.0, 30.0, 60.0], &phis);
-        let c = colours(g.layer_count(), 7);
+        let c = colours(g.node_count(), 7);
         for t in [0.5, 5.0, 10.0, 20.0, 45.0, 60.0, 75.0, 89.0] {
             let a = look(&g, t, 359.999, Bilinear);
             let b = look(&g, t, 0.001, Bilinear);
@@ -377,7 +377,7 @@ fn as_theta_goes_to_zero_the_taps_converge_to_the_pole_layer_with_weight_one_fro
 fn the_value_is_continuous_at_the_normal_from_every_azimuth() {
     for theta in [vec![10.0, 30.0, 60.0], vec![0.0, 20.0, 50.0]] {
         let g = grid(&theta, &[0.0, 90.0, 180.0, 270.0]);
-        let c = colours(g.layer_count(), 3);
+        let c = colours(g.node_count(), 3);
         let t_first = first_node(&theta).unwrap();
         for eps in [1.0, 1e-2, 1e-4, 1e-6] {
             let vals: Vec<f64> = (0..720)
@@ -606,7 +606,7 @@ fn lookup_angles_outside_its_documented_range_never_panics_nor_gives_negative_or
                 taps.count <= 4
                     && taps
                         .iter()
-                        .all(|(l, w)| l < g.layer_count() && (0.0..=1.0).contains(&w)),
+                        .all(|(l, w)| l < g.node_count() && (0.0..=1.0).contains(&w)),
                 "θ {t} φ {p} {mode:?}: {taps:?}"
             );
         }
@@ -896,7 +896,7 @@ proptest! {
                 prop_assert!(taps.count <= 4);
             }
             for (l, w) in taps.iter() {
-                prop_assert!(l < g.layer_count(), "{:?}", taps);
+                prop_assert!(l < g.node_count(), "{:?}", taps);
                 prop_assert!(w.is_finite() && w >= 0.0, "{:?}", taps);
             }
             // Sum: 1, or the fade factor past the last node. Tolerance: ≤ 4 f32 roundings (2.4e-7) plus
@@ -949,7 +949,7 @@ proptest! {
         p2 in 0.0..360.0f64,
         seed in any::<u64>(),
     ) {
-        let c = colours(g.layer_count(), seed);
+        let c = colours(g.node_count(), seed);
         let v1 = value(&look(&g, eps, p1, Bilinear), &c);
         let v2 = value(&look(&g, eps, p2, Bilinear), &c);
         // |v1 − v2| ≤ C·ε with C = 1/θ_first (colours in [0, 1]): see
@@ -969,7 +969,7 @@ proptest! {
         delta in 1e-4..0.1f64,
         seed in any::<u64>(),
     ) {
-        let c = colours(g.layer_count(), seed);
+        let c = colours(g.node_count(), seed);
         let a = value(&look(&g, t, 360.0 - delta, Bilinear), &c);
         let b = value(&look(&g, t, delta, Bilinear), &c);
         // 2δ of azimuth apart: ≤ (2δ + 2·DIR_ERR)/(smallest φ gap); the two directions' θ differ by
@@ -990,7 +990,7 @@ proptest! {
         p in 0.0..360.0f64,
         seed in any::<u64>(),
     ) {
-        let c = colours(g.layer_count(), seed);
+        let c = colours(g.node_count(), seed);
         let taps = look(&g, 90.0 - eps, p, Bilinear);
         let last = *theta.last().unwrap() as f64;
         // Near the horizon θ from an f32 direction is good to ≤ 1e-6° (z ≈ ε rad is rounded relatively).

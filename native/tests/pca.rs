@@ -464,7 +464,7 @@ fn hostile_coefficients_and_basis_never_give_negative_or_nan_values() {
     let img = PcaImage::read(m.file()).unwrap();
     for l in 0..grid.node_count() {
         assert!(img
-            .layer(l)
+            .node(l)
             .texels
             .iter()
             .all(|t| t.iter().all(|x| x.is_finite() && *x >= 0.0)));

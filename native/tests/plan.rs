@@ -78,14 +78,14 @@ fn on_the_rig_grid_a_fixed_key_light_needs_under_5_percent_and_the_hemisphere_ev
             report.push(format!(
                 "{name} {mode:?}: {} of {} layers ({:.1} %)",
                 p.subset.len(),
-                g.layer_count(),
+                g.node_count(),
                 100.0 * p.fraction()
             ));
             match name {
                 "key" if mode != CatmullRom => assert!(p.fraction() <= 0.05, "{report:?}"),
                 "key" => assert!(p.fraction() <= 0.10, "{report:?}"),
                 "orbit" => assert!(p.fraction() <= 0.25, "{report:?}"),
-                _ => assert_eq!(p.subset.len(), g.layer_count() as usize),
+                _ => assert_eq!(p.subset.len(), g.node_count() as usize),
             }
             assert_eq!(p.bytes, p.subset.len() as u64 * 1000);
             assert_eq!(p.full_bytes, 481 * 1000);
@@ -103,19 +103,19 @@ fn the_key_light_plan_is_the_bracketing_rings_times_the_bracketing_azimuths() {
     let lights = scenes()[0].1.clone();
     let p = LayerPlan::compute(&g, &scene(lights.clone(), Bilinear), 1, false).unwrap();
     let want: Vec<u32> = (5..=8)
-        .flat_map(|t| [2, 3, 4].map(|j| g.layer(t, j)))
+        .flat_map(|t| [2, 3, 4].map(|j| g.node(t, j)))
         .collect();
     assert_eq!(p.subset.layers(), &want[..]);
     let p = LayerPlan::compute(&g, &scene(lights.clone(), CatmullRom), 1, false).unwrap();
     let want: Vec<u32> = (4..=9)
-        .flat_map(|t| [1, 2, 3, 4, 5].map(|j| g.layer(t, j)))
+        .flat_map(|t| [1, 2, 3, 4, 5].map(|j| g.node(t, j)))
         .collect();
     assert_eq!(p.subset.layers(), &want[..]);
     let p = LayerPlan::compute(&g, &scene(lights, Nearest), 1, false).unwrap();
     // Nearest: rings whose midpoint cells meet [25, 35] (k 5..7; ring 38.25's cell starts at 36) and
     // azimuths whose cells meet [34.96, 55.04] (30, 45, 60).
     let want: Vec<u32> = (5..=7)
-        .flat_map(|t| [2, 3, 4].map(|j| g.layer(t, j)))
+        .flat_map(|t| [2, 3, 4].map(|j| g.node(t, j)))
         .collect();
     assert_eq!(p.subset.layers(), &want[..]);
 }

@@ -122,7 +122,7 @@ fn a_written_material_reads_through_the_abi() {
         assert_eq!(abtf_get_info(m, &mut info), AbtfStatus::Ok);
         assert_eq!((info.width, info.height, info.layer_count), (4, 2, 7));
         assert_eq!(
-            (info.pole_layer, info.bytes_per_texel, info.layer_bytes),
+            (info.pole_node, info.bytes_per_texel, info.layer_bytes),
             (6, 4, 32)
         );
 
@@ -148,7 +148,7 @@ fn a_written_material_reads_through_the_abi() {
             AbtfStatus::Ok
         );
         assert_eq!(lookup.count, 4);
-        assert_eq!(lookup.layers, [2, 3, 4, 5]);
+        assert_eq!(lookup.nodes, [2, 3, 4, 5]);
         for w in lookup.weights {
             assert!((w - 0.25).abs() < 1e-5, "{w}");
         }
@@ -167,7 +167,7 @@ fn a_written_material_reads_through_the_abi() {
             abtf_lookup_split(m, light.as_ptr(), 1, 0, &mut split),
             AbtfStatus::Ok
         );
-        assert_eq!((split.arrays, split.slices), ([0; 4], lookup.layers));
+        assert_eq!((split.arrays, split.slices), ([0; 4], lookup.nodes));
         let zero = [0.0f32; 3];
         assert_eq!(
             abtf_lookup_split(m, zero.as_ptr(), 1, 3, &mut split),
@@ -243,7 +243,7 @@ fn a_flipped_layer_byte_is_a_checksum_error_naming_the_layer() {
 fn the_header_declares_this_abi_version() {
     let header = include_str!("../../include/abtf.h");
     assert!(header.contains(&format!("#define ABTF_ABI_VERSION {ABTF_ABI_VERSION}\n")));
-    assert_eq!(abtf_abi_version(), 1);
+    assert_eq!(abtf_abi_version(), 2);
 }
 
 #[test]
