@@ -81,6 +81,7 @@ fn diff_of_a_pca16_f16_conversion_against_its_source_is_at_least_30_db_node_by_n
         .as_f64()
         .unwrap();
     assert!(coarse < psnr, "pca4-u8 {coarse} dB vs pca16-f16 {psnr} dB");
+    eprintln!("brushed metal 8 × 12, 32 px: pca16-f16 {psnr:.2} dB, pca4-u8 {coarse:.2} dB");
     let t = text(&["diff", s(&p), s(&u)]);
     assert!(t.contains("97 nodes") && t.contains("worst nodes:"), "{t}");
 }
