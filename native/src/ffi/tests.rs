@@ -255,7 +255,9 @@ fn default_limits_match_the_readers() {
 
 /// A corpus file (native/tests/corpus) as a C path.
 fn corpus(name: &str) -> std::ffi::CString {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus").join(name);
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/corpus")
+        .join(name);
     std::ffi::CString::new(p.to_str().unwrap()).unwrap()
 }
 
@@ -268,13 +270,19 @@ fn a_pca_file_reports_nodes_apart_from_slices_and_refuses_split_lookups() {
         assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
         let mut info = AbtfInfo::default();
         assert_eq!(abtf_get_info(m, &mut info), AbtfStatus::Ok);
-        assert_eq!((info.layer_count, info.node_count, info.pole_node), (4, 17, 16));
+        assert_eq!(
+            (info.layer_count, info.node_count, info.pole_node),
+            (4, 17, 16)
+        );
         assert_eq!(info.texel_format, crate::pca::TEXEL_PCA_HALF);
         // θ 45°, φ 45°: between rings 35 and 55, azimuths 0 and 90 — nodes beyond the 4 slices.
         let t = 45f32.to_radians();
         let light = [t.sin() * 0.5f32.sqrt(), t.sin() * 0.5f32.sqrt(), t.cos()];
         let mut lookup = AbtfLookup::default();
-        assert_eq!(abtf_lookup(m, light.as_ptr(), 1, &mut lookup), AbtfStatus::Ok);
+        assert_eq!(
+            abtf_lookup(m, light.as_ptr(), 1, &mut lookup),
+            AbtfStatus::Ok
+        );
         assert_eq!(lookup.count, 4);
         assert_eq!(lookup.nodes, [4, 5, 8, 9]);
         let mut split = AbtfSplitLookup {
@@ -304,7 +312,15 @@ fn a_pca_file_reports_nodes_apart_from_slices_and_refuses_split_lookups() {
         };
         let (mut layers, mut remap) = ([9u32; 4], [9i32; 4]);
         let mut plan = AbtfPlanInfo::default();
-        let st = abtf_plan(m, &scene, layers.as_mut_ptr(), 4, remap.as_mut_ptr(), 4, &mut plan);
+        let st = abtf_plan(
+            m,
+            &scene,
+            layers.as_mut_ptr(),
+            4,
+            remap.as_mut_ptr(),
+            4,
+            &mut plan,
+        );
         assert_eq!(st, AbtfStatus::Ok, "{}", last_error());
         assert_eq!((plan.layer_count, plan.material_layer_count), (4, 4));
         assert!(plan.node_count >= 4 && plan.node_count < 17, "{plan:?}");
@@ -323,19 +339,49 @@ fn the_decode_cache_is_bounded_per_material_from_c() {
         assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
         let (light, up) = ([0.3f32, 0.4, 0.8], [0.0f32, 0.0, 1.0]);
         let mut rgb = [0f32; 3];
-        let st = abtf_evaluate(m, 0.5, 0.5, light.as_ptr(), up.as_ptr(), 1, rgb.as_mut_ptr());
+        let st = abtf_evaluate(
+            m,
+            0.5,
+            0.5,
+            light.as_ptr(),
+            up.as_ptr(),
+            1,
+            rgb.as_mut_ptr(),
+        );
         assert_eq!(st, AbtfStatus::Ok);
         let material = &(*m).inner;
         assert!(material.cached_bytes() >= 32, "the taps' layers are cached");
         let mut previous = 0u64;
-        assert_eq!(abtf_set_decode_cache_budget(m, 32, &mut previous), AbtfStatus::Ok);
+        assert_eq!(
+            abtf_set_decode_cache_budget(m, 32, &mut previous),
+            AbtfStatus::Ok
+        );
         assert_eq!(previous, crate::material::DEFAULT_CACHE_BUDGET);
-        assert_eq!(material.cached_bytes(), 32, "shrunk at once to one 32-byte layer");
+        assert_eq!(
+            material.cached_bytes(),
+            32,
+            "shrunk at once to one 32-byte layer"
+        );
         let mut again = [0f32; 3];
-        let st = abtf_evaluate(m, 0.5, 0.5, light.as_ptr(), up.as_ptr(), 1, again.as_mut_ptr());
-        assert_eq!((st, again), (AbtfStatus::Ok, rgb), "same values under a tight budget");
+        let st = abtf_evaluate(
+            m,
+            0.5,
+            0.5,
+            light.as_ptr(),
+            up.as_ptr(),
+            1,
+            again.as_mut_ptr(),
+        );
+        assert_eq!(
+            (st, again),
+            (AbtfStatus::Ok, rgb),
+            "same values under a tight budget"
+        );
         assert!(material.cached_bytes() <= 32);
-        assert_eq!(abtf_set_decode_cache_budget(m, 0, null_mut()), AbtfStatus::Ok);
+        assert_eq!(
+            abtf_set_decode_cache_budget(m, 0, null_mut()),
+            AbtfStatus::Ok
+        );
         assert_eq!(material.cached_bytes(), 0);
         assert_eq!(
             abtf_set_decode_cache_budget(null(), 0, &mut previous),
@@ -366,12 +412,24 @@ fn evaluate_with_falloff_zeroes_out_rgb_on_every_failure() {
         for (falloff, light, want) in [
             (null(), light.as_ptr(), AbtfStatus::NullArgument),
             (&f as *const _, null(), AbtfStatus::NullArgument),
-            (&bad as *const _, light.as_ptr(), AbtfStatus::InvalidArgument),
+            (
+                &bad as *const _,
+                light.as_ptr(),
+                AbtfStatus::InvalidArgument,
+            ),
             (&f as *const _, zero.as_ptr(), AbtfStatus::InvalidArgument),
         ] {
             let mut rgb = [7f32; 3];
-            let st =
-                abtf_evaluate_with_falloff(m, 0.5, 0.5, light, up.as_ptr(), 1, falloff, rgb.as_mut_ptr());
+            let st = abtf_evaluate_with_falloff(
+                m,
+                0.5,
+                0.5,
+                light,
+                up.as_ptr(),
+                1,
+                falloff,
+                rgb.as_mut_ptr(),
+            );
             assert_eq!((st, rgb), (want, [0.0; 3]));
         }
         abtf_close(m);
