@@ -105,7 +105,7 @@ impl<'g> PcaGpuMaterial<'g> {
                 theta_count: g.theta_count(),
                 phi_count: g.phi_count(),
                 pole_layer: g.pole_node(),
-                layers_per_array: g.layer_count(),
+                layers_per_array: g.node_count(),
             },
             params,
         })
