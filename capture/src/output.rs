@@ -39,11 +39,10 @@ where
         level,
         FilterType::Adaptive,
     ))
-    .map_err(image::ImageError::from)
     .and_then(|()| {
         w.into_inner()
             .map(|_| ())
-            .map_err(|e| e.into_error().into())
+            .map_err(|e| image::ImageError::from(e.into_error()))
     })
     .with_context(|| {
         format!(

@@ -77,11 +77,12 @@ fn ctrl_c_switches_the_leds_off_and_exits_with_130() {
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     assert!(lines.any(|l| l.map(|l| l.contains(LIT_MARKER)).unwrap_or(false)));
     assert_eq!(emu.state().led, Some((12, 0.5)));
-    // SAFETY: kill(2) on the pid of a child we spawned and have not reaped.
-    assert_eq!(
-        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
-        0
-    );
+    // The pid of a child we spawned and have not reaped.
+    nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(child.id() as i32),
+        nix::sys::signal::Signal::SIGINT,
+    )
+    .unwrap();
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
     let t = emu.state();

@@ -13,8 +13,10 @@
 //! angles are degrees; stored values are linear radiance ratios with cos θ included.
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod array_split;
 #[cfg(feature = "write")]
 pub mod atomic_file;
+pub mod compact;
 pub mod compression;
 pub mod convert;
 pub mod error;
@@ -31,6 +33,7 @@ pub mod pca;
 pub mod plan;
 pub mod reader;
 pub mod sampler;
+pub mod source;
 pub mod subset;
 pub mod texel;
 pub mod unity;
@@ -50,9 +53,11 @@ pub use material::Material;
 pub use metadata::{Metadata, ObserverFalloff};
 pub use pca::{CoefficientFormat, PcaBasis, Representation};
 pub use reader::MaterialFile;
+pub use source::NodeSource;
 pub use texel::TexelFormat;
 #[cfg(feature = "write")]
 pub use writer::{write_material, WriteOptions, Writer};
 // Scene-driven loading (issue 6).
+pub use compact::CompactLayers;
 pub use plan::{Keywords, LayerPlan, Scene, SceneLight};
-pub use subset::{CompactLayers, LayerSubset};
+pub use subset::LayerSubset;

@@ -11,7 +11,7 @@ fn grid() -> AngleGrid {
 }
 
 fn layers(w: u32, h: u32) -> Vec<LinearImage> {
-    (0..grid().grid_layer_count())
+    (0..grid().measured_node_count())
         .map(|i| LinearImage::filled(w, h, [i as f32 / 8.0, 0.25, 0.5, 1.0]))
         .collect()
 }

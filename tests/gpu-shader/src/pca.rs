@@ -104,8 +104,8 @@ impl<'g> PcaGpuMaterial<'g> {
             grid: AbtfGrid {
                 theta_count: g.theta_count(),
                 phi_count: g.phi_count(),
-                pole_layer: g.pole_layer(),
-                layers_per_array: g.layer_count(),
+                pole_layer: g.pole_node(),
+                layers_per_array: g.node_count(),
             },
             params,
         })
