@@ -7,6 +7,7 @@
 use crate::atomic_file::AtomicFile;
 #[cfg(feature = "write")]
 use crate::compression::compress;
+#[cfg(feature = "write")]
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
 #[cfg(feature = "write")]
@@ -20,6 +21,7 @@ use crate::metadata::Metadata;
 #[cfg(feature = "write")]
 use crate::pca::fit::{self, FitOptions, Projection};
 use crate::pca::{CoefficientFormat, PcaBasis, Representation};
+#[cfg(feature = "write")]
 use crate::reader::MaterialFile;
 use crate::sampler::LayerView;
 #[cfg(feature = "write")]

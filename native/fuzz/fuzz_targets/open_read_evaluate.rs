@@ -24,6 +24,7 @@ const LIMITS: Limits = Limits {
     max_total_bytes: 32 << 20,
     max_metadata_bytes: 64 << 10,
     max_chunks: 16,
+    max_grid_nodes: 4096,
 };
 
 /// Pole, both sides of the φ seam, grazing, horizontal, below the horizon, tiny and huge vectors.
