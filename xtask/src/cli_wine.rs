@@ -95,14 +95,13 @@ pub fn run(root: &Path) -> Result<(), String> {
         "abtf-capture",
         "--no-default-features",
     ]))?;
-    status(cargo().current_dir(root).args([
-        "build",
-        "--bin",
-        "abtf",
-        "-p",
-        "abtf-capture",
-        "--no-default-features",
-    ]))?;
+    // The Linux side is the binary the workspace tests already built (default features): no second
+    // build of the dependency tree.
+    status(
+        cargo()
+            .current_dir(root)
+            .args(["build", "--bin", "abtf", "-p", "abtf-capture"]),
+    )?;
     let target = target_dir(root);
     let exe = target.join(WINDOWS_TARGET).join("release/abtf.exe");
     let linux = target.join("debug/abtf");
@@ -186,12 +185,17 @@ fn read(p: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()))
 }
 
+/// Copies a folder tree (`synthesize` writes `frames.csv` beside a `frames/` folder of PNGs).
 fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
     std::fs::create_dir_all(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
     for e in std::fs::read_dir(from).map_err(|e| format!("cannot list {}: {e}", from.display()))? {
-        let p = e.map_err(|e| e.to_string())?.path();
-        std::fs::copy(&p, to.join(p.file_name().unwrap()))
-            .map_err(|e| format!("cannot copy {}: {e}", p.display()))?;
+        let e = e.map_err(|e| e.to_string())?;
+        let (p, dest) = (e.path(), to.join(e.file_name()));
+        if e.file_type().map_err(|e| e.to_string())?.is_dir() {
+            copy_dir(&p, &dest)?;
+        } else {
+            std::fs::copy(&p, &dest).map_err(|e| format!("cannot copy {}: {e}", p.display()))?;
+        }
     }
     Ok(())
 }

@@ -104,9 +104,14 @@ fn run_target(root: &Path, target: &Target, seconds: u32) -> Result<(), String> 
         .map_err(|e| format!("cannot create {}: {e}", corpus.display()))?;
     let artifacts = fuzz_dir.join("artifacts").join(name);
     let started = SystemTime::now();
+    // Both fuzz crates build into one folder, so what they share (the abtf crate and its
+    // dependencies, instrumented) is compiled once.
+    let target_dir = crate::unity::target_dir(root).join("fuzz");
     let mut args = vec![
         "fuzz".to_string(),
         "run".into(),
+        "--target-dir".into(),
+        target_dir.to_string_lossy().into_owned(),
         name.into(),
         format!("corpus/{name}"),
     ];

@@ -43,12 +43,14 @@ pub fn run(root: &Path) -> Result<(), String> {
     )?;
     step("accuracy report smoke run (cargo xtask report --quick, into target/report-quick)");
     crate::report::run(root, &["--quick".to_string()])?;
-    step("benchmarks compile");
-    status(
-        cargo()
-            .current_dir(root)
-            .args(["bench", "--workspace", "--no-run"]),
-    )?;
+    step("benchmarks compile (in the dev profile: the tests' dependencies, no second optimised build)");
+    status(cargo().current_dir(root).args([
+        "bench",
+        "--workspace",
+        "--no-run",
+        "--profile",
+        "dev",
+    ]))?;
     step("C ABI under AddressSanitizer");
     crate::c_abi::run(root)?;
     step("Unity package without Unity (mono interop, C# stand-in, glslang shaders, Wine)");
