@@ -108,7 +108,7 @@ pub fn inspect(path: &Path) -> Result<Report> {
     let f = MaterialFile::open(path).with_context(|| format!("cannot open {}", path.display()))?;
     let grid = f.grid();
     let mut c = CompressionSummary::default();
-    for layer in 0..f.layer_count() {
+    for layer in 0..f.slice_count() {
         for mip in 0..f.mip_count() {
             let e = f.entry(layer, mip).context("the layer table")?;
             c.blobs += 1;
@@ -146,7 +146,7 @@ pub fn inspect(path: &Path) -> Result<Report> {
         measured_node_count: grid.measured_node_count(),
         node_count: grid.node_count(),
         pole_node: grid.pole_node(),
-        slice_count: f.layer_count(),
+        slice_count: f.slice_count(),
         basis_count: f.pca().map_or(0, |p| p.basis_count()),
         file_bytes: f.file_len(),
         compression: c,

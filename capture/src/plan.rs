@@ -112,7 +112,7 @@ pub fn plan(path: &Path, opts: &PlanOptions) -> Result<Report> {
         grid_node_count: m.grid().node_count(),
         nodes: p.nodes.clone(),
         slice_count: p.subset.len() as u32,
-        material_slice_count: p.subset.layer_count(),
+        material_slice_count: p.subset.slice_count(),
         loads_every_slice: m.pca().is_some(),
         basis_bytes: p.basis_bytes,
         fraction: p.fraction(),

@@ -33,7 +33,7 @@ impl Validated {
 /// Checks the whole file; the error names the first bad part ("checksum mismatch in layer 12 mip 0").
 pub fn validate(path: &Path, quiet: bool) -> Result<Validated> {
     let f = MaterialFile::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let (slices, mips) = (f.layer_count(), f.mip_count());
+    let (slices, mips) = (f.slice_count(), f.mip_count());
     let nodes = f.grid().node_count();
     let mut buf = vec![0u8; f.layer_len(0).context("the layer table")?];
     let progress = Progress::new(slices as u64 + nodes as u64, "slices and nodes", quiet);

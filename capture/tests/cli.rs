@@ -236,7 +236,7 @@ fn the_small_capture_itself_assembles() {
     std::fs::write(&manifest, format!("{HEADER}\n{}\n", rows.join("\n"))).unwrap();
     let out = dir.path().join("ok.abtf");
     ok(&["assemble", "--manifest", s(&manifest), "--out", s(&out)]);
-    assert_eq!(MaterialFile::open(&out).unwrap().layer_count(), 5);
+    assert_eq!(MaterialFile::open(&out).unwrap().slice_count(), 5);
 }
 
 #[test]

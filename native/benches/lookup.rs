@@ -71,7 +71,7 @@ fn evaluate(c: &mut Criterion) {
         .collect();
     abtf::write_material(&path, grid.clone(), &layers, WriteOptions::default()).unwrap();
     let m = Material::open(&path).unwrap();
-    for layer in 0..m.layer_count() {
+    for layer in 0..m.slice_count() {
         m.cached_layer(layer).unwrap();
     }
     let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);

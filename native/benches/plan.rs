@@ -109,10 +109,10 @@ fn main() {
     println!(
         "material: 20 × 24 grid + pole = {} layers of {SIZE}² RGBA8 sRGB with {} mips, LZ4; {:.1} MiB \
          per layer, {:.1} MiB decoded in all\n",
-        m.layer_count(),
+        m.slice_count(),
         m.mip_count(),
         per_layer as f64 / 1048576.0,
-        (per_layer * m.layer_count() as u64) as f64 / 1048576.0
+        (per_layer * m.slice_count() as u64) as f64 / 1048576.0
     );
     println!("| scene | interpolation | layers | fraction of layers and bytes | keywords |");
     println!("| --- | --- | --- | --- | --- |");
@@ -132,14 +132,14 @@ fn main() {
             println!(
                 "| {name} | {mode:?} | {} / {} | {:.1} % | {} |",
                 p.subset.len(),
-                m.layer_count(),
+                m.slice_count(),
                 100.0 * p.fraction(),
                 p.keywords.names().join(" ")
             );
             plans.push((name, mode, p));
         }
     }
-    let full = LayerSubset::all(m.layer_count()).unwrap();
+    let full = LayerSubset::all(m.slice_count()).unwrap();
     #[cfg(feature = "vulkan")]
     let gpu = abtf::vulkan::Gpu::standalone(&abtf::vulkan::StandaloneOptions::default()).unwrap();
     // The machine is shared and noisy: the whole file is loaded again before every row, and every

@@ -154,7 +154,7 @@ fn fixture() -> Fixture {
     let png_dir = dir.path().join("png");
     std::fs::create_dir(&png_dir).unwrap();
     let mut pngs = Vec::new();
-    for layer in 0..raw.layer_count() {
+    for layer in 0..raw.slice_count() {
         let path = png_dir.join(format!("layer_{layer:03}.png"));
         let bytes = raw.read_layer_vec(layer, 0).unwrap();
         image::save_buffer(&path, &bytes, SIZE, SIZE, image::ExtendedColorType::Rgba8).unwrap();
@@ -162,7 +162,7 @@ fn fixture() -> Fixture {
     }
 
     let layer_bytes = raw.layer_len(0).unwrap();
-    let decoded = layer_bytes as f64 * raw.layer_count() as f64;
+    let decoded = layer_bytes as f64 * raw.slice_count() as f64;
     let size = |p: &Path| std::fs::metadata(p).unwrap().len() as f64;
     for (name, path) in &files {
         eprintln!(
@@ -182,7 +182,7 @@ fn fixture() -> Fixture {
         files,
         pngs,
         layer_bytes,
-        layers: raw.layer_count(),
+        layers: raw.slice_count(),
     }
 }
 
@@ -216,7 +216,7 @@ fn read(c: &mut Criterion) {
         let m = MaterialFile::open(path).unwrap();
         g.bench_function(format!("abtf-{name}"), |b| {
             b.iter(|| {
-                for layer in 0..m.layer_count() {
+                for layer in 0..m.slice_count() {
                     m.read_layer(layer, 0, &mut buf).unwrap();
                 }
                 black_box(&mut buf);

@@ -98,7 +98,7 @@ fn staging(gpu: &Gpu, size: u64) -> (vk::Buffer, vk::DeviceMemory, *mut u8) {
 }
 
 fn pieces(m: &Material) -> Vec<(u32, u32)> {
-    (0..m.layer_count())
+    (0..m.slice_count())
         .flat_map(|l| (0..m.mip_count()).map(move |mip| (l, mip)))
         .collect()
 }
@@ -121,7 +121,7 @@ fn main() {
         workers,
         raw.width(),
         raw.height(),
-        raw.layer_count(),
+        raw.slice_count(),
         raw.mip_count(),
         total as f64 / (1 << 20) as f64,
         file_len(&lz4) as f64 / (1 << 20) as f64,

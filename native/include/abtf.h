@@ -47,7 +47,8 @@
 // reads). `AbtfLookup::nodes` / `AbtfLookupWide::nodes` (were `layers`) are node indices, not slice
 // indices; `AbtfInfo::pole_node` (was `pole_layer`) is a node; `AbtfInfo` gained `node_count` (and
 // grew from 80 to 88 bytes); `abtf_lookup_split` refuses a PCA file (its nodes are not slices);
-// `abtf_plan` on a PCA file lists every coefficient slice.
+// `abtf_plan` on a PCA file lists every coefficient slice; `AbtfLimits` gained `max_grid_nodes` (in
+// what was tail padding: still 40 bytes, but a caller built against version 1 leaves it unset).
 #define ABTF_ABI_VERSION 2
 
 // The result of every fallible function. 0 is success; on any other value a message describing the
@@ -345,7 +346,8 @@ typedef struct AbtfSplitLookup {
 typedef struct AbtfLimits {
     // Largest width or height of mip 0, texels.
     uint32_t max_dimension;
-    // Most layers (measured layers + the pole layer).
+    // Most stored slices (raw: one layer per node, the pole node included; PCA: coefficient
+    // slices).
     uint32_t max_layers;
     // Most decoded bytes of one layer's mip 0.
     uint64_t max_layer_bytes;
@@ -355,6 +357,10 @@ typedef struct AbtfLimits {
     uint64_t max_metadata_bytes;
     // Most chunks in the file's chunk table.
     uint32_t max_chunks;
+    // Most grid nodes, θ count × φ count (the pole node not counted): bounds the angle table, a
+    // PCA basis and every per-node table. ABI 2; it fills what was tail padding, so the struct is
+    // still 40 bytes.
+    uint32_t max_grid_nodes;
 } AbtfLimits;
 
 // What a file holds, as `abtf_get_info` reports it.

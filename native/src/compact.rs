@@ -22,7 +22,7 @@ impl CompactLayers {
     /// Decodes mip 0 of the subset's layers into a compacted stack (slice i = `subset.layers()[i]`)
     /// that evaluates exactly like the whole material for every light whose taps it holds.
     pub fn load(material: &Arc<Material>, subset: &LayerSubset) -> Result<CompactLayers> {
-        subset.check_for(material.layer_count())?;
+        subset.check_for(material.slice_count())?;
         let mut texels = Vec::with_capacity(subset.len());
         for &layer in subset.layers() {
             texels.push(Arc::<[u8]>::from(material.read_layer_vec(layer, 0)?));

@@ -91,21 +91,21 @@ impl Interpolation {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Taps {
     pub count: u32,
-    pub layers: [u32; 4],
+    pub nodes: [u32; 4],
     pub weights: [f32; 4],
 }
 
 impl Taps {
     fn push(&mut self, layer: u32, weight: f64) {
         let i = self.count as usize;
-        self.layers[i] = layer;
+        self.nodes[i] = layer;
         self.weights[i] = weight as f32;
         self.count += 1;
     }
 
     /// The used (layer, weight) pairs.
     pub fn iter(&self) -> impl Iterator<Item = (u32, f32)> + '_ {
-        (0..self.count as usize).map(|i| (self.layers[i], self.weights[i]))
+        (0..self.count as usize).map(|i| (self.nodes[i], self.weights[i]))
     }
 
     /// Sum of the weights: 1, the fade factor when grazing, 0 below the horizon.
@@ -319,9 +319,9 @@ pub struct WideTaps {
     /// Bit r is set when row r is the pole node: its value is the pole layer's sample (no φ blend);
     /// such a row names the pole layer in each of its `cols` columns.
     pub pole_rows: u32,
-    /// `layers[r * 4 + c]` for r < rows, c < cols; unused slots are 0. A row may repeat the row
+    /// `nodes[r * 4 + c]` for r < rows, c < cols; unused slots are 0. A row may repeat the row
     /// before it (the clamped ends of θ), and columns may repeat layers when the file has < 4 φ.
-    pub layers: [u32; 16],
+    pub nodes: [u32; 16],
     /// Catmull-Rom weights of the rows (may be negative; they sum to 1). Unused: 0.
     pub row_weights: [f32; 4],
     /// Catmull-Rom weights of the columns (may be negative; they sum to 1). Unused: 0.
@@ -333,12 +333,12 @@ pub struct WideTaps {
 impl WideTaps {
     /// The layer at row `r`, column `c`.
     pub fn layer(&self, r: usize, c: usize) -> u32 {
-        self.layers[r * 4 + c]
+        self.nodes[r * 4 + c]
     }
 
     /// Every layer the blend reads (r < rows, c < cols; a pole row once), in slot order, duplicates
     /// included.
-    pub fn iter_layers(&self) -> impl Iterator<Item = u32> + '_ {
+    pub fn iter_nodes(&self) -> impl Iterator<Item = u32> + '_ {
         (0..self.rows as usize).flat_map(move |r| {
             let cols = if self.pole_rows & (1 << r) != 0 {
                 1
@@ -368,7 +368,7 @@ impl WideTaps {
 
     /// Whether row `r` (> 0) names the same node as row r − 1.
     fn row_repeats(&self, r: usize) -> bool {
-        self.layers[r * 4..r * 4 + 4] == self.layers[(r - 1) * 4..r * 4]
+        self.nodes[r * 4..r * 4 + 4] == self.nodes[(r - 1) * 4..r * 4]
     }
 
     /// The blend of the module docs, per channel, in f64: `sample(layer)` gives a layer's linear value
@@ -417,14 +417,14 @@ pub enum AnyTaps {
 impl AnyTaps {
     /// The layers a blend reads: the taps with a non-zero weight (nearest, bilinear; a zero weight
     /// adds nothing), or every layer the wide blend names (its clamps read them even at weight 0).
-    pub fn layers_read(&self) -> Vec<u32> {
+    pub fn nodes_read(&self) -> Vec<u32> {
         match self {
             AnyTaps::Four(t) => t
                 .iter()
                 .filter(|&(_, w)| w != 0.0)
                 .map(|(l, _)| l)
                 .collect(),
-            AnyTaps::Wide(w) => w.iter_layers().collect(),
+            AnyTaps::Wide(w) => w.iter_nodes().collect(),
         }
     }
 }
@@ -506,7 +506,7 @@ impl AngleGrid {
             w.rows = 1;
             w.cols = 1;
             w.pole_rows = 1;
-            w.layers[0] = self.pole_node();
+            w.nodes[0] = self.pole_node();
             w.row_weights[0] = 1.0;
             w.col_weights[0] = 1.0;
             w.scale = fade(t, 0.0) as f32;
@@ -532,10 +532,10 @@ impl AngleGrid {
         let set_row = |w: &mut WideTaps, r: usize, node: usize| {
             if node == 0 {
                 w.pole_rows |= 1 << r;
-                w.layers[r * 4..r * 4 + w.cols as usize].fill(self.pole_node());
+                w.nodes[r * 4..r * 4 + w.cols as usize].fill(self.pole_node());
             } else {
                 let n = w.cols as usize;
-                for (slot, &j) in w.layers[r * 4..r * 4 + n].iter_mut().zip(&cols[..n]) {
+                for (slot, &j) in w.nodes[r * 4..r * 4 + n].iter_mut().zip(&cols[..n]) {
                     *slot = self.node((first + node - 1) as u32, j);
                 }
             }

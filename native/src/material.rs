@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use crate::lookup::{normalize, AnyTaps, Interpolation, Taps};
 use crate::metadata::ObserverFalloff;
 use crate::reader::MaterialFile;
-use crate::sampler::LayerView;
+use crate::source::PointNodes;
 use std::ops::Deref;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -134,10 +134,9 @@ impl Material {
         self.shade(u, v, &taps, view, falloff, |layer| self.cached_layer(layer))
     }
 
-    /// The PCA path of [`Material::evaluate_with`]. Nearest / Bilinear: the coefficients at (u, v)
-    /// (each slice bilinear, like raw layers), the basis interpolated with the lookup's taps,
-    /// Σ coefficient × basis, YCoCg → RGB, clamped (never negative or NaN), times the fall-off `f`.
-    /// Catmull-Rom: its clamped two-stage blend over the reconstructed (clamped) node values.
+    /// The PCA path of [`Material::evaluate_with`]: the coefficient slices (all of them, through
+    /// the decode cache) as [`PointNodes`], blended, clamped (never negative or NaN), times the
+    /// fall-off `f`.
     fn evaluate_pca(
         &self,
         pca: &crate::pca::PcaBasis,
@@ -153,31 +152,13 @@ impl Material {
             .map(|s| self.cached_layer(s))
             .collect::<Result<_>>()?;
         let views: Vec<&[u8]> = slices.iter().map(|s| &s[..]).collect();
-        let mut coeffs = [[0f32; 4]; crate::pca::MAX_BASIS as usize / 2];
-        let coeffs = &mut coeffs[..views.len()];
-        crate::convert::sample_coefficients(pca, &views, self.width(), self.height(), u, v, coeffs);
-        let mut basis = [0f32; crate::pca::MAX_BASIS as usize];
-        let k = pca.basis_count() as usize;
-        let rgb = match taps {
-            AnyTaps::Four(t) => {
-                if t.count == 0 {
-                    return Ok([0.0; 3]);
-                }
-                pca.interpolate(t, &mut basis[..k]);
-                pca.reconstruct(coeffs, &basis).map(f64::from)
-            }
-            AnyTaps::Wide(w) => {
-                let node = |layer: u32| -> Result<[f32; 3]> {
-                    let (r, c) = pca.node_of(layer);
-                    let mut b = [0f32; crate::pca::MAX_BASIS as usize];
-                    for (j, o) in b.iter_mut().enumerate().take(k) {
-                        *o = pca.value(j as u32, r, c);
-                    }
-                    Ok(pca.reconstruct(coeffs, &b))
-                };
-                w.combine(node)?
-            }
-        };
+        let nodes = PointNodes::<fn(u32) -> Result<Arc<[u8]>>>::pca(
+            pca,
+            &views,
+            (self.width(), self.height()),
+            (u, v),
+        );
+        let rgb = nodes.blend(taps)?;
         Ok(rgb.map(|c| crate::pca::clamp_radiance((c * f) as f32)))
     }
 
@@ -201,36 +182,17 @@ impl Material {
         falloff.validate()?;
         let view = normalize(view, "view")?;
         let f = falloff.factor(view[2]);
-        let sample = |i: u32| -> Result<[f32; 3]> {
-            let t = texels(i)?;
-            let s = LayerView {
-                texels: &t,
-                format: self.texel_format(),
-                width: self.width(),
-                height: self.height(),
-            }
-            .sample(u, v);
-            Ok([s[0], s[1], s[2]])
+        let nodes = PointNodes::Raw {
+            texels,
+            format: self.texel_format(),
+            size: (self.width(), self.height()),
+            uv: (u, v),
         };
-        let mut rgb = [0.0f64; 3];
-        if f > 0.0 {
-            match taps {
-                AnyTaps::Four(taps) => {
-                    for (layer, w) in taps.iter() {
-                        // A zero weight adds exactly +0 for finite texels: skipping it changes no bit
-                        // and reads no layer the weights do not call for.
-                        if w == 0.0 {
-                            continue;
-                        }
-                        let t = sample(layer)?;
-                        for c in 0..3 {
-                            rgb[c] += w as f64 * t[c] as f64;
-                        }
-                    }
-                }
-                AnyTaps::Wide(w) => rgb = w.combine(sample)?,
-            }
-        }
+        let rgb = if f > 0.0 {
+            nodes.blend(taps)?
+        } else {
+            [0.0; 3]
+        };
         Ok(rgb.map(|c| (c * f) as f32))
     }
 

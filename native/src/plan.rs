@@ -222,7 +222,7 @@ impl LayerPlan {
                 keep[l as usize] = true;
             }
             for a in sample_region(&region) {
-                for l in grid.lookup_any_angles(a, scene.interpolation).layers_read() {
+                for l in grid.lookup_any_angles(a, scene.interpolation).nodes_read() {
                     keep[l as usize] = true;
                 }
             }
@@ -257,7 +257,7 @@ impl LayerPlan {
 
     /// Fraction of the layers (= of the bytes) the plan uploads.
     pub fn fraction(&self) -> f64 {
-        self.subset.len() as f64 / self.subset.layer_count().max(1) as f64
+        self.subset.len() as f64 / self.subset.slice_count().max(1) as f64
     }
 }
 

@@ -440,8 +440,9 @@ impl MaterialFile {
     pub fn mip_count(&self) -> u32 {
         self.header.mip_count
     }
-    /// All layers including the pole layer.
-    pub fn layer_count(&self) -> u32 {
+    /// The stored slices (the header's `layer_count`): a raw file's layers, one per node including
+    /// the pole node, or a PCA file's coefficient slices. Nodes are [`crate::AngleGrid::node_count`].
+    pub fn slice_count(&self) -> u32 {
         self.header.layer_count
     }
     pub fn texel_format(&self) -> TexelFormat {
@@ -468,10 +469,10 @@ impl MaterialFile {
 
     /// The layer-table entry of (layer, mip): offset, sizes, compression, checksum.
     pub fn entry(&self, layer: u32, mip: u32) -> Result<LayerEntry> {
-        if layer >= self.layer_count() {
+        if layer >= self.slice_count() {
             return Err(Error::invalid(format!(
                 "layer {layer} is out of range (the file has {} layers)",
-                self.layer_count()
+                self.slice_count()
             )));
         }
         if mip >= self.mip_count() {

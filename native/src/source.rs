@@ -166,3 +166,103 @@ impl PcaImage {
         }
     }
 }
+
+/// The nodes of one material at one texture coordinate (u, v) — the point form of [`NodeSource`],
+/// what the CPU reference ([`crate::Material::evaluate`]) blends, for any representation.
+///
+/// - Raw: node i is stored layer i (or, for a compacted subset, the slice holding it: `texels` maps
+///   the node to its decoded mip-0 bytes), sampled bilinearly with repeat at (u, v).
+/// - PCA: the coefficient slices are sampled at (u, v) once; node i is Σ coefficient × the basis at
+///   node i, YCoCg → RGB, never negative.
+pub(crate) enum PointNodes<'a, T> {
+    Raw {
+        texels: T,
+        format: crate::texel::TexelFormat,
+        size: (u32, u32),
+        uv: (f32, f32),
+    },
+    Pca {
+        basis: &'a PcaBasis,
+        coeffs: Vec<[f32; 4]>,
+    },
+}
+
+impl<'a, T: Fn(u32) -> Result<std::sync::Arc<[u8]>>> PointNodes<'a, T> {
+    /// The PCA form: `slices` are the decoded mip-0 coefficient slices (all of them), `size` their
+    /// width and height.
+    pub(crate) fn pca(
+        basis: &'a PcaBasis,
+        slices: &[&[u8]],
+        size: (u32, u32),
+        (u, v): (f32, f32),
+    ) -> Self {
+        let mut coeffs = vec![[0f32; 4]; slices.len()];
+        crate::convert::sample_coefficients(basis, slices, size.0, size.1, u, v, &mut coeffs);
+        PointNodes::Pca { basis, coeffs }
+    }
+
+    /// The linear RGB of `node` at (u, v).
+    pub(crate) fn node(&self, node: u32) -> Result<[f32; 3]> {
+        match self {
+            PointNodes::Raw {
+                texels,
+                format,
+                size,
+                uv,
+            } => {
+                let t = texels(node)?;
+                let s = crate::sampler::LayerView {
+                    texels: &t,
+                    format: *format,
+                    width: size.0,
+                    height: size.1,
+                }
+                .sample(uv.0, uv.1);
+                Ok([s[0], s[1], s[2]])
+            }
+            PointNodes::Pca { basis, coeffs } => {
+                let (r, c) = basis.node_of(node);
+                let mut b = [0f32; crate::pca::MAX_BASIS as usize];
+                let k = basis.basis_count() as usize;
+                for (j, o) in b.iter_mut().enumerate().take(k) {
+                    *o = basis.value(j as u32, r, c);
+                }
+                Ok(basis.reconstruct(coeffs, &b))
+            }
+        }
+    }
+
+    /// The taps' blend of the nodes (before the observer fall-off). Raw, nearest / bilinear:
+    /// Σ weight × node, zero weights skipped (they add exactly +0 and read nothing). PCA, nearest /
+    /// bilinear: the basis is blended with the weights and reconstructed once — what the shader does;
+    /// the same as blending the nodes' reconstructions except where a node clamps at 0. Catmull-Rom
+    /// (both): its clamped two-stage blend over the node values.
+    pub(crate) fn blend(&self, taps: &crate::lookup::AnyTaps) -> Result<[f64; 3]> {
+        use crate::lookup::AnyTaps;
+        match (self, taps) {
+            (_, AnyTaps::Wide(w)) => w.combine(|n| self.node(n)),
+            (PointNodes::Pca { basis, coeffs }, AnyTaps::Four(t)) => {
+                if t.count == 0 {
+                    return Ok([0.0; 3]);
+                }
+                let mut b = [0f32; crate::pca::MAX_BASIS as usize];
+                let k = basis.basis_count() as usize;
+                basis.interpolate(t, &mut b[..k]);
+                Ok(basis.reconstruct(coeffs, &b).map(f64::from))
+            }
+            (PointNodes::Raw { .. }, AnyTaps::Four(t)) => {
+                let mut rgb = [0.0f64; 3];
+                for (node, w) in t.iter() {
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let s = self.node(node)?;
+                    for c in 0..3 {
+                        rgb[c] += w as f64 * s[c] as f64;
+                    }
+                }
+                Ok(rgb)
+            }
+        }
+    }
+}

@@ -71,8 +71,8 @@ impl LayerSubset {
         self.layers.is_empty()
     }
 
-    /// Layers of the whole material.
-    pub fn layer_count(&self) -> u32 {
+    /// Stored slices of the whole material (not of the subset).
+    pub fn slice_count(&self) -> u32 {
         self.remap.len() as u32
     }
 
@@ -85,10 +85,10 @@ impl LayerSubset {
     }
 
     pub(crate) fn check_for(&self, layer_count: u32) -> Result<()> {
-        if self.layer_count() != layer_count {
+        if self.slice_count() != layer_count {
             return Err(Error::invalid(format!(
-                "the subset is of a material with {} layers; this one has {layer_count}",
-                self.layer_count()
+                "the subset is of a material with {} slices; this one has {layer_count}",
+                self.slice_count()
             )));
         }
         Ok(())
@@ -107,7 +107,7 @@ impl LayerSubset {
     /// data of a Texture2DArray of `len()` slices (e.g. `SetPixelData` per slice). Checksums are
     /// checked. (Opening the file checked all its layers' bytes against the limits; a subset is less.)
     pub fn read_compacted(&self, file: &crate::MaterialFile, mip: u32) -> Result<Vec<u8>> {
-        self.check_for(file.layer_count())?;
+        self.check_for(file.slice_count())?;
         let per = file.layer_len(mip)?;
         let total = per.checked_mul(self.len()).ok_or_else(|| {
             Error::Limit(format!("{} layers of {per} bytes overflow", self.len()))
@@ -124,10 +124,10 @@ impl LayerSubset {
     pub fn remap_taps(&self, taps: &Taps) -> Result<Taps> {
         let mut out = *taps;
         for i in 0..taps.count as usize {
-            out.layers[i] = match self.slice_of(taps.layers[i]) {
+            out.nodes[i] = match self.slice_of(taps.nodes[i]) {
                 Some(s) => s,
                 None if taps.weights[i] == 0.0 => 0,
-                None => return Err(self.slice_or_err(taps.layers[i]).unwrap_err()),
+                None => return Err(self.slice_or_err(taps.nodes[i]).unwrap_err()),
             };
         }
         Ok(out)
@@ -139,7 +139,7 @@ impl LayerSubset {
         let mut out = *taps;
         for r in 0..taps.rows as usize {
             for c in 0..taps.cols as usize {
-                out.layers[r * 4 + c] = self.slice_or_err(taps.layer(r, c))?;
+                out.nodes[r * 4 + c] = self.slice_or_err(taps.layer(r, c))?;
             }
         }
         Ok(out)

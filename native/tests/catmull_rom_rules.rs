@@ -298,7 +298,7 @@ fn a_theta_zero_ring_is_the_pole_node_and_its_own_layers_are_never_read() {
     let mut r = Rng::new(99);
     for _ in 0..2000 {
         let w = wide(&g, r.range(0.0, 90.0), r.range(0.0, 360.0));
-        assert!(w.iter_layers().all(|l| l >= 4), "{w:?}");
+        assert!(w.iter_nodes().all(|l| l >= 4), "{w:?}");
     }
 }
 
@@ -395,7 +395,7 @@ fn the_blend_never_leaves_the_range_of_the_bracketing_samples_even_for_extreme_v
             .collect();
         let w = wide(&g, r.range(0.0, 90.0), r.range(0.0, 360.0));
         let v = w.combine(|l| Ok::<_, ()>([values[l as usize]; 3])).unwrap()[0];
-        let named: Vec<f64> = w.iter_layers().map(|l| values[l as usize] as f64).collect();
+        let named: Vec<f64> = w.iter_nodes().map(|l| values[l as usize] as f64).collect();
         let lo = named.iter().copied().fold(f64::INFINITY, f64::min) * w.scale as f64;
         let hi = named.iter().copied().fold(0.0, f64::max) * w.scale as f64;
         assert!(v.is_finite() && v >= 0.0, "#{i}: {v}");
@@ -459,7 +459,7 @@ fn evaluate_stays_within_its_samples_range_on_files_with_extreme_texels() {
             let w = m.grid().lookup_wide(light).unwrap();
             for (ch, &g) in got.iter().enumerate() {
                 let samples: Vec<f64> = w
-                    .iter_layers()
+                    .iter_nodes()
                     .map(|l| {
                         let t = m.cached_layer(l).unwrap();
                         let view = abtf::sampler::LayerView {
@@ -552,7 +552,7 @@ proptest! {
         prop_assert!((got - want).abs() < 1e-5, "θ {} φ {}: {} vs {} ({:?})", t, p, got, want, w);
         // Well-formed: counts, layers in range, finite weights summing to 1.
         prop_assert!(w.rows == 1 || w.rows == 4);
-        prop_assert!(w.iter_layers().all(|l| l < g.node_count()));
+        prop_assert!(w.iter_nodes().all(|l| l < g.node_count()));
         let rs: f32 = w.row_weights.iter().sum();
         let cs: f32 = w.col_weights.iter().sum();
         prop_assert!((rs - 1.0).abs() < 1e-5 && (cs - 1.0).abs() < 1e-5, "{:?}", w);

@@ -66,7 +66,7 @@ fn evaluate_at_texel_centres_returns_the_texel_exactly() {
     let (_d, m) = patterned(TexelFormat::Rgba16Float, ObserverFalloff::default());
     let img = pattern(0.0);
     let light = dir(LIGHT_LAYER0.0, LIGHT_LAYER0.1);
-    assert_eq!(m.lookup(light, Nearest).unwrap().layers[0], 0);
+    assert_eq!(m.lookup(light, Nearest).unwrap().nodes[0], 0);
     for y in 0..2 {
         for x in 0..4 {
             let (u, v) = ((x as f32 + 0.5) / 4.0, (y as f32 + 0.5) / 2.0);

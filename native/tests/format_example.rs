@@ -74,7 +74,7 @@ fn example_file() -> Vec<u8> {
 fn the_worked_example_opens_and_gives_the_documented_taps() {
     let m = MaterialFile::from_bytes(example_file(), Limits::default()).unwrap();
     assert_eq!(
-        (m.width(), m.height(), m.layer_count(), m.mip_count()),
+        (m.width(), m.height(), m.slice_count(), m.mip_count()),
         (2, 2, 5, 1)
     );
     assert_eq!(m.texel_format(), TexelFormat::Rgba8Srgb);

@@ -46,7 +46,7 @@ fn checksum_err(b: &[u8], needle: &str) {
 fn the_small_file_is_valid_and_its_helpers_round_trip() {
     let b = small_file();
     let f = open(&b).unwrap();
-    assert_eq!((f.width(), f.height(), f.layer_count()), (8, 8, 5));
+    assert_eq!((f.width(), f.height(), f.slice_count()), (8, 8, 5));
     // Re-sealing an untouched file changes nothing.
     let mut same = b.clone();
     reseal(&mut same);
@@ -266,7 +266,7 @@ fn an_unknown_optional_chunk_is_skipped() {
     );
     assert_eq!(header(&b).chunk_count, 4);
     let f = open(&b).unwrap();
-    for layer in 0..f.layer_count() {
+    for layer in 0..f.slice_count() {
         let want = open(&original).unwrap().read_layer_vec(layer, 0).unwrap();
         assert_eq!(f.read_layer_vec(layer, 0).unwrap(), want);
     }
@@ -761,7 +761,7 @@ fn every_corpus_file_opens_or_fails_cleanly() {
         }
         // From disk too, through the positional-read path.
         let _ = MaterialFile::open(&path).map(|f| {
-            for layer in 0..f.layer_count() {
+            for layer in 0..f.slice_count() {
                 let _ = f.read_layer_vec(layer, 0);
             }
         });
@@ -905,9 +905,9 @@ fn pca_and_catmull_rom_corpus_files_open_and_give_every_node() {
         let f = open(&b).unwrap();
         let pca = f.pca().map(|p| p.slice_count());
         match name {
-            "valid-catmull-rom-4x4.abtf" => assert_eq!((pca, f.layer_count()), (None, 17)),
+            "valid-catmull-rom-4x4.abtf" => assert_eq!((pca, f.slice_count()), (None, 17)),
             "valid-pca4-u8-mips.abtf" => assert_eq!((pca, f.mip_count()), (Some(2), 3)),
-            _ => assert_eq!((pca, f.layer_count()), (Some(4), 4)),
+            _ => assert_eq!((pca, f.slice_count()), (Some(4), 4)),
         }
         let source = NodeSource::new(&f).unwrap();
         assert_eq!(source.node_count(), 17);

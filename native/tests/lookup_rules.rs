@@ -64,7 +64,7 @@ fn expect_map(taps: &Taps, expected: &[(u32, f64)], tol: f64, what: &str) {
 
 fn expect_one(taps: &Taps, layer: u32, weight: f64, tol: f64, what: &str) {
     assert_eq!(taps.count, 1, "{what}: one tap, got {taps:?}");
-    assert_eq!(taps.layers[0], layer, "{what}: layer, got {taps:?}");
+    assert_eq!(taps.nodes[0], layer, "{what}: layer, got {taps:?}");
     assert!(
         (taps.weights[0] as f64 - weight).abs() <= tol,
         "{what}: weight {} vs {weight}",
@@ -938,7 +938,7 @@ proptest! {
         let taps = at(&g, t, p, Nearest);
         let (layer, w) = ref_nearest(&theta, &phi, t, p);
         prop_assert_eq!(taps.count, 1);
-        prop_assert_eq!(taps.layers[0], layer, "θ {} φ {}", t, p);
+        prop_assert_eq!(taps.nodes[0], layer, "θ {} φ {}", t, p);
         prop_assert!((taps.weights[0] as f64 - w).abs() <= 1e-7);
     }
 

@@ -266,7 +266,7 @@ fn a_low_rank_material_round_trips_through_pca() {
         convert_to(&src, &path, r);
         let m = Material::open(&path).unwrap();
         assert_eq!(m.version(), (1, 1));
-        assert_eq!(m.layer_count(), 4, "k / 2 coefficient slices");
+        assert_eq!(m.slice_count(), 4, "k / 2 coefficient slices");
         let mut worst = 0f32;
         for i in 0..500 {
             let t = (i as f64 * 0.618_034).fract() * 89.0;
@@ -287,7 +287,7 @@ fn a_low_rank_material_round_trips_through_pca() {
         let back = dir_.path().join(format!("{}-back.abtf", r.name()));
         convert_to(&path, &back, Representation::Raw(TexelFormat::Rgba16Float));
         let back = MaterialFile::open(&back).unwrap();
-        assert_eq!(back.layer_count(), grid.node_count());
+        assert_eq!(back.slice_count(), grid.node_count());
         for l in [0, 7, 20, grid.pole_node()] {
             let a = abtf::source::decode_slice(raw.file(), l, 0).unwrap();
             let b = abtf::source::decode_slice(&back, l, 0).unwrap();
@@ -427,7 +427,7 @@ fn hostile_coefficients_and_basis_never_give_negative_or_nan_values() {
     let m = MaterialFile::open(&path).unwrap();
     let mut b = std::fs::read(&path).unwrap();
     let mut entries = Vec::new();
-    for s in 0..m.layer_count() {
+    for s in 0..m.slice_count() {
         let e = m.entry(s, 0).unwrap();
         let (o, n) = (e.offset as usize, e.stored_len as usize);
         for (i, h) in b[o..o + n].chunks_exact_mut(2).enumerate() {

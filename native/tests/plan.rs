@@ -180,7 +180,7 @@ fn every_layer_the_lookup_reads_inside_the_plan_is_in_the_plan() {
                 for region in &plan.regions {
                     for d in directions_in(region, &mut rng, 3000) {
                         let taps = g.lookup_any(d, mode).unwrap();
-                        for l in taps.layers_read() {
+                        for l in taps.nodes_read() {
                             assert!(
                                 plan.subset.slice_of(l).is_some(),
                                 "{name} {mode:?} on θ {:?} φ {:?}: {d:?} reads layer {l}, not in {:?}",
@@ -264,7 +264,7 @@ fn a_compacted_read_puts_layer_i_of_the_list_at_slice_i_for_every_mip() {
     };
     abtf::write_material(&path, g.clone(), &layers, opts).unwrap();
     let m = Material::open(&path).unwrap();
-    let subset = LayerSubset::new(m.layer_count(), [24, 3, 17]).unwrap();
+    let subset = LayerSubset::new(m.slice_count(), [24, 3, 17]).unwrap();
     assert_eq!(subset.layers(), &[3, 17, 24]);
     for mip in 0..m.mip_count() {
         let got = subset.read_compacted(&m, mip).unwrap();

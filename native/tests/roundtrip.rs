@@ -50,7 +50,7 @@ fn every_format_mip_setting_and_compression_round_trips_bit_exact() {
                 let m = MaterialFile::open(&path).unwrap();
                 assert_eq!(m.texel_format(), format);
                 assert_eq!(m.mip_count(), if mips { 4 } else { 1 });
-                assert_eq!(m.layer_count(), 10);
+                assert_eq!(m.slice_count(), 10);
                 assert_eq!(m.grid(), &grid);
                 assert_eq!(m.metadata().size_mm, [26.0, 12.0]);
                 for (i, l) in layers.iter().enumerate() {

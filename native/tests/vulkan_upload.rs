@@ -89,7 +89,7 @@ fn upload_and_compare(
     drop(up);
     let bpt = m.texel_format().bytes_per_texel() as u32;
     let got = readback::read_targets(&targets, bpt).unwrap();
-    for layer in 0..m.layer_count() {
+    for layer in 0..m.slice_count() {
         for mip in 0..m.mip_count() {
             let want = m.read_layer_vec(layer, mip).unwrap();
             let i = (layer * m.mip_count() + mip) as usize;
@@ -406,7 +406,7 @@ fn a_scene_subset_uploads_only_its_layers_compacted_in_remap_order() {
     let plan = LayerPlan::for_material(&m, &scene).unwrap();
     let subset = &plan.subset;
     assert!(
-        subset.len() > 4 && subset.len() < m.layer_count() as usize / 2,
+        subset.len() > 4 && subset.len() < m.slice_count() as usize / 2,
         "{subset:?}"
     );
     let desc = TargetDesc::for_subset(&m, &gpu, subset.len() as u32, 0).unwrap();

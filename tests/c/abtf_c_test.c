@@ -567,6 +567,12 @@ static void check_bad_files(const char *valid, const char *corrupt_layer, const 
     EXPECT_STATUS(abtf_open_with_limits(valid, &limits, &m), ABTF_STATUS_LIMIT, "abtf_open_with_limits");
     EXPECT_MESSAGE_HAS("width 8");
     CHECK(m == NULL);
+    abtf_default_limits(&limits);
+    CHECK(limits.max_grid_nodes == 65536);
+    limits.max_grid_nodes = 2; /* the fixture's grid has more nodes than that */
+    EXPECT_STATUS(abtf_open_with_limits(valid, &limits, &m), ABTF_STATUS_LIMIT, "abtf_open_with_limits");
+    EXPECT_MESSAGE_HAS("nodes (allowed 2)");
+    CHECK(m == NULL);
 
     /* The layer table is intact, so the file opens; layer 4 mip 0 fails its checksum when read. */
     EXPECT_STATUS(abtf_open(corrupt_layer, &m), ABTF_STATUS_OK, "abtf_open");

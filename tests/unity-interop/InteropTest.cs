@@ -136,6 +136,7 @@ static class InteropTest
         Check(AbtfNative.StatusName((AbtfStatus)77) == "ABTF_STATUS_UNKNOWN", "unknown status name");
         AbtfLimits l = AbtfFile.DefaultLimits();
         Check(l.maxDimension > 0 && l.maxLayers > 0 && l.maxTotalBytes > 0, "default limits are set");
+        Check(l.maxGridNodes == 65536, "default grid-node bound (65536) crosses the ABI, got " + l.maxGridNodes);
     }
 
     static void CheckAgainstRust()

@@ -98,7 +98,7 @@ fn open_read_evaluate(data: Vec<u8>) {
         return;
     };
     let mut buf = vec![0u8; file.layer_len(0).unwrap_or(0)];
-    for layer in 0..file.layer_count() {
+    for layer in 0..file.slice_count() {
         for mip in 0..file.mip_count() {
             // The buffer for mip 0 holds every smaller mip too.
             let _ = file.read_layer(layer, mip, &mut buf);
@@ -143,7 +143,7 @@ fn open_read_evaluate(data: Vec<u8>) {
                     w.rows <= 4 && w.cols <= 4 && w.scale >= 0.0 && w.scale <= 1.0,
                     "{w:?}"
                 );
-                assert!(w.iter_layers().all(|n| n < nodes), "{w:?}");
+                assert!(w.iter_nodes().all(|n| n < nodes), "{w:?}");
             }
             for (u, v) in [(0.5, 0.5), (0.0, 1.0), (-3.25, 1e7)] {
                 if let Ok(rgb) = material.evaluate(u, v, light, [0.1, -0.2, 1.0], mode) {

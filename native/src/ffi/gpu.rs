@@ -186,7 +186,7 @@ pub unsafe extern "C" fn abtf_array_split(
         unsafe { out.write(AbtfArraySplit::default()) };
         // SAFETY: live or NULL by contract.
         let m = unsafe { material_ref(material)? };
-        let s = crate::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        let s = crate::array_split::ArraySplit::new(m.slice_count(), max_layers_per_array)?;
         // SAFETY: as above.
         unsafe {
             out.write(AbtfArraySplit {
@@ -224,7 +224,7 @@ pub unsafe extern "C" fn abtf_layer_location(
         }
         // SAFETY: live or NULL by contract.
         let m = unsafe { material_ref(material)? };
-        let s = crate::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        let s = crate::array_split::ArraySplit::new(m.slice_count(), max_layers_per_array)?;
         let (a, sl) = s.locate(layer)?;
         // SAFETY: as above.
         unsafe {
@@ -295,12 +295,12 @@ pub unsafe extern "C" fn abtf_upload_begin_subset(
         // SAFETY: live or NULL by contract.
         let m = unsafe { material_ref(material)? };
         if let Some(i) = (0..list.len())
-            .find(|&i| list[i] >= m.layer_count() || (i > 0 && list[i] <= list[i - 1]))
+            .find(|&i| list[i] >= m.slice_count() || (i > 0 && list[i] <= list[i - 1]))
         {
             return Err(Failure::invalid(format!(
                 "layers[{i}] = {}: the list must be strictly increasing layers below {}",
                 list[i],
-                m.layer_count()
+                m.slice_count()
             )));
         }
         // SAFETY: forwarded contract.
@@ -467,7 +467,7 @@ pub unsafe extern "C" fn abtf_upload_free(job: *mut AbtfUpload) {
 #[no_mangle]
 pub extern "C" fn abtf_get_render_event_func() -> AbtfRenderEventFunc {
     boundary("abtf_get_render_event_func", None, || {
-        Some(crate::unity::plugin::on_render_event as _)
+        Some(super::unity::on_render_event as _)
     })
 }
 

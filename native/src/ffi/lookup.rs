@@ -43,7 +43,7 @@ impl From<Taps> for AbtfLookup {
     fn from(t: Taps) -> Self {
         AbtfLookup {
             count: t.count,
-            nodes: t.layers,
+            nodes: t.nodes,
             weights: t.weights,
         }
     }
@@ -87,7 +87,7 @@ impl From<crate::lookup::WideTaps> for AbtfLookupWide {
             rows: t.rows,
             cols: t.cols,
             pole_row_mask: t.pole_rows,
-            nodes: t.layers,
+            nodes: t.nodes,
             row_weights: t.row_weights,
             col_weights: t.col_weights,
             scale: t.scale,
@@ -230,7 +230,7 @@ pub unsafe extern "C" fn abtf_lookup_split(
                 "the material is a PCA: its lookup names grid nodes, which are not stored slices, so                  there is no (array, slice) per tap; read every coefficient slice and the basis                  (abtf_get_pca_info) instead",
             ));
         }
-        let split = crate::array_split::ArraySplit::new(m.layer_count(), max_layers_per_array)?;
+        let split = crate::array_split::ArraySplit::new(m.slice_count(), max_layers_per_array)?;
         let taps = m.lookup(light, mode)?;
         let mut r = AbtfSplitLookup {
             count: taps.count,

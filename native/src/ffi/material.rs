@@ -82,7 +82,8 @@ pub struct AbtfInfo {
 pub struct AbtfLimits {
     /// Largest width or height of mip 0, texels.
     pub max_dimension: u32,
-    /// Most layers (measured layers + the pole layer).
+    /// Most stored slices (raw: one layer per node, the pole node included; PCA: coefficient
+    /// slices).
     pub max_layers: u32,
     /// Most decoded bytes of one layer's mip 0.
     pub max_layer_bytes: u64,
@@ -92,6 +93,10 @@ pub struct AbtfLimits {
     pub max_metadata_bytes: u64,
     /// Most chunks in the file's chunk table.
     pub max_chunks: u32,
+    /// Most grid nodes, θ count × φ count (the pole node not counted): bounds the angle table, a
+    /// PCA basis and every per-node table. ABI 2; it fills what was tail padding, so the struct is
+    /// still 40 bytes.
+    pub max_grid_nodes: u32,
 }
 
 impl From<Limits> for AbtfLimits {
@@ -103,6 +108,7 @@ impl From<Limits> for AbtfLimits {
             max_total_bytes: l.max_total_bytes,
             max_metadata_bytes: l.max_metadata_bytes,
             max_chunks: l.max_chunks,
+            max_grid_nodes: l.max_grid_nodes,
         }
     }
 }
@@ -116,8 +122,7 @@ impl From<AbtfLimits> for Limits {
             max_total_bytes: l.max_total_bytes,
             max_metadata_bytes: l.max_metadata_bytes,
             max_chunks: l.max_chunks,
-            // Not in the C struct yet: C callers get the default grid bound.
-            ..Limits::default()
+            max_grid_nodes: l.max_grid_nodes,
         }
     }
 }
@@ -263,7 +268,7 @@ fn info(m: &Material) -> FfiResult<AbtfInfo> {
         height: m.height(),
         theta_count: grid.theta_count(),
         phi_count: grid.phi_count(),
-        layer_count: m.layer_count(),
+        layer_count: m.slice_count(),
         mip_count: m.mip_count(),
         texel_format: m.texel_format_code(),
         bytes_per_texel: m.texel_format().bytes_per_texel() as u32,

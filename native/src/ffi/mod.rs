@@ -2,7 +2,8 @@
 //! folder by cbindgen; the doc comments here become the header's comments). One file per concept:
 //! [`boundary`] (status codes, the panic boundary, the last error, NULL checks), [`material`] (open,
 //! info, read), [`lookup`], [`evaluate`] (the CPU reference), [`pca`], [`plan`] (scene-driven loading)
-//! and [`gpu`] (the Vulkan upload path).
+//! [`gpu`] (the Vulkan upload path) and [`unity`] (the entry points Unity calls: plugin load/unload,
+//! device and render events, over the safe core in `crate::unity`).
 //!
 //! Every exported function runs its body inside [`boundary::boundary`]: a panic becomes
 //! [`AbtfStatus::Panic`] and never unwinds into C. Every pointer is checked for NULL first
@@ -27,6 +28,7 @@ pub mod pca;
 pub mod plan;
 #[cfg(test)]
 mod tests;
+pub mod unity;
 
 pub use boundary::*;
 pub use evaluate::*;
@@ -44,7 +46,8 @@ pub use plan::*;
 /// reads). `AbtfLookup::nodes` / `AbtfLookupWide::nodes` (were `layers`) are node indices, not slice
 /// indices; `AbtfInfo::pole_node` (was `pole_layer`) is a node; `AbtfInfo` gained `node_count` (and
 /// grew from 80 to 88 bytes); `abtf_lookup_split` refuses a PCA file (its nodes are not slices);
-/// `abtf_plan` on a PCA file lists every coefficient slice.
+/// `abtf_plan` on a PCA file lists every coefficient slice; `AbtfLimits` gained `max_grid_nodes` (in
+/// what was tail padding: still 40 bytes, but a caller built against version 1 leaves it unset).
 pub const ABTF_ABI_VERSION: u32 = 2;
 
 /// The version of this C ABI (2). Compare it with the version the caller was built against.

@@ -195,7 +195,7 @@ pub unsafe extern "C" fn abtf_plan(
         let plan = crate::plan::LayerPlan::for_material(m, &scene)?;
         let info = AbtfPlanInfo {
             layer_count: plan.subset.len() as u32,
-            material_layer_count: plan.subset.layer_count(),
+            material_layer_count: plan.subset.slice_count(),
             keywords: plan.keywords.0,
             node_count: plan.nodes.len() as u32,
             bytes: plan.bytes,

@@ -1,4 +1,7 @@
-//! The plugin entry points Unity calls, the graphics-device events and the render-thread event.
+//! What the plugin does when Unity calls it: load, unload, the graphics-device events and the
+//! render-thread event. The exported C entry points (`UnityPluginLoad`, `UnityPluginUnload`, the
+//! device-event callback and the render-event function) are thin wrappers in `crate::ffi::unity`,
+//! inside the C ABI's panic boundary; nothing here depends on the C ABI.
 //!
 //! Unity calls `UnityPluginLoad` once (on the main thread) with its interface registry; we register a
 //! device-event callback and also run the Initialize handler by hand, since the device may already
@@ -9,8 +12,7 @@
 //! records the job's filled staging slots into Unity's command buffer.
 
 use super::interfaces::*;
-use crate::ffi::boundary::boundary;
-use std::ffi::{c_int, c_void};
+use std::ffi::c_int;
 use std::sync::Mutex;
 
 /// What Unity gave us at load time.
@@ -75,38 +77,28 @@ pub fn gpu_path_off_reason() -> String {
     }
 }
 
-/// Unity's `UnityPluginLoad`: called once when the plugin is loaded.
+/// What `UnityPluginUnload` does (the C entry point is in `crate::ffi::unity`): unregisters
+/// `callback` (the device-event callback [`load`] registered), ends every upload and forgets Unity.
+pub fn unload(callback: IUnityGraphicsDeviceEventCallback) {
+    let graphics = host().as_ref().map(|h| h.graphics);
+    if let Some(g) = graphics.filter(|g| !g.is_null()) {
+        // SAFETY: Unity's table, valid until UnityPluginUnload returns.
+        if let Some(unregister) = unsafe { (*g).unregister_device_event_callback } {
+            // SAFETY: Unity's function; `load` registered this callback.
+            unsafe { unregister(callback) };
+        }
+    }
+    device_event(DEVICE_EVENT_SHUTDOWN);
+    *host() = None;
+}
+
+/// What `UnityPluginLoad` does (the C entry point is in `crate::ffi::unity`): records Unity's
+/// interfaces, reserves our event id, registers `callback` for device events (it must call
+/// [`device_event`]) and runs the Initialize handler, since the device may already exist.
 ///
 /// # Safety
 /// `interfaces` is NULL or Unity's registry, valid until `UnityPluginUnload`.
-#[no_mangle]
-pub unsafe extern "system" fn UnityPluginLoad(interfaces: *mut IUnityInterfaces) {
-    boundary("UnityPluginLoad", (), || {
-        // SAFETY: forwarded contract.
-        unsafe { load(interfaces) }
-    })
-}
-
-/// Unity's `UnityPluginUnload` (the Editor never calls it; a player does at exit).
-#[no_mangle]
-pub extern "system" fn UnityPluginUnload() {
-    boundary("UnityPluginUnload", (), || {
-        let graphics = host().as_ref().map(|h| h.graphics);
-        if let Some(g) = graphics.filter(|g| !g.is_null()) {
-            // SAFETY: Unity's table, valid until this call returns.
-            if let Some(unregister) = unsafe { (*g).unregister_device_event_callback } {
-                // SAFETY: Unity's function; we registered this callback in UnityPluginLoad.
-                unsafe { unregister(Some(on_device_event)) };
-            }
-        }
-        device_event(DEVICE_EVENT_SHUTDOWN);
-        *host() = None;
-    })
-}
-
-/// # Safety
-/// As `UnityPluginLoad`.
-unsafe fn load(interfaces: *mut IUnityInterfaces) {
+pub unsafe fn load(interfaces: *mut IUnityInterfaces, callback: IUnityGraphicsDeviceEventCallback) {
     let mut h = Host {
         interfaces,
         graphics: std::ptr::null_mut(),
@@ -143,17 +135,15 @@ unsafe fn load(interfaces: *mut IUnityInterfaces) {
     }
     if let Some(register) = g.register_device_event_callback {
         // SAFETY: Unity's function; the callback is a static function.
-        unsafe { register(Some(on_device_event)) };
+        unsafe { register(callback) };
     }
     // The device may already exist: the Initialize event would then never reach us.
     device_event(DEVICE_EVENT_INITIALIZE);
 }
 
-unsafe extern "system" fn on_device_event(event: UnityGfxDeviceEventType) {
-    boundary("abtf device event", (), || device_event(event))
-}
-
-fn device_event(event: UnityGfxDeviceEventType) {
+/// A graphics-device event from Unity (Initialize, Shutdown; the Direct3D 9 reset events are
+/// ignored).
+pub fn device_event(event: UnityGfxDeviceEventType) {
     match event {
         DEVICE_EVENT_INITIALIZE => initialize(),
         DEVICE_EVENT_SHUTDOWN => {
@@ -221,21 +211,13 @@ fn initialize() {
     }
 }
 
-/// The render-thread callback C# passes to `CommandBuffer.IssuePluginEventAndData` with
-/// `abtf_render_event_id()` and an `AbtfUpload*` as data. Events for a freed job, or on a renderer
-/// without the GPU path, do nothing.
-///
-/// # Safety
-/// Called by Unity on its render thread, inside a plugin event, with `data` an `AbtfUpload*` (or
-/// anything: unknown values are ignored).
-pub unsafe extern "system" fn on_render_event(event_id: c_int, data: *mut c_void) {
-    boundary("abtf render event", (), || {
-        let _ = event_id;
-        #[cfg(feature = "vulkan")]
-        vulkan::render_event(data as usize);
-        #[cfg(not(feature = "vulkan"))]
-        let _ = data;
-    })
+/// A render-thread event (`crate::ffi::unity::on_render_event`) with its data: an `AbtfUpload*`
+/// as an address, or anything (an unknown job, or a renderer without the GPU path, does nothing).
+pub fn render_event(data: usize) {
+    #[cfg(feature = "vulkan")]
+    vulkan::render_event(data);
+    #[cfg(not(feature = "vulkan"))]
+    let _ = data;
 }
 
 #[cfg(feature = "vulkan")]
@@ -528,7 +510,7 @@ pub(crate) mod vulkan {
         let layers: Vec<u32> = desc
             .layers
             .clone()
-            .unwrap_or_else(|| (0..material.layer_count()).collect());
+            .unwrap_or_else(|| (0..material.slice_count()).collect());
         let split = ArraySplit::new(layers.len() as u32, per)?;
         if desc.textures.len() != split.array_count as usize {
             return Err(GpuError::invalid(format!(

@@ -70,10 +70,10 @@ pub(crate) fn pieces_of(
     let bpt = file.texel_format().bytes_per_texel() as u64;
     let mut out = Vec::with_capacity(layers.len() * file.mip_count() as usize);
     for (position, &layer) in layers.iter().enumerate() {
-        if layer >= file.layer_count() {
+        if layer >= file.slice_count() {
             return Err(GpuError::invalid(format!(
                 "layer {layer} is out of range: the file has {} layers",
-                file.layer_count()
+                file.slice_count()
             )));
         }
         let (array, slice) = split.locate(position as u32)?;

@@ -41,7 +41,7 @@ impl TargetDesc {
             height: file.height(),
             mip_count: file.mip_count(),
             format: upload_format(file.texel_format(), false, gpu.caps()),
-            split: ArraySplit::new(file.layer_count(), per)?,
+            split: ArraySplit::new(file.slice_count(), per)?,
         })
     }
 }

@@ -683,7 +683,7 @@ impl Upload {
         targets: Arc<TargetArrays>,
         opts: &UploadOptions,
     ) -> GpuResult<Upload> {
-        let all: Vec<u32> = (0..material.layer_count()).collect();
+        let all: Vec<u32> = (0..material.slice_count()).collect();
         Upload::standalone_layers(material, targets, &all, opts)
     }
 
@@ -697,11 +697,11 @@ impl Upload {
         subset: &crate::subset::LayerSubset,
         opts: &UploadOptions,
     ) -> GpuResult<Upload> {
-        if subset.layer_count() != material.layer_count() {
+        if subset.slice_count() != material.slice_count() {
             return Err(GpuError::invalid(format!(
                 "the subset is of a material with {} layers; this one has {}",
-                subset.layer_count(),
-                material.layer_count()
+                subset.slice_count(),
+                material.slice_count()
             )));
         }
         Upload::standalone_layers(material, targets, subset.layers(), opts)
@@ -779,7 +779,7 @@ impl Upload {
         split: ArraySplit,
         opts: &UploadOptions,
     ) -> GpuResult<Upload> {
-        let all: Vec<u32> = (0..material.layer_count()).collect();
+        let all: Vec<u32> = (0..material.slice_count()).collect();
         Upload::external_layers(gpu, material, &all, split, opts)
     }
 

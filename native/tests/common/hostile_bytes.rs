@@ -220,7 +220,7 @@ pub fn small_limits() -> Limits {
 pub fn open_read_evaluate(bytes: Vec<u8>, limits: Limits) -> Result<Vec<Vec<u8>>> {
     let file = MaterialFile::from_bytes(bytes, limits)?;
     let mut layers = Vec::new();
-    for layer in 0..file.layer_count() {
+    for layer in 0..file.slice_count() {
         for mip in 0..file.mip_count() {
             layers.push(file.read_layer_vec(layer, mip)?);
         }

@@ -85,7 +85,7 @@ impl<'g> PcaGpuMaterial<'g> {
                 params.offset[s][c] = p.decode_offset()[4 * s + c];
             }
         }
-        let n = file.layer_count();
+        let n = file.slice_count();
         Ok(PcaGpuMaterial {
             coefficients: LayerImage::upload(gpu, file, n)?,
             basis: LayerImage::upload_bytes(
@@ -264,7 +264,7 @@ pub fn run_pca_material(
     let file = MaterialFile::open(path).map_err(|e| e.to_string())?;
     let cpu = CpuMaterial::open(path)?;
     let m = PcaGpuMaterial::upload(gpu, &file)?;
-    let mut rng = Rng::new(0x9CA0_2026 ^ file.layer_count() as u64);
+    let mut rng = Rng::new(0x9CA0_2026 ^ file.slice_count() as u64);
     let mut stats = PcaStats::default();
     for mode in [0u32, 1] {
         let mut lights: Vec<Case> = cases::hard_cases(file.grid());

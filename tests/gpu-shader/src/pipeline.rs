@@ -100,7 +100,7 @@ impl<'g> GpuMaterial<'g> {
     /// Uploads `file`; the split views use ⌈layers / 4⌉ layers per array, so all four arrays are used
     /// whenever there are at least four layers.
     pub fn upload(gpu: &'g Gpu, file: &MaterialFile) -> Result<Self> {
-        let all = abtf::LayerSubset::all(file.layer_count()).map_err(|e| e.to_string())?;
+        let all = abtf::LayerSubset::all(file.slice_count()).map_err(|e| e.to_string())?;
         GpuMaterial::upload_subset(gpu, file, &all)
     }
 
@@ -125,7 +125,7 @@ impl<'g> GpuMaterial<'g> {
             theta_count: g.theta_count(),
             phi_count: g.phi_count(),
             pole_layer: g.pole_node(),
-            layers_per_array: file.layer_count(),
+            layers_per_array: file.slice_count(),
         };
         Ok(GpuMaterial {
             image: LayerImage::upload_layers(gpu, file, subset.layers(), per)?,

@@ -118,7 +118,7 @@ pub struct LayerImage<'g> {
 impl<'g> LayerImage<'g> {
     /// Uploads every layer of `file` (read with `MaterialFile::read_layer`) through a staging buffer.
     pub fn upload(gpu: &'g Gpu, file: &MaterialFile, layers_per_array: u32) -> Result<Self> {
-        let all: Vec<u32> = (0..file.layer_count()).collect();
+        let all: Vec<u32> = (0..file.slice_count()).collect();
         LayerImage::upload_layers(gpu, file, &all, layers_per_array)
     }
 

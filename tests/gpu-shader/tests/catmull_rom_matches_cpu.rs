@@ -111,7 +111,7 @@ fn a_remapped_subset_on_the_gpu_shades_bit_for_bit_like_the_whole_array_in_every
             ..Scene::default()
         };
         let plan = LayerPlan::compute(file.grid(), &scene, 1, true).unwrap();
-        assert!(plan.subset.len() < file.layer_count() as usize);
+        assert!(plan.subset.len() < file.slice_count() as usize);
         let sub = GpuMaterial::upload_subset(&gpu, &file, &plan.subset).unwrap();
         let mut cases = Vec::new();
         for region in &plan.regions {
@@ -168,7 +168,7 @@ fn a_remapped_subset_on_the_gpu_shades_bit_for_bit_like_the_whole_array_in_every
         eprintln!(
             "{mode:?}: {} of {} layers on the GPU, {} directions bit-identical",
             plan.subset.len(),
-            file.layer_count(),
+            file.slice_count(),
             a.len()
         );
     }

@@ -13,7 +13,7 @@ namespace Abtf.Interop
     {
         /// <summary>Largest width or height of mip 0, texels.</summary>
         public uint maxDimension;
-        /// <summary>Most layers (measured layers + the pole layer).</summary>
+        /// <summary>Most stored slices (raw: one layer per node, the pole node included; PCA: coefficient slices).</summary>
         public uint maxLayers;
         /// <summary>Most decoded bytes of one layer's mip 0.</summary>
         public ulong maxLayerBytes;
@@ -23,6 +23,8 @@ namespace Abtf.Interop
         public ulong maxMetadataBytes;
         /// <summary>Most chunks in the file's chunk table.</summary>
         public uint maxChunks;
+        /// <summary>Most grid nodes, θ count × φ count (the pole node not counted). ABI 2.</summary>
+        public uint maxGridNodes;
     }
 
     /// <summary>Mirror of <c>AbtfInfo</c>: what a file holds.</summary>

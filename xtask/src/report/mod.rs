@@ -357,7 +357,7 @@ fn load_time(path: &Path) -> Result<Duration, String> {
     let t = Instant::now();
     let m = MaterialFile::open(path).map_err(|e| e.to_string())?;
     let mut buf = vec![0u8; m.layer_len(0).map_err(|e| e.to_string())?];
-    for l in 0..m.layer_count() {
+    for l in 0..m.slice_count() {
         for mip in 0..m.mip_count() {
             m.read_layer(l, mip, &mut buf).map_err(|e| e.to_string())?;
         }
@@ -441,7 +441,7 @@ fn measure_plans(path: &Path) -> Result<Vec<PlanRow>, String> {
         }
         Ok(best)
     };
-    let all: Vec<u32> = (0..m.layer_count()).collect();
+    let all: Vec<u32> = (0..m.slice_count()).collect();
     load(&all)?; // warm the page cache first, so the whole file is not timed cold
     let full_load = load(&all)?;
     let mut rows = Vec::new();
@@ -457,7 +457,7 @@ fn measure_plans(path: &Path) -> Result<Vec<PlanRow>, String> {
                 scene: name,
                 mode,
                 layers: p.subset.len(),
-                total: m.layer_count(),
+                total: m.slice_count(),
                 fraction: p.fraction(),
                 load: load(p.subset.layers())?,
                 full_load,

@@ -143,7 +143,7 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
             f.height(),
             grid.theta_count(),
             grid.phi_count(),
-            f.layer_count(),
+            f.slice_count(),
             f.mip_count(),
             f.texel_format().code(),
             f.texel_format().bytes_per_texel(),
@@ -167,7 +167,7 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
     w(out, format!("phi {name} {}", list(grid.phi_deg())));
     w(out, format!("name {name} {}", md.name));
     for mip in 0..f.mip_count() {
-        for layer in 0..f.layer_count() {
+        for layer in 0..f.slice_count() {
             let bytes = f.read_layer_vec(layer, mip).map_err(e)?;
             w(
                 out,
@@ -180,8 +180,8 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
         }
     }
     let per = SPLIT_LAYERS;
-    let arrays = f.layer_count().div_ceil(per);
-    let last = f.layer_count() - (arrays - 1) * per;
+    let arrays = f.slice_count().div_ceil(per);
+    let last = f.slice_count() - (arrays - 1) * per;
     w(
         out,
         format!("arraysplit {name} {per} {per} {arrays} {last}"),
@@ -205,7 +205,7 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
                 l[0], l[1], l[2], t.count
             );
             for s in 0..4 {
-                let _ = write!(line, " {}", t.layers[s]);
+                let _ = write!(line, " {}", t.nodes[s]);
             }
             for s in 0..4 {
                 let _ = write!(line, " {:?}", t.weights[s]);
@@ -220,7 +220,7 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
                     split,
                     " {}",
                     if s < t.count as usize {
-                        t.layers[s] / per
+                        t.nodes[s] / per
                     } else {
                         0
                     }
@@ -231,7 +231,7 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
                     split,
                     " {}",
                     if s < t.count as usize {
-                        t.layers[s] % per
+                        t.nodes[s] % per
                     } else {
                         0
                     }
