@@ -367,7 +367,8 @@ pub(crate) mod vulkan {
         ///
         /// # Safety
         /// On Unity's render thread inside our plugin event, with `t` Unity's live table and `state`
-        /// just read from it.
+        /// just read from it (used only to retire and to decide whether to record; the command
+        /// buffer is read again after the texture accesses).
         unsafe fn pump(&self, t: &IUnityGraphicsVulkan, state: &UnityVulkanRecordingState) {
             let guard = self.lock();
             let Some(up) = guard.as_ref() else { return };
@@ -409,11 +410,28 @@ pub(crate) mod vulkan {
                 }
                 images.push(img.image);
             }
-            // SAFETY: Unity's command buffer is recording outside a render pass (checked above and
-            // by the event's configuration) and will be submitted; it completes by the time the safe
-            // frame number reaches the current one. The images were just checked and are in
+            // AccessTexture "may record commands, so the current UnityVulkanRecordingState is
+            // invalidated" (IUnityGraphicsVulkan.h): read the state again after the last access, as
+            // Unity's own sample does (NativeRenderingPlugin, RenderAPI_Vulkan.cpp: AccessTexture,
+            // then CommandRecordingState), and record into that command buffer.
+            let fresh = t
+                .command_recording_state
+                .expect("checked at initialisation");
+            // SAFETY: zeroed is a valid bit pattern for this plain C struct.
+            let mut now: UnityVulkanRecordingState = unsafe { std::mem::zeroed() };
+            // SAFETY: Unity's function on its render thread, inside our plugin event.
+            if !unsafe { fresh(&mut now, QUEUE_ACCESS_DONT_CARE) }
+                || now.render_pass != vk::RenderPass::null()
+                || now.command_buffer == vk::CommandBuffer::null()
+            {
+                // Nothing recorded: the filled slots stay filled and the next event retries.
+                return;
+            }
+            // SAFETY: Unity's command buffer (read after the last resource access) is recording
+            // outside a render pass and will be submitted; it completes by the time the safe frame
+            // number reaches the current one. The images were just checked and are in
             // TRANSFER_DST_OPTIMAL at this point of the command buffer.
-            unsafe { up.record(state.command_buffer, &images, state.current_frame_number) };
+            unsafe { up.record(now.command_buffer, &images, now.current_frame_number) };
         }
 
         fn check_image(&self, a: u32, img: &UnityVulkanImage) -> GpuResult<()> {

@@ -59,6 +59,8 @@ struct Texture {
 
 struct Frame {
     cmd: vk::CommandBuffer,
+    /// Where recording continues after a resource access split the frame (see `access_texture`).
+    after_access: vk::CommandBuffer,
     fence: vk::Fence,
     number: u64,
 }
@@ -193,13 +195,14 @@ impl Unity {
                     &vk::CommandBufferAllocateInfo::default()
                         .command_pool(pool)
                         .level(vk::CommandBufferLevel::PRIMARY)
-                        .command_buffer_count(FRAMES_IN_FLIGHT as u32),
+                        .command_buffer_count(2 * FRAMES_IN_FLIGHT as u32),
                 )
                 .unwrap();
             let frames = cmds
-                .into_iter()
-                .map(|cmd| Frame {
-                    cmd,
+                .chunks(2)
+                .map(|pair| Frame {
+                    cmd: pair[0],
+                    after_access: pair[1],
                     fence: device
                         .create_fence(
                             &vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED),
@@ -336,7 +339,7 @@ impl Unity {
     /// One frame: record a command buffer, call `during` inside it (where C# would have issued
     /// `CommandBuffer.IssuePluginEventAndData`), submit. Returns (current, safe) frame numbers.
     pub fn frame(&self, during: impl FnOnce()) -> (u64, u64) {
-        let cmd = with_host(|h| {
+        with_host(|h| {
             h.current_frame += 1;
             let slot = (h.current_frame as usize) % FRAMES_IN_FLIGHT;
             // SAFETY: the slot's previous frame was submitted with this fence (or it starts signalled).
@@ -359,17 +362,18 @@ impl Unity {
                     .unwrap();
                 h.frames[slot].number = h.current_frame;
                 h.recording = Some(cmd);
-                cmd
             }
         });
         during();
         with_host(|h| {
             let slot = (h.current_frame as usize) % FRAMES_IN_FLIGHT;
-            h.recording = None;
-            // SAFETY: recorded above; submitted with the slot's fence.
+            let (first, last) = (h.frames[slot].cmd, h.recording.take().unwrap());
+            // SAFETY: recorded above (`last` is `first`, or the buffer a resource access switched
+            // to); submitted in order with the slot's fence.
             unsafe {
-                h.device.end_command_buffer(cmd).unwrap();
-                let cmds = [cmd];
+                h.device.end_command_buffer(last).unwrap();
+                let both = [first, last];
+                let cmds = if first == last { &both[..1] } else { &both[..] };
                 h.device
                     .queue_submit(
                         h.queue,
@@ -651,6 +655,22 @@ unsafe extern "system" fn access_texture(
                 )
             };
             t.layout = layout;
+            // Unity's resource access "may record commands, so the current
+            // UnityVulkanRecordingState is invalidated" (IUnityGraphicsVulkan.h, NativeRenderingPlugin):
+            // model the worst case — the frame's command buffer ends here and recording goes on in
+            // another one. A plugin that records into the buffer of a state it read before this call
+            // now records into an ended command buffer, which the validation layer reports.
+            let slot = (h.current_frame as usize) % FRAMES_IN_FLIGHT;
+            let next = h.frames[slot].after_access;
+            if cmd != next {
+                // SAFETY: `cmd` is recording (checked above); `next` is this frame's idle spare.
+                unsafe {
+                    dev.end_command_buffer(cmd).unwrap();
+                    dev.begin_command_buffer(next, &vk::CommandBufferBeginInfo::default())
+                        .unwrap();
+                }
+                h.recording = Some(next);
+            }
         }
         // SAFETY: zeroed is valid for this C struct; the plugin passes a writable one.
         unsafe {
