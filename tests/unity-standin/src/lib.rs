@@ -377,7 +377,7 @@ impl Unity {
                 h.device
                     .queue_submit(
                         h.queue,
-                        &[vk::SubmitInfo::default().command_buffers(&cmds)],
+                        &[vk::SubmitInfo::default().command_buffers(cmds)],
                         h.frames[slot].fence,
                     )
                     .unwrap();
