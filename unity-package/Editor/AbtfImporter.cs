@@ -56,9 +56,18 @@ namespace Abtf.Editor
         public override void OnImportAsset(AssetImportContext ctx)
         {
             AbtfFile file;
+            // The import's result depends on the active pipeline (which shader) when no shader is chosen:
+            // re-import when it changes (AbtfPipelineDependency registers the value).
+            ctx.DependsOnCustomDependency(AbtfPipelineDependency.Name);
+            string problem = AbtfMaterialSetup.ColourSpaceProblem();
+            if (problem != null)
+                ctx.LogImportWarning(problem);
             try
             {
-                file = AbtfFile.Open(ctx.assetPath);
+                // The full path: an asset inside a package ("Packages/com.x/…") lives outside the project
+                // folder; Unity resolves package paths in Path.GetFullPath (Unity Manual, "Accessing
+                // package assets").
+                file = AbtfFile.Open(System.IO.Path.GetFullPath(ctx.assetPath));
             }
             catch (AbtfException e)
             {
@@ -100,7 +109,9 @@ namespace Abtf.Editor
                 case AbtfImportFormat.Bc7: target = AbtfTexelTarget.Rgba8; compressed = TextureFormat.BC7; break;
                 case AbtfImportFormat.Bc6h: target = AbtfTexelTarget.Rgba16F; compressed = TextureFormat.BC6H; break;
             }
-            AbtfArrayPlan plan = AbtfArrayPlan.For(info, maxResolution, SystemInfo.maxTextureArraySlices, target);
+            // A fixed slice cap, not this Editor's GPU limit: the import must give the same asset on every
+            // machine and draw on every device a player runs on.
+            AbtfArrayPlan plan = AbtfArrayPlan.For(info, maxResolution, AbtfTextureArrays.PortableSliceCap, target);
             if (maxResolution > 0 && Math.Max(plan.Width, plan.Height) > maxResolution)
                 ctx.LogImportWarning(string.Format(
                     "{0}: max resolution {1} needs mips, and the file has {2} (re-assemble with `abtf assemble --mips`)",
@@ -115,17 +126,38 @@ namespace Abtf.Editor
 
             Texture2DArray[] arrays = AbtfTextureArrays.Create(plan, name);
             byte[] scratch = null, converted = null;
-            for (int layer = 0; layer < plan.LayerCount; layer++)
+            try
             {
-                if (layer % 16 == 0)
-                    EditorUtility.DisplayProgressBar("Importing " + name, "layer " + layer + " of " + plan.LayerCount,
-                                                     (float)layer / plan.LayerCount);
-                AbtfTextureArrays.FillLayer(file, plan, arrays, layer, ref scratch, ref converted);
+                for (int layer = 0; layer < plan.LayerCount; layer++)
+                {
+                    if (layer % 16 == 0)
+                        EditorUtility.DisplayProgressBar("Importing " + name, "layer " + layer + " of " + plan.LayerCount,
+                                                         (float)layer / plan.LayerCount);
+                    AbtfTextureArrays.FillLayer(file, plan, arrays, layer, ref scratch, ref converted);
+                    int a, slice;
+                    plan.Locate(layer, out a, out slice);
+                    // An array is uploaded as soon as its last slice is filled (its CPU copy freed), not all
+                    // at once at the end; BC compression reads the CPU copies, so it applies afterwards.
+                    if (!compress && slice == plan.SlicesOf(a) - 1)
+                        arrays[a].Apply(false, true);
+                }
+                if (compress)
+                {
+                    arrays = Compress(arrays, plan, compressed);
+                    AbtfTextureArrays.Apply(arrays, true);
+                }
             }
-            EditorUtility.ClearProgressBar();
-            if (compress)
-                arrays = Compress(arrays, plan, compressed);
-            AbtfTextureArrays.Apply(arrays, true);
+            catch
+            {
+                foreach (Texture2DArray t in arrays)
+                    if (t != null) Object.DestroyImmediate(t);
+                throw;
+            }
+            finally
+            {
+                // Every path clears the bar: an exception must not leave the Editor behind a progress bar.
+                EditorUtility.ClearProgressBar();
+            }
 
             Texture2D table = AbtfMaterialSetup.AngleTable(grid, name);
             var options = new AbtfShadingOptions
@@ -140,7 +172,11 @@ namespace Abtf.Editor
             Shader s = shader != null ? shader : AbtfMaterialSetup.DefaultShader();
             if (s == null)
             {
-                ctx.LogImportError("no ABTF shader found (ABTF/Built-in Lit, ABTF/URP Lit): is the package complete?");
+                string why = AbtfMaterialSetup.PipelineProblem();
+                ctx.LogImportError(why != null ? why
+                                   : "no ABTF shader found (ABTF/Built-in Lit, ABTF/URP Lit): is the package complete?");
+                foreach (Texture2DArray t in arrays)
+                    Object.DestroyImmediate(t);
                 return;
             }
             var material = new Material(s) { name = name };
@@ -169,6 +205,7 @@ namespace Abtf.Editor
                 c.filterMode = arrays[a].filterMode;
                 for (int slice = 0; slice < slices; slice++)
                 {
+                    // Cleared by Import's finally.
                     EditorUtility.DisplayProgressBar("Compressing " + c.name, format + " slice " + slice,
                                                      (float)slice / slices);
                     for (int mip = 0; mip < plan.MipCount; mip++)
@@ -181,7 +218,6 @@ namespace Abtf.Editor
                         Object.DestroyImmediate(t);
                     }
                 }
-                EditorUtility.ClearProgressBar();
                 Object.DestroyImmediate(arrays[a]);
                 output[a] = c;
             }

@@ -16,6 +16,12 @@ namespace Abtf.Editor
         // The preview light: polar angle from the view axis and azimuth, degrees.
         private Vector2 _light = new Vector2(45f, 30f);
 
+        // AssetImporterEditor draws the main asset's own preview unless this is false ("If you want to use
+        // the Importer DrawPreview, then override useAssetDrawPreview to false": UnityCsReference
+        // Modules/AssetPipelineEditor/ImportSettings/AssetImporterEditor.cs line 333, 6000.0.78f1 and
+        // 2022.3.76f1); without it the light-drag preview below is never shown.
+        protected override bool useAssetDrawPreview { get { return false; } }
+
         public override void OnInspectorGUI()
         {
             serializedObject.Update();

@@ -39,8 +39,16 @@ namespace Abtf
 
         public AbtfShadingOptions shading;
 
-        /// <summary>Shader to use; null = the active pipeline's ABTF shader.</summary>
+        /// <summary>Shader to use; null = the active pipeline's ABTF shader, from
+        /// <see cref="builtinShader"/> / <see cref="urpShader"/>, else by name (a player build has the
+        /// shader only if something references it or it is in Always Included Shaders).</summary>
         public Shader shader;
+
+        [Tooltip("The Built-in pipeline's ABTF shader (a reference keeps it in player builds).")]
+        public Shader builtinShader;
+
+        [Tooltip("URP's ABTF shader (a reference keeps it in player builds).")]
+        public Shader urpShader;
 
         public static AbtfLoadSettings Default
         {
@@ -221,6 +229,14 @@ namespace Abtf
             return LoadAsync(path, AbtfLoadSettings.Default);
         }
 
+        /// <summary>Advances every running load by one frame's step; true while any is still running. The
+        /// loader calls it itself (Play Mode: a hidden object's Update; Edit Mode: the Editor's update
+        /// hook); call it only to drive loads from your own loop.</summary>
+        public static bool PumpRunning()
+        {
+            return AbtfLoaderPump.Step();
+        }
+
         /// <summary>Which path a load would take on this device, and why (for logs and the troubleshooting guide).</summary>
         public static bool GpuPathAvailable(out string why)
         {
@@ -257,7 +273,15 @@ namespace Abtf
                 var result = new AbtfLoadResult { arrays = arrays, usedGpuPath = gpu };
                 result.info = MakeInfo(file, info, grid, plan);
                 result.angleTable = AbtfMaterialSetup.AngleTable(grid, name);
-                Shader shader = settings.shader != null ? settings.shader : AbtfMaterialSetup.DefaultShader();
+                Shader shader = settings.shader != null ? settings.shader
+                    : AbtfMaterialSetup.DefaultShader(settings.builtinShader, settings.urpShader);
+                if (shader == null)
+                    throw new InvalidOperationException(AbtfMaterialSetup.PipelineProblem() ??
+                        "no ABTF shader in this build: reference ABTF/Built-in Lit and ABTF/URP Lit from the " +
+                        "settings (AbtfSurface does) or add them to Always Included Shaders");
+                string colour = AbtfMaterialSetup.ColourSpaceProblem();
+                if (colour != null)
+                    Debug.LogWarning("ABTF: " + name + ": " + colour);
                 result.material = new Material(shader) { name = name };
                 AbtfMaterialSetup.Configure(result.material, info, grid, plan, arrays, result.angleTable, settings.shading);
                 if (gpu)
@@ -345,6 +369,11 @@ namespace Abtf
             Exception workerError = null;
             int total = plan.LayerCount * plan.MipCount;
             int copied = 0;
+            // Pieces still to copy per array: an array is applied (uploaded) when its last piece lands,
+            // not everything in one long Apply at the end.
+            var remaining = new int[plan.ArrayCount];
+            for (int a = 0; a < remaining.Length; a++)
+                remaining[a] = plan.SlicesOf(a) * plan.MipCount;
             var worker = new Thread(() =>
             {
                 try
@@ -412,39 +441,45 @@ namespace Abtf
                     NativeArray<byte> dst = result.arrays[a].GetPixelData<byte>(d.mip, slice);
                     NativeArray<byte>.Copy(d.bytes, dst, dst.Length);
                     copied++;
+                    if (--remaining[a] == 0)
+                        result.arrays[a].Apply(false, settings.makeNoLongerReadable);
                 }
-                // Apply uploads everything at once: the one main-thread cost of the CPU path.
-                o.Progress = 0.95f * copied / total;
+                o.Progress = (float)copied / total;
                 if (copied == total)
-                {
-                    AbtfTextureArrays.Apply(result.arrays, settings.makeNoLongerReadable);
                     o.Succeed(result);
-                }
             };
             worker.Start();
         }
     }
 
-    /// <summary>Drives running loads from the main thread once a frame (a hidden object, created on demand).</summary>
+    /// <summary>Drives running loads from the main thread once a frame: in Play Mode from a hidden object
+    /// (created on demand), in Edit Mode from the Editor's EditorApplication.update (Editor/AbtfPipelineDependency.cs:
+    /// AbtfEditorPump), since MonoBehaviour.Update runs in Edit Mode only when the scene changes.</summary>
     [AddComponentMenu("")]
     internal sealed class AbtfLoaderPump : MonoBehaviour
     {
         private static AbtfLoaderPump _instance;
-        private readonly List<AbtfLoadOperation> _running = new List<AbtfLoadOperation>();
+        private static readonly List<AbtfLoadOperation> _running = new List<AbtfLoadOperation>();
 
         internal static void Add(AbtfLoadOperation op)
         {
-            if (_instance == null)
+            if (_instance == null && Application.isPlaying)
             {
                 var go = new GameObject("ABTF loader");
                 go.hideFlags = HideFlags.HideAndDontSave;
-                if (Application.isPlaying) DontDestroyOnLoad(go);
+                DontDestroyOnLoad(go);
                 _instance = go.AddComponent<AbtfLoaderPump>();
             }
-            _instance._running.Add(op);
+            _running.Add(op);
         }
 
         private void Update()
+        {
+            Step();
+        }
+
+        /// <summary>One step of every running load; true while any is still running.</summary>
+        internal static bool Step()
         {
             for (int i = _running.Count - 1; i >= 0; i--)
             {
@@ -459,12 +494,15 @@ namespace Abtf
                 }
                 if (op.IsDone) _running.RemoveAt(i);
             }
+            return _running.Count > 0;
         }
 
         private void OnDestroy()
         {
+            // Leaving Play Mode (or the hidden object destroyed): the loads it drove end.
             foreach (AbtfLoadOperation op in _running) op.Cancel();
             _running.Clear();
+            _instance = null;
         }
     }
 }

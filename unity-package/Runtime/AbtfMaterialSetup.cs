@@ -42,14 +42,80 @@ namespace Abtf
         }
     }
 
+    /// <summary>The render pipelines the ABTF shaders know.</summary>
+    public enum AbtfPipeline
+    {
+        /// <summary>No render pipeline asset: the Built-in Render Pipeline (ABTF/Built-in Lit).</summary>
+        BuiltIn = 0,
+        /// <summary>URP (ABTF/URP Lit).</summary>
+        Universal = 1,
+        /// <summary>Another scriptable pipeline (HDRP, a custom one): no ABTF shader draws there.</summary>
+        Unsupported = 2,
+    }
+
     public static class AbtfMaterialSetup
     {
-        /// <summary>The shader for the active render pipeline: URP when a pipeline asset is set, else Built-in.</summary>
+        /// <summary>The SubShader tag URP selects (URP's UniversalRenderPipelineAsset.renderPipelineShaderTag).</summary>
+        public const string UniversalPipelineTag = "UniversalPipeline";
+
+        /// <summary>The active pipeline, by the SubShader tag it selects
+        /// (RenderPipelineAsset.renderPipelineShaderTag, UnityCsReference
+        /// Runtime/Export/RenderPipeline/RenderPipelineAsset.cs in 6000.0.78f1 and 2022.3.76f1): a pipeline
+        /// asset alone does not mean URP — HDRP has one too. <paramref name="tag"/> is "" for Built-in.</summary>
+        public static AbtfPipeline ActivePipeline(out string tag)
+        {
+            RenderPipelineAsset rp = GraphicsSettings.currentRenderPipeline;
+            tag = rp != null ? (rp.renderPipelineShaderTag ?? "") : "";
+            if (rp == null)
+                return AbtfPipeline.BuiltIn;
+            return tag == UniversalPipelineTag ? AbtfPipeline.Universal : AbtfPipeline.Unsupported;
+        }
+
+        /// <summary>The shader for the active render pipeline, from <paramref name="builtin"/> /
+        /// <paramref name="urp"/> when given (serialized references: a player build includes only shaders
+        /// something references, so <c>Shader.Find</c> alone finds nothing there unless the shader is in
+        /// Always Included Shaders), else by name. Null on a pipeline no ABTF shader supports (HDRP):
+        /// <see cref="PipelineProblem"/> says why.</summary>
+        public static Shader DefaultShader(Shader builtin, Shader urp)
+        {
+            string tag;
+            switch (ActivePipeline(out tag))
+            {
+                case AbtfPipeline.BuiltIn:
+                    return builtin != null ? builtin : Shader.Find(AbtfShaderIds.BuiltinShader);
+                case AbtfPipeline.Universal:
+                    return urp != null ? urp : Shader.Find(AbtfShaderIds.UrpShader);
+                default:
+                    return null;
+            }
+        }
+
+        /// <summary><see cref="DefaultShader(Shader, Shader)"/> by name (the Editor, or a player whose
+        /// build includes the shaders).</summary>
         public static Shader DefaultShader()
         {
-            bool srp = GraphicsSettings.currentRenderPipeline != null;
-            Shader s = Shader.Find(srp ? AbtfShaderIds.UrpShader : AbtfShaderIds.BuiltinShader);
-            return s != null ? s : Shader.Find(AbtfShaderIds.BuiltinShader);
+            return DefaultShader(null, null);
+        }
+
+        /// <summary>Why no ABTF shader draws under the active pipeline, or null when one does.</summary>
+        public static string PipelineProblem()
+        {
+            string tag;
+            if (ActivePipeline(out tag) != AbtfPipeline.Unsupported)
+                return null;
+            return "the active render pipeline selects SubShaders tagged \"" + tag + "\" (HDRP or a custom " +
+                   "pipeline); ABTF materials draw in the Built-in Render Pipeline and URP only";
+        }
+
+        /// <summary>Why colours would be wrong in this project's colour space, or null in Linear: the shaders
+        /// blend and light linear radiance, and in Gamma space Unity neither linearises sRGB textures nor
+        /// writes sRGB, so every measured colour would be off (QualitySettings.activeColorSpace).</summary>
+        public static string ColourSpaceProblem()
+        {
+            if (QualitySettings.activeColorSpace != ColorSpace.Gamma)
+                return null;
+            return "the project uses the Gamma colour space; ABTF materials are measured linear radiance and " +
+                   "show wrong colours there: set Project Settings > Player > Other Settings > Color Space to Linear";
         }
 
         /// <summary>The angle table for a non-uniform grid (RFloat, row 0 θ, row 1 φ, point-sampled), or

@@ -32,6 +32,11 @@ namespace Abtf
         [Tooltip("Scene units per metre.")]
         [Min(1e-6f)] public float unitsPerMetre = 1f;
 
+        [Tooltip("The ABTF shaders for a runtime load: referenced here so that a player build includes them " +
+                 "(Shader.Find finds only shaders something references or Always Included Shaders lists).")]
+        public Shader builtinShader;
+        public Shader urpShader;
+
         private Material _instance;
         private AbtfLoadResult _loaded;
         private AbtfLoadOperation _loading;
@@ -51,7 +56,10 @@ namespace Abtf
         {
             if (!Application.isPlaying || string.IsNullOrEmpty(runtimePath))
                 return;
-            _loading = AbtfLoader.LoadAsync(runtimePath);
+            AbtfLoadSettings settings = AbtfLoadSettings.Default;
+            settings.builtinShader = builtinShader;
+            settings.urpShader = urpShader;
+            _loading = AbtfLoader.LoadAsync(runtimePath, settings);
             _loading.Completed += op =>
             {
                 if (op.Error != null)
@@ -66,9 +74,25 @@ namespace Abtf
             };
         }
 
+        private void Reset()
+        {
+            FindShaders();
+        }
+
         private void OnValidate()
         {
+            FindShaders();
             Apply();
+        }
+
+        /// <summary>In the Editor, fills the shader references (serialized with the scene, so the build keeps
+        /// the shaders a runtime load needs).</summary>
+        private void FindShaders()
+        {
+            if (Application.isPlaying)
+                return;
+            if (builtinShader == null) builtinShader = Shader.Find(AbtfShaderIds.BuiltinShader);
+            if (urpShader == null) urpShader = Shader.Find(AbtfShaderIds.UrpShader);
         }
 
         /// <summary>The uv tiling that makes the texture repeat every info.sizeMm of surface.</summary>

@@ -110,7 +110,12 @@ namespace Abtf
             var arrays = new Texture2DArray[plan.ArrayCount];
             for (int a = 0; a < arrays.Length; a++)
             {
-                var t = new Texture2DArray(plan.Width, plan.Height, plan.SlicesOf(a), plan.Format, plan.MipCount, plan.Linear);
+                // createUninitialized: every texel is written (decoded into GetPixelData, or copied by the
+                // plugin on the GPU path) before the array is drawn, so Unity need not clear it first
+                // (UnityCsReference Runtime/Export/Graphics/Texture.cs: the 7-argument constructor exists in
+                // 6000.0.78f1 and 2022.3.76f1).
+                var t = new Texture2DArray(plan.Width, plan.Height, plan.SlicesOf(a), plan.Format, plan.MipCount,
+                                           plan.Linear, true);
                 t.name = arrays.Length == 1 ? name : name + " " + a;
                 t.wrapMode = TextureWrapMode.Repeat;
                 t.filterMode = plan.MipCount > 1 ? FilterMode.Trilinear : FilterMode.Bilinear;
@@ -156,5 +161,12 @@ namespace Abtf
             foreach (Texture2DArray t in arrays)
                 t.Apply(false, makeNoLongerReadable);
         }
+
+        /// <summary>The most slices an imported array holds, whatever the Editor's GPU: Vulkan's required
+        /// minimum of maxImageArrayLayers (256, Vulkan 1.3 specification, Required Limits) and OpenGL ES
+        /// 3.0's GL_MAX_ARRAY_TEXTURE_LAYERS (256). An import must not depend on the machine that runs
+        /// it, and a player on any device must be able to draw what the Editor imported; the runtime
+        /// loader uses the device's own SystemInfo.maxTextureArraySlices instead.</summary>
+        public const int PortableSliceCap = 256;
     }
 }

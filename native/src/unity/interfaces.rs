@@ -40,6 +40,9 @@ pub type IUnityInterface = c_void;
 /// `IUnityInterfaces`: the registry Unity passes to `UnityPluginLoad`.
 #[repr(C)]
 pub struct IUnityInterfaces {
+    // The GUID by value, as Unity declares it: `IUnityInterface* (UNITY_INTERFACE_API * GetInterface)
+    // (UnityInterfaceGUID guid)` (NativeRenderingPlugin PluginSource/source/Unity/IUnityInterface.h);
+    // we call only the split form below, like the header's UNITY_GET_INTERFACE macro.
     pub get_interface:
         Option<unsafe extern "system" fn(UnityInterfaceGuid) -> *mut IUnityInterface>,
     pub register_interface:

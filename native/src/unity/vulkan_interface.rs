@@ -131,6 +131,9 @@ type AccessImage<T> = Option<
 pub struct IUnityGraphicsVulkan {
     pub intercept_initialization:
         Option<unsafe extern "system" fn(UnityVulkanInitCallback, *mut c_void) -> bool>,
+    // `PFN_vkVoidFunction (*InterceptVulkanAPI)(const char* name, PFN_vkVoidFunction func)`
+    // (IUnityGraphicsVulkan.h): both the argument and the result may be NULL, and ash's
+    // `vk::PFN_vkVoidFunction` is an `Option` of a function pointer, so NULL is representable.
     pub intercept_vulkan_api: Option<
         unsafe extern "system" fn(
             name: *const std::ffi::c_char,

@@ -1,4 +1,4 @@
-// Stand-in (declarations only) of Unity 2022.3 LTS UnityEditor members the package uses. See ../README.md.
+// Stand-in (declarations only) of Unity 6 LTS (6000.0) and 2022.3 LTS UnityEditor members the package uses. See ../README.md.
 #pragma warning disable 1591
 using System;
 using UnityEngine;
@@ -64,6 +64,9 @@ namespace UnityEditor
 
     public sealed class AssetDatabase
     {
+        // Modules/AssetDatabase/Editor/ScriptBindings/AssetDatabase.bindings.cs (6000.0.78f1 line 999,
+        // 2022.3.76f1 line 905).
+        public static void RegisterCustomDependency(string dependency, Hash128 hashOfValue) { }
         public static string[] FindAssets(string filter, string[] searchInFolders) { return null; }
         public static string GUIDToAssetPath(string guid) { return null; }
         public static T LoadAssetAtPath<T>(string assetPath) where T : Object { return null; }
@@ -79,6 +82,19 @@ namespace UnityEditor
         public string assetPath { get { return null; } }
         public static AssetImporter GetAtPath(string path) { return null; }
     }
+
+    // Editor/Mono/EditorApplication.cs (6000.0.78f1 line 189, 2022.3.76f1 line 180) and
+    // EditorApplication.bindings.cs line 303 (both).
+    public sealed partial class EditorApplication
+    {
+        public delegate void CallbackFunction();
+        public static CallbackFunction update;
+        public static void QueuePlayerLoopUpdate() { }
+    }
+
+    // Editor/Mono/EditorAssemblies.cs line 30 (both versions).
+    [AttributeUsage(AttributeTargets.Class)]
+    public class InitializeOnLoadAttribute : Attribute { }
 
     public sealed class Selection
     {
@@ -130,13 +146,20 @@ namespace UnityEditor.AssetImporters
         public void SetMainObject(Object obj) { }
         public void LogImportError(string msg, Object obj = null) { }
         public void LogImportWarning(string msg, Object obj = null) { }
+        // Editor/Mono/AssetPipeline/AssetImportContext.bindings.cs (6000.0.78f1 line 160,
+        // 2022.3.76f1 line 158).
+        public void DependsOnCustomDependency(string dependency) { }
     }
 
+    // Modules/AssetPipelineEditor/ImportSettings/AssetImporterEditor.cs, identical in 6000.0.78f1 and
+    // 2022.3.76f1: assetTarget line 123 (protected internal), useAssetDrawPreview line 334 (protected
+    // virtual, true), ApplyRevertGUI line 620 (protected void).
     public abstract class AssetImporterEditor : Editor
     {
-        public Object assetTarget { get { return null; } }
+        protected internal Object assetTarget { get { return null; } }
+        protected virtual bool useAssetDrawPreview { get { return true; } }
         public virtual void OnDisable() { }
-        protected bool ApplyRevertGUI() { return false; }
+        protected void ApplyRevertGUI() { }
     }
 
     public abstract class ScriptedImporterEditor : AssetImporterEditor

@@ -1,4 +1,4 @@
-// Stand-in (declarations only) of Unity 2022.3 LTS Unity.Collections members the package uses. See ../README.md.
+// Stand-in (declarations only) of Unity 6 LTS (6000.0) and 2022.3 LTS Unity.Collections members the package uses. See ../README.md.
 #pragma warning disable 1591
 using System;
 

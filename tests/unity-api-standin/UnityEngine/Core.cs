@@ -1,4 +1,4 @@
-// Stand-in (declarations only) of Unity 2022.3 LTS UnityEngine core types the package uses. See ../README.md.
+// Stand-in (declarations only) of Unity 6 LTS (6000.0) and 2022.3 LTS UnityEngine core types the package uses. See ../README.md.
 #pragma warning disable 1591
 using System;
 using System.Collections.Generic;
@@ -71,6 +71,7 @@ namespace UnityEngine
     {
         public static void Log(object message) { }
         public static void LogError(object message, Object context) { }
+        public static void LogWarning(object message) { }
         public static void LogException(Exception exception) { }
     }
 

@@ -1,4 +1,4 @@
-// Stand-in (declarations only) of Unity 2022.3 LTS UnityEngine math structs the package uses. See ../README.md.
+// Stand-in (declarations only) of Unity 6 LTS (6000.0) and 2022.3 LTS UnityEngine math structs the package uses. See ../README.md.
 #pragma warning disable 1591, 0660, 0661
 namespace UnityEngine
 {
@@ -67,5 +67,11 @@ namespace UnityEngine
         public float yMax { get { return 0f; } set { } }
         public float width { get { return 0f; } set { } }
         public bool Contains(Vector2 point) { return false; }
+    }
+
+    // Runtime/Export/Hashing/Hash128.bindings.cs line 69 (both versions): Compute(string).
+    public struct Hash128
+    {
+        public static Hash128 Compute(string data) { return default(Hash128); }
     }
 }

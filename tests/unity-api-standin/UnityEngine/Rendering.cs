@@ -1,4 +1,4 @@
-// Stand-in (declarations only) of Unity 2022.3 LTS textures, materials, meshes, lights and
+// Stand-in (declarations only) of Unity 6 LTS (6000.0) and 2022.3 LTS textures, materials, meshes, lights and
 // UnityEngine.Rendering members the package uses. See ../README.md.
 #pragma warning disable 1591
 using System;
@@ -28,9 +28,14 @@ namespace UnityEngine
         public void Apply(bool updateMipmaps, bool makeNoLongerReadable) { }
     }
 
+    // Texture2D and Texture2DArray are sealed in both supported versions: `public sealed partial class
+    // Texture2D : Texture` (UnityCsReference Runtime/Export/Graphics/Texture.bindings.cs, 6000.0.78f1
+    // line 210, 2022.3.76f1 line 192).
     public sealed class Texture2DArray : Texture
     {
         public Texture2DArray(int width, int height, int depth, TextureFormat textureFormat, int mipCount, bool linear) { }
+        // Runtime/Export/Graphics/Texture.cs: 6000.0.78f1 line 1693, 2022.3.76f1 line 1511.
+        public Texture2DArray(int width, int height, int depth, TextureFormat textureFormat, int mipCount, bool linear, bool createUninitialized) { }
         public NativeArray<T> GetPixelData<T>(int mipLevel, int element) where T : struct { return default(NativeArray<T>); }
         public void SetPixelData<T>(NativeArray<T> data, int mipLevel, int element, int sourceDataStartIndex = 0) where T : struct { }
         public void Apply(bool updateMipmaps, bool makeNoLongerReadable) { }
@@ -103,6 +108,14 @@ namespace UnityEngine
         public float farClipPlane { get { return 0f; } set { } }
     }
 
+    // Runtime/Export/Graphics/GraphicsManagers.bindings.cs (6000.0.78f1 line 386, 2022.3.76f1 line 363).
+    public sealed partial class QualitySettings : Object
+    {
+        public static ColorSpace activeColorSpace { get { return 0; } }
+    }
+
+    public enum ColorSpace { Uninitialized = -1, Gamma = 0, Linear = 1 }
+
     public static class Graphics
     {
         public static void ExecuteCommandBuffer(Rendering.CommandBuffer buffer) { }
@@ -133,13 +146,22 @@ namespace UnityEngine.Rendering
 {
     public enum GraphicsDeviceType { Direct3D11 = 2, Metal = 16, Direct3D12 = 18, Vulkan = 21 }
 
-    public class RenderPipelineAsset : ScriptableObject
+    // Runtime/Export/RenderPipeline/RenderPipelineAsset.cs (6000.0.78f1 line 76, 2022.3.76f1 line 68):
+    // the SubShader "RenderPipeline" tag value the pipeline selects ("UniversalPipeline" for URP).
+    public abstract class RenderPipelineAsset : ScriptableObject
     {
+        public virtual string renderPipelineShaderTag { get { return null; } }
     }
 
     public sealed class GraphicsSettings : Object
     {
         public static RenderPipelineAsset currentRenderPipeline { get { return null; } }
+    }
+
+    // Runtime/Export/RenderPipeline/RenderPipelineManager.cs (6000.0.78f1 line 39, 2022.3.76f1 line 40).
+    public static class RenderPipelineManager
+    {
+        public static event Action activeRenderPipelineTypeChanged;
     }
 
     public class CommandBuffer : IDisposable
