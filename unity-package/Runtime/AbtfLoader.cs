@@ -344,6 +344,10 @@ namespace Abtf
                     o.Fail(new OperationCanceledException("the ABTF upload of " + o.Path + " was cancelled"));
                     return;
                 }
+                // Executed at once from Update, outside every camera and pipeline pass (Graphics.ExecuteCommandBuffer,
+                // UnityCsReference Runtime/Export/Graphics/Graphics.bindings.cs in 6000.0.78f1 and 2022.3.76f1):
+                // URP's Render Graph (on by default in Unity 6) never sees this buffer, so no render-graph pass
+                // is needed; the event runs on the render thread outside a render pass (ConfigureEvent).
                 cmd.Clear();
                 cmd.IssuePluginEventAndData(AbtfUploadJob.RenderEventFunc, AbtfUploadJob.RenderEventId, job.EventData);
                 Graphics.ExecuteCommandBuffer(cmd);

@@ -26,6 +26,7 @@ const USAGE: &str = "usage: cargo xtask <command>
   unity-check   the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
                 shaders through glslang, the C test under Wine
   unity-sync    copy shaders/abtf.hlsl into unity-package/ShaderLibrary
+  unity-package the package tarball (npm pack layout) in target/, for Add package from tarball
   unity-sample  the Unity demo sample's .abtf files (abtf synthesize + assemble) in target/unity-sample
   report [--quick] [--size N]
                 measure accuracy vs time (representations, orders, capture density, scene plans)
@@ -50,6 +51,7 @@ fn main() {
         Some("unity-check") => unity::run_check(&root),
         Some("unity-sync") => unity::run_sync(&root),
         Some("unity-sample") => unity::run_sample(&root),
+        Some("unity-package") => unity::tarball::run(&root).map(|_| ()),
         Some("report") => report::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),

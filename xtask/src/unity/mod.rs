@@ -9,6 +9,7 @@
 //!   shader through glslang, and the C test program against `abtf.dll` under Wine.
 //! - `cargo xtask unity-sync`: copies `shaders/abtf.hlsl` into the package (the check fails until then).
 //! - `cargo xtask unity-sample`: the demo sample's .abtf files, through the `abtf` CLI.
+//! - `cargo xtask unity-package`: `target/com.abtf.unity-VERSION.tgz` for "Add package from tarball".
 
 mod csharp;
 mod fixtures;
@@ -16,6 +17,7 @@ mod layout;
 pub mod plugins;
 mod sample;
 mod shaders;
+pub mod tarball;
 pub mod wine;
 
 use std::path::{Path, PathBuf};
