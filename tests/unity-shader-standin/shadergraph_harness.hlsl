@@ -1,13 +1,31 @@
 // What a Shader Graph (URP or HDRP) generates around a Custom Function node in File mode, reduced to
 // the parts ShaderLibrary/AbtfShaderGraph.hlsl touches: com.unity.render-pipelines.core's
-// UnityTexture2DArray (Texture.hlsl, 2022.3) and a vertex + fragment stage calling both precisions of
-// every function. Compiled by `cargo xtask unity-check`; proves the file type-checks, nothing more.
+// UnityTexture2D / UnityTexture2DArray (ShaderLibrary/Texture.hlsl, core 14 and 17: the same members)
+// and a vertex + fragment stage calling both precisions of every function. Compiled by `cargo xtask unity-check`; proves the file type-checks, nothing more.
 
 struct UnityTexture2DArray
 {
     Texture2DArray tex;
     SamplerState samplerstate;
 };
+
+struct UnityTexture2D
+{
+    Texture2D tex;
+    SamplerState samplerstate;
+    float4 texelSize;
+    float4 scaleTranslate;
+};
+
+UnityTexture2D UnityBuildTexture2DStructNoScale(Texture2D t, SamplerState s)
+{
+    UnityTexture2D r;
+    r.tex = t;
+    r.samplerstate = s;
+    r.texelSize = float4(1.0, 1.0, 1.0, 1.0);
+    r.scaleTranslate = float4(1.0, 1.0, 0.0, 0.0);
+    return r;
+}
 
 UnityTexture2DArray UnityBuildTexture2DArrayStruct(Texture2DArray t, SamplerState s)
 {
@@ -21,12 +39,17 @@ UnityTexture2DArray UnityBuildTexture2DArrayStruct(Texture2DArray t, SamplerStat
 
 Texture2DArray _AbtfLayers0;
 SamplerState sampler_AbtfLayers0;
+Texture2DArray _AbtfPcaBasis;
+SamplerState sampler_AbtfPcaBasis;
+Texture2D _AbtfPcaDecode;
+SamplerState sampler_AbtfPcaDecode;
 
 cbuffer UnityPerMaterial
 {
     float4 _AbtfGrid;
     float4 _AbtfAngles;
     float4 _AbtfFalloff;
+    float4 _AbtfPca;
 };
 
 struct Varyings
@@ -63,5 +86,18 @@ float4 frag(Varyings i) : SV_Target
     half4 lh;
     half4 wh;
     AbtfLookupWeights_half((half3)i.lightTS, _AbtfGrid, _AbtfAngles, (half)0.0, lh, wh);
-    return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz, 1.0);
+    float3 cr;
+    AbtfEvaluateCatmullRom_float(layers, i.uv, 0.0, i.lightTS, i.viewTS, _AbtfGrid, _AbtfAngles, _AbtfFalloff.xy, cr);
+    half3 crh;
+    AbtfEvaluateCatmullRom_half(layers, (half2)i.uv, (half)0.0, (half3)i.lightTS, (half3)i.viewTS, _AbtfGrid,
+                                _AbtfAngles, (half2)_AbtfFalloff.xy, crh);
+    UnityTexture2DArray basis = UnityBuildTexture2DArrayStruct(_AbtfPcaBasis, sampler_AbtfPcaBasis);
+    UnityTexture2D decode = UnityBuildTexture2DStructNoScale(_AbtfPcaDecode, sampler_AbtfPcaDecode);
+    float3 pf;
+    AbtfEvaluatePca_float(layers, basis, decode, i.uv, 0.0, i.lightTS, i.viewTS, _AbtfGrid, _AbtfAngles,
+                          _AbtfFalloff.xy, _AbtfPca, 0.0, pf);
+    half3 ph;
+    AbtfEvaluatePca_half(layers, basis, decode, (half2)i.uv, (half)0.0, (half3)i.lightTS, (half3)i.viewTS, _AbtfGrid,
+                         _AbtfAngles, (half2)_AbtfFalloff.xy, _AbtfPca, (half)1.0, ph);
+    return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz + cr + (float3)crh + pf + (float3)ph, 1.0);
 }

@@ -1,21 +1,34 @@
 // AbtfLighting.hlsl — what the Built-in and URP shaders share: the tangent frame, the per-pixel setup
-// and the per-light ABTF term, with one shader_feature_local keyword per optional effect:
+// and the per-light ABTF term, with one multi_compile_local keyword per optional effect (so every
+// variant the loader can ask for is in every player build; see Documentation~/index.md):
 //
-//   ABTF_NEAREST           one tap per light instead of up to four (nearest measured direction)
+//   ABTF_BILINEAR | ABTF_NEAREST | ABTF_CATMULL_ROM   interpolation (one set; bilinear is the default):
+//                          ≤ 4 taps, 1 tap, or the clamped 16-tap Catmull-Rom of abtf.hlsl
 //   ABTF_ISOTROPIC         no blend in φ (set by the importer when the file has one azimuth)
 //   ABTF_OBSERVER_FALLOFF  observer fall-off (one pow per pixel)
+//   ABTF_LAYER_REMAP       a scene subset: slices through the remap table (_AbtfRemap, AbtfInput.hlsl)
 //   ABTF_ANGLE_TABLE       non-uniform angle lists from a lookup texture (Loads in the binary searches)
 //   ABTF_SPLIT_ARRAYS      the material spans up to four texture arrays (a branch per tap)
 //   (ABTF_ADDITIONAL_LIGHTS is used by the shaders' light loops.)
 // The names are the one list of native/src/keyword.rs (C#: Runtime/Core/AbtfKeywords.cs, generated).
 //
-// Include after AbtfInput.hlsl (which defines ABTF_THETA / ABTF_PHI) and after the pipeline's core
-// includes. All light and view vectors are world space, normalised or not.
+// PCA files are not a keyword (native/src/keyword.rs has none): the material constant _AbtfPca.x (the
+// basis count k, 0 for other files) selects the reconstruction of abtf_pca.hlsl with a uniform branch
+// (every pixel of a draw takes the same side). PCA uses Nearest or Bilinear taps; a PCA material with
+// ABTF_CATMULL_ROM is drawn bilinear (abtf_pca.hlsl has no 16-tap basis path), and ABTF_LAYER_REMAP /
+// ABTF_SPLIT_ARRAYS do not apply to it (its arrays are k / 2 and k / 4 slices).
+//
+// Include after AbtfInput.hlsl (which defines ABTF_THETA / ABTF_PHI / ABTF_REMAP) and after the
+// pipeline's core includes. All light and view vectors are world space, normalised or not.
 
 #ifndef ABTF_LIGHTING_INCLUDED
 #define ABTF_LIGHTING_INCLUDED
 
+#ifndef UNITY_BRANCH
+    #define UNITY_BRANCH [branch]
+#endif
 #include "abtf.hlsl"
+#include "abtf_pca.hlsl"
 
 // An orthonormal tangent frame: t along u, b along v, n the surface normal (world space).
 struct AbtfFrame
@@ -97,7 +110,29 @@ struct AbtfPixel
     float2 uv;
     float lod;
     float viewFactor; // observer fall-off × exposure; 0 when seen from below the surface
+    AbtfPcaCoefficients pca; // decoded coefficients (PCA files only; zero otherwise)
 };
+
+// Whether the material is a PCA file (a uniform: the same for every pixel of a draw).
+bool AbtfIsPca()
+{
+    return _AbtfPca.x > 0.5;
+}
+
+// The PCA parameters from the material: k, basis size, decode tables (Loads of _AbtfPcaDecode).
+AbtfPcaParams AbtfMaterialPcaParams()
+{
+    AbtfPcaParams p = (AbtfPcaParams)0;
+    p.basisCount = min((uint)_AbtfPca.x, (uint)ABTF_PCA_MAX_BASIS);
+    p.basisRows = max((uint)_AbtfPca.y, 1u);
+    p.basisCols = max((uint)_AbtfPca.z, 1u);
+    [unroll] for (uint s = 0; s < ABTF_PCA_MAX_BASIS / 2; ++s)
+    {
+        p.decodeScale[s] = _AbtfPcaDecode.Load(int3((int)s, 0, 0));
+        p.decodeOffset[s] = _AbtfPcaDecode.Load(int3((int)s, 1, 0));
+    }
+    return p;
+}
 
 // uv: the material's uv (tiling applied). Must run in uniform control flow (derivatives).
 AbtfPixel AbtfSetupPixel(float2 uv, float3 positionWS, float3 normalWS, float4 tangentWS, float3 viewWS)
@@ -122,9 +157,13 @@ AbtfPixel AbtfSetupPixel(float2 uv, float3 positionWS, float3 normalWS, float4 t
     float f = viewTS.z > 0.0 ? 1.0 : 0.0;
 #endif
     p.viewFactor = f * _AbtfTexture.w;
+    p.pca = (AbtfPcaCoefficients)0;
+    UNITY_BRANCH if (AbtfIsPca() && p.viewFactor > 0.0)
+        p.pca = AbtfPcaSampleCoefficients(_AbtfLayers0, sampler_AbtfLayers0, uv, p.lod, AbtfMaterialPcaParams());
     return p;
 }
 
+// Nearest or bilinear taps (Catmull-Rom materials use AbtfMaterialTaps16; PCA ones drawn bilinear).
 AbtfTaps AbtfMaterialTaps(float3 lightTS, AbtfGrid grid)
 {
 #if defined(ABTF_NEAREST)
@@ -143,6 +182,70 @@ AbtfTaps AbtfMaterialTaps(float3 lightTS, AbtfGrid grid)
 #endif
 }
 
+#if defined(ABTF_CATMULL_ROM)
+// The value of Catmull-Rom row r from up to four arrays (AbtfRow16 of abtf.hlsl with AbtfSampleLayer4).
+float3 AbtfRow16Split(float2 uv, float lod, AbtfTaps16 t, uint r, AbtfGrid grid)
+{
+    if ((t.poleRowMask & (1u << r)) != 0 || t.cols <= 1)
+        return AbtfSampleLayer4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0, uv, lod,
+                                t.layer[r * 4], grid).rgb;
+    float3 v[4];
+    [unroll] for (uint c = 0; c < 4; ++c)
+        v[c] = AbtfSampleLayer4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0, uv, lod,
+                                t.layer[r * 4 + c], grid).rgb;
+    return AbtfBlend4Clamped(v[0], v[1], v[2], v[3], float4(t.colWeight[0], t.colWeight[1], t.colWeight[2], t.colWeight[3]));
+}
+
+// AbtfSampleTaps16 for a material split over up to four arrays (the same rows, skips and clamps).
+float3 AbtfSampleTaps16Split(float2 uv, float lod, AbtfTaps16 t, AbtfGrid grid)
+{
+    if (t.rows == 0)
+        return float3(0.0, 0.0, 0.0);
+    float3 r0 = AbtfRow16Split(uv, lod, t, 0, grid);
+    if (t.rows == 1)
+        return t.scale * r0;
+    float3 r1 = t.layer[4] == t.layer[0] && t.layer[5] == t.layer[1] ? r0 : AbtfRow16Split(uv, lod, t, 1, grid);
+    float3 r2 = AbtfRow16Split(uv, lod, t, 2, grid);
+    float3 r3 = t.layer[12] == t.layer[8] && t.layer[13] == t.layer[9] ? r2 : AbtfRow16Split(uv, lod, t, 3, grid);
+    return t.scale * AbtfBlend4Clamped(r0, r1, r2, r3, float4(t.rowWeight[0], t.rowWeight[1], t.rowWeight[2], t.rowWeight[3]));
+}
+#endif
+
+// The raw (one image per node) response to a tangent-space light, before the view factor.
+float3 AbtfShadeRaw(AbtfPixel p, float3 lightTS, AbtfGrid grid)
+{
+#if defined(ABTF_CATMULL_ROM)
+    // AbtfLookup16 applies ABTF_ISOTROPIC itself.
+    AbtfTaps16 t = AbtfLookup16(lightTS, grid);
+    #if defined(ABTF_SPLIT_ARRAYS)
+    return AbtfSampleTaps16Split(p.uv, p.lod, t, grid);
+    #else
+    return AbtfSampleTaps16(_AbtfLayers0, sampler_AbtfLayers0, p.uv, p.lod, t);
+    #endif
+#else
+    AbtfTaps taps = AbtfMaterialTaps(lightTS, grid);
+    #if defined(ABTF_SPLIT_ARRAYS)
+    return AbtfSampleTaps4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0,
+                           p.uv, p.lod, taps, grid);
+    #else
+    return AbtfSampleTaps(_AbtfLayers0, sampler_AbtfLayers0, p.uv, p.lod, taps);
+    #endif
+#endif
+}
+
+// The PCA response (abtf_pca.hlsl): the basis at the light's taps (one hardware-bilinear sample per
+// four functions) against the pixel's coefficients.
+float3 AbtfShadePca(AbtfPixel p, float3 lightTS, AbtfGrid grid)
+{
+    AbtfPcaParams params = AbtfMaterialPcaParams();
+    AbtfTaps taps = AbtfMaterialTaps(lightTS, grid);
+    bool valid;
+    AbtfPcaBasisValues v = AbtfPcaSampleBasis(_AbtfPcaBasis, sampler_AbtfPcaBasis, taps, grid, params, valid);
+    if (!valid)
+        return float3(0.0, 0.0, 0.0);
+    return AbtfPcaReconstruct(p.pca, v, params);
+}
+
 // The measured response to one light: linear RGB radiance, `lightColor` × Σ weight × texel × view
 // factor. The stored values include cos θ, so there is no N·L here.
 float3 AbtfShadeLight(AbtfPixel p, float3 lightWS, float3 lightColor)
@@ -150,13 +253,12 @@ float3 AbtfShadeLight(AbtfPixel p, float3 lightWS, float3 lightColor)
     if (!(p.viewFactor > 0.0))
         return float3(0.0, 0.0, 0.0);
     AbtfGrid grid = AbtfMaterialGrid();
-    AbtfTaps taps = AbtfMaterialTaps(AbtfToTangent(p.frame, lightWS), grid);
-#if defined(ABTF_SPLIT_ARRAYS)
-    float3 rgb = AbtfSampleTaps4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0,
-                                 p.uv, p.lod, taps, grid);
-#else
-    float3 rgb = AbtfSampleTaps(_AbtfLayers0, sampler_AbtfLayers0, p.uv, p.lod, taps);
-#endif
+    float3 lightTS = AbtfToTangent(p.frame, lightWS);
+    float3 rgb;
+    UNITY_BRANCH if (AbtfIsPca())
+        rgb = AbtfShadePca(p, lightTS, grid);
+    else
+        rgb = AbtfShadeRaw(p, lightTS, grid);
     return rgb * lightColor * p.viewFactor;
 }
 

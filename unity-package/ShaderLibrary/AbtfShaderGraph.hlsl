@@ -18,6 +18,18 @@
 //   AbtfLookupWeights(float3 LightTS, float4 Grid, float4 Angles, float Nearest,
 //                     out float4 Layers, out float4 Weights)   the four taps (layer indices, weights), for custom sampling
 //
+//   AbtfEvaluateCatmullRom(UnityTexture2DArray Layers, float2 UV, float LOD, float3 LightTS, float3 ViewTS,
+//                          float4 Grid, float4 Angles, float2 Falloff, out float3 Color)
+//     the clamped 16-tap Catmull-Rom interpolation (abtf.hlsl's AbtfEvaluate16), same inputs without Nearest
+//
+//   AbtfEvaluatePca(UnityTexture2DArray Coefficients, UnityTexture2DArray Basis, UnityTexture2D Decode,
+//                   float2 UV, float LOD, float3 LightTS, float3 ViewTS, float4 Grid, float4 Angles,
+//                   float2 Falloff, float4 Pca, float Nearest, out float3 Color)
+//     a PCA file (abtf_pca.hlsl): Coefficients = the importer's _AbtfLayers0 (k / 2 slices), Basis =
+//     _AbtfPcaBasis (its sampler must clamp: set the texture's wrap mode), Decode = _AbtfPcaDecode (row 0
+//     scale, row 1 offset, read with Load), Pca = _AbtfPca (k, basis rows, basis columns); up to 16
+//     basis functions; Nearest or bilinear taps
+//
 // The lookup runs in float in both variants (see shaders/README.md: half breaks the tie rules); the
 // _half variants convert the result only.
 
@@ -28,7 +40,12 @@
 static float4 g_AbtfSgAngles;
 #define ABTF_THETA(i) (g_AbtfSgAngles.x + (float)(i) * g_AbtfSgAngles.y)
 #define ABTF_PHI(i) (g_AbtfSgAngles.z + (float)(i) * g_AbtfSgAngles.w)
+// The 16-tap functions are compiled in (a graph that does not call them pays nothing at run time).
+#ifndef ABTF_CATMULL_ROM
+#define ABTF_CATMULL_ROM 1
+#endif
 #include "abtf.hlsl"
+#include "abtf_pca.hlsl"
 
 AbtfGrid AbtfSgGrid(float4 grid)
 {
@@ -76,6 +93,52 @@ void AbtfLookupWeights_half(half3 LightTS, float4 Grid, float4 Angles, half Near
     AbtfLookupWeights_float((float3)LightTS, Grid, Angles, (float)Nearest, l, w);
     Layers = (half4)l;
     Weights = (half4)w;
+}
+
+void AbtfEvaluateCatmullRom_float(UnityTexture2DArray Layers, float2 UV, float LOD, float3 LightTS, float3 ViewTS,
+                                  float4 Grid, float4 Angles, float2 Falloff, out float3 Color)
+{
+    g_AbtfSgAngles = Angles;
+    Color = AbtfEvaluate16(Layers.tex, Layers.samplerstate, UV, LOD, LightTS, ViewTS, AbtfSgGrid(Grid), Falloff.x,
+                           Falloff.y);
+}
+
+void AbtfEvaluateCatmullRom_half(UnityTexture2DArray Layers, half2 UV, half LOD, half3 LightTS, half3 ViewTS,
+                                 float4 Grid, float4 Angles, half2 Falloff, out half3 Color)
+{
+    float3 c;
+    AbtfEvaluateCatmullRom_float(Layers, (float2)UV, (float)LOD, (float3)LightTS, (float3)ViewTS, Grid, Angles,
+                                 (float2)Falloff, c);
+    Color = (half3)c;
+}
+
+void AbtfEvaluatePca_float(UnityTexture2DArray Coefficients, UnityTexture2DArray Basis, UnityTexture2D Decode,
+                           float2 UV, float LOD, float3 LightTS, float3 ViewTS, float4 Grid, float4 Angles,
+                           float2 Falloff, float4 Pca, float Nearest, out float3 Color)
+{
+    g_AbtfSgAngles = Angles;
+    AbtfPcaParams p = (AbtfPcaParams)0;
+    p.basisCount = min((uint)Pca.x, (uint)ABTF_PCA_MAX_BASIS);
+    p.basisRows = max((uint)Pca.y, 1u);
+    p.basisCols = max((uint)Pca.z, 1u);
+    [unroll] for (uint s = 0; s < ABTF_PCA_MAX_BASIS / 2; ++s)
+    {
+        p.decodeScale[s] = Decode.tex.Load(int3((int)s, 0, 0));
+        p.decodeOffset[s] = Decode.tex.Load(int3((int)s, 1, 0));
+    }
+    uint mode = Nearest > 0.5 ? ABTF_MODE_NEAREST : ABTF_MODE_BILINEAR;
+    Color = AbtfPcaEvaluate(Coefficients.tex, Coefficients.samplerstate, Basis.tex, Basis.samplerstate, UV, LOD,
+                            LightTS, ViewTS, AbtfSgGrid(Grid), mode, p, Falloff.x, Falloff.y);
+}
+
+void AbtfEvaluatePca_half(UnityTexture2DArray Coefficients, UnityTexture2DArray Basis, UnityTexture2D Decode,
+                          half2 UV, half LOD, half3 LightTS, half3 ViewTS, float4 Grid, float4 Angles,
+                          half2 Falloff, float4 Pca, half Nearest, out half3 Color)
+{
+    float3 c;
+    AbtfEvaluatePca_float(Coefficients, Basis, Decode, (float2)UV, (float)LOD, (float3)LightTS, (float3)ViewTS,
+                          Grid, Angles, (float2)Falloff, Pca, (float)Nearest, c);
+    Color = (half3)c;
 }
 
 #endif // ABTF_SHADERGRAPH_INCLUDED
