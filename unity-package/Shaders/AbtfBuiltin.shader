@@ -1,7 +1,15 @@
-// ABTF material for the Built-in Render Pipeline: the main directional light in ForwardBase, every
-// further pixel light in ForwardAdd (one additive draw each; the importer turns that pass off unless
-// ABTF_ADDITIONAL_LIGHTS is on, so a scene without it pays nothing). No shadows received, no
-// lightmaps or ambient: a measured material only knows the lights it was measured under.
+// ABTF material for the Built-in Render Pipeline (Unity 2022.3 and Unity 6): the main directional light
+// in ForwardBase, every further pixel light in ForwardAdd (one additive draw each; the importer turns
+// that pass off unless ABTF_ADDITIONAL_LIGHTS is on, so a scene without it pays nothing), shadows cast
+// (ShadowCaster) and received in both lit passes (AutoLight.cginc: SHADOW_COORDS / TRANSFER_SHADOW /
+// UNITY_LIGHT_ATTENUATION, the pattern of the manual's "Receiving shadows" example and of the built-in
+// shaders' sources, builtin_shaders-2022.3: CGIncludes/AutoLight.cginc, UnityCG.cginc). No lightmaps or
+// ambient: a measured material only knows the lights it was measured under.
+//
+// Precision: AutoLight declares the attenuation `fixed` and UnityLightingCommon declares
+// `fixed4 _LightColor0` (half, or lowp on some GLES targets: range ±2). Both are widened to float before
+// they are multiplied, so an HDR light colour (intensity > 2) times a small attenuation is not computed
+// at half precision (AbtfBuiltinRadiance).
 Shader "ABTF/Built-in Lit"
 {
     Properties
@@ -16,6 +24,10 @@ Shader "ABTF/Built-in Lit"
         _AbtfAngles ("θ start, θ step, φ start, φ step (degrees)", Vector) = (0, 0, 0, 0)
         _AbtfFalloff ("Observer fall-off strength, exponent", Vector) = (0, 1, 0, 0)
         _AbtfTexture ("Width, height, highest mip, exposure", Vector) = (1, 1, 0, 1)
+        [HideInInspector] _AbtfPca ("PCA: basis count, rows, columns", Vector) = (0, 0, 0, 0)
+        [HideInInspector][NoScaleOffset] _AbtfPcaBasis ("PCA basis (texture array)", 2DArray) = "" {}
+        [HideInInspector][NoScaleOffset] _AbtfPcaDecode ("PCA decode tables", 2D) = "black" {}
+        [HideInInspector][NoScaleOffset] _AbtfRemap ("Layer remap (scene subset)", 2D) = "black" {}
         [Toggle(ABTF_NEAREST)] _AbtfNearest ("Nearest (else bilinear)", Float) = 0
         [Toggle(ABTF_ISOTROPIC)] _AbtfIsotropic ("Isotropic (no φ blend)", Float) = 0
         [Toggle(ABTF_OBSERVER_FALLOFF)] _AbtfUseFalloff ("Observer fall-off", Float) = 1
@@ -31,42 +43,40 @@ Shader "ABTF/Built-in Lit"
         HLSLINCLUDE
         #pragma target 3.5
         #pragma require 2darray
-        #pragma shader_feature_local ABTF_NEAREST
-        #pragma shader_feature_local ABTF_ISOTROPIC
-        #pragma shader_feature_local ABTF_OBSERVER_FALLOFF
-        #pragma shader_feature_local ABTF_ANGLE_TABLE
-        #pragma shader_feature_local ABTF_SPLIT_ARRAYS
 
         #include "UnityCG.cginc"
         #include "UnityLightingCommon.cginc"
+        #include "AutoLight.cginc"
         #include "Packages/com.abtf.unity/ShaderLibrary/AbtfInput.hlsl"
-        #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"
 
+        // AutoLight's TRANSFER_SHADOW reads `v.vertex` and writes `a.pos`: the names are Unity's.
         struct AbtfAttributes
         {
-            float4 positionOS : POSITION;
-            float3 normalOS : NORMAL;
-            float4 tangentOS : TANGENT;
-            float2 uv : TEXCOORD0;
+            float4 vertex : POSITION;
+            float3 normal : NORMAL;
+            float4 tangent : TANGENT;
+            float2 texcoord : TEXCOORD0;
         };
 
         struct AbtfVaryings
         {
-            float4 positionCS : SV_POSITION;
+            float4 pos : SV_POSITION;
             float2 uv : TEXCOORD0;
             float3 positionWS : TEXCOORD1;
             float3 normalWS : TEXCOORD2;
             float4 tangentWS : TEXCOORD3;
+            SHADOW_COORDS(4) // _ShadowCoord when the pass's light has shadows (screen-space, spot or cube)
         };
 
         AbtfVaryings AbtfVert(AbtfAttributes v)
         {
             AbtfVaryings o;
-            o.positionCS = UnityObjectToClipPos(v.positionOS.xyz);
-            o.positionWS = mul(unity_ObjectToWorld, float4(v.positionOS.xyz, 1.0)).xyz;
-            o.normalWS = UnityObjectToWorldNormal(v.normalOS);
-            o.tangentWS = float4(UnityObjectToWorldDir(v.tangentOS.xyz), v.tangentOS.w * unity_WorldTransformParams.w);
-            o.uv = v.uv * _AbtfTiling.xy + _AbtfTiling.zw;
+            o.pos = UnityObjectToClipPos(v.vertex.xyz);
+            o.positionWS = mul(unity_ObjectToWorld, float4(v.vertex.xyz, 1.0)).xyz;
+            o.normalWS = UnityObjectToWorldNormal(v.normal);
+            o.tangentWS = float4(UnityObjectToWorldDir(v.tangent.xyz), v.tangent.w * unity_WorldTransformParams.w);
+            o.uv = v.texcoord * _AbtfTiling.xy + _AbtfTiling.zw;
+            TRANSFER_SHADOW(o)
             return o;
         }
 
@@ -74,6 +84,12 @@ Shader "ABTF/Built-in Lit"
         float3 AbtfBuiltinLightDir(float3 positionWS)
         {
             return _WorldSpaceLightPos0.w > 0.5 ? _WorldSpaceLightPos0.xyz - positionWS : _WorldSpaceLightPos0.xyz;
+        }
+
+        // The pass's light colour × attenuation × shadow, multiplied in float (both inputs are `fixed`).
+        float3 AbtfBuiltinRadiance(float atten)
+        {
+            return (float3)_LightColor0.rgb * atten;
         }
         ENDHLSL
 
@@ -85,6 +101,20 @@ Shader "ABTF/Built-in Lit"
             HLSLPROGRAM
             #pragma vertex vert
             #pragma fragment frag
+            // The main directional light with its (screen-space) shadows; no lightmap or vertex-light variants.
+            #pragma multi_compile_fwdbase nolightmap nodirlightmap nodynlightmap novertexlight
+            // The loader's keywords (native/src/keyword.rs): multi_compile_local, so every combination is
+            // in every player build whatever materials the build references (shader_feature_local would
+            // strip the variants of runtime-loaded materials). _fragment: the vertex stage ignores them.
+            #pragma multi_compile_local_fragment ABTF_BILINEAR ABTF_NEAREST ABTF_CATMULL_ROM
+            #pragma multi_compile_local_fragment _ ABTF_ISOTROPIC
+            #pragma multi_compile_local_fragment _ ABTF_OBSERVER_FALLOFF
+            #pragma multi_compile_local_fragment _ ABTF_LAYER_REMAP
+            #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
+            #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
+            // (ABTF_ADDITIONAL_LIGHTS is not a variant here: the importer enables or disables the
+            // ForwardAdd pass with Material.SetShaderPassEnabled instead.)
+            #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"
 
             AbtfVaryings vert(AbtfAttributes v)
             {
@@ -95,7 +125,8 @@ Shader "ABTF/Built-in Lit"
             {
                 float3 viewWS = _WorldSpaceCameraPos.xyz - i.positionWS;
                 AbtfPixel p = AbtfSetupPixel(i.uv, i.positionWS, i.normalWS, i.tangentWS, viewWS);
-                float3 rgb = AbtfShadeLight(p, AbtfBuiltinLightDir(i.positionWS), _LightColor0.rgb);
+                UNITY_LIGHT_ATTENUATION(atten, i, i.positionWS);
+                float3 rgb = AbtfShadeLight(p, AbtfBuiltinLightDir(i.positionWS), AbtfBuiltinRadiance((float)atten));
                 return float4(rgb, 1.0);
             }
             ENDHLSL
@@ -111,8 +142,20 @@ Shader "ABTF/Built-in Lit"
             HLSLPROGRAM
             #pragma vertex vert
             #pragma fragment frag
-            #pragma multi_compile_fwdadd
-            #include "AutoLight.cginc"
+            // Point, spot and directional pixel lights, cookies, and their shadows.
+            #pragma multi_compile_fwdadd_fullshadows
+            // The loader's keywords (native/src/keyword.rs): multi_compile_local, so every combination is
+            // in every player build whatever materials the build references (shader_feature_local would
+            // strip the variants of runtime-loaded materials). _fragment: the vertex stage ignores them.
+            #pragma multi_compile_local_fragment ABTF_BILINEAR ABTF_NEAREST ABTF_CATMULL_ROM
+            #pragma multi_compile_local_fragment _ ABTF_ISOTROPIC
+            #pragma multi_compile_local_fragment _ ABTF_OBSERVER_FALLOFF
+            #pragma multi_compile_local_fragment _ ABTF_LAYER_REMAP
+            #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
+            #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
+            // (ABTF_ADDITIONAL_LIGHTS is not a variant here: the importer enables or disables the
+            // ForwardAdd pass with Material.SetShaderPassEnabled instead.)
+            #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"
 
             AbtfVaryings vert(AbtfAttributes v)
             {
@@ -124,14 +167,52 @@ Shader "ABTF/Built-in Lit"
                 float3 viewWS = _WorldSpaceCameraPos.xyz - i.positionWS;
                 AbtfPixel p = AbtfSetupPixel(i.uv, i.positionWS, i.normalWS, i.tangentWS, viewWS);
                 UNITY_LIGHT_ATTENUATION(atten, i, i.positionWS);
-                float3 rgb = AbtfShadeLight(p, AbtfBuiltinLightDir(i.positionWS), _LightColor0.rgb * atten);
+                float3 rgb = AbtfShadeLight(p, AbtfBuiltinLightDir(i.positionWS), AbtfBuiltinRadiance((float)atten));
                 return float4(rgb, 0.0);
+            }
+            ENDHLSL
+        }
+
+        Pass
+        {
+            // Shadow maps (directional and spot: depth; point: cube distance), with Unity's normal-offset bias.
+            Name "ShadowCaster"
+            Tags { "LightMode" = "ShadowCaster" }
+            ZWrite On
+            ZTest LEqual
+
+            HLSLPROGRAM
+            #pragma vertex vert
+            #pragma fragment frag
+            #pragma multi_compile_shadowcaster
+
+            // TRANSFER_SHADOW_CASTER_NORMALOFFSET reads `v.vertex` and `v.normal`.
+            struct ShadowAttributes
+            {
+                float4 vertex : POSITION;
+                float3 normal : NORMAL;
+            };
+
+            struct ShadowVaryings
+            {
+                V2F_SHADOW_CASTER;
+            };
+
+            ShadowVaryings vert(ShadowAttributes v)
+            {
+                ShadowVaryings o;
+                TRANSFER_SHADOW_CASTER_NORMALOFFSET(o)
+                return o;
+            }
+
+            float4 frag(ShadowVaryings i) : SV_Target
+            {
+                SHADOW_CASTER_FRAGMENT(i)
             }
             ENDHLSL
         }
     }
 
-    // The legacy VertexLit shader's ShadowCaster pass, so ABTF objects cast shadows.
-    FallBack "Legacy Shaders/VertexLit"
+    FallBack Off
     CustomEditor "Abtf.Editor.AbtfMaterialEditor"
 }

@@ -1,7 +1,27 @@
-// ABTF material for the Universal Render Pipeline (URP 14, Unity 2022.3): the main light, plus URP's
-// additional lights (point, spot, directional) when ABTF_ADDITIONAL_LIGHTS is on. SRP Batcher
-// compatible: every material property is in UnityPerMaterial (ShaderLibrary/AbtfInput.hlsl). Forward
-// and Forward+ paths; no shadows received, no lightmaps or ambient (measured lights only).
+// ABTF material for the Universal Render Pipeline. Targets Unity 6 LTS (URP 17) and keeps Unity 2022.3
+// (URP 14) working. Forward, Forward+ and Deferred: the lit pass is UniversalForwardOnly, so in Deferred
+// URP draws it forward after the G-buffer lighting, with the DepthNormalsOnly pass in its depth-normals
+// prepass (and for SSAO / depth priming in Forward). The main light and URP's additional lights (per
+// pixel, Forward+ clusters, and per-vertex mode drawn per pixel: see the lit pass) when
+// ABTF_ADDITIONAL_LIGHTS is on; main-light shadows (cascades, screen-space, soft) and additional-light
+// shadows received; shadows cast (ShadowCaster); SSAO's direct-lighting term applied. No lightmaps,
+// probes or ambient: a measured material only knows the lights it was measured under. SRP Batcher
+// compatible: every material property is in UnityPerMaterial (ShaderLibrary/AbtfInput.hlsl).
+//
+// Pass tags, pragmas, keywords and include paths follow URP's own shaders (github.com/Unity-Technologies/
+// Graphics, Packages/com.unity.render-pipelines.universal): Shaders/ComplexLit.shader (the forward-only
+// lit shader: UniversalForwardOnly + DepthNormalsOnly, _GBUFFER_NORMALS_OCT "forward-only variant") and
+// Shaders/Lit.shader at URP 17.0 (commit 00c9099a, the 6000.0 line: _FORWARD_PLUS, _SHADOWS_SOFT_LOW/
+// MEDIUM/HIGH), Shaders/ShadowCasterPass.hlsl (_LightDirection / _LightPosition, ApplyShadowBias,
+// _CASTING_PUNCTUAL_LIGHT_SHADOW, the UNITY_NEAR_CLIP_VALUE clamp), Shaders/DepthNormalsPass.hlsl,
+// ShaderLibrary/Shadows.hlsl (REQUIRES_VERTEX_SHADOW_COORD_INTERPOLATOR, GetShadowCoord,
+// TransformWorldToShadowCoord), ShaderLibrary/RealtimeLights.hlsl (LIGHT_LOOP_BEGIN/END,
+// USE_CLUSTER_LIGHT_LOOP in 6.1+) and RealtimeLights.deprecated.hlsl (the GetMainLight(shadowCoord,
+// positionWS, shadowMask) / GetAdditionalLight(i, positionWS, shadowMask) overloads used here, kept in
+// 6.x), ShaderLibrary/ForwardPlusKeyword.deprecated.hlsl (_FORWARD_PLUS deprecated in 6.1 in favour of
+// _CLUSTER_LIGHT_LOOP), and Runtime/Passes/DepthNormalOnlyPass.cs (it draws "DepthNormals" and
+// "DepthNormalsOnly"). URP 14 (2022.3) uses the same names except _CLUSTER_LIGHT_LOOP and the soft
+// shadow quality keywords, which the UNITY_VERSION blocks below leave out there.
 Shader "ABTF/URP Lit"
 {
     Properties
@@ -16,6 +36,10 @@ Shader "ABTF/URP Lit"
         _AbtfAngles ("θ start, θ step, φ start, φ step (degrees)", Vector) = (0, 0, 0, 0)
         _AbtfFalloff ("Observer fall-off strength, exponent", Vector) = (0, 1, 0, 0)
         _AbtfTexture ("Width, height, highest mip, exposure", Vector) = (1, 1, 0, 1)
+        [HideInInspector] _AbtfPca ("PCA: basis count, rows, columns", Vector) = (0, 0, 0, 0)
+        [HideInInspector][NoScaleOffset] _AbtfPcaBasis ("PCA basis (texture array)", 2DArray) = "" {}
+        [HideInInspector][NoScaleOffset] _AbtfPcaDecode ("PCA decode tables", 2D) = "black" {}
+        [HideInInspector][NoScaleOffset] _AbtfRemap ("Layer remap (scene subset)", 2D) = "black" {}
         [Toggle(ABTF_NEAREST)] _AbtfNearest ("Nearest (else bilinear)", Float) = 0
         [Toggle(ABTF_ISOTROPIC)] _AbtfIsotropic ("Isotropic (no φ blend)", Float) = 0
         [Toggle(ABTF_OBSERVER_FALLOFF)] _AbtfUseFalloff ("Observer fall-off", Float) = 1
@@ -26,6 +50,8 @@ Shader "ABTF/URP Lit"
 
     SubShader
     {
+        // Projects without URP skip this SubShader instead of failing to compile its includes.
+        PackageRequirements { "com.unity.render-pipelines.universal" }
         Tags { "RenderType" = "Opaque" "RenderPipeline" = "UniversalPipeline" "Queue" = "Geometry" }
 
         HLSLINCLUDE
@@ -38,23 +64,54 @@ Shader "ABTF/URP Lit"
         Pass
         {
             Name "ForwardLit"
-            Tags { "LightMode" = "UniversalForward" }
+            // Forward-only: drawn by the Forward and Forward+ renderers, and after the deferred lights in
+            // Deferred (ABTF has no G-buffer representation: its response is a measured table, not a BRDF).
+            Tags { "LightMode" = "UniversalForwardOnly" }
 
             HLSLPROGRAM
             #pragma vertex vert
             #pragma fragment frag
-            #pragma shader_feature_local ABTF_NEAREST
-            #pragma shader_feature_local ABTF_ISOTROPIC
-            #pragma shader_feature_local ABTF_OBSERVER_FALLOFF
-            #pragma shader_feature_local ABTF_ADDITIONAL_LIGHTS
-            #pragma shader_feature_local ABTF_ANGLE_TABLE
-            #pragma shader_feature_local ABTF_SPLIT_ARRAYS
-            // URP's own switches for the additional-light data it uploads (per pixel, Forward+).
-            #pragma multi_compile _ _ADDITIONAL_LIGHTS
+            // The loader's keywords (native/src/keyword.rs): multi_compile_local, so every combination is
+            // in every player build whatever materials the build references (shader_feature_local would
+            // strip the variants of runtime-loaded materials). _fragment: the vertex stage ignores them.
+            #pragma multi_compile_local_fragment ABTF_BILINEAR ABTF_NEAREST ABTF_CATMULL_ROM
+            #pragma multi_compile_local_fragment _ ABTF_ISOTROPIC
+            #pragma multi_compile_local_fragment _ ABTF_OBSERVER_FALLOFF
+            #pragma multi_compile_local_fragment _ ABTF_ADDITIONAL_LIGHTS
+            #pragma multi_compile_local_fragment _ ABTF_LAYER_REMAP
+            #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
+            #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
+
+            // URP's switches (ComplexLit.shader / Lit.shader, URP 17.0 and 14).
+            #pragma multi_compile _ _MAIN_LIGHT_SHADOWS _MAIN_LIGHT_SHADOWS_CASCADE _MAIN_LIGHT_SHADOWS_SCREEN
+            #pragma multi_compile _ _ADDITIONAL_LIGHTS_VERTEX _ADDITIONAL_LIGHTS
+            #pragma multi_compile_fragment _ _ADDITIONAL_LIGHT_SHADOWS
+            #pragma multi_compile_fragment _ _SCREEN_SPACE_OCCLUSION
+            #if UNITY_VERSION >= 600000
+            #pragma multi_compile_fragment _ _SHADOWS_SOFT _SHADOWS_SOFT_LOW _SHADOWS_SOFT_MEDIUM _SHADOWS_SOFT_HIGH
+            #else
+            #pragma multi_compile_fragment _ _SHADOWS_SOFT
+            #endif
+            // Forward+: _FORWARD_PLUS up to Unity 6.0, _CLUSTER_LIGHT_LOOP from 6.1 (declaring the old name
+            // there only earns a deprecation warning per variant).
+            #if UNITY_VERSION >= 600010
+            #pragma multi_compile _ _CLUSTER_LIGHT_LOOP
+            #else
             #pragma multi_compile _ _FORWARD_PLUS
+            #endif
 
             #include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/Lighting.hlsl"
             #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"
+
+            // Whether URP's light loop walks Forward+ clusters (USE_CLUSTER_LIGHT_LOOP in 6.1+,
+            // USE_FORWARD_PLUS before; both 0 or 1).
+            #if defined(USE_CLUSTER_LIGHT_LOOP)
+                #define ABTF_URP_CLUSTERED USE_CLUSTER_LIGHT_LOOP
+            #elif defined(USE_FORWARD_PLUS)
+                #define ABTF_URP_CLUSTERED USE_FORWARD_PLUS
+            #else
+                #define ABTF_URP_CLUSTERED 0
+            #endif
 
             struct Attributes
             {
@@ -71,6 +128,9 @@ Shader "ABTF/URP Lit"
                 float3 positionWS : TEXCOORD1;
                 float3 normalWS : TEXCOORD2;
                 float4 tangentWS : TEXCOORD3;
+            #if defined(REQUIRES_VERTEX_SHADOW_COORD_INTERPOLATOR)
+                float4 shadowCoord : TEXCOORD4; // one-cascade or screen-space main-light shadows
+            #endif
             };
 
             Varyings vert(Attributes v)
@@ -85,31 +145,63 @@ Shader "ABTF/URP Lit"
                 float sign = dot(cross(nrm.normalWS, nrm.tangentWS), nrm.bitangentWS) < 0.0 ? -1.0 : 1.0;
                 o.tangentWS = float4(nrm.tangentWS, sign);
                 o.uv = v.uv * _AbtfTiling.xy + _AbtfTiling.zw;
+            #if defined(REQUIRES_VERTEX_SHADOW_COORD_INTERPOLATOR)
+                o.shadowCoord = GetShadowCoord(pos);
+            #endif
                 return o;
+            }
+
+            // A light's colour × distance/spot attenuation × shadow (× SSAO's direct term).
+            float3 AbtfUrpRadiance(Light l, float ao)
+            {
+                return (float3)l.color * ((float)l.distanceAttenuation * (float)l.shadowAttenuation * ao);
             }
 
             float4 frag(Varyings i) : SV_Target
             {
                 float3 viewWS = GetWorldSpaceViewDir(i.positionWS);
                 AbtfPixel p = AbtfSetupPixel(i.uv, i.positionWS, i.normalWS, i.tangentWS, viewWS);
-                Light mainLight = GetMainLight();
-                float3 rgb = AbtfShadeLight(p, mainLight.direction, mainLight.color * mainLight.distanceAttenuation);
-            #if defined(ABTF_ADDITIONAL_LIGHTS) && (defined(_ADDITIONAL_LIGHTS) || defined(_FORWARD_PLUS))
-                uint count = GetAdditionalLightsCount();
-                #if defined(_FORWARD_PLUS)
-                // Forward+: directional lights beyond the main one come first, then the clustered ones.
+
+                // What URP's light loop and shadow functions read (LIGHT_LOOP_BEGIN uses `inputData`).
                 InputData inputData = (InputData)0;
                 inputData.positionWS = i.positionWS;
+                inputData.normalWS = i.normalWS;
                 inputData.normalizedScreenSpaceUV = GetNormalizedScreenSpaceUV(i.positionCS);
+            #if defined(REQUIRES_VERTEX_SHADOW_COORD_INTERPOLATOR)
+                inputData.shadowCoord = i.shadowCoord;
+            #elif defined(MAIN_LIGHT_CALCULATE_SHADOWS)
+                inputData.shadowCoord = TransformWorldToShadowCoord(i.positionWS); // cascades: per pixel
+            #else
+                inputData.shadowCoord = float4(0.0, 0.0, 0.0, 0.0);
+            #endif
+                // No lightmaps or probes: the baked shadow mask is "unoccluded".
+                half4 shadowMask = half4(1.0, 1.0, 1.0, 1.0);
+            #if defined(_SCREEN_SPACE_OCCLUSION)
+                float ao = (float)GetScreenSpaceAmbientOcclusion(inputData.normalizedScreenSpaceUV).directAmbientOcclusion;
+            #else
+                float ao = 1.0;
+            #endif
+
+                Light mainLight = GetMainLight(inputData.shadowCoord, i.positionWS, shadowMask);
+                float3 rgb = AbtfShadeLight(p, mainLight.direction, AbtfUrpRadiance(mainLight, ao));
+
+                // Additional lights. Per-vertex mode (_ADDITIONAL_LIGHTS_VERTEX) is drawn per pixel here:
+                // URP uploads the same per-object light list in both modes, and a measured response cannot
+                // be interpolated from the vertices (it depends on the texel). URP renders no
+                // additional-light shadows in that mode, so those lights are unshadowed.
+            #if defined(ABTF_ADDITIONAL_LIGHTS) && (defined(_ADDITIONAL_LIGHTS) || defined(_ADDITIONAL_LIGHTS_VERTEX) || ABTF_URP_CLUSTERED)
+                uint count = GetAdditionalLightsCount();
+                #if ABTF_URP_CLUSTERED
+                // Forward+: directional lights beyond the main one come first, then the clustered ones.
                 for (uint d = 0; d < min(URP_FP_DIRECTIONAL_LIGHTS_COUNT, MAX_VISIBLE_LIGHTS); d++)
                 {
-                    Light l = GetAdditionalLight(d, i.positionWS);
-                    rgb += AbtfShadeLight(p, l.direction, l.color * l.distanceAttenuation);
+                    Light l = GetAdditionalLight(d, i.positionWS, shadowMask);
+                    rgb += AbtfShadeLight(p, l.direction, AbtfUrpRadiance(l, ao));
                 }
                 #endif
                 LIGHT_LOOP_BEGIN(count)
-                    Light l = GetAdditionalLight(lightIndex, i.positionWS);
-                    rgb += AbtfShadeLight(p, l.direction, l.color * l.distanceAttenuation);
+                    Light l = GetAdditionalLight(lightIndex, i.positionWS, shadowMask);
+                    rgb += AbtfShadeLight(p, l.direction, AbtfUrpRadiance(l, ao));
                 LIGHT_LOOP_END
             #endif
                 return float4(rgb, 1.0);
@@ -119,6 +211,61 @@ Shader "ABTF/URP Lit"
 
         Pass
         {
+            // Shadow maps of the main and additional lights (URP's ShadowCasterPass.hlsl, without alpha clip).
+            Name "ShadowCaster"
+            Tags { "LightMode" = "ShadowCaster" }
+            ZWrite On
+            ZTest LEqual
+            ColorMask 0
+
+            HLSLPROGRAM
+            #pragma vertex vert
+            #pragma fragment frag
+            // Directional lights bias along _LightDirection, spot and point lights towards _LightPosition.
+            #pragma multi_compile_vertex _ _CASTING_PUNCTUAL_LIGHT_SHADOW
+
+            #include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/Shadows.hlsl"
+
+            // Set by URP's ShadowUtils.SetupShadowCasterConstantBuffer per shadow-casting light (URP
+            // declares them in ShadowCasterPass.hlsl, not in a library include).
+            float3 _LightDirection;
+            float3 _LightPosition;
+
+            struct Attributes
+            {
+                float4 positionOS : POSITION;
+                float3 normalOS : NORMAL;
+            };
+
+            float4 vert(Attributes v) : SV_POSITION
+            {
+                float3 positionWS = TransformObjectToWorld(v.positionOS.xyz);
+                float3 normalWS = TransformObjectToWorldNormal(v.normalOS);
+            #if defined(_CASTING_PUNCTUAL_LIGHT_SHADOW)
+                float3 lightDirectionWS = normalize(_LightPosition - positionWS);
+            #else
+                float3 lightDirectionWS = _LightDirection;
+            #endif
+                float4 positionCS = TransformWorldToHClip(ApplyShadowBias(positionWS, normalWS, lightDirectionWS));
+                // Casters between the light and the near plane are pancaked onto it.
+            #if UNITY_REVERSED_Z
+                positionCS.z = min(positionCS.z, UNITY_NEAR_CLIP_VALUE);
+            #else
+                positionCS.z = max(positionCS.z, UNITY_NEAR_CLIP_VALUE);
+            #endif
+                return positionCS;
+            }
+
+            half4 frag() : SV_Target
+            {
+                return 0;
+            }
+            ENDHLSL
+        }
+
+        Pass
+        {
+            // Depth prepass / depth texture (Forward without normals, depth priming).
             Name "DepthOnly"
             Tags { "LightMode" = "DepthOnly" }
             ZWrite On
@@ -133,9 +280,57 @@ Shader "ABTF/URP Lit"
                 return TransformObjectToHClip(positionOS.xyz);
             }
 
-            float frag(float4 positionCS : SV_POSITION) : SV_Target
+            half frag(float4 positionCS : SV_POSITION) : SV_Target
             {
-                return positionCS.z;
+                return (half)positionCS.z;
+            }
+            ENDHLSL
+        }
+
+        Pass
+        {
+            // Depth + world normals (_CameraNormalsTexture): SSAO, and Deferred's depth-normals prepass for
+            // forward-only objects. The geometric normal (ABTF has no normal map).
+            Name "DepthNormalsOnly"
+            Tags { "LightMode" = "DepthNormalsOnly" }
+            ZWrite On
+
+            HLSLPROGRAM
+            #pragma vertex vert
+            #pragma fragment frag
+            // Deferred with "Accurate G-buffer normals" packs them octahedrally (ComplexLit's forward-only variant).
+            #pragma multi_compile_fragment _ _GBUFFER_NORMALS_OCT
+
+            struct Attributes
+            {
+                float4 positionOS : POSITION;
+                float3 normalOS : NORMAL;
+            };
+
+            struct Varyings
+            {
+                float4 positionCS : SV_POSITION;
+                float3 normalWS : TEXCOORD0;
+            };
+
+            Varyings vert(Attributes v)
+            {
+                Varyings o;
+                o.positionCS = TransformObjectToHClip(v.positionOS.xyz);
+                o.normalWS = TransformObjectToWorldNormal(v.normalOS);
+                return o;
+            }
+
+            half4 frag(Varyings i) : SV_Target
+            {
+            #if defined(_GBUFFER_NORMALS_OCT)
+                float3 normalWS = normalize(i.normalWS);
+                float2 octNormalWS = PackNormalOctQuadEncode(normalWS);          // [-1, 1]
+                float2 remappedOctNormalWS = saturate(octNormalWS * 0.5 + 0.5);  // [0, 1]
+                return half4((half3)PackFloat2To888(remappedOctNormalWS), 0.0);
+            #else
+                return half4((half3)NormalizeNormalPerPixel(i.normalWS), 0.0);
+            #endif
             }
             ENDHLSL
         }

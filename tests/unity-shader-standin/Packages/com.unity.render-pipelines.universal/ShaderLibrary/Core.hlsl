@@ -1,12 +1,57 @@
-// Stand-in (declarations only) of URP 14 (Unity 2022.3) ShaderLibrary/Core.hlsl members the ABTF
-// shaders use. See tests/unity-shader-standin/README.md.
+// Stand-in (declarations only) of URP ShaderLibrary/Core.hlsl, as the ABTF shaders use it, with the
+// names and signatures of URP 14 (Unity 2022.3) and URP 17 (Unity 6). Where from:
+//   Core.hlsl (URP 14, 17.0)   USE_FORWARD_PLUS from _FORWARD_PLUS (which also forces _ADDITIONAL_LIGHTS
+//                              and drops _ADDITIONAL_LIGHTS_VERTEX)
+//   Core.hlsl (URP 17.1+, Unity 6.1+)  ForwardPlusKeyword.deprecated.hlsl (_FORWARD_PLUS → _CLUSTER_LIGHT_LOOP),
+//                              USE_CLUSTER_LIGHT_LOOP from _CLUSTER_LIGHT_LOOP; selected here by UNITY_VERSION
+//   core ShaderLibrary/Common.hlsl + API/*.hlsl   CBUFFER_START/END, real*, UNITY_BRANCH,
+//                              UNITY_REVERSED_Z (1 on Vulkan/D3D/Metal), UNITY_NEAR_CLIP_VALUE
+//   UnityInput.hlsl            unity_ObjectToWorld, unity_WorldToObject, unity_MatrixVP,
+//                              unity_WorldTransformParams, _WorldSpaceCameraPos, _ScreenParams
+//   core SpaceTransforms.hlsl  TransformObjectToWorld, TransformObjectToWorldNormal, TransformWorldToHClip,
+//                              TransformObjectToHClip
+//   ShaderVariablesFunctions.hlsl  (included below) GetVertexPositionInputs, GetVertexNormalInputs,
+//                              GetWorldSpaceViewDir, GetNormalizedScreenSpaceUV, ComputeScreenPos,
+//                              NormalizeNormalPerPixel
+//   core Packing.hlsl          (included below)
+// Placeholder bodies. See tests/unity-shader-standin/README.md.
 #ifndef UNIVERSAL_PIPELINE_CORE_INCLUDED
 #define UNIVERSAL_PIPELINE_CORE_INCLUDED
 
 #define CBUFFER_START(name) cbuffer name {
 #define CBUFFER_END };
 #define real float
+#define real2 float2
 #define real3 float3
+#define real4 float4
+#define UNITY_BRANCH [branch]
+#define UNITY_REVERSED_Z 1
+#define UNITY_NEAR_CLIP_VALUE (1.0)
+
+#if UNITY_VERSION >= 600010
+    #if defined(_FORWARD_PLUS) && !defined(_CLUSTER_LIGHT_LOOP)
+        #define _CLUSTER_LIGHT_LOOP 1
+    #endif
+    #if defined(_CLUSTER_LIGHT_LOOP)
+        #define USE_CLUSTER_LIGHT_LOOP 1
+    #else
+        #define USE_CLUSTER_LIGHT_LOOP 0
+    #endif
+    #define STANDIN_CLUSTERED USE_CLUSTER_LIGHT_LOOP
+#else
+    #if defined(_FORWARD_PLUS)
+        #define USE_FORWARD_PLUS 1
+    #else
+        #define USE_FORWARD_PLUS 0
+    #endif
+    #define STANDIN_CLUSTERED USE_FORWARD_PLUS
+#endif
+#if STANDIN_CLUSTERED
+    #undef _ADDITIONAL_LIGHTS_VERTEX
+    #ifndef _ADDITIONAL_LIGHTS
+        #define _ADDITIONAL_LIGHTS 1
+    #endif
+#endif
 
 float4x4 unity_ObjectToWorld;
 float4x4 unity_WorldToObject;
@@ -15,58 +60,27 @@ float4 unity_WorldTransformParams;
 float3 _WorldSpaceCameraPos;
 float4 _ScreenParams;
 
-struct VertexPositionInputs
-{
-    float3 positionWS;
-    float3 positionVS;
-    float4 positionCS;
-    float4 positionNDC;
-};
-
-struct VertexNormalInputs
-{
-    real3 tangentWS;
-    real3 bitangentWS;
-    float3 normalWS;
-};
-
 float3 TransformObjectToWorld(float3 positionOS)
 {
     return mul(unity_ObjectToWorld, float4(positionOS, 1.0)).xyz;
 }
 
+float3 TransformObjectToWorldNormal(float3 normalOS)
+{
+    return normalize(mul(normalOS, (float3x3)unity_WorldToObject));
+}
+
+float4 TransformWorldToHClip(float3 positionWS)
+{
+    return mul(unity_MatrixVP, float4(positionWS, 1.0));
+}
+
 float4 TransformObjectToHClip(float3 positionOS)
 {
-    return mul(unity_MatrixVP, float4(TransformObjectToWorld(positionOS), 1.0));
+    return TransformWorldToHClip(TransformObjectToWorld(positionOS));
 }
 
-VertexPositionInputs GetVertexPositionInputs(float3 positionOS)
-{
-    VertexPositionInputs o;
-    o.positionWS = TransformObjectToWorld(positionOS);
-    o.positionVS = o.positionWS;
-    o.positionCS = mul(unity_MatrixVP, float4(o.positionWS, 1.0));
-    o.positionNDC = o.positionCS;
-    return o;
-}
-
-VertexNormalInputs GetVertexNormalInputs(float3 normalOS, float4 tangentOS)
-{
-    VertexNormalInputs o;
-    o.normalWS = normalize(mul(normalOS, (float3x3)unity_WorldToObject));
-    o.tangentWS = normalize(mul((float3x3)unity_ObjectToWorld, tangentOS.xyz));
-    o.bitangentWS = cross(o.normalWS, o.tangentWS) * (tangentOS.w * unity_WorldTransformParams.w);
-    return o;
-}
-
-float3 GetWorldSpaceViewDir(float3 positionWS)
-{
-    return _WorldSpaceCameraPos - positionWS;
-}
-
-float2 GetNormalizedScreenSpaceUV(float4 positionCS)
-{
-    return positionCS.xy / _ScreenParams.xy;
-}
+#include "Packages/com.unity.render-pipelines.core/ShaderLibrary/Packing.hlsl"
+#include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/ShaderVariablesFunctions.hlsl"
 
 #endif

@@ -1,7 +1,24 @@
-// Stand-in (declarations only) of URP 14 (Unity 2022.3) ShaderLibrary/Lighting.hlsl (RealtimeLights.hlsl,
-// Input.hlsl) members the ABTF shaders use. See tests/unity-shader-standin/README.md.
+// Stand-in (declarations only) of URP ShaderLibrary/Lighting.hlsl and what it includes, as the ABTF
+// shaders use them, with URP 14 / 17 names and signatures. Where from:
+//   Input.hlsl                 MAX_VISIBLE_LIGHTS, InputData, _MainLightPosition, _MainLightColor,
+//                              _AdditionalLightsCount, _AdditionalLightsPosition, _AdditionalLightsColor,
+//                              URP_FP_DIRECTIONAL_LIGHTS_COUNT (Forward+)
+//   Light.hlsl / RealtimeLights.hlsl   struct Light, GetMainLight(), GetAdditionalLightsCount,
+//                              GetAdditionalLight(uint, float3), LIGHT_LOOP_BEGIN / LIGHT_LOOP_END (the
+//                              cluster iterator when USE_FORWARD_PLUS (≤ 6.0) / USE_CLUSTER_LIGHT_LOOP (6.1+)
+//                              is 1, else a for loop over lightIndex)
+//   RealtimeLights.hlsl (14, 17.0) = RealtimeLights.deprecated.hlsl (6.x)   GetMainLight(float4 shadowCoord),
+//                              GetMainLight(float4 shadowCoord, float3 positionWS, half4 shadowMask),
+//                              GetAdditionalLight(uint i, float3 positionWS, half4 shadowMask)
+//   Clustering.hlsl            ClusterIterator, ClusterInit, ClusterNext
+//   AmbientOcclusion.hlsl      AmbientOcclusionFactor, GetScreenSpaceAmbientOcclusion
+//   Shadows.hlsl               (included)
+// Placeholder bodies. See tests/unity-shader-standin/README.md.
 #ifndef UNIVERSAL_LIGHTING_INCLUDED
 #define UNIVERSAL_LIGHTING_INCLUDED
+
+#include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/Core.hlsl"
+#include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/Shadows.hlsl"
 
 #define MAX_VISIBLE_LIGHTS 256
 
@@ -29,16 +46,33 @@ struct InputData
     half3x3 tangentToWorld;
 };
 
+struct AmbientOcclusionFactor
+{
+    half indirectAmbientOcclusion;
+    half directAmbientOcclusion;
+};
+
 float4 _MainLightPosition;
 half4 _MainLightColor;
 float4 _AdditionalLightsCount;
 float4 _AdditionalLightsPosition[MAX_VISIBLE_LIGHTS];
 half4 _AdditionalLightsColor[MAX_VISIBLE_LIGHTS];
+Texture2D _ScreenSpaceOcclusionTexture;
+SamplerState sampler_LinearClamp;
+
+AmbientOcclusionFactor GetScreenSpaceAmbientOcclusion(float2 normalizedScreenSpaceUV)
+{
+    AmbientOcclusionFactor f;
+    half ao = (half)_ScreenSpaceOcclusionTexture.SampleLevel(sampler_LinearClamp, normalizedScreenSpaceUV, 0.0).x;
+    f.indirectAmbientOcclusion = ao;
+    f.directAmbientOcclusion = ao;
+    return f;
+}
 
 Light GetMainLight()
 {
     Light l;
-    l.direction = _MainLightPosition.xyz;
+    l.direction = (half3)_MainLightPosition.xyz;
     l.color = _MainLightColor.rgb;
     l.distanceAttenuation = 1.0;
     l.shadowAttenuation = 1.0;
@@ -46,9 +80,27 @@ Light GetMainLight()
     return l;
 }
 
+Light GetMainLight(float4 shadowCoord)
+{
+    Light l = GetMainLight();
+    l.shadowAttenuation = MainLightRealtimeShadow(shadowCoord);
+    return l;
+}
+
+Light GetMainLight(float4 shadowCoord, float3 positionWS, half4 shadowMask)
+{
+    Light l = GetMainLight();
+    l.shadowAttenuation = MainLightShadow(shadowCoord, positionWS, shadowMask, half4(0, 0, 0, 0));
+    return l;
+}
+
 int GetAdditionalLightsCount()
 {
+#if STANDIN_CLUSTERED
+    return 0;
+#else
     return int(_AdditionalLightsCount.x);
+#endif
 }
 
 Light GetAdditionalLight(uint i, float3 positionWS)
@@ -56,7 +108,7 @@ Light GetAdditionalLight(uint i, float3 positionWS)
     Light l;
     float3 toLight = _AdditionalLightsPosition[i].xyz - positionWS * _AdditionalLightsPosition[i].w;
     float d2 = max(dot(toLight, toLight), 1e-4);
-    l.direction = toLight * rsqrt(d2);
+    l.direction = (half3)(toLight * rsqrt(d2));
     l.color = _AdditionalLightsColor[i].rgb;
     l.distanceAttenuation = 1.0 / d2;
     l.shadowAttenuation = 1.0;
@@ -64,8 +116,14 @@ Light GetAdditionalLight(uint i, float3 positionWS)
     return l;
 }
 
-#if defined(_FORWARD_PLUS)
-    #define USE_FORWARD_PLUS 1
+Light GetAdditionalLight(uint i, float3 positionWS, half4 shadowMask)
+{
+    Light l = GetAdditionalLight(i, positionWS);
+    l.shadowAttenuation = AdditionalLightShadow((int)i, positionWS, l.direction, shadowMask, half4(0, 0, 0, 0));
+    return l;
+}
+
+#if STANDIN_CLUSTERED
     uint URP_FP_DIRECTIONAL_LIGHTS_COUNT;
     struct ClusterIterator { uint tileOffset; uint zBinOffset; uint tileMask; uint entityIndexNextMax; };
     ClusterIterator ClusterInit(float2 normalizedScreenSpaceUV, float3 positionWS, int headerIndex)
