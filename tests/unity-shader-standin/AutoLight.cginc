@@ -1,6 +1,6 @@
 // Stand-in (declarations only) of Unity 2022.3 Built-in AutoLight.cginc (builtin_shaders-2022.3,
 // CGIncludes/AutoLight.cginc), the macros the ABTF shaders use, with Unity's keyword structure:
-//   SHADOW_COORDS(idx)  `unityShadowCoord4 _ShadowCoord : TEXCOORDidx` for SHADOWS_SCREEN / SHADOWS_DEPTH,
+//   SHADOW_COORDS(idx)  `unityShadowCoord4 _ShadowCoord : TEXCOORDidx` for SHADOWS_SCREEN / SHADOWS_DEPTH + SPOT,
 //                       `unityShadowCoord3` for SHADOWS_CUBE, nothing without shadows
 //   TRANSFER_SHADOW(a)  ComputeScreenPos(a.pos) (screen-space), unity_WorldToShadow[0] × world(v.vertex)
 //                       (spot, or UNITY_NO_SCREENSPACE_SHADOWS), world(v.vertex) − _LightPositionRange (cube)
@@ -40,7 +40,7 @@ half UnityComputeForwardShadows(float2 lightmapUV, float3 worldPos, float4 scree
     #endif
     #define SHADOW_COORDS(idx1) unityShadowCoord4 _ShadowCoord : TEXCOORD##idx1;
     #define UNITY_SHADOW_ATTENUATION(a, worldPos) UnityComputeForwardShadows(0, worldPos, a._ShadowCoord)
-#elif defined(SHADOWS_DEPTH)
+#elif defined(SHADOWS_DEPTH) && defined(SPOT)
     #define SHADOW_COORDS(idx1) unityShadowCoord4 _ShadowCoord : TEXCOORD##idx1;
     #define TRANSFER_SHADOW(a) a._ShadowCoord = mul(unity_WorldToShadow[0], mul(unity_ObjectToWorld, v.vertex));
     #define UNITY_SHADOW_ATTENUATION(a, worldPos) UnityComputeForwardShadows(0, worldPos, 0)

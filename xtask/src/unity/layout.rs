@@ -1,15 +1,18 @@
 //! The package's layout by UPM convention, checked without Unity: package.json's required fields, the
 //! folders and their asmdefs, a `.meta` with a unique GUID for every asset and folder (Unity ignores an
 //! asset without one in an immutable, git-installed package), per-platform plugin settings, and the
-//! shared HLSL lookup being byte-identical to `shaders/abtf.hlsl` (`cargo xtask unity-sync` copies it).
+//! shared HLSL being byte-identical to its one source (`shaders/abtf.hlsl`, `shaders/abtf_pca.hlsl`;
+//! `cargo xtask unity-sync` copies them).
 
 use super::{PACKAGE_DIR, PLUGIN_DIR};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The one HLSL source of the lookup and its copy in the package.
-const HLSL_SOURCE: &str = "shaders/abtf.hlsl";
-const HLSL_COPY: &str = "ShaderLibrary/abtf.hlsl";
+/// The one HLSL source of the lookup and of the PCA reconstruction, and their copies in the package.
+const HLSL_SHARED: &[(&str, &str)] = &[
+    ("shaders/abtf.hlsl", "ShaderLibrary/abtf.hlsl"),
+    ("shaders/abtf_pca.hlsl", "ShaderLibrary/abtf_pca.hlsl"),
+];
 
 /// What must exist in the package (relative paths; a trailing `/` is a folder).
 const REQUIRED: &[&str] = &[
@@ -53,11 +56,13 @@ const KNOWN_ASSEMBLIES: &[&str] = &[
 const PLUGINS: &[(&str, &str)] = &[("libabtf.so", "OS: Linux"), ("abtf.dll", "OS: Windows")];
 
 pub fn sync_hlsl(root: &Path) -> Result<(), String> {
-    let from = root.join(HLSL_SOURCE);
-    let to = root.join(PACKAGE_DIR).join(HLSL_COPY);
-    std::fs::copy(&from, &to)
-        .map_err(|e| format!("cannot copy {} to {}: {e}", from.display(), to.display()))?;
-    eprintln!("xtask: copied {} to {}", from.display(), to.display());
+    for (source, copy) in HLSL_SHARED {
+        let from = root.join(source);
+        let to = root.join(PACKAGE_DIR).join(copy);
+        std::fs::copy(&from, &to)
+            .map_err(|e| format!("cannot copy {} to {}: {e}", from.display(), to.display()))?;
+        eprintln!("xtask: copied {} to {}", from.display(), to.display());
+    }
     Ok(())
 }
 
@@ -93,14 +98,16 @@ pub fn check(root: &Path) -> Result<(), String> {
             Err(_) => problems.push(format!("missing {PLUGIN_DIR}/{name}.meta")),
         }
     }
-    let source =
-        std::fs::read(root.join(HLSL_SOURCE)).map_err(|e| format!("{HLSL_SOURCE}: {e}"))?;
-    let copy = std::fs::read(pkg.join(HLSL_COPY)).unwrap_or_default();
-    if source != copy {
-        problems.push(format!(
-            "{PACKAGE_DIR}/{HLSL_COPY} differs from {HLSL_SOURCE}, the one source of the lookup: run \
-             `cargo xtask unity-sync`"
-        ));
+    for (source_path, copy_path) in HLSL_SHARED {
+        let source =
+            std::fs::read(root.join(source_path)).map_err(|e| format!("{source_path}: {e}"))?;
+        let copy = std::fs::read(pkg.join(copy_path)).unwrap_or_default();
+        if source != copy {
+            problems.push(format!(
+                "{PACKAGE_DIR}/{copy_path} differs from {source_path}, its one source: run \
+                 `cargo xtask unity-sync`"
+            ));
+        }
     }
     if !problems.is_empty() {
         return Err(format!(
@@ -108,7 +115,7 @@ pub fn check(root: &Path) -> Result<(), String> {
             problems.join("\n  ")
         ));
     }
-    eprintln!("xtask: package layout: required files, asmdefs, .meta GUIDs and the HLSL copy are in order");
+    eprintln!("xtask: package layout: required files, asmdefs, .meta GUIDs and the HLSL copies are in order");
     Ok(())
 }
 
