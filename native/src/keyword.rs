@@ -4,8 +4,9 @@
 //! (unity-package/Runtime/Core/AbtfKeywords.cs) are generated from this list by `cargo xtask keywords`
 //! (a test fails when the checked-in file is stale).
 //!
-//! Each keyword is one optional effect, `shader_feature_local` in Unity, so a scene compiles and pays for
-//! only the variants its materials use.
+//! Each keyword is one optional effect, `multi_compile_local_fragment` in Unity's lit passes: local (it
+//! costs no global keyword slot), fragment-only, and — unlike `shader_feature` — never stripped from a
+//! player build, because the loader sets keywords at runtime from the file it opens.
 
 use std::ffi::CStr;
 
@@ -138,7 +139,7 @@ pub fn csharp_source() -> String {
          \n\
          namespace Abtf\n\
          {\n    \
-             /// <summary>Shader keyword names (shader_feature_local) and the material toggles that show them.</summary>\n    \
+             /// <summary>Shader keyword names (multi_compile_local_fragment) and the material toggles that show them.</summary>\n    \
              public static class AbtfKeywords\n    \
              {\n",
     );

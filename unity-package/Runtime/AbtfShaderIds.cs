@@ -24,7 +24,7 @@ namespace Abtf
         public static readonly int Falloff = Shader.PropertyToID("_AbtfFalloff");
         public static readonly int TextureParams = Shader.PropertyToID("_AbtfTexture");
 
-        // Keywords (shader_feature_local) and the Toggle floats the material inspector shows for them:
+        // Keywords (multi_compile_local_fragment: kept in player builds) and the Toggle floats the material inspector shows for them:
         // names from the one list (Core/AbtfKeywords.cs, generated from native/src/keyword.rs).
         public const string KeywordNearest = AbtfKeywords.Nearest;
         public const string KeywordIsotropic = AbtfKeywords.Isotropic;

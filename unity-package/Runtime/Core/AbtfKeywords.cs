@@ -3,7 +3,7 @@
 
 namespace Abtf
 {
-    /// <summary>Shader keyword names (shader_feature_local) and the material toggles that show them.</summary>
+    /// <summary>Shader keyword names (multi_compile_local_fragment) and the material toggles that show them.</summary>
     public static class AbtfKeywords
     {
         /// <summary>Nearest interpolation: one tap per light (the nearest measured direction).</summary>
