@@ -9,7 +9,7 @@ namespace Abtf.Interop
 {
     /// <summary>An open material file. Thread-safe like the C ABI: every member except <see cref="Dispose"/>
     /// may be called from several threads at once.</summary>
-    public sealed class AbtfFile : IDisposable
+    public sealed partial class AbtfFile : IDisposable
     {
         private readonly AbtfMaterialHandle _handle;
         private readonly string _path;
@@ -198,6 +198,23 @@ namespace Abtf.Interop
             return l;
         }
 
+        /// <summary>The Catmull-Rom taps (up to 4 × 4 nodes, weights per row and column, a final scale) for a
+        /// tangent-space light; see <see cref="AbtfLookupWide"/> for the blend, which is not a plain weighted
+        /// sum.</summary>
+        public AbtfLookupWide LookupWide(float lx, float ly, float lz)
+        {
+            return LookupWide(lx, ly, lz, AbtfInterpolation.CatmullRom);
+        }
+
+        /// <summary>abtf_lookup_wide with an explicit mode (only CatmullRom is accepted: the library answers
+        /// INVALID_ARGUMENT for the others, whose taps come from <see cref="Lookup"/>).</summary>
+        public AbtfLookupWide LookupWide(float lx, float ly, float lz, AbtfInterpolation mode)
+        {
+            AbtfLookupWide l;
+            AbtfNative.Check(AbtfNative.abtf_lookup_wide(Handle, new[] { lx, ly, lz }, mode, out l));
+            return l;
+        }
+
         /// <summary>Lookup for a material split at <paramref name="maxLayersPerArray"/> layers per array.</summary>
         public AbtfSplitLookup LookupSplit(float lx, float ly, float lz, AbtfInterpolation mode, int maxLayersPerArray)
         {
@@ -286,6 +303,13 @@ namespace Abtf.Interop
 
         internal static AbtfUploadJob Begin(AbtfFile file, IntPtr[] nativeTextures, int layersPerArray)
         {
+            return Begin(file, nativeTextures, layersPerArray, null);
+        }
+
+        /// <summary>abtf_upload_begin, or abtf_upload_begin_subset when <paramref name="layers"/> is not
+        /// null (the library copies both lists).</summary>
+        internal static AbtfUploadJob Begin(AbtfFile file, IntPtr[] nativeTextures, int layersPerArray, uint[] layers)
+        {
             if (nativeTextures == null)
                 nativeTextures = new IntPtr[0];
             GCHandle pin = GCHandle.Alloc(nativeTextures, GCHandleType.Pinned);
@@ -298,7 +322,9 @@ namespace Abtf.Interop
                     layersPerArray = unchecked((uint)layersPerArray),
                 };
                 AbtfUploadHandle h;
-                AbtfStatus st = AbtfNative.abtf_upload_begin(file.Handle, ref desc, out h);
+                AbtfStatus st = layers == null
+                    ? AbtfNative.abtf_upload_begin(file.Handle, ref desc, out h)
+                    : AbtfNative.abtf_upload_begin_subset(file.Handle, ref desc, layers, (uint)layers.Length, out h);
                 if (st != AbtfStatus.Ok)
                 {
                     string message = AbtfNative.LastErrorMessage();

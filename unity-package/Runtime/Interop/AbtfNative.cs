@@ -63,6 +63,10 @@ namespace Abtf.Interop
         public static extern AbtfStatus abtf_lookup(AbtfMaterialHandle material, float[] lightTs,
                                                     AbtfInterpolation mode, out AbtfLookup outLookup);
 
+        [DllImport(DllName, EntryPoint = "abtf_lookup_wide")]
+        public static extern AbtfStatus abtf_lookup_wide(AbtfMaterialHandle material, float[] lightTs,
+                                                         AbtfInterpolation mode, out AbtfLookupWide outLookup);
+
         [DllImport(DllName, EntryPoint = "abtf_lookup_split")]
         public static extern AbtfStatus abtf_lookup_split(AbtfMaterialHandle material, float[] lightTs,
                                                           AbtfInterpolation mode, uint maxLayersPerArray,
@@ -104,6 +108,11 @@ namespace Abtf.Interop
         public static extern AbtfStatus abtf_upload_begin(AbtfMaterialHandle material, ref AbtfUploadDesc desc,
                                                           out AbtfUploadHandle outJob);
 
+        [DllImport(DllName, EntryPoint = "abtf_upload_begin_subset")]
+        public static extern AbtfStatus abtf_upload_begin_subset(AbtfMaterialHandle material, ref AbtfUploadDesc desc,
+                                                                 uint[] layers, uint layerCount,
+                                                                 out AbtfUploadHandle outJob);
+
         [DllImport(DllName, EntryPoint = "abtf_upload_progress")]
         public static extern AbtfStatus abtf_upload_progress(AbtfUploadHandle job, out float outFraction,
                                                              out AbtfUploadState outState);
@@ -119,6 +128,28 @@ namespace Abtf.Interop
 
         [DllImport(DllName, EntryPoint = "abtf_render_event_id")]
         public static extern int abtf_render_event_id();
+
+        [DllImport(DllName, EntryPoint = "abtf_get_pca_info")]
+        public static extern AbtfStatus abtf_get_pca_info(AbtfMaterialHandle material, out AbtfPcaInfo outInfo);
+
+        [DllImport(DllName, EntryPoint = "abtf_read_pca_basis")]
+        public static extern AbtfStatus abtf_read_pca_basis(AbtfMaterialHandle material, IntPtr dst, UIntPtr dstLen);
+
+        [DllImport(DllName, EntryPoint = "abtf_get_pca_decode")]
+        public static extern AbtfStatus abtf_get_pca_decode(AbtfMaterialHandle material, [Out] float[] scale,
+                                                            [Out] float[] offset, uint capacity);
+
+        /// <summary>abtf_plan; <paramref name="scene"/>.lights must point at pinned AbtfSceneLight
+        /// structs for the call (<see cref="AbtfFile.Plan"/> does that).</summary>
+        [DllImport(DllName, EntryPoint = "abtf_plan")]
+        public static extern AbtfStatus abtf_plan(AbtfMaterialHandle material, ref AbtfScene scene, [Out] uint[] layers,
+                                                  uint layersCapacity, [Out] int[] remap, uint remapCapacity,
+                                                  out AbtfPlanInfo outInfo);
+
+        /// <summary>A static string owned by the library (never freed), or NULL for a value that is not
+        /// exactly one known AbtfKeyword bit.</summary>
+        [DllImport(DllName, EntryPoint = "abtf_keyword_name")]
+        public static extern IntPtr abtf_keyword_name(uint keyword);
 
         /// <summary>This thread's last native error message ("" when there is none).</summary>
         public static string LastErrorMessage()
@@ -137,6 +168,14 @@ namespace Abtf.Interop
         {
             IntPtr p = abtf_status_name(status);
             return p == IntPtr.Zero ? "ABTF_STATUS_UNKNOWN" : Marshal.PtrToStringAnsi(p);
+        }
+
+        /// <summary>The shader keyword of one AbtfKeyword bit ("ABTF_CATMULL_ROM", ...), or null when the
+        /// value is not exactly one known bit.</summary>
+        public static string KeywordName(uint keyword)
+        {
+            IntPtr p = abtf_keyword_name(keyword);
+            return p == IntPtr.Zero ? null : Marshal.PtrToStringAnsi(p);
         }
 
         /// <summary>Throws an <see cref="AbtfException"/> with the native message unless status is OK.

@@ -5,7 +5,7 @@ using System;
 
 namespace Abtf.Interop
 {
-    /// <summary>Mirror of the C enum <c>AbtfStatus</c> (native/include/abtf.h, ABI version 1).
+    /// <summary>Mirror of the C enum <c>AbtfStatus</c> (native/include/abtf.h, ABI version 2).
     /// Codes are never renumbered; treat an unknown code as a failure.</summary>
     public enum AbtfStatus : uint
     {
@@ -29,6 +29,10 @@ namespace Abtf.Interop
         Nearest = 0,
         /// <summary>Up to four images: linear in θ between rings, linear in φ within a ring.</summary>
         Bilinear = 1,
+        /// <summary>Up to sixteen images: Catmull-Rom in θ and φ, each stage clamped to its two bracketing
+        /// values. Its taps come from <see cref="AbtfFile.LookupWide"/> (Lookup refuses it); Evaluate and
+        /// Plan take it.</summary>
+        CatmullRom = 2,
     }
 
     /// <summary>Mirror of <c>AbtfRenderPath</c>.</summary>

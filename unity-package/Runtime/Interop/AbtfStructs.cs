@@ -1,4 +1,4 @@
-// Blittable mirrors of the C structs (native/include/abtf.h, ABI version 1): same field order, same
+// Blittable mirrors of the C structs (native/include/abtf.h, ABI version 2): same field order, same
 // widths, LayoutKind.Sequential. Fixed-size C arrays are spelled out as fields (no `fixed` buffers, so
 // no unsafe code is needed to read them); the accessors index them.
 
@@ -153,6 +153,116 @@ namespace Abtf.Interop
                 default: throw new ArgumentOutOfRangeException("i");
             }
         }
+    }
+
+    /// <summary>Mirror of <c>AbtfLookupWide</c>: the Catmull-Rom taps (abtf_lookup_wide), up to 4 rows (θ nodes)
+    /// × 4 columns (azimuths). Not a plain weighted sum; per RGB channel: each row r &lt; rows is the pole
+    /// node's sample when bit r of poleRowMask is set (or when cols is 1), else Σ_c colWeight(c) ·
+    /// sample(Node(r, c)) clamped to [min, max] of columns 1 and 2; with 4 rows V = Σ_r rowWeight(r) · R_r
+    /// clamped to [min, max] of rows 1 and 2 (1 row: V = R_0); the colour is scale · V.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct AbtfLookupWide
+    {
+        /// <summary>Rows used: 0 (at or below the horizon), 1 (grazing, or only a θ = 0 ring) or 4.</summary>
+        public uint rows;
+        /// <summary>Columns used: 0 (no rows), 1 (a file with one φ) or 4.</summary>
+        public uint cols;
+        /// <summary>Bit r set: row r is the pole node.</summary>
+        public uint poleRowMask;
+        /// <summary>Node indices (into 0..nodeCount of <see cref="AbtfInfo"/>), node[r * 4 + c].</summary>
+        public uint node0, node1, node2, node3, node4, node5, node6, node7,
+                    node8, node9, node10, node11, node12, node13, node14, node15;
+        /// <summary>Catmull-Rom weights of the rows (may be negative; sum to 1).</summary>
+        public float rowWeight0, rowWeight1, rowWeight2, rowWeight3;
+        /// <summary>Catmull-Rom weights of the columns (the same for every ring row).</summary>
+        public float colWeight0, colWeight1, colWeight2, colWeight3;
+        /// <summary>Applied last: the grazing fade past the last ring (1 inside, 0 with no rows).</summary>
+        public float scale;
+
+        /// <summary>Node of entry i = r * 4 + c (0..15).</summary>
+        public uint Node(int i)
+        {
+            switch (i)
+            {
+                case 0: return node0;
+                case 1: return node1;
+                case 2: return node2;
+                case 3: return node3;
+                case 4: return node4;
+                case 5: return node5;
+                case 6: return node6;
+                case 7: return node7;
+                case 8: return node8;
+                case 9: return node9;
+                case 10: return node10;
+                case 11: return node11;
+                case 12: return node12;
+                case 13: return node13;
+                case 14: return node14;
+                case 15: return node15;
+                default: throw new ArgumentOutOfRangeException("i");
+            }
+        }
+
+        /// <summary>Node at row r, column c (0..3 each).</summary>
+        public uint Node(int r, int c)
+        {
+            if (c < 0 || c > 3)
+                throw new ArgumentOutOfRangeException("c");
+            return Node(r * 4 + c);
+        }
+
+        /// <summary>Weight of row r (0..3).</summary>
+        public float RowWeight(int r)
+        {
+            switch (r)
+            {
+                case 0: return rowWeight0;
+                case 1: return rowWeight1;
+                case 2: return rowWeight2;
+                case 3: return rowWeight3;
+                default: throw new ArgumentOutOfRangeException("r");
+            }
+        }
+
+        /// <summary>Weight of column c (0..3).</summary>
+        public float ColWeight(int c)
+        {
+            switch (c)
+            {
+                case 0: return colWeight0;
+                case 1: return colWeight1;
+                case 2: return colWeight2;
+                case 3: return colWeight3;
+                default: throw new ArgumentOutOfRangeException("c");
+            }
+        }
+
+        /// <summary>Whether row r is the pole node.</summary>
+        public bool IsPoleRow(int r)
+        {
+            return r >= 0 && r < 32 && (poleRowMask & (1u << r)) != 0;
+        }
+    }
+
+    /// <summary>Mirror of <c>AbtfPcaInfo</c>: what a PCA file holds (abtf_get_pca_info); all 0 for raw layers.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct AbtfPcaInfo
+    {
+        /// <summary>k, the number of basis functions (luminance uses all k, chroma Co and Cg the first k / 2).</summary>
+        public uint basisCount;
+        /// <summary>Coefficient slices, k / 2: the file's layers (ReadLayer).</summary>
+        public uint coefficientSlices;
+        /// <summary>How the slices are stored: 3 = RGBA16F, 2 = RGBA8 linear; decoded = offset + scale × stored.</summary>
+        public uint coefficientFormat;
+        /// <summary>Basis texture slices (RGBA16F), k / 4.</summary>
+        public uint basisSlices;
+        /// <summary>Basis texture width: the azimuths plus a copy of the first.</summary>
+        public uint basisWidth;
+        /// <summary>Basis texture height: the pole row plus one row per ring with θ &gt; 0.</summary>
+        public uint basisHeight;
+        /// <summary>Bytes of the whole basis texture: basisSlices × basisWidth × basisHeight × 8.</summary>
+        public ulong basisBytes;
     }
 
     /// <summary>Mirror of <c>AbtfSplitLookup</c>: each tap as (array, slice) and weight.</summary>
