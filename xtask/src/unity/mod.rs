@@ -4,12 +4,14 @@
 //!   x86_64 (`abtf.dll`, cross-built with Debian's gcc-mingw-w64-x86-64) and copies both to
 //!   `unity-package/Runtime/Plugins/x86_64/`, where their committed `.meta` files expect them.
 //! - `cargo xtask unity-check`: everything about the package that can be checked without a Unity
-//!   Editor — the layout and `.meta` GUIDs, the shared HLSL copy, the C# interop under mono against the
+//!   Editor — the layout and `.meta` GUIDs, the shared HLSL copy, the C# bindings against every
+//!   function and struct of the C header (and its C layout), the C# interop under mono against the
 //!   real `libabtf.so`, the Unity-facing C# against a declaration-only stand-in of Unity's API, every
 //!   shader through glslang, and the C test program against `abtf.dll` under Wine.
 //! - `cargo xtask unity-sync`: copies `shaders/abtf.hlsl` into the package (the check fails until then).
 //! - `cargo xtask unity-sample`: the demo sample's .abtf files, through the `abtf` CLI.
 
+mod bindings;
 mod csharp;
 mod fixtures;
 mod layout;
@@ -67,10 +69,13 @@ pub fn run_check(root: &Path) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::UNITY_PACKAGES)?;
     step("package layout, .meta GUIDs, shared HLSL copy");
     layout::check(root)?;
+    step("C# bindings: every function and struct of native/include/abtf.h");
+    bindings::check(root)?;
     step("native plugins (Linux .so, Windows .dll)");
     let built = plugins::build(root)?;
     let fixture_dir = scratch(root, "fixtures")?;
     let fixtures = fixtures::write(&fixture_dir)?;
+    bindings::c_layout(root, &fixture_dir)?;
     step("C# interop under mono against the real libabtf.so");
     csharp::interop_test(root, &built, &fixture_dir)?;
     step("shaders through glslang (HLSL, vert + frag, every keyword)");
@@ -79,6 +84,7 @@ pub fn run_check(root: &Path) -> Result<(), String> {
     csharp::unity_compile(root)?;
     step("C test program against abtf.dll under Wine");
     wine::c_test(root, &built, &fixtures)?;
+    bindings::c_layout_windows(root, &fixture_dir)?;
     step("unity-check passed");
     Ok(())
 }

@@ -11,7 +11,7 @@ use super::{expect_all_passed, output, scratch, target_dir};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
+pub const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 
 /// Seconds the Wine run may take (the first start of a prefix boots Wine, ~15 s here).
 const WINE_TIMEOUT_S: &str = "600";
