@@ -2,8 +2,12 @@
 // under mono. Built and run by `cargo xtask unity-check` (xtask/src/unity/csharp.rs):
 //   mono abtf_interop_test.exe FIXTURE_DIR
 // FIXTURE_DIR holds the C ABI test's fixtures (valid, lz4-mips, corrupt-layer, corrupt-header,
-// truncated .abtf), gradient.abtf and expected.txt: the values the Rust library gives on them through
-// its Rust API (xtask/src/unity/fixtures.rs), which every C# answer here is compared with.
+// truncated .abtf), gradient.abtf, pca.abtf and pca-u8.abtf (PCAs with 8 basis functions, RGBA16F and RGBA8
+// coefficients) and expected.txt: the values
+// the Rust library gives on them through its Rust API (xtask/src/unity/fixtures.rs) — lookups,
+// Catmull-Rom taps, evaluations, layer bytes, the PCA's tables, scene plans — which every C# answer here
+// is compared with; and c_layout.txt, every struct of abtf.h as the C compiler lays it out
+// (xtask/src/unity/bindings.rs), which every C# mirror's marshalled layout is compared with.
 // Prints one line per failed check and "N passed, M failed" last; exits 1 if any check failed.
 
 using System;
@@ -22,6 +26,7 @@ static class InteropTest
     static string dir;
     static double maxLookupError;
     static double maxEvaluateError;
+    static double maxWideError;
 
     static void Check(bool ok, string what)
     {
@@ -79,6 +84,8 @@ static class InteropTest
         { "valid", "valid.abtf" },
         { "lz4-mips", "lz4-mips.abtf" },
         { "gradient", "gradient.abtf" },
+        { "pca", "pca.abtf" },
+        { "pca-u8", "pca-u8.abtf" },
     };
 
     static ulong Fnv1a64(byte[] bytes, int count)
@@ -103,6 +110,7 @@ static class InteropTest
         try
         {
             CheckBasics();
+            CheckLayout();
             CheckAgainstRust();
             CheckErrors();
             CheckThreads();
@@ -115,7 +123,8 @@ static class InteropTest
             Check(false, "unexpected exception: " + e);
         }
         Console.WriteLine("max |lookup weight − Rust| = " + maxLookupError.ToString("R", CultureInfo.InvariantCulture)
-                          + ", max |evaluate − Rust| = " + maxEvaluateError.ToString("R", CultureInfo.InvariantCulture));
+                          + ", max |evaluate − Rust| = " + maxEvaluateError.ToString("R", CultureInfo.InvariantCulture)
+                          + ", max |wide weight − Rust| = " + maxWideError.ToString("R", CultureInfo.InvariantCulture));
         Console.WriteLine(passed + " passed, " + failed + " failed");
         return failed == 0 ? 0 : 1;
     }
@@ -139,16 +148,63 @@ static class InteropTest
         Check(l.maxGridNodes == 65536, "default grid-node bound (65536) crosses the ABI, got " + l.maxGridNodes);
     }
 
+    /// <summary>Every struct of abtf.h (c_layout.txt, from the C compiler) has a C# mirror of the same
+    /// name whose marshalled size equals sizeof, with one field per scalar element of the C struct (an
+    /// array field counts once per element) at the same offset and of the same size.</summary>
+    static void CheckLayout()
+    {
+        System.Reflection.Assembly asm = typeof(AbtfInfo).Assembly;
+        Type t = null;
+        System.Reflection.FieldInfo[] fields = null;
+        int structs = 0, elements = 0;
+        foreach (string line in File.ReadAllLines(P("c_layout.txt")))
+        {
+            string[] w = line.Split(' ');
+            if (w[0] == "struct")
+            {
+                structs++;
+                t = asm.GetType("Abtf.Interop." + w[1]);
+                Check(t != null && t.IsValueType, "C struct " + w[1] + " has a C# mirror");
+                if (t == null)
+                    continue;
+                Check(t.IsLayoutSequential, w[1] + ": LayoutKind.Sequential");
+                Check(Marshal.SizeOf(t) == int.Parse(w[2]),
+                      w[1] + ": Marshal.SizeOf " + Marshal.SizeOf(t) + " == sizeof " + w[2]);
+                fields = t.GetFields(System.Reflection.BindingFlags.Instance | System.Reflection.BindingFlags.Public
+                                     | System.Reflection.BindingFlags.NonPublic);
+                Array.Sort(fields, (a, b) => Marshal.OffsetOf(t, a.Name).ToInt64().CompareTo(Marshal.OffsetOf(t, b.Name).ToInt64()));
+                Check(fields.Length == int.Parse(w[3]),
+                      w[1] + ": " + fields.Length + " C# fields for " + w[3] + " C scalar elements");
+            }
+            else if (w[0] == "field" && t != null)
+            {
+                int i = int.Parse(w[2]);
+                if (i >= fields.Length)
+                    continue; // counted above
+                long offset = Marshal.OffsetOf(t, fields[i].Name).ToInt64();
+                int size = Marshal.SizeOf(fields[i].FieldType.IsEnum ? Enum.GetUnderlyingType(fields[i].FieldType) : fields[i].FieldType);
+                Check(offset == long.Parse(w[3]) && size == int.Parse(w[4]),
+                      w[1] + "." + fields[i].Name + ": offset " + offset + " size " + size + ", C element " + i
+                      + " at " + w[3] + " size " + w[4]);
+                elements++;
+            }
+        }
+        Check(structs >= 13 && elements >= 100, "c_layout.txt covered " + structs + " structs, " + elements + " elements");
+    }
+
     static void CheckAgainstRust()
     {
         var files = new Dictionary<string, AbtfFile>();
         foreach (var kv in FileOf)
             files[kv.Key] = AbtfFile.Open(P(kv.Value));
-        int lookups = 0, evaluations = 0, layers = 0;
+        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0;
+        var layerHash = new Dictionary<string, ulong>();
+        var basisOf = new Dictionary<string, byte[]>();
         foreach (string line in File.ReadAllLines(P("expected.txt")))
         {
             string[] w = line.Split(' ');
-            AbtfFile f = files[w[1]];
+            AbtfFile f;
+            files.TryGetValue(w[1], out f);
             string at = line.Length > 60 ? line.Substring(0, 60) + "..." : line;
             switch (w[0])
             {
@@ -204,6 +260,7 @@ static class InteropTest
                     Check(f.LayerSize(mip) == len, at + ": LayerSize");
                     Check(Fnv1a64(buf, len) == want, at + ": read_layer bytes equal Rust's (FNV-1a)");
                     Check(tail, at + ": nothing written past the layer");
+                    layerHash[w[1] + " " + layer + " " + mip] = want;
                     // The same into native memory (what Unity's GetPixelData hands over).
                     IntPtr mem = Marshal.AllocHGlobal(len);
                     try
@@ -294,13 +351,167 @@ static class InteropTest
                     evaluations++;
                     break;
                 }
+                case "wide":
+                {
+                    AbtfLookupWide l = f.LookupWide(F(w[2]), F(w[3]), F(w[4]));
+                    bool ok = l.rows == uint.Parse(w[5]) && l.cols == uint.Parse(w[6]) && l.poleRowMask == uint.Parse(w[7]);
+                    for (int k = 0; k < 16; k++)
+                        ok &= l.Node(k) == uint.Parse(w[8 + k]);
+                    ok &= l.Node(3, 2) == uint.Parse(w[8 + 14]);
+                    for (int k = 0; k < 4; k++)
+                    {
+                        double er = Math.Abs(l.RowWeight(k) - F(w[24 + k]));
+                        double ec = Math.Abs(l.ColWeight(k) - F(w[28 + k]));
+                        maxWideError = Math.Max(maxWideError, Math.Max(er, ec));
+                        ok &= er <= 1e-7 && ec <= 1e-7;
+                    }
+                    ok &= Math.Abs(l.scale - F(w[32])) <= 1e-7;
+                    Check(ok, at + ": Catmull-Rom taps equal Rust's");
+                    wides++;
+                    break;
+                }
+                case "pcainfo":
+                {
+                    AbtfPcaInfo p = f.PcaInfo();
+                    Check(f.IsPca, at + ": IsPca");
+                    Check(p.basisCount == uint.Parse(w[2]) && p.coefficientSlices == uint.Parse(w[3])
+                          && p.coefficientFormat == uint.Parse(w[4]) && p.basisSlices == uint.Parse(w[5]),
+                          at + ": basis count, slices, format");
+                    Check(p.basisWidth == uint.Parse(w[6]) && p.basisHeight == uint.Parse(w[7])
+                          && p.basisBytes == ulong.Parse(w[8]), at + ": basis texture size");
+                    Check(p.basisBytes == (ulong)p.basisSlices * p.basisWidth * p.basisHeight * 8, at + ": basis bytes = slices × w × h × 8");
+                    AbtfInfo i = f.Info();
+                    Check(i.layerCount == p.coefficientSlices && (i.texelFormat == AbtfTexelFormats.PcaHalf
+                          || i.texelFormat == AbtfTexelFormats.PcaUnorm8), at + ": the layers are the coefficient slices");
+                    break;
+                }
+                case "pcadecode":
+                {
+                    int n = int.Parse(w[2]);
+                    float[] scale, offset;
+                    f.PcaDecode(out scale, out offset);
+                    bool ok = scale.Length == n && offset.Length == n;
+                    for (int k = 0; ok && k < n; k++)
+                        ok &= scale[k] == F(w[3 + k]) && offset[k] == F(w[3 + n + k]);
+                    Check(ok, at + ": decode tables equal Rust's");
+                    break;
+                }
+                case "pcabasis":
+                {
+                    int len = int.Parse(w[2]);
+                    ulong want = ulong.Parse(w[3], NumberStyles.HexNumber, CultureInfo.InvariantCulture);
+                    byte[] basis = f.ReadPcaBasis();
+                    Check(basis.Length == len && Fnv1a64(basis, len) == want, at + ": basis texture equals Rust's (FNV-1a)");
+                    IntPtr mem = Marshal.AllocHGlobal(len);
+                    try
+                    {
+                        f.ReadPcaBasis(mem, len);
+                        var copy = new byte[len];
+                        Marshal.Copy(mem, copy, 0, len);
+                        Check(Fnv1a64(copy, len) == want, at + ": basis into native memory");
+                    }
+                    finally
+                    {
+                        Marshal.FreeHGlobal(mem);
+                    }
+                    basisOf[w[1]] = basis;
+                    break;
+                }
+                case "pcavalue":
+                {
+                    int j = int.Parse(w[2]), row = int.Parse(w[3]), col = int.Parse(w[4]), index = int.Parse(w[5]);
+                    AbtfPcaInfo p = f.PcaInfo();
+                    int mine = ((j / 4 * (int)p.basisHeight + row) * (int)p.basisWidth + col) * 4 + j % 4;
+                    byte[] basis = basisOf[w[1]];
+                    float got = AbtfTexels.HalfToFloat((ushort)(basis[2 * index] | basis[2 * index + 1] << 8));
+                    Check(mine == index && got == F(w[6]),
+                          at + ": basis function " + j + " at (" + row + ", " + col + ") is " + got + " at index " + mine);
+                    basisValues++;
+                    break;
+                }
+                case "keyword":
+                {
+                    uint bit = uint.Parse(w[2]);
+                    Check(AbtfNative.KeywordName(bit) == w[3], at + ": abtf_keyword_name");
+                    Check(Enum.IsDefined(typeof(AbtfKeyword), bit), at + ": AbtfKeyword defines the bit");
+                    keywords++;
+                    break;
+                }
+                case "plan":
+                {
+                    var scene = new AbtfSceneDescription
+                    {
+                        interpolation = (AbtfInterpolation)uint.Parse(w[2]),
+                        anisotropy = w[3] == "1",
+                        observerFalloff = w[4] == "1",
+                        normalConeDeg = F(w[5]),
+                        surfaceFrame = new float[9],
+                    };
+                    for (int k = 0; k < 9; k++)
+                        scene.surfaceFrame[k] = F(w[6 + k]);
+                    int n = int.Parse(w[15]), o = 16;
+                    scene.lights = new AbtfSceneLight[n];
+                    for (int k = 0; k < n; k++, o += 7)
+                    {
+                        var kind = (AbtfSceneLightKind)uint.Parse(w[o]);
+                        float t = F(w[o + 1]), ph = F(w[o + 2]), c = F(w[o + 3]);
+                        scene.lights[k] = kind == AbtfSceneLightKind.Key ? AbtfSceneLight.Key(t, ph, c)
+                            : kind == AbtfSceneLightKind.Orbit ? AbtfSceneLight.Orbit(t, c)
+                            : kind == AbtfSceneLightKind.Hemisphere ? AbtfSceneLight.Hemisphere()
+                            : AbtfSceneLight.World(F(w[o + 4]), F(w[o + 5]), F(w[o + 6]), c);
+                    }
+                    AbtfPlan plan = f.Plan(scene);
+                    AbtfPlanInfo pi = plan.Info;
+                    uint lc = uint.Parse(w[o]), mlc = uint.Parse(w[o + 1]);
+                    Check(pi.layerCount == lc && pi.materialLayerCount == mlc && pi.keywords == uint.Parse(w[o + 2])
+                          && pi.nodeCount == uint.Parse(w[o + 3]), at + ": plan counts and keywords equal Rust's");
+                    Check(pi.bytes == ulong.Parse(w[o + 4]) && pi.fullBytes == ulong.Parse(w[o + 5]), at + ": plan bytes");
+                    o += 6;
+                    bool same = plan.Layers.Length == lc && plan.Remap.Length == mlc;
+                    for (int k = 0; same && k < lc; k++)
+                        same = plan.Layers[k] == uint.Parse(w[o + k]);
+                    for (int k = 0; same && k < mlc; k++)
+                        same = plan.Remap[k] == int.Parse(w[o + (int)lc + k]);
+                    Check(same && o + lc + mlc == w.Length, at + ": slices to load and remap equal Rust's");
+                    bool inverse = true;
+                    for (int k = 0; k < plan.Layers.Length; k++)
+                        inverse &= plan.Remap[plan.Layers[k]] == k;
+                    Check(inverse, at + ": remap[layers[i]] == i");
+                    string[] names = plan.KeywordNames();
+                    int bits = 0;
+                    for (uint b = pi.keywords; b != 0; b &= b - 1)
+                        bits++;
+                    Check(names.Length == bits && (bits == 0 || names[0].StartsWith("ABTF_", StringComparison.Ordinal)),
+                          at + ": keyword names (" + string.Join(" ", names) + ")");
+                    Check(((plan.Keywords & AbtfKeyword.LayerRemap) != 0) == (lc < mlc), at + ": ABTF_LAYER_REMAP iff a subset");
+                    // The subset itself, read through the C# API, is Rust's bytes.
+                    bool bytes = true;
+                    foreach (uint l in plan.Layers)
+                    {
+                        ulong want;
+                        byte[] got = f.ReadLayer((int)l, 0);
+                        bytes &= layerHash.TryGetValue(w[1] + " " + l + " 0", out want) && Fnv1a64(got, got.Length) == want;
+                    }
+                    Check(bytes, at + ": the plan's slices read back as Rust's bytes");
+                    plans++;
+                    break;
+                }
                 default:
                     Check(false, "unknown expected.txt line: " + at);
                     break;
             }
         }
-        Check(lookups >= 100 && evaluations >= 200 && layers >= 30,
-              "expected.txt covered " + lookups + " lookups, " + evaluations + " evaluations, " + layers + " layer reads");
+        Check(lookups >= 100 && evaluations >= 200 && layers >= 30 && wides >= 100 && plans >= 20 && basisValues >= 20
+              && keywords == 7,
+              "expected.txt covered " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
+              + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues + " basis values, "
+              + keywords + " keywords");
+        Console.WriteLine("expected.txt: " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
+                          + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues
+                          + " basis values, " + keywords + " keywords compared with Rust");
+        // A raw file has no PCA: zeros, not an error.
+        AbtfPcaInfo none = files["gradient"].PcaInfo();
+        Check(none.basisCount == 0 && none.basisBytes == 0 && !files["gradient"].IsPca, "a raw file's PCA info is all zeros");
         // Below the horizon: no taps and exactly black, not an error.
         AbtfFile g = files["gradient"];
         AbtfLookup below = g.Lookup(0.2f, 0.1f, -1f, AbtfInterpolation.Bilinear);
@@ -417,12 +628,101 @@ static class InteropTest
             Check(st == AbtfStatus.InvalidArgument && len.ToUInt64() > 4 && small[0] == 0,
                   "short metadata buffer: INVALID_ARGUMENT, full length, empty string");
         }
+        CheckNewApiErrors();
         // The same NULL-handle and closed-handle answers through the raw bindings.
         AbtfInfo info;
         Check(AbtfNative.abtf_get_info(AbtfMaterialHandle.Null, out info) == AbtfStatus.NullArgument,
               "raw NULL material is NULL_ARGUMENT");
         Check(AbtfNative.LastErrorMessage().Contains("material is NULL"), "raw NULL material: the message says so");
         Check(info.width == 0 && info.layerCount == 0, "raw NULL material: info zeroed");
+    }
+
+    /// <summary>The failures of the Catmull-Rom, PCA and plan functions: each the library's status and
+    /// message, through the wrappers and the raw bindings.</summary>
+    static void CheckNewApiErrors()
+    {
+        using (AbtfFile f = AbtfFile.Open(P("gradient.abtf")))
+        {
+            ExpectError("wide lookup with BILINEAR", AbtfStatus.InvalidArgument, "abtf_lookup_wide", "CATMULL_ROM",
+                        () => f.LookupWide(0f, 0f, 1f, AbtfInterpolation.Bilinear));
+            ExpectError("four-tap lookup with CATMULL_ROM", AbtfStatus.InvalidArgument, "abtf_lookup", "abtf_lookup_wide",
+                        () => f.Lookup(0f, 0f, 1f, AbtfInterpolation.CatmullRom));
+            ExpectError("wide lookup, zero light", AbtfStatus.InvalidArgument, "abtf_lookup_wide", null,
+                        () => f.LookupWide(0f, 0f, 0f));
+            AbtfLookupWide below = f.LookupWide(0.2f, 0.1f, -1f);
+            Check(below.rows == 0 && below.cols == 0 && below.scale == 0f, "a light below the horizon has no wide taps");
+            float[] black = f.Evaluate(0.5f, 0.5f, new[] { 0.2f, 0.1f, -1f }, new[] { 0f, 0f, 1f }, AbtfInterpolation.CatmullRom);
+            Check(black[0] == 0f && black[1] == 0f && black[2] == 0f, "Catmull-Rom below the horizon is black");
+            ExpectError("PCA decode of a raw file", AbtfStatus.InvalidArgument, "abtf_get_pca_decode", "raw layers",
+                        () => { float[] a, b; f.PcaDecode(out a, out b); });
+            ExpectError("PCA basis of a raw file", AbtfStatus.InvalidArgument, "abtf_read_pca_basis", "raw layers",
+                        () => f.ReadPcaBasis());
+            ExpectError("PCA basis into NULL", AbtfStatus.NullArgument, "abtf_read_pca_basis", "dst",
+                        () => f.ReadPcaBasis((byte[])null));
+            var one = new AbtfSceneDescription { lights = new[] { AbtfSceneLight.Key(30f, 45f, 5f) } };
+            ExpectError("plan without lights", AbtfStatus.InvalidArgument, "abtf_plan", "light_count is 0",
+                        () => f.Plan(new AbtfSceneDescription()));
+            var badKind = AbtfSceneLight.Hemisphere();
+            badKind.kind = 9;
+            ExpectError("plan with an unknown light kind", AbtfStatus.InvalidArgument, "abtf_plan", "kind 9",
+                        () => f.Plan(new AbtfSceneDescription { lights = new[] { badKind } }));
+            ExpectError("plan with an unknown mode", AbtfStatus.InvalidArgument, "abtf_plan", null,
+                        () => f.Plan(new AbtfSceneDescription { lights = one.lights, interpolation = (AbtfInterpolation)7 }));
+            try
+            {
+                f.Plan(new AbtfSceneDescription { lights = one.lights, surfaceFrame = new float[4] });
+                Check(false, "a 4-value surface frame is refused");
+            }
+            catch (ArgumentException)
+            {
+                Check(true, "a 4-value surface frame is refused");
+            }
+            // The raw binding with a short layer table: INVALID_ARGUMENT, the info still written.
+            AbtfPlan full = f.Plan(one);
+            GCHandle pin = GCHandle.Alloc(one.lights, GCHandleType.Pinned);
+            try
+            {
+                var scene = new AbtfScene { lights = pin.AddrOfPinnedObject(), lightCount = 1, interpolation = 1, anisotropy = 1, observerFalloff = 1 };
+                AbtfPlanInfo info;
+                var small = new uint[Math.Max(0, (int)full.Info.layerCount - 1)];
+                AbtfStatus st = AbtfNative.abtf_plan(f.Handle, ref scene, small, (uint)small.Length, null, 0, out info);
+                Check(st == AbtfStatus.InvalidArgument && info.layerCount == full.Info.layerCount,
+                      "short plan table: INVALID_ARGUMENT with the info written");
+                Check(AbtfNative.LastErrorMessage().StartsWith("abtf_plan: layers_capacity", StringComparison.Ordinal),
+                      "short plan table: native message names the capacity");
+                st = AbtfNative.abtf_plan(f.Handle, ref scene, null, 5, null, 0, out info);
+                Check(st == AbtfStatus.NullArgument, "NULL plan table with a capacity: NULL_ARGUMENT");
+            }
+            finally
+            {
+                pin.Free();
+            }
+            ExpectError("subset upload, unsorted list", AbtfStatus.InvalidArgument, "abtf_upload_begin_subset", "strictly increasing",
+                        () => f.BeginUploadSubset(new[] { new IntPtr(0x1000) }, 0, new uint[] { 3, 1 }));
+            ExpectError("subset upload, empty list", AbtfStatus.InvalidArgument, "abtf_upload_begin_subset", "layer_count is 0",
+                        () => f.BeginUploadSubset(new[] { new IntPtr(0x1000) }, 0, new uint[0]));
+            ExpectError("subset upload on the CPU path", AbtfStatus.Unsupported, "abtf_upload_begin_subset", null,
+                        () => f.BeginUploadSubset(new[] { new IntPtr(0x1000) }, 0, full.Layers));
+        }
+        using (AbtfFile pca = AbtfFile.Open(P("pca.abtf")))
+        {
+            ExpectError("split lookup of a PCA", AbtfStatus.InvalidArgument, "abtf_lookup_split", null,
+                        () => pca.LookupSplit(0f, 0f, 1f, AbtfInterpolation.Bilinear, 4));
+            AbtfPcaInfo p = pca.PcaInfo();
+            var scale = new float[4 * p.coefficientSlices - 1];
+            var offset = new float[scale.Length];
+            Check(AbtfNative.abtf_get_pca_decode(pca.Handle, scale, offset, (uint)scale.Length) == AbtfStatus.InvalidArgument,
+                  "short PCA decode capacity: INVALID_ARGUMENT");
+            Check(AbtfNative.LastErrorMessage().StartsWith("abtf_get_pca_decode: capacity", StringComparison.Ordinal),
+                  "short PCA decode capacity: native message");
+            ExpectError("short PCA basis buffer", AbtfStatus.InvalidArgument, "abtf_read_pca_basis", "dst_len",
+                        () => pca.ReadPcaBasis(new byte[p.basisBytes - 1]));
+            Check(AbtfTexelFormats.PcaHalf == pca.Info().texelFormat, "pca.abtf stores RGBA16F coefficients (format 16)");
+        }
+        Check(AbtfNative.KeywordName(0) == null && AbtfNative.KeywordName(3) == null && AbtfNative.KeywordName(128) == null
+              && AbtfNative.KeywordName(0x80000000u) == null, "abtf_keyword_name of no single known bit is NULL");
+        Check(AbtfNative.KeywordName((uint)AbtfKeyword.LayerRemap) == AbtfKeywords.LayerRemap,
+              "abtf_keyword_name matches the generated AbtfKeywords");
     }
 
     static void CheckHandles()
@@ -437,6 +737,12 @@ static class InteropTest
                     () => f.Lookup(0f, 0f, 1f, AbtfInterpolation.Bilinear));
         ExpectError("evaluate on a closed file", AbtfStatus.NullArgument, "abtf_evaluate", "material is NULL",
                     () => f.Evaluate(0f, 0f, new[] { 0f, 0f, 1f }, new[] { 0f, 0f, 1f }, AbtfInterpolation.Bilinear));
+        ExpectError("wide lookup on a closed file", AbtfStatus.NullArgument, "abtf_lookup_wide", "material is NULL",
+                    () => f.LookupWide(0f, 0f, 1f));
+        ExpectError("PCA info on a closed file", AbtfStatus.NullArgument, "abtf_get_pca_info", "material is NULL",
+                    () => f.PcaInfo());
+        ExpectError("plan on a closed file", AbtfStatus.NullArgument, "abtf_plan", "material is NULL",
+                    () => f.Plan(new AbtfSceneDescription { lights = new[] { AbtfSceneLight.Hemisphere() } }));
         f.Dispose(); // twice: a no-op, not a double free
         Check(true, "a second Dispose is harmless");
         // Handles left to the finaliser are closed by it (ASan-free here, but it must not crash).

@@ -3,11 +3,20 @@
 //!
 //! The C ABI test's five fixtures (xtask/src/c_abi.rs) plus `gradient.abtf`: texels that vary over
 //! (u, v) and layer, a non-uniform grid, RGBA8 sRGB, mips, Zstandard — so that evaluation at different
-//! texture coordinates and the angle-table path are exercised too.
+//! texture coordinates and the angle-table path are exercised too — and `pca.abtf` / `pca-u8.abtf`,
+//! PCAs (8 basis functions, RGBA16F / RGBA8 coefficients: `abtf convert --representation pca8-f16` /
+//! `pca8-u8`) of a raw material whose texels vary with the node in a way no single function of (u, v)
+//! does.
+//!
+//! Besides the raw files' answers, expected.txt holds the PCA's tables (info, decode tables, basis
+//! values at named texels), Catmull-Rom taps (`abtf_lookup_wide`'s), and scene plans (`abtf_plan`'s
+//! slices and remap), all computed by the Rust crate.
 
+use abtf::convert::{convert, ConvertOptions};
 use abtf::{
-    AngleGrid, Compression, Interpolation, LinearImage, Material, Metadata, ObserverFalloff,
-    TexelFormat, WriteOptions,
+    AngleGrid, CoefficientFormat, Compression, Interpolation, LayerPlan, LinearImage, Material,
+    MaterialFile, Metadata, ObserverFalloff, Representation, Scene, SceneLight, TexelFormat,
+    WriteOptions,
 };
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -20,10 +29,25 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let c_fixtures = crate::c_abi::write_fixtures(dir)?;
     let gradient = dir.join("gradient.abtf");
     write_gradient(&gradient)?;
+    let pca_source = dir.join("pca-source.abtf");
+    let pca = dir.join("pca.abtf");
+    let pca_u8 = dir.join("pca-u8.abtf");
+    write_pca(&pca_source, &pca, &pca_u8)?;
     let mut text = String::new();
     expected(&c_fixtures[0], "valid", &mut text)?;
     expected(&c_fixtures[1], "lz4-mips", &mut text)?;
     expected(&gradient, "gradient", &mut text)?;
+    expected(&pca, "pca", &mut text)?;
+    pca_tables(&pca, "pca", &mut text)?;
+    expected(&pca_u8, "pca-u8", &mut text)?;
+    pca_tables(&pca_u8, "pca-u8", &mut text)?;
+    plans(&c_fixtures[0], "valid", &mut text)?;
+    plans(&gradient, "gradient", &mut text)?;
+    plans(&pca, "pca", &mut text)?;
+    plans(&pca_u8, "pca-u8", &mut text)?;
+    for k in abtf::keyword::ALL.iter().filter(|k| k.plan_bit != 0) {
+        text.push_str(&format!("keyword - {} {}\n", k.plan_bit, k.name));
+    }
     let path = dir.join("expected.txt");
     std::fs::write(&path, text).map_err(|e| format!("writing {}: {e}", path.display()))?;
     Ok(c_fixtures)
@@ -65,6 +89,276 @@ fn write_gradient(path: &Path) -> Result<(), String> {
         ..WriteOptions::default()
     };
     abtf::write_material(path, grid, &layers, opts).map_err(|e| format!("writing gradient: {e}"))
+}
+
+/// A raw RGBA16F material on a grid with a θ = 0 ring (which the PCA basis folds into its pole row),
+/// whose texels are smooth, non-separable functions of (u, v) and the node, and its PCA with 8 basis
+/// functions in RGBA16F coefficients (as `abtf convert --representation pca8-f16` writes it) and in
+/// RGBA8 ones (`pca8-u8`: the decode tables are not the identity).
+fn write_pca(source: &Path, pca: &Path, pca_u8: &Path) -> Result<(), String> {
+    let grid = AngleGrid::new(
+        vec![0.0, 25.0, 50.0, 75.0],
+        vec![0.0, 60.0, 120.0, 180.0, 240.0, 300.0],
+    )
+    .map_err(|e| format!("grid: {e}"))?;
+    let (w, h) = (16u32, 8u32);
+    let layers: Vec<LinearImage> = (0..grid.measured_node_count())
+        .map(|l| {
+            let n = l as f32;
+            let mut img = LinearImage::filled(w, h, [0.0; 4]);
+            for y in 0..h {
+                for x in 0..w {
+                    let (u, v) = (x as f32 / w as f32, y as f32 / h as f32);
+                    img.texels[(y * w + x) as usize] = [
+                        0.5 + 0.4 * (6.0 * u + 1.3 * n).sin() * (3.0 * v + 0.4 * n).cos(),
+                        0.4 + 0.3 * (5.0 * v - 0.7 * n).sin(),
+                        0.3 + 0.25 * (4.0 * (u + v) + 0.9 * n).cos(),
+                        1.0,
+                    ];
+                }
+            }
+            img
+        })
+        .collect();
+    let opts = WriteOptions {
+        texel_format: TexelFormat::Rgba16Float,
+        metadata: Metadata {
+            name: "unity-pca".into(),
+            size_mm: [40.0, 20.0],
+            observer_falloff: ObserverFalloff {
+                strength: 0.5,
+                exponent: 2.0,
+            },
+            ..Metadata::default()
+        },
+        ..WriteOptions::default()
+    };
+    abtf::write_material(source, grid, &layers, opts)
+        .map_err(|e| format!("writing {}: {e}", source.display()))?;
+    let src = MaterialFile::open(source).map_err(|e| format!("{}: {e}", source.display()))?;
+    for (out, coefficients) in [
+        (pca, CoefficientFormat::Half),
+        (pca_u8, CoefficientFormat::Unorm8),
+    ] {
+        let to = Representation::Pca {
+            basis: 8,
+            coefficients,
+        };
+        convert(&src, out, to, &ConvertOptions::default())
+            .map_err(|e| format!("converting {} to {}: {e}", source.display(), to.name()))?;
+    }
+    Ok(())
+}
+
+/// The PCA's tables as the Rust crate parsed them: `pcainfo`, `pcadecode` (scale then offset),
+/// `pcabasis` (the whole texture's FNV-1a) and `pcavalue` lines (basis function j at texel (row, col),
+/// the f32 the Rust reconstruction uses, with the texture index the header's layout puts it at).
+fn pca_tables(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
+    let m = Material::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let p = m
+        .pca()
+        .ok_or_else(|| format!("{}: not a PCA", path.display()))?;
+    let t = p.texture();
+    out.push_str(&format!(
+        "pcainfo {name} {} {} {} {} {} {} {}\n",
+        p.basis_count(),
+        p.slice_count(),
+        p.format().storage().code(),
+        p.basis_slices(),
+        p.cols(),
+        p.rows(),
+        t.len()
+    ));
+    let floats = |v: &[f32]| {
+        v.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    out.push_str(&format!(
+        "pcadecode {name} {} {} {}\n",
+        p.decode_scale().len(),
+        floats(p.decode_scale()),
+        floats(p.decode_offset())
+    ));
+    out.push_str(&format!(
+        "pcabasis {name} {} {:016x}\n",
+        t.len(),
+        fnv1a64(t)
+    ));
+    for j in 0..p.basis_count() {
+        for row in 0..p.rows() {
+            for col in 0..p.cols() {
+                if (j + 2 * row + 3 * col) % 5 != 0 {
+                    continue; // a spread of texels, every function, row and column among them
+                }
+                let index = (((j / 4) * p.rows() + row) * p.cols() + col) * 4 + j % 4;
+                out.push_str(&format!(
+                    "pcavalue {name} {j} {row} {col} {index} {:?}\n",
+                    p.value(j, row, col)
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Scenes for `plans`: (interpolation, anisotropy, observer fall-off, normal cone, surface frame (all
+/// zeros: identity), lights as (kind, θ, φ, cone, direction)).
+#[allow(clippy::type_complexity)]
+fn scenes() -> Vec<(
+    Interpolation,
+    bool,
+    bool,
+    f32,
+    [f32; 9],
+    Vec<(u32, f32, f32, f32, [f32; 3])>,
+)> {
+    // A frame tilted 30° about u: the world light below reaches the surface off its normal.
+    let (c, s) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
+    let tilted = [1.0, 0.0, 0.0, 0.0, c, s, 0.0, -s, c];
+    let none = [0.0; 9];
+    vec![
+        (
+            Interpolation::Bilinear,
+            true,
+            true,
+            0.0,
+            none,
+            vec![(0, 30.0, 45.0, 5.0, [0.0; 3])],
+        ),
+        (
+            Interpolation::Nearest,
+            true,
+            false,
+            2.0,
+            none,
+            vec![(0, 60.0, 200.0, 10.0, [0.0; 3])],
+        ),
+        (
+            Interpolation::CatmullRom,
+            true,
+            true,
+            0.0,
+            none,
+            vec![(0, 40.0, 100.0, 3.0, [0.0; 3])],
+        ),
+        (
+            Interpolation::Bilinear,
+            false,
+            true,
+            0.0,
+            none,
+            vec![(1, 50.0, 0.0, 8.0, [0.0; 3])],
+        ),
+        (
+            Interpolation::Bilinear,
+            true,
+            true,
+            0.0,
+            tilted,
+            vec![(3, 0.0, 0.0, 4.0, [0.2, 0.3, 0.9])],
+        ),
+        (
+            Interpolation::Bilinear,
+            true,
+            true,
+            1.0,
+            none,
+            vec![
+                (0, 10.0, 300.0, 6.0, [0.0; 3]),
+                (1, 75.0, 0.0, 2.0, [0.0; 3]),
+            ],
+        ),
+        (
+            Interpolation::Nearest,
+            true,
+            true,
+            0.0,
+            none,
+            vec![(2, 0.0, 0.0, 0.0, [0.0; 3])],
+        ),
+    ]
+}
+
+/// `plan` lines: the scene as the C# passes it, then what `LayerPlan::for_material` decides — the
+/// counts, bytes and keywords of `AbtfPlanInfo`, the slices to load and the remap — for the scene as
+/// the C ABI reads it (f32 inputs widened to f64, an all-zero frame meaning the identity).
+fn plans(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
+    let e = |err: abtf::Error| format!("{}: {err}", path.display());
+    let m = Material::open(path).map_err(e)?;
+    for (mode, aniso, falloff, cone, frame, lights) in scenes() {
+        let mut line = format!(
+            "plan {name} {} {} {} {cone:?} {}",
+            mode as u32,
+            aniso as u32,
+            falloff as u32,
+            frame
+                .iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        let _ = write!(line, " {}", lights.len());
+        let mut scene_lights = Vec::new();
+        for &(kind, t, p, c, d) in &lights {
+            let _ = write!(
+                line,
+                " {kind} {t:?} {p:?} {c:?} {:?} {:?} {:?}",
+                d[0], d[1], d[2]
+            );
+            let (t, p, c) = (t as f64, p as f64, c as f64);
+            scene_lights.push(match kind {
+                0 => SceneLight::Key {
+                    theta_deg: t,
+                    phi_deg: p,
+                    cone_deg: c,
+                },
+                1 => SceneLight::Orbit {
+                    theta_deg: t,
+                    cone_deg: c,
+                },
+                2 => SceneLight::Hemisphere,
+                _ => SceneLight::World {
+                    direction: d.map(f64::from),
+                    cone_deg: c,
+                },
+            });
+        }
+        let f = frame.map(f64::from);
+        let scene = Scene {
+            lights: scene_lights,
+            normal_cone_deg: cone as f64,
+            interpolation: mode,
+            anisotropy: aniso,
+            observer_falloff: falloff,
+            surface_frame: if frame.iter().all(|&x| x == 0.0) {
+                Scene::default().surface_frame
+            } else {
+                [[f[0], f[1], f[2]], [f[3], f[4], f[5]], [f[6], f[7], f[8]]]
+            },
+        };
+        let plan = LayerPlan::for_material(&m, &scene).map_err(e)?;
+        let _ = write!(
+            line,
+            " {} {} {} {} {} {}",
+            plan.subset.len(),
+            plan.subset.slice_count(),
+            plan.keywords.0,
+            plan.nodes.len(),
+            plan.bytes,
+            plan.full_bytes
+        );
+        for l in plan.subset.layers() {
+            let _ = write!(line, " {l}");
+        }
+        for r in plan.subset.remap() {
+            let _ = write!(line, " {r}");
+        }
+        out.push_str(&line);
+        out.push('\n');
+    }
+    Ok(())
 }
 
 /// A unit direction from (θ, φ) in degrees, as the C test builds them.
@@ -145,7 +439,7 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
             grid.phi_count(),
             f.slice_count(),
             f.mip_count(),
-            f.texel_format().code(),
+            f.texel_format_code(),
             f.texel_format().bytes_per_texel(),
             grid.pole_node(),
             md.cosine_included as u32,
@@ -196,9 +490,33 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
         strength: 0.75,
         exponent: 3.0,
     };
-    for mode in [Interpolation::Nearest, Interpolation::Bilinear] {
+    let is_pca = m.pca().is_some();
+    for mode in [
+        Interpolation::Nearest,
+        Interpolation::Bilinear,
+        Interpolation::CatmullRom,
+    ] {
         let code = mode as u32;
         for (i, l) in lights().into_iter().enumerate() {
+            let view = views[i % views.len()];
+            let (u, v) = uvs[i % uvs.len()];
+            if mode == Interpolation::CatmullRom {
+                let t = m.grid().lookup_wide(l).map_err(e)?;
+                let mut line = format!(
+                    "wide {name} {:?} {:?} {:?} {} {} {}",
+                    l[0], l[1], l[2], t.rows, t.cols, t.pole_rows
+                );
+                for n in t.nodes {
+                    let _ = write!(line, " {n}");
+                }
+                for x in t.row_weights.iter().chain(&t.col_weights) {
+                    let _ = write!(line, " {x:?}");
+                }
+                let _ = write!(line, " {:?}", t.scale);
+                w(out, line);
+                evaluations(&m, name, code, u, v, l, view, &override_falloff, out).map_err(e)?;
+                continue;
+            }
             let t = m.lookup(l, mode).map_err(e)?;
             let mut line = format!(
                 "lookup {name} {code} {:?} {:?} {:?} {}",
@@ -211,67 +529,63 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
                 let _ = write!(line, " {:?}", t.weights[s]);
             }
             w(out, line);
-            let mut split = format!(
-                "split {name} {code} {per} {:?} {:?} {:?} {}",
-                l[0], l[1], l[2], t.count
-            );
-            for s in 0..4 {
-                let _ = write!(
-                    split,
-                    " {}",
-                    if s < t.count as usize {
-                        t.nodes[s] / per
-                    } else {
-                        0
-                    }
+            if !is_pca {
+                let mut split = format!(
+                    "split {name} {code} {per} {:?} {:?} {:?} {}",
+                    l[0], l[1], l[2], t.count
                 );
+                for s in 0..4 {
+                    let used = s < t.count as usize;
+                    let _ = write!(split, " {}", if used { t.nodes[s] / per } else { 0 });
+                }
+                for s in 0..4 {
+                    let used = s < t.count as usize;
+                    let _ = write!(split, " {}", if used { t.nodes[s] % per } else { 0 });
+                }
+                for s in 0..4 {
+                    let _ = write!(split, " {:?}", t.weights[s]);
+                }
+                w(out, split);
             }
-            for s in 0..4 {
-                let _ = write!(
-                    split,
-                    " {}",
-                    if s < t.count as usize {
-                        t.nodes[s] % per
-                    } else {
-                        0
-                    }
-                );
-            }
-            for s in 0..4 {
-                let _ = write!(split, " {:?}", t.weights[s]);
-            }
-            w(out, split);
-            let view = views[i % views.len()];
-            let (u, v) = uvs[i % uvs.len()];
-            let rgb = m.evaluate(u, v, l, view, mode).map_err(e)?;
-            w(
-                out,
-                format!(
-                    "evaluate {name} {code} {u:?} {v:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                    l[0], l[1], l[2], view[0], view[1], view[2], rgb[0], rgb[1], rgb[2]
-                ),
-            );
-            let rgb = m
-                .evaluate_with(u, v, l, view, mode, &override_falloff)
-                .map_err(e)?;
-            w(
-                out,
-                format!(
-                    "evaluatef {name} {code} {u:?} {v:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                    l[0],
-                    l[1],
-                    l[2],
-                    view[0],
-                    view[1],
-                    view[2],
-                    override_falloff.strength,
-                    override_falloff.exponent,
-                    rgb[0],
-                    rgb[1],
-                    rgb[2]
-                ),
-            );
+            evaluations(&m, name, code, u, v, l, view, &override_falloff, out).map_err(e)?;
         }
     }
+    Ok(())
+}
+
+/// `evaluate` (the file's fall-off) and `evaluatef` (an override) lines for one light and view.
+#[allow(clippy::too_many_arguments)]
+fn evaluations(
+    m: &Material,
+    name: &str,
+    code: u32,
+    u: f32,
+    v: f32,
+    l: [f32; 3],
+    view: [f32; 3],
+    falloff: &ObserverFalloff,
+    out: &mut String,
+) -> abtf::Result<()> {
+    let mode = Interpolation::from_code(code).expect("a mode of the loop");
+    let rgb = m.evaluate(u, v, l, view, mode)?;
+    out.push_str(&format!(
+        "evaluate {name} {code} {u:?} {v:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}\n",
+        l[0], l[1], l[2], view[0], view[1], view[2], rgb[0], rgb[1], rgb[2]
+    ));
+    let rgb = m.evaluate_with(u, v, l, view, mode, falloff)?;
+    out.push_str(&format!(
+        "evaluatef {name} {code} {u:?} {v:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}\n",
+        l[0],
+        l[1],
+        l[2],
+        view[0],
+        view[1],
+        view[2],
+        falloff.strength,
+        falloff.exponent,
+        rgb[0],
+        rgb[1],
+        rgb[2]
+    ));
     Ok(())
 }
