@@ -96,9 +96,12 @@ pub fn header_functions(header: &str) -> BTreeSet<String> {
     out
 }
 
+/// A struct's fields in order: (name, element count).
+pub type Fields = Vec<(String, u32)>;
+
 /// Every struct the header defines with a body (`typedef struct Name {`), with its fields in order:
 /// (name, element count: 1, or N of `name[N]`). Opaque handles (`typedef struct X X;`) are left out.
-pub fn header_structs(header: &str) -> Result<Vec<(String, Vec<(String, u32)>)>, String> {
+pub fn header_structs(header: &str) -> Result<Vec<(String, Fields)>, String> {
     let code = strip_comments(header);
     let mut out = Vec::new();
     let mut rest = code.as_str();
