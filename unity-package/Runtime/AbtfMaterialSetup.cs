@@ -11,7 +11,8 @@ namespace Abtf
     [System.Serializable]
     public struct AbtfShadingOptions
     {
-        [Tooltip("Bilinear blends up to 4 measured images per light; nearest takes 1 (cheaper, shows steps).")]
+        [Tooltip("Bilinear blends up to 4 measured images per light; nearest takes 1 (cheaper, shows steps); " +
+                 "Catmull-Rom blends up to 16 (smoother highlights between measured directions).")]
         public AbtfInterpolation interpolation;
 
         [Tooltip("Use the fall-off below instead of the file's.")]
@@ -153,8 +154,11 @@ namespace Abtf
             float exposure = options.exposure > 0f ? options.exposure : 1f;
             m.SetVector(AbtfShaderIds.TextureParams, new Vector4(plan.Width, plan.Height, plan.MipCount - 1, exposure));
 
+            // One of the three interpolation keywords (a multi_compile set: exactly one is on).
             SetKeyword(m, AbtfShaderIds.KeywordNearest, AbtfShaderIds.ToggleNearest,
                        options.interpolation == AbtfInterpolation.Nearest);
+            SetKeyword(m, AbtfKeywords.Bilinear, options.interpolation == AbtfInterpolation.Bilinear);
+            SetKeyword(m, AbtfKeywords.CatmullRom, options.interpolation == AbtfInterpolation.CatmullRom);
             SetKeyword(m, AbtfShaderIds.KeywordIsotropic, AbtfShaderIds.ToggleIsotropic, !grid.IsAnisotropic);
             SetKeyword(m, AbtfShaderIds.KeywordFalloff, AbtfShaderIds.ToggleFalloff, strength > 0f);
             SetKeyword(m, AbtfShaderIds.KeywordAdditionalLights, AbtfShaderIds.ToggleAdditionalLights, options.additionalLights);
@@ -162,6 +166,15 @@ namespace Abtf
             SetKeyword(m, AbtfShaderIds.KeywordSplitArrays, AbtfShaderIds.ToggleSplitArrays, arrays.Length > 1);
             // Built-in: without additional lights the ForwardAdd pass is not drawn at all.
             m.SetShaderPassEnabled(AbtfShaderIds.ForwardAddPass, options.additionalLights);
+        }
+
+        /// <summary>Turns a keyword without an inspector toggle on or off.</summary>
+        public static void SetKeyword(Material m, string keyword, bool on)
+        {
+            if (on)
+                m.EnableKeyword(keyword);
+            else
+                m.DisableKeyword(keyword);
         }
 
         /// <summary>Turns a keyword and its inspector toggle on or off together.</summary>

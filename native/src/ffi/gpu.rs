@@ -199,9 +199,9 @@ pub unsafe extern "C" fn abtf_array_split(
     })
 }
 
-/// Where `layer` (an index from `abtf_lookup`) lives when the material is split at
-/// `max_layers_per_array` (as given to `abtf_array_split`): `*out_array` is the array, `*out_slice` the
-/// layer inside it. A layer out of range is ABTF_STATUS_INVALID_ARGUMENT; both outputs are 0 on failure.
+/// Where stored slice `layer` lives when the material is split at `max_layers_per_array` (as given to
+/// `abtf_array_split`): `*out_array` is the array, `*out_slice` the slice inside it. For a raw file a
+/// slice is a node (an index from `abtf_lookup`); a PCA file's slices are its coefficient slices. A layer out of range is ABTF_STATUS_INVALID_ARGUMENT; both outputs are 0 on failure.
 ///
 /// # Safety
 /// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).

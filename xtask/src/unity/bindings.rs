@@ -227,8 +227,8 @@ fn read(path: &Path) -> Result<String, String> {
 }
 
 /// Every `.cs` file of `Runtime/Interop`, concatenated.
-fn interop_sources(root: &Path) -> Result<String, String> {
-    let dir = root.join(PACKAGE_DIR).join(INTEROP_DIR);
+fn interop_sources(pkg: &Path) -> Result<String, String> {
+    let dir = pkg.join(INTEROP_DIR);
     let mut names: Vec<_> = std::fs::read_dir(&dir)
         .map_err(|e| format!("cannot list {}: {e}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -245,10 +245,11 @@ fn interop_sources(root: &Path) -> Result<String, String> {
 
 /// `cargo xtask unity-check`'s binding check: fails naming every function of the header the C# does
 /// not import (and every import the header lacks, and every struct without a mirror).
-pub fn check(root: &Path) -> Result<(), String> {
+/// `pkg` is the package folder checked (the unpacked tarball, in `unity-check`).
+pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
     let header = read(&root.join(HEADER))?;
-    let native = read(&root.join(PACKAGE_DIR).join(NATIVE_CS))?;
-    let problems = compare(&header, &native, &interop_sources(root)?)?;
+    let native = read(&pkg.join(NATIVE_CS))?;
+    let problems = compare(&header, &native, &interop_sources(pkg)?)?;
     if !problems.is_empty() {
         return Err(format!(
             "the C# bindings against the C header:\n  {}",

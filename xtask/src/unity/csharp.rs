@@ -8,7 +8,7 @@
 //!   code type-checks against those signatures, nothing more: it never runs.
 
 use super::plugins::Built;
-use super::{expect_all_passed, output, scratch, PACKAGE_DIR};
+use super::{expect_all_passed, output, scratch};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -44,8 +44,7 @@ fn mcs() -> Command {
 }
 
 /// Compiles and runs the interop test under mono; fails unless it ends `N passed, 0 failed`.
-pub fn interop_test(root: &Path, built: &Built, fixtures: &Path) -> Result<(), String> {
-    let pkg = root.join(PACKAGE_DIR);
+pub fn interop_test(root: &Path, pkg: &Path, built: &Built, fixtures: &Path) -> Result<(), String> {
     let out = scratch(root, "interop")?;
     let exe = out.join("abtf_interop_test.exe");
     let mut cmd = mcs();
@@ -72,8 +71,7 @@ pub fn interop_test(root: &Path, built: &Built, fixtures: &Path) -> Result<(), S
 }
 
 /// Compiles the stand-in, then the package's assemblies as their asmdefs group them, then the sample.
-pub fn unity_compile(root: &Path) -> Result<(), String> {
-    let pkg = root.join(PACKAGE_DIR);
+pub fn unity_compile(root: &Path, pkg: &Path) -> Result<(), String> {
     let out = scratch(root, "unity-csharp")?;
     let standin_src = root.join("tests/unity-api-standin");
     let lib = |name: &str| out.join(format!("{name}.dll"));

@@ -66,8 +66,8 @@ pub fn sync_hlsl(root: &Path) -> Result<(), String> {
     Ok(())
 }
 
-pub fn check(root: &Path) -> Result<(), String> {
-    let pkg = root.join(PACKAGE_DIR);
+/// `pkg` is the package folder checked (the unpacked tarball, in `unity-check`).
+pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
     let mut problems = Vec::new();
     for r in REQUIRED {
         let p = pkg.join(r.trim_end_matches('/'));
@@ -86,8 +86,8 @@ pub fn check(root: &Path) -> Result<(), String> {
             problems.push(format!("package.json lacks {key}"));
         }
     }
-    problems.extend(check_metas(&pkg)?);
-    problems.extend(check_asmdefs(&pkg)?);
+    problems.extend(check_metas(pkg)?);
+    problems.extend(check_asmdefs(pkg)?);
     for (name, os) in PLUGINS {
         let meta = pkg.join(PLUGIN_DIR).join(format!("{name}.meta"));
         match std::fs::read_to_string(&meta) {

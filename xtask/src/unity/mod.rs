@@ -69,21 +69,27 @@ pub fn run_sync(root: &Path) -> Result<(), String> {
 /// `cargo xtask unity-check`.
 pub fn run_check(root: &Path) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::UNITY_PACKAGES)?;
-    step("package layout, .meta GUIDs, shared HLSL copy");
-    layout::check(root)?;
-    step("C# bindings: every function and struct of native/include/abtf.h");
-    bindings::check(root)?;
     step("native plugins (Linux .so, Windows .dll)");
     let built = plugins::build(root)?;
+    // Everything below checks what a user installs: the tarball, unpacked.
+    step("the package tarball (npm pack layout), unpacked: every check below reads that copy");
+    let tgz = tarball::write(root)?;
+    let bytes = std::fs::read(&tgz).map_err(|e| format!("cannot read {}: {e}", tgz.display()))?;
+    let pkg = tarball::unpack(&bytes, &scratch(root, "tarball")?)?;
+    let built = built.in_package(&pkg);
+    step("package layout, .meta GUIDs, shared HLSL copies");
+    layout::check(root, &pkg)?;
+    step("C# bindings: every function and struct of native/include/abtf.h");
+    bindings::check(root, &pkg)?;
     let fixture_dir = scratch(root, "fixtures")?;
     let fixtures = fixtures::write(&fixture_dir)?;
     bindings::c_layout(root, &fixture_dir)?;
     step("C# interop under mono against the real libabtf.so");
-    csharp::interop_test(root, &built, &fixture_dir)?;
+    csharp::interop_test(root, &pkg, &built, &fixture_dir)?;
     step("shaders through glslang (HLSL, vert + frag, every keyword)");
-    shaders::check(root)?;
+    shaders::check(root, &pkg)?;
     step("Unity-facing C# against the Unity API stand-in (type-checks only)");
-    csharp::unity_compile(root)?;
+    csharp::unity_compile(root, &pkg)?;
     step("C test program against abtf.dll under Wine");
     wine::c_test(root, &built, &fixtures)?;
     bindings::c_layout_windows(root, &fixture_dir)?;

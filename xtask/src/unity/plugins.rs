@@ -9,6 +9,7 @@ use std::process::Command;
 pub const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
 
 /// What `build` produced.
+#[derive(Clone)]
 pub struct Built {
     /// The package's plugin folder.
     pub plugin_dir: PathBuf,
@@ -18,6 +19,20 @@ pub struct Built {
     pub windows_dll: PathBuf,
     /// The MinGW import library for linking C programs against the DLL.
     pub windows_import_lib: PathBuf,
+}
+
+impl Built {
+    /// The same binaries inside another copy of the package (the unpacked tarball); the import library
+    /// stays where the build wrote it (it is not part of the package).
+    pub fn in_package(&self, pkg: &Path) -> Built {
+        let plugin_dir = pkg.join(PLUGIN_DIR);
+        Built {
+            linux_so: plugin_dir.join("libabtf.so"),
+            windows_dll: plugin_dir.join("abtf.dll"),
+            windows_import_lib: self.windows_import_lib.clone(),
+            plugin_dir,
+        }
+    }
 }
 
 /// Builds libabtf (release, with the Vulkan GPU path) for Linux and Windows x86_64 and copies the

@@ -24,7 +24,7 @@
 //! URP 14 and Unity 6 / URP 17). `Packages/com.abtf.unity/...` resolves to the package through a link
 //! in a scratch include folder.
 
-use super::{scratch, PACKAGE_DIR};
+use super::scratch;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -100,8 +100,7 @@ struct Job {
     keywords: Vec<String>,
 }
 
-pub fn check(root: &Path) -> Result<(), String> {
-    let pkg = root.join(PACKAGE_DIR);
+pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
     let dir = scratch(root, "shaders")?;
     let inc = dir.join("include");
     std::fs::create_dir_all(inc.join("Packages"))
@@ -129,7 +128,7 @@ pub fn check(root: &Path) -> Result<(), String> {
     }
     programs.sort_by(|a, b| a.name.cmp(&b.name));
     check_required_passes(&programs)?;
-    let batcher = srp_batcher_check(&pkg)?;
+    let batcher = srp_batcher_check(pkg)?;
     let harness = std::fs::read_to_string(standin.join("shadergraph_harness.hlsl"))
         .map_err(|e| format!("shadergraph_harness.hlsl: {e}"))?;
     programs.push(Program {
@@ -192,7 +191,7 @@ pub fn check(root: &Path) -> Result<(), String> {
             }
         }
     }
-    let compiles = run_jobs(&jobs, &programs, &dir, &inc, &standin, &pkg)?;
+    let compiles = run_jobs(&jobs, &programs, &dir, &inc, &standin, pkg)?;
     let libs: Vec<String> = std::fs::read_dir(pkg.join("ShaderLibrary"))
         .map_err(|e| format!("ShaderLibrary/: {e}"))?
         .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
