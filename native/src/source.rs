@@ -174,6 +174,8 @@ impl PcaImage {
 ///   the node to its decoded mip-0 bytes), sampled bilinearly with repeat at (u, v).
 /// - PCA: the coefficient slices are sampled at (u, v) once; node i is Σ coefficient × the basis at
 ///   node i, YCoCg → RGB, never negative.
+// One lives on the stack for one evaluation; boxing the PCA coefficients would allocate per call.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum PointNodes<'a, T> {
     Raw {
         texels: T,
@@ -183,7 +185,10 @@ pub(crate) enum PointNodes<'a, T> {
     },
     Pca {
         basis: &'a PcaBasis,
-        coeffs: Vec<[f32; 4]>,
+        /// The first `n` entries are the slices' decoded coefficients at (u, v) (on the stack: one
+        /// evaluation allocates nothing here).
+        coeffs: [[f32; 4]; crate::pca::MAX_BASIS as usize / 2],
+        n: usize,
     },
 }
 
@@ -196,9 +201,10 @@ impl<'a, T: Fn(u32) -> Result<std::sync::Arc<[u8]>>> PointNodes<'a, T> {
         size: (u32, u32),
         (u, v): (f32, f32),
     ) -> Self {
-        let mut coeffs = vec![[0f32; 4]; slices.len()];
-        crate::convert::sample_coefficients(basis, slices, size.0, size.1, u, v, &mut coeffs);
-        PointNodes::Pca { basis, coeffs }
+        let mut coeffs = [[0f32; 4]; crate::pca::MAX_BASIS as usize / 2];
+        let n = slices.len().min(coeffs.len());
+        crate::convert::sample_coefficients(basis, slices, size.0, size.1, u, v, &mut coeffs[..n]);
+        PointNodes::Pca { basis, coeffs, n }
     }
 
     /// The linear RGB of `node` at (u, v).
@@ -220,14 +226,14 @@ impl<'a, T: Fn(u32) -> Result<std::sync::Arc<[u8]>>> PointNodes<'a, T> {
                 .sample(uv.0, uv.1);
                 Ok([s[0], s[1], s[2]])
             }
-            PointNodes::Pca { basis, coeffs } => {
+            PointNodes::Pca { basis, coeffs, n } => {
                 let (r, c) = basis.node_of(node);
                 let mut b = [0f32; crate::pca::MAX_BASIS as usize];
                 let k = basis.basis_count() as usize;
                 for (j, o) in b.iter_mut().enumerate().take(k) {
                     *o = basis.value(j as u32, r, c);
                 }
-                Ok(basis.reconstruct(coeffs, &b))
+                Ok(basis.reconstruct(&coeffs[..*n], &b))
             }
         }
     }
@@ -241,14 +247,14 @@ impl<'a, T: Fn(u32) -> Result<std::sync::Arc<[u8]>>> PointNodes<'a, T> {
         use crate::lookup::AnyTaps;
         match (self, taps) {
             (_, AnyTaps::Wide(w)) => w.combine(|n| self.node(n)),
-            (PointNodes::Pca { basis, coeffs }, AnyTaps::Four(t)) => {
+            (PointNodes::Pca { basis, coeffs, n }, AnyTaps::Four(t)) => {
                 if t.count == 0 {
                     return Ok([0.0; 3]);
                 }
                 let mut b = [0f32; crate::pca::MAX_BASIS as usize];
                 let k = basis.basis_count() as usize;
                 basis.interpolate(t, &mut b[..k]);
-                Ok(basis.reconstruct(coeffs, &b).map(f64::from))
+                Ok(basis.reconstruct(&coeffs[..*n], &b).map(f64::from))
             }
             (PointNodes::Raw { .. }, AnyTaps::Four(t)) => {
                 let mut rgb = [0.0f64; 3];
