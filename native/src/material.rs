@@ -152,12 +152,7 @@ impl Material {
             .map(|s| self.cached_layer(s))
             .collect::<Result<_>>()?;
         let views: Vec<&[u8]> = slices.iter().map(|s| &s[..]).collect();
-        let nodes = PointNodes::<fn(u32) -> Result<Arc<[u8]>>>::pca(
-            pca,
-            &views,
-            (self.width(), self.height()),
-            (u, v),
-        );
+        let nodes = PointNodes::pca(pca, &views, (self.width(), self.height()), (u, v));
         let rgb = nodes.blend(taps)?;
         Ok(rgb.map(|c| crate::pca::clamp_radiance((c * f) as f32)))
     }

@@ -192,7 +192,10 @@ pub(crate) enum PointNodes<'a, T> {
     },
 }
 
-impl<'a, T: Fn(u32) -> Result<std::sync::Arc<[u8]>>> PointNodes<'a, T> {
+/// What a raw form's `texels` is; the PCA form has none.
+pub(crate) type SliceTexels = fn(u32) -> Result<std::sync::Arc<[u8]>>;
+
+impl<'a> PointNodes<'a, SliceTexels> {
     /// The PCA form: `slices` are the decoded mip-0 coefficient slices (all of them), `size` their
     /// width and height.
     pub(crate) fn pca(
@@ -206,7 +209,9 @@ impl<'a, T: Fn(u32) -> Result<std::sync::Arc<[u8]>>> PointNodes<'a, T> {
         crate::convert::sample_coefficients(basis, slices, size.0, size.1, u, v, &mut coeffs[..n]);
         PointNodes::Pca { basis, coeffs, n }
     }
+}
 
+impl<T: Fn(u32) -> Result<std::sync::Arc<[u8]>>> PointNodes<'_, T> {
     /// The linear RGB of `node` at (u, v).
     pub(crate) fn node(&self, node: u32) -> Result<[f32; 3]> {
         match self {

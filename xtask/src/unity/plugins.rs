@@ -9,7 +9,6 @@ use std::process::Command;
 pub const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
 
 /// What `build` produced.
-#[derive(Clone)]
 pub struct Built {
     /// The package's plugin folder.
     pub plugin_dir: PathBuf,

@@ -62,11 +62,13 @@ fn files(pkg: &Path) -> Result<Vec<String>, String> {
     Ok(out)
 }
 
-/// The tarball's bytes for the package folder `pkg`: `package/<path>` for every file.
-pub fn pack(pkg: &Path) -> Result<Vec<u8>, String> {
+/// The tarball's bytes for the package folder `pkg` (`package/<path>` for every file), and how many
+/// files it holds.
+pub fn pack(pkg: &Path) -> Result<(Vec<u8>, usize), String> {
     let mut tar = tar::Builder::new(GzEncoder::new(Vec::new(), Compression::best()));
     let mut folders = std::collections::BTreeSet::new();
-    for rel in files(pkg)? {
+    let list = files(pkg)?;
+    for rel in &list {
         // Folder entries first (npm pack omits them; Unity accepts both), for tools that want them.
         let mut prefix = String::from("package/");
         for part in rel.split('/').collect::<Vec<_>>().split_last().unwrap().1 {
@@ -82,8 +84,8 @@ pub fn pack(pkg: &Path) -> Result<Vec<u8>, String> {
                     .map_err(|e| format!("cannot add {prefix}: {e}"))?;
             }
         }
-        let bytes = std::fs::read(pkg.join(&rel))
-            .map_err(|e| format!("cannot read {}: {e}", pkg.join(&rel).display()))?;
+        let bytes = std::fs::read(pkg.join(rel))
+            .map_err(|e| format!("cannot read {}: {e}", pkg.join(rel).display()))?;
         let mut h = tar::Header::new_ustar();
         h.set_entry_type(tar::EntryType::Regular);
         h.set_mode(0o644);
@@ -94,7 +96,7 @@ pub fn pack(pkg: &Path) -> Result<Vec<u8>, String> {
             .map_err(|e| format!("cannot add {name}: {e}"))?;
     }
     let gz = tar.into_inner().map_err(|e| e.to_string())?;
-    gz.finish().map_err(|e| e.to_string())
+    Ok((gz.finish().map_err(|e| e.to_string())?, list.len()))
 }
 
 /// Unpacks a package tarball into `dest` (emptied first); returns `dest/package`. Only plain files and
@@ -163,15 +165,14 @@ pub fn write(root: &Path) -> Result<PathBuf, String> {
         }
     }
     let (name, version) = name_and_version(&pkg)?;
-    let bytes = pack(&pkg)?;
+    let (bytes, count) = pack(&pkg)?;
     let out = super::target_dir(root).join(format!("{name}-{version}.tgz"));
     std::fs::create_dir_all(out.parent().unwrap()).map_err(|e| e.to_string())?;
     abtf::atomic_file::write_atomic(&out, &bytes).map_err(|e| e.to_string())?;
     eprintln!(
-        "xtask: wrote {} ({} KiB, {} files under package/)",
+        "xtask: wrote {} ({} KiB, {count} files under package/)",
         out.display(),
-        bytes.len() / 1024,
-        files(&pkg)?.len()
+        bytes.len() / 1024
     );
     Ok(out)
 }
@@ -195,10 +196,11 @@ mod tests {
     fn a_package_round_trips_under_package_and_packs_reproducibly() {
         let t = tempfile::tempdir().unwrap();
         tree(&t.path().join("src"));
-        let a = pack(&t.path().join("src")).unwrap();
+        let (a, count) = pack(&t.path().join("src")).unwrap();
+        assert_eq!(count, 3);
         assert_eq!(
             a,
-            pack(&t.path().join("src")).unwrap(),
+            pack(&t.path().join("src")).unwrap().0,
             "same package, same bytes"
         );
         let pkg = unpack(&a, &t.path().join("out")).unwrap();
