@@ -74,6 +74,21 @@ static class InteropTest
         return float.Parse(s, NumberStyles.Float, CultureInfo.InvariantCulture);
     }
 
+    /// <summary>A double as Rust's {:?} prints it ("inf" for +∞).</summary>
+    static double D(string s)
+    {
+        if (s == "inf") return double.PositiveInfinity;
+        if (s == "-inf") return double.NegativeInfinity;
+        return double.Parse(s, NumberStyles.Float, CultureInfo.InvariantCulture);
+    }
+
+    /// <summary>Two PSNR figures agree: both +∞, or within 1e-6 dB (the same sums in the same order; only
+    /// libm's last bits in sin/cos could differ).</summary>
+    static bool SameDb(double a, double b)
+    {
+        return double.IsPositiveInfinity(a) ? double.IsPositiveInfinity(b) : Math.Abs(a - b) <= 1e-6;
+    }
+
     static bool Close(double a, double b, double tol)
     {
         return Math.Abs(a - b) <= tol;
@@ -117,6 +132,7 @@ static class InteropTest
             CheckHandles();
             CheckGpuPathOutsideUnity();
             CheckCore();
+            CheckPackageCore();
         }
         catch (Exception e)
         {
@@ -197,7 +213,8 @@ static class InteropTest
         var files = new Dictionary<string, AbtfFile>();
         foreach (var kv in FileOf)
             files[kv.Key] = AbtfFile.Open(P(kv.Value));
-        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0;
+        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0;
+        files["pca-source"] = AbtfFile.Open(P("pca-source.abtf"));
         var layerHash = new Dictionary<string, ulong>();
         var basisOf = new Dictionary<string, byte[]>();
         foreach (string line in File.ReadAllLines(P("expected.txt")))
@@ -496,16 +513,33 @@ static class InteropTest
                     plans++;
                     break;
                 }
+                case "accuracy":
+                {
+                    // AbtfAccuracy.Compare (Runtime/Core) against the same measure computed in Rust.
+                    AbtfFile reference = files[w[3]];
+                    var grid = new AbtfAngleGrid(reference.ThetaDegrees(), reference.PhiDegrees());
+                    float[][] dirs = w[5] == "nodes" ? AbtfAccuracy.NodeDirections(grid) : AbtfAccuracy.MidDirections(grid);
+                    int calls = 0;
+                    AbtfAccuracyResult r = AbtfAccuracy.Compare(f, (AbtfInterpolation)uint.Parse(w[2]), reference,
+                        (AbtfInterpolation)uint.Parse(w[4]), dirs, x => calls++);
+                    double want = D(w[6]), worst = D(w[7]);
+                    Check(dirs.Length == int.Parse(w[9]) && r.directions == dirs.Length && calls == dirs.Length,
+                          at + ": " + dirs.Length + " directions, progress per direction");
+                    Check(SameDb(r.psnrDb, want) && SameDb(r.worstPsnrDb, worst) && r.worstDirection == int.Parse(w[8]),
+                          at + ": PSNR " + r.psnrDb + " (worst " + r.worstPsnrDb + " at " + r.worstDirection + ") equals Rust's");
+                    accuracies++;
+                    break;
+                }
                 default:
                     Check(false, "unknown expected.txt line: " + at);
                     break;
             }
         }
         Check(lookups >= 100 && evaluations >= 200 && layers >= 30 && wides >= 100 && plans >= 20 && basisValues >= 20
-              && keywords == 7,
+              && keywords == 7 && accuracies == 6,
               "expected.txt covered " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
               + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues + " basis values, "
-              + keywords + " keywords");
+              + keywords + " keywords, " + accuracies + " accuracy figures");
         Console.WriteLine("expected.txt: " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
                           + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues
                           + " basis values, " + keywords + " keywords compared with Rust");
@@ -860,5 +894,115 @@ static class InteropTest
         var back = new byte[4];
         AbtfTexels.HalfToRgba8Srgb(half, back);
         Check(back[0] == 188 && back[1] == 0 && back[2] == 255 && back[3] == 128, "RGBA8 sRGB → RGBA16F → RGBA8 sRGB");
+    }
+
+    /// <summary>The package's Runtime/Core pieces that turn the library's answers into what the shaders bind
+    /// (AbtfPcaTables, AbtfSceneSetup) and the importer's accuracy figures (AbtfAccuracy).</summary>
+    static void CheckPackageCore()
+    {
+        foreach (string name in new[] { "pca.abtf", "pca-u8.abtf" })
+        {
+            using (AbtfFile f = AbtfFile.Open(P(name)))
+            {
+                AbtfPcaInfo p = f.PcaInfo();
+                AbtfPcaTables.CheckDrawable(p);
+                float[] v = AbtfPcaTables.Params(p);
+                Check(v.Length == 4 && v[0] == p.basisCount && v[1] == p.basisHeight && v[2] == p.basisWidth && v[3] == 0f,
+                      name + ": _AbtfPca = (k, basis rows, basis columns, 0)");
+                float[] scale, offset;
+                f.PcaDecode(out scale, out offset);
+                float[] t = AbtfPcaTables.DecodeTexels(scale, offset, p.coefficientSlices);
+                int w = (int)p.coefficientSlices;
+                bool rows = t.Length == 2 * 4 * w;
+                for (int s = 0; rows && s < w; s++)
+                    for (int c = 0; c < 4; c++)
+                        rows &= t[4 * s + c] == scale[4 * s + c] && t[4 * w + 4 * s + c] == offset[4 * s + c];
+                Check(rows, name + ": decode texture row 0 = scales, row 1 = offsets, texel s = slice s (AbtfInput.hlsl)");
+                bool refused = false;
+                try { AbtfPcaTables.DecodeTexels(new float[4], new float[4], p.coefficientSlices); }
+                catch (ArgumentException e) { refused = e.Message.Contains("need " + 4 * w + " floats"); }
+                Check(refused, name + ": decode tables too short for the slices are refused, naming the count");
+                // A scene plan of a PCA loads every coefficient slice: no remap.
+                var setup = AbtfSceneSetup.Default;
+                setup.enabled = true;
+                setup.lights = new[] { new AbtfSceneLightSetup { kind = AbtfSceneLightKind.Key, thetaDeg = 30f, phiDeg = 45f, coneDeg = 5f } };
+                AbtfPlan plan = f.Plan(setup.ToDescription(AbtfInterpolation.Bilinear, null, null));
+                Check(plan.Layers.Length == w && (plan.Keywords & AbtfKeyword.LayerRemap) == 0,
+                      name + ": a PCA's plan loads every coefficient slice, no remap");
+            }
+        }
+        var big = new AbtfPcaInfo { basisCount = 20, coefficientSlices = 10, basisSlices = 5 };
+        ExpectError("k = 20", AbtfStatus.Unsupported,
+                    "the file's PCA has 20 basis functions; the ABTF shaders reconstruct at most 16", "pca16-f16", () => AbtfPcaTables.CheckDrawable(big));
+        var odd = new AbtfPcaInfo { basisCount = 8, coefficientSlices = 3, basisSlices = 2 };
+        ExpectError("k = 8 with 3 slices", AbtfStatus.Unsupported, "the file's PCA tables disagree", "3 coefficient slices",
+                    () => AbtfPcaTables.CheckDrawable(odd));
+
+        using (AbtfFile f = AbtfFile.Open(P("valid.abtf")))
+        {
+            // A set-up with a key light and an extra World light plans like the same scene built by hand.
+            var setup = AbtfSceneSetup.Default;
+            setup.enabled = true;
+            setup.normalConeDeg = 2f;
+            setup.lights = new[]
+            {
+                new AbtfSceneLightSetup { kind = AbtfSceneLightKind.Key, thetaDeg = 30f, phiDeg = 45f, coneDeg = 5f },
+                new AbtfSceneLightSetup { kind = AbtfSceneLightKind.Orbit, thetaDeg = 60f, coneDeg = 3f },
+            };
+            float[] frame = AbtfSceneSetup.SurfaceFrame(1f, 0f, 0f, 0f, 0f, 1f, 1f);
+            var extra = new[] { AbtfSceneLight.World(0.2f, 0.3f, 0.9f, 4f) };
+            AbtfPlan a = f.Plan(setup.ToDescription(AbtfInterpolation.Bilinear, extra, frame));
+            AbtfPlan b = f.Plan(new AbtfSceneDescription
+            {
+                lights = new[] { AbtfSceneLight.Key(30f, 45f, 5f), AbtfSceneLight.Orbit(60f, 3f), extra[0] },
+                interpolation = AbtfInterpolation.Bilinear,
+                normalConeDeg = 2f,
+            });
+            bool same = a.Layers.Length == b.Layers.Length && a.Info.keywords == b.Info.keywords;
+            for (int i = 0; same && i < a.Layers.Length; i++)
+                same = a.Layers[i] == b.Layers[i];
+            Check(same, "AbtfSceneSetup.ToDescription plans as the hand-built scene (identity frame)");
+            var key = AbtfSceneSetup.Default;
+            key.enabled = true;
+            key.lights = new[] { setup.lights[0] };
+            AbtfPlan k = f.Plan(key.ToDescription(AbtfInterpolation.Nearest, null, null));
+            float[] remap = AbtfPcaTables.RemapTexels(k.Remap);
+            bool r = remap.Length == k.Remap.Length && k.Layers.Length < remap.Length;
+            for (int i = 0; r && i < remap.Length; i++)
+                r = remap[i] == k.Remap[i] && (remap[i] < 0f || k.Layers[(int)remap[i]] == i);
+            Check(r, "one key light, nearest: a strict subset; the remap texels send each loaded layer to its slice, the rest to −1");
+            var iso = AbtfSceneSetup.Default;
+            iso.enabled = true;
+            iso.anisotropy = false;
+            iso.lights = new[] { setup.lights[1] };
+            Check((f.Plan(iso.ToDescription(AbtfInterpolation.Bilinear, null, null)).Keywords & AbtfKeyword.Isotropic) != 0,
+                  "anisotropy off: the plan says ABTF_ISOTROPIC");
+        }
+
+        // Surface frames: orthonormal, right- or left-handed by the sign, null when degenerate.
+        float[] fr = AbtfSceneSetup.SurfaceFrame(2f, 0.5f, 0f, 0f, 3f, 0f, -1f);
+        bool ortho = fr != null;
+        for (int i = 0; ortho && i < 3; i++)
+            for (int j = 0; j < 3; j++)
+            {
+                double d = fr[3 * i] * fr[3 * j] + fr[3 * i + 1] * fr[3 * j + 1] + fr[3 * i + 2] * fr[3 * j + 2];
+                ortho &= Math.Abs(d - (i == j ? 1.0 : 0.0)) < 1e-6;
+            }
+        Check(ortho && fr[6] == 0f && fr[7] == 1f && fr[8] == 0f && fr[0] == 1f, "frame: the normal kept, the tangent made orthogonal");
+        // Unity's Plane: normal +Y, tangent +X, tangent.w −1 → bitangent = −(n × t) = +Z.
+        Check(fr[3] == 0f && fr[4] == 0f && fr[5] == 1f, "frame: bitangent = sign × (normal × tangent)");
+        Check(AbtfSceneSetup.SurfaceFrame(1f, 0f, 0f, 2f, 0f, 0f, 1f) == null
+              && AbtfSceneSetup.SurfaceFrame(1f, 0f, 0f, 0f, 0f, 0f, 1f) == null
+              && AbtfSceneSetup.SurfaceFrame(float.NaN, 0f, 0f, 0f, 0f, 1f, 1f) == null,
+              "frame: parallel, zero or NaN vectors give null (the identity)");
+
+        // The accuracy measure's direction sets.
+        var g = new AbtfAngleGrid(new[] { 10f, 35f, 70f }, new[] { 0f, 90f, 180f, 300f });
+        float[][] nodes = AbtfAccuracy.NodeDirections(g), mid = AbtfAccuracy.MidDirections(g);
+        Check(nodes.Length == 13 && nodes[12][2] == 1f && mid.Length == 12, "13 node directions (pole last), 12 mid directions");
+        float[] seam = mid[3]; // θ 5°, φ half-way between 300° and 360°
+        Check(Close(Math.Atan2(seam[1], seam[0]) * 180.0 / Math.PI, -30.0, 1e-4) && Close(Math.Acos(seam[2]) * 180.0 / Math.PI, 5.0, 1e-4),
+              "the last mid direction of a ring crosses the φ seam (330°), the first ring sits half-way to the pole");
+        Check(double.IsPositiveInfinity(AbtfAccuracy.Psnr(0.0)) && Close(AbtfAccuracy.Psnr(0.01), 20.0, 1e-12), "PSNR of 0 and 0.01");
     }
 }

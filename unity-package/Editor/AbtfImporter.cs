@@ -25,7 +25,8 @@ namespace Abtf.Editor
         Bc6h = 4,
     }
 
-    [ScriptedImporter(1, "abtf")]
+    // Version 2: PCA materials, scene subsets and the accuracy figures (new sub-assets: re-import).
+    [ScriptedImporter(2, "abtf")]
     public sealed class AbtfImporter : ScriptedImporter
     {
         [Tooltip("Largest width/height of the textures; 0 = the file's. Needs a file with mips (abtf assemble --mips).")]
@@ -52,6 +53,18 @@ namespace Abtf.Editor
 
         [Tooltip("Shader to use; empty = ABTF/URP Lit under URP, else ABTF/Built-in Lit.")]
         public Shader shader;
+
+        [Tooltip("Import only the layers these lights can read (a key light, an orbit, the hemisphere): less " +
+                 "GPU memory; a light outside them reads layers that are not there.")]
+        public AbtfSceneSetup scene = AbtfSceneSetup.Default;
+
+        [Tooltip("Measure at import what the representation and the interpolation cost on this material " +
+                 "(shown in the inspector; 512 evaluations per direction through the library).")]
+        public bool measureAccuracy = true;
+
+        [Tooltip("Optional: the raw .abtf this file was converted from (e.g. the source of a PCA), as a project " +
+                 "path (Assets/…) or an absolute path: the representation's error is measured against it.")]
+        public string referenceRawPath = "";
 
         public override void OnImportAsset(AssetImportContext ctx)
         {
@@ -111,12 +124,19 @@ namespace Abtf.Editor
             }
             // A fixed slice cap, not this Editor's GPU limit: the import must give the same asset on every
             // machine and draw on every device a player runs on.
-            AbtfArrayPlan plan = AbtfArrayPlan.For(info, maxResolution, AbtfTextureArrays.PortableSliceCap, target);
+            AbtfPlan scenePlan;
+            AbtfArrayPlan plan = AbtfLoader.PlanArrays(file, info, scene, interpolation, null, null, maxResolution,
+                                                       AbtfTextureArrays.PortableSliceCap, target, out scenePlan);
+            if (plan.IsPca && textureFormat != AbtfImportFormat.FileFormat)
+                ctx.LogImportWarning(name + ": a PCA's coefficient slices keep their stored format (" +
+                                     plan.FileFormat + "); the texture format setting applies to raw layers only");
+            if (plan.IsPca && interpolation == AbtfInterpolation.CatmullRom)
+                ctx.LogImportWarning(name + ": PCA materials are drawn bilinear (abtf_pca.hlsl has no 16-tap basis path)");
             if (maxResolution > 0 && Math.Max(plan.Width, plan.Height) > maxResolution)
                 ctx.LogImportWarning(string.Format(
                     "{0}: max resolution {1} needs mips, and the file has {2} (re-assemble with `abtf assemble --mips`)",
                     name, maxResolution, info.mipCount));
-            bool compress = compressed != TextureFormat.RGBA32;
+            bool compress = compressed != TextureFormat.RGBA32 && !plan.IsPca;
             if (compress && (plan.Width % 4 != 0 || plan.Height % 4 != 0))
             {
                 ctx.LogImportWarning(string.Format("{0}: {1} × {2} is not a multiple of 4 texels; BC compression skipped",
@@ -159,7 +179,17 @@ namespace Abtf.Editor
                 EditorUtility.ClearProgressBar();
             }
 
-            Texture2D table = AbtfMaterialSetup.AngleTable(grid, name);
+            AbtfTables tables;
+            try
+            {
+                tables = AbtfTables.Create(file, grid, plan, scenePlan, scene.observerFalloff, name);
+            }
+            catch
+            {
+                foreach (Texture2DArray t in arrays)
+                    Object.DestroyImmediate(t);
+                throw;
+            }
             var options = new AbtfShadingOptions
             {
                 interpolation = interpolation,
@@ -177,19 +207,103 @@ namespace Abtf.Editor
                                    : "no ABTF shader found (ABTF/Built-in Lit, ABTF/URP Lit): is the package complete?");
                 foreach (Texture2DArray t in arrays)
                     Object.DestroyImmediate(t);
+                tables.Destroy();
                 return;
             }
             var material = new Material(s) { name = name };
-            AbtfMaterialSetup.Configure(material, info, grid, plan, arrays, table, options);
+            AbtfMaterialSetup.Configure(material, info, grid, plan, arrays, tables, options);
             AbtfMaterialInfo mi = AbtfLoader.MakeInfo(file, info, grid, plan);
+            mi.planKeywords = scenePlan != null ? scenePlan.KeywordNames() : new string[0];
+            if (measureAccuracy)
+                Measure(ctx, file, grid, plan, mi, name);
 
             for (int a = 0; a < arrays.Length; a++)
                 ctx.AddObjectToAsset("layers" + a, arrays[a]);
-            if (table != null)
-                ctx.AddObjectToAsset("angles", table);
+            if (tables.angleTable != null)
+                ctx.AddObjectToAsset("angles", tables.angleTable);
+            if (tables.pcaBasis != null)
+                ctx.AddObjectToAsset("pca basis", tables.pcaBasis);
+            if (tables.pcaDecode != null)
+                ctx.AddObjectToAsset("pca decode", tables.pcaDecode);
+            if (tables.remap != null)
+                ctx.AddObjectToAsset("remap", tables.remap);
             ctx.AddObjectToAsset("info", mi);
             ctx.AddObjectToAsset("material", material);
             ctx.SetMainObject(material);
+        }
+
+        /// <summary>The inspector's accuracy figures (AbtfAccuracy, through the library's CPU reference): the
+        /// chosen interpolation against Catmull-Rom half-way between measured directions, and, with a
+        /// reference raw file, this file against it at every measured direction. Errors are warnings: a
+        /// figure that cannot be measured does not fail the import.</summary>
+        private void Measure(AssetImportContext ctx, AbtfFile file, AbtfAngleGrid grid, AbtfArrayPlan plan,
+                             AbtfMaterialInfo mi, string name)
+        {
+            // What the shaders draw: a PCA with Catmull-Rom is drawn bilinear.
+            AbtfInterpolation drawn = plan.IsPca && interpolation == AbtfInterpolation.CatmullRom
+                ? AbtfInterpolation.Bilinear : interpolation;
+            var note = new System.Text.StringBuilder();
+            try
+            {
+                EditorUtility.DisplayProgressBar("Measuring " + name, "interpolation", 0f);
+                if (drawn == AbtfInterpolation.CatmullRom)
+                {
+                    mi.interpolationPsnrDb = float.PositiveInfinity;
+                }
+                else
+                {
+                    AbtfAccuracyResult r = AbtfAccuracy.Compare(file, drawn, file, AbtfInterpolation.CatmullRom,
+                        AbtfAccuracy.MidDirections(grid),
+                        f => EditorUtility.DisplayProgressBar("Measuring " + name, "interpolation", f * 0.5f));
+                    mi.interpolationPsnrDb = (float)r.psnrDb;
+                }
+                note.AppendFormat("interpolation: {0} against Catmull-Rom at {1} directions half-way between the " +
+                                  "measured ones. ", drawn, AbtfAccuracy.MidDirections(grid).Length);
+                if (!string.IsNullOrEmpty(referenceRawPath))
+                {
+                    string path = referenceRawPath;
+                    if (path.StartsWith("Assets/", StringComparison.Ordinal)
+                        || path.StartsWith("Packages/", StringComparison.Ordinal))
+                        ctx.DependsOnSourceAsset(path);
+                    using (AbtfFile reference = AbtfFile.Open(System.IO.Path.GetFullPath(path)))
+                    {
+                        if (reference.IsPca)
+                            throw new AbtfException(AbtfStatus.InvalidArgument,
+                                "the reference " + path + " is a PCA; the reference must be raw layers");
+                        float[] rt, rp;
+                        reference.Angles(out rt, out rp);
+                        if (!SameAngles(rt, grid.ThetaDeg) || !SameAngles(rp, grid.PhiDeg))
+                            throw new AbtfException(AbtfStatus.InvalidArgument,
+                                "the reference " + path + " was measured on another angle grid");
+                        float[][] nodes = AbtfAccuracy.NodeDirections(grid);
+                        AbtfAccuracyResult r = AbtfAccuracy.Compare(file, drawn, reference, drawn, nodes,
+                            f => EditorUtility.DisplayProgressBar("Measuring " + name, "against " + path, 0.5f + f * 0.5f));
+                        mi.representationPsnrDb = (float)r.psnrDb;
+                        mi.representationWorstPsnrDb = (float)r.worstPsnrDb;
+                        note.AppendFormat("representation: against {0} at all {1} measured directions.", path, nodes.Length);
+                    }
+                }
+            }
+            catch (AbtfException e)
+            {
+                ctx.LogImportWarning(name + ": accuracy not measured: " + e.Message);
+                note.Append("not measured: " + e.Message);
+            }
+            finally
+            {
+                EditorUtility.ClearProgressBar();
+            }
+            mi.accuracyNote = note.ToString();
+        }
+
+        private static bool SameAngles(float[] a, float[] b)
+        {
+            if (a.Length != b.Length)
+                return false;
+            for (int i = 0; i < a.Length; i++)
+                if (Math.Abs(a[i] - b[i]) > AbtfAngleGrid.UniformTolerance)
+                    return false;
+            return true;
         }
 
         /// <summary>BC7/BC6H arrays through Unity's compressor, one (slice, mip) at a time via a Texture2D.</summary>

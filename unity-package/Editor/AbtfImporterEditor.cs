@@ -38,6 +38,9 @@ namespace Abtf.Editor
             EditorGUILayout.PropertyField(serializedObject.FindProperty("additionalLights"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("exposure"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("shader"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("scene"), true);
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("measureAccuracy"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("referenceRawPath"));
             serializedObject.ApplyModifiedProperties();
             ApplyRevertGUI();
 
@@ -50,12 +53,43 @@ namespace Abtf.Editor
                     "{0} × {1} texels ({2} × {3} in the file), {4} θ × {5} φ + pole = {6} layers in {7} array(s), " +
                     "{8:0.#} × {9:0.#} mm",
                     info.textureSize.x, info.textureSize.y, info.fileSize.x, info.fileSize.y, info.thetaDeg.Length,
-                    info.phiDeg.Length, info.layerCount, info.arrayCount, info.sizeMm.x, info.sizeMm.y), MessageType.Info);
+                    info.phiDeg.Length, info.materialLayerCount, info.arrayCount, info.sizeMm.x, info.sizeMm.y), MessageType.Info);
+                EditorGUILayout.HelpBox(Costs(info), MessageType.None);
             }
             else if (material == null)
             {
                 EditorGUILayout.HelpBox("The import failed: see the Console for the library's message.", MessageType.Error);
             }
+        }
+
+        /// <summary>What the chosen representation, order and scene plan cost: GPU memory, slices loaded and
+        /// the error measured at import (AbtfAccuracy).</summary>
+        public static string Costs(AbtfMaterialInfo info)
+        {
+            var sb = new System.Text.StringBuilder();
+            long total = info.arrayBytes + info.tableBytes;
+            sb.AppendFormat("GPU memory {0:0.0} MiB ({1:0.0} MiB arrays + {2:0.00} MiB tables). ", total / 1048576.0,
+                            info.arrayBytes / 1048576.0, info.tableBytes / 1048576.0);
+            if (info.pcaBasisCount > 0)
+                sb.AppendFormat("PCA with {0} basis functions: {1} coefficient slices. ", info.pcaBasisCount, info.layerCount);
+            else if (info.layerCount < info.materialLayerCount)
+                sb.AppendFormat("Scene plan: {0} of {1} layers loaded ({2:0}% of the memory; keywords {3}). ",
+                                info.layerCount, info.materialLayerCount,
+                                100.0 * info.layerCount / System.Math.Max(1, info.materialLayerCount),
+                                string.Join(" ", info.planKeywords));
+            else
+                sb.AppendFormat("All {0} layers loaded. ", info.layerCount);
+            if (!float.IsNaN(info.interpolationPsnrDb))
+                sb.Append(float.IsPositiveInfinity(info.interpolationPsnrDb)
+                    ? "Interpolation: Catmull-Rom (the reference order). "
+                    : string.Format("Interpolation vs Catmull-Rom between measured directions: {0:0.0} dB PSNR. ",
+                                    info.interpolationPsnrDb));
+            if (!float.IsNaN(info.representationPsnrDb))
+                sb.AppendFormat("Representation vs the reference raw file at the measured directions: {0:0.0} dB PSNR " +
+                                "(worst direction {1:0.0} dB).", info.representationPsnrDb, info.representationWorstPsnrDb);
+            else if (info.pcaBasisCount > 0)
+                sb.Append("Set a reference raw file to measure the PCA's error.");
+            return sb.ToString();
         }
 
         public override bool HasPreviewGUI()

@@ -50,6 +50,17 @@ namespace Abtf
         [Tooltip("URP's ABTF shader (a reference keeps it in player builds).")]
         public Shader urpShader;
 
+        [Tooltip("Load only the layers this scene's lights can read (off: every layer).")]
+        public AbtfSceneSetup scene;
+
+        /// <summary>Lights added to <see cref="scene"/>'s (e.g. the open scene's directional lights as World
+        /// lights, AbtfSurface does that), or null.</summary>
+        [NonSerialized] public AbtfSceneLight[] sceneLights;
+
+        /// <summary>The surface frame for World lights (row-major 3 × 3: tangent, bitangent, normal in world
+        /// space), or null for the identity.</summary>
+        [NonSerialized] public float[] surfaceFrame;
+
         public static AbtfLoadSettings Default
         {
             get
@@ -60,6 +71,7 @@ namespace Abtf
                     makeNoLongerReadable = true,
                     mainThreadBudgetMs = 2f,
                     shading = AbtfShadingOptions.Default,
+                    scene = AbtfSceneSetup.Default,
                 };
             }
         }
@@ -70,7 +82,10 @@ namespace Abtf
     {
         public Material material;
         public Texture2DArray[] arrays;
+        /// <summary>The angle table (non-uniform grids), or null; also in <see cref="tables"/>.</summary>
         public Texture2D angleTable;
+        /// <summary>Every table beside the arrays (angle table, PCA basis and decode, remap) and the plan.</summary>
+        public AbtfTables tables;
         public AbtfMaterialInfo info;
         /// <summary>True when the layers were uploaded by the plugin on the render thread (Vulkan).</summary>
         public bool usedGpuPath;
@@ -81,7 +96,11 @@ namespace Abtf
             if (arrays != null)
                 foreach (Texture2DArray a in arrays)
                     if (a != null) Object.Destroy(a);
-            if (angleTable != null) Object.Destroy(angleTable);
+            if (tables != null)
+                foreach (Object o in tables.Objects())
+                    Object.Destroy(o);
+            else if (angleTable != null)
+                Object.Destroy(angleTable);
             if (info != null) Object.Destroy(info);
         }
     }
@@ -263,27 +282,43 @@ namespace Abtf
                 float[] theta, phi;
                 file.Angles(out theta, out phi);
                 var grid = new AbtfAngleGrid(theta, phi);
-                AbtfArrayPlan plan = AbtfArrayPlan.For(info, settings.maxResolution,
-                                                       SystemInfo.maxTextureArraySlices, settings.texelFormat);
+                AbtfPlan scenePlan;
+                AbtfArrayPlan plan = PlanArrays(file, info, settings.scene, settings.shading.interpolation,
+                                                settings.sceneLights, settings.surfaceFrame, settings.maxResolution,
+                                                SystemInfo.maxTextureArraySlices, settings.texelFormat, out scenePlan);
                 string name = System.IO.Path.GetFileNameWithoutExtension(op.Path);
                 string why;
                 bool gpu = settings.allowGpuPath && !plan.Converts && plan.FirstFileMip == 0 && GpuPathAvailable(out why);
                 op.UsesGpuPath = gpu;
-                Texture2DArray[] arrays = AbtfTextureArrays.Create(plan, name);
-                var result = new AbtfLoadResult { arrays = arrays, usedGpuPath = gpu };
-                result.info = MakeInfo(file, info, grid, plan);
-                result.angleTable = AbtfMaterialSetup.AngleTable(grid, name);
+                var result = new AbtfLoadResult { usedGpuPath = gpu };
+                try
+                {
+                    result.arrays = AbtfTextureArrays.Create(plan, name);
+                    result.tables = AbtfTables.Create(file, grid, plan, scenePlan, settings.scene.observerFalloff, name);
+                    result.angleTable = result.tables.angleTable;
+                    result.info = MakeInfo(file, info, grid, plan);
+                    result.info.planKeywords = scenePlan != null ? scenePlan.KeywordNames() : new string[0];
+                }
+                catch
+                {
+                    DestroyPartial(result);
+                    throw;
+                }
+                Texture2DArray[] arrays = result.arrays;
                 Shader shader = settings.shader != null ? settings.shader
                     : AbtfMaterialSetup.DefaultShader(settings.builtinShader, settings.urpShader);
                 if (shader == null)
+                {
+                    DestroyPartial(result);
                     throw new InvalidOperationException(AbtfMaterialSetup.PipelineProblem() ??
                         "no ABTF shader in this build: reference ABTF/Built-in Lit and ABTF/URP Lit from the " +
                         "settings (AbtfSurface does) or add them to Always Included Shaders");
+                }
                 string colour = AbtfMaterialSetup.ColourSpaceProblem();
                 if (colour != null)
                     Debug.LogWarning("ABTF: " + name + ": " + colour);
                 result.material = new Material(shader) { name = name };
-                AbtfMaterialSetup.Configure(result.material, info, grid, plan, arrays, result.angleTable, settings.shading);
+                AbtfMaterialSetup.Configure(result.material, info, grid, plan, arrays, result.tables, settings.shading);
                 if (gpu)
                     BeginGpu(op, file, plan, result);
                 else
@@ -294,6 +329,32 @@ namespace Abtf
                 file.Dispose();
                 throw;
             }
+        }
+
+        /// <summary>Destroys what a failed start made (the arrays and tables, the info), at once.</summary>
+        private static void DestroyPartial(AbtfLoadResult r)
+        {
+            if (r.arrays != null)
+                foreach (Texture2DArray a in r.arrays)
+                    if (a != null) Object.DestroyImmediate(a);
+            if (r.tables != null) r.tables.Destroy();
+            if (r.info != null) Object.DestroyImmediate(r.info);
+        }
+
+        /// <summary>The array plan of a file under a scene set-up (used by the importer too): with
+        /// <paramref name="scene"/> enabled, abtf_plan chooses the stored slices its lights can read
+        /// (<paramref name="scenePlan"/>; the arrays hold only those when it is a strict subset), else every
+        /// slice loads and <paramref name="scenePlan"/> is null. A PCA loads every coefficient slice.</summary>
+        public static AbtfArrayPlan PlanArrays(AbtfFile file, AbtfInfo info, AbtfSceneSetup scene,
+                                               AbtfInterpolation interpolation, AbtfSceneLight[] extraLights,
+                                               float[] surfaceFrame, int maxResolution, int maxSlices,
+                                               AbtfTexelTarget target, out AbtfPlan scenePlan)
+        {
+            scenePlan = null;
+            if (scene.enabled)
+                scenePlan = file.Plan(scene.ToDescription(interpolation, extraLights, surfaceFrame));
+            uint[] layers = scenePlan != null && scenePlan.Layers.Length < info.layerCount ? scenePlan.Layers : null;
+            return AbtfArrayPlan.For(info, file.PcaInfo(), layers, maxResolution, maxSlices, target);
         }
 
         /// <summary>The info object for a file (used by the importer too).</summary>
@@ -307,7 +368,11 @@ namespace Abtf
             mi.fileSize = new Vector2Int((int)info.width, (int)info.height);
             mi.textureSize = new Vector2Int(plan.Width, plan.Height);
             mi.layerCount = plan.LayerCount;
+            mi.materialLayerCount = plan.MaterialLayerCount;
             mi.arrayCount = plan.ArrayCount;
+            mi.pcaBasisCount = (int)plan.Pca.basisCount;
+            mi.arrayBytes = plan.Bytes();
+            mi.tableBytes = plan.TableBytes();
             mi.fileTexelFormat = (int)info.texelFormat;
             mi.metadataJson = file.MetadataJson();
             return mi;
@@ -320,7 +385,10 @@ namespace Abtf
             var natives = new IntPtr[result.arrays.Length];
             for (int a = 0; a < natives.Length; a++)
                 natives[a] = result.arrays[a].GetNativeTexturePtr();
-            AbtfUploadJob job = file.BeginUpload(natives, plan.LayersPerArray);
+            // A subset: position i of the arrays gets stored slice SourceLayers[i] (abtf_upload_begin_subset).
+            AbtfUploadJob job = plan.SourceLayers != null
+                ? file.BeginUploadSubset(natives, plan.LayersPerArray, plan.SourceLayers)
+                : file.BeginUpload(natives, plan.LayersPerArray);
             file.Dispose(); // the job keeps its own reference to the material
             var cmd = new CommandBuffer { name = "ABTF upload " + result.material.name };
             op.cleanup = () =>
@@ -389,7 +457,7 @@ namespace Abtf
                         {
                             slots.Wait(cancel.Token);
                             int fileMip = plan.FirstFileMip + mip;
-                            byte[] bytes = file.ReadLayer(layer, fileMip);
+                            byte[] bytes = file.ReadLayer(plan.SourceLayer(layer), fileMip);
                             if (plan.Converts)
                             {
                                 raw = bytes;

@@ -22,8 +22,38 @@ namespace Abtf
         [Tooltip("Texels of mip 0 of the texture arrays (after the import's max resolution).")]
         public Vector2Int textureSize;
 
-        [Tooltip("Layers (θ × φ + the pole layer).")]
+        [Tooltip("Slices loaded into the texture arrays: every layer (θ × φ + the pole), a scene plan's " +
+                 "subset, or a PCA's coefficient slices.")]
         public int layerCount;
+
+        [Tooltip("Stored slices of the whole material (layers, or a PCA's coefficient slices).")]
+        public int materialLayerCount;
+
+        [Tooltip("PCA basis functions k (0: raw layers).")]
+        public int pcaBasisCount;
+
+        [Tooltip("GPU memory of the texture arrays, bytes (all mips, uncompressed).")]
+        public long arrayBytes;
+
+        [Tooltip("GPU memory of the tables beside them (PCA basis and decode, remap), bytes.")]
+        public long tableBytes;
+
+        [Tooltip("Keywords of the scene plan the import followed (empty: every layer loaded).")]
+        public string[] planKeywords = new string[0];
+
+        [Tooltip("Measured at import (AbtfAccuracy): what the representation costs against a reference raw " +
+                 "file at every measured direction, dB (NaN: not measured).")]
+        public float representationPsnrDb = float.NaN;
+
+        [Tooltip("The worst single direction of that comparison, dB.")]
+        public float representationWorstPsnrDb = float.NaN;
+
+        [Tooltip("Measured at import: the chosen interpolation against Catmull-Rom on this file, half-way " +
+                 "between measured directions, dB (+∞: Catmull-Rom itself; NaN: not measured).")]
+        public float interpolationPsnrDb = float.NaN;
+
+        [Tooltip("What the figures above compared, in words.")]
+        public string accuracyNote = "";
 
         [Tooltip("Texture arrays the layers were split over (SystemInfo.maxTextureArraySlices).")]
         public int arrayCount = 1;

@@ -54,6 +54,77 @@ namespace Abtf
         Unsupported = 2,
     }
 
+    /// <summary>The small textures beside a material's arrays, and the scene plan they came from.</summary>
+    public sealed class AbtfTables
+    {
+        /// <summary>Non-uniform angle lists (RFloat, 2 rows), or null.</summary>
+        public Texture2D angleTable;
+        /// <summary>A PCA's basis (RGBA16F array of k / 4 slices, CLAMP), or null.</summary>
+        public Texture2DArray pcaBasis;
+        /// <summary>A PCA's decode tables (RGBA float, k / 2 × 2, point), or null.</summary>
+        public Texture2D pcaDecode;
+        /// <summary>A scene subset's remap (RFloat, one row), or null when every slice is loaded.</summary>
+        public Texture2D remap;
+        /// <summary>The scene plan the load followed, or null.</summary>
+        public AbtfPlan plan;
+        /// <summary>Whether that scene wants the observer fall-off.</summary>
+        public bool sceneObserverFalloff;
+
+        /// <summary>The textures that exist (for sub-assets and clean-up).</summary>
+        public Object[] Objects()
+        {
+            var list = new System.Collections.Generic.List<Object>();
+            if (angleTable != null) list.Add(angleTable);
+            if (pcaBasis != null) list.Add(pcaBasis);
+            if (pcaDecode != null) list.Add(pcaDecode);
+            if (remap != null) list.Add(remap);
+            return list.ToArray();
+        }
+
+        /// <summary>Destroys the textures (DestroyImmediate in the Editor outside Play Mode).</summary>
+        public void Destroy()
+        {
+            foreach (Object o in Objects())
+            {
+                if (Application.isPlaying) Object.Destroy(o);
+                else Object.DestroyImmediate(o);
+            }
+        }
+
+        /// <summary>Makes the tables a file and its array plan need: the angle table (non-uniform grid), a
+        /// PCA's basis and decode tables (read from the file here: small), a subset's remap.</summary>
+        public static AbtfTables Create(AbtfFile file, AbtfAngleGrid grid, AbtfArrayPlan arrays, AbtfPlan plan,
+                                        bool sceneObserverFalloff, string name)
+        {
+            var t = new AbtfTables { plan = plan, sceneObserverFalloff = sceneObserverFalloff };
+            try
+            {
+                t.angleTable = AbtfMaterialSetup.AngleTable(grid, name);
+                if (arrays.IsPca)
+                {
+                    t.pcaBasis = AbtfMaterialSetup.PcaBasis(file, arrays.Pca, name);
+                    float[] scale, offset;
+                    file.PcaDecode(out scale, out offset);
+                    t.pcaDecode = AbtfMaterialSetup.PcaDecode(
+                        AbtfPcaTables.DecodeTexels(scale, offset, arrays.Pca.coefficientSlices),
+                        (int)arrays.Pca.coefficientSlices, name);
+                }
+                if (arrays.SourceLayers != null)
+                {
+                    if (plan == null)
+                        throw new System.ArgumentException("a subset's arrays need the plan for the remap", "plan");
+                    t.remap = AbtfMaterialSetup.RemapTable(AbtfPcaTables.RemapTexels(plan.Remap), name);
+                }
+            }
+            catch
+            {
+                t.Destroy();
+                throw;
+            }
+            return t;
+        }
+    }
+
     public static class AbtfMaterialSetup
     {
         /// <summary>The SubShader tag URP selects (URP's UniversalRenderPipelineAsset.renderPipelineShaderTag).</summary>
@@ -134,10 +205,71 @@ namespace Abtf
             return t;
         }
 
-        /// <summary>Binds the arrays and sets every ABTF property and keyword of <paramref name="m"/>.</summary>
+        /// <summary>The widest 1-row table texture made (Vulkan's required maxImageDimension2D is 4096; every
+        /// desktop GPU Unity supports takes 16384).</summary>
+        public const int MaxTableWidth = 16384;
+
+        /// <summary>A PCA's basis texture: basisSlices slices of basisWidth × basisHeight RGBA16F texels,
+        /// linear filtering and CLAMP (φ wraps through the file's duplicated first column), no mips.</summary>
+        public static Texture2DArray PcaBasis(AbtfFile file, AbtfPcaInfo p, string name)
+        {
+            byte[] basis = file.ReadPcaBasis();
+            int w = (int)p.basisWidth, h = (int)p.basisHeight, slices = (int)p.basisSlices;
+            var t = new Texture2DArray(w, h, slices, TextureFormat.RGBAHalf, 1, true, true);
+            t.name = name + " PCA basis";
+            t.wrapMode = TextureWrapMode.Clamp;
+            t.filterMode = FilterMode.Bilinear;
+            t.anisoLevel = 0;
+            int sliceBytes = w * h * 8;
+            for (int s = 0; s < slices; s++)
+                t.SetPixelData(basis, 0, s, s * sliceBytes);
+            t.Apply(false, true);
+            return t;
+        }
+
+        /// <summary>A PCA's decode tables (AbtfPcaTables.DecodeTexels): RGBA float, width × 2, read with Load.</summary>
+        public static Texture2D PcaDecode(float[] texels, int width, string name)
+        {
+            var t = new Texture2D(width, 2, TextureFormat.RGBAFloat, false, true);
+            t.name = name + " PCA decode";
+            t.filterMode = FilterMode.Point;
+            t.wrapMode = TextureWrapMode.Clamp;
+            t.SetPixelData(texels, 0);
+            t.Apply(false, true);
+            return t;
+        }
+
+        /// <summary>A scene subset's remap table (AbtfPcaTables.RemapTexels): RFloat, one row, read with Load.</summary>
+        public static Texture2D RemapTable(float[] texels, string name)
+        {
+            if (texels.Length > MaxTableWidth)
+                throw new AbtfException(AbtfStatus.Limit, string.Format(
+                    "a remap table of {0} slices is wider than the {1} texels a texture may be", texels.Length, MaxTableWidth));
+            var t = new Texture2D(texels.Length, 1, TextureFormat.RFloat, false, true);
+            t.name = name + " remap";
+            t.filterMode = FilterMode.Point;
+            t.wrapMode = TextureWrapMode.Clamp;
+            t.SetPixelData(texels, 0);
+            t.Apply(false, true);
+            return t;
+        }
+
+        /// <summary>Binds the arrays and sets every ABTF property and keyword of <paramref name="m"/> (a raw
+        /// file, every layer loaded).</summary>
         public static void Configure(Material m, AbtfInfo info, AbtfAngleGrid grid, AbtfArrayPlan plan,
                                      Texture2DArray[] arrays, Texture2D angleTable, AbtfShadingOptions options)
         {
+            Configure(m, info, grid, plan, arrays, new AbtfTables { angleTable = angleTable }, options);
+        }
+
+        /// <summary>Binds the arrays and the tables (angle table, PCA basis and decode table, a scene
+        /// subset's remap) and sets every ABTF property and keyword of <paramref name="m"/>.</summary>
+        public static void Configure(Material m, AbtfInfo info, AbtfAngleGrid grid, AbtfArrayPlan plan,
+                                     Texture2DArray[] arrays, AbtfTables tables, AbtfShadingOptions options)
+        {
+            if (tables == null)
+                tables = new AbtfTables();
+            Texture2D angleTable = tables.angleTable;
             for (int a = 0; a < AbtfShaderIds.MaxArrays; a++)
                 m.SetTexture(AbtfShaderIds.Layers[a], arrays[Mathf.Min(a, arrays.Length - 1)]);
             m.SetVector(AbtfShaderIds.Grid, new Vector4(grid.ThetaCount, grid.PhiCount, grid.PoleLayer, plan.LayersPerArray));
@@ -148,7 +280,22 @@ namespace Abtf
             bool table = angleTable != null;
             if (table)
                 m.SetTexture(AbtfShaderIds.AngleTable, angleTable);
+            // A PCA: k > 0 switches the shaders' uniform branch to the reconstruction (AbtfLighting.hlsl).
+            float[] pca = plan.IsPca ? AbtfPcaTables.Params(plan.Pca) : new float[4];
+            m.SetVector(AbtfShaderIds.Pca, new Vector4(pca[0], pca[1], pca[2], pca[3]));
+            if (plan.IsPca)
+            {
+                m.SetTexture(AbtfShaderIds.PcaBasis, tables.pcaBasis);
+                m.SetTexture(AbtfShaderIds.PcaDecode, tables.pcaDecode);
+            }
+            bool remap = tables.remap != null;
+            if (remap)
+                m.SetTexture(AbtfShaderIds.Remap, tables.remap);
+            AbtfKeyword planned = tables.plan != null ? tables.plan.Keywords : AbtfKeyword.None;
             float strength = options.overrideFalloff ? options.falloffStrength : info.falloffStrength;
+            // A scene plan without the observer fall-off loaded nothing for it: the keyword follows the scene.
+            if (tables.plan != null && !tables.sceneObserverFalloff)
+                strength = 0f;
             float exponent = options.overrideFalloff ? options.falloffExponent : info.falloffExponent;
             m.SetVector(AbtfShaderIds.Falloff, new Vector4(strength, exponent, 0f, 0f));
             float exposure = options.exposure > 0f ? options.exposure : 1f;
@@ -159,11 +306,14 @@ namespace Abtf
                        options.interpolation == AbtfInterpolation.Nearest);
             SetKeyword(m, AbtfKeywords.Bilinear, options.interpolation == AbtfInterpolation.Bilinear);
             SetKeyword(m, AbtfKeywords.CatmullRom, options.interpolation == AbtfInterpolation.CatmullRom);
-            SetKeyword(m, AbtfShaderIds.KeywordIsotropic, AbtfShaderIds.ToggleIsotropic, !grid.IsAnisotropic);
+            // Isotropic when the file has one azimuth, or the scene plan loaded only the first.
+            SetKeyword(m, AbtfShaderIds.KeywordIsotropic, AbtfShaderIds.ToggleIsotropic,
+                       !grid.IsAnisotropic || (planned & AbtfKeyword.Isotropic) != 0);
             SetKeyword(m, AbtfShaderIds.KeywordFalloff, AbtfShaderIds.ToggleFalloff, strength > 0f);
             SetKeyword(m, AbtfShaderIds.KeywordAdditionalLights, AbtfShaderIds.ToggleAdditionalLights, options.additionalLights);
             SetKeyword(m, AbtfShaderIds.KeywordAngleTable, AbtfShaderIds.ToggleAngleTable, table);
             SetKeyword(m, AbtfShaderIds.KeywordSplitArrays, AbtfShaderIds.ToggleSplitArrays, arrays.Length > 1);
+            SetKeyword(m, AbtfShaderIds.KeywordLayerRemap, remap);
             // Built-in: without additional lights the ForwardAdd pass is not drawn at all.
             m.SetShaderPassEnabled(AbtfShaderIds.ForwardAddPass, options.additionalLights);
         }

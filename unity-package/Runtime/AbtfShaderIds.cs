@@ -23,6 +23,12 @@ namespace Abtf
         public static readonly int Angles = Shader.PropertyToID("_AbtfAngles");
         public static readonly int Falloff = Shader.PropertyToID("_AbtfFalloff");
         public static readonly int TextureParams = Shader.PropertyToID("_AbtfTexture");
+        /// <summary>PCA files: (k, basis rows, basis columns, 0); k = 0 draws raw layers.</summary>
+        public static readonly int Pca = Shader.PropertyToID("_AbtfPca");
+        public static readonly int PcaBasis = Shader.PropertyToID("_AbtfPcaBasis");
+        public static readonly int PcaDecode = Shader.PropertyToID("_AbtfPcaDecode");
+        /// <summary>A scene subset's remap table (keyword ABTF_LAYER_REMAP).</summary>
+        public static readonly int Remap = Shader.PropertyToID("_AbtfRemap");
 
         // Keywords (multi_compile_local_fragment: kept in player builds) and the Toggle floats the material inspector shows for them:
         // names from the one list (Core/AbtfKeywords.cs, generated from native/src/keyword.rs).
@@ -32,6 +38,7 @@ namespace Abtf
         public const string KeywordAdditionalLights = AbtfKeywords.AdditionalLights;
         public const string KeywordAngleTable = AbtfKeywords.AngleTable;
         public const string KeywordSplitArrays = AbtfKeywords.SplitArrays;
+        public const string KeywordLayerRemap = AbtfKeywords.LayerRemap;
 
         public static readonly int ToggleNearest = Shader.PropertyToID(AbtfKeywords.NearestToggle);
         public static readonly int ToggleIsotropic = Shader.PropertyToID(AbtfKeywords.IsotropicToggle);

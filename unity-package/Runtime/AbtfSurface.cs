@@ -1,10 +1,20 @@
 // Puts an ABTF material on a renderer at its true physical scale: the texture repeats every
 // size_mm millimetres of surface, whatever the mesh's uv layout or the object's scale.
 
+using Abtf.Interop;
 using UnityEngine;
 
 namespace Abtf
 {
+    /// <summary>Which local axis a flat ABTF surface faces (its normal); u runs along local +X.</summary>
+    public enum AbtfSurfaceFacing
+    {
+        /// <summary>Local +Y (Unity's Plane primitive).</summary>
+        PlusY = 0,
+        /// <summary>Local −Z (Unity's Quad primitive).</summary>
+        MinusZ = 1,
+    }
+
     /// <summary>Applies an ABTF material (imported, or loaded at runtime from <see cref="runtimePath"/>) to
     /// this object's renderer, tiled in world space from the file's physical size in millimetres.</summary>
     [ExecuteAlways]
@@ -37,6 +47,24 @@ namespace Abtf
         public Shader builtinShader;
         public Shader urpShader;
 
+        [Tooltip("Runtime load: only the layers these lights can read (a key light, an orbit, the hemisphere).")]
+        public AbtfSceneSetup scene = AbtfSceneSetup.Default;
+
+        [Tooltip("Runtime load with a scene set-up: add every active directional light of the open scenes " +
+                 "as a World light (its direction, within the cone below) in this object's surface frame.")]
+        public bool includeSceneLights = true;
+
+        [Tooltip("Half-angle of the cone each scene light may move in, degrees.")]
+        [Range(0f, 180f)] public float sceneLightConeDeg = 5f;
+
+        [Tooltip("The surface's normal and u direction in the object's local space (Unity's Plane: +Y and +X; " +
+                 "a Quad: −Z and +X). A curved mesh needs its spread of normals in the set-up's normal cone.")]
+        public AbtfSurfaceFacing facing = AbtfSurfaceFacing.PlusY;
+
+        [Tooltip("The mesh's tangent.w (the shaders' bitangent = tangent.w × normal × tangent): −1 on Unity's " +
+                 "primitives, whose v runs along normal × tangent reversed.")]
+        public float bitangentSign = -1f;
+
         private Material _instance;
         private AbtfLoadResult _loaded;
         private AbtfLoadOperation _loading;
@@ -59,6 +87,12 @@ namespace Abtf
             AbtfLoadSettings settings = AbtfLoadSettings.Default;
             settings.builtinShader = builtinShader;
             settings.urpShader = urpShader;
+            settings.scene = scene;
+            if (scene.enabled && includeSceneLights)
+            {
+                settings.sceneLights = SceneLights();
+                settings.surfaceFrame = SurfaceFrame();
+            }
             _loading = AbtfLoader.LoadAsync(runtimePath, settings);
             _loading.Completed += op =>
             {
@@ -72,6 +106,31 @@ namespace Abtf
                 info = _loaded.info;
                 Apply();
             };
+        }
+
+        /// <summary>Every active directional light of the loaded scenes as a World light (the direction
+        /// toward it, −forward). Point and spot lights move over the surface with their position: describe
+        /// them with Key / Orbit / Hemisphere lights in the set-up.</summary>
+        public AbtfSceneLight[] SceneLights()
+        {
+            var lights = new System.Collections.Generic.List<AbtfSceneLight>();
+            foreach (Light l in Object.FindObjectsByType<Light>(FindObjectsSortMode.InstanceID))
+            {
+                if (!l.isActiveAndEnabled || l.type != LightType.Directional)
+                    continue;
+                Vector3 f = l.transform.forward;
+                lights.Add(AbtfSceneLight.World(-f.x, -f.y, -f.z, sceneLightConeDeg));
+            }
+            return lights.ToArray();
+        }
+
+        /// <summary>This object's surface frame in world space (AbtfSceneSetup.SurfaceFrame) from
+        /// <see cref="facing"/>, or null (the identity) when the transform is degenerate.</summary>
+        public float[] SurfaceFrame()
+        {
+            Vector3 t = transform.right;
+            Vector3 n = facing == AbtfSurfaceFacing.PlusY ? transform.up : -transform.forward;
+            return AbtfSceneSetup.SurfaceFrame(t.x, t.y, t.z, n.x, n.y, n.z, bitangentSign);
         }
 
         private void Reset()

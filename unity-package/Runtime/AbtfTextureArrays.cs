@@ -39,16 +39,71 @@ namespace Abtf
         public AbtfTexelFormat FileFormat;
         /// <summary>Whether texels are converted on the way (disables the GPU path).</summary>
         public bool Converts;
+        /// <summary>Stored slices of the whole material (the file's layers).</summary>
+        public int MaterialLayerCount;
+        /// <summary>A scene plan's subset: position i of the arrays holds stored slice SourceLayers[i]
+        /// (ascending); null when every slice is loaded in order.</summary>
+        public uint[] SourceLayers;
+        /// <summary>The file's PCA (basisCount 0 for raw layers): the arrays hold its coefficient slices.</summary>
+        public AbtfPcaInfo Pca;
+
+        /// <summary>The arrays hold a PCA's coefficient slices (bind the basis and decode tables too).</summary>
+        public bool IsPca
+        {
+            get { return Pca.basisCount != 0; }
+        }
+
+        /// <summary>The stored slice at position i of the arrays.</summary>
+        public int SourceLayer(int i)
+        {
+            return SourceLayers != null ? (int)SourceLayers[i] : i;
+        }
 
         /// <summary>Plans arrays for a file. maxResolution ≤ 0: the file's size; maxSlices: the platform's
         /// SystemInfo.maxTextureArraySlices (or less).</summary>
         public static AbtfArrayPlan For(AbtfInfo info, int maxResolution, int maxSlices, AbtfTexelTarget target)
         {
+            return For(info, new AbtfPcaInfo(), null, maxResolution, maxSlices, target);
+        }
+
+        /// <summary>Plans arrays for a file that may be a PCA (<paramref name="pca"/> from
+        /// AbtfFile.PcaInfo: its coefficient slices are kept in their stored format, whatever
+        /// <paramref name="target"/>, since they are not colours) and may load a scene plan's subset
+        /// (<paramref name="layers"/>: AbtfPlan.Layers, ascending; null = every stored slice).</summary>
+        public static AbtfArrayPlan For(AbtfInfo info, AbtfPcaInfo pca, uint[] layers, int maxResolution, int maxSlices,
+                                        AbtfTexelTarget target)
+        {
             if (maxSlices < 1)
                 throw new ArgumentOutOfRangeException("maxSlices", "at least one slice per texture array");
             var p = new AbtfArrayPlan();
-            // Refuses a PCA (coefficient slices are not colours) with a message, before anything is sized.
-            p.FileFormat = AbtfTexelFormats.Colour(info.texelFormat);
+            p.Pca = pca;
+            if (pca.basisCount != 0)
+            {
+                AbtfPcaTables.CheckDrawable(pca);
+                if (pca.coefficientFormat != (uint)AbtfTexelFormat.Rgba16Float
+                    && pca.coefficientFormat != (uint)AbtfTexelFormat.Rgba8Linear)
+                    throw new AbtfException(AbtfStatus.Unsupported,
+                        "unknown PCA coefficient format " + pca.coefficientFormat + " (3: RGBA16F, 2: RGBA8 linear)");
+                p.FileFormat = (AbtfTexelFormat)pca.coefficientFormat;
+                target = AbtfTexelTarget.FileFormat;
+            }
+            else
+            {
+                // Refuses an unknown code with a message, before anything is sized.
+                p.FileFormat = AbtfTexelFormats.Colour(info.texelFormat);
+            }
+            p.MaterialLayerCount = (int)info.layerCount;
+            if (layers != null)
+            {
+                if (layers.Length == 0)
+                    throw new ArgumentException("a subset loads at least one slice", "layers");
+                for (int i = 0; i < layers.Length; i++)
+                    if (layers[i] >= info.layerCount || (i > 0 && layers[i] <= layers[i - 1]))
+                        throw new ArgumentException(string.Format(
+                            "a subset's slices ascend below the material's {0}: slice {1} is {2}",
+                            info.layerCount, i, layers[i]), "layers");
+                p.SourceLayers = (uint[])layers.Clone();
+            }
             int first = 0;
             if (maxResolution > 0)
             {
@@ -60,9 +115,13 @@ namespace Abtf
             p.Width = Math.Max(1, (int)info.width >> first);
             p.Height = Math.Max(1, (int)info.height >> first);
             p.MipCount = (int)info.mipCount - first;
-            p.LayerCount = (int)info.layerCount;
+            p.LayerCount = layers != null ? layers.Length : (int)info.layerCount;
             p.LayersPerArray = Math.Min(p.LayerCount, maxSlices);
             p.ArrayCount = (p.LayerCount + p.LayersPerArray - 1) / p.LayersPerArray;
+            if (p.IsPca && p.ArrayCount > 1)
+                throw new AbtfException(AbtfStatus.Limit, string.Format(
+                    "the PCA's {0} coefficient slices need {1} texture arrays of {2}; the shaders read them from one",
+                    p.LayerCount, p.ArrayCount, p.LayersPerArray));
             if (p.ArrayCount > AbtfShaderIds.MaxArrays)
                 throw new AbtfException(AbtfStatus.Limit, string.Format(
                     "{0} layers need {1} texture arrays of {2} slices; the shaders bind at most {3}",
@@ -99,6 +158,18 @@ namespace Abtf
                 total += (long)Math.Max(1, Width >> m) * Math.Max(1, Height >> m) * texel;
             return total * LayerCount;
         }
+
+        /// <summary>GPU memory of the tables beside the arrays, bytes: a PCA's basis (RGBA16F) and decode
+        /// table (RGBA float, 2 rows), a subset's remap table (RFloat).</summary>
+        public long TableBytes()
+        {
+            long b = 0;
+            if (IsPca)
+                b += (long)Pca.basisBytes + 2L * 16 * Pca.coefficientSlices;
+            if (SourceLayers != null)
+                b += 4L * MaterialLayerCount;
+            return b;
+        }
     }
 
     /// <summary>Creating and filling the arrays on the CPU path.</summary>
@@ -125,26 +196,28 @@ namespace Abtf
             return arrays;
         }
 
-        /// <summary>Decodes every mip of one layer into the arrays' CPU memory (no Apply).
+        /// <summary>Decodes every mip of position <paramref name="layer"/> of the arrays (stored slice
+        /// plan.SourceLayer(layer)) into their CPU memory (no Apply).
         /// scratch is reused between calls when texels are converted.</summary>
         public static unsafe void FillLayer(AbtfFile file, AbtfArrayPlan plan, Texture2DArray[] arrays, int layer,
                                             ref byte[] scratch, ref byte[] converted)
         {
             int a, slice;
             plan.Locate(layer, out a, out slice);
+            int stored = plan.SourceLayer(layer);
             for (int mip = 0; mip < plan.MipCount; mip++)
             {
                 int fileMip = plan.FirstFileMip + mip;
                 NativeArray<byte> dst = arrays[a].GetPixelData<byte>(mip, slice);
                 if (!plan.Converts)
                 {
-                    file.ReadLayer(layer, fileMip, (IntPtr)NativeArrayUnsafeUtility.GetUnsafePtr(dst), dst.Length);
+                    file.ReadLayer(stored, fileMip, (IntPtr)NativeArrayUnsafeUtility.GetUnsafePtr(dst), dst.Length);
                     continue;
                 }
                 long n = file.LayerSize(fileMip);
                 if (scratch == null || scratch.Length != n)
                     scratch = new byte[n];
-                file.ReadLayer(layer, fileMip, scratch);
+                file.ReadLayer(stored, fileMip, scratch);
                 if (converted == null || converted.Length != dst.Length)
                     converted = new byte[dst.Length];
                 if (plan.Format == TextureFormat.RGBA32)

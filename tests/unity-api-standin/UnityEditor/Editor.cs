@@ -41,6 +41,8 @@ namespace UnityEditor
     public sealed class EditorGUILayout
     {
         public static bool PropertyField(SerializedProperty property, params GUILayoutOption[] options) { return false; }
+        // Editor/Mono/EditorGUILayout.cs: 6000.0.78f1 line 2075, 2022.3.76f1 line 2068.
+        public static bool PropertyField(SerializedProperty property, bool includeChildren, params GUILayoutOption[] options) { return false; }
         public static void HelpBox(string message, MessageType type) { }
     }
 
@@ -149,6 +151,8 @@ namespace UnityEditor.AssetImporters
         // Editor/Mono/AssetPipeline/AssetImportContext.bindings.cs (6000.0.78f1 line 160,
         // 2022.3.76f1 line 158).
         public void DependsOnCustomDependency(string dependency) { }
+        // Editor/Mono/AssetPipeline/AssetImportContext.bindings.cs line 60 (6000.0.78f1 and 2022.3.76f1).
+        public void DependsOnSourceAsset(string path) { }
     }
 
     // Modules/AssetPipelineEditor/ImportSettings/AssetImporterEditor.cs, identical in 6000.0.78f1 and

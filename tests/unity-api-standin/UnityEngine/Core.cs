@@ -12,9 +12,18 @@ namespace UnityEngine
         public static void Destroy(Object obj) { }
         public static void DestroyImmediate(Object obj) { }
         public static void DontDestroyOnLoad(Object target) { }
+        // Runtime/Export/Scripting/UnityEngineObject.bindings.cs: FindObjectOfType is obsolete in 6000.0.78f1
+        // (line 568, a warning: declared so here, so that the package's warnings-as-errors build catches it);
+        // FindFirstObjectByType (6000.0.78f1 line 580, 2022.3.76f1 line 539) and FindObjectsByType (line 549 / 511).
+        [Obsolete("Object.FindObjectOfType has been deprecated. Use Object.FindFirstObjectByType instead or if finding any instance is acceptable the faster Object.FindAnyObjectByType", false)]
         public static T FindObjectOfType<T>() where T : Object { return null; }
+        public static T FindFirstObjectByType<T>() where T : Object { return null; }
+        public static T[] FindObjectsByType<T>(FindObjectsSortMode sortMode) where T : Object { return null; }
         public static implicit operator bool(Object exists) { return exists != null; }
     }
+
+    // Runtime/Export/Scripting/UnityEngineObject.bindings.cs line 55 (6000.0.78f1) / 53 (2022.3.76f1).
+    public enum FindObjectsSortMode { None = 0, InstanceID = 1 }
 
     [Flags]
     public enum HideFlags { None = 0, HideInHierarchy = 1, HideInInspector = 2, DontSaveInEditor = 4, NotEditable = 8, DontSaveInBuild = 16, DontUnloadUnusedAsset = 32, DontSave = 52, HideAndDontSave = 61 }
@@ -34,6 +43,8 @@ namespace UnityEngine
     public class Behaviour : Component
     {
         public bool enabled { get { return false; } set { } }
+        // Runtime/Export/Scripting/Behaviour.bindings.cs line 21 (both versions).
+        public bool isActiveAndEnabled { get { return false; } }
     }
 
     public class MonoBehaviour : Behaviour
@@ -58,6 +69,10 @@ namespace UnityEngine
         public Quaternion rotation { get { return default(Quaternion); } set { } }
         public Vector3 localScale { get { return default(Vector3); } set { } }
         public Vector3 lossyScale { get { return default(Vector3); } }
+        // Runtime/Transform/ScriptBindings/Transform.bindings.cs lines 48-54 (both versions).
+        public Vector3 right { get { return default(Vector3); } set { } }
+        public Vector3 up { get { return default(Vector3); } set { } }
+        public Vector3 forward { get { return default(Vector3); } set { } }
         public void LookAt(Vector3 worldPosition) { }
     }
 

@@ -7,7 +7,8 @@ using Unity.Collections;
 
 namespace UnityEngine
 {
-    public enum TextureFormat { RGBA32 = 4, RFloat = 18, RGBAHalf = 17, BC6H = 24, BC7 = 25 }
+    // Runtime/Export/Graphics/GraphicsEnums.cs (TextureFormat): 6000.0.78f1 lines 359-381, 2022.3.76f1 lines 355-377.
+    public enum TextureFormat { RGBA32 = 4, RGBAHalf = 17, RFloat = 18, RGBAFloat = 20, BC6H = 24, BC7 = 25 }
     public enum TextureWrapMode { Repeat = 0, Clamp = 1 }
     public enum FilterMode { Point = 0, Bilinear = 1, Trilinear = 2 }
 
@@ -38,6 +39,8 @@ namespace UnityEngine
         public Texture2DArray(int width, int height, int depth, TextureFormat textureFormat, int mipCount, bool linear, bool createUninitialized) { }
         public NativeArray<T> GetPixelData<T>(int mipLevel, int element) where T : struct { return default(NativeArray<T>); }
         public void SetPixelData<T>(NativeArray<T> data, int mipLevel, int element, int sourceDataStartIndex = 0) where T : struct { }
+        // Runtime/Export/Graphics/Texture.cs: 6000.0.78f1 line 1728, 2022.3.76f1 line 1556.
+        public void SetPixelData<T>(T[] data, int mipLevel, int element, int sourceDataStartIndex = 0) { }
         public void Apply(bool updateMipmaps, bool makeNoLongerReadable) { }
     }
 

@@ -45,12 +45,154 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     plans(&gradient, "gradient", &mut text)?;
     plans(&pca, "pca", &mut text)?;
     plans(&pca_u8, "pca-u8", &mut text)?;
+    let open = |p: &Path| Material::open(p).map_err(|e| format!("{}: {e}", p.display()));
+    let (source, pca_m, pca_u8_m) = (open(&pca_source)?, open(&pca)?, open(&pca_u8)?);
+    let gradient_m = open(&gradient)?;
+    let (nodes, mid) = (
+        node_directions(source.grid()),
+        mid_directions(source.grid()),
+    );
+    let gradient_mid = mid_directions(gradient_m.grid());
+    use Interpolation::{Bilinear as BL, CatmullRom as CR, Nearest as NE};
+    for (test, test_name, test_mode, set, dirs) in [
+        (&pca_m, "pca", BL, "nodes", &nodes),
+        (&pca_u8_m, "pca-u8", BL, "nodes", &nodes),
+        (&source, "pca-source", BL, "nodes", &nodes),
+        (&gradient_m, "gradient", BL, "mid", &gradient_mid),
+        (&gradient_m, "gradient", NE, "mid", &gradient_mid),
+        (&source, "pca-source", BL, "mid", &mid),
+    ] {
+        // Node sets compare with the raw source (same mode); mid sets with the file itself in Catmull-Rom.
+        let (reference, reference_name, reference_mode) = match (set, test_name) {
+            ("nodes", _) => (&source, "pca-source", test_mode),
+            (_, "gradient") => (&gradient_m, "gradient", CR),
+            _ => (&source, "pca-source", CR),
+        };
+        accuracy(
+            test,
+            (test_name, test_mode),
+            reference,
+            (reference_name, reference_mode),
+            set,
+            dirs,
+            &mut text,
+        )?;
+    }
     for k in abtf::keyword::ALL.iter().filter(|k| k.plan_bit != 0) {
         text.push_str(&format!("keyword - {} {}\n", k.plan_bit, k.name));
     }
     let path = dir.join("expected.txt");
     std::fs::write(&path, text).map_err(|e| format!("writing {}: {e}", path.display()))?;
     Ok(c_fixtures)
+}
+
+/// Samples per side of AbtfAccuracy's (u, v) grid (unity-package/Runtime/Core/AbtfAccuracy.cs).
+const ACCURACY_SIDE: u32 = 16;
+
+/// AbtfAccuracy.Direction: computed in f64 as the C# does, rounded once.
+fn accuracy_direction(theta_deg: f64, phi_deg: f64) -> [f32; 3] {
+    let t = theta_deg * std::f64::consts::PI / 180.0;
+    let p = phi_deg * std::f64::consts::PI / 180.0;
+    [
+        (t.sin() * p.cos()) as f32,
+        (t.sin() * p.sin()) as f32,
+        t.cos() as f32,
+    ]
+}
+
+/// AbtfAccuracy.NodeDirections: every ring at every azimuth, then the pole.
+fn node_directions(grid: &AngleGrid) -> Vec<[f32; 3]> {
+    let mut d = Vec::new();
+    for &t in grid.theta_deg() {
+        for &p in grid.phi_deg() {
+            d.push(accuracy_direction(t as f64, p as f64));
+        }
+    }
+    d.push([0.0, 0.0, 1.0]);
+    d
+}
+
+/// AbtfAccuracy.MidDirections: half-way between neighbouring rings (and the pole and a first ring
+/// above 0°) and azimuths (across the seam for the last).
+fn mid_directions(grid: &AngleGrid) -> Vec<[f32; 3]> {
+    let (th, ph) = (grid.theta_deg(), grid.phi_deg());
+    let mut rings: Vec<f64> = Vec::new();
+    if th[0] > 0.0 {
+        rings.push(th[0] as f64 / 2.0);
+    }
+    for i in 0..th.len() - 1 {
+        rings.push((th[i] as f64 + th[i + 1] as f64) / 2.0);
+    }
+    let mut d = Vec::new();
+    for t in rings {
+        for j in 0..ph.len() {
+            let p = if ph.len() == 1 {
+                ph[0] as f64
+            } else if j + 1 < ph.len() {
+                (ph[j] as f64 + ph[j + 1] as f64) / 2.0
+            } else {
+                (ph[j] as f64 + (ph[0] as f64 + 360.0)) / 2.0
+            };
+            d.push(accuracy_direction(t, p));
+        }
+    }
+    d
+}
+
+/// An `accuracy` line: AbtfAccuracy.Compare's figures computed through the Rust API (the same samples,
+/// order of summation and PSNR): test name and mode, reference name and mode, the direction set, then
+/// PSNR, worst direction's PSNR, its index and the direction count.
+fn accuracy(
+    test: &Material,
+    (test_name, test_mode): (&str, Interpolation),
+    reference: &Material,
+    (reference_name, reference_mode): (&str, Interpolation),
+    set: &str,
+    lights: &[[f32; 3]],
+    out: &mut String,
+) -> Result<(), String> {
+    let psnr = |mse: f64| {
+        if mse <= 0.0 {
+            f64::INFINITY
+        } else {
+            -10.0 * mse.log10()
+        }
+    };
+    let n = ACCURACY_SIDE;
+    let view = [0.0, 0.0, 1.0];
+    let (mut total, mut worst, mut worst_at) = (0.0f64, f64::INFINITY, 0usize);
+    for (l, &light) in lights.iter().enumerate() {
+        let mut sum = 0.0f64;
+        for y in 0..n {
+            let v = (y as f32 + 0.5) / n as f32;
+            for x in 0..n {
+                let u = (x as f32 + 0.5) / n as f32;
+                let e = |err: abtf::Error| format!("accuracy {test_name}: {err}");
+                let a = test.evaluate(u, v, light, view, test_mode).map_err(e)?;
+                let b = reference
+                    .evaluate(u, v, light, view, reference_mode)
+                    .map_err(e)?;
+                for c in 0..3 {
+                    let d = a[c] as f64 - b[c] as f64;
+                    sum += d * d;
+                }
+            }
+        }
+        let p = psnr(sum / (3 * n * n) as f64);
+        if p < worst || l == 0 {
+            worst = p;
+            worst_at = l;
+        }
+        total += sum;
+    }
+    let all = psnr(total / (3.0 * (n * n) as f64 * lights.len() as f64));
+    out.push_str(&format!(
+        "accuracy {test_name} {} {reference_name} {} {set} {all:?} {worst:?} {worst_at} {}\n",
+        test_mode as u32,
+        reference_mode as u32,
+        lights.len()
+    ));
+    Ok(())
 }
 
 fn write_gradient(path: &Path) -> Result<(), String> {

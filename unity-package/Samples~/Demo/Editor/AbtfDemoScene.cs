@@ -44,7 +44,7 @@ namespace Abtf.Samples.Editor
             }
 
             EditorSceneManager.NewScene(NewSceneSetup.DefaultGameObjects, NewSceneMode.Single);
-            Light sun = Object.FindObjectOfType<Light>();
+            Light sun = Object.FindFirstObjectByType<Light>();
             sun.gameObject.AddComponent<AbtfOrbitLight>();
             Camera cam = Camera.main;
             cam.transform.position = new Vector3(0f, 1.2f, -4.5f);
