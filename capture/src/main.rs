@@ -4,7 +4,7 @@ use abtf::{Compression, Interpolation, TexelFormat};
 use abtf_capture::args::{AnglePair, Roi, SizeMm};
 use abtf_capture::assemble::{assemble, AssembleOptions, InputColor};
 use abtf_capture::render::{render, RenderOptions, Shape};
-use abtf_capture::synthesize::{synthesize, FrameFormat, SynthesizeOptions};
+use abtf_capture::synthesize::{synthesize, FrameFormat, Patch, SynthesizeOptions};
 use abtf_capture::{contact_sheet, convert, diff, inspect, validate, CliError};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -324,6 +324,9 @@ enum Command {
         phis: u32,
         #[arg(long, value_enum, default_value_t = Format::Png16)]
         format: Format,
+        /// One patch kind over the whole sample instead of the 2 × 2 board.
+        #[arg(long, value_enum)]
+        patch: Option<Patch>,
     },
 }
 
@@ -787,12 +790,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
             thetas,
             phis,
             format,
+            patch,
         } => {
             let manifest = synthesize(&SynthesizeOptions {
                 out,
                 size,
                 thetas,
                 phis,
+                patch,
                 format: match format {
                     Format::Png8 => FrameFormat::Png8,
                     Format::Png16 => FrameFormat::Png16,

@@ -159,11 +159,14 @@ pub struct SampleModel {
     texels: Vec<Surface>,
 }
 
-/// The patch kinds of the sample, for [`SampleModel::single_patch`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The patch kinds of the sample, for [`SampleModel::single_patch`] (`abtf synthesize --patch`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Patch {
+    /// Brushed aluminium, four tiles brushed at 0°, 45°, 90°, 135°.
     Brushed,
+    /// Plain-weave fabric with fibre sheen.
     Woven,
+    /// Car paint: deep blue under a clear coat, with metallic flakes.
     Paint,
 }
 
@@ -509,6 +512,8 @@ pub struct SynthesizeOptions {
     pub thetas: u32,
     pub phis: u32,
     pub format: FrameFormat,
+    /// One patch kind over the whole frame ([`SampleModel::single_patch`]), or None for the 2 × 2 board.
+    pub patch: Option<Patch>,
     pub quiet: bool,
 }
 
@@ -533,7 +538,10 @@ pub fn synthesize(opts: &SynthesizeOptions) -> Result<PathBuf> {
     let frames_dir = opts.out.join("frames");
     std::fs::create_dir_all(&frames_dir)
         .with_context(|| format!("cannot create {}", frames_dir.display()))?;
-    let model = SampleModel::new(opts.size);
+    let model = match opts.patch {
+        None => SampleModel::new(opts.size),
+        Some(p) => SampleModel::single_patch(opts.size, p),
+    };
     let progress = Progress::new(grid.measured_node_count() as u64, "frames", opts.quiet);
     let mut csv = String::from("path,theta_deg,phi_deg\n");
     for layer in 0..grid.measured_node_count() {
@@ -599,6 +607,38 @@ mod tests {
                     "{r:?}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_patch_fills_the_whole_sample_and_the_board_is_not_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let opts = |name: &str, patch| SynthesizeOptions {
+            out: dir.path().join(name),
+            size: 24,
+            thetas: 2,
+            phis: 3,
+            format: FrameFormat::Png16,
+            patch,
+            quiet: true,
+        };
+        synthesize(&opts("paint", Some(Patch::Paint))).unwrap();
+        synthesize(&opts("board", None)).unwrap();
+        let grid = AngleGrid::uniform(2, 3).unwrap();
+        for layer in [0, 4] {
+            let (theta, phi) = grid.node_angles(layer).unwrap();
+            let name = frame_name(theta, phi);
+            let (t, p) = ((theta as f64).to_radians(), (phi as f64).to_radians());
+            let light = [t.sin() * p.cos(), t.sin() * p.sin(), t.cos()];
+            let want = dir.path().join(format!("want{layer}.png"));
+            let frame = SampleModel::single_patch(24, Patch::Paint).frame(light);
+            write_frame(&frame, 24, FrameFormat::Png16, &want).unwrap();
+            let read = |p: PathBuf| std::fs::read(p).unwrap();
+            assert_eq!(read(dir.path().join("paint").join(&name)), read(want));
+            assert_ne!(
+                read(dir.path().join("paint").join(&name)),
+                read(dir.path().join("board").join(&name))
+            );
         }
     }
 

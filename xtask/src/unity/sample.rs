@@ -4,6 +4,10 @@
 //! - `abtf-panel.abtf`: anisotropic, 8 θ × 12 φ, 256², RGBA8 sRGB with mips, LZ4, 80 × 80 mm.
 //! - `abtf-sphere.abtf`: isotropic (one φ: the `ABTF_ISOTROPIC` keyword is on), 6 θ, 128²,
 //!   RGBA16F with mips, 50 × 50 mm.
+//! - `abtf-car-paint.abtf`: the synthetic sample's car paint alone (`--patch paint`: blue under a clear
+//!   coat, metallic flakes), 10 θ × 16 φ, 256², RGBA16F with mips, 40 × 40 mm.
+//! - `abtf-fabric.abtf`: its plain-weave fabric alone (`--patch woven`), 8 θ × 16 φ, 256², RGBA8
+//!   sRGB with mips, 30 × 30 mm.
 
 use super::target_dir;
 use crate::run::{cargo, status};
@@ -20,13 +24,32 @@ pub fn run(root: &Path) -> Result<(), String> {
     let out = target_dir(root).join("unity-sample");
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let s = |p: &Path| p.to_string_lossy().into_owned();
-    let materials: [(&str, &str, &str, &str, &str, &str); 2] = [
-        ("abtf-panel", "256", "8", "12", "rgba8-srgb", "80,80"),
-        ("abtf-sphere", "128", "6", "1", "rgba16f", "50,50"),
+    let materials: [(&str, &str, &str, &str, &str, &str, Option<&str>); 4] = [
+        ("abtf-panel", "256", "8", "12", "rgba8-srgb", "80,80", None),
+        ("abtf-sphere", "128", "6", "1", "rgba16f", "50,50", None),
+        (
+            "abtf-car-paint",
+            "256",
+            "10",
+            "16",
+            "rgba16f",
+            "40,40",
+            Some("paint"),
+        ),
+        (
+            "abtf-fabric",
+            "256",
+            "8",
+            "16",
+            "rgba8-srgb",
+            "30,30",
+            Some("woven"),
+        ),
     ];
-    for (name, size, thetas, phis, texel, mm) in materials {
+    for (name, size, thetas, phis, texel, mm, patch) in materials {
         let frames = out.join(format!("{name}-frames"));
-        status(Command::new(&abtf).args([
+        let mut synth = Command::new(&abtf);
+        synth.args([
             "synthesize",
             "--out",
             &s(&frames),
@@ -36,7 +59,11 @@ pub fn run(root: &Path) -> Result<(), String> {
             thetas,
             "--phis",
             phis,
-        ]))?;
+        ]);
+        if let Some(p) = patch {
+            synth.args(["--patch", p]);
+        }
+        status(&mut synth)?;
         let file = out.join(format!("{name}.abtf"));
         status(Command::new(&abtf).args([
             "assemble",
@@ -57,8 +84,8 @@ pub fn run(root: &Path) -> Result<(), String> {
         status(Command::new(&abtf).args(["validate", &s(&file)]))?;
     }
     eprintln!(
-        "\nxtask unity-sample: {}/abtf-panel.abtf and abtf-sphere.abtf: copy them into a Unity project's \
-         Assets/ and run Tools ▸ ABTF ▸ Build Demo Scene",
+        "\nxtask unity-sample: {}/abtf-panel.abtf, abtf-sphere.abtf, abtf-car-paint.abtf and \
+         abtf-fabric.abtf: copy them into a Unity project's Assets/ and run Tools ▸ ABTF ▸ Build Demo Scene",
         out.display()
     );
     Ok(())

@@ -2,7 +2,9 @@
 // found under the sample's folder (or anywhere in Assets):
 //   - figure 1: a curved panel and a sphere with two ABTF materials under a light that orbits;
 //   - figure 2: a 2 × 2 grid — plain 2D texturing (the file's pole image on the pipeline's lit shader)
-//     against the ABTF material, each under two light directions (one point light per row).
+//     against the ABTF material, each under two light directions (one point light per row);
+//   - a design-review corner: car paint on a body panel and fabric on a cushion, on a floor receiving
+//     their shadows, under the sun and the sky (when abtf-car-paint / abtf-fabric are imported).
 // Make the files with `cargo xtask unity-sample` (abtf synthesize + abtf assemble) and copy them here.
 
 using System.Collections.Generic;
@@ -85,9 +87,39 @@ namespace Abtf.Samples.Editor
                 lamp.intensity = 2.5f;
                 lamp.transform.position = rowCentre + (row == 0 ? new Vector3(-3f, 1f, -0.6f) : new Vector3(2.2f, 2.2f, -1.2f));
             }
+            // Figure 3, a design-review corner at x = −6: car paint on a body-like curved panel and fabric on
+            // a cushion, on a floor that receives their shadows, under the scene's sun (a new scene's
+            // directional light casts soft shadows) and its procedural sky.
+            string paintFile = files.FirstOrDefault(p => p.Contains("car-paint"));
+            string fabricFile = files.FirstOrDefault(p => p.Contains("fabric"));
+            var paintMaterial = paintFile != null ? AssetDatabase.LoadAssetAtPath<Material>(paintFile) : null;
+            var fabricMaterial = fabricFile != null ? AssetDatabase.LoadAssetAtPath<Material>(fabricFile) : null;
+            if (paintMaterial != null && fabricMaterial != null)
+            {
+                var corner = new Vector3(-6f, 0f, 0f);
+                GameObject floor = GameObject.CreatePrimitive(PrimitiveType.Plane);
+                floor.name = "floor (receives the ABTF objects' shadows)";
+                floor.transform.position = corner;
+                floor.transform.localScale = new Vector3(0.5f, 1f, 0.5f);
+                floor.GetComponent<Renderer>().sharedMaterial = PlainLit(null);
+                var body = new GameObject("ABTF car paint (body panel)", typeof(MeshFilter), typeof(MeshRenderer));
+                body.GetComponent<MeshFilter>().sharedMesh = CurvedPanel(1.8f, 0.9f, 1.2f, 64);
+                body.transform.position = corner + new Vector3(-0.8f, 0.6f, 0.3f);
+                AddSurface(body, paintFile, paintMaterial);
+                GameObject cushion = GameObject.CreatePrimitive(PrimitiveType.Sphere);
+                cushion.name = "ABTF fabric (cushion)";
+                cushion.transform.position = corner + new Vector3(0.9f, 0.25f, -0.2f);
+                cushion.transform.localScale = new Vector3(1.2f, 0.4f, 1.0f);
+                AddSurface(cushion, fabricFile, fabricMaterial);
+            }
             Selection.activeObject = panel;
             Debug.Log("ABTF demo scene built from " + panelFile + " and " + sphereFile +
-                      ". Enter Play mode to orbit the light. The 2 × 2 comparison is at x = 6.");
+                      ". Enter Play mode to orbit the light. The 2 × 2 comparison is at x = 6" +
+                      (paintMaterial != null && fabricMaterial != null
+                          ? "; car paint and fabric under the sun and sky at x = −6 (the sky's ambient light does " +
+                            "not reach ABTF materials yet: they are lit by the measured lights only)."
+                          : "; add abtf-car-paint.abtf and abtf-fabric.abtf (cargo xtask unity-sample) for the " +
+                            "car paint and fabric corner."));
         }
 
         private static void AddSurface(GameObject go, string file, Material material)
@@ -152,12 +184,15 @@ namespace Abtf.Samples.Editor
             }
         }
 
+        /// <summary>The pipeline's own lit shader with a texture (or none: plain grey).</summary>
         private static Material PlainLit(Texture2D texture)
         {
-            bool urp = GraphicsSettings.currentRenderPipeline != null;
+            string tag;
+            bool urp = AbtfMaterialSetup.ActivePipeline(out tag) == AbtfPipeline.Universal;
             Shader s = Shader.Find(urp ? "Universal Render Pipeline/Lit" : "Standard");
-            var m = new Material(s) { name = "plain 2D texture" };
-            m.SetTexture(urp ? "_BaseMap" : "_MainTex", texture);
+            var m = new Material(s) { name = texture != null ? "plain 2D texture" : "plain grey" };
+            if (texture != null)
+                m.SetTexture(urp ? "_BaseMap" : "_MainTex", texture);
             m.SetFloat(urp ? "_Smoothness" : "_Glossiness", 0.2f);
             return m;
         }
