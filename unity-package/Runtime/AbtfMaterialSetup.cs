@@ -196,11 +196,18 @@ namespace Abtf
         {
             if (grid.IsUniform)
                 return null;
-            var t = new Texture2D(grid.TableWidth, 2, TextureFormat.RFloat, false, true);
-            t.name = name + " angles";
+            return PointTable(grid.TableWidth, 2, TextureFormat.RFloat, grid.TableTexels(), name + " angles");
+        }
+
+        /// <summary>A small float texture the shaders read with Load: point filtering, Clamp, no mips, linear,
+        /// its CPU copy freed.</summary>
+        private static Texture2D PointTable(int width, int height, TextureFormat format, float[] texels, string name)
+        {
+            var t = new Texture2D(width, height, format, false, true);
+            t.name = name;
             t.filterMode = FilterMode.Point;
             t.wrapMode = TextureWrapMode.Clamp;
-            t.SetPixelData(grid.TableTexels(), 0, 0);
+            t.SetPixelData(texels, 0);
             t.Apply(false, true);
             return t;
         }
@@ -230,13 +237,7 @@ namespace Abtf
         /// <summary>A PCA's decode tables (AbtfPcaTables.DecodeTexels): RGBA float, width × 2, read with Load.</summary>
         public static Texture2D PcaDecode(float[] texels, int width, string name)
         {
-            var t = new Texture2D(width, 2, TextureFormat.RGBAFloat, false, true);
-            t.name = name + " PCA decode";
-            t.filterMode = FilterMode.Point;
-            t.wrapMode = TextureWrapMode.Clamp;
-            t.SetPixelData(texels, 0);
-            t.Apply(false, true);
-            return t;
+            return PointTable(width, 2, TextureFormat.RGBAFloat, texels, name + " PCA decode");
         }
 
         /// <summary>A scene subset's remap table (AbtfPcaTables.RemapTexels): RFloat, one row, read with Load.</summary>
@@ -245,13 +246,7 @@ namespace Abtf
             if (texels.Length > MaxTableWidth)
                 throw new AbtfException(AbtfStatus.Limit, string.Format(
                     "a remap table of {0} slices is wider than the {1} texels a texture may be", texels.Length, MaxTableWidth));
-            var t = new Texture2D(texels.Length, 1, TextureFormat.RFloat, false, true);
-            t.name = name + " remap";
-            t.filterMode = FilterMode.Point;
-            t.wrapMode = TextureWrapMode.Clamp;
-            t.SetPixelData(texels, 0);
-            t.Apply(false, true);
-            return t;
+            return PointTable(texels.Length, 1, TextureFormat.RFloat, texels, name + " remap");
         }
 
         /// <summary>Binds the arrays and sets every ABTF property and keyword of <paramref name="m"/> (a raw

@@ -14,6 +14,57 @@ use crate::run::{cargo, status};
 use std::path::Path;
 use std::process::Command;
 
+/// One material of the sample: `abtf synthesize` and `abtf assemble` arguments.
+struct Sample {
+    name: &'static str,
+    size: &'static str,
+    thetas: &'static str,
+    phis: &'static str,
+    texel: &'static str,
+    mm: &'static str,
+    /// `--patch`: one patch kind of the synthetic sample alone, or the whole board.
+    patch: Option<&'static str>,
+}
+
+const SAMPLES: [Sample; 4] = [
+    Sample {
+        name: "abtf-panel",
+        size: "256",
+        thetas: "8",
+        phis: "12",
+        texel: "rgba8-srgb",
+        mm: "80,80",
+        patch: None,
+    },
+    Sample {
+        name: "abtf-sphere",
+        size: "128",
+        thetas: "6",
+        phis: "1",
+        texel: "rgba16f",
+        mm: "50,50",
+        patch: None,
+    },
+    Sample {
+        name: "abtf-car-paint",
+        size: "256",
+        thetas: "10",
+        phis: "16",
+        texel: "rgba16f",
+        mm: "40,40",
+        patch: Some("paint"),
+    },
+    Sample {
+        name: "abtf-fabric",
+        size: "256",
+        thetas: "8",
+        phis: "16",
+        texel: "rgba8-srgb",
+        mm: "30,30",
+        patch: Some("woven"),
+    },
+];
+
 pub fn run(root: &Path) -> Result<(), String> {
     status(
         cargo()
@@ -24,29 +75,16 @@ pub fn run(root: &Path) -> Result<(), String> {
     let out = target_dir(root).join("unity-sample");
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let s = |p: &Path| p.to_string_lossy().into_owned();
-    let materials: [(&str, &str, &str, &str, &str, &str, Option<&str>); 4] = [
-        ("abtf-panel", "256", "8", "12", "rgba8-srgb", "80,80", None),
-        ("abtf-sphere", "128", "6", "1", "rgba16f", "50,50", None),
-        (
-            "abtf-car-paint",
-            "256",
-            "10",
-            "16",
-            "rgba16f",
-            "40,40",
-            Some("paint"),
-        ),
-        (
-            "abtf-fabric",
-            "256",
-            "8",
-            "16",
-            "rgba8-srgb",
-            "30,30",
-            Some("woven"),
-        ),
-    ];
-    for (name, size, thetas, phis, texel, mm, patch) in materials {
+    for Sample {
+        name,
+        size,
+        thetas,
+        phis,
+        texel,
+        mm,
+        patch,
+    } in SAMPLES
+    {
         let frames = out.join(format!("{name}-frames"));
         let mut synth = Command::new(&abtf);
         synth.args([
