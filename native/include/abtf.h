@@ -51,6 +51,9 @@
 // what was tail padding: still 40 bytes, but a caller built against version 1 leaves it unset).
 #define ABTF_ABI_VERSION 2
 
+// RGBA slices `abtf_sh_project` writes per mip: 9 coefficients × RGB = 27 values per texel.
+#define ABTF_SH_SLICES 7
+
 // The result of every fallible function. 0 is success; on any other value a message describing the
 // failure can be read on the same thread with `abtf_last_error_message`.
 //
@@ -865,6 +868,21 @@ AbtfStatus abtf_plan(const struct AbtfMaterial *material,
 // The shader keyword of one `AbtfKeyword` bit ("ABTF_CATMULL_ROM", ...) as a static NUL-terminated
 // string, or NULL when `keyword` is not exactly one known bit. Do not free it.
 const char *abtf_keyword_name(uint32_t keyword);
+
+// Projects every texel of mip `mip` onto real spherical harmonics L2 (native/src/sh.rs: the bilinear
+// lookup's response over the upper hemisphere, cosine included, no extra weighting) and writes the
+// coefficients as `ABTF_SH_SLICES` slices of RGBA16F little-endian texels (slice after slice, each
+// the mip's width × height, rows bottom first like the layers): value k = 3 j + c (coefficient j in
+// the order 1; y, z, x; xy, yz, 3z² − 1, xz, x² − y²; channel c = R, G, B) in slice k / 4, component
+// k % 4; the last slice's alpha is 0. `dst_len` must be at least ABTF_SH_SLICES × width × height × 8
+// bytes (the mip's size: max(1, width >> mip) × max(1, height >> mip)). Raw and PCA files both
+// project (a PCA through its reconstructed nodes). Reads every node once: as long as reading the
+// material; call it off the main thread.
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
+AbtfStatus abtf_sh_project(const struct AbtfMaterial *material, uint32_t mip, void *dst, size_t dst_len);
 
 #ifdef __cplusplus
 }  // extern "C"

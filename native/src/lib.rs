@@ -33,6 +33,7 @@ pub mod pca;
 pub mod plan;
 pub mod reader;
 pub mod sampler;
+pub mod sh;
 pub mod source;
 pub mod subset;
 pub mod texel;

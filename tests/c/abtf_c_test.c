@@ -714,6 +714,61 @@ static void check_catmull_rom_and_plan(const AbtfMaterial *m) {
     free(remap);
 }
 
+/* abtf_sh_project: the L2 projection of the bilinear lookup, restated here by a midpoint quadrature of
+ * expected_bilinear over the hemisphere (the fixture's layers are uniform colours, so every texel has
+ * the same coefficients); stored as RGBA16F, value k = 3j + c in slice k / 4. */
+static void check_sh_projection(const AbtfMaterial *m) {
+    enum { W = 8, H = 4, SLICES = 7 };
+    CHECK(ABTF_SH_SLICES == SLICES);
+    static unsigned char buf[SLICES * W * H * 8];
+    EXPECT_STATUS(abtf_sh_project(m, 0, buf, sizeof buf), ABTF_STATUS_OK, "abtf_sh_project");
+    double want[9][3] = {{0}};
+    const int NT = 360, NP = 720;
+    for (int i = 0; i < NT; i++) {
+        double t = (i + 0.5) * 90.0 / NT, tr = t * PI / 180.0;
+        for (int j = 0; j < NP; j++) {
+            double p = (j + 0.5) * 360.0 / NP, pr = p * PI / 180.0;
+            double x = sin(tr) * cos(pr), y = sin(tr) * sin(pr), z = cos(tr);
+            double basis[9] = {0.28209479177387814, 0.4886025119029199 * y, 0.4886025119029199 * z,
+                               0.4886025119029199 * x, 1.0925484305920792 * x * y, 1.0925484305920792 * y * z,
+                               0.31539156525252005 * (3.0 * z * z - 1.0), 1.0925484305920792 * x * z,
+                               0.5462742152960396 * (x * x - y * y)};
+            double dw = sin(tr) * (PI / 2.0 / NT) * (2.0 * PI / NP);
+            Taps taps = expected_bilinear(t, p);
+            double rgb[3] = {0, 0, 0};
+            for (int k = 0; k < taps.count; k++) {
+                double c[3];
+                layer_colour(taps.layers[k], c);
+                for (int ch = 0; ch < 3; ch++) rgb[ch] += taps.weights[k] * c[ch];
+            }
+            for (int b = 0; b < 9; b++)
+                for (int ch = 0; ch < 3; ch++) want[b][ch] += dw * rgb[ch] * basis[b];
+        }
+    }
+    double worst = 0.0;
+    int uniform = 1;
+    for (int k = 0; k < 27; k++) {
+        int slice = k / 4, comp = k % 4;
+        for (int texel = 0; texel < W * H; texel++) {
+            double got = half_to_double(buf + ((size_t)slice * W * H + texel) * 8 + comp * 2);
+            double e = fabs(got - want[k / 3][k % 3]);
+            if (e > worst) worst = e;
+            if (texel > 0 && got != half_to_double(buf + (size_t)slice * W * H * 8 + comp * 2)) uniform = 0;
+        }
+    }
+    char what[160];
+    snprintf(what, sizeof what, "abtf_sh_project: every coefficient within 2e-3 of the quadrature (worst %.2e)", worst);
+    check_at(worst < 2e-3, __LINE__, what);
+    CHECK(uniform);
+    CHECK(half_to_double(buf + ((size_t)6 * W * H) * 8 + 6) == 0.0); /* slice 6 alpha */
+    EXPECT_STATUS(abtf_sh_project(m, 0, buf, sizeof buf - 1), ABTF_STATUS_INVALID_ARGUMENT, "abtf_sh_project");
+    EXPECT_MESSAGE_HAS("1792");
+    EXPECT_STATUS(abtf_sh_project(m, 1, buf, sizeof buf), ABTF_STATUS_INVALID_ARGUMENT, "abtf_sh_project");
+    EXPECT_MESSAGE_HAS("mip 1 is out of range");
+    EXPECT_STATUS(abtf_sh_project(m, 0, NULL, sizeof buf), ABTF_STATUS_NULL_ARGUMENT, "abtf_sh_project");
+    EXPECT_STATUS(abtf_sh_project(NULL, 0, buf, sizeof buf), ABTF_STATUS_NULL_ARGUMENT, "abtf_sh_project");
+}
+
 int main(int argc, char **argv) {
     if (argc != 6) {
         fprintf(stderr, "usage: %s VALID LZ4_MIPS CORRUPT_LAYER CORRUPT_HEADER TRUNCATED\n", argv[0]);
@@ -740,6 +795,7 @@ int main(int argc, char **argv) {
         check_threads(m);
         check_catmull_rom_and_plan(m);
         check_decode_cache_budget(m);
+        check_sh_projection(m);
         abtf_close(m);
     }
 

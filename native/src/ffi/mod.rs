@@ -26,6 +26,7 @@ pub mod lookup;
 pub mod material;
 pub mod pca;
 pub mod plan;
+pub mod sh;
 #[cfg(test)]
 mod tests;
 pub mod unity;
@@ -37,6 +38,7 @@ pub use lookup::*;
 pub use material::*;
 pub use pca::*;
 pub use plan::*;
+pub use sh::*;
 
 /// The version of this C ABI. It changes only when an existing function, type or status changes
 /// meaning; additions (new functions, new status codes at the end) keep it.
