@@ -41,6 +41,10 @@ use crate::source::NodeSource;
 
 /// Real SH coefficients of L2.
 pub const SH_COUNT: usize = 9;
+/// One texel's coefficients: 9 RGB triples.
+pub type ShTexel = [[f32; 3]; SH_COUNT];
+/// A projected mip: width, height and its texels (rows bottom first).
+pub type ShImage = (u32, u32, Vec<ShTexel>);
 /// RGBA slices holding a texel's 27 values.
 pub const SH_SLICES: u32 = 7;
 /// Gauss–Legendre points per cell and axis.
@@ -181,7 +185,7 @@ pub fn project(
     file: &MaterialFile,
     mip: u32,
     mut progress: impl FnMut(u32, u32),
-) -> Result<(u32, u32, Vec<[[f32; 3]; SH_COUNT]>)> {
+) -> Result<ShImage> {
     if mip >= file.mip_count() {
         return Err(Error::invalid(format!(
             "mip {mip} is out of range: the file has {} mips",
@@ -222,14 +226,14 @@ pub fn project(
 
 /// The coefficients as the GPU takes them: [`SH_SLICES`] slices of `width × height` RGBA texels, slice
 /// after slice, value k = 3j + c in slice k / 4 component k % 4 (see the module's Layout).
-pub fn slices_f32(texels: &[[[f32; 3]; SH_COUNT]]) -> Vec<[f32; 4]> {
+pub fn slices_f32(texels: &[ShTexel]) -> Vec<[f32; 4]> {
     let n = texels.len();
     let mut out = vec![[0.0f32; 4]; n * SH_SLICES as usize];
     for (i, f) in texels.iter().enumerate() {
-        for j in 0..SH_COUNT {
-            for c in 0..3 {
+        for (j, rgb) in f.iter().enumerate() {
+            for (c, &v) in rgb.iter().enumerate() {
                 let k = 3 * j + c;
-                out[(k / 4) * n + i][k % 4] = f[j][c];
+                out[(k / 4) * n + i][k % 4] = v;
             }
         }
     }
@@ -239,7 +243,7 @@ pub fn slices_f32(texels: &[[[f32; 3]; SH_COUNT]]) -> Vec<[f32; 4]> {
 /// [`slices_f32`] as RGBA16F little-endian bytes (Vulkan `R16G16B16A16_SFLOAT`, Unity `RGBAHalf`): what
 /// `abtf_sh_project` writes and a Texture2DArray of [`SH_SLICES`] slices takes. Rounds to nearest;
 /// a value beyond the half range saturates to ±65504 (never infinite).
-pub fn slices_f16_bytes(texels: &[[[f32; 3]; SH_COUNT]]) -> Vec<u8> {
+pub fn slices_f16_bytes(texels: &[ShTexel]) -> Vec<u8> {
     let mut out = Vec::with_capacity(texels.len() * SH_SLICES as usize * 8);
     for t in slices_f32(texels) {
         for v in t {
@@ -374,7 +378,7 @@ pub fn radiance_coefficients(sh: &UnitySh, frame: [[f64; 3]; 3], ch: usize) -> [
 /// `sh`, in the tangent frame `frame` (rows tangent, bitangent, normal in world space): (1/π) Σ_j F_j
 /// L_j per channel, never negative (as Unity's SampleSH clamps). Multiply by the observer fall-off for
 /// other views, as the lights are.
-pub fn shade_ambient(f: &[[f32; 3]; SH_COUNT], sh: &UnitySh, frame: [[f64; 3]; 3]) -> [f32; 3] {
+pub fn shade_ambient(f: &ShTexel, sh: &UnitySh, frame: [[f64; 3]; 3]) -> [f32; 3] {
     let mut out = [0.0f32; 3];
     for (ch, o) in out.iter_mut().enumerate() {
         let l = radiance_coefficients(sh, frame, ch);
