@@ -200,11 +200,8 @@ fn the_gpu_layout_and_half_encoding_match_the_c_abi() {
     let slices = sh::slices_f32(&f);
     assert_eq!(slices.len(), SH_SLICES as usize * 16);
     for (i, t) in f.iter().enumerate() {
-        for j in 0..SH_COUNT {
-            for c in 0..3 {
-                let k = 3 * j + c;
-                assert_eq!(slices[(k / 4) * 16 + i][k % 4], t[j][c]);
-            }
+        for k in 0..3 * SH_COUNT {
+            assert_eq!(slices[(k / 4) * 16 + i][k % 4], t[k / 3][k % 3]);
         }
         assert_eq!(slices[6 * 16 + i][3], 0.0);
     }
