@@ -17,6 +17,7 @@ pub mod pca;
 pub mod pipeline;
 pub mod reference;
 pub mod resources;
+pub mod sh;
 
 /// Errors of the harness: a message that says what failed and, for missing tools, what to install.
 pub type Result<T> = std::result::Result<T, String>;

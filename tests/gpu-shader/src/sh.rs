@@ -1,0 +1,159 @@
+//! The environment-light compute pipeline (`shaders/sh_cs.hlsl` over `shaders/abtf_sh.hlsl`): a
+//! material's SH coefficients (what `abtf_sh_project` writes: 7 RGBA16F slices) on the GPU, one dispatch
+//! over a batch of texels and frames under one Unity probe.
+
+use crate::compute::ComputeObjects;
+use crate::context::Gpu;
+use crate::resources::{HostBuffer, LayerImage, LayerSampler};
+use crate::Result;
+use abtf::sh::{UnitySh, SH_SLICES};
+use ash::vk;
+use std::path::Path;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+struct Params {
+    probe: [[f32; 4]; 7],
+    item_count: u32,
+    pad: [u32; 3],
+}
+
+const _: () = assert!(std::mem::size_of::<Params>() == 128);
+
+/// One texel to shade: `Item` in sh_cs.hlsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShItem {
+    /// u, v, lod, unused.
+    pub uv_lod: [f32; 4],
+    /// Tangent, bitangent, normal in world space (w unused).
+    pub t: [f32; 4],
+    pub b: [f32; 4],
+    pub n: [f32; 4],
+}
+
+const BINDINGS: [(u32, vk::DescriptorType); 5] = [
+    (0, vk::DescriptorType::UNIFORM_BUFFER),
+    (1, vk::DescriptorType::STORAGE_BUFFER),
+    (2, vk::DescriptorType::STORAGE_BUFFER),
+    (3, vk::DescriptorType::SAMPLED_IMAGE),
+    (4, vk::DescriptorType::SAMPLER),
+];
+
+/// A material's SH coefficients on the GPU.
+pub struct ShGpuImage<'g> {
+    image: LayerImage<'g>,
+    sampler: LayerSampler<'g>,
+}
+
+impl<'g> ShGpuImage<'g> {
+    /// `bytes`: `abtf_sh_project`'s output for a `w × h` mip.
+    pub fn upload(gpu: &'g Gpu, w: u32, h: u32, bytes: &[u8]) -> Result<Self> {
+        Ok(ShGpuImage {
+            image: LayerImage::upload_bytes(
+                gpu,
+                w,
+                h,
+                SH_SLICES,
+                vk::Format::R16G16B16A16_SFLOAT,
+                bytes,
+                SH_SLICES,
+            )?,
+            sampler: LayerSampler::new(gpu)?,
+        })
+    }
+}
+
+fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
+    // SAFETY: plain #[repr(C)] structs of u32/f32 without padding (sizes asserted).
+    unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
+}
+
+/// The compiled sh_cs.hlsl pipeline.
+pub struct ShPipeline<'g> {
+    c: ComputeObjects<'g>,
+}
+
+impl<'g> ShPipeline<'g> {
+    pub fn new(gpu: &'g Gpu, spirv: &[u32]) -> Result<Self> {
+        Ok(ShPipeline {
+            c: ComputeObjects::new(gpu, spirv, &BINDINGS)?,
+        })
+    }
+
+    /// The ambient RGB of every item under `probe`.
+    pub fn run(
+        &self,
+        m: &ShGpuImage<'_>,
+        probe: &UnitySh,
+        items: &[ShItem],
+    ) -> Result<Vec<[f32; 3]>> {
+        let gpu = self.c.gpu;
+        let params = Params {
+            probe: *probe,
+            item_count: items.len() as u32,
+            pad: [0; 3],
+        };
+        let ubo = HostBuffer::with_bytes(
+            gpu,
+            bytes_of(std::slice::from_ref(&params)),
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+        )?;
+        let input =
+            HostBuffer::with_bytes(gpu, bytes_of(items), vk::BufferUsageFlags::STORAGE_BUFFER)?;
+        let output = HostBuffer::new(
+            gpu,
+            (items.len() * 16) as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+        )?;
+        let buffer = |b: &HostBuffer<'_>| vk::DescriptorBufferInfo {
+            buffer: b.buffer,
+            offset: 0,
+            range: vk::WHOLE_SIZE,
+        };
+        let buffers = [buffer(&ubo), buffer(&input), buffer(&output)];
+        let images = [
+            vk::DescriptorImageInfo {
+                sampler: vk::Sampler::null(),
+                image_view: m.image.whole,
+                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            },
+            vk::DescriptorImageInfo {
+                sampler: m.sampler.sampler,
+                image_view: vk::ImageView::null(),
+                image_layout: vk::ImageLayout::UNDEFINED,
+            },
+        ];
+        let writes: Vec<_> = BINDINGS
+            .iter()
+            .map(|&(binding, ty)| {
+                let w = vk::WriteDescriptorSet::default()
+                    .dst_set(self.c.set)
+                    .dst_binding(binding)
+                    .descriptor_type(ty);
+                if binding < 3 {
+                    w.buffer_info(std::slice::from_ref(&buffers[binding as usize]))
+                } else {
+                    w.image_info(std::slice::from_ref(&images[binding as usize - 3]))
+                }
+            })
+            .collect();
+        self.c
+            .dispatch(&writes, (items.len() as u32).div_ceil(64))?;
+        let raw = output.read(items.len() * 16);
+        Ok(raw
+            .chunks_exact(16)
+            .map(|c| {
+                let f = |i: usize| {
+                    f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
+                };
+                [f(0), f(1), f(2)]
+            })
+            .collect())
+    }
+}
+
+/// The compute entry of the SH harness.
+pub fn sh_entry() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders/sh_cs.hlsl")
+}
