@@ -7,6 +7,7 @@
 //!   (`abtf::sh::reference_ambient`: the material's own evaluation, an independent quadrature), within
 //!   1e-3;
 //! - for the Lambertian material, Unity's own ambient term (albedo × SH(n)), within 2e-3.
+//!
 //! The validation layer must stay silent.
 
 use abtf::sh::{self, ShTexel, UnitySh, SH_COUNT, SH_SLICES};
