@@ -18,7 +18,7 @@ pub struct Keyword {
     /// The same, NUL-terminated, for the C ABI.
     pub c_name: &'static CStr,
     /// The bit in a scene plan's keyword set ([`crate::Keywords`], `AbtfKeyword` in the C ABI), or 0
-    /// for keywords only the material's layout sets (angle table, split arrays).
+    /// for keywords only the material's layout sets (angle table, split arrays, SH ambient).
     pub plan_bit: u32,
     /// The C# constant's name in `AbtfKeywords` (PascalCase).
     pub csharp: &'static str,
@@ -109,8 +109,16 @@ pub const SPLIT_ARRAYS: Keyword = keyword!(
     "The material spans up to four texture arrays (a branch per tap)."
 );
 
+pub const SH_AMBIENT: Keyword = keyword!(
+    "ABTF_SH_AMBIENT",
+    0,
+    "ShAmbient",
+    "_AbtfUseSh",
+    "Environment light: the material's SH projection (native/src/sh.rs) shaded against the ambient probe and light probes (7 samples per pixel)."
+);
+
 /// Every keyword: the plan's in bit order, then the layout's.
-pub const ALL: [Keyword; 9] = [
+pub const ALL: [Keyword; 10] = [
     NEAREST,
     BILINEAR,
     CATMULL_ROM,
@@ -120,6 +128,7 @@ pub const ALL: [Keyword; 9] = [
     LAYER_REMAP,
     ANGLE_TABLE,
     SPLIT_ARRAYS,
+    SH_AMBIENT,
 ];
 
 /// The keyword of one plan bit, or `None` when `bit` is not exactly one known bit.

@@ -213,7 +213,7 @@ static class InteropTest
         var files = new Dictionary<string, AbtfFile>();
         foreach (var kv in FileOf)
             files[kv.Key] = AbtfFile.Open(P(kv.Value));
-        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0;
+        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0, shs = 0;
         files["pca-source"] = AbtfFile.Open(P("pca-source.abtf"));
         var layerHash = new Dictionary<string, ulong>();
         var basisOf = new Dictionary<string, byte[]>();
@@ -513,6 +513,18 @@ static class InteropTest
                     plans++;
                     break;
                 }
+                case "sh":
+                {
+                    // AbtfFile.ShProject (abtf_sh_project) against the Rust projection's bytes.
+                    int mip = int.Parse(w[2]);
+                    long len = long.Parse(w[3]);
+                    ulong want = ulong.Parse(w[4], NumberStyles.HexNumber, CultureInfo.InvariantCulture);
+                    byte[] got = f.ShProject(mip);
+                    Check(got.LongLength == len && f.ShBytes(mip) == len && Fnv1a64(got, got.Length) == want,
+                          at + ": SH projection equals Rust's (" + got.Length + " bytes)");
+                    shs++;
+                    break;
+                }
                 case "accuracy":
                 {
                     // AbtfAccuracy.Compare (Runtime/Core) against the same measure computed in Rust.
@@ -536,10 +548,10 @@ static class InteropTest
             }
         }
         Check(lookups >= 100 && evaluations >= 200 && layers >= 30 && wides >= 100 && plans >= 20 && basisValues >= 20
-              && keywords == 7 && accuracies == 6,
+              && keywords == 7 && accuracies == 6 && shs >= 5,
               "expected.txt covered " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
               + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues + " basis values, "
-              + keywords + " keywords, " + accuracies + " accuracy figures");
+              + keywords + " keywords, " + accuracies + " accuracy figures, " + shs + " SH projections");
         Console.WriteLine("expected.txt: " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
                           + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues
                           + " basis values, " + keywords + " keywords compared with Rust");
@@ -900,6 +912,18 @@ static class InteropTest
     /// (AbtfPcaTables, AbtfSceneSetup) and the importer's accuracy figures (AbtfAccuracy).</summary>
     static void CheckPackageCore()
     {
+        // The SH projection's errors: a short buffer, a mip out of range, no buffer.
+        using (AbtfFile f = AbtfFile.Open(P("valid.abtf")))
+        {
+            ExpectError("SH into a short buffer", AbtfStatus.InvalidArgument, "abtf_sh_project", "need 1792",
+                        () => f.ShProject(0, new byte[1791]));
+            ExpectError("SH of mip 3", AbtfStatus.InvalidArgument, "abtf_sh_project", "mip 3 is out of range",
+                        () => { var b = new byte[4096]; f.ShProject(3, b); });
+            ExpectError("SH into NULL", AbtfStatus.NullArgument, "abtf_sh_project", "dst", () => f.ShProject(0, null));
+            bool threw = false;
+            try { f.ShBytes(1); } catch (ArgumentOutOfRangeException) { threw = true; }
+            Check(threw, "ShBytes refuses a mip the file lacks");
+        }
         foreach (string name in new[] { "pca.abtf", "pca-u8.abtf" })
         {
             using (AbtfFile f = AbtfFile.Open(P(name)))

@@ -3,7 +3,8 @@
 //   HLSLSupport.cginc        fixed* = half* (non-GLSL targets), UNITY_BRANCH, UNITY_POSITION
 //   UnityShaderVariables.cginc  unity_ObjectToWorld, unity_WorldToObject, unity_MatrixVP,
 //                            unity_WorldTransformParams, _WorldSpaceCameraPos, _WorldSpaceLightPos0,
-//                            _LightPositionRange, unity_LightShadowBias, unity_WorldToShadow
+//                            _LightPositionRange, unity_LightShadowBias, unity_WorldToShadow,
+//                            unity_SHAr … unity_SHC (half4, UnityLighting: the object's SH probe, ForwardBase)
 //   UnityCG.cginc            UnityObjectToClipPos, UnityObjectToWorldNormal, UnityObjectToWorldDir,
 //                            ComputeScreenPos, UnityEncodeCubeShadowDepth, UnityClipSpaceShadowCasterPos,
 //                            UnityApplyLinearShadowBias, V2F_SHADOW_CASTER, TRANSFER_SHADOW_CASTER_NORMALOFFSET,
@@ -34,6 +35,13 @@ float3 _WorldSpaceCameraPos;
 float4 _WorldSpaceLightPos0;       // directional: direction (w 0); point/spot: position (w 1)
 float4 _LightPositionRange;        // xyz: light position, w: 1 / range
 float4 unity_LightShadowBias;
+half4 unity_SHAr;
+half4 unity_SHAg;
+half4 unity_SHAb;
+half4 unity_SHBr;
+half4 unity_SHBg;
+half4 unity_SHBb;
+half4 unity_SHC;
 float4x4 unity_WorldToShadow[4];
 
 float4 UnityObjectToClipPos(float3 pos)

@@ -54,6 +54,11 @@ namespace Abtf.Editor
         [Tooltip("Shader to use; empty = ABTF/URP Lit under URP, else ABTF/Built-in Lit.")]
         public Shader shader;
 
+        [Tooltip("Environment light: project the material onto spherical harmonics at import (as long as " +
+                 "reading it again) so the sky's ambient probe and light probes light it (ABTF_SH_AMBIENT; 7 " +
+                 "half-float slices of GPU memory, 7 samples per pixel).")]
+        public bool ambientLight = true;
+
         [Tooltip("Import only the layers these lights can read (a key light, an orbit, the hemisphere): less " +
                  "GPU memory; a light outside them reads layers that are not there.")]
         public AbtfSceneSetup scene = AbtfSceneSetup.Default;
@@ -179,15 +184,29 @@ namespace Abtf.Editor
                 EditorUtility.ClearProgressBar();
             }
 
-            AbtfTables tables;
+            AbtfTables tables = null;
             try
             {
                 tables = AbtfTables.Create(file, grid, plan, scenePlan, scene.observerFalloff, name);
+                if (ambientLight)
+                {
+                    try
+                    {
+                        EditorUtility.DisplayProgressBar("Importing " + name, "environment light (SH projection)", 1f);
+                        tables.sh = AbtfMaterialSetup.ShTexture(file.ShProject(plan.FirstFileMip), plan, name);
+                    }
+                    finally
+                    {
+                        EditorUtility.ClearProgressBar();
+                    }
+                }
             }
             catch
             {
                 foreach (Texture2DArray t in arrays)
                     Object.DestroyImmediate(t);
+                if (tables != null)
+                    tables.Destroy();
                 throw;
             }
             var options = new AbtfShadingOptions
@@ -198,6 +217,7 @@ namespace Abtf.Editor
                 falloffExponent = falloffExponent,
                 additionalLights = additionalLights,
                 exposure = exposure,
+                ambient = ambientLight,
             };
             Shader s = shader != null ? shader : AbtfMaterialSetup.DefaultShader();
             if (s == null)
@@ -227,6 +247,8 @@ namespace Abtf.Editor
                 ctx.AddObjectToAsset("pca decode", tables.pcaDecode);
             if (tables.remap != null)
                 ctx.AddObjectToAsset("remap", tables.remap);
+            if (tables.sh != null)
+                ctx.AddObjectToAsset("sh ambient", tables.sh);
             ctx.AddObjectToAsset("info", mi);
             ctx.AddObjectToAsset("material", material);
             ctx.SetMainObject(material);

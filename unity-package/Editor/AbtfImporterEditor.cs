@@ -37,6 +37,7 @@ namespace Abtf.Editor
             }
             EditorGUILayout.PropertyField(serializedObject.FindProperty("additionalLights"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("exposure"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("ambientLight"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("shader"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("scene"), true);
             EditorGUILayout.PropertyField(serializedObject.FindProperty("measureAccuracy"));

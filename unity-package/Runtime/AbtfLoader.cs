@@ -111,6 +111,9 @@ namespace Abtf
     {
         internal Action<AbtfLoadOperation> step;
         internal Action cleanup;
+        /// <summary>Asked when the layers are in: true once everything else the load makes (the SH
+        /// projection) is attached; may throw that work's error. Null: nothing else.</summary>
+        internal Func<bool> extrasReady;
         private readonly List<Action> _continuations = new List<Action>();
 
         /// <summary>The file being loaded.</summary>
@@ -157,9 +160,13 @@ namespace Abtf
             if (!IsDone) Fail(new OperationCanceledException("the ABTF load of " + Path + " was cancelled"));
         }
 
+        /// <summary>The layers are in: completes now, or on a later step once <see cref="extrasReady"/> says so
+        /// (the steps keep calling it).</summary>
         internal void Succeed(AbtfLoadResult r)
         {
             result = r;
+            if (extrasReady != null && !extrasReady())
+                return;
             Progress = 1f;
             Finish();
         }
@@ -319,6 +326,27 @@ namespace Abtf
                     Debug.LogWarning("ABTF: " + name + ": " + colour);
                 result.material = new Material(shader) { name = name };
                 AbtfMaterialSetup.Configure(result.material, info, grid, plan, arrays, result.tables, settings.shading);
+                // Environment light: the SH projection reads the whole material again, on its own thread and
+                // file handle, while the layers load; the material gets it (and ABTF_SH_AMBIENT) when both
+                // are done.
+                if (settings.shading.ambient)
+                {
+                    AbtfShJob sh = AbtfShJob.Start(op.Path, plan.FirstFileMip);
+                    AbtfShadingOptions shading = settings.shading;
+                    op.extrasReady = () =>
+                    {
+                        if (!sh.IsDone)
+                            return false;
+                        if (sh.Error != null)
+                            throw sh.Error;
+                        if (result.tables.sh == null)
+                        {
+                            result.tables.sh = AbtfMaterialSetup.ShTexture(sh.Bytes, plan, name);
+                            AbtfMaterialSetup.BindSh(result.material, result.tables.sh, shading);
+                        }
+                        return true;
+                    };
+                }
                 if (gpu)
                     BeginGpu(op, file, plan, result);
                 else
@@ -521,6 +549,42 @@ namespace Abtf
                     o.Succeed(result);
             };
             worker.Start();
+        }
+    }
+
+    /// <summary>An SH projection (AbtfFile.ShProject) on a background thread with its own file handle. Not
+    /// cancellable mid-projection: a cancelled load lets it finish and drops its bytes.</summary>
+    internal sealed class AbtfShJob
+    {
+        private volatile bool _done;
+        public byte[] Bytes { get; private set; }
+        public Exception Error { get; private set; }
+
+        public bool IsDone
+        {
+            get { return _done; }
+        }
+
+        public static AbtfShJob Start(string path, int mip)
+        {
+            var job = new AbtfShJob();
+            var t = new Thread(() =>
+            {
+                try
+                {
+                    using (AbtfFile f = AbtfFile.Open(path))
+                        job.Bytes = f.ShProject(mip);
+                }
+                catch (Exception e)
+                {
+                    job.Error = e;
+                }
+                job._done = true;
+            });
+            t.IsBackground = true;
+            t.Name = "ABTF SH projection";
+            t.Start();
+            return job;
         }
     }
 

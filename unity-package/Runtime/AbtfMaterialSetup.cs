@@ -28,6 +28,11 @@ namespace Abtf
         [Tooltip("Linear multiplier of the measured values.")]
         [Min(0f)] public float exposure;
 
+        [Tooltip("Environment light: project the material onto spherical harmonics when it loads (as long as " +
+                 "reading it again) and light it by the sky's ambient probe and light probes (7 samples per " +
+                 "pixel, 7 half-float slices of GPU memory).")]
+        public bool ambient;
+
         public static AbtfShadingOptions Default
         {
             get
@@ -38,6 +43,7 @@ namespace Abtf
                     falloffStrength = 0f,
                     falloffExponent = 1f,
                     exposure = 1f,
+                    ambient = true,
                 };
             }
         }
@@ -65,6 +71,8 @@ namespace Abtf
         public Texture2D pcaDecode;
         /// <summary>A scene subset's remap (RFloat, one row), or null when every slice is loaded.</summary>
         public Texture2D remap;
+        /// <summary>The SH projection (7 RGBAHalf slices, the arrays' size and mips), or null.</summary>
+        public Texture2DArray sh;
         /// <summary>The scene plan the load followed, or null.</summary>
         public AbtfPlan plan;
         /// <summary>Whether that scene wants the observer fall-off.</summary>
@@ -78,6 +86,7 @@ namespace Abtf
             if (pcaBasis != null) list.Add(pcaBasis);
             if (pcaDecode != null) list.Add(pcaDecode);
             if (remap != null) list.Add(remap);
+            if (sh != null) list.Add(sh);
             return list.ToArray();
         }
 
@@ -234,6 +243,35 @@ namespace Abtf
             return t;
         }
 
+        /// <summary>The SH projection texture from AbtfFile.ShProject's bytes for the arrays' first mip:
+        /// 7 RGBAHalf slices of plan.Width × plan.Height with the arrays' mip count (the smaller mips
+        /// box-filtered by Unity: the projection is linear in the texels), linear, repeat.</summary>
+        public static Texture2DArray ShTexture(byte[] bytes, AbtfArrayPlan plan, string name)
+        {
+            int slices = (int)AbtfNative.ShSlices;
+            int sliceBytes = plan.Width * plan.Height * 8;
+            if (bytes == null || bytes.Length < slices * sliceBytes)
+                throw new System.ArgumentException(string.Format(
+                    "an SH projection of {0} × {1} texels needs {2} bytes", plan.Width, plan.Height, slices * sliceBytes));
+            var t = new Texture2DArray(plan.Width, plan.Height, slices, TextureFormat.RGBAHalf, plan.MipCount, true, true);
+            t.name = name + " SH ambient";
+            t.wrapMode = TextureWrapMode.Repeat;
+            t.filterMode = plan.MipCount > 1 ? FilterMode.Trilinear : FilterMode.Bilinear;
+            t.anisoLevel = 0;
+            for (int s = 0; s < slices; s++)
+                t.SetPixelData(bytes, 0, s, s * sliceBytes);
+            t.Apply(plan.MipCount > 1, true);
+            return t;
+        }
+
+        /// <summary>Binds an SH projection made after Configure (the runtime loader's) and turns the
+        /// keyword on when the options want environment light.</summary>
+        public static void BindSh(Material m, Texture2DArray sh, AbtfShadingOptions options)
+        {
+            m.SetTexture(AbtfShaderIds.Sh, sh);
+            SetKeyword(m, AbtfShaderIds.KeywordShAmbient, AbtfShaderIds.ToggleShAmbient, sh != null && options.ambient);
+        }
+
         /// <summary>A PCA's decode tables (AbtfPcaTables.DecodeTexels): RGBA float, width × 2, read with Load.</summary>
         public static Texture2D PcaDecode(float[] texels, int width, string name)
         {
@@ -309,6 +347,7 @@ namespace Abtf
             SetKeyword(m, AbtfShaderIds.KeywordAngleTable, AbtfShaderIds.ToggleAngleTable, table);
             SetKeyword(m, AbtfShaderIds.KeywordSplitArrays, AbtfShaderIds.ToggleSplitArrays, arrays.Length > 1);
             SetKeyword(m, AbtfShaderIds.KeywordLayerRemap, remap);
+            BindSh(m, tables.sh, options);
             // Built-in: without additional lights the ForwardAdd pass is not drawn at all.
             m.SetShaderPassEnabled(AbtfShaderIds.ForwardAddPass, options.additionalLights);
         }

@@ -27,6 +27,8 @@ namespace Abtf
         public static readonly int Pca = Shader.PropertyToID("_AbtfPca");
         public static readonly int PcaBasis = Shader.PropertyToID("_AbtfPcaBasis");
         public static readonly int PcaDecode = Shader.PropertyToID("_AbtfPcaDecode");
+        /// <summary>The SH projection (keyword ABTF_SH_AMBIENT): 7 RGBAHalf slices.</summary>
+        public static readonly int Sh = Shader.PropertyToID("_AbtfSh");
         /// <summary>A scene subset's remap table (keyword ABTF_LAYER_REMAP).</summary>
         public static readonly int Remap = Shader.PropertyToID("_AbtfRemap");
 
@@ -39,6 +41,8 @@ namespace Abtf
         public const string KeywordAngleTable = AbtfKeywords.AngleTable;
         public const string KeywordSplitArrays = AbtfKeywords.SplitArrays;
         public const string KeywordLayerRemap = AbtfKeywords.LayerRemap;
+        public const string KeywordShAmbient = AbtfKeywords.ShAmbient;
+        public static readonly int ToggleShAmbient = Shader.PropertyToID(AbtfKeywords.ShAmbientToggle);
 
         public static readonly int ToggleNearest = Shader.PropertyToID(AbtfKeywords.NearestToggle);
         public static readonly int ToggleIsotropic = Shader.PropertyToID(AbtfKeywords.IsotropicToggle);

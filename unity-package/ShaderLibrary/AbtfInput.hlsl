@@ -30,6 +30,10 @@ Texture2DArray _AbtfPcaBasis;
 SamplerState sampler_AbtfPcaBasis;
 Texture2D<float4> _AbtfPcaDecode;
 
+// Environment light (keyword ABTF_SH_AMBIENT, ShaderLibrary/abtf_sh.hlsl): the material's L2 SH
+// projection, 7 RGBA16F slices at the layers' size (abtf_sh_project), sampled with the layers' sampler.
+Texture2DArray _AbtfSh;
+
 CBUFFER_START(UnityPerMaterial)
     float4 _AbtfTiling;   // xy: tiling, zw: offset (uv = mesh uv * xy + zw); AbtfSurface sets it from the file's size in mm
     float4 _AbtfGrid;     // θ count, φ count, pole layer, layers per array
@@ -43,6 +47,7 @@ CBUFFER_START(UnityPerMaterial)
     float _AbtfAdditionalLights;
     float _AbtfUseAngleTable;
     float _AbtfSplitArrays;
+    float _AbtfUseSh;
 CBUFFER_END
 
 #if defined(ABTF_ANGLE_TABLE)

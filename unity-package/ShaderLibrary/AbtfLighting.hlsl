@@ -9,6 +9,8 @@
 //   ABTF_LAYER_REMAP       a scene subset: slices through the remap table (_AbtfRemap, AbtfInput.hlsl)
 //   ABTF_ANGLE_TABLE       non-uniform angle lists from a lookup texture (Loads in the binary searches)
 //   ABTF_SPLIT_ARRAYS      the material spans up to four texture arrays (a branch per tap)
+//   ABTF_SH_AMBIENT        environment light: the SH projection (_AbtfSh) against unity_SHAr … unity_SHC
+//                          (AbtfShadeAmbient: 7 samples per pixel, once, in the base pass only)
 //   (ABTF_ADDITIONAL_LIGHTS is used by the shaders' light loops.)
 // The names are the one list of native/src/keyword.rs (C#: Runtime/Core/AbtfKeywords.cs, generated).
 //
@@ -29,6 +31,7 @@
 #endif
 #include "abtf.hlsl"
 #include "abtf_pca.hlsl"
+#include "abtf_sh.hlsl"
 
 // An orthonormal tangent frame: t along u, b along v, n the surface normal (world space).
 struct AbtfFrame
@@ -261,5 +264,34 @@ float3 AbtfShadeLight(AbtfPixel p, float3 lightWS, float3 lightColor)
         rgb = AbtfShadeRaw(p, lightTS, grid);
     return rgb * lightColor * p.viewFactor;
 }
+
+#if defined(ABTF_SH_AMBIENT)
+// Unity's SH constants for this object: the ambient probe (sky, gradient or colour ambient) or the
+// blended light probes, world space (Built-in: UnityShaderVariables.cginc, set for ForwardBase; URP:
+// UnityInput.hlsl's UnityPerDraw). Adaptive Probe Volumes (Unity 6, PROBE_VOLUMES_L1/L2) are not
+// sampled: objects get what URP puts in these constants.
+AbtfShProbe AbtfUnityProbe()
+{
+    AbtfShProbe p;
+    p.c[0] = unity_SHAr;
+    p.c[1] = unity_SHAg;
+    p.c[2] = unity_SHAb;
+    p.c[3] = unity_SHBr;
+    p.c[4] = unity_SHBg;
+    p.c[5] = unity_SHBb;
+    p.c[6] = unity_SHC;
+    return p;
+}
+
+// The environment light the pixel reflects (abtf_sh.hlsl), with the view factor like the lights.
+// Call once per pixel, in the base pass only.
+float3 AbtfShadeAmbient(AbtfPixel p)
+{
+    if (!(p.viewFactor > 0.0))
+        return float3(0.0, 0.0, 0.0);
+    AbtfShCoefficients f = AbtfShSample(_AbtfSh, sampler_AbtfLayers0, p.uv, p.lod);
+    return AbtfShAmbient(f, AbtfUnityProbe(), p.frame.t, p.frame.b, p.frame.n) * p.viewFactor;
+}
+#endif
 
 #endif // ABTF_LIGHTING_INCLUDED

@@ -3,8 +3,9 @@
 // that pass off unless ABTF_ADDITIONAL_LIGHTS is on, so a scene without it pays nothing), shadows cast
 // (ShadowCaster) and received in both lit passes (AutoLight.cginc: SHADOW_COORDS / TRANSFER_SHADOW /
 // UNITY_LIGHT_ATTENUATION, the pattern of the manual's "Receiving shadows" example and of the built-in
-// shaders' sources, builtin_shaders-2022.3: CGIncludes/AutoLight.cginc, UnityCG.cginc). No lightmaps or
-// ambient: a measured material only knows the lights it was measured under.
+// shaders' sources, builtin_shaders-2022.3: CGIncludes/AutoLight.cginc, UnityCG.cginc). Environment
+// light (ABTF_SH_AMBIENT) in ForwardBase: the material's SH projection against unity_SH* (the ambient
+// probe or the light probes). No lightmaps or reflection probes.
 //
 // Precision: AutoLight declares the attenuation `fixed` and UnityLightingCommon declares
 // `fixed4 _LightColor0` (half, or lowp on some GLES targets: range ±2). Both are widened to float before
@@ -34,6 +35,8 @@ Shader "ABTF/Built-in Lit"
         [Toggle(ABTF_ADDITIONAL_LIGHTS)] _AbtfAdditionalLights ("Additional lights", Float) = 0
         [Toggle(ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
         [Toggle(ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
+        [Toggle(ABTF_SH_AMBIENT)] _AbtfUseSh ("Ambient light (sky, light probes)", Float) = 0
+        [HideInInspector][NoScaleOffset] _AbtfSh ("SH projection (texture array)", 2DArray) = "" {}
     }
 
     SubShader
@@ -112,6 +115,7 @@ Shader "ABTF/Built-in Lit"
             #pragma multi_compile_local_fragment _ ABTF_LAYER_REMAP
             #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
             #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
+            #pragma multi_compile_local_fragment _ ABTF_SH_AMBIENT
             // (ABTF_ADDITIONAL_LIGHTS is not a variant here: the importer enables or disables the
             // ForwardAdd pass with Material.SetShaderPassEnabled instead.)
             #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"
@@ -127,6 +131,11 @@ Shader "ABTF/Built-in Lit"
                 AbtfPixel p = AbtfSetupPixel(i.uv, i.positionWS, i.normalWS, i.tangentWS, viewWS);
                 UNITY_LIGHT_ATTENUATION(atten, i, i.positionWS);
                 float3 rgb = AbtfShadeLight(p, AbtfBuiltinLightDir(i.positionWS), AbtfBuiltinRadiance((float)atten));
+            #if defined(ABTF_SH_AMBIENT)
+                // The environment once, in the base pass (unity_SH* hold the ambient probe or the light
+                // probes for ForwardBase; ForwardAdd adds lights only).
+                rgb += AbtfShadeAmbient(p);
+            #endif
                 return float4(rgb, 1.0);
             }
             ENDHLSL
@@ -153,6 +162,7 @@ Shader "ABTF/Built-in Lit"
             #pragma multi_compile_local_fragment _ ABTF_LAYER_REMAP
             #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
             #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
+            #pragma multi_compile_local_fragment _ ABTF_SH_AMBIENT
             // (ABTF_ADDITIONAL_LIGHTS is not a variant here: the importer enables or disables the
             // ForwardAdd pass with Material.SetShaderPassEnabled instead.)
             #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"

@@ -4,8 +4,10 @@
 // prepass (and for SSAO / depth priming in Forward). The main light and URP's additional lights (per
 // pixel, Forward+ clusters, and per-vertex mode drawn per pixel: see the lit pass) when
 // ABTF_ADDITIONAL_LIGHTS is on; main-light shadows (cascades, screen-space, soft) and additional-light
-// shadows received; shadows cast (ShadowCaster); SSAO's direct-lighting term applied. No lightmaps,
-// probes or ambient: a measured material only knows the lights it was measured under. SRP Batcher
+// shadows received; shadows cast (ShadowCaster); SSAO's direct-lighting term applied. Environment light
+// (ABTF_SH_AMBIENT): the material's SH projection against the object's SH probe (the sky's ambient
+// probe or light probes, unity_SH*), occluded by SSAO's indirect term. No lightmaps, reflection probes
+// or Adaptive Probe Volumes (ShaderLibrary/abtf_sh.hlsl, Documentation~/index.md). SRP Batcher
 // compatible: every material property is in UnityPerMaterial (ShaderLibrary/AbtfInput.hlsl).
 //
 // Pass tags, pragmas, keywords and include paths follow URP's own shaders (github.com/Unity-Technologies/
@@ -46,6 +48,8 @@ Shader "ABTF/URP Lit"
         [Toggle(ABTF_ADDITIONAL_LIGHTS)] _AbtfAdditionalLights ("Additional lights", Float) = 0
         [Toggle(ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
         [Toggle(ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
+        [Toggle(ABTF_SH_AMBIENT)] _AbtfUseSh ("Ambient light (sky, light probes)", Float) = 0
+        [HideInInspector][NoScaleOffset] _AbtfSh ("SH projection (texture array)", 2DArray) = "" {}
     }
 
     SubShader
@@ -81,6 +85,7 @@ Shader "ABTF/URP Lit"
             #pragma multi_compile_local_fragment _ ABTF_LAYER_REMAP
             #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
             #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
+            #pragma multi_compile_local_fragment _ ABTF_SH_AMBIENT
 
             // URP's switches (ComplexLit.shader / Lit.shader, URP 17.0 and 14).
             #pragma multi_compile _ _MAIN_LIGHT_SHADOWS _MAIN_LIGHT_SHADOWS_CASCADE _MAIN_LIGHT_SHADOWS_SCREEN
@@ -203,6 +208,16 @@ Shader "ABTF/URP Lit"
                     Light l = GetAdditionalLight(lightIndex, i.positionWS, shadowMask);
                     rgb += AbtfShadeLight(p, l.direction, AbtfUrpRadiance(l, ao));
                 LIGHT_LOOP_END
+            #endif
+            #if defined(ABTF_SH_AMBIENT)
+                // The environment (ambient probe or light probes, unity_SH*), occluded by SSAO's
+                // indirect term as URP's own lit shaders occlude their ambient.
+                #if defined(_SCREEN_SPACE_OCCLUSION)
+                float indirectAo = (float)GetScreenSpaceAmbientOcclusion(inputData.normalizedScreenSpaceUV).indirectAmbientOcclusion;
+                #else
+                float indirectAo = 1.0;
+                #endif
+                rgb += AbtfShadeAmbient(p) * indirectAo;
             #endif
                 return float4(rgb, 1.0);
             }

@@ -58,5 +58,10 @@ namespace Abtf
         public const string SplitArrays = "ABTF_SPLIT_ARRAYS";
         /// <summary>The material's [Toggle(ABTF_SPLIT_ARRAYS)] property.</summary>
         public const string SplitArraysToggle = "_AbtfSplitArrays";
+
+        /// <summary>Environment light: the material's SH projection (native/src/sh.rs) shaded against the ambient probe and light probes (7 samples per pixel).</summary>
+        public const string ShAmbient = "ABTF_SH_AMBIENT";
+        /// <summary>The material's [Toggle(ABTF_SH_AMBIENT)] property.</summary>
+        public const string ShAmbientToggle = "_AbtfUseSh";
     }
 }

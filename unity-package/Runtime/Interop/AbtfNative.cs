@@ -135,6 +135,12 @@ namespace Abtf.Interop
         [DllImport(DllName, EntryPoint = "abtf_read_pca_basis")]
         public static extern AbtfStatus abtf_read_pca_basis(AbtfMaterialHandle material, IntPtr dst, UIntPtr dstLen);
 
+        /// <summary>ABTF_SH_SLICES: RGBA slices abtf_sh_project writes (9 SH coefficients × RGB).</summary>
+        public const uint ShSlices = 7;
+
+        [DllImport(DllName, EntryPoint = "abtf_sh_project")]
+        public static extern AbtfStatus abtf_sh_project(AbtfMaterialHandle material, uint mip, IntPtr dst, UIntPtr dstLen);
+
         [DllImport(DllName, EntryPoint = "abtf_get_pca_decode")]
         public static extern AbtfStatus abtf_get_pca_decode(AbtfMaterialHandle material, [Out] float[] scale,
                                                             [Out] float[] offset, uint capacity);

@@ -78,12 +78,36 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
             &mut text,
         )?;
     }
+    for (path, name) in [
+        (&c_fixtures[0], "valid"),
+        (&gradient, "gradient"),
+        (&pca, "pca"),
+    ] {
+        sh_lines(path, name, &mut text)?;
+    }
     for k in abtf::keyword::ALL.iter().filter(|k| k.plan_bit != 0) {
         text.push_str(&format!("keyword - {} {}\n", k.plan_bit, k.name));
     }
     let path = dir.join("expected.txt");
     std::fs::write(&path, text).map_err(|e| format!("writing {}: {e}", path.display()))?;
     Ok(c_fixtures)
+}
+
+/// `sh` lines: each mip's SH projection as the C ABI writes it (`abtf::sh::project` +
+/// `slices_f16_bytes`): name, mip, byte count, FNV-1a of the bytes.
+fn sh_lines(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
+    let m = Material::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    for mip in 0..m.mip_count() {
+        let (_, _, texels) = abtf::sh::project(&m, mip, |_, _| {})
+            .map_err(|e| format!("{}: SH projection: {e}", path.display()))?;
+        let bytes = abtf::sh::slices_f16_bytes(&texels);
+        out.push_str(&format!(
+            "sh {name} {mip} {} {:016x}\n",
+            bytes.len(),
+            fnv1a64(&bytes)
+        ));
+    }
+    Ok(())
 }
 
 /// Samples per side of AbtfAccuracy's (u, v) grid (unity-package/Runtime/Core/AbtfAccuracy.cs).

@@ -144,6 +144,13 @@ pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
     let mut jobs = Vec::new();
     let mut variants = 0;
     let mut included: BTreeSet<String> = BTreeSet::new();
+    // Every include the package ships: each must be compiled by some checked program.
+    let mut libs: Vec<String> = std::fs::read_dir(pkg.join("ShaderLibrary"))
+        .map_err(|e| format!("ShaderLibrary/: {e}"))?
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .filter(|n| n.ends_with(".hlsl"))
+        .collect();
+    libs.sort();
     for (i, p) in programs.iter().enumerate() {
         let file = dir.join(format!("{}.hlsl", p.name));
         std::fs::write(&file, &p.source).map_err(|e| format!("{}: {e}", file.display()))?;
@@ -178,25 +185,14 @@ pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
                 });
             }
         }
-        // Which package includes this program pulled in.
-        for lib in [
-            "abtf.hlsl",
-            "abtf_pca.hlsl",
-            "AbtfInput.hlsl",
-            "AbtfLighting.hlsl",
-            "AbtfShaderGraph.hlsl",
-        ] {
+        // Which of the shipped includes this program pulled in.
+        for lib in &libs {
             if includes(&p.source, lib, &pkg.join("ShaderLibrary")) {
                 included.insert(lib.to_owned());
             }
         }
     }
     let compiles = run_jobs(&jobs, &programs, &dir, &inc, &standin, pkg)?;
-    let libs: Vec<String> = std::fs::read_dir(pkg.join("ShaderLibrary"))
-        .map_err(|e| format!("ShaderLibrary/: {e}"))?
-        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
-        .filter(|n| n.ends_with(".hlsl"))
-        .collect();
     for lib in &libs {
         if !included.contains(lib) {
             return Err(format!(

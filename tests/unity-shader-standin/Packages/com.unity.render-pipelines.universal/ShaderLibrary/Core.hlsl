@@ -7,7 +7,8 @@
 //   core ShaderLibrary/Common.hlsl + API/*.hlsl   CBUFFER_START/END, real*, UNITY_BRANCH,
 //                              UNITY_REVERSED_Z (1 on Vulkan/D3D/Metal), UNITY_NEAR_CLIP_VALUE
 //   UnityInput.hlsl            unity_ObjectToWorld, unity_WorldToObject, unity_MatrixVP,
-//                              unity_WorldTransformParams, _WorldSpaceCameraPos, _ScreenParams
+//                              unity_WorldTransformParams, _WorldSpaceCameraPos, _ScreenParams,
+//                              unity_SHAr … unity_SHC (UnityPerDraw, real4: the object's SH probe)
 //   core SpaceTransforms.hlsl  TransformObjectToWorld, TransformObjectToWorldNormal, TransformWorldToHClip,
 //                              TransformObjectToHClip
 //   ShaderVariablesFunctions.hlsl  (included below) GetVertexPositionInputs, GetVertexNormalInputs,
@@ -27,6 +28,15 @@
 #define UNITY_BRANCH [branch]
 #define UNITY_REVERSED_Z 1
 #define UNITY_NEAR_CLIP_VALUE (1.0)
+
+// UnityInput.hlsl, UnityPerDraw: the per-object SH (ambient probe or blended light probes).
+real4 unity_SHAr;
+real4 unity_SHAg;
+real4 unity_SHAb;
+real4 unity_SHBr;
+real4 unity_SHBg;
+real4 unity_SHBb;
+real4 unity_SHC;
 
 #if UNITY_VERSION >= 600010
     #if defined(_FORWARD_PLUS) && !defined(_CLUSTER_LIGHT_LOOP)
