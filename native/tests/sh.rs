@@ -229,3 +229,24 @@ fn the_gpu_layout_and_half_encoding_match_the_c_abi() {
         assert!((hv - t).abs() <= t.abs() * 4.9e-4 + 6e-8, "{hv} vs {t}");
     }
 }
+
+#[test]
+fn a_corrupt_layer_is_an_error_naming_it_not_a_projection() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.abtf");
+    write(&path, uniform_grid(), 4, glossy);
+    let at = MaterialFile::open(&path)
+        .unwrap()
+        .entry(5, 0)
+        .unwrap()
+        .offset as usize;
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes[at + 3] ^= 0x40; // a texel of layer 5
+
+    std::fs::write(&path, &bytes).unwrap();
+    let m = Material::open(&path).unwrap();
+    let e = sh::project(&m, 0, |_, _| {}).unwrap_err().to_string();
+    assert!(e.contains("checksum"), "{e}");
+    let e = sh::project(&m, 3, |_, _| {}).unwrap_err().to_string();
+    assert!(e.contains("mip 3 is out of range"), "{e}");
+}

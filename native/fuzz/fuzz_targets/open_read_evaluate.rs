@@ -123,6 +123,16 @@ fn open_read_evaluate(data: Vec<u8>) {
         assert!(source.node(source.node_count()).is_err());
     }
     let nodes = file.grid().node_count();
+    // The SH projection of the smallest mip (what abtf_sh_project runs): an error or finite values.
+    if let Some(mip) = file.mip_count().checked_sub(1) {
+        if let Ok((w, h, texels)) = abtf::sh::project(&file, mip, |_, _| {}) {
+            assert_eq!(texels.len() as u64, w as u64 * h as u64);
+            assert!(
+                texels.iter().flatten().flatten().all(|c| c.is_finite()),
+                "SH of mip {mip}"
+            );
+        }
+    }
     let material = Material::from(file);
     for light in LIGHTS {
         for mode in [
