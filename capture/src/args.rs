@@ -49,6 +49,21 @@ impl FromStr for AnglePair {
     }
 }
 
+/// A sky's constant radiance, linear RGB, each ≥ 0 (`--sky 0.6,0.7,0.9`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkyRgb(pub [f32; 3]);
+
+impl FromStr for SkyRgb {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let v = numbers::<3>(s, "R,G,B linear radiance")?;
+        if v.iter().any(|c| !(0.0..=1e6).contains(c)) {
+            return Err(format!("{s:?}: each channel must be in [0, 1e6]"));
+        }
+        Ok(SkyRgb(v.map(|c| c as f32)))
+    }
+}
+
 /// A crop rectangle in pixels; (x, y) is the top-left corner in image coordinates (row 0 at the top).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Roi {

@@ -1,7 +1,7 @@
 //! `abtf`: assemble, inspect, validate, render and contact-sheet ABTF material files.
 
 use abtf::{Compression, Interpolation, TexelFormat};
-use abtf_capture::args::{AnglePair, Roi, SizeMm};
+use abtf_capture::args::{AnglePair, Roi, SizeMm, SkyRgb};
 use abtf_capture::assemble::{assemble, AssembleOptions, InputColor};
 use abtf_capture::render::{render, RenderOptions, Shape};
 use abtf_capture::synthesize::{synthesize, FrameFormat, Patch, SynthesizeOptions};
@@ -117,6 +117,10 @@ enum Command {
         /// Multiplies linear values before sRGB encoding.
         #[arg(long, default_value_t = 1.0)]
         exposure: f32,
+        /// Add environment light from a sky of constant radiance R,G,B (linear), through the
+        /// material's spherical-harmonics projection (what Unity's ABTF_SH_AMBIENT draws).
+        #[arg(long, value_name = "R,G,B")]
+        sky: Option<SkyRgb>,
         /// The PNG to write (sRGB, 8-bit).
         #[arg(long)]
         out: PathBuf,
@@ -520,6 +524,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             size,
             mode,
             exposure,
+            sky,
             out,
         } => {
             render(&RenderOptions {
@@ -534,6 +539,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 size,
                 mode: mode.interpolation(),
                 exposure,
+                sky: sky.map(|s| s.0),
                 quiet,
             })?;
         }

@@ -11,7 +11,7 @@ use crate::args::AnglePair;
 use crate::error::{CliError, Context, Result};
 use crate::output::{save_png, srgb8, PngEffort};
 use crate::progress::Progress;
-use abtf::{Interpolation, Material};
+use abtf::{sh, Interpolation, Material};
 use image::RgbImage;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -38,6 +38,9 @@ pub struct RenderOptions {
     pub mode: Interpolation,
     /// Multiplies linear values before sRGB encoding.
     pub exposure: f32,
+    /// A sky of constant radiance (linear RGB) adding environment light through the material's SH
+    /// projection (abtf::sh, what the Unity shaders' ABTF_SH_AMBIENT draws), or None: the light only.
+    pub sky: Option<[f32; 3]>,
     pub quiet: bool,
 }
 
@@ -66,12 +69,58 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
     }
     let material = Material::open(&opts.input)
         .with_context(|| format!("cannot open {}", opts.input.display()))?;
+    let sky = match opts.sky {
+        None => None,
+        Some(rgb) => {
+            if !opts.quiet {
+                eprintln!("projecting the material onto spherical harmonics (environment light)");
+            }
+            let image = sh::project(&material, 0, |_, _| {})
+                .context("projecting the material onto spherical harmonics")?;
+            Some(Sky {
+                image,
+                probe: sh::unity_sh_constant(rgb),
+            })
+        }
+    };
     let img = match opts.shape {
-        Shape::Plane => render_plane(&material, opts)?,
-        Shape::Sphere => render_sphere(&material, opts)?,
+        Shape::Plane => render_plane(&material, opts, sky.as_ref())?,
+        Shape::Sphere => render_sphere(&material, opts, sky.as_ref())?,
     };
     save_png(&img, &opts.out, PngEffort::Small)?;
     Ok(img.dimensions())
+}
+
+/// The environment light of a render: the material's SH projection and the sky's probe.
+struct Sky {
+    image: sh::ShImage,
+    probe: sh::UnitySh,
+}
+
+impl Sky {
+    /// The ambient term at (u, v) for a tangent frame (rows t, b, n in the render's space) and the
+    /// tangent-space view, with the material's observer fall-off — as AbtfShadeAmbient draws it.
+    fn ambient(
+        &self,
+        m: &Material,
+        u: f32,
+        v: f32,
+        frame: [[f64; 3]; 3],
+        view_ts: [f64; 3],
+    ) -> [f32; 3] {
+        let len = dot(view_ts, view_ts).sqrt();
+        let f = if len > 0.0 {
+            m.metadata().observer_falloff.factor(view_ts[2] / len) as f32
+        } else {
+            0.0
+        };
+        let a = sh::shade_ambient(&sh::sample(&self.image, u, v), &self.probe, frame);
+        a.map(|c| c * f)
+    }
+}
+
+fn add(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 fn to_f32(v: [f64; 3]) -> [f32; 3] {
@@ -104,7 +153,7 @@ where
     Ok(RgbImage::from_raw(w, h, buf).expect("buffer sized to the picture"))
 }
 
-fn render_plane(m: &Material, opts: &RenderOptions) -> Result<RgbImage> {
+fn render_plane(m: &Material, opts: &RenderOptions, sky: Option<&Sky>) -> Result<RgbImage> {
     let w = opts.size;
     let h = ((opts.size as f64 * m.height() as f64 / m.width() as f64).round() as u32).max(1);
     let light = to_f32(opts.light.direction());
@@ -112,8 +161,13 @@ fn render_plane(m: &Material, opts: &RenderOptions) -> Result<RgbImage> {
     shade(w, h, opts.exposure, opts.quiet, |col, row| {
         let u = (col as f32 + 0.5) / w as f32;
         let v = 1.0 - (row as f32 + 0.5) / h as f32;
-        m.evaluate(u, v, light, view, opts.mode)
-            .context("evaluating the material")
+        let rgb = m
+            .evaluate(u, v, light, view, opts.mode)
+            .context("evaluating the material")?;
+        Ok(match sky {
+            None => rgb,
+            Some(s) => add(rgb, s.ambient(m, u, v, IDENTITY, opts.view.direction())),
+        })
     })
 }
 
@@ -129,7 +183,9 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-fn render_sphere(m: &Material, opts: &RenderOptions) -> Result<RgbImage> {
+const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+fn render_sphere(m: &Material, opts: &RenderOptions, sky: Option<&Sky>) -> Result<RgbImage> {
     let n = opts.size;
     let light = opts.light.direction();
     // One tile spans 2π / tiles of longitude and must keep the sample's aspect at the equator.
@@ -162,14 +218,27 @@ fn render_sphere(m: &Material, opts: &RenderOptions) -> Result<RgbImage> {
                     let bitangent = cross(normal, tangent);
                     let to_tangent =
                         |d: [f64; 3]| to_f32([dot(d, tangent), dot(d, bitangent), dot(d, normal)]);
-                    m.evaluate(
-                        u,
-                        v,
-                        to_tangent(light),
-                        to_tangent([0.0, 0.0, 1.0]),
-                        opts.mode,
-                    )
-                    .context("evaluating the material")?
+                    let lit = m
+                        .evaluate(
+                            u,
+                            v,
+                            to_tangent(light),
+                            to_tangent([0.0, 0.0, 1.0]),
+                            opts.mode,
+                        )
+                        .context("evaluating the material")?;
+                    match sky {
+                        None => lit,
+                        Some(s) => {
+                            let view = [0.0, 0.0, 1.0];
+                            let view_ts =
+                                [dot(view, tangent), dot(view, bitangent), dot(view, normal)];
+                            add(
+                                lit,
+                                s.ambient(m, u, v, [tangent, bitangent, normal], view_ts),
+                            )
+                        }
+                    }
                 };
                 for c in 0..3 {
                     acc[c] += rgb[c];

@@ -496,3 +496,70 @@ fn usage_errors_and_missing_files_exit_1() {
     ]);
     assert!(err.contains("cannot read the manifest"), "{err}");
 }
+
+#[test]
+fn a_sky_lights_the_render_by_the_materials_hemisphere_integral() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = assembled(dir.path(), &["--texel", "rgba16f"]);
+    // The light below the horizon: what remains is the sky, (1/π) ∫ f dω per pixel for a sky of 1.
+    let out = dir.path().join("sky.png");
+    ok(&[
+        "render",
+        s(&file),
+        "--light",
+        "120,0",
+        "--size",
+        "32",
+        "--sky",
+        "1,1,1",
+        "--out",
+        s(&out),
+    ]);
+    let img = read_png(&out);
+    assert_eq!(img.dimensions(), (32, 32));
+    let m = abtf::Material::open(&file).unwrap();
+    let mut worst = 0.0f64;
+    for (x, y) in [(3, 5), (16, 16), (30, 2), (8, 27)] {
+        let (u, v) = ((x as f32 + 0.5) / 32.0, 1.0 - (y as f32 + 0.5) / 32.0);
+        let want = abtf::sh::reference_ambient(&m, u, v, 90, 180).unwrap();
+        let got = img.get_pixel(x, y).0;
+        for c in 0..3 {
+            let w = abtf_capture::output::srgb8(want[c] as f32, 1.0) as f64;
+            worst = worst.max((got[c] as f64 - w).abs());
+        }
+    }
+    assert!(
+        worst <= 1.0,
+        "sRGB codes differ by {worst} from the hemisphere integral"
+    );
+    // A dimmer, coloured sky scales each channel.
+    let tinted = dir.path().join("tinted.png");
+    ok(&[
+        "render",
+        s(&file),
+        "--light",
+        "120,0",
+        "--size",
+        "32",
+        "--sky",
+        "0.25,0.5,0",
+        "--out",
+        s(&tinted),
+    ]);
+    let t = read_png(&tinted);
+    assert!(t.pixels().all(|p| p.0[2] == 0));
+    assert!(t
+        .pixels()
+        .zip(img.pixels())
+        .all(|(a, b)| a.0[0] <= b.0[0] && a.0[1] <= b.0[1]));
+    let e = fails(&[
+        "render",
+        s(&file),
+        "--light",
+        "0,0",
+        "--sky=-1,0,0",
+        "--out",
+        s(&tinted),
+    ]);
+    assert!(e.contains("--sky") && e.contains("[0, 1e6]"), "{e}");
+}

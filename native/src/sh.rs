@@ -224,6 +224,32 @@ pub fn project(
     Ok((w, h, out))
 }
 
+/// The coefficients at (u, v) of a projected mip as a GPU's bilinear filter with repeat addressing reads
+/// them (texel centres at ((i + 0.5) / width, (j + 0.5) / height), rows bottom first): the projection
+/// is linear in the texels, so this is the projection of the bilinearly filtered material.
+pub fn sample(image: &ShImage, u: f32, v: f32) -> ShTexel {
+    let (w, h, texels) = (image.0 as i64, image.1 as i64, &image.2);
+    let x = u as f64 * w as f64 - 0.5;
+    let y = v as f64 * h as f64 - 0.5;
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let at = |i: i64, j: i64| &texels[(j.rem_euclid(h) * w + i.rem_euclid(w)) as usize];
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let mut out = [[0.0f32; 3]; SH_COUNT];
+    for (i, j, wt) in [
+        (x0, y0, (1.0 - fx) * (1.0 - fy)),
+        (x0 + 1, y0, fx * (1.0 - fy)),
+        (x0, y0 + 1, (1.0 - fx) * fy),
+        (x0 + 1, y0 + 1, fx * fy),
+    ] {
+        let t = at(i, j);
+        for k in 0..3 * SH_COUNT {
+            out[k / 3][k % 3] += (wt * t[k / 3][k % 3] as f64) as f32;
+        }
+    }
+    out
+}
+
 /// The coefficients as the GPU takes them: [`SH_SLICES`] slices of `width × height` RGBA texels, slice
 /// after slice, value k = 3j + c in slice k / 4 component k % 4 (see the module's Layout).
 pub fn slices_f32(texels: &[ShTexel]) -> Vec<[f32; 4]> {
