@@ -38,6 +38,8 @@ UnityTexture2DArray UnityBuildTexture2DArrayStruct(Texture2DArray t, SamplerStat
 #include "Packages/com.abtf.unity/ShaderLibrary/AbtfShaderGraph.hlsl"
 
 Texture2DArray _AbtfLayers0;
+Texture2DArray _AbtfSh;
+float4 harness_SH[7];
 SamplerState sampler_AbtfLayers0;
 Texture2DArray _AbtfPcaBasis;
 SamplerState sampler_AbtfPcaBasis;
@@ -99,5 +101,15 @@ float4 frag(Varyings i) : SV_Target
     half3 ph;
     AbtfEvaluatePca_half(layers, basis, decode, (half2)i.uv, (half)0.0, (half3)i.lightTS, (half3)i.viewTS, _AbtfGrid,
                          _AbtfAngles, (half2)_AbtfFalloff.xy, _AbtfPca, (half)1.0, ph);
-    return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz + cr + (float3)crh + pf + (float3)ph, 1.0);
+    UnityTexture2DArray sh = UnityBuildTexture2DArrayStruct(_AbtfSh, sampler_AbtfLayers0);
+    float3 af;
+    AbtfEvaluateAmbientProbe_float(sh, i.uv, 0.0, float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0),
+                                   i.viewTS, _AbtfFalloff.xy, harness_SH[0], harness_SH[1], harness_SH[2],
+                                   harness_SH[3], harness_SH[4], harness_SH[5], harness_SH[6], af);
+    half3 ah;
+    AbtfEvaluateAmbientProbe_half(sh, (half2)i.uv, (half)0.0, (half3)float3(1.0, 0.0, 0.0), (half3)float3(0.0, 1.0, 0.0),
+                                  (half3)float3(0.0, 0.0, 1.0), (half3)i.viewTS, (half2)_AbtfFalloff.xy, harness_SH[0],
+                                  harness_SH[1], harness_SH[2], harness_SH[3], harness_SH[4], harness_SH[5],
+                                  harness_SH[6], ah);
+    return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz + cr + (float3)crh + pf + (float3)ph + af + (float3)ah, 1.0);
 }

@@ -30,6 +30,14 @@
 //     scale, row 1 offset, read with Load), Pca = _AbtfPca (k, basis rows, basis columns); up to 16
 //     basis functions; Nearest or bilinear taps
 //
+//   AbtfEvaluateAmbientProbe(UnityTexture2DArray Sh, float2 UV, float LOD, float3 TangentWS, float3 BitangentWS,
+//                            float3 NormalWS, float3 ViewTS, float2 Falloff, float4 SHAr, float4 SHAg,
+//                            float4 SHAb, float4 SHBr, float4 SHBg, float4 SHBb, float4 SHC, out float3 Color)
+//     environment light (abtf_sh.hlsl): Sh = the importer's _AbtfSh (7 slices), the pixel's tangent frame
+//     in world space, and Unity's seven SH constants of the object (any pipeline that has them)
+//   AbtfEvaluateAmbient(the same without the SH inputs)   URP graphs only: reads unity_SHAr … unity_SHC
+//     (URP's UnityPerDraw). Add Color to the lights' sum.
+//
 // The lookup runs in float in both variants (see shaders/README.md: half breaks the tie rules); the
 // _half variants convert the result only.
 
@@ -46,6 +54,7 @@ static float4 g_AbtfSgAngles;
 #endif
 #include "abtf.hlsl"
 #include "abtf_pca.hlsl"
+#include "abtf_sh.hlsl"
 
 AbtfGrid AbtfSgGrid(float4 grid)
 {
@@ -140,5 +149,56 @@ void AbtfEvaluatePca_half(UnityTexture2DArray Coefficients, UnityTexture2DArray 
                           Grid, Angles, (float2)Falloff, Pca, (float)Nearest, c);
     Color = (half3)c;
 }
+
+void AbtfEvaluateAmbientProbe_float(UnityTexture2DArray Sh, float2 UV, float LOD, float3 TangentWS,
+                                    float3 BitangentWS, float3 NormalWS, float3 ViewTS, float2 Falloff,
+                                    float4 SHAr, float4 SHAg, float4 SHAb, float4 SHBr, float4 SHBg,
+                                    float4 SHBb, float4 SHC, out float3 Color)
+{
+    AbtfShProbe probe;
+    probe.c[0] = SHAr;
+    probe.c[1] = SHAg;
+    probe.c[2] = SHAb;
+    probe.c[3] = SHBr;
+    probe.c[4] = SHBg;
+    probe.c[5] = SHBb;
+    probe.c[6] = SHC;
+    float f = AbtfObserverFalloff(ViewTS, Falloff.x, Falloff.y);
+    Color = float3(0.0, 0.0, 0.0);
+    if (f > 0.0)
+        Color = f * AbtfShAmbient(AbtfShSample(Sh.tex, Sh.samplerstate, UV, LOD), probe, TangentWS, BitangentWS,
+                                  NormalWS);
+}
+
+void AbtfEvaluateAmbientProbe_half(UnityTexture2DArray Sh, half2 UV, half LOD, half3 TangentWS,
+                                   half3 BitangentWS, half3 NormalWS, half3 ViewTS, half2 Falloff,
+                                   float4 SHAr, float4 SHAg, float4 SHAb, float4 SHBr, float4 SHBg,
+                                   float4 SHBb, float4 SHC, out half3 Color)
+{
+    float3 c;
+    AbtfEvaluateAmbientProbe_float(Sh, (float2)UV, (float)LOD, (float3)TangentWS, (float3)BitangentWS,
+                                   (float3)NormalWS, (float3)ViewTS, (float2)Falloff, SHAr, SHAg, SHAb, SHBr,
+                                   SHBg, SHBb, SHC, c);
+    Color = (half3)c;
+}
+
+#if defined(UNIVERSAL_PIPELINE_CORE_INCLUDED)
+// URP: the object's SH constants from UnityPerDraw (UnityInput.hlsl).
+void AbtfEvaluateAmbient_float(UnityTexture2DArray Sh, float2 UV, float LOD, float3 TangentWS, float3 BitangentWS,
+                               float3 NormalWS, float3 ViewTS, float2 Falloff, out float3 Color)
+{
+    AbtfEvaluateAmbientProbe_float(Sh, UV, LOD, TangentWS, BitangentWS, NormalWS, ViewTS, Falloff, unity_SHAr,
+                                   unity_SHAg, unity_SHAb, unity_SHBr, unity_SHBg, unity_SHBb, unity_SHC, Color);
+}
+
+void AbtfEvaluateAmbient_half(UnityTexture2DArray Sh, half2 UV, half LOD, half3 TangentWS, half3 BitangentWS,
+                              half3 NormalWS, half3 ViewTS, half2 Falloff, out half3 Color)
+{
+    float3 c;
+    AbtfEvaluateAmbient_float(Sh, (float2)UV, (float)LOD, (float3)TangentWS, (float3)BitangentWS, (float3)NormalWS,
+                              (float3)ViewTS, (float2)Falloff, c);
+    Color = (half3)c;
+}
+#endif
 
 #endif // ABTF_SHADERGRAPH_INCLUDED

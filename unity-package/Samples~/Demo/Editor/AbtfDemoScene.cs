@@ -116,8 +116,8 @@ namespace Abtf.Samples.Editor
             Debug.Log("ABTF demo scene built from " + panelFile + " and " + sphereFile +
                       ". Enter Play mode to orbit the light. The 2 × 2 comparison is at x = 6" +
                       (paintMaterial != null && fabricMaterial != null
-                          ? "; car paint and fabric under the sun and sky at x = −6 (the sky's ambient light does " +
-                            "not reach ABTF materials yet: they are lit by the measured lights only)."
+                          ? "; car paint and fabric under the sun and sky at x = −6 (the sky reaches them through " +
+                            "their environment light: turn Ambient light off in the import settings to compare)."
                           : "; add abtf-car-paint.abtf and abtf-fabric.abtf (cargo xtask unity-sample) for the " +
                             "car paint and fabric corner."));
         }
