@@ -1,5 +1,7 @@
 // ABTF material for the Universal Render Pipeline. Targets Unity 6 LTS (URP 17) and keeps Unity 2022.3
-// (URP 14) working. Forward, Forward+ and Deferred: the lit pass is UniversalForwardOnly, so in Deferred
+// (URP 14) working. Forward, Forward+, Deferred and Deferred+ (6.1+: the cluster light loop,
+// _CLUSTER_LIGHT_LOOP, which the URP manual's "Shader keywords and macros reference" names for Forward+
+// and Deferred+): the lit pass is UniversalForwardOnly, so in Deferred
 // URP draws it forward after the G-buffer lighting, with the DepthNormalsOnly pass in its depth-normals
 // prepass (and for SSAO / depth priming in Forward). The main light and URP's additional lights (per
 // pixel, Forward+ clusters, and per-vertex mode drawn per pixel: see the lit pass) when
