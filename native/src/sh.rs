@@ -197,16 +197,18 @@ pub fn project(
     let projector = ShProjector::new(file.grid())?;
     let nodes: Vec<u32> = projector.nodes().collect();
     let mut acc = vec![[[0.0f64; 3]; SH_COUNT]; w as usize * h as usize];
+    // Texels split over the cores; each texel sums its nodes in node order whatever the split, so the
+    // result does not depend on the thread count.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(16);
+    let chunk = acc.len().div_ceil(threads).max(4096);
     for (done, &node) in nodes.iter().enumerate() {
         let image = source.node(node)?;
         let wn = projector.node_weights(node);
-        for (a, t) in acc.iter_mut().zip(image.texels.iter()) {
-            for j in 0..SH_COUNT {
-                for c in 0..3 {
-                    a[j][c] += wn[j] * t[c] as f64;
-                }
+        std::thread::scope(|s| {
+            for (a, t) in acc.chunks_mut(chunk).zip(image.texels.chunks(chunk)) {
+                s.spawn(move || accumulate(a, t, wn));
             }
-        }
+        });
         progress(done as u32 + 1, nodes.len() as u32);
     }
     let out = acc
@@ -222,6 +224,17 @@ pub fn project(
         })
         .collect();
     Ok((w, h, out))
+}
+
+/// Adds one node's image times its weights to the accumulators.
+fn accumulate(acc: &mut [[[f64; 3]; SH_COUNT]], texels: &[[f32; 4]], wn: &[f64; SH_COUNT]) {
+    for (a, t) in acc.iter_mut().zip(texels) {
+        for (aj, &w) in a.iter_mut().zip(wn) {
+            for c in 0..3 {
+                aj[c] += w * t[c] as f64;
+            }
+        }
+    }
 }
 
 /// The coefficients at (u, v) of a projected mip as a GPU's bilinear filter with repeat addressing reads
