@@ -20,6 +20,14 @@ namespace NUnit.Framework
         public static void IsNotNull(object anObject) { }
         public static void IsNotNull(object anObject, string message, params object[] args) { }
         public static void Greater(int arg1, int arg2) { }
+        // NUnit 3.5 Assert (Assert.Comparisons.cs / Assert.Equality.cs / Assert.Conditions.cs): the
+        // overloads with a message and by argument type.
+        public static void AreEqual(int expected, int actual, string message, params object[] args) { }
+        public static void IsFalse(bool condition, string message, params object[] args) { }
+        public static void IsTrue(bool condition, string message, params object[] args) { }
+        public static void Greater(long arg1, long arg2) { }
+        public static void Greater(float arg1, float arg2, string message, params object[] args) { }
+        public static void Less(int arg1, int arg2, string message, params object[] args) { }
         public static void Ignore(string message) { }
         public static TActual Throws<TActual>(TestDelegate code) where TActual : Exception { return null; }
     }

@@ -83,6 +83,8 @@ namespace UnityEditor
     {
         public string assetPath { get { return null; } }
         public static AssetImporter GetAtPath(string path) { return null; }
+        // Editor/Mono/AssetPipeline/AssetImporter.bindings.cs: 6000.0.78f1 line 116, 2022.3.76f1 line 113.
+        public void SaveAndReimport() { }
     }
 
     // Editor/Mono/EditorApplication.cs (6000.0.78f1 line 189, 2022.3.76f1 line 180) and

@@ -14,6 +14,8 @@ namespace UnityEngine
 
     public class Texture : Object
     {
+        // Runtime/Export/Graphics/Texture.bindings.cs: 6000.0.78f1 line 51, 2022.3.76f1 line 46.
+        public virtual int width { get { return 0; } set { } }
         public TextureWrapMode wrapMode { get { return 0; } set { } }
         public FilterMode filterMode { get { return 0; } set { } }
         public int anisoLevel { get { return 0; } set { } }
@@ -38,6 +40,8 @@ namespace UnityEngine
         // Runtime/Export/Graphics/Texture.cs: 6000.0.78f1 line 1693, 2022.3.76f1 line 1511.
         public Texture2DArray(int width, int height, int depth, TextureFormat textureFormat, int mipCount, bool linear, bool createUninitialized) { }
         public NativeArray<T> GetPixelData<T>(int mipLevel, int element) where T : struct { return default(NativeArray<T>); }
+        // Texture.bindings.cs, class Texture2DArray: 6000.0.78f1 line 606, 2022.3.76f1 line 554.
+        public int depth { get { return 0; } }
         public void SetPixelData<T>(NativeArray<T> data, int mipLevel, int element, int sourceDataStartIndex = 0) where T : struct { }
         // Runtime/Export/Graphics/Texture.cs: 6000.0.78f1 line 1728, 2022.3.76f1 line 1556.
         public void SetPixelData<T>(T[] data, int mipLevel, int element, int sourceDataStartIndex = 0) { }
@@ -58,6 +62,8 @@ namespace UnityEngine
         public void SetTexture(int nameID, Texture value) { }
         public void SetTexture(string name, Texture value) { }
         public Texture GetTexture(string name) { return null; }
+        // Runtime/Export/Shaders/Material.cs line 172 (6000.0.78f1 and 2022.3.76f1).
+        public Vector4 GetVector(string name) { return default(Vector4); }
         public void SetVector(int nameID, Vector4 value) { }
         public void SetFloat(int nameID, float value) { }
         public void SetFloat(string name, float value) { }
