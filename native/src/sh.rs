@@ -199,7 +199,9 @@ pub fn project(
     let mut acc = vec![[[0.0f64; 3]; SH_COUNT]; w as usize * h as usize];
     // Texels split over the cores; each texel sums its nodes in node order whatever the split, so the
     // result does not depend on the thread count.
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(16);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(16);
     let chunk = acc.len().div_ceil(threads).max(4096);
     for (done, &node) in nodes.iter().enumerate() {
         let image = source.node(node)?;

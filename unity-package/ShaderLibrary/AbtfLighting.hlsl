@@ -272,15 +272,7 @@ float3 AbtfShadeLight(AbtfPixel p, float3 lightWS, float3 lightColor)
 // sampled: objects get what URP puts in these constants.
 AbtfShProbe AbtfUnityProbe()
 {
-    AbtfShProbe p;
-    p.c[0] = unity_SHAr;
-    p.c[1] = unity_SHAg;
-    p.c[2] = unity_SHAb;
-    p.c[3] = unity_SHBr;
-    p.c[4] = unity_SHBg;
-    p.c[5] = unity_SHBb;
-    p.c[6] = unity_SHC;
-    return p;
+    return AbtfShProbeOf(unity_SHAr, unity_SHAg, unity_SHAb, unity_SHBr, unity_SHBg, unity_SHBb, unity_SHC);
 }
 
 // The environment light the pixel reflects (abtf_sh.hlsl), with the view factor like the lights.

@@ -155,14 +155,7 @@ void AbtfEvaluateAmbientProbe_float(UnityTexture2DArray Sh, float2 UV, float LOD
                                     float4 SHAr, float4 SHAg, float4 SHAb, float4 SHBr, float4 SHBg,
                                     float4 SHBb, float4 SHC, out float3 Color)
 {
-    AbtfShProbe probe;
-    probe.c[0] = SHAr;
-    probe.c[1] = SHAg;
-    probe.c[2] = SHAb;
-    probe.c[3] = SHBr;
-    probe.c[4] = SHBg;
-    probe.c[5] = SHBb;
-    probe.c[6] = SHC;
+    AbtfShProbe probe = AbtfShProbeOf(SHAr, SHAg, SHAb, SHBr, SHBg, SHBb, SHC);
     float f = AbtfObserverFalloff(ViewTS, Falloff.x, Falloff.y);
     Color = float3(0.0, 0.0, 0.0);
     if (f > 0.0)

@@ -18,6 +18,20 @@ struct AbtfShProbe
     float4 c[7];
 };
 
+// The probe from the seven constants, in Unity's order.
+AbtfShProbe AbtfShProbeOf(float4 shAr, float4 shAg, float4 shAb, float4 shBr, float4 shBg, float4 shBb, float4 shC)
+{
+    AbtfShProbe p;
+    p.c[0] = shAr;
+    p.c[1] = shAg;
+    p.c[2] = shAb;
+    p.c[3] = shBr;
+    p.c[4] = shBg;
+    p.c[5] = shBb;
+    p.c[6] = shC;
+    return p;
+}
+
 // A texel's coefficients: f[j] = coefficient j of R, G, B (tangent space).
 struct AbtfShCoefficients
 {

@@ -33,9 +33,8 @@ void main(uint3 id : SV_DispatchThreadID)
     if (id.x >= P.itemCount)
         return;
     Item it = Items[id.x];
-    AbtfShProbe probe;
-    [unroll] for (int i = 0; i < 7; ++i)
-        probe.c[i] = P.probe[i];
+    AbtfShProbe probe = AbtfShProbeOf(P.probe[0], P.probe[1], P.probe[2], P.probe[3], P.probe[4], P.probe[5],
+                                      P.probe[6]);
     AbtfShCoefficients f = AbtfShSample(Sh, ShSampler, it.uvLod.xy, it.uvLod.z);
     Results[id.x] = float4(AbtfShAmbient(f, probe, it.t.xyz, it.b.xyz, it.n.xyz), 0.0);
 }

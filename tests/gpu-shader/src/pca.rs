@@ -8,7 +8,7 @@ use crate::compute::ComputeObjects;
 use crate::context::Gpu;
 use crate::pipeline::{AbtfGrid, Item};
 use crate::reference::{nearest_tie_distance, CpuMaterial};
-use crate::resources::{vk_format, HostBuffer, LayerImage, LayerSampler};
+use crate::resources::{bytes_of, vk_format, HostBuffer, LayerImage, LayerSampler};
 use crate::Result;
 use abtf::ffi::AbtfStatus;
 use abtf::MaterialFile;
@@ -132,11 +132,6 @@ const BINDINGS: [(u32, vk::DescriptorType); 9] = [
 /// The compiled pca_cs.hlsl pipeline.
 pub struct PcaPipeline<'g> {
     c: ComputeObjects<'g>,
-}
-
-fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
-    // SAFETY: plain #[repr(C)] structs of u32/f32 without padding (sizes asserted).
-    unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
 }
 
 impl<'g> PcaPipeline<'g> {

@@ -3,7 +3,7 @@
 
 use crate::compute::ComputeObjects;
 use crate::context::Gpu;
-use crate::resources::{HostBuffer, LayerImage, LayerSampler};
+use crate::resources::{bytes_of, HostBuffer, LayerImage, LayerSampler};
 use crate::Result;
 use abtf::MaterialFile;
 use ash::vk;
@@ -55,12 +55,6 @@ struct Params {
     item_count: u32,
     lod: f32,
     pad: [u32; 2],
-}
-
-fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
-    // SAFETY: T is a plain #[repr(C)] struct of u32/f32 with no padding (checked by the layout
-    // assertions below); reading its bytes is fine.
-    unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
 }
 
 /// One Catmull-Rom answer: `WideResult` in lookup16_cs.hlsl (128 bytes).

@@ -101,6 +101,14 @@ pub fn vk_format(format: TexelFormat) -> vk::Format {
     }
 }
 
+/// The bytes of `items`, for buffers. Only for the harness's plain `#[repr(C)]` structs of u32 / f32
+/// without padding (each asserts its size next to its definition).
+pub fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
+    // SAFETY: the callers' T are padding-free #[repr(C)] structs of u32/f32 (sizes asserted), so every
+    // byte is initialised.
+    unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
+}
+
 /// All layers of a material (mip 0) in one 2D array image, plus views: the whole array and the same
 /// layers split into up to four arrays of `layers_per_array` slices (the `AbtfSampleTaps4` layout).
 pub struct LayerImage<'g> {

@@ -4,7 +4,7 @@
 
 use crate::compute::ComputeObjects;
 use crate::context::Gpu;
-use crate::resources::{HostBuffer, LayerImage, LayerSampler};
+use crate::resources::{bytes_of, HostBuffer, LayerImage, LayerSampler};
 use crate::Result;
 use abtf::sh::{UnitySh, SH_SLICES};
 use ash::vk;
@@ -62,11 +62,6 @@ impl<'g> ShGpuImage<'g> {
             sampler: LayerSampler::new(gpu)?,
         })
     }
-}
-
-fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {
-    // SAFETY: plain #[repr(C)] structs of u32/f32 without padding (sizes asserted).
-    unsafe { std::slice::from_raw_parts(items.as_ptr().cast::<u8>(), std::mem::size_of_val(items)) }
 }
 
 /// The compiled sh_cs.hlsl pipeline.
