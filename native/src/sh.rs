@@ -268,30 +268,35 @@ pub fn sample(image: &ShImage, u: f32, v: f32) -> ShTexel {
 /// The coefficients as the GPU takes them: [`SH_SLICES`] slices of `width × height` RGBA texels, slice
 /// after slice, value k = 3j + c in slice k / 4 component k % 4 (see the module's Layout).
 pub fn slices_f32(texels: &[ShTexel]) -> Vec<[f32; 4]> {
+    let mut out = vec![[0.0f32; 4]; texels.len() * SH_SLICES as usize];
+    for_each_slot(texels, |slot, v| out[slot / 4][slot % 4] = v);
+    out
+}
+
+/// Calls `f(slot, value)` for every stored value, `slot` = its float index in the slices laid end to end
+/// (value k = 3j + c of texel i of n: ((k / 4) · n + i) · 4 + k % 4). The one statement of the layout.
+fn for_each_slot(texels: &[ShTexel], mut f: impl FnMut(usize, f32)) {
     let n = texels.len();
-    let mut out = vec![[0.0f32; 4]; n * SH_SLICES as usize];
-    for (i, f) in texels.iter().enumerate() {
-        for (j, rgb) in f.iter().enumerate() {
+    for (i, t) in texels.iter().enumerate() {
+        for (j, rgb) in t.iter().enumerate() {
             for (c, &v) in rgb.iter().enumerate() {
                 let k = 3 * j + c;
-                out[(k / 4) * n + i][k % 4] = v;
+                f(((k / 4) * n + i) * 4 + k % 4, v);
             }
         }
     }
-    out
 }
 
 /// [`slices_f32`] as RGBA16F little-endian bytes (Vulkan `R16G16B16A16_SFLOAT`, Unity `RGBAHalf`): what
 /// `abtf_sh_project` writes and a Texture2DArray of [`SH_SLICES`] slices takes. Rounds to nearest;
 /// a value beyond the half range saturates to ±65504 (never infinite).
 pub fn slices_f16_bytes(texels: &[ShTexel]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(texels.len() * SH_SLICES as usize * 8);
-    for t in slices_f32(texels) {
-        for v in t {
-            let v = v.clamp(-65504.0, 65504.0);
-            out.extend_from_slice(&half::f16::from_f32(v).to_le_bytes());
-        }
-    }
+    // Zero-initialised: slice 6's alpha stays +0.0 (half 0x0000).
+    let mut out = vec![0u8; texels.len() * SH_SLICES as usize * 8];
+    for_each_slot(texels, |slot, v| {
+        let h = half::f16::from_f32(v.clamp(-65504.0, 65504.0)).to_le_bytes();
+        out[2 * slot..2 * slot + 2].copy_from_slice(&h);
+    });
     out
 }
 

@@ -268,19 +268,19 @@ namespace Abtf.Editor
             try
             {
                 EditorUtility.DisplayProgressBar("Measuring " + name, "interpolation", 0f);
+                float[][] mid = AbtfAccuracy.MidDirections(grid);
                 if (drawn == AbtfInterpolation.CatmullRom)
                 {
                     mi.interpolationPsnrDb = float.PositiveInfinity;
                 }
                 else
                 {
-                    AbtfAccuracyResult r = AbtfAccuracy.Compare(file, drawn, file, AbtfInterpolation.CatmullRom,
-                        AbtfAccuracy.MidDirections(grid),
+                    AbtfAccuracyResult r = AbtfAccuracy.Compare(file, drawn, file, AbtfInterpolation.CatmullRom, mid,
                         f => EditorUtility.DisplayProgressBar("Measuring " + name, "interpolation", f * 0.5f));
                     mi.interpolationPsnrDb = (float)r.psnrDb;
                 }
                 note.AppendFormat("interpolation: {0} against Catmull-Rom at {1} directions half-way between the " +
-                                  "measured ones. ", drawn, AbtfAccuracy.MidDirections(grid).Length);
+                                  "measured ones. ", drawn, mid.Length);
                 if (!string.IsNullOrEmpty(referenceRawPath))
                 {
                     string path = referenceRawPath;

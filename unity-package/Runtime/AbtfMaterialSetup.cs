@@ -287,14 +287,6 @@ namespace Abtf
             return PointTable(texels.Length, 1, TextureFormat.RFloat, texels, name + " remap");
         }
 
-        /// <summary>Binds the arrays and sets every ABTF property and keyword of <paramref name="m"/> (a raw
-        /// file, every layer loaded).</summary>
-        public static void Configure(Material m, AbtfInfo info, AbtfAngleGrid grid, AbtfArrayPlan plan,
-                                     Texture2DArray[] arrays, Texture2D angleTable, AbtfShadingOptions options)
-        {
-            Configure(m, info, grid, plan, arrays, new AbtfTables { angleTable = angleTable }, options);
-        }
-
         /// <summary>Binds the arrays and the tables (angle table, PCA basis and decode table, a scene
         /// subset's remap) and sets every ABTF property and keyword of <paramref name="m"/>.</summary>
         public static void Configure(Material m, AbtfInfo info, AbtfAngleGrid grid, AbtfArrayPlan plan,

@@ -116,6 +116,36 @@ impl<'g> ComputeObjects<'g> {
 
     /// Writes `writes` into the set, dispatches `groups` workgroups, waits, and returns the dispatch's
     /// GPU time from timestamp queries. Shader writes are visible to the host afterwards.
+    /// The writes of a set whose `bindings` take buffers and images in binding order: uniform and
+    /// storage buffers from `buffers`, every other type (sampled images, samplers) from `images`.
+    pub fn writes<'a>(
+        &self,
+        bindings: &[(u32, vk::DescriptorType)],
+        buffers: &'a [vk::DescriptorBufferInfo],
+        images: &'a [vk::DescriptorImageInfo],
+    ) -> Vec<vk::WriteDescriptorSet<'a>> {
+        let (mut b, mut i) = (0, 0);
+        bindings
+            .iter()
+            .map(|&(binding, ty)| {
+                let w = vk::WriteDescriptorSet::default()
+                    .dst_set(self.set)
+                    .dst_binding(binding)
+                    .descriptor_type(ty);
+                match ty {
+                    vk::DescriptorType::UNIFORM_BUFFER | vk::DescriptorType::STORAGE_BUFFER => {
+                        b += 1;
+                        w.buffer_info(std::slice::from_ref(&buffers[b - 1]))
+                    }
+                    _ => {
+                        i += 1;
+                        w.image_info(std::slice::from_ref(&images[i - 1]))
+                    }
+                }
+            })
+            .collect()
+    }
+
     pub fn dispatch(&self, writes: &[vk::WriteDescriptorSet], groups: u32) -> Result<Duration> {
         let gpu = self.gpu;
         let d = &gpu.device;

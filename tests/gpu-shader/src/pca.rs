@@ -8,7 +8,10 @@ use crate::compute::ComputeObjects;
 use crate::context::Gpu;
 use crate::pipeline::{AbtfGrid, Item};
 use crate::reference::{nearest_tie_distance, CpuMaterial};
-use crate::resources::{bytes_of, vk_format, HostBuffer, LayerImage, LayerSampler};
+use crate::resources::{
+    buffer_info, bytes_of, image_info, sampler_info, vk_format, HostBuffer, LayerImage,
+    LayerSampler,
+};
 use crate::Result;
 use abtf::ffi::AbtfStatus;
 use abtf::MaterialFile;
@@ -167,48 +170,20 @@ impl<'g> PcaPipeline<'g> {
             (items.len() * 32) as u64,
             vk::BufferUsageFlags::STORAGE_BUFFER,
         )?;
-        let buffer = |b: &HostBuffer<'_>| vk::DescriptorBufferInfo {
-            buffer: b.buffer,
-            offset: 0,
-            range: vk::WHOLE_SIZE,
-        };
         let buffers = [
-            buffer(&ubo),
-            buffer(&m.theta),
-            buffer(&m.phi),
-            buffer(&input),
-            buffer(&output),
+            buffer_info(&ubo),
+            buffer_info(&m.theta),
+            buffer_info(&m.phi),
+            buffer_info(&input),
+            buffer_info(&output),
         ];
-        let image = |v: vk::ImageView| vk::DescriptorImageInfo {
-            sampler: vk::Sampler::null(),
-            image_view: v,
-            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        };
-        let sampler = |s: vk::Sampler| vk::DescriptorImageInfo {
-            sampler: s,
-            image_view: vk::ImageView::null(),
-            image_layout: vk::ImageLayout::UNDEFINED,
-        };
         let images = [
-            image(m.coefficients.whole),
-            sampler(m.repeat.sampler),
-            image(m.basis.whole),
-            sampler(m.clamp.sampler),
+            image_info(m.coefficients.whole),
+            sampler_info(m.repeat.sampler),
+            image_info(m.basis.whole),
+            sampler_info(m.clamp.sampler),
         ];
-        let writes: Vec<_> = BINDINGS
-            .iter()
-            .map(|&(binding, ty)| {
-                let w = vk::WriteDescriptorSet::default()
-                    .dst_set(self.c.set)
-                    .dst_binding(binding)
-                    .descriptor_type(ty);
-                if binding < 5 {
-                    w.buffer_info(std::slice::from_ref(&buffers[binding as usize]))
-                } else {
-                    w.image_info(std::slice::from_ref(&images[binding as usize - 5]))
-                }
-            })
-            .collect();
+        let writes = self.c.writes(&BINDINGS, &buffers, &images);
         let groups = (items.len() as u32).div_ceil(64);
         let t = self.c.dispatch(&writes, groups)?;
         let raw = output.read(items.len() * 32);

@@ -101,6 +101,33 @@ pub fn vk_format(format: TexelFormat) -> vk::Format {
     }
 }
 
+/// A whole host buffer as a descriptor.
+pub fn buffer_info(b: &HostBuffer<'_>) -> vk::DescriptorBufferInfo {
+    vk::DescriptorBufferInfo {
+        buffer: b.buffer,
+        offset: 0,
+        range: vk::WHOLE_SIZE,
+    }
+}
+
+/// A sampled image view as a descriptor (shader-read-only layout).
+pub fn image_info(view: vk::ImageView) -> vk::DescriptorImageInfo {
+    vk::DescriptorImageInfo {
+        sampler: vk::Sampler::null(),
+        image_view: view,
+        image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+    }
+}
+
+/// A sampler as a descriptor.
+pub fn sampler_info(sampler: vk::Sampler) -> vk::DescriptorImageInfo {
+    vk::DescriptorImageInfo {
+        sampler,
+        image_view: vk::ImageView::null(),
+        image_layout: vk::ImageLayout::UNDEFINED,
+    }
+}
+
 /// The bytes of `items`, for buffers. Only for the harness's plain `#[repr(C)]` structs of u32 / f32
 /// without padding (each asserts its size next to its definition).
 pub fn bytes_of<T: Copy>(items: &[T]) -> &[u8] {

@@ -4,7 +4,9 @@
 
 use crate::compute::ComputeObjects;
 use crate::context::Gpu;
-use crate::resources::{bytes_of, HostBuffer, LayerImage, LayerSampler};
+use crate::resources::{
+    buffer_info, bytes_of, image_info, sampler_info, HostBuffer, LayerImage, LayerSampler,
+};
 use crate::Result;
 use abtf::sh::{UnitySh, SH_SLICES};
 use ash::vk;
@@ -101,38 +103,9 @@ impl<'g> ShPipeline<'g> {
             (items.len() * 16) as u64,
             vk::BufferUsageFlags::STORAGE_BUFFER,
         )?;
-        let buffer = |b: &HostBuffer<'_>| vk::DescriptorBufferInfo {
-            buffer: b.buffer,
-            offset: 0,
-            range: vk::WHOLE_SIZE,
-        };
-        let buffers = [buffer(&ubo), buffer(&input), buffer(&output)];
-        let images = [
-            vk::DescriptorImageInfo {
-                sampler: vk::Sampler::null(),
-                image_view: m.image.whole,
-                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            },
-            vk::DescriptorImageInfo {
-                sampler: m.sampler.sampler,
-                image_view: vk::ImageView::null(),
-                image_layout: vk::ImageLayout::UNDEFINED,
-            },
-        ];
-        let writes: Vec<_> = BINDINGS
-            .iter()
-            .map(|&(binding, ty)| {
-                let w = vk::WriteDescriptorSet::default()
-                    .dst_set(self.c.set)
-                    .dst_binding(binding)
-                    .descriptor_type(ty);
-                if binding < 3 {
-                    w.buffer_info(std::slice::from_ref(&buffers[binding as usize]))
-                } else {
-                    w.image_info(std::slice::from_ref(&images[binding as usize - 3]))
-                }
-            })
-            .collect();
+        let buffers = [buffer_info(&ubo), buffer_info(&input), buffer_info(&output)];
+        let images = [image_info(m.image.whole), sampler_info(m.sampler.sampler)];
+        let writes = self.c.writes(&BINDINGS, &buffers, &images);
         self.c
             .dispatch(&writes, (items.len() as u32).div_ceil(64))?;
         let raw = output.read(items.len() * 16);

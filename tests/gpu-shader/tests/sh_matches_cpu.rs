@@ -130,13 +130,14 @@ fn the_sh_shader_matches_the_cpu_on_lavapipe() {
     let mut failures = Vec::new();
     let (mut spec_err, mut integral_err, mut lambert_err) = (0.0f32, 0.0f64, 0.0f64);
     let mut compared = 0usize;
+    let frames = frames();
     for (name, path) in &paths {
         let (w, h, bytes, texels) = project(path);
         let image = ShGpuImage::upload(&gpu, w, h, &bytes).unwrap_or_else(|e| panic!("{e}"));
         let m = Material::open(path).unwrap();
         let mut items = Vec::new();
         let mut which = Vec::new();
-        for frame in frames() {
+        for &frame in &frames {
             for y in 0..h {
                 for x in 0..w {
                     let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
@@ -166,7 +167,7 @@ fn the_sh_shader_matches_the_cpu_on_lavapipe() {
                     ));
                 }
                 let sky_one = p == 0;
-                if sky_one && frame == frames()[0] && texel % 61 == 0 && name != "lambert" {
+                if sky_one && frame == frames[0] && texel % 61 == 0 && name != "lambert" {
                     let integral = sh::reference_ambient(&m, u, v, 180, 360).unwrap();
                     let e = (0..3)
                         .map(|c| (g[c] as f64 - integral[c]).abs())

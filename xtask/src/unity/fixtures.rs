@@ -54,20 +54,29 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     );
     let gradient_mid = mid_directions(gradient_m.grid());
     use Interpolation::{Bilinear as BL, CatmullRom as CR, Nearest as NE};
-    for (test, test_name, test_mode, set, dirs) in [
-        (&pca_m, "pca", BL, "nodes", &nodes),
-        (&pca_u8_m, "pca-u8", BL, "nodes", &nodes),
-        (&source, "pca-source", BL, "nodes", &nodes),
-        (&gradient_m, "gradient", BL, "mid", &gradient_mid),
-        (&gradient_m, "gradient", NE, "mid", &gradient_mid),
-        (&source, "pca-source", BL, "mid", &mid),
+    // (test, its mode, reference, its mode, direction set): node sets against the raw source in the same
+    // mode, mid sets against the file itself in Catmull-Rom.
+    let src = (&source, "pca-source");
+    for ((test, test_name), test_mode, (reference, reference_name), reference_mode, (set, dirs)) in [
+        ((&pca_m, "pca"), BL, src, BL, ("nodes", &nodes)),
+        ((&pca_u8_m, "pca-u8"), BL, src, BL, ("nodes", &nodes)),
+        (src, BL, src, BL, ("nodes", &nodes)),
+        (
+            (&gradient_m, "gradient"),
+            BL,
+            (&gradient_m, "gradient"),
+            CR,
+            ("mid", &gradient_mid),
+        ),
+        (
+            (&gradient_m, "gradient"),
+            NE,
+            (&gradient_m, "gradient"),
+            CR,
+            ("mid", &gradient_mid),
+        ),
+        (src, BL, src, CR, ("mid", &mid)),
     ] {
-        // Node sets compare with the raw source (same mode); mid sets with the file itself in Catmull-Rom.
-        let (reference, reference_name, reference_mode) = match (set, test_name) {
-            ("nodes", _) => (&source, "pca-source", test_mode),
-            (_, "gradient") => (&gradient_m, "gradient", CR),
-            _ => (&source, "pca-source", CR),
-        };
         accuracy(
             test,
             (test_name, test_mode),
