@@ -4,12 +4,16 @@
 
 pub mod args;
 pub mod assemble;
+#[cfg(feature = "registration")]
+pub mod calibrate;
 pub mod camera;
 pub mod contact_sheet;
 pub mod convert;
 pub mod diff;
 pub mod error;
 pub mod font;
+#[cfg(feature = "registration")]
+pub mod geometry;
 pub mod inspect;
 pub mod manifest;
 pub mod output;

@@ -171,6 +171,19 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Measure the rig's rotation centre from a session of a calibration target (a flat, matte,
+    /// high-contrast pattern) and write calibration.json for `abtf process --calibration`.
+    #[cfg(feature = "registration")]
+    Calibrate {
+        /// The calibration target's session folder.
+        dir: PathBuf,
+        /// Where to write the calibration (JSON, capture/SESSION.md).
+        #[arg(long)]
+        out: PathBuf,
+        /// Print the measurement as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Register, correct and crop a raw session folder (capture/SESSION.md) into an .abtf file.
     #[cfg(feature = "registration")]
     Process {
@@ -206,6 +219,14 @@ enum Command {
         /// Refine each rotation's registration with ECC (most accurate; seconds per rotation).
         #[arg(long)]
         refine_ecc: bool,
+        /// Without a calibration, place each rotation by `turntable`: a turn about the fitted centre by
+        /// the angle the rig reported (its encoder); or by `registered`: its own registration.
+        #[arg(long, value_enum, default_value_t = PlaceBy::Turntable)]
+        placement: PlaceBy,
+        /// Warn when the geometry's uncertainty (a bound on how far frames may be misplaced over the
+        /// ROI) exceeds this many pixels.
+        #[arg(long, value_name = "PX", default_value_t = abtf_capture::geometry::DEFAULT_UNCERTAINTY_LIMIT_PX)]
+        uncertainty_limit: f64,
     },
     /// Drive a rig over a serial port and journal every frame to a session folder (resumable).
     Scan {
@@ -249,6 +270,14 @@ enum Command {
         /// off, the position is asked again and the scan stops if it is still off.
         #[arg(long, value_name = "DEG", default_value_t = abtf_capture::rig::client::POSITION_TOLERANCE_DEG)]
         position_tolerance: f64,
+        /// Where the LED arc stands, degrees counter-clockwise from image +x seen from above (0: the arc
+        /// runs along the 0° frame's +x; capture/SESSION.md).
+        #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true)]
+        arc_azimuth: f64,
+        /// The plate holds a calibration target (flat, matte, high contrast), not a sample: the session
+        /// `abtf calibrate` takes.
+        #[arg(long)]
+        calibration_target: bool,
     },
     /// Run the real scan against the rig emulator and the simulated camera; write the session plus
     /// DIR/truth.abtf and DIR/truth.json.
@@ -296,6 +325,27 @@ enum Command {
         /// for `abtf process --flat DIR`.
         #[arg(long)]
         white_target: bool,
+        /// Scan this photograph (PNG, JPEG, TIFF; its central square) instead of the built-in sample:
+        /// albedo from the photo, a diffuse surface with a faint sheen.
+        #[arg(long, value_name = "IMAGE")]
+        sample: Option<PathBuf>,
+        /// Relief: a height field of H texel pitches per unit luminance, so shading turns with the
+        /// light as on a real sample (0: flat; 2–6 is like gravel or coarse weave).
+        #[arg(long, value_name = "H", default_value_t = 0.0)]
+        relief: f64,
+        /// The light each rotation is registered with: `arc`, the arc's lowest LED (its azimuth turns
+        /// with the table, so relief biases registration), or `axis`, a ring light around the lens on
+        /// the table's axis (docs/capture.md).
+        #[arg(long, value_enum, default_value_t = ReferenceLight::Arc)]
+        reference_light: ReferenceLight,
+        /// Where the simulated rig's LED arc stands, degrees counter-clockwise from image +x.
+        #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true)]
+        arc_azimuth: f64,
+        /// Shoot a calibration target (a flat, matte random checker) instead of the sample: the session
+        /// `abtf calibrate` takes. Same rig, seed, centre and backlash as a sample session with the same
+        /// arguments.
+        #[arg(long)]
+        calibration_target: bool,
     },
     /// Run the rig emulator on a pseudo-terminal and print its port, until Ctrl-C (Unix only).
     #[cfg(unix)]
@@ -332,6 +382,22 @@ enum Command {
         #[arg(long, value_enum)]
         patch: Option<Patch>,
     },
+}
+
+/// `abtf process --placement`.
+#[derive(Clone, Copy, ValueEnum)]
+enum PlaceBy {
+    Turntable,
+    Registered,
+}
+
+/// `abtf simulate --reference-light`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ReferenceLight {
+    /// The arc's lowest LED (the production rig).
+    Arc,
+    /// A ring light around the lens, on the table's axis.
+    Axis,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -563,6 +629,34 @@ fn run(cli: Cli) -> Result<(), CliError> {
             contact_sheet::contact_sheet(&file, &out, thumb, quiet)?;
         }
         #[cfg(feature = "registration")]
+        Command::Calibrate { dir, out, json } => {
+            use abtf_capture::calibrate::{calibrate, CalibrateOptions};
+            let c = calibrate(&CalibrateOptions {
+                session: dir,
+                out: out.clone(),
+                quiet: quiet || json,
+            })?;
+            if json {
+                outln!(
+                    "{}",
+                    serde_json::to_string_pretty(&c).expect("the report serialises")
+                );
+            } else if !quiet {
+                eprintln!(
+                    "wrote {}: rotation centre {:.3}, {:.3} px ± {:.3} px ({}; {} rotations of {}×{} \
+                     frames)",
+                    out.display(),
+                    c.centre_px[0],
+                    c.centre_px[1],
+                    c.centre_uncertainty_px,
+                    c.method,
+                    c.rotations,
+                    c.camera_px[0],
+                    c.camera_px[1]
+                );
+            }
+        }
+        #[cfg(feature = "registration")]
         Command::Process {
             dir,
             out,
@@ -575,6 +669,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             save_calibration,
             flat,
             refine_ecc,
+            uncertainty_limit,
+            placement,
         } => {
             use abtf_capture::process::{process, ProcessOptions, Resampling};
             use abtf_capture::register::Model;
@@ -604,6 +700,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
             opts.flat = flat;
             opts.refine_ecc = refine_ecc;
             opts.quiet = quiet;
+            opts.uncertainty_limit_px = uncertainty_limit;
+            opts.placement = match placement {
+                PlaceBy::Turntable => abtf_capture::geometry::Placement::Turntable,
+                PlaceBy::Registered => abtf_capture::geometry::Placement::Registered,
+            };
             let done = process(&opts)?;
             if !quiet {
                 let worst = done
@@ -612,15 +713,21 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     .map(|r| r.residual_px)
                     .fold(0.0, f64::max);
                 eprintln!(
-                    "wrote {}: {}×{}, {} layers; rotation centre {:.2}, {:.2} px; worst registration \
-                     residual {worst:.3} px",
+                    "wrote {}: {}×{}, {} layers; geometry from {}, rotation centre {:.2}, {:.2} px; \
+                     uncertainty {} px ({}); worst corner scatter {worst:.3} px",
                     out.display(),
                     done.width,
                     done.height,
                     done.layers,
+                    done.geometry,
                     done.centre_px[0],
-                    done.centre_px[1]
+                    done.centre_px[1],
+                    abtf_capture::process::fmt_px(done.uncertainty.px),
+                    done.uncertainty.method
                 );
+            }
+            if let Some(w) = &done.warning {
+                eprintln!("warning: {w}");
             }
         }
         Command::Scan {
@@ -637,6 +744,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             intensity,
             size_mm,
             position_tolerance,
+            arc_azimuth,
+            calibration_target,
         } => {
             use abtf_capture::rig::{safety, Rig, RigOptions};
             use abtf_capture::scan::{open_camera, plan, scan, PlanOptions, ScanOptions};
@@ -684,6 +793,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     counts_per_unit_per_us,
                     centre_px: None,
                     size_mm: size_mm.map(|s| [s.width, s.height]),
+                    arc_azimuth_deg: arc_azimuth,
+                    target: calibration_target
+                        .then_some(abtf_capture::session::Target::CalibrationTarget),
                 },
             )?;
             let report = scan(
@@ -718,6 +830,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
             bracket_us,
             white_target,
             camera_faults,
+            sample,
+            relief,
+            reference_light,
+            arc_azimuth,
+            calibration_target,
         } => {
             use abtf_capture::camera::simulated::Effects;
             use abtf_capture::session::PlanRoi;
@@ -740,6 +857,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
             });
             o.white_target = white_target;
             o.camera_failures = abtf_capture::simulate::parse_camera_failures(&camera_faults)?;
+            o.sample = sample;
+            o.relief = relief;
+            o.axis_light = reference_light == ReferenceLight::Axis;
+            o.arc_azimuth_deg = arc_azimuth;
+            o.calibration_target = calibration_target;
             o.bracket_us = bracket_us;
             o.quiet = quiet;
             let done = simulate(&o)?;

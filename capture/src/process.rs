@@ -23,7 +23,8 @@
 use crate::camera::Frame;
 use crate::error::{CliError, Context, Result};
 use crate::progress::Progress;
-use crate::register::{self, fit_centre, table_turn, GrayFrame, Model, RegisterOptions, Transform};
+use crate::geometry::{Geometry, GeometryOptions, Placement, RotationCheck, Uncertainty};
+use crate::register::{self, GrayFrame, Model, Transform};
 use crate::session::{Calibration, JournalEntry, Session};
 use abtf::{AngleGrid, Compression, LinearImage, Metadata, TexelFormat, WriteOptions, Writer};
 use opencv::core::Mat;
@@ -94,6 +95,10 @@ pub struct ProcessOptions {
     pub flat_sigma_px: f64,
     /// Ignore the session's own flat frames (to measure what the flat field corrects).
     pub no_flat: bool,
+    /// Warn when the geometry's uncertainty exceeds this, pixels.
+    pub uncertainty_limit_px: f64,
+    /// How registered frames are placed (without a calibration).
+    pub placement: Placement,
     pub quiet: bool,
 }
 
@@ -116,6 +121,8 @@ impl ProcessOptions {
             flat_reflectance: 0.99,
             flat_sigma_px: 3.0,
             no_flat: false,
+            uncertainty_limit_px: crate::geometry::DEFAULT_UNCERTAINTY_LIMIT_PX,
+            placement: Placement::Turntable,
             quiet: true,
         }
     }
@@ -129,10 +136,14 @@ pub struct RotationReport {
     pub reached_deg: f64,
     /// Where its images are stored: (−reached) mod 360.
     pub phi_deg: f32,
-    /// RMS distance of the inlier corners from the fitted model, pixels (0 for the base rotation).
+    /// RMS distance of the inlier corners from the transform used for registration, pixels (0 for the
+    /// base rotation). Their scatter only: it does not show a bias that moves them all alike.
     pub residual_px: f64,
     pub inliers: usize,
     pub tracked: usize,
+    /// How well this rotation's place is known, and the estimates that say so.
+    #[serde(flatten)]
+    pub check: RotationCheck,
     /// Frame of this rotation → the 0° frame (OpenCV pixel coordinates), row-major 3 × 3.
     pub transform: [[f64; 3]; 3],
 }
@@ -145,11 +156,22 @@ pub struct Processed {
     pub layers: u32,
     /// The rotation centre the registration started from, pixels (rig convention).
     pub prior_centre_px: [f64; 2],
-    /// The rotation centre fitted from the registrations, pixels (rig convention).
+    /// The rotation centre used, pixels (rig convention): the calibrated one, or the one fitted from
+    /// the registrations.
     pub centre_px: [f64; 2],
+    /// The rotation centre the registrations alone give, pixels (rig convention).
+    pub registered_centre_px: [f64; 2],
+    /// Where each rotation's place came from: `registration` or `calibration`.
+    pub geometry: &'static str,
+    /// How frames were placed: `turntable` (centre + reported angles) or `registered`.
+    pub placement: &'static str,
+    /// A bound on the geometry's error over the ROI, worst rotation (crate::geometry).
+    pub uncertainty: Uncertainty,
     pub model: &'static str,
     pub rotations: Vec<RotationReport>,
     pub corrections: Vec<String>,
+    /// Set when the uncertainty exceeds the limit: what it is and what to do.
+    pub warning: Option<String>,
     /// Where the time went (wall clock).
     pub timings: Timings,
 }
@@ -360,6 +382,13 @@ fn reference_gray(session: &Session, e: &JournalEntry, darks: &Darks) -> Result<
         data,
         bad,
     })
+}
+
+/// The session's geometry (crate::geometry) from its reference frames, dark-subtracted: what
+/// `abtf calibrate` measures, without processing the LED frames.
+pub fn solve_geometry(session: &Session, o: &GeometryOptions) -> Result<Geometry> {
+    let darks = Darks::load(session)?;
+    crate::geometry::solve(session, &|e| reference_gray(session, e, &darks), o)
 }
 
 /// The reference (or any) frames of a session as dark-subtracted luminance with saturated pixels
@@ -610,111 +639,35 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     timings.setup_s = started.elapsed().as_secs_f64();
     let phase = Instant::now();
 
-    // 2. Registration of every rotation onto the base rotation (the one nearest 0°).
+    // 2–3. Every rotation's place: registered (and the centre fitted), or from the calibration with
+    // registration as a check; and how well it is known (crate::geometry).
     let rotations = &session.rotations;
-    let wrap = |a: f64| {
-        let m = a.rem_euclid(360.0);
-        m.min(360.0 - m)
-    };
-    let base = (0..rotations.len())
-        .min_by(|&a, &b| wrap(rotations[a].reached_deg).total_cmp(&wrap(rotations[b].reached_deg)))
-        .expect("a plan has rotations");
-    let target = reference_gray(&session, &rotations[base].reference, &darks)?;
-    let reg_opts = RegisterOptions {
-        model: opts.model,
-        ..RegisterOptions::default()
-    };
-    let progress = Progress::new(rotations.len() as u64, "registering rotations", opts.quiet);
-    let to_base = |j: usize, centre: (f64, f64)| {
-        table_turn(rotations[base].reached_deg, centre)
-            .inverse()
-            .then_after(&table_turn(rotations[j].reached_deg, centre))
-    };
-    let mut registrations: Vec<register::Registration> = (0..rotations.len())
-        .into_par_iter()
-        .map(|j| {
-            let r = if j == base {
-                register::Registration {
-                    transform: Transform::identity(),
-                    residual_px: 0.0,
-                    inliers: 0,
-                    tracked: 0,
-                    pairs: Vec::new(),
-                }
-            } else {
-                let moving = reference_gray(&session, &rotations[j].reference, &darks)?;
-                let what = || {
-                    format!(
-                        "cannot register rotation {j} (table at {}°, frame {})",
-                        rotations[j].reached_deg, rotations[j].reference.index
-                    )
-                };
-                let flow =
-                    register::register(&target, &moving, &to_base(j, prior_centre), &reg_opts)
-                        .map_err(|e| CliError::with_source(what(), e))?;
-                if opts.refine_ecc {
-                    let ecc = register::register_ecc(
-                        &target,
-                        &moving,
-                        &flow.transform,
-                        &register::EccOptions {
-                            levels: 1,
-                            ..register::EccOptions::default()
-                        },
-                    )
-                    .map_err(|e| {
-                        CliError::with_source(format!("{} (ECC refinement)", what()), e)
-                    })?;
-                    register::Registration {
-                        transform: ecc.transform,
-                        ..flow
-                    }
-                } else {
-                    flow
-                }
-            };
-            progress.inc(1);
-            Ok(r)
-        })
-        .collect::<Result<_>>()?;
-    progress.finish();
-    timings.registration_s = phase.elapsed().as_secs_f64();
-    let phase = Instant::now();
-
-    // 3. The centre from the registrations, and each rotation's transform to the true 0° frame.
-    let others: Vec<Transform> = registrations
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| *j != base)
-        .map(|(_, r)| r.transform)
-        .collect();
-    let mut centre = fit_centre(&others)
-        .map(|(x, y)| (x + 0.5, y + 0.5))
-        .unwrap_or(prior_centre);
-    if opts.model == Model::Table && !others.is_empty() {
-        let sets: Vec<_> = registrations.iter().map(|r| r.pairs.clone()).collect();
-        let (c, turns) = register::fit_table(&sets, (centre.0 - 0.5, centre.1 - 0.5));
-        centre = (c.0 + 0.5, c.1 + 0.5);
-        for (r, t) in registrations.iter_mut().zip(turns) {
-            if !r.pairs.is_empty() {
-                let sq: f64 = r
-                    .pairs
-                    .iter()
-                    .map(|&(p, q)| {
-                        let m = t.apply(p);
-                        (m.0 - q.0).powi(2) + (m.1 - q.1).powi(2)
-                    })
-                    .sum();
-                r.residual_px = (sq / r.pairs.len() as f64).sqrt();
-            }
-            r.transform = t;
+    if let (Some(c), Some(size)) = (&calibration, calibration.as_ref().and_then(|c| c.camera_px)) {
+        if size != [cam.width, cam.height] {
+            return Err(CliError::msg(format!(
+                "the calibration (centre {:.2}, {:.2} px) was measured on {}×{} frames, this session's \
+                 are {}×{}: calibrate this camera (abtf calibrate)",
+                c.centre_px[0], c.centre_px[1], size[0], size[1], cam.width, cam.height
+            )));
         }
     }
-    let base_turn = table_turn(rotations[base].reached_deg, centre);
-    let transforms: Vec<Transform> = registrations
-        .iter()
-        .map(|r| base_turn.then_after(&r.transform))
-        .collect();
+    let geometry = crate::geometry::solve(
+        &session,
+        &|e| reference_gray(&session, e, &darks),
+        &GeometryOptions {
+            model: opts.model,
+            refine_ecc: opts.refine_ecc,
+            placement: opts.placement,
+            calibration: calibration.as_ref(),
+            prior_centre,
+            quiet: opts.quiet,
+        },
+    )?;
+    timings.registration_s = phase.elapsed().as_secs_f64();
+    let phase = Instant::now();
+    let centre = geometry.centre;
+    let registrations = &geometry.registrations;
+    let transforms = geometry.transforms.clone();
     let transforms = match &opts.known_transforms {
         Some(t) if t.len() != rotations.len() => {
             return Err(CliError::msg(format!(
@@ -745,7 +698,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     theta_order.sort_by(|&a, &b| plan.leds[a].theta_deg.total_cmp(&plan.leds[b].theta_deg));
     let phis: Vec<f32> = rotations
         .iter()
-        .map(|r| sample_phi(r.reached_deg))
+        .map(|r| crate::session::sample_phi_at(plan.arc_azimuth(), r.reached_deg))
         .collect();
     let mut phi_order: Vec<usize> = (0..rotations.len()).collect();
     phi_order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
@@ -875,6 +828,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             residual_px: registrations[j].residual_px,
             inliers: registrations[j].inliers,
             tracked: registrations[j].tracked,
+            check: geometry.checks[j].clone(),
             transform: transforms[j].m,
         })
         .collect();
@@ -907,17 +861,34 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     if plan.exposures_us.len() > 1 {
         corrections.push(format!("HDR merge of {:?} µs", plan.exposures_us));
     }
-    corrections.push(format!(
-        "registration: {} (LK + RANSAC), {} resampling once",
-        opts.model.name(),
-        opts.resampling.name()
-    ));
+    corrections.push(match geometry.source {
+        crate::geometry::Source::Registration => format!(
+            "geometry: registration, {} (LK + RANSAC){}, placed by {}, {} resampling once",
+            opts.model.name(),
+            if opts.refine_ecc { " refined by ECC" } else { "" },
+            match geometry.placement {
+                Placement::Turntable => "the turntable model (fitted centre, reported angles)",
+                Placement::Registered => "each rotation's registration",
+            },
+            opts.resampling.name()
+        ),
+        crate::geometry::Source::Calibration => format!(
+            "geometry: the calibrated centre and the reported angles (registration only checks), {} \
+             resampling once",
+            opts.resampling.name()
+        ),
+    });
     let processed = Processed {
         width: rw,
         height: rh,
         layers: grid.node_count(),
         prior_centre_px: [prior_centre.0, prior_centre.1],
         centre_px: [centre.0, centre.1],
+        registered_centre_px: [geometry.registered_centre.0, geometry.registered_centre.1],
+        geometry: geometry.source.name(),
+        placement: geometry.placement.name(),
+        uncertainty: geometry.uncertainty.clone(),
+        warning: uncertainty_warning(&geometry, opts.uncertainty_limit_px),
         model: opts.model.name(),
         rotations: reports,
         corrections,
@@ -944,9 +915,15 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                            "exposure_us": plan.reference.exposure_us },
             "corrections": processed.corrections,
             "registration": {
+                "geometry": processed.geometry,
                 "model": processed.model,
                 "prior_centre_px": processed.prior_centre_px,
                 "centre_px": processed.centre_px,
+                "registered_centre_px": processed.registered_centre_px,
+                "uncertainty_px": finite_or_null(processed.uncertainty.px),
+                "uncertainty_method": processed.uncertainty.method,
+                "centre_uncertainty_px": finite_or_null(processed.uncertainty.centre_px),
+                "placement": processed.placement,
                 "rotations": processed.rotations,
             },
         }),
@@ -981,9 +958,11 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     processed.timings = timings;
     if let Some(path) = &opts.save_calibration {
         Calibration {
-            centre_px: processed.centre_px,
+            centre_px: processed.registered_centre_px,
             source: "registration".into(),
             led_gain: calibration.map(|c| c.led_gain).unwrap_or_default(),
+            centre_uncertainty_px: centre_uncertainty(&geometry),
+            camera_px: Some([cam.width, cam.height]),
         }
         .save(path)?;
     }
@@ -992,17 +971,76 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
 
 fn notes(p: &Processed) -> String {
     let mut s = format!(
-        "abtf process: {} registration, rotation centre {:.2}, {:.2} px (prior {:.2}, {:.2}); \
-         residual per rotation (px):",
-        p.model, p.centre_px[0], p.centre_px[1], p.prior_centre_px[0], p.prior_centre_px[1]
+        "abtf process: geometry from {} ({} registration), rotation centre {:.2}, {:.2} px (prior \
+         {:.2}, {:.2}); uncertainty {} px ({}); residual / uncertainty per rotation (px):",
+        p.geometry,
+        p.model,
+        p.centre_px[0],
+        p.centre_px[1],
+        p.prior_centre_px[0],
+        p.prior_centre_px[1],
+        fmt_px(p.uncertainty.px),
+        p.uncertainty.method
     );
     for r in &p.rotations {
         s.push_str(&format!(
-            " {}@{:.3}°={:.4}",
-            r.rotation, r.reached_deg, r.residual_px
+            " {}@{:.3}°={:.4}/{}",
+            r.rotation,
+            r.reached_deg,
+            r.residual_px,
+            fmt_px(r.check.uncertainty_px)
         ));
     }
     s
+}
+
+/// The warning for an uncertainty above `limit` px, saying what to do.
+fn uncertainty_warning(g: &Geometry, limit: f64) -> Option<String> {
+    let u = g.uncertainty.px;
+    if u <= limit {
+        return None;
+    }
+    let what = match g.source {
+        crate::geometry::Source::Calibration => {
+            "the calibration is not accurate enough for this ROI: calibrate again with a flat, \
+             high-contrast target (abtf simulate --calibration-target, or scan one; then abtf calibrate)"
+        }
+        crate::geometry::Source::Registration => {
+            "register without the relief's bias: calibrate the rotation centre with a flat target \
+             (abtf calibrate, then abtf process --calibration), or scan with a light on the table's \
+             axis (a ring light around the lens; capture/SESSION.md, \"Reference light\")"
+        }
+    };
+    Some(format!(
+        "the geometry's uncertainty is {} px, above the limit of {limit} px ({}); frames may be \
+         misplaced by that much, blurring the material: {what}",
+        fmt_px(u),
+        g.uncertainty.method
+    ))
+}
+
+/// A pixel figure for people: 3 decimals, or "unbounded".
+pub fn fmt_px(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.3}")
+    } else {
+        "unbounded".into()
+    }
+}
+
+/// JSON has no infinity: an unbounded figure is stored as null.
+fn finite_or_null(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        serde_json::json!(v)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+/// The registered centre's bound for a calibration file, pixels; `None` where it is unbounded.
+pub fn centre_uncertainty(g: &Geometry) -> Option<f64> {
+    let u = g.uncertainty.centre_statistical_px + g.uncertainty.centre_lighting_px.unwrap_or(0.0);
+    u.is_finite().then_some(u)
 }
 
 /// Warped planes → scratch: f32 little-endian, RGB interleaved (grey repeated), rows top first.

@@ -4,7 +4,8 @@
 //! The plan comes from the rig's IDENTIFY (its LED elevations) and the user's choices: N equally spaced
 //! table angles in [0, 360), ascending — the table does not wrap, so one sweep from the home position is
 //! the least travel — and all LEDs or an evenly spread subset. Per rotation the table moves once; then
-//! the reference frame (the LED nearest the zenith) and every LED frame follow. Dark frames are taken once
+//! the reference frame (the rig's on-axis light where it has one, else the arc LED nearest the zenith)
+//! and every LED frame follow. Dark frames are taken once
 //! at the start, all LEDs off.
 //!
 //! Resuming: the same command on the same folder continues with the first frame not yet journaled
@@ -139,17 +140,32 @@ pub struct PlanOptions {
     pub centre_px: Option<[f64; 2]>,
     /// Physical size of the ROI, millimetres.
     pub size_mm: Option<[f64; 2]>,
+    /// The arc's lab azimuth, degrees (SESSION.md: 0 when the arc runs along image +x).
+    pub arc_azimuth_deg: f64,
+    /// What is on the plate when it is not a sample.
+    pub target: Option<crate::session::Target>,
 }
 
 /// The plan for this rig and camera.
 pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan> {
-    let n = id.elevations_deg.len() as u32;
+    // A light at elevation 0 is on the table's axis (a ring light around the lens, PROTOCOL.md §3.1):
+    // every direction it lights from is the same one, so it is the registration light, not a θ ring.
+    let axis = id.elevations_deg.iter().position(|&e| e == 0.0).map(|i| i as u32);
+    let arc: Vec<u32> = (0..id.elevations_deg.len() as u32)
+        .filter(|&i| Some(i) != axis)
+        .collect();
+    let n = arc.len() as u32;
+    if n == 0 {
+        return Err(CliError::msg(
+            "the rig reports no LED off the table's axis (IDENTIFY elev=): nothing to measure",
+        ));
+    }
     let indices: Vec<u32> = match o.leds {
-        None => (0..n).collect(),
-        Some(k) if k >= 1 && k <= n => (0..k).map(|i| i * n / k).collect(),
+        None => arc.clone(),
+        Some(k) if k >= 1 && k <= n => (0..k).map(|i| arc[(i * n / k) as usize]).collect(),
         Some(k) => {
             return Err(CliError::msg(format!(
-                "--leds {k}: the rig has {n} LEDs (IDENTIFY); choose 1 to {n}"
+                "--leds {k}: the rig has {n} LEDs on its arc (IDENTIFY); choose 1 to {n}"
             )))
         }
     };
@@ -165,13 +181,17 @@ pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan>
             "the table angle {r}° is outside the rig's range {lo}°..={hi}°"
         )));
     }
-    let (reference, ref_theta) = id
-        .elevations_deg
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))
-        .map(|(i, &t)| (i as u32, t))
-        .expect("IDENTIFY has at least one LED");
+    // The reference light: the axis light where the rig has one (its shading does not turn with the
+    // table, so relief cannot bias the registration: docs/capture.md), else the arc LED nearest the
+    // zenith (the reference LED).
+    let (reference, ref_theta) = match axis {
+        Some(i) => (i, 0.0),
+        None => arc
+            .iter()
+            .map(|&i| (i, id.elevations_deg[i as usize]))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("the arc has at least one LED"),
+    };
     let plan = Plan {
         name: o.name.clone(),
         leds: indices
@@ -203,6 +223,8 @@ pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan>
         centre_px: o.centre_px,
         size_mm: o.size_mm,
         flat: None,
+        arc_azimuth_deg: Some(o.arc_azimuth_deg),
+        target: o.target,
     };
     plan.validate()?;
     Ok(plan)

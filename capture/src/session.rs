@@ -31,15 +31,21 @@ const MAX_DARK_FRAMES: u32 = 1024;
 const MAX_PIXELS: u64 = 1 << 28;
 /// Frames of one rotation must report the same table angle within this (degrees).
 pub const ANGLE_AGREEMENT_DEG: f64 = 0.05;
-/// The sample azimuth φ of a frame taken with the table at `reached_deg`: (−angle) mod 360 in
-/// [0, 360), degrees, as the file stores it (a table turned by R sees the light at −R).
-pub fn sample_phi(reached_deg: f64) -> f32 {
-    let p = (-reached_deg).rem_euclid(360.0) as f32;
+/// The sample azimuth φ of a frame taken with the table at `reached_deg` under an arc standing at lab
+/// azimuth `arc_azimuth_deg`: (α − angle) mod 360 in [0, 360), degrees, as the file stores it (a table
+/// turned by R sees the arc's light at α − R).
+pub fn sample_phi_at(arc_azimuth_deg: f64, reached_deg: f64) -> f32 {
+    let p = (arc_azimuth_deg - reached_deg).rem_euclid(360.0) as f32;
     if p >= 360.0 {
         0.0
     } else {
         p
     }
+}
+
+/// [`sample_phi_at`] for the arc at lab azimuth 0° (SESSION.md's convention).
+pub fn sample_phi(reached_deg: f64) -> f32 {
+    sample_phi_at(0.0, reached_deg)
 }
 
 /// A journal line's commanded angle must equal the plan's within this (degrees).
@@ -136,6 +142,29 @@ pub struct Plan {
     /// Flat-field frames of a white target in this session, if any.
     #[serde(default)]
     pub flat: Option<FlatPlan>,
+    /// The LED arc's lab azimuth α, degrees counter-clockwise seen from above from the 0° frame's +u
+    /// (image +x): rotation j is lit from α − R_j in the sample's frame. Sessions written before this
+    /// field omit it: 0°.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arc_azimuth_deg: Option<f64>,
+    /// What was shot when it is not a sample (`abtf calibrate` takes a calibration target's session).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<Target>,
+}
+
+/// What a session shot instead of a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Target {
+    /// A flat, matte, high-contrast pattern for the rig's geometry (`abtf calibrate`).
+    CalibrationTarget,
+}
+
+impl Plan {
+    /// The arc's lab azimuth, degrees (0 where the plan does not say).
+    pub fn arc_azimuth(&self) -> f64 {
+        self.arc_azimuth_deg.unwrap_or(0.0)
+    }
 }
 
 /// What a frame shows.
@@ -291,6 +320,11 @@ impl Plan {
     /// Checks the plan's own consistency; the error names the first offending field.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(CliError::msg(format!("the plan is invalid: {m}")));
+        if let Some(a) = self.arc_azimuth_deg {
+            if !(a.is_finite() && (-360.0..=360.0).contains(&a)) {
+                return bad(format!("the arc's azimuth is {a}° (must be in [−360, 360])"));
+            }
+        }
         if self.leds.is_empty() || self.leds.len() > MAX_LEDS {
             return bad(format!(
                 "it has {} LEDs (1 to {MAX_LEDS} allowed)",
@@ -439,6 +473,14 @@ pub struct Calibration {
     /// Per-LED relative intensities by arc index; they replace the plan's gains.
     #[serde(default)]
     pub led_gain: BTreeMap<u32, f64>,
+    /// How far the centre may be from the truth, pixels (`abtf calibrate`: the disagreement of
+    /// independent estimates); `None`: not stated (older files, a manual centre).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_uncertainty_px: Option<f64>,
+    /// The camera's frame size the centre was measured in, pixels; a calibration of another camera
+    /// size is refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera_px: Option<[u32; 2]>,
 }
 
 impl Calibration {
@@ -449,9 +491,13 @@ impl Calibration {
             .with_context(|| format!("{} is not a valid calibration file", path.display()))?;
         if !c.centre_px.iter().all(|v| v.is_finite())
             || !c.led_gain.values().all(|g| g.is_finite() && *g > 0.0)
+            || !c
+                .centre_uncertainty_px
+                .is_none_or(|u| u.is_finite() && u >= 0.0)
         {
             return Err(CliError::msg(format!(
-                "{}: the centre and LED gains must be finite (gains positive)",
+                "{}: the centre, its uncertainty and the LED gains must be finite (gains positive, the \
+                 uncertainty not negative)",
                 path.display()
             )));
         }
@@ -1164,6 +1210,8 @@ mod tests {
             centre_px: None,
             size_mm: None,
             flat: None,
+            arc_azimuth_deg: Some(0.0),
+            target: None,
         }
     }
 

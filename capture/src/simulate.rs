@@ -19,7 +19,7 @@ use crate::rig::emulator::{
 use crate::rig::safety::DutyLimit;
 use crate::rig::{Faults, Rig, RigOptions};
 use crate::scan::{plan, scan, PlanOptions, ScanOptions, ScanReport};
-use crate::session::{sample_phi, CameraInfo, Plan, PlanRoi, Session};
+use crate::session::{sample_phi_at, CameraInfo, Plan, PlanRoi, Session};
 use crate::synthesize::SampleModel;
 use abtf::{AngleGrid, Metadata, TexelFormat, WriteOptions, Writer};
 use serde::Serialize;
@@ -64,6 +64,19 @@ pub struct SimulateOptions {
     pub white_target: bool,
     /// Camera failures to inject: (planned frame, how many captures of it fail in a row).
     pub camera_failures: Vec<(u64, u32)>,
+    /// A photograph to scan instead of the built-in sample (`--sample IMAGE`): its albedo, a diffuse
+    /// surface with a faint sheen ([`SampleModel::from_photo`]).
+    pub sample: Option<PathBuf>,
+    /// Relief, texel pitches of height per unit luminance ([`SampleModel::with_relief`]); 0: flat.
+    pub relief: f64,
+    /// The rig has a ring light around the lens (`--reference-light axis`): a light on the table's
+    /// axis that the plan registers with instead of the arc's lowest LED.
+    pub axis_light: bool,
+    /// The arc's lab azimuth, degrees (`--arc-azimuth`; SESSION.md).
+    pub arc_azimuth_deg: f64,
+    /// Shoot the calibration target ([`SampleModel::calibration_target`]) instead of the sample: the
+    /// session `abtf calibrate` takes.
+    pub calibration_target: bool,
     pub quiet: bool,
 }
 
@@ -84,6 +97,11 @@ impl SimulateOptions {
             bracket_us: Vec::new(),
             white_target: false,
             camera_failures: Vec::new(),
+            sample: None,
+            relief: 0.0,
+            axis_light: false,
+            arc_azimuth_deg: 0.0,
+            calibration_target: false,
             quiet: true,
         }
     }
@@ -104,6 +122,24 @@ pub struct Truth {
     pub faults: String,
     pub seed: u32,
     pub roi: PlanRoi,
+    /// The photograph scanned (`--sample`), `None`: the built-in sample.
+    #[serde(default)]
+    pub sample: Option<String>,
+    /// The sample's relief, texel pitches per unit luminance (0: flat).
+    #[serde(default)]
+    pub relief: f64,
+    /// Texels of the sample model across the sample.
+    #[serde(default)]
+    pub model_texels: u32,
+    /// The reference light: `arc` (the arc's lowest LED) or `axis` (a ring light on the table's axis).
+    #[serde(default)]
+    pub reference_light: String,
+    /// The arc's lab azimuth, degrees.
+    #[serde(default)]
+    pub arc_azimuth_deg: f64,
+    /// The calibration target was shot instead of a sample.
+    #[serde(default)]
+    pub calibration_target: bool,
 }
 
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -220,6 +256,7 @@ pub struct Simulation {
     plan: Plan,
     centre: (f64, f64),
     sample_px: f64,
+    model_texels: u32,
 }
 
 impl Simulation {
@@ -255,6 +292,11 @@ impl Simulation {
             ..EmulatorConfig::fast()
         }
         .with_faults(faults.clone());
+        let config = if o.axis_light {
+            config.with_axis_light()
+        } else {
+            config
+        };
         let emulator = spawn_pty(config.clone()).map_err(|e| {
             CliError::with_source("cannot start the rig emulator on a pseudo-terminal", e)
         })?;
@@ -262,11 +304,24 @@ impl Simulation {
         let sample_px = (size as f64 * SAMPLE_FRACTION).round();
         // Fewer model texels than pixels: the sample is band-limited, as an optically blurred real
         // one is.
-        let model = Arc::new(SampleModel::new(
-            ((sample_px * 0.72) as u32).clamp(16, 1024),
-        ));
+        let model_texels = ((sample_px * 0.72) as u32).clamp(16, 1024);
+        let model = match (&o.sample, o.calibration_target) {
+            (Some(_), true) => {
+                return Err(CliError::msg(
+                    "--sample and --calibration-target both say what is on the plate: give one",
+                ))
+            }
+            (None, true) => SampleModel::calibration_target(model_texels),
+            (Some(photo), false) => SampleModel::from_photo(photo, model_texels)?,
+            (None, false) => SampleModel::new(model_texels),
+        };
+        // The calibration target is flat: `--relief` describes the sample, not it (so a target session
+        // can be shot with the sample session's own arguments).
+        let relief = if o.calibration_target { 0.0 } else { o.relief };
+        let model = Arc::new(model.with_relief(relief)?);
         let mut camera =
-            SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed);
+            SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed)
+                .with_arc_azimuth(o.arc_azimuth_deg);
         if o.white_target {
             camera = camera.with_white_target(WHITE_REFLECTANCE);
         }
@@ -324,11 +379,15 @@ impl Simulation {
                 },
                 centre_px: None,
                 size_mm: Some([100.0, 100.0 * roi.height as f64 / roi.width as f64]),
+                arc_azimuth_deg: o.arc_azimuth_deg,
+                target: o
+                    .calibration_target
+                    .then_some(crate::session::Target::CalibrationTarget),
             },
         )?;
         // Faults are not part of the plan: a session a faulty line interrupted resumes on a clean one.
         plan.rig = format!(
-            "{} (emulated on a pseudo-terminal: effects {}, seed {}{})",
+            "{} (emulated on a pseudo-terminal: effects {}, seed {}{}{})",
             plan.rig,
             effects_list(&o.effects),
             o.seed,
@@ -336,6 +395,16 @@ impl Simulation {
                 format!(", white target of reflectance {WHITE_REFLECTANCE}")
             } else {
                 String::new()
+            },
+            // The sample is part of the plan: resuming with another photograph is refused.
+            match (&o.sample, o.relief) {
+                _ if o.calibration_target => ", calibration target".to_string(),
+                (None, r) if r == 0.0 => String::new(),
+                (None, r) => format!(", built-in sample with relief {r}"),
+                (Some(p), r) => format!(
+                    ", photograph {} with relief {r}",
+                    p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+                ),
             }
         );
         Ok(Simulation {
@@ -348,6 +417,7 @@ impl Simulation {
             plan,
             centre,
             sample_px,
+            model_texels,
         })
     }
 
@@ -395,7 +465,7 @@ impl Simulation {
                 TruthRotation {
                     commanded_deg: cmd,
                     true_deg,
-                    phi_deg: sample_phi(true_deg),
+                    phi_deg: sample_phi_at(self.opts.arc_azimuth_deg, true_deg),
                 }
             })
             .collect();
@@ -418,6 +488,12 @@ impl Simulation {
             faults: self.faults.to_string(),
             seed: o.seed,
             roi: self.plan.roi,
+            sample: o.sample.as_ref().map(|p| p.display().to_string()),
+            relief: o.relief,
+            model_texels: self.model_texels,
+            reference_light: if o.axis_light { "axis" } else { "arc" }.into(),
+            arc_azimuth_deg: o.arc_azimuth_deg,
+            calibration_target: o.calibration_target,
         };
         let truth_abtf = o.session.join("truth.abtf");
         let thetas: Vec<f64> = self.plan.leds.iter().map(|l| l.theta_deg).collect();

@@ -121,7 +121,7 @@ fn ward(l: Vec3, v: Vec3, n: Vec3, tx: Vec3, ty: Vec3, ax: f64, ay: f64) -> f64 
 /// What one texel of the sample is made of (precomputed once; evaluated per light).
 #[derive(Clone, Copy, Debug)]
 enum Surface {
-    /// Rough dark filler between patches.
+    /// Rough dark filler between patches (and any matte grey: the calibration target's cells).
     Grout { albedo: f64 },
     /// Brushed metal: brush direction angle (radians from +u), specular colour, roughness along and
     /// across the brush.
@@ -145,6 +145,8 @@ enum Surface {
         normal: Vec3,
         gloss: f64,
     },
+    /// A texel of a photographed sample: its linear albedo (Lambert) and [`PHOTO_SHEEN`].
+    Photo { albedo: Vec3 },
     /// Clear-coated paint, optionally with a metallic flake (its normal and colour).
     Paint {
         base: Vec3,
@@ -157,6 +159,10 @@ enum Surface {
 pub struct SampleModel {
     size: u32,
     texels: Vec<Surface>,
+    /// Relief: each texel's macro-surface normal (unit, tangent space), from a height field
+    /// ([`SampleModel::with_relief`]); `None`: flat. The texel's surface is evaluated in the frame
+    /// of this normal, so its shading depends on the light direction as a real relief's does.
+    relief: Option<Vec<Vec3>>,
 }
 
 /// The patch kinds of the sample, for [`SampleModel::single_patch`] (`abtf synthesize --patch`).
@@ -178,6 +184,23 @@ const WEAVE_PITCH: f64 = 1.0 / 40.0;
 const FLAKE_CELL: f64 = 1.0 / 72.0;
 /// Angular width of a flake's glint, radians.
 const FLAKE_SIGMA: f64 = 0.10;
+/// Speckle cells (value-noise lattice cells) of the calibration target across its width.
+pub const CALIBRATION_CELLS: u32 = 48;
+/// Strength of a photographed sample's anisotropic sheen (Ward, roughness 0.18 along u, 0.45 across).
+const PHOTO_SHEEN: f64 = 0.05;
+
+/// `w` (tangent space) in the frame of the unit normal `n`: the minimal rotation taking +z to `n`,
+/// inverted (Rodrigues' formula about z × n). For n = +z this is the identity.
+fn to_local(n: Vec3, w: Vec3) -> Vec3 {
+    let k = 1.0 / (1.0 + n[2]);
+    let (a, b, c) = (1.0 - n[0] * n[0] * k, -n[0] * n[1] * k, 1.0 - n[1] * n[1] * k);
+    // Columns of the rotation: t1 = (a, b, −nx), t2 = (b, c, −ny), n.
+    [
+        a * w[0] + b * w[1] - n[0] * w[2],
+        b * w[0] + c * w[1] - n[1] * w[2],
+        dot(n, w),
+    ]
+}
 
 impl SampleModel {
     /// Builds the sample at `size × size` texels.
@@ -191,7 +214,127 @@ impl SampleModel {
                 surface_at(s, t)
             })
             .collect();
-        SampleModel { size, texels }
+        SampleModel {
+            size,
+            texels,
+            relief: None,
+        }
+    }
+
+    /// A sample scanned from a photograph, as `abtf simulate --sample IMAGE` does: the image's central
+    /// square resampled to `size × size` texels (area-averaged: the photo's detail finer than a texel
+    /// is blurred, as optics blur it) gives the albedo (sRGB decoded to linear), and each texel is a
+    /// diffuse surface with a faint anisotropic sheen along u ([`Surface::Photo`]). Relief is added
+    /// with [`SampleModel::with_relief`].
+    pub fn from_photo(path: &Path, size: u32) -> Result<SampleModel> {
+        let img = image::open(path)
+            .with_context(|| format!("cannot read the sample photograph {}", path.display()))?
+            .to_rgb32f();
+        let (w, h) = img.dimensions();
+        let side = w.min(h);
+        if side < 16 {
+            return Err(CliError::msg(format!(
+                "the sample photograph {} is {w}×{h} pixels; it needs at least 16 × 16",
+                path.display()
+            )));
+        }
+        let square = image::imageops::crop_imm(&img, (w - side) / 2, (h - side) / 2, side, side)
+            .to_image();
+        let small = image::imageops::resize(&square, size, size, image::imageops::Triangle);
+        let linear = |c: f32| {
+            let c = c.clamp(0.0, 1.0) as f64;
+            if c <= 0.04045 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let texels = (0..size * size)
+            .map(|i| {
+                // Rows bottom first: texel row y is the image's row size − 1 − y.
+                let (x, y) = (i % size, i / size);
+                let p = small.get_pixel(x, size - 1 - y).0;
+                Surface::Photo {
+                    albedo: p.map(linear).map(|c| 0.02 + 0.93 * c),
+                }
+            })
+            .collect();
+        Ok(SampleModel {
+            size,
+            texels,
+            relief: None,
+        })
+    }
+
+    /// A calibration target (`abtf simulate --calibration-target`): flat and matte, a random speckle of
+    /// black (reflectance 0.05) and white (0.85) blobs, about [`CALIBRATION_CELLS`] across — the pattern
+    /// digital image correlation uses: high contrast everywhere, smooth at the scale of a pixel (so
+    /// sub-pixel flow does not lock to the pixel grid), and never periodic (so registration cannot
+    /// settle on a wrong blob). Lambertian: a turn of the table changes nothing but where it is.
+    pub fn calibration_target(size: u32) -> SampleModel {
+        let texels = (0..size * size)
+            .map(|i| {
+                let (x, y) = (i % size, i / size);
+                let f = CALIBRATION_CELLS as f64 / size as f64;
+                let v = value_noise((x as f64 + 0.5) * f, (y as f64 + 0.5) * f, SEED ^ 0xCA1);
+                // Steepened toward black and white, but still smooth.
+                let k = 1.0 / (1.0 + (-(v - 0.5) * 12.0).exp());
+                Surface::Grout {
+                    albedo: 0.05 + 0.80 * k,
+                }
+            })
+            .collect();
+        SampleModel {
+            size,
+            texels,
+            relief: None,
+        }
+    }
+
+    /// The same sample with relief: a height field of `height_texels` × its luminance (lit straight
+    /// from above; heights in texel pitches, so 1 means white stands one texel's width above black),
+    /// its normal from central differences. Bright is high, as for gravel, weave and grain under
+    /// diffuse light. 0: flat.
+    pub fn with_relief(mut self, height_texels: f64) -> Result<SampleModel> {
+        if !height_texels.is_finite() || !(0.0..=64.0).contains(&height_texels) {
+            return Err(CliError::msg(format!(
+                "--relief {height_texels}: give a height from 0 (flat) to 64 texel pitches"
+            )));
+        }
+        if height_texels == 0.0 {
+            self.relief = None;
+            return Ok(self);
+        }
+        let n = self.size;
+        let z = [0.0, 0.0, 1.0];
+        let lum: Vec<f64> = (0..n * n)
+            .into_par_iter()
+            .map(|i| {
+                let r = self.surface_reflectance(self.texels[i as usize], z, z);
+                0.2126 * r[0] + 0.7152 * r[1] + 0.0722 * r[2]
+            })
+            .collect();
+        let at = |x: i64, y: i64| {
+            let (x, y) = (x.clamp(0, n as i64 - 1), y.clamp(0, n as i64 - 1));
+            lum[(y * n as i64 + x) as usize] * height_texels
+        };
+        let normals = (0..n * n)
+            .map(|i| {
+                let (x, y) = ((i % n) as i64, (i / n) as i64);
+                let dx = (at(x + 1, y) - at(x - 1, y)) / 2.0;
+                let dy = (at(x, y + 1) - at(x, y - 1)) / 2.0;
+                normalize([-dx, -dy, 1.0])
+            })
+            .collect();
+        self.relief = Some(normals);
+        Ok(self)
+    }
+
+    /// The relief's macro-surface normal at texel (x, y) (rows bottom first); +z where flat.
+    pub fn normal(&self, x: u32, y: u32) -> Vec3 {
+        self.relief
+            .as_ref()
+            .map_or([0.0, 0.0, 1.0], |r| r[(y * self.size + x) as usize])
     }
 
     pub fn size(&self) -> u32 {
@@ -216,16 +359,39 @@ impl SampleModel {
                 }
             })
             .collect();
-        SampleModel { size, texels }
+        SampleModel {
+            size,
+            texels,
+            relief: None,
+        }
     }
 
     /// π · BRDF · cos θ at texel (x, y) (row 0 at the bottom) for unit tangent-space light `l` and view
     /// `v` directions: linear RGB reflectance factors, cosine included; 0 for a light below the horizon.
+    ///
+    /// With relief the texel's surface is evaluated in the frame of its macro normal n (the minimal
+    /// rotation taking +z to n): its cosine becomes n · l, and a facet turned away from the light is
+    /// dark. A light or view below the sample's plane still gives 0.
     pub fn reflectance(&self, x: u32, y: u32, l: Vec3, v: Vec3) -> Vec3 {
         if l[2] <= 0.0 || v[2] <= 0.0 {
             return [0.0; 3];
         }
         let surf = self.texels[(y * self.size + x) as usize];
+        match &self.relief {
+            None => self.surface_reflectance(surf, l, v),
+            Some(normals) => {
+                let n = normals[(y * self.size + x) as usize];
+                let (l, v) = (to_local(n, l), to_local(n, v));
+                if l[2] <= 0.0 || v[2] <= 0.0 {
+                    return [0.0; 3];
+                }
+                self.surface_reflectance(surf, l, v)
+            }
+        }
+    }
+
+    /// One surface's π · BRDF · cos θ in its own frame (+z its normal).
+    fn surface_reflectance(&self, surf: Surface, l: Vec3, v: Vec3) -> Vec3 {
         let up = [0.0, 0.0, 1.0];
         let f: Vec3 = match surf {
             Surface::Grout { albedo } => [albedo / PI * l[2]; 3],
@@ -272,6 +438,14 @@ impl SampleModel {
                 ];
                 let s = gloss * ward(l, v, normal, tx, ty, 0.16, 0.16) * nl;
                 albedo.map(|c| c / PI * nl + s)
+            }
+            Surface::Photo { albedo } => {
+                // Lambert plus a faint sheen along u (a grain, a weave, a brushing): the lobe turns
+                // with the sample, so the reference frames change with the table as real ones do.
+                let s = PHOTO_SHEEN
+                    * ward(l, v, up, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 0.18, 0.45)
+                    * l[2];
+                albedo.map(|c| c / PI * l[2] + s)
             }
             Surface::Paint { base, flake } => {
                 let coat = 0.007 * ward(l, v, up, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 0.07, 0.07);

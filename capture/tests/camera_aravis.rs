@@ -276,6 +276,8 @@ fn a_camera_stopped_mid_scan_is_retaken_then_stops_the_scan_clearly_and_the_scan
             counts_per_unit_per_us: 1.0,
             centre_px: None,
             size_mm: None,
+            arc_azimuth_deg: 0.0,
+            target: None,
         },
     )
     .unwrap();

@@ -11,20 +11,11 @@ use process_support::{simulate, Scene, Setup};
 use std::path::Path;
 
 fn errors(scene: &Scene, p: &Processed) -> (Vec<f64>, f64) {
-    let per: Vec<f64> = (0..p.rotations.len())
-        .map(|j| scene.registration_error_px(j, &p.transform(j)))
-        .collect();
-    let rms = (per.iter().map(|e| e * e).sum::<f64>() / per.len() as f64).sqrt();
-    (per, rms)
+    scene.errors(p)
 }
 
 fn psnr(scene: &Scene, out: &Path, dir: &Path) -> f64 {
-    let grid = MaterialFile::open(out).unwrap().grid().clone();
-    let truth = dir.join("truth.abtf");
-    scene.write_truth(&truth, &grid);
-    abtf_capture::diff::diff(out, &truth, None, true)
-        .unwrap()
-        .psnr_db
+    scene.psnr(out, dir)
 }
 
 #[test]

@@ -4,9 +4,11 @@
 //! for ([`Effects`]).
 //!
 //! Geometry: image x to the right, y down (row 0 at the top); the world's tangent frame has u along +x and
-//! v along −y (up in the picture), z toward the camera. The LEDs sit on an arc at world azimuth 0° (+u);
-//! LED elevation θ is measured from the zenith. A table turned by R (counter-clockwise seen from above)
-//! carries the sample with it, so in the sample's own frame the light arrives from azimuth −R.
+//! v along −y (up in the picture), z toward the camera. The LEDs sit on an arc at world azimuth 0° (+u)
+//! unless [`SimulatedCamera::with_arc_azimuth`] puts it at α; LED elevation θ is measured from the
+//! zenith (an LED at θ 0 is on the table's axis: a ring light). A table turned by R (counter-clockwise
+//! seen from above) carries the sample with it, so in the sample's own frame the light arrives from
+//! azimuth α − R.
 //!
 //! Determinism: every random draw is a hash of (seed, frame key, pixel, channel, purpose) — no running
 //! generator — so the same scenario and seed give bit-identical frames, in any order and after a resume.
@@ -190,6 +192,8 @@ pub struct SimulatedCamera {
     failures: Vec<(u64, u32)>,
     /// Failed captures so far, per planned frame.
     failed: std::collections::HashMap<u64, u32>,
+    /// The arc's lab azimuth α, degrees: a table at R sees the arc's light at α − R.
+    arc_azimuth_deg: f64,
 }
 
 impl SimulatedCamera {
@@ -216,7 +220,15 @@ impl SimulatedCamera {
             white: None,
             failures: Vec::new(),
             failed: std::collections::HashMap::new(),
+            arc_azimuth_deg: 0.0,
         }
+    }
+
+    /// The same camera on a rig whose arc stands at lab azimuth `deg` (counter-clockwise from image
+    /// +x, seen from above) instead of 0°.
+    pub fn with_arc_azimuth(mut self, deg: f64) -> Self {
+        self.arc_azimuth_deg = deg;
+        self
     }
 
     /// The same camera, failing like a real one mid-scan: each (frame, n) makes the first n captures
@@ -352,10 +364,10 @@ impl Camera for SimulatedCamera {
         } else {
             GAIN_PER_US
         } * exposure_us as f64;
-        // The light in the sample's frame: the arc is at world azimuth 0, the sample turned by R.
+        // The light in the sample's frame: the arc is at world azimuth α, the sample turned by R.
         let light = led.map(|led| {
             let (st, ct) = led.elevation_deg.to_radians().sin_cos();
-            let (sp, cp) = (-angle).to_radians().sin_cos();
+            let (sp, cp) = (self.arc_azimuth_deg - angle).to_radians().sin_cos();
             let mut strength = led.intensity;
             if e.led_variation {
                 strength *=

@@ -126,6 +126,14 @@ impl EmulatorConfig {
         }
     }
 
+    /// The same rig with a ring light around the camera's lens: one more light (the last index), at
+    /// elevation 0 — on the table's axis (PROTOCOL.md §3.1).
+    pub fn with_axis_light(mut self) -> Self {
+        self.leds += 1;
+        self.elevations_deg.push(0.0);
+        self
+    }
+
     /// The same rig with these faults.
     pub fn with_faults(mut self, faults: Faults) -> Self {
         self.faults = faults;

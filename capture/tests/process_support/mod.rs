@@ -36,6 +36,22 @@ pub struct Setup {
     pub centre_offset: (f64, f64),
     pub roi: PlanRoi,
     pub effects: &'static str,
+    /// A photograph (tests/photos/NAME) as the sample instead of the built-in board.
+    pub photo: Option<&'static str>,
+    /// Relief of the sample, texel pitches per unit luminance (0: flat).
+    pub relief: f64,
+    /// The reference light's polar angle, degrees: the plan's lowest LED (an arc LED, whose azimuth
+    /// turns with the table in the sample's frame) unless set; 0: a light on the table's axis.
+    pub reference_theta: Option<f64>,
+    /// Shoot the calibration target instead of the sample.
+    pub calibration_target: bool,
+}
+
+/// tests/photos/NAME.
+pub fn photo_path(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/photos")
+        .join(name)
 }
 
 impl Setup {
@@ -57,6 +73,10 @@ impl Setup {
                 height: 128,
             },
             effects: "noise,dark",
+            photo: None,
+            relief: 0.0,
+            reference_theta: None,
+            calibration_target: false,
         }
     }
 
@@ -78,6 +98,10 @@ impl Setup {
                 height: 64,
             },
             effects: "noise,dark",
+            photo: None,
+            relief: 0.0,
+            reference_theta: None,
+            calibration_target: false,
         }
     }
 }
@@ -89,7 +113,14 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
         s.size as f64 / 2.0 + s.centre_offset.1,
     );
     let rig = FixedRig::new(0.0, None, centre);
-    let model = Arc::new(SampleModel::new(s.model_texels));
+    let model = match s.photo {
+        _ if s.calibration_target => SampleModel::calibration_target(s.model_texels),
+        Some(name) => SampleModel::from_photo(&photo_path(name), s.model_texels).unwrap(),
+        None => SampleModel::new(s.model_texels),
+    };
+    // A calibration target is flat whatever the relief asked for the sample.
+    let relief = if s.calibration_target { 0.0 } else { s.relief };
+    let model = Arc::new(model.with_relief(relief).unwrap());
     let effects = Effects::parse(s.effects).unwrap();
     let mut camera =
         SimulatedCamera::new(model, rig.clone(), s.size, s.size, s.sample_px, effects, 7);
@@ -108,8 +139,9 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
         table_deg: s.table_deg.clone(),
         exposures_us: s.exposures_us.clone(),
         reference: ReferenceLighting {
-            led: 0,
-            theta_deg: s.thetas[0],
+            // A light of its own (index 20, after the arc's 20) where one is set: the rig's ring light.
+            led: if s.reference_theta.is_some() { 20 } else { 0 },
+            theta_deg: s.reference_theta.unwrap_or(s.thetas[0]),
             exposure_us: constants::NOMINAL_EXPOSURE_US,
         },
         dark_frames: 4,
@@ -129,6 +161,10 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
         centre_px: None,
         size_mm: None,
         flat: None,
+        arc_azimuth_deg: Some(0.0),
+        target: s
+            .calibration_target
+            .then_some(abtf_capture::session::Target::CalibrationTarget),
     };
     let reached: Vec<f64> = s
         .table_deg
@@ -169,6 +205,30 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
 }
 
 impl Scene {
+    /// Per rotation, the registration error of `p` against the truth (pixels), and their RMS.
+    pub fn errors(&self, p: &abtf_capture::process::Processed) -> (Vec<f64>, f64) {
+        let per: Vec<f64> = (0..p.rotations.len())
+            .map(|j| self.registration_error_px(j, &p.transform(j)))
+            .collect();
+        let rms = (per.iter().map(|e| e * e).sum::<f64>() / per.len() as f64).sqrt();
+        (per, rms)
+    }
+
+    /// PSNR of the processed file `out` against the truth on its grid (written into `dir`), dB.
+    pub fn psnr(&self, out: &Path, dir: &Path) -> f64 {
+        let grid = abtf::MaterialFile::open(out).unwrap().grid().clone();
+        let truth = dir.join("truth.abtf");
+        self.write_truth(&truth, &grid);
+        abtf_capture::diff::diff(out, &truth, None, true)
+            .unwrap()
+            .psnr_db
+    }
+
+    /// Every rotation's true transform (for `ProcessOptions::known_transforms`: the oracle).
+    pub fn true_transforms(&self) -> Vec<Transform> {
+        (0..self.reached.len()).map(|j| self.true_transform(j)).collect()
+    }
+
     /// The true transform of rotation `j` back to 0° (OpenCV coordinates).
     pub fn true_transform(&self, j: usize) -> Transform {
         table_turn(self.reached[j], self.centre)
