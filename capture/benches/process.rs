@@ -57,6 +57,10 @@ fn setup(n: u32) -> Setup {
             height: 2 * half,
         },
         effects: "noise,dark",
+        photo: None,
+        relief: 0.0,
+        reference_theta: None,
+        calibration_target: false,
     }
 }
 

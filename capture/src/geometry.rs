@@ -33,7 +33,9 @@
 
 use crate::error::{CliError, Result};
 use crate::progress::Progress;
-use crate::register::{self, table_turn, GrayFrame, Model, Pair, RegisterOptions, Registration, Transform};
+use crate::register::{
+    self, table_turn, GrayFrame, Model, Pair, RegisterOptions, Registration, Transform,
+};
 use crate::session::{Calibration, JournalEntry, PlanRoi, Session};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -48,6 +50,9 @@ pub const ANGLE_ACCURACY_DEG: f64 = 0.005;
 /// A registration further than this from the turntable model (pixels over the ROI) means the images
 /// and the reported angles disagree: `process` warns.
 pub const MODEL_DISAGREEMENT_LIMIT_PX: f64 = 0.5;
+
+/// A rotation's turn (its 2 × 2 rotation matrix in image coordinates, to the base rotation).
+type Turn = [[f64; 2]; 2];
 
 /// Fewest corner pairs in each half of a split registration.
 const MIN_HALF_PAIRS: usize = 6;
@@ -181,7 +186,7 @@ fn roi_radius_px(roi: PlanRoi, centre: (f64, f64)) -> f64 {
 /// `(r, pairs)` holds a rotation matrix `r` (row-major 2 × 2, image coordinates) and pairs (moving →
 /// target) with q − c = r (p − c). Linear least squares: (I − r) c = q − r p. `None` when the turns
 /// are too small to tell the centre.
-pub fn fit_centre_at_angles(sets: &[([[f64; 2]; 2], &[Pair])]) -> Option<(f64, f64)> {
+pub fn fit_centre_at_angles(sets: &[(Turn, &[Pair])]) -> Option<(f64, f64)> {
     let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
     for (m, pairs) in sets {
         let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
@@ -247,10 +252,8 @@ pub fn check_led(session: &Session) -> Option<usize> {
 /// The centre fitted to one registration per rotation (`None` entries skipped) at the reported angles,
 /// and its statistical bound (twice the jackknife standard error over rotations; with fewer than three
 /// rotations to leave out, the distance between centres fitted on alternate pairs). OpenCV coordinates.
-fn centre_with_bound(
-    sets: &[([[f64; 2]; 2], Option<&[Pair]>)],
-) -> Option<((f64, f64), f64)> {
-    let used: Vec<([[f64; 2]; 2], &[Pair])> = sets
+fn centre_with_bound(sets: &[(Turn, Option<&[Pair]>)]) -> Option<((f64, f64), f64)> {
+    let used: Vec<(Turn, &[Pair])> = sets
         .iter()
         .filter_map(|(m, p)| p.filter(|p| !p.is_empty()).map(|p| (*m, p)))
         .collect();
@@ -280,14 +283,14 @@ fn centre_with_bound(
         2.0 * var.sqrt()
     } else {
         let half = |k: usize| -> Option<(f64, f64)> {
-            let parts: Vec<(Vec<Pair>, [[f64; 2]; 2])> = used
+            let parts: Vec<(Vec<Pair>, Turn)> = used
                 .iter()
                 .map(|(m, p)| (p.iter().skip(k).step_by(2).copied().collect(), *m))
                 .collect();
             if parts.iter().any(|(p, _)| p.len() < MIN_HALF_PAIRS) {
                 return None;
             }
-            let sets: Vec<([[f64; 2]; 2], &[Pair])> =
+            let sets: Vec<(Turn, &[Pair])> =
                 parts.iter().map(|(p, m)| (*m, p.as_slice())).collect();
             fit_centre_at_angles(&sets)
         };
@@ -329,7 +332,11 @@ pub fn solve(
     let check = check_led(session);
     // The check LED's frame at its shortest exposure (registration needs texture, not highlights).
     let check_entry = |j: usize| -> Option<&JournalEntry> {
-        check.and_then(|l| rotations[j].leds[l].iter().min_by_key(|e| e.meta.exposure_us))
+        check.and_then(|l| {
+            rotations[j].leds[l]
+                .iter()
+                .min_by_key(|e| e.meta.exposure_us)
+        })
     };
     let check_target = match check_entry(base) {
         Some(e) => Some(gray(e)?),
@@ -581,7 +588,10 @@ mod tests {
             width: 64,
             height: 64,
         };
-        let (a, b) = (table_turn(180.0, (70.0, 70.0)), table_turn(180.0, (70.3, 70.0)));
+        let (a, b) = (
+            table_turn(180.0, (70.0, 70.0)),
+            table_turn(180.0, (70.3, 70.0)),
+        );
         assert!((disagreement_px(&a, &b, roi) - 0.6).abs() < 1e-9);
         let (a, b) = (table_turn(0.0, (70.0, 70.0)), table_turn(0.0, (75.0, 70.0)));
         assert!(disagreement_px(&a, &b, roi) < 1e-12);

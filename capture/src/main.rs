@@ -272,7 +272,12 @@ enum Command {
         position_tolerance: f64,
         /// Where the LED arc stands, degrees counter-clockwise from image +x seen from above (0: the arc
         /// runs along the 0° frame's +x; capture/SESSION.md).
-        #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true)]
+        #[arg(
+            long,
+            value_name = "DEG",
+            default_value_t = 0.0,
+            allow_hyphen_values = true
+        )]
         arc_azimuth: f64,
         /// The plate holds a calibration target (flat, matte, high contrast), not a sample: the session
         /// `abtf calibrate` takes.
@@ -339,11 +344,16 @@ enum Command {
         #[arg(long, value_enum, default_value_t = ReferenceLight::Arc)]
         reference_light: ReferenceLight,
         /// Where the simulated rig's LED arc stands, degrees counter-clockwise from image +x.
-        #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true)]
+        #[arg(
+            long,
+            value_name = "DEG",
+            default_value_t = 0.0,
+            allow_hyphen_values = true
+        )]
         arc_azimuth: f64,
-        /// Shoot a calibration target (a flat, matte random checker) instead of the sample: the session
-        /// `abtf calibrate` takes. Same rig, seed, centre and backlash as a sample session with the same
-        /// arguments.
+        /// Shoot a calibration target (a flat, matte random speckle) instead of the sample (it replaces
+        /// --sample and --relief): the session `abtf calibrate` takes. Same rig, seed, centre and
+        /// backlash as a sample session with the same arguments.
         #[arg(long)]
         calibration_target: bool,
     },

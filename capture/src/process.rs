@@ -22,8 +22,8 @@
 
 use crate::camera::Frame;
 use crate::error::{CliError, Context, Result};
-use crate::progress::Progress;
 use crate::geometry::{Geometry, GeometryOptions, Placement, RotationCheck, Uncertainty};
+use crate::progress::Progress;
 use crate::register::{self, GrayFrame, Model, Transform};
 use crate::session::{Calibration, JournalEntry, Session};
 use abtf::{AngleGrid, Compression, LinearImage, Metadata, TexelFormat, WriteOptions, Writer};

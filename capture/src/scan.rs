@@ -150,7 +150,18 @@ pub struct PlanOptions {
 pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan> {
     // A light at elevation 0 is on the table's axis (a ring light around the lens, PROTOCOL.md §3.1):
     // every direction it lights from is the same one, so it is the registration light, not a θ ring.
-    let axis = id.elevations_deg.iter().position(|&e| e == 0.0).map(|i| i as u32);
+    let on_axis = id.elevations_deg.iter().filter(|&&e| e == 0.0).count();
+    if on_axis > 1 {
+        return Err(CliError::msg(format!(
+            "the rig reports {on_axis} lights at elevation 0 (IDENTIFY elev=); at most one may be on \
+             the table's axis (PROTOCOL.md §3.1)"
+        )));
+    }
+    let axis = id
+        .elevations_deg
+        .iter()
+        .position(|&e| e == 0.0)
+        .map(|i| i as u32);
     let arc: Vec<u32> = (0..id.elevations_deg.len() as u32)
         .filter(|&i| Some(i) != axis)
         .collect();

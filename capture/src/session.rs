@@ -322,7 +322,9 @@ impl Plan {
         let bad = |m: String| Err(CliError::msg(format!("the plan is invalid: {m}")));
         if let Some(a) = self.arc_azimuth_deg {
             if !(a.is_finite() && (-360.0..=360.0).contains(&a)) {
-                return bad(format!("the arc's azimuth is {a}° (must be in [−360, 360])"));
+                return bad(format!(
+                    "the arc's azimuth is {a}° (must be in [−360, 360])"
+                ));
             }
         }
         if self.leds.is_empty() || self.leds.len() > MAX_LEDS {

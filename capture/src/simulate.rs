@@ -74,8 +74,8 @@ pub struct SimulateOptions {
     pub axis_light: bool,
     /// The arc's lab azimuth, degrees (`--arc-azimuth`; SESSION.md).
     pub arc_azimuth_deg: f64,
-    /// Shoot the calibration target ([`SampleModel::calibration_target`]) instead of the sample: the
-    /// session `abtf calibrate` takes.
+    /// Shoot the calibration target ([`SampleModel::calibration_target`]) instead of the sample (it
+    /// replaces `sample` and `relief`): the session `abtf calibrate` takes.
     pub calibration_target: bool,
     pub quiet: bool,
 }
@@ -305,13 +305,10 @@ impl Simulation {
         // Fewer model texels than pixels: the sample is band-limited, as an optically blurred real
         // one is.
         let model_texels = ((sample_px * 0.72) as u32).clamp(16, 1024);
+        // The target replaces whatever sample the arguments name, so a target session can be shot
+        // with the sample session's own command line plus `--calibration-target`.
         let model = match (&o.sample, o.calibration_target) {
-            (Some(_), true) => {
-                return Err(CliError::msg(
-                    "--sample and --calibration-target both say what is on the plate: give one",
-                ))
-            }
-            (None, true) => SampleModel::calibration_target(model_texels),
+            (_, true) => SampleModel::calibration_target(model_texels),
             (Some(photo), false) => SampleModel::from_photo(photo, model_texels)?,
             (None, false) => SampleModel::new(model_texels),
         };
@@ -399,11 +396,14 @@ impl Simulation {
             // The sample is part of the plan: resuming with another photograph is refused.
             match (&o.sample, o.relief) {
                 _ if o.calibration_target => ", calibration target".to_string(),
-                (None, r) if r == 0.0 => String::new(),
+                (None, 0.0) => String::new(),
                 (None, r) => format!(", built-in sample with relief {r}"),
                 (Some(p), r) => format!(
                     ", photograph {} with relief {r}",
-                    p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+                    p.file_name().map_or_else(
+                        || p.display().to_string(),
+                        |n| n.to_string_lossy().into_owned()
+                    )
                 ),
             }
         );

@@ -193,7 +193,11 @@ const PHOTO_SHEEN: f64 = 0.05;
 /// inverted (Rodrigues' formula about z × n). For n = +z this is the identity.
 fn to_local(n: Vec3, w: Vec3) -> Vec3 {
     let k = 1.0 / (1.0 + n[2]);
-    let (a, b, c) = (1.0 - n[0] * n[0] * k, -n[0] * n[1] * k, 1.0 - n[1] * n[1] * k);
+    let (a, b, c) = (
+        1.0 - n[0] * n[0] * k,
+        -n[0] * n[1] * k,
+        1.0 - n[1] * n[1] * k,
+    );
     // Columns of the rotation: t1 = (a, b, −nx), t2 = (b, c, −ny), n.
     [
         a * w[0] + b * w[1] - n[0] * w[2],
@@ -238,8 +242,8 @@ impl SampleModel {
                 path.display()
             )));
         }
-        let square = image::imageops::crop_imm(&img, (w - side) / 2, (h - side) / 2, side, side)
-            .to_image();
+        let square =
+            image::imageops::crop_imm(&img, (w - side) / 2, (h - side) / 2, side, side).to_image();
         let small = image::imageops::resize(&square, size, size, image::imageops::Triangle);
         let linear = |c: f32| {
             let c = c.clamp(0.0, 1.0) as f64;
@@ -767,6 +771,55 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A photograph of a left-to-right luminance ramp as a temporary PNG.
+    fn ramp_photo(dir: &Path) -> PathBuf {
+        let path = dir.join("ramp.png");
+        image::GrayImage::from_fn(64, 64, |x, _| image::Luma([(x * 4) as u8]))
+            .save(&path)
+            .unwrap();
+        path
+    }
+
+    #[test]
+    fn relief_shades_each_facet_by_where_the_light_stands() {
+        let dir = tempfile::tempdir().unwrap();
+        let flat = SampleModel::from_photo(&ramp_photo(dir.path()), 32).unwrap();
+        let bumped = SampleModel::from_photo(&ramp_photo(dir.path()), 32)
+            .unwrap()
+            .with_relief(4.0)
+            .unwrap();
+        // Height rises with x: the facet faces −u, so a light from −u brightens it and one from +u
+        // darkens it; flat, both are the same.
+        let v = [0.0, 0.0, 1.0];
+        let (st, ct) = 40f64.to_radians().sin_cos();
+        let (from_minus_u, from_plus_u) = ([-st, 0.0, ct], [st, 0.0, ct]);
+        let lum = |m: &SampleModel, l: Vec3| m.reflectance(16, 16, l, v).iter().sum::<f64>();
+        assert!((lum(&flat, from_minus_u) - lum(&flat, from_plus_u)).abs() < 1e-6);
+        assert!(lum(&bumped, from_minus_u) > 1.15 * lum(&bumped, from_plus_u));
+        let n = bumped.normal(16, 16);
+        assert!(n[0] < -0.1 && n[1].abs() < 1e-9 && (dot(n, n) - 1.0).abs() < 1e-12);
+        // Straight from above, the light falls on the facet at its own tilt: cos = n_z.
+        let ratio = lum(&bumped, v) / lum(&flat, v);
+        assert!((ratio - n[2]).abs() < 0.02, "{ratio} vs {}", n[2]);
+        // A light below the sample's plane stays dark on any facet.
+        assert_eq!(bumped.reflectance(16, 16, [0.99, 0.0, -0.1], v), [0.0; 3]);
+        assert!(SampleModel::new(16).with_relief(f64::NAN).is_err());
+        let err = SampleModel::from_photo(&dir.path().join("missing.png"), 16)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(err.contains("missing.png"), "{err}");
+    }
+
+    #[test]
+    fn the_local_frame_of_a_tilted_normal_is_a_rotation() {
+        let n = normalize([0.3, -0.2, 0.9]);
+        assert!((dot(to_local(n, n), [0.0, 0.0, 1.0]) - 1.0).abs() < 1e-12);
+        let (a, b) = (normalize([0.5, 0.1, 0.7]), normalize([-0.2, 0.6, 0.4]));
+        assert!((dot(to_local(n, a), to_local(n, b)) - dot(a, b)).abs() < 1e-12);
+        assert_eq!(to_local([0.0, 0.0, 1.0], a), a);
+    }
 
     #[test]
     fn the_sample_is_dark_below_the_horizon_and_bounded_above() {

@@ -96,7 +96,10 @@ fn assert_bounded(p: &Processed, per: &[f64], what: &str) {
 
 #[test]
 fn an_arc_reference_led_lets_relief_bias_the_registration_and_the_uncertainty_says_so() {
-    for (photo, rotations, offset) in [("gravel.png", 12, (11.0, -7.0)), ("coffee.png", 24, (25.0, -18.0))] {
+    for (photo, rotations, offset) in [
+        ("gravel.png", 12, (11.0, -7.0)),
+        ("coffee.png", 24, (25.0, -18.0)),
+    ] {
         let dir = tempfile::tempdir().unwrap();
         let session = dir.path().join("session");
         let scene = simulate(&session, &relief_setup(photo, rotations, offset));
@@ -128,7 +131,10 @@ fn an_arc_reference_led_lets_relief_bias_the_registration_and_the_uncertainty_sa
 
 #[test]
 fn a_ring_light_on_the_axis_registers_relief_within_0_15_px_and_1_db_of_the_true_geometry() {
-    for (photo, rotations, offset) in [("brick.png", 12, (11.0, -7.0)), ("chelsea.png", 24, (25.0, -18.0))] {
+    for (photo, rotations, offset) in [
+        ("brick.png", 12, (11.0, -7.0)),
+        ("chelsea.png", 24, (25.0, -18.0)),
+    ] {
         let dir = tempfile::tempdir().unwrap();
         let session = dir.path().join("session");
         let mut setup = relief_setup(photo, rotations, offset);
@@ -143,7 +149,10 @@ fn a_ring_light_on_the_axis_registers_relief_within_0_15_px_and_1_db_of_the_true
             p.uncertainty.px
         );
         assert!(max(&per) <= 0.15, "{photo}: {per:?}");
-        assert!(db >= oracle_db - 1.0, "{photo}: {db} dB, oracle {oracle_db} dB");
+        assert!(
+            db >= oracle_db - 1.0,
+            "{photo}: {db} dB, oracle {oracle_db} dB"
+        );
         assert_bounded(&p, &per, photo);
         assert!(p.warning.is_none(), "{:?}", p.warning);
         assert_eq!(p.uncertainty.check_led, None);
@@ -153,7 +162,10 @@ fn a_ring_light_on_the_axis_registers_relief_within_0_15_px_and_1_db_of_the_true
 
 #[test]
 fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_true_geometry() {
-    for (photo, rotations, offset) in [("grass.png", 12, (11.0, -7.0)), ("coffee.png", 24, (25.0, -18.0))] {
+    for (photo, rotations, offset) in [
+        ("grass.png", 12, (11.0, -7.0)),
+        ("coffee.png", 24, (25.0, -18.0)),
+    ] {
         let dir = tempfile::tempdir().unwrap();
         // The same rig, seed, centre and backlash, a flat target on the plate.
         let mut target = relief_setup(photo, rotations, offset);
@@ -196,7 +208,10 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
         );
         assert_eq!(p.geometry, "calibration");
         assert!(max(&per) <= 0.05, "{photo}: {per:?}");
-        assert!(db >= oracle_db - 0.5, "{photo}: {db} dB, oracle {oracle_db} dB");
+        assert!(
+            db >= oracle_db - 0.5,
+            "{photo}: {db} dB, oracle {oracle_db} dB"
+        );
         assert_bounded(&p, &per, photo);
         // The arc reference's relief bias shows only as the registration's disagreement.
         assert!(disagreement > max(&per), "{disagreement} vs {per:?}");
@@ -217,7 +232,10 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
     })
     .unwrap_err()
     .to_string();
-    assert!(err.contains("not a session of a calibration target"), "{err}");
+    assert!(
+        err.contains("not a session of a calibration target"),
+        "{err}"
+    );
     assert!(!cal.exists());
 
     setup.calibration_target = true;
@@ -230,8 +248,20 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
     })
     .unwrap_err()
     .to_string();
-    assert!(err.contains("3 rotation(s)") && err.contains("at least 4"), "{err}");
+    assert!(
+        err.contains("3 rotation(s)") && err.contains("at least 4"),
+        "{err}"
+    );
     assert!(!cal.exists());
+
+    // A calibration whose uncertainty is negative is not a calibration.
+    std::fs::write(
+        &cal,
+        r#"{"centre_px": [64.0, 64.0], "source": "manual", "centre_uncertainty_px": -0.5}"#,
+    )
+    .unwrap();
+    let err = Calibration::load(&cal).unwrap_err().to_string();
+    assert!(err.contains("uncertainty"), "{err}");
 
     // A calibration of another camera: refused before anything is written.
     Calibration {
@@ -247,6 +277,9 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
     let mut o = ProcessOptions::new(&sample, &out);
     o.calibration = Some(cal);
     let err = process(&o).unwrap_err().to_string();
-    assert!(err.contains("1024×1024") && err.contains("128×128"), "{err}");
+    assert!(
+        err.contains("1024×1024") && err.contains("128×128"),
+        "{err}"
+    );
     assert!(!out.exists());
 }

@@ -541,3 +541,171 @@ fn abtf_scan_drives_the_rig_emulator_over_its_pty_with_a_folder_camera_and_resum
         "{err}"
     );
 }
+
+/// The issue 13 commands end to end through the CLI and the rig emulator: a photograph with relief
+/// scanned with a ring light on the axis, a calibration target shot with the same arguments,
+/// `abtf calibrate --json`, `abtf process --calibration`, an arc standing at another azimuth.
+#[test]
+fn simulate_a_photograph_with_relief_calibrate_and_process_by_the_calibration() {
+    let dir = tempfile::tempdir().unwrap();
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/photos/gravel.png");
+    let common = [
+        "--rotations",
+        "6",
+        "--leds",
+        "4",
+        "--size",
+        "192",
+        "--effects",
+        "noise,dark,backlash",
+        "--centre-offset",
+        "9,-6",
+        "--seed",
+        "5",
+    ];
+    let sim = |session: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "--quiet",
+            "--session",
+            session.to_str().unwrap(),
+        ];
+        args.extend(common);
+        args.extend(extra);
+        run_ok(&args);
+    };
+    // The sample with a ring light: the plan registers with it, not with an arc LED.
+    let sample = dir.path().join("sample");
+    let p = photo.to_str().unwrap();
+    sim(
+        &sample,
+        &["--sample", p, "--relief", "4", "--reference-light", "axis"],
+    );
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sample.join("session.json")).unwrap())
+            .unwrap();
+    assert_eq!(plan["plan"]["reference"]["theta_deg"], 0.0);
+    assert_eq!(plan["plan"]["reference"]["led"], 20);
+    assert_eq!(plan["plan"]["arc_azimuth_deg"], 0.0);
+    assert_eq!(plan["plan"]["leds"].as_array().unwrap().len(), 4);
+    let truth = read_truth(&sample);
+    let out = dir.path().join("sample.abtf");
+    let o = Command::new(ABTF)
+        .args([
+            "process",
+            sample.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("uncertainty") && !stderr.contains("warning"),
+        "{stderr}"
+    );
+    let db = diff_against_truth(&out, &sample)["psnr_db"]
+        .as_f64()
+        .unwrap();
+    assert!(db >= 38.0, "{db} dB");
+
+    // The calibration target with the same arguments (the same centre and backlash), calibrated.
+    let target = dir.path().join("target");
+    sim(
+        &target,
+        &[
+            "--sample",
+            p,
+            "--relief",
+            "4",
+            "--reference-light",
+            "axis",
+            "--calibration-target",
+        ],
+    );
+    let cal = dir.path().join("calibration.json");
+    let c: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "calibrate",
+        target.to_str().unwrap(),
+        "--out",
+        cal.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    let (cx, cy) = (
+        c["centre_px"][0].as_f64().unwrap(),
+        c["centre_px"][1].as_f64().unwrap(),
+    );
+    let err = (cx - truth.centre_px[0]).hypot(cy - truth.centre_px[1]);
+    let bound = c["centre_uncertainty_px"].as_f64().unwrap();
+    eprintln!("calibrated centre off by {err:.4} px, uncertainty {bound:.4} px");
+    assert!(err <= bound && bound < 0.1, "{c}");
+    assert_eq!(c["rotations"], 6);
+    // Calibrating the sample itself is refused: its relief would bias the centre.
+    let o = Command::new(ABTF)
+        .args([
+            "calibrate",
+            sample.to_str().unwrap(),
+            "--out",
+            dir.path().join("x.json").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a session of a calibration target"));
+
+    // Processed by the calibration: the geometry comes from it, and the file says so.
+    let by_cal = dir.path().join("by-calibration.abtf");
+    let o = Command::new(ABTF)
+        .args([
+            "process",
+            sample.to_str().unwrap(),
+            "--out",
+            by_cal.to_str().unwrap(),
+            "--calibration",
+            cal.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && stderr.contains("geometry from calibration"),
+        "{stderr}"
+    );
+    let f = abtf::MaterialFile::open(&by_cal).unwrap();
+    let reg = &f.metadata().extra["capture"]["registration"];
+    assert_eq!(reg["geometry"], "calibration");
+    assert!(reg["uncertainty_px"].as_f64().unwrap() < 0.1, "{reg}");
+    assert!(
+        diff_against_truth(&by_cal, &sample)["psnr_db"]
+            .as_f64()
+            .unwrap()
+            >= db - 0.5
+    );
+
+    // An arc standing at 30°: the sample sees each rotation's light from 30° − R, and the file
+    // stores it there (the truth is rendered the same way).
+    let turned = dir.path().join("turned");
+    sim(&turned, &["--arc-azimuth", "30"]);
+    let out = dir.path().join("turned.abtf");
+    run_ok(&[
+        "process",
+        "--quiet",
+        turned.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let phis = abtf::MaterialFile::open(&out)
+        .unwrap()
+        .grid()
+        .phi_deg()
+        .to_vec();
+    assert!(phis.iter().any(|&p| (p - 30.0).abs() < 0.5), "{phis:?}");
+    assert!(
+        diff_against_truth(&out, &turned)["psnr_db"]
+            .as_f64()
+            .unwrap()
+            >= 38.0
+    );
+}

@@ -22,11 +22,13 @@ fn layer_colour(layer: u32) -> [f32; 4] {
 /// Builds, compiles and runs the C test from the workspace at `root`.
 pub fn run(root: &Path) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    // The same build the test command makes first (the Unity stand-in's plugin, with the Vulkan path):
+    // one compile of the library, not two. The C test calls no GPU function.
     run_command(
         Command::new(&cargo)
-            .args(["build", "-p", "abtf"])
+            .args(["build", "-p", "abtf", "--features", "vulkan", "--lib"])
             .current_dir(root),
-        "cargo build -p abtf",
+        "cargo build -p abtf --features vulkan --lib",
     )?;
     let target = match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => root.join(dir),

@@ -95,12 +95,14 @@ pub fn run(root: &Path) -> Result<(), String> {
         "abtf-capture",
         "--no-default-features",
     ]))?;
-    // The Linux side is the binary the workspace tests already built (default features): no second
-    // build of the dependency tree.
+    // The Linux side is the binary the workspace tests already built: `cargo build -p abtf-capture`
+    // would resolve features for that package alone and compile a second copy of 52 crates, OpenCV's
+    // bindings among them (measured with `cargo build --unit-graph`); the workspace's test build is a
+    // no-op after the test command's own, and makes target/debug/abtf otherwise.
     status(
         cargo()
             .current_dir(root)
-            .args(["build", "--bin", "abtf", "-p", "abtf-capture"]),
+            .args(["test", "--workspace", "--no-run"]),
     )?;
     let target = target_dir(root);
     let exe = target.join(WINDOWS_TARGET).join("release/abtf.exe");

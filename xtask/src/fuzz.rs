@@ -89,14 +89,31 @@ fn new_artifacts(dir: &Path, since: SystemTime) -> Vec<PathBuf> {
 /// corpora are read only. A crash, hang or OOM is an error that names the artifact to minimise and
 /// copy into the target's regression corpus.
 pub fn run(root: &Path, seconds: u32) -> Result<(), String> {
+    run_with(root, seconds, Build::Release)
+}
+
+/// How the fuzz targets are built.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Build {
+    /// Optimised (cargo-fuzz's default: one codegen unit, debug assertions): the most executions per
+    /// second, for `cargo xtask fuzz`'s real runs.
+    Release,
+    /// Unoptimised (`cargo fuzz run --dev`): a fraction of the build time, for the test command's short
+    /// run, which checks that the targets build and survive their seeds, corpora and a few seconds of
+    /// mutation.
+    Dev,
+}
+
+/// [`run`], built as `build` says.
+pub fn run_with(root: &Path, seconds: u32, build: Build) -> Result<(), String> {
     ensure_cargo_fuzz()?;
     for target in [FILE_FORMAT, RIG_LINK] {
-        run_target(root, &target, seconds)?;
+        run_target(root, &target, seconds, build)?;
     }
     Ok(())
 }
 
-fn run_target(root: &Path, target: &Target, seconds: u32) -> Result<(), String> {
+fn run_target(root: &Path, target: &Target, seconds: u32, build: Build) -> Result<(), String> {
     let name = target.name;
     let fuzz_dir = root.join(target.dir);
     let corpus = fuzz_dir.join("corpus").join(name);
@@ -110,6 +127,12 @@ fn run_target(root: &Path, target: &Target, seconds: u32) -> Result<(), String> 
     let mut args = vec![
         "fuzz".to_string(),
         "run".into(),
+        if build == Build::Dev {
+            "--dev"
+        } else {
+            "--release"
+        }
+        .into(),
         "--target-dir".into(),
         target_dir.to_string_lossy().into_owned(),
         name.into(),

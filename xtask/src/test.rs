@@ -58,7 +58,9 @@ pub fn run(root: &Path) -> Result<(), String> {
     step("the abtf command line for Windows: abtf.exe under Wine gives the Linux binary's outputs");
     crate::cli_wine::run(root)?;
     step("fuzzing briefly");
-    crate::fuzz::run(root, FUZZ_SECONDS)?;
+    // Unoptimised: the optimised instrumented build costs several minutes on a cold machine for no
+    // gain in a 30-second smoke run (`cargo xtask fuzz N` runs the optimised build).
+    crate::fuzz::run_with(root, FUZZ_SECONDS, crate::fuzz::Build::Dev)?;
     step("all tests passed");
     Ok(())
 }

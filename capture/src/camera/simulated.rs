@@ -253,9 +253,20 @@ impl SimulatedCamera {
         self.frame_key = key;
     }
 
+    /// Every model texel's reflectance for a light `l` in the sample's frame, seen from above (rows
+    /// bottom first): computed once per frame, then sampled by [`Self::reflectance_at`] — a frame has
+    /// several pixels per texel and each pixel blends four texels.
+    fn texel_reflectances(&self, l: Vec3) -> Vec<Vec3> {
+        if self.white.is_some() {
+            return Vec::new();
+        }
+        self.model.frame(l)
+    }
+
     /// Reflectance of the sample at sample coordinates (s, t) ∈ [0, 1)² (t up), bilinear between the
-    /// model's texels, for a light `l` in the sample's frame; the table top outside the sample.
-    fn reflectance_at(&self, s: f64, t: f64, l: Vec3) -> Vec3 {
+    /// model's texels (`texels`, from [`Self::texel_reflectances`] for the light `l` in the sample's
+    /// frame); the table top outside the sample.
+    fn reflectance_at(&self, s: f64, t: f64, l: Vec3, texels: &[Vec3]) -> Vec3 {
         if let Some(rho) = self.white {
             return [rho * l[2].max(0.0); 3];
         }
@@ -270,8 +281,7 @@ impl SimulatedCamera {
         let clampi = |v: f64| (v.max(0.0) as u32).min(n - 1);
         let (xa, xb) = (clampi(x0), clampi(x0 + 1.0));
         let (ya, yb) = (clampi(y0), clampi(y0 + 1.0));
-        let v = [0.0, 0.0, 1.0];
-        let r = |x, y| self.model.reflectance(x, y, l, v);
+        let r = |x: u32, y: u32| texels[(y * n + x) as usize];
         let (a, b, c, d) = (r(xa, ya), r(xb, ya), r(xa, yb), r(xb, yb));
         [0, 1, 2].map(|i| {
             let bottom = a[i] + (b[i] - a[i]) * fx;
@@ -296,6 +306,7 @@ impl SimulatedCamera {
     pub fn truth(&self, light: Vec3, roi: (u32, u32, u32, u32)) -> LinearImage {
         let centre = self.rig.centre_px();
         let (rx, ry, rw, rh) = roi;
+        let model = self.texel_reflectances(light);
         let texels = (0..rw * rh)
             .into_par_iter()
             .map(|i| {
@@ -303,7 +314,7 @@ impl SimulatedCamera {
                 let x = (rx + col) as f64 + 0.5;
                 let y = (ry + rh - 1 - row_from_bottom) as f64 + 0.5;
                 let (s, t) = self.sample_coords(x, y, 0.0, centre);
-                let r = self.reflectance_at(s, t, light);
+                let r = self.reflectance_at(s, t, light, &model);
                 [r[0] as f32, r[1] as f32, r[2] as f32, 1.0]
             })
             .collect();
@@ -378,7 +389,9 @@ impl Camera for SimulatedCamera {
         let (w, h) = (self.width, self.height);
         let half_diag = ((w * w + h * h) as f64).sqrt() / 2.0;
         let max = ((1u32 << BIT_DEPTH) - 1) as f64;
+        let model = light.map_or_else(Vec::new, |(l, _)| self.texel_reflectances(l));
         let this = &*self;
+        let model = &model;
         let data: Vec<u16> = (0..w * h)
             .into_par_iter()
             .flat_map_iter(|i| {
@@ -387,7 +400,7 @@ impl Camera for SimulatedCamera {
                 let mut value = [0.0f64; 3];
                 if let Some((l, strength)) = light {
                     let (s, t) = this.sample_coords(x, y, angle, centre);
-                    let r = this.reflectance_at(s, t, l);
+                    let r = this.reflectance_at(s, t, l, model);
                     let mut k = strength;
                     if e.vignetting {
                         // Lens: cos⁴ of the field angle (focal length ≈ 1.2 × the half diagonal).

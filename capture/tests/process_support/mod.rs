@@ -226,7 +226,9 @@ impl Scene {
 
     /// Every rotation's true transform (for `ProcessOptions::known_transforms`: the oracle).
     pub fn true_transforms(&self) -> Vec<Transform> {
-        (0..self.reached.len()).map(|j| self.true_transform(j)).collect()
+        (0..self.reached.len())
+            .map(|j| self.true_transform(j))
+            .collect()
     }
 
     /// The true transform of rotation `j` back to 0° (OpenCV coordinates).
