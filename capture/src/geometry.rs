@@ -34,7 +34,8 @@
 use crate::error::{CliError, Result};
 use crate::progress::Progress;
 use crate::register::{
-    self, table_turn, GrayFrame, Model, Pair, RegisterOptions, Registration, Transform,
+    self, fit_centre_at_angles, table_turn, GrayFrame, Model, Pair, RegisterOptions, Registration,
+    Transform, Turn,
 };
 use crate::session::{Calibration, JournalEntry, PlanRoi, Session};
 use rayon::prelude::*;
@@ -50,9 +51,6 @@ pub const ANGLE_ACCURACY_DEG: f64 = 0.005;
 /// A registration further than this from the turntable model (pixels over the ROI) means the images
 /// and the reported angles disagree: `process` warns.
 pub const MODEL_DISAGREEMENT_LIMIT_PX: f64 = 0.5;
-
-/// A rotation's turn (its 2 × 2 rotation matrix in image coordinates, to the base rotation).
-type Turn = [[f64; 2]; 2];
 
 /// Fewest corner pairs in each half of a split registration.
 const MIN_HALF_PAIRS: usize = 6;
@@ -180,39 +178,6 @@ fn roi_radius_px(roi: PlanRoi, centre: (f64, f64)) -> f64 {
     );
     // Mean of |p − c|² over a rectangle: offset² + (w² + h²) / 12.
     (dx * dx + dy * dy + (roi.width.pow(2) + roi.height.pow(2)) as f64 / 12.0).sqrt()
-}
-
-/// The centre (OpenCV coordinates) that best explains corner pairs as turns by known angles: each set
-/// `(r, pairs)` holds a rotation matrix `r` (row-major 2 × 2, image coordinates) and pairs (moving →
-/// target) with q − c = r (p − c). Linear least squares: (I − r) c = q − r p. `None` when the turns
-/// are too small to tell the centre.
-pub fn fit_centre_at_angles(sets: &[(Turn, &[Pair])]) -> Option<(f64, f64)> {
-    let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
-    for (m, pairs) in sets {
-        let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
-        for &((px, py), (qx, qy)) in pairs.iter() {
-            let r = [
-                qx - (m[0][0] * px + m[0][1] * py),
-                qy - (m[1][0] * px + m[1][1] * py),
-            ];
-            for i in 0..2 {
-                for j in 0..2 {
-                    a[i][j] += k[0][i] * k[0][j] + k[1][i] * k[1][j];
-                }
-                b[i] += k[0][i] * r[0] + k[1][i] * r[1];
-            }
-        }
-    }
-    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-    // Scale-free test: the normal matrix of a turn by R over n pairs is n (2 − 2 cos R) I.
-    let trace = a[0][0] + a[1][1];
-    if !(det.is_finite() && trace > 0.0) || det < 1e-12 * trace * trace {
-        return None;
-    }
-    Some((
-        (a[1][1] * b[0] - a[0][1] * b[1]) / det,
-        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
-    ))
 }
 
 /// RMS over `pairs` of the distance between `t(p)` and `q`, pixels.

@@ -270,19 +270,8 @@ enum Command {
         /// off, the position is asked again and the scan stops if it is still off.
         #[arg(long, value_name = "DEG", default_value_t = abtf_capture::rig::client::POSITION_TOLERANCE_DEG)]
         position_tolerance: f64,
-        /// Where the LED arc stands, degrees counter-clockwise from image +x seen from above (0: the arc
-        /// runs along the 0° frame's +x; capture/SESSION.md).
-        #[arg(
-            long,
-            value_name = "DEG",
-            default_value_t = 0.0,
-            allow_hyphen_values = true
-        )]
-        arc_azimuth: f64,
-        /// The plate holds a calibration target (flat, matte, high contrast), not a sample: the session
-        /// `abtf calibrate` takes.
-        #[arg(long)]
-        calibration_target: bool,
+        #[command(flatten)]
+        plate: Plate,
     },
     /// Run the real scan against the rig emulator and the simulated camera; write the session plus
     /// DIR/truth.abtf and DIR/truth.json.
@@ -343,19 +332,8 @@ enum Command {
         /// the table's axis (docs/capture.md).
         #[arg(long, value_enum, default_value_t = ReferenceLight::Arc)]
         reference_light: ReferenceLight,
-        /// Where the simulated rig's LED arc stands, degrees counter-clockwise from image +x.
-        #[arg(
-            long,
-            value_name = "DEG",
-            default_value_t = 0.0,
-            allow_hyphen_values = true
-        )]
-        arc_azimuth: f64,
-        /// Shoot a calibration target (a flat, matte random speckle) instead of the sample (it replaces
-        /// --sample and --relief): the session `abtf calibrate` takes. Same rig, seed, centre and
-        /// backlash as a sample session with the same arguments.
-        #[arg(long)]
-        calibration_target: bool,
+        #[command(flatten)]
+        plate: Plate,
     },
     /// Run the rig emulator on a pseudo-terminal and print its port, until Ctrl-C (Unix only).
     #[cfg(unix)]
@@ -392,6 +370,26 @@ enum Command {
         #[arg(long, value_enum)]
         patch: Option<Patch>,
     },
+}
+
+/// What `scan` and `simulate` are told of the rig's geometry and of what is on the plate.
+#[derive(clap::Args)]
+struct Plate {
+    /// Where the LED arc stands, degrees counter-clockwise from image +x seen from above (0: the arc
+    /// runs along the 0° frame's +x; capture/SESSION.md).
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    arc_azimuth: f64,
+    /// The plate holds a calibration target — flat, matte, high contrast; `simulate` shoots a random
+    /// speckle, replacing --sample and --relief — not a sample: the session `abtf calibrate` takes.
+    /// Shoot it on the same rig (for `simulate`: with the sample session's own arguments, so the seed,
+    /// centre and backlash are the same).
+    #[arg(long)]
+    calibration_target: bool,
 }
 
 /// `abtf process --placement`.
@@ -754,8 +752,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             intensity,
             size_mm,
             position_tolerance,
-            arc_azimuth,
-            calibration_target,
+            plate,
         } => {
             use abtf_capture::rig::{safety, Rig, RigOptions};
             use abtf_capture::scan::{open_camera, plan, scan, PlanOptions, ScanOptions};
@@ -803,8 +800,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     counts_per_unit_per_us,
                     centre_px: None,
                     size_mm: size_mm.map(|s| [s.width, s.height]),
-                    arc_azimuth_deg: arc_azimuth,
-                    target: calibration_target
+                    arc_azimuth_deg: plate.arc_azimuth,
+                    target: plate
+                        .calibration_target
                         .then_some(abtf_capture::session::Target::CalibrationTarget),
                 },
             )?;
@@ -843,8 +841,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             sample,
             relief,
             reference_light,
-            arc_azimuth,
-            calibration_target,
+            plate,
         } => {
             use abtf_capture::camera::simulated::Effects;
             use abtf_capture::session::PlanRoi;
@@ -870,8 +867,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             o.sample = sample;
             o.relief = relief;
             o.axis_light = reference_light == ReferenceLight::Axis;
-            o.arc_azimuth_deg = arc_azimuth;
-            o.calibration_target = calibration_target;
+            o.arc_azimuth_deg = plate.arc_azimuth;
+            o.calibration_target = plate.calibration_target;
             o.bracket_us = bracket_us;
             o.quiet = quiet;
             let done = simulate(&o)?;

@@ -559,6 +559,47 @@ pub fn fit_centre(transforms: &[Transform]) -> Option<(f64, f64)> {
     ))
 }
 
+/// A turn's 2 × 2 rotation matrix (row-major, image coordinates).
+pub type Turn = [[f64; 2]; 2];
+
+/// The linear part of an affine transform.
+fn linear(t: &Transform) -> Turn {
+    [[t.m[0][0], t.m[0][1]], [t.m[1][0], t.m[1][1]]]
+}
+
+/// The centre (OpenCV coordinates) that best explains corner pairs as turns by known angles: each set
+/// `(r, pairs)` holds a rotation matrix `r` (row-major 2 × 2, image coordinates) and pairs (moving →
+/// target) with q − c = r (p − c). Linear least squares: (I − r) c = q − r p. `None` when the turns
+/// are too small to tell the centre.
+pub fn fit_centre_at_angles(sets: &[(Turn, &[Pair])]) -> Option<(f64, f64)> {
+    let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
+    for (m, pairs) in sets {
+        let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
+        for &((px, py), (qx, qy)) in pairs.iter() {
+            let r = [
+                qx - (m[0][0] * px + m[0][1] * py),
+                qy - (m[1][0] * px + m[1][1] * py),
+            ];
+            for i in 0..2 {
+                for j in 0..2 {
+                    a[i][j] += k[0][i] * k[0][j] + k[1][i] * k[1][j];
+                }
+                b[i] += k[0][i] * r[0] + k[1][i] * r[1];
+            }
+        }
+    }
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    // Scale-free test: the normal matrix of a turn by R over n pairs is n (2 − 2 cos R) I.
+    let trace = a[0][0] + a[1][1];
+    if !(det.is_finite() && trace > 0.0) || det < 1e-12 * trace * trace {
+        return None;
+    }
+    Some((
+        (a[1][1] * b[0] - a[0][1] * b[1]) / det,
+        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+    ))
+}
+
 /// The rigid turn about `c` that best maps the `pairs` (moving → target), least squares.
 pub fn turn_about(pairs: &[Pair], c: (f64, f64)) -> Transform {
     let (mut sc, mut ss) = (0.0, 0.0);
@@ -595,32 +636,15 @@ pub fn fit_table(sets: &[Vec<Pair>], centre: (f64, f64)) -> ((f64, f64), Vec<Tra
                 }
             })
             .collect();
-        // q − R p = (I − R) c for every pair: normal equations in c.
-        let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
-        for (t, pairs) in ts.iter().zip(sets) {
-            let m = &t.m;
-            let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
-            for &((px, py), (qx, qy)) in pairs {
-                let r = [
-                    qx - (m[0][0] * px + m[0][1] * py),
-                    qy - (m[1][0] * px + m[1][1] * py),
-                ];
-                for i in 0..2 {
-                    for j in 0..2 {
-                        a[i][j] += k[0][i] * k[0][j] + k[1][i] * k[1][j];
-                    }
-                    b[i] += k[0][i] * r[0] + k[1][i] * r[1];
-                }
-            }
-        }
-        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-        if det.abs() < 1e-9 {
+        // q − R p = (I − R) c for every pair: the centre at these angles.
+        let at: Vec<(Turn, &[Pair])> = ts
+            .iter()
+            .zip(sets)
+            .map(|(t, p)| (linear(t), p.as_slice()))
+            .collect();
+        let Some(next) = fit_centre_at_angles(&at) else {
             break;
-        }
-        let next = (
-            (a[1][1] * b[0] - a[0][1] * b[1]) / det,
-            (a[0][0] * b[1] - a[1][0] * b[0]) / det,
-        );
+        };
         let moved = (next.0 - c.0).hypot(next.1 - c.1);
         c = next;
         if moved < 1e-7 {
