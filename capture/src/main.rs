@@ -349,6 +349,10 @@ enum Command {
         /// Also make this path a symbolic link to the pty (e.g. /tmp/abtf-rig).
         #[arg(long)]
         link: Option<PathBuf>,
+        /// The rig has a ring light around the lens: one more light, on the table's axis (elevation 0,
+        /// the last index), that `scan` registers with.
+        #[arg(long)]
+        axis_light: bool,
     },
     /// Write a synthetic anisotropic sample as DIR/frames/*.png plus DIR/frames.csv.
     Synthesize {
@@ -888,6 +892,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             seed,
             fast,
             link,
+            axis_light,
         } => {
             use abtf_capture::rig::{spawn_pty, EmulatorConfig};
             let faults = faults
@@ -897,6 +902,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 EmulatorConfig::fast()
             } else {
                 EmulatorConfig::default()
+            };
+            let base = if axis_light {
+                base.with_axis_light()
+            } else {
+                base
             };
             let emu = spawn_pty(EmulatorConfig { seed, ..base }.with_faults(faults))
                 .map_err(|e| CliError::with_source("cannot start the rig emulator", e))?;

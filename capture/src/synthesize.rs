@@ -799,9 +799,10 @@ mod tests {
         assert!(lum(&bumped, from_minus_u) > 1.15 * lum(&bumped, from_plus_u));
         let n = bumped.normal(16, 16);
         assert!(n[0] < -0.1 && n[1].abs() < 1e-9 && (dot(n, n) - 1.0).abs() < 1e-12);
-        // Straight from above, the light falls on the facet at its own tilt: cos = n_z.
+        // Straight from above, the tilted facet is darker than the flat one (its cosine is n_z, and its
+        // sheen's peak moves away from the camera).
         let ratio = lum(&bumped, v) / lum(&flat, v);
-        assert!((ratio - n[2]).abs() < 0.02, "{ratio} vs {}", n[2]);
+        assert!(ratio < n[2], "{ratio} vs {}", n[2]);
         // A light below the sample's plane stays dark on any facet.
         assert_eq!(bumped.reflectance(16, 16, [0.99, 0.0, -0.1], v), [0.0; 3]);
         assert!(SampleModel::new(16).with_relief(f64::NAN).is_err());

@@ -1,12 +1,14 @@
 //! `cargo xtask report [--quick] [--size N]`: what accuracy costs in time (issue 6) — every
 //! representation × interpolation order against analytic ground truth, CPU and GPU cost, memory, load
-//! time, capture density against scan time, scene plans — written to docs/accuracy-vs-time.md with
+//! time, capture density against scan time, scene plans, the rig's geometry on samples with relief —
+//! written to docs/accuracy-vs-time.md with
 //! plots in docs/images/ (`--quick`: a small smoke run into target/report-quick/).
 //!
 //! Every figure is measured by this command on the machine that runs it; timings run in a release
 //! build (the command re-runs itself with `cargo run --release` when started from a debug build).
 
 mod density;
+mod geometry;
 mod gpu;
 mod measure;
 mod plots;
@@ -171,6 +173,10 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
     let density = measure_density(&cfg);
     eprintln!("report: scene plans");
     let plans = measure_plans(&tmp.join("plan-source.abtf"))?;
+    let geometry = geometry::measure(root, &tmp, cfg.quick);
+    if let Err(e) = &geometry {
+        eprintln!("report: rig geometry not measured: {e}");
+    }
     let taps = tap_census(&grid, &cfg);
 
     let png = plots::init_fonts();
@@ -186,6 +192,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
         &plans,
         &taps,
         frames.as_ref().map_err(|e| e.clone()),
+        &geometry,
         started.elapsed(),
         &images,
     );
@@ -642,6 +649,7 @@ fn write_doc(
     plans: &[PlanRow],
     taps: &[(Interpolation, f64)],
     frames: Result<&gpu::Frames, String>,
+    geometry: &Result<Vec<geometry::Row>, String>,
     elapsed: Duration,
     images: &[String],
 ) -> String {
@@ -650,7 +658,7 @@ fn write_doc(
     let ms_modes = modes();
     let _ = writeln!(
         s,
-        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans\n"
+        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans, rig geometry\n"
     );
     let _ = writeln!(
         s,
@@ -1083,6 +1091,7 @@ fn write_doc(
         );
     }
     let _ = writeln!(s);
+    geometry::write(&mut s, geometry, cfg.quick);
     s.push_str(
         &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/report/notes.md"))
             .unwrap_or_default(),
