@@ -346,10 +346,17 @@ pub fn solve(
                     },
                 )
                 .map_err(|e| CliError::with_source(format!("{} (ECC refinement)", what()), e))?;
-                // The residual of the transform that is used: the tracks under ECC's answer.
+                // The residual of the transform that is used: the tracks under ECC's answer. The
+                // centre is fitted to ECC's answer too: its correspondences at the tracked corners.
+                let pairs = flow
+                    .pairs
+                    .iter()
+                    .map(|&(p, _)| (p, ecc.transform.apply(p)))
+                    .collect();
                 Registration {
                     residual_px: pairs_residual_px(&ecc.transform, &flow.pairs),
                     transform: ecc.transform,
+                    pairs,
                     ..flow
                 }
             } else {
