@@ -5,8 +5,9 @@
 //! 2. Register each rotation's reference-lighting frame onto the reference frame of the rotation nearest
 //!    0° ([`crate::register`]), starting from the reached angles and the rotation centre
 //!    (`--calibration`, DIR/calibration.json, the plan's nominal centre, else the image centre).
-//! 3. Fit the rotation centre from those registrations and compose each rotation's transform back to
-//!    the true 0° frame; check the ROI lies inside every rotated frame (the error says by how much).
+//! 3. Place every rotation as a turn about one centre by its reported angle — the calibrated centre, or
+//!    the one fitted to all registrations — and bound the placement's error ([`crate::geometry`]);
+//!    check the ROI lies inside every rotated frame (the error says by how much).
 //! 4. Per rotation (one at a time: bounded memory), in parallel over its LEDs: dark subtraction (mean of
 //!    the dark frames at the same exposure), conversion to reflectance
 //!    `(counts − dark) / (counts_per_unit_per_us · exposure · LED gain)`, an HDR merge of brackets
@@ -16,9 +17,10 @@
 //! 5. Stream the layers into [`abtf::Writer`] (temporary name, renamed at the end). Any error drops the
 //!    writer and the scratch folder: no output is left.
 //!
-//! φ: a table turned by R shows the sample lit from azimuth −R, so rotation j's images are stored at
-//! φ = (−reached_j) mod 360 — the angle the table reported, not the one commanded — and the grid's φ
-//! list is the sorted set of those.
+//! φ: a table turned by R shows the sample lit from azimuth α − R (α: the arc's lab azimuth, the plan's
+//! `arc_azimuth_deg`, 0 by default), so rotation j's images are stored at φ = (α − reached_j) mod 360 —
+//! the angle the table reported, not the one commanded — and the grid's φ list is the sorted set of
+//! those.
 
 use crate::camera::Frame;
 use crate::error::{CliError, Context, Result};
@@ -134,7 +136,7 @@ pub struct RotationReport {
     pub rotation: u32,
     pub commanded_deg: f64,
     pub reached_deg: f64,
-    /// Where its images are stored: (−reached) mod 360.
+    /// Where its images are stored: (α − reached) mod 360, α the arc's lab azimuth.
     pub phi_deg: f32,
     /// RMS distance of the inlier corners from the transform used for registration, pixels (0 for the
     /// base rotation). Their scatter only: it does not show a bias that moves them all alike.
