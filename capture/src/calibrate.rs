@@ -79,11 +79,7 @@ pub fn calibrate(o: &CalibrateOptions) -> Result<Calibrated> {
             refine_ecc: false,
             placement: Placement::Turntable,
             calibration: None,
-            prior_centre: plan
-                .centre_px
-                .map_or((cam.width as f64 / 2.0, cam.height as f64 / 2.0), |c| {
-                    (c[0], c[1])
-                }),
+            prior_centre: plan.nominal_centre(),
             quiet: o.quiet,
         },
     )?;

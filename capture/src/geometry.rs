@@ -34,8 +34,8 @@
 use crate::error::{CliError, Result};
 use crate::progress::Progress;
 use crate::register::{
-    self, fit_centre_at_angles, table_turn, GrayFrame, Model, Pair, RegisterOptions, Registration,
-    Transform, Turn,
+    self, fit_centre_at_angles, linear, table_turn, GrayFrame, Model, Pair, RegisterOptions,
+    Registration, Transform, Turn,
 };
 use crate::session::{Calibration, JournalEntry, PlanRoi, Session};
 use rayon::prelude::*;
@@ -47,10 +47,6 @@ pub const DEFAULT_UNCERTAINTY_LIMIT_PX: f64 = 0.1;
 /// The accuracy assumed of the angle the rig reports reaching, degrees: half a step of the production
 /// table's 0.01° encoder (capture/SESSION.md, "Geometry").
 pub const ANGLE_ACCURACY_DEG: f64 = 0.005;
-
-/// A registration further than this from the turntable model (pixels over the ROI) means the images
-/// and the reported angles disagree: `process` warns.
-pub const MODEL_DISAGREEMENT_LIMIT_PX: f64 = 0.5;
 
 /// Fewest corner pairs in each half of a split registration.
 const MIN_HALF_PAIRS: usize = 6;
@@ -280,9 +276,7 @@ pub fn solve(
     let base = (0..rotations.len())
         .min_by(|&a, &b| wrap(rotations[a].reached_deg).total_cmp(&wrap(rotations[b].reached_deg)))
         .expect("a plan has rotations");
-    let start = o
-        .calibration
-        .map_or(o.prior_centre, |c| (c.centre_px[0], c.centre_px[1]));
+    let start = o.prior_centre;
     let target = gray(&rotations[base].reference)?;
     let reg_opts = RegisterOptions {
         model: o.model,
@@ -294,7 +288,12 @@ pub fn solve(
             .inverse()
             .then_after(&table_turn(rotations[j].reached_deg, centre))
     };
-    let check = check_led(session);
+    // A calibration places the frames: the lighting bias of the registration does not enter them, so
+    // there is nothing for a check LED to bound.
+    let check = match o.calibration {
+        Some(_) => None,
+        None => check_led(session),
+    };
     // The check LED's frame at its shortest exposure (registration needs texture, not highlights).
     let check_entry = |j: usize| -> Option<&JournalEntry> {
         check.and_then(|l| {
@@ -389,30 +388,23 @@ pub fn solve(
     }
 
     // The centre at the reported angles, from the reference's and the check LED's registrations.
-    let turn_of = |j: usize| {
-        let m = to_base(j, (0.0, 0.0)).m;
-        [[m[0][0], m[0][1]], [m[1][0], m[1][1]]]
-    };
+    let turn_of = |j: usize| linear(&to_base(j, (0.0, 0.0)));
     let others: Vec<usize> = (0..rotations.len()).filter(|&j| j != base).collect();
     let reference_sets: Vec<_> = others
         .iter()
         .map(|&j| (turn_of(j), Some(registrations[j].pairs.as_slice())))
         .collect();
     let fitted = centre_with_bound(&reference_sets);
-    let check_sets: Vec<_> = others
+    // Only when every rotation was checked (a partial set would compare unlike centres).
+    let check_sets: Option<Vec<(Turn, &[Pair])>> = others
         .iter()
-        .map(|&j| (turn_of(j), checked[j].as_ref().map(|r| r.pairs.as_slice())))
+        .map(|&j| {
+            checked[j]
+                .as_ref()
+                .map(|r| (turn_of(j), r.pairs.as_slice()))
+        })
         .collect();
-    let check_centre = if check.is_some() && checked.iter().flatten().count() == others.len() {
-        fit_centre_at_angles(
-            &check_sets
-                .iter()
-                .filter_map(|(m, p)| p.map(|p| (*m, p)))
-                .collect::<Vec<_>>(),
-        )
-    } else {
-        None
-    };
+    let check_centre = check_sets.and_then(|sets| fit_centre_at_angles(&sets));
     let registered_centre = fitted.map_or(start, |(c, _)| to_rig(c));
     let off_axis = plan.reference.theta_deg != 0.0;
     let (centre_statistical, centre_lighting) = match fitted {

@@ -578,11 +578,10 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         Some(p) => Some(Calibration::load(p)?),
         None => session.calibration.clone(),
     };
-    let prior_centre = calibration
-        .as_ref()
-        .map(|c| (c.centre_px[0], c.centre_px[1]))
-        .or(plan.centre_px.map(|c| (c[0], c[1])))
-        .unwrap_or((cam.width as f64 / 2.0, cam.height as f64 / 2.0));
+    let prior_centre = calibration.as_ref().map_or_else(
+        || plan.nominal_centre(),
+        |c| (c.centre_px[0], c.centre_px[1]),
+    );
     let darks = Darks::load(&session)?;
 
     // The flat-field frames of each plan LED: from the flat session, else the session's own.
@@ -1010,7 +1009,7 @@ fn uncertainty_warning(g: &Geometry, limit: f64) -> Option<String> {
         crate::geometry::Source::Registration => {
             "register without the relief's bias: calibrate the rotation centre with a flat target \
              (abtf calibrate, then abtf process --calibration), or scan with a light on the table's \
-             axis (a ring light around the lens; capture/SESSION.md, \"Reference light\")"
+             axis (a ring light around the lens; capture/SESSION.md, `reference`)"
         }
     };
     Some(format!(
@@ -1039,8 +1038,13 @@ fn finite_or_null(v: f64) -> serde_json::Value {
     }
 }
 
-/// The registered centre's bound for a calibration file, pixels; `None` where it is unbounded.
+/// The registered centre's bound for a calibration file, pixels; `None` where it is unbounded — also
+/// when a calibration placed the frames: registration then only checked, and its lighting bias was not
+/// bounded.
 pub fn centre_uncertainty(g: &Geometry) -> Option<f64> {
+    if g.source == crate::geometry::Source::Calibration {
+        return None;
+    }
     let u = g.uncertainty.centre_statistical_px + g.uncertainty.centre_lighting_px.unwrap_or(0.0);
     u.is_finite().then_some(u)
 }

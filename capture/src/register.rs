@@ -563,7 +563,7 @@ pub fn fit_centre(transforms: &[Transform]) -> Option<(f64, f64)> {
 pub type Turn = [[f64; 2]; 2];
 
 /// The linear part of an affine transform.
-fn linear(t: &Transform) -> Turn {
+pub fn linear(t: &Transform) -> Turn {
     [[t.m[0][0], t.m[0][1]], [t.m[1][0], t.m[1][1]]]
 }
 

@@ -70,8 +70,8 @@ fn one() -> f64 {
 /// The fixed lighting each rotation is registered with.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceLighting {
-    /// The LED lit for the reference frame (need not be one of the plan's LEDs); the one nearest the
-    /// zenith changes least as the table turns.
+    /// The light lit for the reference frame (need not be one of the plan's LEDs): the rig's on-axis
+    /// ring light where it has one (θ 0), else the arc LED nearest the zenith (SESSION.md, `reference`).
     pub led: u32,
     /// Its polar angle, degrees.
     pub theta_deg: f64,
@@ -164,6 +164,17 @@ impl Plan {
     /// The arc's lab azimuth, degrees (0 where the plan does not say).
     pub fn arc_azimuth(&self) -> f64 {
         self.arc_azimuth_deg.unwrap_or(0.0)
+    }
+
+    /// The nominal rotation centre, pixels (rig convention): `centre_px`, else the image centre.
+    pub fn nominal_centre(&self) -> (f64, f64) {
+        self.centre_px.map_or(
+            (
+                self.camera.width as f64 / 2.0,
+                self.camera.height as f64 / 2.0,
+            ),
+            |c| (c[0], c[1]),
+        )
     }
 }
 

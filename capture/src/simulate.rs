@@ -305,17 +305,12 @@ impl Simulation {
         // Fewer model texels than pixels: the sample is band-limited, as an optically blurred real
         // one is.
         let model_texels = ((sample_px * 0.72) as u32).clamp(16, 1024);
-        // The target replaces whatever sample the arguments name, so a target session can be shot
-        // with the sample session's own command line plus `--calibration-target`.
-        let model = match (&o.sample, o.calibration_target) {
-            (_, true) => SampleModel::calibration_target(model_texels),
-            (Some(photo), false) => SampleModel::from_photo(photo, model_texels)?,
-            (None, false) => SampleModel::new(model_texels),
-        };
-        // The calibration target is flat: `--relief` describes the sample, not it (so a target session
-        // can be shot with the sample session's own arguments).
-        let relief = if o.calibration_target { 0.0 } else { o.relief };
-        let model = Arc::new(model.with_relief(relief)?);
+        let model = Arc::new(SampleModel::on_plate(
+            model_texels,
+            o.sample.as_deref(),
+            o.relief,
+            o.calibration_target,
+        )?);
         let mut camera =
             SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed)
                 .with_arc_azimuth(o.arc_azimuth_deg);

@@ -207,6 +207,15 @@ fn to_local(n: Vec3, w: Vec3) -> Vec3 {
 }
 
 impl SampleModel {
+    /// A sample of these texels without relief.
+    fn flat(size: u32, texels: Vec<Surface>) -> SampleModel {
+        SampleModel {
+            size,
+            texels,
+            relief: None,
+        }
+    }
+
     /// Builds the sample at `size × size` texels.
     pub fn new(size: u32) -> SampleModel {
         let texels = (0..size * size)
@@ -218,11 +227,7 @@ impl SampleModel {
                 surface_at(s, t)
             })
             .collect();
-        SampleModel {
-            size,
-            texels,
-            relief: None,
-        }
+        SampleModel::flat(size, texels)
     }
 
     /// A sample scanned from a photograph, as `abtf simulate --sample IMAGE` does: the image's central
@@ -245,14 +250,7 @@ impl SampleModel {
         let square =
             image::imageops::crop_imm(&img, (w - side) / 2, (h - side) / 2, side, side).to_image();
         let small = image::imageops::resize(&square, size, size, image::imageops::Triangle);
-        let linear = |c: f32| {
-            let c = c.clamp(0.0, 1.0) as f64;
-            if c <= 0.04045 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            }
-        };
+        let linear = |c: f32| abtf::texel::srgb_to_linear(c.clamp(0.0, 1.0)) as f64;
         let texels = (0..size * size)
             .map(|i| {
                 // Rows bottom first: texel row y is the image's row size − 1 − y.
@@ -263,11 +261,7 @@ impl SampleModel {
                 }
             })
             .collect();
-        Ok(SampleModel {
-            size,
-            texels,
-            relief: None,
-        })
+        Ok(SampleModel::flat(size, texels))
     }
 
     /// A calibration target (`abtf simulate --calibration-target`): flat and matte, a random speckle of
@@ -288,11 +282,26 @@ impl SampleModel {
                 }
             })
             .collect();
-        SampleModel {
-            size,
-            texels,
-            relief: None,
+        SampleModel::flat(size, texels)
+    }
+
+    /// What is on the simulated plate: the calibration target when `calibration_target` (flat whatever
+    /// `photo` and `relief` say, so a target session can be shot with a sample session's arguments),
+    /// else `photo` ([`Self::from_photo`]) or the built-in sample, with `relief`.
+    pub fn on_plate(
+        size: u32,
+        photo: Option<&Path>,
+        relief: f64,
+        calibration_target: bool,
+    ) -> Result<SampleModel> {
+        if calibration_target {
+            return Ok(SampleModel::calibration_target(size));
         }
+        match photo {
+            Some(p) => SampleModel::from_photo(p, size)?,
+            None => SampleModel::new(size),
+        }
+        .with_relief(relief)
     }
 
     /// The same sample with relief: a height field of `height_texels` × its luminance (lit straight
@@ -363,11 +372,7 @@ impl SampleModel {
                 }
             })
             .collect();
-        SampleModel {
-            size,
-            texels,
-            relief: None,
-        }
+        SampleModel::flat(size, texels)
     }
 
     /// π · BRDF · cos θ at texel (x, y) (row 0 at the bottom) for unit tangent-space light `l` and view

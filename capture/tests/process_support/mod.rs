@@ -113,14 +113,16 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
         s.size as f64 / 2.0 + s.centre_offset.1,
     );
     let rig = FixedRig::new(0.0, None, centre);
-    let model = match s.photo {
-        _ if s.calibration_target => SampleModel::calibration_target(s.model_texels),
-        Some(name) => SampleModel::from_photo(&photo_path(name), s.model_texels).unwrap(),
-        None => SampleModel::new(s.model_texels),
-    };
-    // A calibration target is flat whatever the relief asked for the sample.
-    let relief = if s.calibration_target { 0.0 } else { s.relief };
-    let model = Arc::new(model.with_relief(relief).unwrap());
+    let photo = s.photo.map(photo_path);
+    let model = Arc::new(
+        SampleModel::on_plate(
+            s.model_texels,
+            photo.as_deref(),
+            s.relief,
+            s.calibration_target,
+        )
+        .unwrap(),
+    );
     let effects = Effects::parse(s.effects).unwrap();
     let mut camera =
         SimulatedCamera::new(model, rig.clone(), s.size, s.size, s.sample_px, effects, 7);

@@ -87,7 +87,9 @@ fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
     Ok(String::from_utf8_lossy(&out.stderr).into_owned())
 }
 
-/// A 2 × 3 affine map of image points (OpenCV coordinates: pixel centres at integers).
+/// A 2 × 3 affine map of image points (OpenCV coordinates: pixel centres at integers). The report
+/// restates the few lines of `abtf_capture::register` it needs because xtask links abtf-capture
+/// without its OpenCV feature (the transforms come from the file's metadata, the truth from truth.json).
 type Affine = [[f64; 3]; 2];
 
 fn apply(m: &Affine, p: (f64, f64)) -> (f64, f64) {
