@@ -1,5 +1,10 @@
-//! `abtf calibrate CAL --out calibration.json [--json]`: the rig's geometry from a session of a
-//! calibration target — a flat, matte, high-contrast pattern shot on the same rig as the samples
+//! `abtf calibrate CAL --out calibration.json [--json]`: what a session of a target measures, by the
+//! target its plan says it shot —
+//! - a **calibration target** (`--calibration-target`): the rig's geometry, below;
+//! - a **colour target** (`--colour-target`, the ColorChecker Classic): the camera's colour
+//!   ([`calibrate_colour`]), kept beside the geometry in the same file.
+//!
+//! The geometry comes from a flat, matte, high-contrast pattern shot on the same rig as the samples
 //! (`abtf simulate --calibration-target`, `abtf scan --calibration-target`).
 //!
 //! A flat target has no relief, so its registration has no lighting bias (docs/capture.md): the
@@ -11,12 +16,15 @@
 //! Not measured here: the pixel scale (the plan's `size_mm` states it) and the LED gains (a white
 //! target: `abtf process --flat`).
 
-use crate::error::{CliError, Result};
+use crate::colour::chart::{self, COLUMNS, MEASURED_FRACTION, PATCHES, PATCH_FRACTION, ROWS};
+use crate::colour::correction::{assess, Assessment, CorrectionModel, PatchResult, Sample, Stats};
+use crate::error::{CliError, Context, Result};
 use crate::geometry::{GeometryOptions, Placement};
 use crate::register::Model;
 use crate::session::{Calibration, Session, Target};
+use abtf::MaterialFile;
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Fewest rotations a calibration takes: the centre needs two turns to be fitted and a third to be
 /// cross-checked (the jackknife leaves one out).
@@ -27,7 +35,18 @@ pub const MIN_ROTATIONS: usize = 4;
 pub struct CalibrateOptions {
     pub session: PathBuf,
     pub out: PathBuf,
+    /// The colour chart's rectangle in the processed target, texels (x, y from the top-left, width,
+    /// height); `None`: found (the patches' bounding box on the chart's dark frame).
+    pub chart: Option<[u32; 4]>,
     pub quiet: bool,
+}
+
+/// What `abtf calibrate` measured, by target.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum Outcome {
+    Geometry(Calibrated),
+    Colour(Box<ColourCalibrated>),
 }
 
 /// What was measured (the `--json` report).
@@ -50,19 +69,42 @@ pub struct Calibrated {
     pub model_disagreement_px: Vec<f64>,
 }
 
-/// Measures the calibration and writes it (atomically) to `o.out`.
-pub fn calibrate(o: &CalibrateOptions) -> Result<Calibrated> {
+/// Measures what the session's target gives and writes it (atomically) to `o.out`; an existing
+/// calibration there keeps what this target does not measure.
+pub fn calibrate(o: &CalibrateOptions) -> Result<Outcome> {
     let session = Session::open(&o.session)?;
-    let plan = &session.plan;
-    if plan.target != Some(Target::CalibrationTarget) {
-        return Err(CliError::msg(format!(
-            "{} is not a session of a calibration target (its plan does not say it shot one): a \
-             sample's relief would bias the centre. Shoot a flat, matte, high-contrast target on the \
-             same rig (abtf scan --calibration-target, or abtf simulate --calibration-target) and \
-             calibrate with that",
+    match session.plan.target {
+        Some(Target::CalibrationTarget) => calibrate_geometry(o, &session).map(Outcome::Geometry),
+        Some(Target::ColourTarget) => {
+            calibrate_colour(o, &session).map(|c| Outcome::Colour(Box::new(c)))
+        }
+        None => Err(CliError::msg(format!(
+            "{} is not a session of a target (its plan does not say it shot one): a sample's relief \
+             would bias the centre, and its colours are unknown. Shoot a flat, matte, high-contrast \
+             target (--calibration-target) for the geometry or the ColorChecker (--colour-target) for \
+             the colour, on the same rig (abtf scan, or abtf simulate), and calibrate with that",
             o.session.display()
-        )));
+        ))),
     }
+}
+
+/// The calibration already at `path`, if there is one (it must be valid: it is not overwritten
+/// blindly).
+fn existing(path: &Path) -> Result<Option<Calibration>> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    Calibration::load(path).map(Some).with_context(|| {
+        format!(
+            "{} exists but is not a calibration this command can add to; remove it or write \
+                 elsewhere",
+            path.display()
+        )
+    })
+}
+
+fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibrated> {
+    let plan = &session.plan;
     if session.rotations.len() < MIN_ROTATIONS {
         return Err(CliError::msg(format!(
             "{} has {} rotation(s); a calibration needs at least {MIN_ROTATIONS} to fit the centre \
@@ -73,7 +115,7 @@ pub fn calibrate(o: &CalibrateOptions) -> Result<Calibrated> {
     }
     let cam = &plan.camera;
     let g = crate::process::solve_geometry(
-        &session,
+        session,
         &GeometryOptions {
             model: Model::Similarity,
             refine_ecc: false,
@@ -100,6 +142,8 @@ pub fn calibrate(o: &CalibrateOptions) -> Result<Calibrated> {
         led_gain: Default::default(),
         centre_uncertainty_px: Some(bound),
         camera_px: Some([cam.width, cam.height]),
+        // A colour calibration already there is kept (it does not depend on the geometry).
+        colour: existing(&o.out)?.and_then(|c| c.colour),
     };
     calibration.save(&o.out)?;
     Ok(Calibrated {
@@ -117,4 +161,322 @@ pub fn calibrate(o: &CalibrateOptions) -> Result<Calibrated> {
         rotations: session.rotations.len(),
         model_disagreement_px: g.checks.iter().map(|c| c.model_disagreement_px).collect(),
     })
+}
+
+/// A colour calibration's report (`abtf calibrate --json` of a colour target).
+#[derive(Clone, Debug, Serialize)]
+pub struct ColourCalibrated {
+    pub session: String,
+    /// The chosen correction (the lowest leave-one-out mean ΔE₀₀ of the 3 × 3 and the
+    /// root-polynomial) and its figures.
+    pub colour: ColourReport,
+    /// Every model's fitted and leave-one-out figures: none, white balance only, 3 × 3,
+    /// root-polynomial.
+    pub candidates: Vec<Candidate>,
+    /// The chart's rectangle in the processed target, texels (x, y from the top-left, w, h).
+    pub chart_texels: [f64; 4],
+    /// Whether it was found (`false`: given with --chart).
+    pub chart_detected: bool,
+    /// Per LED (plan order): arc index, θ, white-balance gains.
+    pub white_balance: Vec<crate::colour::correction::LedWhiteBalance>,
+    /// The rotation centre the target's processing fitted (kept in calibration.json only where the
+    /// file had no geometry yet).
+    pub centre_px: [f64; 2],
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ColourReport {
+    pub model: CorrectionModel,
+    pub fitted: Stats,
+    pub leave_one_out: Stats,
+    pub patches: Vec<PatchResult>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Candidate {
+    pub model: CorrectionModel,
+    pub fitted: Stats,
+    pub leave_one_out: Stats,
+}
+
+/// Share of a patch's mean its texels may scatter by (after averaging over the turns), plus an
+/// absolute 0.01: more means the grid is not on the chart, or the patch is missing or damaged.
+const PATCH_UNIFORMITY: f64 = 0.10;
+
+/// Fits the camera's colour correction to a session of the ColorChecker (`abtf calibrate` of a
+/// colour target) and writes it into `o.out` (an existing calibration keeps its geometry).
+///
+/// The target is processed like a sample — dark, flat field, geometry, resampling, but no colour
+/// correction — so the fit sees what a sample's file would hold; each patch is then read in every
+/// LED's layers (all turns averaged, the central [`MEASURED_FRACTION`] of its cell).
+pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<ColourCalibrated> {
+    let plan = &session.plan;
+    let prior = existing(&o.out)?;
+    let dir = o.out.parent().filter(|p| !p.as_os_str().is_empty());
+    let tmp = dir.unwrap_or(Path::new(".")).join(format!(
+        ".{}.colour-target.abtf",
+        o.out
+            .file_name()
+            .map_or_else(|| "calibration".into(), |n| n.to_string_lossy())
+    ));
+    let mut po = crate::process::ProcessOptions::new(&o.session, &tmp);
+    po.no_colour = true;
+    po.quiet = o.quiet;
+    if prior.is_some() {
+        po.calibration = Some(o.out.clone());
+    }
+    let processed = crate::process::process(&po);
+    let file = processed.and_then(|p| {
+        let f = MaterialFile::open(&tmp)
+            .with_context(|| format!("cannot read the processed target {}", tmp.display()));
+        f.map(|f| (p, f))
+    });
+    let _ = std::fs::remove_file(&tmp);
+    let (processed, file) = file?;
+
+    // Each plan LED's ring, lowest θ first (the file is θ-major).
+    let grid = file.grid().clone();
+    let (w, h) = (file.width(), file.height());
+    let n_phi = grid.phi_count() as usize;
+    let mut leds: Vec<(u32, f64)> = Vec::new();
+    for &theta in grid.theta_deg() {
+        let led = plan
+            .leds
+            .iter()
+            .find(|l| (l.theta_deg - theta as f64).abs() < 0.01)
+            .expect("every ring of the processed file is a plan LED");
+        leds.push((led.index, led.theta_deg));
+    }
+    // Every LED's layers, averaged over the turns: [ring][texel] RGB, rows top first.
+    let format = file.texel_format();
+    let bpt = format.bytes_per_texel();
+    let mut mean = vec![vec![[0f64; 3]; (w * h) as usize]; leds.len()];
+    let mut peak = vec![vec![[0f64; 3]; (w * h) as usize]; leds.len()];
+    for (i, ring) in mean.iter_mut().enumerate() {
+        for j in 0..n_phi {
+            let bytes = file
+                .read_layer_vec(grid.node(i as u32, j as u32), 0)
+                .context("cannot read a layer of the processed target")?;
+            for (k, texel) in ring.iter_mut().enumerate() {
+                // The file's rows are bottom first.
+                let (x, y) = (k as u32 % w, h - 1 - k as u32 / w);
+                let v = format.decode(&bytes, ((y * w + x) as usize) * bpt);
+                for c in 0..3 {
+                    texel[c] += v[c] as f64 / n_phi as f64;
+                    peak[i][k][c] = peak[i][k][c].max(v[c] as f64);
+                }
+            }
+        }
+    }
+
+    let (rect, detected) = match o.chart {
+        Some([x, y, cw, ch]) => {
+            if cw < COLUMNS * 4 || ch < ROWS * 4 || x + cw > w || y + ch > h {
+                return Err(CliError::msg(format!(
+                    "--chart {x},{y},{cw},{ch} is not inside the processed target ({w}×{h} texels) \
+                     or is too small for {COLUMNS} × {ROWS} patches of at least 4 texels"
+                )));
+            }
+            ([x as f64, y as f64, cw as f64, ch as f64], false)
+        }
+        None => (detect_chart(&mean[0], w, h, o)?, true),
+    };
+
+    // Saturation: a texel at the sensor's full scale in any layer, in reflectance units (without a
+    // flat field the plan's scale; the shortest exposure is the last to clip).
+    let full = ((1u64 << plan.camera.bit_depth) - 1) as f64;
+    let shortest = plan.exposures_us.iter().copied().min().unwrap_or(1) as f64;
+    let names = chart::names();
+    let mut samples = Vec::with_capacity(PATCHES * leds.len());
+    for p in 0..PATCHES {
+        let (row, col) = (p as u32 / COLUMNS, p as u32 % COLUMNS);
+        let (cw, ch) = (rect[2] / COLUMNS as f64, rect[3] / ROWS as f64);
+        let m = (1.0 - MEASURED_FRACTION) / 2.0;
+        let x0 = (rect[0] + (col as f64 + m) * cw).ceil() as u32;
+        let x1 = (rect[0] + (col as f64 + 1.0 - m) * cw).floor() as u32;
+        let y0 = (rect[1] + (row as f64 + m) * ch).ceil() as u32;
+        let y1 = (rect[1] + (row as f64 + 1.0 - m) * ch).floor() as u32;
+        if x1 <= x0 || y1 <= y0 || x1 > w || y1 > h {
+            return Err(CliError::msg(format!(
+                "patch {} ({}) falls outside the processed target: give the chart's rectangle with \
+                 --chart X,Y,W,H",
+                p + 1,
+                names[p]
+            )));
+        }
+        for (i, &(led, theta)) in leds.iter().enumerate() {
+            let gain = plan
+                .leds
+                .iter()
+                .find(|l| l.index == led)
+                .map_or(1.0, |l| l.gain);
+            let clip = 0.97 * full / (plan.counts_per_unit_per_us * gain * shortest);
+            let mut sum = [0f64; 3];
+            let mut lum = Vec::new();
+            let mut clipped = 0usize;
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let k = (y * w + x) as usize;
+                    let v = mean[i][k];
+                    for c in 0..3 {
+                        sum[c] += v[c];
+                    }
+                    lum.push(0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]);
+                    if peak[i][k].iter().any(|&c| c >= clip) {
+                        clipped += 1;
+                    }
+                }
+            }
+            let n = lum.len() as f64;
+            if clipped > 0 {
+                return Err(CliError::msg(format!(
+                    "patch {} ({}) is saturated under LED {led} (θ {theta}°): {clipped} of its {n} \
+                     texels reach the sensor's full scale; shoot the target with a shorter exposure \
+                     or an HDR bracket",
+                    p + 1,
+                    names[p]
+                )));
+            }
+            let avg = sum.map(|s| s / n);
+            let l_mean = lum.iter().sum::<f64>() / n;
+            let sd = (lum.iter().map(|v| (v - l_mean).powi(2)).sum::<f64>() / n).sqrt();
+            if sd > PATCH_UNIFORMITY * l_mean.abs() + 0.01 {
+                return Err(CliError::msg(format!(
+                    "patch {} ({}) is not uniform under LED {led} (θ {theta}°): its texels scatter by \
+                     {sd:.3} about {l_mean:.3}. The chart is not where the grid says (give its \
+                     rectangle with --chart X,Y,W,H), or the patch is missing or damaged",
+                    p + 1,
+                    names[p]
+                )));
+            }
+            samples.push(Sample {
+                led: i,
+                patch: p,
+                measured: avg,
+                cos: theta.to_radians().cos(),
+            });
+        }
+    }
+
+    let assessed: Vec<Assessment> = CorrectionModel::ALL
+        .iter()
+        .map(|&m| assess(&samples, &leds, m))
+        .collect::<std::result::Result<_, String>>()
+        .map_err(|e| CliError::msg(format!("{}: {e}", o.session.display())))?;
+    let best = assessed
+        .iter()
+        .filter(|a| {
+            matches!(
+                a.model,
+                CorrectionModel::Matrix3x3 | CorrectionModel::RootPolynomial2
+            )
+        })
+        .min_by(|a, b| {
+            a.leave_one_out
+                .mean_de2000
+                .total_cmp(&b.leave_one_out.mean_de2000)
+        })
+        .expect("two models with a matrix");
+    let cam = &plan.camera;
+    let calibration = match prior {
+        Some(mut c) => {
+            c.colour = Some(best.correction.clone());
+            c
+        }
+        None => Calibration {
+            centre_px: processed.registered_centre_px,
+            source: "registration of the colour target".into(),
+            led_gain: Default::default(),
+            centre_uncertainty_px: {
+                let u = &processed.uncertainty;
+                Some(u.centre_statistical_px + u.centre_lighting_px.unwrap_or(0.0))
+                    .filter(|b| b.is_finite())
+            },
+            camera_px: Some([cam.width, cam.height]),
+            colour: Some(best.correction.clone()),
+        },
+    };
+    calibration.save(&o.out)?;
+    Ok(ColourCalibrated {
+        session: o.session.display().to_string(),
+        colour: ColourReport {
+            model: best.model,
+            fitted: best.fitted,
+            leave_one_out: best.leave_one_out,
+            patches: best.patches.clone(),
+        },
+        candidates: assessed
+            .iter()
+            .map(|a| Candidate {
+                model: a.model,
+                fitted: a.fitted,
+                leave_one_out: a.leave_one_out,
+            })
+            .collect(),
+        chart_texels: rect,
+        chart_detected: detected,
+        white_balance: best.correction.white_balance.clone(),
+        centre_px: processed.registered_centre_px,
+    })
+}
+
+/// The chart's rectangle (x, y from the top-left, w, h; texels) in `ring` (one LED's mean layer, rows
+/// top first): the bounding box of the patches, which stand out from the chart's dark frame, grown by
+/// the frame's margin around the outer patches.
+fn detect_chart(ring: &[[f64; 3]], w: u32, h: u32, o: &CalibrateOptions) -> Result<[f64; 4]> {
+    let lum: Vec<f64> = ring
+        .iter()
+        .map(|v| 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2])
+        .collect();
+    let mut sorted = lum.clone();
+    sorted.sort_by(f64::total_cmp);
+    let bright = sorted[(sorted.len() * 99 / 100).min(sorted.len() - 1)];
+    let threshold = 0.15 * bright;
+    let (mut cols, mut rows) = (vec![0u32; w as usize], vec![0u32; h as usize]);
+    for (k, &l) in lum.iter().enumerate() {
+        if l > threshold {
+            cols[k % w as usize] += 1;
+            rows[k / w as usize] += 1;
+        }
+    }
+    let span = |v: &[u32]| {
+        let top = *v.iter().max().unwrap_or(&0);
+        let on = |c: &u32| *c > 0 && *c as f64 >= 0.2 * top as f64;
+        let a = v.iter().position(on)?;
+        let b = v.iter().rposition(on)?;
+        Some((a as f64, (b + 1) as f64))
+    };
+    let (Some((x0, x1)), Some((y0, y1))) = (span(&cols), span(&rows)) else {
+        return Err(CliError::msg(format!(
+            "{}: no colour chart found in the processed target; give its rectangle with --chart \
+             X,Y,W,H",
+            o.session.display()
+        )));
+    };
+    // The patches span (COLUMNS − (1 − PATCH_FRACTION)) cells: the outer margins are half a gap.
+    let gap = 1.0 - PATCH_FRACTION;
+    let cw = (x1 - x0) / (COLUMNS as f64 - gap);
+    let ch = (y1 - y0) / (ROWS as f64 - gap);
+    let rect = [
+        x0 - gap / 2.0 * cw,
+        y0 - gap / 2.0 * ch,
+        cw * COLUMNS as f64,
+        ch * ROWS as f64,
+    ];
+    if rect[0] < 0.0
+        || rect[1] < 0.0
+        || rect[0] + rect[2] > w as f64
+        || rect[1] + rect[3] > h as f64
+    {
+        return Err(CliError::msg(format!(
+            "{}: the colour chart found ({:.0}, {:.0}, {:.0} × {:.0} texels) runs off the processed \
+             target ({w}×{h}): the whole chart, with its frame, must be inside the ROI",
+            o.session.display(),
+            rect[0],
+            rect[1],
+            rect[2],
+            rect[3]
+        )));
+    }
+    Ok(rect)
 }

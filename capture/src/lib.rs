@@ -7,6 +7,7 @@ pub mod assemble;
 #[cfg(feature = "registration")]
 pub mod calibrate;
 pub mod camera;
+pub mod colour;
 pub mod contact_sheet;
 pub mod convert;
 pub mod diff;

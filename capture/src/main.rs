@@ -171,15 +171,21 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Measure the rig's rotation centre from a session of a calibration target (a flat, matte,
-    /// high-contrast pattern) and write calibration.json for `abtf process --calibration`.
+    /// Measure the rig from a session of a target and write calibration.json for `abtf process
+    /// --calibration`: the rotation centre from a calibration target (a flat, matte, high-contrast
+    /// pattern), the camera's colour correction from a colour target (the ColorChecker Classic).
     #[cfg(feature = "registration")]
     Calibrate {
-        /// The calibration target's session folder.
+        /// The target's session folder.
         dir: PathBuf,
-        /// Where to write the calibration (JSON, capture/SESSION.md).
+        /// Where to write the calibration (JSON, capture/SESSION.md); a calibration already there
+        /// keeps what this target does not measure.
         #[arg(long)]
         out: PathBuf,
+        /// A colour target: the chart's rectangle in the processed target, texels X,Y,W,H (X,Y the
+        /// top-left corner) [default: found].
+        #[arg(long, value_name = "X,Y,W,H")]
+        chart: Option<Roi>,
         /// Print the measurement as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -289,7 +295,8 @@ enum Command {
         /// Frame side in pixels.
         #[arg(long, default_value_t = 256)]
         size: u32,
-        /// Comma list of noise, dark, vignetting, led-variation, saturation, ambient, backlash (or none).
+        /// Comma list of noise, dark, vignetting, led-variation, saturation, ambient, backlash,
+        /// camera-colour, led-colour (or none).
         #[arg(long, default_value = "none")]
         effects: String,
         /// The rotation centre's offset from the image centre, pixels.
@@ -392,8 +399,27 @@ struct Plate {
     /// speckle, replacing --sample and --relief — not a sample: the session `abtf calibrate` takes.
     /// Shoot it on the same rig (for `simulate`: with the sample session's own arguments, so the seed,
     /// centre and backlash are the same).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "colour_target")]
     calibration_target: bool,
+    /// The plate holds a colour target — the 24-patch ColorChecker Classic (capture/src/colour/chart.rs
+    /// gives the layout); `simulate` shoots one, replacing --sample and --relief (add the effect
+    /// camera-colour for a camera with a real camera's colour): the session `abtf calibrate` fits the
+    /// camera's colour correction to.
+    #[arg(long)]
+    colour_target: bool,
+}
+
+impl Plate {
+    fn target(&self) -> Option<abtf_capture::session::Target> {
+        use abtf_capture::session::Target;
+        if self.colour_target {
+            Some(Target::ColourTarget)
+        } else if self.calibration_target {
+            Some(Target::CalibrationTarget)
+        } else {
+            None
+        }
+    }
 }
 
 /// `abtf process --placement`.
@@ -641,19 +667,50 @@ fn run(cli: Cli) -> Result<(), CliError> {
             contact_sheet::contact_sheet(&file, &out, thumb, quiet)?;
         }
         #[cfg(feature = "registration")]
-        Command::Calibrate { dir, out, json } => {
-            use abtf_capture::calibrate::{calibrate, CalibrateOptions};
-            let c = calibrate(&CalibrateOptions {
+        Command::Calibrate {
+            dir,
+            out,
+            chart,
+            json,
+        } => {
+            use abtf_capture::calibrate::{calibrate, CalibrateOptions, Outcome};
+            let outcome = calibrate(&CalibrateOptions {
                 session: dir,
                 out: out.clone(),
+                chart: chart.map(|r| [r.x, r.y, r.width, r.height]),
                 quiet: quiet || json,
             })?;
             if json {
                 outln!(
                     "{}",
-                    serde_json::to_string_pretty(&c).expect("the report serialises")
+                    serde_json::to_string_pretty(&outcome).expect("the report serialises")
                 );
-            } else if !quiet {
+            } else if quiet {
+            } else if let Outcome::Colour(c) = &outcome {
+                eprintln!(
+                    "wrote {}: colour correction {} (leave-one-out ΔE2000 mean {:.2}, max {:.2}; \
+                     fitted mean {:.2}, max {:.2})",
+                    out.display(),
+                    c.colour.model.name(),
+                    c.colour.leave_one_out.mean_de2000,
+                    c.colour.leave_one_out.max_de2000,
+                    c.colour.fitted.mean_de2000,
+                    c.colour.fitted.max_de2000
+                );
+                for k in &c.candidates {
+                    eprintln!(
+                        "  {:<18} leave-one-out mean {:6.2} max {:6.2}   fitted mean {:6.2} max {:6.2}",
+                        k.model.name(),
+                        k.leave_one_out.mean_de2000,
+                        k.leave_one_out.max_de2000,
+                        k.fitted.mean_de2000,
+                        k.fitted.max_de2000
+                    );
+                }
+                for p in &c.colour.patches {
+                    eprintln!("  {:<22} ΔE2000 {:5.2}", p.name, p.de2000);
+                }
+            } else if let Outcome::Geometry(c) = &outcome {
                 eprintln!(
                     "wrote {}: rotation centre {:.3}, {:.3} px ± {:.3} px ({}; {} rotations of {}×{} \
                      frames)",
@@ -805,9 +862,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     centre_px: None,
                     size_mm: size_mm.map(|s| [s.width, s.height]),
                     arc_azimuth_deg: plate.arc_azimuth,
-                    target: plate
-                        .calibration_target
-                        .then_some(abtf_capture::session::Target::CalibrationTarget),
+                    target: plate.target(),
                 },
             )?;
             let report = scan(
@@ -873,6 +928,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             o.axis_light = reference_light == ReferenceLight::Axis;
             o.arc_azimuth_deg = plate.arc_azimuth;
             o.calibration_target = plate.calibration_target;
+            o.colour_target = plate.colour_target;
             o.bracket_us = bracket_us;
             o.quiet = quiet;
             let done = simulate(&o)?;

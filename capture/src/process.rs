@@ -23,6 +23,7 @@
 //! those.
 
 use crate::camera::Frame;
+use crate::colour::correction::ColourCorrection;
 use crate::error::{CliError, Context, Result};
 use crate::geometry::{Geometry, GeometryOptions, Placement, RotationCheck, Uncertainty};
 use crate::progress::Progress;
@@ -97,6 +98,9 @@ pub struct ProcessOptions {
     pub flat_sigma_px: f64,
     /// Ignore the session's own flat frames (to measure what the flat field corrects).
     pub no_flat: bool,
+    /// Ignore the calibration's colour correction (store camera colour; `abtf calibrate` measures a
+    /// colour target this way).
+    pub no_colour: bool,
     /// Warn when the geometry's uncertainty exceeds this, pixels.
     pub uncertainty_limit_px: f64,
     /// How registered frames are placed (without a calibration).
@@ -123,6 +127,7 @@ impl ProcessOptions {
             flat_reflectance: 0.99,
             flat_sigma_px: 3.0,
             no_flat: false,
+            no_colour: false,
             uncertainty_limit_px: crate::geometry::DEFAULT_UNCERTAINTY_LIMIT_PX,
             placement: Placement::Turntable,
             quiet: true,
@@ -584,6 +589,37 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     );
     let darks = Darks::load(&session)?;
 
+    // The colour correction, with each plan LED's white balance: every LED must have one.
+    let colour: Option<(&ColourCorrection, Vec<usize>)> = match calibration
+        .as_ref()
+        .and_then(|c| c.colour.as_ref())
+    {
+        Some(c) if !opts.no_colour => {
+            let slots = plan
+                .leds
+                .iter()
+                .map(|l| {
+                    c.led_slot(l.index, l.theta_deg).ok_or_else(|| {
+                        CliError::msg(format!(
+                            "the calibration's colour correction was fitted for the LEDs {} of another \
+                             rig or plan; this session's LED {} at θ {}° has no white balance there: \
+                             calibrate the colour with a target shot on this rig (abtf calibrate)",
+                            c.white_balance
+                                .iter()
+                                .map(|w| format!("{} (θ {}°)", w.led, w.theta_deg))
+                                .collect::<Vec<_>>()
+                                .join(", "),
+                            l.index,
+                            l.theta_deg
+                        ))
+                    })
+                })
+                .collect::<Result<Vec<usize>>>()?;
+            Some((c, slots))
+        }
+        _ => None,
+    };
+
     // The flat-field frames of each plan LED: from the flat session, else the session's own.
     let flat_sources: Option<(Vec<Vec<&JournalEntry>>, f64, &Session)> =
         if let Some(fs) = &flat_session {
@@ -786,8 +822,11 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                     Some(_) => Some(read_planes(&scratch.flat_path(l), darks.channels as usize)?),
                     None => None,
                 };
-                let planes = reflectance(&frames, &darks, scale, flat.as_deref(), entries)?;
+                let mut planes = reflectance(&frames, &darks, scale, flat.as_deref(), entries)?;
                 drop(frames);
+                if let Some((c, slots)) = &colour {
+                    correct_colour(&mut planes, c, slots[l], entries[0].index)?;
+                }
                 let warped = planes
                     .planes
                     .iter()
@@ -862,6 +901,14 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     if plan.exposures_us.len() > 1 {
         corrections.push(format!("HDR merge of {:?} µs", plan.exposures_us));
     }
+    corrections.push(match &colour {
+        Some((c, _)) => format!(
+            "colour: per-LED white balance and {} to linear Rec. 709, {} (the calibration's)",
+            c.model.name(),
+            c.illuminant
+        ),
+        None => "colour: none (camera RGB stored as if it were Rec. 709)".into(),
+    });
     corrections.push(match geometry.source {
         crate::geometry::Source::Registration => format!(
             "geometry: registration, {} (LK + RANSAC){}, placed by {}, {} resampling once",
@@ -929,6 +976,12 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             },
         }),
     );
+    if let Some((c, _)) = &colour {
+        metadata.extra.insert(
+            "colour_calibration".into(),
+            serde_json::to_value(c).expect("a colour correction serialises"),
+        );
+    }
     let write = WriteOptions {
         texel_format: opts.texel_format,
         mips: opts.mips,
@@ -961,13 +1014,42 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         Calibration {
             centre_px: processed.registered_centre_px,
             source: "registration".into(),
-            led_gain: calibration.map(|c| c.led_gain).unwrap_or_default(),
+            led_gain: calibration
+                .as_ref()
+                .map(|c| c.led_gain.clone())
+                .unwrap_or_default(),
             centre_uncertainty_px: centre_uncertainty(&geometry),
             camera_px: Some([cam.width, cam.height]),
+            colour: calibration.as_ref().and_then(|c| c.colour.clone()),
         }
         .save(path)?;
     }
     Ok(processed)
+}
+
+/// Applies the colour correction `c` (white-balance slot `slot`) to every pixel of `planes`, which
+/// must be colour.
+fn correct_colour(
+    planes: &mut Planes,
+    c: &ColourCorrection,
+    slot: usize,
+    frame: u64,
+) -> Result<()> {
+    if planes.planes.len() != 3 {
+        return Err(CliError::msg(format!(
+            "frame {frame} has {} channel(s): a colour correction needs RGB frames",
+            planes.planes.len()
+        )));
+    }
+    let n = planes.planes[0].len();
+    for px in 0..n {
+        let v = [0, 1, 2].map(|k| planes.planes[k][px] as f64);
+        let out = c.apply(slot, v);
+        for k in 0..3 {
+            planes.planes[k][px] = out[k] as f32;
+        }
+    }
+    Ok(())
 }
 
 fn notes(p: &Processed) -> String {

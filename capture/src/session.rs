@@ -158,6 +158,9 @@ pub struct Plan {
 pub enum Target {
     /// A flat, matte, high-contrast pattern for the rig's geometry (`abtf calibrate`).
     CalibrationTarget,
+    /// A colour target — the 24-patch ColorChecker Classic — for the camera's colour (`abtf
+    /// calibrate`; the layout in capture/src/colour/chart.rs).
+    ColourTarget,
 }
 
 impl Plan {
@@ -494,6 +497,10 @@ pub struct Calibration {
     /// size is refused.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub camera_px: Option<[u32; 2]>,
+    /// The camera's colour correction (`abtf calibrate` of a colour target): per-LED white balance and
+    /// a matrix to linear Rec. 709, D65; `abtf process` applies it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colour: Option<crate::colour::correction::ColourCorrection>,
 }
 
 impl Calibration {
@@ -513,6 +520,11 @@ impl Calibration {
                  uncertainty not negative)",
                 path.display()
             )));
+        }
+        if let Some(colour) = &c.colour {
+            colour
+                .validate()
+                .map_err(|e| CliError::msg(format!("{}: {e}", path.display())))?;
         }
         Ok(c)
     }

@@ -77,6 +77,9 @@ pub struct SimulateOptions {
     /// Shoot the calibration target ([`SampleModel::calibration_target`]) instead of the sample (it
     /// replaces `sample` and `relief`): the session `abtf calibrate` takes.
     pub calibration_target: bool,
+    /// Shoot the colour target ([`SampleModel::colour_chart`]) instead (it replaces `sample` and
+    /// `relief`; give the effects `camera-colour` for a camera with a real camera's colour).
+    pub colour_target: bool,
     pub quiet: bool,
 }
 
@@ -102,7 +105,20 @@ impl SimulateOptions {
             axis_light: false,
             arc_azimuth_deg: 0.0,
             calibration_target: false,
+            colour_target: false,
             quiet: true,
+        }
+    }
+
+    /// What the plate holds instead of a sample, if anything.
+    pub fn target(&self) -> Option<crate::session::Target> {
+        use crate::session::Target;
+        if self.colour_target {
+            Some(Target::ColourTarget)
+        } else if self.calibration_target {
+            Some(Target::CalibrationTarget)
+        } else {
+            None
         }
     }
 }
@@ -140,6 +156,9 @@ pub struct Truth {
     /// The calibration target was shot instead of a sample.
     #[serde(default)]
     pub calibration_target: bool,
+    /// The colour target was shot instead of a sample.
+    #[serde(default)]
+    pub colour_target: bool,
 }
 
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -182,6 +201,8 @@ pub fn effects_list(e: &Effects) -> String {
         (e.saturation, "saturation"),
         (e.ambient, "ambient"),
         (e.backlash, "backlash"),
+        (e.camera_colour, "camera-colour"),
+        (e.led_colour, "led-colour"),
     ];
     let v: Vec<&str> = names.iter().filter(|n| n.0).map(|n| n.1).collect();
     if v.is_empty() {
@@ -309,7 +330,7 @@ impl Simulation {
             model_texels,
             o.sample.as_deref(),
             o.relief,
-            o.calibration_target,
+            o.target(),
         )?);
         let mut camera =
             SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed)
@@ -372,9 +393,7 @@ impl Simulation {
                 centre_px: None,
                 size_mm: Some([100.0, 100.0 * roi.height as f64 / roi.width as f64]),
                 arc_azimuth_deg: o.arc_azimuth_deg,
-                target: o
-                    .calibration_target
-                    .then_some(crate::session::Target::CalibrationTarget),
+                target: o.target(),
             },
         )?;
         // Faults are not part of the plan: a session a faulty line interrupted resumes on a clean one.
@@ -390,6 +409,7 @@ impl Simulation {
             },
             // The sample is part of the plan: resuming with another photograph is refused.
             match (&o.sample, o.relief) {
+                _ if o.colour_target => ", colour target (ColorChecker Classic)".to_string(),
                 _ if o.calibration_target => ", calibration target".to_string(),
                 (None, 0.0) => String::new(),
                 (None, r) => format!(", built-in sample with relief {r}"),
@@ -489,6 +509,7 @@ impl Simulation {
             reference_light: if o.axis_light { "axis" } else { "arc" }.into(),
             arc_azimuth_deg: o.arc_azimuth_deg,
             calibration_target: o.calibration_target,
+            colour_target: o.colour_target,
         };
         let truth_abtf = o.session.join("truth.abtf");
         let thetas: Vec<f64> = self.plan.leds.iter().map(|l| l.theta_deg).collect();

@@ -147,6 +147,9 @@ enum Surface {
     },
     /// A texel of a photographed sample: its linear albedo (Lambert) and [`PHOTO_SHEEN`].
     Photo { albedo: Vec3 },
+    /// A patch of the colour target (`abtf simulate --colour-target`): matte (Lambert), with the
+    /// measured reflectance spectrum of ColorChecker patch `patch` ([`crate::colour::chart`]).
+    Chart { patch: u8 },
     /// Clear-coated paint, optionally with a metallic flake (its normal and colour).
     Paint {
         base: Vec3,
@@ -285,17 +288,50 @@ impl SampleModel {
         SampleModel::flat(size, texels)
     }
 
-    /// What is on the simulated plate: the calibration target when `calibration_target` (flat whatever
+    /// The colour target (`abtf simulate --colour-target`): the ColorChecker's 24 patches filling the
+    /// sample square in the layout of [`crate::colour::chart`], on its black frame; flat and matte.
+    /// Each patch has its measured spectrum, so a camera with its own colour
+    /// ([`crate::colour::spectral::SpectralCamera`]) sees it as a real one would.
+    ///
+    /// The chart covers the central [`crate::colour::chart::SIMULATED_CHART_FRACTION`] of the square
+    /// (so it lies inside the simulation's default ROI, wherever the rotation centre is); the frame
+    /// surrounds it.
+    pub fn colour_chart(size: u32) -> SampleModel {
+        let k = crate::colour::chart::SIMULATED_CHART_FRACTION;
+        let texels = (0..size * size)
+            .map(|i| {
+                let (x, y) = (i % size, i / size);
+                let s = ((x as f64 + 0.5) / size as f64 - 0.5) / k + 0.5;
+                let t = ((y as f64 + 0.5) / size as f64 - 0.5) / k + 0.5;
+                match crate::colour::chart::patch_at(s, t) {
+                    Some(p) => Surface::Chart { patch: p as u8 },
+                    None => Surface::Grout {
+                        albedo: crate::colour::chart::FRAME_REFLECTANCE,
+                    },
+                }
+            })
+            .collect();
+        SampleModel::flat(size, texels)
+    }
+
+    /// What is on the simulated plate: a target when `target` says (the calibration target's speckle
+    /// or the colour chart; flat whatever
     /// `photo` and `relief` say, so a target session can be shot with a sample session's arguments),
     /// else `photo` ([`Self::from_photo`]) or the built-in sample, with `relief`.
     pub fn on_plate(
         size: u32,
         photo: Option<&Path>,
         relief: f64,
-        calibration_target: bool,
+        target: Option<crate::session::Target>,
     ) -> Result<SampleModel> {
-        if calibration_target {
-            return Ok(SampleModel::calibration_target(size));
+        match target {
+            Some(crate::session::Target::CalibrationTarget) => {
+                return Ok(SampleModel::calibration_target(size))
+            }
+            Some(crate::session::Target::ColourTarget) => {
+                return Ok(SampleModel::colour_chart(size))
+            }
+            None => {}
         }
         match photo {
             Some(p) => SampleModel::from_photo(p, size)?,
@@ -382,19 +418,51 @@ impl SampleModel {
     /// rotation taking +z to n): its cosine becomes n · l, and a facet turned away from the light is
     /// dark. A light or view below the sample's plane still gives 0.
     pub fn reflectance(&self, x: u32, y: u32, l: Vec3, v: Vec3) -> Vec3 {
+        self.texel_with(x, y, l, v, |surf, l, v| {
+            self.surface_reflectance(surf, l, v)
+        })
+    }
+
+    /// What a camera with its own colour (`camera`) reads at texel (x, y): the camera's response to
+    /// the texel's spectrum, cosine included — a colour-target patch's measured spectrum, and for
+    /// every other surface its Rec. 709 reflectance as a smooth spectrum
+    /// ([`crate::colour::spectral::rec709_basis`]). Relief as in [`Self::reflectance`].
+    pub fn seen_by(
+        &self,
+        x: u32,
+        y: u32,
+        l: Vec3,
+        v: Vec3,
+        camera: &crate::colour::spectral::SpectralCamera,
+    ) -> Vec3 {
+        self.texel_with(x, y, l, v, |surf, l, v| match surf {
+            Surface::Chart { patch } => camera.patches[patch as usize].map(|c| c * l[2]),
+            other => camera.rgb(self.surface_reflectance(other, l, v)),
+        })
+    }
+
+    /// `eval(surface, l, v)` at texel (x, y) in the frame of its relief; 0 below either horizon.
+    fn texel_with(
+        &self,
+        x: u32,
+        y: u32,
+        l: Vec3,
+        v: Vec3,
+        eval: impl Fn(Surface, Vec3, Vec3) -> Vec3,
+    ) -> Vec3 {
         if l[2] <= 0.0 || v[2] <= 0.0 {
             return [0.0; 3];
         }
         let surf = self.texels[(y * self.size + x) as usize];
         match &self.relief {
-            None => self.surface_reflectance(surf, l, v),
+            None => eval(surf, l, v),
             Some(normals) => {
                 let n = normals[(y * self.size + x) as usize];
                 let (l, v) = (to_local(n, l), to_local(n, v));
                 if l[2] <= 0.0 || v[2] <= 0.0 {
                     return [0.0; 3];
                 }
-                self.surface_reflectance(surf, l, v)
+                eval(surf, l, v)
             }
         }
     }
@@ -456,6 +524,10 @@ impl SampleModel {
                     * l[2];
                 albedo.map(|c| c / PI * l[2] + s)
             }
+            Surface::Chart { patch } => {
+                let c = crate::colour::chart::references()[patch as usize].0;
+                c.map(|c| c / PI * l[2])
+            }
             Surface::Paint { base, flake } => {
                 let coat = 0.007 * ward(l, v, up, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 0.07, 0.07);
                 let diffuse = base.map(|c| c / PI);
@@ -472,6 +544,19 @@ impl SampleModel {
             }
         };
         f.map(|c| c * PI)
+    }
+
+    /// The whole frame for one light as `camera` reads it ([`Self::seen_by`]), rows bottom first.
+    pub fn frame_seen(
+        &self,
+        light: Vec3,
+        camera: &crate::colour::spectral::SpectralCamera,
+    ) -> Vec<Vec3> {
+        let v = [0.0, 0.0, 1.0];
+        (0..self.size * self.size)
+            .into_par_iter()
+            .map(|i| self.seen_by(i % self.size, i / self.size, light, v, camera))
+            .collect()
     }
 
     /// The whole frame for one light, seen from straight above: linear RGB, rows bottom first.

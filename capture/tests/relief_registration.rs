@@ -12,7 +12,7 @@
 
 mod process_support;
 
-use abtf_capture::calibrate::{calibrate, CalibrateOptions};
+use abtf_capture::calibrate::{calibrate, CalibrateOptions, Outcome};
 use abtf_capture::process::{process, ProcessOptions, Processed};
 use abtf_capture::session::{Calibration, PlanRoi};
 use process_support::{simulate, Scene, Setup};
@@ -173,12 +173,15 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
         let cal_session = dir.path().join("target");
         simulate(&cal_session, &target);
         let cal = dir.path().join("calibration.json");
-        let c = calibrate(&CalibrateOptions {
+        let Outcome::Geometry(c) = calibrate(&CalibrateOptions {
             session: cal_session,
             out: cal.clone(),
+            chart: None,
             quiet: true,
         })
-        .unwrap();
+        .unwrap() else {
+            panic!("a calibration target gives the geometry")
+        };
         let session = dir.path().join("session");
         let scene = simulate(&session, &relief_setup(photo, rotations, offset));
         let centre_error = (c.centre_px[0] - scene.centre.0).hypot(c.centre_px[1] - scene.centre.1);
@@ -228,14 +231,12 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
     let err = calibrate(&CalibrateOptions {
         session: sample.clone(),
         out: cal.clone(),
+        chart: None,
         quiet: true,
     })
     .unwrap_err()
     .to_string();
-    assert!(
-        err.contains("not a session of a calibration target"),
-        "{err}"
-    );
+    assert!(err.contains("not a session of a target"), "{err}");
     assert!(!cal.exists());
 
     setup.calibration_target = true;
@@ -244,6 +245,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
     let err = calibrate(&CalibrateOptions {
         session: target,
         out: cal.clone(),
+        chart: None,
         quiet: true,
     })
     .unwrap_err()
@@ -270,6 +272,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         led_gain: Default::default(),
         centre_uncertainty_px: Some(0.01),
         camera_px: Some([1024, 1024]),
+        colour: None,
     }
     .save(&cal)
     .unwrap();

@@ -14,6 +14,7 @@
 //! generator — so the same scenario and seed give bit-identical frames, in any order and after a resume.
 
 use super::{Camera, Frame};
+use crate::colour::spectral::SpectralCamera;
 use crate::error::{CliError, Result};
 use crate::synthesize::{hash, SampleModel, Vec3};
 use abtf::LinearImage;
@@ -108,10 +109,17 @@ pub struct Effects {
     /// `backlash`: the table reaches an angle a little off the commanded one (modelled by the rig
     /// emulator; the camera always renders the true angle).
     pub backlash: bool,
+    /// `camera-colour`: the camera has a real camera's colour — every surface's spectrum under the
+    /// rig's white LED through a real sensor's spectral sensitivities ([`crate::colour::spectral`])
+    /// instead of exact Rec. 709; without it the camera is colorimetric.
+    pub camera_colour: bool,
+    /// `led-colour`: each LED's colour temperature a little off nominal (a few hundred kelvin; with
+    /// `camera-colour`).
+    pub led_colour: bool,
 }
 
 /// Every effect name, in documentation order.
-pub const EFFECT_NAMES: [&str; 7] = [
+pub const EFFECT_NAMES: [&str; 9] = [
     "noise",
     "dark",
     "vignetting",
@@ -119,6 +127,8 @@ pub const EFFECT_NAMES: [&str; 7] = [
     "saturation",
     "ambient",
     "backlash",
+    "camera-colour",
+    "led-colour",
 ];
 
 impl Effects {
@@ -135,6 +145,8 @@ impl Effects {
                 "saturation" => e.saturation = true,
                 "ambient" => e.ambient = true,
                 "backlash" => e.backlash = true,
+                "camera-colour" => e.camera_colour = true,
+                "led-colour" => e.led_colour = true,
                 other => {
                     return Err(CliError::msg(format!(
                         "unknown effect `{other}`; the effects are {}",
@@ -171,6 +183,9 @@ pub mod constants {
     pub const LED_BEAM_TILT: f64 = 0.06;
     /// Reflectance of the table top around the sample.
     pub const TABLE_ALBEDO: f64 = 0.04;
+    /// Largest per-LED tilt of the pump against the phosphors with `led-colour`
+    /// ([`crate::colour::spectral::white_led`]): about ±300 K.
+    pub const LED_COLOUR_TILT: f64 = 0.05;
 }
 
 use constants::*;
@@ -256,23 +271,45 @@ impl SimulatedCamera {
     /// Every model texel's reflectance for a light `l` in the sample's frame, seen from above (rows
     /// bottom first): computed once per frame, then sampled by [`Self::reflectance_at`] — a frame has
     /// several pixels per texel and each pixel blends four texels.
-    fn texel_reflectances(&self, l: Vec3) -> Vec<Vec3> {
+    fn texel_reflectances(&self, l: Vec3, colour: Option<&SpectralCamera>) -> Vec<Vec3> {
         if self.white.is_some() {
             return Vec::new();
         }
-        self.model.frame(l)
+        match colour {
+            Some(camera) => self.model.frame_seen(l, camera),
+            None => self.model.frame(l),
+        }
+    }
+
+    /// With `camera-colour`: what the camera reads under LED `led` (its own colour with
+    /// `led-colour`, a fixed draw per LED).
+    fn spectral_camera(&self, led: u32) -> Option<SpectralCamera> {
+        if !self.effects.camera_colour {
+            return None;
+        }
+        let tilt = if self.effects.led_colour {
+            LED_COLOUR_TILT * (2.0 * self.uniform_fixed(led, 0xC01) - 1.0)
+        } else {
+            0.0
+        };
+        Some(SpectralCamera::new(&crate::colour::spectral::white_led(
+            tilt,
+        )))
     }
 
     /// Reflectance of the sample at sample coordinates (s, t) ∈ [0, 1)² (t up), bilinear between the
     /// model's texels (`texels`, from [`Self::texel_reflectances`] for the light `l` in the sample's
     /// frame); the table top outside the sample.
-    fn reflectance_at(&self, s: f64, t: f64, l: Vec3, texels: &[Vec3]) -> Vec3 {
+    ///
+    /// `flat` is what the camera reads of a spectrally flat reflectance of 1 ([1, 1, 1] for a
+    /// colorimetric camera): the white target and the table top are grey.
+    fn reflectance_at(&self, s: f64, t: f64, l: Vec3, texels: &[Vec3], flat: Vec3) -> Vec3 {
         if let Some(rho) = self.white {
-            return [rho * l[2].max(0.0); 3];
+            return flat.map(|f| f * rho * l[2].max(0.0));
         }
         let n = self.model.size();
         if !(0.0..1.0).contains(&s) || !(0.0..1.0).contains(&t) {
-            return [TABLE_ALBEDO * l[2].max(0.0); 3];
+            return flat.map(|f| f * TABLE_ALBEDO * l[2].max(0.0));
         }
         let x = s * n as f64 - 0.5;
         let y = t * n as f64 - 0.5;
@@ -306,7 +343,7 @@ impl SimulatedCamera {
     pub fn truth(&self, light: Vec3, roi: (u32, u32, u32, u32)) -> LinearImage {
         let centre = self.rig.centre_px();
         let (rx, ry, rw, rh) = roi;
-        let model = self.texel_reflectances(light);
+        let model = self.texel_reflectances(light, None);
         let texels = (0..rw * rh)
             .into_par_iter()
             .map(|i| {
@@ -314,7 +351,7 @@ impl SimulatedCamera {
                 let x = (rx + col) as f64 + 0.5;
                 let y = (ry + rh - 1 - row_from_bottom) as f64 + 0.5;
                 let (s, t) = self.sample_coords(x, y, 0.0, centre);
-                let r = self.reflectance_at(s, t, light, &model);
+                let r = self.reflectance_at(s, t, light, &model, [1.0; 3]);
                 [r[0] as f32, r[1] as f32, r[2] as f32, 1.0]
             })
             .collect();
@@ -389,7 +426,11 @@ impl Camera for SimulatedCamera {
         let (w, h) = (self.width, self.height);
         let half_diag = ((w * w + h * h) as f64).sqrt() / 2.0;
         let max = ((1u32 << BIT_DEPTH) - 1) as f64;
-        let model = light.map_or_else(Vec::new, |(l, _)| self.texel_reflectances(l));
+        let colour = led.and_then(|led| self.spectral_camera(led.index));
+        let flat = colour.as_ref().map_or([1.0; 3], |c| c.flat);
+        let model = light.map_or_else(Vec::new, |(l, _)| {
+            self.texel_reflectances(l, colour.as_ref())
+        });
         let this = &*self;
         let model = &model;
         let data: Vec<u16> = (0..w * h)
@@ -400,7 +441,7 @@ impl Camera for SimulatedCamera {
                 let mut value = [0.0f64; 3];
                 if let Some((l, strength)) = light {
                     let (s, t) = this.sample_coords(x, y, angle, centre);
-                    let r = this.reflectance_at(s, t, l, model);
+                    let r = this.reflectance_at(s, t, l, model, flat);
                     let mut k = strength;
                     if e.vignetting {
                         // Lens: cos⁴ of the field angle (focal length ≈ 1.2 × the half diagonal).

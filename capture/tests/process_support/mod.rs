@@ -119,7 +119,8 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
             s.model_texels,
             photo.as_deref(),
             s.relief,
-            s.calibration_target,
+            s.calibration_target
+                .then_some(abtf_capture::session::Target::CalibrationTarget),
         )
         .unwrap(),
     );

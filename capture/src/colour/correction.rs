@@ -1,0 +1,435 @@
+//! Camera colour → linear Rec. 709 (D65): a white balance per LED, then one colour correction for
+//! all LEDs — a 3 × 3 matrix, or the root-polynomial of degree 2 of Finlayson, Mackiewicz and Hurlbert
+//! ("Color correction using root-polynomial regression", IEEE TIP 24(5), 2015): terms r, g, b, √(rg),
+//! √(gb), √(rb), so it scales with exposure as a matrix does. Fitted by least squares to a colour
+//! target's patches and assessed by leave-one-out CIEDE2000 (each patch predicted by a fit without it,
+//! its white balance included).
+//!
+//! Values are reflectance factors with the light's cosine included (what the file stores): a sample of
+//! patch p under an LED at elevation θ is expected to read reference_p · cos θ.
+
+use super::chart::{references, NEUTRALS, PATCHES};
+use super::delta_e::{de2000, lab_from_rec709, Lab};
+use super::spectral::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// How camera colour is mapped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CorrectionModel {
+    /// Camera RGB taken as Rec. 709 (what the pipeline did before colour calibration).
+    None,
+    /// Per-LED channel gains only.
+    WhiteBalance,
+    /// White balance, then a 3 × 3 matrix.
+    Matrix3x3,
+    /// White balance, then the degree-2 root-polynomial (6 terms).
+    RootPolynomial2,
+}
+
+impl CorrectionModel {
+    pub const ALL: [CorrectionModel; 4] = [
+        CorrectionModel::None,
+        CorrectionModel::WhiteBalance,
+        CorrectionModel::Matrix3x3,
+        CorrectionModel::RootPolynomial2,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            CorrectionModel::None => "none",
+            CorrectionModel::WhiteBalance => "white-balance",
+            CorrectionModel::Matrix3x3 => "matrix-3x3",
+            CorrectionModel::RootPolynomial2 => "root-polynomial-2",
+        }
+    }
+
+    /// The regression's terms of a white-balanced colour.
+    pub fn terms(self, c: Vec3) -> Vec<f64> {
+        let root = |a: f64, b: f64| (a * b).max(0.0).sqrt();
+        match self {
+            CorrectionModel::None | CorrectionModel::WhiteBalance | CorrectionModel::Matrix3x3 => {
+                c.to_vec()
+            }
+            CorrectionModel::RootPolynomial2 => vec![
+                c[0],
+                c[1],
+                c[2],
+                root(c[0], c[1]),
+                root(c[1], c[2]),
+                root(c[0], c[2]),
+            ],
+        }
+    }
+
+    pub fn term_names(self) -> Vec<String> {
+        let names: &[&str] = match self {
+            CorrectionModel::RootPolynomial2 => {
+                &["r", "g", "b", "sqrt(r*g)", "sqrt(g*b)", "sqrt(r*b)"]
+            }
+            _ => &["r", "g", "b"],
+        };
+        names.iter().map(|s| s.to_string()).collect()
+    }
+}
+
+/// One LED's white balance: camera channel gains (applied first).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LedWhiteBalance {
+    /// The LED's index on the arc.
+    pub led: u32,
+    /// Its elevation from the zenith, degrees.
+    pub theta_deg: f64,
+    pub gains: [f64; 3],
+}
+
+/// A fitted colour correction, as calibration.json and the file's metadata store it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ColourCorrection {
+    pub model: CorrectionModel,
+    /// The regression terms, in the order of each matrix row.
+    pub terms: Vec<String>,
+    /// Output channel k (Rec. 709 r, g, b) = Σᵢ matrix[k][i] · termᵢ(white-balanced camera colour).
+    pub matrix: Vec<Vec<f64>>,
+    pub white_balance: Vec<LedWhiteBalance>,
+    /// The colour space of the output: linear Rec. 709 / sRGB primaries.
+    pub primaries: String,
+    /// The illuminant the reference colours are for, and its white point (CIE 1931 xy).
+    pub illuminant: String,
+    pub white_point_xy: [f64; 2],
+}
+
+impl ColourCorrection {
+    /// Which white balance serves the LED `led` at `theta_deg`.
+    pub fn led_slot(&self, led: u32, theta_deg: f64) -> Option<usize> {
+        self.white_balance
+            .iter()
+            .position(|w| w.led == led && (w.theta_deg - theta_deg).abs() < 0.01)
+    }
+
+    /// The corrected colour of camera colour `c` under the LED of white-balance slot `slot`.
+    pub fn apply(&self, slot: usize, c: Vec3) -> Vec3 {
+        let g = self.white_balance[slot].gains;
+        let wb = [c[0] * g[0], c[1] * g[1], c[2] * g[2]];
+        if matches!(
+            self.model,
+            CorrectionModel::None | CorrectionModel::WhiteBalance
+        ) {
+            return wb;
+        }
+        let t = self.model.terms(wb);
+        [0, 1, 2].map(|k| self.matrix[k].iter().zip(&t).map(|(m, x)| m * x).sum())
+    }
+
+    /// Checks a correction read from a file: finite numbers, a matrix of the model's shape.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.model.term_names().len();
+        let shaped = match self.model {
+            CorrectionModel::None | CorrectionModel::WhiteBalance => true,
+            _ => self.matrix.len() == 3 && self.matrix.iter().all(|r| r.len() == n),
+        };
+        if !shaped {
+            return Err(format!(
+                "the {} correction needs a 3 × {n} matrix",
+                self.model.name()
+            ));
+        }
+        if self.white_balance.is_empty() {
+            return Err("the colour correction has no white balance for any LED".into());
+        }
+        let finite = self.matrix.iter().flatten().all(|v| v.is_finite())
+            && self.white_balance.iter().all(|w| {
+                w.theta_deg.is_finite() && w.gains.iter().all(|g| g.is_finite() && *g > 0.0)
+            });
+        if !finite {
+            return Err(
+                "the colour correction's matrix and gains must be finite (gains positive)".into(),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// One measurement of the target: patch `patch` under LED slot `led` (index into the LED list), its
+/// camera colour (reflectance units, cosine included) and the LED's cos θ.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    pub led: usize,
+    pub patch: usize,
+    pub measured: Vec3,
+    pub cos: f64,
+}
+
+fn expected(s: &Sample) -> Vec3 {
+    references()[s.patch].0.map(|c| c * s.cos)
+}
+
+/// Least squares `x` minimising |a x − b|² for small dense systems (normal equations, partial
+/// pivoting); `None` when singular.
+fn least_squares(rows: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
+    let m = rows.first()?.len();
+    let mut n = vec![vec![0.0; m + 1]; m];
+    for (r, &y) in rows.iter().zip(b) {
+        for i in 0..m {
+            for j in 0..m {
+                n[i][j] += r[i] * r[j];
+            }
+            n[i][m] += r[i] * y;
+        }
+    }
+    for c in 0..m {
+        let p = (c..m).max_by(|&a, &b| n[a][c].abs().total_cmp(&n[b][c].abs()))?;
+        if n[p][c].abs() < 1e-300 {
+            return None;
+        }
+        n.swap(c, p);
+        for r in 0..m {
+            if r != c {
+                let f = n[r][c] / n[c][c];
+                for k in c..=m {
+                    n[r][k] -= f * n[c][k];
+                }
+            }
+        }
+    }
+    let x: Vec<f64> = (0..m).map(|i| n[i][m] / n[i][i]).collect();
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Fits `model` to the samples not of patch `exclude`, for `leds` (arc index, θ) in slot order.
+pub fn fit(
+    samples: &[Sample],
+    leds: &[(u32, f64)],
+    model: CorrectionModel,
+    exclude: Option<usize>,
+) -> Result<ColourCorrection, String> {
+    let used: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| Some(s.patch) != exclude)
+        .collect();
+    let white_balance = leds
+        .iter()
+        .enumerate()
+        .map(|(slot, &(led, theta_deg))| {
+            let gains = if model == CorrectionModel::None {
+                [1.0; 3]
+            } else {
+                let neutral: Vec<&&Sample> = used
+                    .iter()
+                    .filter(|s| s.led == slot && NEUTRALS.contains(&s.patch))
+                    .collect();
+                // Per channel, the gain g minimising Σ (g · measured − expected)² over the neutrals.
+                let g = [0, 1, 2].map(|k| {
+                    let num: f64 = neutral.iter().map(|s| s.measured[k] * expected(s)[k]).sum();
+                    let den: f64 = neutral.iter().map(|s| s.measured[k] * s.measured[k]).sum();
+                    num / den
+                });
+                if !g.iter().all(|v| v.is_finite() && *v > 0.0) {
+                    return Err(format!(
+                        "LED {led} (θ {theta_deg}°): the neutral patches give no white balance (are \
+                         they dark, or missing?)"
+                    ));
+                }
+                g
+            };
+            Ok(LedWhiteBalance {
+                led,
+                theta_deg,
+                gains,
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let balanced = |s: &Sample| {
+        let g = white_balance[s.led].gains;
+        [0, 1, 2].map(|k| s.measured[k] * g[k])
+    };
+    let matrix = match model {
+        CorrectionModel::None | CorrectionModel::WhiteBalance => Vec::new(),
+        _ => {
+            let rows: Vec<Vec<f64>> = used.iter().map(|s| model.terms(balanced(s))).collect();
+            (0..3)
+                .map(|k| {
+                    let b: Vec<f64> = used.iter().map(|s| expected(s)[k]).collect();
+                    least_squares(&rows, &b).ok_or_else(|| {
+                        format!(
+                            "the {} fit is singular: the patches' colours do not span the camera's",
+                            model.name()
+                        )
+                    })
+                })
+                .collect::<Result<Vec<_>, String>>()?
+        }
+    };
+    Ok(ColourCorrection {
+        model,
+        terms: model.term_names(),
+        matrix,
+        white_balance,
+        primaries: "ITU-R BT.709 (linear)".into(),
+        illuminant: "CIE D65".into(),
+        white_point_xy: [0.3127, 0.3290],
+    })
+}
+
+/// The corrected colour of patch `patch` at normal incidence: each LED's corrected reading ÷ its cos θ,
+/// averaged over the LEDs.
+pub fn corrected_patch(c: &ColourCorrection, samples: &[Sample], patch: usize) -> Vec3 {
+    let of: Vec<Vec3> = samples
+        .iter()
+        .filter(|s| s.patch == patch)
+        .map(|s| c.apply(s.led, s.measured).map(|v| v / s.cos))
+        .collect();
+    let n = of.len().max(1) as f64;
+    [0, 1, 2].map(|k| of.iter().map(|v| v[k]).sum::<f64>() / n)
+}
+
+/// ΔE₀₀ statistics over the patches.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Stats {
+    pub mean_de2000: f64,
+    pub max_de2000: f64,
+}
+
+impl Stats {
+    pub fn of(des: &[f64]) -> Stats {
+        Stats {
+            mean_de2000: des.iter().sum::<f64>() / des.len().max(1) as f64,
+            max_de2000: des.iter().copied().fold(0.0, f64::max),
+        }
+    }
+}
+
+/// One patch's result: its reference, its leave-one-out corrected colour and their difference.
+#[derive(Clone, Debug, Serialize)]
+pub struct PatchResult {
+    pub name: String,
+    pub reference_lab: Lab,
+    pub measured_lab: Lab,
+    pub de2000: f64,
+    pub fitted_de2000: f64,
+}
+
+/// A model's fit on all patches and its leave-one-out assessment.
+#[derive(Clone, Debug, Serialize)]
+pub struct Assessment {
+    pub model: CorrectionModel,
+    pub fitted: Stats,
+    pub leave_one_out: Stats,
+    pub patches: Vec<PatchResult>,
+    #[serde(skip)]
+    pub correction: ColourCorrection,
+}
+
+/// Fits `model` on every patch and once per patch without it.
+pub fn assess(
+    samples: &[Sample],
+    leds: &[(u32, f64)],
+    model: CorrectionModel,
+) -> Result<Assessment, String> {
+    let all = fit(samples, leds, model, None)?;
+    let names = super::chart::names();
+    let mut patches = Vec::with_capacity(PATCHES);
+    for p in 0..PATCHES {
+        let held_out = fit(samples, leds, model, Some(p))?;
+        let reference_lab = references()[p].1;
+        let measured_lab = lab_from_rec709(corrected_patch(&held_out, samples, p));
+        let fitted_lab = lab_from_rec709(corrected_patch(&all, samples, p));
+        patches.push(PatchResult {
+            name: names[p].clone(),
+            reference_lab,
+            measured_lab,
+            de2000: de2000(reference_lab, measured_lab),
+            fitted_de2000: de2000(reference_lab, fitted_lab),
+        });
+    }
+    let loo: Vec<f64> = patches.iter().map(|p| p.de2000).collect();
+    let fitted: Vec<f64> = patches.iter().map(|p| p.fitted_de2000).collect();
+    Ok(Assessment {
+        model,
+        fitted: Stats::of(&fitted),
+        leave_one_out: Stats::of(&loo),
+        patches,
+        correction: all,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::colour::spectral::{chart_patches, white_led, SpectralCamera};
+
+    /// The chart read by the simulated camera under two LEDs (no noise): what calibrate measures.
+    fn samples(tilts: &[f64], thetas: &[f64]) -> (Vec<Sample>, Vec<(u32, f64)>) {
+        let mut out = Vec::new();
+        for (slot, (&tilt, &theta)) in tilts.iter().zip(thetas).enumerate() {
+            let cam = SpectralCamera::new(&white_led(tilt));
+            let cos = theta.to_radians().cos();
+            for p in 0..chart_patches().1.len() {
+                out.push(Sample {
+                    led: slot,
+                    patch: p,
+                    measured: cam.patches[p].map(|v| v * cos),
+                    cos,
+                });
+            }
+        }
+        let leds = thetas
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| (i as u32, t))
+            .collect();
+        (out, leds)
+    }
+
+    #[test]
+    fn a_camera_that_is_a_matrix_away_from_rec709_is_corrected_exactly() {
+        // Samples made by a known matrix from the references: every model with a matrix recovers them.
+        let m = [[0.8, 0.15, 0.05], [0.1, 0.7, 0.2], [0.02, 0.1, 0.9]];
+        let inv = crate::colour::spectral::invert3(&m).unwrap();
+        let mut s = Vec::new();
+        for p in 0..PATCHES {
+            s.push(Sample {
+                led: 0,
+                patch: p,
+                measured: crate::colour::spectral::mul(&inv, references()[p].0),
+                cos: 1.0,
+            });
+        }
+        let a = assess(&s, &[(0, 0.0)], CorrectionModel::Matrix3x3).unwrap();
+        assert!(a.leave_one_out.max_de2000 < 1e-4, "{:?}", a.leave_one_out);
+    }
+
+    #[test]
+    fn correction_beats_white_balance_which_beats_nothing_and_the_white_balance_is_per_led() {
+        let (s, leds) = samples(&[0.0, 0.05], &[20.0, 60.0]);
+        let r: Vec<Assessment> = CorrectionModel::ALL
+            .iter()
+            .map(|&m| assess(&s, &leds, m).unwrap())
+            .collect();
+        let loo = |i: usize| r[i].leave_one_out.mean_de2000;
+        assert!(
+            loo(0) > 2.0 * loo(1) && loo(1) > 3.0 * loo(2) && loo(2) >= loo(3) * 0.9,
+            "{:?}",
+            r.iter().map(|a| a.leave_one_out).collect::<Vec<_>>()
+        );
+        let wb = &r[3].correction.white_balance;
+        assert_ne!(
+            wb[0].gains, wb[1].gains,
+            "two LEDs of different colour, two white balances"
+        );
+        // Fitted is never worse than held out.
+        for a in &r[1..] {
+            assert!(a.fitted.mean_de2000 <= a.leave_one_out.mean_de2000 + 1e-9);
+        }
+    }
+
+    #[test]
+    fn dark_neutrals_give_a_clear_error_not_a_nan() {
+        let (mut s, leds) = samples(&[0.0], &[30.0]);
+        for x in s.iter_mut().filter(|x| NEUTRALS.contains(&x.patch)) {
+            x.measured = [0.0; 3];
+        }
+        let e = fit(&s, &leds, CorrectionModel::Matrix3x3, None).unwrap_err();
+        assert!(e.contains("neutral"), "{e}");
+    }
+}
