@@ -38,6 +38,9 @@ pub struct CalibrateOptions {
     /// The colour chart's rectangle in the processed target, texels (x, y from the top-left, width,
     /// height); `None`: found (the patches' bounding box on the chart's dark frame).
     pub chart: Option<[u32; 4]>,
+    /// A colour target: the correction to store; `None`: the 3 × 3 or the root-polynomial, whichever
+    /// predicts held-out patches better.
+    pub model: Option<CorrectionModel>,
     pub quiet: bool,
 }
 
@@ -247,31 +250,25 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             .expect("every ring of the processed file is a plan LED");
         leds.push((led.index, led.theta_deg));
     }
-    // Every LED's layers, averaged over the turns: [ring][texel] RGB, rows top first.
     let format = file.texel_format();
     let bpt = format.bytes_per_texel();
-    let mut mean = vec![vec![[0f64; 3]; (w * h) as usize]; leds.len()];
-    let mut peak = vec![vec![[0f64; 3]; (w * h) as usize]; leds.len()];
-    for (i, ring) in mean.iter_mut().enumerate() {
-        for j in 0..n_phi {
-            let bytes = file
-                .read_layer_vec(grid.node(i as u32, j as u32), 0)
-                .context("cannot read a layer of the processed target")?;
-            for (k, texel) in ring.iter_mut().enumerate() {
-                // The file's rows are bottom first.
-                let (x, y) = (k as u32 % w, h - 1 - k as u32 / w);
-                let v = format.decode(&bytes, ((y * w + x) as usize) * bpt);
-                for c in 0..3 {
-                    texel[c] += v[c] as f64 / n_phi as f64;
-                    peak[i][k][c] = peak[i][k][c].max(v[c] as f64);
-                }
-            }
-        }
-    }
+    let layer = |i: usize, j: usize| -> Result<Vec<u8>> {
+        file.read_layer_vec(grid.node(i as u32, j as u32), 0)
+            .context("cannot read a layer of the processed target")
+    };
+    // RGB of texel (x, y from the top) of a layer (its rows are bottom first).
+    let texel = |bytes: &[u8], x: u32, y: u32| {
+        let v = format.decode(bytes, (((h - 1 - y) * w + x) as usize) * bpt);
+        [v[0] as f64, v[1] as f64, v[2] as f64]
+    };
 
     let (rect, detected) = match o.chart {
         Some([x, y, cw, ch]) => {
-            if cw < COLUMNS * 4 || ch < ROWS * 4 || x + cw > w || y + ch > h {
+            if cw < COLUMNS * 4
+                || ch < ROWS * 4
+                || x as u64 + cw as u64 > w as u64
+                || y as u64 + ch as u64 > h as u64
+            {
                 return Err(CliError::msg(format!(
                     "--chart {x},{y},{cw},{ch} is not inside the processed target ({w}×{h} texels) \
                      or is too small for {COLUMNS} × {ROWS} patches of at least 4 texels"
@@ -279,15 +276,25 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             }
             ([x as f64, y as f64, cw as f64, ch as f64], false)
         }
-        None => (detect_chart(&mean[0], w, h, o)?, true),
+        None => {
+            // The lowest LED's layers averaged over the turns, rows top first.
+            let mut ring = vec![[0f64; 3]; (w * h) as usize];
+            for j in 0..n_phi {
+                let bytes = layer(0, j)?;
+                for (k, t) in ring.iter_mut().enumerate() {
+                    let v = texel(&bytes, k as u32 % w, k as u32 / w);
+                    for c in 0..3 {
+                        t[c] += v[c] / n_phi as f64;
+                    }
+                }
+            }
+            (detect_chart(&ring, w, h, o)?, true)
+        }
     };
 
-    // Saturation: a texel at the sensor's full scale in any layer, in reflectance units (without a
-    // flat field the plan's scale; the shortest exposure is the last to clip).
-    let full = ((1u64 << plan.camera.bit_depth) - 1) as f64;
-    let shortest = plan.exposures_us.iter().copied().min().unwrap_or(1) as f64;
+    // Each patch's measured region, and up to 8 × 8 texels of it on a regular grid: the samples.
     let names = chart::names();
-    let mut samples = Vec::with_capacity(PATCHES * leds.len());
+    let mut regions = Vec::with_capacity(PATCHES);
     for p in 0..PATCHES {
         let (row, col) = (p as u32 / COLUMNS, p as u32 % COLUMNS);
         let (cw, ch) = (rect[2] / COLUMNS as f64, rect[3] / ROWS as f64);
@@ -304,40 +311,64 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
                 names[p]
             )));
         }
-        for (i, &(led, theta)) in leds.iter().enumerate() {
-            let gain = plan
-                .leds
-                .iter()
-                .find(|l| l.index == led)
-                .map_or(1.0, |l| l.gain);
-            let clip = 0.97 * full / (plan.counts_per_unit_per_us * gain * shortest);
-            let mut sum = [0f64; 3];
-            let mut lum = Vec::new();
-            let mut clipped = 0usize;
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    let k = (y * w + x) as usize;
-                    let v = mean[i][k];
-                    for c in 0..3 {
-                        sum[c] += v[c];
-                    }
-                    lum.push(0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]);
-                    if peak[i][k].iter().any(|&c| c >= clip) {
-                        clipped += 1;
-                    }
+        let pick = |a: u32, b: u32| -> Vec<u32> {
+            let n = (b - a).min(8);
+            (0..n).map(|i| a + (i * (b - a)) / n).collect()
+        };
+        let at: Vec<(u32, u32)> = pick(y0, y1)
+            .into_iter()
+            .flat_map(|y| pick(x0, x1).into_iter().map(move |x| (x, y)))
+            .collect();
+        regions.push(((x0, x1, y0, y1), at));
+    }
+
+    // Saturation: a texel at the sensor's full scale in any layer, in reflectance units (without a
+    // flat field the plan's scale; the shortest exposure is the last to clip).
+    let full = ((1u64 << plan.camera.bit_depth) - 1) as f64;
+    let shortest = plan.exposures_us.iter().copied().min().unwrap_or(1) as f64;
+    let mut samples = Vec::with_capacity(PATCHES * leds.len());
+    for (i, &(led, theta)) in leds.iter().enumerate() {
+        let gain = plan
+            .leds
+            .iter()
+            .find(|l| l.index == led)
+            .map_or(1.0, |l| l.gain);
+        let clip = 0.97 * full / (plan.counts_per_unit_per_us * gain * shortest);
+        let mut values: Vec<Vec<[f64; 3]>> = vec![Vec::new(); PATCHES];
+        for j in 0..n_phi {
+            let bytes = layer(i, j)?;
+            for (p, ((x0, x1, y0, y1), at)) in regions.iter().enumerate() {
+                let clipped = (*y0..*y1)
+                    .flat_map(|y| (*x0..*x1).map(move |x| (x, y)))
+                    .filter(|&(x, y)| texel(&bytes, x, y).iter().any(|&c| c >= clip))
+                    .count();
+                if clipped > 0 {
+                    return Err(CliError::msg(format!(
+                        "patch {} ({}) is saturated under LED {led} (θ {theta}°): {clipped} of its \
+                         texels reach the sensor's full scale; shoot the target with a shorter \
+                         exposure or an HDR bracket",
+                        p + 1,
+                        names[p]
+                    )));
                 }
+                values[p].extend(at.iter().map(|&(x, y)| texel(&bytes, x, y)));
             }
+        }
+        for (p, texels) in values.into_iter().enumerate() {
+            // Uniformity over the patch, each position averaged over the turns.
+            let positions = regions[p].1.len();
+            let lum: Vec<f64> = (0..positions)
+                .map(|q| {
+                    (0..n_phi)
+                        .map(|j| {
+                            let v = texels[j * positions + q];
+                            0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]
+                        })
+                        .sum::<f64>()
+                        / n_phi as f64
+                })
+                .collect();
             let n = lum.len() as f64;
-            if clipped > 0 {
-                return Err(CliError::msg(format!(
-                    "patch {} ({}) is saturated under LED {led} (θ {theta}°): {clipped} of its {n} \
-                     texels reach the sensor's full scale; shoot the target with a shorter exposure \
-                     or an HDR bracket",
-                    p + 1,
-                    names[p]
-                )));
-            }
-            let avg = sum.map(|s| s / n);
             let l_mean = lum.iter().sum::<f64>() / n;
             let sd = (lum.iter().map(|v| (v - l_mean).powi(2)).sum::<f64>() / n).sqrt();
             if sd > PATCH_UNIFORMITY * l_mean.abs() + 0.01 {
@@ -349,12 +380,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
                     names[p]
                 )));
             }
-            samples.push(Sample {
-                led: i,
-                patch: p,
-                measured: avg,
-                cos: theta.to_radians().cos(),
-            });
+            samples.push(Sample::new(i, p, texels, theta.to_radians().cos()));
         }
     }
 
@@ -365,18 +391,19 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
         .map_err(|e| CliError::msg(format!("{}: {e}", o.session.display())))?;
     let best = assessed
         .iter()
-        .filter(|a| {
-            matches!(
+        .filter(|a| match o.model {
+            Some(m) => a.model == m,
+            None => matches!(
                 a.model,
                 CorrectionModel::Matrix3x3 | CorrectionModel::RootPolynomial2
-            )
+            ),
         })
         .min_by(|a, b| {
             a.leave_one_out
                 .mean_de2000
                 .total_cmp(&b.leave_one_out.mean_de2000)
         })
-        .expect("two models with a matrix");
+        .expect("every model is assessed");
     let cam = &plan.camera;
     let calibration = match prior {
         Some(mut c) => {

@@ -259,7 +259,20 @@ impl Report {
         if !m.notes.is_empty() {
             line("notes", m.notes.clone());
         }
+        if let Some(c) = m.extra.get("colour_calibration") {
+            line("colour", colour_line(c));
+        } else if m.extra.contains_key("capture") {
+            line(
+                "colour",
+                "not calibrated: the camera's RGB, stored as if it were Rec. 709 (abtf calibrate a \
+                 colour target, then abtf process --calibration)"
+                    .into(),
+            );
+        }
         for (k, v) in &m.extra {
+            if k == "colour_calibration" {
+                continue;
+            }
             // Long values (a registration report) are cut to a line; `--json` prints them whole.
             let text = v.to_string();
             let cut = match text.char_indices().nth(EXTRA_CHARS) {
@@ -274,6 +287,50 @@ impl Report {
         }
         s
     }
+}
+
+/// One line for a file's colour correction (`colour_calibration` in the metadata, FORMAT.md).
+fn colour_line(c: &serde_json::Value) -> String {
+    let s = |k: &str| c.get(k).and_then(|v| v.as_str()).unwrap_or("?").to_string();
+    let leds = c
+        .get("white_balance")
+        .and_then(|w| w.as_array())
+        .map_or(0, |w| w.len());
+    let matrix = c
+        .get("matrix")
+        .and_then(|m| m.as_array())
+        .map(|rows| {
+            rows.iter()
+                .map(|r| {
+                    r.as_array()
+                        .map(|r| {
+                            r.iter()
+                                .map(|v| format!("{:.4}", v.as_f64().unwrap_or(f64::NAN)))
+                                .collect::<Vec<_>>()
+                                .join(" ")
+                        })
+                        .unwrap_or_default()
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        })
+        .unwrap_or_default();
+    let wp = c
+        .get("white_point_xy")
+        .and_then(|w| w.as_array())
+        .map(|w| {
+            w.iter()
+                .map(|v| format!("{:.4}", v.as_f64().unwrap_or(f64::NAN)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .unwrap_or_default();
+    format!(
+        "{} to {}, illuminant {} (white point x, y {wp}); white balance for {leds} LED(s); matrix [{matrix}]",
+        s("model"),
+        s("primaries"),
+        s("illuminant"),
+    )
 }
 
 /// How much of an extra metadata value the text view shows.

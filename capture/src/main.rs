@@ -186,6 +186,10 @@ enum Command {
         /// top-left corner) [default: found].
         #[arg(long, value_name = "X,Y,W,H")]
         chart: Option<Roi>,
+        /// A colour target: the correction to store [default: matrix-3x3 or root-polynomial-2,
+        /// whichever has the lower leave-one-out ΔE2000].
+        #[arg(long, value_enum)]
+        model: Option<abtf_capture::colour::correction::CorrectionModel>,
         /// Print the measurement as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -671,6 +675,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             dir,
             out,
             chart,
+            model,
             json,
         } => {
             use abtf_capture::calibrate::{calibrate, CalibrateOptions, Outcome};
@@ -678,6 +683,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 session: dir,
                 out: out.clone(),
                 chart: chart.map(|r| [r.x, r.y, r.width, r.height]),
+                model,
                 quiet: quiet || json,
             })?;
             if json {

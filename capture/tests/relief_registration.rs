@@ -177,6 +177,7 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
             session: cal_session,
             out: cal.clone(),
             chart: None,
+            model: None,
             quiet: true,
         })
         .unwrap() else {
@@ -232,6 +233,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         session: sample.clone(),
         out: cal.clone(),
         chart: None,
+        model: None,
         quiet: true,
     })
     .unwrap_err()
@@ -246,6 +248,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         session: target,
         out: cal.clone(),
         chart: None,
+        model: None,
         quiet: true,
     })
     .unwrap_err()

@@ -14,7 +14,7 @@ use super::spectral::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// How camera colour is mapped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum CorrectionModel {
     /// Camera RGB taken as Rec. 709 (what the pipeline did before colour calibration).
@@ -22,8 +22,12 @@ pub enum CorrectionModel {
     /// Per-LED channel gains only.
     WhiteBalance,
     /// White balance, then a 3 × 3 matrix.
+    #[serde(rename = "matrix-3x3")]
+    #[value(name = "matrix-3x3")]
     Matrix3x3,
     /// White balance, then the degree-2 root-polynomial (6 terms).
+    #[serde(rename = "root-polynomial-2")]
+    #[value(name = "root-polynomial-2")]
     RootPolynomial2,
 }
 
@@ -151,13 +155,33 @@ impl ColourCorrection {
 }
 
 /// One measurement of the target: patch `patch` under LED slot `led` (index into the LED list), its
-/// camera colour (reflectance units, cosine included) and the LED's cos θ.
-#[derive(Clone, Copy, Debug)]
+/// texels' camera colours (reflectance units, cosine included; every turn) and their mean, and the
+/// LED's cos θ.
+///
+/// The correction is fitted to the mean of its terms over the texels, not to the terms of the mean:
+/// `abtf process` corrects every texel, and a root-polynomial's terms of a noisy dark channel are
+/// not linear in it.
+#[derive(Clone, Debug)]
 pub struct Sample {
     pub led: usize,
     pub patch: usize,
     pub measured: Vec3,
+    pub texels: Vec<Vec3>,
     pub cos: f64,
+}
+
+impl Sample {
+    pub fn new(led: usize, patch: usize, texels: Vec<Vec3>, cos: f64) -> Sample {
+        let n = texels.len().max(1) as f64;
+        let measured = [0, 1, 2].map(|k| texels.iter().map(|t| t[k]).sum::<f64>() / n);
+        Sample {
+            led,
+            patch,
+            measured,
+            texels,
+            cos,
+        }
+    }
 }
 
 fn expected(s: &Sample) -> Vec3 {
@@ -239,14 +263,25 @@ pub fn fit(
             })
         })
         .collect::<Result<Vec<_>, String>>()?;
-    let balanced = |s: &Sample| {
+    // The mean over a sample's texels of the terms of their white-balanced colours.
+    let terms = |s: &Sample| {
         let g = white_balance[s.led].gains;
-        [0, 1, 2].map(|k| s.measured[k] * g[k])
+        let mut sum = vec![0.0; model.term_names().len()];
+        for t in &s.texels {
+            for (a, b) in sum
+                .iter_mut()
+                .zip(model.terms([0, 1, 2].map(|k| t[k] * g[k])))
+            {
+                *a += b;
+            }
+        }
+        let n = s.texels.len().max(1) as f64;
+        sum.into_iter().map(|v| v / n).collect::<Vec<f64>>()
     };
     let matrix = match model {
         CorrectionModel::None | CorrectionModel::WhiteBalance => Vec::new(),
         _ => {
-            let rows: Vec<Vec<f64>> = used.iter().map(|s| model.terms(balanced(s))).collect();
+            let rows: Vec<Vec<f64>> = used.iter().map(|s| terms(s)).collect();
             (0..3)
                 .map(|k| {
                     let b: Vec<f64> = used.iter().map(|s| expected(s)[k]).collect();
@@ -271,13 +306,20 @@ pub fn fit(
     })
 }
 
-/// The corrected colour of patch `patch` at normal incidence: each LED's corrected reading ÷ its cos θ,
-/// averaged over the LEDs.
+/// The corrected colour of patch `patch` at normal incidence: each LED's corrected texels (as
+/// `abtf process` corrects them) averaged, ÷ its cos θ, averaged over the LEDs.
 pub fn corrected_patch(c: &ColourCorrection, samples: &[Sample], patch: usize) -> Vec3 {
     let of: Vec<Vec3> = samples
         .iter()
         .filter(|s| s.patch == patch)
-        .map(|s| c.apply(s.led, s.measured).map(|v| v / s.cos))
+        .map(|s| {
+            let n = s.texels.len().max(1) as f64;
+            let sum = s.texels.iter().fold([0.0; 3], |acc, t| {
+                let v = c.apply(s.led, *t);
+                [acc[0] + v[0], acc[1] + v[1], acc[2] + v[2]]
+            });
+            sum.map(|v| v / n / s.cos)
+        })
         .collect();
     let n = of.len().max(1) as f64;
     [0, 1, 2].map(|k| of.iter().map(|v| v[k]).sum::<f64>() / n)
@@ -365,12 +407,12 @@ mod tests {
             let cam = SpectralCamera::new(&white_led(tilt));
             let cos = theta.to_radians().cos();
             for p in 0..chart_patches().1.len() {
-                out.push(Sample {
-                    led: slot,
-                    patch: p,
-                    measured: cam.patches[p].map(|v| v * cos),
+                out.push(Sample::new(
+                    slot,
+                    p,
+                    vec![cam.patches[p].map(|v| v * cos)],
                     cos,
-                });
+                ));
             }
         }
         let leds = thetas
@@ -388,12 +430,12 @@ mod tests {
         let inv = crate::colour::spectral::invert3(&m).unwrap();
         let mut s = Vec::new();
         for p in 0..PATCHES {
-            s.push(Sample {
-                led: 0,
-                patch: p,
-                measured: crate::colour::spectral::mul(&inv, references()[p].0),
-                cos: 1.0,
-            });
+            s.push(Sample::new(
+                0,
+                p,
+                vec![crate::colour::spectral::mul(&inv, references()[p].0)],
+                1.0,
+            ));
         }
         let a = assess(&s, &[(0, 0.0)], CorrectionModel::Matrix3x3).unwrap();
         assert!(a.leave_one_out.max_de2000 < 1e-4, "{:?}", a.leave_one_out);
@@ -427,7 +469,7 @@ mod tests {
     fn dark_neutrals_give_a_clear_error_not_a_nan() {
         let (mut s, leds) = samples(&[0.0], &[30.0]);
         for x in s.iter_mut().filter(|x| NEUTRALS.contains(&x.patch)) {
-            x.measured = [0.0; 3];
+            *x = Sample::new(x.led, x.patch, vec![[0.0; 3]], x.cos);
         }
         let e = fit(&s, &leds, CorrectionModel::Matrix3x3, None).unwrap_err();
         assert!(e.contains("neutral"), "{e}");
