@@ -295,7 +295,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
     // Each patch's measured region, and up to 8 × 8 texels of it on a regular grid: the samples.
     let names = chart::names();
     let mut regions = Vec::with_capacity(PATCHES);
-    for p in 0..PATCHES {
+    for (p, name) in names.iter().enumerate().take(PATCHES) {
         let (row, col) = (p as u32 / COLUMNS, p as u32 % COLUMNS);
         let (cw, ch) = (rect[2] / COLUMNS as f64, rect[3] / ROWS as f64);
         let m = (1.0 - MEASURED_FRACTION) / 2.0;
@@ -308,7 +308,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
                 "patch {} ({}) falls outside the processed target: give the chart's rectangle with \
                  --chart X,Y,W,H",
                 p + 1,
-                names[p]
+                name
             )));
         }
         let pick = |a: u32, b: u32| -> Vec<u32> {

@@ -1045,8 +1045,8 @@ fn correct_colour(
     for px in 0..n {
         let v = [0, 1, 2].map(|k| planes.planes[k][px] as f64);
         let out = c.apply(slot, v);
-        for k in 0..3 {
-            planes.planes[k][px] = out[k] as f32;
+        for (plane, o) in planes.planes.iter_mut().zip(out) {
+            plane[px] = o as f32;
         }
     }
     Ok(())

@@ -210,8 +210,9 @@ fn least_squares(rows: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
         for r in 0..m {
             if r != c {
                 let f = n[r][c] / n[c][c];
-                for k in c..=m {
-                    n[r][k] -= f * n[c][k];
+                let pivot = n[c].clone();
+                for (a, b) in n[r].iter_mut().zip(&pivot).skip(c) {
+                    *a -= f * b;
                 }
             }
         }
@@ -371,13 +372,13 @@ pub fn assess(
     let all = fit(samples, leds, model, None)?;
     let names = super::chart::names();
     let mut patches = Vec::with_capacity(PATCHES);
-    for p in 0..PATCHES {
+    for (p, name) in names.iter().enumerate().take(PATCHES) {
         let held_out = fit(samples, leds, model, Some(p))?;
         let reference_lab = references()[p].1;
         let measured_lab = lab_from_rec709(corrected_patch(&held_out, samples, p));
         let fitted_lab = lab_from_rec709(corrected_patch(&all, samples, p));
         patches.push(PatchResult {
-            name: names[p].clone(),
+            name: name.clone(),
             reference_lab,
             measured_lab,
             de2000: de2000(reference_lab, measured_lab),
