@@ -714,7 +714,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     );
                 }
                 for p in &c.colour.patches {
-                    eprintln!("  {:<22} ΔE2000 {:5.2}", p.name, p.de2000);
+                    eprintln!(
+                        "  {:<22} ΔE2000 leave-one-out {:5.2}, fitted {:5.2}",
+                        p.name, p.de2000, p.fitted_de2000
+                    );
                 }
             } else if let Outcome::Geometry(c) = &outcome {
                 eprintln!(

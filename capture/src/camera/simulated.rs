@@ -499,6 +499,52 @@ mod tests {
         )
     }
 
+    /// The white target's mean (r/g, b/g) over the frame under LED `led`.
+    fn white_ratios(effects: &str, led: u32) -> (f64, f64) {
+        let rig = FixedRig::new(0.0, Some((led, 0.0, 1.0)), (32.0, 32.0));
+        let mut cam = camera(effects, rig).with_white_target(0.5);
+        let f = cam.capture(NOMINAL_EXPOSURE_US).unwrap();
+        let sum = |c: usize| {
+            f.data
+                .iter()
+                .skip(c)
+                .step_by(3)
+                .map(|&v| v as f64)
+                .sum::<f64>()
+        };
+        (sum(0) / sum(1), sum(2) / sum(1))
+    }
+
+    #[test]
+    fn camera_colour_sees_white_through_the_sensor_and_led_colour_differs_per_led() {
+        // Colorimetric without the effect: white is white.
+        let (r, b) = white_ratios("", 0);
+        assert!((r - 1.0).abs() < 1e-3 && (b - 1.0).abs() < 1e-3, "{r} {b}");
+        // With it, the raw camera's white under the nominal LED.
+        let want = SpectralCamera::new(&crate::colour::spectral::white_led(0.0)).flat;
+        let (r, b) = white_ratios("camera-colour", 0);
+        assert!(
+            (r - want[0] / want[1]).abs() < 2e-3,
+            "{r} vs {}",
+            want[0] / want[1]
+        );
+        assert!(
+            (b - want[2] / want[1]).abs() < 2e-3,
+            "{b} vs {}",
+            want[2] / want[1]
+        );
+        assert_eq!(
+            white_ratios("camera-colour", 7),
+            (r, b),
+            "one spectrum for every LED"
+        );
+        // led-colour: LEDs differ, each the same every time.
+        let a = white_ratios("camera-colour,led-colour", 0);
+        let c = white_ratios("camera-colour,led-colour", 7);
+        assert!((a.1 - c.1).abs() > 1e-3, "{a:?} {c:?}");
+        assert_eq!(a, white_ratios("camera-colour,led-colour", 0));
+    }
+
     #[test]
     fn effect_names_parse_and_unknown_ones_are_refused_naming_the_list() {
         let e = Effects::parse("noise, dark,backlash").unwrap();

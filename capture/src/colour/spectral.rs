@@ -177,16 +177,19 @@ pub fn camera_response(r: &Spectrum, light: &Spectrum) -> Vec3 {
 
 /// Smooth reflectance spectra for colours given as linear Rec. 709 reflectance (the built-in sample,
 /// photographs): each of the three basis spectra returned has the Rec. 709 colour of one primary under
-/// D65 (column k: (1, 0, 0), (0, 1, 0), (0, 0, 1)), so a colour c is the spectrum Σ c_k · basis_k —
-/// linear, smooth (sums of broad bands), and exact in colour under D65. A spectrum can dip below 0
-/// where a colour is more saturated than the bands: it is used only through the (linear) camera, never
-/// shown.
+/// D65 (basis k: (1, 0, 0), (0, 1, 0), (0, 0, 1)), so a colour c is the spectrum Σ c_k · basis_k —
+/// linear and exact in colour under D65. The basis is made from three smooth bands that partition the
+/// spectrum (blue below about 495 nm, red above about 585 nm, green between; they sum to 1 at every
+/// wavelength), so white is the flat reflectance of 1 and a grey is flat, as natural neutrals are; a
+/// saturated colour dips a little below 0 somewhere (used only through the linear camera, never shown).
 pub fn rec709_basis() -> &'static [Spectrum; 3] {
     static B: OnceLock<[Spectrum; 3]> = OnceLock::new();
     B.get_or_init(|| {
-        let red: Spectrum =
-            std::array::from_fn(|i| 1.0 / (1.0 + (-(wavelength_nm(i) - 595.0) / 14.0).exp()));
-        let bands = [red, gaussian(540.0, 95.0), gaussian(455.0, 80.0)];
+        let sigmoid = |i: usize, edge: f64| 1.0 / (1.0 + (-(wavelength_nm(i) - edge) / 12.0).exp());
+        let red: Spectrum = std::array::from_fn(|i| sigmoid(i, 585.0));
+        let blue: Spectrum = std::array::from_fn(|i| 1.0 - sigmoid(i, 495.0));
+        let green: Spectrum = std::array::from_fn(|i| 1.0 - red[i] - blue[i]);
+        let bands = [red, green, blue];
         // t[k][j]: primary k's amount in band j's colour.
         let colours = bands.map(|b| rec709_from_xyz(xyz_d65(&b)));
         let t = [0, 1, 2].map(|k| [0, 1, 2].map(|j| colours[j][k]));
@@ -281,6 +284,15 @@ mod tests {
                 let want = if j == k { 1.0 } else { 0.0 };
                 assert!((v - want).abs() < 1e-9, "basis {k}: {c:?}");
             }
+        }
+    }
+
+    #[test]
+    fn white_upsamples_to_the_flat_spectrum() {
+        let b = rec709_basis();
+        for i in 0..SAMPLES {
+            let sum = b[0][i] + b[1][i] + b[2][i];
+            assert!((sum - 1.0).abs() < 2e-3, "{} nm: {sum}", wavelength_nm(i));
         }
     }
 

@@ -48,7 +48,7 @@ fn plan(quick: bool) -> Plan {
 
 /// The `abtf` binary with registration, built the way this run is (the tests' debug build for
 /// `--quick`, which the test command has just made; release otherwise).
-fn abtf(root: &Path, quick: bool) -> Result<PathBuf, String> {
+pub(super) fn abtf(root: &Path, quick: bool) -> Result<PathBuf, String> {
     let mut cmd = crate::run::cargo();
     cmd.current_dir(root);
     if quick {

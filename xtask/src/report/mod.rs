@@ -1,12 +1,13 @@
 //! `cargo xtask report [--quick] [--size N]`: what accuracy costs in time (issue 6) — every
 //! representation × interpolation order against analytic ground truth, CPU and GPU cost, memory, load
-//! time, capture density against scan time, scene plans, the rig's geometry on samples with relief —
+//! time, capture density against scan time, scene plans, the rig's geometry on samples with relief, colour through the whole chain —
 //! written to docs/accuracy-vs-time.md with
 //! plots in docs/images/ (`--quick`: a small smoke run into target/report-quick/).
 //!
 //! Every figure is measured by this command on the machine that runs it; timings run in a release
 //! build (the command re-runs itself with `cargo run --release` when started from a debug build).
 
+mod colour;
 mod density;
 mod geometry;
 mod gpu;
@@ -177,6 +178,10 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
     if let Err(e) = &geometry {
         eprintln!("report: rig geometry not measured: {e}");
     }
+    let colour = colour::measure(root, &tmp, &cfg.images, cfg.quick);
+    if let Err(e) = &colour {
+        eprintln!("report: colour not measured: {e}");
+    }
     let taps = tap_census(&grid, &cfg);
 
     let png = plots::init_fonts();
@@ -193,6 +198,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
         &taps,
         frames.as_ref().map_err(|e| e.clone()),
         &geometry,
+        &colour,
         started.elapsed(),
         &images,
     );
@@ -650,6 +656,7 @@ fn write_doc(
     taps: &[(Interpolation, f64)],
     frames: Result<&gpu::Frames, String>,
     geometry: &Result<Vec<geometry::Row>, String>,
+    colour: &Result<colour::Colour, String>,
     elapsed: Duration,
     images: &[String],
 ) -> String {
@@ -658,7 +665,7 @@ fn write_doc(
     let ms_modes = modes();
     let _ = writeln!(
         s,
-        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans, rig geometry\n"
+        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans, rig geometry, colour\n"
     );
     let _ = writeln!(
         s,
@@ -1092,6 +1099,7 @@ fn write_doc(
     }
     let _ = writeln!(s);
     geometry::write(&mut s, geometry, cfg.quick);
+    colour::write(&mut s, colour);
     s.push_str(
         &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/report/notes.md"))
             .unwrap_or_default(),

@@ -1,0 +1,317 @@
+//! Section 8 of the report: colour through the whole chain (issue 14). The `abtf` command line end to
+//! end on a simulated ColorChecker shot by a camera with a real camera's colour (`--effects
+//! camera-colour,led-colour,noise`): `calibrate --model M` for each correction, `process
+//! --calibration`, and every patch read back from the file through the CPU reference
+//! (`abtf::Material::evaluate`, what `abtf_evaluate` and `abtf render` call); then the built-in sample,
+//! shot on the same rig and never part of a fit, against its truth.
+
+use abtf::{Interpolation, Material};
+use abtf_capture::colour::chart::{self, COLUMNS, PATCHES, ROWS};
+use abtf_capture::colour::delta_e::{de2000, lab_from_rec709};
+use std::path::Path;
+
+/// The corrections, in the order of the table.
+const MODELS: [&str; 4] = ["none", "white-balance", "matrix-3x3", "root-polynomial-2"];
+
+/// One correction's figures (ΔE2000 mean, max).
+pub struct Row {
+    pub model: &'static str,
+    pub loo: (f64, f64),
+    pub fitted: (f64, f64),
+    /// Every patch read back from the processed target through the CPU reference.
+    pub chain: (f64, f64),
+    /// The built-in sample's colours (8 × 8 blocks of the LED nearest 30°, averaged over the turns):
+    /// mean and 95th percentile.
+    pub sample: (f64, f64),
+}
+
+pub struct Colour {
+    pub rows: Vec<Row>,
+    /// The processed target drawn by `abtf render` without and with the chosen correction (file
+    /// names in the images folder).
+    pub pictures: Vec<(String, String)>,
+    pub size: u32,
+    pub leds: u32,
+    pub rotations: u32,
+}
+
+fn plan(quick: bool) -> (u32, u32, u32) {
+    if quick {
+        (128, 4, 4)
+    } else {
+        (256, 8, 6)
+    }
+}
+
+fn mean_max(v: &[f64]) -> (f64, f64) {
+    (
+        v.iter().sum::<f64>() / v.len().max(1) as f64,
+        v.iter().copied().fold(0.0, f64::max),
+    )
+}
+
+/// Every patch of the chart `rect` (texels from the top-left) of `file`, as calibrate reads it, through
+/// the CPU reference: a 5 × 5 grid over the central half of each cell, every node's light, ÷ cos θ.
+fn chain_de(file: &Path, rect: [f64; 4]) -> Result<Vec<f64>, String> {
+    let m = Material::open(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let (w, h) = (m.file().width() as f64, m.file().height() as f64);
+    let grid = m.file().grid().clone();
+    let (cw, ch) = (rect[2] / COLUMNS as f64, rect[3] / ROWS as f64);
+    let mut out = Vec::with_capacity(PATCHES);
+    for p in 0..PATCHES {
+        let (row, col) = ((p as u32 / COLUMNS) as f64, (p as u32 % COLUMNS) as f64);
+        let (mut sum, mut n) = ([0f64; 3], 0.0);
+        for i in 0..5 {
+            for j in 0..5 {
+                let x = rect[0] + (col + 0.3 + 0.1 * i as f64) * cw;
+                let y = rect[1] + (row + 0.3 + 0.1 * j as f64) * ch;
+                let (u, v) = ((x / w) as f32, (1.0 - y / h) as f32);
+                for &t in grid.theta_deg() {
+                    for &f in grid.phi_deg() {
+                        let (st, ct) = (t as f64).to_radians().sin_cos();
+                        let (sp, cp) = (f as f64).to_radians().sin_cos();
+                        let light = [(st * cp) as f32, (st * sp) as f32, ct as f32];
+                        let rgb = m
+                            .evaluate(u, v, light, [0.0, 0.0, 1.0], Interpolation::Bilinear)
+                            .map_err(|e| e.to_string())?;
+                        for k in 0..3 {
+                            sum[k] += rgb[k] as f64 / ct;
+                        }
+                        n += 1.0;
+                    }
+                }
+            }
+        }
+        let lab = lab_from_rec709(sum.map(|c| c / n));
+        out.push(de2000(chart::references()[p].1, lab));
+    }
+    Ok(out)
+}
+
+/// The ring of `file` nearest θ 30° (away from the mirror direction of a view from above, where the
+/// built-in sample's metal and clear coat glint) averaged over its turns, in 8 × 8 blocks ÷ cos θ:
+/// linear RGB per block.
+fn blocks(file: &Path) -> Result<Vec<[f64; 3]>, String> {
+    let f = abtf::MaterialFile::open(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let (w, h) = (f.width(), f.height());
+    let grid = f.grid().clone();
+    let fmt = f.texel_format();
+    let bpt = fmt.bytes_per_texel();
+    let ring = (0..grid.theta_count() as usize)
+        .min_by(|&a, &b| {
+            let d = |i: usize| (grid.theta_deg()[i] - 30.0).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap_or(0);
+    let ct = (grid.theta_deg()[ring] as f64).to_radians().cos();
+    let (bw, bh) = (w / 8, h / 8);
+    let mut out = vec![[0f64; 3]; 64];
+    for j in 0..grid.phi_count() {
+        let bytes = f
+            .read_layer_vec(grid.node(ring as u32, j), 0)
+            .map_err(|e| e.to_string())?;
+        for y in 0..bh * 8 {
+            for x in 0..bw * 8 {
+                let v = fmt.decode(&bytes, ((y * w + x) as usize) * bpt);
+                let b = ((y / bh) * 8 + x / bw) as usize;
+                for k in 0..3 {
+                    out[b][k] += v[k] as f64;
+                }
+            }
+        }
+    }
+    let n = (bw * bh * grid.phi_count()) as f64 * ct;
+    Ok(out.into_iter().map(|b| b.map(|c| c / n)).collect())
+}
+
+fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
+    let out = std::process::Command::new(bin)
+        .args(args)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", bin.display()))?;
+    if !out.status.success() {
+        return Err(format!(
+            "abtf {} failed: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// Runs every correction; an error says which command failed.
+pub fn measure(root: &Path, tmp: &Path, images: &Path, quick: bool) -> Result<Colour, String> {
+    let bin = super::geometry::abtf(root, quick)?;
+    let (size, leds, rotations) = plan(quick);
+    let dir = tmp.join("colour");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let (sz, ld, rt) = (size.to_string(), leds.to_string(), rotations.to_string());
+    let simulate = |session: &Path, extra: &[&str]| -> Result<(), String> {
+        let s = session.to_string_lossy().into_owned();
+        let mut args = vec![
+            "simulate",
+            "--quiet",
+            "--session",
+            &s,
+            "--size",
+            &sz,
+            "--leds",
+            &ld,
+            "--rotations",
+            &rt,
+            "--centre-offset",
+            "4,-3",
+            "--effects",
+            "camera-colour,led-colour,noise,dark",
+            "--seed",
+            "11",
+        ];
+        args.extend(extra);
+        run(&bin, &args).map(|_| ())
+    };
+    eprintln!("report: colour through the chain ({size}², {leds} LEDs, {rotations} rotations)");
+    let target = dir.join("target");
+    simulate(&target, &["--colour-target"])?;
+    let sample = dir.join("sample");
+    simulate(&sample, &[])?;
+    let truth = blocks(&sample.join("truth.abtf"))?;
+    let (t, s) = (
+        target.to_string_lossy().into_owned(),
+        sample.to_string_lossy().into_owned(),
+    );
+    let mut rows = Vec::new();
+    let mut pictures = Vec::new();
+    for model in MODELS {
+        let cal = dir.join(format!("{model}.json"));
+        let c = cal.to_string_lossy().into_owned();
+        let report: serde_json::Value = serde_json::from_str(&run(
+            &bin,
+            &["calibrate", &t, "--out", &c, "--model", model, "--json"],
+        )?)
+        .map_err(|e| format!("calibrate --json: {e}"))?;
+        let stats = |k: &str| {
+            let v = &report["colour"][k];
+            (
+                v["mean_de2000"].as_f64().unwrap_or(f64::NAN),
+                v["max_de2000"].as_f64().unwrap_or(f64::NAN),
+            )
+        };
+        let rect: [f64; 4] = serde_json::from_value(report["chart_texels"].clone())
+            .map_err(|e| format!("calibrate --json chart_texels: {e}"))?;
+        let out = dir.join(format!("target-{model}.abtf"));
+        let o = out.to_string_lossy().into_owned();
+        run(
+            &bin,
+            &["process", &t, "--out", &o, "--calibration", &c, "--quiet"],
+        )?;
+        let chain = mean_max(&chain_de(&out, rect)?);
+        if model == "none" || model == "root-polynomial-2" {
+            let name = format!("colour-chart-{model}.png");
+            let png = images.join(&name);
+            run(
+                &bin,
+                &[
+                    "render",
+                    &o,
+                    "--light",
+                    "25,0",
+                    "--size",
+                    "320",
+                    "--quiet",
+                    "--out",
+                    &png.to_string_lossy(),
+                ],
+            )?;
+            pictures.push((model.to_string(), name));
+        }
+        let out = dir.join(format!("sample-{model}.abtf"));
+        let o = out.to_string_lossy().into_owned();
+        run(
+            &bin,
+            &["process", &s, "--out", &o, "--calibration", &c, "--quiet"],
+        )?;
+        let got = blocks(&out)?;
+        let mut de: Vec<f64> = got
+            .iter()
+            .zip(&truth)
+            .map(|(g, t)| de2000(lab_from_rec709(*t), lab_from_rec709(*g)))
+            .collect();
+        de.sort_by(f64::total_cmp);
+        let mean = de.iter().sum::<f64>() / de.len() as f64;
+        let p95 = de[(de.len() * 95 / 100).min(de.len() - 1)];
+        rows.push(Row {
+            model,
+            loo: stats("leave_one_out"),
+            fitted: stats("fitted"),
+            chain,
+            sample: (mean, p95),
+        });
+    }
+    Ok(Colour {
+        rows,
+        pictures,
+        size,
+        leds,
+        rotations,
+    })
+}
+
+/// The section.
+pub fn write(s: &mut String, colour: &Result<Colour, String>) {
+    use std::fmt::Write as _;
+    let _ = writeln!(s, "## 8. Colour through the whole chain\n");
+    match colour {
+        Err(e) => {
+            let _ = writeln!(s, "Not measured: {e}\n");
+        }
+        Ok(c) => {
+            let _ = writeln!(
+                s,
+                "A ColorChecker Classic (Ohta's spectra) on the simulated rig — {size}², {leds} LEDs, \
+                 {rot} rotations, a camera with a real camera's colour (a Nikon D5100's measured \
+                 sensitivities, NPL) under phosphor-white LEDs of about 4500 K whose colour differs \
+                 from LED to LED, shot noise and a dark offset — calibrated with `abtf calibrate \
+                 --model M`, processed with `abtf process --calibration`, each patch read back \
+                 through the CPU reference (`Material::evaluate`, under every measured light, ÷ cos θ). \
+                 The built-in sample, shot on the same rig and part of no fit, is compared with its \
+                 truth in 8 × 8 blocks of the layers of the LED nearest θ 30°. CIEDE2000 against CIELAB under \
+                 D65; what the figures mean and what limits them: docs/capture.md, \"Colour\".\n",
+                size = c.size,
+                leds = c.leds,
+                rot = c.rotations
+            );
+            let _ = writeln!(
+                s,
+                "| correction | target, leave-one-out ΔE00 mean / max | target, fitted mean / max | target through the file and CPU render, mean / max | built-in sample (held out), mean / 95th percentile |\n| --- | --- | --- | --- | --- |"
+            );
+            for r in &c.rows {
+                let _ = writeln!(
+                    s,
+                    "| {} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} |",
+                    r.model,
+                    r.loo.0,
+                    r.loo.1,
+                    r.fitted.0,
+                    r.fitted.1,
+                    r.chain.0,
+                    r.chain.1,
+                    r.sample.0,
+                    r.sample.1
+                );
+            }
+            let _ = writeln!(s);
+            for (model, name) in &c.pictures {
+                let _ = write!(
+                    s,
+                    "![the processed chart, correction {model}](images/{name}) "
+                );
+            }
+            let _ = writeln!(
+                s,
+                "\n\nThe processed chart drawn by `abtf render` (light at θ 25°): the camera's own \
+                 colour on the left, root-polynomial corrected on the right.\n"
+            );
+        }
+    }
+}
