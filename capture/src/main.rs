@@ -415,14 +415,7 @@ struct Plate {
 
 impl Plate {
     fn target(&self) -> Option<abtf_capture::session::Target> {
-        use abtf_capture::session::Target;
-        if self.colour_target {
-            Some(Target::ColourTarget)
-        } else if self.calibration_target {
-            Some(Target::CalibrationTarget)
-        } else {
-            None
-        }
+        abtf_capture::session::Target::from_flags(self.calibration_target, self.colour_target)
     }
 }
 

@@ -163,6 +163,20 @@ pub enum Target {
     ColourTarget,
 }
 
+impl Target {
+    /// The target the command-line flags `--colour-target` and `--calibration-target` name (the colour
+    /// one wins; clap refuses both), `None` for a sample.
+    pub fn from_flags(calibration_target: bool, colour_target: bool) -> Option<Target> {
+        if colour_target {
+            Some(Target::ColourTarget)
+        } else if calibration_target {
+            Some(Target::CalibrationTarget)
+        } else {
+            None
+        }
+    }
+}
+
 impl Plan {
     /// The arc's lab azimuth, degrees (0 where the plan does not say).
     pub fn arc_azimuth(&self) -> f64 {

@@ -112,14 +112,7 @@ impl SimulateOptions {
 
     /// What the plate holds instead of a sample, if anything.
     pub fn target(&self) -> Option<crate::session::Target> {
-        use crate::session::Target;
-        if self.colour_target {
-            Some(Target::ColourTarget)
-        } else if self.calibration_target {
-            Some(Target::CalibrationTarget)
-        } else {
-            None
-        }
+        crate::session::Target::from_flags(self.calibration_target, self.colour_target)
     }
 }
 

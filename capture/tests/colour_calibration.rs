@@ -120,12 +120,17 @@ fn evaluated_patch(
     sum.map(|c| c / n)
 }
 
+/// DIR/target: the colour target on the 4-LED rig; DIR/calibration.json: where its calibration goes.
+fn target_session(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let target = dir.join("target");
+    simulate(&target, "4", COLOUR, &["--colour-target"]);
+    (target, dir.join("calibration.json"))
+}
+
 #[test]
 fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_applies_it() {
     let dir = tempfile::tempdir().unwrap();
-    let target = dir.path().join("target");
-    simulate(&target, "4", COLOUR, &["--colour-target"]);
-    let cal = dir.path().join("calibration.json");
+    let (target, cal) = target_session(dir.path());
     let report: Value = serde_json::from_str(&run_ok(&[
         "calibrate",
         s(&target),
@@ -248,9 +253,7 @@ fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_ap
 #[test]
 fn hostile_colour_calibrations_give_errors_that_name_the_problem() {
     let dir = tempfile::tempdir().unwrap();
-    let target = dir.path().join("target");
-    simulate(&target, "4", COLOUR, &["--colour-target"]);
-    let cal = dir.path().join("calibration.json");
+    let (target, cal) = target_session(dir.path());
     run_ok(&["calibrate", s(&target), "--out", s(&cal), "--quiet"]);
 
     // A session of another rig (five LEDs at other elevations): refused before anything is written.

@@ -290,8 +290,8 @@ mod tests {
     #[test]
     fn white_upsamples_to_the_flat_spectrum() {
         let b = rec709_basis();
-        for i in 0..SAMPLES {
-            let sum = b[0][i] + b[1][i] + b[2][i];
+        for (i, ((r, g), b)) in b[0].iter().zip(&b[1]).zip(&b[2]).enumerate() {
+            let sum = r + g + b;
             assert!((sum - 1.0).abs() < 2e-3, "{} nm: {sum}", wavelength_nm(i));
         }
     }

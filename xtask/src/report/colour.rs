@@ -124,19 +124,9 @@ fn blocks(file: &Path) -> Result<Vec<[f64; 3]>, String> {
     Ok(out.into_iter().map(|b| b.map(|c| c / n)).collect())
 }
 
+/// `abtf ARGS`' stdout.
 fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
-    let out = std::process::Command::new(bin)
-        .args(args)
-        .output()
-        .map_err(|e| format!("cannot run {}: {e}", bin.display()))?;
-    if !out.status.success() {
-        return Err(format!(
-            "abtf {} failed: {}",
-            args.join(" "),
-            String::from_utf8_lossy(&out.stderr)
-        ));
-    }
-    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+    super::geometry::run_output(bin, args).map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
 }
 
 /// Runs every correction; an error says which command failed.

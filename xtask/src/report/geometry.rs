@@ -72,7 +72,8 @@ pub(super) fn abtf(root: &Path, quick: bool) -> Result<PathBuf, String> {
         .join("abtf"))
 }
 
-fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
+/// Runs `abtf ARGS`; an error has its stderr.
+pub(super) fn run_output(bin: &Path, args: &[&str]) -> Result<std::process::Output, String> {
     let out = Command::new(bin)
         .args(args)
         .output()
@@ -84,7 +85,12 @@ fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
             String::from_utf8_lossy(&out.stderr)
         ));
     }
-    Ok(String::from_utf8_lossy(&out.stderr).into_owned())
+    Ok(out)
+}
+
+/// `abtf ARGS`' stderr (its warnings).
+fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
+    run_output(bin, args).map(|o| String::from_utf8_lossy(&o.stderr).into_owned())
 }
 
 /// A 2 × 3 affine map of image points (OpenCV coordinates: pixel centres at integers). The report
