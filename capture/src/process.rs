@@ -13,8 +13,8 @@
 //!    `(counts − dark) / (counts_per_unit_per_us · exposure · LED gain)`, an HDR merge of brackets
 //!    (unsaturated samples, weighted by exposure), the colour correction where the calibration has one
 //!    (each LED's white balance, then the matrix to linear Rec. 709, D65: [`crate::colour`]), then one
-//!    warp per frame straight into the ROI (32-bit float). Each result goes to a scratch file, because the file wants layers θ-major while a scan
-//!    delivers them rotation by rotation.
+//!    warp per frame straight into the ROI (32-bit float). Each result goes to a scratch file, because
+//!    the file wants layers θ-major while a scan delivers them rotation by rotation.
 //! 5. Stream the layers into [`abtf::Writer`] (temporary name, renamed at the end). Any error drops the
 //!    writer and the scratch folder: no output is left.
 //!
