@@ -653,7 +653,7 @@ fn simulate_a_photograph_with_relief_calibrate_and_process_by_the_calibration() 
         .output()
         .unwrap();
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not a session of a calibration target"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a session of a target"));
 
     // Processed by the calibration: the geometry comes from it, and the file says so.
     let by_cal = dir.path().join("by-calibration.abtf");
