@@ -254,7 +254,14 @@ fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_ap
 fn hostile_colour_calibrations_give_errors_that_name_the_problem() {
     let dir = tempfile::tempdir().unwrap();
     let (target, cal) = target_session(dir.path());
-    run_ok(&["calibrate", s(&target), "--out", s(&cal), "--quiet"]);
+    let info: Value = serde_json::from_str(&run_ok(&[
+        "calibrate",
+        s(&target),
+        "--out",
+        s(&cal),
+        "--json",
+    ]))
+    .unwrap();
 
     // A session of another rig (five LEDs at other elevations): refused before anything is written.
     let other = dir.path().join("other");
@@ -275,14 +282,6 @@ fn hostile_colour_calibrations_give_errors_that_name_the_problem() {
     assert!(!out.exists());
 
     // The grid off the chart by half a cell: a patch straddles two colours.
-    let info: Value = serde_json::from_str(&run_ok(&[
-        "calibrate",
-        s(&target),
-        "--out",
-        s(&dir.path().join("c2.json")),
-        "--json",
-    ]))
-    .unwrap();
     let r: [f64; 4] = serde_json::from_value(info["chart_texels"].clone()).unwrap();
     let shifted = format!(
         "{},{},{},{}",

@@ -265,9 +265,10 @@ pub fn fit(
         })
         .collect::<Result<Vec<_>, String>>()?;
     // The mean over a sample's texels of the terms of their white-balanced colours.
+    let n_terms = model.terms([0.0; 3]).len();
     let terms = |s: &Sample| {
         let g = white_balance[s.led].gains;
-        let mut sum = vec![0.0; model.term_names().len()];
+        let mut sum = vec![0.0; n_terms];
         for t in &s.texels {
             for (a, b) in sum
                 .iter_mut()

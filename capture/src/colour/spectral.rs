@@ -165,8 +165,11 @@ pub fn white_led(tilt: f64) -> Spectrum {
 /// perfect white under the nominal LED ([`white_led`]`(0)`) gives green 1.
 pub fn camera_response(r: &Spectrum, light: &Spectrum) -> Vec3 {
     let t = tables();
-    let nominal = white_led(0.0);
-    let g_white: f64 = (0..SAMPLES).map(|i| nominal[i] * t.camera[1][i]).sum();
+    static G_WHITE: OnceLock<f64> = OnceLock::new();
+    let g_white = *G_WHITE.get_or_init(|| {
+        let nominal = white_led(0.0);
+        (0..SAMPLES).map(|i| nominal[i] * t.camera[1][i]).sum()
+    });
     [0, 1, 2].map(|k| {
         (0..SAMPLES)
             .map(|i| r[i] * light[i] * t.camera[k][i])
