@@ -1,6 +1,26 @@
 //! Running child processes with the command line echoed and a clear error when they fail.
 
 use std::process::Command;
+use std::sync::OnceLock;
+use std::time::Instant;
+
+/// When this xtask started (the first call of [`step`] or [`started`]).
+static START: OnceLock<Instant> = OnceLock::new();
+
+/// Marks the start of the xtask run, so that every [`step`] says how long the run has taken so far.
+pub fn started() {
+    START.get_or_init(Instant::now);
+}
+
+/// Prints a step's banner with the time since the run started (progress only: nothing depends on it).
+pub fn step(task: &str, what: &str) {
+    let secs = START.get_or_init(Instant::now).elapsed().as_secs();
+    eprintln!(
+        "\n===== xtask {task}: {what} ===== ({} min {:02} s)",
+        secs / 60,
+        secs % 60
+    );
+}
 
 /// Runs `cmd`, echoing it; an error names the command and its exit status.
 pub fn status(cmd: &mut Command) -> Result<(), String> {

@@ -7,6 +7,7 @@ use std::path::Path;
 const FUZZ_SECONDS: u32 = 30;
 
 pub fn run(root: &Path) -> Result<(), String> {
+    crate::run::started();
     crate::system::ensure_packages(crate::system::TEST_PACKAGES)?;
     crate::system::ensure_rust_components()?;
     step("formatting");
@@ -66,5 +67,5 @@ pub fn run(root: &Path) -> Result<(), String> {
 }
 
 fn step(what: &str) {
-    eprintln!("\n===== xtask test: {what} =====");
+    crate::run::step("test", what);
 }

@@ -98,7 +98,7 @@ pub fn run_check(root: &Path) -> Result<(), String> {
 }
 
 fn step(what: &str) {
-    eprintln!("\n===== xtask unity-check: {what} =====");
+    crate::run::step("unity-check", what);
 }
 
 /// Runs `cmd` echoed, capturing stdout+stderr; returns them, or an error with them when it fails.
