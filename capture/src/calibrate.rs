@@ -11,10 +11,13 @@
 //! rotation centre fitted to it at the reported angles ([`crate::geometry`]) is what a sample session
 //! then uses (`abtf process --calibration`) instead of registering itself. The file states the centre's
 //! uncertainty (twice its jackknife error over the rotations, plus its disagreement with the centre
-//! registered under a second LED where the plan has one) and the frame size it was measured on.
+//! registered under a second LED where the plan has one, plus a floor of [`CENTRE_FLOOR_PX`]) and the
+//! frame size it was measured on.
 //!
-//! Not measured here: the pixel scale (the plan's `size_mm` states it) and the LED gains (a white
-//! target: `abtf process --flat`).
+//! The pixel scale comes from the target's four scale marks ([`crate::scale`]): millimetres per pixel
+//! in the sample plane, which `abtf process --calibration` turns into the file's size in mm.
+//!
+//! Not measured here: the LED gains (a white target: `abtf process --flat`).
 
 use crate::colour::chart::{self, COLUMNS, MEASURED_FRACTION, PATCHES, PATCH_FRACTION, ROWS};
 use crate::colour::correction::{assess, Assessment, CorrectionModel, PatchResult, Sample, Stats};
@@ -30,6 +33,11 @@ use std::path::{Path, PathBuf};
 /// cross-checked (the jackknife leaves one out).
 pub const MIN_ROTATIONS: usize = 4;
 
+/// What the calibrated centre is taken to be good to however well the rotations agree, pixels: a
+/// jackknife over a few rotations is itself uncertain (with 6 it can come out below the true error),
+/// and sub-pixel registration has a floor of its own.
+pub const CENTRE_FLOOR_PX: f64 = 0.005;
+
 /// What `abtf calibrate` was asked.
 #[derive(Clone, Debug)]
 pub struct CalibrateOptions {
@@ -41,6 +49,10 @@ pub struct CalibrateOptions {
     /// A colour target: the correction to store; `None`: the 3 × 3 or the root-polynomial, whichever
     /// predicts held-out patches better.
     pub model: Option<CorrectionModel>,
+    /// A calibration target: the side of its scale marks' square, millimetres (as measured on the
+    /// printed target); `None`: the documented target's [`crate::scale::MARK_SPACING_MM`], and a
+    /// target without marks is calibrated without a scale (said, not refused).
+    pub mark_spacing_mm: Option<f64>,
     pub quiet: bool,
 }
 
@@ -48,7 +60,7 @@ pub struct CalibrateOptions {
 #[derive(Clone, Debug, Serialize)]
 #[serde(untagged)]
 pub enum Outcome {
-    Geometry(Calibrated),
+    Geometry(Box<Calibrated>),
     Colour(Box<ColourCalibrated>),
 }
 
@@ -70,14 +82,43 @@ pub struct Calibrated {
     pub rotations: usize,
     /// Per rotation: the registration's distance from the fitted turntable model, pixels.
     pub model_disagreement_px: Vec<f64>,
+    /// The pixel scale from the scale marks; `None`: not measured (`scale_missing` says why).
+    pub scale: Option<ScaleReport>,
+    /// Why there is no scale (the marks were not found).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scale_missing: Option<String>,
+}
+
+/// The pixel scale `abtf calibrate` measured (the `--json` report's `scale`).
+#[derive(Clone, Debug, Serialize)]
+pub struct ScaleReport {
+    /// Millimetres per pixel in the sample plane, and its bound.
+    pub mm_per_px: f64,
+    pub uncertainty_mm_per_px: f64,
+    /// The marks' spacing taken, millimetres.
+    pub mark_spacing_mm: f64,
+    /// Per rotation: the marks' square's side, pixels.
+    pub side_px: Vec<f64>,
+    /// The marks' mean radius, pixels.
+    pub mark_radius_px: f64,
 }
 
 /// Measures what the session's target gives and writes it (atomically) to `o.out`; an existing
 /// calibration there keeps what this target does not measure.
 pub fn calibrate(o: &CalibrateOptions) -> Result<Outcome> {
+    if let Some(mm) = o
+        .mark_spacing_mm
+        .filter(|mm| !(mm.is_finite() && *mm > 0.0))
+    {
+        return Err(CliError::msg(format!(
+            "--mark-spacing-mm {mm}: the scale marks' spacing must be a positive length"
+        )));
+    }
     let session = Session::open(&o.session)?;
     match session.plan.target {
-        Some(Target::CalibrationTarget) => calibrate_geometry(o, &session).map(Outcome::Geometry),
+        Some(Target::CalibrationTarget) => {
+            calibrate_geometry(o, &session).map(|c| Outcome::Geometry(Box::new(c)))
+        }
         Some(Target::ColourTarget) => {
             calibrate_colour(o, &session).map(|c| Outcome::Colour(Box::new(c)))
         }
@@ -131,7 +172,7 @@ fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibra
     let u = &g.uncertainty;
     // A flat target has no relief: where the plan has no second LED to check, the lighting part is 0.
     let lighting = u.centre_lighting_px.filter(|l| l.is_finite());
-    let bound = u.centre_statistical_px + lighting.unwrap_or(0.0);
+    let bound = u.centre_statistical_px + lighting.unwrap_or(0.0) + CENTRE_FLOOR_PX;
     if !bound.is_finite() {
         return Err(CliError::msg(format!(
             "{}: the rotation centre could not be bounded (the turns are too small to tell it, or \
@@ -139,7 +180,36 @@ fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibra
             o.session.display()
         )));
     }
+    // The pixel scale from the scale marks, in every rotation's reference frame.
+    let spacing = o.mark_spacing_mm.unwrap_or(crate::scale::MARK_SPACING_MM);
+    let references: Vec<_> = session.rotations.iter().map(|r| &r.reference).collect();
+    let measured = crate::process::gray_frames(session, &references)
+        .map_err(|e| e.to_string())
+        .and_then(|frames| crate::scale::measure(&frames, spacing));
+    let (scale, scale_missing) = match measured {
+        Ok(s) => (Some(s), None),
+        // Marks asked for by their spacing must be there; the documented target's may be missing
+        // (a speckle printed without them still calibrates the centre).
+        Err(e) if o.mark_spacing_mm.is_some() => {
+            return Err(CliError::msg(format!(
+                "{}: no pixel scale: {e}",
+                o.session.display()
+            )))
+        }
+        Err(e) => (None, Some(e)),
+    };
+    if let (Some(why), false) = (&scale_missing, o.quiet) {
+        eprintln!(
+            "calibrate: no pixel scale ({why}); files processed with this calibration take their \
+             size in mm from the plan (--size-mm)"
+        );
+    }
     let calibration = Calibration {
+        scale: scale.as_ref().map(|s| crate::session::PixelScale {
+            mm_per_px: s.mm_per_px,
+            uncertainty_mm_per_px: s.uncertainty_mm_per_px,
+            mark_spacing_mm: s.mark_spacing_mm,
+        }),
         centre_px: [g.registered_centre.0, g.registered_centre.1],
         source: "calibration target".into(),
         led_gain: Default::default(),
@@ -158,11 +228,20 @@ fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibra
         method: if lighting.is_some() {
             u.method.clone()
         } else {
-            "twice the jackknife error of the centre (a flat target: no lighting bias)".into()
+            "twice the jackknife error of the centre + 0.005 px (a flat target: no lighting bias)"
+                .into()
         },
         camera_px: [cam.width, cam.height],
         rotations: session.rotations.len(),
         model_disagreement_px: g.checks.iter().map(|c| c.model_disagreement_px).collect(),
+        scale: scale.map(|s| ScaleReport {
+            mm_per_px: s.mm_per_px,
+            uncertainty_mm_per_px: s.uncertainty_mm_per_px,
+            mark_spacing_mm: s.mark_spacing_mm,
+            side_px: s.side_px,
+            mark_radius_px: s.radius_px,
+        }),
+        scale_missing,
     })
 }
 
@@ -421,6 +500,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             },
             camera_px: Some([cam.width, cam.height]),
             colour: Some(best.correction.clone()),
+            scale: None,
         },
     };
     calibration.save(&o.out)?;

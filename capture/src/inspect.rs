@@ -227,7 +227,7 @@ impl Report {
             ),
         );
         line("name", m.name.clone());
-        line("size (mm)", format!("{} × {}", m.size_mm[0], m.size_mm[1]));
+        line("size (mm)", size_line(m));
         line(
             "captured",
             m.capture_date.clone().unwrap_or_else(|| "unknown".into()),
@@ -286,6 +286,26 @@ impl Report {
             line(k, cut);
         }
         s
+    }
+}
+
+/// The physical size, to a micrometre, and where `abtf process` took it from (`capture.size`).
+fn size_line(m: &abtf::Metadata) -> String {
+    let um = |v: f64| (v * 1000.0).round() / 1000.0;
+    let size = format!("{} × {}", um(m.size_mm[0]), um(m.size_mm[1]));
+    let from = m.extra.get("capture").and_then(|c| c.get("size"));
+    match from.and_then(|s| s.get("source")).and_then(|s| s.as_str()) {
+        Some("calibration") => {
+            let f = |k: &str| from.and_then(|s| s.get(k)).and_then(|v| v.as_f64());
+            format!(
+                "{size} (the calibration's pixel scale, {} mm/px; width ± {} mm)",
+                f("mm_per_px").map_or("?".into(), |v| format!("{v:.5}")),
+                f("width_uncertainty_mm").map_or("?".into(), |v| format!("{v:.3}"))
+            )
+        }
+        Some("plan") => format!("{size} (the plan's --size-mm)"),
+        Some("default") => format!("{size} (not measured: 100 mm wide by default)"),
+        _ => size,
     }
 }
 

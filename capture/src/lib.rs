@@ -26,6 +26,7 @@ pub mod progress;
 pub mod register;
 pub mod render;
 pub mod rig;
+pub mod scale;
 pub mod scan;
 pub mod session;
 // The simulated rig runs the emulator on a pseudo-terminal: Unix only.

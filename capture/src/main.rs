@@ -190,6 +190,11 @@ enum Command {
         /// whichever has the lower leave-one-out ΔE2000].
         #[arg(long, value_enum)]
         model: Option<abtf_capture::colour::correction::CorrectionModel>,
+        /// A calibration target: the side of the square its four scale marks' centres lie on, mm, as
+        /// measured on the print (a target whose marks are not found is then refused) [default: 90,
+        /// the documented target's; without marks the centre is calibrated and the scale is not].
+        #[arg(long, value_name = "MM")]
+        mark_spacing_mm: Option<f64>,
         /// Print the measurement as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -669,6 +674,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             out,
             chart,
             model,
+            mark_spacing_mm,
             json,
         } => {
             use abtf_capture::calibrate::{calibrate, CalibrateOptions, Outcome};
@@ -677,6 +683,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 out: out.clone(),
                 chart: chart.map(|r| [r.x, r.y, r.width, r.height]),
                 model,
+                mark_spacing_mm,
                 quiet: quiet || json,
             })?;
             if json {
@@ -725,6 +732,17 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     c.camera_px[0],
                     c.camera_px[1]
                 );
+                if let Some(s) = &c.scale {
+                    eprintln!(
+                        "  pixel scale {:.5} mm/px ± {:.5} ({} rotations; scale marks {} mm apart, \
+                         {:.1} px in radius)",
+                        s.mm_per_px,
+                        s.uncertainty_mm_per_px,
+                        s.side_px.len(),
+                        s.mark_spacing_mm,
+                        s.mark_radius_px
+                    );
+                }
             }
         }
         #[cfg(feature = "registration")]

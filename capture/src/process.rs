@@ -943,11 +943,10 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         corrections,
         timings: Timings::default(),
     };
+    let size = physical_size(plan.size_mm, calibration.as_ref(), rw, rh, opts.quiet);
     let mut metadata = Metadata {
         name: plan.name.clone(),
-        size_mm: plan
-            .size_mm
-            .unwrap_or([100.0, 100.0 * rh as f64 / rw as f64]),
+        size_mm: size.mm,
         rig: Some(plan.rig.clone()),
         camera: Some(cam.description.clone()),
         cosine_included: true,
@@ -963,6 +962,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             "reference": { "led": plan.reference.led, "theta_deg": plan.reference.theta_deg,
                            "exposure_us": plan.reference.exposure_us },
             "corrections": processed.corrections,
+            "size": size,
             "registration": {
                 "geometry": processed.geometry,
                 "model": processed.model,
@@ -1022,6 +1022,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             centre_uncertainty_px: centre_uncertainty(&geometry),
             camera_px: Some([cam.width, cam.height]),
             colour: calibration.as_ref().and_then(|c| c.colour.clone()),
+            scale: calibration.as_ref().and_then(|c| c.scale.clone()),
         }
         .save(path)?;
     }
@@ -1076,6 +1077,65 @@ fn notes(p: &Processed) -> String {
         ));
     }
     s
+}
+
+/// The file's physical size and where it came from (the `capture.size` metadata).
+#[derive(Clone, Debug, Serialize)]
+pub struct PhysicalSize {
+    /// Width and height of the ROI, millimetres.
+    pub mm: [f64; 2],
+    /// `calibration` (the target's scale marks), `plan` (`--size-mm`) or `default` (100 mm wide).
+    pub source: &'static str,
+    /// The calibrated scale, millimetres per pixel, and the width's bound, millimetres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mm_per_px: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub width_uncertainty_mm: Option<f64>,
+}
+
+/// The ROI's size in mm: from the calibration's pixel scale where it has one (a plan's differing
+/// `size_mm` is then said, and overruled: the marks were measured, the plan typed), else the plan's,
+/// else 100 mm wide.
+fn physical_size(
+    plan_mm: Option<[f64; 2]>,
+    calibration: Option<&Calibration>,
+    rw: u32,
+    rh: u32,
+    quiet: bool,
+) -> PhysicalSize {
+    if let Some(s) = calibration.and_then(|c| c.scale.as_ref()) {
+        let mm = [rw as f64 * s.mm_per_px, rh as f64 * s.mm_per_px];
+        let bound = rw as f64 * s.uncertainty_mm_per_px;
+        if let (Some(p), false) = (plan_mm, quiet) {
+            if (p[0] - mm[0]).abs() > (3.0 * bound).max(0.005 * mm[0]) {
+                eprintln!(
+                    "process: the plan says the ROI is {:.2} × {:.2} mm, the calibration's pixel scale \
+                     measures {:.2} × {:.2} mm (± {:.2}); the measured size is stored",
+                    p[0], p[1], mm[0], mm[1], bound
+                );
+            }
+        }
+        return PhysicalSize {
+            mm,
+            source: "calibration",
+            mm_per_px: Some(s.mm_per_px),
+            width_uncertainty_mm: Some(bound),
+        };
+    }
+    match plan_mm {
+        Some(mm) => PhysicalSize {
+            mm,
+            source: "plan",
+            mm_per_px: None,
+            width_uncertainty_mm: None,
+        },
+        None => PhysicalSize {
+            mm: [100.0, 100.0 * rh as f64 / rw as f64],
+            source: "default",
+            mm_per_px: None,
+            width_uncertainty_mm: None,
+        },
+    }
 }
 
 /// The warning for an uncertainty above `limit` px, saying what to do.

@@ -515,6 +515,23 @@ pub struct Calibration {
     /// a matrix to linear Rec. 709, D65; `abtf process` applies it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub colour: Option<crate::colour::correction::ColourCorrection>,
+    /// The camera's scale in the sample plane (`abtf calibrate` of a calibration target with scale
+    /// marks); `abtf process` writes the file's size in millimetres from it. `None`: the plan's
+    /// `size_mm` (or 100 mm wide) stands.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<PixelScale>,
+}
+
+/// Millimetres per pixel in the sample plane, measured from the calibration target's scale marks
+/// ([`crate::scale`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PixelScale {
+    /// Millimetres per pixel (square pixels).
+    pub mm_per_px: f64,
+    /// Its bound, millimetres per pixel.
+    pub uncertainty_mm_per_px: f64,
+    /// The marks' spacing it was measured with, millimetres.
+    pub mark_spacing_mm: f64,
 }
 
 impl Calibration {
@@ -534,6 +551,21 @@ impl Calibration {
                  uncertainty not negative)",
                 path.display()
             )));
+        }
+        if let Some(p) = &c.scale {
+            if !(p.mm_per_px.is_finite()
+                && p.mm_per_px > 0.0
+                && p.uncertainty_mm_per_px.is_finite()
+                && p.uncertainty_mm_per_px >= 0.0
+                && p.mark_spacing_mm.is_finite()
+                && p.mark_spacing_mm > 0.0)
+            {
+                return Err(CliError::msg(format!(
+                    "{}: the pixel scale must be a positive, finite mm_per_px with a finite, not \
+                     negative uncertainty and a positive mark spacing",
+                    path.display()
+                )));
+            }
         }
         if let Some(colour) = &c.colour {
             colour

@@ -34,6 +34,10 @@ pub const SAMPLE_FRACTION: f64 = 0.69;
 pub const WHITE_REFLECTANCE: f64 = 0.99;
 /// The default ROI: a centred square of this fraction of the frame's side.
 pub const ROI_FRACTION: f64 = 0.45;
+/// The plate's physical side, millimetres: the simulated camera's scale in the sample plane is
+/// `PLATE_MM / (frame side × SAMPLE_FRACTION)` mm per pixel, so the default ROI is 100 mm wide (to
+/// the rounding of the frame's pixels).
+pub const PLATE_MM: f64 = 100.0 * SAMPLE_FRACTION / ROI_FRACTION;
 
 /// What `abtf simulate` runs.
 #[derive(Clone, Debug)]
@@ -152,6 +156,10 @@ pub struct Truth {
     /// The colour target was shot instead of a sample.
     #[serde(default)]
     pub colour_target: bool,
+    /// The camera's true scale in the sample plane, millimetres per pixel ([`PLATE_MM`] over the
+    /// plate's pixels): what `abtf calibrate` measures from the calibration target's scale marks.
+    #[serde(default)]
+    pub mm_per_px: f64,
 }
 
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -321,6 +329,7 @@ impl Simulation {
         let model_texels = ((sample_px * 0.72) as u32).clamp(16, 1024);
         let model = Arc::new(SampleModel::on_plate(
             model_texels,
+            PLATE_MM,
             o.sample.as_deref(),
             o.relief,
             o.target(),
@@ -384,7 +393,8 @@ impl Simulation {
                     constants::GAIN_PER_US
                 },
                 centre_px: None,
-                size_mm: Some([100.0, 100.0 * roi.height as f64 / roi.width as f64]),
+                // Nobody measured the sample with a ruler: `abtf calibrate` measures the scale.
+                size_mm: None,
                 arc_azimuth_deg: o.arc_azimuth_deg,
                 target: o.target(),
             },
@@ -492,6 +502,7 @@ impl Simulation {
             rotations,
             size: o.size,
             sample_px: self.sample_px,
+            mm_per_px: PLATE_MM / self.sample_px,
             effects: effects_list(&o.effects),
             faults: self.faults.to_string(),
             seed: o.seed,
@@ -528,7 +539,10 @@ fn write_truth(camera: &SimulatedCamera, thetas: &[f64], truth: &Truth, path: &P
     let r = truth.roi;
     let metadata = Metadata {
         name: "simulated ground truth".into(),
-        size_mm: [100.0, 100.0 * r.height as f64 / r.width as f64],
+        size_mm: [
+            r.width as f64 * truth.mm_per_px,
+            r.height as f64 * truth.mm_per_px,
+        ],
         cosine_included: true,
         notes: format!(
             "abtf simulate: noise-free, aligned truth of the synthetic sample; effects {}, seed {}",

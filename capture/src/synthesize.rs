@@ -272,17 +272,49 @@ impl SampleModel {
     /// digital image correlation uses: high contrast everywhere, smooth at the scale of a pixel (so
     /// sub-pixel flow does not lock to the pixel grid), and never periodic (so registration cannot
     /// settle on a wrong blob). Lambertian: a turn of the table changes nothing but where it is.
-    pub fn calibration_target(size: u32) -> SampleModel {
+    ///
+    /// The four scale marks of [`crate::scale`] sit on it, their square centred on the plate, the
+    /// plate `plate_mm` across (`abtf simulate`: its `PLATE_MM`): `abtf calibrate` measures the pixel
+    /// scale from them. Each texel near a mark is the mean of 8 × 8 points (the marks' edges anti-aliased, so
+    /// their centres are where the drawing says).
+    pub fn calibration_target(size: u32, plate_mm: f64) -> SampleModel {
+        let f = CALIBRATION_CELLS as f64 / size as f64;
+        // Steepened toward black and white, but still smooth.
+        let speckle = |x: f64, y: f64| {
+            let v = value_noise(x * f, y * f, SEED ^ 0xCA1);
+            0.05 + 0.80 / (1.0 + (-(v - 0.5) * 12.0).exp())
+        };
+        let mm = plate_mm / size as f64;
+        let to_mm = |x: f64, y: f64| ((x - size as f64 / 2.0) * mm, (y - size as f64 / 2.0) * mm);
+        let reach = crate::scale::MARK_CLEAR_RADIUS_MM + 2.0 * mm;
         let texels = (0..size * size)
             .map(|i| {
-                let (x, y) = (i % size, i / size);
-                let f = CALIBRATION_CELLS as f64 / size as f64;
-                let v = value_noise((x as f64 + 0.5) * f, (y as f64 + 0.5) * f, SEED ^ 0xCA1);
-                // Steepened toward black and white, but still smooth.
-                let k = 1.0 / (1.0 + (-(v - 0.5) * 12.0).exp());
-                Surface::Grout {
-                    albedo: 0.05 + 0.80 * k,
-                }
+                let (x, y) = ((i % size) as f64, (i / size) as f64);
+                let centre = to_mm(x + 0.5, y + 0.5);
+                let near = crate::scale::mark_at(centre).is_some()
+                    || (0..4).any(|k| {
+                        let h = crate::scale::MARK_SPACING_MM / 2.0;
+                        let c = [(-h, -h), (h, -h), (h, h), (-h, h)][k];
+                        (centre.0 - c.0).hypot(centre.1 - c.1) < reach
+                    });
+                let albedo = if near {
+                    (0..64)
+                        .map(|k| {
+                            let (sx, sy) = (
+                                x + (k % 8) as f64 / 8.0 + 1.0 / 16.0,
+                                y + (k / 8) as f64 / 8.0 + 1.0 / 16.0,
+                            );
+                            match crate::scale::mark_at(to_mm(sx, sy)) {
+                                Some(black) => 0.85 - 0.80 * black,
+                                None => speckle(sx, sy),
+                            }
+                        })
+                        .sum::<f64>()
+                        / 64.0
+                } else {
+                    speckle(x + 0.5, y + 0.5)
+                };
+                Surface::Grout { albedo }
             })
             .collect();
         SampleModel::flat(size, texels)
@@ -317,16 +349,18 @@ impl SampleModel {
     /// What is on the simulated plate: a target when `target` says (the calibration target's speckle
     /// or the colour chart; flat whatever
     /// `photo` and `relief` say, so a target session can be shot with a sample session's arguments),
-    /// else `photo` ([`Self::from_photo`]) or the built-in sample, with `relief`.
+    /// else `photo` ([`Self::from_photo`]) or the built-in sample, with `relief`. `plate_mm`: the
+    /// plate's side, millimetres (where the calibration target's scale marks are).
     pub fn on_plate(
         size: u32,
+        plate_mm: f64,
         photo: Option<&Path>,
         relief: f64,
         target: Option<crate::session::Target>,
     ) -> Result<SampleModel> {
         match target {
             Some(crate::session::Target::CalibrationTarget) => {
-                return Ok(SampleModel::calibration_target(size))
+                return Ok(SampleModel::calibration_target(size, plate_mm))
             }
             Some(crate::session::Target::ColourTarget) => {
                 return Ok(SampleModel::colour_chart(size))

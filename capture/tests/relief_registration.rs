@@ -178,6 +178,7 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
             out: cal.clone(),
             chart: None,
             model: None,
+            mark_spacing_mm: None,
             quiet: true,
         })
         .unwrap() else {
@@ -194,6 +195,25 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
         let saved = Calibration::load(&cal).unwrap();
         assert_eq!(saved.source, "calibration target");
         assert_eq!(saved.camera_px, Some([320, 320]));
+        // The pixel scale from the target's four scale marks, against the simulated camera's.
+        let true_mm_per_px = abtf_capture::simulate::PLATE_MM / target.sample_px;
+        let scale = c.scale.as_ref().expect("the target has scale marks");
+        let scale_error = (scale.mm_per_px - true_mm_per_px).abs();
+        eprintln!(
+            "{photo}: pixel scale {:.6} mm/px ± {:.6}, true {true_mm_per_px:.6} (error {:.4} %, \
+             bound {:.4} %)",
+            scale.mm_per_px,
+            scale.uncertainty_mm_per_px,
+            100.0 * scale_error / true_mm_per_px,
+            100.0 * scale.uncertainty_mm_per_px / true_mm_per_px
+        );
+        assert!(scale_error <= scale.uncertainty_mm_per_px, "{scale:?}");
+        assert!(
+            scale.uncertainty_mm_per_px <= 0.002 * true_mm_per_px,
+            "{scale:?}"
+        );
+        assert_eq!(scale.side_px.len(), rotations as usize);
+        assert_eq!(saved.scale.as_ref().unwrap().mm_per_px, scale.mm_per_px);
 
         let (p, per, db, oracle_db) = measure(&scene, &session, dir.path(), Some(&cal));
         let disagreement = p
@@ -211,6 +231,16 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
             p.uncertainty.px
         );
         assert_eq!(p.geometry, "calibration");
+        // The file's size in mm is the calibrated scale's (the plan states none).
+        let file = abtf::MaterialFile::open(dir.path().join("out.abtf")).unwrap();
+        let size_mm = file.metadata().size_mm;
+        let true_width = 128.0 * true_mm_per_px;
+        assert!(
+            (size_mm[0] - true_width).abs() <= 0.002 * true_width && size_mm[0] == size_mm[1],
+            "{size_mm:?} vs {true_width} mm"
+        );
+        let size = &file.metadata().extra["capture"]["size"];
+        assert_eq!(size["source"], "calibration", "{size}");
         assert!(max(&per) <= 0.05, "{photo}: {per:?}");
         assert!(
             db >= oracle_db - 0.5,
@@ -234,6 +264,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         out: cal.clone(),
         chart: None,
         model: None,
+        mark_spacing_mm: None,
         quiet: true,
     })
     .unwrap_err()
@@ -249,6 +280,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         out: cal.clone(),
         chart: None,
         model: None,
+        mark_spacing_mm: None,
         quiet: true,
     })
     .unwrap_err()
@@ -268,6 +300,16 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
     let err = Calibration::load(&cal).unwrap_err().to_string();
     assert!(err.contains("uncertainty"), "{err}");
 
+    // Nor is one whose pixel scale is not a length.
+    std::fs::write(
+        &cal,
+        r#"{"centre_px": [64.0, 64.0], "source": "manual",
+            "scale": {"mm_per_px": -0.8, "uncertainty_mm_per_px": 0.001, "mark_spacing_mm": 90}}"#,
+    )
+    .unwrap();
+    let err = Calibration::load(&cal).unwrap_err().to_string();
+    assert!(err.contains("pixel scale"), "{err}");
+
     // A calibration of another camera: refused before anything is written.
     Calibration {
         centre_px: [scene.centre.0, scene.centre.1],
@@ -276,6 +318,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         centre_uncertainty_px: Some(0.01),
         camera_px: Some([1024, 1024]),
         colour: None,
+        scale: None,
     }
     .save(&cal)
     .unwrap();

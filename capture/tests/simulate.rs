@@ -642,6 +642,34 @@ fn simulate_a_photograph_with_relief_calibrate_and_process_by_the_calibration() 
     eprintln!("calibrated centre off by {err:.4} px, uncertainty {bound:.4} px");
     assert!(err <= bound && bound < 0.1, "{c}");
     assert_eq!(c["rotations"], 6);
+    // The pixel scale from the target's scale marks (the simulated camera's is in truth.json).
+    let true_scale = read_truth(&target).mm_per_px;
+    let scale = c["scale"]["mm_per_px"].as_f64().unwrap();
+    let scale_bound = c["scale"]["uncertainty_mm_per_px"].as_f64().unwrap();
+    eprintln!("pixel scale {scale:.6} ± {scale_bound:.6} mm/px, true {true_scale:.6}");
+    assert!(
+        (scale - true_scale).abs() <= scale_bound && scale_bound <= 0.003 * true_scale,
+        "{c}"
+    );
+    // A spacing that is not a length is refused, and so is a target without marks when a spacing
+    // is given: the sample session (no marks) is refused before, as a sample.
+    let o = Command::new(ABTF)
+        .args([
+            "calibrate",
+            target.to_str().unwrap(),
+            "--out",
+            dir.path().join("y.json").to_str().unwrap(),
+            "--mark-spacing-mm",
+            "0",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("must be a positive length"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("y.json").exists());
     // Calibrating the sample itself is refused: its relief would bias the centre.
     let o = Command::new(ABTF)
         .args([
@@ -676,6 +704,21 @@ fn simulate_a_photograph_with_relief_calibrate_and_process_by_the_calibration() 
     let f = abtf::MaterialFile::open(&by_cal).unwrap();
     let reg = &f.metadata().extra["capture"]["registration"];
     assert_eq!(reg["geometry"], "calibration");
+    // Its size in mm is the calibrated scale's: the ROI's pixels × mm per pixel, within 0.3 %.
+    let roi = read_truth(&sample).roi;
+    let size_mm = f.metadata().size_mm;
+    let truth_mm = roi.width as f64 * true_scale;
+    assert!(
+        (size_mm[0] - truth_mm).abs() <= 0.003 * truth_mm,
+        "{size_mm:?} vs {truth_mm}"
+    );
+    let inspected = run_ok(&["inspect", by_cal.to_str().unwrap()]);
+    assert!(
+        inspected.contains("the calibration's pixel scale"),
+        "{inspected}"
+    );
+    let plain = run_ok(&["inspect", out.to_str().unwrap()]);
+    assert!(plain.contains("not measured: 100 mm wide"), "{plain}");
     assert!(reg["uncertainty_px"].as_f64().unwrap() < 0.1, "{reg}");
     assert!(
         diff_against_truth(&by_cal, &sample)["psnr_db"]

@@ -117,6 +117,7 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
     let model = Arc::new(
         SampleModel::on_plate(
             s.model_texels,
+            abtf_capture::simulate::PLATE_MM,
             photo.as_deref(),
             s.relief,
             s.calibration_target
