@@ -21,6 +21,9 @@ pub struct Row {
     pub warned: bool,
     /// Against truth.abtf, dB.
     pub psnr_db: f64,
+    /// The ROI's width the file states, and the true one (the simulated camera's mm per pixel ×
+    /// the ROI's pixels), millimetres.
+    pub width_mm: (f64, f64),
 }
 
 /// The sizes of a run.
@@ -145,7 +148,11 @@ fn json(path: &Path) -> Result<serde_json::Value, String> {
 }
 
 /// The processed file `out` against the session's truth.
-fn score(session: &Path, out: &Path) -> Result<(f64, f64, f64, f64), String> {
+/// RMS and worst true error (px), reported uncertainty (px), PSNR against the truth (dB), and the
+/// stored and true ROI widths (mm).
+type Score = (f64, f64, f64, f64, (f64, f64));
+
+fn score(session: &Path, out: &Path) -> Result<Score, String> {
     let truth = json(&session.join("truth.json"))?;
     let num = |v: &serde_json::Value| {
         v.as_f64()
@@ -184,7 +191,11 @@ fn score(session: &Path, out: &Path) -> Result<(f64, f64, f64, f64), String> {
     let psnr = abtf_capture::diff::diff(out, &session.join("truth.abtf"), None, true)
         .map_err(|e| e.to_string())?
         .psnr_db;
-    Ok((rms, max, uncertainty, psnr))
+    let width = (
+        file.metadata().size_mm[0],
+        num(&truth["mm_per_px"])? * roi[2] as f64,
+    );
+    Ok((rms, max, uncertainty, psnr, width))
 }
 
 /// Runs every case; an error says which command failed.
@@ -240,7 +251,7 @@ pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Vec<Row>, String>
             Ok(run(&bin, &args)?.contains("warning:"))
         };
         let mut add = |geometry: &'static str, session: &Path, out: &Path, warned: bool| {
-            let (rms_px, max_px, uncertainty_px, psnr_db) = score(session, out)?;
+            let (rms_px, max_px, uncertainty_px, psnr_db, width_mm) = score(session, out)?;
             rows.push(Row {
                 photo,
                 rotations,
@@ -251,6 +262,7 @@ pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Vec<Row>, String>
                 uncertainty_px,
                 warned,
                 psnr_db,
+                width_mm,
             });
             Ok::<(), String>(())
         };
@@ -295,7 +307,9 @@ pub fn write(s: &mut String, rows: &Result<Vec<Row>, String>, quick: bool) {
          `abtf process` (and `abtf calibrate` on a flat target shot with the same arguments); the error \
          is over the ROI against the emulator's true centre and angles, the PSNR against the aligned, \
          noise-free truth. Why an arc LED is biased and the uncertainty's definition: docs/capture.md, \
-         \"Geometry and its uncertainty\".\n",
+         \"Geometry and its uncertainty\". The width: what the file states (measured from the \
+         target's scale marks with a calibration; 100 mm by default without one) against the simulated \
+         camera's true scale.\n",
         size = p.size,
         leds = p.leds
     );
@@ -306,7 +320,7 @@ pub fn write(s: &mut String, rows: &Result<Vec<Row>, String>, quick: bool) {
         Ok(rows) => {
             let _ = writeln!(
                 s,
-                "| photo | rotations, centre offset (px) | geometry | true error RMS / max (px) | reported uncertainty (px) | PSNR vs truth |\n| --- | --- | --- | --- | --- | --- |"
+                "| photo | rotations, centre offset (px) | geometry | true error RMS / max (px) | reported uncertainty (px) | PSNR vs truth | width stored / true (mm) |\n| --- | --- | --- | --- | --- | --- | --- |"
             );
             for r in rows {
                 let u = if r.uncertainty_px.is_finite() {
@@ -316,7 +330,7 @@ pub fn write(s: &mut String, rows: &Result<Vec<Row>, String>, quick: bool) {
                 };
                 let _ = writeln!(
                     s,
-                    "| {} | {}, ({}, {}) | {} | {:.4} / {:.4} | {u}{}{} | {:.2} dB |",
+                    "| {} | {}, ({}, {}) | {} | {:.4} / {:.4} | {u}{}{} | {:.2} dB | {:.3} / {:.3} |",
                     r.photo,
                     r.rotations,
                     r.offset.0,
@@ -330,7 +344,9 @@ pub fn write(s: &mut String, rows: &Result<Vec<Row>, String>, quick: bool) {
                         " (below the true error!)"
                     },
                     if r.warned { ", warned" } else { "" },
-                    r.psnr_db
+                    r.psnr_db,
+                    r.width_mm.0,
+                    r.width_mm.1
                 );
             }
             let _ = writeln!(s);
