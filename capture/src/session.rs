@@ -498,7 +498,7 @@ struct SessionFile {
 pub struct Calibration {
     /// The table's rotation centre, pixels (x right, y down, origin at the top-left pixel's corner).
     pub centre_px: [f64; 2],
-    /// How it was found ("registration", "aruco", "manual").
+    /// How it was found ("calibration target", "registration", "registration of the colour target", "manual").
     pub source: String,
     /// Per-LED relative intensities by arc index; they replace the plan's gains.
     #[serde(default)]

@@ -23,8 +23,10 @@ const USAGE: &str = "usage: cargo xtask <command>
   fuzz [SECS]   run the fuzz targets: file format, rig line parser (default 60 s each)
   soak [N]      N (default 200) faulted simulated scans: recovered / stopped clearly / wrong angles (0)
   unity-plugins build libabtf.so + abtf.dll into unity-package/Runtime/Plugins/x86_64
-  unity-check   the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
-                shaders through glslang, the C test under Wine
+  unity-check [--all-variants]
+                the Unity package without Unity: mono interop test, C# vs a Unity API stand-in,
+                shaders through glslang (every triple of material keyword options; --all-variants:
+                every combination), the C test under Wine
   unity-sync    copy shaders/abtf.hlsl into unity-package/ShaderLibrary
   unity-package the package tarball (npm pack layout) in target/, for Add package from tarball
   unity-sample  the Unity demo sample's .abtf files (abtf synthesize + assemble) in target/unity-sample
@@ -48,7 +50,14 @@ fn main() {
             system::ensure_packages(system::UNITY_PACKAGES).and_then(|()| cli_wine::run(&root))
         }
         Some("unity-plugins") => unity::run_plugins(&root),
-        Some("unity-check") => unity::run_check(&root),
+        Some("unity-check") => unity::run_check(
+            &root,
+            if args.iter().any(|a| a == "--all-variants") {
+                unity::shaders::Coverage::All
+            } else {
+                unity::shaders::Coverage::Triples
+            },
+        ),
         Some("unity-sync") => unity::run_sync(&root),
         Some("unity-sample") => unity::run_sample(&root),
         Some("unity-package") => unity::tarball::run(&root).map(|_| ()),

@@ -55,7 +55,9 @@ pub fn run(root: &Path) -> Result<(), String> {
     step("C ABI under AddressSanitizer");
     crate::c_abi::run(root)?;
     step("Unity package without Unity (mono interop, C# stand-in, glslang shaders, Wine)");
-    crate::unity::run_check(root)?;
+    // A covering array of the material keywords (every triple of options); every combination:
+    // `cargo xtask unity-check --all-variants`.
+    crate::unity::run_check(root, crate::unity::shaders::Coverage::Triples)?;
     step("the abtf command line for Windows: abtf.exe under Wine gives the Linux binary's outputs");
     crate::cli_wine::run(root)?;
     step("fuzzing briefly");

@@ -18,7 +18,7 @@ mod fixtures;
 mod layout;
 pub mod plugins;
 mod sample;
-mod shaders;
+pub mod shaders;
 pub mod tarball;
 pub mod wine;
 
@@ -66,8 +66,9 @@ pub fn run_sync(root: &Path) -> Result<(), String> {
     layout::sync_hlsl(root)
 }
 
-/// `cargo xtask unity-check`.
-pub fn run_check(root: &Path) -> Result<(), String> {
+/// `cargo xtask unity-check [--all-variants]`: `coverage` says which material keyword combinations
+/// go through glslang ([`shaders::Coverage`]).
+pub fn run_check(root: &Path, coverage: shaders::Coverage) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::UNITY_PACKAGES)?;
     step("native plugins (Linux .so, Windows .dll)");
     let built = plugins::build(root)?;
@@ -87,7 +88,7 @@ pub fn run_check(root: &Path) -> Result<(), String> {
     step("C# interop under mono against the real libabtf.so");
     csharp::interop_test(root, &pkg, &built, &fixture_dir)?;
     step("shaders through glslang (HLSL, vert + frag, every keyword)");
-    shaders::check(root, &pkg)?;
+    shaders::check(root, &pkg, coverage)?;
     step("Unity-facing C# against the Unity API stand-in (type-checks only)");
     csharp::unity_compile(root, &pkg)?;
     step("C test program against abtf.dll under Wine");

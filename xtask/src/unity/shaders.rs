@@ -7,9 +7,12 @@
 //!   pragma (Unity's built-in sets `multi_compile_fwdbase`, `_fwdadd(_fullshadows)` and
 //!   `_shadowcaster` expanded to the light and shadow keywords they declare; pragmas inside
 //!   `#if UNITY_VERSION …` blocks count for the versions the condition admits).
-//! - The variants compiled, per Unity version ([`VERSIONS`]): at Unity 6.0 every combination of the
-//!   material (`*_local`) keyword sets — every combination the loader can set — with the pipeline's
-//!   sets at their last option (shadows, additional lights, Forward+… on), plus, at every version,
+//! - The variants compiled, per Unity version ([`VERSIONS`]): at Unity 6.0 the material (`*_local`)
+//!   keyword sets — the combinations the loader can set — with the pipeline's sets at their last
+//!   option (shadows, additional lights, Forward+… on): in the test command a covering array of
+//!   strength 3 (every choice of options of any three material sets appears in some variant, so a
+//!   fault that needs up to three keywords' values to show is compiled; 3 × 2⁶ combinations become
+//!   about 30), with `cargo xtask unity-check --all-variants` every combination; plus, at every version,
 //!   the material sets at their first and at their last option with each option of each pipeline set
 //!   (the other pipeline sets at their first, then at their last option). A vertex stage is compiled
 //!   once per distinct set of keywords it can see (`*_fragment` keywords are invisible to it).
@@ -100,7 +103,16 @@ struct Job {
     keywords: Vec<String>,
 }
 
-pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
+/// Which material keyword combinations [`check`] compiles at the primary version.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coverage {
+    /// A covering array of strength 3 (the test command).
+    Triples,
+    /// Every combination (`cargo xtask unity-check --all-variants`).
+    All,
+}
+
+pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> {
     let dir = scratch(root, "shaders")?;
     let inc = dir.join("include");
     std::fs::create_dir_all(inc.join("Packages"))
@@ -160,7 +172,7 @@ pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
                 .iter()
                 .filter(|g| g.since <= version && version < g.before)
                 .collect();
-            let sets = variant_plan(&groups, version == PRIMARY_VERSION);
+            let sets = variant_plan(&groups, (version == PRIMARY_VERSION).then_some(coverage));
             variants += sets.len();
             let mut vertex_seen = BTreeSet::new();
             for set in sets {
@@ -222,8 +234,73 @@ pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// The keyword sets to compile: each a list of (fragment-only, keyword).
-fn variant_plan(groups: &[&Group], full: bool) -> Vec<Vec<(bool, String)>> {
+/// Option choices (one index per factor, `levels[i]` options for factor i) such that every choice of
+/// options of any `strength` factors appears in at least one of them: greedy (each step takes the
+/// first combination, in lexicographic order, that covers the most uncovered tuples), so the same
+/// factors always give the same array. Fewer factors than `strength`: every combination.
+fn covering_array(levels: &[usize], strength: usize) -> Vec<Vec<usize>> {
+    let mut every: Vec<Vec<usize>> = vec![Vec::new()];
+    for &l in levels {
+        every = every
+            .into_iter()
+            .flat_map(|c| {
+                (0..l).map(move |o| {
+                    let mut c = c.clone();
+                    c.push(o);
+                    c
+                })
+            })
+            .collect();
+    }
+    if levels.len() <= strength {
+        return every;
+    }
+    // The factor subsets of size `strength`.
+    let mut subsets: Vec<Vec<usize>> = vec![Vec::new()];
+    for _ in 0..strength {
+        subsets = subsets
+            .into_iter()
+            .flat_map(|s| {
+                let from = s.last().map_or(0, |&l| l + 1);
+                (from..levels.len()).map(move |f| {
+                    let mut s = s.clone();
+                    s.push(f);
+                    s
+                })
+            })
+            .collect();
+    }
+    let tuples = |c: &[usize]| -> Vec<(usize, Vec<usize>)> {
+        subsets
+            .iter()
+            .enumerate()
+            .map(|(k, s)| (k, s.iter().map(|&f| c[f]).collect()))
+            .collect()
+    };
+    let mut uncovered: BTreeSet<(usize, Vec<usize>)> =
+        every.iter().flat_map(|c| tuples(c)).collect();
+    let mut out = Vec::new();
+    while !uncovered.is_empty() {
+        let best = every
+            .iter()
+            .max_by_key(|c| {
+                // max_by_key keeps the last maximum: rank earlier combinations higher on ties.
+                let gain = tuples(c).iter().filter(|t| uncovered.contains(*t)).count();
+                (gain, std::cmp::Reverse(c.to_vec()))
+            })
+            .expect("there is a combination")
+            .clone();
+        for t in tuples(&best) {
+            uncovered.remove(&t);
+        }
+        out.push(best);
+    }
+    out
+}
+
+/// The keyword sets to compile: each a list of (fragment-only, keyword). `full`: the primary
+/// version's material combinations (module docs).
+fn variant_plan(groups: &[&Group], full: Option<Coverage>) -> Vec<Vec<(bool, String)>> {
     let (material, pipeline): (Vec<&Group>, Vec<&Group>) = groups.iter().partition(|g| g.material);
     let ends = |gs: &[&Group]| -> Vec<Vec<usize>> {
         let first = vec![0; gs.len()];
@@ -267,11 +344,18 @@ fn variant_plan(groups: &[&Group], full: bool) -> Vec<Vec<(bool, String)>> {
         out
     };
     let mut picks: BTreeSet<(Vec<usize>, Vec<usize>)> = BTreeSet::new();
-    if full {
-        // Every material combination (what the loader can set) with the pipeline's sets at their
+    if let Some(coverage) = full {
+        // The material combinations (what the loader can set) with the pipeline's sets at their
         // last option (shadows, additional lights, Forward+ and soft shadows all on: the most code).
         let last: Vec<usize> = pipeline.iter().map(|g| g.options.len() - 1).collect();
-        for m in all(&material) {
+        let combinations = match coverage {
+            Coverage::All => all(&material),
+            Coverage::Triples => covering_array(
+                &material.iter().map(|g| g.options.len()).collect::<Vec<_>>(),
+                3,
+            ),
+        };
+        for m in combinations {
             picks.insert((m, last.clone()));
         }
     }
@@ -736,7 +820,7 @@ mod tests {
         let g = keyword_groups(SOURCE, "test").unwrap();
         let at =
             |v: u32| -> Vec<&Group> { g.iter().filter(|x| x.since <= v && v < x.before).collect() };
-        let full = variant_plan(&at(600000), true);
+        let full = variant_plan(&at(600000), Some(Coverage::All));
         let with_all_pipeline_last: Vec<_> = full
             .iter()
             .filter(|s| s.iter().any(|(_, k)| k == "DIRECTIONAL_COOKIE"))
@@ -748,13 +832,49 @@ mod tests {
             with_all_pipeline_last.len() >= 6,
             "{with_all_pipeline_last:?}"
         ); // 3 × 2 material sets
-        let later = variant_plan(&at(600010), false);
+           // Two material sets (3 × 2): the covering array is every combination too.
+        let triples = variant_plan(&at(600000), Some(Coverage::Triples));
+        assert_eq!(triples, full);
+        let later = variant_plan(&at(600010), None);
         assert!(later
             .iter()
             .any(|s| s.iter().any(|(_, k)| k == "_CLUSTER_LIGHT_LOOP")));
         assert!(!later
             .iter()
             .any(|s| s.iter().any(|(_, k)| k == "_FORWARD_PLUS")));
+    }
+
+    /// Every choice of options of every three factors appears in some row.
+    fn covers_triples(rows: &[Vec<usize>], levels: &[usize]) -> bool {
+        let n = levels.len();
+        (0..n).all(|a| {
+            (a + 1..n).all(|b| {
+                (b + 1..n).all(|c| {
+                    let seen: BTreeSet<[usize; 3]> =
+                        rows.iter().map(|r| [r[a], r[b], r[c]]).collect();
+                    seen.len() == levels[a] * levels[b] * levels[c]
+                })
+            })
+        })
+    }
+
+    #[test]
+    fn the_covering_array_covers_every_triple_in_far_fewer_rows() {
+        // The lit passes' material sets: the interpolation order (3) and six on/off keywords, and
+        // with the additional-lights keyword seven.
+        for levels in [vec![3, 2, 2, 2, 2, 2, 2], vec![3, 2, 2, 2, 2, 2, 2, 2]] {
+            let rows = covering_array(&levels, 3);
+            let all: usize = levels.iter().product();
+            assert!(covers_triples(&rows, &levels), "{levels:?}");
+            assert!(rows.len() * 4 < all, "{} rows of {all}", rows.len());
+            assert_eq!(rows, covering_array(&levels, 3), "deterministic");
+        }
+        // A row missing breaks the cover (the check above can fail).
+        let mut rows = covering_array(&[3, 2, 2, 2, 2], 3);
+        rows.pop();
+        assert!(!covers_triples(&rows, &[3, 2, 2, 2, 2]));
+        // Three factors or fewer: every combination.
+        assert_eq!(covering_array(&[3, 2], 3).len(), 6);
     }
 
     #[test]
