@@ -3,7 +3,7 @@
 //! as the Linux binary on the same inputs: assemble, inspect, validate, render and convert.
 
 use crate::run::{cargo, status};
-use crate::unity::plugins::{ensure_windows_target, WINDOWS_TARGET};
+use crate::unity::plugins::{ensure_windows_target, Profile, WINDOWS_TARGET};
 use crate::unity::{target_dir, wine};
 use std::path::Path;
 use std::process::Command;
@@ -82,19 +82,25 @@ const STEPS: &[Step] = &[
     },
 ];
 
-pub fn run(root: &Path) -> Result<(), String> {
+/// `profile`: which build of abtf.exe runs under Wine (the test command's: dev, sharing the Windows
+/// plugin's dependencies; outputs do not depend on it).
+pub fn run(root: &Path, profile: Profile) -> Result<(), String> {
     ensure_windows_target()?;
-    status(cargo().current_dir(root).args([
-        "build",
-        "--release",
-        "--target",
-        WINDOWS_TARGET,
-        "--bin",
-        "abtf",
-        "-p",
-        "abtf-capture",
-        "--no-default-features",
-    ]))?;
+    status(
+        cargo()
+            .current_dir(root)
+            .args([
+                "build",
+                "--target",
+                WINDOWS_TARGET,
+                "--bin",
+                "abtf",
+                "-p",
+                "abtf-capture",
+                "--no-default-features",
+            ])
+            .args(profile.flag()),
+    )?;
     // The Linux side is the binary the workspace tests already built: `cargo build -p abtf-capture`
     // would resolve features for that package alone and compile a second copy of 52 crates, OpenCV's
     // bindings among them (measured with `cargo build --unit-graph`); the workspace's test build is a
@@ -105,7 +111,10 @@ pub fn run(root: &Path) -> Result<(), String> {
             .args(["test", "--workspace", "--no-run"]),
     )?;
     let target = target_dir(root);
-    let exe = target.join(WINDOWS_TARGET).join("release/abtf.exe");
+    let exe = target
+        .join(WINDOWS_TARGET)
+        .join(profile.dir())
+        .join("abtf.exe");
     let linux = target.join("debug/abtf");
     let base = target.join("cli-wine");
     let _ = std::fs::remove_dir_all(&base);

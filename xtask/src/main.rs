@@ -46,9 +46,8 @@ fn main() {
         Some("header") => header::run(&root),
         Some("keywords") => keywords::run(&root),
         Some("c-abi") => c_abi::run(&root),
-        Some("cli-wine") => {
-            system::ensure_packages(system::UNITY_PACKAGES).and_then(|()| cli_wine::run(&root))
-        }
+        Some("cli-wine") => system::ensure_packages(system::UNITY_PACKAGES)
+            .and_then(|()| cli_wine::run(&root, unity::plugins::Profile::Release)),
         Some("unity-plugins") => unity::run_plugins(&root),
         Some("unity-check") => unity::run_check(
             &root,
@@ -57,6 +56,7 @@ fn main() {
             } else {
                 unity::shaders::Coverage::Triples
             },
+            unity::plugins::Profile::Release,
         ),
         Some("unity-sync") => unity::run_sync(&root),
         Some("unity-sample") => unity::run_sample(&root),

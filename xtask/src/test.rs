@@ -57,9 +57,14 @@ pub fn run(root: &Path) -> Result<(), String> {
     step("Unity package without Unity (mono interop, C# stand-in, glslang shaders, Wine)");
     // A covering array of the material keywords (every triple of options); every combination:
     // `cargo xtask unity-check --all-variants`.
-    crate::unity::run_check(root, crate::unity::shaders::Coverage::Triples)?;
+    // The plugins the tests built (dev profile): `cargo xtask unity-check` checks release ones.
+    crate::unity::run_check(
+        root,
+        crate::unity::shaders::Coverage::Triples,
+        crate::unity::plugins::Profile::Dev,
+    )?;
     step("the abtf command line for Windows: abtf.exe under Wine gives the Linux binary's outputs");
-    crate::cli_wine::run(root)?;
+    crate::cli_wine::run(root, crate::unity::plugins::Profile::Dev)?;
     step("fuzzing briefly");
     // Unoptimised: the optimised instrumented build costs several minutes on a cold machine for no
     // gain in a 30-second smoke run (`cargo xtask fuzz N` runs the optimised build).

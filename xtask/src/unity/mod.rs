@@ -52,7 +52,7 @@ fn scratch(root: &Path, name: &str) -> Result<PathBuf, String> {
 /// `cargo xtask unity-plugins`.
 pub fn run_plugins(root: &Path) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::UNITY_PACKAGES)?;
-    plugins::build(root).map(|_| ())
+    plugins::build(root, plugins::Profile::Release).map(|_| ())
 }
 
 /// `cargo xtask unity-sample`.
@@ -67,11 +67,15 @@ pub fn run_sync(root: &Path) -> Result<(), String> {
 }
 
 /// `cargo xtask unity-check [--all-variants]`: `coverage` says which material keyword combinations
-/// go through glslang ([`shaders::Coverage`]).
-pub fn run_check(root: &Path, coverage: shaders::Coverage) -> Result<(), String> {
+/// go through glslang ([`shaders::Coverage`]), `profile` which build of the plugins is checked.
+pub fn run_check(
+    root: &Path,
+    coverage: shaders::Coverage,
+    profile: plugins::Profile,
+) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::UNITY_PACKAGES)?;
     step("native plugins (Linux .so, Windows .dll)");
-    let built = plugins::build(root)?;
+    let built = plugins::build(root, profile)?;
     // Everything below checks what a user installs: the tarball, unpacked.
     step("the package tarball (npm pack layout), unpacked: every check below reads that copy");
     let tgz = tarball::write(root)?;

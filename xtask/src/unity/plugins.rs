@@ -34,24 +34,47 @@ impl Built {
     }
 }
 
-/// Builds libabtf (release, with the Vulkan GPU path) for Linux and Windows x86_64 and copies the
-/// binaries, stripped of debug info, into the package.
-pub fn build(root: &Path) -> Result<Built, String> {
+/// Which Cargo profile the Windows and Linux binaries are built in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Profile {
+    /// What a package ships (`unity-plugins`, `unity-package`, a standalone `unity-check`).
+    Release,
+    /// The test command's: the Linux library is the one its tests already built, and the Windows
+    /// builds share one set of dependencies instead of compiling a release set of their own. The
+    /// code is the same (Rust's floating point does not change with the optimisation level), so
+    /// what is checked — the ABI, the package, the outputs under Wine — is the same.
+    Dev,
+}
+
+impl Profile {
+    /// Cargo's flag for it, if any.
+    pub fn flag(self) -> Option<&'static str> {
+        match self {
+            Profile::Release => Some("--release"),
+            Profile::Dev => None,
+        }
+    }
+
+    /// The folder under the target directory.
+    pub fn dir(self) -> &'static str {
+        match self {
+            Profile::Release => "release",
+            Profile::Dev => "debug",
+        }
+    }
+}
+
+/// Builds libabtf (with the Vulkan GPU path) for Linux and Windows x86_64 in `profile` and copies
+/// the binaries, stripped of debug info, into the package.
+pub fn build(root: &Path, profile: Profile) -> Result<Built, String> {
     ensure_windows_target()?;
-    let args = [
-        "build",
-        "-p",
-        "abtf",
-        "--release",
-        "--lib",
-        "--features",
-        "vulkan",
-    ];
-    status(cargo().current_dir(root).args(args))?;
+    let args = ["build", "-p", "abtf", "--lib", "--features", "vulkan"];
+    status(cargo().current_dir(root).args(args).args(profile.flag()))?;
     status(
         cargo()
             .current_dir(root)
             .args(args)
+            .args(profile.flag())
             .args(["--target", WINDOWS_TARGET]),
     )?;
     let target = target_dir(root);
@@ -60,8 +83,12 @@ pub fn build(root: &Path) -> Result<Built, String> {
         .map_err(|e| format!("cannot create {}: {e}", plugin_dir.display()))?;
     let linux_so = plugin_dir.join("libabtf.so");
     let windows_dll = plugin_dir.join("abtf.dll");
-    copy_stripped(&target.join("release/libabtf.so"), &linux_so, "strip")?;
-    let win_release = target.join(WINDOWS_TARGET).join("release");
+    copy_stripped(
+        &target.join(profile.dir()).join("libabtf.so"),
+        &linux_so,
+        "strip",
+    )?;
+    let win_release = target.join(WINDOWS_TARGET).join(profile.dir());
     copy_stripped(
         &win_release.join("abtf.dll"),
         &windows_dll,

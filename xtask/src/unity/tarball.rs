@@ -148,7 +148,7 @@ pub fn unpack(tgz: &[u8], dest: &Path) -> Result<PathBuf, String> {
 /// `cargo xtask unity-package`: builds the plugins into the package, then writes
 /// `target/<name>-<version>.tgz` (atomically). Returns its path.
 pub fn run(root: &Path) -> Result<PathBuf, String> {
-    super::plugins::build(root)?;
+    super::plugins::build(root, super::plugins::Profile::Release)?;
     write(root)
 }
 
