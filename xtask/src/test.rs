@@ -44,14 +44,15 @@ pub fn run(root: &Path) -> Result<(), String> {
     )?;
     step("accuracy report smoke run (cargo xtask report --quick, into target/report-quick)");
     crate::report::run(root, &["--quick".to_string()])?;
-    step("benchmarks compile (in the dev profile: the tests' dependencies, no second optimised build)");
-    status(cargo().current_dir(root).args([
-        "bench",
-        "--workspace",
-        "--no-run",
-        "--profile",
-        "dev",
-    ]))?;
+    step("benchmarks compile (as tests: the tests' build, no second optimised one)");
+    // `cargo test --benches`, not `cargo bench --profile dev`: the latter rebuilt the libraries as
+    // units of its own, which made the next `cargo test` recompile them and relink every test binary
+    // (measured with CARGO_LOG=cargo::core::compiler::fingerprint=info: StaleDependency).
+    status(
+        cargo()
+            .current_dir(root)
+            .args(["test", "--workspace", "--benches", "--no-run"]),
+    )?;
     step("C ABI under AddressSanitizer");
     crate::c_abi::run(root)?;
     step("Unity package without Unity (mono interop, C# stand-in, glslang shaders, Wine)");
