@@ -31,11 +31,18 @@ pub const MARK_CLEAR_RADIUS_MM: f64 = 10.0;
 /// mark's clear disc (0 = white … 1 = black), `None` outside every clear disc (the speckle shows).
 /// `p` and the marks' centres are in millimetres from the marks' square's centre.
 pub fn mark_at(p: (f64, f64)) -> Option<f64> {
+    let d = mark_distance_mm(p);
+    (d < MARK_CLEAR_RADIUS_MM).then_some(if d < MARK_RADIUS_MM { 1.0 } else { 0.0 })
+}
+
+/// Distance from `p` to the nearest scale mark's centre, millimetres (coordinates as for
+/// [`mark_at`]).
+pub fn mark_distance_mm(p: (f64, f64)) -> f64 {
     let h = MARK_SPACING_MM / 2.0;
-    [(-h, -h), (h, -h), (h, h), (-h, h)].iter().find_map(|c| {
-        let d = ((p.0 - c.0).powi(2) + (p.1 - c.1).powi(2)).sqrt();
-        (d < MARK_CLEAR_RADIUS_MM).then_some(if d < MARK_RADIUS_MM { 1.0 } else { 0.0 })
-    })
+    [(-h, -h), (h, -h), (h, h), (-h, h)]
+        .iter()
+        .map(|c| (p.0 - c.0).hypot(p.1 - c.1))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Finding the marks in frames and the scale from them (needs the registration's frames).

@@ -291,13 +291,7 @@ impl SampleModel {
             .map(|i| {
                 let (x, y) = ((i % size) as f64, (i / size) as f64);
                 let centre = to_mm(x + 0.5, y + 0.5);
-                let near = crate::scale::mark_at(centre).is_some()
-                    || (0..4).any(|k| {
-                        let h = crate::scale::MARK_SPACING_MM / 2.0;
-                        let c = [(-h, -h), (h, -h), (h, h), (-h, h)][k];
-                        (centre.0 - c.0).hypot(centre.1 - c.1) < reach
-                    });
-                let albedo = if near {
+                let albedo = if crate::scale::mark_distance_mm(centre) < reach {
                     (0..64)
                         .map(|k| {
                             let (sx, sy) = (

@@ -127,18 +127,23 @@ fn target_session(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
     (target, dir.join("calibration.json"))
 }
 
+/// `abtf calibrate TARGET --out CAL --json`, parsed.
+fn calibrate_json(target: &Path, cal: &Path) -> Value {
+    serde_json::from_str(&run_ok(&[
+        "calibrate",
+        s(target),
+        "--out",
+        s(cal),
+        "--json",
+    ]))
+    .unwrap()
+}
+
 #[test]
 fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_applies_it() {
     let dir = tempfile::tempdir().unwrap();
     let (target, cal) = target_session(dir.path());
-    let report: Value = serde_json::from_str(&run_ok(&[
-        "calibrate",
-        s(&target),
-        "--out",
-        s(&cal),
-        "--json",
-    ]))
-    .unwrap();
+    let report = calibrate_json(&target, &cal);
     let colour = &report["colour"];
     let loo = (
         colour["leave_one_out"]["mean_de2000"].as_f64().unwrap(),
@@ -254,14 +259,7 @@ fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_ap
 fn hostile_colour_calibrations_give_errors_that_name_the_problem() {
     let dir = tempfile::tempdir().unwrap();
     let (target, cal) = target_session(dir.path());
-    let info: Value = serde_json::from_str(&run_ok(&[
-        "calibrate",
-        s(&target),
-        "--out",
-        s(&cal),
-        "--json",
-    ]))
-    .unwrap();
+    let info = calibrate_json(&target, &cal);
 
     // A session of another rig (five LEDs at other elevations): refused before anything is written.
     let other = dir.path().join("other");
