@@ -30,6 +30,9 @@ pub struct AssembleOptions {
     pub out: PathBuf,
     pub color: InputColor,
     pub texel_format: TexelFormat,
+    /// Store BC7 / BC6H blocks instead (`texel_format` is then the blocks' decoded format).
+    pub block: Option<abtf::BlockFormat>,
+    pub block_quality: abtf::BlockQuality,
     pub mips: bool,
     pub compression: Compression,
     pub roi: Option<Roi>,
@@ -77,6 +80,8 @@ pub fn assemble(opts: &AssembleOptions) -> Result<Assembled> {
     };
     let write = WriteOptions {
         texel_format: opts.texel_format,
+        block: opts.block,
+        block_quality: opts.block_quality,
         mips: opts.mips,
         compression: opts.compression,
         metadata,

@@ -1,6 +1,6 @@
-//! `abtf convert IN OUT --representation R`: the same material in another representation — raw
-//! RGBA8 sRGB / RGBA8 linear / RGBA16F layers, or a PCA with k basis functions (`pcaK-f16`,
-//! `pcaK-u8`); the work is `abtf::convert`.
+//! `abtf convert IN OUT --representation R [--quality Q]`: the same material in another
+//! representation — raw RGBA8 sRGB / RGBA8 linear / RGBA16F layers, BC7 (linear or sRGB) / BC6H
+//! blocks, or a PCA with k basis functions (`pcaK-f16`, `pcaK-u8`); the work is `abtf::convert`.
 
 use crate::error::{Context, Result};
 use abtf::convert::{convert, ConvertOptions};
@@ -12,6 +12,7 @@ pub fn run(
     input: &Path,
     output: &Path,
     representation: &str,
+    block_quality: abtf::BlockQuality,
     compression: Option<Compression>,
 ) -> Result<String> {
     let to = Representation::parse(representation).context("--representation")?;
@@ -19,6 +20,7 @@ pub fn run(
         MaterialFile::open(input).with_context(|| format!("cannot open {}", input.display()))?;
     let opts = ConvertOptions {
         compression,
+        block_quality,
         ..ConvertOptions::default()
     };
     let started = std::time::Instant::now();

@@ -92,10 +92,14 @@ fn spacing(theta: &[f32], phi: &[f32]) -> (String, bool, bool) {
     (format!("{t}; {p}"), tu, pu)
 }
 
-/// The representation as `inspect` names it: the raw texel format, or "pca K, f16|u8 coefficients".
+/// The representation as `inspect` names it: the raw texel format, "bc7 blocks (4 × 4, decode to
+/// rgba8)", or "pca K, f16|u8 coefficients".
 pub fn representation(f: &MaterialFile) -> String {
     match f.representation() {
         Representation::Raw(t) => t.name().into(),
+        Representation::Block(b) => {
+            format!("{} blocks (4 × 4, decode to {})", b.name(), b.decoded().name())
+        }
         Representation::Pca {
             basis,
             coefficients,
@@ -133,7 +137,10 @@ pub fn inspect(path: &Path) -> Result<Report> {
         version: format!("{major}.{minor}"),
         width: f.width(),
         height: f.height(),
-        texel_format: f.texel_format().name().into(),
+        texel_format: match f.block_format() {
+            Some(b) => b.name().into(),
+            None => f.texel_format().name().into(),
+        },
         representation: representation(&f),
         mip_count: f.mip_count(),
         theta_deg: grid.theta_deg().to_vec(),

@@ -41,16 +41,20 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Write a material in another representation: raw layers (rgba8-srgb, rgba8, rgba16f) or a PCA
+    /// Write a material in another representation: raw layers (rgba8-srgb, rgba8, rgba16f), BC7 / BC6H blocks (bc7, bc7-srgb, bc6h) or a PCA
     /// with K basis functions and f16 or 8-bit coefficients (pca4-f16 … pca16-u8).
     Convert {
         /// The .abtf file to read.
         input: PathBuf,
         /// The .abtf file to write (written to a temporary name and renamed when complete).
         output: PathBuf,
-        /// rgba8-srgb | rgba8 | rgba16f | pcaK-f16 | pcaK-u8 (K = 4, 8, 12, 16, … 64).
+        /// rgba8-srgb | rgba8 | rgba16f | bc7 | bc7-srgb | bc6h | pcaK-f16 | pcaK-u8 (K = 4, 8, 12,
+        /// 16, … 64).
         #[arg(long)]
         representation: String,
+        /// How hard the BC7 / BC6H encoder searches (to bc7 | bc7-srgb | bc6h).
+        #[arg(long, value_enum, default_value_t = Quality::Default)]
+        quality: Quality,
         /// Compression of each blob [default: none].
         #[arg(long, value_enum)]
         compress: Option<Compress>,
@@ -69,6 +73,9 @@ enum Command {
         /// Texel format stored in the file.
         #[arg(long, value_enum, default_value_t = Texel::Rgba8Srgb)]
         texel: Texel,
+        /// How hard the BC7 / BC6H encoder searches (with --texel bc7 | bc7-srgb | bc6h).
+        #[arg(long, value_enum, default_value_t = Quality::Default)]
+        quality: Quality,
         /// Store a full mip chain per layer.
         #[arg(long)]
         mips: bool,
@@ -216,6 +223,9 @@ enum Command {
         /// Texel format stored in the file.
         #[arg(long, value_enum, default_value_t = Texel::Rgba16f)]
         texel: Texel,
+        /// How hard the BC7 / BC6H encoder searches (with --texel bc7 | bc7-srgb | bc6h).
+        #[arg(long, value_enum, default_value_t = Quality::Default)]
+        quality: Quality,
         /// Store a full mip chain per layer.
         #[arg(long)]
         mips: bool,
@@ -459,6 +469,52 @@ enum Texel {
     /// 16-bit float RGBA, linear (keeps values above 1).
     #[value(name = "rgba16f")]
     Rgba16f,
+    /// BC7 blocks, linear (1 byte a texel; 8-bit colour).
+    #[value(name = "bc7")]
+    Bc7,
+    /// BC7 blocks, RGB sRGB-encoded (1 byte a texel; 8-bit colour).
+    #[value(name = "bc7-srgb")]
+    Bc7Srgb,
+    /// BC6H blocks, unsigned half floats (1 byte a texel; keeps values above 1).
+    #[value(name = "bc6h")]
+    Bc6h,
+}
+
+impl Texel {
+    /// The texel format and, for BC7 / BC6H, the block format the writer stores.
+    fn storage(self) -> (TexelFormat, Option<abtf::BlockFormat>) {
+        use abtf::BlockFormat as B;
+        let block = match self {
+            Texel::Rgba8Srgb => return (TexelFormat::Rgba8Srgb, None),
+            Texel::Rgba8 => return (TexelFormat::Rgba8Unorm, None),
+            Texel::Rgba16f => return (TexelFormat::Rgba16Float, None),
+            Texel::Bc7 => B::Bc7Unorm,
+            Texel::Bc7Srgb => B::Bc7Srgb,
+            Texel::Bc6h => B::Bc6hUfloat,
+        };
+        (block.decoded(), Some(block))
+    }
+}
+
+/// `--quality` of the BC7 / BC6H encoder.
+#[derive(Clone, Copy, ValueEnum)]
+enum Quality {
+    /// The fastest search (Intel's "very fast" settings).
+    Fast,
+    /// The balanced search ("basic").
+    Default,
+    /// The widest search ("slow"): best PSNR, several times slower.
+    Slow,
+}
+
+impl Quality {
+    fn block(self) -> abtf::BlockQuality {
+        match self {
+            Quality::Fast => abtf::BlockQuality::Fast,
+            Quality::Default => abtf::BlockQuality::Default,
+            Quality::Slow => abtf::BlockQuality::Slow,
+        }
+    }
 }
 
 #[cfg(feature = "registration")]
@@ -524,6 +580,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             input,
             output,
             representation,
+            quality,
             compress,
         } => {
             let c = compress.map(|c| match c {
@@ -531,7 +588,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 Compress::Lz4 => Compression::Lz4,
                 Compress::Zstd => Compression::Zstd,
             });
-            let summary = convert::run(&input, &output, &representation, c)?;
+            let summary = convert::run(&input, &output, &representation, quality.block(), c)?;
             if !quiet {
                 eprintln!("{summary}");
             }
@@ -541,6 +598,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             out,
             color,
             texel,
+            quality,
             mips,
             compress,
             roi,
@@ -548,6 +606,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             name,
             capture_date,
         } => {
+            let (texel_format, block) = texel.storage();
             let done = assemble(&AssembleOptions {
                 manifest,
                 out: out.clone(),
@@ -555,11 +614,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     Color::Srgb => InputColor::Srgb,
                     Color::Linear => InputColor::Linear,
                 },
-                texel_format: match texel {
-                    Texel::Rgba8Srgb => TexelFormat::Rgba8Srgb,
-                    Texel::Rgba8 => TexelFormat::Rgba8Unorm,
-                    Texel::Rgba16f => TexelFormat::Rgba16Float,
-                },
+                texel_format,
+                block,
+                block_quality: quality.block(),
                 mips,
                 compression: match compress {
                     Compress::None => Compression::None,
@@ -752,6 +809,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             model,
             resample,
             texel,
+            quality,
             mips,
             compress,
             calibration,
@@ -773,11 +831,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 Resample::Linear => Resampling::Linear,
                 Resample::Lanczos4 => Resampling::Lanczos4,
             };
-            opts.texel_format = match texel {
-                Texel::Rgba8Srgb => TexelFormat::Rgba8Srgb,
-                Texel::Rgba8 => TexelFormat::Rgba8Unorm,
-                Texel::Rgba16f => TexelFormat::Rgba16Float,
-            };
+            (opts.texel_format, opts.block) = texel.storage();
+            opts.block_quality = quality.block();
             opts.mips = mips;
             opts.compression = match compress {
                 Compress::None => Compression::None,

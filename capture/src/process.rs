@@ -74,6 +74,9 @@ pub struct ProcessOptions {
     pub model: Model,
     pub resampling: Resampling,
     pub texel_format: TexelFormat,
+    /// Store BC7 / BC6H blocks instead (`texel_format` is then the blocks' decoded format).
+    pub block: Option<abtf::BlockFormat>,
+    pub block_quality: abtf::BlockQuality,
     pub compression: Compression,
     pub mips: bool,
     /// A calibration file to use instead of DIR/calibration.json.
@@ -118,6 +121,8 @@ impl ProcessOptions {
             model: Model::Similarity,
             resampling: Resampling::Lanczos4,
             texel_format: TexelFormat::Rgba16Float,
+            block: None,
+            block_quality: abtf::BlockQuality::Default,
             compression: Compression::None,
             mips: false,
             calibration: None,
@@ -985,6 +990,8 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     }
     let write = WriteOptions {
         texel_format: opts.texel_format,
+        block: opts.block,
+        block_quality: opts.block_quality,
         mips: opts.mips,
         compression: opts.compression,
         metadata,

@@ -383,10 +383,12 @@ typedef struct AbtfInfo {
     // Mip levels per layer (1 = mip 0 only).
     uint32_t mip_count;
     // On-disk texel format code: 1 = RGBA8 sRGB (RGB sRGB-encoded, A linear), 2 = RGBA8 linear,
-    // 3 = RGBA16F linear (little-endian IEEE 754 binary16); 16 / 17 = a PCA whose layers are
-    // coefficient slices stored as RGBA16F / RGBA8 (format 1.1; see `abtf_get_pca_info`).
+    // 3 = RGBA16F linear (little-endian IEEE 754 binary16); 4 = BC7 linear, 5 = BC7 sRGB, 6 = BC6H
+    // unsigned float (format 1.2: 4 × 4 blocks of 16 bytes, `abtf_read_stored_layer`); 16 / 17 = a PCA
+    // whose layers are coefficient slices stored as RGBA16F / RGBA8 (format 1.1; see
+    // `abtf_get_pca_info`).
     uint32_t texel_format;
-    // Bytes per texel (4 or 8).
+    // Bytes per texel of what `abtf_read_layer` writes (4 or 8; see `layer_texel_format`).
     uint32_t bytes_per_texel;
     // The pole node (the value at θ = 0; the mean of ring 0's values) = theta_count × phi_count =
     // node_count − 1. For a raw file it is also the stored layer holding that image; for a PCA it is
@@ -394,9 +396,9 @@ typedef struct AbtfInfo {
     uint32_t pole_node;
     // 1 when stored values include the cosine of the light's θ (captured data), else 0.
     uint32_t cosine_included;
-    // Decoded bytes of one layer at mip 0.
+    // Bytes `abtf_read_layer` writes for one layer at mip 0 (texels; a block format's decoded).
     uint64_t layer_bytes;
-    // Decoded bytes of one layer over all its mips.
+    // The same over all its mips.
     uint64_t layer_bytes_all_mips;
     // Physical size of the whole image (mip 0) in millimetres: [width, height].
     float size_mm[2];
@@ -410,8 +412,10 @@ typedef struct AbtfInfo {
     uint32_t version_minor;
     // Grid nodes, what `abtf_lookup` indexes: theta_count × phi_count measured nodes + the pole node.
     uint32_t node_count;
-    // 0.
-    uint32_t reserved;
+    // The texel format `abtf_read_layer` writes (1–3): `texel_format` itself for 1–3, what a block
+    // format decodes to for 4–6 (BC7 linear → 2, BC7 sRGB → 1, BC6H → 3, A = 1), the coefficients'
+    // storage for a PCA (16 → 3, 17 → 2). (Was `reserved`, always 0, before format 1.2.)
+    uint32_t layer_texel_format;
 } AbtfInfo;
 
 // What a PCA file holds (`abtf_get_pca_info`). For a file of raw layers every field is 0.
@@ -756,7 +760,8 @@ AbtfStatus abtf_get_angles(const struct AbtfMaterial *material,
                            float *phi_deg,
                            uint32_t phi_capacity);
 
-// Writes the decoded size in bytes of one layer at `mip` to `*out_bytes` (0 on failure). A mip
+// Writes the size in bytes of one layer at `mip` as `abtf_read_layer` gives it (texels of
+// `AbtfInfo::layer_texel_format`) to `*out_bytes` (0 on failure). A mip
 // beyond `mip_count` is ABTF_STATUS_INVALID_ARGUMENT.
 //
 // # Safety
@@ -764,10 +769,10 @@ AbtfStatus abtf_get_angles(const struct AbtfMaterial *material,
 // `material` is NULL or live; `out_bytes` is NULL or writable.
 AbtfStatus abtf_layer_size(const struct AbtfMaterial *material, uint32_t mip, size_t *out_bytes);
 
-// Reads `layer` at `mip` into `dst` as GPU-ready texels: the file's texel format (see
-// `AbtfInfo::texel_format`), rows bottom first, tightly packed — what Unity's
-// `Texture2DArray.GetPixelData` expects. Checks the layer's checksum (ABTF_STATUS_CHECKSUM names the
-// layer) and decompresses.
+// Reads `layer` at `mip` into `dst` as texels of `AbtfInfo::layer_texel_format`, rows bottom first,
+// tightly packed — what Unity's `Texture2DArray.GetPixelData` of an uncompressed format expects; a
+// block-compressed file's blocks are decoded (the CPU reference; `abtf_read_stored_layer` gives the
+// blocks). Checks the layer's checksum (ABTF_STATUS_CHECKSUM names the layer) and decompresses.
 //
 // `dst_len` must be at least `abtf_layer_size(mip)` (only that many bytes are written); a shorter
 // buffer, or a layer or mip out of range, is ABTF_STATUS_INVALID_ARGUMENT. On failure the bytes this
@@ -781,6 +786,33 @@ AbtfStatus abtf_read_layer(const struct AbtfMaterial *material,
                            uint32_t mip,
                            void *dst,
                            size_t dst_len);
+
+// Writes the size in bytes of one layer at `mip` as stored, once decompressed, to `*out_bytes` (0 on
+// failure): for a block-compressed file (texel formats 4–6) its ceil(w / 4) × ceil(h / 4) blocks of 16
+// bytes, otherwise the same as `abtf_layer_size`. A mip beyond `mip_count` is
+// ABTF_STATUS_INVALID_ARGUMENT.
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `material` is NULL or live; `out_bytes` is NULL or writable.
+AbtfStatus abtf_stored_layer_size(const struct AbtfMaterial *material, uint32_t mip, size_t *out_bytes);
+
+// Reads `layer` at `mip` into `dst` as stored, once decompressed: for a block-compressed file its BC7
+// / BC6H blocks, rows of blocks bottom first — what `GetPixelData` of a Unity `BC7` / `BC6H`
+// Texture2DArray and a Vulkan `BC7_*_BLOCK` / `BC6H_UFLOAT_BLOCK` image take; for any other file the
+// same as `abtf_read_layer`. Checks the layer's checksum and decompresses.
+//
+// `dst_len` must be at least `abtf_stored_layer_size(mip)`; otherwise as `abtf_read_layer` (a failed
+// call leaves the written bytes zeroed).
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
+AbtfStatus abtf_read_stored_layer(const struct AbtfMaterial *material,
+                                  uint32_t layer,
+                                  uint32_t mip,
+                                  void *dst,
+                                  size_t dst_len);
 
 // Copies the file's metadata as UTF-8 JSON (an object: name, size_mm, capture_date, rig, camera,
 // color_space, cosine_included, observer_falloff, software, notes and any extra members) into `buf`,

@@ -41,6 +41,8 @@ use std::path::Path;
 pub struct ConvertOptions {
     /// Compression of every blob (a blob that would not shrink is stored raw).
     pub compression: Option<Compression>,
+    /// How hard a BC7 / BC6H encoder searches (conversions to a block format).
+    pub block_quality: crate::block::BlockQuality,
     /// Write a full mip chain (default: as the source has).
     pub mips: Option<bool>,
     pub fit: FitOptions,
@@ -57,9 +59,16 @@ pub fn convert(
     let mips = opts.mips.unwrap_or(src.mip_count() > 1);
     let compression = opts.compression.unwrap_or(Compression::None);
     match (src.pca().is_some(), to) {
-        (_, Representation::Raw(f)) => {
+        (_, Representation::Raw(_) | Representation::Block(_)) => {
+            let (texel_format, block) = match to {
+                Representation::Block(b) => (b.decoded(), Some(b)),
+                Representation::Raw(f) => (f, None),
+                Representation::Pca { .. } => unreachable!(),
+            };
             let w = WriteOptions {
-                texel_format: f,
+                texel_format,
+                block,
+                block_quality: opts.block_quality,
                 mips,
                 compression,
                 metadata: src.metadata().clone(),
@@ -104,6 +113,7 @@ pub fn convert(
                 compression: Some(Compression::None),
                 mips: Some(false),
                 fit: opts.fit.clone(),
+                ..ConvertOptions::default()
             };
             let result = convert(
                 src,
@@ -264,6 +274,7 @@ pub fn gpu_bytes(r: Representation, grid: &AngleGrid, width: u32, height: u32) -
     let texels = width as u64 * height as u64;
     match r {
         Representation::Raw(f) => grid.node_count() as u64 * texels * f.bytes_per_texel() as u64,
+        Representation::Block(b) => grid.node_count() as u64 * b.stored_len(width, height),
         Representation::Pca {
             basis,
             coefficients,

@@ -11,6 +11,9 @@ pub const VERSION_MINOR: u16 = 0;
 /// The minor version of files in the PCA representation (texel formats 16 and 17, chunk `PCAB`; a
 /// 1.0 reader refuses them as UNSUPPORTED because it does not know those texel-format codes).
 pub const VERSION_MINOR_PCA: u16 = 1;
+/// The minor version of files of block-compressed layers (texel formats 4–6, BC7 / BC6H; a 1.0 or 1.1
+/// reader refuses them as UNSUPPORTED because it does not know those texel-format codes).
+pub const VERSION_MINOR_BLOCK: u16 = 2;
 /// Size of the fixed header in bytes.
 pub const HEADER_LEN: usize = 64;
 /// Size of one chunk-table entry in bytes.

@@ -14,6 +14,7 @@
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod array_split;
+pub mod block;
 #[cfg(feature = "write")]
 pub mod atomic_file;
 pub mod compact;
@@ -46,6 +47,7 @@ pub mod writer;
 pub use error::{Error, Result};
 pub use grid::AngleGrid;
 pub use image::LinearImage;
+pub use block::{BlockFormat, BlockQuality};
 pub use layout::Compression;
 pub use limits::Limits;
 pub use lookup::{AnyTaps, WideTaps};

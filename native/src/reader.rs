@@ -2,6 +2,7 @@
 //! with checked arithmetic and against [`Limits`], before anything sized by the file is allocated.
 //! Afterwards layers are read by offset, one at a time, straight into the caller's buffer.
 
+use crate::block::BlockFormat;
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
 use crate::image::{full_mip_count, mip_size};
@@ -68,7 +69,11 @@ pub struct MaterialFile {
     name: String,
     file_len: u64,
     header: Header,
+    /// The texel format a layer reads as ([`MaterialFile::read_layer`]): for block formats the one
+    /// the blocks decode to.
     texel: TexelFormat,
+    /// The block format of a file of BC7 / BC6H layers (format 1.2); `None` for texel layers.
+    block: Option<BlockFormat>,
     grid: AngleGrid,
     metadata: Metadata,
     layers: Vec<LayerEntry>,
@@ -175,10 +180,13 @@ impl MaterialFile {
 
         // The header is intact; now check what it claims.
         // Texel formats 16 and 17 (format 1.1) are PCA coefficient slices stored as RGBA16F / RGBA8.
+        // Texel formats 4–6 (format 1.2) are BC7 / BC6H blocks.
         let pca_format = CoefficientFormat::from_code(h.texel_format);
-        let texel = match pca_format {
-            Some(c) => c.storage(),
-            None => TexelFormat::from_code(h.texel_format).ok_or_else(|| {
+        let block = BlockFormat::from_code(h.texel_format);
+        let texel = match (pca_format, block) {
+            (Some(c), _) => c.storage(),
+            (None, Some(b)) => b.decoded(),
+            (None, None) => TexelFormat::from_code(h.texel_format).ok_or_else(|| {
                 Error::Unsupported(format!("texel format code {}", h.texel_format))
             })?,
         };
@@ -335,13 +343,23 @@ impl MaterialFile {
             let (layer, mip) = (i as u32 / h.mip_count, i as u32 % h.mip_count);
             let what = format!("layer {layer} mip {mip}");
             let (w, hh) = mip_size(h.width, h.height, mip);
-            let expected = w as u64 * hh as u64 * texel.bytes_per_texel() as u64;
+            let expected = match block {
+                Some(b) => b.stored_len(w, hh),
+                None => w as u64 * hh as u64 * texel.bytes_per_texel() as u64,
+            };
             if e.decoded_len != expected {
-                return Err(Error::format(format!(
-                    "{what}: decoded length {} ≠ {w}×{hh} texels × {} bytes",
-                    e.decoded_len,
-                    texel.bytes_per_texel()
-                )));
+                return Err(Error::format(match block {
+                    Some(b) => format!(
+                        "{what}: decoded length {} ≠ {} blocks of {w}×{hh} texels × 16 bytes",
+                        e.decoded_len,
+                        b.stored_len(w, hh) / 16
+                    ),
+                    None => format!(
+                        "{what}: decoded length {} ≠ {w}×{hh} texels × {} bytes",
+                        e.decoded_len,
+                        texel.bytes_per_texel()
+                    ),
+                }));
             }
             let compression = Compression::from_code(e.compression).ok_or_else(|| {
                 Error::Unsupported(format!("{what}: compression code {}", e.compression))
@@ -400,6 +418,7 @@ impl MaterialFile {
             file_len,
             header: h,
             texel,
+            block,
             grid,
             metadata,
             layers,
@@ -416,6 +435,7 @@ impl MaterialFile {
     /// What the file stores: raw layers or a PCA.
     pub fn representation(&self) -> Representation {
         match &self.pca {
+            None if self.block.is_some() => Representation::Block(self.block.unwrap()),
             None => Representation::Raw(self.texel),
             Some(p) => Representation::Pca {
                 basis: p.basis_count(),
@@ -424,7 +444,15 @@ impl MaterialFile {
         }
     }
 
-    /// The texel-format code in the header (1–3 raw layers, 16–17 PCA coefficients).
+    /// The block format of a file of BC7 / BC6H layers (format 1.2), or `None`. Such a file's layers
+    /// read ([`MaterialFile::read_layer`]) as [`MaterialFile::texel_format`], decoded; the blocks
+    /// themselves, for a GPU, come from [`MaterialFile::read_stored`].
+    pub fn block_format(&self) -> Option<BlockFormat> {
+        self.block
+    }
+
+    /// The texel-format code in the header (1–3 raw layers, 4–6 BC7 / BC6H blocks, 16–17 PCA
+    /// coefficients).
     pub fn texel_format_code(&self) -> u32 {
         self.header.texel_format
     }
@@ -445,6 +473,8 @@ impl MaterialFile {
     pub fn slice_count(&self) -> u32 {
         self.header.layer_count
     }
+    /// The format of the texels [`MaterialFile::read_layer`] gives: the stored one, or for a block
+    /// format the one its blocks decode to (BC7 → RGBA8, BC6H → RGBA16F).
     pub fn texel_format(&self) -> TexelFormat {
         self.texel
     }
@@ -484,14 +514,49 @@ impl MaterialFile {
         Ok(self.layers[(layer * self.mip_count() + mip) as usize])
     }
 
-    /// Decoded size in bytes of one layer at `mip`.
+    /// Size in bytes of one layer at `mip` as [`MaterialFile::read_layer`] gives it: width × height ×
+    /// bytes per texel of [`MaterialFile::texel_format`].
     pub fn layer_len(&self, mip: u32) -> Result<usize> {
+        match self.block {
+            None => self.stored_layer_len(mip),
+            Some(_) => {
+                self.entry(0, mip)?;
+                let (w, h) = mip_size(self.width(), self.height(), mip);
+                Ok(w as usize * h as usize * self.texel.bytes_per_texel())
+            }
+        }
+    }
+
+    /// Size in bytes of one layer at `mip` as stored once decompressed ([`MaterialFile::read_stored`]):
+    /// the texels, or for a block format the blocks — what a GPU texture of the file's own format holds.
+    pub fn stored_layer_len(&self, mip: u32) -> Result<usize> {
         Ok(self.entry(0, mip)?.decoded_len as usize)
     }
 
-    /// Reads (layer, mip) as GPU-ready texels (rows bottom first, tightly packed) into the start of `dst`,
-    /// which must hold at least [`MaterialFile::layer_len`] bytes. Checks the layer's checksum.
+    /// Reads (layer, mip) as texels of [`MaterialFile::texel_format`] (rows bottom first, tightly packed)
+    /// into the start of `dst`, which must hold at least [`MaterialFile::layer_len`] bytes: GPU-ready
+    /// texels, or a block format's blocks decoded (the CPU reference). Checks the layer's checksum.
     pub fn read_layer(&self, layer: u32, mip: u32, dst: &mut [u8]) -> Result<()> {
+        let Some(block) = self.block else {
+            return self.read_stored(layer, mip, dst);
+        };
+        let n = self.layer_len(mip)?;
+        if dst.len() < n {
+            return Err(Error::invalid(format!(
+                "the buffer for layer {layer} mip {mip} is {} bytes; it needs {n}",
+                dst.len()
+            )));
+        }
+        let blocks = self.read_stored_vec(layer, mip)?;
+        let (w, h) = mip_size(self.width(), self.height(), mip);
+        block.decode(&blocks, w, h, &mut dst[..n]);
+        Ok(())
+    }
+
+    /// Reads (layer, mip) as stored, once decompressed, into the start of `dst` (at least
+    /// [`MaterialFile::stored_layer_len`] bytes): texels, or BC7 / BC6H blocks as a GPU uploads them.
+    /// Checks the layer's checksum.
+    pub fn read_stored(&self, layer: u32, mip: u32, dst: &mut [u8]) -> Result<()> {
         let e = self.entry(layer, mip)?;
         let n = e.decoded_len as usize;
         if dst.len() < n {
@@ -524,10 +589,20 @@ impl MaterialFile {
         Ok(())
     }
 
-    /// Reads (layer, mip) into a new vector.
+    /// Reads (layer, mip) into a new vector ([`MaterialFile::read_layer`]).
     pub fn read_layer_vec(&self, layer: u32, mip: u32) -> Result<Vec<u8>> {
         let mut v = alloc_bytes(self.layer_len(mip)?, &format!("layer {layer} mip {mip}"))?;
         self.read_layer(layer, mip, &mut v)?;
+        Ok(v)
+    }
+
+    /// Reads (layer, mip) as stored into a new vector ([`MaterialFile::read_stored`]).
+    pub fn read_stored_vec(&self, layer: u32, mip: u32) -> Result<Vec<u8>> {
+        let mut v = alloc_bytes(
+            self.stored_layer_len(mip)?,
+            &format!("layer {layer} mip {mip}"),
+        )?;
+        self.read_stored(layer, mip, &mut v)?;
         Ok(v)
     }
 }

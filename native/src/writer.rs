@@ -3,6 +3,7 @@
 //! and a file the reader's [`Limits`] would refuse is refused before anything is written.
 
 use crate::atomic_file::AtomicFile;
+use crate::block::{BlockFormat, BlockQuality};
 use crate::compression::compress;
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
@@ -19,6 +20,11 @@ use std::path::Path;
 #[derive(Clone, Debug)]
 pub struct WriteOptions {
     pub texel_format: TexelFormat,
+    /// Store BC7 / BC6H blocks instead of texels (format 1.2); `texel_format` is then ignored (a
+    /// block format decodes to its own, [`BlockFormat::decoded`]).
+    pub block: Option<BlockFormat>,
+    /// How hard the block encoder searches.
+    pub block_quality: BlockQuality,
     /// Write a full mip chain per layer (box-filtered in linear space), or only mip 0.
     pub mips: bool,
     /// Compression of every blob; a blob that would not shrink is stored raw.
@@ -32,6 +38,8 @@ impl Default for WriteOptions {
     fn default() -> Self {
         WriteOptions {
             texel_format: TexelFormat::Rgba8Srgb,
+            block: None,
+            block_quality: BlockQuality::Default,
             mips: false,
             compression: Compression::None,
             metadata: Metadata::default(),
@@ -66,10 +74,13 @@ impl Writer {
         grid: AngleGrid,
         width: u32,
         height: u32,
-        opts: WriteOptions,
+        mut opts: WriteOptions,
     ) -> Result<Writer> {
         if width == 0 || height == 0 {
             return Err(Error::invalid(format!("image size {width}×{height}")));
+        }
+        if let Some(b) = opts.block {
+            opts.texel_format = b.decoded();
         }
         opts.metadata.validate()?;
         let mip_count = if opts.mips {
@@ -195,7 +206,10 @@ impl Writer {
                 (image.width, image.height),
                 mip_size(self.width, self.height, mip)
             );
-            let raw = encode(&image, self.opts.texel_format);
+            let raw = match self.opts.block {
+                Some(b) => crate::block::encode::encode_image(&image, b, self.opts.block_quality),
+                None => encode(&image, self.opts.texel_format),
+            };
             let (stored, compression) = match compress(self.opts.compression, &raw) {
                 Some(c) => (c, self.opts.compression),
                 None => (raw.clone(), Compression::None),
@@ -259,7 +273,10 @@ impl Writer {
         );
         let mut header = Header {
             version_major: VERSION_MAJOR,
-            version_minor: VERSION_MINOR,
+            version_minor: match self.opts.block {
+                Some(_) => VERSION_MINOR_BLOCK,
+                None => VERSION_MINOR,
+            },
             header_len: HEADER_LEN as u32,
             width: self.width,
             height: self.height,
@@ -267,7 +284,10 @@ impl Writer {
             phi_count: self.grid.phi_count(),
             layer_count: self.grid.node_count(),
             mip_count: self.mip_count,
-            texel_format: self.opts.texel_format.code(),
+            texel_format: match self.opts.block {
+                Some(b) => b.code(),
+                None => self.opts.texel_format.code(),
+            },
             chunk_count: self.chunk_count(),
             chunk_table_offset: HEADER_LEN as u64,
             flags: 0,

@@ -44,10 +44,12 @@ pub struct AbtfInfo {
     /// Mip levels per layer (1 = mip 0 only).
     pub mip_count: u32,
     /// On-disk texel format code: 1 = RGBA8 sRGB (RGB sRGB-encoded, A linear), 2 = RGBA8 linear,
-    /// 3 = RGBA16F linear (little-endian IEEE 754 binary16); 16 / 17 = a PCA whose layers are
-    /// coefficient slices stored as RGBA16F / RGBA8 (format 1.1; see `abtf_get_pca_info`).
+    /// 3 = RGBA16F linear (little-endian IEEE 754 binary16); 4 = BC7 linear, 5 = BC7 sRGB, 6 = BC6H
+    /// unsigned float (format 1.2: 4 × 4 blocks of 16 bytes, `abtf_read_stored_layer`); 16 / 17 = a PCA
+    /// whose layers are coefficient slices stored as RGBA16F / RGBA8 (format 1.1; see
+    /// `abtf_get_pca_info`).
     pub texel_format: u32,
-    /// Bytes per texel (4 or 8).
+    /// Bytes per texel of what `abtf_read_layer` writes (4 or 8; see `layer_texel_format`).
     pub bytes_per_texel: u32,
     /// The pole node (the value at θ = 0; the mean of ring 0's values) = theta_count × phi_count =
     /// node_count − 1. For a raw file it is also the stored layer holding that image; for a PCA it is
@@ -55,9 +57,9 @@ pub struct AbtfInfo {
     pub pole_node: u32,
     /// 1 when stored values include the cosine of the light's θ (captured data), else 0.
     pub cosine_included: u32,
-    /// Decoded bytes of one layer at mip 0.
+    /// Bytes `abtf_read_layer` writes for one layer at mip 0 (texels; a block format's decoded).
     pub layer_bytes: u64,
-    /// Decoded bytes of one layer over all its mips.
+    /// The same over all its mips.
     pub layer_bytes_all_mips: u64,
     /// Physical size of the whole image (mip 0) in millimetres: [width, height].
     pub size_mm: [f32; 2],
@@ -71,8 +73,10 @@ pub struct AbtfInfo {
     pub version_minor: u32,
     /// Grid nodes, what `abtf_lookup` indexes: theta_count × phi_count measured nodes + the pole node.
     pub node_count: u32,
-    /// 0.
-    pub reserved: u32,
+    /// The texel format `abtf_read_layer` writes (1–3): `texel_format` itself for 1–3, what a block
+    /// format decodes to for 4–6 (BC7 linear → 2, BC7 sRGB → 1, BC6H → 3, A = 1), the coefficients'
+    /// storage for a PCA (16 → 3, 17 → 2). (Was `reserved`, always 0, before format 1.2.)
+    pub layer_texel_format: u32,
 }
 
 /// Upper bounds a reader enforces on a file before allocating anything sized by it.
@@ -260,7 +264,7 @@ fn info(m: &Material) -> FfiResult<AbtfInfo> {
     let meta = m.metadata();
     let mut all_mips = 0u64;
     for mip in 0..m.mip_count() {
-        all_mips += m.entry(0, mip)?.decoded_len;
+        all_mips += m.layer_len(mip)? as u64;
     }
     let (major, minor) = m.version();
     Ok(AbtfInfo {
@@ -274,7 +278,7 @@ fn info(m: &Material) -> FfiResult<AbtfInfo> {
         bytes_per_texel: m.texel_format().bytes_per_texel() as u32,
         pole_node: grid.pole_node(),
         cosine_included: meta.cosine_included as u32,
-        layer_bytes: m.entry(0, 0)?.decoded_len,
+        layer_bytes: m.layer_len(0)? as u64,
         layer_bytes_all_mips: all_mips,
         size_mm: meta.size_mm.map(|s| s as f32),
         falloff_strength: meta.observer_falloff.strength,
@@ -282,7 +286,7 @@ fn info(m: &Material) -> FfiResult<AbtfInfo> {
         version_major: major as u32,
         version_minor: minor as u32,
         node_count: grid.node_count(),
-        reserved: 0,
+        layer_texel_format: m.texel_format().code(),
     })
 }
 
@@ -341,7 +345,8 @@ pub unsafe extern "C" fn abtf_get_angles(
     })
 }
 
-/// Writes the decoded size in bytes of one layer at `mip` to `*out_bytes` (0 on failure). A mip
+/// Writes the size in bytes of one layer at `mip` as `abtf_read_layer` gives it (texels of
+/// `AbtfInfo::layer_texel_format`) to `*out_bytes` (0 on failure). A mip
 /// beyond `mip_count` is ABTF_STATUS_INVALID_ARGUMENT.
 ///
 /// # Safety
@@ -366,10 +371,10 @@ pub unsafe extern "C" fn abtf_layer_size(
     })
 }
 
-/// Reads `layer` at `mip` into `dst` as GPU-ready texels: the file's texel format (see
-/// `AbtfInfo::texel_format`), rows bottom first, tightly packed — what Unity's
-/// `Texture2DArray.GetPixelData` expects. Checks the layer's checksum (ABTF_STATUS_CHECKSUM names the
-/// layer) and decompresses.
+/// Reads `layer` at `mip` into `dst` as texels of `AbtfInfo::layer_texel_format`, rows bottom first,
+/// tightly packed — what Unity's `Texture2DArray.GetPixelData` of an uncompressed format expects; a
+/// block-compressed file's blocks are decoded (the CPU reference; `abtf_read_stored_layer` gives the
+/// blocks). Checks the layer's checksum (ABTF_STATUS_CHECKSUM names the layer) and decompresses.
 ///
 /// `dst_len` must be at least `abtf_layer_size(mip)` (only that many bytes are written); a shorter
 /// buffer, or a layer or mip out of range, is ABTF_STATUS_INVALID_ARGUMENT. On failure the bytes this
@@ -387,27 +392,109 @@ pub unsafe extern "C" fn abtf_read_layer(
     dst_len: usize,
 ) -> AbtfStatus {
     status_boundary("abtf_read_layer", || {
-        let dst = non_null(dst, "dst")?.cast::<u8>();
+        // SAFETY: the caller's contract is this function's.
+        unsafe { read_into(material, layer, mip, dst, dst_len, Read::Texels) }
+    })
+}
+
+/// Writes the size in bytes of one layer at `mip` as stored, once decompressed, to `*out_bytes` (0 on
+/// failure): for a block-compressed file (texel formats 4–6) its ceil(w / 4) × ceil(h / 4) blocks of 16
+/// bytes, otherwise the same as `abtf_layer_size`. A mip beyond `mip_count` is
+/// ABTF_STATUS_INVALID_ARGUMENT.
+///
+/// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+/// `material` is NULL or live; `out_bytes` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_stored_layer_size(
+    material: *const AbtfMaterial,
+    mip: u32,
+    out_bytes: *mut usize,
+) -> AbtfStatus {
+    status_boundary("abtf_stored_layer_size", || {
+        let out = non_null(out_bytes, "out_bytes")?;
+        // SAFETY: writable by contract.
+        unsafe { out.write(0) };
         // SAFETY: live or NULL by contract.
         let m = unsafe { material_ref(material)? };
-        let need = m.entry(layer, mip)?.decoded_len as usize;
-        if dst_len < need {
-            return Err(Failure::invalid(format!(
-                "dst_len is {dst_len} bytes; layer {layer} mip {mip} needs {need} bytes"
-            )));
-        }
-        // SAFETY: `need` <= dst_len writable bytes by contract. The caller's buffer may be
-        // uninitialised (malloc); zeroing it first makes it a valid &mut [u8].
-        let out = unsafe {
-            dst.write_bytes(0, need);
-            std::slice::from_raw_parts_mut(dst, need)
-        };
-        let res = m.read_layer(layer, mip, out);
-        if res.is_err() {
-            out.fill(0);
-        }
-        Ok(res?)
+        let n = m.stored_layer_len(mip)?;
+        // SAFETY: as above.
+        unsafe { out.write(n) };
+        Ok(())
     })
+}
+
+/// Reads `layer` at `mip` into `dst` as stored, once decompressed: for a block-compressed file its BC7
+/// / BC6H blocks, rows of blocks bottom first — what `GetPixelData` of a Unity `BC7` / `BC6H`
+/// Texture2DArray and a Vulkan `BC7_*_BLOCK` / `BC6H_UFLOAT_BLOCK` image take; for any other file the
+/// same as `abtf_read_layer`. Checks the layer's checksum and decompresses.
+///
+/// `dst_len` must be at least `abtf_stored_layer_size(mip)`; otherwise as `abtf_read_layer` (a failed
+/// call leaves the written bytes zeroed).
+///
+/// # Safety
+/// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+/// `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn abtf_read_stored_layer(
+    material: *const AbtfMaterial,
+    layer: u32,
+    mip: u32,
+    dst: *mut c_void,
+    dst_len: usize,
+) -> AbtfStatus {
+    status_boundary("abtf_read_stored_layer", || {
+        // SAFETY: the caller's contract is this function's.
+        unsafe { read_into(material, layer, mip, dst, dst_len, Read::Stored) }
+    })
+}
+
+/// Which form `read_into` reads a layer in.
+#[derive(Clone, Copy)]
+enum Read {
+    Texels,
+    Stored,
+}
+
+/// The body of `abtf_read_layer` / `abtf_read_stored_layer`.
+///
+/// # Safety
+/// As those functions.
+unsafe fn read_into(
+    material: *const AbtfMaterial,
+    layer: u32,
+    mip: u32,
+    dst: *mut c_void,
+    dst_len: usize,
+    form: Read,
+) -> FfiResult<()> {
+    let dst = non_null(dst, "dst")?.cast::<u8>();
+    // SAFETY: live or NULL by contract.
+    let m = unsafe { material_ref(material)? };
+    m.entry(layer, mip)?;
+    let need = match form {
+        Read::Texels => m.layer_len(mip)?,
+        Read::Stored => m.stored_layer_len(mip)?,
+    };
+    if dst_len < need {
+        return Err(Failure::invalid(format!(
+            "dst_len is {dst_len} bytes; layer {layer} mip {mip} needs {need} bytes"
+        )));
+    }
+    // SAFETY: `need` <= dst_len writable bytes by contract. The caller's buffer may be uninitialised
+    // (malloc); zeroing it first makes it a valid &mut [u8].
+    let out = unsafe {
+        dst.write_bytes(0, need);
+        std::slice::from_raw_parts_mut(dst, need)
+    };
+    let res = match form {
+        Read::Texels => m.read_layer(layer, mip, out),
+        Read::Stored => m.read_stored(layer, mip, out),
+    };
+    if res.is_err() {
+        out.fill(0);
+    }
+    Ok(res?)
 }
 
 /// Copies the file's metadata as UTF-8 JSON (an object: name, size_mm, capture_date, rig, camera,

@@ -94,6 +94,8 @@ impl CoefficientFormat {
 pub enum Representation {
     /// One image per measured direction (format 1.0).
     Raw(TexelFormat),
+    /// One image per measured direction in BC7 / BC6H blocks (format 1.2, [`crate::block`]).
+    Block(crate::block::BlockFormat),
     /// `basis` basis functions with coefficients in `coefficients` (format 1.1).
     Pca {
         basis: u32,
@@ -102,13 +104,14 @@ pub enum Representation {
 }
 
 impl Representation {
-    /// Every representation the report and tests sweep: the raw formats, then PCA with 4, 8, 12, 16
-    /// basis functions in each coefficient format.
+    /// Every representation the report and tests sweep: the raw formats, the block formats, then PCA
+    /// with 4, 8, 12, 16 basis functions in each coefficient format.
     pub fn all() -> Vec<Representation> {
         let mut v: Vec<_> = TexelFormat::ALL
             .iter()
             .map(|&f| Representation::Raw(f))
             .collect();
+        v.extend(crate::block::BlockFormat::ALL.map(Representation::Block));
         for coefficients in [CoefficientFormat::Half, CoefficientFormat::Unorm8] {
             for basis in [4, 8, 12, 16] {
                 v.push(Representation::Pca {
@@ -120,10 +123,12 @@ impl Representation {
         v
     }
 
-    /// The CLI name: "rgba8-srgb", "rgba8", "rgba16f", or "pca{k}-f16" / "pca{k}-u8".
+    /// The CLI name: "rgba8-srgb", "rgba8", "rgba16f", "bc7", "bc7-srgb", "bc6h", or "pca{k}-f16" /
+    /// "pca{k}-u8".
     pub fn name(self) -> String {
         match self {
             Representation::Raw(f) => f.name().to_string(),
+            Representation::Block(f) => f.name().to_string(),
             Representation::Pca {
                 basis,
                 coefficients,
@@ -136,10 +141,13 @@ impl Representation {
         if let Some(f) = TexelFormat::ALL.iter().find(|f| f.name() == s) {
             return Ok(Representation::Raw(*f));
         }
+        if let Some(f) = crate::block::BlockFormat::ALL.iter().find(|f| f.name() == s) {
+            return Ok(Representation::Block(*f));
+        }
         let bad = || {
             Error::invalid(format!(
-                "unknown representation `{s}` (rgba8-srgb, rgba8, rgba16f, or pcaK-f16 / pcaK-u8 \
-                 with K a multiple of 4 from 4 to {MAX_BASIS}, e.g. pca8-f16)"
+                "unknown representation `{s}` (rgba8-srgb, rgba8, rgba16f, bc7, bc7-srgb, bc6h, or \
+                 pcaK-f16 / pcaK-u8 with K a multiple of 4 from 4 to {MAX_BASIS}, e.g. pca8-f16)"
             ))
         };
         let rest = s.strip_prefix("pca").ok_or_else(bad)?;
@@ -587,7 +595,7 @@ mod tests {
             assert_eq!(Representation::parse(&r.name()).unwrap(), r);
         }
         for bad in [
-            "pca", "pca3-f16", "pca8", "pca8-f32", "pca0-u8", "pca68-u8", "bc7",
+            "pca", "pca3-f16", "pca8", "pca8-f32", "pca0-u8", "pca68-u8", "bc5", "bc7srgb",
         ] {
             assert!(Representation::parse(bad).is_err(), "{bad}");
         }

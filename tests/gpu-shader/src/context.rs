@@ -203,8 +203,15 @@ fn open_lavapipe(validated: ValidatedInstance) -> Result<Gpu> {
         let queue_info = vk::DeviceQueueCreateInfo::default()
             .queue_family_index(family)
             .queue_priorities(&priorities);
-        let info =
-            vk::DeviceCreateInfo::default().queue_create_infos(std::slice::from_ref(&queue_info));
+        // BC7 / BC6H layers are sampled as the GPU's own block formats where it has them (lavapipe
+        // does: textureCompressionBC).
+        // SAFETY: a query on a live physical device.
+        let supported = unsafe { instance.get_physical_device_features(physical) };
+        let features = vk::PhysicalDeviceFeatures::default()
+            .texture_compression_bc(supported.texture_compression_bc == vk::TRUE);
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(std::slice::from_ref(&queue_info))
+            .enabled_features(&features);
         // SAFETY: valid create info; the physical device belongs to this instance.
         let device = unsafe { instance.create_device(physical, &info, None) }
             .map_err(|e| format!("vkCreateDevice on {name}: {e}"))?;

@@ -102,6 +102,15 @@ pub fn vk_format(format: TexelFormat) -> vk::Format {
 }
 
 /// A whole host buffer as a descriptor.
+/// The Vulkan block format of a BC7 / BC6H file.
+pub fn vk_block_format(format: abtf::BlockFormat) -> vk::Format {
+    match format {
+        abtf::BlockFormat::Bc7Unorm => vk::Format::BC7_UNORM_BLOCK,
+        abtf::BlockFormat::Bc7Srgb => vk::Format::BC7_SRGB_BLOCK,
+        abtf::BlockFormat::Bc6hUfloat => vk::Format::BC6H_UFLOAT_BLOCK,
+    }
+}
+
 pub fn buffer_info(b: &HostBuffer<'_>) -> vk::DescriptorBufferInfo {
     vk::DescriptorBufferInfo {
         buffer: b.buffer,
@@ -165,14 +174,18 @@ impl<'g> LayerImage<'g> {
         layers_per_array: u32,
     ) -> Result<Self> {
         let (w, h, n) = (file.width(), file.height(), layers.len() as u32);
-        // The layers back to back, rows as stored (row 0 = v = 0 = the bottom row).
-        let layer_len = file.layer_len(0).map_err(|e| e.to_string())?;
+        // The layers back to back as stored (row 0 = v = 0 = the bottom row): texels, or BC7 / BC6H
+        // blocks uploaded as they are and decoded by the GPU's sampler.
+        let layer_len = file.stored_layer_len(0).map_err(|e| e.to_string())?;
         let mut all = vec![0u8; layer_len * n as usize];
         for (texels, &layer) in all.chunks_exact_mut(layer_len).zip(layers) {
-            file.read_layer(layer, 0, texels)
+            file.read_stored(layer, 0, texels)
                 .map_err(|e| format!("reading layer {layer}: {e}"))?;
         }
-        let format = vk_format(file.texel_format());
+        let format = match file.block_format() {
+            Some(b) => vk_block_format(b),
+            None => vk_format(file.texel_format()),
+        };
         Self::upload_bytes(gpu, w, h, n, format, &all, layers_per_array)
     }
 

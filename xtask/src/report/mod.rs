@@ -281,7 +281,9 @@ fn measure_material(
         let path = tmp.join(format!("{}-{}.abtf", g.name(), rep.name()));
         let t = Instant::now();
         match rep {
-            Representation::Raw(_) => convert(&src_file, &path, rep, &ConvertOptions::default()),
+            Representation::Raw(_) | Representation::Block(_) => {
+                convert(&src_file, &path, rep, &ConvertOptions::default())
+            }
             Representation::Pca {
                 basis,
                 coefficients,
@@ -364,15 +366,16 @@ fn measure_material(
     })
 }
 
-/// Opening the file and reading every layer (all mips) into one reused buffer — the CPU path Unity
-/// takes (`abtf_read_layer` into `GetPixelData`) — plus, for a PCA, copying the basis texture.
+/// Opening the file and reading every layer (all mips) as stored into one reused buffer — the CPU path
+/// Unity takes (`abtf_read_stored_layer` into `GetPixelData`; BC7 / BC6H blocks as they are) — plus,
+/// for a PCA, copying the basis texture.
 fn load_time(path: &Path) -> Result<Duration, String> {
     let t = Instant::now();
     let m = MaterialFile::open(path).map_err(|e| e.to_string())?;
-    let mut buf = vec![0u8; m.layer_len(0).map_err(|e| e.to_string())?];
+    let mut buf = vec![0u8; m.stored_layer_len(0).map_err(|e| e.to_string())?];
     for l in 0..m.slice_count() {
         for mip in 0..m.mip_count() {
-            m.read_layer(l, mip, &mut buf).map_err(|e| e.to_string())?;
+            m.read_stored(l, mip, &mut buf).map_err(|e| e.to_string())?;
         }
     }
     if let Some(p) = m.pca() {
@@ -835,7 +838,7 @@ fn write_doc(
                 for x in &metal.reps {
                     for (i, mode) in ms_modes.iter().enumerate() {
                         let (per_light, per_pixel, pca) = match x.rep {
-                            Representation::Raw(_) => (
+                            Representation::Raw(_) | Representation::Block(_) => (
                                 format!("{:.2}", taps.get(i).map_or(0.0, |t| t.1)),
                                 "0".to_string(),
                                 None,
