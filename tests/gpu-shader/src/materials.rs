@@ -2,7 +2,7 @@
 //! smooth but non-constant layers (each layer different, so a wrong layer or weight shows in RGB).
 
 use crate::Result;
-use abtf::{write_material, AngleGrid, LinearImage, TexelFormat, WriteOptions};
+use abtf::{write_material, AngleGrid, BlockFormat, LinearImage, TexelFormat, WriteOptions};
 use std::path::{Path, PathBuf};
 
 /// Layer size of the test materials, texels.
@@ -15,12 +15,25 @@ pub struct Spec {
     pub name: &'static str,
     pub theta_deg: Vec<f32>,
     pub phi_deg: Vec<f32>,
+    /// The texel format the CPU reference reads (for a block format, what its blocks decode to).
     pub format: TexelFormat,
+    /// BC7 / BC6H blocks stored instead of texels (the GPU samples them as its own block format).
+    pub block: Option<BlockFormat>,
+}
+
+impl Spec {
+    /// The stored format's name ("rgba8-srgb", …, "bc7-srgb").
+    pub fn format_name(&self) -> &'static str {
+        self.block.map_or(self.format.name(), |b| b.name())
+    }
 }
 
 /// The materials the tests run: the rig-like uniform 8 × 12 grid in all three formats, a θ = 0 ring,
 /// non-uniform lists not starting at 0, one φ, one θ, a last ring at 90°, and a file with only a θ = 0
 /// ring. The θ = 0 and 90° grids put ties at exactly representable angles (45°, multiples of 45° in φ).
+/// Then the block formats (format 1.2): BC7 sRGB and BC6H on the rig grid, BC7 linear on one φ — the
+/// GPU decodes the blocks, the CPU reference decodes them with bcdec, and the two must agree as for
+/// texels.
 pub fn specs() -> Vec<Spec> {
     let rig = AngleGrid::uniform(8, 12).expect("a valid grid");
     let spec = |name, theta: &[f32], phi: &[f32], format| Spec {
@@ -28,6 +41,11 @@ pub fn specs() -> Vec<Spec> {
         theta_deg: theta.to_vec(),
         phi_deg: phi.to_vec(),
         format,
+        block: None,
+    };
+    let block = |name, theta: &[f32], phi: &[f32], b: BlockFormat| Spec {
+        block: Some(b),
+        ..spec(name, theta, phi, b.decoded())
     };
     vec![
         spec(
@@ -90,6 +108,19 @@ pub fn specs() -> Vec<Spec> {
             &[0.0, 120.0, 240.0],
             TexelFormat::Rgba16Float,
         ),
+        block(
+            "rig-8x12-bc7-srgb",
+            rig.theta_deg(),
+            rig.phi_deg(),
+            BlockFormat::Bc7Srgb,
+        ),
+        block(
+            "rig-8x12-bc6h",
+            rig.theta_deg(),
+            rig.phi_deg(),
+            BlockFormat::Bc6hUfloat,
+        ),
+        block("one-phi-bc7", &[10.0, 35.0, 70.0], &[42.0], BlockFormat::Bc7Unorm),
     ]
 }
 
@@ -128,6 +159,7 @@ pub fn write(spec: &Spec, dir: &Path) -> Result<PathBuf> {
     let path = dir.join(format!("{}.abtf", spec.name));
     let opts = WriteOptions {
         texel_format: spec.format,
+        block: spec.block,
         ..WriteOptions::default()
     };
     write_material(&path, grid, &layers, opts).map_err(|e| format!("{}: {e}", spec.name))?;

@@ -49,7 +49,7 @@ fn the_catmull_rom_shader_matches_the_cpu_reference_on_lavapipe() {
                 "{:<15} catmull-rom {:>5} compared, {} flushed denormals; max |Δw| {:.1e}, max |ΔRGB| {:.1e}",
                 spec.name, s.compared, s.flushed_denormals, s.max_weight_err, s.max_rgb_err
             );
-            by_format.entry(spec.format.name()).or_default().merge(s);
+            by_format.entry(spec.format_name()).or_default().merge(s);
         }
         failures.extend(run.failures);
         total += run.items;

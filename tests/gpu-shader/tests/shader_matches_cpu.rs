@@ -62,7 +62,7 @@ fn the_shader_matches_the_cpu_reference_on_lavapipe() {
                 s.near_tie_skipped
             );
             by_format_mode
-                .entry((spec.format.name(), mode))
+                .entry((spec.format_name(), mode))
                 .or_default()
                 .merge(s);
         }

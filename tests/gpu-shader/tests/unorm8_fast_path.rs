@@ -23,31 +23,43 @@ fn rgba8_unorm_on_lavapipes_default_path_is_within_one_code_value() {
     let spirv = compile_compute(&lookup_entry(), &[]).unwrap_or_else(|e| panic!("{e}"));
     let pipeline = LookupPipeline::new(&gpu, &spirv).unwrap_or_else(|e| panic!("{e}"));
     let dir = tempfile::tempdir().unwrap();
-    let spec = materials::specs()
-        .into_iter()
-        .find(|s| s.format == TexelFormat::Rgba8Unorm)
-        .expect("an RGBA8 UNORM material");
-    let run = run_material(
-        &gpu,
-        &pipeline,
-        &spec,
-        dir.path(),
-        3000,
-        FAST_PATH_RGB_TOLERANCE,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    for (mode, s) in &run.per_mode {
-        eprintln!(
-            "{} {mode} on lavapipe's default 8-bit path: max |Δw| {:.1e}, max |ΔRGB| {:.1e}",
-            spec.name, s.max_weight_err, s.max_rgb_err
+    // An RGBA8 UNORM material, and a BC7 (linear) one: blocks decode to the same 8-bit texels, and
+    // the bound for BC7 bilinear lookups is 1/255 of the CPU decoder's.
+    let specs = materials::specs();
+    let picks = [
+        specs
+            .iter()
+            .find(|s| s.format == TexelFormat::Rgba8Unorm && s.block.is_none())
+            .expect("an RGBA8 UNORM material"),
+        specs
+            .iter()
+            .find(|s| s.block == Some(abtf::BlockFormat::Bc7Unorm))
+            .expect("a BC7 material"),
+    ];
+    for spec in picks {
+        let run = run_material(
+            &gpu,
+            &pipeline,
+            spec,
+            dir.path(),
+            3000,
+            FAST_PATH_RGB_TOLERANCE,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        for (mode, s) in &run.per_mode {
+            eprintln!(
+                "{} {mode} on lavapipe's default 8-bit path: max |Δw| {:.1e}, max |ΔRGB| {:.1e}",
+                spec.name, s.max_weight_err, s.max_rgb_err
+            );
+        }
+        assert!(
+            run.failures.is_empty(),
+            "{}: {} disagreements:\n{}",
+            spec.name,
+            run.failures.len(),
+            run.failures[..run.failures.len().min(12)].join("\n")
         );
     }
     gpu.check_validation("the fast-path run")
         .unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        run.failures.is_empty(),
-        "{} disagreements:\n{}",
-        run.failures.len(),
-        run.failures[..run.failures.len().min(12)].join("\n")
-    );
 }
