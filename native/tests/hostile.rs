@@ -868,6 +868,89 @@ fn the_hand_made_corpus_is_what_the_generators_write() {
     d[at..at + 4].copy_from_slice(&abtf::pca::HALF_MAX.to_le_bytes());
     set_chunk_data(&mut b, abtf::pca::TAG_PCA, &d);
     put("pca-huge-decode-scale.abtf", &b);
+    // Block formats (format 1.2): BC7 sRGB with mips down to 1 × 1, BC6H at 5 × 3 (padded blocks)
+    // compressed with LZ4, and two hostile ones.
+    put(
+        "valid-bc7-srgb-mips.abtf",
+        &converted(&small_file(), "bc7-srgb", true, Compression::None),
+    );
+    let odd = write_bytes(&small_grid(), 5, 3, false, Compression::None, false);
+    let bc6 = converted(&odd, "bc6h", false, Compression::Lz4);
+    put("valid-bc6h-5x3-lz4.abtf", &bc6);
+    // Every block's bytes replaced by 0 (BC7: no mode bit set, the reserved "mode 8" that decodes to
+    // 0 on every GPU), the checksums right: the blocks decode to zeros, nothing panics or turns NaN.
+    let mut b = converted(&small_file(), "bc7", false, Compression::None);
+    for i in 0..layer_entries(&b).len() {
+        corrupt_payload(&mut b, i, |p| p.fill(0));
+    }
+    put("bc7-garbage-blocks.abtf", &b);
+    // A block file whose layer table claims texel-sized layers.
+    let mut b = converted(&small_file(), "bc7", false, Compression::None);
+    patch_layer_entry(&mut b, 0, |e| {
+        e.decoded_len = 8 * 8 * 4;
+        e.stored_len = 8 * 8 * 4;
+    });
+    put("bc7-texel-sized-layer.abtf", &b);
+}
+
+/// `raw` (a file's bytes) converted to the block format `repr` by the library's converter.
+fn converted(raw: &[u8], repr: &str, mips: bool, compression: Compression) -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let (src, dst) = (dir.path().join("raw.abtf"), dir.path().join("bc.abtf"));
+    std::fs::write(&src, raw).unwrap();
+    let opts = abtf::convert::ConvertOptions {
+        mips: Some(mips),
+        compression: Some(compression),
+        block_quality: abtf::BlockQuality::Fast,
+        ..Default::default()
+    };
+    let r = abtf::pca::Representation::parse(repr).unwrap();
+    abtf::convert::convert(&MaterialFile::open(&src).unwrap(), &dst, r, &opts).unwrap();
+    std::fs::read(&dst).unwrap()
+}
+
+/// Block files (format 1.2) from the corpus: the valid ones give every layer and mip decoded and the
+/// blocks as stored; garbage blocks decode to finite values; a texel-sized layer is a format error
+/// that says how many blocks the layer needs.
+#[test]
+fn block_corpus_files_decode_or_fail_naming_the_blocks() {
+    for (name, format, size) in [
+        ("valid-bc7-srgb-mips.abtf", BlockFormat::Bc7Srgb, (8, 8)),
+        ("valid-bc6h-5x3-lz4.abtf", BlockFormat::Bc6hUfloat, (5, 3)),
+        ("bc7-garbage-blocks.abtf", BlockFormat::Bc7Unorm, (8, 8)),
+    ] {
+        let f = MaterialFile::open(corpus_dir().join(name)).unwrap();
+        assert_eq!(f.block_format(), Some(format), "{name}");
+        assert_eq!(f.version(), (1, 2));
+        assert_eq!((f.width(), f.height()), size);
+        for mip in 0..f.mip_count() {
+            let (w, h) = abtf::image::mip_size(size.0, size.1, mip);
+            assert_eq!(f.stored_layer_len(mip).unwrap(), 16 * w.div_ceil(4) as usize * h.div_ceil(4) as usize);
+            assert_eq!(f.layer_len(mip).unwrap(), (w * h) as usize * format.decoded().bytes_per_texel());
+            for layer in 0..f.slice_count() {
+                let texels = f.read_layer_vec(layer, mip).unwrap();
+                let bpt = format.decoded().bytes_per_texel();
+                for t in texels.chunks_exact(bpt) {
+                    let v = format.decoded().decode(t, 0);
+                    assert!(v.iter().all(|c| c.is_finite() && *c >= 0.0), "{name}: {v:?}");
+                }
+                assert_eq!(f.read_stored_vec(layer, mip).unwrap().len(), f.stored_layer_len(mip).unwrap());
+            }
+        }
+        let m = Material::from(f);
+        for light in AWKWARD_DIRECTIONS {
+            let v = m.evaluate(0.3, 0.7, light, [0.0, 0.0, 1.0], Interpolation::Bilinear).unwrap();
+            assert!(v.iter().all(|c| c.is_finite()), "{name}: {v:?}");
+        }
+    }
+    let garbage = MaterialFile::open(corpus_dir().join("bc7-garbage-blocks.abtf")).unwrap();
+    assert!(garbage.read_layer_vec(0, 0).unwrap().iter().all(|&b| b == 0));
+    let e = MaterialFile::open(corpus_dir().join("bc7-texel-sized-layer.abtf")).unwrap_err();
+    assert!(matches!(e, Error::Format(_)), "{e}");
+    assert!(
+        e.to_string().contains("decoded length 256 ≠ 4 blocks of 8×8 texels × 16 bytes"),
+        "{e}"
+    );
 }
 
 /// A 4 × 4 grid (θ 15…75 × φ 0…270) of 4 × 4 patterned RGBA8 sRGB texels: enough rings and azimuths
