@@ -182,7 +182,7 @@ static void check_info(const AbtfMaterial *m, uint32_t mip_count, uint64_t all_m
     CHECK(info.bytes_per_texel == 8);
     CHECK(info.pole_node == POLE);
     CHECK(info.node_count == THETA_COUNT * PHI_COUNT + 1 && info.node_count == LAYER_COUNT); /* raw: node i = layer i */
-    CHECK(info.reserved == 0);
+    CHECK(info.layer_texel_format == 3); /* abtf_read_layer gives the stored RGBA16F */
     CHECK(sizeof info == 88);
     CHECK(info.cosine_included == 1);
     CHECK(info.layer_bytes == 8 * 4 * 8);
@@ -221,6 +221,20 @@ static void check_layers(const AbtfMaterial *m, uint32_t mip_count) {
             AbtfStatus st = abtf_read_layer(m, layer, mip, buf, size);
             EXPECT_STATUS(st, ABTF_STATUS_OK, "abtf_read_layer");
             if (st != ABTF_STATUS_OK) continue;
+            /* Not a block file: as stored is the same bytes. */
+            size_t stored_size = 0;
+            EXPECT_STATUS(abtf_stored_layer_size(m, mip, &stored_size), ABTF_STATUS_OK, "abtf_stored_layer_size");
+            CHECK(stored_size == size);
+            unsigned char *stored = malloc(size);
+            CHECK(stored != NULL);
+            if (stored != NULL) {
+                EXPECT_STATUS(abtf_read_stored_layer(m, layer, mip, stored, size), ABTF_STATUS_OK,
+                              "abtf_read_stored_layer");
+                CHECK(memcmp(stored, buf, size) == 0);
+                EXPECT_STATUS(abtf_read_stored_layer(m, layer, mip, stored, size - 1), ABTF_STATUS_INVALID_ARGUMENT,
+                              "abtf_read_stored_layer");
+                free(stored);
+            }
             double c[3];
             layer_colour(layer, c);
             /* Grid layers are exact in binary16; the pole layer is a mean, rounded once more. */

@@ -99,6 +99,7 @@ static class InteropTest
         { "valid", "valid.abtf" },
         { "lz4-mips", "lz4-mips.abtf" },
         { "gradient", "gradient.abtf" },
+        { "bc7", "bc7.abtf" },
         { "pca", "pca.abtf" },
         { "pca-u8", "pca-u8.abtf" },
     };
@@ -291,6 +292,23 @@ static class InteropTest
                     {
                         Marshal.FreeHGlobal(mem);
                     }
+                    layers++;
+                    break;
+                }
+                case "stored":
+                {
+                    // A block file's blocks as stored (abtf_read_stored_layer), and the format
+                    // abtf_read_layer decodes them to (AbtfInfo.layerTexelFormat).
+                    int layer = int.Parse(w[2]), mip = int.Parse(w[3]), len = int.Parse(w[4]);
+                    ulong want = ulong.Parse(w[5], NumberStyles.HexNumber, CultureInfo.InvariantCulture);
+                    Check(f.StoredLayerSize(mip) == len, at + ": StoredLayerSize");
+                    byte[] got = f.ReadStoredLayer(layer, mip);
+                    Check(got.Length == len && Fnv1a64(got, len) == want,
+                          at + ": read_stored_layer bytes equal Rust's (FNV-1a)");
+                    Check(f.Info().layerTexelFormat == uint.Parse(w[6]), at + ": layerTexelFormat");
+                    // BC7 at mip 0 (16 × 8, whole blocks): one byte a texel, a quarter of the decoded RGBA8.
+                    if (AbtfTexelFormats.IsBlock((AbtfTexelFormat)f.Info().texelFormat) && mip == 0)
+                        Check(4L * len == f.LayerSize(0), at + ": 16 bytes per 4 × 4 block");
                     layers++;
                     break;
                 }

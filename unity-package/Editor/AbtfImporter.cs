@@ -13,15 +13,18 @@ namespace Abtf.Editor
     /// <summary>The texture format of the imported arrays.</summary>
     public enum AbtfImportFormat
     {
-        /// <summary>The file's texels as they are (RGBA8 sRGB/linear or RGBA16F).</summary>
+        /// <summary>The file's texels as they are (RGBA8 sRGB/linear, RGBA16F, or a BC7 / BC6H file's own
+        /// blocks when mip 0 is a multiple of 4 texels).</summary>
         FileFormat = 0,
         /// <summary>RGBA32: 4 bytes a texel (RGBA16F files are sRGB-encoded and clipped to [0, 1]).</summary>
         Rgba8 = 1,
         /// <summary>RGBAHalf: 8 bytes a texel, linear, values above 1 kept.</summary>
         Rgba16F = 2,
-        /// <summary>BC7 (sRGB or linear): 1 byte a texel through Unity's texture compressor; LDR only.</summary>
+        /// <summary>BC7 (sRGB or linear): 1 byte a texel; a BC7 file's blocks as they are, other files through
+        /// Unity's texture compressor; LDR only.</summary>
         Bc7 = 3,
-        /// <summary>BC6H (unsigned half float): 1 byte a texel; keeps HDR values.</summary>
+        /// <summary>BC6H (unsigned half float): 1 byte a texel, keeps HDR values; a BC6H file's blocks as
+        /// they are, other files through Unity's compressor.</summary>
         Bc6h = 4,
     }
 
@@ -127,6 +130,16 @@ namespace Abtf.Editor
                 case AbtfImportFormat.Bc7: target = AbtfTexelTarget.Rgba8; compressed = TextureFormat.BC7; break;
                 case AbtfImportFormat.Bc6h: target = AbtfTexelTarget.Rgba16F; compressed = TextureFormat.BC6H; break;
             }
+            // A file that already holds the asked blocks (abtf convert --representation bc7|bc7-srgb|bc6h)
+            // is imported as it is: the file's blocks go straight into the arrays, no recompression.
+            var stored = (AbtfTexelFormat)info.texelFormat;
+            bool fileBc7 = stored == AbtfTexelFormat.Bc7Linear || stored == AbtfTexelFormat.Bc7Srgb;
+            if ((textureFormat == AbtfImportFormat.Bc7 && fileBc7)
+                || (textureFormat == AbtfImportFormat.Bc6h && stored == AbtfTexelFormat.Bc6h))
+            {
+                target = AbtfTexelTarget.FileFormat;
+                compressed = TextureFormat.RGBA32;
+            }
             // A fixed slice cap, not this Editor's GPU limit: the import must give the same asset on every
             // machine and draw on every device a player runs on.
             AbtfPlan scenePlan;
@@ -141,6 +154,10 @@ namespace Abtf.Editor
                 ctx.LogImportWarning(string.Format(
                     "{0}: max resolution {1} needs mips, and the file has {2} (re-assemble with `abtf assemble --mips`)",
                     name, maxResolution, info.mipCount));
+            if (AbtfTexelFormats.IsBlock(stored) && !plan.Blocks && target == AbtfTexelTarget.FileFormat)
+                ctx.LogImportWarning(string.Format(
+                    "{0}: {1} × {2} is not a multiple of 4 texels; the file's {3} blocks are imported decoded ({4})",
+                    name, plan.Width, plan.Height, stored, plan.Format));
             bool compress = compressed != TextureFormat.RGBA32 && !plan.IsPca;
             if (compress && (plan.Width % 4 != 0 || plan.Height % 4 != 0))
             {

@@ -295,7 +295,8 @@ namespace Abtf
                                                 SystemInfo.maxTextureArraySlices, settings.texelFormat, out scenePlan);
                 string name = System.IO.Path.GetFileNameWithoutExtension(op.Path);
                 string why;
-                bool gpu = settings.allowGpuPath && !plan.Converts && plan.FirstFileMip == 0 && GpuPathAvailable(out why);
+                bool gpu = settings.allowGpuPath && !plan.Converts && !plan.Blocks && plan.FirstFileMip == 0
+                           && GpuPathAvailable(out why);
                 op.UsesGpuPath = gpu;
                 var result = new AbtfLoadResult { usedGpuPath = gpu };
                 try
@@ -485,7 +486,10 @@ namespace Abtf
                         {
                             slots.Wait(cancel.Token);
                             int fileMip = plan.FirstFileMip + mip;
-                            byte[] bytes = file.ReadLayer(plan.SourceLayer(layer), fileMip);
+                            // BC7 / BC6H arrays take the file's blocks as they are; others its texels.
+                            byte[] bytes = plan.Blocks
+                                ? file.ReadStoredLayer(plan.SourceLayer(layer), fileMip)
+                                : file.ReadLayer(plan.SourceLayer(layer), fileMip);
                             if (plan.Converts)
                             {
                                 raw = bytes;

@@ -9,10 +9,12 @@ using UnityEngine;
 
 namespace Abtf
 {
-    /// <summary>The uncompressed texel format the arrays are created with.</summary>
+    /// <summary>The texel format the arrays are created with.</summary>
     public enum AbtfTexelTarget
     {
-        /// <summary>The file's own format: no conversion, and the only choice the Vulkan GPU path takes.</summary>
+        /// <summary>The file's own format: no conversion, and the only choice the Vulkan GPU path takes. A
+        /// BC7 / BC6H file's blocks as they are (BC7 / BC6H arrays) when mip 0 is a multiple of 4 texels,
+        /// else its decoded texels (RGBA32 / RGBAHalf).</summary>
         FileFormat = 0,
         /// <summary>RGBA32 (sRGB for colour): 4 bytes a texel; RGBA16F files are clipped to [0, 1].</summary>
         Rgba8 = 1,
@@ -39,6 +41,10 @@ namespace Abtf
         public AbtfTexelFormat FileFormat;
         /// <summary>Whether texels are converted on the way (disables the GPU path).</summary>
         public bool Converts;
+        /// <summary>The arrays hold the file's BC7 / BC6H blocks as they are (Format BC7 / BC6H; FillLayer
+        /// reads them with ReadStoredLayer). The Vulkan GPU path does not copy blocks yet: such plans load
+        /// on the CPU path.</summary>
+        public bool Blocks;
         /// <summary>Stored slices of the whole material (the file's layers).</summary>
         public int MaterialLayerCount;
         /// <summary>A scene plan's subset: position i of the arrays holds stored slice SourceLayers[i]
@@ -126,6 +132,21 @@ namespace Abtf
                 throw new AbtfException(AbtfStatus.Limit, string.Format(
                     "{0} layers need {1} texture arrays of {2} slices; the shaders bind at most {3}",
                     p.LayerCount, p.ArrayCount, p.LayersPerArray, AbtfShaderIds.MaxArrays));
+            if (AbtfTexelFormats.IsBlock(p.FileFormat))
+            {
+                // Unity creates BC arrays only when mip 0 is a multiple of 4 texels (UnityCsReference
+                // Runtime/Export/Graphics/Texture.cs, Texture2DArray: "compressed formats" need block-sized
+                // dimensions); otherwise the blocks are read decoded into an uncompressed array.
+                if (target == AbtfTexelTarget.FileFormat && p.Width % 4 == 0 && p.Height % 4 == 0)
+                {
+                    p.Blocks = true;
+                    p.Format = p.FileFormat == AbtfTexelFormat.Bc6h ? TextureFormat.BC6H : TextureFormat.BC7;
+                    p.Linear = p.FileFormat != AbtfTexelFormat.Bc7Srgb;
+                    p.Converts = false;
+                    return p;
+                }
+                p.FileFormat = AbtfTexelFormats.Decoded(p.FileFormat);
+            }
             bool fileIs8 = p.FileFormat != AbtfTexelFormat.Rgba16Float;
             bool want8 = target == AbtfTexelTarget.FileFormat ? fileIs8 : target == AbtfTexelTarget.Rgba8;
             p.Format = want8 ? TextureFormat.RGBA32 : TextureFormat.RGBAHalf;
@@ -149,13 +170,19 @@ namespace Abtf
             return a < ArrayCount - 1 ? LayersPerArray : LayerCount - (ArrayCount - 1) * LayersPerArray;
         }
 
-        /// <summary>GPU memory of all arrays, bytes (uncompressed).</summary>
+        /// <summary>GPU memory of all arrays, bytes: texels × 4 (RGBA32) or 8 (RGBAHalf); for BC7 / BC6H
+        /// 16 bytes per 4 × 4 block of every mip.</summary>
         public long Bytes()
         {
-            long texel = Format == TextureFormat.RGBAHalf ? 8 : 4;
             long total = 0;
             for (int m = 0; m < MipCount; m++)
-                total += (long)Math.Max(1, Width >> m) * Math.Max(1, Height >> m) * texel;
+            {
+                long w = Math.Max(1, Width >> m), h = Math.Max(1, Height >> m);
+                if (Blocks)
+                    total += ((w + 3) / 4) * ((h + 3) / 4) * 16;
+                else
+                    total += w * h * (Format == TextureFormat.RGBAHalf ? 8 : 4);
+            }
             return total * LayerCount;
         }
 
@@ -209,6 +236,12 @@ namespace Abtf
             {
                 int fileMip = plan.FirstFileMip + mip;
                 NativeArray<byte> dst = arrays[a].GetPixelData<byte>(mip, slice);
+                if (plan.Blocks)
+                {
+                    file.ReadStoredLayer(stored, fileMip, (IntPtr)NativeArrayUnsafeUtility.GetUnsafePtr(dst),
+                                         dst.Length);
+                    continue;
+                }
                 if (!plan.Converts)
                 {
                     file.ReadLayer(stored, fileMip, (IntPtr)NativeArrayUnsafeUtility.GetUnsafePtr(dst), dst.Length);

@@ -129,7 +129,8 @@ namespace Abtf.Interop
             AbtfNative.Check(AbtfNative.abtf_get_angles(Handle, thetaDeg, info.thetaCount, phiDeg, info.phiCount));
         }
 
-        /// <summary>Decoded bytes of one layer at <paramref name="mip"/>.</summary>
+        /// <summary>Bytes of one layer at <paramref name="mip"/> as ReadLayer gives it (texels of
+        /// AbtfInfo.layerTexelFormat; a BC file's blocks decoded).</summary>
         public long LayerSize(int mip)
         {
             UIntPtr n;
@@ -165,6 +166,42 @@ namespace Abtf.Interop
                 throw new ArgumentOutOfRangeException("dstLength");
             AbtfNative.Check(AbtfNative.abtf_read_layer(Handle, ToUInt(layer, "layer"), ToUInt(mip, "mip"), dst,
                 new UIntPtr((ulong)dstLength)));
+        }
+
+        /// <summary>Bytes of one layer at <paramref name="mip"/> as stored: a BC7 / BC6H file's blocks
+        /// (ceil(w/4) × ceil(h/4) × 16), otherwise LayerSize.</summary>
+        public long StoredLayerSize(int mip)
+        {
+            UIntPtr n;
+            AbtfNative.Check(AbtfNative.abtf_stored_layer_size(Handle, ToUInt(mip, "mip"), out n));
+            return (long)n.ToUInt64();
+        }
+
+        /// <summary>Reads a layer's mip as stored into native memory of <paramref name="dstLength"/> bytes: a
+        /// BC7 / BC6H file's blocks as they are (what GetPixelData of a BC7 / BC6H Texture2DArray holds),
+        /// otherwise what ReadLayer gives.</summary>
+        public void ReadStoredLayer(int layer, int mip, IntPtr dst, long dstLength)
+        {
+            if (dstLength < 0)
+                throw new ArgumentOutOfRangeException("dstLength");
+            AbtfNative.Check(AbtfNative.abtf_read_stored_layer(Handle, ToUInt(layer, "layer"), ToUInt(mip, "mip"),
+                dst, new UIntPtr((ulong)dstLength)));
+        }
+
+        /// <summary>Convenience: a new array holding the layer's mip as stored.</summary>
+        public byte[] ReadStoredLayer(int layer, int mip)
+        {
+            var dst = new byte[StoredLayerSize(mip)];
+            GCHandle pin = GCHandle.Alloc(dst, GCHandleType.Pinned);
+            try
+            {
+                ReadStoredLayer(layer, mip, pin.AddrOfPinnedObject(), dst.LongLength);
+            }
+            finally
+            {
+                pin.Free();
+            }
+            return dst;
         }
 
         /// <summary>Convenience: a new array holding the layer's mip.</summary>

@@ -51,6 +51,14 @@ namespace Abtf.Interop
         public static extern AbtfStatus abtf_read_layer(AbtfMaterialHandle material, uint layer, uint mip,
                                                         IntPtr dst, UIntPtr dstLen);
 
+        [DllImport(DllName, EntryPoint = "abtf_stored_layer_size")]
+        public static extern AbtfStatus abtf_stored_layer_size(AbtfMaterialHandle material, uint mip,
+                                                               out UIntPtr outBytes);
+
+        [DllImport(DllName, EntryPoint = "abtf_read_stored_layer")]
+        public static extern AbtfStatus abtf_read_stored_layer(AbtfMaterialHandle material, uint layer, uint mip,
+                                                               IntPtr dst, UIntPtr dstLen);
+
         [DllImport(DllName, EntryPoint = "abtf_set_decode_cache_budget")]
         public static extern AbtfStatus abtf_set_decode_cache_budget(AbtfMaterialHandle material, ulong bytes,
                                                                      out ulong outPrevious);

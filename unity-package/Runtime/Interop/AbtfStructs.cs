@@ -44,18 +44,19 @@ namespace Abtf.Interop
         public uint layerCount;
         /// <summary>Mip levels per layer (1 = mip 0 only).</summary>
         public uint mipCount;
-        /// <summary>1 = RGBA8 sRGB, 2 = RGBA8 linear, 3 = RGBA16F linear (see <see cref="AbtfTexelFormat"/>);
-        /// 16 / 17 = a PCA's coefficient slices, not colours (see <c>AbtfTexelFormats.Colour</c>).</summary>
+        /// <summary>1 = RGBA8 sRGB, 2 = RGBA8 linear, 3 = RGBA16F linear, 4 = BC7 linear, 5 = BC7 sRGB,
+        /// 6 = BC6H (see <see cref="AbtfTexelFormat"/>); 16 / 17 = a PCA's coefficient slices, not colours
+        /// (see <c>AbtfTexelFormats.Colour</c>).</summary>
         public uint texelFormat;
-        /// <summary>Bytes per texel (4 or 8).</summary>
+        /// <summary>Bytes per texel of what ReadLayer gives (4 or 8; see <see cref="layerTexelFormat"/>).</summary>
         public uint bytesPerTexel;
         /// <summary>The pole node (θ = 0) = thetaCount × phiCount; for a raw file also its stored layer.</summary>
         public uint poleNode;
         /// <summary>1 when the stored values include cos θ of the light.</summary>
         public uint cosineIncluded;
-        /// <summary>Decoded bytes of one layer at mip 0.</summary>
+        /// <summary>Bytes ReadLayer gives for one layer at mip 0 (texels; a BC file's decoded).</summary>
         public ulong layerBytes;
-        /// <summary>Decoded bytes of one layer over all its mips.</summary>
+        /// <summary>The same over all its mips.</summary>
         public ulong layerBytesAllMips;
         /// <summary>Physical width of the whole image in millimetres.</summary>
         public float sizeMmWidth;
@@ -71,8 +72,10 @@ namespace Abtf.Interop
         public uint versionMinor;
         /// <summary>Grid nodes (what a lookup indexes): thetaCount × phiCount + the pole node.</summary>
         public uint nodeCount;
-        /// <summary>0.</summary>
-        public uint reserved;
+        /// <summary>The texel format ReadLayer gives (1–3): texelFormat for 1–3, what BC blocks decode to
+        /// (4 → 2, 5 → 1, 6 → 3), a PCA's coefficient storage (16 → 3, 17 → 2). (Was reserved, 0, before
+        /// format 1.2.)</summary>
+        public uint layerTexelFormat;
     }
 
     /// <summary>The on-disk texel formats (<see cref="AbtfInfo.texelFormat"/>).</summary>
@@ -84,6 +87,12 @@ namespace Abtf.Interop
         Rgba8Linear = 2,
         /// <summary>16-bit float RGBA (little-endian binary16), linear.</summary>
         Rgba16Float = 3,
+        /// <summary>BC7 blocks, linear (format 1.2; decode to 8-bit RGBA).</summary>
+        Bc7Linear = 4,
+        /// <summary>BC7 blocks, RGB sRGB-encoded (format 1.2).</summary>
+        Bc7Srgb = 5,
+        /// <summary>BC6H blocks, unsigned half floats (format 1.2; A reads 1).</summary>
+        Bc6h = 6,
     }
 
     /// <summary>Which texel-format codes are colours the loader may upload as they are.</summary>
@@ -105,6 +114,9 @@ namespace Abtf.Interop
                 case (uint)AbtfTexelFormat.Rgba8Srgb:
                 case (uint)AbtfTexelFormat.Rgba8Linear:
                 case (uint)AbtfTexelFormat.Rgba16Float:
+                case (uint)AbtfTexelFormat.Bc7Linear:
+                case (uint)AbtfTexelFormat.Bc7Srgb:
+                case (uint)AbtfTexelFormat.Bc6h:
                     return (AbtfTexelFormat)code;
                 case PcaHalf:
                 case PcaUnorm8:
@@ -114,7 +126,25 @@ namespace Abtf.Interop
                         "abtf convert in.abtf out.abtf --representation rgba16f");
                 default:
                     throw new AbtfException(AbtfStatus.Unsupported,
-                        "unknown texel format code " + code + " (1, 2, 3: colours; 16, 17: PCA)");
+                        "unknown texel format code " + code + " (1, 2, 3: colours; 4, 5, 6: BC7 / BC6H; 16, 17: PCA)");
+            }
+        }
+
+        /// <summary>Whether a format stores 4 × 4 blocks (BC7, BC6H).</summary>
+        public static bool IsBlock(AbtfTexelFormat f)
+        {
+            return f == AbtfTexelFormat.Bc7Linear || f == AbtfTexelFormat.Bc7Srgb || f == AbtfTexelFormat.Bc6h;
+        }
+
+        /// <summary>The texel format a block format decodes to (what ReadLayer gives); others unchanged.</summary>
+        public static AbtfTexelFormat Decoded(AbtfTexelFormat f)
+        {
+            switch (f)
+            {
+                case AbtfTexelFormat.Bc7Linear: return AbtfTexelFormat.Rgba8Linear;
+                case AbtfTexelFormat.Bc7Srgb: return AbtfTexelFormat.Rgba8Srgb;
+                case AbtfTexelFormat.Bc6h: return AbtfTexelFormat.Rgba16Float;
+                default: return f;
             }
         }
     }

@@ -29,6 +29,21 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let c_fixtures = crate::c_abi::write_fixtures(dir)?;
     let gradient = dir.join("gradient.abtf");
     write_gradient(&gradient)?;
+    // The gradient as BC7 sRGB blocks (16 × 8 with mips to 1 × 1, zstd): what `abtf convert
+    // --representation bc7-srgb` writes; C# reads its blocks and its decoded texels.
+    let bc7 = dir.join("bc7.abtf");
+    let opts = abtf::convert::ConvertOptions {
+        compression: Some(Compression::Zstd),
+        ..Default::default()
+    };
+    let g = abtf::MaterialFile::open(&gradient).map_err(|e| format!("{e}"))?;
+    abtf::convert::convert(
+        &g,
+        &bc7,
+        abtf::Representation::Block(abtf::BlockFormat::Bc7Srgb),
+        &opts,
+    )
+    .map_err(|e| format!("writing {}: {e}", bc7.display()))?;
     let pca_source = dir.join("pca-source.abtf");
     let pca = dir.join("pca.abtf");
     let pca_u8 = dir.join("pca-u8.abtf");
@@ -37,6 +52,7 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     expected(&c_fixtures[0], "valid", &mut text)?;
     expected(&c_fixtures[1], "lz4-mips", &mut text)?;
     expected(&gradient, "gradient", &mut text)?;
+    expected(&bc7, "bc7", &mut text)?;
     expected(&pca, "pca", &mut text)?;
     pca_tables(&pca, "pca", &mut text)?;
     expected(&pca_u8, "pca-u8", &mut text)?;
@@ -644,6 +660,18 @@ fn expected(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
                     "layer {name} {layer} {mip} {} {:016x}",
                     bytes.len(),
                     fnv1a64(&bytes)
+                ),
+            );
+            // As stored (a block file's blocks; otherwise the same bytes) and the format `read_layer`
+            // gives.
+            let stored = f.read_stored_vec(layer, mip).map_err(e)?;
+            w(
+                out,
+                format!(
+                    "stored {name} {layer} {mip} {} {:016x} {}",
+                    stored.len(),
+                    fnv1a64(&stored),
+                    f.texel_format().code()
                 ),
             );
         }
