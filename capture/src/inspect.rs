@@ -98,7 +98,11 @@ pub fn representation(f: &MaterialFile) -> String {
     match f.representation() {
         Representation::Raw(t) => t.name().into(),
         Representation::Block(b) => {
-            format!("{} blocks (4 × 4, decode to {})", b.name(), b.decoded().name())
+            format!(
+                "{} blocks (4 × 4, decode to {})",
+                b.name(),
+                b.decoded().name()
+            )
         }
         Representation::Pca {
             basis,

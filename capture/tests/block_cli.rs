@@ -102,13 +102,19 @@ fn bc7_of_a_photo_like_material_is_at_least_38_db_and_a_quarter_of_rgba8() {
         // 16 bytes per 4 × 4 block: 1 byte a texel, a quarter of RGBA8's layers (144 is a multiple of 4).
         let r = MaterialFile::open(&rgba8).unwrap();
         assert_eq!(4 * f.stored_layer_len(0).unwrap(), r.layer_len(0).unwrap());
-        assert_eq!(f.layer_len(0).unwrap(), 144 * 144 * f.texel_format().bytes_per_texel());
+        assert_eq!(
+            f.layer_len(0).unwrap(),
+            144 * 144 * f.texel_format().bytes_per_texel()
+        );
     }
     // The widest search is at least as good as the fastest.
     let fast = converted(dir.path(), &truth, "bc7-srgb", &["--quality", "fast"]);
     let fast_db = psnr(&fast, &truth);
     let default_db = psnr(&converted(dir.path(), &truth, "bc7-srgb", &[]), &truth);
-    assert!(fast_db <= default_db + 0.05, "fast {fast_db} vs default {default_db}");
+    assert!(
+        fast_db <= default_db + 0.05,
+        "fast {fast_db} vs default {default_db}"
+    );
     eprintln!(
         "coffee 144², 4 × 8: {}; bc7-srgb fast {fast_db:.2} dB; rgba8-srgb {:.2} dB",
         figures.join(", "),
@@ -151,10 +157,7 @@ fn every_command_reads_block_files_of_any_size() {
         // contact sheet and render show the decoded texels (pictures close to the source's).
         for (what, args) in [
             ("sheet", vec!["contact-sheet", "--thumb", "16"]),
-            (
-                "render",
-                vec!["render", "--light", "40,30", "--size", "32"],
-            ),
+            ("render", vec!["render", "--light", "40,30", "--size", "32"]),
         ] {
             let (a, b) = (
                 dir.path().join(format!("{repr}-{what}-src.png")),
@@ -179,7 +182,10 @@ fn every_command_reads_block_files_of_any_size() {
         let back = converted(dir.path(), &bc, "rgba16f", &[]);
         let nodes = json(&["diff", s(&back), s(&bc), "--json"])["nodes"].clone();
         for n in nodes.as_array().unwrap().iter().take(24) {
-            assert!(n["psnr_db"].is_null() || n["psnr_db"].as_f64().unwrap() > 45.0, "{n}");
+            assert!(
+                n["psnr_db"].is_null() || n["psnr_db"].as_f64().unwrap() > 45.0,
+                "{n}"
+            );
         }
         let pca = converted(dir.path(), &bc, "pca8-f16", &[]);
         assert!(psnr(&pca, &bc) > 25.0);
@@ -248,14 +254,11 @@ fn bad_block_arguments_are_named() {
     let dir = tempfile::tempdir().unwrap();
     let metal = brushed_metal(dir.path());
     let out = dir.path().join("x.abtf");
-    let e = fails(&[
-        "convert",
-        s(&metal),
-        s(&out),
-        "--representation",
-        "bc5",
-    ]);
-    assert!(e.contains("unknown representation `bc5`") && e.contains("bc6h"), "{e}");
+    let e = fails(&["convert", s(&metal), s(&out), "--representation", "bc5"]);
+    assert!(
+        e.contains("unknown representation `bc5`") && e.contains("bc6h"),
+        "{e}"
+    );
     let e = fails(&[
         "convert",
         s(&metal),

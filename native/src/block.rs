@@ -133,7 +133,11 @@ pub enum BlockQuality {
 
 impl BlockQuality {
     /// Every quality, fastest first.
-    pub const ALL: [BlockQuality; 3] = [BlockQuality::Fast, BlockQuality::Default, BlockQuality::Slow];
+    pub const ALL: [BlockQuality; 3] = [
+        BlockQuality::Fast,
+        BlockQuality::Default,
+        BlockQuality::Slow,
+    ];
 
     /// The CLI name: "fast", "default", "slow".
     pub fn name(self) -> &'static str {
@@ -168,7 +172,11 @@ pub mod encode {
     /// documentation). BC7 quantises to the decoded 8-bit format first (sRGB-encoded for
     /// [`BlockFormat::Bc7Srgb`]), so the encoder minimises the error a GPU shows; BC6H encodes halves
     /// (clamped to [0, 65504]: BC6H unsigned holds no negatives).
-    pub fn encode_image(image: &LinearImage, format: BlockFormat, quality: BlockQuality) -> Vec<u8> {
+    pub fn encode_image(
+        image: &LinearImage,
+        format: BlockFormat,
+        quality: BlockQuality,
+    ) -> Vec<u8> {
         let (w, h) = (image.width as usize, image.height as usize);
         let (pw, ph) = (w.div_ceil(4) * 4, h.div_ceil(4) * 4);
         let texel = format.decoded();

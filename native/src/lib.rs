@@ -14,9 +14,9 @@
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod array_split;
-pub mod block;
 #[cfg(feature = "write")]
 pub mod atomic_file;
+pub mod block;
 pub mod compact;
 pub mod compression;
 pub mod convert;
@@ -44,10 +44,10 @@ pub mod vulkan;
 #[cfg(feature = "write")]
 pub mod writer;
 
+pub use block::{BlockFormat, BlockQuality};
 pub use error::{Error, Result};
 pub use grid::AngleGrid;
 pub use image::LinearImage;
-pub use block::{BlockFormat, BlockQuality};
 pub use layout::Compression;
 pub use limits::Limits;
 pub use lookup::{AnyTaps, WideTaps};

@@ -925,30 +925,49 @@ fn block_corpus_files_decode_or_fail_naming_the_blocks() {
         assert_eq!((f.width(), f.height()), size);
         for mip in 0..f.mip_count() {
             let (w, h) = abtf::image::mip_size(size.0, size.1, mip);
-            assert_eq!(f.stored_layer_len(mip).unwrap(), 16 * w.div_ceil(4) as usize * h.div_ceil(4) as usize);
-            assert_eq!(f.layer_len(mip).unwrap(), (w * h) as usize * format.decoded().bytes_per_texel());
+            assert_eq!(
+                f.stored_layer_len(mip).unwrap(),
+                16 * w.div_ceil(4) as usize * h.div_ceil(4) as usize
+            );
+            assert_eq!(
+                f.layer_len(mip).unwrap(),
+                (w * h) as usize * format.decoded().bytes_per_texel()
+            );
             for layer in 0..f.slice_count() {
                 let texels = f.read_layer_vec(layer, mip).unwrap();
                 let bpt = format.decoded().bytes_per_texel();
                 for t in texels.chunks_exact(bpt) {
                     let v = format.decoded().decode(t, 0);
-                    assert!(v.iter().all(|c| c.is_finite() && *c >= 0.0), "{name}: {v:?}");
+                    assert!(
+                        v.iter().all(|c| c.is_finite() && *c >= 0.0),
+                        "{name}: {v:?}"
+                    );
                 }
-                assert_eq!(f.read_stored_vec(layer, mip).unwrap().len(), f.stored_layer_len(mip).unwrap());
+                assert_eq!(
+                    f.read_stored_vec(layer, mip).unwrap().len(),
+                    f.stored_layer_len(mip).unwrap()
+                );
             }
         }
         let m = Material::from(f);
         for light in AWKWARD_DIRECTIONS {
-            let v = m.evaluate(0.3, 0.7, light, [0.0, 0.0, 1.0], Interpolation::Bilinear).unwrap();
+            let v = m
+                .evaluate(0.3, 0.7, light, [0.0, 0.0, 1.0], Interpolation::Bilinear)
+                .unwrap();
             assert!(v.iter().all(|c| c.is_finite()), "{name}: {v:?}");
         }
     }
     let garbage = MaterialFile::open(corpus_dir().join("bc7-garbage-blocks.abtf")).unwrap();
-    assert!(garbage.read_layer_vec(0, 0).unwrap().iter().all(|&b| b == 0));
+    assert!(garbage
+        .read_layer_vec(0, 0)
+        .unwrap()
+        .iter()
+        .all(|&b| b == 0));
     let e = MaterialFile::open(corpus_dir().join("bc7-texel-sized-layer.abtf")).unwrap_err();
     assert!(matches!(e, Error::Format(_)), "{e}");
     assert!(
-        e.to_string().contains("decoded length 256 ≠ 4 blocks of 8×8 texels × 16 bytes"),
+        e.to_string()
+            .contains("decoded length 256 ≠ 4 blocks of 8×8 texels × 16 bytes"),
         "{e}"
     );
 }

@@ -141,7 +141,10 @@ impl Representation {
         if let Some(f) = TexelFormat::ALL.iter().find(|f| f.name() == s) {
             return Ok(Representation::Raw(*f));
         }
-        if let Some(f) = crate::block::BlockFormat::ALL.iter().find(|f| f.name() == s) {
+        if let Some(f) = crate::block::BlockFormat::ALL
+            .iter()
+            .find(|f| f.name() == s)
+        {
             return Ok(Representation::Block(*f));
         }
         let bad = || {

@@ -120,7 +120,12 @@ pub fn specs() -> Vec<Spec> {
             rig.phi_deg(),
             BlockFormat::Bc6hUfloat,
         ),
-        block("one-phi-bc7", &[10.0, 35.0, 70.0], &[42.0], BlockFormat::Bc7Unorm),
+        block(
+            "one-phi-bc7",
+            &[10.0, 35.0, 70.0],
+            &[42.0],
+            BlockFormat::Bc7Unorm,
+        ),
     ]
 }
 
