@@ -6,7 +6,10 @@ use abtf::vulkan::{
     readback, upload_format, Gpu, GpuErrorKind, StandaloneOptions, TargetArrays, TargetDesc,
     Upload, UploadOptions, UploadPhase, ValidationLog,
 };
-use abtf::{AngleGrid, Compression, LinearImage, Material, TexelFormat, WriteOptions};
+use abtf::{
+    AngleGrid, BlockFormat, BlockQuality, Compression, LinearImage, Material, TexelFormat,
+    WriteOptions,
+};
 use ash::vk;
 use std::path::Path;
 use std::sync::Arc;
@@ -34,18 +37,33 @@ fn assert_clean(log: &ValidationLog) {
 fn write(
     dir: &Path,
     name: &str,
-    (w, h): (u32, u32),
-    (nt, np): (u32, u32),
+    size: (u32, u32),
+    grid: (u32, u32),
     texel_format: TexelFormat,
     mips: bool,
     compression: Compression,
 ) -> Arc<Material> {
-    let grid = AngleGrid::uniform(nt, np).unwrap();
-    let scale = if texel_format == TexelFormat::Rgba16Float {
-        4.0
-    } else {
-        1.0
+    let opts = WriteOptions {
+        texel_format,
+        mips,
+        compression,
+        ..WriteOptions::default()
     };
+    write_with(dir, name, size, grid, opts)
+}
+
+/// [`write`] with any options (block files: `opts.block`).
+fn write_with(
+    dir: &Path,
+    name: &str,
+    (w, h): (u32, u32),
+    (nt, np): (u32, u32),
+    opts: WriteOptions,
+) -> Arc<Material> {
+    let grid = AngleGrid::uniform(nt, np).unwrap();
+    let hdr = opts.block == Some(BlockFormat::Bc6hUfloat)
+        || (opts.block.is_none() && opts.texel_format == TexelFormat::Rgba16Float);
+    let scale = if hdr { 4.0 } else { 1.0 };
     let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(w, h, [0.0; 4]);
@@ -62,12 +80,6 @@ fn write(
         })
         .collect();
     let path = dir.join(name);
-    let opts = WriteOptions {
-        texel_format,
-        mips,
-        compression,
-        ..WriteOptions::default()
-    };
     abtf::write_material(&path, grid, &layers, opts).unwrap();
     Arc::new(Material::open(&path).unwrap())
 }
@@ -89,17 +101,63 @@ fn upload_and_compare(
     drop(up);
     let bpt = m.texel_format().bytes_per_texel() as u32;
     let got = readback::read_targets(&targets, bpt).unwrap();
+    // Block arrays hold the file's blocks as stored; others its (decoded) texels.
+    let blocks = abtf::vulkan::is_block_compressed(desc.format);
     for layer in 0..m.slice_count() {
         for mip in 0..m.mip_count() {
-            let want = m.read_layer_vec(layer, mip).unwrap();
+            let want = if blocks {
+                m.read_stored_vec(layer, mip).unwrap()
+            } else {
+                m.read_layer_vec(layer, mip).unwrap()
+            };
             let i = (layer * m.mip_count() + mip) as usize;
             assert!(
                 got[i] == want,
-                "{:?} layer {layer} mip {mip} differs from abtf_read_layer",
+                "{:?} (blocks {blocks}) layer {layer} mip {mip} differs from the file",
                 m.texel_format()
             );
         }
     }
+}
+
+#[test]
+fn block_files_upload_their_blocks_bit_exact_whole_and_in_bands_of_block_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let (gpu, log) = validated(StandaloneOptions::default());
+    assert!(gpu.caps().texture_compression_bc, "lavapipe samples BC");
+    for b in BlockFormat::ALL {
+        // Odd, non-square: mips 37×22 (10 × 6 blocks, the last column and row padded), 18×11, 9×5,
+        // 4×2, 2×1, 1×1 (one block each from 4×2 on).
+        let opts = WriteOptions {
+            block: Some(b),
+            block_quality: BlockQuality::Fast,
+            mips: true,
+            compression: Compression::Lz4,
+            ..WriteOptions::default()
+        };
+        let m = write_with(
+            dir.path(),
+            &format!("{}.abtf", b.name()),
+            (37, 22),
+            (2, 3),
+            opts,
+        );
+        let desc = TargetDesc::for_material(&m, &gpu, 0).unwrap();
+        assert_eq!(desc.format, abtf::vulkan::block_vk_format(b));
+        upload_and_compare(&gpu, &m, 0, &UploadOptions::default());
+        // 10 blocks × 16 B = 160 B a block row, 960 B mip 0: slots of 320 B take two block rows, so
+        // mip 0 goes in three bands, the last row of blocks cut at texel row 22.
+        let opts = UploadOptions {
+            staging_bytes: 4 * 320,
+            slots: 4,
+            workers: 2,
+        };
+        upload_and_compare(&gpu, &m, 0, &opts);
+        // Two arrays (4 + 3 layers).
+        upload_and_compare(&gpu, &m, 4, &UploadOptions::default());
+    }
+    drop(gpu);
+    assert_clean(&log);
 }
 
 #[test]
@@ -292,8 +350,10 @@ fn a_device_without_bc_support_is_never_handed_bc_data() {
     });
     assert!(!gpu.caps().texture_compression_bc);
     for t in TexelFormat::ALL {
-        let f = upload_format(t, true, gpu.caps());
-        assert!(!abtf::vulkan::is_block_compressed(f), "{t:?} → {f:?}");
+        for b in [None].into_iter().chain(BlockFormat::ALL.map(Some)) {
+            let f = upload_format(t, b, gpu.caps());
+            assert!(!abtf::vulkan::is_block_compressed(f), "{t:?} {b:?} → {f:?}");
+        }
     }
     // A BC array is refused before any Vulkan call (validation would flag it otherwise).
     let desc = TargetDesc {
@@ -316,6 +376,16 @@ fn a_device_without_bc_support_is_never_handed_bc_data() {
         false,
         Compression::None,
     );
+    upload_and_compare(&gpu, &m, 0, &UploadOptions::default());
+    // A BC7 file goes up as its decoded RGBA8 texels.
+    let opts = WriteOptions {
+        block: Some(BlockFormat::Bc7Srgb),
+        block_quality: BlockQuality::Fast,
+        ..WriteOptions::default()
+    };
+    let m = write_with(dir.path(), "bc7-nobc.abtf", (12, 8), (1, 2), opts);
+    let desc = TargetDesc::for_material(&m, &gpu, 0).unwrap();
+    assert_eq!(desc.format, vk::Format::R8G8B8A8_SRGB);
     upload_and_compare(&gpu, &m, 0, &UploadOptions::default());
     drop(gpu);
     assert_clean(&log);

@@ -280,6 +280,14 @@ namespace Abtf
             return true;
         }
 
+        /// <summary>Whether the plugin's Vulkan device samples BC7 / BC6H (textureCompressionBC), so BC arrays
+        /// can take the file's blocks on the GPU path.</summary>
+        public static bool GpuSamplesBlocks()
+        {
+            AbtfGpuCaps caps;
+            return AbtfNative.abtf_gpu_caps(out caps) == AbtfStatus.Ok && caps.textureCompressionBc != 0;
+        }
+
         private static void Begin(AbtfLoadOperation op, AbtfLoadSettings settings)
         {
             AbtfFile file = AbtfFile.Open(op.Path);
@@ -295,8 +303,11 @@ namespace Abtf
                                                 SystemInfo.maxTextureArraySlices, settings.texelFormat, out scenePlan);
                 string name = System.IO.Path.GetFileNameWithoutExtension(op.Path);
                 string why;
-                bool gpu = settings.allowGpuPath && !plan.Converts && !plan.Blocks && plan.FirstFileMip == 0
-                           && GpuPathAvailable(out why);
+                // BC arrays take the file's blocks on the GPU path where the plugin's device samples BC
+                // (abtf_gpu_caps); the plugin then copies blocks, by the same rule as plan.Blocks
+                // (external_uploads_blocks: mip 0 a whole number of blocks).
+                bool gpu = settings.allowGpuPath && !plan.Converts && plan.FirstFileMip == 0
+                           && GpuPathAvailable(out why) && (!plan.Blocks || GpuSamplesBlocks());
                 op.UsesGpuPath = gpu;
                 var result = new AbtfLoadResult { usedGpuPath = gpu };
                 try

@@ -317,6 +317,8 @@ pub(crate) mod vulkan {
         height: u32,
         mips: u32,
         texel: crate::TexelFormat,
+        /// The block format copied as blocks (`external_uploads_blocks`), or `None`: decoded texels.
+        blocks: Option<crate::BlockFormat>,
         bc_allowed: bool,
     }
 
@@ -442,11 +444,25 @@ pub(crate) mod vulkan {
                     img.format
                 )));
             }
-            if !crate::vulkan::format::accepts(img.format, self.texel) {
+            // Blocks are copied into block images only, decoded texels into uncompressed ones
+            // (`external_uploads_blocks` chose which when the job began).
+            let fits = if self.blocks.is_some() {
+                is_block_compressed(img.format)
+                    && crate::vulkan::format::accepts(img.format, self.texel, self.blocks)
+            } else {
+                !is_block_compressed(img.format)
+                    && crate::vulkan::format::accepts(img.format, self.texel, None)
+            };
+            if !fits {
                 return Err(GpuError::invalid(format!(
-                    "{what} is {:?}; the file's texels are {:?} (create the Texture2DArray as \
-                     RGBA32 for RGBA8 files, RGBAHalf for RGBA16F)",
-                    img.format, self.texel
+                    "{what} is {:?}; the upload copies {} (create the Texture2DArray as RGBA32 for \
+                     RGBA8 files, RGBAHalf for RGBA16F, BC7 / BC6H for block files whose mip 0 is a \
+                     multiple of 4 texels)",
+                    img.format,
+                    match self.blocks {
+                        Some(b) => format!("{} blocks", b.name()),
+                        None => format!("{:?} texels", self.texel),
+                    }
                 )));
             }
             if (img.extent.width, img.extent.height, img.extent.depth)
@@ -549,6 +565,11 @@ pub(crate) mod vulkan {
             material.texel_format(),
         );
         let bc_allowed = caps.texture_compression_bc;
+        let blocks = if crate::vulkan::external_uploads_blocks(&material, caps) {
+            material.block_format()
+        } else {
+            None
+        };
         let upload = Upload::external_layers(&gpu, material, &layers, split, &desc.options)?;
         Ok(Arc::new(UnityJob {
             upload: Mutex::new(Some(upload)),
@@ -559,6 +580,7 @@ pub(crate) mod vulkan {
             height,
             mips,
             texel,
+            blocks,
             bc_allowed,
         }))
     }

@@ -1,7 +1,9 @@
-//! Texel formats on the GPU. Files hold RGBA8 (sRGB or linear) or RGBA16F, which are GPU-ready as they
-//! are; block compression (BC) is only ever chosen on a device whose BC feature is on.
+//! Texel formats on the GPU. Files hold RGBA8 (sRGB or linear), RGBA16F or BC7 / BC6H blocks
+//! (FORMAT.md § 13), all GPU-ready as they are; block formats are only ever chosen on a device whose
+//! `textureCompressionBC` feature is on (elsewhere the blocks are decoded to their texels first).
 
 use super::device::DeviceCaps;
+use crate::block::BlockFormat;
 use crate::texel::TexelFormat;
 use ash::vk;
 
@@ -14,32 +16,50 @@ pub fn texel_vk_format(t: TexelFormat) -> vk::Format {
     }
 }
 
+/// The Vulkan format whose blocks are byte-for-byte a block file's blocks (Vulkan spec, "Block-Compressed
+/// Image Formats": BC6H / BC7 as Direct3D defines them).
+pub fn block_vk_format(b: BlockFormat) -> vk::Format {
+    match b {
+        BlockFormat::Bc7Unorm => vk::Format::BC7_UNORM_BLOCK,
+        BlockFormat::Bc7Srgb => vk::Format::BC7_SRGB_BLOCK,
+        BlockFormat::Bc6hUfloat => vk::Format::BC6H_UFLOAT_BLOCK,
+    }
+}
+
 /// Whether `f` is one of the BC1–BC7 block-compressed formats (they need `textureCompressionBC`).
 pub fn is_block_compressed(f: vk::Format) -> bool {
     (vk::Format::BC1_RGB_UNORM_BLOCK.as_raw()..=vk::Format::BC7_SRGB_BLOCK.as_raw())
         .contains(&f.as_raw())
 }
 
-/// The format the uploader uses for a file's texels on a device.
-///
-/// `prefer_block_compression` asks for BC where the device allows it. Today's files hold no BC data and
-/// the uploader does not transcode, so the answer is always the file's own uncompressed format; the
-/// point of this function is the gate: a device without BC (`caps.texture_compression_bc == false`)
-/// never gets a BC format, whatever the caller prefers.
-pub fn upload_format(
-    t: TexelFormat,
-    prefer_block_compression: bool,
-    caps: &DeviceCaps,
-) -> vk::Format {
-    let _may_use_bc = prefer_block_compression && caps.texture_compression_bc;
-    // A BC transcoder would return a BC format here when `_may_use_bc`; there is none yet.
-    texel_vk_format(t)
+/// The format the uploader uses for a file on a device: a block file's own block format where the
+/// device samples BC (`caps.texture_compression_bc`), otherwise the file's (decoded) texel format `t`
+/// ([`crate::MaterialFile::texel_format`]). A device without BC never gets a BC format.
+pub fn upload_format(t: TexelFormat, block: Option<BlockFormat>, caps: &DeviceCaps) -> vk::Format {
+    match block {
+        Some(b) if caps.texture_compression_bc => block_vk_format(b),
+        _ => texel_vk_format(t),
+    }
 }
 
 /// Whether an image of format `image` can receive a file's texels of format `t` by a plain copy: the
 /// same format, or its sRGB/UNORM twin for RGBA8 (Unity picks one by the texture's colour space; the
-/// bytes are the same, the sampler's decoding differs).
-pub(crate) fn accepts(image: vk::Format, t: TexelFormat) -> bool {
+/// bytes are the same, the sampler's decoding differs). For a block file (`block`) an image of its
+/// block format (or the BC7 sRGB/UNORM twin) takes the blocks; an uncompressed image of the decoded
+/// format `t` takes the decoded texels.
+pub(crate) fn accepts(image: vk::Format, t: TexelFormat, block: Option<BlockFormat>) -> bool {
+    if let Some(b) = block {
+        let own = block_vk_format(b);
+        if image == own
+            || matches!(
+                (image, own),
+                (vk::Format::BC7_UNORM_BLOCK, vk::Format::BC7_SRGB_BLOCK)
+                    | (vk::Format::BC7_SRGB_BLOCK, vk::Format::BC7_UNORM_BLOCK)
+            )
+        {
+            return true;
+        }
+    }
     let own = texel_vk_format(t);
     image == own
         || matches!(

@@ -22,6 +22,9 @@ mod upload;
 pub use crate::array_split::ArraySplit;
 pub use device::{DeviceCaps, Gpu, StandaloneOptions, ValidationLog};
 pub use error::{GpuError, GpuErrorKind, GpuResult};
-pub use format::{is_block_compressed, texel_vk_format, upload_format};
+pub use format::{block_vk_format, is_block_compressed, texel_vk_format, upload_format};
 pub use target::{TargetArrays, TargetDesc};
-pub use upload::{Upload, UploadOptions, UploadPhase, UploadProgress, DEFAULT_STAGING_BYTES};
+pub use upload::{
+    external_uploads_blocks, Upload, UploadOptions, UploadPhase, UploadProgress,
+    DEFAULT_STAGING_BYTES,
+};

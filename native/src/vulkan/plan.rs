@@ -1,6 +1,8 @@
 //! The upload plan: every (layer, mip) of a material ("piece") placed into staging-slot-sized chunks.
 //! Pieces that fit a slot are packed whole (decoded straight into the mapped slot); a piece larger than
-//! a slot is split into bands of rows, each band a chunk of its own.
+//! a slot is split into bands of rows, each band a chunk of its own. A block file's pieces are its
+//! stored 4 × 4 blocks (FORMAT.md § 13) where the arrays are of its block format: a "row" is then a row
+//! of blocks, four texel rows.
 
 use super::error::{GpuError, GpuResult};
 use super::memory::mib;
@@ -9,7 +11,7 @@ use crate::image::mip_size;
 use crate::reader::MaterialFile;
 
 /// Copy offsets inside a slot are multiples of this (vkCmdCopyBufferToImage needs a multiple of 4 and
-/// of the texel size, 8 for RGBA16F).
+/// of the texel size, 8 for RGBA16F, or of the block size, 16 for BC6H / BC7).
 pub(crate) const REGION_ALIGN: u64 = 16;
 
 /// The slot size aimed for when the cap allows more (docs/gpu.md, benchmarks).
@@ -22,10 +24,27 @@ pub(crate) struct Piece {
     pub mip: u32,
     pub array: u32,
     pub slice: u32,
+    /// Mip extent, texels.
     pub width: u32,
     pub height: u32,
+    /// Rows as stored: texel rows, or rows of blocks for `stored` block pieces.
+    pub rows: u32,
+    /// Texel rows per stored row: 1, or 4 for blocks.
+    pub row_texels: u32,
+    /// Bytes as copied (`rows × row_bytes`).
     pub bytes: u64,
     pub row_bytes: u64,
+    /// The file's stored blocks (`read_stored`), not decoded texels (`read_layer`).
+    pub stored: bool,
+}
+
+impl Piece {
+    /// Texel rows `y .. y + height` of the mip that stored rows `row0 .. row0 + rows` cover (the last
+    /// block row stops at the mip's edge).
+    pub fn texel_rows(&self, row0: u32, rows: u32) -> (u32, u32) {
+        let y = row0 * self.row_texels;
+        (y, (rows * self.row_texels).min(self.height - y))
+    }
 }
 
 /// Rows `row0 .. row0 + rows` of a piece, at `offset` in the slot.
@@ -61,12 +80,20 @@ fn align(x: u64) -> u64 {
 }
 
 /// The pieces of `layers` of `file` (every layer, or a scene's subset): layer `layers[i]` goes to position i of the
-/// split (array i / per, slice i % per), mips in order.
+/// split (array i / per, slice i % per), mips in order. `blocks`: copy a block file's stored blocks
+/// (arrays of its block format) rather than its decoded texels.
 pub(crate) fn pieces_of(
     file: &MaterialFile,
     layers: &[u32],
     split: &ArraySplit,
+    blocks: bool,
 ) -> GpuResult<Vec<Piece>> {
+    if blocks && file.block_format().is_none() {
+        return Err(GpuError::invalid(format!(
+            "the arrays are block-compressed; the file's layers are {:?} texels",
+            file.texel_format()
+        )));
+    }
     let bpt = file.texel_format().bytes_per_texel() as u64;
     let mut out = Vec::with_capacity(layers.len() * file.mip_count() as usize);
     for (position, &layer) in layers.iter().enumerate() {
@@ -79,6 +106,11 @@ pub(crate) fn pieces_of(
         let (array, slice) = split.locate(position as u32)?;
         for mip in 0..file.mip_count() {
             let (width, height) = mip_size(file.width(), file.height(), mip);
+            let (rows, row_texels, row_bytes) = if blocks {
+                (height.div_ceil(4), 4, width.div_ceil(4) as u64 * 16)
+            } else {
+                (height, 1, width as u64 * bpt)
+            };
             out.push(Piece {
                 layer,
                 mip,
@@ -86,8 +118,11 @@ pub(crate) fn pieces_of(
                 slice,
                 width,
                 height,
-                bytes: width as u64 * height as u64 * bpt,
-                row_bytes: width as u64 * bpt,
+                rows,
+                row_texels,
+                bytes: rows as u64 * row_bytes,
+                row_bytes,
+                stored: blocks,
             });
         }
     }
@@ -132,7 +167,7 @@ pub(crate) fn plan(pieces: Vec<Piece>, slot_bytes: u64) -> GpuResult<Plan> {
             cur.regions.push(Region {
                 piece: i,
                 row0: 0,
-                rows: p.height,
+                rows: p.rows,
                 offset: used,
                 whole: true,
             });
@@ -156,8 +191,8 @@ pub(crate) fn plan(pieces: Vec<Piece>, slot_bytes: u64) -> GpuResult<Plan> {
         }
         let mut bands = 0;
         let mut row0 = 0;
-        while row0 < p.height {
-            let rows = rows_per_band.min(p.height - row0);
+        while row0 < p.rows {
+            let rows = rows_per_band.min(p.rows - row0);
             chunks.push(Chunk {
                 regions: vec![Region {
                     piece: i,
@@ -197,9 +232,46 @@ mod tests {
             slice: layer,
             width: w,
             height: h,
+            rows: h,
+            row_texels: 1,
             bytes: w as u64 * h as u64 * 4,
             row_bytes: w as u64 * 4,
+            stored: false,
         }
+    }
+
+    /// A 4 × 4-block piece of `w × h` texels.
+    fn block_piece(layer: u32, w: u32, h: u32) -> Piece {
+        Piece {
+            rows: h.div_ceil(4),
+            row_texels: 4,
+            bytes: h.div_ceil(4) as u64 * w.div_ceil(4) as u64 * 16,
+            row_bytes: w.div_ceil(4) as u64 * 16,
+            stored: true,
+            ..piece(layer, w, h)
+        }
+    }
+
+    #[test]
+    fn block_pieces_band_by_rows_of_blocks_and_stop_at_the_mip_edge() {
+        // 30 × 30 texels: 8 × 8 blocks of 16 B, 128 B per block row; 384-byte slots take 3 block rows.
+        let p = plan(vec![block_piece(0, 30, 30)], 384).unwrap();
+        assert_eq!(p.banded, vec![(0, 3)]);
+        let rows: Vec<(u32, u32)> = p
+            .chunks
+            .iter()
+            .map(|c| (c.regions[0].row0, c.regions[0].rows))
+            .collect();
+        assert_eq!(rows, vec![(0, 3), (3, 3), (6, 2)]);
+        let piece = &p.pieces[0];
+        // Texel rows 0–11, 12–23, and 24–29 (the last block row is cut at the edge, 30).
+        assert_eq!(piece.texel_rows(0, 3), (0, 12));
+        assert_eq!(piece.texel_rows(3, 3), (12, 12));
+        assert_eq!(piece.texel_rows(6, 2), (24, 6));
+        assert_eq!(p.total_bytes, 8 * 8 * 16);
+        // A 1 × 1 mip is one block.
+        let one = block_piece(0, 1, 1);
+        assert_eq!((one.bytes, one.texel_rows(0, 1)), (16, (0, 1)));
     }
 
     #[test]

@@ -15,7 +15,22 @@ pub struct ImageShape {
     pub height: u32,
     pub layers: u32,
     pub mips: u32,
+    /// Bytes per texel; ignored for `blocks`.
     pub bytes_per_texel: u32,
+    /// A BC image: each mip reads back as its 4 × 4 blocks of 16 bytes (FORMAT.md § 13 order).
+    pub blocks: bool,
+}
+
+impl ImageShape {
+    /// Bytes of mip `mip` read back.
+    pub fn mip_bytes(&self, mip: u32) -> u64 {
+        let (w, h) = mip_size(self.width, self.height, mip);
+        if self.blocks {
+            w.div_ceil(4) as u64 * h.div_ceil(4) as u64 * 16
+        } else {
+            w as u64 * h as u64 * self.bytes_per_texel as u64
+        }
+    }
 }
 
 /// Vulkan objects of one readback, destroyed on every path.
@@ -63,14 +78,13 @@ pub unsafe fn read_image(
         memory: vk::DeviceMemory::null(),
         fence: vk::Fence::null(),
     };
-    let bpt = shape.bytes_per_texel as u64;
     let mut regions = Vec::new();
     let mut spans = Vec::new();
     let mut offset = 0u64;
     for layer in 0..shape.layers {
         for mip in 0..shape.mips {
             let (w, h) = mip_size(shape.width, shape.height, mip);
-            let len = w as u64 * h as u64 * bpt;
+            let len = shape.mip_bytes(mip);
             regions.push(
                 vk::BufferImageCopy::default()
                     .buffer_offset(offset)
@@ -224,7 +238,8 @@ pub fn host_memory(
 }
 
 /// Reads back every layer and mip of arrays we uploaded into (in SHADER_READ_ONLY_OPTIMAL, no upload
-/// running): indexed `material layer × mips + mip`.
+/// running): indexed `material layer × mips + mip`. Block arrays read back as their blocks
+/// (`bytes_per_texel` is then ignored).
 pub fn read_targets(targets: &TargetArrays, bytes_per_texel: u32) -> GpuResult<Vec<Vec<u8>>> {
     let gpu = targets.gpu();
     let d = targets.desc();
@@ -236,6 +251,7 @@ pub fn read_targets(targets: &TargetArrays, bytes_per_texel: u32) -> GpuResult<V
             layers: d.split.layers_in(a as u32),
             mips: d.mip_count,
             bytes_per_texel,
+            blocks: super::format::is_block_compressed(d.format),
         };
         let mem = host_memory(gpu);
         // SAFETY: our own image with that shape and TRANSFER_SRC usage, in SHADER_READ_ONLY_OPTIMAL

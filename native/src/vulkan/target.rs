@@ -40,7 +40,7 @@ impl TargetDesc {
             width: file.width(),
             height: file.height(),
             mip_count: file.mip_count(),
-            format: upload_format(file.texel_format(), false, gpu.caps()),
+            format: upload_format(file.texel_format(), file.block_format(), gpu.caps()),
             split: ArraySplit::new(file.slice_count(), per)?,
         })
     }

@@ -10,13 +10,14 @@
 //! Cancellation stops new work: workers stop taking chunks, filled slots are dropped unsubmitted, and
 //! the job ends (`Cancelled`) once the copies already in flight have completed.
 
-use super::device::Gpu;
+use super::device::{DeviceCaps, Gpu};
 use super::error::{GpuError, GpuErrorKind, GpuResult};
-use super::plan::{pieces_of, plan, slot_bytes, Chunk, Plan};
+use super::plan::{pieces_of, plan, slot_bytes, Chunk, Piece, Plan};
 use super::ring::Ring;
 use super::target::TargetArrays;
 use crate::array_split::ArraySplit;
 use crate::material::Material;
+use crate::reader::MaterialFile;
 use ash::vk;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -183,6 +184,16 @@ impl Shared {
         }
     }
 
+    /// A piece as the arrays take it: the stored blocks, or the decoded texels.
+    fn read_piece(&self, p: &Piece, dst: &mut [u8]) -> GpuResult<()> {
+        if p.stored {
+            self.material.read_stored(p.layer, p.mip, dst)?;
+        } else {
+            self.material.read_layer(p.layer, p.mip, dst)?;
+        }
+        Ok(())
+    }
+
     /// Decodes chunk `c` into `slot`, which this thread owns (`Filling`).
     fn fill(&self, slot: usize, c: usize) -> GpuResult<()> {
         // SAFETY: the slot is Filling and was claimed by this thread under the state lock.
@@ -191,8 +202,7 @@ impl Shared {
             let p = &self.plan.pieces[r.piece];
             let off = r.offset as usize;
             if r.whole {
-                self.material
-                    .read_layer(p.layer, p.mip, &mut dst[off..off + p.bytes as usize])?;
+                self.read_piece(p, &mut dst[off..off + p.bytes as usize])?;
                 continue;
             }
             let band = self
@@ -214,7 +224,7 @@ impl Shared {
                         )
                     })?;
                     v.resize(p.bytes as usize, 0);
-                    self.material.read_layer(p.layer, p.mip, &mut v)?;
+                    self.read_piece(p, &mut v)?;
                     cache.0 = Some(Arc::new(v));
                 }
                 cache.0.clone().expect("just filled")
@@ -318,6 +328,10 @@ unsafe fn record_copies(
             flush(array, &mut regions);
             array = p.array;
         }
+        // Block images: whole block rows, the last one cut at the mip's edge (Vulkan allows an extent
+        // that is not a multiple of the block size where it reaches the edge); buffer_row_length 0 is
+        // tightly packed rows of blocks.
+        let (y, height) = p.texel_rows(r.row0, r.rows);
         regions.push(
             vk::BufferImageCopy::default()
                 .buffer_offset(base + r.offset)
@@ -329,12 +343,12 @@ unsafe fn record_copies(
                 })
                 .image_offset(vk::Offset3D {
                     x: 0,
-                    y: r.row0 as i32,
+                    y: y as i32,
                     z: 0,
                 })
                 .image_extent(vk::Extent3D {
                     width: p.width,
-                    height: r.rows,
+                    height,
                     depth: 1,
                 }),
         );
@@ -722,15 +736,22 @@ impl Upload {
             &d.split,
             layers.len() as u32,
         )?;
-        if !super::format::accepts(d.format, material.texel_format()) {
+        if !super::format::accepts(d.format, material.texel_format(), material.block_format()) {
             return Err(GpuError::invalid(format!(
-                "the arrays are {:?}; the file's texels are {:?}",
+                "the arrays are {:?}; the file's texels are {:?}{}",
                 d.format,
-                material.texel_format()
+                material.texel_format(),
+                match material.block_format() {
+                    Some(b) => format!(" (stored as {} blocks)", b.name()),
+                    None => String::new(),
+                }
             )));
         }
         let gpu = targets.gpu().clone();
-        let shared = Arc::new(Shared::new(&gpu, material, layers, &d.split, opts, false)?);
+        let blocks = super::format::is_block_compressed(d.format);
+        let shared = Arc::new(Shared::new(
+            &gpu, material, layers, &d.split, opts, false, blocks,
+        )?);
         let sub = Submitter::create(&gpu, targets, shared.ring.slots as usize)?;
         let mut up = Upload {
             shared: shared.clone(),
@@ -772,7 +793,9 @@ impl Upload {
     }
 
     /// Starts an upload whose copies someone else records and submits (Unity's render thread): the
-    /// workers start decoding at once; [`Upload::record`] and [`Upload::retire`] do the rest.
+    /// workers start decoding at once; [`Upload::record`] and [`Upload::retire`] do the rest. A block
+    /// file's blocks are copied as they are where [`external_uploads_blocks`] says so (the arrays are
+    /// then of its block format), its decoded texels otherwise.
     pub fn external(
         gpu: &Arc<Gpu>,
         material: Arc<Material>,
@@ -799,7 +822,10 @@ impl Upload {
                 layers.len()
             )));
         }
-        let shared = Arc::new(Shared::new(gpu, material, layers, &split, opts, true)?);
+        let blocks = external_uploads_blocks(&material, gpu.caps());
+        let shared = Arc::new(Shared::new(
+            gpu, material, layers, &split, opts, true, blocks,
+        )?);
         let mut up = Upload {
             shared,
             workers: Vec::new(),
@@ -997,6 +1023,16 @@ impl Drop for Upload {
     }
 }
 
+/// Whether an upload into arrays someone else created (Unity's) copies a block file's blocks: the
+/// device samples BC and mip 0 is a whole number of blocks (Unity creates BC textures only then; the
+/// package makes the same choice, AbtfArrayPlan.Blocks). Otherwise the decoded texels are copied.
+pub fn external_uploads_blocks(file: &MaterialFile, caps: &DeviceCaps) -> bool {
+    file.block_format().is_some()
+        && caps.texture_compression_bc
+        && file.width() % 4 == 0
+        && file.height() % 4 == 0
+}
+
 fn thread_error(who: &str, e: std::io::Error) -> GpuError {
     GpuError::new(
         GpuErrorKind::OutOfMemory,
@@ -1044,6 +1080,7 @@ impl Shared {
         split: &ArraySplit,
         opts: &UploadOptions,
         external: bool,
+        blocks: bool,
     ) -> GpuResult<Shared> {
         let cap = if opts.staging_bytes == 0 {
             DEFAULT_STAGING_BYTES
@@ -1055,7 +1092,7 @@ impl Shared {
         } else {
             opts.slots
         };
-        let ps = pieces_of(&material, layers, split)?;
+        let ps = pieces_of(&material, layers, split, blocks)?;
         let slot_bytes = slot_bytes(&ps, cap, slots)?;
         let plan = plan(ps, slot_bytes)?;
         let ring = Ring::create(gpu, slot_bytes, slots)?;

@@ -101,7 +101,6 @@ pub fn vk_format(format: TexelFormat) -> vk::Format {
     }
 }
 
-/// A whole host buffer as a descriptor.
 /// The Vulkan block format of a BC7 / BC6H file.
 pub fn vk_block_format(format: abtf::BlockFormat) -> vk::Format {
     match format {
@@ -111,6 +110,7 @@ pub fn vk_block_format(format: abtf::BlockFormat) -> vk::Format {
     }
 }
 
+/// A whole host buffer as a descriptor.
 pub fn buffer_info(b: &HostBuffer<'_>) -> vk::DescriptorBufferInfo {
     vk::DescriptorBufferInfo {
         buffer: b.buffer,

@@ -407,6 +407,7 @@ impl Unity {
                 layers: t.layers,
                 mips: t.mips,
                 bytes_per_texel,
+                blocks: abtf::vulkan::is_block_compressed(t.format),
             };
             let dev = h.device.clone();
             let alloc = |reqs: vk::MemoryRequirements| {

@@ -19,8 +19,20 @@ use std::ptr::{null, null_mut};
 
 fn write(
     dir: &Path,
+    size: (u32, u32),
+    grid: (u32, u32),
+    format: TexelFormat,
+) -> std::path::PathBuf {
+    write_with(dir, "m.abtf", size, grid, None, format)
+}
+
+/// [`write`] with a block format (`block`) or texels of `format`.
+fn write_with(
+    dir: &Path,
+    name: &str,
     (w, h): (u32, u32),
     (nt, np): (u32, u32),
+    block: Option<abtf::BlockFormat>,
     format: TexelFormat,
 ) -> std::path::PathBuf {
     let grid = AngleGrid::uniform(nt, np).unwrap();
@@ -34,9 +46,11 @@ fn write(
             img
         })
         .collect();
-    let path = dir.join("m.abtf");
+    let path = dir.join(name);
     let opts = WriteOptions {
         texel_format: format,
+        block,
+        block_quality: abtf::BlockQuality::Fast,
         mips: true,
         compression: Compression::Lz4,
         ..WriteOptions::default()
@@ -369,5 +383,124 @@ fn a_scene_subset_uploads_compacted_into_unitys_arrays() {
         (p.abtf_close)(m);
         (p.UnityPluginUnload)();
     }
+    assert_clean(unity);
+}
+
+/// Uploads all of `path` into `formats`-typed arrays of Unity's, `per` layers an array; returns the
+/// final state, the arrays read back (`layer × mips + mip`) and the error.
+fn upload_into(
+    unity: &Unity,
+    p: &Plugin,
+    path: &std::ffi::CStr,
+    format: vk::Format,
+    per: u32,
+) -> (AbtfUploadState, Vec<Vec<Vec<u8>>>, String) {
+    // SAFETY (whole block): the plugin's C ABI with valid pointers, as the C# package calls it.
+    unsafe {
+        let mut m = null_mut();
+        assert_eq!((p.abtf_open)(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let mut info = AbtfInfo::default();
+        assert_eq!((p.abtf_get_info)(m, &mut info), AbtfStatus::Ok);
+        let mut split = AbtfArraySplit::default();
+        assert_eq!((p.abtf_array_split)(m, per, &mut split), AbtfStatus::Ok);
+        let textures: Vec<*mut c_void> = (0..split.array_count)
+            .map(|a| {
+                let layers = if a + 1 == split.array_count {
+                    split.last_array_layers
+                } else {
+                    split.layers_per_array
+                };
+                let size = (info.width, info.height);
+                unity.create_texture_array(size, layers, info.mip_count, format)
+            })
+            .collect();
+        let desc = AbtfUploadDesc {
+            textures: textures.as_ptr(),
+            texture_count: textures.len() as u32,
+            layers_per_array: per,
+            staging_bytes: 2048, // bands of block rows for mip 0
+            staging_slots: 4,
+            worker_threads: 2,
+        };
+        let mut job = null_mut();
+        let st = (p.abtf_upload_begin)(m, &desc, &mut job);
+        assert_eq!(st, AbtfStatus::Ok, "{}", p.last_error());
+        (p.abtf_close)(m);
+        let (_, state) = run_frames(unity, p, job, 10_000);
+        let error = p.last_error();
+        (p.abtf_upload_free)(job);
+        let arrays = if state == AbtfUploadState::Done {
+            textures.iter().map(|&t| unity.read_texture(t, 8)).collect()
+        } else {
+            Vec::new()
+        };
+        (state, arrays, error)
+    }
+}
+
+#[test]
+fn block_files_go_into_unitys_bc_arrays_as_their_blocks_and_decoded_where_unity_cannot() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let unity = Unity::start(RENDERER_VULKAN);
+    let p = Plugin::load(&cdylib_path());
+    // SAFETY: the plugin's load entry point with Unity's interfaces.
+    unsafe { (p.UnityPluginLoad)(unity.interfaces()) };
+    // 24 × 16 (whole blocks), 3 × 3 + pole = 10 layers over arrays of 4: BC7 sRGB arrays take the blocks.
+    let bc7 = write_with(
+        dir.path(),
+        "bc7.abtf",
+        (24, 16),
+        (3, 3),
+        Some(abtf::BlockFormat::Bc7Srgb),
+        TexelFormat::Rgba8Srgb,
+    );
+    let (state, arrays, error) =
+        upload_into(&unity, &p, &c_path(&bc7), vk::Format::BC7_SRGB_BLOCK, 4);
+    assert_eq!(state, AbtfUploadState::Done, "{error}");
+    let file = abtf::MaterialFile::open(&bc7).unwrap();
+    let mips = file.mip_count();
+    for layer in 0..file.slice_count() {
+        for mip in 0..mips {
+            let got = &arrays[(layer / 4) as usize][((layer % 4) * mips + mip) as usize];
+            assert!(
+                got == &file.read_stored_vec(layer, mip).unwrap(),
+                "BC7 layer {layer} mip {mip} differs from the stored blocks"
+            );
+        }
+    }
+    // An RGBA8 array for a BC file Unity could take as BC: refused, naming what it copies.
+    let (state, _, error) = upload_into(&unity, &p, &c_path(&bc7), vk::Format::R8G8B8A8_SRGB, 4);
+    assert_eq!(state, AbtfUploadState::Failed);
+    assert!(error.contains("bc7-srgb blocks"), "{error}");
+    // 22 × 14 is no whole number of blocks: Unity has no BC6H texture of it, so the decoded texels go
+    // into RGBAHalf arrays, and a BC6H array is refused.
+    let bc6h = write_with(
+        dir.path(),
+        "bc6h.abtf",
+        (22, 14),
+        (2, 2),
+        Some(abtf::BlockFormat::Bc6hUfloat),
+        TexelFormat::Rgba16Float,
+    );
+    let path = c_path(&bc6h);
+    let (state, arrays, error) = upload_into(&unity, &p, &path, vk::Format::R16G16B16A16_SFLOAT, 8);
+    assert_eq!(state, AbtfUploadState::Done, "{error}");
+    let file = abtf::MaterialFile::open(&bc6h).unwrap();
+    let mips = file.mip_count();
+    for layer in 0..file.slice_count() {
+        for mip in 0..mips {
+            let got = &arrays[0][(layer * mips + mip) as usize];
+            assert!(
+                got == &file.read_layer_vec(layer, mip).unwrap(),
+                "BC6H layer {layer} mip {mip} differs from its decoded texels"
+            );
+        }
+    }
+    let (state, _, error) = upload_into(&unity, &p, &path, vk::Format::BC6H_UFLOAT_BLOCK, 8);
+    assert_eq!(state, AbtfUploadState::Failed);
+    assert!(error.contains("Rgba16Float texels"), "{error}");
+    // SAFETY: the plugin's unload entry point.
+    unsafe { (p.UnityPluginUnload)() };
     assert_clean(unity);
 }
