@@ -6,6 +6,13 @@
 //! textured surface (woven height field, value-noise albedo, per-layer sensor noise) lit from each grid
 //! direction, so compression sees photo-like data rather than constant colour. Files are written to a
 //! temporary folder once; after the first pass every read comes from the page cache.
+//!
+//! `read/*` reads on one thread; `read-parallel/*` reads the whole material across layers on every
+//! core (layer i on thread i mod n, each thread into its own buffer), next to a parallel memcpy and a
+//! parallel PNG decode on the same threads, and the CRC-32 pass alone (the part of a read that is not a
+//! copy). `lz4-decoder/*` decodes the same LZ4 layer blobs with lz4_flex (the crate the writer
+//! compresses with) and with the reference C decoder (the `lz4` crate's `LZ4_decompress_safe`, which
+//! the reader uses: the faster of the two here).
 
 use abtf::{AngleGrid, Compression, LinearImage, MaterialFile, WriteOptions, Writer};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode, Throughput};
@@ -186,8 +193,14 @@ fn fixture() -> Fixture {
     }
 }
 
+/// The fixture, written once for all three groups.
+fn shared_fixture() -> &'static Fixture {
+    static F: std::sync::OnceLock<Fixture> = std::sync::OnceLock::new();
+    F.get_or_init(fixture)
+}
+
 fn read(c: &mut Criterion) {
-    let f = fixture();
+    let f = shared_fixture();
     let total = f.layer_bytes as u64 * f.layers as u64;
     let mut g = c.benchmark_group("read");
     g.throughput(Throughput::Bytes(total));
@@ -236,12 +249,160 @@ fn read(c: &mut Criterion) {
     g.finish();
 }
 
+/// Runs `work(thread, buffer)` on `n` scoped threads, each with a buffer of `len` bytes.
+fn on_threads(n: usize, len: usize, work: impl Fn(usize, &mut [u8]) + Sync) {
+    std::thread::scope(|scope| {
+        for t in 0..n {
+            let work = &work;
+            scope.spawn(move || {
+                let mut buf = vec![0u8; len];
+                work(t, &mut buf);
+                black_box(&mut buf);
+            });
+        }
+    });
+}
+
+fn read_parallel(c: &mut Criterion) {
+    let f = shared_fixture();
+    let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+    eprintln!("read-parallel: {n} threads");
+    let total = f.layer_bytes as u64 * f.layers as u64;
+    let mut g = c.benchmark_group("read-parallel");
+    g.throughput(Throughput::Bytes(total));
+    g.sampling_mode(SamplingMode::Flat);
+    let m = MaterialFile::open(&f.files[0].1).unwrap();
+    let mut stack = vec![0u8; total as usize];
+    for (layer, dst) in stack.chunks_exact_mut(f.layer_bytes).enumerate() {
+        m.read_layer(layer as u32, 0, dst).unwrap();
+    }
+    // Thread buffers are allocated inside each iteration on both sides alike (a fresh buffer's first
+    // touch is part of what a loader pays).
+    g.bench_function("memcpy", |b| {
+        b.iter(|| {
+            on_threads(n, f.layer_bytes, |t, buf| {
+                for src in stack.chunks_exact(f.layer_bytes).skip(t).step_by(n) {
+                    buf.copy_from_slice(black_box(src));
+                }
+            })
+        })
+    });
+    // Where an uncompressed read's time goes beyond the copy: the CRC-32 every read checks, alone.
+    g.bench_function("crc32-only", |b| {
+        b.iter(|| {
+            on_threads(n, 0, |t, _| {
+                for src in stack.chunks_exact(f.layer_bytes).skip(t).step_by(n) {
+                    black_box(crc32fast::hash(black_box(src)));
+                }
+            })
+        })
+    });
+    for (name, path) in &f.files {
+        let m = MaterialFile::open(path).unwrap();
+        g.bench_function(format!("abtf-{name}"), |b| {
+            b.iter(|| {
+                on_threads(n, f.layer_bytes, |t, buf| {
+                    for layer in (t as u32..m.slice_count()).step_by(n) {
+                        m.read_layer(layer, 0, buf).unwrap();
+                    }
+                })
+            })
+        });
+    }
+    g.bench_function("png-folder-image-crate", |b| {
+        b.iter(|| {
+            on_threads(n, f.layer_bytes, |t, buf| {
+                for p in f.pngs.iter().skip(t).step_by(n) {
+                    let img = image::open(p).unwrap().into_rgba8();
+                    buf.copy_from_slice(img.as_raw());
+                }
+            })
+        })
+    });
+    g.finish();
+}
+
+/// The reader's checked read (positional read + CRC-32) two ways, side by side on one thread, over
+/// the uncompressed file in layer-sized spans: the whole span read then hashed (what `MaterialFile`
+/// does), or hashed 256 KiB at a time right after each step is read, while it is cache-hot (tried
+/// for the parallel-read target and not kept: no faster here, docs/benchmarks.md).
+fn checked_read(c: &mut Criterion) {
+    use std::os::unix::fs::FileExt;
+    let f = shared_fixture();
+    let file = std::fs::File::open(&f.files[0].1).unwrap();
+    let spans = (file.metadata().unwrap().len() as usize / f.layer_bytes) as u64;
+    let mut g = c.benchmark_group("checked-read");
+    g.throughput(Throughput::Bytes(spans * f.layer_bytes as u64));
+    g.sampling_mode(SamplingMode::Flat);
+    let mut buf = vec![0u8; f.layer_bytes];
+    g.bench_function("pread-then-crc32", |b| {
+        b.iter(|| {
+            for i in 0..spans {
+                file.read_exact_at(&mut buf, i * f.layer_bytes as u64)
+                    .unwrap();
+                black_box(crc32fast::hash(&buf));
+            }
+        })
+    });
+    g.bench_function("pread-crc32-per-256k", |b| {
+        b.iter(|| {
+            for i in 0..spans {
+                let mut h = crc32fast::Hasher::new();
+                let mut at = i * f.layer_bytes as u64;
+                for step in buf.chunks_mut(256 << 10) {
+                    file.read_exact_at(step, at).unwrap();
+                    h.update(step);
+                    at += step.len() as u64;
+                }
+                black_box(h.finalize());
+            }
+        })
+    });
+    g.finish();
+}
+
+fn lz4_decoder(c: &mut Criterion) {
+    let f = shared_fixture();
+    let m = MaterialFile::open(&f.files[0].1).unwrap();
+    let blobs: Vec<Vec<u8>> = (0..m.slice_count())
+        .map(|l| lz4_flex::block::compress(&m.read_layer_vec(l, 0).unwrap()))
+        .collect();
+    let total = f.layer_bytes as u64 * f.layers as u64;
+    let mut g = c.benchmark_group("lz4-decoder");
+    g.throughput(Throughput::Bytes(total));
+    g.sampling_mode(SamplingMode::Flat);
+    let mut buf = vec![0u8; f.layer_bytes];
+    g.bench_function("lz4_flex", |b| {
+        b.iter(|| {
+            for blob in &blobs {
+                let n = lz4_flex::block::decompress_into(black_box(blob), &mut buf).unwrap();
+                assert_eq!(n, buf.len());
+            }
+        })
+    });
+    let size = Some(f.layer_bytes as i32);
+    g.bench_function("lz4-c-reference", |b| {
+        b.iter(|| {
+            for blob in &blobs {
+                let n = lz4::block::decompress_to_buffer(black_box(blob), size, &mut buf).unwrap();
+                assert_eq!(n, buf.len());
+            }
+        })
+    });
+    // Both decoders give the same bytes.
+    let mut other = vec![0u8; f.layer_bytes];
+    lz4_flex::block::decompress_into(&blobs[0], &mut buf).unwrap();
+    lz4::block::decompress_to_buffer(&blobs[0], size, &mut other).unwrap();
+    assert!(buf == other, "the two LZ4 decoders disagree");
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
-    targets = read
+    targets = read, read_parallel, checked_read, lz4_decoder
 }
 criterion_main!(benches);

@@ -1,4 +1,6 @@
 //! Per-blob lossless compression. Every blob is compressed on its own so blobs decode in parallel.
+//! LZ4 is the block format (no frame, no size prefix): written by lz4_flex, read by the reference C
+//! decoder.
 
 use crate::layout::Compression;
 use std::cell::RefCell;
@@ -62,8 +64,21 @@ pub fn decompress(c: Compression, stored: &[u8], dst: &mut [u8]) -> Result<(), S
             dst.copy_from_slice(stored);
             stored.len()
         }
-        Compression::Lz4 => lz4_flex::block::decompress_into(stored, dst)
-            .map_err(|e| format!("LZ4 data is corrupt: {e}"))?,
+        Compression::Lz4 => {
+            // The reference C decoder (LZ4_decompress_safe: never reads or writes outside the two
+            // buffers, whatever the input), 1.34× lz4_flex's on photo-like layers (docs/benchmarks.md).
+            // LZ4_MAX_INPUT_SIZE (lz4.h): the largest block LZ4 encodes or decodes.
+            const LZ4_MAX: usize = 0x7E00_0000;
+            if dst.len() > LZ4_MAX || stored.len() > LZ4_MAX {
+                return Err(format!(
+                    "an LZ4 blob of {} bytes decoding to {} exceeds LZ4's block limit of {LZ4_MAX} bytes",
+                    stored.len(),
+                    dst.len()
+                ));
+            }
+            lz4::block::decompress_to_buffer(stored, Some(dst.len() as i32), dst)
+                .map_err(|e| format!("LZ4 data is corrupt: {e}"))?
+        }
         Compression::Zstd => ZSTD
             .with(|cell| {
                 let mut slot = cell.borrow_mut();
