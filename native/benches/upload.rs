@@ -8,7 +8,8 @@
 //!   copy, final layout transition);
 //! - decode only: every (layer, mip) decoded into RAM on the same number of threads;
 //! - GPU copy only: one command buffer copying the whole material from a filled staging buffer;
-//! - pipelined total against max(decode, copy).
+//! - pipelined total against max(decode, copy);
+//! - the same material as BC6H blocks (an eighth of the bytes), uploaded end to end as blocks.
 
 use abtf::vulkan::{
     Gpu, StandaloneOptions, TargetArrays, TargetDesc, Upload, UploadOptions, UploadPhase,
@@ -21,6 +22,15 @@ use std::time::{Duration, Instant};
 const RUNS: usize = 3;
 
 fn write(dir: &std::path::Path, name: &str, compression: Compression) -> Arc<Material> {
+    write_block(dir, name, compression, None)
+}
+
+fn write_block(
+    dir: &std::path::Path,
+    name: &str,
+    compression: Compression,
+    block: Option<abtf::BlockFormat>,
+) -> Arc<Material> {
     let (w, h) = (512u32, 512u32);
     let grid = AngleGrid::uniform(6, 8).unwrap();
     let layers: Vec<_> = (0..grid.measured_node_count())
@@ -42,6 +52,8 @@ fn write(dir: &std::path::Path, name: &str, compression: Compression) -> Arc<Mat
     let path = dir.join(name);
     let opts = WriteOptions {
         texel_format: TexelFormat::Rgba16Float,
+        block,
+        block_quality: abtf::BlockQuality::Fast,
         mips: true,
         compression,
         ..WriteOptions::default()
@@ -204,6 +216,36 @@ fn main() {
     println!(
         "| total ÷ max(decode, GPU copy) (target ≤ 1.2) | {} |",
         cell(&|d, u| format!("{:.2}", u.as_secs_f64() / d.max(copy).as_secs_f64()))
+    );
+    // The same material as BC6H blocks: the arrays are BC6H, the pieces are the stored blocks.
+    let bc6h = write_block(
+        dir.path(),
+        "bc6h.abtf",
+        Compression::None,
+        Some(abtf::BlockFormat::Bc6hUfloat),
+    );
+    let block_bytes: u64 = pieces(&bc6h)
+        .iter()
+        .map(|&(_, mip)| bc6h.stored_layer_len(mip).unwrap() as u64)
+        .sum();
+    let desc = TargetDesc::for_material(&bc6h, &gpu, 0).unwrap();
+    assert_eq!(desc.format, vk::Format::BC6H_UFLOAT_BLOCK);
+    let bc_targets = TargetArrays::create(&gpu, desc).unwrap();
+    let bc_upload = best(|| {
+        let t = Instant::now();
+        let up = Upload::standalone(bc6h.clone(), bc_targets.clone(), &UploadOptions::default())
+            .unwrap();
+        let p = up.wait();
+        let d = t.elapsed();
+        assert_eq!(p.phase, UploadPhase::Done, "{p:?}");
+        d
+    });
+    println!(
+        "| BC6H blocks ({:.1} MiB), upload end to end | {:.2} GB/s of blocks ({:.0} ms; {:.2}× the uncompressed upload's time) | |",
+        block_bytes as f64 / (1 << 20) as f64,
+        gbps(block_bytes, bc_upload),
+        ms(bc_upload),
+        bc_upload.as_secs_f64() / rows[0].2.as_secs_f64()
     );
     println!(
         "\n(best of {RUNS} runs each; GPU copy {:.0} ms, memcpy {:.0} ms)",

@@ -171,11 +171,25 @@ pub mod encode {
     /// Encodes a linear image into blocks of `format` (rows bottom first, the padding rule of the module
     /// documentation). BC7 quantises to the decoded 8-bit format first (sRGB-encoded for
     /// [`BlockFormat::Bc7Srgb`]), so the encoder minimises the error a GPU shows; BC6H encodes halves
-    /// (clamped to [0, 65504]: BC6H unsigned holds no negatives).
+    /// (clamped to [0, 65504]: BC6H unsigned holds no negatives). Bands of block rows are encoded on
+    /// every core ([`encode_image_on`]); the blocks do not depend on the thread count.
     pub fn encode_image(
         image: &LinearImage,
         format: BlockFormat,
         quality: BlockQuality,
+    ) -> Vec<u8> {
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        encode_image_on(image, format, quality, threads)
+    }
+
+    /// [`encode_image`] on at most `threads` threads (≥ 1; 1 encodes on the calling thread). Every
+    /// block is encoded on its own (the kernels look at nothing outside the block), so the image is cut
+    /// into bands of whole block rows, one per thread.
+    pub fn encode_image_on(
+        image: &LinearImage,
+        format: BlockFormat,
+        quality: BlockQuality,
+        threads: usize,
     ) -> Vec<u8> {
         let (w, h) = (image.width as usize, image.height as usize);
         let (pw, ph) = (w.div_ceil(4) * 4, h.div_ceil(4) * 4);
@@ -191,48 +205,73 @@ pub mod encode {
             }
         }
         let mut blocks = vec![0u8; format.stored_len(w as u32, h as u32) as usize];
-        let (pw32, ph32) = (pw as u32, ph as u32);
+        let block_rows = ph / 4;
+        let per_band = block_rows.div_ceil(threads.clamp(1, block_rows));
+        let texel_band = per_band * 4 * pw * bpt;
+        let block_band = per_band * (pw / 4) * 16;
+        let bands = padded.chunks(texel_band).zip(blocks.chunks_mut(block_band));
+        let variant = variant(format, quality, &padded);
+        if per_band >= block_rows {
+            for (texels, out) in bands {
+                encode_band(variant, format, texels, out, pw);
+            }
+        } else {
+            std::thread::scope(|scope| {
+                for (texels, out) in bands {
+                    scope.spawn(move || encode_band(variant, format, texels, out, pw));
+                }
+            });
+        }
+        blocks
+    }
+
+    /// The kernel and its settings for `format` at `quality` (BC7's alpha settings when any texel of
+    /// `padded`, the quantised RGBA8 image, is not opaque).
+    fn variant(format: BlockFormat, quality: BlockQuality, padded: &[u8]) -> CompressionVariant {
         match format {
             BlockFormat::Bc7Unorm | BlockFormat::Bc7Srgb => {
                 let opaque = padded.chunks_exact(4).all(|t| t[3] == 255);
-                let settings = match (quality, opaque) {
+                CompressionVariant::BC7(match (quality, opaque) {
                     (BlockQuality::Fast, true) => BC7Settings::opaque_very_fast(),
                     (BlockQuality::Default, true) => BC7Settings::opaque_basic(),
                     (BlockQuality::Slow, true) => BC7Settings::opaque_slow(),
                     (BlockQuality::Fast, false) => BC7Settings::alpha_very_fast(),
                     (BlockQuality::Default, false) => BC7Settings::alpha_basic(),
                     (BlockQuality::Slow, false) => BC7Settings::alpha_slow(),
-                };
-                encode::compress_rgba8(
-                    CompressionVariant::BC7(settings),
-                    &padded,
-                    &mut blocks,
-                    pw32,
-                    ph32,
-                    pw32 * 4,
-                );
+                })
+            }
+            BlockFormat::Bc6hUfloat => CompressionVariant::BC6H(match quality {
+                BlockQuality::Fast => BC6HSettings::very_fast(),
+                BlockQuality::Default => BC6HSettings::basic(),
+                BlockQuality::Slow => BC6HSettings::slow(),
+            }),
+        }
+    }
+
+    /// Encodes one band of whole block rows: `texels` (`pw` texels a row, quantised to the decoded
+    /// format) into `out`.
+    fn encode_band(
+        variant: CompressionVariant,
+        format: BlockFormat,
+        texels: &[u8],
+        out: &mut [u8],
+        pw: usize,
+    ) {
+        let bpt = format.decoded().bytes_per_texel();
+        let rows = (texels.len() / (pw * bpt)) as u32;
+        let pw32 = pw as u32;
+        match format {
+            BlockFormat::Bc7Unorm | BlockFormat::Bc7Srgb => {
+                encode::compress_rgba8(variant, texels, out, pw32, rows, pw32 * 4);
             }
             BlockFormat::Bc6hUfloat => {
-                let settings = match quality {
-                    BlockQuality::Fast => BC6HSettings::very_fast(),
-                    BlockQuality::Default => BC6HSettings::basic(),
-                    BlockQuality::Slow => BC6HSettings::slow(),
-                };
-                let halves: Vec<half::f16> = padded
+                let halves: Vec<half::f16> = texels
                     .chunks_exact(2)
                     .map(|b| half::f16::from_le_bytes([b[0], b[1]]))
                     .collect();
-                encode::compress_rgba16(
-                    CompressionVariant::BC6H(settings),
-                    &halves,
-                    &mut blocks,
-                    pw32,
-                    ph32,
-                    pw32 * 4,
-                );
+                encode::compress_rgba16(variant, &halves, out, pw32, rows, pw32 * 4);
             }
         }
-        blocks
     }
 }
 
@@ -296,6 +335,30 @@ mod tests {
                         assert!((v[c] - want).abs() < 0.01, "{f:?} {w}×{h}: {v:?} vs {want}");
                     }
                 }
+            }
+        }
+    }
+
+    #[cfg(feature = "write")]
+    #[test]
+    fn the_blocks_do_not_depend_on_the_thread_count() {
+        // 37 × 41 texels: 10 × 11 blocks, cut into 1, 2, 3 and 11 bands (and more threads than rows).
+        use crate::image::LinearImage;
+        let mut img = LinearImage::filled(37, 41, [0.0; 4]);
+        for (i, t) in img.texels.iter_mut().enumerate() {
+            let v = ((i * 37) % 101) as f32 / 100.0;
+            *t = [
+                v,
+                (v * 3.0) % 1.0,
+                1.0 - v,
+                if i % 7 == 0 { 0.5 } else { 1.0 },
+            ];
+        }
+        for f in BlockFormat::ALL {
+            let one = encode::encode_image_on(&img, f, BlockQuality::Fast, 1);
+            for threads in [2, 3, 11, 64] {
+                let many = encode::encode_image_on(&img, f, BlockQuality::Fast, threads);
+                assert!(one == many, "{f:?} on {threads} threads");
             }
         }
     }
