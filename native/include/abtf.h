@@ -267,8 +267,10 @@ typedef struct AbtfArraySplit {
 typedef struct AbtfUploadDesc {
     // `texture_count` native texture pointers (`Texture2DArray.GetNativeTexturePtr()`), one per array
     // of the split, in array order. Each array has the file's width, height, mip count (all of the
-    // file's mips) and format (RGBA32 sRGB or linear for RGBA8 files, RGBAHalf for RGBA16F), and at
-    // least the split's layers. Unity owns them; the library never destroys them. The pointer array
+    // file's mips) and format (RGBA32 sRGB or linear for RGBA8 files, RGBAHalf for RGBA16F; for a
+    // BC7 / BC6H file BC7 / BC6H when `AbtfGpuCaps::texture_compression_bc` is 1 and width and height
+    // are multiples of 4 — the blocks are copied as stored — otherwise its decoded format, RGBA32 for
+    // BC7, RGBAHalf for BC6H), and at least the split's layers. Unity owns them; the library never destroys them. The pointer array
     // is copied.
     void *const *textures;
     // Number of entries in `textures` (= `AbtfArraySplit::array_count`).

@@ -125,16 +125,7 @@ fn unity_on_vulkan_uploads_into_its_own_texture_arrays() {
             ),
             (3, 4, 2)
         );
-        let textures: Vec<*mut c_void> = (0..split.array_count)
-            .map(|a| {
-                let layers = if a + 1 == split.array_count {
-                    split.last_array_layers
-                } else {
-                    split.layers_per_array
-                };
-                unity.create_texture_array((24, 16), layers, 5, vk::Format::R8G8B8A8_SRGB)
-            })
-            .collect();
+        let textures = arrays_for(&unity, &split, (24, 16), 5, vk::Format::R8G8B8A8_SRGB);
         let desc = AbtfUploadDesc {
             textures: textures.as_ptr(),
             texture_count: textures.len() as u32,
@@ -386,6 +377,26 @@ fn a_scene_subset_uploads_compacted_into_unitys_arrays() {
     assert_clean(unity);
 }
 
+/// Unity's texture arrays for `split`, as the C# package creates them.
+fn arrays_for(
+    unity: &Unity,
+    split: &AbtfArraySplit,
+    size: (u32, u32),
+    mips: u32,
+    format: vk::Format,
+) -> Vec<*mut c_void> {
+    (0..split.array_count)
+        .map(|a| {
+            let layers = if a + 1 == split.array_count {
+                split.last_array_layers
+            } else {
+                split.layers_per_array
+            };
+            unity.create_texture_array(size, layers, mips, format)
+        })
+        .collect()
+}
+
 /// Uploads all of `path` into `formats`-typed arrays of Unity's, `per` layers an array; returns the
 /// final state, the arrays read back (`layer × mips + mip`) and the error.
 fn upload_into(
@@ -403,17 +414,8 @@ fn upload_into(
         assert_eq!((p.abtf_get_info)(m, &mut info), AbtfStatus::Ok);
         let mut split = AbtfArraySplit::default();
         assert_eq!((p.abtf_array_split)(m, per, &mut split), AbtfStatus::Ok);
-        let textures: Vec<*mut c_void> = (0..split.array_count)
-            .map(|a| {
-                let layers = if a + 1 == split.array_count {
-                    split.last_array_layers
-                } else {
-                    split.layers_per_array
-                };
-                let size = (info.width, info.height);
-                unity.create_texture_array(size, layers, info.mip_count, format)
-            })
-            .collect();
+        let size = (info.width, info.height);
+        let textures = arrays_for(unity, &split, size, info.mip_count, format);
         let desc = AbtfUploadDesc {
             textures: textures.as_ptr(),
             texture_count: textures.len() as u32,

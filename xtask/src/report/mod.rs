@@ -12,6 +12,7 @@ mod density;
 mod geometry;
 mod gpu;
 mod measure;
+mod photo;
 mod plots;
 
 use abtf::convert::{convert, gpu_bytes, write_pca, ConvertOptions};
@@ -182,6 +183,10 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
     if let Err(e) = &colour {
         eprintln!("report: colour not measured: {e}");
     }
+    let photo = photo::measure(root, &tmp, cfg.quick);
+    if let Err(e) = &photo {
+        eprintln!("report: the photo-like material not measured: {e}");
+    }
     let taps = tap_census(&grid, &cfg);
 
     let png = plots::init_fonts();
@@ -199,6 +204,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
         frames.as_ref().map_err(|e| e.clone()),
         &geometry,
         &colour,
+        &photo,
         started.elapsed(),
         &images,
     );
@@ -660,6 +666,7 @@ fn write_doc(
     frames: Result<&gpu::Frames, String>,
     geometry: &Result<Vec<geometry::Row>, String>,
     colour: &Result<colour::Colour, String>,
+    photo: &Result<photo::Photo, String>,
     elapsed: Duration,
     images: &[String],
 ) -> String {
@@ -1103,6 +1110,7 @@ fn write_doc(
     let _ = writeln!(s);
     geometry::write(&mut s, geometry, cfg.quick);
     colour::write(&mut s, colour);
+    photo::write(&mut s, photo);
     s.push_str(
         &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/report/notes.md"))
             .unwrap_or_default(),
