@@ -66,7 +66,8 @@ pub fn decompress(c: Compression, stored: &[u8], dst: &mut [u8]) -> Result<(), S
         }
         Compression::Lz4 => {
             // The reference C decoder (LZ4_decompress_safe: never reads or writes outside the two
-            // buffers, whatever the input), 1.34× lz4_flex's on photo-like layers (docs/benchmarks.md).
+            // buffers, whatever the input), 1.25–1.34× lz4_flex's on photo-like layers
+            // (docs/benchmarks.md).
             // LZ4_MAX_INPUT_SIZE (lz4.h): the largest block LZ4 encodes or decodes.
             const LZ4_MAX: usize = 0x7E00_0000;
             if dst.len() > LZ4_MAX || stored.len() > LZ4_MAX {
