@@ -1,7 +1,7 @@
 //! § 9 of the report: the representations on a photo-like material — a simulated scan of a real
 //! photograph with relief (capture/tests/photos/coffee.png through `abtf simulate --sample --relief`),
 //! whose noise-free truth (RGBA16F) each representation is converted from. High-frequency texture is
-//! where BC7 / BC6H lose most, which the smooth analytic materials of § 1 do not show.
+//! where BC7 / BC6H lose most; of the analytic materials of § 1 only the matte fabric's weave shows it.
 
 use abtf::convert::{convert, gpu_bytes, ConvertOptions};
 use abtf::{MaterialFile, NodeSource, Representation};
