@@ -33,6 +33,7 @@ pub mod session;
 #[cfg(unix)]
 pub mod simulate;
 pub mod synthesize;
+pub mod tile;
 pub mod validate;
 
 pub use error::{CliError, Result};

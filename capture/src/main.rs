@@ -5,7 +5,7 @@ use abtf_capture::args::{AnglePair, Roi, SizeMm, SkyRgb};
 use abtf_capture::assemble::{assemble, AssembleOptions, InputColor};
 use abtf_capture::render::{render, RenderOptions, Shape};
 use abtf_capture::synthesize::{synthesize, FrameFormat, Patch, SynthesizeOptions};
-use abtf_capture::{contact_sheet, convert, diff, inspect, validate, CliError};
+use abtf_capture::{contact_sheet, convert, diff, inspect, tile, validate, CliError};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -380,6 +380,25 @@ enum Command {
         #[arg(long)]
         axis_light: bool,
     },
+    /// Make a material tile seamlessly: `--method wrap` joins its opposite borders by a
+    /// minimum-error cut over an overlap band, chosen on features spanning the layers; every texel of
+    /// the tile is a copy of a measured texel. Raw and BC files (PCA: convert to raw first).
+    Tile {
+        /// The .abtf file to read.
+        input: PathBuf,
+        /// The tile to write (written to a temporary name and renamed when complete).
+        #[arg(long)]
+        out: PathBuf,
+        /// How to tile: wrap (a seamlessly wrapping tile, the band smaller per axis).
+        #[arg(long, value_enum, default_value_t = TileMethod::Wrap)]
+        method: TileMethod,
+        /// The overlap band in texels [default: an eighth of the smaller side, at least 2].
+        #[arg(long)]
+        band: Option<u32>,
+        /// Print one JSON object (sizes, band, seam visibility before and after) instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Write a synthetic anisotropic sample as DIR/frames/*.png plus DIR/frames.csv.
     Synthesize {
         /// Output folder (created if missing).
@@ -494,6 +513,13 @@ impl Texel {
         };
         (block.decoded(), Some(block))
     }
+}
+
+/// `abtf tile --method`.
+#[derive(Clone, Copy, ValueEnum)]
+enum TileMethod {
+    /// One tile whose opposite borders join by a minimum-error cut.
+    Wrap,
 }
 
 /// `--quality` of the BC7 / BC6H encoder.
@@ -1059,6 +1085,25 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 let _ = std::fs::remove_file(link);
             }
             emu.stop();
+        }
+        Command::Tile {
+            input,
+            out,
+            method,
+            band,
+            json,
+        } => {
+            let report = match method {
+                TileMethod::Wrap => tile::wrap(&input, &out, band)?,
+            };
+            if json {
+                outln!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("the report serialises")
+                );
+            } else if !quiet {
+                eprintln!("{}", report.to_text());
+            }
         }
         Command::Synthesize {
             out,

@@ -1,0 +1,168 @@
+//! `abtf tile --method wrap` on a photo-like material: the plain repeat shows a seam, the tile does not
+//! (seam visibility ≤ 1.1), every tile texel is a copy of one source texel under every light, and hard
+//! inputs (one φ, a band too wide for the material, a PCA file) give correct output or a clear error.
+
+mod cli_support;
+
+use abtf::{
+    write_material, AngleGrid, LinearImage, MaterialFile, NodeSource, TexelFormat, WriteOptions,
+};
+use cli_support::{fails, ok};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_slice(&ok(args).stdout).expect("--json prints JSON")
+}
+
+/// A `size²` crop of a real photograph (not periodic), lit differently per node: each node scales the
+/// albedo by its own factor and tints it, so the layers differ but share the texture. RGBA16F, mips.
+fn photo_material(dir: &Path, grid: AngleGrid, size: u32, x0: u32, y0: u32) -> PathBuf {
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/photos/coffee.png");
+    let rgb = image::open(photo).unwrap().to_rgb8();
+    let lin = |v: u8| (v as f32 / 255.0).powf(2.2);
+    let layers: Vec<LinearImage> = (0..grid.measured_node_count())
+        .map(|n| {
+            let k = 0.3 + 0.7 * ((n as f32 * 0.7).sin().abs());
+            let tint = [1.0, 0.9 + 0.02 * n as f32 % 0.2, 0.8];
+            let mut img = LinearImage::filled(size, size, [0.0; 4]);
+            for y in 0..size {
+                for x in 0..size {
+                    let p = rgb.get_pixel(x0 + x, y0 + y).0;
+                    img.texels[(y * size + x) as usize] = [
+                        lin(p[0]) * k * tint[0],
+                        lin(p[1]) * k * tint[1],
+                        lin(p[2]) * k * tint[2],
+                        1.0,
+                    ];
+                }
+            }
+            img
+        })
+        .collect();
+    let path = dir.join(format!("photo-{size}-{}.abtf", grid.phi_count()));
+    let opts = WriteOptions {
+        texel_format: TexelFormat::Rgba16Float,
+        mips: true,
+        ..WriteOptions::default()
+    };
+    write_material(&path, grid, &layers, opts).unwrap();
+    path
+}
+
+/// Every texel's values over all measured nodes, as bits (the pole layer is not measured: a writer
+/// computes it from ring 0, FORMAT.md § 6, so the tile's is the mean of the copied texels' ring 0 at
+/// stored precision).
+fn lobes(file: &MaterialFile) -> Vec<Vec<u32>> {
+    let src = NodeSource::new(file).unwrap();
+    let measured = file.grid().measured_node_count();
+    let images: Vec<LinearImage> = (0..measured).map(|n| src.node(n).unwrap()).collect();
+    let texels = (file.width() * file.height()) as usize;
+    (0..texels)
+        .map(|i| {
+            images
+                .iter()
+                .flat_map(|img| img.texels[i].map(f32::to_bits))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_wrapped_photo_tiles_without_a_seam_and_every_texel_is_a_measured_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = AngleGrid::uniform(3, 4).unwrap();
+    let src = photo_material(dir.path(), grid, 96, 40, 30);
+    let out = dir.path().join("tile.abtf");
+    let r = json(&[
+        "tile",
+        s(&src),
+        "--out",
+        s(&out),
+        "--method",
+        "wrap",
+        "--json",
+    ]);
+    let plain = r["seam_visibility_plain"].as_f64().unwrap();
+    let tiled = r["seam_visibility"].as_f64().unwrap();
+    eprintln!("seam visibility: plain repeat {plain:.3}, wrapped tile {tiled:.3}");
+    assert!(
+        plain > 2.0,
+        "a photo repeated as it is shows its borders: {plain}"
+    );
+    assert!(
+        tiled <= 1.1,
+        "the wrapped tile's borders look like any neighbours: {tiled}"
+    );
+    // Default band: 96 / 8 = 12 texels per axis.
+    assert_eq!(r["band"], serde_json::json!([12, 12]));
+    assert_eq!(r["tile_size"], serde_json::json!([84, 84]));
+
+    let a = MaterialFile::open(&src).unwrap();
+    let b = MaterialFile::open(&out).unwrap();
+    assert_eq!((b.width(), b.height(), b.mip_count()), (84, 84, 7));
+    assert_eq!(b.texel_format(), TexelFormat::Rgba16Float);
+    // Angular consistency: every tile texel's response over all lights is one source texel's, exactly.
+    let source: HashSet<Vec<u32>> = lobes(&a).into_iter().collect();
+    let tile = lobes(&b);
+    assert!(
+        tile.iter().all(|l| source.contains(l)),
+        "a tile texel is not a copy of any source texel"
+    );
+    // The physical size shrinks with the texels, and the metadata says how the tile was made.
+    let mm = |f: &MaterialFile| f.metadata().size_mm;
+    assert!((mm(&b)[0] - mm(&a)[0] * 84.0 / 96.0).abs() < 1e-9);
+    assert_eq!(b.metadata().extra["tiling"]["method"], "wrap");
+    // Every command reads it.
+    ok(&["validate", s(&out)]);
+    ok(&["inspect", s(&out)]);
+}
+
+#[test]
+fn one_phi_a_narrow_band_and_bc_files_tile_and_bad_inputs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // One rotation (φ count 1): fine.
+    let one = photo_material(
+        dir.path(),
+        AngleGrid::new(vec![20.0, 50.0], vec![0.0]).unwrap(),
+        40,
+        10,
+        10,
+    );
+    let out = dir.path().join("one.abtf");
+    let r = json(&["tile", s(&one), "--out", s(&out), "--band", "2", "--json"]);
+    assert_eq!(r["tile_size"], serde_json::json!([38, 38]));
+    assert!(r["seam_visibility"].as_f64().unwrap() <= 1.1, "{r}");
+    // A band too wide for the material, and a band below 2: clear errors, nothing written.
+    let bad = dir.path().join("bad.abtf");
+    let e = fails(&["tile", s(&one), "--out", s(&bad), "--band", "20"]);
+    assert!(e.contains("overlap band of 20 texels"), "{e}");
+    let e = fails(&["tile", s(&one), "--out", s(&bad), "--band", "1"]);
+    assert!(e.contains("at least 2"), "{e}");
+    assert!(!bad.exists());
+    // BC7 blocks in, BC7 blocks out.
+    let bc7 = dir.path().join("one-bc7.abtf");
+    ok(&[
+        "convert",
+        s(&one),
+        s(&bc7),
+        "--representation",
+        "bc7-srgb",
+        "--quality",
+        "fast",
+    ]);
+    let bc7_tile = dir.path().join("bc7-tile.abtf");
+    ok(&["tile", s(&bc7), "--out", s(&bc7_tile)]);
+    let t = MaterialFile::open(&bc7_tile).unwrap();
+    assert_eq!(t.block_format(), Some(abtf::BlockFormat::Bc7Srgb));
+    // A PCA: refused, saying what to do.
+    let pca = dir.path().join("one-pca.abtf");
+    ok(&["convert", s(&one), s(&pca), "--representation", "pca4-f16"]);
+    let e = fails(&["tile", s(&pca), "--out", s(&bad)]);
+    assert!(e.contains("is a PCA") && e.contains("convert"), "{e}");
+    assert!(!bad.exists());
+}
