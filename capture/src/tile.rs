@@ -204,6 +204,25 @@ fn seam_visibility(
     }
 }
 
+/// The compression the file's blobs use: the first compressed blob's (a writer stores a blob raw when
+/// compression would not shrink it, so one raw blob says nothing), none when every blob is raw.
+fn compression_of(file: &MaterialFile) -> Result<abtf::Compression> {
+    for layer in 0..file.slice_count() {
+        for mip in 0..file.mip_count() {
+            let code = file
+                .entry(layer, mip)
+                .context("reading the layer table")?
+                .compression;
+            if let Some(c) =
+                abtf::Compression::from_code(code).filter(|&c| c != abtf::Compression::None)
+            {
+                return Ok(c);
+            }
+        }
+    }
+    Ok(abtf::Compression::None)
+}
+
 /// The default band: an eighth of the smaller side, at least 2 texels.
 fn default_band(w: u32, h: u32) -> u32 {
     (w.min(h) / 8).max(2)
@@ -258,6 +277,7 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>) -> Result<TileReport
         texel_format: file.texel_format(),
         block: file.block_format(),
         mips: file.mip_count() > 1,
+        compression: compression_of(&file)?,
         metadata,
         ..WriteOptions::default()
     };

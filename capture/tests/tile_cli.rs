@@ -144,6 +144,24 @@ fn one_phi_a_narrow_band_and_bc_files_tile_and_bad_inputs_are_refused() {
     let e = fails(&["tile", s(&one), "--out", s(&bad), "--band", "1"]);
     assert!(e.contains("at least 2"), "{e}");
     assert!(!bad.exists());
+    // The source's compression is kept.
+    let lz4 = dir.path().join("one-lz4.abtf");
+    ok(&[
+        "convert",
+        s(&one),
+        s(&lz4),
+        "--representation",
+        "rgba16f",
+        "--compress",
+        "lz4",
+    ]);
+    let lz4_tile = dir.path().join("lz4-tile.abtf");
+    ok(&["tile", s(&lz4), "--out", s(&lz4_tile), "--band", "3"]);
+    let t = MaterialFile::open(&lz4_tile).unwrap();
+    assert_eq!(
+        t.entry(0, 0).unwrap().compression,
+        abtf::Compression::Lz4 as u32
+    );
     // BC7 blocks in, BC7 blocks out.
     let bc7 = dir.path().join("one-bc7.abtf");
     ok(&[
