@@ -6,18 +6,10 @@
 
 mod cli_support;
 
-use abtf::{write_material, AngleGrid, MaterialFile, TexelFormat, WriteOptions};
+use abtf::{AngleGrid, MaterialFile};
 use abtf_testkit::materials::GroundTruth;
-use cli_support::{fails, ok};
+use cli_support::{fails, json, ok, s, write_rgba16f_mips};
 use std::path::{Path, PathBuf};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    serde_json::from_slice(&ok(args).stdout).expect("--json prints JSON")
-}
 
 fn text(args: &[&str]) -> String {
     String::from_utf8(ok(args).stdout).unwrap()
@@ -71,12 +63,7 @@ fn brushed_metal(dir: &Path) -> PathBuf {
     let grid = AngleGrid::uniform(4, 6).unwrap();
     let layers = GroundTruth::BrushedMetal.model(30).capture(&grid);
     let path = dir.join("metal.abtf");
-    let opts = WriteOptions {
-        texel_format: TexelFormat::Rgba16Float,
-        mips: true,
-        ..WriteOptions::default()
-    };
-    write_material(&path, grid, &layers, opts).unwrap();
+    write_rgba16f_mips(&path, grid, &layers);
     path
 }
 

@@ -3,15 +3,11 @@
 
 mod cli_support;
 
-use cli_support::{abtf, fails, ok};
+use cli_support::{abtf, fails, ok, s};
 
 use abtf::{MaterialFile, TexelFormat};
 use abtf_capture::contact_sheet::SheetLayout;
 use std::path::{Path, PathBuf};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A synthetic sample: 32 px, 3 θ × 4 φ, in `dir`; returns the manifest.
 fn synth(dir: &Path) -> PathBuf {

@@ -5,14 +5,10 @@
 
 mod cli_support;
 
-use abtf::{write_material, AngleGrid, MaterialFile, TexelFormat, WriteOptions};
+use abtf::{AngleGrid, MaterialFile};
 use abtf_testkit::materials::GroundTruth;
-use cli_support::{fails, ok};
+use cli_support::{fails, json, ok, s, write_rgba16f_mips};
 use std::path::{Path, PathBuf};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// The brushed-metal ground truth captured perfectly on the 8 × 12 grid of issue 9, 32 × 32 texels,
 /// RGBA16F: the source every PCA here is converted from.
@@ -20,12 +16,7 @@ fn brushed_metal(dir: &Path) -> PathBuf {
     let grid = AngleGrid::uniform(8, 12).unwrap();
     let layers = GroundTruth::BrushedMetal.model(32).capture(&grid);
     let path = dir.join("u.abtf");
-    let opts = WriteOptions {
-        texel_format: TexelFormat::Rgba16Float,
-        mips: true,
-        ..WriteOptions::default()
-    };
-    write_material(&path, grid, &layers, opts).unwrap();
+    write_rgba16f_mips(&path, grid, &layers);
     path
 }
 
@@ -39,10 +30,6 @@ fn converted(dir: &Path, src: &Path, representation: &str) -> PathBuf {
         representation,
     ]);
     out
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    serde_json::from_slice(&ok(args).stdout).expect("--json prints JSON")
 }
 
 fn text(args: &[&str]) -> String {

@@ -4,20 +4,10 @@
 
 mod cli_support;
 
-use abtf::{
-    write_material, AngleGrid, LinearImage, MaterialFile, NodeSource, TexelFormat, WriteOptions,
-};
-use cli_support::{fails, ok};
+use abtf::{AngleGrid, LinearImage, MaterialFile, NodeSource, TexelFormat};
+use cli_support::{fails, json, ok, s, write_rgba16f_mips};
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    serde_json::from_slice(&ok(args).stdout).expect("--json prints JSON")
-}
 
 /// A `size²` crop of a real photograph (not periodic), lit differently per node: each node scales the
 /// albedo by its own factor and tints it, so the layers differ but share the texture. RGBA16F, mips.
@@ -45,12 +35,7 @@ fn photo_material(dir: &Path, grid: AngleGrid, size: u32, x0: u32, y0: u32) -> P
         })
         .collect();
     let path = dir.join(format!("photo-{size}-{}.abtf", grid.phi_count()));
-    let opts = WriteOptions {
-        texel_format: TexelFormat::Rgba16Float,
-        mips: true,
-        ..WriteOptions::default()
-    };
-    write_material(&path, grid, &layers, opts).unwrap();
+    write_rgba16f_mips(&path, grid, &layers);
     path
 }
 

@@ -61,9 +61,12 @@ fn write_with(
     opts: WriteOptions,
 ) -> Arc<Material> {
     let grid = AngleGrid::uniform(nt, np).unwrap();
-    let hdr = opts.block == Some(BlockFormat::Bc6hUfloat)
-        || (opts.block.is_none() && opts.texel_format == TexelFormat::Rgba16Float);
-    let scale = if hdr { 4.0 } else { 1.0 };
+    let decoded = opts.block.map_or(opts.texel_format, BlockFormat::decoded);
+    let scale = if decoded == TexelFormat::Rgba16Float {
+        4.0
+    } else {
+        1.0
+    };
     let layers: Vec<_> = (0..grid.measured_node_count())
         .map(|l| {
             let mut img = LinearImage::filled(w, h, [0.0; 4]);

@@ -2,6 +2,7 @@
 
 #![allow(dead_code)]
 
+use std::path::Path;
 use std::process::{Command, Output};
 
 /// `abtf --quiet ARGS`.
@@ -31,4 +32,24 @@ pub fn fails(args: &[&str]) -> String {
     assert_eq!(out.status.code(), Some(1), "abtf {args:?}: {err}");
     assert!(err.starts_with("error: "), "{err}");
     err
+}
+
+/// A path as a command-line argument.
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// `abtf --quiet ARGS`, which must succeed and print JSON (a `--json` command).
+pub fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_slice(&ok(args).stdout).expect("--json prints JSON")
+}
+
+/// Writes `layers` (the grid's measured nodes) to `path` as RGBA16F with a full mip chain.
+pub fn write_rgba16f_mips(path: &Path, grid: abtf::AngleGrid, layers: &[abtf::LinearImage]) {
+    let opts = abtf::WriteOptions {
+        texel_format: abtf::TexelFormat::Rgba16Float,
+        mips: true,
+        ..abtf::WriteOptions::default()
+    };
+    abtf::write_material(path, grid, layers, opts).unwrap();
 }

@@ -446,13 +446,9 @@ pub(crate) mod vulkan {
             }
             // Blocks are copied into block images only, decoded texels into uncompressed ones
             // (`external_uploads_blocks` chose which when the job began).
-            let fits = if self.blocks.is_some() {
-                is_block_compressed(img.format)
-                    && crate::vulkan::format::accepts(img.format, self.texel, self.blocks)
-            } else {
-                !is_block_compressed(img.format)
-                    && crate::vulkan::format::accepts(img.format, self.texel, None)
-            };
+            // (`accepts` without a block format only takes uncompressed images.)
+            let fits = crate::vulkan::format::accepts(img.format, self.texel, self.blocks)
+                && (self.blocks.is_none() || is_block_compressed(img.format));
             if !fits {
                 return Err(GpuError::invalid(format!(
                     "{what} is {:?}; the upload copies {} (create the Texture2DArray as RGBA32 for \

@@ -29,8 +29,6 @@ pub(crate) struct Piece {
     pub height: u32,
     /// Rows as stored: texel rows, or rows of blocks for `stored` block pieces.
     pub rows: u32,
-    /// Texel rows per stored row: 1, or 4 for blocks.
-    pub row_texels: u32,
     /// Bytes as copied (`rows × row_bytes`).
     pub bytes: u64,
     pub row_bytes: u64,
@@ -42,8 +40,10 @@ impl Piece {
     /// Texel rows `y .. y + height` of the mip that stored rows `row0 .. row0 + rows` cover (the last
     /// block row stops at the mip's edge).
     pub fn texel_rows(&self, row0: u32, rows: u32) -> (u32, u32) {
-        let y = row0 * self.row_texels;
-        (y, (rows * self.row_texels).min(self.height - y))
+        // A row of blocks is four texel rows.
+        let per_row = if self.stored { 4 } else { 1 };
+        let y = row0 * per_row;
+        (y, (rows * per_row).min(self.height - y))
     }
 }
 
@@ -106,10 +106,10 @@ pub(crate) fn pieces_of(
         let (array, slice) = split.locate(position as u32)?;
         for mip in 0..file.mip_count() {
             let (width, height) = mip_size(file.width(), file.height(), mip);
-            let (rows, row_texels, row_bytes) = if blocks {
-                (height.div_ceil(4), 4, width.div_ceil(4) as u64 * 16)
+            let (rows, row_bytes) = if blocks {
+                (height.div_ceil(4), width.div_ceil(4) as u64 * 16)
             } else {
-                (height, 1, width as u64 * bpt)
+                (height, width as u64 * bpt)
             };
             out.push(Piece {
                 layer,
@@ -119,7 +119,6 @@ pub(crate) fn pieces_of(
                 width,
                 height,
                 rows,
-                row_texels,
                 bytes: rows as u64 * row_bytes,
                 row_bytes,
                 stored: blocks,
@@ -233,7 +232,6 @@ mod tests {
             width: w,
             height: h,
             rows: h,
-            row_texels: 1,
             bytes: w as u64 * h as u64 * 4,
             row_bytes: w as u64 * 4,
             stored: false,
@@ -244,7 +242,6 @@ mod tests {
     fn block_piece(layer: u32, w: u32, h: u32) -> Piece {
         Piece {
             rows: h.div_ceil(4),
-            row_texels: 4,
             bytes: h.div_ceil(4) as u64 * w.div_ceil(4) as u64 * 16,
             row_bytes: w.div_ceil(4) as u64 * 16,
             stored: true,
