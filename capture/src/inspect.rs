@@ -39,7 +39,45 @@ pub struct Report {
     pub basis_count: u32,
     pub file_bytes: u64,
     pub compression: CompressionSummary,
+    /// How the material covers a larger surface (FORMAT.md § 14).
+    pub tiling: TilingSummary,
     pub metadata: Metadata,
+}
+
+/// `tiling` of the inspect report.
+#[derive(Clone, Debug, Serialize)]
+pub struct TilingSummary {
+    /// `repeat` (an ordinary material), `wrap` (made to wrap seamlessly) or `wang` (a 4 × 4 atlas of
+    /// Wang tiles).
+    pub method: String,
+    /// Distinct tiles (1, or 16 for wang).
+    pub tiles: u32,
+    /// One surface tile, texels and mm.
+    pub tile_texels: [u32; 2],
+    pub tile_mm: [f64; 2],
+}
+
+fn tiling_summary(f: &abtf::MaterialFile) -> TilingSummary {
+    let m = f.metadata();
+    match f.tiling() {
+        abtf::Tiling::Wang { tile } => TilingSummary {
+            method: "wang".into(),
+            tiles: 16,
+            tile_texels: *tile,
+            tile_mm: [m.size_mm[0] / 4.0, m.size_mm[1] / 4.0],
+        },
+        abtf::Tiling::Repeat => TilingSummary {
+            method: if m.extra.contains_key("tiling") {
+                "wrap"
+            } else {
+                "repeat"
+            }
+            .into(),
+            tiles: 1,
+            tile_texels: [f.width(), f.height()],
+            tile_mm: m.size_mm,
+        },
+    }
 }
 
 /// How the (layer, mip) blobs are stored.
@@ -161,6 +199,7 @@ pub fn inspect(path: &Path) -> Result<Report> {
         basis_count: f.pca().map_or(0, |p| p.basis_count()),
         file_bytes: f.file_len(),
         compression: c,
+        tiling: tiling_summary(&f),
         metadata: f.metadata().clone(),
     })
 }
@@ -239,6 +278,19 @@ impl Report {
         );
         line("name", m.name.clone());
         line("size (mm)", size_line(m));
+        let t = &self.tiling;
+        line(
+            "tiling",
+            match t.method.as_str() {
+                "wang" => format!(
+                    "wang: 16 tiles of {} × {} texels ({:.2} × {:.2} mm) in a 4 × 4 atlas, laid out \
+                     without repeats by the renderer",
+                    t.tile_texels[0], t.tile_texels[1], t.tile_mm[0], t.tile_mm[1]
+                ),
+                "wrap" => "wrap: its borders join seamlessly; it repeats".into(),
+                _ => "repeat".into(),
+            },
+        );
         line(
             "captured",
             m.capture_date.clone().unwrap_or_else(|| "unknown".into()),

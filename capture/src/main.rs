@@ -380,22 +380,34 @@ enum Command {
         #[arg(long)]
         axis_light: bool,
     },
-    /// Make a material tile seamlessly: `--method wrap` joins its opposite borders by a
-    /// minimum-error cut over an overlap band, chosen on features spanning the layers; every texel of
-    /// the tile is a copy of a measured texel. Raw and BC files (PCA: convert to raw first).
+    /// Make a material cover a large surface: `--method wrap` joins its opposite borders by a
+    /// minimum-error cut over an overlap band; `--method wang` builds 16 Wang tiles (a 4 × 4 atlas the
+    /// renderer lays out without repeats). Cuts are chosen on features spanning the layers; every
+    /// texel is a copy of a measured texel. Raw and BC files (PCA: convert to raw first).
     Tile {
         /// The .abtf file to read.
         input: PathBuf,
         /// The tile to write (written to a temporary name and renamed when complete).
         #[arg(long)]
         out: PathBuf,
-        /// How to tile: wrap (a seamlessly wrapping tile, the band smaller per axis).
+        /// How to tile: wrap (a seamlessly wrapping tile, the band smaller per axis) or wang (16 Wang
+        /// tiles, two edge colours per axis, in a 4 × 4 atlas).
         #[arg(long, value_enum, default_value_t = TileMethod::Wrap)]
         method: TileMethod,
-        /// The overlap band in texels [default: an eighth of the smaller side, at least 2].
+        /// wrap: the overlap band in texels [default: an eighth of the smaller side, at least 2].
         #[arg(long)]
         band: Option<u32>,
-        /// Print one JSON object (sizes, band, seam visibility before and after) instead of text.
+        /// wang: the tile side in texels, even [default: half the smaller side, a multiple of 8].
+        #[arg(long)]
+        tile: Option<u32>,
+        /// wang: the number of tiles; 16 (every edge-colour combination of two colours per axis).
+        #[arg(long, default_value_t = 16)]
+        tiles: u32,
+        /// wang: the seed of the region search and of the measured layout.
+        #[arg(long, default_value_t = 1)]
+        seed: u32,
+        /// Print one JSON object (sizes, seam visibility and repetition before and after) instead of
+        /// text.
         #[arg(long)]
         json: bool,
     },
@@ -520,6 +532,8 @@ impl Texel {
 enum TileMethod {
     /// One tile whose opposite borders join by a minimum-error cut.
     Wrap,
+    /// A Wang tile set laid out without repeats.
+    Wang,
 }
 
 /// `--quality` of the BC7 / BC6H encoder.
@@ -1091,10 +1105,34 @@ fn run(cli: Cli) -> Result<(), CliError> {
             out,
             method,
             band,
+            tile: tile_texels,
+            tiles,
+            seed,
             json,
         } => {
             let report = match method {
-                TileMethod::Wrap => tile::wrap(&input, &out, band)?,
+                TileMethod::Wrap => {
+                    if tile_texels.is_some() {
+                        return Err(CliError::msg(
+                            "--tile is the Wang tile side; --method wrap takes --band",
+                        ));
+                    }
+                    tile::wrap(&input, &out, band, quiet || json)?
+                }
+                TileMethod::Wang => {
+                    if band.is_some() {
+                        return Err(CliError::msg(
+                            "--band is the wrap overlap; --method wang takes --tile (the tile side)",
+                        ));
+                    }
+                    if tiles != 16 {
+                        return Err(CliError::msg(format!(
+                            "--tiles {tiles}: this version builds the complete set of 16 Wang tiles \
+                             (two edge colours per axis); the 8-tile stochastic subset is not built"
+                        )));
+                    }
+                    tile::wang(&input, &out, tile_texels, seed, quiet || json)?
+                }
             };
             if json {
                 outln!(

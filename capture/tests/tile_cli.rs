@@ -169,3 +169,216 @@ fn one_phi_a_narrow_band_and_bc_files_tile_and_bad_inputs_are_refused() {
     assert!(e.contains("is a PCA") && e.contains("convert"), "{e}");
     assert!(!bad.exists());
 }
+
+/// A synthetic, stationary photo-like material: a leather-like grain (value noise at three scales plus
+/// seeded pores) as a height field, lit per node by its own light direction (Lambert on the height's
+/// normal, a warm albedo that varies with the grain), so every layer differs and the texture is what a
+/// user tiles (not one photograph's single object). RGBA16F, mips.
+fn grain_material(dir: &Path, grid: AngleGrid, size: u32, seed: u64) -> PathBuf {
+    let mut state = seed;
+    let mut rnd = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let n = size as usize;
+    let mut height = vec![0f32; n * n];
+    for (cells, amp) in [(6usize, 1.0f32), (14, 0.5), (36, 0.25)] {
+        let lattice: Vec<f32> = (0..(cells + 1) * (cells + 1)).map(|_| rnd()).collect();
+        for y in 0..n {
+            for x in 0..n {
+                let (fx, fy) = (
+                    x as f32 * cells as f32 / n as f32,
+                    y as f32 * cells as f32 / n as f32,
+                );
+                let (ix, iy) = (fx as usize, fy as usize);
+                let (tx, ty) = (fx - ix as f32, fy - iy as f32);
+                let l = |i: usize, j: usize| lattice[j * (cells + 1) + i];
+                let top = l(ix, iy + 1) + (l(ix + 1, iy + 1) - l(ix, iy + 1)) * tx;
+                let bottom = l(ix, iy) + (l(ix + 1, iy) - l(ix, iy)) * tx;
+                height[y * n + x] += amp * (bottom + (top - bottom) * ty);
+            }
+        }
+    }
+    for _ in 0..n * n / 40 {
+        let (px, py) = (
+            (rnd() * n as f32) as usize % n,
+            (rnd() * n as f32) as usize % n,
+        );
+        height[py * n + px] -= 0.8;
+    }
+    let layers: Vec<LinearImage> = (0..grid.measured_node_count())
+        .map(|node| {
+            let (t, p) = grid.node_angles(node).unwrap();
+            let (t, p) = (t.to_radians(), p.to_radians());
+            let light = [t.sin() * p.cos(), t.sin() * p.sin(), t.cos()];
+            let mut img = LinearImage::filled(size, size, [0.0; 4]);
+            for y in 0..n {
+                for x in 0..n {
+                    let hgt = |i: usize, j: usize| height[j.min(n - 1) * n + i.min(n - 1)];
+                    let dx = hgt(x + 1, y) - hgt(x.saturating_sub(1), y);
+                    let dy = hgt(x, y + 1) - hgt(x, y.saturating_sub(1));
+                    let nrm = [-dx * 4.0, -dy * 4.0, 1.0];
+                    let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + 1.0).sqrt();
+                    let lambert =
+                        ((nrm[0] * light[0] + nrm[1] * light[1] + light[2]) / len).max(0.0);
+                    let g = height[y * n + x];
+                    let albedo = [0.35 + 0.1 * g, 0.18 + 0.06 * g, 0.08 + 0.02 * g];
+                    img.texels[y * n + x] = [
+                        albedo[0] * lambert,
+                        albedo[1] * lambert,
+                        albedo[2] * lambert,
+                        1.0,
+                    ];
+                }
+            }
+            img
+        })
+        .collect();
+    let path = dir.join(format!("grain-{size}-{seed}.abtf"));
+    write_rgba16f_mips(&path, grid, &layers);
+    path
+}
+
+/// `abtf tile --method wang --json` on `src`.
+fn wang_json(src: &Path, out: &Path, seed: u32, extra: &[&str]) -> serde_json::Value {
+    let seed = seed.to_string();
+    let mut args = vec![
+        "tile",
+        s(src),
+        "--out",
+        s(out),
+        "--method",
+        "wang",
+        "--seed",
+        &seed,
+        "--json",
+    ];
+    args.extend(extra);
+    json(&args)
+}
+
+#[test]
+fn a_wang_set_has_no_seams_no_repeats_and_only_measured_texels() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = AngleGrid::uniform(3, 4).unwrap();
+    // Two synthetic grains and several search seeds: the measures hold for each, not for one tuned
+    // case.
+    for (size, material_seed) in [(96u32, 1u64), (128, 2)] {
+        let src = grain_material(dir.path(), grid.clone(), size, material_seed);
+        for seed in 1..=3u32 {
+            let out = dir.path().join(format!("wang-{size}-{seed}.abtf"));
+            let r = wang_json(&src, &out, seed, &[]);
+            let seam = r["seam_visibility"].as_f64().unwrap();
+            let rep = r["repetition"].as_f64().unwrap();
+            eprintln!(
+                "grain {size}² seed {seed}: seam {seam:.3} (plain {:.3}), repetition {rep:.3} \
+                 (plain {:.3})",
+                r["seam_visibility_plain"].as_f64().unwrap(),
+                r["repetition_plain"].as_f64().unwrap()
+            );
+            assert!(seam <= 1.1, "tile borders look like any neighbours: {seam}");
+            assert!(rep <= 0.3, "the layout does not repeat: {rep}");
+            assert!(
+                r["seam_visibility_plain"].as_f64().unwrap() > 1.5,
+                "the grain repeated as it is shows its borders: {r}"
+            );
+            assert!(r["repetition_plain"].as_f64().unwrap() > 0.999);
+        }
+    }
+    // The photograph too (not stationary: a board and a corner), default tile a quarter of 96.
+    let photo = photo_material(dir.path(), grid, 96, 40, 30);
+    let out = dir.path().join("wang.abtf");
+    let r = wang_json(&photo, &out, 5, &[]);
+    assert!(r["seam_visibility"].as_f64().unwrap() <= 1.1, "{r}");
+    assert_eq!(r["tile_size"], serde_json::json!([24, 24]));
+    assert_eq!(r["tiles"], 16);
+    let a = MaterialFile::open(&photo).unwrap();
+    let b = MaterialFile::open(&out).unwrap();
+    assert_eq!((b.width(), b.height(), b.mip_count()), (96, 96, 7));
+    assert_eq!(b.version(), (1, 3));
+    assert_eq!(*b.tiling(), abtf::Tiling::Wang { tile: [24, 24] });
+    // The atlas is 4 tiles of the source's mm per texel.
+    assert!((b.metadata().size_mm[0] - a.metadata().size_mm[0]).abs() < 1e-9);
+    assert_eq!(
+        b.metadata().extra["tiling"]["tile_regions"]
+            .as_array()
+            .unwrap()
+            .len(),
+        16
+    );
+    // Angular consistency: every texel's response over all lights is one source texel's, exactly.
+    let source: HashSet<Vec<u32>> = lobes(&a).into_iter().collect();
+    assert!(
+        lobes(&b).iter().all(|l| source.contains(l)),
+        "a Wang tile texel is not a copy of any source texel"
+    );
+    // The same seed gives the same file; another seed another set.
+    let again = dir.path().join("again.abtf");
+    wang_json(&photo, &again, 5, &[]);
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
+    let other = dir.path().join("other.abtf");
+    wang_json(&photo, &other, 6, &[]);
+    assert_ne!(std::fs::read(&out).unwrap(), std::fs::read(&other).unwrap());
+    // Every command reads it.
+    ok(&["validate", s(&out)]);
+    let inspect = json(&["inspect", s(&out), "--json"]);
+    assert_eq!(inspect["tiling"]["method"], "wang", "{inspect}");
+}
+
+#[test]
+fn wang_inputs_that_cannot_work_are_refused_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = AngleGrid::new(vec![20.0, 50.0], vec![0.0]).unwrap();
+    // One φ: fine, and an explicit tile side.
+    let one = photo_material(dir.path(), grid, 40, 10, 10);
+    let out = dir.path().join("one.abtf");
+    let r = wang_json(&one, &out, 1, &["--tile", "8"]);
+    assert_eq!(r["output_size"], serde_json::json!([32, 32]));
+    let bad = dir.path().join("bad.abtf");
+    // A material smaller than the tile, an odd tile, too small a tile.
+    for (tile, what) in [
+        ("48", "at most the material's smaller side"),
+        ("9", "even"),
+        ("2", "at least 4"),
+    ] {
+        let e = fails(&[
+            "tile",
+            s(&one),
+            "--out",
+            s(&bad),
+            "--method",
+            "wang",
+            "--tile",
+            tile,
+        ]);
+        assert!(e.contains(what), "{tile}: {e}");
+    }
+    // Options of the other method, the 8-tile subset, a Wang atlas as input.
+    let e = fails(&[
+        "tile",
+        s(&one),
+        "--out",
+        s(&bad),
+        "--method",
+        "wang",
+        "--band",
+        "3",
+    ]);
+    assert!(e.contains("--band is the wrap overlap"), "{e}");
+    let e = fails(&[
+        "tile",
+        s(&one),
+        "--out",
+        s(&bad),
+        "--method",
+        "wang",
+        "--tiles",
+        "8",
+    ]);
+    assert!(e.contains("16 Wang tiles"), "{e}");
+    let e = fails(&["tile", s(&out), "--out", s(&bad), "--method", "wang"]);
+    assert!(e.contains("already a Wang tile atlas"), "{e}");
+    assert!(!bad.exists());
+}

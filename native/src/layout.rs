@@ -14,6 +14,10 @@ pub const VERSION_MINOR_PCA: u16 = 1;
 /// The minor version of files of block-compressed layers (texel formats 4–6, BC7 / BC6H; a 1.0 or 1.1
 /// reader refuses them as UNSUPPORTED because it does not know those texel-format codes).
 pub const VERSION_MINOR_BLOCK: u16 = 2;
+/// The minor version of files whose META holds a Wang tiling (FORMAT.md § 14: the layers are a 4 × 4
+/// atlas of Wang tiles). An older reader shows the atlas as an ordinary material, which wraps
+/// seamlessly (Wei's packing), so nothing it shows is wrong; it only repeats with the atlas' period.
+pub const VERSION_MINOR_WANG: u16 = 3;
 /// Size of the fixed header in bytes.
 pub const HEADER_LEN: usize = 64;
 /// Size of one chunk-table entry in bytes.

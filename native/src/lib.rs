@@ -38,6 +38,7 @@ pub mod sh;
 pub mod source;
 pub mod subset;
 pub mod texel;
+pub mod tiling;
 pub mod unity;
 #[cfg(feature = "vulkan")]
 pub mod vulkan;
@@ -58,6 +59,7 @@ pub use pca::{CoefficientFormat, PcaBasis, Representation};
 pub use reader::MaterialFile;
 pub use source::NodeSource;
 pub use texel::TexelFormat;
+pub use tiling::Tiling;
 #[cfg(feature = "write")]
 pub use writer::{write_material, WriteOptions, Writer};
 // Scene-driven loading (issue 6).

@@ -11,6 +11,7 @@ use crate::limits::Limits;
 use crate::metadata::Metadata;
 use crate::pca::{CoefficientFormat, PcaBasis, Representation, TAG_PCA};
 use crate::texel::TexelFormat;
+use crate::tiling::Tiling;
 use std::fs::File;
 use std::path::Path;
 
@@ -79,6 +80,8 @@ pub struct MaterialFile {
     layers: Vec<LayerEntry>,
     /// The basis of a PCA file (format 1.1); `None` for raw layers.
     pca: Option<PcaBasis>,
+    /// How the material covers a larger surface (META `tiling`, checked against the size).
+    tiling: Tiling,
 }
 
 impl MaterialFile {
@@ -325,6 +328,7 @@ impl MaterialFile {
             Some(m) => Metadata::from_json(&m)?,
             None => Metadata::default(),
         };
+        let tiling = Tiling::from_meta(metadata.extra.get("tiling"), Some([h.width, h.height]))?;
 
         let entries = expected_layers as usize * h.mip_count as usize;
         if layer_table.len() != entries * LAYER_ENTRY_LEN {
@@ -423,6 +427,7 @@ impl MaterialFile {
             metadata,
             layers,
             pca,
+            tiling,
         })
     }
 
@@ -483,6 +488,12 @@ impl MaterialFile {
     }
     pub fn metadata(&self) -> &Metadata {
         &self.metadata
+    }
+
+    /// How the material covers a surface larger than itself (FORMAT.md § 14): repeated, or laid out
+    /// from a Wang tile atlas.
+    pub fn tiling(&self) -> &Tiling {
+        &self.tiling
     }
     /// Format version (major, minor) the file declares.
     pub fn version(&self) -> (u16, u16) {

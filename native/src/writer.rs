@@ -12,6 +12,7 @@ use crate::layout::*;
 use crate::limits::{Limits, Shape};
 use crate::metadata::Metadata;
 use crate::texel::TexelFormat;
+use crate::tiling::Tiling;
 use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
@@ -64,6 +65,8 @@ pub struct Writer {
     pushed: u32,
     /// Running sum of ring 0's images (linear), for the pole layer.
     pole_sum: Vec<[f64; 4]>,
+    /// META holds a Wang tiling (version 1.3).
+    wang: bool,
 }
 
 impl Writer {
@@ -83,6 +86,11 @@ impl Writer {
             opts.texel_format = b.decoded();
         }
         opts.metadata.validate()?;
+        let wang = matches!(
+            Tiling::from_meta(opts.metadata.extra.get("tiling"), Some([width, height]))
+                .map_err(|e| Error::invalid(e.to_string()))?,
+            Tiling::Wang { .. }
+        );
         let mip_count = if opts.mips {
             full_mip_count(width, height)
         } else {
@@ -114,6 +122,7 @@ impl Writer {
             pole_sum: vec![[0.0; 4]; width as usize * height as usize],
             grid,
             opts,
+            wang,
         };
         // Reserve room for the header and tables; they are written last, once offsets are known.
         let tables_end = w.tables_len();
@@ -273,9 +282,12 @@ impl Writer {
         );
         let mut header = Header {
             version_major: VERSION_MAJOR,
-            version_minor: match self.opts.block {
-                Some(_) => VERSION_MINOR_BLOCK,
-                None => VERSION_MINOR,
+            version_minor: if self.wang {
+                VERSION_MINOR_WANG
+            } else if self.opts.block.is_some() {
+                VERSION_MINOR_BLOCK
+            } else {
+                VERSION_MINOR
             },
             header_len: HEADER_LEN as u32,
             width: self.width,
