@@ -128,6 +128,18 @@ enum Command {
         /// material's spherical-harmonics projection (what Unity's ABTF_SH_AMBIENT draws).
         #[arg(long, value_name = "R,G,B")]
         sky: Option<SkyRgb>,
+        /// Draw an N × N surface of tiles (plane) or N tiles around the equator (sphere) [default:
+        /// the plane shows the material once, the sphere 4 tiles]. A Wang atlas (abtf tile --method
+        /// wang) is laid out tile by tile without repeats; other materials repeat.
+        #[arg(long, value_name = "N")]
+        tiles: Option<u32>,
+        /// Stochastic hex tiling of a repeating material (Mikkelsen 2022; the ABTF_TILING_HEX keyword):
+        /// every hex cell offsets the material by its own amount, blended, the same for every layer.
+        #[arg(long)]
+        stochastic: bool,
+        /// The seed of the Wang layout or of the hex offsets (AbtfSurface's tiling seed).
+        #[arg(long, default_value_t = 0)]
+        seed: u32,
         /// The PNG to write (sRGB, 8-bit).
         #[arg(long)]
         out: PathBuf,
@@ -728,9 +740,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
             mode,
             exposure,
             sky,
+            tiles,
+            stochastic,
+            seed,
             out,
         } => {
             render(&RenderOptions {
+                tiles,
+                stochastic,
+                seed,
                 input: file,
                 out,
                 light,

@@ -11,7 +11,7 @@ use crate::args::AnglePair;
 use crate::error::{CliError, Context, Result};
 use crate::output::{save_png, srgb8, PngEffort};
 use crate::progress::Progress;
-use abtf::{sh, Interpolation, Material};
+use abtf::{sh, tiling, Interpolation, Material, Tiling};
 use image::RgbImage;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -41,7 +41,54 @@ pub struct RenderOptions {
     /// A sky of constant radiance (linear RGB) adding environment light through the material's SH
     /// projection (abtf::sh, what the Unity shaders' ABTF_SH_AMBIENT draws), or None: the light only.
     pub sky: Option<[f32; 3]>,
+    /// Surface tiles: N × N on the plane, N around the sphere's equator (None: the plane shows the
+    /// material once, the sphere [`SPHERE_TILES_AROUND`]).
+    pub tiles: Option<u32>,
+    /// Stochastic hex tiling ([`abtf::tiling::hex_taps`]) of a repeating material.
+    pub stochastic: bool,
+    /// Seed of the Wang layout / hex offsets.
+    pub seed: u32,
     pub quiet: bool,
+}
+
+/// Largest `--tiles`.
+pub const MAX_TILES: u32 = 4096;
+
+/// How surface points (tile units) become material samples: the file's tiling, or hex tiling.
+struct Surface {
+    tiling: Tiling,
+    stochastic: bool,
+    seed: u32,
+}
+
+impl Surface {
+    /// The material coordinates and weights that make up surface point `p` (tile units).
+    fn taps(&self, p: [f32; 2]) -> Vec<([f32; 2], f32)> {
+        if self.stochastic {
+            tiling::hex_taps(p, self.seed).to_vec()
+        } else {
+            vec![(self.tiling.material_uv(p, self.seed), 1.0)]
+        }
+    }
+
+    /// `f(u, v)` blended over the taps of surface point `p`.
+    fn blend(
+        &self,
+        p: [f32; 2],
+        mut f: impl FnMut(f32, f32) -> Result<[f32; 3]>,
+    ) -> Result<[f32; 3]> {
+        let mut acc = [0.0f32; 3];
+        for (uv, w) in self.taps(p) {
+            if w == 0.0 {
+                continue;
+            }
+            let rgb = f(uv[0], uv[1])?;
+            for c in 0..3 {
+                acc[c] += w * rgb[c];
+            }
+        }
+        Ok(acc)
+    }
 }
 
 /// Largest picture side accepted, pixels.
@@ -67,8 +114,32 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
             opts.exposure
         )));
     }
+    if opts.tiles.is_some_and(|n| n == 0 || n > MAX_TILES) {
+        return Err(CliError::msg(format!(
+            "--tiles {} is outside 1..={MAX_TILES}",
+            opts.tiles.unwrap_or(0)
+        )));
+    }
     let material = Material::open(&opts.input)
         .with_context(|| format!("cannot open {}", opts.input.display()))?;
+    let tiling = material.file().tiling().clone();
+    if opts.stochastic && tiling != Tiling::Repeat {
+        return Err(CliError::msg(format!(
+            "{} is a Wang tile atlas: it is laid out tile by tile (--tiles N); --stochastic is for \
+             repeating materials",
+            opts.input.display()
+        )));
+    }
+    // Without --tiles a plane shows the file as stored (a Wang atlas as its atlas).
+    let surface = Surface {
+        tiling: if opts.tiles.is_some() || opts.shape == Shape::Sphere {
+            tiling
+        } else {
+            Tiling::Repeat
+        },
+        stochastic: opts.stochastic,
+        seed: opts.seed,
+    };
     let sky = match opts.sky {
         None => None,
         Some(rgb) => {
@@ -84,8 +155,8 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
         }
     };
     let img = match opts.shape {
-        Shape::Plane => render_plane(&material, opts, sky.as_ref())?,
-        Shape::Sphere => render_sphere(&material, opts, sky.as_ref())?,
+        Shape::Plane => render_plane(&material, opts, &surface, sky.as_ref())?,
+        Shape::Sphere => render_sphere(&material, opts, &surface, sky.as_ref())?,
     };
     save_png(&img, &opts.out, PngEffort::Small)?;
     Ok(img.dimensions())
@@ -153,20 +224,31 @@ where
     Ok(RgbImage::from_raw(w, h, buf).expect("buffer sized to the picture"))
 }
 
-fn render_plane(m: &Material, opts: &RenderOptions, sky: Option<&Sky>) -> Result<RgbImage> {
+fn render_plane(
+    m: &Material,
+    opts: &RenderOptions,
+    surface: &Surface,
+    sky: Option<&Sky>,
+) -> Result<RgbImage> {
     let w = opts.size;
     let h = ((opts.size as f64 * m.height() as f64 / m.width() as f64).round() as u32).max(1);
     let light = to_f32(opts.light.direction());
     let view = to_f32(opts.view.direction());
+    let n = opts.tiles.unwrap_or(1) as f32;
     shade(w, h, opts.exposure, opts.quiet, |col, row| {
-        let u = (col as f32 + 0.5) / w as f32;
-        let v = 1.0 - (row as f32 + 0.5) / h as f32;
-        let rgb = m
-            .evaluate(u, v, light, view, opts.mode)
-            .context("evaluating the material")?;
-        Ok(match sky {
-            None => rgb,
-            Some(s) => add(rgb, s.ambient(m, u, v, IDENTITY, opts.view.direction())),
+        // Surface point in tile units: the picture spans n × n tiles.
+        let p = [
+            (col as f32 + 0.5) / w as f32 * n,
+            (1.0 - (row as f32 + 0.5) / h as f32) * n,
+        ];
+        surface.blend(p, |u, v| {
+            let rgb = m
+                .evaluate(u, v, light, view, opts.mode)
+                .context("evaluating the material")?;
+            Ok(match sky {
+                None => rgb,
+                Some(s) => add(rgb, s.ambient(m, u, v, IDENTITY, opts.view.direction())),
+            })
         })
     })
 }
@@ -185,11 +267,16 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 
 const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
-fn render_sphere(m: &Material, opts: &RenderOptions, sky: Option<&Sky>) -> Result<RgbImage> {
+fn render_sphere(
+    m: &Material,
+    opts: &RenderOptions,
+    surface: &Surface,
+    sky: Option<&Sky>,
+) -> Result<RgbImage> {
     let n = opts.size;
     let light = opts.light.direction();
     // One tile spans 2π / tiles of longitude and must keep the sample's aspect at the equator.
-    let tiles_u = SPHERE_TILES_AROUND;
+    let tiles_u = opts.tiles.map_or(SPHERE_TILES_AROUND, |t| t as f64);
     let tiles_v = tiles_u / 2.0 * m.width() as f64 / m.height() as f64;
     let ss = SPHERE_SUPERSAMPLE;
     shade(n, n, opts.exposure, opts.quiet, |col, row| {
@@ -218,27 +305,29 @@ fn render_sphere(m: &Material, opts: &RenderOptions, sky: Option<&Sky>) -> Resul
                     let bitangent = cross(normal, tangent);
                     let to_tangent =
                         |d: [f64; 3]| to_f32([dot(d, tangent), dot(d, bitangent), dot(d, normal)]);
-                    let lit = m
-                        .evaluate(
-                            u,
-                            v,
-                            to_tangent(light),
-                            to_tangent([0.0, 0.0, 1.0]),
-                            opts.mode,
-                        )
-                        .context("evaluating the material")?;
-                    match sky {
-                        None => lit,
-                        Some(s) => {
-                            let view = [0.0, 0.0, 1.0];
-                            let view_ts =
-                                [dot(view, tangent), dot(view, bitangent), dot(view, normal)];
-                            add(
-                                lit,
-                                s.ambient(m, u, v, [tangent, bitangent, normal], view_ts),
+                    surface.blend([u, v], |u, v| {
+                        let lit = m
+                            .evaluate(
+                                u,
+                                v,
+                                to_tangent(light),
+                                to_tangent([0.0, 0.0, 1.0]),
+                                opts.mode,
                             )
-                        }
-                    }
+                            .context("evaluating the material")?;
+                        Ok(match sky {
+                            None => lit,
+                            Some(s) => {
+                                let view = [0.0, 0.0, 1.0];
+                                let view_ts =
+                                    [dot(view, tangent), dot(view, bitangent), dot(view, normal)];
+                                add(
+                                    lit,
+                                    s.ambient(m, u, v, [tangent, bitangent, normal], view_ts),
+                                )
+                            }
+                        })
+                    })?
                 };
                 for c in 0..3 {
                     acc[c] += rgb[c];

@@ -74,6 +74,9 @@ pub struct TileReport {
     pub seam_visibility: f64,
     pub repetition_plain: f64,
     pub repetition: f64,
+    /// `wrap`: the repetition of the tile under stochastic hex tiling (render `--stochastic`, the
+    /// ABTF_TILING_HEX keyword) with the report's seed; None for `wang` (laid out by its own hash).
+    pub repetition_stochastic: Option<f64>,
     /// Wall time of the whole command (reading, search, writing), seconds, and per megatexel × layer
     /// of the source (informative; the benchmarks are in docs/benchmarks.md).
     pub seconds: f64,
@@ -320,6 +323,85 @@ fn layout_measures(
     (seam, repetition)
 }
 
+/// Repetition (module doc) of the 8 × 8 layout of a `tw × th` tile under stochastic hex tiling
+/// ([`abtf::tiling::hex_taps`], what `ABTF_TILING_HEX` draws): every layout texel is the weighted
+/// blend of the tile's features at the three hex taps (bilinear, repeat), as a renderer samples it.
+fn stochastic_repetition(
+    f: &Features,
+    tw: usize,
+    th: usize,
+    at: impl Fn(usize, usize) -> (usize, usize),
+    seed: u32,
+) -> f64 {
+    let dims = f.dims;
+    let tile: Vec<f32> = (0..th)
+        .flat_map(|y| (0..tw).map(move |x| (x, y)))
+        .flat_map(|(x, y)| {
+            let (sx, sy) = at(x, y);
+            f.at(sx, sy).to_vec()
+        })
+        .collect();
+    let n = MEASURE_LAYOUT;
+    let (lw, lh) = (n * tw, n * th);
+    let mut img = vec![0f32; lw * lh * dims];
+    for y in 0..lh {
+        for x in 0..lw {
+            let p = [
+                (x as f32 + 0.5) / tw as f32,
+                (y as f32 + 0.5) / th as f32,
+            ];
+            let out = &mut img[(y * lw + x) * dims..(y * lw + x + 1) * dims];
+            for (uv, w) in abtf::tiling::hex_taps(p, seed) {
+                // Bilinear with repeat addressing, texel centres at (i + 0.5) / size.
+                let fx = uv[0] as f64 * tw as f64 - 0.5;
+                let fy = uv[1] as f64 * th as f64 - 0.5;
+                let (x0, y0) = (fx.floor(), fy.floor());
+                let (ax, ay) = ((fx - x0) as f32, (fy - y0) as f32);
+                let xi = |d: f64| (x0 + d).rem_euclid(tw as f64) as usize % tw;
+                let yi = |d: f64| (y0 + d).rem_euclid(th as f64) as usize % th;
+                for (dx, dy, k) in [
+                    (0.0, 0.0, (1.0 - ax) * (1.0 - ay)),
+                    (1.0, 0.0, ax * (1.0 - ay)),
+                    (0.0, 1.0, (1.0 - ax) * ay),
+                    (1.0, 1.0, ax * ay),
+                ] {
+                    let t = (yi(dy) * tw + xi(dx)) * dims;
+                    for (o, v) in out.iter_mut().zip(&tile[t..t + dims]) {
+                        *o += w * k * v;
+                    }
+                }
+            }
+        }
+    }
+    let px = |x: usize, y: usize| &img[(y * lw + x) * dims..(y * lw + x + 1) * dims];
+    let mut mean = vec![0f64; dims];
+    for c in img.chunks_exact(dims) {
+        for (m, v) in mean.iter_mut().zip(c) {
+            *m += *v as f64;
+        }
+    }
+    mean.iter_mut().for_each(|m| *m /= (lw * lh) as f64);
+    let corr = |dx: usize, dy: usize| {
+        let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
+        for y in 0..lh - dy {
+            for x in 0..lw - dx {
+                for ((a, b), m) in px(x, y).iter().zip(px(x + dx, y + dy)).zip(&mean) {
+                    let (a, b) = (*a as f64 - m, *b as f64 - m);
+                    ab += a * b;
+                    aa += a * a;
+                    bb += b * b;
+                }
+            }
+        }
+        if aa > 0.0 && bb > 0.0 {
+            ab / (aa * bb).sqrt()
+        } else {
+            1.0
+        }
+    };
+    0.5 * (corr(tw, 0) + corr(0, th))
+}
+
 /// The compression the file's blobs use: the first compressed blob's (a writer stores a blob raw when
 /// compression would not shrink it, so one raw blob says nothing), none when every blob is raw.
 fn compression_of(file: &MaterialFile) -> Result<abtf::Compression> {
@@ -432,10 +514,12 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
     let f = Features::of(&src, &nodes)?;
     let map = wrap_map(&f, b as usize, b as usize);
     let (seam_plain, rep_plain) = layout_measures(&f, f.w, f.h, |_, _, x, y| (x, y));
-    let (seam, rep) = layout_measures(&f, map.tw, map.th, |_, _, x, y| {
+    let at = |x: usize, y: usize| {
         let (sx, sy) = map.src[y * map.tw + x];
         (sx as usize, sy as usize)
-    });
+    };
+    let (seam, rep) = layout_measures(&f, map.tw, map.th, |_, _, x, y| at(x, y));
+    let rep_stochastic = stochastic_repetition(&f, map.tw, map.th, at, 0);
 
     let mut metadata = file.metadata().clone();
     let mm = [
@@ -465,6 +549,7 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
         seam_visibility: seam,
         repetition_plain: rep_plain,
         repetition: rep,
+        repetition_stochastic: Some(rep_stochastic),
         seconds,
         us_per_megatexel_layer: per_megatexel_layer(seconds, w, h, grid.measured_node_count()),
     })
@@ -1071,6 +1156,7 @@ pub fn wang(
         seam_visibility: seam,
         repetition_plain: rep_plain,
         repetition: rep,
+        repetition_stochastic: None,
         seconds,
         us_per_megatexel_layer: per_megatexel_layer(seconds, w, h, grid.measured_node_count()),
     })

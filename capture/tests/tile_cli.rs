@@ -12,7 +12,12 @@ use std::path::{Path, PathBuf};
 /// A `size²` crop of a real photograph (not periodic), lit differently per node: each node scales the
 /// albedo by its own factor and tints it, so the layers differ but share the texture. RGBA16F, mips.
 fn photo_material(dir: &Path, grid: AngleGrid, size: u32, x0: u32, y0: u32) -> PathBuf {
-    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/photos/coffee.png");
+    photo_crop(dir, grid, "coffee.png", size, x0, y0)
+}
+
+/// [`photo_material`] of any photograph in tests/photos.
+fn photo_crop(dir: &Path, grid: AngleGrid, name: &str, size: u32, x0: u32, y0: u32) -> PathBuf {
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/photos").join(name);
     let rgb = image::open(photo).unwrap().to_rgb8();
     let lin = |v: u8| (v as f32 / 255.0).powf(2.2);
     let layers: Vec<LinearImage> = (0..grid.measured_node_count())
@@ -34,7 +39,7 @@ fn photo_material(dir: &Path, grid: AngleGrid, size: u32, x0: u32, y0: u32) -> P
             img
         })
         .collect();
-    let path = dir.join(format!("photo-{size}-{}.abtf", grid.phi_count()));
+    let path = dir.join(format!("{name}-{size}-{x0}-{y0}-{}.abtf", grid.phi_count()));
     write_rgba16f_mips(&path, grid, &layers);
     path
 }
@@ -74,7 +79,14 @@ fn a_wrapped_photo_tiles_without_a_seam_and_every_texel_is_a_measured_one() {
     ]);
     let plain = r["seam_visibility_plain"].as_f64().unwrap();
     let tiled = r["seam_visibility"].as_f64().unwrap();
-    eprintln!("seam visibility: plain repeat {plain:.3}, wrapped tile {tiled:.3}");
+    let rep = r["repetition"].as_f64().unwrap();
+    let hex = r["repetition_stochastic"].as_f64().unwrap();
+    eprintln!(
+        "seam visibility: plain repeat {plain:.3}, wrapped tile {tiled:.3}; repetition {rep:.3}, \
+         under hex tiling {hex:.3}"
+    );
+    assert!(rep > 0.999, "a wrapped tile repeats: {rep}");
+    assert!(hex <= 0.3, "stochastic hex tiling breaks the repetition: {hex}");
     assert!(
         plain > 2.0,
         "a photo repeated as it is shows its borders: {plain}"
@@ -263,26 +275,32 @@ fn wang_json(src: &Path, out: &Path, seed: u32, extra: &[&str]) -> serde_json::V
 fn a_wang_set_has_no_seams_no_repeats_and_only_measured_texels() {
     let dir = tempfile::tempdir().unwrap();
     let grid = AngleGrid::uniform(3, 4).unwrap();
-    // Two synthetic grains and several search seeds: the measures hold for each, not for one tuned
-    // case.
-    for (size, material_seed) in [(96u32, 1u64), (128, 2)] {
-        let src = grain_material(dir.path(), grid.clone(), size, material_seed);
+    // A synthetic grain, two real photographs of stationary textures (gravel, grass), several search
+    // seeds each: the measures hold for every one, not for one tuned case.
+    let materials = [
+        ("grain", grain_material(dir.path(), grid.clone(), 96, 1)),
+        ("grain", grain_material(dir.path(), grid.clone(), 128, 2)),
+        ("gravel", photo_crop(dir.path(), grid.clone(), "gravel.png", 128, 200, 150)),
+        ("grass", photo_crop(dir.path(), grid.clone(), "grass.png", 128, 30, 300)),
+    ];
+    for (name, src) in &materials {
+        let size = MaterialFile::open(src).unwrap().width();
         for seed in 1..=3u32 {
-            let out = dir.path().join(format!("wang-{size}-{seed}.abtf"));
-            let r = wang_json(&src, &out, seed, &[]);
+            let out = dir.path().join(format!("wang-{name}-{size}-{seed}.abtf"));
+            let r = wang_json(src, &out, seed, &[]);
             let seam = r["seam_visibility"].as_f64().unwrap();
             let rep = r["repetition"].as_f64().unwrap();
             eprintln!(
-                "grain {size}² seed {seed}: seam {seam:.3} (plain {:.3}), repetition {rep:.3} \
+                "{name} {size}² seed {seed}: seam {seam:.3} (plain {:.3}), repetition {rep:.3} \
                  (plain {:.3})",
                 r["seam_visibility_plain"].as_f64().unwrap(),
                 r["repetition_plain"].as_f64().unwrap()
             );
-            assert!(seam <= 1.1, "tile borders look like any neighbours: {seam}");
-            assert!(rep <= 0.3, "the layout does not repeat: {rep}");
+            assert!(seam <= 1.1, "{name}: tile borders look like any neighbours: {seam}");
+            assert!(rep <= 0.3, "{name}: the layout does not repeat: {rep}");
             assert!(
                 r["seam_visibility_plain"].as_f64().unwrap() > 1.5,
-                "the grain repeated as it is shows its borders: {r}"
+                "{name} repeated as it is shows its borders: {r}"
             );
             assert!(r["repetition_plain"].as_f64().unwrap() > 0.999);
         }

@@ -171,6 +171,61 @@ pub fn wang_atlas_uv(p: [f32; 2], seed: u32) -> [f32; 2] {
     ]
 }
 
+/// Hex-lattice vertices per tile unit along x before skewing (Mikkelsen 2022's default rate, 2√3).
+pub const HEX_DENSITY: f32 = 3.464_101_6;
+/// Exponent sharpening the barycentric blend weights (Mikkelsen's contrast fall-off, fixed): the
+/// larger, the less of the surface is a three-way blend.
+pub const HEX_SHARPNESS: i32 = 4;
+
+/// Stochastic hex tiling of a plain (repeating) material (Mikkelsen 2022, "Practical Real-Time
+/// Hex-Tiling"; the `ABTF_TILING_HEX` keyword, `AbtfHexTaps` in HLSL): surface point `p` (tile units)
+/// lies in a triangle of a skewed hex lattice; each of its three vertices offsets the material by its
+/// own hashed amount, and the three samples blend by sharpened barycentric weights that sum to 1 and
+/// vanish where a vertex leaves the triangle, so the result is continuous. The offsets are the same
+/// for every layer, so each light direction's image is the same blend of the same three texels: the
+/// angular response is a blend of (up to) three measured lobes, never a mix of directions.
+///
+/// Returns (material uv, weight) for the three vertices. Non-finite `p`: NaN coordinates.
+pub fn hex_taps(p: [f32; 2], seed: u32) -> [([f32; 2], f32); 3] {
+    if !(p[0].is_finite() && p[1].is_finite()) {
+        return [([f32::NAN; 2], 0.0); 3];
+    }
+    let st = [p[0] * HEX_DENSITY, p[1] * HEX_DENSITY];
+    // Skew: the lattice of equilateral triangles as the integer grid (x − y/√3, 2y/√3).
+    let sk = [st[0] - 0.577_350_26 * st[1], 1.154_700_5 * st[1]];
+    let base = [sk[0].floor(), sk[1].floor()];
+    let fx = sk[0] - base[0];
+    let fy = sk[1] - base[1];
+    let fz = 1.0 - fx - fy;
+    // Upper (s = 1) or lower (s = 0) triangle of the skewed cell.
+    let s = if fz < 0.0 { 1.0f32 } else { 0.0 };
+    let s2 = 2.0 * s - 1.0;
+    let w = [-fz * s2, s - fy * s2, s - fx * s2];
+    let (bx, by) = (base[0] as i32, base[1] as i32);
+    let si = s as i32;
+    let verts = [
+        [bx + si, by + si],
+        [bx + si, by + 1 - si],
+        [bx + 1 - si, by + si],
+    ];
+    let sharp = w.map(|x| x.max(0.0).powi(HEX_SHARPNESS));
+    let sum = sharp[0] + sharp[1] + sharp[2];
+    let mut out = [([0.0f32; 2], 0.0f32); 3];
+    for k in 0..3 {
+        let o = hex_offset(verts[k][0], verts[k][1], seed);
+        out[k] = ([p[0] + o[0], p[1] + o[1]], sharp[k] / sum);
+    }
+    out
+}
+
+/// A lattice vertex's material offset, each coordinate in [0, 1) (a multiple of 2⁻²⁴: exact in f32).
+pub fn hex_offset(vx: i32, vy: i32, seed: u32) -> [f32; 2] {
+    let h = hash32(hash32(hash32(seed ^ 0x68e3_1da4) ^ vy as u32) ^ vx as u32);
+    let g = hash32(h ^ 0x1b87_3593);
+    let unit = 1.0 / 16_777_216.0;
+    [(h >> 8) as f32 * unit, (g >> 8) as f32 * unit]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -246,6 +301,31 @@ mod tests {
         }
         assert!(wang_atlas_uv([f32::NAN, 0.0], 0)[0].is_nan());
         assert_eq!(Tiling::Repeat.material_uv([3.5, -2.0], 1), [3.5, -2.0]);
+    }
+
+    #[test]
+    fn hex_weights_sum_to_one_and_vary_continuously() {
+        let mut prev: Option<[([f32; 2], f32); 3]> = None;
+        for i in 0..20_000 {
+            let p = [i as f32 * 0.000_37 - 3.0, 1.7 - i as f32 * 0.000_11];
+            let taps = hex_taps(p, 11);
+            let sum: f32 = taps.iter().map(|t| t.1).sum();
+            assert!((sum - 1.0).abs() < 1e-5, "{sum}");
+            assert!(taps.iter().all(|t| t.1 >= 0.0));
+            // The blend of a smooth field (u + v of the offsets' fractional parts would jump, so
+            // use the weights themselves per offset): where the set of vertices changes, the vertex
+            // leaving has weight ~0.
+            if let Some(q) = prev {
+                for t in &taps {
+                    let same = q.iter().any(|u| {
+                        (u.0[0] - t.0[0]).abs() < 1e-2 && (u.0[1] - t.0[1]).abs() < 1e-2
+                    });
+                    assert!(same || t.1 < 1e-3, "a vertex appeared with weight {}", t.1);
+                }
+            }
+            prev = Some(taps);
+        }
+        assert!(hex_taps([f32::INFINITY, 0.0], 0)[0].0[0].is_nan());
     }
 
     #[test]
