@@ -346,10 +346,7 @@ fn stochastic_repetition(
     let mut img = vec![0f32; lw * lh * dims];
     for y in 0..lh {
         for x in 0..lw {
-            let p = [
-                (x as f32 + 0.5) / tw as f32,
-                (y as f32 + 0.5) / th as f32,
-            ];
+            let p = [(x as f32 + 0.5) / tw as f32, (y as f32 + 0.5) / th as f32];
             let out = &mut img[(y * lw + x) * dims..(y * lw + x + 1) * dims];
             for (uv, w) in abtf::tiling::hex_taps(p, seed) {
                 // Bilinear with repeat addressing, texel centres at (i + 0.5) / size.

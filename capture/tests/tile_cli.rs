@@ -17,7 +17,9 @@ fn photo_material(dir: &Path, grid: AngleGrid, size: u32, x0: u32, y0: u32) -> P
 
 /// [`photo_material`] of any photograph in tests/photos.
 fn photo_crop(dir: &Path, grid: AngleGrid, name: &str, size: u32, x0: u32, y0: u32) -> PathBuf {
-    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/photos").join(name);
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/photos")
+        .join(name);
     let rgb = image::open(photo).unwrap().to_rgb8();
     let lin = |v: u8| (v as f32 / 255.0).powf(2.2);
     let layers: Vec<LinearImage> = (0..grid.measured_node_count())
@@ -86,7 +88,10 @@ fn a_wrapped_photo_tiles_without_a_seam_and_every_texel_is_a_measured_one() {
          under hex tiling {hex:.3}"
     );
     assert!(rep > 0.999, "a wrapped tile repeats: {rep}");
-    assert!(hex <= 0.3, "stochastic hex tiling breaks the repetition: {hex}");
+    assert!(
+        hex <= 0.3,
+        "stochastic hex tiling breaks the repetition: {hex}"
+    );
     assert!(
         plain > 2.0,
         "a photo repeated as it is shows its borders: {plain}"
@@ -280,8 +285,14 @@ fn a_wang_set_has_no_seams_no_repeats_and_only_measured_texels() {
     let materials = [
         ("grain", grain_material(dir.path(), grid.clone(), 96, 1)),
         ("grain", grain_material(dir.path(), grid.clone(), 128, 2)),
-        ("gravel", photo_crop(dir.path(), grid.clone(), "gravel.png", 128, 200, 150)),
-        ("grass", photo_crop(dir.path(), grid.clone(), "grass.png", 128, 30, 300)),
+        (
+            "gravel",
+            photo_crop(dir.path(), grid.clone(), "gravel.png", 128, 200, 150),
+        ),
+        (
+            "grass",
+            photo_crop(dir.path(), grid.clone(), "grass.png", 128, 30, 300),
+        ),
     ];
     for (name, src) in &materials {
         let size = MaterialFile::open(src).unwrap().width();
@@ -296,7 +307,10 @@ fn a_wang_set_has_no_seams_no_repeats_and_only_measured_texels() {
                 r["seam_visibility_plain"].as_f64().unwrap(),
                 r["repetition_plain"].as_f64().unwrap()
             );
-            assert!(seam <= 1.1, "{name}: tile borders look like any neighbours: {seam}");
+            assert!(
+                seam <= 1.1,
+                "{name}: tile borders look like any neighbours: {seam}"
+            );
             assert!(rep <= 0.3, "{name}: the layout does not repeat: {rep}");
             assert!(
                 r["seam_visibility_plain"].as_f64().unwrap() > 1.5,

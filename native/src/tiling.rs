@@ -174,7 +174,7 @@ pub fn wang_atlas_uv(p: [f32; 2], seed: u32) -> [f32; 2] {
 /// Hex-lattice vertices per tile unit along x before skewing (Mikkelsen 2022's default rate, 2√3).
 pub const HEX_DENSITY: f32 = 3.464_101_6;
 /// Exponent sharpening the barycentric blend weights (Mikkelsen's contrast fall-off, fixed): the
-/// larger, the less of the surface is a three-way blend.
+/// larger, the less of the surface is a three-way blend. Computed as (w²)².
 pub const HEX_SHARPNESS: i32 = 4;
 
 /// Stochastic hex tiling of a plain (repeating) material (Mikkelsen 2022, "Practical Real-Time
@@ -208,12 +208,19 @@ pub fn hex_taps(p: [f32; 2], seed: u32) -> [([f32; 2], f32); 3] {
         [bx + si, by + 1 - si],
         [bx + 1 - si, by + si],
     ];
-    let sharp = w.map(|x| x.max(0.0).powi(HEX_SHARPNESS));
+    // w⁴ as (w²)², the operations HLSL does (HEX_SHARPNESS = 4).
+    // The material repeats with period 1: offsetting the fractional part keeps the coordinate small
+    // (precision) on a large surface, and samples the same texels.
+    let pf = [p[0] - p[0].floor(), p[1] - p[1].floor()];
+    let sharp = w.map(|x| {
+        let q = x.max(0.0) * x.max(0.0);
+        q * q
+    });
     let sum = sharp[0] + sharp[1] + sharp[2];
     let mut out = [([0.0f32; 2], 0.0f32); 3];
     for k in 0..3 {
         let o = hex_offset(verts[k][0], verts[k][1], seed);
-        out[k] = ([p[0] + o[0], p[1] + o[1]], sharp[k] / sum);
+        out[k] = ([pf[0] + o[0], pf[1] + o[1]], sharp[k] / sum);
     }
     out
 }
@@ -317,9 +324,11 @@ mod tests {
             // leaving has weight ~0.
             if let Some(q) = prev {
                 for t in &taps {
-                    let same = q.iter().any(|u| {
-                        (u.0[0] - t.0[0]).abs() < 1e-2 && (u.0[1] - t.0[1]).abs() < 1e-2
-                    });
+                    // The same offset vertex: the same uv modulo the material's period 1.
+                    let near = |a: f32, b: f32| ((a - b) - (a - b).round()).abs() < 1e-2;
+                    let same = q
+                        .iter()
+                        .any(|u| near(u.0[0], t.0[0]) && near(u.0[1], t.0[1]));
                     assert!(same || t.1 < 1e-3, "a vertex appeared with weight {}", t.1);
                 }
             }

@@ -5,6 +5,10 @@
 // -D ABTF_BENCH_LOOKUP_ONLY: write only the taps (the lookup's cost without texture sampling).
 // -D ABTF_BENCH_FRAME: only the one-array evaluation with fall-off (what a renderer runs per pixel and
 //    light), for frame timings.
+// -D ABTF_TILING_TEST: uvFalloff.xy is a surface point in tile units (shaders/abtf_tiling.hlsl), mode.y
+//    the seed, mode.z the tiling (1: a Wang atlas, AbtfWangUV; 2: hex tiling, AbtfHexTiling). rgb is the
+//    tiled evaluation; rgbSplit.xy the Wang atlas uv (Wang) or the three hex weights in rgbSplit.xyz.
+//    With ABTF_BENCH_FRAME too: only the tiled evaluation (frame timings per tiling).
 
 [[vk::binding(1, 0)]] StructuredBuffer<float> ThetaDeg;
 [[vk::binding(2, 0)]] StructuredBuffer<float> PhiDeg;
@@ -17,6 +21,7 @@
 #define ABTF_THETA(i) ThetaDeg[(i)]
 #define ABTF_PHI(i) PhiDeg[(i)]
 #include "abtf.hlsl"
+#include "abtf_tiling.hlsl"
 
 struct Params
 {
@@ -69,7 +74,33 @@ void main(uint3 id : SV_DispatchThreadID)
     r.count = uint4(taps.count, 0, 0, 0);
     r.rgb = float4(0.0, 0.0, 0.0, 0.0);
     r.rgbSplit = float4(0.0, 0.0, 0.0, 0.0);
-#ifndef ABTF_BENCH_LOOKUP_ONLY
+#if defined(ABTF_TILING_TEST)
+    float2 p = it.uvFalloff.xy;
+    float f = AbtfObserverFalloff(it.view.xyz, it.uvFalloff.z, it.uvFalloff.w);
+    if (it.mode.z == 1u)
+    {
+        float2 uv = AbtfWangUV(p, it.mode.y);
+#ifndef ABTF_BENCH_FRAME
+        r.rgbSplit.xy = uv;
+#endif
+        if (f > 0.0)
+            r.rgb.xyz = f * AbtfSampleTaps(Layers, LayerSampler, uv, P.lod, taps);
+    }
+    else
+    {
+        AbtfHexTaps h = AbtfHexTiling(p, it.mode.y);
+#ifndef ABTF_BENCH_FRAME
+        r.rgbSplit.xyz = float3(h.weight[0], h.weight[1], h.weight[2]);
+#endif
+        if (f > 0.0)
+        {
+            float3 rgb = float3(0.0, 0.0, 0.0);
+            [unroll] for (uint k = 0; k < 3; ++k)
+                rgb += h.weight[k] * AbtfSampleTaps(Layers, LayerSampler, h.uv[k], P.lod, taps);
+            r.rgb.xyz = f * rgb;
+        }
+    }
+#elif !defined(ABTF_BENCH_LOOKUP_ONLY)
     float2 uv = it.uvFalloff.xy;
     float f = AbtfObserverFalloff(it.view.xyz, it.uvFalloff.z, it.uvFalloff.w);
     if (f > 0.0)
