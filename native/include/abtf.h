@@ -54,6 +54,12 @@
 // RGBA slices `abtf_sh_project` writes per mip: 9 coefficients × RGB = 27 values per texel.
 #define ABTF_SH_SLICES 7
 
+// `AbtfTilingInfo.method`: an ordinary (or `abtf tile --method wrap`) material; it repeats.
+#define ABTF_TILING_REPEAT 0
+
+// `AbtfTilingInfo.method`: a 4 × 4 atlas of Wang tiles (format 1.3).
+#define ABTF_TILING_WANG 1
+
 // The result of every fallible function. 0 is success; on any other value a message describing the
 // failure can be read on the same thread with `abtf_last_error_message`.
 //
@@ -492,6 +498,18 @@ typedef struct AbtfPlanInfo {
     uint64_t full_bytes;
 } AbtfPlanInfo;
 
+// How the material tiles (`abtf_get_tiling`).
+typedef struct AbtfTilingInfo {
+    // ABTF_TILING_REPEAT (0) or ABTF_TILING_WANG (1).
+    uint32_t method;
+    // Tiles per atlas row and column: 4 for a Wang atlas (surface tile units = material uv × 4), 1
+    // otherwise.
+    uint32_t atlas_tiles;
+    // One surface tile, texels (the whole material unless Wang).
+    uint32_t tile_width;
+    uint32_t tile_height;
+} AbtfTilingInfo;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -917,6 +935,21 @@ const char *abtf_keyword_name(uint32_t keyword);
 // Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
 // `material` is NULL or live; `dst` is NULL or points at `dst_len` writable bytes.
 AbtfStatus abtf_sh_project(const struct AbtfMaterial *material, uint32_t mip, void *dst, size_t dst_len);
+
+// Fills `*out_info` with how the material tiles.
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `material` is NULL or live; `out_info` is NULL or writable.
+AbtfStatus abtf_get_tiling(const struct AbtfMaterial *material, struct AbtfTilingInfo *out_info);
+
+// The Wang atlas uv of surface point `p` (tile units) for layout `seed`: the CPU reference of the
+// shaders' `AbtfWangUV` (bit for bit). `p` and `out_uv` hold 2 floats.
+//
+// # Safety
+// Pointers follow the alignment rule. `p` is NULL or points at 2 readable floats, `out_uv` at 2
+// writable ones.
+AbtfStatus abtf_wang_atlas_uv(const float *p, uint32_t seed, float *out_uv);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -117,8 +117,24 @@ pub const SH_AMBIENT: Keyword = keyword!(
     "Environment light: the material's SH projection (native/src/sh.rs) shaded against the ambient probe and light probes (7 samples per pixel)."
 );
 
+pub const TILING_WANG: Keyword = keyword!(
+    "ABTF_TILING_WANG",
+    0,
+    "TilingWang",
+    "",
+    "The material is a 4 × 4 Wang tile atlas (abtf tile --method wang): each surface tile is laid out by a hash of its edges (abtf_tiling.hlsl's AbtfWangUV), so the surface never repeats. Set by the loader from the file."
+);
+
+pub const TILING_HEX: Keyword = keyword!(
+    "ABTF_TILING_HEX",
+    0,
+    "TilingHex",
+    "_AbtfHexTiling",
+    "Stochastic hex tiling of a repeating material (Mikkelsen 2022; abtf_tiling.hlsl's AbtfHexTiling): three offset samples per tap, blended, the same for every layer."
+);
+
 /// Every keyword: the plan's in bit order, then the layout's.
-pub const ALL: [Keyword; 10] = [
+pub const ALL: [Keyword; 12] = [
     NEAREST,
     BILINEAR,
     CATMULL_ROM,
@@ -129,6 +145,8 @@ pub const ALL: [Keyword; 10] = [
     ANGLE_TABLE,
     SPLIT_ARRAYS,
     SH_AMBIENT,
+    TILING_WANG,
+    TILING_HEX,
 ];
 
 /// The keyword of one plan bit, or `None` when `bit` is not exactly one known bit.

@@ -727,6 +727,86 @@ fn a_file_truncated_after_open_fails_at_read_not_with_a_crash() {
     }
 }
 
+// ---- tiling (format 1.3) ----------------------------------------------------------------------------
+
+/// The small file (8 × 8) as a Wang atlas of 4 × 4 tiles of 2 × 2 texels, written by the writer.
+fn wang_file() -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("wang.abtf");
+    let grid = small_grid();
+    let layers: Vec<_> = (0..grid.measured_node_count())
+        .map(|i| pattern(8, 8, i))
+        .collect();
+    let mut metadata = Metadata::default();
+    metadata.extra.insert(
+        "tiling".into(),
+        wang_tiling("wei2004-debruijn-0011", [2, 2], [2, 2]),
+    );
+    let opts = WriteOptions {
+        metadata,
+        ..WriteOptions::default()
+    };
+    write_material(&path, grid, &layers, opts).unwrap();
+    std::fs::read(&path).unwrap()
+}
+
+fn wang_tiling(packing: &str, colours: [u32; 2], tile: [u32; 2]) -> serde_json::Value {
+    serde_json::json!({ "method": "wang", "packing": packing, "colours": colours, "tile_texels": tile })
+}
+
+#[test]
+fn a_wang_atlas_is_version_1_3_and_its_tiling_is_checked_against_the_size() {
+    let b = wang_file();
+    let f = open(&b).unwrap();
+    assert_eq!(f.version(), (1, 3));
+    assert_eq!(*f.tiling(), Tiling::Wang { tile: [2, 2] });
+    assert_eq!(
+        open_read_evaluate(b.clone(), Limits::default())
+            .unwrap()
+            .len(),
+        5
+    );
+    let meta = |t: serde_json::Value| {
+        let mut m = b.clone();
+        set_chunk_data(
+            &mut m,
+            TAG_META,
+            serde_json::json!({ "tiling": t }).to_string().as_bytes(),
+        );
+        m
+    };
+    // A tile size that does not make up the 8 × 8 material: the file contradicts itself.
+    let bad = meta(wang_tiling("wei2004-debruijn-0011", [2, 2], [3, 2]));
+    format_err(
+        &bad,
+        "a Wang atlas of 4 × 4 tiles of 3 × 2 texels must be 12 × 8",
+    );
+    let bad = meta(wang_tiling("wei2004-debruijn-0011", [2, 2], [0, 2]));
+    format_err(&bad, "positive integers");
+    let bad = meta(serde_json::json!({ "method": "wang", "packing": "wei2004-debruijn-0011" }));
+    format_err(&bad, "`colours` must be [x, y]");
+    // What this reader cannot lay out: refused as unsupported, naming it.
+    unsupported_err(
+        &meta(wang_tiling("corner-tiles", [2, 2], [2, 2])),
+        "Wang packing",
+    );
+    unsupported_err(
+        &meta(wang_tiling("wei2004-debruijn-0011", [3, 3], [2, 2])),
+        "[3, 3] Wang edge colours",
+    );
+    unsupported_err(
+        &meta(serde_json::json!({ "method": "hex" })),
+        "method \"hex\"",
+    );
+    format_err(
+        &meta(serde_json::json!({ "band": 3 })),
+        "no `method` string",
+    );
+    // A wrap tile's tiling is informative: it opens as a repeating material.
+    let wrap = meta(serde_json::json!({ "method": "wrap", "band_texels": [2, 2] }));
+    assert_eq!(*open(&wrap).unwrap().tiling(), Tiling::Repeat);
+}
+
 // ---- the corpus -------------------------------------------------------------------------------------
 
 fn corpus_dir() -> std::path::PathBuf {
@@ -868,6 +948,7 @@ fn the_hand_made_corpus_is_what_the_generators_write() {
     d[at..at + 4].copy_from_slice(&abtf::pca::HALF_MAX.to_le_bytes());
     set_chunk_data(&mut b, abtf::pca::TAG_PCA, &d);
     put("pca-huge-decode-scale.abtf", &b);
+    put("valid-wang-atlas-8x8.abtf", &wang_file());
     // Block formats (format 1.2): BC7 sRGB with mips down to 1 × 1, BC6H at 5 × 3 (padded blocks)
     // compressed with LZ4, and two hostile ones.
     put(

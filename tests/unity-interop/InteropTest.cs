@@ -102,6 +102,7 @@ static class InteropTest
         { "bc7", "bc7.abtf" },
         { "pca", "pca.abtf" },
         { "pca-u8", "pca-u8.abtf" },
+        { "wang", "wang.abtf" },
     };
 
     static ulong Fnv1a64(byte[] bytes, int count)
@@ -215,6 +216,7 @@ static class InteropTest
         foreach (var kv in FileOf)
             files[kv.Key] = AbtfFile.Open(P(kv.Value));
         int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0, shs = 0;
+        int tilings = 0, wangUvs = 0;
         files["pca-source"] = AbtfFile.Open(P("pca-source.abtf"));
         var layerHash = new Dictionary<string, ulong>();
         var basisOf = new Dictionary<string, byte[]>();
@@ -226,6 +228,25 @@ static class InteropTest
             string at = line.Length > 60 ? line.Substring(0, 60) + "..." : line;
             switch (w[0])
             {
+                case "tiling":
+                {
+                    AbtfTilingInfo t = f.TilingInfo();
+                    Check(t.method == uint.Parse(w[2]) && t.atlasTiles == uint.Parse(w[3])
+                          && t.tileWidth == uint.Parse(w[4]) && t.tileHeight == uint.Parse(w[5]),
+                          at + ": TilingInfo " + t.method + " " + t.atlasTiles + " " + t.tileWidth + " " + t.tileHeight);
+                    Check(t.IsWang == (w[1] == "wang"), at + ": IsWang");
+                    tilings++;
+                    break;
+                }
+                case "wanguv":
+                {
+                    var uv = new float[2];
+                    AbtfStatus st = AbtfNative.abtf_wang_atlas_uv(new[] { F(w[2]), F(w[3]) }, uint.Parse(w[4]), uv);
+                    Check(st == AbtfStatus.Ok && uv[0] == F(w[5]) && uv[1] == F(w[6]),
+                          at + ": abtf_wang_atlas_uv " + st + " " + uv[0].ToString("R") + " " + uv[1].ToString("R"));
+                    wangUvs++;
+                    break;
+                }
                 case "info":
                 {
                     AbtfInfo i = f.Info();
@@ -566,10 +587,11 @@ static class InteropTest
             }
         }
         Check(lookups >= 100 && evaluations >= 200 && layers >= 30 && wides >= 100 && plans >= 20 && basisValues >= 20
-              && keywords == 7 && accuracies == 6 && shs >= 5,
+              && keywords == 7 && accuracies == 6 && shs >= 5 && tilings == 5 && wangUvs == 18,
               "expected.txt covered " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
               + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues + " basis values, "
-              + keywords + " keywords, " + accuracies + " accuracy figures, " + shs + " SH projections");
+              + keywords + " keywords, " + accuracies + " accuracy figures, " + shs + " SH projections, " + tilings
+              + " tilings, " + wangUvs + " Wang uvs");
         Console.WriteLine("expected.txt: " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
                           + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues
                           + " basis values, " + keywords + " keywords compared with Rust");

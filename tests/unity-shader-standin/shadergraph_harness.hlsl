@@ -111,5 +111,15 @@ float4 frag(Varyings i) : SV_Target
                                   (half3)float3(0.0, 0.0, 1.0), (half3)i.viewTS, (half2)_AbtfFalloff.xy, harness_SH[0],
                                   harness_SH[1], harness_SH[2], harness_SH[3], harness_SH[4], harness_SH[5],
                                   harness_SH[6], ah);
-    return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz + cr + (float3)crh + pf + (float3)ph + af + (float3)ah, 1.0);
+    float2 wuv;
+    AbtfWangUV_float(i.uv, 3.0, wuv);
+    half2 wuvh;
+    AbtfWangUV_half((half2)i.uv, (half)3.0, wuvh);
+    float3 hf;
+    AbtfEvaluateHex_float(layers, wuv, 0.0, i.lightTS, i.viewTS, _AbtfGrid, _AbtfAngles, _AbtfFalloff.xy, 0.0, 5.0, hf);
+    half3 hh;
+    AbtfEvaluateHex_half(layers, wuvh, (half)0.0, (half3)i.lightTS, (half3)i.viewTS, _AbtfGrid, _AbtfAngles,
+                         (half2)_AbtfFalloff.xy, (half)1.0, (half)5.0, hh);
+    return float4(cf + (float3)ch + w.xyz + (float3)wh.xyz + cr + (float3)crh + pf + (float3)ph + af + (float3)ah
+                  + hf + (float3)hh, 1.0);
 }

@@ -29,7 +29,8 @@ namespace Abtf.Editor
     }
 
     // Version 2: PCA materials, scene subsets and the accuracy figures (new sub-assets: re-import).
-    [ScriptedImporter(2, "abtf")]
+    // Version 3: the tiling keywords (ABTF_TILING_WANG from the file, ABTF_TILING_HEX) and seed.
+    [ScriptedImporter(3, "abtf")]
     public sealed class AbtfImporter : ScriptedImporter
     {
         [Tooltip("Largest width/height of the textures; 0 = the file's. Needs a file with mips (abtf assemble --mips).")]
@@ -61,6 +62,14 @@ namespace Abtf.Editor
                  "reading it again) so the sky's ambient probe and light probes light it (ABTF_SH_AMBIENT; 7 " +
                  "half-float slices of GPU memory, 7 samples per pixel).")]
         public bool ambientLight = true;
+
+        [Tooltip("Stochastic hex tiling of a repeating material (ABTF_TILING_HEX; three samples per light): no " +
+                 "grid of repeats on a large surface. A Wang tile atlas (abtf tile --method wang) is laid out " +
+                 "without repeats on its own (ABTF_TILING_WANG, set from the file) and ignores this.")]
+        public bool stochasticTiling;
+
+        [Tooltip("The seed of the Wang layout or of the hex offsets.")]
+        [Min(0)] public int tilingSeed;
 
         [Tooltip("Import only the layers these lights can read (a key light, an orbit, the hemisphere): less " +
                  "GPU memory; a light outside them reads layers that are not there.")]
@@ -235,6 +244,8 @@ namespace Abtf.Editor
                 additionalLights = additionalLights,
                 exposure = exposure,
                 ambient = ambientLight,
+                stochasticTiling = stochasticTiling,
+                tilingSeed = tilingSeed,
             };
             Shader s = shader != null ? shader : AbtfMaterialSetup.DefaultShader();
             if (s == null)

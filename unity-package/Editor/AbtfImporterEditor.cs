@@ -38,6 +38,8 @@ namespace Abtf.Editor
             EditorGUILayout.PropertyField(serializedObject.FindProperty("additionalLights"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("exposure"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("ambientLight"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("stochasticTiling"));
+            EditorGUILayout.PropertyField(serializedObject.FindProperty("tilingSeed"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("shader"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("scene"), true);
             EditorGUILayout.PropertyField(serializedObject.FindProperty("measureAccuracy"));

@@ -415,6 +415,7 @@ namespace Abtf
             mi.tableBytes = plan.TableBytes();
             mi.fileTexelFormat = (int)info.texelFormat;
             mi.metadataJson = file.MetadataJson();
+            mi.wangAtlas = file.TilingInfo().IsWang;
             return mi;
         }
 

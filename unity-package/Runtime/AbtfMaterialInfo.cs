@@ -10,6 +10,10 @@ namespace Abtf
         [Tooltip("Physical size of the whole image in millimetres (width, height).")]
         public Vector2 sizeMm = new Vector2(100f, 100f);
 
+        [Tooltip("The file is a 4 × 4 Wang tile atlas (abtf tile --method wang): the shaders lay its tiles out " +
+                 "without repeats; one surface tile is a quarter of sizeMm per axis.")]
+        public bool wangAtlas;
+
         [Tooltip("Measured polar angles θ, degrees.")]
         public float[] thetaDeg = new float[0];
 

@@ -33,6 +33,15 @@ namespace Abtf
                  "pixel, 7 half-float slices of GPU memory).")]
         public bool ambient;
 
+        [Tooltip("Stochastic hex tiling (Mikkelsen 2022): every hex cell of the surface shows the material at " +
+                 "its own offset, blended, so a repeating material shows no grid of repeats from afar (three " +
+                 "samples per light). Not for Wang tile atlases (abtf tile --method wang), which are laid out " +
+                 "without repeats on their own.")]
+        public bool stochasticTiling;
+
+        [Tooltip("The seed of the Wang layout or of the hex offsets: another seed, another arrangement.")]
+        [Min(0)] public int tilingSeed;
+
         public static AbtfShadingOptions Default
         {
             get
@@ -77,6 +86,8 @@ namespace Abtf
         public AbtfPlan plan;
         /// <summary>Whether that scene wants the observer fall-off.</summary>
         public bool sceneObserverFalloff;
+        /// <summary>The file is a Wang tile atlas (abtf_get_tiling): the shaders lay it out (ABTF_TILING_WANG).</summary>
+        public bool wangAtlas;
 
         /// <summary>The textures that exist (for sub-assets and clean-up).</summary>
         public Object[] Objects()
@@ -105,7 +116,12 @@ namespace Abtf
         public static AbtfTables Create(AbtfFile file, AbtfAngleGrid grid, AbtfArrayPlan arrays, AbtfPlan plan,
                                         bool sceneObserverFalloff, string name)
         {
-            var t = new AbtfTables { plan = plan, sceneObserverFalloff = sceneObserverFalloff };
+            var t = new AbtfTables
+            {
+                plan = plan,
+                sceneObserverFalloff = sceneObserverFalloff,
+                wangAtlas = file.TilingInfo().IsWang,
+            };
             try
             {
                 t.angleTable = AbtfMaterialSetup.AngleTable(grid, name);
@@ -339,6 +355,12 @@ namespace Abtf
             SetKeyword(m, AbtfShaderIds.KeywordAngleTable, AbtfShaderIds.ToggleAngleTable, table);
             SetKeyword(m, AbtfShaderIds.KeywordSplitArrays, AbtfShaderIds.ToggleSplitArrays, arrays.Length > 1);
             SetKeyword(m, AbtfShaderIds.KeywordLayerRemap, remap);
+            // Tiling (one multi_compile set): a Wang atlas is always laid out as one; hex tiling is the
+            // options' choice for a repeating material.
+            SetKeyword(m, AbtfShaderIds.KeywordTilingWang, tables.wangAtlas);
+            SetKeyword(m, AbtfShaderIds.KeywordTilingHex, AbtfShaderIds.ToggleTilingHex,
+                       !tables.wangAtlas && options.stochasticTiling);
+            m.SetFloat(AbtfShaderIds.TilingSeed, Mathf.Clamp(options.tilingSeed, 0, 1 << 24));
             BindSh(m, tables.sh, options);
             // Built-in: without additional lights the ForwardAdd pass is not drawn at all.
             m.SetShaderPassEnabled(AbtfShaderIds.ForwardAddPass, options.additionalLights);

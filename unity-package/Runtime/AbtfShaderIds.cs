@@ -43,6 +43,11 @@ namespace Abtf
         public const string KeywordLayerRemap = AbtfKeywords.LayerRemap;
         public const string KeywordShAmbient = AbtfKeywords.ShAmbient;
         public static readonly int ToggleShAmbient = Shader.PropertyToID(AbtfKeywords.ShAmbientToggle);
+        public const string KeywordTilingWang = AbtfKeywords.TilingWang;
+        public const string KeywordTilingHex = AbtfKeywords.TilingHex;
+        public static readonly int ToggleTilingHex = Shader.PropertyToID(AbtfKeywords.TilingHexToggle);
+        /// <summary>The tiling seed (a whole number below 2^24, stored as a float).</summary>
+        public static readonly int TilingSeed = Shader.PropertyToID("_AbtfTilingSeed");
 
         public static readonly int ToggleNearest = Shader.PropertyToID(AbtfKeywords.NearestToggle);
         public static readonly int ToggleIsotropic = Shader.PropertyToID(AbtfKeywords.IsotropicToggle);

@@ -35,6 +35,17 @@ namespace Abtf
         [Tooltip("Tile by physical size; off: the mesh's uv 0..1 shows the sample once.")]
         public bool worldSpaceTiling = true;
 
+        [Tooltip("Tiling of this object (else the material's, as imported): a Wang tile atlas is always laid " +
+                 "out without repeats; a repeating material may be tiled stochastically (hex tiling).")]
+        public bool overrideTiling;
+
+        [Tooltip("With the override: stochastic hex tiling of a repeating material (three samples per light).")]
+        public bool stochasticTiling;
+
+        [Tooltip("With the override: the seed of the Wang layout or of the hex offsets (objects side by side " +
+                 "with different seeds do not look alike).")]
+        [Min(0)] public int tilingSeed;
+
         [Tooltip("Size of the surface in metres along u and v; (0, 0) = from the mesh bounds × scale " +
                  "(the two largest extents, assuming uv 0..1 spans them).")]
         public Vector2 surfaceSizeMetres;
@@ -154,7 +165,8 @@ namespace Abtf
             if (urpShader == null) urpShader = Shader.Find(AbtfShaderIds.UrpShader);
         }
 
-        /// <summary>The uv tiling that makes the texture repeat every info.sizeMm of surface.</summary>
+        /// <summary>The uv tiling that makes the texture repeat every info.sizeMm of surface (for a Wang tile
+        /// atlas, sizeMm is the atlas of 4 × 4 surface tiles, each a quarter of it per axis).</summary>
         public Vector2 Tiling()
         {
             if (!worldSpaceTiling || info == null || info.sizeMm.x <= 0f || info.sizeMm.y <= 0f)
@@ -194,6 +206,13 @@ namespace Abtf
             }
             Vector2 t = Tiling();
             _instance.SetVector(AbtfShaderIds.Tiling, new Vector4(t.x, t.y, 0f, 0f));
+            if (overrideTiling)
+            {
+                bool wang = _instance.IsKeywordEnabled(AbtfShaderIds.KeywordTilingWang);
+                AbtfMaterialSetup.SetKeyword(_instance, AbtfShaderIds.KeywordTilingHex, AbtfShaderIds.ToggleTilingHex,
+                                             !wang && stochasticTiling);
+                _instance.SetFloat(AbtfShaderIds.TilingSeed, Mathf.Clamp(tilingSeed, 0, 1 << 24));
+            }
             r.sharedMaterial = _instance;
         }
 

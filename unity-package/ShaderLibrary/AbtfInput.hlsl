@@ -48,6 +48,8 @@ CBUFFER_START(UnityPerMaterial)
     float _AbtfUseAngleTable;
     float _AbtfSplitArrays;
     float _AbtfUseSh;
+    float _AbtfHexTiling;  // toggle of ABTF_TILING_HEX
+    float _AbtfTilingSeed; // the Wang layout's / hex offsets' seed, a whole number below 2^24
 CBUFFER_END
 
 #if defined(ABTF_ANGLE_TABLE)

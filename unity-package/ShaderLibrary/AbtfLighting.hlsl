@@ -11,6 +11,10 @@
 //   ABTF_SPLIT_ARRAYS      the material spans up to four texture arrays (a branch per tap)
 //   ABTF_SH_AMBIENT        environment light: the SH projection (_AbtfSh) against unity_SHAr … unity_SHC
 //                          (AbtfShadeAmbient: 7 samples per pixel, once, in the base pass only)
+//   ABTF_TILING_WANG | ABTF_TILING_HEX   tiling (one set, abtf_tiling.hlsl): a Wang tile atlas laid out
+//                          by a hash of the surface tile edges (set by the loader for such a file; one
+//                          uv per pixel, no extra samples), or stochastic hex tiling of a repeating
+//                          material (three offset samples per tap, blended)
 //   (ABTF_ADDITIONAL_LIGHTS is used by the shaders' light loops.)
 // The names are the one list of native/src/keyword.rs (C#: Runtime/Core/AbtfKeywords.cs, generated).
 //
@@ -32,6 +36,7 @@
 #include "abtf.hlsl"
 #include "abtf_pca.hlsl"
 #include "abtf_sh.hlsl"
+#include "abtf_tiling.hlsl"
 
 // An orthonormal tangent frame: t along u, b along v, n the surface normal (world space).
 struct AbtfFrame
@@ -114,7 +119,34 @@ struct AbtfPixel
     float lod;
     float viewFactor; // observer fall-off × exposure; 0 when seen from below the surface
     AbtfPcaCoefficients pca; // decoded coefficients (PCA files only; zero otherwise)
+#if defined(ABTF_TILING_HEX)
+    AbtfHexTaps hex; // the three offset samples of stochastic tiling (uv above is then unused)
+#endif
 };
+
+// The tiling seed (_AbtfTilingSeed, a whole number the material stores as a float).
+uint AbtfTilingSeed()
+{
+    return (uint)max(_AbtfTilingSeed, 0.0);
+}
+
+// The PCA coefficients at the pixel: one sample, or the hex tiling's three blended (the reconstruction
+// is linear in them, so this is the blend of the three reconstructions).
+AbtfPcaCoefficients AbtfPixelPcaCoefficients(AbtfPixel p, AbtfPcaParams params)
+{
+#if defined(ABTF_TILING_HEX)
+    AbtfPcaCoefficients c = (AbtfPcaCoefficients)0;
+    [unroll] for (uint k = 0; k < 3; ++k)
+    {
+        AbtfPcaCoefficients s = AbtfPcaSampleCoefficients(_AbtfLayers0, sampler_AbtfLayers0, p.hex.uv[k], p.lod, params);
+        [unroll] for (uint i = 0; i < ABTF_PCA_MAX_BASIS / 2; ++i)
+            c.c[i] += p.hex.weight[k] * s.c[i];
+    }
+    return c;
+#else
+    return AbtfPcaSampleCoefficients(_AbtfLayers0, sampler_AbtfLayers0, p.uv, p.lod, params);
+#endif
+}
 
 // Whether the material is a PCA file (a uniform: the same for every pixel of a draw).
 bool AbtfIsPca()
@@ -137,11 +169,22 @@ AbtfPcaParams AbtfMaterialPcaParams()
     return p;
 }
 
-// uv: the material's uv (tiling applied). Must run in uniform control flow (derivatives).
+// uv: the material's uv (the _AbtfTiling scale and offset applied; continuous over the surface). Must
+// run in uniform control flow (derivatives). With ABTF_TILING_WANG the layers are sampled at the Wang
+// atlas uv of the surface tile point uv × 4, with ABTF_TILING_HEX at the three hex samples; the mip and
+// the tangent frame come from the continuous uv's derivatives either way (a Wang atlas uv jumps at
+// every cell border; its derivatives within a cell equal uv's).
 AbtfPixel AbtfSetupPixel(float2 uv, float3 positionWS, float3 normalWS, float4 tangentWS, float3 viewWS)
 {
     AbtfPixel p;
+#if defined(ABTF_TILING_WANG)
+    p.uv = AbtfWangUV(uv * ABTF_WANG_ATLAS_TILES, AbtfTilingSeed());
+#else
     p.uv = uv;
+#endif
+#if defined(ABTF_TILING_HEX)
+    p.hex = AbtfHexTiling(uv, AbtfTilingSeed());
+#endif
     float3 dPdx = ddx(positionWS);
     float3 dPdy = ddy(positionWS);
     float2 dUVdx = ddx(uv);
@@ -162,7 +205,7 @@ AbtfPixel AbtfSetupPixel(float2 uv, float3 positionWS, float3 normalWS, float4 t
     p.viewFactor = f * _AbtfTexture.w;
     p.pca = (AbtfPcaCoefficients)0;
     UNITY_BRANCH if (AbtfIsPca() && p.viewFactor > 0.0)
-        p.pca = AbtfPcaSampleCoefficients(_AbtfLayers0, sampler_AbtfLayers0, uv, p.lod, AbtfMaterialPcaParams());
+        p.pca = AbtfPixelPcaCoefficients(p, AbtfMaterialPcaParams());
     return p;
 }
 
@@ -214,24 +257,51 @@ float3 AbtfSampleTaps16Split(float2 uv, float lod, AbtfTaps16 t, AbtfGrid grid)
 }
 #endif
 
-// The raw (one image per node) response to a tangent-space light, before the view factor.
+#if defined(ABTF_CATMULL_ROM)
+// The 16 taps at one uv, from one or up to four arrays.
+float3 AbtfSampleRaw16(float2 uv, float lod, AbtfTaps16 t, AbtfGrid grid)
+{
+    #if defined(ABTF_SPLIT_ARRAYS)
+    return AbtfSampleTaps16Split(uv, lod, t, grid);
+    #else
+    return AbtfSampleTaps16(_AbtfLayers0, sampler_AbtfLayers0, uv, lod, t);
+    #endif
+}
+#else
+// The taps at one uv, from one or up to four arrays.
+float3 AbtfSampleRaw(float2 uv, float lod, AbtfTaps taps, AbtfGrid grid)
+{
+    #if defined(ABTF_SPLIT_ARRAYS)
+    return AbtfSampleTaps4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0,
+                           uv, lod, taps, grid);
+    #else
+    return AbtfSampleTaps(_AbtfLayers0, sampler_AbtfLayers0, uv, lod, taps);
+    #endif
+}
+#endif
+
+// The raw (one image per node) response to a tangent-space light, before the view factor: the lookup
+// once, then its taps sampled at the pixel's uv (or at the hex tiling's three uvs, blended).
 float3 AbtfShadeRaw(AbtfPixel p, float3 lightTS, AbtfGrid grid)
 {
 #if defined(ABTF_CATMULL_ROM)
     // AbtfLookup16 applies ABTF_ISOTROPIC itself.
     AbtfTaps16 t = AbtfLookup16(lightTS, grid);
-    #if defined(ABTF_SPLIT_ARRAYS)
-    return AbtfSampleTaps16Split(p.uv, p.lod, t, grid);
+    #if defined(ABTF_TILING_HEX)
+    return p.hex.weight[0] * AbtfSampleRaw16(p.hex.uv[0], p.lod, t, grid)
+         + p.hex.weight[1] * AbtfSampleRaw16(p.hex.uv[1], p.lod, t, grid)
+         + p.hex.weight[2] * AbtfSampleRaw16(p.hex.uv[2], p.lod, t, grid);
     #else
-    return AbtfSampleTaps16(_AbtfLayers0, sampler_AbtfLayers0, p.uv, p.lod, t);
+    return AbtfSampleRaw16(p.uv, p.lod, t, grid);
     #endif
 #else
     AbtfTaps taps = AbtfMaterialTaps(lightTS, grid);
-    #if defined(ABTF_SPLIT_ARRAYS)
-    return AbtfSampleTaps4(_AbtfLayers0, _AbtfLayers1, _AbtfLayers2, _AbtfLayers3, sampler_AbtfLayers0,
-                           p.uv, p.lod, taps, grid);
+    #if defined(ABTF_TILING_HEX)
+    return p.hex.weight[0] * AbtfSampleRaw(p.hex.uv[0], p.lod, taps, grid)
+         + p.hex.weight[1] * AbtfSampleRaw(p.hex.uv[1], p.lod, taps, grid)
+         + p.hex.weight[2] * AbtfSampleRaw(p.hex.uv[2], p.lod, taps, grid);
     #else
-    return AbtfSampleTaps(_AbtfLayers0, sampler_AbtfLayers0, p.uv, p.lod, taps);
+    return AbtfSampleRaw(p.uv, p.lod, taps, grid);
     #endif
 #endif
 }
@@ -281,8 +351,19 @@ float3 AbtfShadeAmbient(AbtfPixel p)
 {
     if (!(p.viewFactor > 0.0))
         return float3(0.0, 0.0, 0.0);
+    AbtfShProbe probe = AbtfUnityProbe();
+#if defined(ABTF_TILING_HEX)
+    float3 a = float3(0.0, 0.0, 0.0);
+    [unroll] for (uint k = 0; k < 3; ++k)
+    {
+        AbtfShCoefficients f = AbtfShSample(_AbtfSh, sampler_AbtfLayers0, p.hex.uv[k], p.lod);
+        a += p.hex.weight[k] * AbtfShAmbient(f, probe, p.frame.t, p.frame.b, p.frame.n);
+    }
+    return a * p.viewFactor;
+#else
     AbtfShCoefficients f = AbtfShSample(_AbtfSh, sampler_AbtfLayers0, p.uv, p.lod);
-    return AbtfShAmbient(f, AbtfUnityProbe(), p.frame.t, p.frame.b, p.frame.n) * p.viewFactor;
+    return AbtfShAmbient(f, probe, p.frame.t, p.frame.b, p.frame.n) * p.viewFactor;
+#endif
 }
 #endif
 

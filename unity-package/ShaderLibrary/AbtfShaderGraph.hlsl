@@ -38,6 +38,16 @@
 //   AbtfEvaluateAmbient(the same without the SH inputs)   URP graphs only: reads unity_SHAr … unity_SHC
 //     (URP's UnityPerDraw). Add Color to the lights' sum.
 //
+//   AbtfWangUV(float2 UV, float Seed, out float2 AtlasUV)
+//     a Wang tile atlas (abtf tile --method wang; _AbtfTiling's uv, continuous): the atlas uv of the surface
+//     tile point UV × 4 for layout Seed (abtf_tiling.hlsl). Feed AtlasUV to the evaluate nodes' UV, and
+//     take their LOD from UV (a Calculate Level Of Detail node on UV: the atlas uv jumps at tile borders)
+//
+//   AbtfEvaluateHex(UnityTexture2DArray Layers, float2 UV, float LOD, float3 LightTS, float3 ViewTS,
+//                   float4 Grid, float4 Angles, float2 Falloff, float Nearest, float Seed, out float3 Color)
+//     AbtfEvaluate with stochastic hex tiling of a repeating material (abtf_tiling.hlsl's AbtfHexTiling):
+//     the lookup once, its taps at three offset uvs, blended
+//
 // The lookup runs in float in both variants (see shaders/README.md: half breaks the tie rules); the
 // _half variants convert the result only.
 
@@ -55,6 +65,7 @@ static float4 g_AbtfSgAngles;
 #include "abtf.hlsl"
 #include "abtf_pca.hlsl"
 #include "abtf_sh.hlsl"
+#include "abtf_tiling.hlsl"
 
 AbtfGrid AbtfSgGrid(float4 grid)
 {
@@ -81,6 +92,44 @@ void AbtfEvaluate_half(UnityTexture2DArray Layers, half2 UV, half LOD, half3 Lig
     float3 c;
     AbtfEvaluate_float(Layers, (float2)UV, (float)LOD, (float3)LightTS, (float3)ViewTS, Grid, Angles,
                        (float2)Falloff, (float)Nearest, c);
+    Color = (half3)c;
+}
+
+void AbtfWangUV_float(float2 UV, float Seed, out float2 AtlasUV)
+{
+    AtlasUV = AbtfWangUV(UV * ABTF_WANG_ATLAS_TILES, (uint)max(Seed, 0.0));
+}
+
+void AbtfWangUV_half(half2 UV, half Seed, out half2 AtlasUV)
+{
+    // The cell index needs float: a half uv of a large surface would pick the wrong tile.
+    float2 a;
+    AbtfWangUV_float((float2)UV, (float)Seed, a);
+    AtlasUV = (half2)a;
+}
+
+void AbtfEvaluateHex_float(UnityTexture2DArray Layers, float2 UV, float LOD, float3 LightTS, float3 ViewTS,
+                           float4 Grid, float4 Angles, float2 Falloff, float Nearest, float Seed, out float3 Color)
+{
+    g_AbtfSgAngles = Angles;
+    uint mode = Nearest > 0.5 ? ABTF_MODE_NEAREST : ABTF_MODE_BILINEAR;
+    float f = AbtfObserverFalloff(ViewTS, Falloff.x, Falloff.y);
+    Color = float3(0.0, 0.0, 0.0);
+    if (!(f > 0.0))
+        return;
+    AbtfTaps taps = AbtfLookup(LightTS, AbtfSgGrid(Grid), mode);
+    AbtfHexTaps h = AbtfHexTiling(UV, (uint)max(Seed, 0.0));
+    [unroll] for (uint k = 0; k < 3; ++k)
+        Color += h.weight[k] * AbtfSampleTaps(Layers.tex, Layers.samplerstate, h.uv[k], LOD, taps);
+    Color *= f;
+}
+
+void AbtfEvaluateHex_half(UnityTexture2DArray Layers, half2 UV, half LOD, half3 LightTS, half3 ViewTS,
+                          float4 Grid, float4 Angles, half2 Falloff, half Nearest, half Seed, out half3 Color)
+{
+    float3 c;
+    AbtfEvaluateHex_float(Layers, (float2)UV, (float)LOD, (float3)LightTS, (float3)ViewTS, Grid, Angles,
+                          (float2)Falloff, (float)Nearest, (float)Seed, c);
     Color = (half3)c;
 }
 

@@ -36,6 +36,10 @@ Shader "ABTF/Built-in Lit"
         [Toggle(ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
         [Toggle(ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
         [Toggle(ABTF_SH_AMBIENT)] _AbtfUseSh ("Ambient light (sky, light probes)", Float) = 0
+        // Tiling (ShaderLibrary/abtf_tiling.hlsl): ABTF_TILING_WANG is set by the loader for a Wang tile
+        // atlas; ABTF_TILING_HEX is the stochastic hex tiling of a repeating material (AbtfSurface).
+        [Toggle(ABTF_TILING_HEX)] _AbtfHexTiling ("Stochastic tiling (hex)", Float) = 0
+        _AbtfTilingSeed ("Tiling seed (Wang layout, hex offsets)", Float) = 0
         [HideInInspector][NoScaleOffset] _AbtfSh ("SH projection (texture array)", 2DArray) = "" {}
     }
 
@@ -116,6 +120,7 @@ Shader "ABTF/Built-in Lit"
             #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
             #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
             #pragma multi_compile_local_fragment _ ABTF_SH_AMBIENT
+            #pragma multi_compile_local_fragment _ ABTF_TILING_WANG ABTF_TILING_HEX
             // (ABTF_ADDITIONAL_LIGHTS is not a variant here: the importer enables or disables the
             // ForwardAdd pass with Material.SetShaderPassEnabled instead.)
             #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"
@@ -163,6 +168,7 @@ Shader "ABTF/Built-in Lit"
             #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
             #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
             #pragma multi_compile_local_fragment _ ABTF_SH_AMBIENT
+            #pragma multi_compile_local_fragment _ ABTF_TILING_WANG ABTF_TILING_HEX
             // (ABTF_ADDITIONAL_LIGHTS is not a variant here: the importer enables or disables the
             // ForwardAdd pass with Material.SetShaderPassEnabled instead.)
             #include "Packages/com.abtf.unity/ShaderLibrary/AbtfLighting.hlsl"

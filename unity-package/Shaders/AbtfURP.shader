@@ -51,6 +51,10 @@ Shader "ABTF/URP Lit"
         [Toggle(ABTF_ANGLE_TABLE)] _AbtfUseAngleTable ("Non-uniform angles (table)", Float) = 0
         [Toggle(ABTF_SPLIT_ARRAYS)] _AbtfSplitArrays ("Several texture arrays", Float) = 0
         [Toggle(ABTF_SH_AMBIENT)] _AbtfUseSh ("Ambient light (sky, light probes)", Float) = 0
+        // Tiling (ShaderLibrary/abtf_tiling.hlsl): ABTF_TILING_WANG is set by the loader for a Wang tile
+        // atlas; ABTF_TILING_HEX is the stochastic hex tiling of a repeating material (AbtfSurface).
+        [Toggle(ABTF_TILING_HEX)] _AbtfHexTiling ("Stochastic tiling (hex)", Float) = 0
+        _AbtfTilingSeed ("Tiling seed (Wang layout, hex offsets)", Float) = 0
         [HideInInspector][NoScaleOffset] _AbtfSh ("SH projection (texture array)", 2DArray) = "" {}
     }
 
@@ -88,6 +92,7 @@ Shader "ABTF/URP Lit"
             #pragma multi_compile_local_fragment _ ABTF_ANGLE_TABLE
             #pragma multi_compile_local_fragment _ ABTF_SPLIT_ARRAYS
             #pragma multi_compile_local_fragment _ ABTF_SH_AMBIENT
+            #pragma multi_compile_local_fragment _ ABTF_TILING_WANG ABTF_TILING_HEX
 
             // URP's switches (ComplexLit.shader / Lit.shader, URP 17.0 and 14).
             #pragma multi_compile _ _MAIN_LIGHT_SHADOWS _MAIN_LIGHT_SHADOWS_CASCADE _MAIN_LIGHT_SHADOWS_SCREEN

@@ -1,7 +1,7 @@
 //! The C ABI: the functions, types and status codes of native/include/abtf.h (generated from this
 //! folder by cbindgen; the doc comments here become the header's comments). One file per concept:
 //! [`boundary`] (status codes, the panic boundary, the last error, NULL checks), [`material`] (open,
-//! info, read), [`lookup`], [`evaluate`] (the CPU reference), [`pca`], [`plan`] (scene-driven loading)
+//! info, read), [`lookup`], [`evaluate`] (the CPU reference), [`pca`], [`plan`] (scene-driven loading), [`tiling`]
 //! [`gpu`] (the Vulkan upload path) and [`unity`] (the entry points Unity calls: plugin load/unload,
 //! device and render events, over the safe core in `crate::unity`).
 //!
@@ -29,6 +29,7 @@ pub mod plan;
 pub mod sh;
 #[cfg(test)]
 mod tests;
+pub mod tiling;
 pub mod unity;
 
 pub use boundary::*;
@@ -39,6 +40,7 @@ pub use material::*;
 pub use pca::*;
 pub use plan::*;
 pub use sh::*;
+pub use tiling::*;
 
 /// The version of this C ABI. It changes only when an existing function, type or status changes
 /// meaning; additions (new functions, new status codes at the end) keep it.

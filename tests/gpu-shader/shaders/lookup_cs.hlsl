@@ -8,7 +8,8 @@
 // -D ABTF_TILING_TEST: uvFalloff.xy is a surface point in tile units (shaders/abtf_tiling.hlsl), mode.y
 //    the seed, mode.z the tiling (1: a Wang atlas, AbtfWangUV; 2: hex tiling, AbtfHexTiling). rgb is the
 //    tiled evaluation; rgbSplit.xy the Wang atlas uv (Wang) or the three hex weights in rgbSplit.xyz.
-//    With ABTF_BENCH_FRAME too: only the tiled evaluation (frame timings per tiling).
+//    With ABTF_BENCH_FRAME too: only the tiled evaluation (frame timings per tiling); with
+//    ABTF_TILING_WANG_ONLY or ABTF_TILING_HEX_ONLY only that path is compiled (its own SPIR-V counts).
 
 [[vk::binding(1, 0)]] StructuredBuffer<float> ThetaDeg;
 [[vk::binding(2, 0)]] StructuredBuffer<float> PhiDeg;
@@ -77,7 +78,14 @@ void main(uint3 id : SV_DispatchThreadID)
 #if defined(ABTF_TILING_TEST)
     float2 p = it.uvFalloff.xy;
     float f = AbtfObserverFalloff(it.view.xyz, it.uvFalloff.z, it.uvFalloff.w);
-    if (it.mode.z == 1u)
+#if defined(ABTF_TILING_WANG_ONLY)
+    bool wangPath = true;
+#elif defined(ABTF_TILING_HEX_ONLY)
+    bool wangPath = false;
+#else
+    bool wangPath = it.mode.z == 1u;
+#endif
+    if (wangPath)
     {
         float2 uv = AbtfWangUV(p, it.mode.y);
 #ifndef ABTF_BENCH_FRAME

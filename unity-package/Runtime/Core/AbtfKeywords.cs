@@ -63,5 +63,13 @@ namespace Abtf
         public const string ShAmbient = "ABTF_SH_AMBIENT";
         /// <summary>The material's [Toggle(ABTF_SH_AMBIENT)] property.</summary>
         public const string ShAmbientToggle = "_AbtfUseSh";
+
+        /// <summary>The material is a 4 × 4 Wang tile atlas (abtf tile --method wang): each surface tile is laid out by a hash of its edges (abtf_tiling.hlsl's AbtfWangUV), so the surface never repeats. Set by the loader from the file.</summary>
+        public const string TilingWang = "ABTF_TILING_WANG";
+
+        /// <summary>Stochastic hex tiling of a repeating material (Mikkelsen 2022; abtf_tiling.hlsl's AbtfHexTiling): three offset samples per tap, blended, the same for every layer.</summary>
+        public const string TilingHex = "ABTF_TILING_HEX";
+        /// <summary>The material's [Toggle(ABTF_TILING_HEX)] property.</summary>
+        public const string TilingHexToggle = "_AbtfHexTiling";
     }
 }

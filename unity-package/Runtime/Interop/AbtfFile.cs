@@ -95,6 +95,15 @@ namespace Abtf.Interop
             return info;
         }
 
+        /// <summary>How the material covers a larger surface: a Wang tile atlas (laid out by the shaders'
+        /// ABTF_TILING_WANG) or a material that repeats (abtf_get_tiling).</summary>
+        public AbtfTilingInfo TilingInfo()
+        {
+            AbtfTilingInfo info;
+            AbtfNative.Check(AbtfNative.abtf_get_tiling(Handle, out info));
+            return info;
+        }
+
         /// <summary>Bounds the decode cache that Evaluate keeps for this file to <paramref name="bytes"/>
         /// (default 1 GiB; 0 keeps nothing); returns the previous budget.</summary>
         public ulong SetDecodeCacheBudget(ulong bytes)

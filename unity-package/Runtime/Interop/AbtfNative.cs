@@ -137,6 +137,12 @@ namespace Abtf.Interop
         [DllImport(DllName, EntryPoint = "abtf_render_event_id")]
         public static extern int abtf_render_event_id();
 
+        [DllImport(DllName, EntryPoint = "abtf_get_tiling")]
+        public static extern AbtfStatus abtf_get_tiling(AbtfMaterialHandle material, out AbtfTilingInfo outInfo);
+
+        [DllImport(DllName, EntryPoint = "abtf_wang_atlas_uv")]
+        public static extern AbtfStatus abtf_wang_atlas_uv(float[] p, uint seed, [Out] float[] outUv);
+
         [DllImport(DllName, EntryPoint = "abtf_get_pca_info")]
         public static extern AbtfStatus abtf_get_pca_info(AbtfMaterialHandle material, out AbtfPcaInfo outInfo);
 

@@ -275,6 +275,25 @@ namespace Abtf.Interop
         }
     }
 
+    /// <summary>Mirror of <c>AbtfTilingInfo</c>: how the material covers a larger surface (abtf_get_tiling).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct AbtfTilingInfo
+    {
+        /// <summary>0: it repeats (ABTF_TILING_REPEAT); 1: a 4 × 4 atlas of Wang tiles (ABTF_TILING_WANG).</summary>
+        public uint method;
+        /// <summary>Tiles per atlas row and column: 4 for a Wang atlas, 1 otherwise.</summary>
+        public uint atlasTiles;
+        /// <summary>One surface tile, texels.</summary>
+        public uint tileWidth;
+        public uint tileHeight;
+
+        /// <summary>True for a Wang tile atlas (the shaders' ABTF_TILING_WANG keyword).</summary>
+        public bool IsWang
+        {
+            get { return method == 1; }
+        }
+    }
+
     /// <summary>Mirror of <c>AbtfPcaInfo</c>: what a PCA file holds (abtf_get_pca_info); all 0 for raw layers.</summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct AbtfPcaInfo

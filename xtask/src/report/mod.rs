@@ -14,6 +14,7 @@ mod gpu;
 mod measure;
 mod photo;
 mod plots;
+mod tiling;
 
 use abtf::convert::{convert, gpu_bytes, write_pca, ConvertOptions};
 use abtf::pca::fit::{self, FitOptions};
@@ -187,6 +188,10 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
     if let Err(e) = &photo {
         eprintln!("report: the photo-like material not measured: {e}");
     }
+    let tiling = tiling::measure(root, &tmp, &cfg.images, frames.as_ref().ok(), cfg.quick);
+    if let Err(e) = &tiling {
+        eprintln!("report: tiling not measured: {e}");
+    }
     let taps = tap_census(&grid, &cfg);
 
     let png = plots::init_fonts();
@@ -205,6 +210,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
         &geometry,
         &colour,
         &photo,
+        &tiling,
         started.elapsed(),
         &images,
     );
@@ -667,6 +673,7 @@ fn write_doc(
     geometry: &Result<Vec<geometry::Row>, String>,
     colour: &Result<colour::Colour, String>,
     photo: &Result<photo::Photo, String>,
+    tiling: &Result<tiling::Tiling, String>,
     elapsed: Duration,
     images: &[String],
 ) -> String {
@@ -675,7 +682,7 @@ fn write_doc(
     let ms_modes = modes();
     let _ = writeln!(
         s,
-        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans, rig geometry, colour\n"
+        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans, rig geometry, colour, tiling\n"
     );
     let _ = writeln!(
         s,
@@ -1111,6 +1118,7 @@ fn write_doc(
     geometry::write(&mut s, geometry, cfg.quick);
     colour::write(&mut s, colour);
     photo::write(&mut s, photo);
+    tiling::write(&mut s, tiling);
     s.push_str(
         &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/report/notes.md"))
             .unwrap_or_default(),

@@ -48,6 +48,8 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let pca = dir.join("pca.abtf");
     let pca_u8 = dir.join("pca-u8.abtf");
     write_pca(&pca_source, &pca, &pca_u8)?;
+    let wang = dir.join("wang.abtf");
+    write_wang(&gradient, &wang)?;
     let mut text = String::new();
     expected(&c_fixtures[0], "valid", &mut text)?;
     expected(&c_fixtures[1], "lz4-mips", &mut text)?;
@@ -113,6 +115,16 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     for k in abtf::keyword::ALL.iter().filter(|k| k.plan_bit != 0) {
         text.push_str(&format!("keyword - {} {}\n", k.plan_bit, k.name));
     }
+    tiling_lines(
+        &[
+            (&c_fixtures[0], "valid"),
+            (&gradient, "gradient"),
+            (&bc7, "bc7"),
+            (&pca, "pca"),
+            (&wang, "wang"),
+        ],
+        &mut text,
+    )?;
     let path = dir.join("expected.txt");
     std::fs::write(&path, text).map_err(|e| format!("writing {}: {e}", path.display()))?;
     Ok(c_fixtures)
@@ -280,6 +292,75 @@ fn write_gradient(path: &Path) -> Result<(), String> {
         ..WriteOptions::default()
     };
     abtf::write_material(path, grid, &layers, opts).map_err(|e| format!("writing gradient: {e}"))
+}
+
+/// The gradient's layers as a Wang atlas of 4 × 4 tiles of 4 × 2 texels (META tiling, format 1.3): what
+/// `abtf tile --method wang` writes, for the bindings' TilingInfo.
+fn write_wang(gradient: &Path, wang: &Path) -> Result<(), String> {
+    let g = Material::open(gradient).map_err(|e| format!("{e}"))?;
+    let src = abtf::NodeSource::new(g.file()).map_err(|e| format!("{e}"))?;
+    let grid = g.grid().clone();
+    let layers = (0..grid.measured_node_count())
+        .map(|n| src.node(n).map_err(|e| format!("{e}")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut metadata = g.metadata().clone();
+    metadata.name = "unity-wang".into();
+    metadata.extra.insert(
+        "tiling".into(),
+        serde_json::json!({
+            "method": "wang",
+            "packing": abtf::tiling::WANG_PACKING,
+            "colours": [2, 2],
+            "tile_texels": [4, 2],
+        }),
+    );
+    let opts = WriteOptions {
+        texel_format: TexelFormat::Rgba8Srgb,
+        metadata,
+        ..WriteOptions::default()
+    };
+    abtf::write_material(wang, grid, &layers, opts).map_err(|e| format!("writing wang: {e}"))
+}
+
+/// `tiling NAME method atlas_tiles tile_width tile_height` for each file, and `wanguv - px py seed u v`:
+/// the Wang atlas uv of surface points (cell corners, a hair below a border, negative and far cells).
+fn tiling_lines(files: &[(&PathBuf, &str)], out: &mut String) -> Result<(), String> {
+    for (path, name) in files {
+        let f = abtf::MaterialFile::open(path).map_err(|e| format!("{e}"))?;
+        let (method, atlas, tile) = match f.tiling() {
+            abtf::Tiling::Wang { tile } => (1, 4, *tile),
+            abtf::Tiling::Repeat => (0, 1, [f.width(), f.height()]),
+        };
+        out.push_str(&format!(
+            "tiling {name} {method} {atlas} {} {}\n",
+            tile[0], tile[1]
+        ));
+    }
+    let below = f32::from_bits(3.0f32.to_bits() - 1);
+    for (i, p) in [
+        [0.0f32, 0.0],
+        [0.5, 0.25],
+        [below, 1.0],
+        [-0.25, -3.75],
+        [17.5, -2.0],
+        [10_000.5, 123.25],
+    ]
+    .iter()
+    .enumerate()
+    {
+        for seed in [0u32, 7, 0xdead_beef] {
+            let uv = abtf::tiling::wang_atlas_uv(*p, seed ^ i as u32);
+            out.push_str(&format!(
+                "wanguv - {:?} {:?} {} {:?} {:?}\n",
+                p[0],
+                p[1],
+                seed ^ i as u32,
+                uv[0],
+                uv[1]
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A raw RGBA16F material on a grid with a θ = 0 ring (which the PCA basis folds into its pole row),
