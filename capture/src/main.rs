@@ -395,7 +395,7 @@ enum Command {
     /// Make a material cover a large surface: `--method wrap` joins its opposite borders by a
     /// minimum-error cut over an overlap band; `--method wang` builds 16 Wang tiles (a 4 × 4 atlas the
     /// renderer lays out without repeats). Cuts are chosen on features spanning the layers; every
-    /// texel is a copy of a measured texel. Raw and BC files (PCA: convert to raw first).
+    /// texel is a copy of a measured texel. Raw, BC and PCA files (a PCA keeps its basis).
     Tile {
         /// The .abtf file to read.
         input: PathBuf,

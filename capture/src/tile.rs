@@ -242,6 +242,37 @@ fn wrap_map(f: &Features, bx: usize, by: usize) -> WrapMap {
     WrapMap { tw, th, src }
 }
 
+/// Seam visibility of one wrap tile repeated (its border pairs wrap around) — the cheap form of
+/// [`layout_measures`]'s, for choosing the band.
+fn wrapped_seam_visibility(f: &Features, m: &WrapMap) -> f64 {
+    let at = |x: usize, y: usize| {
+        let (sx, sy) = m.src[y * m.tw + x];
+        (sx as usize, sy as usize)
+    };
+    let (mut inside, mut ni, mut border, mut nb) = (0f64, 0u64, 0f64, 0u64);
+    for y in 0..m.th {
+        for x in 0..m.tw {
+            let here = at(x, y);
+            for (d, on_border) in [
+                (f.dist(here, at((x + 1) % m.tw, y)), x + 1 == m.tw),
+                (f.dist(here, at(x, (y + 1) % m.th)), y + 1 == m.th),
+            ] {
+                if on_border {
+                    (border, nb) = (border + d, nb + 1);
+                } else {
+                    (inside, ni) = (inside + d, ni + 1);
+                }
+            }
+        }
+    }
+    let (inside, border) = (inside / ni.max(1) as f64, border / nb.max(1) as f64);
+    if inside > 0.0 {
+        border / inside
+    } else {
+        1.0
+    }
+}
+
 /// Tiles per axis of the layout the measures use.
 pub const MEASURE_LAYOUT: usize = 8;
 
@@ -423,18 +454,10 @@ fn default_band(w: u32, h: u32) -> u32 {
     (w.min(h) / 8).max(2)
 }
 
-/// Opens a material to tile, refusing a PCA (its layers are coefficient slices).
+/// Opens a material to tile (raw layers, BC blocks or a PCA), refusing a Wang atlas.
 fn open_source(input: &Path) -> Result<MaterialFile> {
     let file =
         MaterialFile::open(input).with_context(|| format!("cannot open {}", input.display()))?;
-    if let Representation::Pca { .. } = file.representation() {
-        return Err(CliError::msg(format!(
-            "{} is a PCA ({}): tile its raw layers first (abtf convert --representation rgba16f), then \
-             convert the tile back",
-            input.display(),
-            file.representation().name()
-        )));
-    }
     if !matches!(file.tiling(), abtf::Tiling::Repeat) {
         return Err(CliError::msg(format!(
             "{} is already a Wang tile atlas: tile the sample it was made from",
@@ -444,8 +467,47 @@ fn open_source(input: &Path) -> Result<MaterialFile> {
     Ok(file)
 }
 
+/// [`write_mapped`] for a PCA: the coefficient slices mapped texel by texel (each tile texel keeps a
+/// source texel's coefficients, hence its reconstruction under every light), the basis kept.
+fn write_mapped_pca(
+    file: &MaterialFile,
+    output: &Path,
+    (ow, oh): (u32, u32),
+    map: &[(u32, u32)],
+    metadata: abtf::Metadata,
+) -> Result<()> {
+    let basis = file.pca().expect("a PCA file").clone();
+    let storage = basis.format().storage();
+    let w = file.width();
+    let slices = (0..basis.slice_count())
+        .map(|s| {
+            let bytes = file
+                .read_layer_vec(s, 0)
+                .context("reading a coefficient slice")?;
+            let bpt = storage.bytes_per_texel();
+            let mut out = abtf::LinearImage::filled(ow, oh, [0.0; 4]);
+            for (t, &(sx, sy)) in out.texels.iter_mut().zip(map) {
+                let at = (sy * w + sx) as usize * bpt;
+                *t = basis.decode(s, storage.decode(&bytes, at));
+            }
+            Ok(out)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let projection = abtf::pca::fit::Projection { basis, slices };
+    abtf::convert::write_pca(
+        output,
+        file.grid(),
+        &metadata,
+        &projection,
+        file.mip_count() > 1,
+        compression_of(file)?,
+    )
+    .with_context(|| format!("cannot write {}", output.display()))
+}
+
 /// Writes `output`: `ow × oh` texels, texel i a copy of source texel `map[i]` in every layer, in the
-/// source's texel format, blocks, mips and compression, with `metadata`.
+/// source's representation (texel format or blocks, or a PCA's coefficients), mips and compression,
+/// with `metadata`.
 fn write_mapped(
     file: &MaterialFile,
     src: &NodeSource<'_>,
@@ -455,6 +517,9 @@ fn write_mapped(
     metadata: abtf::Metadata,
     quiet: bool,
 ) -> Result<()> {
+    if let Representation::Pca { .. } = file.representation() {
+        return write_mapped_pca(file, output, (ow, oh), map, metadata);
+    }
     let grid = file.grid().clone();
     let w = file.width();
     let opts = WriteOptions {
@@ -489,13 +554,14 @@ fn per_megatexel_layer(seconds: f64, w: u32, h: u32, layers: u32) -> f64 {
     seconds * 1e6 / (w as f64 * h as f64 * layers as f64 / 1e6)
 }
 
-/// Makes `input` wrap seamlessly into `output`. `band`: the overlap band in texels (default an eighth
-/// of the smaller side).
+/// Makes `input` wrap seamlessly into `output`. `band`: the overlap band in texels (default: chosen
+/// between half and twice an eighth of the smaller side, see below).
 pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Result<TileReport> {
     let started = Instant::now();
     let file = open_source(input)?;
     let (w, h) = (file.width(), file.height());
     let b = band.unwrap_or_else(|| default_band(w, h));
+    let explicit = band.is_some();
     if b < 2 || 2 * b >= w || 2 * b >= h {
         return Err(CliError::msg(format!(
             "an overlap band of {b} texels needs a band of at least 2 and a material of more than \
@@ -509,6 +575,24 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
     let grid = file.grid().clone();
     let nodes = feature_nodes(grid.measured_node_count());
     let f = Features::of(&src, &nodes)?;
+    // The tile's borders are two source lines fixed by the band (columns w − b − 1 | w − b, rows
+    // likewise): with the default band, the band from ½ to 2 × the default whose repeated tile's
+    // borders look most like its inside (seam visibility of one wrapped tile closest to 1) — a border
+    // along a strong edge of the sample would show as a line at every tile.
+    let b = if explicit {
+        b
+    } else {
+        let lo = (b / 2).max(2);
+        let hi = (2 * b).min((w.min(h) - 1) / 2).max(lo);
+        (lo..=hi)
+            .map(|c| {
+                let m = wrap_map(&f, c as usize, c as usize);
+                let v = wrapped_seam_visibility(&f, &m);
+                (c, v.max(1e-12).ln().abs())
+            })
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map_or(b, |(c, _)| c)
+    };
     let map = wrap_map(&f, b as usize, b as usize);
     let (seam_plain, rep_plain) = layout_measures(&f, f.w, f.h, |_, _, x, y| (x, y));
     let at = |x: usize, y: usize| {

@@ -1,6 +1,8 @@
 //! `abtf tile --method wrap` on a photo-like material: the plain repeat shows a seam, the tile does not
 //! (seam visibility ≤ 1.1), every tile texel is a copy of one source texel under every light, and hard
-//! inputs (one φ, a band too wide for the material, a PCA file) give correct output or a clear error.
+//! inputs (one φ, a band too wide for the material, a PCA file) give correct output or a clear error;
+//! `--method wang` on real photographs of textures and a synthetic grain: no seams, no repetition, only
+//! measured texels; hostile Wang inputs refused clearly.
 
 mod cli_support;
 
@@ -100,13 +102,17 @@ fn a_wrapped_photo_tiles_without_a_seam_and_every_texel_is_a_measured_one() {
         tiled <= 1.1,
         "the wrapped tile's borders look like any neighbours: {tiled}"
     );
-    // Default band: 96 / 8 = 12 texels per axis.
-    assert_eq!(r["band"], serde_json::json!([12, 12]));
-    assert_eq!(r["tile_size"], serde_json::json!([84, 84]));
+    // Default band: chosen between half and twice 96 / 8 = 12 texels, the same on both axes.
+    let band = r["band"][0].as_u64().unwrap() as u32;
+    assert!((6..=24).contains(&band), "{r}");
+    assert_eq!(r["band"][1], band);
+    let side = 96 - band;
+    assert_eq!(r["tile_size"], serde_json::json!([side, side]));
 
     let a = MaterialFile::open(&src).unwrap();
     let b = MaterialFile::open(&out).unwrap();
-    assert_eq!((b.width(), b.height(), b.mip_count()), (84, 84, 7));
+    assert_eq!((b.width(), b.height()), (side, side));
+    assert_eq!(b.mip_count(), 32 - side.leading_zeros());
     assert_eq!(b.texel_format(), TexelFormat::Rgba16Float);
     // Angular consistency: every tile texel's response over all lights is one source texel's, exactly.
     let source: HashSet<Vec<u32>> = lobes(&a).into_iter().collect();
@@ -117,7 +123,7 @@ fn a_wrapped_photo_tiles_without_a_seam_and_every_texel_is_a_measured_one() {
     );
     // The physical size shrinks with the texels, and the metadata says how the tile was made.
     let mm = |f: &MaterialFile| f.metadata().size_mm;
-    assert!((mm(&b)[0] - mm(&a)[0] * 84.0 / 96.0).abs() < 1e-9);
+    assert!((mm(&b)[0] - mm(&a)[0] * side as f64 / 96.0).abs() < 1e-9);
     assert_eq!(b.metadata().extra["tiling"]["method"], "wrap");
     // Every command reads it.
     ok(&["validate", s(&out)]);
@@ -179,11 +185,37 @@ fn one_phi_a_narrow_band_and_bc_files_tile_and_bad_inputs_are_refused() {
     ok(&["tile", s(&bc7), "--out", s(&bc7_tile)]);
     let t = MaterialFile::open(&bc7_tile).unwrap();
     assert_eq!(t.block_format(), Some(abtf::BlockFormat::Bc7Srgb));
-    // A PCA: refused, saying what to do.
+    // A PCA: its coefficient slices are mapped (every tile texel keeps a source texel's coefficients,
+    // so its reconstruction under every light), the basis is kept — both methods.
     let pca = dir.path().join("one-pca.abtf");
-    ok(&["convert", s(&one), s(&pca), "--representation", "pca4-f16"]);
-    let e = fails(&["tile", s(&pca), "--out", s(&bad)]);
-    assert!(e.contains("is a PCA") && e.contains("convert"), "{e}");
+    ok(&["convert", s(&one), s(&pca), "--representation", "pca4-u8"]);
+    let src_pca = MaterialFile::open(&pca).unwrap();
+    let texels = |f: &MaterialFile| -> Vec<HashSet<Vec<u8>>> {
+        let bpt = f.texel_format().bytes_per_texel();
+        (0..f.slice_count())
+            .map(|sl| {
+                let b = f.read_layer_vec(sl, 0).unwrap();
+                b.chunks(bpt).map(|c| c.to_vec()).collect()
+            })
+            .collect()
+    };
+    let source = texels(&src_pca);
+    for (name, extra) in [("wrap", vec!["--band", "3"]), ("wang", vec!["--tile", "8"])] {
+        let out = dir.path().join(format!("pca-{name}.abtf"));
+        let mut args = vec!["tile", s(&pca), "--out", s(&out), "--method", name];
+        args.extend(extra);
+        ok(&args);
+        let t = MaterialFile::open(&out).unwrap();
+        assert_eq!(t.representation(), src_pca.representation(), "{name}");
+        assert_eq!(t.pca(), src_pca.pca(), "{name}: the basis is kept");
+        for (sl, set) in texels(&t).iter().enumerate() {
+            assert!(
+                set.is_subset(&source[sl]),
+                "{name}: slice {sl} holds a texel not in the source"
+            );
+        }
+        ok(&["validate", s(&out)]);
+    }
     assert!(!bad.exists());
 }
 
@@ -296,6 +328,30 @@ fn a_wang_set_has_no_seams_no_repeats_and_only_measured_texels() {
     ];
     for (name, src) in &materials {
         let size = MaterialFile::open(src).unwrap().width();
+        // wrap on the same material: seamless, and hex tiling of it does not repeat.
+        let wrapped = dir.path().join(format!("wrap-{name}-{size}.abtf"));
+        let r = json(&[
+            "tile",
+            s(src),
+            "--out",
+            s(&wrapped),
+            "--method",
+            "wrap",
+            "--json",
+        ]);
+        let (seam, hex) = (
+            r["seam_visibility"].as_f64().unwrap(),
+            r["repetition_stochastic"].as_f64().unwrap(),
+        );
+        eprintln!(
+            "{name} {size}² wrap: seam {seam:.3} (band {}), hex repetition {hex:.3}",
+            r["band"][0]
+        );
+        assert!(
+            seam <= 1.1,
+            "{name}: wrap borders look like any neighbours: {seam}"
+        );
+        assert!(hex <= 0.3, "{name}: hex tiling does not repeat: {hex}");
         for seed in 1..=3u32 {
             let out = dir.path().join(format!("wang-{name}-{size}-{seed}.abtf"));
             let r = wang_json(src, &out, seed, &[]);
@@ -412,5 +468,78 @@ fn wang_inputs_that_cannot_work_are_refused_clearly() {
     assert!(e.contains("16 Wang tiles"), "{e}");
     let e = fails(&["tile", s(&out), "--out", s(&bad), "--method", "wang"]);
     assert!(e.contains("already a Wang tile atlas"), "{e}");
+    assert!(!bad.exists());
+}
+
+#[test]
+fn render_draws_tiled_surfaces_and_refuses_what_cannot_be_drawn() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = AngleGrid::uniform(2, 3).unwrap();
+    let src = grain_material(dir.path(), grid, 64, 3);
+    let wang = dir.path().join("wang.abtf");
+    wang_json(&src, &wang, 2, &[]);
+    let png = |name: &str, args: &[&str]| -> image::RgbImage {
+        let out = dir.path().join(name);
+        let mut a = vec![
+            "render",
+            args[0],
+            "--light",
+            "40,30",
+            "--size",
+            "64",
+            "--out",
+            s(&out),
+        ];
+        a.extend(&args[1..]);
+        ok(&a);
+        image::open(&out).unwrap().to_rgb8()
+    };
+    // The atlas as stored, and a 4 × 4 surface laid out from it: different pictures (the layout is not
+    // the atlas), and another seed another layout.
+    let atlas = png("atlas.png", &[s(&wang)]);
+    let surface = png("surface.png", &[s(&wang), "--tiles", "4", "--seed", "1"]);
+    let other = png("other.png", &[s(&wang), "--tiles", "4", "--seed", "2"]);
+    assert_ne!(atlas, surface);
+    assert_ne!(surface, other);
+    // A plain material: --tiles repeats it, so a 2 × 2 surface's quadrants are the same picture
+    // (64 px: 32 px per tile, texel-exact at this size).
+    let plain = png("plain.png", &[s(&src), "--tiles", "2"]);
+    let q = |x0: u32, y0: u32| {
+        (0..32)
+            .flat_map(|y| (0..32).map(move |x| (x, y)))
+            .map(|(x, y)| plain.get_pixel(x0 + x, y0 + y).0)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(q(0, 0), q(32, 32));
+    // Hex tiling breaks that repetition.
+    let hex = png("hex.png", &[s(&src), "--tiles", "2", "--stochastic"]);
+    assert_ne!(plain, hex);
+    let bad = dir.path().join("bad.png");
+    let e = fails(&[
+        "render",
+        s(&wang),
+        "--light",
+        "40,30",
+        "--stochastic",
+        "--tiles",
+        "2",
+        "--out",
+        s(&bad),
+    ]);
+    assert!(
+        e.contains("Wang tile atlas") && e.contains("--stochastic"),
+        "{e}"
+    );
+    let e = fails(&[
+        "render",
+        s(&src),
+        "--light",
+        "40,30",
+        "--tiles",
+        "0",
+        "--out",
+        s(&bad),
+    ]);
+    assert!(e.contains("--tiles 0"), "{e}");
     assert!(!bad.exists());
 }

@@ -100,7 +100,10 @@ pub fn measure(
     let surface_m = 1.0;
     let tiles_for = |tile_mm: f64| ((surface_m * 1000.0 / tile_mm).round() as u32).max(1);
     let mm = |v: &Value| v["tile_size_mm"][0].as_f64().unwrap_or(size_mm[0]);
-    let px = if quick { "192" } else { "640" };
+    // The CPU reference samples mip 0 only: render at about a texel per pixel, then filter down to the
+    // picture (what a GPU's mips would show, instead of aliasing).
+    let (px, big) = if quick { (192u32, 576u32) } else { (640, 1920) };
+    let big_s = big.to_string();
     let mut pictures = Vec::new();
     for (li, &(t, p)) in LIGHTS.iter().enumerate() {
         let light = format!("{t},{p}");
@@ -116,7 +119,7 @@ pub fn measure(
         {
             let name = format!("tiling-{what}-light{li}.png");
             let n = tiles.to_string();
-            let out = images.join(&name);
+            let out = dir.join(&name);
             let mut args = vec![
                 "render",
                 path.to_str().unwrap_or_default(),
@@ -125,7 +128,7 @@ pub fn measure(
                 "--tiles",
                 &n,
                 "--size",
-                px,
+                &big_s,
                 "--quiet",
                 "--out",
             ];
@@ -135,6 +138,14 @@ pub fn measure(
                 args.push("--stochastic");
             }
             super::geometry::run_output(&bin, &args)?;
+            let img = image::open(&out)
+                .map_err(|e| format!("{}: {e}", out.display()))?
+                .to_rgb8();
+            let small =
+                image::imageops::resize(&img, px, px, image::imageops::FilterType::Triangle);
+            small
+                .save(images.join(&name))
+                .map_err(|e| format!("writing {name}: {e}"))?;
             names[k] = name;
         }
         pictures.push((format!("θ {t}°, φ {p}°"), names));
@@ -275,7 +286,8 @@ pub fn write(s: &mut String, t: &Result<Tiling, String>) {
                 s,
                 "Shader cost (lavapipe, the frame entry of § 3 with bilinear taps; Wang and hex through \
                  shaders/abtf_tiling.hlsl, one path compiled in; static SPIR-V counts of the whole \
-                 entry):\n\n| tiling | texture reads per light | SPIR-V samples | SPIR-V ALU | frame time | vs plain |\n| --- | --- | --- | --- | --- | --- |"
+                 entry, loops counted once; the harness evaluates one light per item, so the Wang hash \
+                 counts once per light here — a Unity pixel hashes once for all its lights):\n\n| tiling | texture reads per light | SPIR-V samples | SPIR-V ALU | frame time | vs plain |\n| --- | --- | --- | --- | --- | --- |"
             );
             let base = rows.first().map(|r| r.3.as_secs_f64()).unwrap_or(1.0);
             for (name, reads, c, d) in rows {
@@ -294,8 +306,8 @@ pub fn write(s: &mut String, t: &Result<Tiling, String>) {
     let _ = writeln!(
         s,
         "The same {:.0} m² surface (`abtf render --tiles N`, N = the surface over the tile size; the CPU \
-         reference, bilinear, no mips), plain repetition, wrap, Wang tiles and hex tiling of the wrap \
-         tile:\n",
+         reference, bilinear, rendered at about a texel per pixel and filtered down), plain repetition, \
+         wrap, Wang tiles and hex tiling of the wrap tile:\n",
         t.surface_m * t.surface_m
     );
     let _ = writeln!(
