@@ -77,6 +77,9 @@ pub struct TileReport {
     /// `wrap`: the repetition of the tile under stochastic hex tiling (render `--stochastic`, the
     /// ABTF_TILING_HEX keyword) with the report's seed; None for `wang` (laid out by its own hash).
     pub repetition_stochastic: Option<f64>,
+    /// `wrap`: under hex tiling, the RMS difference between a blended texel and its dominant tap's
+    /// own texel ÷ the features' RMS spread (angular consistency of the blend; 0 = a measured lobe).
+    pub stochastic_lobe_error: Option<f64>,
     /// Wall time of the whole command (reading, search, writing), seconds, and per megatexel × layer
     /// of the source (informative; the benchmarks are in docs/benchmarks.md).
     pub seconds: f64,
@@ -357,13 +360,16 @@ fn layout_measures(
 /// Repetition (module doc) of the 8 × 8 layout of a `tw × th` tile under stochastic hex tiling
 /// ([`abtf::tiling::hex_taps`], what `ABTF_TILING_HEX` draws): every layout texel is the weighted
 /// blend of the tile's features at the three hex taps (bilinear, repeat), as a renderer samples it.
+/// Also the angular error of the blend: RMS over the layout of (blend − the dominant tap's own
+/// sample) ÷ RMS of the features about their mean — how far a blended texel's response over the
+/// feature nodes' lights is from the nearest measured texel's (0 where one tap has all the weight).
 fn stochastic_repetition(
     f: &Features,
     tw: usize,
     th: usize,
     at: impl Fn(usize, usize) -> (usize, usize),
     seed: u32,
-) -> f64 {
+) -> (f64, f64) {
     let dims = f.dims;
     let tile: Vec<f32> = (0..th)
         .flat_map(|y| (0..tw).map(move |x| (x, y)))
@@ -375,11 +381,17 @@ fn stochastic_repetition(
     let n = MEASURE_LAYOUT;
     let (lw, lh) = (n * tw, n * th);
     let mut img = vec![0f32; lw * lh * dims];
+    let mut dominant = vec![0f32; dims];
+    let mut blend_err = 0f64;
     for y in 0..lh {
         for x in 0..lw {
             let p = [(x as f32 + 0.5) / tw as f32, (y as f32 + 0.5) / th as f32];
             let out = &mut img[(y * lw + x) * dims..(y * lw + x + 1) * dims];
-            for (uv, w) in abtf::tiling::hex_taps(p, seed) {
+            let taps = abtf::tiling::hex_taps(p, seed);
+            let top = (0..3)
+                .max_by(|&a, &b| taps[a].1.total_cmp(&taps[b].1))
+                .unwrap_or(0);
+            for (k, (uv, w)) in taps.into_iter().enumerate() {
                 // Bilinear with repeat addressing, texel centres at (i + 0.5) / size.
                 let fx = uv[0] as f64 * tw as f64 - 0.5;
                 let fy = uv[1] as f64 * th as f64 - 0.5;
@@ -387,7 +399,7 @@ fn stochastic_repetition(
                 let (ax, ay) = ((fx - x0) as f32, (fy - y0) as f32);
                 let xi = |d: f64| (x0 + d).rem_euclid(tw as f64) as usize % tw;
                 let yi = |d: f64| (y0 + d).rem_euclid(th as f64) as usize % th;
-                for (dx, dy, k) in [
+                for (dx, dy, kw) in [
                     (0.0, 0.0, (1.0 - ax) * (1.0 - ay)),
                     (1.0, 0.0, ax * (1.0 - ay)),
                     (0.0, 1.0, (1.0 - ax) * ay),
@@ -395,9 +407,18 @@ fn stochastic_repetition(
                 ] {
                     let t = (yi(dy) * tw + xi(dx)) * dims;
                     for (o, v) in out.iter_mut().zip(&tile[t..t + dims]) {
-                        *o += w * k * v;
+                        *o += w * kw * v;
+                    }
+                    if k == top {
+                        for (d, v) in dominant.iter_mut().zip(&tile[t..t + dims]) {
+                            *d += kw * v;
+                        }
                     }
                 }
+            }
+            for (d, o) in dominant.iter_mut().zip(out.iter()) {
+                blend_err += ((*o - *d) as f64).powi(2);
+                *d = 0.0;
             }
         }
     }
@@ -427,7 +448,21 @@ fn stochastic_repetition(
             1.0
         }
     };
-    0.5 * (corr(tw, 0) + corr(0, th))
+    let spread: f64 = img
+        .chunks_exact(dims)
+        .map(|c| {
+            c.iter()
+                .zip(&mean)
+                .map(|(v, m)| (*v as f64 - m).powi(2))
+                .sum::<f64>()
+        })
+        .sum();
+    let lobe_error = if spread > 0.0 {
+        (blend_err / spread).sqrt()
+    } else {
+        0.0
+    };
+    (0.5 * (corr(tw, 0) + corr(0, th)), lobe_error)
 }
 
 /// The compression the file's blobs use: the first compressed blob's (a writer stores a blob raw when
@@ -600,7 +635,7 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
         (sx as usize, sy as usize)
     };
     let (seam, rep) = layout_measures(&f, map.tw, map.th, |_, _, x, y| at(x, y));
-    let rep_stochastic = stochastic_repetition(&f, map.tw, map.th, at, 0);
+    let (rep_stochastic, lobe_stochastic) = stochastic_repetition(&f, map.tw, map.th, at, 0);
 
     let mut metadata = file.metadata().clone();
     let mm = [
@@ -631,6 +666,7 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
         repetition_plain: rep_plain,
         repetition: rep,
         repetition_stochastic: Some(rep_stochastic),
+        stochastic_lobe_error: Some(lobe_stochastic),
         seconds,
         us_per_megatexel_layer: per_megatexel_layer(seconds, w, h, grid.measured_node_count()),
     })
@@ -1238,6 +1274,7 @@ pub fn wang(
         repetition_plain: rep_plain,
         repetition: rep,
         repetition_stochastic: None,
+        stochastic_lobe_error: None,
         seconds,
         us_per_megatexel_layer: per_megatexel_layer(seconds, w, h, grid.measured_node_count()),
     })

@@ -94,6 +94,10 @@ fn a_wrapped_photo_tiles_without_a_seam_and_every_texel_is_a_measured_one() {
         hex <= 0.3,
         "stochastic hex tiling breaks the repetition: {hex}"
     );
+    // Hex tiling blends lobes: stated, non-zero, well below the material's own spread.
+    let lobe = r["stochastic_lobe_error"].as_f64().unwrap();
+    eprintln!("hex tiling lobe error {lobe:.3} of the spread");
+    assert!(lobe > 0.0 && lobe < 0.8, "{lobe}");
     assert!(
         plain > 2.0,
         "a photo repeated as it is shows its borders: {plain}"

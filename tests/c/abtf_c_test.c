@@ -783,6 +783,51 @@ static void check_sh_projection(const AbtfMaterial *m) {
     EXPECT_STATUS(abtf_sh_project(NULL, 0, buf, sizeof buf), ABTF_STATUS_NULL_ARGUMENT, "abtf_sh_project");
 }
 
+/* FORMAT.md § 14's Wang layout, written from the text: lowbias32, the edge colours, the atlas index. */
+static uint32_t lowbias32(uint32_t h) {
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return h;
+}
+
+static uint32_t edge_colour(int32_t x, int32_t y, uint32_t axis, uint32_t seed) {
+    return lowbias32(lowbias32(lowbias32(seed ^ (axis * 0x9e3779b9u)) ^ (uint32_t)y) ^ (uint32_t)x) >> 31;
+}
+
+static void check_tiling(const AbtfMaterial *m) {
+    AbtfTilingInfo t;
+    EXPECT_STATUS(abtf_get_tiling(m, &t), ABTF_STATUS_OK, "abtf_get_tiling");
+    CHECK(t.method == ABTF_TILING_REPEAT && t.atlas_tiles == 1 && t.tile_width == 8 && t.tile_height == 4);
+    EXPECT_STATUS(abtf_get_tiling(m, NULL), ABTF_STATUS_NULL_ARGUMENT, "abtf_get_tiling");
+    EXPECT_STATUS(abtf_get_tiling(NULL, &t), ABTF_STATUS_NULL_ARGUMENT, "abtf_get_tiling");
+    int same = 0, total = 0;
+    const uint32_t seeds[3] = {0u, 7u, 0xdeadbeefu};
+    for (int s = 0; s < 3; s++) {
+        for (int i = -40; i < 40; i++) {
+            float p[2] = {(float)i * 0.37f + 0.01f, (float)(i * i % 23) - 11.5f};
+            float uv[2];
+            EXPECT_STATUS(abtf_wang_atlas_uv(p, seeds[s], uv), ABTF_STATUS_OK, "abtf_wang_atlas_uv");
+            float cx = floorf(p[0]), cy = floorf(p[1]);
+            int32_t x = (int32_t)cx, y = (int32_t)cy;
+            uint32_t w = edge_colour(x, y, 0, seeds[s]), e = edge_colour(x + 1, y, 0, seeds[s]);
+            uint32_t so = edge_colour(x, y, 1, seeds[s]), n = edge_colour(x, y + 1, 1, seeds[s]);
+            float col = (float)(2u * w + (w ^ e)), row = (float)(2u * so + (so ^ n));
+            float want[2] = {(col + (p[0] - cx)) * 0.25f, (row + (p[1] - cy)) * 0.25f};
+            same += memcmp(want, uv, sizeof want) == 0;
+            total++;
+        }
+    }
+    char what[120];
+    snprintf(what, sizeof what, "abtf_wang_atlas_uv is FORMAT.md § 14 bit for bit (%d of %d)", same, total);
+    check_at(same == total, __LINE__, what);
+    float p[2] = {0.5f, 0.5f}, uv[2];
+    EXPECT_STATUS(abtf_wang_atlas_uv(NULL, 0, uv), ABTF_STATUS_NULL_ARGUMENT, "abtf_wang_atlas_uv");
+    EXPECT_STATUS(abtf_wang_atlas_uv(p, 0, NULL), ABTF_STATUS_NULL_ARGUMENT, "abtf_wang_atlas_uv");
+}
+
 int main(int argc, char **argv) {
     if (argc != 6) {
         fprintf(stderr, "usage: %s VALID LZ4_MIPS CORRUPT_LAYER CORRUPT_HEADER TRUNCATED\n", argv[0]);
@@ -810,6 +855,7 @@ int main(int argc, char **argv) {
         check_catmull_rom_and_plan(m);
         check_decode_cache_budget(m);
         check_sh_projection(m);
+        check_tiling(m);
         abtf_close(m);
     }
 

@@ -277,6 +277,14 @@ pub fn write(s: &mut String, t: &Result<Tiling, String>) {
         t.wrap["tile_size"][1],
         f(&t.wrap, "repetition_stochastic")
     );
+    let _ = writeln!(
+        s,
+        "Angular consistency of hex tiling: a blended texel differs from its dominant tap's measured \
+         texel by {:.3} of the material's RMS spread (RMS over the layout and the feature nodes' \
+         lights; 0 would be a measured lobe everywhere) — the price of blending, which wrap and Wang \
+         tiles do not pay.\n",
+        f(&t.wrap, "stochastic_lobe_error")
+    );
     match &t.shader {
         Err(e) => {
             let _ = writeln!(s, "Shader cost not measured: {e}\n");
