@@ -326,34 +326,11 @@ fn layout_measures(
     } else {
         1.0
     };
-    // Repetition: Pearson correlation of the layout with itself one period on, per axis.
-    let mut mean = vec![0f64; f.dims];
-    for &p in &idx {
-        for (m, v) in mean.iter_mut().zip(f.at(p.0, p.1)) {
-            *m += *v as f64;
-        }
-    }
-    mean.iter_mut().for_each(|m| *m /= idx.len() as f64);
-    let corr = |dx: usize, dy: usize| {
-        let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
-        for y in 0..lh - dy {
-            for x in 0..lw - dx {
-                let (p, q) = (px(x, y), px(x + dx, y + dy));
-                for ((a, b), m) in f.at(p.0, p.1).iter().zip(f.at(q.0, q.1)).zip(&mean) {
-                    let (a, b) = (*a as f64 - m, *b as f64 - m);
-                    ab += a * b;
-                    aa += a * a;
-                    bb += b * b;
-                }
-            }
-        }
-        if aa > 0.0 && bb > 0.0 {
-            ab / (aa * bb).sqrt()
-        } else {
-            1.0
-        }
+    let value = |x: usize, y: usize| {
+        let p = px(x, y);
+        f.at(p.0, p.1)
     };
-    let repetition = 0.5 * (corr(tw, 0) + corr(0, th));
+    let (repetition, _) = period_correlation(lw, lh, f.dims, tw, th, value);
     (seam, repetition)
 }
 
@@ -423,18 +400,48 @@ fn stochastic_repetition(
         }
     }
     let px = |x: usize, y: usize| &img[(y * lw + x) * dims..(y * lw + x + 1) * dims];
+    let (repetition, spread) = period_correlation(lw, lh, dims, tw, th, px);
+    let lobe_error = if spread > 0.0 {
+        (blend_err / spread).sqrt()
+    } else {
+        0.0
+    };
+    (repetition, lobe_error)
+}
+
+/// The repetition measure of an `lw × lh` image of `dims`-vectors given by `value(x, y)`: the Pearson
+/// correlation (mean removed, per component) of the image with itself shifted by one period, averaged
+/// over x (shift `tw`) and y (shift `th`); and the image's total squared spread about its mean.
+fn period_correlation<'a>(
+    lw: usize,
+    lh: usize,
+    dims: usize,
+    tw: usize,
+    th: usize,
+    value: impl Fn(usize, usize) -> &'a [f32],
+) -> (f64, f64) {
     let mut mean = vec![0f64; dims];
-    for c in img.chunks_exact(dims) {
-        for (m, v) in mean.iter_mut().zip(c) {
-            *m += *v as f64;
+    for y in 0..lh {
+        for x in 0..lw {
+            for (m, v) in mean.iter_mut().zip(value(x, y)) {
+                *m += *v as f64;
+            }
         }
     }
     mean.iter_mut().for_each(|m| *m /= (lw * lh) as f64);
+    let mut spread = 0f64;
+    for y in 0..lh {
+        for x in 0..lw {
+            for (v, m) in value(x, y).iter().zip(&mean) {
+                spread += (*v as f64 - m).powi(2);
+            }
+        }
+    }
     let corr = |dx: usize, dy: usize| {
         let (mut ab, mut aa, mut bb) = (0f64, 0f64, 0f64);
         for y in 0..lh - dy {
             for x in 0..lw - dx {
-                for ((a, b), m) in px(x, y).iter().zip(px(x + dx, y + dy)).zip(&mean) {
+                for ((a, b), m) in value(x, y).iter().zip(value(x + dx, y + dy)).zip(&mean) {
                     let (a, b) = (*a as f64 - m, *b as f64 - m);
                     ab += a * b;
                     aa += a * a;
@@ -448,21 +455,7 @@ fn stochastic_repetition(
             1.0
         }
     };
-    let spread: f64 = img
-        .chunks_exact(dims)
-        .map(|c| {
-            c.iter()
-                .zip(&mean)
-                .map(|(v, m)| (*v as f64 - m).powi(2))
-                .sum::<f64>()
-        })
-        .sum();
-    let lobe_error = if spread > 0.0 {
-        (blend_err / spread).sqrt()
-    } else {
-        0.0
-    };
-    (0.5 * (corr(tw, 0) + corr(0, th)), lobe_error)
+    (0.5 * (corr(tw, 0) + corr(0, th)), spread)
 }
 
 /// The compression the file's blobs use: the first compressed blob's (a writer stores a blob raw when

@@ -223,8 +223,34 @@ impl<'g> LookupPipeline<'g> {
         Ok((results, t))
     }
 
-    /// One dispatch; returns `result_bytes` per item and the GPU time.
+    /// Dispatches over every item; returns `result_bytes` per item and the GPU time. A batch too big
+    /// for one storage-buffer binding (`maxStorageBufferRange`, 128 MiB on lavapipe: a Full HD frame of
+    /// 80-byte results is 166 MB) goes in several dispatches, their GPU times summed.
     fn dispatch(
+        &self,
+        material: &GpuMaterial<'_>,
+        items: &[Item],
+        lod: f32,
+        result_bytes: usize,
+    ) -> Result<(Vec<u8>, Duration)> {
+        let range = self.c.gpu.properties.limits.max_storage_buffer_range as usize;
+        let per_item = result_bytes.max(std::mem::size_of::<Item>());
+        let batch = ((range / per_item) / GROUP as usize * GROUP as usize).max(GROUP as usize);
+        if items.len() <= batch {
+            return self.dispatch_one(material, items, lod, result_bytes);
+        }
+        let mut out = Vec::with_capacity(items.len() * result_bytes);
+        let mut total = Duration::ZERO;
+        for chunk in items.chunks(batch) {
+            let (bytes, t) = self.dispatch_one(material, chunk, lod, result_bytes)?;
+            out.extend_from_slice(&bytes);
+            total += t;
+        }
+        Ok((out, total))
+    }
+
+    /// One dispatch of at most one binding's worth of items.
+    fn dispatch_one(
         &self,
         material: &GpuMaterial<'_>,
         items: &[Item],

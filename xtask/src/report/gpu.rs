@@ -118,6 +118,8 @@ impl Frames {
                 }
             }
         }
+        // A timing the validation layer objected to is not a figure.
+        self.gpu.check_validation("the frame timings")?;
         Ok(Some(best))
     }
 }

@@ -57,22 +57,18 @@ fn delta_e(a: &MaterialFile, b: &MaterialFile) -> Result<(f64, f64, f64), String
     Ok((mean, p95, de.last().copied().unwrap_or(f64::NAN)))
 }
 
-/// Simulates the scan, converts its truth to each representation and measures.
-pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Photo, String> {
-    let bin = super::geometry::abtf(root, quick)?;
-    let dir = tmp.join("photo");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let session = dir.join("session");
-    let photo = root.join("capture/tests/photos/coffee.png");
-    let (rotations, leds, size) = if quick {
-        ("4", "3", "160")
-    } else {
-        ("12", "8", "320")
-    };
-    eprintln!("report: a photo-like material (coffee.png, {leds} LEDs × {rotations} rotations)");
+/// `abtf simulate` of a photograph as a sample with relief 3, no effects: its truth is
+/// `session/truth.abtf`.
+pub(super) fn simulate_sample(
+    bin: &Path,
+    session: &Path,
+    photo: &Path,
+    rotations: &str,
+    leds: &str,
+    size: &str,
+) -> Result<(), String> {
     super::geometry::run_output(
-        &bin,
+        bin,
         &[
             "simulate",
             "--quiet",
@@ -92,6 +88,24 @@ pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Photo, String> {
             "3",
         ],
     )?;
+    Ok(())
+}
+
+/// Simulates the scan, converts its truth to each representation and measures.
+pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Photo, String> {
+    let bin = super::geometry::abtf(root, quick)?;
+    let dir = tmp.join("photo");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let session = dir.join("session");
+    let photo = root.join("capture/tests/photos/coffee.png");
+    let (rotations, leds, size) = if quick {
+        ("4", "3", "160")
+    } else {
+        ("12", "8", "320")
+    };
+    eprintln!("report: a photo-like material (coffee.png, {leds} LEDs × {rotations} rotations)");
+    simulate_sample(&bin, &session, &photo, rotations, leds, size)?;
     let truth_path = session.join("truth.abtf");
     let truth = MaterialFile::open(&truth_path).map_err(|e| e.to_string())?;
     let grid = truth.grid().clone();

@@ -51,27 +51,7 @@ pub fn measure(
     };
     eprintln!("report: tiling (gravel.png, {leds} LEDs × {rotations} rotations)");
     let s = |p: &Path| p.to_string_lossy().into_owned();
-    super::geometry::run_output(
-        &bin,
-        &[
-            "simulate",
-            "--quiet",
-            "--session",
-            &s(&session),
-            "--rotations",
-            rotations,
-            "--leds",
-            leds,
-            "--size",
-            size,
-            "--effects",
-            "none",
-            "--sample",
-            &s(&photo),
-            "--relief",
-            "3",
-        ],
-    )?;
+    super::photo::simulate_sample(&bin, &session, &photo, rotations, leds, size)?;
     let truth = session.join("truth.abtf");
     let file = MaterialFile::open(&truth).map_err(|e| e.to_string())?;
     let (w, h) = (file.width(), file.height());
