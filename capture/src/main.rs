@@ -406,7 +406,8 @@ enum Command {
         /// tiles, two edge colours per axis, in a 4 × 4 atlas).
         #[arg(long, value_enum, default_value_t = TileMethod::Wrap)]
         method: TileMethod,
-        /// wrap: the overlap band in texels [default: an eighth of the smaller side, at least 2].
+        /// wrap: the overlap band in texels [default: chosen between ½ and 2 × ⅛ of the smaller side, at
+        /// least 2, for borders that look like the inside].
         #[arg(long)]
         band: Option<u32>,
         /// wang: the tile side in texels, even [default: half the smaller side, a multiple of 8].

@@ -215,7 +215,7 @@ pub fn write(s: &mut String, t: &Result<Tiling, String>) {
         "A simulated scan of a real photograph of a stationary texture with relief (`abtf simulate \
          --sample capture/tests/photos/gravel.png --relief 3 --effects none`): its noise-free truth, \
          {}×{} texels ({:.0} × {:.0} mm) × {} nodes. `abtf tile --method wrap` and `--method wang` \
-         (defaults: band ⅛ of the side, Wang tiles ¼ of the side, seed 1; FORMAT.md § 14), measured by \
+         (defaults: the wrap band chosen between ½ and 2 × ⅛ of the side, Wang tiles ¼ of the side, seed 1; FORMAT.md § 14), measured by \
          `abtf tile --json` on an 8 × 8 layout over the features of up to 16 nodes. Seam visibility: \
          neighbour differences across tile borders ÷ inside tiles (1 = borders look like any \
          neighbours). Repetition: the layout's normalised autocorrelation at one tile period (1.0 = \
