@@ -843,9 +843,10 @@ fn quadrant_label(path: &[i32], u: usize, v: usize) -> bool {
 }
 
 /// The radii (texels, square "polar" radius max(|dx|, |dy|) from the tile centre) a tile's own region
-/// may end at: ≥ 45 % of the half side, and short of the edge rows.
+/// may end at: from 75 % of the half side, always short of the edge rows.
 fn centre_radii(half: usize) -> (usize, usize) {
-    let lo = ((0.75 * half as f64).ceil() as usize).max(1);
+    // Never the edge rows (ρ = half − 0.5 must stay outside): at most half − 1.
+    let lo = ((0.75 * half as f64).ceil() as usize).min(half - 1).max(1);
     let hi = (half - 1).max(lo);
     (lo, hi)
 }
@@ -1321,6 +1322,85 @@ mod tests {
             }
         });
         assert!(cut[0].abs_diff(cut[1]) <= 1, "{cut:?}");
+    }
+
+    /// Features of a `w × h` material with a different random vector per texel (so any two texels
+    /// differ and the cuts have something to choose).
+    fn random_features(w: usize, h: usize, seed: u64) -> Features {
+        let mut rng = Rng(seed);
+        let dims = 6;
+        let data = (0..w * h * dims)
+            .map(|_| (rng.next() >> 40) as f32 / (1u64 << 24) as f32)
+            .collect();
+        Features { w, h, dims, data }
+    }
+
+    #[test]
+    fn every_wang_tile_border_is_two_neighbouring_source_texels() {
+        for (t, w, h, seed) in [
+            (4usize, 9usize, 8usize, 1u64),
+            (6, 13, 12, 2),
+            (8, 16, 20, 3),
+            (12, 30, 25, 4),
+        ] {
+            let f = random_features(w, h, seed);
+            let g = WangGeometry { t, w, h };
+            let mut rng = Rng(seed);
+            let (regions, cuts) = search_edge_regions(&f, &g, &mut rng);
+            let tiles = build_tiles(&f, &g, &regions, &cuts, &mut rng);
+            let hf = t / 2;
+            let seq = abtf::tiling::WANG_EDGE_SEQUENCE.map(|c| c as usize);
+            for (k, tile) in tiles.iter().enumerate() {
+                let (i, j) = (k % 4, k / 4);
+                let (we, e, s, n) = (seq[i], seq[(i + 1) % 4], seq[j], seq[(j + 1) % 4]);
+                let at = |x: usize, y: usize| {
+                    let (sx, sy) = tile.map[y * t + x];
+                    (sx as usize, sy as usize)
+                };
+                for x in 0..t {
+                    // Top row: the row below the top colour's centre line; bottom row: the row on it.
+                    assert_eq!(
+                        at(x, t - 1),
+                        (regions.h[n].0 + x - hf, regions.h[n].1 - 1),
+                        "t {t} tile {k} top {x}"
+                    );
+                    assert_eq!(
+                        at(x, 0),
+                        (regions.h[s].0 + x - hf, regions.h[s].1),
+                        "t {t} tile {k} bottom {x}"
+                    );
+                }
+                // Side columns, corners excepted (a corner texel belongs to its horizontal edge: the
+                // Wang corner problem, one texel per corner).
+                for y in 1..t - 1 {
+                    assert_eq!(
+                        at(t - 1, y),
+                        (regions.v[e].0 - 1, regions.v[e].1 + y - hf),
+                        "t {t} tile {k} right {y}"
+                    );
+                    assert_eq!(
+                        at(0, y),
+                        (regions.v[we].0, regions.v[we].1 + y - hf),
+                        "t {t} tile {k} left {y}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_centre_cut_never_reaches_the_edge_rows() {
+        for half in 2..40 {
+            let (lo, hi) = centre_radii(half);
+            assert!(lo >= 1 && lo <= hi && hi < half, "half {half}: {lo}..{hi}");
+            let t = 2 * half;
+            let radii = vec![hi; centre_samples(half)];
+            for i in 0..t {
+                for (x, y) in [(i, 0), (i, t - 1), (0, i), (t - 1, i)] {
+                    assert!(!inside_centre(t, &radii, x, y), "half {half}: ({x}, {y})");
+                }
+            }
+        }
     }
 
     #[test]
