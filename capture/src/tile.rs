@@ -27,9 +27,10 @@
 //! tiles from sharing most of their texels, i.e. what removes the repetition. The sub-regions are
 //! chosen by a seeded genetic search ("genetic variation of subregion-based texture composition", the
 //! seed paper's future work): a population of edge-region placements evolves by crossover and
-//! mutation toward the least total cut error; each tile's own region is the cheapest of a few dozen
-//! seeded candidates away from the regions already taken. Every texel is still a copy of one source
-//! texel.
+//! mutation toward the least total cut error, plus a penalty for regions whose centre lines (the
+//! layout's tile borders, repeated all over the surface) are atypical of the sample; each tile's own
+//! region is the cheapest of 24 seeded candidates kept half a tile from the regions already taken.
+//! Every texel is still a copy of one source texel.
 //!
 //! Measures (reported, and checked by the tests), on an 8 × 8 layout of tiles over the feature vector:
 //! - seam visibility: the mean squared difference of neighbouring texels across tile borders ÷ the
