@@ -60,12 +60,15 @@ pub struct TilingSummary {
 fn tiling_summary(f: &abtf::MaterialFile) -> TilingSummary {
     let m = f.metadata();
     match f.tiling() {
-        abtf::Tiling::Wang { tile } => TilingSummary {
-            method: "wang".into(),
-            tiles: 16,
-            tile_texels: *tile,
-            tile_mm: [m.size_mm[0] / 4.0, m.size_mm[1] / 4.0],
-        },
+        abtf::Tiling::Wang { tile } => {
+            let n = abtf::tiling::WANG_ATLAS_TILES;
+            TilingSummary {
+                method: "wang".into(),
+                tiles: n * n,
+                tile_texels: *tile,
+                tile_mm: m.size_mm.map(|s| s / n as f64),
+            }
+        }
         abtf::Tiling::Repeat => TilingSummary {
             method: if m.extra.contains_key("tiling") {
                 "wrap"

@@ -62,12 +62,14 @@ struct Surface {
 }
 
 impl Surface {
-    /// The material coordinates and weights that make up surface point `p` (tile units).
-    fn taps(&self, p: [f32; 2]) -> Vec<([f32; 2], f32)> {
+    /// The material coordinates and weights that make up surface point `p` (tile units); unused
+    /// taps have weight 0 (no allocation per pixel).
+    fn taps(&self, p: [f32; 2]) -> [([f32; 2], f32); 3] {
         if self.stochastic {
-            tiling::hex_taps(p, self.seed).to_vec()
+            tiling::hex_taps(p, self.seed)
         } else {
-            vec![(self.tiling.material_uv(p, self.seed), 1.0)]
+            let uv = self.tiling.material_uv(p, self.seed);
+            [(uv, 1.0), (uv, 0.0), (uv, 0.0)]
         }
     }
 

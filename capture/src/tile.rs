@@ -246,71 +246,48 @@ fn wrap_map(f: &Features, bx: usize, by: usize) -> WrapMap {
     WrapMap { tw, th, src }
 }
 
-/// Seam visibility of one wrap tile repeated (its border pairs wrap around) — the cheap form of
-/// [`layout_measures`]'s, for choosing the band.
-fn wrapped_seam_visibility(f: &Features, m: &WrapMap) -> f64 {
-    let at = |x: usize, y: usize| {
-        let (sx, sy) = m.src[y * m.tw + x];
-        (sx as usize, sy as usize)
-    };
-    let (mut inside, mut ni, mut border, mut nb) = (0f64, 0u64, 0f64, 0u64);
-    for y in 0..m.th {
-        for x in 0..m.tw {
-            let here = at(x, y);
-            for (d, on_border) in [
-                (f.dist(here, at((x + 1) % m.tw, y)), x + 1 == m.tw),
-                (f.dist(here, at(x, (y + 1) % m.th)), y + 1 == m.th),
-            ] {
-                if on_border {
-                    (border, nb) = (border + d, nb + 1);
-                } else {
-                    (inside, ni) = (inside + d, ni + 1);
-                }
-            }
-        }
-    }
-    let (inside, border) = (inside / ni.max(1) as f64, border / nb.max(1) as f64);
-    if inside > 0.0 {
-        border / inside
-    } else {
-        1.0
-    }
-}
-
 /// Tiles per axis of the layout the measures use.
 pub const MEASURE_LAYOUT: usize = 8;
 
-/// Seam visibility and repetition (module doc) of an 8 × 8 layout of `tw × th` tiles: cell (cx, cy)
-/// shows texel (x, y) as source texel `at(cx, cy, x, y)`.
-fn layout_measures(
-    f: &Features,
+/// The source texel each texel of a `cells × cells` layout of `tw × th` tiles shows (row-major, bottom
+/// row first): cell (cx, cy) shows texel (x, y) as source texel `at(cx, cy, x, y)`.
+fn layout(
+    cells: usize,
     tw: usize,
     th: usize,
-    at: impl Fn(usize, usize, usize, usize) -> (usize, usize) + Sync,
-) -> (f64, f64) {
-    let n = MEASURE_LAYOUT;
-    let (lw, lh) = (n * tw, n * th);
-    let idx: Vec<(usize, usize)> = (0..lh)
+    at: impl Fn(usize, usize, usize, usize) -> (usize, usize),
+) -> Vec<(usize, usize)> {
+    let (lw, lh) = (cells * tw, cells * th);
+    (0..lh)
         .flat_map(|y| (0..lw).map(move |x| (x, y)))
         .map(|(x, y)| at(x / tw, y / th, x % tw, y % th))
-        .collect();
+        .collect()
+}
+
+/// Seam visibility (module doc) of a layout (from [`layout`]) `cells` tiles wide: the mean squared
+/// feature difference of neighbours across tile borders ÷ that of neighbours inside tiles.
+fn seam_visibility(
+    f: &Features,
+    idx: &[(usize, usize)],
+    cells: usize,
+    tw: usize,
+    th: usize,
+) -> f64 {
+    let (lw, lh) = (cells * tw, cells * th);
     let px = |x: usize, y: usize| idx[y * lw + x];
-    // Seam visibility.
     let (mut inside, mut ni, mut border, mut nb) = (0f64, 0u64, 0f64, 0u64);
     for y in 0..lh {
         for x in 0..lw {
             let here = px(x, y);
-            if x + 1 < lw {
-                let d = f.dist(here, px(x + 1, y));
-                if (x + 1) % tw == 0 {
-                    (border, nb) = (border + d, nb + 1);
-                } else {
-                    (inside, ni) = (inside + d, ni + 1);
-                }
-            }
-            if y + 1 < lh {
-                let d = f.dist(here, px(x, y + 1));
-                if (y + 1) % th == 0 {
+            for (next, on_border) in [
+                (x + 1 < lw).then(|| (px(x + 1, y), (x + 1) % tw == 0)),
+                (y + 1 < lh).then(|| (px(x, y + 1), (y + 1) % th == 0)),
+            ]
+            .into_iter()
+            .flatten()
+            {
+                let d = f.dist(here, next);
+                if on_border {
                     (border, nb) = (border + d, nb + 1);
                 } else {
                     (inside, ni) = (inside + d, ni + 1);
@@ -320,18 +297,32 @@ fn layout_measures(
     }
     let inside = inside / ni.max(1) as f64;
     let border = border / nb.max(1) as f64;
-    let seam = if inside > 0.0 {
+    if inside > 0.0 {
         border / inside
     } else if border > 0.0 {
         f64::INFINITY
     } else {
         1.0
-    };
+    }
+}
+
+/// Seam visibility and repetition (module doc) of an 8 × 8 layout of `tw × th` tiles: cell (cx, cy)
+/// shows texel (x, y) as source texel `at(cx, cy, x, y)`.
+fn layout_measures(
+    f: &Features,
+    tw: usize,
+    th: usize,
+    at: impl Fn(usize, usize, usize, usize) -> (usize, usize),
+) -> (f64, f64) {
+    let n = MEASURE_LAYOUT;
+    let idx = layout(n, tw, th, at);
+    let seam = seam_visibility(f, &idx, n, tw, th);
+    let lw = n * tw;
     let value = |x: usize, y: usize| {
-        let p = px(x, y);
+        let p = idx[y * lw + x];
         f.at(p.0, p.1)
     };
-    let (repetition, _) = period_correlation(lw, lh, f.dims, tw, th, value);
+    let (repetition, _) = period_correlation(lw, n * th, f.dims, tw, th, value);
     (seam, repetition)
 }
 
@@ -370,20 +361,16 @@ fn stochastic_repetition(
                 .max_by(|&a, &b| taps[a].1.total_cmp(&taps[b].1))
                 .unwrap_or(0);
             for (k, (uv, w)) in taps.into_iter().enumerate() {
-                // Bilinear with repeat addressing, texel centres at (i + 0.5) / size.
-                let fx = uv[0] as f64 * tw as f64 - 0.5;
-                let fy = uv[1] as f64 * th as f64 - 0.5;
-                let (x0, y0) = (fx.floor(), fy.floor());
-                let (ax, ay) = ((fx - x0) as f32, (fy - y0) as f32);
-                let xi = |d: f64| (x0 + d).rem_euclid(tw as f64) as usize % tw;
-                let yi = |d: f64| (y0 + d).rem_euclid(th as f64) as usize % th;
-                for (dx, dy, kw) in [
-                    (0.0, 0.0, (1.0 - ax) * (1.0 - ay)),
-                    (1.0, 0.0, ax * (1.0 - ay)),
-                    (0.0, 1.0, (1.0 - ax) * ay),
-                    (1.0, 1.0, ax * ay),
+                // Bilinear with the sampler's repeat addressing.
+                let (x0, x1, ax) = abtf::sampler::wrap_axis(uv[0], tw as u32);
+                let (y0, y1, ay) = abtf::sampler::wrap_axis(uv[1], th as u32);
+                for (xi, yi, kw) in [
+                    (x0, y0, (1.0 - ax) * (1.0 - ay)),
+                    (x1, y0, ax * (1.0 - ay)),
+                    (x0, y1, (1.0 - ax) * ay),
+                    (x1, y1, ax * ay),
                 ] {
-                    let t = (yi(dy) * tw + xi(dx)) * dims;
+                    let t = (yi * tw + xi) * dims;
                     for (o, v) in out.iter_mut().zip(&tile[t..t + dims]) {
                         *o += w * kw * v;
                     }
@@ -608,21 +595,26 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
     // likewise): with the default band, the band from ½ to 2 × the default whose repeated tile's
     // borders look most like its inside (seam visibility of one wrapped tile closest to 1) — a border
     // along a strong edge of the sample would show as a line at every tile.
-    let b = if explicit {
-        b
+    // (A 2 × 2 layout holds every border pair of the repeated tile once per copy.)
+    let (b, map) = if explicit {
+        (b, wrap_map(&f, b as usize, b as usize))
     } else {
         let lo = (b / 2).max(2);
         let hi = (2 * b).min((w.min(h) - 1) / 2).max(lo);
         (lo..=hi)
             .map(|c| {
                 let m = wrap_map(&f, c as usize, c as usize);
-                let v = wrapped_seam_visibility(&f, &m);
-                (c, v.max(1e-12).ln().abs())
+                let idx = layout(2, m.tw, m.th, |_, _, x, y| {
+                    let (sx, sy) = m.src[y * m.tw + x];
+                    (sx as usize, sy as usize)
+                });
+                let v = seam_visibility(&f, &idx, 2, m.tw, m.th);
+                (v.max(1e-12).ln().abs(), c, m)
             })
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .map_or(b, |(c, _)| c)
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .map(|(_, c, m)| (c, m))
+            .expect("a band to try")
     };
-    let map = wrap_map(&f, b as usize, b as usize);
     let (seam_plain, rep_plain) = layout_measures(&f, f.w, f.h, |_, _, x, y| (x, y));
     let at = |x: usize, y: usize| {
         let (sx, sy) = map.src[y * map.tw + x];
@@ -1119,10 +1111,12 @@ fn build_tiles(
                 seq[j] as usize,
                 seq[(j + 1) % 4] as usize,
             ];
-            let base = |x: usize, y: usize| {
-                let l = edge_label(g, cuts, colours, x, y);
-                g.source(regions, colours, l, x, y)
-            };
+            // What the edge regions put at each texel: the same for every candidate below.
+            let base_map: Vec<(usize, usize)> = (0..t)
+                .flat_map(|y| (0..t).map(move |x| (x, y)))
+                .map(|(x, y)| g.source(regions, colours, edge_label(g, cuts, colours, x, y), x, y))
+                .collect();
+            let base = |x: usize, y: usize| base_map[y * t + x];
             let mut best: Option<(f64, (usize, usize), Vec<usize>)> = None;
             let mut tries = 0;
             let mut found = 0;
@@ -1233,23 +1227,28 @@ pub fn wang(
     let tile_mm = [mm_per[0] * t as f64, mm_per[1] * t as f64];
     metadata.size_mm = [tile_mm[0] * 4.0, tile_mm[1] * 4.0];
     let pt = |c: (usize, usize)| [c.0, c.1];
-    metadata.extra.insert(
-        "tiling".into(),
-        serde_json::json!({
-            "method": "wang",
-            "packing": abtf::tiling::WANG_PACKING,
-            "colours": [2, 2],
-            "tile_texels": [t, t],
-            "tile_mm": tile_mm,
-            "source_size": [w, h],
-            "seed": seed,
-            "edge_regions": {
+    let mut tiling = abtf::Tiling::wang_meta([t, t]);
+    for (k, v) in [
+        ("tile_mm", serde_json::json!(tile_mm)),
+        ("source_size", serde_json::json!([w, h])),
+        ("seed", serde_json::json!(seed)),
+        (
+            "edge_regions",
+            serde_json::json!({
                 "horizontal": [pt(regions.h[0]), pt(regions.h[1])],
                 "vertical": [pt(regions.v[0]), pt(regions.v[1])],
-            },
-            "tile_regions": tiles.iter().map(|t| pt(t.centre)).collect::<Vec<_>>(),
-        }),
-    );
+            }),
+        ),
+        (
+            "tile_regions",
+            serde_json::json!(tiles.iter().map(|t| pt(t.centre)).collect::<Vec<_>>()),
+        ),
+    ] {
+        tiling.insert(k.into(), v);
+    }
+    metadata
+        .extra
+        .insert("tiling".into(), serde_json::Value::Object(tiling));
     let side = 4 * t;
     write_mapped(&file, &src, output, (side, side), &map, metadata, quiet)?;
     let seconds = started.elapsed().as_secs_f64();

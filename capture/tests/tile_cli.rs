@@ -429,49 +429,25 @@ fn wang_inputs_that_cannot_work_are_refused_clearly() {
     let r = wang_json(&one, &out, 1, &["--tile", "8"]);
     assert_eq!(r["output_size"], serde_json::json!([32, 32]));
     let bad = dir.path().join("bad.abtf");
-    // A material smaller than the tile, an odd tile, too small a tile.
-    for (tile, what) in [
-        ("48", "at most the material's smaller side"),
-        ("9", "even"),
-        ("2", "at least 4"),
+    // A material smaller than the tile, an odd tile, too small a tile; options of the other method,
+    // the 8-tile subset; a Wang atlas as input.
+    for (input, extra, what) in [
+        (
+            &one,
+            ["--tile", "48"],
+            "at most the material's smaller side",
+        ),
+        (&one, ["--tile", "9"], "even"),
+        (&one, ["--tile", "2"], "at least 4"),
+        (&one, ["--band", "3"], "--band is the wrap overlap"),
+        (&one, ["--tiles", "8"], "16 Wang tiles"),
+        (&out, ["--seed", "1"], "already a Wang tile atlas"),
     ] {
-        let e = fails(&[
-            "tile",
-            s(&one),
-            "--out",
-            s(&bad),
-            "--method",
-            "wang",
-            "--tile",
-            tile,
-        ]);
-        assert!(e.contains(what), "{tile}: {e}");
+        let mut args = vec!["tile", s(input), "--out", s(&bad), "--method", "wang"];
+        args.extend(extra);
+        let e = fails(&args);
+        assert!(e.contains(what), "{extra:?}: {e}");
     }
-    // Options of the other method, the 8-tile subset, a Wang atlas as input.
-    let e = fails(&[
-        "tile",
-        s(&one),
-        "--out",
-        s(&bad),
-        "--method",
-        "wang",
-        "--band",
-        "3",
-    ]);
-    assert!(e.contains("--band is the wrap overlap"), "{e}");
-    let e = fails(&[
-        "tile",
-        s(&one),
-        "--out",
-        s(&bad),
-        "--method",
-        "wang",
-        "--tiles",
-        "8",
-    ]);
-    assert!(e.contains("16 Wang tiles"), "{e}");
-    let e = fails(&["tile", s(&out), "--out", s(&bad), "--method", "wang"]);
-    assert!(e.contains("already a Wang tile atlas"), "{e}");
     assert!(!bad.exists());
 }
 

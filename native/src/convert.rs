@@ -242,16 +242,7 @@ pub fn write_pca(
     );
     let mut header = Header {
         version_major: VERSION_MAJOR,
-        // A Wang atlas (FORMAT.md § 14) is 1.3 whatever its representation.
-        version_minor: match crate::tiling::Tiling::from_meta(
-            metadata.extra.get("tiling"),
-            Some([width, height]),
-        )
-        .map_err(|e| Error::invalid(e.to_string()))?
-        {
-            crate::tiling::Tiling::Wang { .. } => VERSION_MINOR_WANG,
-            crate::tiling::Tiling::Repeat => VERSION_MINOR_PCA,
-        },
+        version_minor: crate::tiling::written_minor(metadata, [width, height], VERSION_MINOR_PCA)?,
         header_len: HEADER_LEN as u32,
         width,
         height,

@@ -328,7 +328,7 @@ impl MaterialFile {
             Some(m) => Metadata::from_json(&m)?,
             None => Metadata::default(),
         };
-        let tiling = Tiling::from_meta(metadata.extra.get("tiling"), Some([h.width, h.height]))?;
+        let tiling = Tiling::from_meta(metadata.extra.get("tiling"), [h.width, h.height])?;
 
         let entries = expected_layers as usize * h.mip_count as usize;
         if layer_table.len() != entries * LAYER_ENTRY_LEN {

@@ -34,8 +34,8 @@ impl LayerView<'_> {
 }
 
 /// The two texel indices around coordinate `c` on an axis of `n` texels (wrapping) and the weight of
-/// the second.
-fn wrap_axis(c: f32, n: u32) -> (usize, usize, f32) {
+/// the second: the sampler's addressing, for callers that filter their own per-texel data.
+pub fn wrap_axis(c: f32, n: u32) -> (usize, usize, f32) {
     let x = c as f64 * n as f64 - 0.5;
     let fl = x.floor();
     let frac = (x - fl) as f32;

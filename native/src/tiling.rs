@@ -12,7 +12,8 @@
 //!   pick its atlas tile ([`wang_atlas_uv`]). Neighbouring cells share the edge, hence its colour,
 //!   hence a seamless border; the layout never repeats with a period.
 //!
-//! This module is the specification the HLSL (`shaders/abtf.hlsl`, `AbtfWangUV`) mirrors: integer
+//! This module is the specification the HLSL (`shaders/abtf_tiling.hlsl`: `AbtfWangUV`,
+//! `AbtfHexTiling`) mirrors: integer
 //! hashing in wrapping u32 arithmetic and the same float operations in the same order, so both pick
 //! the same tile and the same atlas coordinate bit for bit (held together on lavapipe by
 //! tests/gpu-shader/tests/tiling_matches_cpu.rs).
@@ -39,7 +40,7 @@ pub enum Tiling {
 impl Tiling {
     /// Parses META's `tiling` member (None: no member). `size` is the material's mip-0 size; a Wang
     /// atlas must be exactly 4 × 4 tiles of the stated size.
-    pub fn from_meta(value: Option<&serde_json::Value>, size: Option<[u32; 2]>) -> Result<Tiling> {
+    pub fn from_meta(value: Option<&serde_json::Value>, size: [u32; 2]) -> Result<Tiling> {
         let Some(v) = value else {
             return Ok(Tiling::Repeat);
         };
@@ -78,19 +79,18 @@ impl Tiling {
                     )));
                 }
                 let tile = pair("tile_texels")?;
-                if let Some([w, h]) = size {
-                    if tile[0].checked_mul(WANG_ATLAS_TILES) != Some(w)
-                        || tile[1].checked_mul(WANG_ATLAS_TILES) != Some(h)
-                    {
-                        return Err(bad(format!(
-                            "a Wang atlas of 4 × 4 tiles of {} × {} texels must be {} × {}; the \
-                             material is {w} × {h}",
-                            tile[0],
-                            tile[1],
-                            tile[0] as u64 * 4,
-                            tile[1] as u64 * 4
-                        )));
-                    }
+                let [w, h] = size;
+                if tile[0].checked_mul(WANG_ATLAS_TILES) != Some(w)
+                    || tile[1].checked_mul(WANG_ATLAS_TILES) != Some(h)
+                {
+                    return Err(bad(format!(
+                        "a Wang atlas of 4 × 4 tiles of {} × {} texels must be {} × {}; the \
+                         material is {w} × {h}",
+                        tile[0],
+                        tile[1],
+                        tile[0] as u64 * 4,
+                        tile[1] as u64 * 4
+                    )));
                 }
                 Ok(Tiling::Wang { tile })
             }
@@ -109,12 +109,32 @@ impl Tiling {
         }
     }
 
-    /// The size of one surface tile as a fraction of the material (1 for Repeat, ¼ per axis for Wang).
-    pub fn tile_fraction(&self) -> f32 {
-        match self {
-            Tiling::Repeat => 1.0,
-            Tiling::Wang { .. } => 1.0 / WANG_ATLAS_TILES as f32,
-        }
+    /// The normative members of META `tiling` for a Wang atlas of `tile`-texel tiles (FORMAT.md § 14);
+    /// writers add informative ones.
+    pub fn wang_meta(tile: [u32; 2]) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert("method".into(), "wang".into());
+        m.insert("packing".into(), WANG_PACKING.into());
+        m.insert("colours".into(), serde_json::json!([2, 2]));
+        m.insert("tile_texels".into(), serde_json::json!(tile));
+        m
+    }
+}
+
+/// The minor version a writer declares for a `size` material whose metadata is `metadata`: 1.3 for a
+/// Wang atlas (whatever its representation), `otherwise` for everything else. A malformed tiling is
+/// the caller's error.
+#[cfg(feature = "write")]
+pub(crate) fn written_minor(
+    metadata: &crate::Metadata,
+    size: [u32; 2],
+    otherwise: u16,
+) -> Result<u16> {
+    match Tiling::from_meta(metadata.extra.get("tiling"), size)
+        .map_err(|e| Error::invalid(e.to_string()))?
+    {
+        Tiling::Wang { .. } => Ok(crate::layout::VERSION_MINOR_WANG),
+        Tiling::Repeat => Ok(otherwise),
     }
 }
 
@@ -340,25 +360,28 @@ mod tests {
     #[test]
     fn meta_parsing_checks_method_packing_colours_and_size() {
         let j = |s: &str| serde_json::from_str::<serde_json::Value>(s).unwrap();
-        assert_eq!(Tiling::from_meta(None, None).unwrap(), Tiling::Repeat);
+        assert_eq!(Tiling::from_meta(None, [8, 8]).unwrap(), Tiling::Repeat);
         let ok = j(
             r#"{"method":"wang","packing":"wei2004-debruijn-0011","colours":[2,2],"tile_texels":[8,6]}"#,
         );
         assert_eq!(
-            Tiling::from_meta(Some(&ok), Some([32, 24])).unwrap(),
+            Tiling::from_meta(Some(&ok), [32, 24]).unwrap(),
             Tiling::Wang { tile: [8, 6] }
         );
-        let e = Tiling::from_meta(Some(&ok), Some([32, 25])).unwrap_err();
+        // What writers put there is exactly the normative form.
+        let normative = serde_json::Value::Object(Tiling::wang_meta([8, 6]));
+        assert_eq!(normative, ok);
+        let e = Tiling::from_meta(Some(&ok), [32, 25]).unwrap_err();
         assert!(e.to_string().contains("must be 32 × 24"), "{e}");
-        let e = Tiling::from_meta(Some(&j(r#"{"method":"hex"}"#)), None).unwrap_err();
+        let e = Tiling::from_meta(Some(&j(r#"{"method":"hex"}"#)), [32, 32]).unwrap_err();
         assert!(matches!(e, Error::Unsupported(_)), "{e}");
         let three = j(
             r#"{"method":"wang","packing":"wei2004-debruijn-0011","colours":[3,3],"tile_texels":[8,8]}"#,
         );
-        assert!(Tiling::from_meta(Some(&three), None).is_err());
-        let e = Tiling::from_meta(Some(&j(r#"{"method":"wang","packing":"wei2004-debruijn-0011","colours":[2,2],"tile_texels":[0,8]}"#)), None).unwrap_err();
+        assert!(Tiling::from_meta(Some(&three), [32, 32]).is_err());
+        let e = Tiling::from_meta(Some(&j(r#"{"method":"wang","packing":"wei2004-debruijn-0011","colours":[2,2],"tile_texels":[0,8]}"#)), [32, 32]).unwrap_err();
         assert!(e.to_string().contains("positive"), "{e}");
-        let e = Tiling::from_meta(Some(&j(r#"{"nothing":1}"#)), None).unwrap_err();
+        let e = Tiling::from_meta(Some(&j(r#"{"nothing":1}"#)), [32, 32]).unwrap_err();
         assert!(e.to_string().contains("method"), "{e}");
     }
 }

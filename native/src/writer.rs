@@ -12,7 +12,7 @@ use crate::layout::*;
 use crate::limits::{Limits, Shape};
 use crate::metadata::Metadata;
 use crate::texel::TexelFormat;
-use crate::tiling::Tiling;
+use crate::tiling::written_minor;
 use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
@@ -65,8 +65,8 @@ pub struct Writer {
     pushed: u32,
     /// Running sum of ring 0's images (linear), for the pole layer.
     pole_sum: Vec<[f64; 4]>,
-    /// META holds a Wang tiling (version 1.3).
-    wang: bool,
+    /// The minor version declared (1.3 for a Wang atlas, 1.2 for blocks, 1.0 otherwise).
+    version_minor: u16,
 }
 
 impl Writer {
@@ -86,11 +86,15 @@ impl Writer {
             opts.texel_format = b.decoded();
         }
         opts.metadata.validate()?;
-        let wang = matches!(
-            Tiling::from_meta(opts.metadata.extra.get("tiling"), Some([width, height]))
-                .map_err(|e| Error::invalid(e.to_string()))?,
-            Tiling::Wang { .. }
-        );
+        let version_minor = written_minor(
+            &opts.metadata,
+            [width, height],
+            if opts.block.is_some() {
+                VERSION_MINOR_BLOCK
+            } else {
+                VERSION_MINOR
+            },
+        )?;
         let mip_count = if opts.mips {
             full_mip_count(width, height)
         } else {
@@ -122,7 +126,7 @@ impl Writer {
             pole_sum: vec![[0.0; 4]; width as usize * height as usize],
             grid,
             opts,
-            wang,
+            version_minor,
         };
         // Reserve room for the header and tables; they are written last, once offsets are known.
         let tables_end = w.tables_len();
@@ -282,13 +286,7 @@ impl Writer {
         );
         let mut header = Header {
             version_major: VERSION_MAJOR,
-            version_minor: if self.wang {
-                VERSION_MINOR_WANG
-            } else if self.opts.block.is_some() {
-                VERSION_MINOR_BLOCK
-            } else {
-                VERSION_MINOR
-            },
+            version_minor: self.version_minor,
             header_len: HEADER_LEN as u32,
             width: self.width,
             height: self.height,

@@ -307,12 +307,7 @@ fn write_wang(gradient: &Path, wang: &Path) -> Result<(), String> {
     metadata.name = "unity-wang".into();
     metadata.extra.insert(
         "tiling".into(),
-        serde_json::json!({
-            "method": "wang",
-            "packing": abtf::tiling::WANG_PACKING,
-            "colours": [2, 2],
-            "tile_texels": [4, 2],
-        }),
+        serde_json::Value::Object(abtf::Tiling::wang_meta([4, 2])),
     );
     let opts = WriteOptions {
         texel_format: TexelFormat::Rgba8Srgb,
