@@ -53,6 +53,9 @@ pub struct CalibrateOptions {
     /// printed target); `None`: the documented target's [`crate::scale::MARK_SPACING_MM`], and a
     /// target without marks is calibrated without a scale (said, not refused).
     pub mark_spacing_mm: Option<f64>,
+    /// A colour target: the white-target session whose flat fields the target is processed with
+    /// (as `abtf process --flat` processes the samples); `None`: no flat field.
+    pub flat: Option<PathBuf>,
     pub quiet: bool,
 }
 
@@ -303,6 +306,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
     ));
     let mut po = crate::process::ProcessOptions::new(&o.session, &tmp);
     po.no_colour = true;
+    po.flat = o.flat.clone();
     po.quiet = o.quiet;
     if prior.is_some() {
         po.calibration = Some(o.out.clone());

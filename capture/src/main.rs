@@ -214,6 +214,12 @@ enum Command {
         /// the documented target's; without marks the centre is calibrated and the scale is not].
         #[arg(long, value_name = "MM")]
         mark_spacing_mm: Option<f64>,
+        /// A colour target: a session of a white diffuse target (same LEDs and camera) whose per-LED
+        /// flat fields correct the target as `abtf process --flat` corrects the samples — give it
+        /// when the samples are processed with one (a vignetting lens or uneven LEDs otherwise read
+        /// as colour).
+        #[arg(long, value_name = "DIR")]
+        flat: Option<PathBuf>,
         /// Print the measurement as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -327,7 +333,7 @@ enum Command {
         #[arg(long, default_value_t = 256)]
         size: u32,
         /// Comma list of noise, dark, vignetting, led-variation, saturation, ambient, backlash,
-        /// camera-colour, led-colour (or none).
+        /// camera-colour (or camera-colour=SENSOR, e.g. nikon-d5100), led-colour (or none).
         #[arg(long, default_value = "none")]
         effects: String,
         /// The rotation centre's offset from the image centre, pixels.
@@ -791,6 +797,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             chart,
             model,
             mark_spacing_mm,
+            flat,
             json,
         } => {
             use abtf_capture::calibrate::{calibrate, CalibrateOptions, Outcome};
@@ -800,6 +807,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 chart: chart.map(|r| [r.x, r.y, r.width, r.height]),
                 model,
                 mark_spacing_mm,
+                flat,
                 quiet: quiet || json,
             })?;
             if json {

@@ -205,7 +205,18 @@ pub fn effects_list(e: &Effects) -> String {
         (e.camera_colour, "camera-colour"),
         (e.led_colour, "led-colour"),
     ];
-    let v: Vec<&str> = names.iter().filter(|n| n.0).map(|n| n.1).collect();
+    let camera = format!("camera-colour={}", e.sensor.name());
+    let v: Vec<&str> = names
+        .iter()
+        .filter(|n| n.0)
+        .map(|n| {
+            if n.1 == "camera-colour" {
+                camera.as_str()
+            } else {
+                n.1
+            }
+        })
+        .collect();
     if v.is_empty() {
         "none".into()
     } else {

@@ -1,6 +1,6 @@
 //! Colour a design review can sign off, end to end through the command line: a simulated ColorChecker
-//! shot by a camera with a real camera's colour (a Nikon D5100's measured sensitivities under the
-//! rig's phosphor-white LEDs, each LED's colour a little off), `abtf calibrate` fitting white balance
+//! shot by a camera with a real camera's colour (a Canon EOS 5D Mark II's measured sensitivities under
+//! the rig's phosphor-white LEDs, each LED's colour a little off), `abtf calibrate` fitting white balance
 //! and a correction scored by leave-one-out CIEDE2000, `abtf process --calibration` applying it, and a
 //! patch read back from the processed file through the C ABI's `abtf_evaluate` — plus the hostile
 //! cases: a session of another rig, a patch off the grid, a saturated patch.
@@ -164,9 +164,10 @@ fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_ap
             .as_f64()
             .unwrap()
     };
-    // The figures this rig reaches (docs/capture.md): the LED's spectrum and the sensor's distance
-    // from the colour-matching functions leave about 1.2 mean, 3.7 max held out.
-    assert!(loo.0 <= 1.5 && loo.1 <= 4.5, "{loo:?}");
+    // What a design review signs off: held out, mean ≤ 1.0 and max ≤ 3.0 (this rig and sensor reach
+    // about 0.7 / 1.9 over seeds; the D5100's sensitivities could not: docs/capture.md, and the
+    // sensor ranking unit test in capture/src/colour/correction.rs).
+    assert!(loo.0 <= 1.0 && loo.1 <= 3.0, "{loo:?}");
     assert!(fitted <= loo.0);
     // Far above without a correction, and white balance alone is not one.
     assert!(candidate("none") >= 8.0 * loo.0, "{}", candidate("none"));
@@ -335,4 +336,58 @@ fn hostile_colour_calibrations_give_errors_that_name_the_problem() {
         s(&bad),
     ]);
     assert!(err.contains("3 ×") && err.contains("matrix"), "{err}");
+}
+
+#[test]
+fn a_vignetting_rig_calibrates_its_colour_through_the_flat_field_its_samples_get() {
+    // Lens fall-off and uneven LEDs: the patches near the frame's corners read darker than the
+    // centre's. Corrected by the white target's flat fields (`--flat`, as process corrects the
+    // samples), the bound holds; without them the fall-off reads as colour error.
+    let dir = tempfile::tempdir().unwrap();
+    let effects = "camera-colour,led-colour,noise,vignetting,led-variation";
+    let target = dir.path().join("target");
+    let white = dir.path().join("white");
+    simulate(&target, "4", effects, &["--colour-target"]);
+    simulate(&white, "4", effects, &["--white-target"]);
+    let loo = |v: &Value| {
+        let l = &v["colour"]["leave_one_out"];
+        (
+            l["mean_de2000"].as_f64().unwrap(),
+            l["max_de2000"].as_f64().unwrap(),
+        )
+    };
+    let without = loo(&calibrate_json(&target, &dir.path().join("plain.json")));
+    let cal = dir.path().join("calibration.json");
+    let with: Value = serde_json::from_str(&run_ok(&[
+        "calibrate",
+        s(&target),
+        "--out",
+        s(&cal),
+        "--flat",
+        s(&white),
+        "--json",
+    ]))
+    .unwrap();
+    let with = loo(&with);
+    eprintln!("leave-one-out ΔE2000 without the flat field {without:?}, with it {with:?}");
+    assert!(with.0 <= 1.0 && with.1 <= 3.0, "{with:?}");
+    assert!(without.0 > with.0 + 0.2, "{without:?} vs {with:?}");
+
+    // A white target of another rig (five LEDs at other elevations) is refused by name.
+    let other = dir.path().join("other-white");
+    simulate(&other, "5", effects, &["--white-target"]);
+    let bad = dir.path().join("bad.json");
+    let err = run_err(&[
+        "calibrate",
+        s(&target),
+        "--out",
+        s(&bad),
+        "--flat",
+        s(&other),
+    ]);
+    assert!(
+        err.contains("flat-field session") && err.contains("has no frames of LED"),
+        "{err}"
+    );
+    assert!(!bad.exists());
 }

@@ -179,6 +179,7 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
             chart: None,
             model: None,
             mark_spacing_mm: None,
+            flat: None,
             quiet: true,
         })
         .unwrap() else {
@@ -265,6 +266,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         chart: None,
         model: None,
         mark_spacing_mm: None,
+        flat: None,
         quiet: true,
     })
     .unwrap_err()
@@ -281,6 +283,7 @@ fn calibrate_refuses_a_sample_session_too_few_rotations_and_another_cameras_cali
         chart: None,
         model: None,
         mark_spacing_mm: None,
+        flat: None,
         quiet: true,
     })
     .unwrap_err()

@@ -14,7 +14,7 @@
 //! generator — so the same scenario and seed give bit-identical frames, in any order and after a resume.
 
 use super::{Camera, Frame};
-use crate::colour::spectral::SpectralCamera;
+use crate::colour::spectral::{Sensor, SpectralCamera};
 use crate::error::{CliError, Result};
 use crate::synthesize::{hash, SampleModel, Vec3};
 use abtf::LinearImage;
@@ -111,8 +111,11 @@ pub struct Effects {
     pub backlash: bool,
     /// `camera-colour`: the camera has a real camera's colour — every surface's spectrum under the
     /// rig's white LED through a real sensor's spectral sensitivities ([`crate::colour::spectral`])
-    /// instead of exact Rec. 709; without it the camera is colorimetric.
+    /// instead of exact Rec. 709; without it the camera is colorimetric. `camera-colour=NAME` picks
+    /// the sensor ([`crate::colour::spectral::SENSORS`]); plain `camera-colour` is the default one.
     pub camera_colour: bool,
+    /// The sensor `camera-colour` simulates.
+    pub sensor: Sensor,
     /// `led-colour`: each LED's colour temperature a little off nominal (a few hundred kelvin; with
     /// `camera-colour`).
     pub led_colour: bool,
@@ -132,10 +135,16 @@ pub const EFFECT_NAMES: [&str; 9] = [
 ];
 
 impl Effects {
-    /// Parses a comma list such as `noise,dark,backlash` (`""` or `none` for no effects).
+    /// Parses a comma list such as `noise,dark,backlash` (`""` or `none` for no effects;
+    /// `camera-colour=NAME` for a camera of sensor NAME).
     pub fn parse(list: &str) -> Result<Effects> {
         let mut e = Effects::default();
         for name in list.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            if let Some(sensor) = name.strip_prefix("camera-colour=") {
+                e.camera_colour = true;
+                e.sensor = Sensor::from_name(sensor).map_err(CliError::msg)?;
+                continue;
+            }
             match name {
                 "none" => {}
                 "noise" => e.noise = true,
@@ -292,9 +301,10 @@ impl SimulatedCamera {
         } else {
             0.0
         };
-        Some(SpectralCamera::new(&crate::colour::spectral::white_led(
-            tilt,
-        )))
+        Some(SpectralCamera::new(
+            self.effects.sensor,
+            &crate::colour::spectral::white_led(tilt),
+        ))
     }
 
     /// Reflectance of the sample at sample coordinates (s, t) ∈ [0, 1)² (t up), bilinear between the
@@ -521,7 +531,8 @@ mod tests {
         let (r, b) = white_ratios("", 0);
         assert!((r - 1.0).abs() < 1e-3 && (b - 1.0).abs() < 1e-3, "{r} {b}");
         // With it, the raw camera's white under the nominal LED.
-        let want = SpectralCamera::new(&crate::colour::spectral::white_led(0.0)).flat;
+        let want =
+            SpectralCamera::new(Sensor::default(), &crate::colour::spectral::white_led(0.0)).flat;
         let (r, b) = white_ratios("camera-colour", 0);
         assert!(
             (r - want[0] / want[1]).abs() < 2e-3,
@@ -543,6 +554,22 @@ mod tests {
         let c = white_ratios("camera-colour,led-colour", 7);
         assert!((a.1 - c.1).abs() > 1e-3, "{a:?} {c:?}");
         assert_eq!(a, white_ratios("camera-colour,led-colour", 0));
+        // Another sensor, another white; the default named is the default.
+        let nikon = SpectralCamera::new(
+            Sensor::from_name("nikon-d5100").unwrap(),
+            &crate::colour::spectral::white_led(0.0),
+        )
+        .flat;
+        let (rn, bn) = white_ratios("camera-colour=nikon-d5100", 0);
+        assert!((rn - nikon[0] / nikon[1]).abs() < 2e-3, "{rn}");
+        assert!(
+            (rn - r).abs() > 0.01 || (bn - b).abs() > 0.01,
+            "{rn} {bn} vs {r} {b}"
+        );
+        assert_eq!(
+            white_ratios("camera-colour=canon-eos-5d-mark-ii", 0),
+            white_ratios("camera-colour", 0)
+        );
     }
 
     #[test]
@@ -550,6 +577,15 @@ mod tests {
         let e = Effects::parse("noise, dark,backlash").unwrap();
         assert!(e.noise && e.dark && e.backlash && !e.ambient);
         assert_eq!(Effects::parse("").unwrap(), Effects::default());
+        let d = Effects::parse("camera-colour=nikon-d5100").unwrap();
+        assert!(d.camera_colour && d.sensor.name() == "nikon-d5100");
+        let err = Effects::parse("camera-colour=nikon-d1")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("nikon-d1") && err.contains("canon-eos-5d-mark-ii"),
+            "{err}"
+        );
         let err = Effects::parse("noise,glare").unwrap_err().to_string();
         assert!(
             err.contains("glare") && err.contains("led-variation"),

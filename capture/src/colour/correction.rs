@@ -327,6 +327,28 @@ pub fn corrected_patch(c: &ColourCorrection, samples: &[Sample], patch: usize) -
     [0, 1, 2].map(|k| of.iter().map(|v| v[k]).sum::<f64>() / n)
 }
 
+/// The chart as read without noise, at normal incidence of the camera, by each of `cameras` (one LED
+/// slot each, at elevations `thetas_deg`): what `abtf calibrate` measures of a perfect capture. Ranks
+/// sensors and lights (the report's table, the tests) apart from the rest of the chain.
+pub fn ideal_samples(
+    cameras: &[super::spectral::SpectralCamera],
+    thetas_deg: &[f64],
+) -> (Vec<Sample>, Vec<(u32, f64)>) {
+    let mut out = Vec::new();
+    for (slot, (cam, &theta)) in cameras.iter().zip(thetas_deg).enumerate() {
+        let cos = theta.to_radians().cos();
+        for (p, rgb) in cam.patches.iter().enumerate() {
+            out.push(Sample::new(slot, p, vec![rgb.map(|v| v * cos)], cos));
+        }
+    }
+    let leds = thetas_deg
+        .iter()
+        .enumerate()
+        .map(|(i, &t)| (i as u32, t))
+        .collect();
+    (out, leds)
+}
+
 /// ΔE₀₀ statistics over the patches.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Stats {
@@ -400,29 +422,39 @@ pub fn assess(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::colour::spectral::{chart_patches, white_led, SpectralCamera};
+    use crate::colour::spectral::{white_led, Sensor, SpectralCamera};
 
-    /// The chart read by the simulated camera under two LEDs (no noise): what calibrate measures.
+    /// The chart read by the default sensor under two LEDs (no noise): what calibrate measures.
     fn samples(tilts: &[f64], thetas: &[f64]) -> (Vec<Sample>, Vec<(u32, f64)>) {
-        let mut out = Vec::new();
-        for (slot, (&tilt, &theta)) in tilts.iter().zip(thetas).enumerate() {
-            let cam = SpectralCamera::new(&white_led(tilt));
-            let cos = theta.to_radians().cos();
-            for p in 0..chart_patches().1.len() {
-                out.push(Sample::new(
-                    slot,
-                    p,
-                    vec![cam.patches[p].map(|v| v * cos)],
-                    cos,
-                ));
-            }
-        }
-        let leds = thetas
+        let cams: Vec<SpectralCamera> = tilts
             .iter()
-            .enumerate()
-            .map(|(i, &t)| (i as u32, t))
+            .map(|&t| SpectralCamera::new(Sensor::default(), &white_led(t)))
             .collect();
-        (out, leds)
+        ideal_samples(&cams, thetas)
+    }
+
+    #[test]
+    fn the_held_out_error_is_the_sensors_the_default_one_meets_the_bound_and_the_d5100_does_not() {
+        // Noiseless, the rig's nominal LED and one a little bluer: what the spectra allow.
+        let floor = |name: &str| {
+            let sensor = Sensor::from_name(name).unwrap();
+            let cams = [0.0, 0.05].map(|t| SpectralCamera::new(sensor, &white_led(t)));
+            let (s, leds) = ideal_samples(&cams, &[20.0, 60.0]);
+            assess(&s, &leds, CorrectionModel::RootPolynomial2)
+                .unwrap()
+                .leave_one_out
+        };
+        let canon = floor("canon-eos-5d-mark-ii");
+        assert!(
+            canon.mean_de2000 <= 0.85 && canon.max_de2000 <= 2.5,
+            "{canon:?}"
+        );
+        // The D5100's sensitivities (NPL) leave about 1.2 mean, 3.7 max (cyan) however it is fitted.
+        let nikon = floor("nikon-d5100");
+        assert!(
+            (1.1..1.35).contains(&nikon.mean_de2000) && (3.4..4.1).contains(&nikon.max_de2000),
+            "{nikon:?}"
+        );
     }
 
     #[test]

@@ -25,7 +25,8 @@ struct Tables {
     d65: Spectrum,
     chart_names: Vec<String>,
     chart: Vec<Spectrum>,
-    camera: [Spectrum; 3],
+    /// Every sensor's r, g, b sensitivities, in [`SENSORS`] order.
+    sensors: Vec<[Spectrum; 3]>,
 }
 
 /// Parses a table of `columns` data columns after the wavelength: a header row, then 81 rows at
@@ -76,6 +77,32 @@ fn tables() -> &'static Tables {
             include_str!("../../data/colour/colorchecker_ohta1997.csv"),
             24,
         );
+        let (_, npl) = parse(
+            "nikon_d5100_npl.csv",
+            include_str!("../../data/colour/nikon_d5100_npl.csv"),
+            3,
+        );
+        let (names, academy) = parse(
+            "rawtoaces_cameras.csv",
+            include_str!("../../data/colour/rawtoaces_cameras.csv"),
+            3 * (SENSORS.len() - 1),
+        );
+        let mut sensors = Vec::with_capacity(SENSORS.len());
+        for s in &SENSORS {
+            if s.name == "nikon-d5100" {
+                sensors.push([npl[0], npl[1], npl[2]]);
+                continue;
+            }
+            let column = |c: &str| {
+                let want = format!("{}:{c}", s.name);
+                let i = names
+                    .iter()
+                    .position(|n| *n == want)
+                    .unwrap_or_else(|| panic!("rawtoaces_cameras.csv: no column `{want}`"));
+                academy[i]
+            };
+            sensors.push([column("r"), column("g"), column("b")]);
+        }
         Tables {
             cmf: three(
                 "cie1931_2deg.csv",
@@ -84,10 +111,7 @@ fn tables() -> &'static Tables {
             d65: d65[0],
             chart_names,
             chart,
-            camera: three(
-                "nikon_d5100_npl.csv",
-                include_str!("../../data/colour/nikon_d5100_npl.csv"),
-            ),
+            sensors,
         }
     })
 }
@@ -99,9 +123,107 @@ pub fn chart_patches() -> (&'static [String], &'static [Spectrum]) {
     (&t.chart_names, &t.chart)
 }
 
-/// The simulated camera's sensor: a Nikon D5100's measured r, g, b sensitivities (NPL, Darrodi et
-/// al. 2015).
-pub const CAMERA_NAME: &str = "Nikon D5100 sensitivities (NPL, Darrodi et al. 2015)";
+/// A camera sensor whose measured spectral sensitivities ship with the program (capture/data/colour).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SensorInfo {
+    /// The name `--effects camera-colour=NAME` takes.
+    pub name: &'static str,
+    /// The camera, and where its sensitivities were measured.
+    pub description: &'static str,
+}
+
+/// Every sensor the simulated camera can have. The first is the default: a Canon EOS 5D Mark II, a
+/// full-frame DSLR long used for material and cultural-heritage capture, whose sensitivities are
+/// among the nearest to colorimetric of the published ones (report § 8 ranks them all under the rig's
+/// LED). The Nikon D5100 was the first sensor the simulator had; it is kept, and is among the farthest.
+pub const SENSORS: [SensorInfo; 11] = [
+    SensorInfo {
+        name: "canon-eos-5d-mark-ii",
+        description: "Canon EOS 5D Mark II (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "nikon-d5100",
+        description: "Nikon D5100 (NPL, Darrodi et al. 2015)",
+    },
+    SensorInfo {
+        name: "arri-d21",
+        description: "ARRI D-21 (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "canon-powershot-s90",
+        description: "Canon PowerShot S90 (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "canon-xti",
+        description: "Canon EOS 400D / Digital Rebel XTi (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "nikon-d200",
+        description: "Nikon D200 (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "nikon-d7000",
+        description: "Nikon D7000 (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "nikon-d700",
+        description: "Nikon D700 (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "nikon-d70",
+        description: "Nikon D70 (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "sony-ilce-7rm2",
+        description: "Sony α7R II / ILCE-7RM2 (AMPAS rawtoaces, 2017)",
+    },
+    SensorInfo {
+        name: "sony-ilce-7sm2",
+        description: "Sony α7S II / ILCE-7SM2 (AMPAS rawtoaces, 2017)",
+    },
+];
+
+/// One of [`SENSORS`], by index; the default is the first.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Sensor(usize);
+
+impl Sensor {
+    /// The sensor called `name`, or an error naming every sensor.
+    pub fn from_name(name: &str) -> Result<Sensor, String> {
+        SENSORS
+            .iter()
+            .position(|s| s.name == name)
+            .map(Sensor)
+            .ok_or_else(|| {
+                format!(
+                    "unknown camera sensor `{name}`; the sensors are {}",
+                    SENSORS.map(|s| s.name).join(", ")
+                )
+            })
+    }
+
+    pub fn all() -> impl Iterator<Item = Sensor> {
+        (0..SENSORS.len()).map(Sensor)
+    }
+
+    pub fn info(self) -> &'static SensorInfo {
+        &SENSORS[self.0]
+    }
+
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+
+    /// Its relative r, g, b sensitivities (peak about 1), as published.
+    pub fn sensitivities(self) -> &'static [Spectrum; 3] {
+        &tables().sensors[self.0]
+    }
+}
+
+/// CIE standard illuminant D65, relative spectral power.
+pub fn d65() -> &'static Spectrum {
+    &tables().d65
+}
 
 /// CIE XYZ of a reflectance `r` lit by D65 and seen by the CIE 1931 2° observer, scaled so a perfect
 /// white has Y = 1.
@@ -161,18 +283,23 @@ pub fn white_led(tilt: f64) -> Spectrum {
     std::array::from_fn(|i| 1.2 * (1.0 + 4.0 * tilt) * pump[i] + 0.85 * green[i] + 0.65 * red[i])
 }
 
-/// The camera's raw response (r, g, b) to a reflectance `r` under `light`, on the scale where a
+/// Sensor `sensor`'s raw response (r, g, b) to a reflectance `r` under `light`, on the scale where a
 /// perfect white under the nominal LED ([`white_led`]`(0)`) gives green 1.
-pub fn camera_response(r: &Spectrum, light: &Spectrum) -> Vec3 {
-    let t = tables();
-    static G_WHITE: OnceLock<f64> = OnceLock::new();
-    let g_white = *G_WHITE.get_or_init(|| {
+pub fn camera_response(sensor: Sensor, r: &Spectrum, light: &Spectrum) -> Vec3 {
+    let camera = sensor.sensitivities();
+    static G_WHITE: OnceLock<Vec<f64>> = OnceLock::new();
+    let g_white = G_WHITE.get_or_init(|| {
         let nominal = white_led(0.0);
-        (0..SAMPLES).map(|i| nominal[i] * t.camera[1][i]).sum()
-    });
+        Sensor::all()
+            .map(|s| {
+                let g = &s.sensitivities()[1];
+                (0..SAMPLES).map(|i| nominal[i] * g[i]).sum()
+            })
+            .collect()
+    })[sensor.0];
     [0, 1, 2].map(|k| {
         (0..SAMPLES)
-            .map(|i| r[i] * light[i] * t.camera[k][i])
+            .map(|i| r[i] * light[i] * camera[k][i])
             .sum::<f64>()
             / g_white
     })
@@ -217,7 +344,7 @@ pub fn invert3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
     Some([0, 1, 2].map(|r| [0, 1, 2].map(|k| c(k, r) / det)))
 }
 
-/// What the simulated camera sees under one LED: its response to each ColorChecker patch, to a
+/// What the simulated camera (sensor and light) sees under one LED: its response to each ColorChecker patch, to a
 /// spectrally flat reflectance of 1 (the table, a white target), and the 3 × 3 map from a colour given
 /// as linear Rec. 709 reflectance ([`rec709_basis`]) to camera RGB.
 #[derive(Clone, Debug)]
@@ -229,12 +356,15 @@ pub struct SpectralCamera {
 }
 
 impl SpectralCamera {
-    pub fn new(light: &Spectrum) -> SpectralCamera {
+    pub fn new(sensor: Sensor, light: &Spectrum) -> SpectralCamera {
         let (_, chart) = chart_patches();
-        let cols = rec709_basis().map(|b| camera_response(&b, light));
+        let cols = rec709_basis().map(|b| camera_response(sensor, &b, light));
         SpectralCamera {
-            patches: chart.iter().map(|r| camera_response(r, light)).collect(),
-            flat: camera_response(&[1.0; SAMPLES], light),
+            patches: chart
+                .iter()
+                .map(|r| camera_response(sensor, r, light))
+                .collect(),
+            flat: camera_response(sensor, &[1.0; SAMPLES], light),
             from_rec709: [0, 1, 2].map(|k| [0, 1, 2].map(|j| cols[j][k])),
         }
     }
@@ -310,12 +440,47 @@ mod tests {
 
     #[test]
     fn the_raw_camera_is_not_colorimetric() {
-        // White under the nominal LED: green 1 by construction, red and blue well off it.
-        let w = camera_response(&[1.0; SAMPLES], &white_led(0.0));
-        assert!((w[1] - 1.0).abs() < 1e-12);
+        // White under the nominal LED: green 1 by construction, red and blue well off it — for every
+        // sensor.
+        for s in Sensor::all() {
+            let w = camera_response(s, &[1.0; SAMPLES], &white_led(0.0));
+            assert!((w[1] - 1.0).abs() < 1e-12, "{}", s.name());
+            assert!(
+                (w[0] - 1.0).abs() > 0.1 || (w[2] - 1.0).abs() > 0.1,
+                "{}: {w:?}",
+                s.name()
+            );
+        }
+    }
+
+    #[test]
+    fn every_sensor_loads_peaks_near_one_and_is_named() {
+        for s in Sensor::all() {
+            for (k, ch) in s.sensitivities().iter().enumerate() {
+                let peak = ch.iter().copied().fold(0.0, f64::max);
+                assert!(
+                    (0.2..=1.05).contains(&peak),
+                    "{} channel {k}: {peak}",
+                    s.name()
+                );
+            }
+            assert_eq!(Sensor::from_name(s.name()), Ok(s));
+        }
+        assert_eq!(Sensor::default().name(), "canon-eos-5d-mark-ii");
+        // Blue peaks below green, green below red, as any Bayer sensor's.
+        let argmax = |c: &Spectrum| (0..SAMPLES).max_by(|&a, &b| c[a].total_cmp(&c[b])).unwrap();
+        for s in Sensor::all() {
+            let [r, g, b] = s.sensitivities();
+            assert!(
+                argmax(b) < argmax(g) && argmax(g) < argmax(r),
+                "{}",
+                s.name()
+            );
+        }
+        let e = Sensor::from_name("nikon-d1").unwrap_err();
         assert!(
-            (w[0] - 1.0).abs() > 0.1 || (w[2] - 1.0).abs() > 0.1,
-            "{w:?}"
+            e.contains("nikon-d1") && e.contains("canon-eos-5d-mark-ii"),
+            "{e}"
         );
     }
 }

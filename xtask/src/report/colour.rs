@@ -25,8 +25,46 @@ pub struct Row {
     pub sample: (f64, f64),
 }
 
+/// One sensor's floor: the chart read without noise (normal incidence, one LED), root-polynomial and
+/// 3 × 3 leave-one-out ΔE2000 (mean, max), under the rig's nominal LED and under D65 itself.
+pub struct SensorRow {
+    pub description: &'static str,
+    pub default: bool,
+    pub rp2_led: (f64, f64),
+    pub m3_led: (f64, f64),
+    pub rp2_d65: (f64, f64),
+}
+
+/// Every shipped sensor's floor, best first (library calls: no capture, no noise — what the spectra
+/// allow before the rest of the chain adds its part).
+pub fn sensor_floors() -> Result<Vec<SensorRow>, String> {
+    use abtf_capture::colour::correction::{assess, ideal_samples, CorrectionModel};
+    use abtf_capture::colour::spectral::{d65, white_led, Sensor, SpectralCamera};
+    let loo = |sensor: Sensor, light: &_, model| -> Result<(f64, f64), String> {
+        let (s, leds) = ideal_samples(&[SpectralCamera::new(sensor, light)], &[0.0]);
+        let a = assess(&s, &leds, model)?.leave_one_out;
+        Ok((a.mean_de2000, a.max_de2000))
+    };
+    let led = white_led(0.0);
+    let mut rows = Sensor::all()
+        .map(|sensor| {
+            Ok(SensorRow {
+                description: sensor.info().description,
+                default: sensor == Sensor::default(),
+                rp2_led: loo(sensor, &led, CorrectionModel::RootPolynomial2)?,
+                m3_led: loo(sensor, &led, CorrectionModel::Matrix3x3)?,
+                rp2_d65: loo(sensor, d65(), CorrectionModel::RootPolynomial2)?,
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    rows.sort_by(|a, b| a.rp2_led.0.total_cmp(&b.rp2_led.0));
+    Ok(rows)
+}
+
 pub struct Colour {
     pub rows: Vec<Row>,
+    /// The shipped sensors' floors ([`sensor_floors`]).
+    pub sensors: Vec<SensorRow>,
     /// The processed target drawn by `abtf render` without and with the chosen correction (file
     /// names in the images folder).
     pub pictures: Vec<(String, String)>,
@@ -240,6 +278,7 @@ pub fn measure(root: &Path, tmp: &Path, images: &Path, quick: bool) -> Result<Co
     }
     Ok(Colour {
         rows,
+        sensors: sensor_floors()?,
         pictures,
         size,
         leds,
@@ -259,8 +298,8 @@ pub fn write(s: &mut String, colour: &Result<Colour, String>) {
             let _ = writeln!(
                 s,
                 "A ColorChecker Classic (Ohta's spectra) on the simulated rig — {size}², {leds} LEDs, \
-                 {rot} rotations, a camera with a real camera's colour (a Nikon D5100's measured \
-                 sensitivities, NPL) under phosphor-white LEDs of about 4500 K whose colour differs \
+                 {rot} rotations, a camera with a real camera's colour (a Canon EOS 5D Mark II's \
+                 measured sensitivities, AMPAS rawtoaces) under phosphor-white LEDs of about 4500 K whose colour differs \
                  from LED to LED, shot noise and a dark offset — calibrated with `abtf calibrate \
                  --model M`, processed with `abtf process --calibration`, each patch read back \
                  through the CPU reference (`Material::evaluate`, under every measured light, ÷ cos θ). \
@@ -302,6 +341,30 @@ pub fn write(s: &mut String, colour: &Result<Colour, String>) {
                 "\n\nThe processed chart drawn by `abtf render` (light at θ 25°): the camera's own \
                  colour on the left, root-polynomial corrected on the right.\n"
             );
+            let _ = writeln!(
+                s,
+                "**What the sensor allows.** The same chart read by every shipped sensor without noise \
+                 (one LED, normal incidence; `--effects camera-colour=NAME` simulates any of them), \
+                 leave-one-out ΔE00 mean / max: the part of the error that is the sensor's and the \
+                 light's metamerism, before noise, geometry and the file add theirs. The bound a \
+                 design review asks for (≤ 1.0 / ≤ 3.0) is a property of the camera as much as of the \
+                 fit.\n\n| sensor | rig LED, root-polynomial | rig LED, 3 × 3 | D65, root-polynomial |\n| --- | --- | --- | --- |"
+            );
+            for r in &c.sensors {
+                let _ = writeln!(
+                    s,
+                    "| {}{} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} |",
+                    r.description,
+                    if r.default { " (default)" } else { "" },
+                    r.rp2_led.0,
+                    r.rp2_led.1,
+                    r.m3_led.0,
+                    r.m3_led.1,
+                    r.rp2_d65.0,
+                    r.rp2_d65.1
+                );
+            }
+            let _ = writeln!(s);
         }
     }
 }
