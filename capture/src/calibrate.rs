@@ -288,6 +288,11 @@ pub struct Candidate {
 /// absolute 0.01: more means the grid is not on the chart, or the patch is missing or damaged.
 const PATCH_UNIFORMITY: f64 = 0.10;
 
+/// The held-out CIEDE2000 above which a patch is refused as not the chart's colour. The shipped
+/// sensors' noiseless floors stay below 5.1 (report § 8); without a correction a camera reads 20–30
+/// off, and a patch that is missing (the chart's black frame) or out of place reads 15–70 off.
+const IMPLAUSIBLE_DE2000: f64 = 10.0;
+
 /// Fits the camera's colour correction to a session of the ColorChecker (`abtf calibrate` of a
 /// colour target) and writes it into `o.out` (an existing calibration keeps its geometry).
 ///
@@ -487,6 +492,40 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
                 .total_cmp(&b.leave_one_out.mean_de2000)
         })
         .expect("every model is assessed");
+    // A patch no correction fitted without it comes near: not the colour the chart should have there
+    // (judged by the better correcting model, whichever model is stored).
+    let judge = assessed
+        .iter()
+        .filter(|a| {
+            matches!(
+                a.model,
+                CorrectionModel::Matrix3x3 | CorrectionModel::RootPolynomial2
+            )
+        })
+        .min_by(|a, b| {
+            a.leave_one_out
+                .mean_de2000
+                .total_cmp(&b.leave_one_out.mean_de2000)
+        })
+        .expect("both correcting models are assessed");
+    let wrong: Vec<String> = judge
+        .patches
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| !(r.de2000 <= IMPLAUSIBLE_DE2000))
+        .map(|(p, r)| format!("{} ({}) ΔE2000 {:.1}", p + 1, r.name, r.de2000))
+        .collect();
+    if !wrong.is_empty() {
+        return Err(CliError::msg(format!(
+            "{}: the patch(es) {} read far from their reference even with a correction fitted \
+             without them (a chart read right stays below {IMPLAUSIBLE_DE2000}): the patch is \
+             missing, covered or damaged, or the chart is not a ColorChecker Classic upright in the \
+             documented layout (capture/src/colour/chart.rs) — check the chart, or give its \
+             rectangle with --chart X,Y,W,H",
+            o.session.display(),
+            wrong.join(", ")
+        )));
+    }
     let cam = &plan.camera;
     let calibration = match prior {
         Some(mut c) => {

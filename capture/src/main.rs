@@ -476,6 +476,11 @@ struct Plate {
     /// camera's colour correction to.
     #[arg(long)]
     colour_target: bool,
+    /// With --colour-target: the chart has this patch torn off (1–24 in chart order, row by row from
+    /// dark skin; the chart's black frame shows through) — a damaged chart, which `abtf calibrate`
+    /// refuses.
+    #[arg(long, value_name = "N", requires = "colour_target", value_parser = clap::value_parser!(u32).range(1..=24))]
+    missing_patch: Option<u32>,
 }
 
 impl Plate {
@@ -1071,6 +1076,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             o.arc_azimuth_deg = plate.arc_azimuth;
             o.calibration_target = plate.calibration_target;
             o.colour_target = plate.colour_target;
+            o.missing_patch = plate.missing_patch.map(|n| n as usize - 1);
             o.bracket_us = bracket_us;
             o.quiet = quiet;
             let done = simulate(&o)?;

@@ -84,6 +84,9 @@ pub struct SimulateOptions {
     /// Shoot the colour target ([`SampleModel::colour_chart`]) instead (it replaces `sample` and
     /// `relief`; give the effects `camera-colour` for a camera with a real camera's colour).
     pub colour_target: bool,
+    /// With `colour_target`: the chart's patch (0-based, chart order) torn off — a damaged chart,
+    /// which `abtf calibrate` must refuse.
+    pub missing_patch: Option<usize>,
     pub quiet: bool,
 }
 
@@ -110,6 +113,7 @@ impl SimulateOptions {
             arc_azimuth_deg: 0.0,
             calibration_target: false,
             colour_target: false,
+            missing_patch: None,
             quiet: true,
         }
     }
@@ -156,6 +160,9 @@ pub struct Truth {
     /// The colour target was shot instead of a sample.
     #[serde(default)]
     pub colour_target: bool,
+    /// Its torn-off patch (0-based), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub missing_patch: Option<usize>,
     /// The camera's true scale in the sample plane, millimetres per pixel ([`PLATE_MM`] over the
     /// plate's pixels): what `abtf calibrate` measures from the calibration target's scale marks.
     #[serde(default)]
@@ -344,6 +351,7 @@ impl Simulation {
             o.sample.as_deref(),
             o.relief,
             o.target(),
+            o.missing_patch,
         )?);
         let mut camera =
             SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed)
@@ -525,6 +533,7 @@ impl Simulation {
             arc_azimuth_deg: o.arc_azimuth_deg,
             calibration_target: o.calibration_target,
             colour_target: o.colour_target,
+            missing_patch: o.missing_patch,
         };
         let truth_abtf = o.session.join("truth.abtf");
         let thetas: Vec<f64> = self.plan.leds.iter().map(|l| l.theta_deg).collect();

@@ -3,7 +3,8 @@
 //! the rig's phosphor-white LEDs, each LED's colour a little off), `abtf calibrate` fitting white balance
 //! and a correction scored by leave-one-out CIEDE2000, `abtf process --calibration` applying it, and a
 //! patch read back from the processed file through the C ABI's `abtf_evaluate` — plus the hostile
-//! cases: a session of another rig, a patch off the grid, a saturated patch.
+//! cases: a session of another rig, a patch off the grid, a missing patch, a saturated patch, a
+//! flat field of another rig.
 
 #![cfg(all(feature = "registration", unix))]
 
@@ -319,6 +320,22 @@ fn hostile_colour_calibrations_give_errors_that_name_the_problem() {
     let err = run_err(&["calibrate", s(&hot), "--out", s(&bad)]);
     assert!(
         err.contains("is saturated under LED") && err.contains("exposure"),
+        "{err}"
+    );
+    assert!(!bad.exists());
+
+    // A missing patch: the chart's yellow torn off, its black frame showing through (uniform, so
+    // only its colour gives it away).
+    let torn = dir.path().join("torn");
+    simulate(
+        &torn,
+        "4",
+        COLOUR,
+        &["--colour-target", "--missing-patch", "16"],
+    );
+    let err = run_err(&["calibrate", s(&torn), "--out", s(&bad)]);
+    assert!(
+        err.contains("16 (yellow)") && err.contains("missing") && !err.contains("(red)"),
         "{err}"
     );
     assert!(!bad.exists());
