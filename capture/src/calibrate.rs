@@ -512,7 +512,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
         .patches
         .iter()
         .enumerate()
-        .filter(|(_, r)| !(r.de2000 <= IMPLAUSIBLE_DE2000))
+        .filter(|(_, r)| r.de2000.is_nan() || r.de2000 > IMPLAUSIBLE_DE2000)
         .map(|(p, r)| format!("{} ({}) ΔE2000 {:.1}", p + 1, r.name, r.de2000))
         .collect();
     if !wrong.is_empty() {
