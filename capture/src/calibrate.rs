@@ -19,7 +19,7 @@
 //!
 //! Not measured here: the LED gains (a white target: `abtf process --flat`).
 
-use crate::colour::chart::{self, COLUMNS, MEASURED_FRACTION, PATCHES, PATCH_FRACTION, ROWS};
+use crate::colour::chart::{self, Turn, MEASURED_FRACTION, PATCHES, PATCH_FRACTION};
 use crate::colour::correction::{assess, Assessment, CorrectionModel, PatchResult, Sample, Stats};
 use crate::error::{CliError, Context, Result};
 use crate::geometry::{GeometryOptions, Placement};
@@ -262,6 +262,9 @@ pub struct ColourCalibrated {
     pub chart_texels: [f64; 4],
     /// Whether it was found (`false`: given with --chart).
     pub chart_detected: bool,
+    /// How the chart lies: turned clockwise from upright by this many degrees (0, 90, 180, 270),
+    /// found from its colours ([`chart::Turn`]).
+    pub chart_turn_deg: u32,
     /// Per LED (plan order): arc index, θ, white-balance gains.
     pub white_balance: Vec<crate::colour::correction::LedWhiteBalance>,
     /// The rotation centre the target's processing fitted (kept in calibration.json only where the
@@ -287,6 +290,19 @@ pub struct Candidate {
 /// Share of a patch's mean its texels may scatter by (after averaging over the turns), plus an
 /// absolute 0.01: more means the grid is not on the chart, or the patch is missing or damaged.
 const PATCH_UNIFORMITY: f64 = 0.10;
+
+/// A patch's measured region (texels x0..x1, y0..y1 from the top-left) and the texels sampled in it.
+type PatchRegion = ((u32, u32, u32, u32), Vec<(u32, u32)>);
+
+/// One way the chart may lie in the processed target: its rectangle, each patch's measured region
+/// (texels x0..x1, y0..y1 from the top-left) with the texels sampled in it, and what its patches read
+/// under every LED (or why they cannot be read so).
+struct Way {
+    turn: Turn,
+    rect: [f64; 4],
+    regions: Vec<PatchRegion>,
+    samples: Result<Vec<Sample>>,
+}
 
 /// The held-out CIEDE2000 above which a patch is refused as not the chart's colour. The shipped
 /// sensors' noiseless floors stay below 5.1 (report § 8); without a correction a camera reads 20–30
@@ -350,22 +366,10 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
         [v[0] as f64, v[1] as f64, v[2] as f64]
     };
 
-    let (rect, detected) = match o.chart {
-        Some([x, y, cw, ch]) => {
-            if cw < COLUMNS * 4
-                || ch < ROWS * 4
-                || x as u64 + cw as u64 > w as u64
-                || y as u64 + ch as u64 > h as u64
-            {
-                return Err(CliError::msg(format!(
-                    "--chart {x},{y},{cw},{ch} is not inside the processed target ({w}×{h} texels) \
-                     or is too small for {COLUMNS} × {ROWS} patches of at least 4 texels"
-                )));
-            }
-            ([x as f64, y as f64, cw as f64, ch as f64], false)
-        }
+    // The lowest LED's layers averaged over the turns, rows top first: where the chart is found.
+    let ring = match o.chart {
+        Some(_) => Vec::new(),
         None => {
-            // The lowest LED's layers averaged over the turns, rows top first.
             let mut ring = vec![[0f64; 3]; (w * h) as usize];
             for j in 0..n_phi {
                 let bytes = layer(0, j)?;
@@ -376,45 +380,82 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
                     }
                 }
             }
-            (detect_chart(&ring, w, h, o)?, true)
+            ring
         }
     };
-
-    // Each patch's measured region, and up to 8 × 8 texels of it on a regular grid: the samples.
+    // Every way the chart may lie: its rectangle and each patch's measured region (and up to 8 × 8
+    // texels of it on a regular grid: the samples), or why it cannot lie so.
     let names = chart::names();
-    let mut regions = Vec::with_capacity(PATCHES);
-    for (p, name) in names.iter().enumerate().take(PATCHES) {
-        let (row, col) = (p as u32 / COLUMNS, p as u32 % COLUMNS);
-        let (cw, ch) = (rect[2] / COLUMNS as f64, rect[3] / ROWS as f64);
-        let m = (1.0 - MEASURED_FRACTION) / 2.0;
-        let x0 = (rect[0] + (col as f64 + m) * cw).ceil() as u32;
-        let x1 = (rect[0] + (col as f64 + 1.0 - m) * cw).floor() as u32;
-        let y0 = (rect[1] + (row as f64 + m) * ch).ceil() as u32;
-        let y1 = (rect[1] + (row as f64 + 1.0 - m) * ch).floor() as u32;
-        if x1 <= x0 || y1 <= y0 || x1 > w || y1 > h {
-            return Err(CliError::msg(format!(
-                "patch {} ({}) falls outside the processed target: give the chart's rectangle with \
-                 --chart X,Y,W,H",
-                p + 1,
-                name
-            )));
-        }
-        let pick = |a: u32, b: u32| -> Vec<u32> {
-            let n = (b - a).min(8);
-            (0..n).map(|i| a + (i * (b - a)) / n).collect()
+    let mut ways: Vec<Way> = Vec::with_capacity(Turn::ALL.len());
+    for turn in Turn::ALL {
+        let (cols, rows) = turn.grid();
+        let rect = match o.chart {
+            Some([x, y, cw, ch]) => {
+                if cw < cols * 4
+                    || ch < rows * 4
+                    || x as u64 + cw as u64 > w as u64
+                    || y as u64 + ch as u64 > h as u64
+                {
+                    Err(CliError::msg(format!(
+                        "--chart {x},{y},{cw},{ch} is not inside the processed target ({w}×{h} \
+                         texels) or is too small for {cols} × {rows} patches of at least 4 texels"
+                    )))
+                } else {
+                    Ok([x as f64, y as f64, cw as f64, ch as f64])
+                }
+            }
+            None => detect_chart(&ring, w, h, o, (cols, rows)),
         };
-        let at: Vec<(u32, u32)> = pick(y0, y1)
-            .into_iter()
-            .flat_map(|y| pick(x0, x1).into_iter().map(move |x| (x, y)))
-            .collect();
-        regions.push(((x0, x1, y0, y1), at));
+        let regions = rect.and_then(|rect| {
+            let mut regions = Vec::with_capacity(PATCHES);
+            for (p, name) in names.iter().enumerate().take(PATCHES) {
+                let [cx, cy, cw, ch] = turn.cell_rect(rect, p);
+                let m = (1.0 - MEASURED_FRACTION) / 2.0;
+                let x0 = (cx + m * cw).ceil() as u32;
+                let x1 = (cx + (1.0 - m) * cw).floor() as u32;
+                let y0 = (cy + m * ch).ceil() as u32;
+                let y1 = (cy + (1.0 - m) * ch).floor() as u32;
+                if x1 <= x0 || y1 <= y0 || x1 > w || y1 > h {
+                    return Err(CliError::msg(format!(
+                        "patch {} ({}) falls outside the processed target: give the chart's \
+                         rectangle with --chart X,Y,W,H",
+                        p + 1,
+                        name
+                    )));
+                }
+                let pick = |a: u32, b: u32| -> Vec<u32> {
+                    let n = (b - a).min(8);
+                    (0..n).map(|i| a + (i * (b - a)) / n).collect()
+                };
+                let at: Vec<(u32, u32)> = pick(y0, y1)
+                    .into_iter()
+                    .flat_map(|y| pick(x0, x1).into_iter().map(move |x| (x, y)))
+                    .collect();
+                regions.push(((x0, x1, y0, y1), at));
+            }
+            Ok((rect, regions))
+        });
+        ways.push(match regions {
+            Ok((rect, regions)) => Way {
+                turn,
+                rect,
+                regions,
+                samples: Ok(Vec::with_capacity(PATCHES * leds.len())),
+            },
+            Err(e) => Way {
+                turn,
+                rect: [0.0; 4],
+                regions: Vec::new(),
+                samples: Err(e),
+            },
+        });
     }
 
     // Saturation: a texel at the sensor's full scale in any layer, in reflectance units (without a
-    // flat field the plan's scale; the shortest exposure is the last to clip).
+    // flat field the plan's scale; the shortest exposure is the last to clip). Each layer is read
+    // once for every way.
     let full = ((1u64 << plan.camera.bit_depth) - 1) as f64;
     let shortest = plan.exposures_us.iter().copied().min().unwrap_or(1) as f64;
-    let mut samples = Vec::with_capacity(PATCHES * leds.len());
     for (i, &(led, theta)) in leds.iter().enumerate() {
         let gain = plan
             .leds
@@ -422,55 +463,105 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             .find(|l| l.index == led)
             .map_or(1.0, |l| l.gain);
         let clip = 0.97 * full / (plan.counts_per_unit_per_us * gain * shortest);
-        let mut values: Vec<Vec<[f64; 3]>> = vec![Vec::new(); PATCHES];
+        let mut values: Vec<Vec<Vec<[f64; 3]>>> = vec![vec![Vec::new(); PATCHES]; ways.len()];
         for j in 0..n_phi {
             let bytes = layer(i, j)?;
-            for (p, ((x0, x1, y0, y1), at)) in regions.iter().enumerate() {
-                let clipped = (*y0..*y1)
-                    .flat_map(|y| (*x0..*x1).map(move |x| (x, y)))
-                    .filter(|&(x, y)| texel(&bytes, x, y).iter().any(|&c| c >= clip))
-                    .count();
-                if clipped > 0 {
-                    return Err(CliError::msg(format!(
-                        "patch {} ({}) is saturated under LED {led} (θ {theta}°): {clipped} of its \
-                         texels reach the sensor's full scale; shoot the target with a shorter \
-                         exposure or an HDR bracket",
+            for (way, values) in ways.iter_mut().zip(values.iter_mut()) {
+                if way.samples.is_err() {
+                    continue;
+                }
+                for (p, ((x0, x1, y0, y1), at)) in way.regions.iter().enumerate() {
+                    let clipped = (*y0..*y1)
+                        .flat_map(|y| (*x0..*x1).map(move |x| (x, y)))
+                        .filter(|&(x, y)| texel(&bytes, x, y).iter().any(|&c| c >= clip))
+                        .count();
+                    if clipped > 0 {
+                        way.samples = Err(CliError::msg(format!(
+                            "patch {} ({}) is saturated under LED {led} (θ {theta}°): {clipped} of \
+                             its texels reach the sensor's full scale; shoot the target with a \
+                             shorter exposure or an HDR bracket",
+                            p + 1,
+                            names[p]
+                        )));
+                        break;
+                    }
+                    values[p].extend(at.iter().map(|&(x, y)| texel(&bytes, x, y)));
+                }
+            }
+        }
+        for (way, values) in ways.iter_mut().zip(values) {
+            let Ok(samples) = &mut way.samples else {
+                continue;
+            };
+            let mut failed = None;
+            for (p, texels) in values.into_iter().enumerate() {
+                // Uniformity over the patch, each position averaged over the turns.
+                let positions = way.regions[p].1.len();
+                let lum: Vec<f64> = (0..positions)
+                    .map(|q| {
+                        (0..n_phi)
+                            .map(|j| {
+                                let v = texels[j * positions + q];
+                                0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]
+                            })
+                            .sum::<f64>()
+                            / n_phi as f64
+                    })
+                    .collect();
+                let n = lum.len() as f64;
+                let l_mean = lum.iter().sum::<f64>() / n;
+                let sd = (lum.iter().map(|v| (v - l_mean).powi(2)).sum::<f64>() / n).sqrt();
+                if sd > PATCH_UNIFORMITY * l_mean.abs() + 0.01 {
+                    failed = Some(CliError::msg(format!(
+                        "patch {} ({}) is not uniform under LED {led} (θ {theta}°): its texels \
+                         scatter by {sd:.3} about {l_mean:.3}. The chart is not where the grid says \
+                         (give its rectangle with --chart X,Y,W,H), or the patch is missing or \
+                         damaged",
                         p + 1,
                         names[p]
                     )));
+                    break;
                 }
-                values[p].extend(at.iter().map(|&(x, y)| texel(&bytes, x, y)));
+                samples.push(Sample::new(i, p, texels, theta.to_radians().cos()));
             }
-        }
-        for (p, texels) in values.into_iter().enumerate() {
-            // Uniformity over the patch, each position averaged over the turns.
-            let positions = regions[p].1.len();
-            let lum: Vec<f64> = (0..positions)
-                .map(|q| {
-                    (0..n_phi)
-                        .map(|j| {
-                            let v = texels[j * positions + q];
-                            0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]
-                        })
-                        .sum::<f64>()
-                        / n_phi as f64
-                })
-                .collect();
-            let n = lum.len() as f64;
-            let l_mean = lum.iter().sum::<f64>() / n;
-            let sd = (lum.iter().map(|v| (v - l_mean).powi(2)).sum::<f64>() / n).sqrt();
-            if sd > PATCH_UNIFORMITY * l_mean.abs() + 0.01 {
-                return Err(CliError::msg(format!(
-                    "patch {} ({}) is not uniform under LED {led} (θ {theta}°): its texels scatter by \
-                     {sd:.3} about {l_mean:.3}. The chart is not where the grid says (give its \
-                     rectangle with --chart X,Y,W,H), or the patch is missing or damaged",
-                    p + 1,
-                    names[p]
-                )));
+            if let Some(e) = failed {
+                way.samples = Err(e);
             }
-            samples.push(Sample::new(i, p, texels, theta.to_radians().cos()));
         }
     }
+
+    // The way whose patches a root-polynomial predicts best held out is how the chart lies (a wrong
+    // turn reads other patches' colours, tens of ΔE2000 off). None read: the upright one's error.
+    let mut chosen: Option<(f64, usize)> = None;
+    let mut upright_fit = None;
+    for (k, way) in ways.iter().enumerate() {
+        if let Ok(samples) = &way.samples {
+            match assess(samples, &leds, CorrectionModel::RootPolynomial2) {
+                Ok(a) => {
+                    let mean = a.leave_one_out.mean_de2000;
+                    if chosen.is_none_or(|(best, _)| mean < best) {
+                        chosen = Some((mean, k));
+                    }
+                }
+                Err(e) if k == 0 => upright_fit = Some(e),
+                Err(_) => {}
+            }
+        }
+    }
+    let Some((_, k)) = chosen else {
+        return Err(match (ways.swap_remove(0).samples, upright_fit) {
+            (Err(e), _) => e,
+            (Ok(_), e) => CliError::msg(format!(
+                "{}: {}",
+                o.session.display(),
+                e.unwrap_or_else(|| "no correction could be fitted to the chart's patches".into())
+            )),
+        });
+    };
+    let way = ways.swap_remove(k);
+    let (rect, turn) = (way.rect, way.turn);
+    let detected = o.chart.is_none();
+    let samples = way.samples.expect("the chosen way read its patches");
 
     let assessed: Vec<Assessment> = CorrectionModel::ALL
         .iter()
@@ -565,6 +656,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             .collect(),
         chart_texels: rect,
         chart_detected: detected,
+        chart_turn_deg: turn.degrees(),
         white_balance: best.correction.white_balance.clone(),
         centre_px: processed.registered_centre_px,
     })
@@ -573,7 +665,13 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
 /// The chart's rectangle (x, y from the top-left, w, h; texels) in `ring` (one LED's mean layer, rows
 /// top first): the bounding box of the patches, which stand out from the chart's dark frame, grown by
 /// the frame's margin around the outer patches.
-fn detect_chart(ring: &[[f64; 3]], w: u32, h: u32, o: &CalibrateOptions) -> Result<[f64; 4]> {
+fn detect_chart(
+    ring: &[[f64; 3]],
+    w: u32,
+    h: u32,
+    o: &CalibrateOptions,
+    (grid_columns, grid_rows): (u32, u32),
+) -> Result<[f64; 4]> {
     let lum: Vec<f64> = ring
         .iter()
         .map(|v| 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2])
@@ -605,13 +703,13 @@ fn detect_chart(ring: &[[f64; 3]], w: u32, h: u32, o: &CalibrateOptions) -> Resu
     };
     // The patches span (COLUMNS − (1 − PATCH_FRACTION)) cells: the outer margins are half a gap.
     let gap = 1.0 - PATCH_FRACTION;
-    let cw = (x1 - x0) / (COLUMNS as f64 - gap);
-    let ch = (y1 - y0) / (ROWS as f64 - gap);
+    let cw = (x1 - x0) / (grid_columns as f64 - gap);
+    let ch = (y1 - y0) / (grid_rows as f64 - gap);
     let rect = [
         x0 - gap / 2.0 * cw,
         y0 - gap / 2.0 * ch,
-        cw * COLUMNS as f64,
-        ch * ROWS as f64,
+        cw * grid_columns as f64,
+        ch * grid_rows as f64,
     ];
     if rect[0] < 0.0
         || rect[1] < 0.0

@@ -481,6 +481,18 @@ struct Plate {
     /// refuses.
     #[arg(long, value_name = "N", requires = "colour_target", value_parser = clap::value_parser!(u32).range(1..=24))]
     missing_patch: Option<u32>,
+    /// With --colour-target: the chart lies turned clockwise by 0, 90, 180 or 270 degrees (`abtf
+    /// calibrate` finds how it lies from its colours).
+    #[arg(long, value_name = "DEG", default_value_t = 0, requires = "colour_target", value_parser = chart_turn)]
+    chart_turn: u32,
+}
+
+/// `--chart-turn`: 0, 90, 180 or 270.
+fn chart_turn(s: &str) -> std::result::Result<u32, String> {
+    s.parse::<u32>()
+        .ok()
+        .filter(|d| abtf_capture::colour::chart::Turn::from_degrees(*d).is_some())
+        .ok_or_else(|| format!("`{s}` is not a quarter turn: give 0, 90, 180 or 270"))
 }
 
 impl Plate {
@@ -832,6 +844,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     c.colour.fitted.mean_de2000,
                     c.colour.fitted.max_de2000
                 );
+                if c.chart_turn_deg != 0 {
+                    eprintln!(
+                        "  the chart lies turned {}° clockwise from upright (found from its colours)",
+                        c.chart_turn_deg
+                    );
+                }
                 for k in &c.candidates {
                     eprintln!(
                         "  {:<18} leave-one-out mean {:6.2} max {:6.2}   fitted mean {:6.2} max {:6.2}",
@@ -1076,7 +1094,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
             o.arc_azimuth_deg = plate.arc_azimuth;
             o.calibration_target = plate.calibration_target;
             o.colour_target = plate.colour_target;
-            o.missing_patch = plate.missing_patch.map(|n| n as usize - 1);
+            o.chart = abtf_capture::colour::chart::ChartSetup {
+                turn: abtf_capture::colour::chart::Turn::from_degrees(plate.chart_turn)
+                    .expect("clap allows 0, 90, 180 and 270"),
+                missing: plate.missing_patch.map(|n| n as usize - 1),
+            };
             o.bracket_us = bracket_us;
             o.quiet = quiet;
             let done = simulate(&o)?;

@@ -84,9 +84,9 @@ pub struct SimulateOptions {
     /// Shoot the colour target ([`SampleModel::colour_chart`]) instead (it replaces `sample` and
     /// `relief`; give the effects `camera-colour` for a camera with a real camera's colour).
     pub colour_target: bool,
-    /// With `colour_target`: the chart's patch (0-based, chart order) torn off — a damaged chart,
-    /// which `abtf calibrate` must refuse.
-    pub missing_patch: Option<usize>,
+    /// With `colour_target`: how the chart lies — turned (which `abtf calibrate` finds), or with a
+    /// patch torn off (a damaged chart, which it refuses).
+    pub chart: crate::colour::chart::ChartSetup,
     pub quiet: bool,
 }
 
@@ -113,7 +113,7 @@ impl SimulateOptions {
             arc_azimuth_deg: 0.0,
             calibration_target: false,
             colour_target: false,
-            missing_patch: None,
+            chart: Default::default(),
             quiet: true,
         }
     }
@@ -163,6 +163,9 @@ pub struct Truth {
     /// Its torn-off patch (0-based), if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub missing_patch: Option<usize>,
+    /// How far it was turned clockwise from upright, degrees.
+    #[serde(default)]
+    pub chart_turn_deg: u32,
     /// The camera's true scale in the sample plane, millimetres per pixel ([`PLATE_MM`] over the
     /// plate's pixels): what `abtf calibrate` measures from the calibration target's scale marks.
     #[serde(default)]
@@ -351,7 +354,7 @@ impl Simulation {
             o.sample.as_deref(),
             o.relief,
             o.target(),
-            o.missing_patch,
+            o.chart,
         )?);
         let mut camera =
             SimulatedCamera::new(model, view, size, size, sample_px, o.effects, o.seed)
@@ -533,7 +536,8 @@ impl Simulation {
             arc_azimuth_deg: o.arc_azimuth_deg,
             calibration_target: o.calibration_target,
             colour_target: o.colour_target,
-            missing_patch: o.missing_patch,
+            missing_patch: o.chart.missing,
+            chart_turn_deg: o.chart.turn.degrees(),
         };
         let truth_abtf = o.session.join("truth.abtf");
         let thetas: Vec<f64> = self.plan.leds.iter().map(|l| l.theta_deg).collect();

@@ -321,15 +321,20 @@ impl SampleModel {
     ///
     /// The chart covers the central [`crate::colour::chart::SIMULATED_CHART_FRACTION`] of the square
     /// (so it lies inside the simulation's default ROI, wherever the rotation centre is); the frame
-    /// surrounds it. `missing`: a patch torn off (the frame shows through) — a damaged chart.
-    pub fn colour_chart(size: u32, missing: Option<usize>) -> SampleModel {
+    /// surrounds it. `setup`: the chart turned, or a patch torn off (the frame shows through).
+    pub fn colour_chart(size: u32, setup: crate::colour::chart::ChartSetup) -> SampleModel {
         let k = crate::colour::chart::SIMULATED_CHART_FRACTION;
         let texels = (0..size * size)
             .map(|i| {
                 let (x, y) = (i % size, i / size);
                 let s = ((x as f64 + 0.5) / size as f64 - 0.5) / k + 0.5;
                 let t = ((y as f64 + 0.5) / size as f64 - 0.5) / k + 0.5;
-                match crate::colour::chart::patch_at(s, t).filter(|&p| Some(p) != missing) {
+                let (s, t) = if (0.0..1.0).contains(&s) && (0.0..1.0).contains(&t) {
+                    setup.turn.upright(s, t)
+                } else {
+                    (s, t)
+                };
+                match crate::colour::chart::patch_at(s, t).filter(|&p| Some(p) != setup.missing) {
                     Some(p) => Surface::Chart { patch: p as u8 },
                     None => Surface::Grout {
                         albedo: crate::colour::chart::FRAME_REFLECTANCE,
@@ -344,22 +349,22 @@ impl SampleModel {
     /// or the colour chart; flat whatever
     /// `photo` and `relief` say, so a target session can be shot with a sample session's arguments),
     /// else `photo` ([`Self::from_photo`]) or the built-in sample, with `relief`. `plate_mm`: the
-    /// plate's side, millimetres (where the calibration target's scale marks are); `missing_patch`:
-    /// the colour chart's torn-off patch ([`Self::colour_chart`]).
+    /// plate's side, millimetres (where the calibration target's scale marks are); `chart`: how the
+    /// colour chart lies ([`Self::colour_chart`]).
     pub fn on_plate(
         size: u32,
         plate_mm: f64,
         photo: Option<&Path>,
         relief: f64,
         target: Option<crate::session::Target>,
-        missing_patch: Option<usize>,
+        chart: crate::colour::chart::ChartSetup,
     ) -> Result<SampleModel> {
         match target {
             Some(crate::session::Target::CalibrationTarget) => {
                 return Ok(SampleModel::calibration_target(size, plate_mm))
             }
             Some(crate::session::Target::ColourTarget) => {
-                return Ok(SampleModel::colour_chart(size, missing_patch))
+                return Ok(SampleModel::colour_chart(size, chart))
             }
             None => {}
         }

@@ -75,19 +75,15 @@ fn s(p: &Path) -> &str {
 
 /// The colour of patch `p` read through the C ABI's `abtf_evaluate` as `abtf calibrate` reads it: at
 /// a 5 × 5 grid over the central half of its cell (chart rectangle `rect`, texels from the top-left,
-/// of a `w × h` file), for a light at every node (θ, φ) seen from above, ÷ cos θ, averaged.
+/// lying as `turn`, of a `w × h` file), for a light at every node (θ, φ) seen from above, ÷ cos θ, averaged.
 fn evaluated_patch(
     file: &Path,
-    rect: [f64; 4],
+    (rect, turn): ([f64; 4], chart::Turn),
     (w, h): (u32, u32),
     p: usize,
     nodes: &[(f64, f64)],
 ) -> [f64; 3] {
-    let (row, col) = (p as u32 / chart::COLUMNS, p as u32 % chart::COLUMNS);
-    let (cw, ch) = (
-        rect[2] / chart::COLUMNS as f64,
-        rect[3] / chart::ROWS as f64,
-    );
+    let [cx, cy, cw, ch] = turn.cell_rect(rect, p);
     let path = CString::new(s(file)).unwrap();
     let view = [0.0f32, 0.0, 1.0];
     let mut sum = [0f64; 3];
@@ -98,8 +94,8 @@ fn evaluated_patch(
         assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
         for i in 0..5 {
             for j in 0..5 {
-                let x = rect[0] + (col as f64 + 0.3 + 0.1 * i as f64) * cw;
-                let y = rect[1] + (row as f64 + 0.3 + 0.1 * j as f64) * ch;
+                let x = cx + (0.3 + 0.1 * i as f64) * cw;
+                let y = cy + (0.3 + 0.1 * j as f64) * ch;
                 let (u, v) = ((x / w as f64) as f32, (1.0 - y / h as f64) as f32);
                 for &(theta, phi) in nodes {
                     let (st, ct) = theta.to_radians().sin_cos();
@@ -226,7 +222,9 @@ fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_ap
         .iter()
         .flat_map(|&t| angles("phi_deg").into_iter().map(move |p| (t, p)))
         .collect();
-    let read = |file: &Path, p: usize| evaluated_patch(file, rect, (w, h), p, &nodes);
+    let turn =
+        chart::Turn::from_degrees(report["chart_turn_deg"].as_u64().unwrap() as u32).unwrap();
+    let read = |file: &Path, p: usize| evaluated_patch(file, (rect, turn), (w, h), p, &nodes);
     // Patches inside the Rec. 709 gamut (the file stores no negative values: FORMAT.md).
     for name in [
         "white 9.5 (.05 D)",
@@ -255,6 +253,41 @@ fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_ap
     assert!(chart::references()[cyan].0[0] < -0.02);
     let red = read(&corrected, cyan)[0];
     assert!((0.0..0.003).contains(&red), "cyan's red {red}");
+}
+
+#[test]
+fn a_turned_chart_is_found_as_it_lies() {
+    // Upside down and a quarter turn: calibrate reads every way the chart may lie and keeps the one
+    // whose patches are the chart's colours; the bound holds and every patch is named right.
+    let dir = tempfile::tempdir().unwrap();
+    for deg in ["180", "90"] {
+        let target = dir.path().join(format!("target-{deg}"));
+        simulate(
+            &target,
+            "4",
+            COLOUR,
+            &["--colour-target", "--chart-turn", deg],
+        );
+        let report = calibrate_json(&target, &dir.path().join(format!("cal-{deg}.json")));
+        assert_eq!(report["chart_turn_deg"].to_string(), deg);
+        let loo = &report["colour"]["leave_one_out"];
+        let (mean, max) = (
+            loo["mean_de2000"].as_f64().unwrap(),
+            loo["max_de2000"].as_f64().unwrap(),
+        );
+        assert!(mean <= 1.0 && max <= 3.0, "{deg}°: {mean} {max}");
+        let patches = report["colour"]["patches"].as_array().unwrap();
+        assert_eq!(patches[0]["name"], "dark skin");
+    }
+    let err = run_err(&[
+        "simulate",
+        "--session",
+        s(&dir.path().join("x")),
+        "--colour-target",
+        "--chart-turn",
+        "45",
+    ]);
+    assert!(err.contains("quarter turn"), "{err}");
 }
 
 #[test]

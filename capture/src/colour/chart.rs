@@ -6,7 +6,7 @@
 //! correction chain are in the measurement).
 //!
 //! A real chart is processed the same way: shoot it filling the ROI (or give its rectangle with
-//! `abtf calibrate --chart`), top row away from the arc as in the simulation.
+//! `abtf calibrate --chart`), square to the image, in any of the four quarter turns ([`Turn`]).
 
 use super::delta_e::{d65_white, lab_from_xyz, Lab};
 use super::spectral::{chart_patches, rec709_from_xyz, xyz_d65, Vec3};
@@ -27,6 +27,73 @@ pub const FRAME_REFLECTANCE: f64 = 0.03;
 pub const SIMULATED_CHART_FRACTION: f64 = 0.52;
 /// The neutral patches (white 9.5 … black 2), whose colour the white balance makes neutral.
 pub const NEUTRALS: std::ops::Range<usize> = 18..24;
+
+/// How the chart lies in the processed target: turned clockwise by this many quarter turns from
+/// upright (dark skin top left). `abtf calibrate` tries every turn and keeps the one whose patches read
+/// as the chart's colours; `abtf simulate --chart-turn DEG` shoots a turned chart.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Turn(u32);
+
+impl Turn {
+    pub const ALL: [Turn; 4] = [Turn(0), Turn(1), Turn(2), Turn(3)];
+
+    /// The turn of `deg` degrees clockwise (0, 90, 180 or 270).
+    pub fn from_degrees(deg: u32) -> Option<Turn> {
+        (deg % 90 == 0 && deg < 360).then_some(Turn(deg / 90))
+    }
+
+    pub fn degrees(self) -> u32 {
+        90 * self.0
+    }
+
+    /// The grid as seen: (columns, rows).
+    pub fn grid(self) -> (u32, u32) {
+        if self.0 % 2 == 0 {
+            (COLUMNS, ROWS)
+        } else {
+            (ROWS, COLUMNS)
+        }
+    }
+
+    /// Where patch `p`'s cell lies in the grid as seen: (column, row from the top).
+    pub fn cell(self, p: usize) -> (u32, u32) {
+        let (r, c) = (p as u32 / COLUMNS, p as u32 % COLUMNS);
+        match self.0 {
+            0 => (c, r),
+            1 => (ROWS - 1 - r, c),
+            2 => (COLUMNS - 1 - c, ROWS - 1 - r),
+            _ => (r, COLUMNS - 1 - c),
+        }
+    }
+
+    /// Patch `p`'s cell in a chart lying so in the rectangle `rect` (x, y of the top-left corner,
+    /// width, height; texels, y down): (x, y, width, height).
+    pub fn cell_rect(self, rect: [f64; 4], p: usize) -> [f64; 4] {
+        let ((cols, rows), (c, r)) = (self.grid(), self.cell(p));
+        let (cw, ch) = (rect[2] / cols as f64, rect[3] / rows as f64);
+        [rect[0] + c as f64 * cw, rect[1] + r as f64 * ch, cw, ch]
+    }
+
+    /// The upright chart's coordinates (s right, t up, in [0, 1]) of the point seen at (s, t) on the
+    /// turned chart.
+    pub fn upright(self, s: f64, t: f64) -> (f64, f64) {
+        match self.0 {
+            0 => (s, t),
+            1 => (1.0 - t, s),
+            2 => (1.0 - s, 1.0 - t),
+            _ => (t, 1.0 - s),
+        }
+    }
+}
+
+/// How `abtf simulate --colour-target` lays the chart on the plate: turned, and with a patch torn off
+/// (a damaged chart; the frame shows through).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ChartSetup {
+    pub turn: Turn,
+    /// The torn-off patch, 0-based in chart order.
+    pub missing: Option<usize>,
+}
 
 /// The patch at chart coordinates (s, t) ∈ [0, 1)², s right and t up; `None` on the frame.
 pub fn patch_at(s: f64, t: f64) -> Option<usize> {
@@ -71,6 +138,26 @@ mod tests {
         assert_eq!(patch_at(1.0 - 0.5 / 6.0, 0.5 / 4.0), Some(23));
         assert_eq!(patch_at(1.0 / 6.0, 0.5), None, "the frame between columns");
         assert_eq!(patch_at(1.0, 0.5), None);
+    }
+
+    #[test]
+    fn every_turn_puts_each_patch_in_the_cell_it_names() {
+        for turn in Turn::ALL {
+            let (cols, rows) = turn.grid();
+            for p in 0..PATCHES {
+                let (c, r) = turn.cell(p);
+                let s = (c as f64 + 0.5) / cols as f64;
+                let t = 1.0 - (r as f64 + 0.5) / rows as f64;
+                let (su, tu) = turn.upright(s, t);
+                assert_eq!(patch_at(su, tu), Some(p), "{}° patch {p}", turn.degrees());
+            }
+            assert_eq!(Turn::from_degrees(turn.degrees()), Some(turn));
+        }
+        // A quarter turn clockwise: dark skin top right, the neutrals down the left from white.
+        let q = Turn::from_degrees(90).unwrap();
+        assert_eq!((q.cell(0), q.cell(18), q.grid()), ((3, 0), (0, 0), (4, 6)));
+        assert_eq!(Turn::from_degrees(45), None);
+        assert_eq!(Turn::from_degrees(360), None);
     }
 
     #[test]

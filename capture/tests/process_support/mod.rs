@@ -122,7 +122,7 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
             s.relief,
             s.calibration_target
                 .then_some(abtf_capture::session::Target::CalibrationTarget),
-            None,
+            Default::default(),
         )
         .unwrap(),
     );

@@ -6,7 +6,7 @@
 //! shot on the same rig and never part of a fit, against its truth.
 
 use abtf::{Interpolation, Material};
-use abtf_capture::colour::chart::{self, COLUMNS, PATCHES, ROWS};
+use abtf_capture::colour::chart::{self, PATCHES};
 use abtf_capture::colour::delta_e::{de2000, lab_from_rec709};
 use std::path::Path;
 
@@ -90,19 +90,18 @@ fn mean_max(v: &[f64]) -> (f64, f64) {
 
 /// Every patch of the chart `rect` (texels from the top-left) of `file`, as calibrate reads it, through
 /// the CPU reference: a 5 × 5 grid over the central half of each cell, every node's light, ÷ cos θ.
-fn chain_de(file: &Path, rect: [f64; 4]) -> Result<Vec<f64>, String> {
+fn chain_de(file: &Path, rect: [f64; 4], turn: chart::Turn) -> Result<Vec<f64>, String> {
     let m = Material::open(file).map_err(|e| format!("{}: {e}", file.display()))?;
     let (w, h) = (m.file().width() as f64, m.file().height() as f64);
     let grid = m.file().grid().clone();
-    let (cw, ch) = (rect[2] / COLUMNS as f64, rect[3] / ROWS as f64);
     let mut out = Vec::with_capacity(PATCHES);
     for p in 0..PATCHES {
-        let (row, col) = ((p as u32 / COLUMNS) as f64, (p as u32 % COLUMNS) as f64);
+        let [cx, cy, cw, ch] = turn.cell_rect(rect, p);
         let (mut sum, mut n) = ([0f64; 3], 0.0);
         for i in 0..5 {
             for j in 0..5 {
-                let x = rect[0] + (col + 0.3 + 0.1 * i as f64) * cw;
-                let y = rect[1] + (row + 0.3 + 0.1 * j as f64) * ch;
+                let x = cx + (0.3 + 0.1 * i as f64) * cw;
+                let y = cy + (0.3 + 0.1 * j as f64) * ch;
                 let (u, v) = ((x / w) as f32, (1.0 - y / h) as f32);
                 for &t in grid.theta_deg() {
                     for &f in grid.phi_deg() {
@@ -227,13 +226,17 @@ pub fn measure(root: &Path, tmp: &Path, images: &Path, quick: bool) -> Result<Co
         };
         let rect: [f64; 4] = serde_json::from_value(report["chart_texels"].clone())
             .map_err(|e| format!("calibrate --json chart_texels: {e}"))?;
+        let turn = report["chart_turn_deg"]
+            .as_u64()
+            .and_then(|d| chart::Turn::from_degrees(d as u32))
+            .ok_or("calibrate --json: no chart_turn_deg")?;
         let out = dir.join(format!("target-{model}.abtf"));
         let o = out.to_string_lossy().into_owned();
         run(
             &bin,
             &["process", &t, "--out", &o, "--calibration", &c, "--quiet"],
         )?;
-        let chain = mean_max(&chain_de(&out, rect)?);
+        let chain = mean_max(&chain_de(&out, rect, turn)?);
         if model == "none" || model == "root-polynomial-2" {
             let name = format!("colour-chart-{model}.png");
             let png = images.join(&name);
