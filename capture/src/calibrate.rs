@@ -291,6 +291,15 @@ pub struct Candidate {
 /// absolute 0.01: more means the grid is not on the chart, or the patch is missing or damaged.
 const PATCH_UNIFORMITY: f64 = 0.10;
 
+/// The assessment with the lowest held-out mean ΔE2000 among the models `keep` admits.
+fn lowest(assessed: &[Assessment], keep: impl Fn(CorrectionModel) -> bool) -> Option<&Assessment> {
+    assessed.iter().filter(|a| keep(a.model)).min_by(|a, b| {
+        a.leave_one_out
+            .mean_de2000
+            .total_cmp(&b.leave_one_out.mean_de2000)
+    })
+}
+
 /// A patch's measured region (texels x0..x1, y0..y1 from the top-left) and the texels sampled in it.
 type PatchRegion = ((u32, u32, u32, u32), Vec<(u32, u32)>);
 
@@ -568,37 +577,19 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
         .map(|&m| assess(&samples, &leds, m))
         .collect::<std::result::Result<_, String>>()
         .map_err(|e| CliError::msg(format!("{}: {e}", o.session.display())))?;
-    let best = assessed
-        .iter()
-        .filter(|a| match o.model {
-            Some(m) => a.model == m,
-            None => matches!(
-                a.model,
-                CorrectionModel::Matrix3x3 | CorrectionModel::RootPolynomial2
-            ),
-        })
-        .min_by(|a, b| {
-            a.leave_one_out
-                .mean_de2000
-                .total_cmp(&b.leave_one_out.mean_de2000)
-        })
-        .expect("every model is assessed");
+    let correcting = |m: CorrectionModel| {
+        matches!(
+            m,
+            CorrectionModel::Matrix3x3 | CorrectionModel::RootPolynomial2
+        )
+    };
+    let best = lowest(&assessed, |m| {
+        o.model.map_or(correcting(m), |want| want == m)
+    })
+    .expect("every model is assessed");
     // A patch no correction fitted without it comes near: not the colour the chart should have there
     // (judged by the better correcting model, whichever model is stored).
-    let judge = assessed
-        .iter()
-        .filter(|a| {
-            matches!(
-                a.model,
-                CorrectionModel::Matrix3x3 | CorrectionModel::RootPolynomial2
-            )
-        })
-        .min_by(|a, b| {
-            a.leave_one_out
-                .mean_de2000
-                .total_cmp(&b.leave_one_out.mean_de2000)
-        })
-        .expect("both correcting models are assessed");
+    let judge = lowest(&assessed, correcting).expect("both correcting models are assessed");
     let wrong: Vec<String> = judge
         .patches
         .iter()
