@@ -460,9 +460,10 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
         });
     }
 
-    // Saturation: a texel at the sensor's full scale in any layer, in reflectance units (without a
-    // flat field the plan's scale; the shortest exposure is the last to clip). Each layer is read
-    // once for every way.
+    // Saturation: a texel at the sensor's full scale in any layer, in reflectance units on the plan's
+    // scale (the shortest exposure is the last to clip). With `--flat` the texels are flat-fielded,
+    // so the threshold is off by the flat field's local gain (a few percent): a texel within that of
+    // full scale may pass or be refused. Each layer is read once for every way.
     let full = ((1u64 << plan.camera.bit_depth) - 1) as f64;
     let shortest = plan.exposures_us.iter().copied().min().unwrap_or(1) as f64;
     for (i, &(led, theta)) in leds.iter().enumerate() {
@@ -601,9 +602,9 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
         return Err(CliError::msg(format!(
             "{}: the patch(es) {} read far from their reference even with a correction fitted \
              without them (a chart read right stays below {IMPLAUSIBLE_DE2000}): the patch is \
-             missing, covered or damaged, or the chart is not a ColorChecker Classic upright in the \
-             documented layout (capture/src/colour/chart.rs) — check the chart, or give its \
-             rectangle with --chart X,Y,W,H",
+             missing, covered or damaged, or the chart is not a ColorChecker Classic square to the \
+             image in the documented layout (capture/src/colour/chart.rs) — check the chart, or give \
+             its rectangle with --chart X,Y,W,H",
             o.session.display(),
             wrong.join(", ")
         )));
