@@ -301,9 +301,9 @@ pub fn write(s: &mut String, colour: &Result<Colour, String>) {
             let _ = writeln!(
                 s,
                 "A ColorChecker Classic (Ohta's spectra) on the simulated rig — {size}², {leds} LEDs, \
-                 {rot} rotations, a camera with a real camera's colour (a Canon EOS 5D Mark II's \
-                 measured sensitivities, AMPAS rawtoaces) under phosphor-white LEDs of about 4500 K whose colour differs \
-                 from LED to LED, shot noise and a dark offset — calibrated with `abtf calibrate \
+                 {rot} rotations, a camera with a real camera's colour (the measured sensitivities \
+                 of the default sensor, a {sensor}) under phosphor-white LEDs of about 4500 K whose \
+                 colour differs from LED to LED, shot noise and a dark offset — calibrated with `abtf calibrate \
                  --model M`, processed with `abtf process --calibration`, each patch read back \
                  through the CPU reference (`Material::evaluate`, under every measured light, ÷ cos θ). \
                  The built-in sample, shot on the same rig and part of no fit, is compared with its \
@@ -311,7 +311,10 @@ pub fn write(s: &mut String, colour: &Result<Colour, String>) {
                  D65; what the figures mean and what limits them: docs/capture.md, \"Colour\".\n",
                 size = c.size,
                 leds = c.leds,
-                rot = c.rotations
+                rot = c.rotations,
+                sensor = abtf_capture::colour::spectral::Sensor::default()
+                    .info()
+                    .description
             );
             let _ = writeln!(
                 s,
