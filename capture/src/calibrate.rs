@@ -542,15 +542,18 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
 
     // The way whose patches a root-polynomial predicts best held out is how the chart lies (a wrong
     // turn reads other patches' colours, tens of ΔE2000 off). None read: the upright one's error.
-    let mut chosen: Option<(f64, usize)> = None;
+    let mut chosen: Option<(Assessment, usize)> = None;
     let mut upright_fit = None;
     for (k, way) in ways.iter().enumerate() {
         if let Ok(samples) = &way.samples {
             match assess(samples, &leds, CorrectionModel::RootPolynomial2) {
                 Ok(a) => {
                     let mean = a.leave_one_out.mean_de2000;
-                    if chosen.is_none_or(|(best, _)| mean < best) {
-                        chosen = Some((mean, k));
+                    if chosen
+                        .as_ref()
+                        .is_none_or(|(best, _)| mean < best.leave_one_out.mean_de2000)
+                    {
+                        chosen = Some((a, k));
                     }
                 }
                 Err(e) if k == 0 => upright_fit = Some(e),
@@ -558,7 +561,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             }
         }
     }
-    let Some((_, k)) = chosen else {
+    let Some((root_polynomial, k)) = chosen else {
         return Err(match (ways.swap_remove(0).samples, upright_fit) {
             (Err(e), _) => e,
             (Ok(_), e) => CliError::msg(format!(
@@ -573,9 +576,16 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
     let detected = o.chart.is_none();
     let samples = way.samples.expect("the chosen way read its patches");
 
+    // Every model on the chosen way (its root-polynomial already assessed above).
+    let mut root_polynomial = Some(root_polynomial);
     let assessed: Vec<Assessment> = CorrectionModel::ALL
         .iter()
-        .map(|&m| assess(&samples, &leds, m))
+        .map(|&m| match m {
+            CorrectionModel::RootPolynomial2 => {
+                Ok(root_polynomial.take().expect("one root-polynomial"))
+            }
+            _ => assess(&samples, &leds, m),
+        })
         .collect::<std::result::Result<_, String>>()
         .map_err(|e| CliError::msg(format!("{}: {e}", o.session.display())))?;
     let correcting = |m: CorrectionModel| {
