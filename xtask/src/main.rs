@@ -29,8 +29,12 @@ const USAGE: &str = "usage: cargo xtask <command>
                 every combination), the C test under Wine
   unity-shaders [--all-variants]
                 only the shader step of unity-check, on unity-package/ as it is (no plugins, no
-                tarball): with ABTF_UNITY_BUILTIN_SHADERS / ABTF_UNITY_URP_PACKAGES also against
-                copies of Unity's own Built-in includes / URP and SRP core packages
+                tarball): with ABTF_UNITY_BUILTIN_SHADERS / ABTF_UNITY_URP_PACKAGES /
+                ABTF_UNITY_HDRP_PACKAGES also against copies of Unity's own Built-in includes / URP,
+                HDRP and SRP core packages
+  unity-glslang-copy SRC DST
+                the glslang-compilable copy of the SRP packages in SRC (a project's Packages/) that
+                those checks use, into DST (to compile a pass by hand)
   unity-sync    copy shaders/abtf.hlsl into unity-package/ShaderLibrary
   unity-package the package tarball (npm pack layout) in target/, for Add package from tarball
   unity-sample  the Unity demo sample's .abtf files (abtf synthesize + assemble) in target/unity-sample
@@ -75,6 +79,12 @@ fn main() {
                 )
             })
         }
+        Some("unity-glslang-copy") => match (args.get(1), args.get(2)) {
+            (Some(src), Some(dst)) => {
+                unity::shaders::glslang_copy(std::path::Path::new(src), std::path::Path::new(dst))
+            }
+            _ => Err("unity-glslang-copy: name SRC (a Packages/ folder) and DST".into()),
+        },
         Some("unity-sync") => unity::run_sync(&root),
         Some("unity-sample") => unity::run_sample(&root),
         Some("unity-package") => unity::tarball::run(&root).map(|_| ()),

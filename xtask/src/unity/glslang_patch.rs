@@ -21,6 +21,7 @@
 //! the same copies byte for byte (Unity's URP 14.0.12, 17.0.3 and 17.1.0); its pattern matching is
 //! reproduced exactly (on bytes, with ASCII word characters).
 
+use std::collections::BTreeMap;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -420,6 +421,425 @@ fn patch_macros(t: &[u8], report: &mut Vec<String>, rel: &str) -> Result<Vec<u8>
         }
     }
     Ok(lines.join(&b'\n'))
+}
+
+/// glslang accepts only a plain `=` into a matrix swizzle of several elements ("only simple assignment to
+/// non-simple matrix swizzle is supported"); HDRP's ShaderVariables.hlsl (ApplyCameraTranslationToMatrix)
+/// writes `m._m03_m13_m23 -= v;`. Such a statement, alone on its line, becomes one compound assignment
+/// per element on the same line, `{ float3 glslang_patch_v = (v); m._m03 -= glslang_patch_v.x; … }` (the
+/// same effect: v evaluated once, each element updated).
+fn patch_matrix_swizzle_compound(t: &[u8], report: &mut Vec<String>, rel: &str) -> Vec<u8> {
+    let mut lines: Vec<Vec<u8>> = t.split(|&c| c == b'\n').map(<[u8]>::to_vec).collect();
+    for (n, line) in lines.iter_mut().enumerate() {
+        let body = rstrip(line);
+        let indent = line.len() - lstrip(line).len();
+        let s = &body[indent.min(body.len())..];
+        let name_end = skip(s, 0, is_word);
+        if name_end == 0 || !is_ident_start(s[0]) || s.get(name_end) != Some(&b'.') {
+            continue;
+        }
+        // `_mRC` repeated, at least twice.
+        let mut k = name_end + 1;
+        let mut elements = 0;
+        while s.len() >= k + 4
+            && s[k] == b'_'
+            && s[k + 1] == b'm'
+            && s[k + 2].is_ascii_digit()
+            && s[k + 3].is_ascii_digit()
+        {
+            k += 4;
+            elements += 1;
+        }
+        if elements < 2 || (k < s.len() && is_word(s[k])) {
+            continue;
+        }
+        let j = skip(s, k, is_space);
+        let Some(&op) = s.get(j) else { continue };
+        if !matches!(op, b'+' | b'-' | b'*' | b'/')
+            || s.get(j + 1) != Some(&b'=')
+            || !s.ends_with(b";")
+        {
+            continue;
+        }
+        let name = &s[..name_end];
+        let value = strip(&s[j + 2..s.len() - 1]);
+        let mut out = line[..indent].to_vec();
+        out.extend_from_slice(format!("{{ float{elements} glslang_patch_v = (").as_bytes());
+        out.extend_from_slice(value);
+        out.extend_from_slice(b");");
+        for (e, c) in (0..elements).zip([b'x', b'y', b'z', b'w']) {
+            let at = name_end + 1 + 4 * e;
+            out.push(b' ');
+            out.extend_from_slice(name);
+            out.push(b'.');
+            out.extend_from_slice(&s[at..at + 4]);
+            out.extend_from_slice(&[b' ', op, b'=', b' ']);
+            out.extend_from_slice(b"glslang_patch_v.");
+            out.push(c);
+            out.push(b';');
+        }
+        out.extend_from_slice(b" }");
+        report.push(format!(
+            "{rel}:{}  matrix swizzle: `{}` -> `{}`",
+            n + 1,
+            text(s),
+            text(&out[indent..])
+        ));
+        *line = out;
+    }
+    lines.join(&b'\n')
+}
+
+/// glslang cannot put a buffer in a struct: SRP's `struct S { StructuredBuffer<T> m; … }` filled with
+/// `s.m = G;` (HDRP's HDShadowContext.shadowDatas = _HDShadowDatas, SRP core's APVResources.index =
+/// _APVResIndex) is "could not create assignment" there, while FXC and DXC inline it. Each such member
+/// that is only ever assigned from one global G becomes G itself: the member and its assignments become
+/// empty lines, `s.m[` / `a.b.m[` in the files that name S read `G[`, and G's declaration moves to the
+/// front of S's line (S precedes every use of its members; G's own line becomes empty). Line numbers
+/// stay; every change is reported. A member assigned from more than one global is an error.
+fn patch_struct_buffers(
+    files: &[PathBuf],
+    texts: &mut [Vec<u8>],
+    rel: &dyn Fn(&Path) -> String,
+    report: &mut Vec<String>,
+) -> Result<(), String> {
+    struct Member {
+        file: usize,
+        struct_line: usize,
+        line: usize,
+        ty: String,
+        name: String,
+        owner: String,
+    }
+    // Files that are not UTF-8 are left alone (none of SRP's is).
+    let mut lines: Vec<Vec<String>> = texts
+        .iter()
+        .map(|t| {
+            std::str::from_utf8(t).map_or_else(
+                |_| Vec::new(),
+                |t| t.split('\n').map(str::to_owned).collect(),
+            )
+        })
+        .collect();
+    let ident = |w: &str| {
+        !w.is_empty()
+            && w.bytes().all(|c| c.is_ascii_alphanumeric() || c == b'_')
+            && !w.as_bytes()[0].is_ascii_digit()
+    };
+    // 1. Buffer members of structs (and how many struct members have each name).
+    let mut members = Vec::new();
+    let mut member_names: BTreeMap<String, usize> = BTreeMap::new();
+    for (f, ls) in lines.iter().enumerate() {
+        let mut current: Option<(String, usize)> = None;
+        let mut depth = 0i32;
+        for (n, l) in ls.iter().enumerate() {
+            let t = l.trim();
+            if depth == 0 {
+                if let Some(rest) = t.strip_prefix("struct ") {
+                    let name = rest
+                        .split(|c: char| c.is_whitespace() || c == '{')
+                        .next()
+                        .unwrap_or("");
+                    if ident(name) && !t.ends_with(';') {
+                        current = Some((name.to_owned(), n));
+                    }
+                }
+            }
+            if let Some((owner, struct_line)) = &current {
+                if depth == 1 && t.ends_with(';') {
+                    let name = t[..t.len() - 1]
+                        .rsplit(|c: char| c.is_whitespace())
+                        .next()
+                        .unwrap_or("");
+                    *member_names.entry(name.to_owned()).or_insert(0usize) += 1;
+                }
+                if depth == 1 && t.starts_with("StructuredBuffer<") && t.ends_with(';') {
+                    if let Some(close) = t.find('>') {
+                        let ty = t[..=close].to_owned();
+                        let name = t[close + 1..t.len() - 1].trim().to_owned();
+                        if ident(&name) {
+                            members.push(Member {
+                                file: f,
+                                struct_line: *struct_line,
+                                line: n,
+                                ty,
+                                name,
+                                owner: owner.clone(),
+                            });
+                        }
+                    }
+                }
+            }
+            depth += t.matches('{').count() as i32 - t.matches('}').count() as i32;
+            if depth <= 0 && current.is_some() && t.contains('}') {
+                current = None;
+                depth = 0;
+            }
+        }
+    }
+    for m in &members {
+        // 2. Its assignments `x.m = G;` and the one global G.
+        let mut assignments = Vec::new();
+        let mut globals = std::collections::BTreeSet::new();
+        for (f, ls) in lines.iter().enumerate() {
+            for (n, l) in ls.iter().enumerate() {
+                let t = l.trim();
+                let Some((lhs, rhs)) = t.strip_suffix(';').and_then(|t| t.split_once(" = ")) else {
+                    continue;
+                };
+                let rhs = rhs.trim();
+                // `x.m = G;` with G a buffer of the member's type declared beside the struct (another
+                // struct's member of the same name is assigned from something else).
+                let declared = |l: &String| {
+                    let t = l.trim();
+                    t == format!("{} {rhs};", m.ty)
+                        || t.starts_with(&format!("GLOBAL_RESOURCE({}, {rhs},", m.ty))
+                };
+                if lhs
+                    .strip_suffix(m.name.as_str())
+                    .and_then(|x| x.strip_suffix('.'))
+                    .is_some_and(ident)
+                    && ident(rhs)
+                    && lines[m.file]
+                        .iter()
+                        .enumerate()
+                        .any(|(k, l)| k != m.line && declared(l))
+                {
+                    assignments.push((f, n));
+                    globals.insert(rhs.to_owned());
+                }
+            }
+        }
+        if globals.is_empty() {
+            continue;
+        }
+        if globals.len() > 1 {
+            return Err(format!(
+                "{}: {}.{} is assigned from {globals:?}; glslang_patch can only make a buffer member that \
+                 has one source the global itself",
+                rel(&files[m.file]),
+                m.owner,
+                m.name
+            ));
+        }
+        let g = globals.into_iter().next().expect("one global");
+        // 3. G's declaration, in the struct's file.
+        let plain = format!("{} {g};", m.ty);
+        let global_resource = format!("GLOBAL_RESOURCE({}, {g},", m.ty);
+        let decl = lines[m.file].iter().position(|l| {
+            let t = l.trim();
+            t == plain || t.starts_with(&global_resource)
+        });
+        let Some(decl) = decl else {
+            return Err(format!(
+                "{}: {}.{} is assigned from {g}, which is not declared in that file",
+                rel(&files[m.file]),
+                m.owner,
+                m.name
+            ));
+        };
+        let file = rel(&files[m.file]);
+        report.push(format!(
+            "{file}:{}  buffer member {}.{} -> the global {g} (declared on line {} instead of {})",
+            m.line + 1,
+            m.owner,
+            m.name,
+            m.struct_line + 1,
+            decl + 1
+        ));
+        lines[m.file][m.line] = String::new();
+        lines[m.file][decl] = String::new();
+        let s = &mut lines[m.file][m.struct_line];
+        let indent = s.len() - s.trim_start().len();
+        s.insert_str(indent, &format!("{plain} "));
+        for (f, n) in assignments {
+            report.push(format!(
+                "{}:{}  removed `{}`",
+                rel(&files[f]),
+                n + 1,
+                lines[f][n].trim()
+            ));
+            lines[f][n] = String::new();
+        }
+        // 4. Reads `a.b.m[`: everywhere when no other struct has a member of that name, else in the
+        // files that name the struct.
+        let needle = format!(".{}[", m.name);
+        let unique = member_names.get(&m.name).copied().unwrap_or(0) <= 1;
+        for (f, ls) in lines.iter_mut().enumerate() {
+            if !unique && !ls.iter().any(|l| l.contains(&m.owner)) {
+                continue;
+            }
+            for (n, l) in ls.iter_mut().enumerate() {
+                let mut changed = false;
+                while let Some(at) = l.find(&needle) {
+                    let start = l[..at]
+                        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '.'))
+                        .map_or(0, |i| i + 1);
+                    if start == at {
+                        break;
+                    }
+                    l.replace_range(start..at + needle.len() - 1, &g);
+                    changed = true;
+                }
+                if changed {
+                    report.push(format!("{}:{}  reads {g}[…]", rel(&files[f]), n + 1));
+                }
+            }
+        }
+    }
+    for (t, ls) in texts.iter_mut().zip(&lines) {
+        if !ls.is_empty() {
+            let joined = ls.join("\n").into_bytes();
+            if *t != joined {
+                *t = joined;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// FXC's preprocessor expands a macro's arguments before counting them, so SRP core's EntityLighting.hlsl
+/// can alias `#define SAMPLE_TEXTURE2D_LIGHTMAP SAMPLE_TEXTURE2D_ARRAY` and call it with
+/// `LIGHTMAP_EXTRA_ARGS_USE` (`uv, slice`) as one argument; glslang counts first ("Too few args"). An
+/// object-like macro whose body is one function-like macro's name, used only as a call with the same
+/// number of arguments n everywhere, becomes function-like with n parameters, so the arguments are
+/// expanded before the aliased macro sees them (the same expansion). Line numbers stay.
+fn patch_macro_aliases(
+    files: &[PathBuf],
+    texts: &mut [Vec<u8>],
+    rel: &dyn Fn(&Path) -> String,
+    report: &mut Vec<String>,
+) {
+    let mut lines: Vec<Option<Vec<String>>> = texts
+        .iter()
+        .map(|t| {
+            std::str::from_utf8(t)
+                .ok()
+                .map(|t| t.split('\n').map(str::to_owned).collect())
+        })
+        .collect();
+    let is_word = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let define = |l: &str| -> Option<(String, String)> {
+        let t = l
+            .trim_start()
+            .strip_prefix('#')?
+            .trim_start()
+            .strip_prefix("define")?;
+        if !t.starts_with(char::is_whitespace) {
+            return None;
+        }
+        let t = t.trim();
+        let name_end = t.find(|c: char| !is_word(c)).unwrap_or(t.len());
+        let (name, rest) = t.split_at(name_end);
+        if name.is_empty() || rest.starts_with('(') {
+            return None;
+        }
+        Some((name.to_owned(), rest.trim().to_owned()))
+    };
+    let mut function_like = BTreeMap::new();
+    for ls in lines.iter().flatten() {
+        for l in ls {
+            if let Some(t) = l
+                .trim_start()
+                .strip_prefix('#')
+                .map(str::trim_start)
+                .and_then(|t| t.strip_prefix("define "))
+            {
+                let t = t.trim_start();
+                let end = t.find(|c: char| !is_word(c)).unwrap_or(t.len());
+                if t[end..].starts_with('(') {
+                    function_like.insert(t[..end].to_owned(), ());
+                }
+            }
+        }
+    }
+    // Aliases: (file, line, alias, target).
+    let mut aliases = Vec::new();
+    for (f, ls) in lines.iter().enumerate() {
+        for (n, l) in ls.iter().flatten().enumerate() {
+            if let Some((name, body)) = define(l) {
+                if function_like.contains_key(&body)
+                    && !body.is_empty()
+                    && body.chars().all(is_word)
+                {
+                    aliases.push((f, n, name, body));
+                }
+            }
+        }
+    }
+    // The argument count of every use of `name` (None: a use that is not a call, or two counts).
+    let arity = |lines: &[Option<Vec<String>>], name: &str| -> Option<usize> {
+        let mut count = None;
+        for ls in lines.iter().flatten() {
+            let text = ls.join("\n");
+            let mut from = 0;
+            while let Some(at) = text[from..].find(name).map(|i| i + from) {
+                from = at + name.len();
+                let before = text[..at].chars().next_back();
+                let after = text[from..].chars().next();
+                if before.is_some_and(is_word) || after.is_some_and(is_word) {
+                    continue;
+                }
+                let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+                let head = text[line_start..at].trim_start();
+                if head.starts_with('#') {
+                    continue; // #define / #undef / #ifdef of it
+                }
+                let rest = text[from..].trim_start();
+                if !rest.starts_with('(') {
+                    return None;
+                }
+                let (mut depth, mut commas) = (0, 0);
+                for c in rest.chars() {
+                    match c {
+                        '(' => depth += 1,
+                        ')' => {
+                            depth -= 1;
+                            if depth == 0 {
+                                break;
+                            }
+                        }
+                        ',' if depth == 1 => commas += 1,
+                        _ => {}
+                    }
+                }
+                match count {
+                    None => count = Some(commas + 1),
+                    Some(c) if c == commas + 1 => {}
+                    Some(_) => return None,
+                }
+            }
+        }
+        count
+    };
+    for (f, n, name, body) in aliases {
+        let Some(k) = arity(&lines, &name) else {
+            continue;
+        };
+        let params: Vec<String> = (0..k).map(|i| format!("glslang_patch_a{i}")).collect();
+        let ls = lines[f].as_mut().expect("a UTF-8 file");
+        let indent: String = ls[n].chars().take_while(|c| c.is_whitespace()).collect();
+        let new = format!(
+            "{indent}#define {name}({p}) {body}({p})",
+            p = params.join(", ")
+        );
+        report.push(format!(
+            "{}:{}  macro alias: `{}` -> `{}`",
+            rel(&files[f]),
+            n + 1,
+            ls[n].trim(),
+            new.trim()
+        ));
+        ls[n] = new;
+    }
+    for (t, ls) in texts.iter_mut().zip(&lines) {
+        if let Some(ls) = ls {
+            let joined = ls.join("\n").into_bytes();
+            if *t != joined {
+                *t = joined;
+            }
+        }
+    }
 }
 
 /// An overload's name and parameter types as glslang sees them.
@@ -895,7 +1315,10 @@ pub fn patch_tree(
     let mut report = Vec::new();
     for (f, t) in files.iter().zip(texts.iter_mut()) {
         *t = patch_macros(t, &mut report, &rel(f))?;
+        *t = patch_matrix_swizzle_compound(t, &mut report, &rel(f));
     }
+    patch_struct_buffers(&files, &mut texts, &rel, &mut report)?;
+    patch_macro_aliases(&files, &mut texts, &rel, &mut report);
     let mut macros = Macros::new();
     for (f, t) in files.iter().zip(&texts) {
         if f.file_name().is_some_and(|n| n == "Macros.hlsl") {
@@ -934,6 +1357,69 @@ pub fn patch_tree(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_buffer_member_assigned_from_one_global_becomes_that_global() {
+        let dir = tempfile::tempdir().unwrap();
+        let files = vec![dir.path().join("Ctx.hlsl"), dir.path().join("Use.hlsl")];
+        let ctx = "struct Ctx\n{\n    StructuredBuffer<Data>  datas;\n    int other;\n};\n#include \"Use.hlsl\"\nGLOBAL_RESOURCE(StructuredBuffer<Data>, _Datas, REG);\nCtx Init()\n{\n    Ctx c;\n    c.datas = _Datas;\n    return c;\n}\n";
+        let usage =
+            "float f(Ctx ctx, LoopCtx l) { return ctx.datas[0].x + l.shadow.datas[1].y; }\n";
+        let mut texts = vec![ctx.as_bytes().to_vec(), usage.as_bytes().to_vec()];
+        let mut report = Vec::new();
+        let rel = |p: &Path| p.file_name().unwrap().to_string_lossy().into_owned();
+        patch_struct_buffers(&files, &mut texts, &rel, &mut report).unwrap();
+        let c = lines(&texts[0]);
+        assert_eq!(c.len(), lines(ctx.as_bytes()).len());
+        assert_eq!(c[0], "StructuredBuffer<Data> _Datas; struct Ctx");
+        assert_eq!(c[2], "");
+        assert_eq!(c[6], "");
+        assert_eq!(c[10], "");
+        assert_eq!(
+            text(&texts[1]),
+            "float f(Ctx ctx, LoopCtx l) { return _Datas[0].x + _Datas[1].y; }\n"
+        );
+        // Two sources: refused.
+        let two = format!(
+            "{ctx}StructuredBuffer<Data> _Other;\nvoid g(inout Ctx c)\n{{\n    c.datas = _Other;\n    o.datas = notABuffer;\n}}\n"
+        );
+        let mut texts = vec![two.into_bytes(), usage.as_bytes().to_vec()];
+        let e = patch_struct_buffers(&files, &mut texts, &rel, &mut Vec::new()).unwrap_err();
+        assert!(e.contains("Ctx.datas") && e.contains("_Other"), "{e}");
+    }
+
+    #[test]
+    fn an_alias_of_a_function_like_macro_called_with_a_list_macro_takes_parameters() {
+        let files = vec![PathBuf::from("E.hlsl")];
+        let src = "#define SAMPLE(t, s, uv, sl) t\n#define ARGS_USE uv, slice\n#define SAMPLE_LM SAMPLE\nfloat f() { return SAMPLE_LM(a, b, ARGS_USE); }\n#define OTHER SAMPLE\nint x = OTHER;\n";
+        let mut texts = vec![src.as_bytes().to_vec()];
+        let mut report = Vec::new();
+        let rel = |p: &Path| p.display().to_string();
+        patch_macro_aliases(&files, &mut texts, &rel, &mut report);
+        let l = lines(&texts[0]);
+        assert_eq!(l[2], "#define SAMPLE_LM(glslang_patch_a0, glslang_patch_a1, glslang_patch_a2) SAMPLE(glslang_patch_a0, glslang_patch_a1, glslang_patch_a2)");
+        // Used without a call: left as it is.
+        assert_eq!(l[4], "#define OTHER SAMPLE");
+        assert_eq!(report.len(), 1);
+    }
+
+    #[test]
+    fn matrix_swizzle_compound_assignment_becomes_a_plain_one_on_the_same_line() {
+        let src = b"float4x4 f(float4x4 m)\n{\n    m._m03_m13_m23 -= _WorldSpaceCameraPos.xyz;\n    m._m03 += 1.0;\n    x.y -= 2;\n    return m;\n}\n";
+        let mut report = Vec::new();
+        let out = patch_matrix_swizzle_compound(src, &mut report, "a.hlsl");
+        let l = lines(&out);
+        assert_eq!(l.len(), lines(src).len());
+        assert_eq!(
+            l[2],
+            "    { float3 glslang_patch_v = (_WorldSpaceCameraPos.xyz); m._m03 -= glslang_patch_v.x; \
+             m._m13 -= glslang_patch_v.y; m._m23 -= glslang_patch_v.z; }"
+        );
+        // One element, or not a matrix swizzle: unchanged.
+        assert_eq!(l[3], "    m._m03 += 1.0;");
+        assert_eq!(l[4], "    x.y -= 2;");
+        assert_eq!(report.len(), 1);
+    }
 
     fn lines(t: &[u8]) -> Vec<String> {
         text(t).split('\n').map(str::to_owned).collect()

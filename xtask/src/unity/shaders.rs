@@ -97,6 +97,18 @@ pub const REQUIRED_PASSES: &[(&str, &[(&str, bool)])] = &[
         ],
     ),
     (
+        "AbtfHDRP",
+        &[
+            ("ForwardOnly", true),
+            ("DepthForwardOnly", false),
+            ("ShadowCaster", false),
+            ("MotionVectors", false),
+            ("META", false),
+            ("SceneSelectionPass", false),
+            ("Picking", false),
+        ],
+    ),
+    (
         "AbtfBuiltin",
         &[
             ("ForwardBase", true),
@@ -107,11 +119,19 @@ pub const REQUIRED_PASSES: &[(&str, &[(&str, bool)])] = &[
 ];
 
 /// Loader keywords a pipeline's lit passes do not declare, and why.
-const NOT_VARIANTS: &[(&str, &str, &str)] = &[(
-    "AbtfBuiltin",
-    "ABTF_ADDITIONAL_LIGHTS",
-    "Built-in enables or disables its ForwardAdd pass instead (Material.SetShaderPassEnabled)",
-)];
+const NOT_VARIANTS: &[(&str, &str, &str)] = &[
+    (
+        "AbtfBuiltin",
+        "ABTF_ADDITIONAL_LIGHTS",
+        "Built-in enables or disables its ForwardAdd pass instead (Material.SetShaderPassEnabled)",
+    ),
+    (
+        "AbtfHDRP",
+        "ABTF_ADDITIONAL_LIGHTS",
+        "HDRP's light loop evaluates every light of the tile or cluster (LightLoop.hlsl); a light's \
+         layers decide what it reaches",
+    ),
+];
 
 /// One keyword set: its options ("" = none of them), whether it is a material (`_local`) set, and
 /// whether only the fragment stage sees it.
@@ -163,6 +183,31 @@ struct IncludeSet {
     version: Option<u32>,
     /// Which shader file stems compile against it (None: all).
     stems: Option<&'static [&'static str]>,
+    /// Our stand-ins (tests/unity-shader-standin), not a copy of Unity's files.
+    standin: bool,
+}
+
+/// The stand-ins' sets: the Built-in and URP stand-ins (tests/unity-shader-standin) and the HDRP ones
+/// (tests/unity-shader-standin/hdrp, with their own SRP core, which HDRP's files include differently).
+fn standin_sets(standin: &Path) -> Vec<IncludeSet> {
+    vec![
+        IncludeSet {
+            name: "stand-ins".into(),
+            dirs: vec![standin.to_path_buf()],
+            defines: Vec::new(),
+            version: None,
+            stems: Some(&["AbtfBuiltin", "AbtfURP", "AbtfShaderGraph"]),
+            standin: true,
+        },
+        IncludeSet {
+            name: "HDRP stand-ins".into(),
+            dirs: vec![standin.join("hdrp")],
+            defines: Vec::new(),
+            version: None,
+            stems: Some(&["AbtfHDRP"]),
+            standin: true,
+        },
+    ]
 }
 
 /// The environment variable naming copies of Unity's Built-in shader includes: `RELEASE@DIR` entries
@@ -238,6 +283,7 @@ fn real_builtin_sets() -> Result<Vec<IncludeSet>, String> {
             defines: builtin_glslang_defines(),
             version: Some(version),
             stems: Some(&["AbtfBuiltin"]),
+            standin: false,
         });
     }
     Ok(sets)
@@ -312,9 +358,80 @@ fn real_urp_sets(scratch_dir: &Path) -> Result<Vec<IncludeSet>, String> {
             // The Shader Graph file too, through the harness with Unity's own Core.hlsl and
             // Texture.hlsl (ABTF_HARNESS_REAL_SRP).
             stems: Some(&["AbtfURP", "AbtfShaderGraph"]),
+            standin: false,
         });
     }
     Ok(sets)
+}
+
+/// The environment variable naming copies of Unity's HDRP packages: `RELEASE@DIR` entries separated
+/// like PATH, DIR the folder holding `com.unity.render-pipelines.core`,
+/// `com.unity.render-pipelines.high-definition` and `com.unity.render-pipelines.high-definition-config`
+/// (a project's `Packages/` with the three embedded), RELEASE the Unity release they come with.
+pub const HDRP_PACKAGES_ENV: &str = "ABTF_UNITY_HDRP_PACKAGES";
+
+/// glslang and HDRP: the SRP core defines of [`urp_glslang_defines`] at HDRP's `#pragma target 4.5`.
+fn hdrp_glslang_defines() -> Vec<String> {
+    let mut d = urp_glslang_defines();
+    for x in &mut d {
+        if x == "-DSHADER_TARGET=35" {
+            *x = "-DSHADER_TARGET=45".to_owned();
+        }
+    }
+    d
+}
+
+/// The copies of Unity's HDRP packages named by [`HDRP_PACKAGES_ENV`], if any, each patched for glslang
+/// ([`glslang_patch::patch_tree`]) into `scratch_dir/hdrp-RELEASE/Packages/`.
+fn real_hdrp_sets(scratch_dir: &Path) -> Result<Vec<IncludeSet>, String> {
+    let copies = release_copies(
+        HDRP_PACKAGES_ENV,
+        &[
+            "com.unity.render-pipelines.core/ShaderLibrary/Common.hlsl",
+            "com.unity.render-pipelines.high-definition/Runtime/Lighting/LightLoop/LightLoop.hlsl",
+            "com.unity.render-pipelines.high-definition-config/Runtime/ShaderConfig.cs.hlsl",
+        ],
+        "a folder holding the HDRP, HDRP config and SRP core packages, like a project's Packages/",
+    )?;
+    let mut sets = Vec::new();
+    for (release, version, dir) in copies {
+        let root = scratch_dir.join(format!("hdrp-{release}"));
+        let changes = glslang_patch::patch_tree(&dir, &root.join("Packages"), &|name| {
+            name.starts_with("com.unity.render-pipelines.")
+        })?;
+        sets.push(IncludeSet {
+            name: format!(
+                "HDRP packages {release} (glslang copy: {} changes)",
+                changes.len()
+            ),
+            dirs: vec![root],
+            defines: hdrp_glslang_defines(),
+            version: Some(version),
+            stems: Some(&["AbtfHDRP"]),
+            standin: false,
+        });
+    }
+    Ok(sets)
+}
+
+/// `cargo xtask unity-glslang-copy SRC DST`: the glslang-compilable copy of the SRP packages in SRC (a
+/// project's `Packages/`) that the real-copy checks compile against, written to DST, for compiling a
+/// single pass by hand while porting a shader. Prints where the change list is.
+pub fn glslang_copy(src: &Path, dst: &Path) -> Result<(), String> {
+    if dst.exists() {
+        return Err(format!("{} exists: name a new folder", dst.display()));
+    }
+    let changes = glslang_patch::patch_tree(src, dst, &|name| {
+        name.starts_with("com.unity.render-pipelines.")
+    })?;
+    eprintln!(
+        "xtask: {} -> {}: {} changes, listed in {}",
+        src.display(),
+        dst.display(),
+        changes.len(),
+        dst.join(glslang_patch::CHANGES_FILE).display()
+    );
+    Ok(())
 }
 
 /// Which material keyword combinations [`check`] compiles at the primary version.
@@ -377,21 +494,18 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
         .filter(|n| n.ends_with(".hlsl"))
         .collect();
     libs.sort();
-    let mut include_sets = vec![IncludeSet {
-        name: "stand-ins".into(),
-        dirs: vec![standin.clone()],
-        defines: Vec::new(),
-        version: None,
-        stems: None,
-    }];
+    let mut include_sets = standin_sets(&standin);
     include_sets.extend(real_builtin_sets()?);
     include_sets.extend(real_urp_sets(&dir)?);
+    include_sets.extend(real_hdrp_sets(&dir)?);
     // Every stand-in declaration against each copy of Unity's files: the same name, the same number of
     // parameters (super::standin).
-    for set in &include_sets[1..] {
-        let builtin = set.stems.is_some_and(|s| s.contains(&"AbtfBuiltin"));
-        let ours = if builtin {
+    for set in include_sets.iter().filter(|s| !s.standin) {
+        let has = |stem: &str| set.stems.is_some_and(|s| s.contains(&stem));
+        let ours = if has("AbtfBuiltin") {
             super::standin::declarations(&standin, false, &["cginc"])?
+        } else if has("AbtfHDRP") {
+            super::standin::declarations(&standin.join("hdrp/Packages"), true, &["hlsl"])?
         } else {
             super::standin::declarations(&standin.join("Packages"), true, &["hlsl"])?
         };
@@ -413,7 +527,7 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
     // The stand-ins' Built-in macros against Unity's definitions, and each real copy against the same
     // table (so the table itself is checked wherever a copy is given).
     let mut probed = probe_builtin(&programs, &include_sets[0], PRIMARY_VERSION, &dir)?;
-    for set in &include_sets[1..] {
+    for set in include_sets.iter().filter(|s| !s.standin) {
         probed += probe_builtin(&programs, set, set.version.unwrap_or(PRIMARY_VERSION), &dir)?;
     }
     for (i, p) in programs.iter().enumerate() {
@@ -493,13 +607,14 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
         "xtask: Built-in macro probes: {probed} keyword sets × {} probes agree with Unity's definitions",
         BUILTIN_PROBES.len()
     );
-    for set in &include_sets[1..] {
+    for set in include_sets.iter().filter(|s| !s.standin) {
         eprintln!("xtask: also compiled against {}", set.name);
     }
-    if include_sets.len() == 1 {
+    if include_sets.iter().all(|s| s.standin) {
         eprintln!(
             "xtask: against the stand-ins only (set {BUILTIN_SHADERS_ENV}=RELEASE@CGIncludes-DIR and \
-             {URP_PACKAGES_ENV}=RELEASE@Packages-DIR to compile against Unity's own files too)"
+             {URP_PACKAGES_ENV} / {HDRP_PACKAGES_ENV}=RELEASE@Packages-DIR to compile against \
+             Unity's own files too)"
         );
     }
     eprintln!(
@@ -1696,6 +1811,7 @@ mod tests {
             defines: Vec::new(),
             version: None,
             stems: None,
+            standin: true,
         };
         let real = root.join("tests/unity-shader-standin");
         let n = probe_builtin(&programs, &standin(&real), PRIMARY_VERSION, scratch.path()).unwrap();
