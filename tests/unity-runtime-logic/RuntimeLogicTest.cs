@@ -51,6 +51,7 @@ static class RuntimeLogicTest
             CheckInspector();
             CheckSurfaceValidate();
             CheckPipelineDependency();
+            CheckPipelineShaders();
         }
         catch (Exception e)
         {
@@ -171,6 +172,44 @@ static class RuntimeLogicTest
     sealed class UrpAsset : RenderPipelineAsset
     {
         public override string renderPipelineShaderTag { get { return AbtfMaterialSetup.UniversalPipelineTag; } }
+    }
+
+    sealed class HdrpAsset : RenderPipelineAsset
+    {
+        // HDRP 17.0.3 HDRenderPipelineAsset.renderPipelineShaderTag => HDRenderPipeline.k_ShaderTagName.
+        public override string renderPipelineShaderTag { get { return "HDRenderPipeline"; } }
+    }
+
+    sealed class CustomAsset : RenderPipelineAsset
+    {
+        public override string renderPipelineShaderTag { get { return "MyPipeline"; } }
+    }
+
+    /// <summary>Issue 26: each pipeline gets its ABTF shader (HDRP: ABTF/HDRP Lit); only a custom pipeline is
+    /// refused, with its tag named.</summary>
+    static void CheckPipelineShaders()
+    {
+        var builtin = new Shader();
+        var urp = new Shader();
+        var hdrp = new Shader();
+        string tag;
+        GraphicsSettings.defaultRenderPipeline = null;
+        Check(AbtfMaterialSetup.ActivePipeline(out tag) == AbtfPipeline.BuiltIn, "no pipeline asset: Built-in");
+        Check(ReferenceEquals(AbtfMaterialSetup.DefaultShader(builtin, urp, hdrp), builtin), "Built-in: the Built-in shader");
+        GraphicsSettings.defaultRenderPipeline = new UrpAsset();
+        Check(ReferenceEquals(AbtfMaterialSetup.DefaultShader(builtin, urp, hdrp), urp), "URP: the URP shader");
+        GraphicsSettings.defaultRenderPipeline = new HdrpAsset();
+        Check(AbtfMaterialSetup.ActivePipeline(out tag) == AbtfPipeline.HighDefinition && tag == "HDRenderPipeline",
+              "HDRP's asset: HighDefinition, tag " + tag);
+        Check(ReferenceEquals(AbtfMaterialSetup.DefaultShader(builtin, urp, hdrp), hdrp), "HDRP: the HDRP shader");
+        Check(AbtfMaterialSetup.PipelineProblem() == null, "HDRP: no pipeline problem");
+        Check(AbtfMaterialSetup.DefaultShader(builtin, urp) == null,
+              "HDRP without a reference: by name (none in the stand-in)");
+        GraphicsSettings.defaultRenderPipeline = new CustomAsset();
+        Check(AbtfMaterialSetup.DefaultShader(builtin, urp, hdrp) == null, "a custom pipeline: no ABTF shader");
+        string why = AbtfMaterialSetup.PipelineProblem();
+        Check(why != null && why.Contains("\"MyPipeline\"") && why.Contains("HDRP"), "a custom pipeline: the problem names its tag: " + why);
+        GraphicsSettings.defaultRenderPipeline = null;
     }
 
     /// <summary>Issue 25 item 8: AbtfPipelineDependency registers "abtf/render-pipeline" at load without a

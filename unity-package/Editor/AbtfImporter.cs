@@ -57,7 +57,7 @@ namespace Abtf.Editor
         [Tooltip("Linear multiplier of the measured values.")]
         [Min(0f)] public float exposure = 1f;
 
-        [Tooltip("Shader to use; empty = ABTF/URP Lit under URP, else ABTF/Built-in Lit.")]
+        [Tooltip("Shader to use; empty = ABTF/URP Lit under URP, ABTF/HDRP Lit under HDRP, else ABTF/Built-in Lit.")]
         public Shader shader;
 
         [Tooltip("Environment light: project the material onto spherical harmonics at import (as long as " +
@@ -254,7 +254,7 @@ namespace Abtf.Editor
             {
                 string why = AbtfMaterialSetup.PipelineProblem();
                 ctx.LogImportError(why != null ? why
-                                   : "no ABTF shader found (ABTF/Built-in Lit, ABTF/URP Lit): is the package complete?");
+                                   : "no ABTF shader found (ABTF/Built-in Lit, ABTF/URP Lit, ABTF/HDRP Lit): is the package complete?");
                 foreach (Texture2DArray t in arrays)
                     Object.DestroyImmediate(t);
                 tables.Destroy();

@@ -41,7 +41,7 @@ namespace Abtf
         public AbtfShadingOptions shading;
 
         /// <summary>Shader to use; null = the active pipeline's ABTF shader, from
-        /// <see cref="builtinShader"/> / <see cref="urpShader"/>, else by name (a player build has the
+        /// <see cref="builtinShader"/> / <see cref="urpShader"/> / <see cref="hdrpShader"/>, else by name (a player build has the
         /// shader only if something references it or it is in Always Included Shaders).</summary>
         public Shader shader;
 
@@ -50,6 +50,9 @@ namespace Abtf
 
         [Tooltip("URP's ABTF shader (a reference keeps it in player builds).")]
         public Shader urpShader;
+
+        [Tooltip("HDRP's ABTF shader (a reference keeps it in player builds).")]
+        public Shader hdrpShader;
 
         [Tooltip("Load only the layers this scene's lights can read (off: every layer).")]
         public AbtfSceneSetup scene;
@@ -325,12 +328,12 @@ namespace Abtf
                 }
                 Texture2DArray[] arrays = result.arrays;
                 Shader shader = settings.shader != null ? settings.shader
-                    : AbtfMaterialSetup.DefaultShader(settings.builtinShader, settings.urpShader);
+                    : AbtfMaterialSetup.DefaultShader(settings.builtinShader, settings.urpShader, settings.hdrpShader);
                 if (shader == null)
                 {
                     DestroyPartial(result);
                     throw new InvalidOperationException(AbtfMaterialSetup.PipelineProblem() ??
-                        "no ABTF shader in this build: reference ABTF/Built-in Lit and ABTF/URP Lit from the " +
+                        "no ABTF shader in this build: reference ABTF/Built-in Lit, ABTF/URP Lit and ABTF/HDRP Lit from the " +
                         "settings (AbtfSurface does) or add them to Always Included Shaders");
                 }
                 string colour = AbtfMaterialSetup.ColourSpaceProblem();

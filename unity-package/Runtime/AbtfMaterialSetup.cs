@@ -65,8 +65,10 @@ namespace Abtf
         BuiltIn = 0,
         /// <summary>URP (ABTF/URP Lit).</summary>
         Universal = 1,
-        /// <summary>Another scriptable pipeline (HDRP, a custom one): no ABTF shader draws there.</summary>
+        /// <summary>Another scriptable pipeline (a custom one): no ABTF shader draws there.</summary>
         Unsupported = 2,
+        /// <summary>HDRP (ABTF/HDRP Lit).</summary>
+        HighDefinition = 3,
     }
 
     /// <summary>The small textures beside a material's arrays, and the scene plan they came from.</summary>
@@ -152,6 +154,10 @@ namespace Abtf
         /// <summary>The SubShader tag URP selects (URP's UniversalRenderPipelineAsset.renderPipelineShaderTag).</summary>
         public const string UniversalPipelineTag = "UniversalPipeline";
 
+        /// <summary>The SubShader tag HDRP selects (HDRenderPipelineAsset.renderPipelineShaderTag =
+        /// HDRenderPipeline.k_ShaderTagName, Runtime/RenderPipeline/HDRenderPipeline.cs:70 in HDRP 17.0.3).</summary>
+        public const string HighDefinitionPipelineTag = "HDRenderPipeline";
+
         /// <summary>The active pipeline, by the SubShader tag it selects
         /// (RenderPipelineAsset.renderPipelineShaderTag, UnityCsReference
         /// Runtime/Export/RenderPipeline/RenderPipelineAsset.cs in 6000.0.78f1 and 2022.3.76f1): a pipeline
@@ -162,15 +168,17 @@ namespace Abtf
             tag = rp != null ? (rp.renderPipelineShaderTag ?? "") : "";
             if (rp == null)
                 return AbtfPipeline.BuiltIn;
-            return tag == UniversalPipelineTag ? AbtfPipeline.Universal : AbtfPipeline.Unsupported;
+            if (tag == UniversalPipelineTag)
+                return AbtfPipeline.Universal;
+            return tag == HighDefinitionPipelineTag ? AbtfPipeline.HighDefinition : AbtfPipeline.Unsupported;
         }
 
         /// <summary>The shader for the active render pipeline, from <paramref name="builtin"/> /
-        /// <paramref name="urp"/> when given (serialized references: a player build includes only shaders
-        /// something references, so <c>Shader.Find</c> alone finds nothing there unless the shader is in
-        /// Always Included Shaders), else by name. Null on a pipeline no ABTF shader supports (HDRP):
-        /// <see cref="PipelineProblem"/> says why.</summary>
-        public static Shader DefaultShader(Shader builtin, Shader urp)
+        /// <paramref name="urp"/> / <paramref name="hdrp"/> when given (serialized references: a player
+        /// build includes only shaders something references, so <c>Shader.Find</c> alone finds nothing
+        /// there unless the shader is in Always Included Shaders), else by name. Null on a pipeline no ABTF
+        /// shader supports (a custom one): <see cref="PipelineProblem"/> says why.</summary>
+        public static Shader DefaultShader(Shader builtin, Shader urp, Shader hdrp)
         {
             string tag;
             switch (ActivePipeline(out tag))
@@ -179,16 +187,25 @@ namespace Abtf
                     return builtin != null ? builtin : Shader.Find(AbtfShaderIds.BuiltinShader);
                 case AbtfPipeline.Universal:
                     return urp != null ? urp : Shader.Find(AbtfShaderIds.UrpShader);
+                case AbtfPipeline.HighDefinition:
+                    return hdrp != null ? hdrp : Shader.Find(AbtfShaderIds.HdrpShader);
                 default:
                     return null;
             }
+        }
+
+        /// <summary><see cref="DefaultShader(Shader, Shader, Shader)"/> without an HDRP reference (HDRP's
+        /// shader then by name).</summary>
+        public static Shader DefaultShader(Shader builtin, Shader urp)
+        {
+            return DefaultShader(builtin, urp, null);
         }
 
         /// <summary><see cref="DefaultShader(Shader, Shader)"/> by name (the Editor, or a player whose
         /// build includes the shaders).</summary>
         public static Shader DefaultShader()
         {
-            return DefaultShader(null, null);
+            return DefaultShader(null, null, null);
         }
 
         /// <summary>Why no ABTF shader draws under the active pipeline, or null when one does.</summary>
@@ -197,8 +214,8 @@ namespace Abtf
             string tag;
             if (ActivePipeline(out tag) != AbtfPipeline.Unsupported)
                 return null;
-            return "the active render pipeline selects SubShaders tagged \"" + tag + "\" (HDRP or a custom " +
-                   "pipeline); ABTF materials draw in the Built-in Render Pipeline and URP only";
+            return "the active render pipeline selects SubShaders tagged \"" + tag + "\" (a custom " +
+                   "pipeline); ABTF materials draw in the Built-in Render Pipeline, URP and HDRP only";
         }
 
         /// <summary>Why colours would be wrong in this project's colour space, or null in Linear: the shaders

@@ -7,9 +7,10 @@ namespace Abtf
     /// <summary>Property ids and keyword names shared by the importer, the loader and the component.</summary>
     public static class AbtfShaderIds
     {
-        /// <summary>Shader names: the Built-in RP and URP variants.</summary>
+        /// <summary>Shader names: the Built-in RP, URP and HDRP variants.</summary>
         public const string BuiltinShader = "ABTF/Built-in Lit";
         public const string UrpShader = "ABTF/URP Lit";
+        public const string HdrpShader = "ABTF/HDRP Lit";
 
         public static readonly int[] Layers =
         {

@@ -57,6 +57,7 @@ namespace Abtf
                  "(Shader.Find finds only shaders something references or Always Included Shaders lists).")]
         public Shader builtinShader;
         public Shader urpShader;
+        public Shader hdrpShader;
 
         [Tooltip("Runtime load: only the layers these lights can read (a key light, an orbit, the hemisphere).")]
         public AbtfSceneSetup scene = AbtfSceneSetup.Default;
@@ -101,6 +102,7 @@ namespace Abtf
             AbtfLoadSettings settings = AbtfLoadSettings.Default;
             settings.builtinShader = builtinShader;
             settings.urpShader = urpShader;
+            settings.hdrpShader = hdrpShader;
             settings.scene = scene;
             if (scene.enabled && includeSceneLights)
             {
@@ -181,6 +183,7 @@ namespace Abtf
                 return;
             if (builtinShader == null) builtinShader = Shader.Find(AbtfShaderIds.BuiltinShader);
             if (urpShader == null) urpShader = Shader.Find(AbtfShaderIds.UrpShader);
+            if (hdrpShader == null) hdrpShader = Shader.Find(AbtfShaderIds.HdrpShader);
         }
 
         /// <summary>The uv tiling that makes the texture repeat every info.sizeMm of surface (for a Wang tile

@@ -268,8 +268,9 @@ Shader "ABTF/HDRP Lit"
             #pragma dynamic_branch_local_fragment _ ABTF_SH_AMBIENT
             #define ABTF_DYNAMIC_BRANCHES 1
 
-            // HDRP's forward keyword sets (AxF.shader ForwardOnly, HDRP 17.0.3; HDRP 14 has the same but
-            // no USE_LEGACY_LIGHTMAPS, and one SHADOW_LOW / MEDIUM / HIGH / VERY_HIGH set in place of the
+            // HDRP's forward keyword sets (AxF.shader ForwardOnly: HDRP 17.0.3, and HDRP 14.0.12 where
+            // UNITY_VERSION < 6000 — no USE_LEGACY_LIGHTMAPS, an explicit PROBE_VOLUMES_OFF, and one
+            // SHADOW_LOW / MEDIUM / HIGH set for punctual and directional lights in place of the
             // per-light-type ones).
             #pragma multi_compile_instancing
             #pragma instancing_options renderinglayer
@@ -280,15 +281,16 @@ Shader "ABTF/HDRP Lit"
             #pragma multi_compile _ DIRLIGHTMAP_COMBINED
             #pragma multi_compile _ DYNAMICLIGHTMAP_ON
             #pragma multi_compile_fragment _ SHADOWS_SHADOWMASK
-            #pragma multi_compile_fragment _ PROBE_VOLUMES_L1 PROBE_VOLUMES_L2
             #pragma multi_compile_fragment SCREEN_SPACE_SHADOWS_OFF SCREEN_SPACE_SHADOWS_ON
+            #pragma multi_compile_fragment AREA_SHADOW_MEDIUM AREA_SHADOW_HIGH
             #if UNITY_VERSION >= 60000000
             #pragma multi_compile _ USE_LEGACY_LIGHTMAPS
+            #pragma multi_compile_fragment _ PROBE_VOLUMES_L1 PROBE_VOLUMES_L2
             #pragma multi_compile_fragment PUNCTUAL_SHADOW_LOW PUNCTUAL_SHADOW_MEDIUM PUNCTUAL_SHADOW_HIGH
             #pragma multi_compile_fragment DIRECTIONAL_SHADOW_LOW DIRECTIONAL_SHADOW_MEDIUM DIRECTIONAL_SHADOW_HIGH
-            #pragma multi_compile_fragment AREA_SHADOW_MEDIUM AREA_SHADOW_HIGH
             #else
-            #pragma multi_compile_fragment SHADOW_LOW SHADOW_MEDIUM SHADOW_HIGH SHADOW_VERY_HIGH
+            #pragma multi_compile_fragment PROBE_VOLUMES_OFF PROBE_VOLUMES_L1 PROBE_VOLUMES_L2
+            #pragma multi_compile_fragment SHADOW_LOW SHADOW_MEDIUM SHADOW_HIGH
             #endif
             #pragma multi_compile_fragment USE_FPTL_LIGHTLIST USE_CLUSTERED_LIGHTLIST
 

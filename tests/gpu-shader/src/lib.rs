@@ -12,6 +12,7 @@ pub mod compare;
 pub mod compile;
 pub mod compute;
 pub mod context;
+pub mod hdrp;
 pub mod materials;
 pub mod pca;
 pub mod pipeline;

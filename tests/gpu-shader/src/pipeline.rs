@@ -82,8 +82,8 @@ const _: () = {
 pub struct GpuMaterial<'g> {
     pub image: LayerImage<'g>,
     pub sampler: LayerSampler<'g>,
-    theta: HostBuffer<'g>,
-    phi: HostBuffer<'g>,
+    pub(crate) theta: HostBuffer<'g>,
+    pub(crate) phi: HostBuffer<'g>,
     /// The remap table (binding 11): the identity for a whole material.
     remap: HostBuffer<'g>,
     pub grid: AbtfGrid,

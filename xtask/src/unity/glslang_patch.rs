@@ -591,7 +591,7 @@ fn patch_struct_buffers(
                 // `x.m = G;` with G a buffer of the member's type declared beside the struct (another
                 // struct's member of the same name is assigned from something else).
                 let declared = |l: &String| {
-                    let t = l.trim();
+                    let t = l.split_whitespace().collect::<Vec<_>>().join(" ");
                     t == format!("{} {rhs};", m.ty)
                         || t.starts_with(&format!("GLOBAL_RESOURCE({}, {rhs},", m.ty))
                 };
@@ -626,9 +626,9 @@ fn patch_struct_buffers(
         // 3. G's declaration, in the struct's file.
         let plain = format!("{} {g};", m.ty);
         let global_resource = format!("GLOBAL_RESOURCE({}, {g},", m.ty);
-        let decl = lines[m.file].iter().position(|l| {
-            let t = l.trim();
-            t == plain || t.starts_with(&global_resource)
+        let decl = lines[m.file].iter().enumerate().position(|(k, l)| {
+            let t = l.split_whitespace().collect::<Vec<_>>().join(" ");
+            k != m.line && (t == plain || t.starts_with(&global_resource))
         });
         let Some(decl) = decl else {
             return Err(format!(

@@ -39,6 +39,87 @@ const REQUIRED: &[&str] = &[
     "Documentation~/index.md",
 ];
 
+/// The shaders the package ships (Shaders/), each with the render pipeline package its SubShader requires
+/// (ShaderLab's `PackageRequirements`: a project without it skips the SubShader instead of failing on
+/// its includes) and the `RenderPipeline` tag Unity matches against the active pipeline (URP:
+/// "UniversalPipeline"; HDRP: "HDRenderPipeline", as HDRP's own shaders, e.g. AxF.shader, tag theirs).
+/// The Built-in shader has neither. A .shader file not listed here is a layout error.
+pub const SHADERS: &[(&str, Option<(&str, &str)>)] = &[
+    ("AbtfBuiltin.shader", None),
+    (
+        "AbtfURP.shader",
+        Some(("com.unity.render-pipelines.universal", "UniversalPipeline")),
+    ),
+    (
+        "AbtfHDRP.shader",
+        Some((
+            "com.unity.render-pipelines.high-definition",
+            "HDRenderPipeline",
+        )),
+    ),
+];
+
+/// What a shader's SubShader declares against [`SHADERS`].
+fn check_shaders(pkg: &Path) -> Result<Vec<String>, String> {
+    let mut problems = Vec::new();
+    let dir = pkg.join("Shaders");
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+        let name = entry
+            .map_err(|e| e.to_string())?
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
+        if name.ends_with(".shader") {
+            found.push(name);
+        }
+    }
+    for name in &found {
+        let Some((_, wants)) = SHADERS.iter().find(|(n, _)| n == name) else {
+            problems.push(format!(
+                "Shaders/{name} is not one of the package's known shaders"
+            ));
+            continue;
+        };
+        let text = std::fs::read_to_string(dir.join(name)).map_err(|e| format!("{name}: {e}"))?;
+        let requirement = text
+            .lines()
+            .map(str::trim)
+            .find(|l| l.starts_with("PackageRequirements"));
+        let tag = text.lines().find_map(|l| {
+            let at = l.find("\"RenderPipeline\"")?;
+            l[at..].split('"').nth(3).map(str::to_owned)
+        });
+        match wants {
+            None => {
+                if requirement.is_some() || tag.is_some() {
+                    problems.push(format!(
+                        "Shaders/{name} is the Built-in shader but names a render pipeline"
+                    ));
+                }
+            }
+            Some((package, pipeline)) => {
+                if !requirement.is_some_and(|r| r.contains(&format!("\"{package}\""))) {
+                    problems.push(format!(
+                        "Shaders/{name}: its SubShader lacks PackageRequirements {{ \"{package}\" }}"
+                    ));
+                }
+                if tag.as_deref() != Some(*pipeline) {
+                    problems.push(format!(
+                        "Shaders/{name}: Tags {{ \"RenderPipeline\" = \"{pipeline}\" }} expected, found {tag:?}"
+                    ));
+                }
+            }
+        }
+    }
+    for (name, _) in SHADERS {
+        if !found.iter().any(|f| f == name) {
+            problems.push(format!("missing Shaders/{name}"));
+        }
+    }
+    Ok(problems)
+}
+
 /// package.json members UPM needs or the brief asks for.
 const PACKAGE_JSON_KEYS: &[&str] = &[
     "\"name\": \"com.abtf.unity\"",
@@ -107,6 +188,7 @@ pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
         }
     }
     problems.extend(check_metas(pkg)?);
+    problems.extend(check_shaders(pkg)?);
     problems.extend(check_asmdefs(pkg)?);
     problems.extend(check_platforms(pkg));
     for (name, os, _) in PLUGINS {
@@ -136,7 +218,10 @@ pub fn check(root: &Path, pkg: &Path) -> Result<(), String> {
             problems.join("\n  ")
         ));
     }
-    eprintln!("xtask: package layout: required files, asmdefs, .meta GUIDs and the HLSL copies are in order");
+    eprintln!(
+        "xtask: package layout: required files, asmdefs, .meta GUIDs, the shaders' pipeline \
+         requirements and the HLSL copies are in order"
+    );
     Ok(())
 }
 
@@ -285,6 +370,36 @@ mod tests {
             )
             .unwrap();
         }
+    }
+
+    #[test]
+    fn each_shader_requires_its_pipeline_package_and_tags_the_pipeline() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let real = root.join("unity-package");
+        assert_eq!(check_shaders(&real).unwrap(), Vec::<String>::new());
+        let t = tempfile::tempdir().unwrap();
+        let dir = t.path().join("Shaders");
+        std::fs::create_dir(&dir).unwrap();
+        for (name, _) in SHADERS {
+            std::fs::copy(real.join("Shaders").join(name), dir.join(name)).unwrap();
+        }
+        // The HDRP shader without its PackageRequirements, tagged for URP.
+        let hdrp = std::fs::read_to_string(dir.join("AbtfHDRP.shader")).unwrap();
+        let broken = hdrp
+            .replace(
+                "PackageRequirements { \"com.unity.render-pipelines.high-definition\" }",
+                "",
+            )
+            .replace("\"HDRenderPipeline\"", "\"UniversalPipeline\"");
+        std::fs::write(dir.join("AbtfHDRP.shader"), broken).unwrap();
+        std::fs::write(dir.join("Other.shader"), "Shader \"x\" {}").unwrap();
+        let p = check_shaders(t.path()).unwrap().join("\n");
+        assert!(
+            p.contains("AbtfHDRP.shader: its SubShader lacks PackageRequirements"),
+            "{p}"
+        );
+        assert!(p.contains("\"HDRenderPipeline\" } expected"), "{p}");
+        assert!(p.contains("Other.shader is not one of"), "{p}");
     }
 
     #[test]

@@ -1437,8 +1437,16 @@ fn extract(path: &Path) -> Result<Vec<Program>, String> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
+    // A keyword counts where it begins its line (not inside a comment that names it).
     let block = |start: &str, from: usize| -> Option<(usize, usize, usize)> {
-        let s = text[from..].find(start)? + from;
+        let mut s = text[from..].find(start)? + from;
+        loop {
+            let line = text[..s].rfind('\n').map_or(0, |i| i + 1);
+            if text[line..s].trim().is_empty() {
+                break;
+            }
+            s = text[s + start.len()..].find(start)? + s + start.len();
+        }
         let body = s + start.len();
         let e = text[body..].find("ENDHLSL")? + body;
         Some((s, body, e))
@@ -1910,6 +1918,7 @@ mod tests {
         let pkg = Path::new(env!("CARGO_MANIFEST_DIR")).join("../unity-package/Shaders");
         let mut programs = extract(&pkg.join("AbtfURP.shader")).unwrap();
         programs.extend(extract(&pkg.join("AbtfBuiltin.shader")).unwrap());
+        programs.extend(extract(&pkg.join("AbtfHDRP.shader")).unwrap());
         check_required_passes(&programs).unwrap();
         // The URP lit pass: 9 material variants (interpolation × tiling), the switches branch.
         let lit = programs
@@ -1953,14 +1962,38 @@ mod tests {
         }
     }
 
+    /// A comment naming HLSLINCLUDE (AbtfHDRP.shader's header does) is not the block.
+    #[test]
+    fn blocks_begin_their_line() {
+        let pkg = Path::new(env!("CARGO_MANIFEST_DIR")).join("../unity-package/Shaders");
+        let programs = extract(&pkg.join("AbtfHDRP.shader")).unwrap();
+        assert_eq!(programs.len(), 7);
+        for p in &programs {
+            assert!(p.source.contains("#pragma target 4.5"), "{}", p.name);
+            assert!(
+                !p.source.contains("ComputeStencilProperties"),
+                "{}: the header comment leaked in",
+                p.name
+            );
+        }
+    }
+
     #[test]
     fn a_missing_shadow_caster_fails_the_check() {
         let pkg = Path::new(env!("CARGO_MANIFEST_DIR")).join("../unity-package/Shaders");
         let mut programs = extract(&pkg.join("AbtfURP.shader")).unwrap();
         programs.extend(extract(&pkg.join("AbtfBuiltin.shader")).unwrap());
+        programs.extend(extract(&pkg.join("AbtfHDRP.shader")).unwrap());
         check_required_passes(&programs).unwrap();
         programs.retain(|p| !(p.stem == "AbtfURP" && p.light_mode == "ShadowCaster"));
         let e = check_required_passes(&programs).unwrap_err();
         assert!(e.contains("\"LightMode\" = \"ShadowCaster\""), "{e}");
+        // HDRP without its depth prepass: refused too (HDRP's ForwardOnly materials need it).
+        let mut hdrp = extract(&pkg.join("AbtfHDRP.shader")).unwrap();
+        hdrp.extend(extract(&pkg.join("AbtfURP.shader")).unwrap());
+        hdrp.extend(extract(&pkg.join("AbtfBuiltin.shader")).unwrap());
+        hdrp.retain(|p| !(p.stem == "AbtfHDRP" && p.light_mode == "DepthForwardOnly"));
+        let e = check_required_passes(&hdrp).unwrap_err();
+        assert!(e.contains("DepthForwardOnly"), "{e}");
     }
 }

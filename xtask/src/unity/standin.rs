@@ -75,8 +75,18 @@ fn declared_in(text: &str) -> Vec<(String, usize)> {
             continue; // functions are declared at the start of a line; comments are not code
         }
         let l = l.split("//").next().unwrap_or("");
+        // A header whose parameters run over several lines (HDRP's style): joined up to its `)`.
+        let mut joined = l.to_owned();
+        let mut last = i;
+        let open = |t: &str| t.matches('(').count() as i32 - t.matches(')').count() as i32;
+        while open(&joined) > 0 && last + 1 < lines.len() && last < i + 12 {
+            last += 1;
+            joined.push(' ');
+            joined.push_str(lines[last].split("//").next().unwrap_or("").trim());
+        }
+        let l = joined.as_str();
         if let Some((name, params)) = function_header(l) {
-            let next = lines[i + 1..]
+            let next = lines[last + 1..]
                 .iter()
                 .map(|n| n.trim())
                 .find(|n| !n.is_empty())
@@ -207,6 +217,10 @@ float3 TransformNormal(float3 n, bool doNormalize = true)
     return n;
 }
     float notAHeader(int x) { return x; }
+void PostInitBuiltinData(   float3 V, PositionInputs posInput, SurfaceData surfaceData,
+                            inout BuiltinData builtinData)
+{
+}
 ";
 
     #[test]
@@ -216,6 +230,8 @@ float3 TransformNormal(float3 n, bool doNormalize = true)
         assert!(got.contains(&("DecodeLightmap".into(), 2)));
         assert!(got.contains(&("DecodeLightmap".into(), 1)));
         assert!(got.contains(&("Helper".into(), 1)));
+        // Parameters over two lines (HDRP's style).
+        assert!(got.contains(&("PostInitBuiltinData".into(), 4)));
         // A default argument: callable with one or two.
         assert!(got.contains(&("TransformNormal".into(), 1)));
         assert!(got.contains(&("TransformNormal".into(), 2)));
