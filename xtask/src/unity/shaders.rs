@@ -133,6 +133,29 @@ const NOT_VARIANTS: &[(&str, &str, &str)] = &[
     ),
 ];
 
+/// Keyword combinations Unity never renders, per shader: (stem, the keyword dropped, the keyword it
+/// cannot be combined with, why). A planned set holding both loses the first (so the rest of the set
+/// is still compiled).
+pub const UNRENDERED: &[(&str, &str, &str, &str)] = &[(
+    "AbtfHDRP",
+    "DOTS_INSTANCING_ON",
+    "DYNAMICLIGHTMAP_ON",
+    "the GPU Resident Drawer and Entities Graphics, which set DOTS_INSTANCING_ON, do not draw renderers \
+     with realtime (Enlighten) lightmaps, and HDRP's own code does not compile the pair: \
+     BuiltinGIUtilities.hlsl:94-98 (HDRP 17.0.3) passes the dynamic lightmap as a Texture2D where DOTS \
+     instancing makes the lightmap parameters texture arrays (EntityLighting.hlsl:204-210)",
+)];
+
+/// `set` without the keywords [`UNRENDERED`] drops for `stem`.
+fn without_unrendered(stem: &str, mut set: Vec<(bool, String)>) -> Vec<(bool, String)> {
+    for (s, drop, with, _) in UNRENDERED {
+        if *s == stem && set.iter().any(|(_, k)| k == with) {
+            set.retain(|(_, k)| k != drop);
+        }
+    }
+    set
+}
+
 /// One keyword set: its options ("" = none of them), whether it is a material (`_local`) set, and
 /// whether only the fragment stage sees it.
 #[derive(Clone, Debug)]
@@ -530,7 +553,15 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
     for set in include_sets.iter().filter(|s| !s.standin) {
         probed += probe_builtin(&programs, set, set.version.unwrap_or(PRIMARY_VERSION), &dir)?;
     }
+    // `ABTF_UNITY_SHADER_STEMS=AbtfHDRP,…`: compile only those shaders (porting one; the test command
+    // compiles all).
+    let only: Option<Vec<String>> = std::env::var("ABTF_UNITY_SHADER_STEMS")
+        .ok()
+        .map(|v| v.split(',').map(|x| x.trim().to_owned()).collect());
     for (i, p) in programs.iter().enumerate() {
+        if only.as_ref().is_some_and(|o| !o.contains(&p.stem)) {
+            continue;
+        }
         let file = dir.join(format!("{}.hlsl", p.name));
         std::fs::write(&file, &p.source).map_err(|e| format!("{}: {e}", file.display()))?;
         let runs: Vec<(usize, u32)> = include_sets
@@ -549,7 +580,13 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
                 .filter(|g| g.since <= version && version < g.before)
                 .collect();
             let full = version == PRIMARY_VERSION || include_sets[set_index].version.is_some();
-            let sets = variant_plan(&groups, full.then_some(coverage));
+            let mut sets: Vec<Vec<(bool, String)>> =
+                variant_plan(&groups, full.then_some(coverage))
+                    .into_iter()
+                    .map(|set| without_unrendered(&p.stem, set))
+                    .collect();
+            let mut seen_sets = BTreeSet::new();
+            sets.retain(|set| seen_sets.insert(set.clone()));
             variants += sets.len();
             let mut vertex_seen = BTreeSet::new();
             for set in sets {
@@ -585,7 +622,7 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
     }
     let compiles = run_jobs(&jobs, &programs, &include_sets, &dir, &inc, pkg)?;
     for lib in &libs {
-        if !included.contains(lib) {
+        if only.is_none() && !included.contains(lib) {
             return Err(format!(
                 "ShaderLibrary/{lib} is shipped but no checked shader includes it (add it to a pass \
                  or to the harness)"
@@ -1960,6 +1997,23 @@ mod tests {
             let e = check_required_passes(&wrong).unwrap_err();
             assert!(e.contains(name), "{e}");
         }
+    }
+
+    #[test]
+    fn unrendered_pairs_lose_the_dropped_keyword_only() {
+        let set = |ks: &[&str]| {
+            ks.iter()
+                .map(|k| (false, (*k).to_owned()))
+                .collect::<Vec<_>>()
+        };
+        let both = set(&["DOTS_INSTANCING_ON", "DYNAMICLIGHTMAP_ON", "LIGHTMAP_ON"]);
+        assert_eq!(
+            without_unrendered("AbtfHDRP", both.clone()),
+            set(&["DYNAMICLIGHTMAP_ON", "LIGHTMAP_ON"])
+        );
+        assert_eq!(without_unrendered("AbtfURP", both.clone()), both);
+        let dots = set(&["DOTS_INSTANCING_ON", "LIGHTMAP_ON"]);
+        assert_eq!(without_unrendered("AbtfHDRP", dots.clone()), dots);
     }
 
     /// A comment naming HLSLINCLUDE (AbtfHDRP.shader's header does) is not the block.

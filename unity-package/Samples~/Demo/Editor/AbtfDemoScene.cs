@@ -128,6 +128,12 @@ namespace Abtf.Samples.Editor
                           : "; add abtf-car-paint.abtf and abtf-fabric.abtf (cargo xtask unity-sample) for the " +
                             "car paint and fabric corner."));
             Debug.Log(featuresLog);
+            string pipelineTag;
+            if (AbtfMaterialSetup.ActivePipeline(out pipelineTag) == AbtfPipeline.HighDefinition)
+                Debug.Log("ABTF demo under HDRP: the lamps keep the Built-in / URP intensities set here (2.5 – 5), " +
+                          "which HDRP reads in its physical units, so they are dim next to the sun under HDRP's " +
+                          "exposure: raise them in the Light inspector (e.g. 400 lm) or add a Volume with a fixed " +
+                          "exposure. ABTF/HDRP Lit shades each light in its HDRP unit (Documentation~, HDRP).");
         }
 
         /// <summary>Figure 4: the scene features the ABTF shaders take in both pipelines, one station each along
@@ -408,16 +414,20 @@ namespace Abtf.Samples.Editor
             }
         }
 
-        /// <summary>The pipeline's own lit shader with a texture (or none: plain grey).</summary>
+        /// <summary>The pipeline's own lit shader with a texture (or none: plain grey): Built-in's Standard,
+        /// URP's Lit (_BaseMap, _Smoothness) or HDRP's Lit (_BaseColorMap, _Smoothness: HDRP 17.0.3
+        /// Runtime/Material/Lit/Lit.shader Properties).</summary>
         private static Material PlainLit(Texture2D texture)
         {
             string tag;
-            bool urp = AbtfMaterialSetup.ActivePipeline(out tag) == AbtfPipeline.Universal;
-            Shader s = Shader.Find(urp ? "Universal Render Pipeline/Lit" : "Standard");
+            AbtfPipeline p = AbtfMaterialSetup.ActivePipeline(out tag);
+            bool urp = p == AbtfPipeline.Universal;
+            bool hdrp = p == AbtfPipeline.HighDefinition;
+            Shader s = Shader.Find(hdrp ? "HDRP/Lit" : urp ? "Universal Render Pipeline/Lit" : "Standard");
             var m = new Material(s) { name = texture != null ? "plain 2D texture" : "plain grey" };
             if (texture != null)
-                m.SetTexture(urp ? "_BaseMap" : "_MainTex", texture);
-            m.SetFloat(urp ? "_Smoothness" : "_Glossiness", 0.2f);
+                m.SetTexture(hdrp ? "_BaseColorMap" : urp ? "_BaseMap" : "_MainTex", texture);
+            m.SetFloat(urp || hdrp ? "_Smoothness" : "_Glossiness", 0.2f);
             return m;
         }
     }

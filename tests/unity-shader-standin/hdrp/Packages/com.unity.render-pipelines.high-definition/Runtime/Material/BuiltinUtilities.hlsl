@@ -10,7 +10,7 @@ void InitBuiltinData(PositionInputs posInput, float alpha, float3 normalWS, floa
 {
     ZERO_INITIALIZE(BuiltinData, builtinData);
     builtinData.opacity = alpha;
-    builtinData.renderingLayers = GetMeshRenderingLayerMask();
+    builtinData.renderingLayers = STANDIN_MeshRenderingLayers();
     SampleBakedGI(posInput, normalWS, backNormalWS, builtinData.renderingLayers, texCoord1.xy, texCoord2.xy,
                   builtinData.bakeDiffuseLighting, builtinData.backBakeDiffuseLighting);
 #if defined(LIGHTMAP_ON) || defined(DYNAMICLIGHTMAP_ON)

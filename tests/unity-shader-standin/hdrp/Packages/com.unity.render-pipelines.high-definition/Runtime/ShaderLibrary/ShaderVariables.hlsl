@@ -70,8 +70,9 @@ float3 GetWorldSpaceNormalizeViewDir(float3 positionRWS)
     return SafeNormalize(-positionRWS);
 }
 
-// ShaderVariablesFunctions.hlsl:8.
-uint GetMeshRenderingLayerMask()
+// The renderer's rendering layers: ShaderVariablesFunctions.hlsl GetMeshRenderingLayerMask (HDRP 17.0.3
+// line 8), GetMeshRenderingLightLayer in HDRP 14 (line 11); only this stand-in's InitBuiltinData calls it.
+uint STANDIN_MeshRenderingLayers()
 {
     return asuint(unity_RenderingLayer.x);
 }
