@@ -3,6 +3,12 @@
 //! symlink and two writers never share it), synced, renamed over the target, then the folder synced so
 //! the rename survives a power cut. Whatever goes wrong before [`AtomicFile::commit`], the temporary file
 //! is removed and the target keeps its old content; a symlink at the target is replaced, not followed.
+//!
+//! Permissions (Unix): a new file gets the mode `File::create` would give it, `0o666 & !umask` (not
+//! `tempfile`'s private `0o600`); overwriting a regular file keeps that file's permission bits
+//! (`0o777`; set-id and sticky bits are dropped, as a write by a non-root user drops them too). The
+//! owner is the writer's, as with any new file. A symlink at the target is not followed for its mode
+//! either: the new file gets the new-file mode. On other platforms the platform's defaults apply.
 
 use crate::error::{Error, Result};
 use std::fs::File;
@@ -18,7 +24,8 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Starts writing `target`: creates a fresh temporary file in the target's folder.
+    /// Starts writing `target`: creates a fresh temporary file in the target's folder, with the mode
+    /// the committed file will have (see the [module](self) documentation).
     pub fn create(target: impl AsRef<Path>) -> Result<AtomicFile> {
         let target = target.as_ref().to_path_buf();
         if target.file_name().is_none() {
@@ -28,20 +35,43 @@ impl AtomicFile {
             )));
         }
         let dir = folder_of(&target);
-        let tmp = tempfile::Builder::new()
-            .prefix(".abtf-")
-            .suffix(".tmp")
-            .tempfile_in(dir)
-            .map_err(|e| {
-                Error::io(
-                    format!(
-                        "cannot create a temporary file in {} for {}",
-                        dir.display(),
-                        target.display()
-                    ),
-                    e,
-                )
-            })?;
+        let cannot_create = |e| {
+            Error::io(
+                format!(
+                    "cannot create a temporary file in {} for {}",
+                    dir.display(),
+                    target.display()
+                ),
+                e,
+            )
+        };
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".abtf-").suffix(".tmp");
+        #[cfg(unix)]
+        let kept = {
+            use std::os::unix::fs::PermissionsExt;
+            // Created as `File::create` would (the kernel applies the umask): never wider than the
+            // final mode, which an overwritten file's mode then replaces exactly (`fchmod`, no umask).
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+            existing_mode(&target)
+        };
+        let tmp = builder.tempfile_in(dir).map_err(cannot_create)?;
+        #[cfg(unix)]
+        if let Some(mode) = kept {
+            use std::os::unix::fs::PermissionsExt;
+            tmp.as_file()
+                .set_permissions(std::fs::Permissions::from_mode(mode))
+                .map_err(|e| {
+                    Error::io(
+                        format!(
+                            "cannot give {} the mode {mode:o} of {}",
+                            tmp.path().display(),
+                            target.display()
+                        ),
+                        e,
+                    )
+                })?;
+        }
         Ok(AtomicFile { target, tmp })
     }
 
@@ -92,6 +122,17 @@ pub fn write_atomic(path: impl AsRef<Path>, bytes: &[u8]) -> Result<()> {
     let res = f.file().write_all(bytes);
     res.map_err(|e| f.io_error(e))?;
     f.commit()
+}
+
+/// The permission bits of the regular file at `target`, which an overwrite keeps; `None` when there is
+/// none (absent, a symlink — not followed —, or anything else), which gives a new file's mode.
+#[cfg(unix)]
+fn existing_mode(target: &Path) -> Option<u32> {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::symlink_metadata(target)
+        .ok()
+        .filter(|m| m.file_type().is_file())
+        .map(|m| m.permissions().mode() & 0o777)
 }
 
 /// The folder a relative or absolute file path lives in (`.` for a bare file name).
@@ -175,6 +216,42 @@ mod tests {
         assert_eq!(std::fs::read(&victim).unwrap(), b"keep me");
         assert!(!std::fs::symlink_metadata(&p).unwrap().is_symlink());
         assert_eq!(std::fs::read(&p).unwrap(), b"written");
+    }
+
+    /// Overwriting keeps the old file's permission bits exactly, whatever the umask (the kept mode is
+    /// set with `fchmod`, which the umask does not touch); set-id bits are not carried over. The
+    /// new-file mode under a given umask is tested in `tests/atomic_file_mode.rs`, a binary of its own
+    /// because it sets the process umask.
+    #[cfg(unix)]
+    #[test]
+    fn an_overwritten_file_keeps_its_mode() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.json");
+        for (mode, kept) in [
+            (0o644, 0o644),
+            (0o600, 0o600),
+            (0o664, 0o664),
+            (0o640, 0o640),
+            (0o755, 0o755),
+            (0o4755, 0o755),
+        ] {
+            std::fs::write(&p, b"old").unwrap();
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(mode)).unwrap();
+            write_atomic(&p, b"new").unwrap();
+            let got = std::fs::metadata(&p).unwrap().permissions().mode() & 0o7777;
+            assert_eq!(got, kept, "{mode:o} became {got:o}");
+            assert_eq!(std::fs::read(&p).unwrap(), b"new");
+        }
+        // The temporary file has the final mode from the start, before any byte is written.
+        let f = AtomicFile::create(&p).unwrap();
+        let tmp = std::fs::metadata(f.temp_path())
+            .unwrap()
+            .permissions()
+            .mode()
+            & 0o7777;
+        assert_eq!(tmp, 0o755);
+        assert_eq!(names(dir.path()).len(), 2);
     }
 
     #[test]
