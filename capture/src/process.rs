@@ -215,8 +215,13 @@ impl Processed {
 }
 
 /// The scratch folder that holds processed layers until they are written; removed on drop.
+///
+/// It is made by `tempfile` next to the output (`.NAME.XXXXXX.work`, an unpredictable name created with
+/// `mkdir`, so a planted folder or symlink is never used; mode 0700 on Unix), and its files are
+/// created with `O_EXCL` (`create_new`): nothing in it is opened through a symlink. Nothing resumes
+/// from it — a run that stops loses its scratch — so no name needs to be stable across runs.
 struct Scratch {
-    dir: PathBuf,
+    dir: tempfile::TempDir,
 }
 
 impl Scratch {
@@ -225,25 +230,69 @@ impl Scratch {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "output".into());
-        let dir = out.with_file_name(format!(".{name}.{}.work", std::process::id()));
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create the scratch folder {}", dir.display()))?;
+        let parent = match out.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let mut builder = tempfile::Builder::new();
+        let prefix = format!(".{name}.");
+        builder.prefix(&prefix).suffix(".work");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o700));
+        }
+        let dir = builder.tempdir_in(parent).with_context(|| {
+            format!(
+                "cannot create a scratch folder in {} for {}",
+                parent.display(),
+                out.display()
+            )
+        })?;
         Ok(Scratch { dir })
     }
 
     fn path(&self, led: usize, rotation: usize) -> PathBuf {
-        self.dir.join(format!("{led}-{rotation}.f32"))
+        self.dir.path().join(format!("{led}-{rotation}.f32"))
     }
 
     fn flat_path(&self, led: usize) -> PathBuf {
-        self.dir.join(format!("flat-{led}.f32"))
+        self.dir.path().join(format!("flat-{led}.f32"))
     }
 }
 
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
+/// Creates a scratch file that must not exist yet (`O_EXCL`: never through a symlink) and writes it.
+fn write_scratch_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .and_then(|mut f| f.write_all(bytes))
+        .with_context(|| format!("cannot write the scratch file {}", path.display()))
+}
+
+/// Reads a scratch file that must hold exactly `expected` bytes; an empty or truncated one (or one of
+/// another size) is an error naming it.
+fn read_scratch_file(path: &Path, expected: usize) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_to_end(&mut bytes))
+        .with_context(|| format!("cannot read the scratch file {}", path.display()))?;
+    if bytes.len() != expected {
+        return Err(CliError::msg(format!(
+            "the scratch file {} is {}: {} bytes, expected {expected}",
+            path.display(),
+            if bytes.is_empty() {
+                "empty"
+            } else if bytes.len() < expected {
+                "truncated"
+            } else {
+                "too long"
+            },
+            bytes.len()
+        )));
     }
+    Ok(bytes)
 }
 
 /// Linear RGB (or grey) planes of one frame, f32, top row first.
@@ -516,19 +565,18 @@ fn write_planes(path: &Path, planes: &[Vec<f32>]) -> Result<()> {
             bytes.extend_from_slice(&v.to_le_bytes());
         }
     }
-    std::fs::File::create(path)
-        .and_then(|mut f| f.write_all(&bytes))
-        .with_context(|| format!("cannot write the scratch file {}", path.display()))
+    write_scratch_file(path, &bytes)
 }
 
-fn read_planes(path: &Path, channels: usize) -> Result<Vec<Vec<f32>>> {
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_to_end(&mut bytes))
-        .with_context(|| format!("cannot read the scratch file {}", path.display()))?;
-    let n = bytes.len() / 4 / channels.max(1);
+/// A scratch file of [`write_planes`] → `channels` planes of `plane_len` samples each; a file of any
+/// other size (empty, truncated) is an error naming it.
+fn read_planes(path: &Path, channels: usize, plane_len: usize) -> Result<Vec<Vec<f32>>> {
+    let bytes = read_scratch_file(path, channels * plane_len * 4)?;
+    if bytes.is_empty() {
+        return Ok(vec![Vec::new(); channels]);
+    }
     Ok(bytes
-        .chunks_exact(n * 4)
+        .chunks_exact(plane_len * 4)
         .map(|c| {
             c.chunks_exact(4)
                 .map(|b| f32::from_le_bytes(b.try_into().expect("4 bytes")))
@@ -825,7 +873,11 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                     .collect::<Result<Vec<Frame>>>()?;
                 let scale = plan.counts_per_unit_per_us * gains[l];
                 let flat = match &flat_sources {
-                    Some(_) => Some(read_planes(&scratch.flat_path(l), darks.channels as usize)?),
+                    Some(_) => Some(read_planes(
+                        &scratch.flat_path(l),
+                        darks.channels as usize,
+                        cam.width as usize * cam.height as usize,
+                    )?),
                     None => None,
                 };
                 let mut planes = reflectance(&frames, &darks, scale, flat.as_deref(), entries)?;
@@ -1209,24 +1261,14 @@ fn write_scratch(path: &Path, planes: &[Vec<f32>], w: u32, h: u32) -> Result<()>
             bytes.extend_from_slice(&p[i].to_le_bytes());
         }
     }
-    std::fs::File::create(path)
-        .and_then(|mut f| f.write_all(&bytes))
-        .with_context(|| format!("cannot write the scratch file {}", path.display()))
+    write_scratch_file(path, &bytes)
 }
 
-/// Scratch → a linear image, rows bottom first (ABTF's order), alpha 1.
+/// Scratch → a linear image, rows bottom first (ABTF's order), alpha 1; a file of any other size than
+/// `w × h` RGB f32 (empty, truncated) is an error naming it.
 fn read_scratch(path: &Path, w: u32, h: u32) -> Result<LinearImage> {
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_to_end(&mut bytes))
-        .with_context(|| format!("cannot read the scratch file {}", path.display()))?;
-    let n = (w * h) as usize;
-    if bytes.len() != n * 12 {
-        return Err(CliError::msg(format!(
-            "the scratch file {} is truncated",
-            path.display()
-        )));
-    }
+    let n = w as usize * h as usize;
+    let bytes = read_scratch_file(path, n * 12)?;
     let f = |i: usize| f32::from_le_bytes(bytes[i * 4..i * 4 + 4].try_into().expect("4 bytes"));
     let mut texels = Vec::with_capacity(n);
     for row in (0..h as usize).rev() {
@@ -1240,4 +1282,124 @@ fn read_scratch(path: &Path, w: u32, h: u32) -> Result<LinearImage> {
         height: h,
         texels,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn planes_and_layers_round_trip_through_scratch_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let planes = vec![vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], vec![-1.0; 6]];
+        let p = dir.path().join("flat-0.f32");
+        write_planes(&p, &planes).unwrap();
+        assert_eq!(read_planes(&p, 2, 6).unwrap(), planes);
+
+        let grey = vec![vec![0.5, 0.25, 0.125, 1.0, 2.0, 4.0]];
+        let q = dir.path().join("0-0.f32");
+        write_scratch(&q, &grey, 3, 2).unwrap();
+        let image = read_scratch(&q, 3, 2).unwrap();
+        // Rows bottom first, grey repeated in RGB.
+        assert_eq!(image.texels[0], [1.0, 1.0, 1.0, 1.0]);
+        assert_eq!(image.texels[3], [0.5, 0.5, 0.5, 1.0]);
+        assert_eq!(image.texels.len(), 6);
+    }
+
+    #[test]
+    fn an_empty_or_truncated_scratch_file_is_an_error_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("flat-3.f32");
+        std::fs::write(&p, b"").unwrap();
+        let e = read_planes(&p, 3, 16).unwrap_err().chain();
+        assert!(e.contains("flat-3.f32") && e.contains("empty"), "{e}");
+        let e = read_scratch(&p, 4, 4).unwrap_err().chain();
+        assert!(e.contains("flat-3.f32") && e.contains("empty"), "{e}");
+
+        std::fs::write(&p, vec![0u8; 3 * 16 * 4 - 1]).unwrap();
+        let e = read_planes(&p, 3, 16).unwrap_err().chain();
+        assert!(e.contains("flat-3.f32") && e.contains("truncated"), "{e}");
+        let e = read_scratch(&p, 4, 4).unwrap_err().chain();
+        assert!(e.contains("flat-3.f32") && e.contains("truncated"), "{e}");
+
+        std::fs::write(&p, vec![0u8; 3 * 16 * 4 + 4]).unwrap();
+        let e = read_planes(&p, 3, 16).unwrap_err().chain();
+        assert!(e.contains("flat-3.f32") && e.contains("too long"), "{e}");
+
+        let e = read_planes(&dir.path().join("missing.f32"), 1, 1)
+            .unwrap_err()
+            .chain();
+        assert!(e.contains("missing.f32"), "{e}");
+        // An empty frame (a 0 × 0 ROI) reads as what was written, no panic.
+        std::fs::write(&p, b"").unwrap();
+        assert_eq!(read_planes(&p, 2, 0).unwrap(), vec![Vec::<f32>::new(); 2]);
+    }
+
+    #[test]
+    fn scratch_folders_are_fresh_private_and_removed_on_drop() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("m.abtf");
+        // What the old predictable name would have been: planted, it is neither used nor touched.
+        let planted = dir
+            .path()
+            .join(format!(".m.abtf.{}.work", std::process::id()));
+        std::fs::create_dir(&planted).unwrap();
+        let a = Scratch::create(&out).unwrap();
+        let b = Scratch::create(&out).unwrap();
+        assert_ne!(a.dir.path(), b.dir.path());
+        assert_ne!(a.dir.path(), planted);
+        for s in [&a, &b] {
+            let name = s.dir.path().file_name().unwrap().to_string_lossy();
+            assert!(
+                name.starts_with(".m.abtf.") && name.ends_with(".work"),
+                "{name}"
+            );
+            assert_eq!(s.dir.path().parent(), Some(dir.path()));
+        }
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(a.dir.path())
+                .unwrap()
+                .permissions()
+                .mode();
+            assert_eq!(mode & 0o777, 0o700);
+        }
+        write_planes(&a.flat_path(0), &[vec![1.0]]).unwrap();
+        // A scratch file is never written twice, nor through anything already there.
+        let e = write_planes(&a.flat_path(0), &[vec![2.0]])
+            .unwrap_err()
+            .chain();
+        assert!(e.contains("flat-0.f32"), "{e}");
+        drop(a);
+        drop(b);
+        assert_eq!(
+            names(dir.path()),
+            [".m.abtf.".to_string() + &std::process::id().to_string() + ".work"]
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_planted_in_the_scratch_folder_is_not_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim");
+        std::fs::write(&victim, b"keep me").unwrap();
+        let s = Scratch::create(&dir.path().join("m.abtf")).unwrap();
+        std::os::unix::fs::symlink(&victim, s.path(0, 0)).unwrap();
+        assert!(write_scratch(&s.path(0, 0), &[vec![1.0]], 1, 1).is_err());
+        assert_eq!(std::fs::read(&victim).unwrap(), b"keep me");
+        drop(s);
+        assert_eq!(std::fs::read(&victim).unwrap(), b"keep me");
+        assert_eq!(names(dir.path()), ["victim"]);
+    }
 }

@@ -68,6 +68,22 @@ fn a_corrupt_frame_is_named() {
 }
 
 #[test]
+fn an_empty_frame_file_is_named() {
+    let (_d, s) = session();
+    for (index, file) in [(0, "000000.png"), (10, "000010.png")] {
+        let path = s.join("frames").join(file);
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, b"").unwrap();
+        let err = fails(&s);
+        assert!(
+            err.contains(&format!("frame {index}")) && err.contains(file),
+            "{err}"
+        );
+        std::fs::write(&path, bytes).unwrap();
+    }
+}
+
+#[test]
 fn a_roi_outside_a_rotated_frame_says_by_how_many_pixels() {
     let dir = tempfile::tempdir().unwrap();
     let s = dir.path().join("s");
