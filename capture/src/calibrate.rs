@@ -327,13 +327,32 @@ const IMPLAUSIBLE_DE2000: f64 = 10.0;
 pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<ColourCalibrated> {
     let plan = &session.plan;
     let prior = existing(&o.out)?;
-    let dir = o.out.parent().filter(|p| !p.as_os_str().is_empty());
-    let tmp = dir.unwrap_or(Path::new(".")).join(format!(
-        ".{}.colour-target.abtf",
-        o.out
-            .file_name()
-            .map_or_else(|| "calibration".into(), |n| n.to_string_lossy())
-    ));
+    // The processed target goes into a fresh folder of its own next to the output (unpredictable
+    // name, mode 0700 on Unix): two runs never share it, and it is removed when this function returns,
+    // after the file read from it is closed (`work` outlives `file`).
+    let dir = match o.out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = o
+        .out
+        .file_name()
+        .map_or_else(|| "calibration".into(), |n| n.to_string_lossy());
+    let mut builder = tempfile::Builder::new();
+    let prefix = format!(".{name}.");
+    builder.prefix(&prefix).suffix(".colour-target");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o700));
+    }
+    let work = builder.tempdir_in(dir).with_context(|| {
+        format!(
+            "cannot create a folder in {} for the processed colour target",
+            dir.display()
+        )
+    })?;
+    let tmp = work.path().join("colour-target.abtf");
     let mut po = crate::process::ProcessOptions::new(&o.session, &tmp);
     po.no_colour = true;
     po.flat = o.flat.clone();
@@ -347,7 +366,6 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             .with_context(|| format!("cannot read the processed target {}", tmp.display()));
         f.map(|f| (p, f))
     });
-    let _ = std::fs::remove_file(&tmp);
     let (processed, file) = file?;
 
     // Each plan LED's ring, lowest θ first (the file is θ-major).

@@ -124,16 +124,24 @@ fn target_session(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
     (target, dir.join("calibration.json"))
 }
 
-/// `abtf calibrate TARGET --out CAL --json`, parsed.
+/// `abtf calibrate TARGET --out CAL --json`, parsed; the processed colour target it made on the way
+/// (in a fresh temporary folder next to CAL) is gone.
 fn calibrate_json(target: &Path, cal: &Path) -> Value {
-    serde_json::from_str(&run_ok(&[
+    let v = serde_json::from_str(&run_ok(&[
         "calibrate",
         s(target),
         "--out",
         s(cal),
         "--json",
     ]))
-    .unwrap()
+    .unwrap();
+    let left: Vec<_> = std::fs::read_dir(cal.parent().unwrap())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    v
 }
 
 #[test]
@@ -253,6 +261,62 @@ fn a_simulated_colorchecker_calibrates_to_a_small_held_out_de2000_and_process_ap
     assert!(chart::references()[cyan].0[0] < -0.02);
     let red = read(&corrected, cyan)[0];
     assert!((0.0..0.003).contains(&red), "cyan's red {red}");
+}
+
+/// The processed colour target goes to a fresh temporary folder of each run: two runs into the same
+/// output at once do not share it, and a file planted at the fixed name earlier versions used (here a
+/// symlink to a file of the user's) is neither followed nor removed.
+#[test]
+fn two_calibrations_at_once_do_not_share_their_processed_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let (target, cal) = target_session(dir.path());
+    let victim = dir.path().join("victim");
+    std::fs::write(&victim, b"keep me").unwrap();
+    let planted = dir.path().join(".calibration.json.colour-target.abtf");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&victim, &planted).unwrap();
+    #[cfg(not(unix))]
+    std::fs::copy(&victim, &planted).unwrap();
+    let args = ["calibrate", s(&target), "--out", s(&cal), "--json"];
+    let runs: Vec<_> = (0..2)
+        .map(|_| {
+            Command::new(ABTF)
+                .args(args)
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for r in runs {
+        let out = r.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert!(v["colour"]["leave_one_out"]["mean_de2000"].is_number());
+    }
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep me");
+    assert!(
+        std::fs::symlink_metadata(&planted).is_ok(),
+        "the planted file is left alone"
+    );
+    let mut names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            ".calibration.json.colour-target.abtf",
+            "calibration.json",
+            "target",
+            "victim"
+        ]
+    );
 }
 
 #[test]
