@@ -240,9 +240,11 @@ DirectLighting EvaluateBSDF_Punctual(LightLoopContext lightLoopContext,
 
 // Rectangle and tube lights, approximated as a point at the light's centre with the intensity the
 // whole emitter sends toward the pixel (AbtfHDRPLights.hlsl: AbtfAreaLightIntensity), HDRP's range
-// attenuation, and its area shadow for rectangles (Lit.hlsl EvaluateBSDF_Rect: GetRectAreaShadowAttenuation
-// with the light's shadow index). Exact in the far field; near a large emitter it overstates grazing
-// parts. Area cookies are not applied.
+// attenuation, and for rectangles HDRP's area shadow as Lit.hlsl:1621 (EvaluateBSDF_Rect) takes it:
+// EvaluateShadow_RectArea (LightEvaluation.hlsl:568; HDRP 14: line 514) with the direction and distance
+// to the light's centre — shadow maps, screen-space area shadows, the shadowmask and the dimmer — tinted
+// by ComputeShadowColor. Exact in the far field; near a large emitter it overstates grazing parts. Area
+// cookies are not applied.
 DirectLighting EvaluateBSDF_Area(LightLoopContext lightLoopContext,
                                  float3 V, PositionInputs posInput,
                                  PreLightData preLightData, LightData lightData,
@@ -261,11 +263,10 @@ DirectLighting EvaluateBSDF_Area(LightLoopContext lightLoopContext,
     float intensity = AbtfAreaLightIntensity(isRect, lightData.size.xy, lightData.forward, L);
     float window = AbtfRangeWindow(distSq, lightData.rangeAttenuationScale, lightData.rangeAttenuationBias);
     float3 lightColor = lightData.color * (intensity * window / distSq);
-    if (isRect && lightData.shadowIndex >= 0)
+    if (isRect)
     {
-        float shadow = GetRectAreaShadowAttenuation(lightLoopContext.shadowContext, posInput.positionSS, posInput.positionWS,
-                                                    GetNormalForShadowBias(bsdfData), lightData.shadowIndex,
-                                                    normalize(unL), length(unL));
+        SHADOW_TYPE shadow = EvaluateShadow_RectArea(lightLoopContext, posInput, lightData, builtinData,
+                                                     GetNormalForShadowBias(bsdfData), L, sqrt(distSq));
         lightColor *= ComputeShadowColor(shadow, lightData.shadowTint, lightData.penumbraTint);
     }
     CBSDF cbsdf = EvaluateBSDF(V, L, preLightData, bsdfData);

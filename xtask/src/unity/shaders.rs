@@ -644,8 +644,11 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
         "xtask: Built-in macro probes: {probed} keyword sets × {} probes agree with Unity's definitions",
         BUILTIN_PROBES.len()
     );
-    for set in include_sets.iter().filter(|s| !s.standin) {
-        eprintln!("xtask: also compiled against {}", set.name);
+    for (k, set) in include_sets.iter().enumerate() {
+        let n = jobs.iter().filter(|j| j.set == k).count();
+        if n > 0 {
+            eprintln!("xtask: {n} glslang compiles against the {}", set.name);
+        }
     }
     if include_sets.iter().all(|s| s.standin) {
         eprintln!(

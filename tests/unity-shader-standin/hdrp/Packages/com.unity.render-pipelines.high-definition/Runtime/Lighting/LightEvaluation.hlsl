@@ -35,6 +35,15 @@ SHADOW_TYPE EvaluateShadow_Directional(LightLoopContext lightLoopContext, Positi
 {
     return _ShadowmapCascadeAtlas.Load(int3(posInput.positionSS, 0)).x;
 }
+// LightEvaluation.hlsl:568 (HDRP 14: 514): the rectangle's shadow map (GetRectAreaShadowAttenuation,
+// HDShadow.hlsl:97), with the shadowmask and the light's shadow dimmer.
+SHADOW_TYPE EvaluateShadow_RectArea(LightLoopContext lightLoopContext, PositionInputs posInput, LightData light, BuiltinData builtinData, float3 N, float3 L, float dist)
+{
+    if (light.shadowIndex < 0)
+        return 1.0;
+    float shadow = GetRectAreaShadowAttenuation(lightLoopContext.shadowContext, posInput.positionSS, posInput.positionWS, N, light.shadowIndex, L, dist);
+    return lerp(1.0, shadow, light.shadowDimmer);
+}
 SHADOW_TYPE EvaluateShadow_Punctual(LightLoopContext lightLoopContext, PositionInputs posInput, LightData light, BuiltinData builtinData, float3 N, float3 L, float4 distances)
 {
     return light.shadowIndex >= 0 ? _ShadowmapAtlas.Load(int3(posInput.positionSS, 0)).x : 1.0;
