@@ -195,8 +195,11 @@ typedef uint32_t AbtfSceneLightKind;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// Shader keywords (`shader_feature_local`), as bits of `AbtfPlanInfo::keywords`;
-// `abtf_keyword_name` gives each one's name as the shader spells it.
+// The plan's shader keywords, as bits of `AbtfPlanInfo::keywords` (the `plan_bit`s of the one keyword
+// list, crate::keyword::ALL, which also says how each is declared in the shaders: a
+// `multi_compile_local_fragment` variant or a `dynamic_branch_local_fragment` switch);
+// `abtf_keyword_name` gives each one's name as the shader spells it. A test holds each value to its
+// `plan_bit` there.
 enum AbtfKeyword
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : uint32_t

@@ -29,6 +29,33 @@ fn the_checked_in_csharp_keywords_match_the_list() {
     );
 }
 
+/// The C header's `AbtfKeyword` values are the list's plan bits (the enum is what cbindgen writes; the
+/// list is the one definition).
+#[test]
+fn the_c_enum_is_the_lists_plan_bits() {
+    use abtf::ffi::AbtfKeyword as K;
+    let enum_values = [
+        (K::Nearest, "ABTF_NEAREST"),
+        (K::Bilinear, "ABTF_BILINEAR"),
+        (K::CatmullRom, "ABTF_CATMULL_ROM"),
+        (K::Isotropic, "ABTF_ISOTROPIC"),
+        (K::ObserverFalloff, "ABTF_OBSERVER_FALLOFF"),
+        (K::AdditionalLights, "ABTF_ADDITIONAL_LIGHTS"),
+        (K::LayerRemap, "ABTF_LAYER_REMAP"),
+    ];
+    for (k, name) in enum_values {
+        let listed = keyword::of_plan_bit(k as u32)
+            .unwrap_or_else(|| panic!("{name}: no plan bit {}", k as u32));
+        assert_eq!(listed.name, name);
+    }
+    let with_bits = ALL.iter().filter(|k| k.plan_bit != 0).count();
+    assert_eq!(
+        with_bits,
+        enum_values.len(),
+        "a plan keyword of the list has no AbtfKeyword value"
+    );
+}
+
 #[test]
 fn the_c_abi_names_every_plan_keyword_from_the_list() {
     for k in ALL.iter().filter(|k| k.plan_bit != 0) {

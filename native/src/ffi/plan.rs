@@ -3,7 +3,7 @@
 use super::boundary::{boundary, non_null, status_boundary, AbtfStatus, Failure, FfiResult};
 use super::lookup::interpolation;
 use super::material::{material_ref, AbtfMaterial};
-use std::ffi::{c_char, CStr};
+use std::ffi::c_char;
 
 /// What an `AbtfSceneLight` describes.
 #[repr(u32)]
@@ -59,8 +59,11 @@ pub struct AbtfScene {
     pub surface_frame: [f32; 9],
 }
 
-/// Shader keywords (`shader_feature_local`), as bits of `AbtfPlanInfo::keywords`;
-/// `abtf_keyword_name` gives each one's name as the shader spells it.
+/// The plan's shader keywords, as bits of `AbtfPlanInfo::keywords` (the `plan_bit`s of the one keyword
+/// list, crate::keyword::ALL, which also says how each is declared in the shaders: a
+/// `multi_compile_local_fragment` variant or a `dynamic_branch_local_fragment` switch);
+/// `abtf_keyword_name` gives each one's name as the shader spells it. A test holds each value to its
+/// `plan_bit` there.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum AbtfKeyword {
@@ -252,20 +255,10 @@ pub unsafe extern "C" fn abtf_plan(
 #[no_mangle]
 pub extern "C" fn abtf_keyword_name(keyword: u32) -> *const c_char {
     boundary("abtf_keyword_name", std::ptr::null(), || {
-        const NAMES: [&CStr; 7] = [
-            c"ABTF_NEAREST",
-            c"ABTF_BILINEAR",
-            c"ABTF_CATMULL_ROM",
-            c"ABTF_ISOTROPIC",
-            c"ABTF_OBSERVER_FALLOFF",
-            c"ABTF_ADDITIONAL_LIGHTS",
-            c"ABTF_LAYER_REMAP",
-        ];
+        // The names come from the one keyword list (crate::keyword), not spelled again here.
         if keyword.count_ones() != 1 {
             return std::ptr::null();
         }
-        NAMES
-            .get(keyword.trailing_zeros() as usize)
-            .map_or(std::ptr::null(), |n| n.as_ptr())
+        crate::keyword::of_plan_bit(keyword).map_or(std::ptr::null(), |k| k.c_name.as_ptr())
     })
 }
