@@ -122,7 +122,14 @@ pub fn convert(
                 &raw,
             )
             .and_then(|_| MaterialFile::open(&tmp))
-            .and_then(|m| convert(&m, dst, to, opts));
+            // The intermediate has one mip: the output's mips follow the source (or the options), not it.
+            .and_then(|m| {
+                let keep = ConvertOptions {
+                    mips: Some(mips),
+                    ..opts.clone()
+                };
+                convert(&m, dst, to, &keep)
+            });
             drop(tmp);
             result
         }

@@ -324,6 +324,55 @@ fn raw_representations_convert_among_themselves() {
     }
 }
 
+/// PCA → PCA keeps the source's mips (it goes through a one-mip raw intermediate), and `mips: Some(false)`
+/// still drops them (issue 24: the mips were dropped).
+#[test]
+fn pca_to_pca_keeps_the_mips() {
+    let dir_ = tempfile::tempdir().unwrap();
+    let grid = AngleGrid::uniform(3, 4).unwrap();
+    let layers: Vec<_> = (0..grid.measured_node_count())
+        .map(|l| layer(&grid, l))
+        .collect();
+    let src = dir_.path().join("mipped.abtf");
+    let opts = WriteOptions {
+        texel_format: TexelFormat::Rgba16Float,
+        mips: true,
+        ..WriteOptions::default()
+    };
+    write_material(&src, grid.clone(), &layers, opts).unwrap();
+    let pca8 = dir_.path().join("pca8.abtf");
+    let pca4 = dir_.path().join("pca4.abtf");
+    let flat = dir_.path().join("pca4-flat.abtf");
+    let p = |basis| Representation::Pca {
+        basis,
+        coefficients: CoefficientFormat::Half,
+    };
+    convert_to(&src, &pca8, p(8));
+    let m8 = MaterialFile::open(&pca8).unwrap();
+    assert!(
+        m8.mip_count() > 1,
+        "raw → PCA keeps mips: {}",
+        m8.mip_count()
+    );
+    convert_to(&pca8, &pca4, p(4));
+    let m4 = MaterialFile::open(&pca4).unwrap();
+    assert_eq!(
+        m4.mip_count(),
+        m8.mip_count(),
+        "PCA → PCA keeps the source's mips"
+    );
+    let no_mips = ConvertOptions {
+        mips: Some(false),
+        ..ConvertOptions::default()
+    };
+    convert(&m8, &flat, p(4), &no_mips).unwrap();
+    assert_eq!(
+        MaterialFile::open(&flat).unwrap().mip_count(),
+        1,
+        "unless told not to"
+    );
+}
+
 /// Rewrites chunk `tag`'s bytes with `edit` and fixes its CRC and the header CRC (the file must stay
 /// self-consistent so the reader reaches the content check).
 fn edit_chunk(path: &Path, tag: [u8; 4], mut edit: impl FnMut(&mut [u8])) {
