@@ -202,7 +202,7 @@ fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibra
         Err(e) => (None, Some(e)),
     };
     if let (Some(why), false) = (&scale_missing, o.quiet) {
-        eprintln!(
+        crate::note!(
             "calibrate: no pixel scale ({why}); files processed with this calibration take their \
              size in mm from the plan (--size-mm)"
         );

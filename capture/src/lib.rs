@@ -2,6 +2,16 @@
 //! function, so tests and later tools (the rig simulator, `cargo xtask demo`) call the same code the
 //! binary does. `main.rs` only parses arguments and dispatches.
 
+/// A line for the user on stderr, like `eprintln!` but without its panic when stderr cannot be
+/// written (`abtf … 2>&1 | head -c1` closes it): there is nobody left to tell, so the line is dropped.
+#[macro_export]
+macro_rules! note {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($t)*);
+    }};
+}
+
 pub mod args;
 pub mod assemble;
 #[cfg(feature = "registration")]

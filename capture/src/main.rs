@@ -5,24 +5,56 @@ use abtf_capture::args::{AnglePair, Roi, SizeMm, SkyRgb};
 use abtf_capture::assemble::{assemble, AssembleOptions, InputColor};
 use abtf_capture::render::{render, RenderOptions, Shape};
 use abtf_capture::synthesize::{synthesize, FrameFormat, Patch, SynthesizeOptions};
-use abtf_capture::{contact_sheet, convert, diff, inspect, tile, validate, CliError};
+use abtf_capture::{contact_sheet, convert, diff, inspect, note, tile, validate, CliError};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Writes to stdout; a closed pipe (`abtf inspect --json | head`) ends the output quietly instead of
-/// panicking.
+/// Writes to stdout through the locked handle and flushes it, so that a failure shows here and not in
+/// an exit-time flush nobody checks. A closed pipe (`abtf inspect --json | head -c1`) returns the
+/// [`StdoutClosed`] error, which ends the command quietly with status 0 (what coreutils do under
+/// SIGPIPE); any other failure (a full disk behind `>`) is an error naming stdout. Expands to `?`: use
+/// it in functions returning `Result<_, CliError>`.
 macro_rules! out {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = write!(std::io::stdout(), $($t)*);
+        let mut stdout = std::io::stdout().lock();
+        write!(stdout, $($t)*)
+            .and_then(|()| stdout.flush())
+            .map_err(stdout_error)?;
     }};
 }
+/// [`out!`] with a newline.
 macro_rules! outln {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($t)*);
+        let mut stdout = std::io::stdout().lock();
+        writeln!(stdout, $($t)*)
+            .and_then(|()| stdout.flush())
+            .map_err(stdout_error)?;
     }};
+}
+
+/// The cause of the error [`out!`] returns when stdout is a closed pipe: `main` exits quietly with
+/// status 0 instead of reporting it.
+#[derive(Debug)]
+struct StdoutClosed;
+
+impl std::fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the reader of stdout has gone")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// A failed write to stdout as the command's error ([`StdoutClosed`] for a closed pipe).
+fn stdout_error(e: std::io::Error) -> CliError {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        CliError::with_source("stdout is closed", StdoutClosed)
+    } else {
+        CliError::with_source("cannot write to stdout", e)
+    }
 }
 
 #[derive(Parser)]
@@ -666,7 +698,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             });
             let summary = convert::run(&input, &output, &representation, quality.block(), c)?;
             if !quiet {
-                eprintln!("{summary}");
+                note!("{summary}");
             }
         }
         Command::Assemble {
@@ -706,7 +738,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 quiet,
             })?;
             if !quiet {
-                eprintln!(
+                note!(
                     "wrote {}: {}×{}, {} layers",
                     out.display(),
                     done.width,
@@ -744,12 +776,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
             };
             let report = abtf_capture::plan::plan(&file, &opts)?;
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::to_string_pretty(&report).expect("the report serialises")
                 );
             } else {
-                print!("{}", report.to_text());
+                out!("{}", report.to_text());
             }
         }
         Command::Validate { file } => {
@@ -834,7 +866,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 );
             } else if quiet {
             } else if let Outcome::Colour(c) = &outcome {
-                eprintln!(
+                note!(
                     "wrote {}: colour correction {} (leave-one-out ΔE2000 mean {:.2}, max {:.2}; \
                      fitted mean {:.2}, max {:.2})",
                     out.display(),
@@ -845,13 +877,13 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     c.colour.fitted.max_de2000
                 );
                 if c.chart_turn_deg != 0 {
-                    eprintln!(
+                    note!(
                         "  the chart lies turned {}° clockwise from upright (found from its colours)",
                         c.chart_turn_deg
                     );
                 }
                 for k in &c.candidates {
-                    eprintln!(
+                    note!(
                         "  {:<18} leave-one-out mean {:6.2} max {:6.2}   fitted mean {:6.2} max {:6.2}",
                         k.model.name(),
                         k.leave_one_out.mean_de2000,
@@ -861,13 +893,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     );
                 }
                 for p in &c.colour.patches {
-                    eprintln!(
+                    note!(
                         "  {:<22} ΔE2000 leave-one-out {:5.2}, fitted {:5.2}",
-                        p.name, p.de2000, p.fitted_de2000
+                        p.name,
+                        p.de2000,
+                        p.fitted_de2000
                     );
                 }
             } else if let Outcome::Geometry(c) = &outcome {
-                eprintln!(
+                note!(
                     "wrote {}: rotation centre {:.3}, {:.3} px ± {:.3} px ({}; {} rotations of {}×{} \
                      frames)",
                     out.display(),
@@ -880,7 +914,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     c.camera_px[1]
                 );
                 if let Some(s) = &c.scale {
-                    eprintln!(
+                    note!(
                         "  pixel scale {:.5} mm/px ± {:.5} ({} rotations; scale marks {} mm apart, \
                          {:.1} px in radius)",
                         s.mm_per_px,
@@ -946,7 +980,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     .iter()
                     .map(|r| r.residual_px)
                     .fold(0.0, f64::max);
-                eprintln!(
+                note!(
                     "wrote {}: {}×{}, {} layers; geometry from {}, rotation centre {:.2}, {:.2} px; \
                      uncertainty {} px ({}); worst corner scatter {worst:.3} px",
                     out.display(),
@@ -961,7 +995,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 );
             }
             if let Some(w) = &done.warning {
-                eprintln!("warning: {w}");
+                note!("warning: {w}");
             }
         }
         Command::Scan {
@@ -1039,7 +1073,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 &ScanOptions { intensity, quiet },
             )?;
             if !quiet {
-                eprintln!(
+                note!(
                     "{}: {} frames journaled ({} resumed, {} retaken)",
                     session.display(),
                     report.resumed_from + report.captured,
@@ -1103,7 +1137,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             o.quiet = quiet;
             let done = simulate(&o)?;
             if !quiet {
-                eprintln!(
+                note!(
                     "{}: {} frames ({} resumed); truth in {}",
                     session.display(),
                     done.report.resumed_from + done.report.captured,
@@ -1142,7 +1176,20 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     CliError::with_source(format!("cannot link {}", link.display()), e)
                 })?;
             }
-            outln!("{}", emu.port_path().display());
+            // The emulator serves its port whether or not anyone reads this line (scripts may use
+            // --link instead): a closed stdout is not a reason to stop it.
+            {
+                use std::io::Write as _;
+                let mut stdout = std::io::stdout().lock();
+                let printed =
+                    writeln!(stdout, "{}", emu.port_path().display()).and_then(|()| stdout.flush());
+                match printed {
+                    Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                        return Err(stdout_error(e))
+                    }
+                    _ => {}
+                }
+            }
             let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
             let flag = stop.clone();
             ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
@@ -1195,7 +1242,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     serde_json::to_string_pretty(&report).expect("the report serialises")
                 );
             } else if !quiet {
-                eprintln!("{}", report.to_text());
+                note!("{}", report.to_text());
             }
         }
         Command::Synthesize {
@@ -1219,7 +1266,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 quiet,
             })?;
             if !quiet {
-                eprintln!("wrote {}", manifest.display());
+                note!("wrote {}", manifest.display());
             }
         }
     }
@@ -1241,11 +1288,18 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader has all it wanted (`| head`): nothing to report.
+        Err(e) if is_stdout_closed(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", e.chain());
+            note!("error: {}", e.chain());
             ExitCode::from(1)
         }
     }
+}
+
+/// Whether `e` is [`out!`]'s error for a closed stdout.
+fn is_stdout_closed(e: &CliError) -> bool {
+    std::error::Error::source(e).is_some_and(|s| s.is::<StdoutClosed>())
 }
 
 /// "DX,DY" → two finite numbers.

@@ -1167,7 +1167,7 @@ fn physical_size(
         let bound = rw as f64 * s.uncertainty_mm_per_px;
         if let (Some(p), false) = (plan_mm, quiet) {
             if (p[0] - mm[0]).abs() > (3.0 * bound).max(0.005 * mm[0]) {
-                eprintln!(
+                crate::note!(
                     "process: the plan says the ROI is {:.2} × {:.2} mm, the calibration's pixel scale \
                      measures {:.2} × {:.2} mm (± {:.2}); the measured size is stored",
                     p[0], p[1], mm[0], mm[1], bound

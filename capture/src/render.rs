@@ -146,7 +146,9 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
         None => None,
         Some(rgb) => {
             if !opts.quiet {
-                eprintln!("projecting the material onto spherical harmonics (environment light)");
+                crate::note!(
+                    "projecting the material onto spherical harmonics (environment light)"
+                );
             }
             let image = sh::project(&material, 0, |_, _| {})
                 .context("projecting the material onto spherical harmonics")?;

@@ -508,7 +508,7 @@ fn light(
                     ));
                     if bar.is_hidden() && !quiet {
                         // Without a bar the wait must still be visible: it is the scan standing still.
-                        eprintln!(
+                        crate::note!(
                             "LED {led} cooling down (duty cycle): waiting {} ms",
                             wait.as_millis()
                         );

@@ -1195,7 +1195,9 @@ pub fn wang(
         h: h as usize,
     };
     if !quiet {
-        eprintln!("searching the edge regions of 16 Wang tiles of {t} × {t} texels (seed {seed})");
+        crate::note!(
+            "searching the edge regions of 16 Wang tiles of {t} × {t} texels (seed {seed})"
+        );
     }
     let mut rng = Rng(seed as u64 ^ 0x5eed_0000_0000_0000);
     let (regions, cuts) = search_edge_regions(&f, &g, &mut rng);

@@ -187,7 +187,7 @@ pub fn install_ctrlc_handler() -> Result<(), super::RigError> {
         .get_or_init(|| {
             ctrlc::set_handler(|| {
                 all_leds_off_everywhere();
-                eprintln!("interrupted: rig LEDs switched off");
+                crate::note!("interrupted: rig LEDs switched off");
                 std::process::exit(INTERRUPTED_EXIT_CODE);
             })
             .map_err(|e| e.to_string())
