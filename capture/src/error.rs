@@ -33,8 +33,10 @@ impl CliError {
         }
     }
 
-    /// The message and every cause, joined by ": ". A cause whose text the previous message already
-    /// ends with (abtf's I/O errors print their source themselves) is not repeated.
+    /// The message and every cause, joined by ": ", each said once: a cause whose text the previous
+    /// message already ends with (abtf's I/O errors print their source themselves) is not repeated, and
+    /// one that starts with the previous message (`cannot open x` over abtf's `cannot open x: No such
+    /// file or directory`) replaces it.
     pub fn chain(&self) -> String {
         let mut out = self.message.clone();
         let mut cur: Option<&(dyn std::error::Error + 'static)> =
@@ -42,7 +44,12 @@ impl CliError {
         let mut last = self.message.clone();
         while let Some(e) = cur {
             let text = e.to_string();
-            if !last.ends_with(&text) {
+            if last.ends_with(&text) {
+                // Already said.
+            } else if text.starts_with(&last) && out.ends_with(&last) {
+                out.truncate(out.len() - last.len());
+                out.push_str(&text);
+            } else {
                 out.push_str(": ");
                 out.push_str(&text);
             }
@@ -94,5 +101,13 @@ mod tests {
         assert_eq!(e.chain(), "row 3: cannot read a.png: no such file");
         let inner = CliError::with_source("cannot open x: gone", std::io::Error::other("gone"));
         assert_eq!(inner.chain(), "cannot open x: gone");
+        // The cause repeats the message and adds to it: said once (issue 24: `abtf inspect missing.abtf`
+        // printed "cannot open missing.abtf: cannot open missing.abtf: No such file or directory").
+        let abtf_error = CliError::with_source(
+            "cannot open missing.abtf",
+            std::io::Error::other("no such file"),
+        );
+        let outer = CliError::with_source("cannot open missing.abtf", abtf_error);
+        assert_eq!(outer.chain(), "cannot open missing.abtf: no such file");
     }
 }

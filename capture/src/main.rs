@@ -61,7 +61,10 @@ fn stdout_error(e: std::io::Error) -> CliError {
 #[command(
     name = "abtf",
     version,
-    about = "ABTF material files: assemble, inspect, validate, preview"
+    about = "ABTF measured materials: capture a sample on the rig or its simulator (scan, simulate, \
+             rig-emulator, process, calibrate), build and convert .abtf files (assemble, synthesize, \
+             convert, tile), check them (inspect, validate, diff, contact-sheet), preview them (render) \
+             and plan what a scene loads (plan)"
 )]
 struct Cli {
     /// Show no progress bars.

@@ -463,10 +463,20 @@ fn usage_errors_and_missing_files_exit_1() {
         "rgb9",
     ]);
     assert_eq!(out.status.code(), Some(1));
-    let err = fails(&["inspect", s(&dir.path().join("nope.abtf"))]);
-    assert!(err.contains("nope.abtf"), "{err}");
-    let err = fails(&["validate", s(&dir.path().join("nope.abtf"))]);
-    assert!(err.contains("cannot open"), "{err}");
+    // The cause named once: not "cannot open X: cannot open X: No such file or directory".
+    let nope = dir.path().join("nope.abtf");
+    let png = dir.path().join("x.png");
+    let cases: [Vec<&str>; 3] = [
+        vec!["inspect", s(&nope)],
+        vec!["validate", s(&nope)],
+        vec!["render", s(&nope), "--light", "30,0", "--out", s(&png)],
+    ];
+    for args in &cases {
+        let cmd = args[0];
+        let err = fails(args);
+        assert!(err.contains("nope.abtf"), "{cmd}: {err}");
+        assert_eq!(err.matches("cannot open").count(), 1, "{cmd}: {err}");
+    }
     let junk = dir.path().join("junk.abtf");
     std::fs::write(
         &junk,
