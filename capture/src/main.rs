@@ -653,6 +653,17 @@ enum Compress {
     Zstd,
 }
 
+impl From<Compress> for Compression {
+    /// The one mapping of `--compress` onto the writer's compression.
+    fn from(c: Compress) -> Compression {
+        match c {
+            Compress::None => Compression::None,
+            Compress::Lz4 => Compression::Lz4,
+            Compress::Zstd => Compression::Zstd,
+        }
+    }
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum ShapeArg {
     Plane,
@@ -694,11 +705,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             quality,
             compress,
         } => {
-            let c = compress.map(|c| match c {
-                Compress::None => Compression::None,
-                Compress::Lz4 => Compression::Lz4,
-                Compress::Zstd => Compression::Zstd,
-            });
+            let c = compress.map(Compression::from);
             let summary = convert::run(&input, &output, &representation, quality.block(), c)?;
             if !quiet {
                 note!("{summary}");
@@ -729,11 +736,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 block,
                 block_quality: quality.block(),
                 mips,
-                compression: match compress {
-                    Compress::None => Compression::None,
-                    Compress::Lz4 => Compression::Lz4,
-                    Compress::Zstd => Compression::Zstd,
-                },
+                compression: compress.into(),
                 roi,
                 size_mm,
                 name,
@@ -961,11 +964,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             (opts.texel_format, opts.block) = texel.storage();
             opts.block_quality = quality.block();
             opts.mips = mips;
-            opts.compression = match compress {
-                Compress::None => Compression::None,
-                Compress::Lz4 => Compression::Lz4,
-                Compress::Zstd => Compression::Zstd,
-            };
+            opts.compression = compress.into();
             opts.calibration = calibration;
             opts.save_calibration = save_calibration;
             opts.flat = flat;
