@@ -166,7 +166,9 @@ fn the_hdrp_light_loop_matches_its_cpu_model_on_lavapipe() {
                 } else {
                     dark += 1;
                 }
-                if !(err <= tol * scale.max(1e-12)) || g.iter().any(|x| !x.is_finite()) {
+                // NaN counts as a failure too (is_nan / is_finite below).
+                let within = err.is_finite() && err <= tol * scale.max(1e-12);
+                if !within || g.iter().any(|x| !x.is_finite()) {
                     failures.push(format!(
                         "{} {name} at {:?} view {:?}: GPU {g:?}, model {want:?} (error {err:.3e}, allowed {:.3e})",
                         spec.name,
