@@ -20,10 +20,9 @@ use crate::limits::{Limits, Shape};
 use crate::metadata::Metadata;
 #[cfg(feature = "write")]
 use crate::pca::fit::{self, FitOptions, Projection};
-use crate::pca::{CoefficientFormat, PcaBasis, Representation};
+use crate::pca::{CoefficientFormat, Representation};
 #[cfg(feature = "write")]
 use crate::reader::MaterialFile;
-use crate::sampler::LayerView;
 #[cfg(feature = "write")]
 use crate::source::NodeSource;
 #[cfg(feature = "write")]
@@ -136,28 +135,9 @@ pub fn convert(
     }
 }
 
-/// Samples the decoded coefficients of every slice at (u, v) (bilinear, repeat) from raw slice bytes.
-pub fn sample_coefficients(
-    basis: &PcaBasis,
-    slices: &[&[u8]],
-    width: u32,
-    height: u32,
-    u: f32,
-    v: f32,
-    out: &mut [[f32; 4]],
-) {
-    let format = basis.format().storage();
-    for (s, (texels, o)) in slices.iter().zip(out.iter_mut()).enumerate() {
-        let t = LayerView {
-            texels,
-            format,
-            width,
-            height,
-        }
-        .sample(u, v);
-        *o = basis.decode(s as u32, t);
-    }
-}
+/// The PCA coefficients at one point: lives in [`crate::source`] (its one user), re-exported here where
+/// it used to be, so `source` no longer depends on `convert` (issue 24: the convert ↔ source cycle).
+pub use crate::source::sample_coefficients;
 
 #[cfg(feature = "write")]
 /// Writes a PCA file (format 1.1): ANGL, META, PCAB (required), LAYR, then the coefficient slices as

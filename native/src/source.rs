@@ -115,6 +115,29 @@ pub fn decode_slice(src: &MaterialFile, slice: u32, mip: u32) -> Result<LinearIm
     })
 }
 
+/// Samples the decoded coefficients of every slice at (u, v) (bilinear, repeat) from raw slice bytes.
+pub fn sample_coefficients(
+    basis: &PcaBasis,
+    slices: &[&[u8]],
+    width: u32,
+    height: u32,
+    u: f32,
+    v: f32,
+    out: &mut [[f32; 4]],
+) {
+    let format = basis.format().storage();
+    for (s, (texels, o)) in slices.iter().zip(out.iter_mut()).enumerate() {
+        let t = crate::sampler::LayerView {
+            texels,
+            format,
+            width,
+            height,
+        }
+        .sample(u, v);
+        *o = basis.decode(s as u32, t);
+    }
+}
+
 /// A PCA file's decoded coefficient slices (one mip) and basis: reconstructs any node.
 pub struct PcaImage {
     pub basis: PcaBasis,
@@ -206,7 +229,7 @@ impl<'a> PointNodes<'a, SliceTexels> {
     ) -> Self {
         let mut coeffs = [[0f32; 4]; crate::pca::MAX_BASIS as usize / 2];
         let n = slices.len().min(coeffs.len());
-        crate::convert::sample_coefficients(basis, slices, size.0, size.1, u, v, &mut coeffs[..n]);
+        sample_coefficients(basis, slices, size.0, size.1, u, v, &mut coeffs[..n]);
         PointNodes::Pca { basis, coeffs, n }
     }
 }
