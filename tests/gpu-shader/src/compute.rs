@@ -3,6 +3,7 @@
 //! and PCA pipelines differ only in their bindings and in what they write into the set.
 
 use crate::context::Gpu;
+use crate::resources::{buffer_info, bytes_of, HostBuffer};
 use crate::Result;
 use ash::vk;
 use std::time::Duration;
@@ -203,6 +204,55 @@ impl<'g> ComputeObjects<'g> {
             * gpu.properties.limits.timestamp_period as f64;
         Ok(Duration::from_nanos(ns as u64))
     }
+}
+
+impl ComputeObjects<'_> {
+    /// The common batch: `params` in a uniform buffer (the first binding), then the `before` storage
+    /// buffers, the `items`, a result buffer of `items.len() × result_bytes`, then `images` (images and
+    /// samplers in binding order); one dispatch in groups of 64. Returns the results' bytes and the
+    /// dispatch's GPU time.
+    pub fn run_batch<P: Copy, I: Copy>(
+        &self,
+        bindings: &[(u32, vk::DescriptorType)],
+        params: &P,
+        before: &[&HostBuffer<'_>],
+        items: &[I],
+        result_bytes: usize,
+        images: &[vk::DescriptorImageInfo],
+    ) -> Result<(Vec<u8>, Duration)> {
+        let gpu = self.gpu;
+        let ubo = HostBuffer::with_bytes(
+            gpu,
+            bytes_of(std::slice::from_ref(params)),
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+        )?;
+        let input =
+            HostBuffer::with_bytes(gpu, bytes_of(items), vk::BufferUsageFlags::STORAGE_BUFFER)?;
+        let output = HostBuffer::new(
+            gpu,
+            (items.len() * result_bytes).max(result_bytes) as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+        )?;
+        let mut buffers = vec![buffer_info(&ubo)];
+        buffers.extend(before.iter().map(|b| buffer_info(b)));
+        buffers.push(buffer_info(&input));
+        buffers.push(buffer_info(&output));
+        let writes = self.writes(bindings, &buffers, images);
+        let t = self.dispatch(&writes, (items.len() as u32).div_ceil(64))?;
+        Ok((output.read(items.len() * result_bytes), t))
+    }
+}
+
+/// The first three floats of each `stride`-byte record of `bytes` (an RGB result, little-endian f32).
+pub fn rgb_records(bytes: &[u8], stride: usize) -> Vec<[f32; 3]> {
+    bytes
+        .chunks_exact(stride)
+        .map(|c| {
+            std::array::from_fn(|i| {
+                f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
+            })
+        })
+        .collect()
 }
 
 impl Drop for ComputeObjects<'_> {

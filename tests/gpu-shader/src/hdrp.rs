@@ -13,11 +13,11 @@
 //!   emitter's centre sending L·w·h·cos (rectangle, one-sided) or L·ℓ (tube)), with HDRP's range window;
 //! - the exposure: × GetCurrentExposureMultiplier() after the loop (ShaderPassForward.hlsl).
 
-use crate::compute::ComputeObjects;
+use crate::compute::{rgb_records, ComputeObjects};
 use crate::context::Gpu;
 use crate::pipeline::{AbtfGrid, GpuMaterial};
 use crate::reference::CpuMaterial;
-use crate::resources::{buffer_info, bytes_of, image_info, sampler_info, HostBuffer};
+use crate::resources::{image_info, sampler_info};
 use crate::Result;
 use ash::vk;
 use std::path::Path;
@@ -230,7 +230,6 @@ impl<'g> HdrpPipeline<'g> {
                 lights.len()
             ));
         }
-        let gpu = self.c.gpu;
         let mut params = Params {
             grid: material.grid,
             item_count: pixels.len() as u32,
@@ -242,42 +241,19 @@ impl<'g> HdrpPipeline<'g> {
         for (slot, l) in params.lights.iter_mut().zip(lights) {
             *slot = l.gpu();
         }
-        let ubo = HostBuffer::with_bytes(
-            gpu,
-            bytes_of(std::slice::from_ref(&params)),
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-        )?;
-        let input =
-            HostBuffer::with_bytes(gpu, bytes_of(pixels), vk::BufferUsageFlags::STORAGE_BUFFER)?;
-        let output = HostBuffer::new(
-            gpu,
-            (pixels.len() * 16).max(16) as u64,
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-        )?;
-        let buffers = [
-            buffer_info(&ubo),
-            buffer_info(&material.theta),
-            buffer_info(&material.phi),
-            buffer_info(&input),
-            buffer_info(&output),
-        ];
         let images = [
             image_info(material.image.whole),
             sampler_info(material.sampler.sampler),
         ];
-        let writes = self.c.writes(&BINDINGS, &buffers, &images);
-        self.c
-            .dispatch(&writes, (pixels.len() as u32).div_ceil(64))?;
-        Ok(output
-            .read(pixels.len() * 16)
-            .chunks_exact(16)
-            .map(|c| {
-                let f = |i: usize| {
-                    f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
-                };
-                [f(0), f(1), f(2)]
-            })
-            .collect())
+        let (raw, _) = self.c.run_batch(
+            &BINDINGS,
+            &params,
+            &[&material.theta, &material.phi],
+            pixels,
+            16,
+            &images,
+        )?;
+        Ok(rgb_records(&raw, 16))
     }
 }
 

@@ -4,14 +4,11 @@
 
 use crate::cases::{self, Case, Rng};
 use crate::compare::NEAR_TIE_DEG;
-use crate::compute::ComputeObjects;
+use crate::compute::{rgb_records, ComputeObjects};
 use crate::context::Gpu;
 use crate::pipeline::{AbtfGrid, Item};
 use crate::reference::{nearest_tie_distance, CpuMaterial};
-use crate::resources::{
-    buffer_info, bytes_of, image_info, sampler_info, vk_format, HostBuffer, LayerImage,
-    LayerSampler,
-};
+use crate::resources::{image_info, sampler_info, vk_format, HostBuffer, LayerImage, LayerSampler};
 use crate::Result;
 use abtf::ffi::AbtfStatus;
 use abtf::MaterialFile;
@@ -150,7 +147,6 @@ impl<'g> PcaPipeline<'g> {
         m: &PcaGpuMaterial<'_>,
         items: &[Item],
     ) -> Result<(Vec<PcaResult>, Duration)> {
-        let gpu = self.c.gpu;
         let params = Params {
             grid: m.grid,
             pca: m.params,
@@ -158,46 +154,19 @@ impl<'g> PcaPipeline<'g> {
             lod: 0.0,
             pad: [0; 2],
         };
-        let ubo = HostBuffer::with_bytes(
-            gpu,
-            bytes_of(std::slice::from_ref(&params)),
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-        )?;
-        let input =
-            HostBuffer::with_bytes(gpu, bytes_of(items), vk::BufferUsageFlags::STORAGE_BUFFER)?;
-        let output = HostBuffer::new(
-            gpu,
-            (items.len() * 32) as u64,
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-        )?;
-        let buffers = [
-            buffer_info(&ubo),
-            buffer_info(&m.theta),
-            buffer_info(&m.phi),
-            buffer_info(&input),
-            buffer_info(&output),
-        ];
         let images = [
             image_info(m.coefficients.whole),
             sampler_info(m.repeat.sampler),
             image_info(m.basis.whole),
             sampler_info(m.clamp.sampler),
         ];
-        let writes = self.c.writes(&BINDINGS, &buffers, &images);
-        let groups = (items.len() as u32).div_ceil(64);
-        let t = self.c.dispatch(&writes, groups)?;
-        let raw = output.read(items.len() * 32);
-        let results = raw
-            .chunks_exact(32)
-            .map(|c| {
-                let f = |i: usize| {
-                    f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
-                };
-                PcaResult {
-                    rgb: [f(0), f(1), f(2)],
-                    rgb_load: [f(4), f(5), f(6)],
-                }
-            })
+        let (raw, t) =
+            self.c
+                .run_batch(&BINDINGS, &params, &[&m.theta, &m.phi], items, 32, &images)?;
+        let results = rgb_records(&raw, 32)
+            .into_iter()
+            .zip(raw.chunks_exact(32).map(|c| rgb_records(&c[16..], 16)[0]))
+            .map(|(rgb, rgb_load)| PcaResult { rgb, rgb_load })
             .collect();
         Ok((results, t))
     }

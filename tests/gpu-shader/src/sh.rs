@@ -2,11 +2,9 @@
 //! material's SH coefficients (what `abtf_sh_project` writes: 7 RGBA16F slices) on the GPU, one dispatch
 //! over a batch of texels and frames under one Unity probe.
 
-use crate::compute::ComputeObjects;
+use crate::compute::{rgb_records, ComputeObjects};
 use crate::context::Gpu;
-use crate::resources::{
-    buffer_info, bytes_of, image_info, sampler_info, HostBuffer, LayerImage, LayerSampler,
-};
+use crate::resources::{image_info, sampler_info, LayerImage, LayerSampler};
 use crate::Result;
 use abtf::sh::{UnitySh, SH_SLICES};
 use ash::vk;
@@ -85,39 +83,16 @@ impl<'g> ShPipeline<'g> {
         probe: &UnitySh,
         items: &[ShItem],
     ) -> Result<Vec<[f32; 3]>> {
-        let gpu = self.c.gpu;
         let params = Params {
             probe: *probe,
             item_count: items.len() as u32,
             pad: [0; 3],
         };
-        let ubo = HostBuffer::with_bytes(
-            gpu,
-            bytes_of(std::slice::from_ref(&params)),
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-        )?;
-        let input =
-            HostBuffer::with_bytes(gpu, bytes_of(items), vk::BufferUsageFlags::STORAGE_BUFFER)?;
-        let output = HostBuffer::new(
-            gpu,
-            (items.len() * 16) as u64,
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-        )?;
-        let buffers = [buffer_info(&ubo), buffer_info(&input), buffer_info(&output)];
         let images = [image_info(m.image.whole), sampler_info(m.sampler.sampler)];
-        let writes = self.c.writes(&BINDINGS, &buffers, &images);
-        self.c
-            .dispatch(&writes, (items.len() as u32).div_ceil(64))?;
-        let raw = output.read(items.len() * 16);
-        Ok(raw
-            .chunks_exact(16)
-            .map(|c| {
-                let f = |i: usize| {
-                    f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
-                };
-                [f(0), f(1), f(2)]
-            })
-            .collect())
+        let (raw, _) = self
+            .c
+            .run_batch(&BINDINGS, &params, &[], items, 16, &images)?;
+        Ok(rgb_records(&raw, 16))
     }
 }
 
