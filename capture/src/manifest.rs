@@ -8,7 +8,9 @@
 //!
 //! The first line is exactly that header (a UTF-8 byte-order mark and spaces around names are
 //! tolerated). One row per image; paths are relative to the CSV's folder; fields may be quoted with `"`
-//! (a doubled `""` inside quotes is one quote). Blank lines are skipped. θ is in [0, 90] degrees, φ in
+//! (a doubled `""` inside quotes is one quote; read by the `csv` crate, RFC 4180, so a `"` inside an
+//! unquoted field is a literal character). A quoted field may not span lines (an unclosed quote is an
+//! error naming its row). Blank lines are skipped. θ is in [0, 90] degrees, φ in
 //! [0, 360). The θ axis and the φ axis of the grid are the sorted distinct values, and every (θ, φ) cell
 //! needs exactly one row. Errors name the 1-based line number ("row 7").
 
@@ -57,38 +59,63 @@ impl Manifest {
     /// Parses manifest text; image paths are resolved against `dir`.
     pub fn parse(text: &str, dir: &Path) -> Result<Manifest> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
-        let header = loop {
-            match lines.next() {
-                Some((_, l)) if l.trim().is_empty() => continue,
-                Some((n, l)) => break (n, l),
-                None => {
-                    return Err(CliError::msg(format!(
-                        "the file is empty; it must start with the header line `{}`",
-                        HEADER.join(",")
-                    )))
+        // Records with their 1-based line numbers (the csv crate skips blank lines itself).
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let mut records = Vec::new();
+        for record in reader.records() {
+            // The 1-based line a record starts on (what `row N` means), from its byte offset, which
+            // the csv crate gives before the line ends and blank lines it skipped.
+            let line_at = |byte: u64| {
+                let bytes = text.as_bytes();
+                let mut b = (byte as usize).min(bytes.len());
+                while b < bytes.len() && matches!(bytes[b], b'\r' | b'\n') {
+                    b += 1;
                 }
+                1 + bytes[..b].iter().filter(|&&c| c == b'\n').count()
+            };
+            let record = record.map_err(|e| {
+                let row = e.position().map_or(0, |p| line_at(p.byte()));
+                row_err(row, format!("not a CSV record: {e}"))
+            })?;
+            let row = record.position().map_or(0, |p| line_at(p.byte()));
+            if record.iter().any(|f| f.contains('\n') || f.contains('\r')) {
+                return Err(row_err(
+                    row,
+                    "a quoted field is not closed (fields cannot span lines)",
+                ));
             }
+            let fields: Vec<String> = record.iter().map(str::to_owned).collect();
+            // A line of spaces is a record of one blank field: skipped like an empty line.
+            if fields.len() == 1 && fields[0].trim().is_empty() {
+                continue;
+            }
+            records.push((row, fields));
+        }
+        let mut records = records.into_iter();
+        let Some((header_row, names)) = records.next() else {
+            return Err(CliError::msg(format!(
+                "the file is empty; it must start with the header line `{}`",
+                HEADER.join(",")
+            )));
         };
-        let names = split_fields(header.1).map_err(|e| row_err(header.0, e))?;
         let names: Vec<&str> = names.iter().map(|s| s.trim()).collect();
         if names != HEADER {
             return Err(row_err(
-                header.0,
+                header_row,
                 format!(
                     "the header is `{}`; it must be exactly `{}` (columns in that order)",
-                    header.1.trim(),
+                    names.join(","),
                     HEADER.join(",")
                 ),
             ));
         }
 
         let mut frames = Vec::new();
-        for (row, line) in lines {
-            if line.trim().is_empty() {
-                continue;
-            }
-            frames.push(parse_row(row, line, dir)?);
+        for (row, fields) in records {
+            frames.push(parse_row(row, &fields, dir)?);
         }
         if frames.is_empty() {
             return Err(CliError::msg(
@@ -103,8 +130,7 @@ fn row_err(row: usize, msg: impl std::fmt::Display) -> CliError {
     CliError::msg(format!("row {row}: {msg}"))
 }
 
-fn parse_row(row: usize, line: &str, dir: &Path) -> Result<Frame> {
-    let fields = split_fields(line).map_err(|e| row_err(row, e))?;
+fn parse_row(row: usize, fields: &[String], dir: &Path) -> Result<Frame> {
     if fields.len() != 3 {
         return Err(row_err(
             row,
@@ -156,50 +182,6 @@ fn parse_row(row: usize, line: &str, dir: &Path) -> Result<Frame> {
         theta_deg,
         phi_deg,
     })
-}
-
-/// Splits one CSV line into fields; `"` quotes a field, `""` inside quotes is a literal quote.
-fn split_fields(line: &str) -> Result<Vec<String>, String> {
-    let mut fields = Vec::new();
-    let mut cur = String::new();
-    let mut chars = line.chars().peekable();
-    let mut in_quotes = false;
-    let mut was_quoted = false;
-    while let Some(c) = chars.next() {
-        if in_quotes {
-            match c {
-                '"' if chars.peek() == Some(&'"') => {
-                    chars.next();
-                    cur.push('"');
-                }
-                '"' => in_quotes = false,
-                _ => cur.push(c),
-            }
-        } else {
-            match c {
-                ',' => {
-                    fields.push(std::mem::take(&mut cur));
-                    was_quoted = false;
-                }
-                '"' if cur.trim().is_empty() && !was_quoted => {
-                    cur.clear();
-                    in_quotes = true;
-                    was_quoted = true;
-                }
-                '"' => return Err("a quote in the middle of a field; quote the whole field and write \"\" for a quote".into()),
-                _ if was_quoted && !c.is_whitespace() => {
-                    return Err("text after a closing quote; put the whole field in quotes".into())
-                }
-                _ if was_quoted => {}
-                _ => cur.push(c),
-            }
-        }
-    }
-    if in_quotes {
-        return Err("a quoted field is not closed (fields cannot span lines)".into());
-    }
-    fields.push(cur);
-    Ok(fields)
 }
 
 fn fmt_deg(v: f32) -> String {
@@ -296,12 +278,20 @@ mod tests {
 
     #[test]
     fn quoted_fields_unescape_doubled_quotes() {
-        assert_eq!(
-            split_fields(r#""a ""b"".png", 1 ,2"#).unwrap(),
-            ["a \"b\".png", " 1 ", "2"]
+        let m = parse("path,theta_deg,phi_deg\n\"a \"\"b\"\".png\", 10 ,0\n").unwrap();
+        assert_eq!(m.frames[0].written_path, "a \"b\".png");
+        // An unclosed quote runs to the end of the file: refused, naming its row.
+        let e = parse("path,theta_deg,phi_deg\n\"open,10,0\nb.png,10,0\n").unwrap_err();
+        assert!(
+            e.to_string().starts_with("row 2:") && e.to_string().contains("not closed"),
+            "{e}"
         );
-        assert!(split_fields(r#""open,1,2"#).is_err());
-        assert!(split_fields(r#"a"b,1,2"#).is_err());
+        // RFC 4180: a quote inside an unquoted field is part of it.
+        let m = parse("path,theta_deg,phi_deg\na\"b.png,10,0\n").unwrap();
+        assert_eq!(m.frames[0].written_path, "a\"b.png");
+        // Windows line ends and a byte-order mark.
+        let m = parse("\u{feff}path,theta_deg,phi_deg\r\na.png,10,0\r\n\r\n").unwrap();
+        assert_eq!(m.frames[0].row, 2);
     }
 
     #[test]
