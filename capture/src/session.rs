@@ -606,23 +606,39 @@ fn fmt_opt<T: ToString>(v: Option<T>) -> String {
 }
 
 impl JournalEntry {
+    /// One CSV record (the csv crate: a field that needs quotes gets them), `\n`-terminated.
     fn to_line(&self) -> String {
         let m = &self.meta;
-        format!(
-            "{},{},{},{},{},{},{},{}\n",
-            self.index,
-            m.kind.name(),
+        let fields = [
+            self.index.to_string(),
+            m.kind.name().to_owned(),
             fmt_opt(m.rotation),
             fmt_opt(m.led),
             fmt_opt(m.commanded_deg),
             fmt_opt(m.reached_deg),
-            m.exposure_us,
-            self.file
-        )
+            m.exposure_us.to_string(),
+            self.file.clone(),
+        ];
+        let mut w = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Vec::new());
+        w.write_record(&fields).expect("a record into memory");
+        let bytes = w.into_inner().expect("a flush into memory");
+        String::from_utf8(bytes).expect("UTF-8 fields")
     }
 
+    /// One line as a CSV record (the csv crate), then each field checked.
     fn parse(line: &str) -> std::result::Result<JournalEntry, String> {
-        let f: Vec<&str> = line.split(',').collect();
+        let mut r = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_reader(line.as_bytes());
+        let record = match r.records().next() {
+            Some(Ok(rec)) => rec,
+            Some(Err(e)) => return Err(format!("not a CSV record: {e}")),
+            None => return Err("an empty line".into()),
+        };
+        let f: Vec<&str> = record.iter().collect();
         if f.len() != 8 {
             return Err(format!("{} fields, expected 8 ({JOURNAL_HEADER})", f.len()));
         }
@@ -1323,6 +1339,34 @@ mod tests {
         assert_eq!(s.rotations.len(), 2);
         assert_eq!(s.rotations[1].reached_deg, 90.1);
         assert_eq!(s.load(&s.rotations[1].leds[1][0]).unwrap(), frame(9));
+    }
+
+    /// A journal line is a CSV record: a field that needs quotes (a comma in a file name) round-trips.
+    #[test]
+    fn journal_lines_are_csv_records_that_round_trip() {
+        let e = JournalEntry {
+            index: 3,
+            meta: FrameMeta {
+                kind: FrameKind::Led,
+                rotation: Some(1),
+                led: Some(4),
+                commanded_deg: Some(22.5),
+                reached_deg: Some(22.625),
+                exposure_us: 20_000,
+            },
+            file: "frames/r1, led 4.png".into(),
+        };
+        let line = e.to_line();
+        assert_eq!(
+            line,
+            "3,led,1,4,22.5,22.625,20000,\"frames/r1, led 4.png\"\n"
+        );
+        let back = JournalEntry::parse(line.trim_end()).unwrap();
+        assert_eq!(back.file, e.file);
+        assert_eq!(back.meta.reached_deg, Some(22.625));
+        assert!(JournalEntry::parse("3,led,1,4")
+            .unwrap_err()
+            .contains("4 fields"));
     }
 
     #[test]
