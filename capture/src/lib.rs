@@ -43,6 +43,7 @@ pub mod session;
 #[cfg(unix)]
 pub mod simulate;
 pub mod synthesize;
+pub mod target;
 pub mod tile;
 pub mod validate;
 

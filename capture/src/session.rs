@@ -152,30 +152,10 @@ pub struct Plan {
     pub target: Option<Target>,
 }
 
-/// What a session shot instead of a sample.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Target {
-    /// A flat, matte, high-contrast pattern for the rig's geometry (`abtf calibrate`).
-    CalibrationTarget,
-    /// A colour target — the 24-patch ColorChecker Classic — for the camera's colour (`abtf
-    /// calibrate`; the layout in capture/src/colour/chart.rs).
-    ColourTarget,
-}
-
-impl Target {
-    /// The target the command-line flags `--colour-target` and `--calibration-target` name (the colour
-    /// one wins; clap refuses both), `None` for a sample.
-    pub fn from_flags(calibration_target: bool, colour_target: bool) -> Option<Target> {
-        if colour_target {
-            Some(Target::ColourTarget)
-        } else if calibration_target {
-            Some(Target::CalibrationTarget)
-        } else {
-            None
-        }
-    }
-}
+/// What a session shot instead of a sample: in its own module ([`crate::target`]), which the sample
+/// model uses without depending on the session (issue 24: the session → camera → synthesize → session
+/// cycle).
+pub use crate::target::Target;
 
 impl Plan {
     /// The arc's lab azimuth, degrees (0 where the plan does not say).

@@ -356,14 +356,14 @@ impl SampleModel {
         plate_mm: f64,
         photo: Option<&Path>,
         relief: f64,
-        target: Option<crate::session::Target>,
+        target: Option<crate::target::Target>,
         chart: crate::colour::chart::ChartSetup,
     ) -> Result<SampleModel> {
         match target {
-            Some(crate::session::Target::CalibrationTarget) => {
+            Some(crate::target::Target::CalibrationTarget) => {
                 return Ok(SampleModel::calibration_target(size, plate_mm))
             }
-            Some(crate::session::Target::ColourTarget) => {
+            Some(crate::target::Target::ColourTarget) => {
                 return Ok(SampleModel::colour_chart(size, chart))
             }
             None => {}
