@@ -509,7 +509,7 @@ fn write_mapped_pca(
             Ok(out)
         })
         .collect::<Result<Vec<_>>>()?;
-    let projection = abtf::pca::fit::Projection { basis, slices };
+    let projection = abtf::pca_fit::Projection { basis, slices };
     abtf::convert::write_pca(
         output,
         file.grid(),

@@ -18,9 +18,9 @@ use crate::layout::*;
 use crate::limits::{Limits, Shape};
 #[cfg(feature = "write")]
 use crate::metadata::Metadata;
-#[cfg(feature = "write")]
-use crate::pca::fit::{self, FitOptions, Projection};
 use crate::pca::{CoefficientFormat, Representation};
+#[cfg(feature = "write")]
+use crate::pca_fit::{self as fit, FitOptions, Projection};
 #[cfg(feature = "write")]
 use crate::reader::MaterialFile;
 #[cfg(feature = "write")]

@@ -31,6 +31,10 @@ pub mod lookup;
 pub mod material;
 pub mod metadata;
 pub mod pca;
+/// PCA fitting and projection (the writer side of [`pca`]): a module of its own, so [`pca`] and the
+/// reader do not depend on each other through it.
+#[cfg(feature = "write")]
+pub mod pca_fit;
 pub mod plan;
 pub mod reader;
 pub mod sampler;

@@ -6,8 +6,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Cycles not yet broken (issue 24): each a sorted set of module names.
-const KNOWN: &[(&str, &[&str])] = &[("native", &["pca", "reader"])];
+/// Cycles not yet broken (issue 24): each a sorted set of module names, per crate. None now.
+const KNOWN: &[(&str, &[&str])] = &[];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

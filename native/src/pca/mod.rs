@@ -20,9 +20,6 @@
 //! can fetch any bilinear 2 × 2 neighbourhood of the lookup — across the φ seam too — with one
 //! hardware-filtered sample ([`basis_coord`]).
 
-#[cfg(feature = "write")]
-pub mod fit;
-
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
 use crate::lookup::Taps;

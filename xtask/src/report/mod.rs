@@ -17,7 +17,7 @@ mod plots;
 mod tiling;
 
 use abtf::convert::{convert, gpu_bytes, write_pca, ConvertOptions};
-use abtf::pca::fit::{self, FitOptions};
+use abtf::pca_fit::{self as fit, FitOptions};
 use abtf::{
     AngleGrid, Interpolation, LayerPlan, Material, MaterialFile, Representation, Scene, SceneLight,
     TexelFormat, WriteOptions,

@@ -399,7 +399,7 @@ pub fn project(
                 let (lo, hi) = img.texels.iter().fold((f32::MAX, f32::MIN), |(lo, hi), t| {
                     (lo.min(t[c]), hi.max(t[c]))
                 });
-                let (lo, hi) = (lo.max(-super::HALF_MAX), hi.min(super::HALF_MAX));
+                let (lo, hi) = (lo.max(-crate::pca::HALF_MAX), hi.min(crate::pca::HALF_MAX));
                 offset[4 * s + c] = lo;
                 scale[4 * s + c] = (hi - lo).max(0.0);
             }
