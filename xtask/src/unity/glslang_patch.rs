@@ -490,6 +490,29 @@ fn patch_matrix_swizzle_compound(t: &[u8], report: &mut Vec<String>, rel: &str) 
     lines.join(&b'\n')
 }
 
+/// A tree's files as lines, for the patches that work line by line; a file that is not UTF-8 (none of
+/// SRP's is) has no lines and is left alone.
+fn tree_lines(texts: &[Vec<u8>]) -> Vec<Vec<String>> {
+    texts
+        .iter()
+        .map(|t| {
+            std::str::from_utf8(t).map_or_else(
+                |_| Vec::new(),
+                |t| t.split('\n').map(str::to_owned).collect(),
+            )
+        })
+        .collect()
+}
+
+/// [`tree_lines`] back into the texts (the files with lines only).
+fn write_back(texts: &mut [Vec<u8>], lines: &[Vec<String>]) {
+    for (t, ls) in texts.iter_mut().zip(lines) {
+        if !ls.is_empty() {
+            *t = ls.join("\n").into_bytes();
+        }
+    }
+}
+
 /// glslang cannot put a buffer in a struct: SRP's `struct S { StructuredBuffer<T> m; … }` filled with
 /// `s.m = G;` (HDRP's HDShadowContext.shadowDatas = _HDShadowDatas, SRP core's APVResources.index =
 /// _APVResIndex) is "could not create assignment" there, while FXC and DXC inline it. Each such member
@@ -499,7 +522,7 @@ fn patch_matrix_swizzle_compound(t: &[u8], report: &mut Vec<String>, rel: &str) 
 /// stay; every change is reported. A member assigned from more than one global is an error.
 fn patch_struct_buffers(
     files: &[PathBuf],
-    texts: &mut [Vec<u8>],
+    lines: &mut [Vec<String>],
     rel: &dyn Fn(&Path) -> String,
     report: &mut Vec<String>,
 ) -> Result<(), String> {
@@ -511,16 +534,6 @@ fn patch_struct_buffers(
         name: String,
         owner: String,
     }
-    // Files that are not UTF-8 are left alone (none of SRP's is).
-    let mut lines: Vec<Vec<String>> = texts
-        .iter()
-        .map(|t| {
-            std::str::from_utf8(t).map_or_else(
-                |_| Vec::new(),
-                |t| t.split('\n').map(str::to_owned).collect(),
-            )
-        })
-        .collect();
     let ident = |w: &str| {
         !w.is_empty()
             && w.bytes().all(|c| c.is_ascii_alphanumeric() || c == b'_')
@@ -687,14 +700,6 @@ fn patch_struct_buffers(
             }
         }
     }
-    for (t, ls) in texts.iter_mut().zip(&lines) {
-        if !ls.is_empty() {
-            let joined = ls.join("\n").into_bytes();
-            if *t != joined {
-                *t = joined;
-            }
-        }
-    }
     Ok(())
 }
 
@@ -706,18 +711,10 @@ fn patch_struct_buffers(
 /// expanded before the aliased macro sees them (the same expansion). Line numbers stay.
 fn patch_macro_aliases(
     files: &[PathBuf],
-    texts: &mut [Vec<u8>],
+    lines: &mut [Vec<String>],
     rel: &dyn Fn(&Path) -> String,
     report: &mut Vec<String>,
 ) {
-    let mut lines: Vec<Option<Vec<String>>> = texts
-        .iter()
-        .map(|t| {
-            std::str::from_utf8(t)
-                .ok()
-                .map(|t| t.split('\n').map(str::to_owned).collect())
-        })
-        .collect();
     let is_word = |c: char| c.is_ascii_alphanumeric() || c == '_';
     let define = |l: &str| -> Option<(String, String)> {
         let t = l
@@ -737,7 +734,7 @@ fn patch_macro_aliases(
         Some((name.to_owned(), rest.trim().to_owned()))
     };
     let mut function_like = BTreeMap::new();
-    for ls in lines.iter().flatten() {
+    for ls in lines.iter() {
         for l in ls {
             if let Some(t) = l
                 .trim_start()
@@ -756,7 +753,7 @@ fn patch_macro_aliases(
     // Aliases: (file, line, alias, target).
     let mut aliases = Vec::new();
     for (f, ls) in lines.iter().enumerate() {
-        for (n, l) in ls.iter().flatten().enumerate() {
+        for (n, l) in ls.iter().enumerate() {
             if let Some((name, body)) = define(l) {
                 if function_like.contains_key(&body)
                     && !body.is_empty()
@@ -767,11 +764,12 @@ fn patch_macro_aliases(
             }
         }
     }
-    // The argument count of every use of `name` (None: a use that is not a call, or two counts).
-    let arity = |lines: &[Option<Vec<String>>], name: &str| -> Option<usize> {
+    // The argument count of every use of `name` (None: a use that is not a call, or two counts), in
+    // the files joined once (the rewrites below change only `#define` lines, which it skips).
+    let joined: Vec<String> = lines.iter().map(|ls| ls.join("\n")).collect();
+    let arity = |name: &str| -> Option<usize> {
         let mut count = None;
-        for ls in lines.iter().flatten() {
-            let text = ls.join("\n");
+        for text in &joined {
             let mut from = 0;
             while let Some(at) = text[from..].find(name).map(|i| i + from) {
                 from = at + name.len();
@@ -813,11 +811,11 @@ fn patch_macro_aliases(
         count
     };
     for (f, n, name, body) in aliases {
-        let Some(k) = arity(&lines, &name) else {
+        let Some(k) = arity(&name) else {
             continue;
         };
         let params: Vec<String> = (0..k).map(|i| format!("glslang_patch_a{i}")).collect();
-        let ls = lines[f].as_mut().expect("a UTF-8 file");
+        let ls = &mut lines[f];
         let indent: String = ls[n].chars().take_while(|c| c.is_whitespace()).collect();
         let new = format!(
             "{indent}#define {name}({p}) {body}({p})",
@@ -831,14 +829,6 @@ fn patch_macro_aliases(
             new.trim()
         ));
         ls[n] = new;
-    }
-    for (t, ls) in texts.iter_mut().zip(&lines) {
-        if let Some(ls) = ls {
-            let joined = ls.join("\n").into_bytes();
-            if *t != joined {
-                *t = joined;
-            }
-        }
     }
 }
 
@@ -1317,8 +1307,10 @@ pub fn patch_tree(
         *t = patch_macros(t, &mut report, &rel(f))?;
         *t = patch_matrix_swizzle_compound(t, &mut report, &rel(f));
     }
-    patch_struct_buffers(&files, &mut texts, &rel, &mut report)?;
-    patch_macro_aliases(&files, &mut texts, &rel, &mut report);
+    let mut lines = tree_lines(&texts);
+    patch_struct_buffers(&files, &mut lines, &rel, &mut report)?;
+    patch_macro_aliases(&files, &mut lines, &rel, &mut report);
+    write_back(&mut texts, &lines);
     let mut macros = Macros::new();
     for (f, t) in files.iter().zip(&texts) {
         if f.file_name().is_some_and(|n| n == "Macros.hlsl") {
@@ -1368,7 +1360,9 @@ mod tests {
         let mut texts = vec![ctx.as_bytes().to_vec(), usage.as_bytes().to_vec()];
         let mut report = Vec::new();
         let rel = |p: &Path| p.file_name().unwrap().to_string_lossy().into_owned();
-        patch_struct_buffers(&files, &mut texts, &rel, &mut report).unwrap();
+        let mut ls = tree_lines(&texts);
+        patch_struct_buffers(&files, &mut ls, &rel, &mut report).unwrap();
+        write_back(&mut texts, &ls);
         let c = lines(&texts[0]);
         assert_eq!(c.len(), lines(ctx.as_bytes()).len());
         assert_eq!(c[0], "StructuredBuffer<Data> _Datas; struct Ctx");
@@ -1384,7 +1378,8 @@ mod tests {
             "{ctx}StructuredBuffer<Data> _Other;\nvoid g(inout Ctx c)\n{{\n    c.datas = _Other;\n    o.datas = notABuffer;\n}}\n"
         );
         let mut texts = vec![two.into_bytes(), usage.as_bytes().to_vec()];
-        let e = patch_struct_buffers(&files, &mut texts, &rel, &mut Vec::new()).unwrap_err();
+        let e = patch_struct_buffers(&files, &mut tree_lines(&texts), &rel, &mut Vec::new())
+            .unwrap_err();
         assert!(e.contains("Ctx.datas") && e.contains("_Other"), "{e}");
     }
 
@@ -1395,7 +1390,9 @@ mod tests {
         let mut texts = vec![src.as_bytes().to_vec()];
         let mut report = Vec::new();
         let rel = |p: &Path| p.display().to_string();
-        patch_macro_aliases(&files, &mut texts, &rel, &mut report);
+        let mut ls = tree_lines(&texts);
+        patch_macro_aliases(&files, &mut ls, &rel, &mut report);
+        write_back(&mut texts, &ls);
         let l = lines(&texts[0]);
         assert_eq!(l[2], "#define SAMPLE_LM(glslang_patch_a0, glslang_patch_a1, glslang_patch_a2) SAMPLE(glslang_patch_a0, glslang_patch_a1, glslang_patch_a2)");
         // Used without a call: left as it is.
