@@ -322,15 +322,16 @@ mod glslang_patch;
 /// ships different files in different editor releases).
 pub const URP_PACKAGES_ENV: &str = "ABTF_UNITY_URP_PACKAGES";
 
-/// glslang and Unity's URP + SRP core includes, as Unity's Vulkan path (FXC, then HLSLcc) sees them:
-/// SHADER_TARGET is the shader's `#pragma target 3.5`; a desktop player (`real` is float); URP 14's
+/// glslang and Unity's SRP includes (URP, HDRP, SRP core), as Unity's Vulkan path (FXC, then HLSLcc)
+/// sees them: SHADER_TARGET is the shader's `#pragma target` (`target`: 35 for URP's 3.5, 45 for HDRP's
+/// 4.5); a desktop player (`real` is float); URP 14's
 /// API/Vulkan.hlsl declares textures with HLSLcc's precision types (`Texture2D_half`), which are the
 /// typed forms here (URP 17's `Texture2D<half4>`); and glslang knows `min16floatN` vectors but not
 /// `min16floatNxM` matrices (Common.hlsl's half matrices where `real` is half), which are float
 /// matrices here. SHADER_STAGE_VERTEX / SHADER_STAGE_FRAGMENT: [`run_jobs`].
-fn urp_glslang_defines() -> Vec<String> {
+fn srp_glslang_defines(target: u32) -> Vec<String> {
     let mut d = vec![
-        "-DSHADER_TARGET=35".to_owned(),
+        format!("-DSHADER_TARGET={target}"),
         "-DSHADER_API_DESKTOP=1".to_owned(),
         "-DABTF_HARNESS_REAL_SRP=1".to_owned(),
     ];
@@ -353,34 +354,75 @@ fn urp_glslang_defines() -> Vec<String> {
     d
 }
 
-/// The copies of Unity's URP packages named by [`URP_PACKAGES_ENV`], if any, each patched for glslang
-/// ([`glslang_patch::patch_tree`]) into `scratch_dir/urp-RELEASE/Packages/`.
-fn real_urp_sets(scratch_dir: &Path) -> Result<Vec<IncludeSet>, String> {
-    let copies = release_copies(
-        URP_PACKAGES_ENV,
-        &[
-            "com.unity.render-pipelines.core/ShaderLibrary/Common.hlsl",
-            "com.unity.render-pipelines.universal/ShaderLibrary/Core.hlsl",
-        ],
-        "a folder holding the URP and SRP core packages, like a project's Packages/",
-    )?;
+/// One kind of SRP copy the checks compile against (URP or HDRP, with SRP core).
+struct SrpCopies {
+    /// The environment variable naming the copies ([`URP_PACKAGES_ENV`], [`HDRP_PACKAGES_ENV`]).
+    env: &'static str,
+    /// Files every copy must hold (relative to its `Packages/`).
+    required: &'static [&'static str],
+    /// What DIR must be, for the error message.
+    what: &'static str,
+    /// "URP" / "HDRP": the include set's name and its scratch folder (`urp-RELEASE`).
+    label: &'static str,
+    /// The shaders' `#pragma target` ([`srp_glslang_defines`]).
+    target: u32,
+    /// The shader file stems that compile against it.
+    stems: &'static [&'static str],
+}
+
+const URP_COPIES: SrpCopies = SrpCopies {
+    env: URP_PACKAGES_ENV,
+    required: &[
+        "com.unity.render-pipelines.core/ShaderLibrary/Common.hlsl",
+        "com.unity.render-pipelines.universal/ShaderLibrary/Core.hlsl",
+    ],
+    what: "a folder holding the URP and SRP core packages, like a project's Packages/",
+    label: "URP",
+    target: 35,
+    // The Shader Graph file too, through the harness with Unity's own Core.hlsl and Texture.hlsl
+    // (ABTF_HARNESS_REAL_SRP).
+    stems: &["AbtfURP", "AbtfShaderGraph"],
+};
+
+const HDRP_COPIES: SrpCopies = SrpCopies {
+    env: HDRP_PACKAGES_ENV,
+    required: &[
+        "com.unity.render-pipelines.core/ShaderLibrary/Common.hlsl",
+        "com.unity.render-pipelines.high-definition/Runtime/Lighting/LightLoop/LightLoop.hlsl",
+        "com.unity.render-pipelines.high-definition-config/Runtime/ShaderConfig.cs.hlsl",
+    ],
+    what:
+        "a folder holding the HDRP, HDRP config and SRP core packages, like a project's Packages/",
+    label: "HDRP",
+    target: 45,
+    stems: &["AbtfHDRP"],
+};
+
+/// The glslang-compilable copy of the SRP packages of `src` (a `Packages/` folder) in `dst`
+/// ([`glslang_patch::patch_tree`]); the list of changes.
+fn srp_copy(src: &Path, dst: &Path) -> Result<Vec<String>, String> {
+    glslang_patch::patch_tree(src, dst, &|name| {
+        name.starts_with("com.unity.render-pipelines.")
+    })
+}
+
+/// The copies of `kind` named by its environment variable, if any, each patched for glslang into
+/// `scratch_dir/<label>-RELEASE/Packages/`.
+fn real_srp_sets(scratch_dir: &Path, kind: &SrpCopies) -> Result<Vec<IncludeSet>, String> {
     let mut sets = Vec::new();
-    for (release, version, dir) in copies {
-        let root = scratch_dir.join(format!("urp-{release}"));
-        let changes = glslang_patch::patch_tree(&dir, &root.join("Packages"), &|name| {
-            name.starts_with("com.unity.render-pipelines.")
-        })?;
+    for (release, version, dir) in release_copies(kind.env, kind.required, kind.what)? {
+        let root = scratch_dir.join(format!("{}-{release}", kind.label.to_lowercase()));
+        let changes = srp_copy(&dir, &root.join("Packages"))?;
         sets.push(IncludeSet {
             name: format!(
-                "URP packages {release} (glslang copy: {} changes)",
+                "{} packages {release} (glslang copy: {} changes)",
+                kind.label,
                 changes.len()
             ),
             dirs: vec![root],
-            defines: urp_glslang_defines(),
+            defines: srp_glslang_defines(kind.target),
             version: Some(version),
-            // The Shader Graph file too, through the harness with Unity's own Core.hlsl and
-            // Texture.hlsl (ABTF_HARNESS_REAL_SRP).
-            stems: Some(&["AbtfURP", "AbtfShaderGraph"]),
+            stems: Some(kind.stems),
             standin: false,
         });
     }
@@ -393,50 +435,6 @@ fn real_urp_sets(scratch_dir: &Path) -> Result<Vec<IncludeSet>, String> {
 /// (a project's `Packages/` with the three embedded), RELEASE the Unity release they come with.
 pub const HDRP_PACKAGES_ENV: &str = "ABTF_UNITY_HDRP_PACKAGES";
 
-/// glslang and HDRP: the SRP core defines of [`urp_glslang_defines`] at HDRP's `#pragma target 4.5`.
-fn hdrp_glslang_defines() -> Vec<String> {
-    let mut d = urp_glslang_defines();
-    for x in &mut d {
-        if x == "-DSHADER_TARGET=35" {
-            *x = "-DSHADER_TARGET=45".to_owned();
-        }
-    }
-    d
-}
-
-/// The copies of Unity's HDRP packages named by [`HDRP_PACKAGES_ENV`], if any, each patched for glslang
-/// ([`glslang_patch::patch_tree`]) into `scratch_dir/hdrp-RELEASE/Packages/`.
-fn real_hdrp_sets(scratch_dir: &Path) -> Result<Vec<IncludeSet>, String> {
-    let copies = release_copies(
-        HDRP_PACKAGES_ENV,
-        &[
-            "com.unity.render-pipelines.core/ShaderLibrary/Common.hlsl",
-            "com.unity.render-pipelines.high-definition/Runtime/Lighting/LightLoop/LightLoop.hlsl",
-            "com.unity.render-pipelines.high-definition-config/Runtime/ShaderConfig.cs.hlsl",
-        ],
-        "a folder holding the HDRP, HDRP config and SRP core packages, like a project's Packages/",
-    )?;
-    let mut sets = Vec::new();
-    for (release, version, dir) in copies {
-        let root = scratch_dir.join(format!("hdrp-{release}"));
-        let changes = glslang_patch::patch_tree(&dir, &root.join("Packages"), &|name| {
-            name.starts_with("com.unity.render-pipelines.")
-        })?;
-        sets.push(IncludeSet {
-            name: format!(
-                "HDRP packages {release} (glslang copy: {} changes)",
-                changes.len()
-            ),
-            dirs: vec![root],
-            defines: hdrp_glslang_defines(),
-            version: Some(version),
-            stems: Some(&["AbtfHDRP"]),
-            standin: false,
-        });
-    }
-    Ok(sets)
-}
-
 /// `cargo xtask unity-glslang-copy SRC DST`: the glslang-compilable copy of the SRP packages in SRC (a
 /// project's `Packages/`) that the real-copy checks compile against, written to DST, for compiling a
 /// single pass by hand while porting a shader. Prints where the change list is.
@@ -444,9 +442,7 @@ pub fn glslang_copy(src: &Path, dst: &Path) -> Result<(), String> {
     if dst.exists() {
         return Err(format!("{} exists: name a new folder", dst.display()));
     }
-    let changes = glslang_patch::patch_tree(src, dst, &|name| {
-        name.starts_with("com.unity.render-pipelines.")
-    })?;
+    let changes = srp_copy(src, dst)?;
     eprintln!(
         "xtask: {} -> {}: {} changes, listed in {}",
         src.display(),
@@ -519,8 +515,8 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
     libs.sort();
     let mut include_sets = standin_sets(&standin);
     include_sets.extend(real_builtin_sets()?);
-    include_sets.extend(real_urp_sets(&dir)?);
-    include_sets.extend(real_hdrp_sets(&dir)?);
+    include_sets.extend(real_srp_sets(&dir, &URP_COPIES)?);
+    include_sets.extend(real_srp_sets(&dir, &HDRP_COPIES)?);
     // Every stand-in declaration against each copy of Unity's files: the same name, the same number of
     // parameters (super::standin).
     for set in include_sets.iter().filter(|s| !s.standin) {
