@@ -65,17 +65,23 @@ impl Manifest {
             .flexible(true)
             .from_reader(text.as_bytes());
         let mut records = Vec::new();
+        // The 1-based line a record starts on (what `row N` means), from its byte offset, which the
+        // csv crate gives before the line ends and blank lines it skipped; counted on from the previous
+        // record, so the whole file is scanned once.
+        let bytes = text.as_bytes();
+        let (mut scanned, mut line) = (0usize, 1usize);
+        let mut line_at = |byte: u64| {
+            let mut b = (byte as usize).min(bytes.len());
+            while b < bytes.len() && matches!(bytes[b], b'\r' | b'\n') {
+                b += 1;
+            }
+            if b >= scanned {
+                line += bytes[scanned..b].iter().filter(|&&c| c == b'\n').count();
+                scanned = b;
+            }
+            line
+        };
         for record in reader.records() {
-            // The 1-based line a record starts on (what `row N` means), from its byte offset, which
-            // the csv crate gives before the line ends and blank lines it skipped.
-            let line_at = |byte: u64| {
-                let bytes = text.as_bytes();
-                let mut b = (byte as usize).min(bytes.len());
-                while b < bytes.len() && matches!(bytes[b], b'\r' | b'\n') {
-                    b += 1;
-                }
-                1 + bytes[..b].iter().filter(|&&c| c == b'\n').count()
-            };
             let record = record.map_err(|e| {
                 let row = e.position().map_or(0, |p| line_at(p.byte()));
                 row_err(row, format!("not a CSV record: {e}"))
