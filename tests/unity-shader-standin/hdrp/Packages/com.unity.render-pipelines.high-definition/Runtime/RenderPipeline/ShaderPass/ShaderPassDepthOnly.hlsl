@@ -5,6 +5,7 @@
 #if SHADERPASS != SHADERPASS_DEPTH_ONLY && SHADERPASS != SHADERPASS_SHADOWS
 #error SHADERPASS_DEPTH_ONLY or SHADERPASS_SHADOWS
 #endif
+#include "Packages/com.unity.render-pipelines.high-definition/Runtime/RenderPipeline/ShaderPass/STANDIN_PassSurface.hlsl"
 VaryingsMeshToPS Vert(AttributesMesh inputMesh)
 {
     return VertMesh(inputMesh);
@@ -20,15 +21,12 @@ struct DepthOnlyOutput
 };
 DepthOnlyOutput Frag(VaryingsMeshToPS packedInput)
 {
-    FragInputs input = UnpackVaryingsToFragInputs(packedInput);
+    FragInputs input;
     PositionInputs posInput;
-    ZERO_INITIALIZE(PositionInputs, posInput);
-    posInput.positionWS = input.positionRWS;
-    posInput.positionSS = (uint2)input.positionSS.xy;
-    float3 V = GetWorldSpaceNormalizeViewDir(input.positionRWS);
+    float3 V;
     SurfaceData surfaceData;
     BuiltinData builtinData;
-    GetSurfaceAndBuiltinData(input, V, posInput, surfaceData, builtinData);
+    STANDIN_PassSurface(packedInput, input, posInput, V, surfaceData, builtinData);
     DepthOnlyOutput o;
     ZERO_INITIALIZE(DepthOnlyOutput, o);
 #if defined(WRITE_NORMAL_BUFFER)

@@ -8,21 +8,19 @@
 #ifndef HAS_LIGHTLOOP
 #error the forward pass includes the light loop
 #endif
+#include "Packages/com.unity.render-pipelines.high-definition/Runtime/RenderPipeline/ShaderPass/STANDIN_PassSurface.hlsl"
 VaryingsMeshToPS Vert(AttributesMesh inputMesh)
 {
     return VertMesh(inputMesh);
 }
 float4 Frag(VaryingsMeshToPS packedInput) : SV_Target0
 {
-    FragInputs input = UnpackVaryingsToFragInputs(packedInput);
+    FragInputs input;
     PositionInputs posInput;
-    ZERO_INITIALIZE(PositionInputs, posInput);
-    posInput.positionWS = input.positionRWS;
-    posInput.positionSS = (uint2)input.positionSS.xy;
-    float3 V = GetWorldSpaceNormalizeViewDir(input.positionRWS);
+    float3 V;
     SurfaceData surfaceData;
     BuiltinData builtinData;
-    GetSurfaceAndBuiltinData(input, V, posInput, surfaceData, builtinData);
+    STANDIN_PassSurface(packedInput, input, posInput, V, surfaceData, builtinData);
     BSDFData bsdfData = ConvertSurfaceDataToBSDFData(input.positionSS.xy, surfaceData);
     PreLightData preLightData = GetPreLightData(V, posInput, bsdfData);
     LightLoopOutput lightLoopOutput;

@@ -4,6 +4,7 @@
 #if SHADERPASS != SHADERPASS_MOTION_VECTORS
 #error SHADERPASS_MOTION_VECTORS
 #endif
+#include "Packages/com.unity.render-pipelines.high-definition/Runtime/RenderPipeline/ShaderPass/STANDIN_PassSurface.hlsl"
 struct VaryingsMV
 {
     VaryingsMeshToPS mesh;
@@ -25,15 +26,12 @@ struct MotionVectorsOutput
 };
 MotionVectorsOutput Frag(VaryingsMV packedInput)
 {
-    FragInputs input = UnpackVaryingsToFragInputs(packedInput.mesh);
+    FragInputs input;
     PositionInputs posInput;
-    ZERO_INITIALIZE(PositionInputs, posInput);
-    posInput.positionWS = input.positionRWS;
-    posInput.positionSS = (uint2)input.positionSS.xy;
-    float3 V = GetWorldSpaceNormalizeViewDir(input.positionRWS);
+    float3 V;
     SurfaceData surfaceData;
     BuiltinData builtinData;
-    GetSurfaceAndBuiltinData(input, V, posInput, surfaceData, builtinData);
+    STANDIN_PassSurface(packedInput.mesh, input, posInput, V, surfaceData, builtinData);
     MotionVectorsOutput o;
     float2 previous = packedInput.previousPositionCS.xy / packedInput.previousPositionCS.w;
     o.motionVector = float4(input.positionSS.xy * _ScreenSize.zw * 2.0 - 1.0 - previous, 0.0, 0.0);
