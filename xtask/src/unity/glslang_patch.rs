@@ -1377,7 +1377,7 @@ mod tests {
         let two = format!(
             "{ctx}StructuredBuffer<Data> _Other;\nvoid g(inout Ctx c)\n{{\n    c.datas = _Other;\n    o.datas = notABuffer;\n}}\n"
         );
-        let mut texts = vec![two.into_bytes(), usage.as_bytes().to_vec()];
+        let texts = vec![two.into_bytes(), usage.as_bytes().to_vec()];
         let e = patch_struct_buffers(&files, &mut tree_lines(&texts), &rel, &mut Vec::new())
             .unwrap_err();
         assert!(e.contains("Ctx.datas") && e.contains("_Other"), "{e}");
