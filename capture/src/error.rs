@@ -72,6 +72,13 @@ impl std::error::Error for CliError {
     }
 }
 
+/// The sample model's errors already name the file or the flag: said as they are, the cause kept.
+impl From<abtf_model::Error> for CliError {
+    fn from(e: abtf_model::Error) -> Self {
+        CliError::with_source(e.to_string(), e)
+    }
+}
+
 /// Adds a message in front of any error, like `anyhow::Context`.
 pub trait Context<T> {
     /// Wraps the error with `message`.

@@ -22,7 +22,6 @@ pub mod contact_sheet;
 pub mod convert;
 pub mod diff;
 pub mod error;
-pub mod font;
 #[cfg(feature = "registration")]
 pub mod geometry;
 pub mod inspect;
@@ -43,8 +42,9 @@ pub mod session;
 #[cfg(unix)]
 pub mod simulate;
 pub mod synthesize;
-pub mod target;
 pub mod tile;
 pub mod validate;
 
 pub use error::{CliError, Result};
+// The sample model's parts that the commands and tests reach through this crate.
+pub use abtf_model::{font, target};

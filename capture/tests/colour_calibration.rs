@@ -2,17 +2,15 @@
 //! shot by a camera with a real camera's colour (a Canon EOS 5D Mark II's measured sensitivities under
 //! the rig's phosphor-white LEDs, each LED's colour a little off), `abtf calibrate` fitting white balance
 //! and a correction scored by leave-one-out CIEDE2000, `abtf process --calibration` applying it, and a
-//! patch read back from the processed file through the C ABI's `abtf_evaluate` — plus the hostile
+//! patch read back from the processed file through `Material::evaluate` (what the C ABI's `abtf_evaluate` calls) — plus the hostile
 //! cases: a session of another rig, a patch off the grid, a missing patch, a saturated patch, a
 //! flat field of another rig.
 
 #![cfg(all(feature = "registration", unix))]
 
-use abtf::ffi::{abtf_close, abtf_evaluate, abtf_open, AbtfMaterial, AbtfStatus};
 use abtf_capture::colour::chart;
 use abtf_capture::colour::delta_e::{de2000, lab_from_rec709};
 use serde_json::Value;
-use std::ffi::CString;
 use std::path::Path;
 use std::process::Command;
 
@@ -73,7 +71,8 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// The colour of patch `p` read through the C ABI's `abtf_evaluate` as `abtf calibrate` reads it: at
+/// The colour of patch `p` read back through `Material::evaluate` (the CPU reference the C ABI's
+/// `abtf_evaluate` is a thin wrapper of) as `abtf calibrate` reads it: at
 /// a 5 × 5 grid over the central half of its cell (chart rectangle `rect`, texels from the top-left,
 /// lying as `turn`, of a `w × h` file), for a light at every node (θ, φ) seen from above, ÷ cos θ, averaged.
 fn evaluated_patch(
@@ -84,35 +83,28 @@ fn evaluated_patch(
     nodes: &[(f64, f64)],
 ) -> [f64; 3] {
     let [cx, cy, cw, ch] = turn.cell_rect(rect, p);
-    let path = CString::new(s(file)).unwrap();
+    let m = abtf::Material::open(file).unwrap();
     let view = [0.0f32, 0.0, 1.0];
     let mut sum = [0f64; 3];
     let mut n = 0.0;
-    // SAFETY: a valid NUL-terminated path, out-pointers to locals, the material closed once.
-    unsafe {
-        let mut m: *mut AbtfMaterial = std::ptr::null_mut();
-        assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
-        for i in 0..5 {
-            for j in 0..5 {
-                let x = cx + (0.3 + 0.1 * i as f64) * cw;
-                let y = cy + (0.3 + 0.1 * j as f64) * ch;
-                let (u, v) = ((x / w as f64) as f32, (1.0 - y / h as f64) as f32);
-                for &(theta, phi) in nodes {
-                    let (st, ct) = theta.to_radians().sin_cos();
-                    let (sp, cp) = phi.to_radians().sin_cos();
-                    let light = [(st * cp) as f32, (st * sp) as f32, ct as f32];
-                    let mut rgb = [0f32; 3];
-                    let status =
-                        abtf_evaluate(m, u, v, light.as_ptr(), view.as_ptr(), 1, rgb.as_mut_ptr());
-                    assert_eq!(status, AbtfStatus::Ok);
-                    for k in 0..3 {
-                        sum[k] += rgb[k] as f64 / ct;
-                    }
-                    n += 1.0;
+    for i in 0..5 {
+        for j in 0..5 {
+            let x = cx + (0.3 + 0.1 * i as f64) * cw;
+            let y = cy + (0.3 + 0.1 * j as f64) * ch;
+            let (u, v) = ((x / w as f64) as f32, (1.0 - y / h as f64) as f32);
+            for &(theta, phi) in nodes {
+                let (st, ct) = theta.to_radians().sin_cos();
+                let (sp, cp) = phi.to_radians().sin_cos();
+                let light = [(st * cp) as f32, (st * sp) as f32, ct as f32];
+                let rgb = m
+                    .evaluate(u, v, light, view, abtf::Interpolation::Bilinear)
+                    .unwrap();
+                for k in 0..3 {
+                    sum[k] += rgb[k] as f64 / ct;
                 }
+                n += 1.0;
             }
         }
-        abtf_close(m);
     }
     sum.map(|c| c / n)
 }

@@ -7,8 +7,8 @@
 //! `decode/<format>`: `BlockFormat::decode` of the blocks the default quality wrote (what the CPU
 //! reference and `abtf_read_layer` do for every block layer). Figures: docs/benchmarks.md.
 
-use abtf::block::encode::{encode_image, encode_image_on};
-use abtf::{BlockFormat, BlockQuality, LinearImage};
+use abtf_core::block::encode::{encode_image, encode_image_on};
+use abtf_core::{BlockFormat, BlockQuality, LinearImage};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use std::time::Duration;

@@ -4,7 +4,7 @@
 //! `evaluate/*`: `Material::evaluate` at random (u, v) and light on a small file with every layer already
 //! decoded in the cache, so the figure is the lookup plus 2–4 bilinear texel fetches, not I/O.
 
-use abtf::{AngleGrid, Interpolation, LinearImage, Material, WriteOptions};
+use abtf_core::{AngleGrid, Interpolation, LinearImage, Material, WriteOptions};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use std::time::Duration;
@@ -43,8 +43,8 @@ fn lookup(c: &mut Criterion) {
                 let mut acc = 0.0f32;
                 for d in &dirs {
                     acc += match grid.lookup_any(black_box(*d), mode).unwrap() {
-                        abtf::AnyTaps::Four(t) => t.weights[0],
-                        abtf::AnyTaps::Wide(w) => w.row_weights[0],
+                        abtf_core::AnyTaps::Four(t) => t.weights[0],
+                        abtf_core::AnyTaps::Wide(w) => w.row_weights[0],
                     };
                 }
                 acc
@@ -69,7 +69,7 @@ fn evaluate(c: &mut Criterion) {
             img
         })
         .collect();
-    abtf::write_material(&path, grid.clone(), &layers, WriteOptions::default()).unwrap();
+    abtf_core::write_material(&path, grid.clone(), &layers, WriteOptions::default()).unwrap();
     let m = Material::open(&path).unwrap();
     for layer in 0..m.slice_count() {
         m.cached_layer(layer).unwrap();

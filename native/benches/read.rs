@@ -14,7 +14,7 @@
 //! compresses with) and with the reference C decoder (the `lz4` crate's `LZ4_decompress_safe`, which
 //! the reader uses: the faster of the two here).
 
-use abtf::{AngleGrid, Compression, LinearImage, MaterialFile, WriteOptions, Writer};
+use abtf_core::{AngleGrid, Compression, LinearImage, MaterialFile, WriteOptions, Writer};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode, Throughput};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};

@@ -1,11 +1,11 @@
 //! What environment light costs at import and load: projecting a material onto L2 spherical harmonics
-//! (`abtf::sh::project`, what `abtf_sh_project` runs) next to only decoding every node of the same
+//! (`abtf_core::sh::project`, what `abtf_sh_project` runs) next to only decoding every node of the same
 //! material (what the projection reads) — side by side in one run, so the ratio is what counts on a
 //! noisy machine. The material: the rig-like 8 × 12 grid (+ pole) of 512² RGBA16F layers of smooth,
 //! texture-varying data, written once to a temporary folder (page cache after the first pass).
 
-use abtf::sh;
-use abtf::{AngleGrid, LinearImage, Material, NodeSource, TexelFormat, WriteOptions};
+use abtf_core::sh;
+use abtf_core::{AngleGrid, LinearImage, Material, NodeSource, TexelFormat, WriteOptions};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode, Throughput};
 use std::hint::black_box;
 use std::time::Duration;
@@ -39,7 +39,7 @@ fn material(dir: &std::path::Path) -> Material {
         texel_format: TexelFormat::Rgba16Float,
         ..WriteOptions::default()
     };
-    abtf::write_material(&path, grid, &layers, opts).unwrap();
+    abtf_core::write_material(&path, grid, &layers, opts).unwrap();
     Material::open(&path).unwrap()
 }
 

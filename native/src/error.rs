@@ -4,8 +4,11 @@
 use std::io;
 
 /// Every error this crate returns. Messages name the part of the file or the argument at fault.
+///
+/// Deliberately exhaustive (not `#[non_exhaustive]`): the C ABI crate maps every kind to an
+/// `AbtfStatus` with a `match` that has no catch-all, so a new kind fails to compile there until it
+/// has a status.
 #[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
 pub enum Error {
     /// Reading or writing a file failed; `context` says which file and what we were doing. The I/O
     /// error is part of the message (and deliberately not a separate `source()`, so printing a cause
@@ -36,7 +39,8 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
-    pub(crate) fn io(context: impl Into<String>, source: io::Error) -> Self {
+    /// An I/O error while doing `context` (which names the file and the step).
+    pub fn io(context: impl Into<String>, source: io::Error) -> Self {
         Error::Io {
             context: context.into(),
             cause: source,

@@ -3,11 +3,13 @@
 //! A material is a stack of images of a flat sample, one per measured light direction (θ, φ), seen from
 //! straight above. This crate holds the file format ([`MaterialFile`], [`Writer`]; native/FORMAT.md),
 //! the one definition of the θ/φ lookup ([`lookup`]), the CPU reference evaluation
-//! ([`Material::evaluate`]) and the C ABI (`ffi`, header native/include/abtf.h).
+//! ([`Material::evaluate`]), PCA and block decoding, SH projection, tiling maths and scene plans. Pure
+//! Rust: the C ABI, the Unity plugin interface and the Vulkan uploader are the crate `abtf-ffi`
+//! (native/ffi/, the library Unity loads), which depends on this one and nothing depends on.
 //!
 //! Features: `write` adds everything that makes files (the [`Writer`], the compressors' encode side,
 //! PCA fitting, [`convert`](crate::convert::convert), the [`atomic_file`] writer); the Unity plugin
-//! ships without it. `vulkan` adds the GPU upload path.
+//! ships without it.
 //!
 //! Conventions: tangent space has x along u (left → right), y along v (bottom → top), z along the normal;
 //! angles are degrees; stored values are linear radiance ratios with cos θ included.
@@ -21,7 +23,6 @@ pub mod compact;
 pub mod compression;
 pub mod convert;
 pub mod error;
-pub mod ffi;
 pub mod grid;
 pub mod image;
 pub mod keyword;
@@ -43,9 +44,6 @@ pub mod source;
 pub mod subset;
 pub mod texel;
 pub mod tiling;
-pub mod unity;
-#[cfg(feature = "vulkan")]
-pub mod vulkan;
 #[cfg(feature = "write")]
 pub mod writer;
 

@@ -115,7 +115,8 @@ impl Metadata {
         self.observer_falloff.validate()
     }
 
-    pub(crate) fn to_json(&self) -> Vec<u8> {
+    /// The metadata as the file's META chunk stores it: pretty-printed UTF-8 JSON (native/FORMAT.md).
+    pub fn to_json(&self) -> Vec<u8> {
         serde_json::to_vec_pretty(self).expect("metadata serialises")
     }
 

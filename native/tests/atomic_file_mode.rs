@@ -1,4 +1,4 @@
-//! The mode of files written through `abtf::atomic_file`: a new file gets `0o666 & !umask`, as
+//! The mode of files written through `abtf_core::atomic_file`: a new file gets `0o666 & !umask`, as
 //! `File::create` would give it, and an overwritten file keeps its own mode, under umask 022 and 077.
 //!
 //! This binary sets the process umask, so it holds exactly one test function: no other test of the
@@ -6,8 +6,8 @@
 
 #![cfg(unix)]
 
-use abtf::atomic_file::{write_atomic, AtomicFile};
-use abtf::{AngleGrid, LinearImage, WriteOptions};
+use abtf_core::atomic_file::{write_atomic, AtomicFile};
+use abtf_core::{AngleGrid, LinearImage, WriteOptions};
 use std::io::Write;
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
@@ -57,7 +57,7 @@ fn new_files_honour_the_umask_and_overwritten_files_keep_their_mode() {
             .map(|_| LinearImage::filled(2, 2, [0.5, 0.5, 0.5, 1.0]))
             .collect();
         let material = sub.join("m.abtf");
-        abtf::write_material(&material, grid, &layers, WriteOptions::default()).unwrap();
+        abtf_core::write_material(&material, grid, &layers, WriteOptions::default()).unwrap();
         assert_eq!(mode(&material), new_mode, "umask {umask:03o}: material");
 
         // Overwriting keeps the old mode, wider or narrower than the umask's.

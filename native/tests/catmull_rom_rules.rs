@@ -8,9 +8,9 @@
 
 mod common;
 
-use abtf::lookup::Angles;
-use abtf::Interpolation::{Bilinear, CatmullRom};
-use abtf::{AngleGrid, Error, LinearImage, TexelFormat, WideTaps};
+use abtf_core::lookup::Angles;
+use abtf_core::Interpolation::{Bilinear, CatmullRom};
+use abtf_core::{AngleGrid, Error, LinearImage, TexelFormat, WideTaps};
 use common::Rng;
 use common::*;
 use proptest::prelude::*;
@@ -462,7 +462,7 @@ fn evaluate_stays_within_its_samples_range_on_files_with_extreme_texels() {
                     .iter_nodes()
                     .map(|l| {
                         let t = m.cached_layer(l).unwrap();
-                        let view = abtf::sampler::LayerView {
+                        let view = abtf_core::sampler::LayerView {
                             texels: &t,
                             format,
                             width: 4,

@@ -8,9 +8,9 @@
 
 mod common;
 
-use abtf::texel::srgb_to_linear;
-use abtf::Interpolation::{Bilinear, Nearest};
-use abtf::{AngleGrid, Error, LinearImage, Material, ObserverFalloff, TexelFormat};
+use abtf_core::texel::srgb_to_linear;
+use abtf_core::Interpolation::{Bilinear, Nearest};
+use abtf_core::{AngleGrid, Error, LinearImage, Material, ObserverFalloff, TexelFormat};
 use common::*;
 
 /// 4 × 2, every texel distinct; row 0 (the bottom row) first.
@@ -371,7 +371,7 @@ fn zero_nan_or_infinite_light_or_view_is_an_invalid_argument() {
         [0.0, f32::NEG_INFINITY, 1.0],
         [0.0, 0.0, f32::INFINITY],
     ];
-    let invalid = |r: abtf::Result<[f32; 3]>| matches!(r, Err(Error::InvalidArgument(_)));
+    let invalid = |r: abtf_core::Result<[f32; 3]>| matches!(r, Err(Error::InvalidArgument(_)));
     for b in bad {
         for mode in MODES {
             assert!(invalid(m.evaluate(0.3, 0.6, b, UP, mode)), "light {b:?}");
@@ -441,11 +441,11 @@ fn a_value_beyond_the_binary16_range_never_turns_evaluate_into_nan() {
     img.texels[1] = [1e5, 1e5, 1e5, 1.0];
     let dir_ = tempfile::tempdir().unwrap();
     let path = dir_.path().join("hdr.abtf");
-    let opts = abtf::WriteOptions {
+    let opts = abtf_core::WriteOptions {
         texel_format: TexelFormat::Rgba16Float,
-        ..abtf::WriteOptions::default()
+        ..abtf_core::WriteOptions::default()
     };
-    match abtf::write_material(&path, grid, &[img], opts) {
+    match abtf_core::write_material(&path, grid, &[img], opts) {
         Err(e) => assert!(matches!(e, Error::InvalidArgument(_)), "{e}"),
         Ok(()) => {
             let m = Material::open(&path).unwrap();

@@ -1,7 +1,7 @@
 //! The worked example of native/FORMAT.md § 11, built byte by byte from the spec (not with the writer):
 //! a third party following the document produces a file this reader opens.
 
-use abtf::{Interpolation, Limits, MaterialFile, TexelFormat};
+use abtf_core::{Interpolation, Limits, MaterialFile, TexelFormat};
 
 fn le32(v: u32) -> [u8; 4] {
     v.to_le_bytes()

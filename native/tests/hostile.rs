@@ -1,4 +1,4 @@
-//! Hostile files: each variant of a small valid file must fail with the variant of [`abtf::Error`] that
+//! Hostile files: each variant of a small valid file must fail with the variant of [`abtf_core::Error`] that
 //! blames the right party and a message naming the problem — never a panic, a hang or an allocation sized
 //! by the file before it was checked. The corpus in tests/corpus/ (fuzzer finds and hand-made variants)
 //! is replayed at the end.
@@ -6,8 +6,8 @@
 #[path = "common/hostile_bytes.rs"]
 mod hostile_bytes;
 
-use abtf::layout::*;
-use abtf::*;
+use abtf_core::layout::*;
+use abtf_core::*;
 use hostile_bytes::*;
 
 fn open(b: &[u8]) -> Result<MaterialFile> {
@@ -943,10 +943,10 @@ fn the_hand_made_corpus_is_what_the_generators_write() {
     let mut b = pca_file(&cr, "pca8-f16", false);
     // The decode scale of coefficient slice 0 set to the largest it may be: the file is valid, its
     // reconstructions are wild — they must still come back clamped, finite and non-negative.
-    let mut d = chunk_data(&b, abtf::pca::TAG_PCA);
-    let at = abtf::pca::PCA_HEADER_LEN;
-    d[at..at + 4].copy_from_slice(&abtf::pca::HALF_MAX.to_le_bytes());
-    set_chunk_data(&mut b, abtf::pca::TAG_PCA, &d);
+    let mut d = chunk_data(&b, abtf_core::pca::TAG_PCA);
+    let at = abtf_core::pca::PCA_HEADER_LEN;
+    d[at..at + 4].copy_from_slice(&abtf_core::pca::HALF_MAX.to_le_bytes());
+    set_chunk_data(&mut b, abtf_core::pca::TAG_PCA, &d);
     put("pca-huge-decode-scale.abtf", &b);
     put("valid-wang-atlas-8x8.abtf", &wang_file());
     // Block formats (format 1.2): BC7 sRGB with mips down to 1 × 1, BC6H at 5 × 3 (padded blocks)
@@ -979,14 +979,14 @@ fn converted(raw: &[u8], repr: &str, mips: bool, compression: Compression) -> Ve
     let dir = tempfile::tempdir().unwrap();
     let (src, dst) = (dir.path().join("raw.abtf"), dir.path().join("bc.abtf"));
     std::fs::write(&src, raw).unwrap();
-    let opts = abtf::convert::ConvertOptions {
+    let opts = abtf_core::convert::ConvertOptions {
         mips: Some(mips),
         compression: Some(compression),
-        block_quality: abtf::BlockQuality::Fast,
+        block_quality: abtf_core::BlockQuality::Fast,
         ..Default::default()
     };
-    let r = abtf::pca::Representation::parse(repr).unwrap();
-    abtf::convert::convert(&MaterialFile::open(&src).unwrap(), &dst, r, &opts).unwrap();
+    let r = abtf_core::pca::Representation::parse(repr).unwrap();
+    abtf_core::convert::convert(&MaterialFile::open(&src).unwrap(), &dst, r, &opts).unwrap();
     std::fs::read(&dst).unwrap()
 }
 
@@ -1005,7 +1005,7 @@ fn block_corpus_files_decode_or_fail_naming_the_blocks() {
         assert_eq!(f.version(), (1, 2));
         assert_eq!((f.width(), f.height()), size);
         for mip in 0..f.mip_count() {
-            let (w, h) = abtf::image::mip_size(size.0, size.1, mip);
+            let (w, h) = abtf_core::image::mip_size(size.0, size.1, mip);
             assert_eq!(
                 f.stored_layer_len(mip).unwrap(),
                 16 * w.div_ceil(4) as usize * h.div_ceil(4) as usize
@@ -1065,12 +1065,12 @@ fn pca_file(raw: &[u8], repr: &str, mips: bool) -> Vec<u8> {
     let dir = tempfile::tempdir().unwrap();
     let (src, dst) = (dir.path().join("raw.abtf"), dir.path().join("pca.abtf"));
     std::fs::write(&src, raw).unwrap();
-    let opts = abtf::convert::ConvertOptions {
+    let opts = abtf_core::convert::ConvertOptions {
         mips: Some(mips),
         ..Default::default()
     };
-    let r = abtf::pca::Representation::parse(repr).unwrap();
-    abtf::convert::convert(&MaterialFile::open(&src).unwrap(), &dst, r, &opts).unwrap();
+    let r = abtf_core::pca::Representation::parse(repr).unwrap();
+    abtf_core::convert::convert(&MaterialFile::open(&src).unwrap(), &dst, r, &opts).unwrap();
     std::fs::read(&dst).unwrap()
 }
 

@@ -16,9 +16,9 @@
 
 mod common;
 
-use abtf::lookup::{direction_angles, Angles};
-use abtf::Interpolation::{Bilinear, Nearest};
-use abtf::{AngleGrid, Error, Interpolation, Taps};
+use abtf_core::lookup::{direction_angles, Angles};
+use abtf_core::Interpolation::{Bilinear, Nearest};
+use abtf_core::{AngleGrid, Error, Interpolation, Taps};
 use common::Rng;
 use common::*;
 use proptest::prelude::*;

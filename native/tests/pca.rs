@@ -2,11 +2,11 @@
 //! every hard case of the lookup (pole, φ seam, grazing, below the horizon, NaN / zero vectors, one φ,
 //! one θ, a θ = 0 ring, a last ring at 90°) against every representation × interpolation order.
 
-use abtf::convert::{convert, ConvertOptions};
-use abtf::layout::{header_crc, ChunkEntry, Header, CHUNK_ENTRY_LEN, HEADER_LEN};
-use abtf::pca::{CoefficientFormat, Representation, TEXEL_PCA_HALF, TEXEL_PCA_UNORM8};
-use abtf::source::PcaImage;
-use abtf::{
+use abtf_core::convert::{convert, ConvertOptions};
+use abtf_core::layout::{header_crc, ChunkEntry, Header, CHUNK_ENTRY_LEN, HEADER_LEN};
+use abtf_core::pca::{CoefficientFormat, Representation, TEXEL_PCA_HALF, TEXEL_PCA_UNORM8};
+use abtf_core::source::PcaImage;
+use abtf_core::{
     write_material, AngleGrid, Error, Interpolation, LinearImage, Material, MaterialFile,
     TexelFormat, WriteOptions,
 };
@@ -289,8 +289,8 @@ fn a_low_rank_material_round_trips_through_pca() {
         let back = MaterialFile::open(&back).unwrap();
         assert_eq!(back.slice_count(), grid.node_count());
         for l in [0, 7, 20, grid.pole_node()] {
-            let a = abtf::source::decode_slice(raw.file(), l, 0).unwrap();
-            let b = abtf::source::decode_slice(&back, l, 0).unwrap();
+            let a = abtf_core::source::decode_slice(raw.file(), l, 0).unwrap();
+            let b = abtf_core::source::decode_slice(&back, l, 0).unwrap();
             for (x, y) in a.texels.iter().zip(&b.texels) {
                 for c in 0..3 {
                     assert!((x[c] - y[c]).abs() < tol, "layer {l}: {x:?} vs {y:?}");

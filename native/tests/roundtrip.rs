@@ -1,8 +1,8 @@
 //! Write → read gives identical texels for every texel format, mip setting and compression.
 
-use abtf::image::mip_size;
-use abtf::writer::encode;
-use abtf::*;
+use abtf_core::image::mip_size;
+use abtf_core::writer::encode;
+use abtf_core::*;
 
 fn pattern(w: u32, h: u32, seed: u32) -> LinearImage {
     let mut img = LinearImage::filled(w, h, [0.0; 4]);

@@ -2,8 +2,8 @@
 //! followed; a failure leaves no temporary file and the old file intact), and only files the reader's
 //! limits accept.
 
-use abtf::convert::{convert, ConvertOptions};
-use abtf::*;
+use abtf_core::convert::{convert, ConvertOptions};
+use abtf_core::*;
 use std::path::Path;
 
 fn grid() -> AngleGrid {

@@ -62,7 +62,7 @@ static class RuntimeLogicTest
     }
 
     /// <summary>The Vulkan upload copies a block file's blocks where the device samples BC and mip 0 is whole
-    /// blocks, else decoded texels (native/src/vulkan/upload.rs, external_uploads_blocks): the loader takes
+    /// blocks, else decoded texels (native/ffi/src/vulkan/upload.rs, external_uploads_blocks): the loader takes
     /// the GPU path only for arrays that hold what it copies.</summary>
     static void CheckGpuPath()
     {

@@ -163,7 +163,7 @@ namespace Abtf
         /// <summary>Whether the plugin's Vulkan upload (AbtfFile.BeginUpload, on the render thread) fills these
         /// arrays. It copies every mip from the file's mip 0, texels as stored, and decides alone what a block
         /// file gives: its blocks where the device samples BC and mip 0 is a whole number of blocks, else its
-        /// decoded texels (native/src/vulkan/upload.rs, external_uploads_blocks; the job fails on arrays of
+        /// decoded texels (native/ffi/src/vulkan/upload.rs, external_uploads_blocks; the job fails on arrays of
         /// another format). So the arrays must hold exactly that: no conversion, no dropped mip, and blocks
         /// exactly when the plugin copies blocks — a BC7 file asked for as RGBA8 on a device that samples BC
         /// would get blocks in RGBA32 arrays: it loads on the CPU path. <paramref name="deviceSamplesBc"/>:

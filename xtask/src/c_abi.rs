@@ -26,9 +26,9 @@ pub fn run(root: &Path) -> Result<(), String> {
     // one compile of the library, not two. The C test calls no GPU function.
     run_command(
         Command::new(&cargo)
-            .args(["build", "-p", "abtf", "--features", "vulkan", "--lib"])
+            .args(["build", "-p", "abtf-ffi", "--features", "vulkan", "--lib"])
             .current_dir(root),
-        "cargo build -p abtf --features vulkan --lib",
+        "cargo build -p abtf-ffi --features vulkan --lib",
     )?;
     let target = match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => root.join(dir),

@@ -1,12 +1,12 @@
-//! `cargo xtask header`: regenerates native/include/abtf.h from native/src/ffi/ with cbindgen and
-//! native/cbindgen.toml. native/tests/header.rs makes the same call and fails when the checked-in
+//! `cargo xtask header`: regenerates native/include/abtf.h from native/ffi/src/ffi/ with cbindgen and
+//! native/ffi/cbindgen.toml. native/ffi/tests/header.rs makes the same call and fails when the checked-in
 //! header differs, so keep the two in step (same config path, same crate directory).
 
 use std::path::Path;
 
-/// The header generated from the crate at `root/native`, as bytes.
+/// The header generated from the crate at `root/native/ffi`, as bytes.
 pub fn generate(root: &Path) -> Result<Vec<u8>, String> {
-    let crate_dir = root.join("native");
+    let crate_dir = root.join("native/ffi");
     let config_path = crate_dir.join("cbindgen.toml");
     let config = cbindgen::Config::from_file(&config_path)
         .map_err(|e| format!("cannot read {}: {e}", config_path.display()))?;

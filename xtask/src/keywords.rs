@@ -1,5 +1,5 @@
 //! `cargo xtask keywords`: writes the Unity package's C# keyword constants from the one list in the
-//! `abtf` crate (native/src/keyword.rs). native/tests/keywords.rs fails while the checked-in file is stale.
+//! `abtf` crate (native/src/keyword.rs). native/ffi/tests/keywords.rs fails while the checked-in file is stale.
 
 use std::path::Path;
 

@@ -16,7 +16,7 @@ mod unity;
 const USAGE: &str = "usage: cargo xtask <command>
   demo          the simulated rig end to end: simulate, process, diff, validate, previews, contact sheet
   test          every test (installs missing system packages first)
-  header        regenerate native/include/abtf.h from native/src/ffi/
+  header        regenerate native/include/abtf.h from native/ffi/src/ffi/
   keywords      regenerate the Unity package's C# keyword names from native/src/keyword.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
   cli-wine      cross-build abtf.exe (no default features) and check its outputs under Wine equal Linux's

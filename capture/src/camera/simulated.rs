@@ -16,8 +16,8 @@
 use super::{Camera, Frame};
 use crate::colour::spectral::{Sensor, SpectralCamera};
 use crate::error::{CliError, Result};
-use crate::synthesize::{hash, SampleModel, Vec3};
 use abtf::LinearImage;
+use abtf_model::{hash, SampleModel, Vec3};
 use rayon::prelude::*;
 use std::sync::{Arc, Mutex};
 

@@ -1,8 +1,6 @@
 //! Colour: what a real camera's RGB is under the rig's LEDs ([`spectral`]), the colour target
-//! ([`chart`]), CIELAB and CIEDE2000 ([`delta_e`]), and the correction `abtf calibrate` fits and
-//! `abtf process` applies ([`correction`]).
+//! ([`chart`]) and CIELAB / CIEDE2000 ([`delta_e`]) come from the sample model (abtf-model); the
+//! correction `abtf calibrate` fits and `abtf process` applies is here ([`correction`]).
 
-pub mod chart;
+pub use abtf_model::colour::{chart, delta_e, spectral};
 pub mod correction;
-pub mod delta_e;
-pub mod spectral;

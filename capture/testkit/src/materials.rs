@@ -2,12 +2,12 @@
 //! direction — the reference the accuracy report (`cargo xtask report`) and the tests measure every
 //! representation, interpolation order and capture density against.
 //!
-//! Each is one patch of the synthetic sample (`abtf_capture::synthesize`) over the whole image, seen from
+//! Each is one patch of the synthetic sample (`abtf_model::sample`) over the whole image, seen from
 //! straight above; values are π · BRDF · cos θ (reflectance factors, cosine included), linear
 //! Rec. 709 RGB, exactly what a capture stores.
 
 use abtf::{AngleGrid, LinearImage};
-use abtf_capture::synthesize::{Patch, SampleModel};
+use abtf_model::{Patch, SampleModel};
 
 /// The three materials of the report.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -1,8 +1,8 @@
 //! Building small valid files and patching them into hostile ones: each patch rewrites one field and
 //! recomputes the checksums around it, so the check a test aims at is the one that fires.
 
-use abtf::layout::*;
-use abtf::*;
+use abtf_core::layout::*;
+use abtf_core::*;
 
 /// A textured (not constant) linear image, so layers differ and compression has real work to do.
 pub fn pattern(w: u32, h: u32, seed: u32) -> LinearImage {

@@ -6,8 +6,8 @@
 //! correct lookup must give by walking the node list linearly (not by binary search).
 #![allow(dead_code)]
 
-use abtf::{AngleGrid, Interpolation, Material, Metadata, ObserverFalloff, Taps, TexelFormat};
-use abtf::{LinearImage, WriteOptions};
+use abtf_core::{AngleGrid, Interpolation, Material, Metadata, ObserverFalloff, Taps, TexelFormat};
+use abtf_core::{LinearImage, WriteOptions};
 use std::collections::BTreeMap;
 
 /// A tangent-space unit direction for polar angle `theta` and azimuth `phi` (degrees), computed in f64
@@ -213,7 +213,7 @@ pub fn write_and_open(
         },
         ..WriteOptions::default()
     };
-    abtf::write_material(&path, grid.clone(), layers, opts).unwrap();
+    abtf_core::write_material(&path, grid.clone(), layers, opts).unwrap();
     let m = Material::open(&path).unwrap();
     (dir, m)
 }

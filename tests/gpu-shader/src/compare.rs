@@ -6,8 +6,8 @@ use crate::materials::{self, Spec};
 use crate::pipeline::{GpuMaterial, GpuResult, Item, LookupPipeline, WideResult};
 use crate::reference::{nearest_tie_distance, CpuMaterial};
 use crate::Result;
-use abtf::ffi::{AbtfLookup, AbtfStatus};
 use abtf::{AngleGrid, MaterialFile, TexelFormat};
+use abtf_ffi::ffi::{AbtfLookup, AbtfStatus};
 use std::collections::BTreeMap;
 use std::path::Path;
 

@@ -326,7 +326,7 @@ pub fn model(
             pixel.falloff[2] as u32,
             [pixel.falloff[0], pixel.falloff[1]],
         );
-        if st != abtf::ffi::AbtfStatus::Ok {
+        if st != abtf_ffi::ffi::AbtfStatus::Ok {
             return Err(format!("abtf_evaluate_with_falloff: {st:?}"));
         }
         for c in 0..3 {

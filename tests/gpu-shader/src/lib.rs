@@ -1,7 +1,7 @@
 //! Compute harness for `shaders/abtf.hlsl`: compiles a compute entry that includes the very file Unity
 //! includes, runs it on lavapipe (a real Vulkan driver on the CPU) under the Khronos validation layer,
 //! and hands back per-item taps and evaluated RGB so tests can hold them to the CPU reference
-//! (`abtf::ffi::abtf_lookup` / `abtf_evaluate_with_falloff`).
+//! (`abtf_ffi::ffi::abtf_lookup` / `abtf_evaluate_with_falloff`).
 //!
 //! Nothing here is the product uploader (that is `native`'s `vulkan` feature): buffers and images are
 //! the simplest correct thing — host-visible buffers, one staging copy, explicit barriers.

@@ -2,12 +2,12 @@
 //! `abtf_evaluate_with_falloff`), and how far a direction is from a nearest-mode decision boundary.
 
 use crate::Result;
-use abtf::ffi::{
+use abtf::lookup::direction_angles;
+use abtf::AngleGrid;
+use abtf_ffi::ffi::{
     abtf_close, abtf_evaluate_with_falloff, abtf_lookup, abtf_lookup_wide, abtf_open, AbtfFalloff,
     AbtfLookup, AbtfLookupWide, AbtfMaterial, AbtfStatus,
 };
-use abtf::lookup::direction_angles;
-use abtf::AngleGrid;
 use std::ffi::CString;
 use std::path::Path;
 

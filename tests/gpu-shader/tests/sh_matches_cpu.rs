@@ -32,14 +32,14 @@ fn project(path: &Path) -> (u32, u32, Vec<u8>, Vec<ShTexel>) {
     // SAFETY: a NUL-terminated path, a writable out pointer, a buffer of bytes.len() bytes.
     unsafe {
         assert_eq!(
-            abtf::ffi::abtf_open(c.as_ptr(), &mut handle),
-            abtf::ffi::AbtfStatus::Ok
+            abtf_ffi::ffi::abtf_open(c.as_ptr(), &mut handle),
+            abtf_ffi::ffi::AbtfStatus::Ok
         );
         assert_eq!(
-            abtf::ffi::abtf_sh_project(handle, 0, bytes.as_mut_ptr().cast(), bytes.len()),
-            abtf::ffi::AbtfStatus::Ok
+            abtf_ffi::ffi::abtf_sh_project(handle, 0, bytes.as_mut_ptr().cast(), bytes.len()),
+            abtf_ffi::ffi::AbtfStatus::Ok
         );
-        abtf::ffi::abtf_close(handle);
+        abtf_ffi::ffi::abtf_close(handle);
     }
     let n = (w * h) as usize;
     let half = |i: usize| half::f16::from_le_bytes([bytes[2 * i], bytes[2 * i + 1]]).to_f32();

@@ -104,7 +104,7 @@ fn tiled_lookups_match_the_cpu_reference_on_lavapipe() {
                 let falloff = [item.uv_falloff[2], item.uv_falloff[3]];
                 let eval = |uv: [f32; 2]| {
                     let (st, rgb) = cpu.evaluate(uv, light, view, 1, falloff);
-                    assert_eq!(st, abtf::ffi::AbtfStatus::Ok, "{uv:?}");
+                    assert_eq!(st, abtf_ffi::ffi::AbtfStatus::Ok, "{uv:?}");
                     rgb
                 };
                 let what = format!("{} seed {seed} p {p:?}", spec.name);

@@ -697,7 +697,7 @@ unsafe extern "system" fn access_texture(
     })
 }
 
-/// Where the plugin is: `ABTF_CDYLIB` if set, else a `cargo build -p abtf --features vulkan --lib` into
+/// Where the plugin is: `ABTF_CDYLIB` if set, else a `cargo build -p abtf-ffi --features vulkan --lib` into
 /// `<target>/unity-standin` (its own target directory, so it never waits for the lock of the build
 /// that runs this test).
 pub fn cdylib_path() -> PathBuf {
@@ -730,7 +730,7 @@ pub fn cdylib_path() -> PathBuf {
             .expect("running cargo to build libabtf");
         assert!(
             status.success(),
-            "cargo build -p abtf --features vulkan failed"
+            "cargo build -p abtf-ffi --features vulkan failed"
         );
         target
             .join("debug")

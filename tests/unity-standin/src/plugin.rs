@@ -24,7 +24,7 @@ macro_rules! plugin_fns {
                 // SAFETY: libabtf's initialisers are Rust statics with no load-time side effects.
                 let lib = unsafe { libloading::Library::new(path) }
                     .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-                // SAFETY: each symbol has the type the header (and native/src/ffi/) gives it; the library
+                // SAFETY: each symbol has the type the header (and native/ffi/src/ffi/) gives it; the library
                 // stays loaded as long as `Plugin` lives.
                 unsafe {
                     $(let $name: $ty = *lib

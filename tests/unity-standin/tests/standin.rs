@@ -9,7 +9,7 @@ use abtf::ffi::{
 };
 use abtf::unity::interfaces::*;
 use abtf::unity::vulkan_interface::RENDER_PASS_ENSURE_OUTSIDE;
-use abtf::{AngleGrid, Compression, LinearImage, TexelFormat, WriteOptions};
+use abtf_core::{AngleGrid, Compression, LinearImage, TexelFormat, WriteOptions};
 use abtf_unity_standin::plugin::Plugin;
 use abtf_unity_standin::{c_path, cdylib_path, serial, Unity, EVENT_ID_BASE};
 use ash::vk;
@@ -32,7 +32,7 @@ fn write_with(
     name: &str,
     (w, h): (u32, u32),
     (nt, np): (u32, u32),
-    block: Option<abtf::BlockFormat>,
+    block: Option<abtf_core::BlockFormat>,
     format: TexelFormat,
 ) -> std::path::PathBuf {
     let grid = AngleGrid::uniform(nt, np).unwrap();
@@ -50,12 +50,12 @@ fn write_with(
     let opts = WriteOptions {
         texel_format: format,
         block,
-        block_quality: abtf::BlockQuality::Fast,
+        block_quality: abtf_core::BlockQuality::Fast,
         mips: true,
         compression: Compression::Lz4,
         ..WriteOptions::default()
     };
-    abtf::write_material(&path, grid, &layers, opts).unwrap();
+    abtf_core::write_material(&path, grid, &layers, opts).unwrap();
     path
 }
 
@@ -454,13 +454,13 @@ fn block_files_go_into_unitys_bc_arrays_as_their_blocks_and_decoded_where_unity_
         "bc7.abtf",
         (24, 16),
         (3, 3),
-        Some(abtf::BlockFormat::Bc7Srgb),
+        Some(abtf_core::BlockFormat::Bc7Srgb),
         TexelFormat::Rgba8Srgb,
     );
     let (state, arrays, error) =
         upload_into(&unity, &p, &c_path(&bc7), vk::Format::BC7_SRGB_BLOCK, 4);
     assert_eq!(state, AbtfUploadState::Done, "{error}");
-    let file = abtf::MaterialFile::open(&bc7).unwrap();
+    let file = abtf_core::MaterialFile::open(&bc7).unwrap();
     let mips = file.mip_count();
     for layer in 0..file.slice_count() {
         for mip in 0..mips {
@@ -482,13 +482,13 @@ fn block_files_go_into_unitys_bc_arrays_as_their_blocks_and_decoded_where_unity_
         "bc6h.abtf",
         (22, 14),
         (2, 2),
-        Some(abtf::BlockFormat::Bc6hUfloat),
+        Some(abtf_core::BlockFormat::Bc6hUfloat),
         TexelFormat::Rgba16Float,
     );
     let path = c_path(&bc6h);
     let (state, arrays, error) = upload_into(&unity, &p, &path, vk::Format::R16G16B16A16_SFLOAT, 8);
     assert_eq!(state, AbtfUploadState::Done, "{error}");
-    let file = abtf::MaterialFile::open(&bc6h).unwrap();
+    let file = abtf_core::MaterialFile::open(&bc6h).unwrap();
     let mips = file.mip_count();
     for layer in 0..file.slice_count() {
         for mip in 0..mips {

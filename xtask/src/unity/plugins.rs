@@ -68,7 +68,7 @@ impl Profile {
 /// the binaries, stripped of debug info, into the package.
 pub fn build(root: &Path, profile: Profile) -> Result<Built, String> {
     ensure_windows_target()?;
-    let args = ["build", "-p", "abtf", "--lib", "--features", "vulkan"];
+    let args = ["build", "-p", "abtf-ffi", "--lib", "--features", "vulkan"];
     status(cargo().current_dir(root).args(args).args(profile.flag()))?;
     status(
         cargo()
