@@ -3,6 +3,7 @@
 //! leaves a half-written file under the final name.
 
 use crate::error::{Context, Result};
+use crate::CliError;
 use abtf::atomic_file::AtomicFile;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ImageBuffer, Pixel, PixelWithColorType};
@@ -64,4 +65,58 @@ pub fn srgb8(linear: f32, exposure: f32) -> u8 {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     abtf::atomic_file::write_atomic(path, bytes)
         .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Writes to stdout through the locked handle and flushes it, so that a failure shows here and not in
+/// an exit-time flush nobody checks. A closed pipe (`abtf inspect --json | head -c1`) returns the
+/// [`StdoutClosed`] error, which ends the command quietly with status 0 (what coreutils do under
+/// SIGPIPE); any other failure (a full disk behind `>`) is an error naming stdout. Expands to `?`: use
+/// it in functions returning `Result<_, CliError>`.
+#[macro_export]
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let mut stdout = std::io::stdout().lock();
+        write!(stdout, $($t)*)
+            .and_then(|()| stdout.flush())
+            .map_err($crate::output::stdout_error)?;
+    }};
+}
+/// [`out!`] with a newline.
+#[macro_export]
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let mut stdout = std::io::stdout().lock();
+        writeln!(stdout, $($t)*)
+            .and_then(|()| stdout.flush())
+            .map_err($crate::output::stdout_error)?;
+    }};
+}
+
+/// The cause of the error [`out!`] returns when stdout is a closed pipe: `main` exits quietly with
+/// status 0 instead of reporting it.
+#[derive(Debug)]
+pub struct StdoutClosed;
+
+impl std::fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the reader of stdout has gone")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// A failed write to stdout as the command's error ([`StdoutClosed`] for a closed pipe).
+pub fn stdout_error(e: std::io::Error) -> CliError {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        CliError::with_source("stdout is closed", StdoutClosed)
+    } else {
+        CliError::with_source("cannot write to stdout", e)
+    }
+}
+
+/// Whether `e` is [`out!`]'s error for a closed stdout (the command line then exits quietly, 0).
+pub fn is_stdout_closed(e: &CliError) -> bool {
+    std::error::Error::source(e).is_some_and(|s| s.is::<StdoutClosed>())
 }

@@ -1,4 +1,4 @@
-//! The top-level modules of `abtf` (native/src) and `abtf-capture` (capture/src) form no dependency
+//! The top-level modules of each crate (abtf-core, abtf-ffi, abtf-model, abtf-capture, abtf-cli) form no dependency
 //! cycle, read from the `crate::` paths their code names (comments, string literals and `mod tests`
 //! left out), except the ones listed in [`KNOWN`] — which this test also requires to still exist, so
 //! the list shrinks as cycles go (docs/architecture.md).
@@ -153,7 +153,13 @@ fn cycles(g: &BTreeMap<String, BTreeSet<String>>) -> Vec<BTreeSet<String>> {
 
 #[test]
 fn the_modules_form_no_new_cycle_and_the_known_ones_remain_listed() {
-    for (krate, dir) in [("native", "native/src"), ("capture", "capture/src")] {
+    for (krate, dir) in [
+        ("abtf-core", "native/src"),
+        ("abtf-ffi", "native/ffi/src"),
+        ("abtf-model", "capture/model/src"),
+        ("abtf-capture", "capture/src"),
+        ("abtf-cli", "capture/cli/src"),
+    ] {
         let found = cycles(&graph(&root().join(dir)));
         let known: Vec<BTreeSet<String>> = KNOWN
             .iter()

@@ -1,5 +1,5 @@
-//! The Windows `abtf.exe` against the Linux `abtf`: the file commands build for Windows with no system
-//! libraries (`--no-default-features`), and under Wine they give the same outputs — byte for byte —
+//! The Windows `abtf.exe` against the Linux `abtf`: the command line's default build (abtf-cli, no
+//! flags) is pure Rust and builds for Windows, and under Wine they give the same outputs — byte for byte —
 //! as the Linux binary on the same inputs: assemble, inspect, validate, render and convert.
 
 use crate::run::{cargo, status};
@@ -96,19 +96,19 @@ pub fn run(root: &Path, profile: Profile) -> Result<(), String> {
                 "--bin",
                 "abtf",
                 "-p",
-                "abtf-capture",
-                "--no-default-features",
+                "abtf-cli",
             ])
             .args(profile.flag()),
     )?;
-    // The Linux side is the binary the workspace tests already built: `cargo build -p abtf-capture`
+    // The Linux side is the binary the workspace tests already built: `cargo build -p abtf-cli`
     // would resolve features for that package alone and compile a second copy of 52 crates, OpenCV's
     // bindings among them (measured with `cargo build --unit-graph`); the workspace's test build is a
     // no-op after the test command's own, and makes target/debug/abtf otherwise.
     status(
         cargo()
             .current_dir(root)
-            .args(["test", "--workspace", "--no-run"]),
+            .args(["test", "--workspace", "--no-run"])
+            .args(crate::run::WORKSPACE_FEATURES),
     )?;
     let target = target_dir(root);
     let exe = target

@@ -10,11 +10,14 @@ use std::process::Command;
 
 pub fn run(root: &Path) -> Result<(), String> {
     crate::system::ensure_packages(crate::system::TEST_PACKAGES)?;
-    status(
-        cargo()
-            .current_dir(root)
-            .args(["build", "--release", "-p", "abtf-capture"]),
-    )?;
+    status(cargo().current_dir(root).args([
+        "build",
+        "--release",
+        "-p",
+        "abtf-cli",
+        "--features",
+        "registration",
+    ]))?;
     let abtf = root.join("target/release/abtf");
     let out = root.join("target/demo");
     if out.exists() {

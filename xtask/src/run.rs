@@ -8,6 +8,11 @@ use std::time::Instant;
 static START: OnceLock<Instant> = OnceLock::new();
 
 /// Marks the start of the xtask run, so that every [`step`] says how long the run has taken so far.
+/// The features every workspace build of the README's commands uses (tests, clippy, the report's and
+/// Wine check's test builds), so they share one build: the `abtf` command line with the capture
+/// commands that need OpenCV and Aravis (abtf-cli's default build is pure Rust and has neither).
+pub const WORKSPACE_FEATURES: [&str; 2] = ["--features", "abtf-cli/registration,abtf-cli/aravis"];
+
 pub fn started() {
     START.get_or_init(Instant::now);
 }

@@ -17,6 +17,8 @@ pub fn run(root: &Path) -> Result<(), String> {
         "clippy",
         "--workspace",
         "--all-targets",
+        "--features",
+        crate::run::WORKSPACE_FEATURES[1],
         "--",
         "-D",
         "warnings",
@@ -26,7 +28,7 @@ pub fn run(root: &Path) -> Result<(), String> {
     status(cargo().current_dir(root).args([
         "build",
         "-p",
-        "abtf",
+        "abtf-ffi",
         "--features",
         "vulkan",
         "--lib",
@@ -40,6 +42,7 @@ pub fn run(root: &Path) -> Result<(), String> {
         cargo()
             .current_dir(root)
             .args(["test", "--workspace"])
+            .args(crate::run::WORKSPACE_FEATURES)
             .env("ABTF_CDYLIB", &cdylib),
     )?;
     step("accuracy report smoke run (cargo xtask report --quick, into target/report-quick)");
@@ -51,7 +54,8 @@ pub fn run(root: &Path) -> Result<(), String> {
     status(
         cargo()
             .current_dir(root)
-            .args(["test", "--workspace", "--benches", "--no-run"]),
+            .args(["test", "--workspace", "--benches", "--no-run"])
+            .args(crate::run::WORKSPACE_FEATURES),
     )?;
     step("C ABI under AddressSanitizer");
     crate::c_abi::run(root)?;

@@ -224,9 +224,28 @@ impl Scene {
         let grid = abtf::MaterialFile::open(out).unwrap().grid().clone();
         let truth = dir.join("truth.abtf");
         self.write_truth(&truth, &grid);
-        abtf_capture::diff::diff(out, &truth, None, true)
-            .unwrap()
-            .psnr_db
+        // Over every node and channel, as `abtf diff` reports it (that command is the command
+        // line's, a crate above this one).
+        let (fa, fb) = (
+            abtf::MaterialFile::open(out).unwrap(),
+            abtf::MaterialFile::open(&truth).unwrap(),
+        );
+        let (sa, sb) = (
+            abtf::NodeSource::new(&fa).unwrap(),
+            abtf::NodeSource::new(&fb).unwrap(),
+        );
+        let (mut sum_sq, mut count) = (0.0f64, 0usize);
+        for node in 0..sa.node_count() {
+            let (x, y) = (sa.node(node).unwrap(), sb.node(node).unwrap());
+            for (x, y) in x.texels.iter().zip(&y.texels) {
+                for c in 0..3 {
+                    let d = (x[c] - y[c]) as f64;
+                    sum_sq += d * d;
+                }
+            }
+            count += 3 * x.texels.len();
+        }
+        10.0 * (1.0 / (sum_sq / count as f64)).log10()
     }
 
     /// Every rotation's true transform (for `ProcessOptions::known_transforms`: the oracle).

@@ -8,9 +8,9 @@ use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
+    // native/ffi → the repository root.
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
+        .join("../..")
         .to_path_buf()
 }
 

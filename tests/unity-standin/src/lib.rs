@@ -719,7 +719,7 @@ pub fn cdylib_path() -> PathBuf {
                 "build",
                 "--quiet",
                 "-p",
-                "abtf",
+                "abtf-ffi",
                 "--features",
                 "vulkan",
                 "--lib",

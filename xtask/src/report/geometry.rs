@@ -56,8 +56,9 @@ pub(super) fn abtf(root: &Path, quick: bool) -> Result<PathBuf, String> {
     cmd.current_dir(root);
     if quick {
         // The workspace's test build holds target/debug/abtf with every feature (a no-op after the
-        // test command's own; `cargo build -p abtf-capture` would resolve features anew).
-        cmd.args(["test", "--workspace", "--no-run", "--quiet"]);
+        // test command's own; `cargo build -p abtf-cli` would resolve features anew).
+        cmd.args(["test", "--workspace", "--no-run", "--quiet"])
+            .args(crate::run::WORKSPACE_FEATURES);
     } else {
         cmd.args([
             "build",
@@ -66,7 +67,9 @@ pub(super) fn abtf(root: &Path, quick: bool) -> Result<PathBuf, String> {
             "--bin",
             "abtf",
             "-p",
-            "abtf-capture",
+            "abtf-cli",
+            "--features",
+            "registration",
         ]);
     }
     crate::run::status(&mut cmd)?;
@@ -188,7 +191,7 @@ fn score(session: &Path, out: &Path) -> Result<Score, String> {
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len().max(1) as f64).sqrt();
     let max = errors.iter().copied().fold(0.0, f64::max);
     let uncertainty = reg["uncertainty_px"].as_f64().unwrap_or(f64::INFINITY);
-    let psnr = abtf_capture::diff::diff(out, &session.join("truth.abtf"), None, true)
+    let psnr = abtf_cli::diff::diff(out, &session.join("truth.abtf"), None, true)
         .map_err(|e| e.to_string())?
         .psnr_db;
     let width = (

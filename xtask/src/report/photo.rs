@@ -119,7 +119,7 @@ pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Photo, String> {
             .map_err(|e| format!("convert to {name}: {e}"))?;
         let convert_time = t.elapsed();
         let out = MaterialFile::open(&path).map_err(|e| e.to_string())?;
-        let diff = abtf_capture::diff::diff(&truth_path, &path, None, true)
+        let diff = abtf_cli::diff::diff(&truth_path, &path, None, true)
             .map_err(|e| format!("diff {name}: {e}"))?;
         rows.push(Row {
             representation: name.to_string(),

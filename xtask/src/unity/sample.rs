@@ -66,11 +66,14 @@ const SAMPLES: [Sample; 4] = [
 ];
 
 pub fn run(root: &Path) -> Result<(), String> {
-    status(
-        cargo()
-            .current_dir(root)
-            .args(["build", "--release", "-p", "abtf-capture"]),
-    )?;
+    status(cargo().current_dir(root).args([
+        "build",
+        "--release",
+        "-p",
+        "abtf-cli",
+        "--features",
+        "registration",
+    ]))?;
     let abtf = target_dir(root).join("release/abtf");
     let out = target_dir(root).join("unity-sample");
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;

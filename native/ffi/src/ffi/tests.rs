@@ -256,7 +256,7 @@ fn default_limits_match_the_readers() {
 /// A corpus file (native/tests/corpus) as a C path.
 fn corpus(name: &str) -> std::ffi::CString {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/corpus")
+        .join("../tests/corpus")
         .join(name);
     std::ffi::CString::new(p.to_str().unwrap()).unwrap()
 }

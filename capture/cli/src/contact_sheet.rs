@@ -5,12 +5,12 @@
 //! Thumbnails are box-filtered in linear space from the smallest stored mip that is at least the
 //! thumbnail's size, then sRGB-encoded.
 
-use crate::error::{CliError, Context, Result};
-use crate::font::{draw_text, text_width, GLYPH_H};
-use crate::output::{save_png, srgb8, PngEffort};
-use crate::progress::Progress;
 use abtf::image::mip_size;
 use abtf::{AngleGrid, MaterialFile, NodeSource};
+use abtf_capture::error::{CliError, Context, Result};
+use abtf_capture::font::{draw_text, text_width, GLYPH_H};
+use abtf_capture::output::{save_png, srgb8, PngEffort};
+use abtf_capture::progress::Progress;
 use image::RgbImage;
 use rayon::prelude::*;
 use std::path::Path;

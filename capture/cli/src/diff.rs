@@ -7,10 +7,10 @@
 //! PSNR uses a peak of 1.0 (linear reflectance of a white diffuser): PSNR = 10 · log10(1 / MSE) dB, MSE
 //! over every texel and RGB channel. Alpha is ignored. The pole node is compared like any node.
 
-use crate::error::{CliError, Context, Result};
-use crate::output::{save_png, PngEffort};
-use crate::progress::Progress;
 use abtf::{MaterialFile, NodeSource};
+use abtf_capture::error::{CliError, Context, Result};
+use abtf_capture::output::{save_png, PngEffort};
+use abtf_capture::progress::Progress;
 use image::{ImageBuffer, Rgb};
 use serde::Serialize;
 use std::path::Path;

@@ -2,9 +2,9 @@
 //! representation — raw RGBA8 sRGB / RGBA8 linear / RGBA16F layers, BC7 (linear or sRGB) / BC6H
 //! blocks, or a PCA with k basis functions (`pcaK-f16`, `pcaK-u8`); the work is `abtf::convert`.
 
-use crate::error::{Context, Result};
 use abtf::convert::{convert, ConvertOptions};
 use abtf::{Compression, MaterialFile, Representation};
+use abtf_capture::error::{Context, Result};
 use std::path::Path;
 
 /// Converts `input` to `output`; returns a one-line summary (sizes before and after).

@@ -40,9 +40,9 @@
 //!   shifted by one tile period, averaged over x and y: 1.0 for plain repetition (and for `wrap`, which
 //!   is periodic), low for a layout that does not repeat.
 
-use crate::error::{CliError, Context, Result};
-use crate::progress::Progress;
 use abtf::{MaterialFile, NodeSource, Representation, WriteOptions, Writer};
+use abtf_capture::error::{CliError, Context, Result};
+use abtf_capture::progress::Progress;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -1195,7 +1195,7 @@ pub fn wang(
         h: h as usize,
     };
     if !quiet {
-        crate::note!(
+        abtf_capture::note!(
             "searching the edge regions of 16 Wang tiles of {t} × {t} texels (seed {seed})"
         );
     }

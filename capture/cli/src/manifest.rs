@@ -14,8 +14,8 @@
 //! [0, 360). The θ axis and the φ axis of the grid are the sorted distinct values, and every (θ, φ) cell
 //! needs exactly one row. Errors name the 1-based line number ("row 7").
 
-use crate::error::{CliError, Context, Result};
 use abtf::AngleGrid;
+use abtf_capture::error::{CliError, Context, Result};
 use std::path::{Path, PathBuf};
 
 /// The header line every manifest starts with.

@@ -5,11 +5,11 @@
 //! streaming [`abtf::Writer`] in layer order, so memory holds one batch, not the whole capture. An error
 //! anywhere drops the writer, which deletes its temporary file: no output is left behind.
 
-use crate::args::{Roi, SizeMm};
-use crate::error::{CliError, Context, Result};
 use crate::manifest::{Frame, Manifest};
-use crate::progress::Progress;
 use abtf::{Compression, LinearImage, Metadata, TexelFormat, WriteOptions, Writer};
+use abtf_capture::args::{Roi, SizeMm};
+use abtf_capture::error::{CliError, Context, Result};
+use abtf_capture::progress::Progress;
 use image::DynamicImage;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};

@@ -3,9 +3,9 @@
 //! every coefficient slice and the basis, always), the remap table a compacted upload needs, the
 //! fraction of the bytes, and the shader keywords — as text for people or one JSON object for scripts.
 
-use crate::error::{CliError, Context, Result};
 use abtf::plan::Region;
 use abtf::{Interpolation, LayerPlan, Material, Scene};
+use abtf_capture::error::{CliError, Context, Result};
 use serde::Serialize;
 use std::path::Path;
 

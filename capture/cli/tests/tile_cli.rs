@@ -20,7 +20,7 @@ fn photo_material(dir: &Path, grid: AngleGrid, size: u32, x0: u32, y0: u32) -> P
 /// [`photo_material`] of any photograph in tests/photos.
 fn photo_crop(dir: &Path, grid: AngleGrid, name: &str, size: u32, x0: u32, y0: u32) -> PathBuf {
     let photo = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/photos")
+        .join("../tests/photos")
         .join(name);
     let rgb = image::open(photo).unwrap().to_rgb8();
     let lin = |v: u8| (v as f32 / 255.0).powf(2.2);

@@ -1,7 +1,7 @@
 //! `abtf inspect`: what a file holds, as text for people or one JSON object (stable keys) for scripts.
 
-use crate::error::{Context, Result};
 use abtf::{Compression, MaterialFile, Metadata, Representation};
+use abtf_capture::error::{Context, Result};
 use serde::Serialize;
 use std::path::Path;
 

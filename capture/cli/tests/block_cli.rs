@@ -36,7 +36,7 @@ fn converted(dir: &Path, src: &Path, representation: &str, extra: &[&str]) -> Pa
 /// its truth.abtf (144² RGBA16F) is the photo-like material.
 fn photo_session(dir: &Path) -> PathBuf {
     let session = dir.join("session");
-    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/photos/coffee.png");
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/photos/coffee.png");
     ok(&[
         "simulate",
         "--session",

@@ -7,11 +7,11 @@
 //!   counter-clockwise from +x). The material is mapped by longitude/latitude, tiled so that one tile
 //!   keeps the sample's aspect at the equator.
 
-use crate::args::AnglePair;
-use crate::error::{CliError, Context, Result};
-use crate::output::{save_png, srgb8, PngEffort};
-use crate::progress::Progress;
 use abtf::{sh, tiling, Interpolation, Material, Tiling};
+use abtf_capture::args::AnglePair;
+use abtf_capture::error::{CliError, Context, Result};
+use abtf_capture::output::{save_png, srgb8, PngEffort};
+use abtf_capture::progress::Progress;
 use image::RgbImage;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -146,7 +146,7 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
         None => None,
         Some(rgb) => {
             if !opts.quiet {
-                crate::note!(
+                abtf_capture::note!(
                     "projecting the material onto spherical harmonics (environment light)"
                 );
             }

@@ -3,9 +3,9 @@
 //! decompression, and then turns every grid node into values through [`abtf::NodeSource`] — for a PCA
 //! file that reconstructs each node from the coefficient slices and the basis.
 
-use crate::error::{CliError, Context, Result};
-use crate::progress::Progress;
 use abtf::{MaterialFile, NodeSource};
+use abtf_capture::error::{CliError, Context, Result};
+use abtf_capture::progress::Progress;
 use std::path::Path;
 
 /// What a successful validation saw.

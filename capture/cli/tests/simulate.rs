@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+#[path = "../../tests/session_support/mod.rs"]
 mod session_support;
 
 use session_support::{assert_same_session, journaled, session_contents};
@@ -548,7 +549,7 @@ fn abtf_scan_drives_the_rig_emulator_over_its_pty_with_a_folder_camera_and_resum
 #[test]
 fn simulate_a_photograph_with_relief_calibrate_and_process_by_the_calibration() {
     let dir = tempfile::tempdir().unwrap();
-    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/photos/gravel.png");
+    let photo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/photos/gravel.png");
     let common = [
         "--rotations",
         "6",

@@ -6,7 +6,7 @@ mod cli_support;
 use cli_support::{abtf, fails, ok, s};
 
 use abtf::{MaterialFile, TexelFormat};
-use abtf_capture::contact_sheet::SheetLayout;
+use abtf_cli::contact_sheet::SheetLayout;
 use std::path::{Path, PathBuf};
 
 /// A synthetic sample: 32 px, 3 θ × 4 φ, in `dir`; returns the manifest.
