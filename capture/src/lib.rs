@@ -34,8 +34,9 @@ pub mod rig;
 pub mod scale;
 pub mod scan;
 pub mod session;
-// The simulated rig runs the emulator on a pseudo-terminal: Unix only.
-#[cfg(all(unix, feature = "registration"))]
+// The simulated rig runs the emulator on a pseudo-terminal: Unix only. (Its command, which also
+// processes the session, needs `registration` too: commands/mod.rs.)
+#[cfg(unix)]
 pub mod simulate;
 pub mod synthesize;
 
