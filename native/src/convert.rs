@@ -1,21 +1,13 @@
 //! Converting a material between representations (`abtf convert`): raw RGBA8 sRGB / RGBA8 linear /
 //! RGBA16F layers among themselves, raw → PCA (fit + projection), PCA → raw (reconstruction), and
-//! PCA → PCA (through reconstructed layers). Outputs are written through [`crate::atomic_file`].
+//! PCA → PCA (through reconstructed layers). Outputs are written by the one [`Writer`].
 //! Converting needs the `write` feature; decoding a source's layers (also used by the runtime) does not.
 
-#[cfg(feature = "write")]
-use crate::atomic_file::AtomicFile;
-#[cfg(feature = "write")]
-use crate::compression::compress;
 #[cfg(feature = "write")]
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
 #[cfg(feature = "write")]
-use crate::image::full_mip_count;
-#[cfg(feature = "write")]
 use crate::layout::*;
-#[cfg(feature = "write")]
-use crate::limits::{Limits, Shape};
 #[cfg(feature = "write")]
 use crate::metadata::Metadata;
 use crate::pca::{CoefficientFormat, Representation};
@@ -28,9 +20,7 @@ use crate::source::NodeSource;
 #[cfg(feature = "write")]
 use crate::texel::TexelFormat;
 #[cfg(feature = "write")]
-use crate::writer::{encode, WriteOptions, Writer};
-#[cfg(feature = "write")]
-use std::io::{Seek, SeekFrom, Write};
+use crate::writer::{WriteOptions, Writer};
 #[cfg(feature = "write")]
 use std::path::Path;
 
@@ -89,7 +79,7 @@ pub fn convert(
         ) => {
             let f = fit::fit(src, basis, &opts.fit)?;
             let p = fit::project(src, &f, basis, coefficients)?;
-            write_pca(dst, src.grid(), src.metadata(), &p, mips, compression)
+            write_projection(dst, src.grid(), src.metadata(), &p, mips, compression)
         }
         (true, Representation::Pca { .. }) => {
             // Through reconstructed RGBA16F layers in a temporary file next to the output (removed
@@ -140,9 +130,9 @@ pub fn convert(
 pub use crate::source::sample_coefficients;
 
 #[cfg(feature = "write")]
-/// Writes a PCA file (format 1.1): ANGL, META, PCAB (required), LAYR, then the coefficient slices as
-/// layers (with a mip chain when `mips`).
-pub fn write_pca(
+/// Writes a PCA file (format 1.1) through the one [`Writer`]: the basis (PCAB), then the projection's
+/// coefficient slices (with a mip chain when `mips`).
+pub fn write_projection(
     path: &Path,
     grid: &AngleGrid,
     metadata: &Metadata,
@@ -150,109 +140,28 @@ pub fn write_pca(
     mips: bool,
     compression: Compression,
 ) -> Result<()> {
-    metadata.validate()?;
     let first = p
         .slices
         .first()
         .ok_or_else(|| Error::invalid("no coefficient slices"))?;
-    let (width, height) = (first.width, first.height);
-    let format = p.basis.format();
-    let storage = format.storage();
-    let mip_count = if mips {
-        full_mip_count(width, height)
-    } else {
-        1
+    let opts = WriteOptions {
+        mips,
+        compression,
+        metadata: metadata.clone(),
+        ..WriteOptions::default()
     };
-    let slices = p.basis.slice_count();
-    let mut angles = Vec::new();
-    for a in grid.theta_deg().iter().chain(grid.phi_deg()) {
-        angles.extend_from_slice(&a.to_le_bytes());
+    let mut out = Writer::create_pca(
+        path,
+        grid.clone(),
+        first.width,
+        first.height,
+        p.basis.clone(),
+        opts,
+    )?;
+    for s in 0..p.slices.len() {
+        out.push_layer(&p.stored_slice(s))?;
     }
-    let meta = metadata.to_json();
-    let pcab = p.basis.to_bytes();
-    let layer_table_len = (slices * mip_count) as usize * LAYER_ENTRY_LEN;
-    let chunk_count = 4u32;
-    let chunks_start = HEADER_LEN + chunk_count as usize * CHUNK_ENTRY_LEN;
-    let tables_end =
-        (chunks_start + angles.len() + meta.len() + pcab.len() + layer_table_len) as u64;
-
-    Limits::default().check(&Shape {
-        width,
-        height,
-        theta_count: grid.theta_count(),
-        phi_count: grid.phi_count(),
-        slice_count: slices,
-        mip_count,
-        bytes_per_texel: storage.bytes_per_texel() as u32,
-        metadata_bytes: meta.len() as u64,
-        chunk_count,
-    })?;
-    let mut out = AtomicFile::create(path)?;
-    let io = |out: &AtomicFile, e: std::io::Error| out.io_error(e);
-    let mut next = tables_end.div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
-    let mut entries = Vec::new();
-    for s in 0..slices as usize {
-        let mut img = p.stored_slice(s);
-        for mip in 0..mip_count {
-            if mip > 0 {
-                img = img.downsample();
-            }
-            let raw = encode(&img, storage);
-            let (stored, c) = match compress(compression, &raw) {
-                Some(c) => (c, compression),
-                None => (raw.clone(), Compression::None),
-            };
-            entries.push(LayerEntry {
-                offset: next,
-                stored_len: stored.len() as u64,
-                decoded_len: raw.len() as u64,
-                compression: c as u32,
-                crc32: crc32fast::hash(&stored),
-            });
-            let f = out.file();
-            let res = f
-                .seek(SeekFrom::Start(next))
-                .and_then(|_| f.write_all(&stored));
-            res.map_err(|e| io(&out, e))?;
-            next = (next + stored.len() as u64).div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
-        }
-    }
-    let layers: Vec<u8> = entries.iter().flat_map(|e| e.to_bytes()).collect();
-    let (table, body) = ChunkEntry::table_and_body(
-        chunks_start as u64,
-        &[
-            (TAG_ANGLES, CHUNK_REQUIRED, &angles),
-            (TAG_META, 0, &meta),
-            (crate::pca::TAG_PCA, CHUNK_REQUIRED, &pcab),
-            (TAG_LAYERS, CHUNK_REQUIRED, &layers),
-        ],
-    );
-    let mut header = Header {
-        version_major: VERSION_MAJOR,
-        version_minor: crate::tiling::written_minor(metadata, [width, height], VERSION_MINOR_PCA)?,
-        header_len: HEADER_LEN as u32,
-        width,
-        height,
-        theta_count: grid.theta_count(),
-        phi_count: grid.phi_count(),
-        layer_count: slices,
-        mip_count,
-        texel_format: format.code(),
-        chunk_count,
-        chunk_table_offset: HEADER_LEN as u64,
-        flags: 0,
-        header_crc32: 0,
-    };
-    header.header_crc32 = header_crc(&header.to_bytes(), &table);
-    let f = out.file();
-    let res = f
-        .set_len(next)
-        .and_then(|_| f.seek(SeekFrom::Start(0)))
-        .and_then(|_| f.write_all(&header.to_bytes()))
-        .and_then(|_| f.write_all(&table))
-        .and_then(|_| f.write_all(&body));
-    res.map_err(|e| io(&out, e))?;
-    out.commit()
+    out.finish()
 }
 
 /// The GPU memory a material takes in representation `r` at `width × height` on `grid` (mip 0 only):

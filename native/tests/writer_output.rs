@@ -168,3 +168,105 @@ fn material_files_and_conversions_replace_a_symlink_at_the_target_instead_of_fol
         ["pca.abtf", "pca8.abtf", "raw.abtf", "src.abtf", "victim"]
     );
 }
+
+/// The one writer writes every representation and copies what it is given encoded: the slices of a
+/// converted PCA, BC7 or RGBA8 file, pushed again with their stored bytes (`push_layer_encoded`) into
+/// `Writer::create_pca` / `Writer::create` with the same basis and options, are stored unchanged.
+#[test]
+fn the_writer_copies_encoded_slices_of_every_representation_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (16, 12);
+    let layers: Vec<LinearImage> = (0..grid().measured_node_count())
+        .map(|i| {
+            let mut img = LinearImage::filled(w, h, [0.0; 4]);
+            for (t, px) in img.texels.iter_mut().enumerate() {
+                let x = (t % w as usize) as f32 / w as f32;
+                *px = [x * (i + 1) as f32 / 8.0, 0.5 - 0.3 * x, 0.2, 1.0];
+            }
+            img
+        })
+        .collect();
+    let raw = dir.path().join("raw.abtf");
+    let opts = WriteOptions {
+        texel_format: TexelFormat::Rgba16Float,
+        mips: true,
+        ..WriteOptions::default()
+    };
+    write_material(&raw, grid(), &layers, opts).unwrap();
+    let src = MaterialFile::open(&raw).unwrap();
+    for rep in ["pca4-f16", "pca4-u8", "bc7", "rgba8-srgb"] {
+        let out = dir.path().join(format!("{rep}.abtf"));
+        let opts = ConvertOptions {
+            compression: Some(Compression::Lz4),
+            ..ConvertOptions::default()
+        };
+        convert(&src, &out, Representation::parse(rep).unwrap(), &opts).unwrap();
+        let f = MaterialFile::open(&out).unwrap();
+        let again = dir.path().join(format!("{rep}-again.abtf"));
+        let wopts = WriteOptions {
+            texel_format: f.texel_format(),
+            block: f.block_format(),
+            mips: true,
+            compression: Compression::Lz4,
+            metadata: f.metadata().clone(),
+            ..WriteOptions::default()
+        };
+        let (mut writer, slices) = match f.pca() {
+            Some(basis) => (
+                Writer::create_pca(&again, f.grid().clone(), w, h, basis.clone(), wopts).unwrap(),
+                basis.slice_count(),
+            ),
+            None => (
+                Writer::create(&again, f.grid().clone(), w, h, wopts).unwrap(),
+                f.grid().measured_node_count(),
+            ),
+        };
+        let source = NodeSource::new(&f).unwrap();
+        for s in 0..slices {
+            let bytes = f.read_stored_vec(s, 0).unwrap();
+            let decoded = match f.pca() {
+                Some(basis) => {
+                    let storage = basis.format().storage();
+                    let mut img = LinearImage::filled(w, h, [0.0; 4]);
+                    for (i, t) in img.texels.iter_mut().enumerate() {
+                        *t = storage.decode(&bytes, i * storage.bytes_per_texel());
+                    }
+                    img
+                }
+                None => source.node(s).unwrap(),
+            };
+            writer.push_layer_encoded(&decoded, bytes).unwrap();
+        }
+        writer.finish().unwrap();
+        let copy = MaterialFile::open(&again).unwrap();
+        for s in 0..slices {
+            assert_eq!(
+                copy.read_stored_vec(s, 0).unwrap(),
+                f.read_stored_vec(s, 0).unwrap(),
+                "{rep}: slice {s}"
+            );
+        }
+    }
+}
+
+#[test]
+fn an_encoded_slice_of_the_wrong_size_or_one_slice_too_many_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let opts = WriteOptions {
+        block: Some(BlockFormat::Bc7Unorm),
+        ..WriteOptions::default()
+    };
+    let mut w = Writer::create(dir.path().join("a.abtf"), grid(), 8, 8, opts).unwrap();
+    let img = LinearImage::filled(8, 8, [0.5; 4]);
+    let e = w
+        .push_layer_encoded(&img, vec![0; 16])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("16 bytes") && e.contains("64"), "{e}");
+    for _ in 0..grid().measured_node_count() {
+        w.push_layer_encoded(&img, vec![0; 64]).unwrap();
+    }
+    let e = w.push_layer(&img).unwrap_err().to_string();
+    assert!(e.contains("already written"), "{e}");
+    w.finish().unwrap();
+}

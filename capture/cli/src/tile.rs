@@ -40,7 +40,7 @@
 //!   shifted by one tile period, averaged over x and y: 1.0 for plain repetition (and for `wrap`, which
 //!   is periodic), low for a layout that does not repeat.
 
-use abtf::{MaterialFile, NodeSource, Representation, WriteOptions, Writer};
+use abtf::{MaterialFile, NodeSource, WriteOptions, Writer};
 use abtf_capture::error::{CliError, Context, Result};
 use abtf_capture::progress::Progress;
 use serde::Serialize;
@@ -81,6 +81,8 @@ pub struct TileReport {
     /// `wrap`: under hex tiling, the RMS difference between a blended texel and its dominant tap's
     /// own texel ÷ the features' RMS spread (angular consistency of the blend; 0 = a measured lobe).
     pub stochastic_lobe_error: Option<f64>,
+    /// A BC source's blocks: how many the tile copied unchanged and how many it had to re-encode.
+    pub blocks: BlockCopies,
     /// Wall time of the whole command (reading, search, writing), seconds, and per megatexel × layer
     /// of the source (informative; the benchmarks are in docs/benchmarks.md).
     pub seconds: f64,
@@ -483,47 +485,88 @@ fn open_source(input: &Path) -> Result<MaterialFile> {
     Ok(file)
 }
 
-/// [`write_mapped`] for a PCA: the coefficient slices mapped texel by texel (each tile texel keeps a
-/// source texel's coefficients, hence its reconstruction under every light), the basis kept.
-fn write_mapped_pca(
-    file: &MaterialFile,
-    output: &Path,
-    (ow, oh): (u32, u32),
-    map: &[(u32, u32)],
-    metadata: abtf::Metadata,
-) -> Result<()> {
-    let basis = file.pca().expect("a PCA file").clone();
-    let storage = basis.format().storage();
-    let w = file.width();
-    let slices = (0..basis.slice_count())
-        .map(|s| {
-            let bytes = file
-                .read_layer_vec(s, 0)
-                .context("reading a coefficient slice")?;
-            let bpt = storage.bytes_per_texel();
-            let mut out = abtf::LinearImage::filled(ow, oh, [0.0; 4]);
-            for (t, &(sx, sy)) in out.texels.iter_mut().zip(map) {
-                let at = (sy * w + sx) as usize * bpt;
-                *t = basis.decode(s, storage.decode(&bytes, at));
-            }
-            Ok(out)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let projection = abtf::pca_fit::Projection { basis, slices };
-    abtf::convert::write_pca(
-        output,
-        file.grid(),
-        &metadata,
-        &projection,
-        file.mip_count() > 1,
-        compression_of(file)?,
-    )
-    .with_context(|| format!("cannot write {}", output.display()))
+/// What writing a mapped material did to its BC blocks (mip 0, over every layer): a raw or PCA
+/// file's texels are all copied byte for byte, so both counts are 0 for them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct BlockCopies {
+    /// Blocks copied from the source unchanged: the whole 4 × 4 block is one source block, moved.
+    pub copied: u64,
+    /// Blocks encoded anew from the mapped texels: a cut runs through them, or their source texels
+    /// are not one aligned block.
+    pub reencoded: u64,
 }
 
-/// Writes `output`: `ow × oh` texels, texel i a copy of source texel `map[i]` in every layer, in the
-/// source's representation (texel format or blocks, or a PCA's coefficients), mips and compression,
-/// with `metadata`.
+/// Mip 0 of one mapped slice in the source's own encoding. `bytes`: the source slice's mip 0 as
+/// stored (texels or blocks); `mapped`: the output slice decoded, texel i the source texel `map[i]`
+/// (the domain the writer takes: linear for layers, stored for PCA slices). Texels are copied byte
+/// for byte; a BC block is copied where the output block is a whole source block moved (each of
+/// its 16 texels the matching texel of one aligned source block), and encoded from `mapped` where
+/// it is not.
+fn mapped_mip0(
+    file: &MaterialFile,
+    bytes: &[u8],
+    mapped: &abtf::LinearImage,
+    map: &[(u32, u32)],
+    copies: &mut BlockCopies,
+) -> Vec<u8> {
+    let (w, h) = (file.width(), file.height());
+    let (ow, oh) = (mapped.width, mapped.height);
+    let Some(block) = file.block_format() else {
+        let bpt = match file.pca() {
+            Some(basis) => basis.format().storage().bytes_per_texel(),
+            None => file.texel_format().bytes_per_texel(),
+        };
+        let mut out = vec![0u8; map.len() * bpt];
+        for (o, &(sx, sy)) in out.chunks_exact_mut(bpt).zip(map) {
+            let at = (sy * w + sx) as usize * bpt;
+            o.copy_from_slice(&bytes[at..at + bpt]);
+        }
+        return out;
+    };
+    const B: u32 = 4;
+    let (sbw, obw, obh) = (w.div_ceil(B), ow.div_ceil(B), oh.div_ceil(B));
+    // The source block a whole output block is, if it is one.
+    let source_block = |bx: u32, by: u32| -> Option<(u32, u32)> {
+        if (bx + 1) * B > ow || (by + 1) * B > oh {
+            return None;
+        }
+        let (sx0, sy0) = map[(by * B * ow + bx * B) as usize];
+        if sx0 % B != 0 || sy0 % B != 0 || sx0 + B > w || sy0 + B > h {
+            return None;
+        }
+        let moved = (0..B).all(|dy| {
+            (0..B)
+                .all(|dx| map[((by * B + dy) * ow + bx * B + dx) as usize] == (sx0 + dx, sy0 + dy))
+        });
+        moved.then_some((sx0 / B, sy0 / B))
+    };
+    let sources: Vec<Option<(u32, u32)>> = (0..obh)
+        .flat_map(|by| (0..obw).map(move |bx| (bx, by)))
+        .map(|(bx, by)| source_block(bx, by))
+        .collect();
+    let mut out = if sources.iter().all(Option::is_some) {
+        vec![0u8; sources.len() * abtf::block::BLOCK_BYTES]
+    } else {
+        abtf::block::encode::encode_image(mapped, block, abtf::BlockQuality::Default)
+    };
+    let n = abtf::block::BLOCK_BYTES;
+    for (o, src) in out.chunks_exact_mut(n).zip(&sources) {
+        match *src {
+            Some((sbx, sby)) => {
+                let at = (sby * sbw + sbx) as usize * n;
+                o.copy_from_slice(&bytes[at..at + n]);
+                copies.copied += 1;
+            }
+            None => copies.reencoded += 1,
+        }
+    }
+    out
+}
+
+/// Writes `output`: `ow × oh` texels, texel i a copy of source texel `map[i]` in every slice, in the
+/// source's representation (texel format or blocks, or a PCA's coefficients with its basis), mips
+/// and compression, with `metadata` — through the one writer, mip 0 copied ([`mapped_mip0`]), the
+/// mips and the pole computed from the copies as for any file.
 fn write_mapped(
     file: &MaterialFile,
     src: &NodeSource<'_>,
@@ -532,10 +575,7 @@ fn write_mapped(
     map: &[(u32, u32)],
     metadata: abtf::Metadata,
     quiet: bool,
-) -> Result<()> {
-    if let Representation::Pca { .. } = file.representation() {
-        return write_mapped_pca(file, output, (ow, oh), map, metadata);
-    }
+) -> Result<BlockCopies> {
     let grid = file.grid().clone();
     let w = file.width();
     let opts = WriteOptions {
@@ -546,23 +586,52 @@ fn write_mapped(
         metadata,
         ..WriteOptions::default()
     };
-    let mut writer = Writer::create(output, grid.clone(), ow, oh, opts)
-        .with_context(|| format!("cannot write {}", output.display()))?;
-    let progress = Progress::new(grid.measured_node_count() as u64, "layers", quiet);
-    for node in 0..grid.measured_node_count() {
-        let img = src.node(node).context("reading a layer")?;
-        let mut out = abtf::LinearImage::filled(ow, oh, [0.0; 4]);
-        for (t, &(sx, sy)) in out.texels.iter_mut().zip(map) {
-            *t = img.texels[(sy * w + sx) as usize];
+    let cannot_write = || format!("cannot write {}", output.display());
+    let (mut writer, slices) = match file.pca() {
+        Some(basis) => (
+            Writer::create_pca(output, grid, ow, oh, basis.clone(), opts)
+                .with_context(cannot_write)?,
+            basis.slice_count(),
+        ),
+        None => (
+            Writer::create(output, grid.clone(), ow, oh, opts).with_context(cannot_write)?,
+            grid.measured_node_count(),
+        ),
+    };
+    let mut copies = BlockCopies::default();
+    let progress = Progress::new(slices as u64, "slices", quiet);
+    for slice in 0..slices {
+        let bytes = file
+            .read_stored_vec(slice, 0)
+            .with_context(|| format!("reading slice {slice}"))?;
+        // The slice decoded, in the writer's domain: a PCA's stored coefficients, a layer's radiance.
+        let decoded = match file.pca() {
+            Some(basis) => {
+                let storage = basis.format().storage();
+                let bpt = storage.bytes_per_texel();
+                let mut img = abtf::LinearImage::filled(file.width(), file.height(), [0.0; 4]);
+                for (i, t) in img.texels.iter_mut().enumerate() {
+                    *t = storage.decode(&bytes, i * bpt);
+                }
+                img
+            }
+            None => src.node(slice).context("reading a layer")?,
+        };
+        let mut mapped = abtf::LinearImage::filled(ow, oh, [0.0; 4]);
+        for (t, &(sx, sy)) in mapped.texels.iter_mut().zip(map) {
+            *t = decoded.texels[(sy * w + sx) as usize];
         }
-        writer.push_layer(&out).context("writing a layer")?;
+        let mip0 = mapped_mip0(file, &bytes, &mapped, map, &mut copies);
+        writer
+            .push_layer_encoded(&mapped, mip0)
+            .context("writing a slice")?;
         progress.inc(1);
     }
     progress.finish();
     writer
         .finish()
         .with_context(|| format!("cannot finish {}", output.display()))?;
-    Ok(())
+    Ok(copies)
 }
 
 /// Microseconds per megatexel × layer of a `w × h` source of `layers` layers in `seconds`.
@@ -634,7 +703,7 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
         serde_json::json!({ "method": "wrap", "band_texels": [b, b], "source_size": [w, h] }),
     );
     let (tw, th) = (map.tw as u32, map.th as u32);
-    write_mapped(&file, &src, output, (tw, th), &map.src, metadata, quiet)?;
+    let blocks = write_mapped(&file, &src, output, (tw, th), &map.src, metadata, quiet)?;
     let seconds = started.elapsed().as_secs_f64();
     Ok(TileReport {
         method: "wrap",
@@ -653,6 +722,7 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
         repetition: rep,
         repetition_stochastic: Some(rep_stochastic),
         stochastic_lobe_error: Some(lobe_stochastic),
+        blocks,
         seconds,
         us_per_megatexel_layer: per_megatexel_layer(seconds, w, h, grid.measured_node_count()),
     })
@@ -1252,7 +1322,7 @@ pub fn wang(
         .extra
         .insert("tiling".into(), serde_json::Value::Object(tiling));
     let side = 4 * t;
-    write_mapped(&file, &src, output, (side, side), &map, metadata, quiet)?;
+    let blocks = write_mapped(&file, &src, output, (side, side), &map, metadata, quiet)?;
     let seconds = started.elapsed().as_secs_f64();
     Ok(TileReport {
         method: "wang",
@@ -1271,6 +1341,7 @@ pub fn wang(
         repetition: rep,
         repetition_stochastic: None,
         stochastic_lobe_error: None,
+        blocks,
         seconds,
         us_per_megatexel_layer: per_megatexel_layer(seconds, w, h, grid.measured_node_count()),
     })
@@ -1280,7 +1351,7 @@ impl TileReport {
     pub fn to_text(&self) -> String {
         format!(
             "{} ({}×{}) → {} ({} {}: {} tile(s) of {}×{} texels, {:.2} × {:.2} mm): seam visibility \
-             {:.3} (repeated as it was: {:.3}), repetition {:.3} (as it was: {:.3}); {:.1} s",
+             {:.3} (repeated as it was: {:.3}), repetition {:.3} (as it was: {:.3}){}; {:.1} s",
             self.input,
             self.source_size[0],
             self.source_size[1],
@@ -1300,6 +1371,14 @@ impl TileReport {
             self.seam_visibility_plain,
             self.repetition,
             self.repetition_plain,
+            if self.blocks.copied + self.blocks.reencoded > 0 {
+                format!(
+                    "; BC blocks at mip 0: {} copied, {} re-encoded (a cut runs through them)",
+                    self.blocks.copied, self.blocks.reencoded
+                )
+            } else {
+                String::new()
+            },
             self.seconds
         )
     }

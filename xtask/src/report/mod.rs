@@ -16,7 +16,7 @@ mod photo;
 mod plots;
 mod tiling;
 
-use abtf::convert::{convert, gpu_bytes, write_pca, ConvertOptions};
+use abtf::convert::{convert, gpu_bytes, write_projection, ConvertOptions};
 use abtf::pca_fit::{self as fit, FitOptions};
 use abtf::{
     AngleGrid, Interpolation, LayerPlan, Material, MaterialFile, Representation, Scene, SceneLight,
@@ -300,7 +300,7 @@ fn measure_material(
                 basis,
                 coefficients,
             } => fit::project(&src_file, &fitted, basis, coefficients).and_then(|p| {
-                write_pca(
+                write_projection(
                     &path,
                     grid,
                     src_file.metadata(),
