@@ -356,7 +356,7 @@ static class InteropTest
                     bool ok = l.count == uint.Parse(w[6]);
                     for (int s = 0; s < 4; s++)
                     {
-                        ok &= l.Layer(s) == uint.Parse(w[7 + s]);
+                        ok &= l.Node(s) == uint.Parse(w[7 + s]);
                         double e = Math.Abs(l.Weight(s) - F(w[11 + s]));
                         maxLookupError = Math.Max(maxLookupError, e);
                         ok &= e <= 1e-7;

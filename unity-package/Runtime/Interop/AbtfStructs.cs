@@ -149,24 +149,27 @@ namespace Abtf.Interop
         }
     }
 
-    /// <summary>Mirror of <c>AbtfLookup</c>: grid nodes (layer0..3 are node indices: for a raw file node i is stored layer i) and weights for a light direction.</summary>
+    /// <summary>Mirror of <c>AbtfLookup</c>: the grid nodes (indices into 0..nodeCount of <see cref="AbtfInfo"/>;
+    /// for a raw file node i is stored layer i, for a PCA file nodes are not slices) and weights for a light
+    /// direction.</summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct AbtfLookup
     {
         /// <summary>Used slots, 0..4 (0 at or below the horizon).</summary>
         public uint count;
-        public uint layer0, layer1, layer2, layer3;
+        /// <summary>Node indices of slots 0..3 (C: <c>nodes[4]</c>).</summary>
+        public uint node0, node1, node2, node3;
         public float weight0, weight1, weight2, weight3;
 
-        /// <summary>Layer index of slot i (0..3).</summary>
-        public uint Layer(int i)
+        /// <summary>Node index of slot i (0..3).</summary>
+        public uint Node(int i)
         {
             switch (i)
             {
-                case 0: return layer0;
-                case 1: return layer1;
-                case 2: return layer2;
-                case 3: return layer3;
+                case 0: return node0;
+                case 1: return node1;
+                case 2: return node2;
+                case 3: return node3;
                 default: throw new ArgumentOutOfRangeException("i");
             }
         }
@@ -183,6 +186,15 @@ namespace Abtf.Interop
                 default: throw new ArgumentOutOfRangeException("i");
             }
         }
+
+        // The names before "node" meant one thing everywhere (issue 24): a lookup returns grid nodes.
+        // Kept so code written against them still compiles, with a warning saying what to use.
+        [Obsolete("A lookup returns grid nodes: use Node(i)")]
+        public uint Layer(int i) { return Node(i); }
+        [Obsolete("Use node0")] public uint layer0 { get { return node0; } }
+        [Obsolete("Use node1")] public uint layer1 { get { return node1; } }
+        [Obsolete("Use node2")] public uint layer2 { get { return node2; } }
+        [Obsolete("Use node3")] public uint layer3 { get { return node3; } }
     }
 
     /// <summary>Mirror of <c>AbtfLookupWide</c>: the Catmull-Rom taps (abtf_lookup_wide), up to 4 rows (θ nodes)
