@@ -731,19 +731,25 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
 // ---------------------------------------------------------------------------------------------------
 // Wang tiles.
 
-/// A small seeded generator (SplitMix64): the search is the same for the same seed on every machine.
-struct Rng(u64);
+/// The search's seeded generator: SplitMix64 from rand_xoshiro (the rand project's, on the same
+/// rand_core as the test kit's PCG), so the search is the same for the same seed on every machine —
+/// and the same stream as the hand-written SplitMix64 it replaces, so tiles made before are made
+/// again bit for bit (with PCG instead, one of three gravel seeds of tests/tile_cli.rs misses the
+/// seam bound: the search is seed-sensitive).
+struct Rng(rand_xoshiro::SplitMix64);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+    fn new(seed: u64) -> Rng {
+        use rand_core::SeedableRng;
+        Rng(rand_xoshiro::SplitMix64::seed_from_u64(seed))
     }
 
-    /// Uniform in `lo..=hi`.
+    fn next(&mut self) -> u64 {
+        use rand_core::Rng as _;
+        self.0.next_u64()
+    }
+
+    /// Uniform in `lo..=hi` (the modulo bias is below 2⁻⁴⁰ for the ranges a search uses).
     fn range(&mut self, lo: usize, hi: usize) -> usize {
         lo + (self.next() % (hi - lo + 1) as u64) as usize
     }
@@ -1269,7 +1275,7 @@ pub fn wang(
             "searching the edge regions of 16 Wang tiles of {t} × {t} texels (seed {seed})"
         );
     }
-    let mut rng = Rng(seed as u64 ^ 0x5eed_0000_0000_0000);
+    let mut rng = Rng::new(seed as u64 ^ 0x5eed_0000_0000_0000);
     let (regions, cuts) = search_edge_regions(&f, &g, &mut rng);
     let tiles = build_tiles(&f, &g, &regions, &cuts, &mut rng);
 
@@ -1408,7 +1414,7 @@ mod tests {
     /// Features of a `w × h` material with a different random vector per texel (so any two texels
     /// differ and the cuts have something to choose).
     fn random_features(w: usize, h: usize, seed: u64) -> Features {
-        let mut rng = Rng(seed);
+        let mut rng = Rng::new(seed);
         let dims = 6;
         let data = (0..w * h * dims)
             .map(|_| (rng.next() >> 40) as f32 / (1u64 << 24) as f32)
@@ -1426,7 +1432,7 @@ mod tests {
         ] {
             let f = random_features(w, h, seed);
             let g = WangGeometry { t, w, h };
-            let mut rng = Rng(seed);
+            let mut rng = Rng::new(seed);
             let (regions, cuts) = search_edge_regions(&f, &g, &mut rng);
             let tiles = build_tiles(&f, &g, &regions, &cuts, &mut rng);
             let hf = t / 2;
