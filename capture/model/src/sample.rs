@@ -15,6 +15,7 @@
 
 use crate::error::{Error, Result};
 use crate::font;
+use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -22,24 +23,29 @@ use std::path::Path;
 /// The fixed seed of every random choice in the sample.
 pub const SEED: u32 = 0xABF0_2024;
 
-/// A 3-vector (direction or linear RGB).
+/// A 3-vector (direction or linear RGB): the model's interface; the arithmetic is glam's [`DVec3`].
 pub type Vec3 = [f64; 3];
 
 fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    DVec3::from(a).dot(DVec3::from(b))
 }
 
+/// `v` over its length, +z for the zero vector. Divided rather than multiplied by the reciprocal
+/// (glam's `normalize_or`), so the model's numbers stay those it had before glam.
 fn normalize(v: Vec3) -> Vec3 {
-    let l = dot(v, v).sqrt();
-    if l > 0.0 {
-        v.map(|c| c / l)
-    } else {
-        [0.0, 0.0, 1.0]
-    }
+    let v = DVec3::from(v);
+    let l = v.length();
+    let unit = if l > 0.0 { v / l } else { DVec3::Z };
+    unit.to_array()
+}
+
+/// The halfway vector of two directions, unit.
+fn halfway(l: Vec3, v: Vec3) -> Vec3 {
+    normalize((DVec3::from(l) + DVec3::from(v)).to_array())
 }
 
 fn scale(v: Vec3, s: f64) -> Vec3 {
-    v.map(|c| c * s)
+    (DVec3::from(v) * s).to_array()
 }
 
 /// A 32-bit integer hash (lowbias32 by Chris Wellons), mixed with a seed.
@@ -104,7 +110,7 @@ fn ward(l: Vec3, v: Vec3, n: Vec3, tx: Vec3, ty: Vec3, ax: f64, ay: f64) -> f64 
     if nl <= 0.0 || nv <= 0.0 {
         return 0.0;
     }
-    let h = normalize([l[0] + v[0], l[1] + v[1], l[2] + v[2]]);
+    let h = halfway(l, v);
     let nh = dot(n, h);
     if nh <= 0.0 {
         return 0.0;
@@ -192,18 +198,13 @@ const PHOTO_SHEEN: f64 = 0.05;
 /// `w` (tangent space) in the frame of the unit normal `n`: the minimal rotation taking +z to `n`,
 /// inverted (Rodrigues' formula about z × n). For n = +z this is the identity.
 fn to_local(n: Vec3, w: Vec3) -> Vec3 {
-    let k = 1.0 / (1.0 + n[2]);
-    let (a, b, c) = (
-        1.0 - n[0] * n[0] * k,
-        -n[0] * n[1] * k,
-        1.0 - n[1] * n[1] * k,
-    );
-    // Columns of the rotation: t1 = (a, b, −nx), t2 = (b, c, −ny), n.
-    [
-        a * w[0] + b * w[1] - n[0] * w[2],
-        b * w[0] + c * w[1] - n[1] * w[2],
-        dot(n, w),
-    ]
+    let n = DVec3::from(n);
+    let k = 1.0 / (1.0 + n.z);
+    let (a, b, c) = (1.0 - n.x * n.x * k, -n.x * n.y * k, 1.0 - n.y * n.y * k);
+    // The rotation's columns t1, t2, n: the frame's tangents and normal; its transpose takes w into
+    // the frame.
+    let frame = DMat3::from_cols(DVec3::new(a, b, -n.x), DVec3::new(b, c, -n.y), n);
+    frame.transpose_mul_vec3(DVec3::from(w)).to_array()
 }
 
 impl SampleModel {
@@ -543,11 +544,7 @@ impl SampleModel {
             } => {
                 let nl = dot(normal, l).max(0.0);
                 let tx = normalize([normal[2], 0.0, -normal[0]]);
-                let ty = [
-                    normal[1] * tx[2] - normal[2] * tx[1],
-                    normal[2] * tx[0] - normal[0] * tx[2],
-                    normal[0] * tx[1] - normal[1] * tx[0],
-                ];
+                let ty = DVec3::from(normal).cross(DVec3::from(tx)).to_array();
                 let s = gloss * ward(l, v, normal, tx, ty, 0.16, 0.16) * nl;
                 albedo.map(|c| c / PI * nl + s)
             }
@@ -568,7 +565,7 @@ impl SampleModel {
                 let diffuse = base.map(|c| c / PI);
                 let glint = match flake {
                     Some((n, color)) => {
-                        let h = normalize([l[0] + v[0], l[1] + v[1], l[2] + v[2]]);
+                        let h = halfway(l, v);
                         let a = dot(h, n).clamp(-1.0, 1.0).acos();
                         let g = 0.30 * (-(a / FLAKE_SIGMA).powi(2)).exp();
                         color.map(|c| c * g)

@@ -6,6 +6,7 @@
 //! camera responses normalised so that a perfect white under the *nominal* LED gives green 1 (a raw
 //! camera's scale: red and blue below 1, so an uncorrected camera shows a colour cast).
 
+use glam::{DMat3, DVec3};
 use std::sync::OnceLock;
 
 /// Samples per spectrum: 380, 385, …, 780 nm.
@@ -261,9 +262,14 @@ pub const XYZ_TO_REC709: [[f64; 3]; 3] = [
     [0.0556434, -0.2040259, 1.0572252],
 ];
 
+/// A row-major 3 × 3 matrix (the interface of this module) as glam's.
+fn mat3(m: &[[f64; 3]; 3]) -> DMat3 {
+    DMat3::from_rows(m[0].into(), m[1].into(), m[2].into())
+}
+
 /// `m · v`.
 pub fn mul(m: &[[f64; 3]; 3], v: Vec3) -> Vec3 {
-    [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
+    (mat3(m) * DVec3::from(v)).to_array()
 }
 
 fn gaussian(centre_nm: f64, fwhm_nm: f64) -> Spectrum {
@@ -330,18 +336,16 @@ pub fn rec709_basis() -> &'static [Spectrum; 3] {
     })
 }
 
-/// The inverse of a 3 × 3 matrix, `None` when (numerically) singular.
+/// The inverse of a 3 × 3 matrix, `None` when (numerically) singular: a determinant below 1e-12 in
+/// magnitude, or not finite.
 pub fn invert3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
-    let c = |r: usize, k: usize| {
-        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
-        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
-        m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
-    };
-    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    let m = mat3(m);
+    let det = m.determinant();
     if !det.is_finite() || det.abs() < 1e-12 {
         return None;
     }
-    Some([0, 1, 2].map(|r| [0, 1, 2].map(|k| c(k, r) / det)))
+    let inv = m.try_inverse()?;
+    Some([0, 1, 2].map(|r| inv.row(r).to_array()))
 }
 
 /// What the simulated camera (sensor and light) sees under one LED: its response to each ColorChecker patch, to a
