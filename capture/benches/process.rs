@@ -203,6 +203,7 @@ fn run(n: u32) {
         for j in 1..refs.len() {
             let prior = table_turn(scene.reached[0], prior_centre)
                 .inverse()
+                .unwrap()
                 .then_after(&table_turn(scene.reached[j], prior_centre));
             // Rotation 0 is at 0.12°: the truth for "onto rotation 0" is the turn onto 0° composed
             // with rotation 0's own turn back.

@@ -145,9 +145,11 @@ pub struct Geometry {
 }
 
 /// RMS over a grid of the ROI (0° frame) of the distance between where `a` and `b` (each a frame →
-/// 0° map) say a ROI point comes from, pixels.
+/// 0° map) say a ROI point comes from, pixels; infinite (unbounded) when either has no inverse.
 pub fn disagreement_px(a: &Transform, b: &Transform, roi: PlanRoi) -> f64 {
-    let (ai, bi) = (a.inverse(), b.inverse());
+    let (Ok(ai), Ok(bi)) = (a.inverse(), b.inverse()) else {
+        return f64::INFINITY;
+    };
     let step = (roi.width.max(roi.height) / 32).max(1);
     let (mut sq, mut n) = (0.0, 0usize);
     let mut y = roi.y;
@@ -283,10 +285,19 @@ pub fn solve(
         ..RegisterOptions::default()
     };
     // Rotation j's frame → the base rotation's, a turn about `centre` by the reported angles.
-    let to_base = |j: usize, centre: (f64, f64)| {
-        table_turn(rotations[base].reached_deg, centre)
+    let to_base = |j: usize, centre: (f64, f64)| -> Result<Transform> {
+        let back = table_turn(rotations[base].reached_deg, centre)
             .inverse()
-            .then_after(&table_turn(rotations[j].reached_deg, centre))
+            .map_err(|e| {
+                CliError::with_source(
+                    format!(
+                        "the base rotation's turn (table at {}°)",
+                        rotations[base].reached_deg
+                    ),
+                    e,
+                )
+            })?;
+        Ok(back.then_after(&table_turn(rotations[j].reached_deg, centre)))
     };
     // A calibration places the frames: the lighting bias of the registration does not enter them, so
     // there is nothing for a check LED to bound.
@@ -332,7 +343,7 @@ pub fn solve(
                     rotations[j].reached_deg, rotations[j].reference.index
                 )
             };
-            let flow = register::register(&target, &moving, &to_base(j, start), &reg_opts)
+            let flow = register::register(&target, &moving, &to_base(j, start)?, &reg_opts)
                 .map_err(|e| CliError::with_source(what(), e))?;
             let r = if o.refine_ecc {
                 let ecc = register::register_ecc(
@@ -388,7 +399,10 @@ pub fn solve(
     }
 
     // The centre at the reported angles, from the reference's and the check LED's registrations.
-    let turn_of = |j: usize| linear(&to_base(j, (0.0, 0.0)));
+    let turns: Vec<Turn> = (0..rotations.len())
+        .map(|j| to_base(j, (0.0, 0.0)).map(|t| linear(&t)))
+        .collect::<Result<_>>()?;
+    let turn_of = |j: usize| turns[j];
     let others: Vec<usize> = (0..rotations.len()).filter(|&j| j != base).collect();
     let reference_sets: Vec<_> = others
         .iter()

@@ -773,7 +773,16 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     let roi = plan.roi;
     let roi_t = (roi.x, roi.y, roi.width, roi.height);
     for (j, t) in transforms.iter().enumerate() {
-        let out = roi_outside_px(roi_t, &t.inverse(), cam.width, cam.height);
+        let to_frame = t.inverse().map_err(|e| {
+            CliError::with_source(
+                format!(
+                    "rotation {j} (table at {}°) cannot be placed",
+                    rotations[j].reached_deg
+                ),
+                e,
+            )
+        })?;
+        let out = roi_outside_px(roi_t, &to_frame, cam.width, cam.height);
         if out > 0.0 {
             return Err(CliError::msg(format!(
                 "the ROI {},{} {}×{} is not inside the frame of rotation {j} (table at {}°): it falls \

@@ -8,21 +8,27 @@
 //! ([`table_turn`] does).
 
 use crate::error::{CliError, Result};
+use glam::{DMat3, DVec3};
 use opencv::core::{self, Mat, Point2f, Scalar, Size, TermCriteria, Vector};
 use opencv::prelude::*;
 use opencv::{calib3d, imgproc, video};
 
-/// A planar projective transform, row-major 3 × 3, mapping a point of one frame to another.
+/// A planar projective transform, row-major 3 × 3, mapping a point of one frame to another. The
+/// entries are the interface (the session's metadata, OpenCV); the arithmetic is glam's [`DMat3`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
     pub m: [[f64; 3]; 3],
 }
 
+/// A transform whose determinant keeps less than this fraction of the terms it is the sum of
+/// (expanded along a column) has lost it to rounding: numerically singular, no inverse. At 1e-10
+/// the determinant still has about six correct digits. Scale-free (a transform and a multiple of it
+/// are the same map) and blind to the translation, which plays no part in invertibility.
+const SINGULAR_CANCELLATION: f64 = 1e-10;
+
 impl Transform {
     pub fn identity() -> Transform {
-        Transform {
-            m: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        }
+        Transform::from_mat3(DMat3::IDENTITY)
     }
 
     /// A 2 × 3 affine matrix as a transform.
@@ -30,6 +36,19 @@ impl Transform {
         Transform {
             m: [a[0], a[1], [0.0, 0.0, 1.0]],
         }
+    }
+
+    /// The row-major entries of glam's (column-major) matrix.
+    fn from_mat3(m: DMat3) -> Transform {
+        Transform {
+            m: [0, 1, 2].map(|r| m.row(r).to_array()),
+        }
+    }
+
+    /// As glam's matrix.
+    fn mat3(&self) -> DMat3 {
+        let m = &self.m;
+        DMat3::from_rows(m[0].into(), m[1].into(), m[2].into())
     }
 
     /// Rotation of the picture by `angle_deg` counter-clockwise *as seen on the table from above* (v
@@ -49,42 +68,39 @@ impl Transform {
 
     /// Maps a point.
     pub fn apply(&self, p: (f64, f64)) -> (f64, f64) {
-        let m = &self.m;
-        let w = m[2][0] * p.0 + m[2][1] * p.1 + m[2][2];
-        (
-            (m[0][0] * p.0 + m[0][1] * p.1 + m[0][2]) / w,
-            (m[1][0] * p.0 + m[1][1] * p.1 + m[1][2]) / w,
-        )
+        let q = self.mat3() * DVec3::new(p.0, p.1, 1.0);
+        (q.x / q.z, q.y / q.z)
     }
 
     /// `self ∘ other`: first `other`, then `self`.
     pub fn then_after(&self, other: &Transform) -> Transform {
-        let mut m = [[0.0; 3]; 3];
-        for (i, row) in m.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = (0..3).map(|k| self.m[i][k] * other.m[k][j]).sum();
-            }
-        }
-        Transform { m }
+        Transform::from_mat3(self.mat3() * other.mat3())
     }
 
-    /// The inverse (the transform must be invertible).
-    pub fn inverse(&self) -> Transform {
-        let m = &self.m;
-        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        let cof = |r0: usize, r1: usize, c0: usize, c1: usize| {
-            m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    /// The inverse, or an error naming why there is none: an entry that is not finite, a zero
+    /// determinant, one lost to rounding ([`SINGULAR_CANCELLATION`]), or an inverse that overflows.
+    pub fn inverse(&self) -> Result<Transform> {
+        let m = self.mat3();
+        let no_inverse = |why: String| {
+            CliError::msg(format!("the transform {:?} has no inverse: {why}", self.m))
         };
-        let inv = [
-            [cof(1, 2, 1, 2), -cof(0, 2, 1, 2), cof(0, 1, 1, 2)],
-            [-cof(1, 2, 0, 2), cof(0, 2, 0, 2), -cof(0, 1, 0, 2)],
-            [cof(1, 2, 0, 1), -cof(0, 2, 0, 1), cof(0, 1, 0, 1)],
-        ];
-        Transform {
-            m: inv.map(|r| r.map(|v| v / det)),
+        if !m.is_finite() {
+            return Err(no_inverse("an entry is not finite".into()));
         }
+        // det = Σ of these terms (glam's determinant: x · (y × z) over the columns).
+        let terms = m.x_axis * m.y_axis.cross(m.z_axis);
+        let det = m.determinant();
+        if det == 0.0 {
+            return Err(no_inverse("it is singular (determinant 0)".into()));
+        }
+        if det.abs() < SINGULAR_CANCELLATION * terms.abs().element_sum() {
+            return Err(no_inverse(format!(
+                "it is numerically singular (determinant {det:e}, rounding noise beside its terms)"
+            )));
+        }
+        m.try_inverse()
+            .map(Transform::from_mat3)
+            .ok_or_else(|| no_inverse(format!("its inverse overflows (determinant {det:e})")))
     }
 
     /// Whether the last row is (0, 0, 1) (so `warpAffine` applies).
@@ -313,7 +329,7 @@ pub fn register(
         let (from, to) = track(&target8, &moving8, &mask, w, h, opts)?;
         // `from` in the target, `to` in the warped moving frame: fit warped → target.
         let (correction, inlier_idx) = fit(&to, &from, opts)?;
-        let unwarp = current.inverse();
+        let unwarp = current.inverse()?;
         pairs = inlier_idx
             .iter()
             .map(|&i| {
@@ -888,7 +904,7 @@ pub fn register_ecc(
         ]);
     }
     // `warp` maps target → warped moving; the correction is its inverse.
-    let correction = Transform::affine(warp).inverse();
+    let correction = Transform::affine(warp).inverse()?;
     Ok(Registration {
         transform: correction.then_after(prior),
         residual_px: 0.0,
@@ -992,7 +1008,7 @@ pub fn register_features(
     };
     let tracked = src.len();
     let (correction, idx) = fit(&src, &dst, &fit_opts)?;
-    let unwarp = prior.inverse();
+    let unwarp = prior.inverse()?;
     let pairs: Vec<Pair> = idx
         .iter()
         .map(|&i| {
@@ -1043,8 +1059,40 @@ mod tests {
             (back.0 - (x - 0.5)).abs() < 1e-9 && (back.1 - (y - 0.5)).abs() < 1e-9,
             "{back:?}"
         );
-        let i = t.inverse().then_after(&t);
+        let i = t.inverse().unwrap().then_after(&t);
         assert!((i.m[0][0] - 1.0).abs() < 1e-12 && i.m[0][2].abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_singular_or_non_finite_transform_has_no_inverse_and_the_error_says_why() {
+        let why = |t: Transform| t.inverse().unwrap_err().to_string();
+        let e = why(Transform::affine([[1.0, 2.0, 5.0], [2.0, 4.0, 7.0]]));
+        assert!(
+            e.contains("has no inverse: it is singular (determinant 0)"),
+            "{e}"
+        );
+        // Rows parallel to within 1e-13: what is left of the determinant is rounding noise.
+        let e = why(Transform::affine([
+            [1.0, 1.0, 0.0],
+            [1.0, 1.0 + 1e-13, 0.0],
+        ]));
+        assert!(e.contains("numerically singular"), "{e}");
+        let mut t = Transform::identity();
+        t.m[1][2] = f64::NAN;
+        assert!(why(t).contains("an entry is not finite"), "{}", why(t));
+        t.m[1][2] = f64::INFINITY;
+        assert!(why(t).contains("an entry is not finite"), "{}", why(t));
+        let e = why(Transform::affine([[1e-160, 0.0, 0.0], [0.0, 1e-160, 0.0]]));
+        assert!(e.contains("its inverse overflows"), "{e}");
+        // Neither a small scale nor a large translation makes a transform singular.
+        let t = Transform::affine([[1e-3, 2e-4, 5000.0], [-2e-4, 1e-3, -3000.0]]);
+        let i = t.inverse().unwrap().then_after(&t);
+        for (r, row) in i.m.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                // The translation is the difference of numbers near 5e6: rounding at 1e-9.
+                assert!((v - f64::from(r == c)).abs() < 1e-8, "{:?}", i.m);
+            }
+        }
     }
 
     #[test]

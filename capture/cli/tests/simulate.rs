@@ -27,8 +27,10 @@ const ABTF: &str = env!("CARGO_BIN_EXE_abtf");
 fn registration_error_px(truth: &Truth, j: usize, est: &Transform) -> f64 {
     let centre = (truth.centre_px[0], truth.centre_px[1]);
     let (a, b) = (
-        est.inverse(),
-        table_turn(truth.rotations[j].true_deg, centre).inverse(),
+        est.inverse().unwrap(),
+        table_turn(truth.rotations[j].true_deg, centre)
+            .inverse()
+            .unwrap(),
     );
     let r = truth.roi;
     let mut sq = 0.0;

@@ -263,7 +263,10 @@ impl Scene {
     /// RMS over the ROI's pixel centres of the distance between where `est` and the truth say each
     /// 0°-frame pixel comes from in rotation `j`'s frame.
     pub fn registration_error_px(&self, j: usize, est: &Transform) -> f64 {
-        let (a, b) = (est.inverse(), self.true_transform(j).inverse());
+        let (a, b) = (
+            est.inverse().unwrap(),
+            self.true_transform(j).inverse().unwrap(),
+        );
         let r = self.plan.roi;
         let mut sq = 0.0;
         for y in r.y..r.y + r.height {
