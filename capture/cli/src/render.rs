@@ -12,6 +12,7 @@ use abtf_capture::args::AnglePair;
 use abtf_capture::error::{CliError, Context, Result};
 use abtf_capture::output::{save_png, srgb8, PngEffort};
 use abtf_capture::progress::Progress;
+use glam::{DMat3, DVec3, Vec3};
 use image::RgbImage;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -79,17 +80,14 @@ impl Surface {
         p: [f32; 2],
         mut f: impl FnMut(f32, f32) -> Result<[f32; 3]>,
     ) -> Result<[f32; 3]> {
-        let mut acc = [0.0f32; 3];
+        let mut acc = Vec3::ZERO;
         for (uv, w) in self.taps(p) {
             if w == 0.0 {
                 continue;
             }
-            let rgb = f(uv[0], uv[1])?;
-            for c in 0..3 {
-                acc[c] += w * rgb[c];
-            }
+            acc += Vec3::from(f(uv[0], uv[1])?) * w;
         }
-        Ok(acc)
+        Ok(acc.to_array())
     }
 }
 
@@ -173,33 +171,21 @@ struct Sky {
 }
 
 impl Sky {
-    /// The ambient term at (u, v) for a tangent frame (rows t, b, n in the render's space) and the
-    /// tangent-space view, with the material's observer fall-off — as AbtfShadeAmbient draws it.
-    fn ambient(
-        &self,
-        m: &Material,
-        u: f32,
-        v: f32,
-        frame: [[f64; 3]; 3],
-        view_ts: [f64; 3],
-    ) -> [f32; 3] {
-        let len = dot(view_ts, view_ts).sqrt();
+    /// The ambient term at (u, v) for a tangent frame (`to_tangent`: rows t, b, n in the render's
+    /// space) and the tangent-space view, with the material's observer fall-off — as
+    /// AbtfShadeAmbient draws it.
+    fn ambient(&self, m: &Material, u: f32, v: f32, to_tangent: DMat3, view_ts: DVec3) -> Vec3 {
+        let len = view_ts.length();
         let f = if len > 0.0 {
-            m.metadata().observer_falloff.factor(view_ts[2] / len) as f32
+            m.metadata().observer_falloff.factor(view_ts.z / len) as f32
         } else {
             0.0
         };
+        // The core takes the frame's rows: the columns of the transpose.
+        let frame = to_tangent.transpose().to_cols_array_2d();
         let a = sh::shade_ambient(&sh::sample(&self.image, u, v), &self.probe, frame);
-        a.map(|c| c * f)
+        Vec3::from(a) * f
     }
-}
-
-fn add(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-fn to_f32(v: [f64; 3]) -> [f32; 3] {
-    v.map(|c| c as f32)
 }
 
 /// Fills a `w × h` picture row by row in parallel; `pixel(col, row)` returns linear RGB.
@@ -236,8 +222,8 @@ fn render_plane(
 ) -> Result<RgbImage> {
     let w = opts.size;
     let h = ((opts.size as f64 * m.height() as f64 / m.width() as f64).round() as u32).max(1);
-    let light = to_f32(opts.light.direction());
-    let view = to_f32(opts.view.direction());
+    let light = DVec3::from(opts.light.direction()).as_vec3().to_array();
+    let view = DVec3::from(opts.view.direction()).as_vec3().to_array();
     let n = opts.tiles.unwrap_or(1) as f32;
     shade(w, h, opts.exposure, opts.quiet, |col, row| {
         // Surface point in tile units: the picture spans n × n tiles.
@@ -251,25 +237,14 @@ fn render_plane(
                 .context("evaluating the material")?;
             Ok(match sky {
                 None => rgb,
-                Some(s) => add(rgb, s.ambient(m, u, v, IDENTITY, opts.view.direction())),
+                Some(s) => {
+                    let view_ts = DVec3::from(opts.view.direction());
+                    (Vec3::from(rgb) + s.ambient(m, u, v, DMat3::IDENTITY, view_ts)).to_array()
+                }
             })
         })
     })
 }
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 fn render_sphere(
     m: &Material,
@@ -278,13 +253,13 @@ fn render_sphere(
     sky: Option<&Sky>,
 ) -> Result<RgbImage> {
     let n = opts.size;
-    let light = opts.light.direction();
+    let light = DVec3::from(opts.light.direction());
     // One tile spans 2π / tiles of longitude and must keep the sample's aspect at the equator.
     let tiles_u = opts.tiles.map_or(SPHERE_TILES_AROUND, |t| t as f64);
     let tiles_v = tiles_u / 2.0 * m.width() as f64 / m.height() as f64;
     let ss = SPHERE_SUPERSAMPLE;
     shade(n, n, opts.exposure, opts.quiet, |col, row| {
-        let mut acc = [0.0f32; 3];
+        let mut acc = Vec3::ZERO;
         for sy in 0..ss {
             for sx in 0..ss {
                 let fx = (col as f64 + (sx as f64 + 0.5) / ss as f64) / n as f64;
@@ -295,49 +270,40 @@ fn render_sphere(
                     BACKGROUND
                 } else {
                     let z = (1.0 - r2).sqrt();
-                    let normal = [x, y, z];
+                    let normal = DVec3::new(x, y, z);
                     let lon = x.atan2(z);
                     let lat = y.clamp(-1.0, 1.0).asin();
                     let u = (tiles_u * (lon / (2.0 * PI) + 0.5)) as f32;
                     let v = (tiles_v * (lat / PI + 0.5)) as f32;
                     // ∂p/∂lon normalised; at the poles lon is undefined, any horizontal tangent will do.
                     let tangent = if x.abs() + z.abs() > 1e-9 {
-                        [lon.cos(), 0.0, -lon.sin()]
+                        DVec3::new(lon.cos(), 0.0, -lon.sin())
                     } else {
-                        [1.0, 0.0, 0.0]
+                        DVec3::X
                     };
-                    let bitangent = cross(normal, tangent);
-                    let to_tangent =
-                        |d: [f64; 3]| to_f32([dot(d, tangent), dot(d, bitangent), dot(d, normal)]);
+                    let to_tangent = DMat3::from_rows(tangent, normal.cross(tangent), normal);
+                    // The view looks down −z: toward the viewer is +z.
+                    let view_ts = to_tangent * DVec3::Z;
                     surface.blend([u, v], |u, v| {
                         let lit = m
                             .evaluate(
                                 u,
                                 v,
-                                to_tangent(light),
-                                to_tangent([0.0, 0.0, 1.0]),
+                                (to_tangent * light).as_vec3().to_array(),
+                                view_ts.as_vec3().to_array(),
                                 opts.mode,
                             )
                             .context("evaluating the material")?;
                         Ok(match sky {
                             None => lit,
-                            Some(s) => {
-                                let view = [0.0, 0.0, 1.0];
-                                let view_ts =
-                                    [dot(view, tangent), dot(view, bitangent), dot(view, normal)];
-                                add(
-                                    lit,
-                                    s.ambient(m, u, v, [tangent, bitangent, normal], view_ts),
-                                )
-                            }
+                            Some(s) => (Vec3::from(lit) + s.ambient(m, u, v, to_tangent, view_ts))
+                                .to_array(),
                         })
                     })?
                 };
-                for c in 0..3 {
-                    acc[c] += rgb[c];
-                }
+                acc += Vec3::from(rgb);
             }
         }
-        Ok(acc.map(|c| c / (ss * ss) as f32))
+        Ok((acc / (ss * ss) as f32).to_array())
     })
 }
