@@ -3,6 +3,7 @@
 //! (capture/tests/photos) with relief, each result against the simulator's truth (truth.json: the
 //! emulator's true centre and angles; truth.abtf: the aligned, noise-free material).
 
+use glam::{DAffine2, DMat2, DVec2};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -99,49 +100,77 @@ fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
     run_output(bin, args).map(|o| String::from_utf8_lossy(&o.stderr).into_owned())
 }
 
-/// A 2 × 3 affine map of image points (OpenCV coordinates: pixel centres at integers). The report
-/// restates the few lines of `abtf_capture::register` it needs because xtask links abtf-capture
-/// without its OpenCV feature (the transforms come from the file's metadata, the truth from truth.json).
-type Affine = [[f64; 3]; 2];
-
-fn apply(m: &Affine, p: (f64, f64)) -> (f64, f64) {
-    (
-        m[0][0] * p.0 + m[0][1] * p.1 + m[0][2],
-        m[1][0] * p.0 + m[1][1] * p.1 + m[1][2],
+/// A 2 × 3 affine map of image points (OpenCV coordinates: pixel centres at integers), glam's. The
+/// report restates the few lines of `abtf_capture::register` it needs because xtask links
+/// abtf-capture without its OpenCV feature (the transforms come from the file's metadata, the truth
+/// from truth.json).
+fn affine(rows: [[f64; 3]; 2]) -> DAffine2 {
+    let [r0, r1] = rows;
+    DAffine2::from_mat2_translation(
+        DMat2::from_rows(DVec2::new(r0[0], r0[1]), DVec2::new(r1[0], r1[1])),
+        DVec2::new(r0[2], r1[2]),
     )
 }
 
-fn invert(m: &Affine) -> Affine {
-    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let (a, b, c, d) = (m[1][1] / det, -m[0][1] / det, -m[1][0] / det, m[0][0] / det);
-    [
-        [a, b, -(a * m[0][2] + b * m[1][2])],
-        [c, d, -(c * m[0][2] + d * m[1][2])],
-    ]
+/// A 2 × 2 determinant that keeps less than this fraction of its two products has lost itself to
+/// rounding (the rule of `abtf_capture::register::Transform::inverse`).
+const SINGULAR_CANCELLATION: f64 = 1e-10;
+
+/// The inverse map, or why there is none: an entry not finite, a zero determinant or one lost to
+/// rounding, an inverse that overflows.
+fn invert(m: &DAffine2) -> Result<DAffine2, String> {
+    let no_inverse = |why: String| {
+        let rows = [0, 1].map(|r| {
+            let l = m.matrix2.row(r);
+            [l.x, l.y, m.translation[r]]
+        });
+        format!("the transform {rows:?} has no inverse: {why}")
+    };
+    if !m.is_finite() {
+        return Err(no_inverse("an entry is not finite".into()));
+    }
+    let (a, b) = (m.matrix2.x_axis, m.matrix2.y_axis);
+    let det = m.matrix2.determinant();
+    if det == 0.0 {
+        return Err(no_inverse("it is singular (determinant 0)".into()));
+    }
+    if det.abs() < SINGULAR_CANCELLATION * ((a.x * b.y).abs() + (a.y * b.x).abs()) {
+        return Err(no_inverse(format!(
+            "it is numerically singular (determinant {det:e})"
+        )));
+    }
+    let inv = m.inverse();
+    if !inv.is_finite() {
+        return Err(no_inverse(format!(
+            "its inverse overflows (determinant {det:e})"
+        )));
+    }
+    Ok(inv)
 }
 
 /// The true map of a frame taken with the table at `deg` back to 0°: a turn by −deg about the centre
 /// (rig convention, pixel corners at integers), counter-clockwise seen from above (SESSION.md).
-fn true_turn(deg: f64, centre: (f64, f64)) -> Affine {
+fn true_turn(deg: f64, centre: (f64, f64)) -> DAffine2 {
     let (s, c) = (-deg).to_radians().sin_cos();
     let (cx, cy) = (centre.0 - 0.5, centre.1 - 0.5);
-    [[c, s, cx - c * cx - s * cy], [-s, c, cy + s * cx - c * cy]]
+    affine([[c, s, cx - c * cx - s * cy], [-s, c, cy + s * cx - c * cy]])
 }
 
 /// RMS over the ROI of the distance between where `est` and `truth` say a 0°-frame pixel comes from.
-fn error_px(est: &Affine, truth: &Affine, roi: [u32; 4]) -> f64 {
-    let (a, b) = (invert(est), invert(truth));
+fn error_px(est: &DAffine2, truth: &DAffine2, roi: [u32; 4]) -> Result<f64, String> {
+    let (a, b) = (invert(est)?, invert(truth)?);
     let [x0, y0, w, h] = roi;
     let (mut sq, mut n) = (0.0, 0.0);
     for y in (y0..y0 + h).step_by(2) {
         for x in (x0..x0 + w).step_by(2) {
-            let p = (x as f64, y as f64);
-            let (u, v) = (apply(&a, p), apply(&b, p));
-            sq += (u.0 - v.0).powi(2) + (u.1 - v.1).powi(2);
+            let p = DVec2::new(x as f64, y as f64);
+            sq += a
+                .transform_point2(p)
+                .distance_squared(b.transform_point2(p));
             n += 1.0;
         }
     }
-    (sq / n).sqrt()
+    Ok((sq / n).sqrt())
 }
 
 fn json(path: &Path) -> Result<serde_json::Value, String> {
@@ -183,10 +212,10 @@ fn score(session: &Path, out: &Path) -> Result<Score, String> {
             }
         }
         errors.push(error_px(
-            &est,
+            &affine(est),
             &true_turn(num(&t["true_deg"])?, centre),
             roi,
-        ));
+        )?);
     }
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len().max(1) as f64).sqrt();
     let max = errors.iter().copied().fold(0.0, f64::max);
@@ -354,5 +383,32 @@ pub fn write(s: &mut String, rows: &Result<Vec<Row>, String>, quick: bool) {
             }
             let _ = writeln!(s);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_turn_inverts_and_a_singular_or_non_finite_map_says_why_it_does_not() {
+        let t = true_turn(37.0, (120.5, 80.5));
+        let p = DVec2::new(31.0, -7.5);
+        let back = invert(&t).unwrap().transform_point2(t.transform_point2(p));
+        assert!(back.distance(p) < 1e-12, "{back}");
+        let e = invert(&affine([[1.0, 2.0, 5.0], [2.0, 4.0, 7.0]])).unwrap_err();
+        assert!(e.contains("singular (determinant 0)"), "{e}");
+        let e = invert(&affine([[1.0, 1.0, 0.0], [1.0, 1.0 + 1e-13, 0.0]])).unwrap_err();
+        assert!(e.contains("numerically singular"), "{e}");
+        let e = invert(&affine([[1.0, 0.0, f64::NAN], [0.0, 1.0, 0.0]])).unwrap_err();
+        assert!(e.contains("not finite"), "{e}");
+        let e = invert(&affine([[1e-160, 0.0, 0.0], [0.0, 1e-160, 0.0]])).unwrap_err();
+        assert!(e.contains("overflows"), "{e}");
+        // The report's error: a map against itself is 0 px off, against a shifted one by the shift.
+        let roi = [40, 30, 64, 48];
+        assert_eq!(error_px(&t, &t, roi).unwrap(), 0.0);
+        let shifted = DAffine2::from_translation(DVec2::new(0.3, -0.4)) * t;
+        assert!((error_px(&shifted, &t, roi).unwrap() - 0.5).abs() < 1e-9);
+        assert!(error_px(&affine([[0.0; 3]; 2]), &t, roi).is_err());
     }
 }
