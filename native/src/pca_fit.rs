@@ -14,6 +14,7 @@ use crate::image::LinearImage;
 use crate::pca::{basis_rows, rgb_to_ycocg, CoefficientFormat, PcaBasis};
 use crate::reader::MaterialFile;
 use half::f16;
+use nalgebra::{Cholesky, DMatrix, DVectorViewMut, Dyn};
 
 /// How the basis is fitted.
 #[derive(Clone, Debug)]
@@ -267,52 +268,39 @@ pub struct Projection {
     pub slices: Vec<LinearImage>,
 }
 
-/// Solves the small normal equations (BᵀB) x = r in place for each texel, with B the stored basis.
+/// A pivot of the Cholesky factorisation of BᵀB that is not positive (a stored basis function that
+/// rounding made dependent on the earlier ones) is replaced by this, so such a function gets a
+/// finite, small coefficient instead of NaN.
+const PIVOT_FLOOR: f64 = 1e-12;
+
+/// Solves the small normal equations (BᵀB) x = r in place for each texel, with B the stored basis:
+/// nalgebra's Cholesky factorisation of BᵀB, once, then two triangular solves per texel.
 struct NormalEquations {
     n: usize,
-    /// Lower Cholesky factor of BᵀB.
-    l: Vec<f64>,
+    cholesky: Cholesky<f64, Dyn>,
 }
 
 impl NormalEquations {
     fn new(b: &[Vec<f64>], n: usize) -> NormalEquations {
-        let mut l = vec![0f64; n * n];
-        for i in 0..n {
-            for j in 0..=i {
-                let mut s: f64 = b[i].iter().zip(&b[j]).map(|(x, y)| x * y).sum();
-                for k in 0..j {
-                    s -= l[i * n + k] * l[j * n + k];
-                }
-                l[i * n + j] = if i == j {
-                    s.max(1e-12).sqrt()
-                } else {
-                    s / l[j * n + j]
-                };
-            }
-        }
-        NormalEquations { n, l }
+        let gram = DMatrix::from_fn(n, n, |i, j| {
+            b[i].iter().zip(&b[j]).map(|(x, y)| x * y).sum()
+        });
+        // `new_with_substitute` fails only where the substitute has no square root.
+        let cholesky =
+            Cholesky::new_with_substitute(gram, PIVOT_FLOOR).expect("the pivot floor is positive");
+        NormalEquations { n, cholesky }
     }
 
-    #[allow(clippy::needless_range_loop)] // triangular solves index two arrays by the same k
     fn solve(&self, r: &mut [f32]) {
         let n = self.n;
         let mut y = [0f64; 64];
-        for i in 0..n {
-            let mut s = r[i] as f64;
-            for k in 0..i {
-                s -= self.l[i * n + k] * y[k];
-            }
-            y[i] = s / self.l[i * n + i];
+        for (y, &r) in y.iter_mut().zip(&r[..n]) {
+            *y = r as f64;
         }
-        for i in (0..n).rev() {
-            let mut s = y[i];
-            for k in i + 1..n {
-                s -= self.l[k * n + i] * y[k];
-            }
-            y[i] = s / self.l[i * n + i];
-        }
-        for i in 0..n {
-            r[i] = y[i] as f32;
+        self.cholesky
+            .solve_mut(&mut DVectorViewMut::from_slice(&mut y[..n], n));
+        for (r, &y) in r.iter_mut().zip(&y[..n]) {
+            *r = y as f32;
         }
     }
 }
@@ -433,6 +421,51 @@ impl Projection {
                     })
                 })
                 .collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bᵀ v: what the projection accumulates for a texel whose values over the nodes are `v`.
+    fn rhs(b: &[Vec<f64>], v: &[f64]) -> Vec<f32> {
+        b.iter()
+            .map(|f| f.iter().zip(v).map(|(p, q)| p * q).sum::<f64>() as f32)
+            .collect()
+    }
+
+    #[test]
+    fn the_normal_equations_give_the_coefficients_and_a_dependent_function_stays_finite() {
+        let b = vec![
+            vec![0.5, 0.5, 0.5, 0.5, 0.0],
+            vec![0.1, -0.6, 0.2, 0.3, 0.7],
+            vec![0.3, 0.0, 0.9, -0.2, 0.1],
+        ];
+        let x = [0.7, -1.2, 0.4];
+        let v: Vec<f64> = (0..5)
+            .map(|d| (0..3).map(|j| x[j] * b[j][d]).sum())
+            .collect();
+        let mut r = rhs(&b, &v);
+        NormalEquations::new(&b, 3).solve(&mut r);
+        for j in 0..3 {
+            assert!((r[j] as f64 - x[j]).abs() < 1e-5, "{r:?}");
+        }
+        // A function repeated and one that is zero: BᵀB is singular, their pivots are 0 and floored,
+        // and the coefficients are finite and still reproduce v.
+        let b = vec![b[0].clone(), b[0].clone(), vec![0.0; 5], b[1].clone()];
+        let v: Vec<f64> = (0..5).map(|d| 0.7 * b[0][d] - 1.2 * b[3][d]).collect();
+        let mut r = rhs(&b, &v);
+        NormalEquations::new(&b, 4).solve(&mut r);
+        assert!(r.iter().all(|c| c.is_finite()), "{r:?}");
+        assert_eq!(r[2], 0.0, "{r:?}");
+        for (d, want) in v.iter().enumerate() {
+            let got: f64 = (0..4).map(|j| r[j] as f64 * b[j][d]).sum();
+            assert!(
+                (got - want).abs() < 1e-5,
+                "node {d}: {got} vs {want} ({r:?})"
+            );
         }
     }
 }
