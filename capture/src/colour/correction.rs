@@ -11,6 +11,7 @@
 use super::chart::{references, NEUTRALS, PATCHES};
 use super::delta_e::{de2000, lab_from_rec709, Lab};
 use super::spectral::Vec3;
+use nalgebra::{DMatrix, DVector, SVD};
 use serde::{Deserialize, Serialize};
 
 /// How camera colour is mapped.
@@ -188,37 +189,35 @@ fn expected(s: &Sample) -> Vec3 {
     references()[s.patch].0.map(|c| c * s.cos)
 }
 
-/// Least squares `x` minimising |a x − b|² for small dense systems (normal equations, partial
-/// pivoting); `None` when singular.
+/// Iterations the SVD may take before the fit is called singular (a handful per singular value
+/// converge; this bounds what a pathological input could cost).
+const SVD_MAX_ITERATIONS: usize = 1000;
+
+/// Least squares `x` minimising |a x − b|² (`rows`: the rows of a) by nalgebra's SVD of `a` itself,
+/// not of the normal equations (whose condition number is the square of a's). `None` when a is
+/// rank-deficient — fewer rows than unknowns, or a singular value at or below LAPACK's rank
+/// tolerance max(rows, unknowns) · ε · σ_max — or when an entry or the solution is not finite.
 fn least_squares(rows: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
     let m = rows.first()?.len();
-    let mut n = vec![vec![0.0; m + 1]; m];
-    for (r, &y) in rows.iter().zip(b) {
-        for i in 0..m {
-            for j in 0..m {
-                n[i][j] += r[i] * r[j];
-            }
-            n[i][m] += r[i] * y;
-        }
+    if rows.len() != b.len()
+        || rows
+            .iter()
+            .any(|r| r.len() != m || !r.iter().all(|v| v.is_finite()))
+        || !b.iter().all(|v| v.is_finite())
+    {
+        return None;
     }
-    for c in 0..m {
-        let p = (c..m).max_by(|&a, &b| n[a][c].abs().total_cmp(&n[b][c].abs()))?;
-        if n[p][c].abs() < 1e-300 {
-            return None;
-        }
-        n.swap(c, p);
-        for r in 0..m {
-            if r != c {
-                let f = n[r][c] / n[c][c];
-                let pivot = n[c].clone();
-                for (a, b) in n[r].iter_mut().zip(&pivot).skip(c) {
-                    *a -= f * b;
-                }
-            }
-        }
+    let a = DMatrix::from_fn(rows.len(), m, |i, j| rows[i][j]);
+    let svd = SVD::try_new_unordered(a, true, true, f64::EPSILON, SVD_MAX_ITERATIONS)?;
+    let largest = svd.singular_values.max();
+    let tolerance = rows.len().max(m) as f64 * f64::EPSILON * largest;
+    if svd.rank(tolerance) < m {
+        return None;
     }
-    let x: Vec<f64> = (0..m).map(|i| n[i][m] / n[i][i]).collect();
-    x.iter().all(|v| v.is_finite()).then_some(x)
+    let x = svd.solve(&DVector::from_column_slice(b), tolerance).ok()?;
+    x.iter()
+        .all(|v| v.is_finite())
+        .then(|| x.iter().copied().collect())
 }
 
 /// Fits `model` to the samples not of patch `exclude`, for `leds` (arc index, θ) in slot order.
@@ -497,6 +496,35 @@ mod tests {
         for a in &r[1..] {
             assert!(a.fitted.mean_de2000 <= a.leave_one_out.mean_de2000 + 1e-9);
         }
+    }
+
+    #[test]
+    fn least_squares_solves_a_full_rank_system_and_refuses_a_rank_deficient_one() {
+        // Overdetermined and consistent: the exact solution.
+        let rows = vec![
+            vec![1.0, 0.0, 2.0],
+            vec![0.0, 1.0, -1.0],
+            vec![1.0, 1.0, 0.0],
+            vec![3.0, -2.0, 1.0],
+        ];
+        let x = [0.5, -2.0, 1.5];
+        let b: Vec<f64> = rows
+            .iter()
+            .map(|r| r.iter().zip(x).map(|(a, x)| a * x).sum())
+            .collect();
+        let got = least_squares(&rows, &b).unwrap();
+        for (g, w) in got.iter().zip(x) {
+            assert!((g - w).abs() < 1e-12, "{got:?}");
+        }
+        // A column that is the sum of two others, a zero column, fewer rows than unknowns, a NaN.
+        let dependent: Vec<Vec<f64>> = rows.iter().map(|r| vec![r[0], r[1], r[0] + r[1]]).collect();
+        assert_eq!(least_squares(&dependent, &b), None);
+        let zero: Vec<Vec<f64>> = rows.iter().map(|r| vec![r[0], 0.0, r[2]]).collect();
+        assert_eq!(least_squares(&zero, &b), None);
+        assert_eq!(least_squares(&rows[..2], &b[..2]), None);
+        let mut nan = rows.clone();
+        nan[1][2] = f64::NAN;
+        assert_eq!(least_squares(&nan, &b), None);
     }
 
     #[test]
