@@ -186,6 +186,13 @@ pub enum Dice {
 
 /// A uniform number in [0, 1) that depends only on (seed, stream, counter): SplitMix64 of their mix.
 /// Not a running generator, so a run replays exactly from its seed and its traffic.
+///
+/// A hash of the position, not the test kit's PCG (`rand_pcg`): a PCG is a stream, and reading it
+/// at a position means jumping there (`advance`: a step per bit of the counter, which is a hashed
+/// key, so about 64 per decision, for several decisions per byte), and PCG streams that differ only
+/// in their increment are known to be correlated, where the dice must be independent (a drop and an
+/// insertion at the same byte). SplitMix64's finaliser is the counter-based hash positional dice
+/// call for.
 pub fn uniform(seed: u64, dice: Dice, counter: u64) -> f64 {
     (mix(seed, dice, counter) >> 11) as f64 / (1u64 << 53) as f64
 }
