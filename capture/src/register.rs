@@ -8,7 +8,7 @@
 //! ([`table_turn`] does).
 
 use crate::error::{CliError, Result};
-use glam::{DMat3, DVec3};
+use glam::{DMat2, DMat3, DVec2, DVec3};
 use opencv::core::{self, Mat, Point2f, Scalar, Size, TermCriteria, Vector};
 use opencv::prelude::*;
 use opencv::{calib3d, imgproc, video};
@@ -553,26 +553,19 @@ fn fit(
 /// t = (I − L) c, with L its linear part and t its translation. Returns OpenCV coordinates, or `None`
 /// when no transform turns by enough to tell.
 pub fn fit_centre(transforms: &[Transform]) -> Option<(f64, f64)> {
-    let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
+    // Normal equations Σ KᵀK c = Σ Kᵀt, K = I − L.
+    let (mut a, mut b) = (DMat2::ZERO, DVec2::ZERO);
     for t in transforms {
-        let m = &t.m;
-        let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
-        let tv = [m[0][2], m[1][2]];
-        for i in 0..2 {
-            for j in 0..2 {
-                a[i][j] += k[0][i] * k[0][j] + k[1][i] * k[1][j];
-            }
-            b[i] += k[0][i] * tv[0] + k[1][i] * tv[1];
-        }
+        let m = t.mat3();
+        let k = DMat2::IDENTITY - DMat2::from_mat3(m);
+        a += k.transpose() * k;
+        b += k.transpose() * m.z_axis.truncate();
     }
-    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-    if det.abs() < 1e-6 {
+    if a.determinant().abs() < 1e-6 {
         return None;
     }
-    Some((
-        (a[1][1] * b[0] - a[0][1] * b[1]) / det,
-        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
-    ))
+    let c = a.inverse() * b;
+    Some((c.x, c.y))
 }
 
 /// A turn's 2 × 2 rotation matrix (row-major, image coordinates).
@@ -588,32 +581,25 @@ pub fn linear(t: &Transform) -> Turn {
 /// target) with q − c = r (p − c). Linear least squares: (I − r) c = q − r p. `None` when the turns
 /// are too small to tell the centre.
 pub fn fit_centre_at_angles(sets: &[(Turn, &[Pair])]) -> Option<(f64, f64)> {
-    let (mut a, mut b) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
+    // Normal equations Σ KᵀK c = Σ Kᵀ(q − r p), K = I − r.
+    let (mut a, mut b) = (DMat2::ZERO, DVec2::ZERO);
     for (m, pairs) in sets {
-        let k = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
+        let r = DMat2::from_cols_array_2d(m).transpose();
+        let kt = (DMat2::IDENTITY - r).transpose();
+        let ktk = kt * kt.transpose();
         for &((px, py), (qx, qy)) in pairs.iter() {
-            let r = [
-                qx - (m[0][0] * px + m[0][1] * py),
-                qy - (m[1][0] * px + m[1][1] * py),
-            ];
-            for i in 0..2 {
-                for j in 0..2 {
-                    a[i][j] += k[0][i] * k[0][j] + k[1][i] * k[1][j];
-                }
-                b[i] += k[0][i] * r[0] + k[1][i] * r[1];
-            }
+            a += ktk;
+            b += kt * (DVec2::new(qx, qy) - r * DVec2::new(px, py));
         }
     }
-    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let det = a.determinant();
     // Scale-free test: the normal matrix of a turn by R over n pairs is n (2 − 2 cos R) I.
-    let trace = a[0][0] + a[1][1];
+    let trace = a.x_axis.x + a.y_axis.y;
     if !(det.is_finite() && trace > 0.0) || det < 1e-12 * trace * trace {
         return None;
     }
-    Some((
-        (a[1][1] * b[0] - a[0][1] * b[1]) / det,
-        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
-    ))
+    let c = a.inverse() * b;
+    Some((c.x, c.y))
 }
 
 /// The rigid turn about `c` that best maps the `pairs` (moving → target), least squares.
