@@ -607,10 +607,60 @@ pub fn roi_outside_px(
         .fold(0.0, f64::max)
 }
 
-/// Runs the whole processing.
+/// Runs the whole processing: the stages below in order, each phase's wall clock in
+/// [`Processed::timings`].
 pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     let started = Instant::now();
     let mut timings = Timings::default();
+    let opened = open(opts)?;
+    let inputs = inputs(opts, &opened)?;
+    timings.setup_s = started.elapsed().as_secs_f64();
+
+    let phase = Instant::now();
+    let geometry = locate(opts, &inputs)?;
+    timings.registration_s = phase.elapsed().as_secs_f64();
+
+    let phase = Instant::now();
+    let layout = crop_and_grid(opts, &inputs, &geometry)?;
+    let scratch = correct_and_warp(opts, &inputs, &layout)?;
+    timings.corrections_s = phase.elapsed().as_secs_f64();
+    timings.led_frames = inputs
+        .session
+        .rotations
+        .iter()
+        .map(|r| r.leds.iter().map(Vec::len).sum::<usize>())
+        .sum();
+
+    let phase = Instant::now();
+    let mut processed = summarise(opts, &inputs, &geometry, &layout);
+    let metadata = metadata(&inputs, &processed, opts.quiet);
+    write_file(opts, &inputs, layout, &scratch, metadata)?;
+    drop(scratch);
+    timings.write_s = phase.elapsed().as_secs_f64();
+    timings.total_s = started.elapsed().as_secs_f64();
+    processed.timings = timings;
+
+    if let Some(path) = &opts.save_calibration {
+        saved_calibration(&inputs, &processed, &geometry).save(path)?;
+    }
+    Ok(processed)
+}
+
+/// What [`open`] gives: the folders and the calibration `process` reads, opened and checked.
+struct Opened {
+    session: Session,
+    /// The flat-field session (`--flat`), if given.
+    flat_session: Option<Session>,
+    /// `--calibration`, else the session's own calibration.json, if any.
+    calibration: Option<Calibration>,
+}
+
+/// Stage 1a, before anything is written: opens the session (and the flat-field session of
+/// `--flat`), checks every frame's header against the plan — darks, each rotation's reference and LED
+/// frames, the session's flat frames — and loads the calibration.
+///
+/// Takes the options (the paths); gives [`Opened`]. Reads headers only, not the pixels.
+fn open(opts: &ProcessOptions) -> Result<Opened> {
     let session = Session::open(&opts.session)?;
     let flat_session = match &opts.flat {
         Some(dir) => Some(
@@ -619,10 +669,6 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         ),
         None => None,
     };
-    let plan = &session.plan;
-    let cam = &plan.camera;
-
-    // 1. Every frame's header, before anything is written.
     let mut all: Vec<&JournalEntry> = session.darks.values().flatten().collect();
     for r in &session.rotations {
         all.push(&r.reference);
@@ -632,108 +678,193 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     all.par_iter()
         .map(|e| session.check_header(e))
         .collect::<Result<Vec<()>>>()?;
-
     let calibration = match &opts.calibration {
         Some(p) => Some(Calibration::load(p)?),
         None => session.calibration.clone(),
     };
-    let prior_centre = calibration.as_ref().map_or_else(
+    Ok(Opened {
+        session,
+        flat_session,
+        calibration,
+    })
+}
+
+/// What [`inputs`] gives: everything the later stages take from the session and the calibration.
+struct Inputs<'a> {
+    session: &'a Session,
+    calibration: Option<&'a Calibration>,
+    /// Where registration starts: the calibrated centre, else the plan's nominal one, pixels (rig
+    /// convention).
+    prior_centre: (f64, f64),
+    /// The mean dark frame per exposure, counts.
+    darks: Darks,
+    /// The colour correction and each plan LED's white-balance slot in it (plan order); `None`: camera
+    /// colour is stored.
+    colour: Option<(&'a ColourCorrection, Vec<usize>)>,
+    /// The frames each plan LED's flat field is built from; `None`: no flat field.
+    flat: Option<FlatFrames<'a>>,
+    /// Each plan LED's gain (the calibration's, else the plan's), a factor on
+    /// `counts_per_unit_per_us`.
+    gains: Vec<f64>,
+}
+
+/// The white target's frames of each plan LED, and where they come from.
+struct FlatFrames<'a> {
+    /// Per plan LED (plan order): every frame of it, all rotations and exposures.
+    per_led: Vec<Vec<&'a JournalEntry>>,
+    /// The white target's reflectance factor (0–1).
+    reflectance: f64,
+    /// The session the frames are in: the flat-field session, or the session itself.
+    session: &'a Session,
+    /// Whether that is the session itself (the plan's `flat` frames) rather than `--flat`'s.
+    own: bool,
+}
+
+/// Stage 1b: the inputs of the corrections — the prior centre, the darks (mean per exposure), the
+/// colour correction with each LED's white balance (every plan LED must have one), the flat-field
+/// frames per LED (from `--flat`'s session, whose frames' headers it checks, else the session's own)
+/// and the LED gains.
+///
+/// Takes the options and [`Opened`]; gives [`Inputs`], borrowing from it. Loads the dark frames.
+fn inputs<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Inputs<'a>> {
+    let session = &opened.session;
+    let plan = &session.plan;
+    let calibration = opened.calibration.as_ref();
+    let prior_centre = calibration.map_or_else(
         || plan.nominal_centre(),
         |c| (c.centre_px[0], c.centre_px[1]),
     );
-    let darks = Darks::load(&session)?;
-
-    // The colour correction, with each plan LED's white balance: every LED must have one.
-    let colour: Option<(&ColourCorrection, Vec<usize>)> = match calibration
-        .as_ref()
-        .and_then(|c| c.colour.as_ref())
-    {
-        Some(c) if !opts.no_colour => {
-            let slots = plan
-                .leds
-                .iter()
-                .map(|l| {
-                    c.led_slot(l.index, l.theta_deg).ok_or_else(|| {
-                        CliError::msg(format!(
-                            "the calibration's colour correction was fitted for the LEDs {} of another \
-                             rig or plan; this session's LED {} at θ {}° has no white balance there: \
-                             calibrate the colour with a target shot on this rig (abtf calibrate)",
-                            c.white_balance
-                                .iter()
-                                .map(|w| format!("{} (θ {}°)", w.led, w.theta_deg))
-                                .collect::<Vec<_>>()
-                                .join(", "),
-                            l.index,
-                            l.theta_deg
-                        ))
-                    })
-                })
-                .collect::<Result<Vec<usize>>>()?;
-            Some((c, slots))
-        }
+    let darks = Darks::load(session)?;
+    let colour = match calibration.and_then(|c| c.colour.as_ref()) {
+        Some(c) if !opts.no_colour => Some((c, white_balance_slots(c, session)?)),
         _ => None,
     };
+    let flat = flat_frames(opts, opened)?;
+    let gains = plan
+        .leds
+        .iter()
+        .map(|l| {
+            calibration
+                .and_then(|c| c.led_gain.get(&l.index).copied())
+                .unwrap_or(l.gain)
+        })
+        .collect();
+    Ok(Inputs {
+        session,
+        calibration,
+        prior_centre,
+        darks,
+        colour,
+        flat,
+        gains,
+    })
+}
 
-    // The flat-field frames of each plan LED: from the flat session, else the session's own.
-    let flat_sources: Option<(Vec<Vec<&JournalEntry>>, f64, &Session)> =
-        if let Some(fs) = &flat_session {
-            let fc = &fs.plan.camera;
-            if (fc.width, fc.height) != (cam.width, cam.height) {
-                return Err(CliError::msg(format!(
-                    "the flat-field session {} was shot at {}×{}, this session at {}×{}",
-                    fs.dir.display(),
-                    fc.width,
-                    fc.height,
-                    cam.width,
-                    cam.height
-                )));
-            }
-            let mut per_led = Vec::with_capacity(plan.leds.len());
-            for led in &plan.leds {
-                let k = fs.plan.leds.iter().position(|o| o.index == led.index);
-                let k = match k {
-                    Some(k) if (fs.plan.leds[k].theta_deg - led.theta_deg).abs() < 0.01 => k,
-                    _ => {
-                        return Err(CliError::msg(format!(
-                            "the flat-field session {} has no frames of LED {} at θ {}°",
-                            fs.dir.display(),
-                            led.index,
-                            led.theta_deg
-                        )))
-                    }
-                };
-                per_led.push(fs.rotations.iter().flat_map(|r| r.leds[k].iter()).collect());
-            }
-            per_led
-                .iter()
-                .flatten()
-                .copied()
-                .collect::<Vec<&JournalEntry>>()
-                .par_iter()
-                .map(|e| fs.check_header(e))
-                .collect::<Result<Vec<()>>>()?;
-            let rho = fs
-                .plan
-                .flat
-                .as_ref()
-                .map_or(opts.flat_reflectance, |f| f.reflectance);
-            Some((per_led, rho, fs))
-        } else if let (Some(f), false) = (&plan.flat, opts.no_flat) {
-            Some((
-                session.flats.iter().map(|v| v.iter().collect()).collect(),
-                f.reflectance,
-                &session,
-            ))
-        } else {
-            None
-        };
-    timings.setup_s = started.elapsed().as_secs_f64();
-    let phase = Instant::now();
+/// Each plan LED's white-balance slot in the colour correction `c` (plan order); an LED without one is
+/// an error.
+fn white_balance_slots(c: &ColourCorrection, session: &Session) -> Result<Vec<usize>> {
+    session
+        .plan
+        .leds
+        .iter()
+        .map(|l| {
+            c.led_slot(l.index, l.theta_deg).ok_or_else(|| {
+                CliError::msg(format!(
+                    "the calibration's colour correction was fitted for the LEDs {} of another \
+                     rig or plan; this session's LED {} at θ {}° has no white balance there: \
+                     calibrate the colour with a target shot on this rig (abtf calibrate)",
+                    c.white_balance
+                        .iter()
+                        .map(|w| format!("{} (θ {}°)", w.led, w.theta_deg))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    l.index,
+                    l.theta_deg
+                ))
+            })
+        })
+        .collect()
+}
 
-    // 2–3. Every rotation's place: registered (and the centre fitted), or from the calibration with
-    // registration as a check; and how well it is known (crate::geometry).
-    let rotations = &session.rotations;
-    if let (Some(c), Some(size)) = (&calibration, calibration.as_ref().and_then(|c| c.camera_px)) {
+/// The flat-field frames of each plan LED: from the flat session (same frame size, every plan LED at
+/// the same θ; its frames' headers checked), else the session's own (unless `--no-flat`), else none.
+fn flat_frames<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Option<FlatFrames<'a>>> {
+    let session = &opened.session;
+    let plan = &session.plan;
+    let cam = &plan.camera;
+    if let Some(fs) = &opened.flat_session {
+        let fc = &fs.plan.camera;
+        if (fc.width, fc.height) != (cam.width, cam.height) {
+            return Err(CliError::msg(format!(
+                "the flat-field session {} was shot at {}×{}, this session at {}×{}",
+                fs.dir.display(),
+                fc.width,
+                fc.height,
+                cam.width,
+                cam.height
+            )));
+        }
+        let mut per_led = Vec::with_capacity(plan.leds.len());
+        for led in &plan.leds {
+            let k = fs.plan.leds.iter().position(|o| o.index == led.index);
+            let k = match k {
+                Some(k) if (fs.plan.leds[k].theta_deg - led.theta_deg).abs() < 0.01 => k,
+                _ => {
+                    return Err(CliError::msg(format!(
+                        "the flat-field session {} has no frames of LED {} at θ {}°",
+                        fs.dir.display(),
+                        led.index,
+                        led.theta_deg
+                    )))
+                }
+            };
+            per_led.push(fs.rotations.iter().flat_map(|r| r.leds[k].iter()).collect());
+        }
+        per_led
+            .iter()
+            .flatten()
+            .copied()
+            .collect::<Vec<&JournalEntry>>()
+            .par_iter()
+            .map(|e| fs.check_header(e))
+            .collect::<Result<Vec<()>>>()?;
+        let reflectance = fs
+            .plan
+            .flat
+            .as_ref()
+            .map_or(opts.flat_reflectance, |f| f.reflectance);
+        Ok(Some(FlatFrames {
+            per_led,
+            reflectance,
+            session: fs,
+            own: false,
+        }))
+    } else if let (Some(f), false) = (&plan.flat, opts.no_flat) {
+        Ok(Some(FlatFrames {
+            per_led: session.flats.iter().map(|v| v.iter().collect()).collect(),
+            reflectance: f.reflectance,
+            session,
+            own: true,
+        }))
+    } else {
+        Ok(None)
+    }
+}
+
+/// Stages 2–3: every rotation's place — registered (and the centre fitted), or from the calibration
+/// with registration as a check — and how well it is known ([`crate::geometry::solve`]). A
+/// calibration measured on frames of another size is refused.
+///
+/// Takes the options (model, ECC, placement) and [`Inputs`] (the reference frames, dark-subtracted,
+/// and the prior centre); gives the [`Geometry`]: per rotation its frame → 0° transform (OpenCV pixel
+/// coordinates), the centre used (pixels, rig convention) and a bound on the error (pixels).
+fn locate(opts: &ProcessOptions, inputs: &Inputs) -> Result<Geometry> {
+    let session = inputs.session;
+    let cam = &session.plan.camera;
+    if let (Some(c), Some(size)) = (
+        inputs.calibration,
+        inputs.calibration.and_then(|c| c.camera_px),
+    ) {
         if size != [cam.width, cam.height] {
             return Err(CliError::msg(format!(
                 "the calibration (centre {:.2}, {:.2} px) was measured on {}×{} frames, this session's \
@@ -742,23 +873,44 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             )));
         }
     }
-    let geometry = crate::geometry::solve(
-        &session,
-        &|e| reference_gray(&session, e, &darks),
+    crate::geometry::solve(
+        session,
+        &|e| reference_gray(session, e, &inputs.darks),
         &GeometryOptions {
             model: opts.model,
             refine_ecc: opts.refine_ecc,
             placement: opts.placement,
-            calibration: calibration.as_ref(),
-            prior_centre,
+            calibration: inputs.calibration,
+            prior_centre: inputs.prior_centre,
             quiet: opts.quiet,
         },
-    )?;
-    timings.registration_s = phase.elapsed().as_secs_f64();
-    let phase = Instant::now();
+    )
+}
+
+/// What [`crop_and_grid`] gives: how frames map into the ROI and where each layer goes in the file.
+struct Layout {
+    /// Per rotation (plan order): its frame → the 0° frame (OpenCV pixel coordinates).
+    transforms: Vec<Transform>,
+    /// Per rotation (plan order): the φ its images are stored at, degrees [0, 360).
+    phis: Vec<f32>,
+    /// Plan LED indices by ascending θ: the file's rings.
+    theta_order: Vec<usize>,
+    /// Rotation indices by ascending φ: each ring's nodes.
+    phi_order: Vec<usize>,
+    /// θ rings from the plan's LEDs, φ from the reached angles, degrees.
+    grid: AngleGrid,
+}
+
+/// Stage 3 (cont.): the transforms used (the geometry's, or `known_transforms`, one per rotation),
+/// checked to keep the plan's ROI inside every rotated frame (the error says by how many pixels it
+/// falls outside), and the angle grid: θ from the plan's LEDs, φ = (α − reached) mod 360.
+///
+/// Takes the options, [`Inputs`] and the [`Geometry`]; gives the [`Layout`].
+fn crop_and_grid(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) -> Result<Layout> {
+    let plan = &inputs.session.plan;
+    let cam = &plan.camera;
+    let rotations = &inputs.session.rotations;
     let centre = geometry.centre;
-    let registrations = &geometry.registrations;
-    let transforms = geometry.transforms.clone();
     let transforms = match &opts.known_transforms {
         Some(t) if t.len() != rotations.len() => {
             return Err(CliError::msg(format!(
@@ -768,7 +920,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             )))
         }
         Some(t) => t.clone(),
-        None => transforms,
+        None => geometry.transforms.clone(),
     };
     let roi = plan.roi;
     let roi_t = (roi.x, roi.y, roi.width, roi.height);
@@ -784,7 +936,6 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         }
     }
 
-    // The grid: θ rings from the plan's LEDs, φ from the reached angles.
     let mut theta_order: Vec<usize> = (0..plan.leds.len()).collect();
     theta_order.sort_by(|&a, &b| plan.leds[a].theta_deg.total_cmp(&plan.leds[b].theta_deg));
     let phis: Vec<f32> = rotations
@@ -806,55 +957,37 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             e,
         )
     })?;
+    Ok(Layout {
+        transforms,
+        phis,
+        theta_order,
+        phi_order,
+        grid,
+    })
+}
 
-    // 4. Corrections and one warp per frame, rotation by rotation.
-    let gains: Vec<f64> = plan
-        .leds
-        .iter()
-        .map(|l| {
-            calibration
-                .as_ref()
-                .and_then(|c| c.led_gain.get(&l.index).copied())
-                .unwrap_or(l.gain)
-        })
-        .collect();
+/// Stage 4: the corrections and one warp per frame, rotation by rotation (bounded memory), in
+/// parallel over each rotation's LEDs: first each LED's flat field (if any) to scratch, then per
+/// (LED, rotation) the bracket's reflectance (dark-subtracted, scaled, HDR-merged), the colour
+/// correction, and one warp of each channel straight into the ROI.
+///
+/// Takes the options (resampling, quiet), [`Inputs`] and the [`Layout`] (the transforms); gives the
+/// [`Scratch`] folder holding one layer per (LED, rotation): ROI width × height texels, linear RGB
+/// reflectance, f32. Shows the progress of the frames.
+fn correct_and_warp(opts: &ProcessOptions, inputs: &Inputs, layout: &Layout) -> Result<Scratch> {
+    let session = inputs.session;
+    let plan = &session.plan;
+    let cam = &plan.camera;
+    let darks = &inputs.darks;
+    let roi = plan.roi;
     let scratch = Scratch::create(&opts.out)?;
-    if let Some((per_led, rho, fs)) = &flat_sources {
-        let flat_darks = if std::ptr::eq(*fs, &session) {
-            None
-        } else {
-            Some(Darks::load(fs)?)
-        };
-        let fd = flat_darks.as_ref().unwrap_or(&darks);
-        (0..plan.leds.len())
-            .into_par_iter()
-            .map(|l| {
-                let led = &plan.leds[l];
-                let planes = build_flat(
-                    fs,
-                    fd,
-                    &per_led[l],
-                    led.theta_deg,
-                    *rho,
-                    opts.flat_sigma_px,
-                    led.index,
-                )?;
-                if planes.len() != darks.channels as usize {
-                    return Err(CliError::msg(format!(
-                        "the flat frames of LED {} have {} channels, the session's frames {}",
-                        led.index,
-                        planes.len(),
-                        darks.channels
-                    )));
-                }
-                write_planes(&scratch.flat_path(l), &planes)
-            })
-            .collect::<Result<Vec<()>>>()?;
+    if let Some(flat) = &inputs.flat {
+        write_flat_fields(opts, inputs, flat, &scratch)?;
     }
     let (rw, rh) = (roi.width, roi.height);
-    let frames_total = (rotations.len() * plan.leds.len()) as u64;
+    let frames_total = (session.rotations.len() * plan.leds.len()) as u64;
     let progress = Progress::new(frames_total, "correcting and warping", opts.quiet);
-    for (j, rot) in rotations.iter().enumerate() {
+    for (j, rot) in session.rotations.iter().enumerate() {
         let to_roi = Transform {
             m: [
                 [1.0, 0.0, -(roi.x as f64)],
@@ -862,7 +995,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                 [0.0, 0.0, 1.0],
             ],
         }
-        .then_after(&transforms[j]);
+        .then_after(&layout.transforms[j]);
         (0..plan.leds.len())
             .into_par_iter()
             .map(|l| {
@@ -871,8 +1004,8 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                     .iter()
                     .map(|e| session.load(e))
                     .collect::<Result<Vec<Frame>>>()?;
-                let scale = plan.counts_per_unit_per_us * gains[l];
-                let flat = match &flat_sources {
+                let scale = plan.counts_per_unit_per_us * inputs.gains[l];
+                let flat = match &inputs.flat {
                     Some(_) => Some(read_planes(
                         &scratch.flat_path(l),
                         darks.channels as usize,
@@ -880,9 +1013,9 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
                     )?),
                     None => None,
                 };
-                let mut planes = reflectance(&frames, &darks, scale, flat.as_deref(), entries)?;
+                let mut planes = reflectance(&frames, darks, scale, flat.as_deref(), entries)?;
                 drop(frames);
-                if let Some((c, slots)) = &colour {
+                if let Some((c, slots)) = &inputs.colour {
                     correct_colour(&mut planes, c, slots[l], entries[0].index)?;
                 }
                 let warped = planes
@@ -907,29 +1040,105 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             .collect::<Result<Vec<()>>>()?;
     }
     progress.finish();
-    timings.corrections_s = phase.elapsed().as_secs_f64();
-    timings.led_frames = rotations
-        .iter()
-        .map(|r| r.leds.iter().map(Vec::len).sum::<usize>())
-        .sum();
-    let phase = Instant::now();
+    Ok(scratch)
+}
 
-    // 5. The file, θ-major.
-    let reports: Vec<RotationReport> = rotations
+/// Each plan LED's flat field ([`build_flat`], in parallel over the LEDs) to `scratch`: counts per µs
+/// per unit reflectance, one plane per channel, camera width × height, f32. The flat session's own
+/// darks subtract its frames; a flat with another channel count than the session is an error.
+fn write_flat_fields(
+    opts: &ProcessOptions,
+    inputs: &Inputs,
+    flat: &FlatFrames,
+    scratch: &Scratch,
+) -> Result<()> {
+    let plan = &inputs.session.plan;
+    let darks = &inputs.darks;
+    let flat_darks = if flat.own {
+        None
+    } else {
+        Some(Darks::load(flat.session)?)
+    };
+    let fd = flat_darks.as_ref().unwrap_or(darks);
+    (0..plan.leds.len())
+        .into_par_iter()
+        .map(|l| {
+            let led = &plan.leds[l];
+            let planes = build_flat(
+                flat.session,
+                fd,
+                &flat.per_led[l],
+                led.theta_deg,
+                flat.reflectance,
+                opts.flat_sigma_px,
+                led.index,
+            )?;
+            if planes.len() != darks.channels as usize {
+                return Err(CliError::msg(format!(
+                    "the flat frames of LED {} have {} channels, the session's frames {}",
+                    led.index,
+                    planes.len(),
+                    darks.channels
+                )));
+            }
+            write_planes(&scratch.flat_path(l), &planes)
+        })
+        .collect::<Result<Vec<()>>>()?;
+    Ok(())
+}
+
+/// Stage 5a: what was done, as [`Processed`] reports it (its `timings` still zero): the ROI's size
+/// (texels), the layer count, the centres (pixels), the geometry's source and bound, each rotation's
+/// report and the list of corrections.
+fn summarise(
+    opts: &ProcessOptions,
+    inputs: &Inputs,
+    geometry: &Geometry,
+    layout: &Layout,
+) -> Processed {
+    let roi = inputs.session.plan.roi;
+    let registrations = &geometry.registrations;
+    let reports: Vec<RotationReport> = inputs
+        .session
+        .rotations
         .iter()
         .enumerate()
         .map(|(j, r)| RotationReport {
             rotation: r.index,
             commanded_deg: r.commanded_deg,
             reached_deg: r.reached_deg,
-            phi_deg: phis[j],
+            phi_deg: layout.phis[j],
             residual_px: registrations[j].residual_px,
             inliers: registrations[j].inliers,
             tracked: registrations[j].tracked,
             check: geometry.checks[j].clone(),
-            transform: transforms[j].m,
+            transform: layout.transforms[j].m,
         })
         .collect();
+    let (prior_centre, centre) = (inputs.prior_centre, geometry.centre);
+    Processed {
+        width: roi.width,
+        height: roi.height,
+        layers: layout.grid.node_count(),
+        prior_centre_px: [prior_centre.0, prior_centre.1],
+        centre_px: [centre.0, centre.1],
+        registered_centre_px: [geometry.registered_centre.0, geometry.registered_centre.1],
+        geometry: geometry.source.name(),
+        placement: geometry.placement.name(),
+        uncertainty: geometry.uncertainty.clone(),
+        warning: uncertainty_warning(geometry, opts.uncertainty_limit_px),
+        model: opts.model.name(),
+        rotations: reports,
+        corrections: corrections(opts, inputs, geometry),
+        timings: Timings::default(),
+    }
+}
+
+/// The corrections applied, in words, in the order they are applied (the metadata's
+/// `capture.corrections`).
+fn corrections(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) -> Vec<String> {
+    let plan = &inputs.session.plan;
+    let gains = &inputs.gains;
     let mut corrections = vec![format!(
         "dark subtraction (mean of {} frames per exposure)",
         plan.dark_frames
@@ -938,15 +1147,16 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         "absolute scale {} counts per unit reflectance per µs",
         plan.counts_per_unit_per_us
     ));
-    if let Some((per_led, rho, fs)) = &flat_sources {
+    if let Some(flat) = &inputs.flat {
         corrections.push(format!(
-            "flat field from {} frames of a white target (reflectance {rho}) per LED{}, smoothed σ \
+            "flat field from {} frames of a white target (reflectance {}) per LED{}, smoothed σ \
              {} px; it replaces the absolute scale and the LED gains",
-            per_led.iter().map(Vec::len).min().unwrap_or(0),
-            if std::ptr::eq(*fs, &session) {
+            flat.per_led.iter().map(Vec::len).min().unwrap_or(0),
+            flat.reflectance,
+            if flat.own {
                 " in this session".to_string()
             } else {
-                format!(" in {}", fs.dir.display())
+                format!(" in {}", flat.session.dir.display())
             },
             opts.flat_sigma_px
         ));
@@ -959,7 +1169,7 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     if plan.exposures_us.len() > 1 {
         corrections.push(format!("HDR merge of {:?} µs", plan.exposures_us));
     }
-    corrections.push(match &colour {
+    corrections.push(match &inputs.colour {
         Some((c, _)) => format!(
             "colour: per-LED white balance and {} to linear Rec. 709, {} (the calibration's)",
             c.model.name(),
@@ -984,31 +1194,25 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             opts.resampling.name()
         ),
     });
-    let processed = Processed {
-        width: rw,
-        height: rh,
-        layers: grid.node_count(),
-        prior_centre_px: [prior_centre.0, prior_centre.1],
-        centre_px: [centre.0, centre.1],
-        registered_centre_px: [geometry.registered_centre.0, geometry.registered_centre.1],
-        geometry: geometry.source.name(),
-        placement: geometry.placement.name(),
-        uncertainty: geometry.uncertainty.clone(),
-        warning: uncertainty_warning(&geometry, opts.uncertainty_limit_px),
-        model: opts.model.name(),
-        rotations: reports,
-        corrections,
-        timings: Timings::default(),
-    };
-    let size = physical_size(plan.size_mm, calibration.as_ref(), rw, rh, opts.quiet);
+    corrections
+}
+
+/// Stage 5b: the file's metadata — name, physical size (mm; [`physical_size`], which notes a plan
+/// the calibration overrules unless `quiet`), rig, camera, notes, and the `capture` record (plan hash,
+/// exposures, reference, corrections, size, registration) plus the colour calibration where used.
+fn metadata(inputs: &Inputs, processed: &Processed, quiet: bool) -> Metadata {
+    let session = inputs.session;
+    let plan = &session.plan;
+    let (rw, rh) = (plan.roi.width, plan.roi.height);
+    let size = physical_size(plan.size_mm, inputs.calibration, rw, rh, quiet);
     let mut metadata = Metadata {
         name: plan.name.clone(),
         size_mm: size.mm,
         rig: Some(plan.rig.clone()),
-        camera: Some(cam.description.clone()),
+        camera: Some(plan.camera.description.clone()),
         cosine_included: true,
         software: concat!("abtf-capture ", env!("CARGO_PKG_VERSION")).into(),
-        notes: notes(&processed),
+        notes: notes(processed),
         ..Metadata::default()
     };
     metadata.extra.insert(
@@ -1034,12 +1238,30 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
             },
         }),
     );
-    if let Some((c, _)) = &colour {
+    if let Some((c, _)) = &inputs.colour {
         metadata.extra.insert(
             "colour_calibration".into(),
             serde_json::to_value(c).expect("a colour correction serialises"),
         );
     }
+    metadata
+}
+
+/// Stage 5c: the file, θ-major (each θ ring's layers by ascending φ), streamed from the scratch layers
+/// into [`abtf::Writer`] (a temporary name, renamed when finished; on an error nothing is left).
+///
+/// Takes the options (texel format, blocks, mips, compression, the output path), [`Inputs`], the
+/// [`Layout`] (its grid and layer order), the [`Scratch`] layers of [`correct_and_warp`] and the
+/// metadata; gives the file at `opts.out`, ROI width × height texels a layer.
+fn write_file(
+    opts: &ProcessOptions,
+    inputs: &Inputs,
+    layout: Layout,
+    scratch: &Scratch,
+    metadata: Metadata,
+) -> Result<()> {
+    let plan = &inputs.session.plan;
+    let (rw, rh) = (plan.roi.width, plan.roi.height);
     let write = WriteOptions {
         texel_format: opts.texel_format,
         block: opts.block,
@@ -1049,10 +1271,10 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
         metadata,
         ..WriteOptions::default()
     };
-    let mut writer = Writer::create(&opts.out, grid, rw, rh, write)
+    let mut writer = Writer::create(&opts.out, layout.grid, rw, rh, write)
         .with_context(|| format!("cannot start writing {}", opts.out.display()))?;
-    for &l in &theta_order {
-        for &j in &phi_order {
+    for &l in &layout.theta_order {
+        for &j in &layout.phi_order {
             let image = read_scratch(&scratch.path(l, j), rw, rh)?;
             writer.push_layer(&image).with_context(|| {
                 format!(
@@ -1065,27 +1287,23 @@ pub fn process(opts: &ProcessOptions) -> Result<Processed> {
     writer
         .finish()
         .with_context(|| format!("cannot finish {}", opts.out.display()))?;
-    drop(scratch);
-    timings.write_s = phase.elapsed().as_secs_f64();
-    timings.total_s = started.elapsed().as_secs_f64();
-    let mut processed = processed;
-    processed.timings = timings;
-    if let Some(path) = &opts.save_calibration {
-        Calibration {
-            centre_px: processed.registered_centre_px,
-            source: "registration".into(),
-            led_gain: calibration
-                .as_ref()
-                .map(|c| c.led_gain.clone())
-                .unwrap_or_default(),
-            centre_uncertainty_px: centre_uncertainty(&geometry),
-            camera_px: Some([cam.width, cam.height]),
-            colour: calibration.as_ref().and_then(|c| c.colour.clone()),
-            scale: calibration.as_ref().and_then(|c| c.scale.clone()),
-        }
-        .save(path)?;
+    Ok(())
+}
+
+/// What `--save-calibration` stores: the centre the registrations gave (pixels, rig convention) and
+/// its bound, the frame size, and the calibration's LED gains, colour correction and scale kept.
+fn saved_calibration(inputs: &Inputs, processed: &Processed, geometry: &Geometry) -> Calibration {
+    let calibration = inputs.calibration;
+    let cam = &inputs.session.plan.camera;
+    Calibration {
+        centre_px: processed.registered_centre_px,
+        source: "registration".into(),
+        led_gain: calibration.map(|c| c.led_gain.clone()).unwrap_or_default(),
+        centre_uncertainty_px: centre_uncertainty(geometry),
+        camera_px: Some([cam.width, cam.height]),
+        colour: calibration.and_then(|c| c.colour.clone()),
+        scale: calibration.and_then(|c| c.scale.clone()),
     }
-    Ok(processed)
 }
 
 /// Applies the colour correction `c` (white-balance slot `slot`) to every pixel of `planes`, which
