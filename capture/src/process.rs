@@ -1,22 +1,28 @@
 //! `abtf process DIR --out X.abtf`: a raw session (capture/SESSION.md) → a registered, corrected,
 //! cropped material file.
 //!
-//! 1. Check everything cheap first: the session against its plan, every frame's header and size.
-//! 2. Register each rotation's reference-lighting frame onto the reference frame of the rotation nearest
-//!    0° ([`crate::register`]), starting from the reached angles and the rotation centre
-//!    (`--calibration`, DIR/calibration.json, the plan's nominal centre, else the image centre).
-//! 3. Place every rotation as a turn about one centre by its reported angle — the calibrated centre, or
-//!    the one fitted to all registrations — and bound the placement's error ([`crate::geometry`]);
-//!    check the ROI lies inside every rotated frame (the error says by how much).
-//! 4. Per rotation (one at a time: bounded memory), in parallel over its LEDs: dark subtraction (mean of
-//!    the dark frames at the same exposure), conversion to reflectance
+//! [`process`] runs these stages in order, one private function each:
+//!
+//! 1. `open`: check everything cheap first — the session against its plan, every frame's header and
+//!    size — and load the calibration; `inputs`: the darks, each LED's colour correction, the
+//!    flat-field frames and the LED gains.
+//! 2. `locate`: register each rotation's reference-lighting frame onto the reference frame of the
+//!    rotation nearest 0° ([`crate::register`]), starting from the reached angles and the rotation
+//!    centre (`--calibration`, DIR/calibration.json, the plan's nominal centre, else the image centre).
+//! 3. `locate` then places every rotation as a turn about one centre by its reported angle — the
+//!    calibrated centre, or the one fitted to all registrations — and bounds the placement's error
+//!    ([`crate::geometry`]); `crop_and_grid` checks the ROI lies inside every rotated frame (the error
+//!    says by how much) and makes the angle grid.
+//! 4. `correct_and_warp`, per rotation (one at a time: bounded memory), in parallel over its LEDs:
+//!    dark subtraction (mean of the dark frames at the same exposure), conversion to reflectance
 //!    `(counts − dark) / (counts_per_unit_per_us · exposure · LED gain)`, an HDR merge of brackets
 //!    (unsaturated samples, weighted by exposure), the colour correction where the calibration has one
 //!    (each LED's white balance, then the matrix to linear Rec. 709, D65: [`crate::colour`]), then one
 //!    warp per frame straight into the ROI (32-bit float). Each result goes to a scratch file, because
 //!    the file wants layers θ-major while a scan delivers them rotation by rotation.
-//! 5. Stream the layers into [`abtf::Writer`] (temporary name, renamed at the end). Any error drops the
-//!    writer and the scratch folder: no output is left.
+//! 5. `summarise` what was done, its `metadata`, and `write_file`: stream the layers into
+//!    [`abtf::Writer`] (temporary name, renamed at the end). Any error drops the writer and the
+//!    scratch folder: no output is left.
 //!
 //! φ: a table turned by R shows the sample lit from azimuth α − R (α: the arc's lab azimuth, the plan's
 //! `arc_azimuth_deg`, 0 by default), so rotation j's images are stored at φ = (α − reached_j) mod 360 —
