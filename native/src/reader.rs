@@ -600,6 +600,51 @@ impl MaterialFile {
         Ok(())
     }
 
+    /// Whether (layer, mip) is stored as uncompressed texels, so that
+    /// [`MaterialFile::read_stored_rows`] reads it in part.
+    pub(crate) fn rows_readable(&self, layer: u32, mip: u32) -> Result<bool> {
+        let e = self.entry(layer, mip)?;
+        Ok(self.block.is_none() && e.compression == Compression::None as u32)
+    }
+
+    /// Reads whole rows of (layer, mip) from row `first_row` on (rows bottom first) into all of `dst`
+    /// (a whole number of rows) straight from the file, when the blob is stored uncompressed as texels:
+    /// `Ok(true)`. A compressed or block-encoded blob cannot be read in part: `Ok(false)`, nothing read
+    /// (read it whole with [`MaterialFile::read_layer`]). The checksum covers the whole blob, so it is
+    /// not checked here: a caller checks it once by reading the blob whole.
+    pub(crate) fn read_stored_rows(
+        &self,
+        layer: u32,
+        mip: u32,
+        first_row: u32,
+        dst: &mut [u8],
+    ) -> Result<bool> {
+        if !self.rows_readable(layer, mip)? {
+            return Ok(false);
+        }
+        let e = self.entry(layer, mip)?;
+        let (w, h) = mip_size(self.width(), self.height(), mip);
+        let row = w as u64 * self.texel.bytes_per_texel() as u64;
+        let start = first_row as u64 * row;
+        let end = start + dst.len() as u64;
+        if dst.len() as u64 % row != 0 || first_row >= h || end > e.decoded_len {
+            return Err(Error::invalid(format!(
+                "rows from {first_row} ({} bytes) are not whole rows inside layer {layer} mip {mip} \
+                 ({w}×{h})",
+                dst.len()
+            )));
+        }
+        self.source
+            .read_exact_at(e.offset + start, dst)
+            .map_err(|err| {
+                Error::io(
+                    format!("reading layer {layer} mip {mip} of {}", self.name),
+                    err,
+                )
+            })?;
+        Ok(true)
+    }
+
     /// Reads (layer, mip) into a new vector ([`MaterialFile::read_layer`]).
     pub fn read_layer_vec(&self, layer: u32, mip: u32) -> Result<Vec<u8>> {
         let mut v = alloc_bytes(self.layer_len(mip)?, &format!("layer {layer} mip {mip}"))?;

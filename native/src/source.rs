@@ -11,12 +11,23 @@ use crate::image::{mip_size, LinearImage};
 use crate::pca::{PcaBasis, Representation};
 use crate::reader::MaterialFile;
 
-/// Turns nodes of one file into linear images at one mip level.
+/// Turns nodes of one file into linear images at one mip level, one node at a time.
+///
+/// Memory does not grow with the number of nodes or slices: a raw node is its one stored layer,
+/// decoded; a PCA node is reconstructed into its image one coefficient slice at a time
+/// ([`PcaBasis::accumulate`]), each slice read a band of [`BAND_TEXELS`] texels at a time when it is
+/// stored uncompressed (straight from the file) or whole when compressed (one slice, decompressed, at a
+/// time). So a node costs its image plus at most one stored slice, whatever k — instead of every
+/// coefficient slice decoded to f32 up front ([`PcaImage`], k / 2 × 16 bytes a texel). The price: a PCA
+/// node reads (and a compressed one decompresses) every slice again.
 pub struct NodeSource<'a> {
     file: &'a MaterialFile,
     mip: u32,
-    pca: Option<PcaImage>,
+    pca: Option<PcaBasis>,
 }
+
+/// Texels of one band of rows read from an uncompressed coefficient slice at a time (at least one row).
+pub const BAND_TEXELS: usize = 16384;
 
 impl<'a> NodeSource<'a> {
     /// The nodes of `file` at mip 0.
@@ -36,7 +47,16 @@ impl<'a> NodeSource<'a> {
         }
         let pca = match file.pca() {
             None => None,
-            Some(_) => Some(PcaImage::read_mip(file, mip)?),
+            Some(basis) => {
+                // Every slice read whole once, one at a time (checksums, decompression): a damaged
+                // file fails here, as it did when every slice was decoded up front. Later reads of an
+                // uncompressed slice go by rows and cannot check the checksum.
+                let mut buf = alloc_bytes(file.layer_len(mip)?, "one coefficient slice")?;
+                for s in 0..basis.slice_count() {
+                    file.read_layer(s, mip, &mut buf)?;
+                }
+                Some(basis.clone())
+            }
         };
         Ok(NodeSource { file, mip, pca })
     }
@@ -75,9 +95,93 @@ impl<'a> NodeSource<'a> {
         }
         match &self.pca {
             None => decode_slice(self.file, node, self.mip),
-            Some(p) => Ok(p.node(node)),
+            Some(basis) => self.reconstruct(basis, node),
         }
     }
+
+    /// PCA node `node`: Σ over the slices, in slice order, of the decoded coefficients × the basis at
+    /// the node, accumulated in the image itself (Y, Co, Cg in R, G, B), then YCoCg → RGB, clamped,
+    /// A = 1 — [`PcaImage::node`] to the bit, without every slice in memory.
+    fn reconstruct(&self, basis: &PcaBasis, node: u32) -> Result<LinearImage> {
+        let (width, height) = self.size();
+        let (w, n) = (width as usize, width as usize * height as usize);
+        let (r, c) = basis.node_of(node);
+        let b: Vec<f32> = (0..basis.basis_count())
+            .map(|j| basis.value(j, r, c))
+            .collect();
+        let mut texels = Vec::new();
+        texels
+            .try_reserve_exact(n)
+            .map_err(|_| Error::OutOfMemory(format!("{n} texels for node {node}")))?;
+        texels.resize(n, [0f32; 4]);
+        let format = self.file.texel_format();
+        let bpt = format.bytes_per_texel();
+        let band_rows = (BAND_TEXELS / w.max(1)).max(1);
+        // Decoded coefficients of one run of texels at a time (on the stack).
+        const RUN: usize = 256;
+        let add = |s: u32, bytes: &[u8], acc: &mut [[f32; 4]]| {
+            let mut coeffs = [[0f32; 4]; RUN];
+            for (bytes, acc) in bytes.chunks(RUN * bpt).zip(acc.chunks_mut(RUN)) {
+                let coeffs = &mut coeffs[..acc.len()];
+                format.decode_into(bytes, coeffs);
+                for (a, &c) in acc.iter_mut().zip(coeffs.iter()) {
+                    let mut yc = [a[0], a[1], a[2]];
+                    basis.accumulate(s, basis.decode(s, c), &b, &mut yc);
+                    a[..3].copy_from_slice(&yc);
+                }
+            }
+        };
+        let band_texels = band_rows * w;
+        let slices = basis.slice_count();
+        let mut by_rows = true;
+        for s in 0..slices {
+            by_rows &= self.file.rows_readable(s, self.mip)?;
+        }
+        if by_rows {
+            // Every slice stored uncompressed: band by band, each band's rows of every slice straight
+            // from the file (the band's accumulators stay in cache).
+            let mut band = vec![0u8; band_texels.min(n) * bpt];
+            for (i, acc) in texels.chunks_mut(band_texels).enumerate() {
+                let bytes = &mut band[..acc.len() * bpt];
+                for s in 0..slices {
+                    self.file
+                        .read_stored_rows(s, self.mip, (i * band_rows) as u32, bytes)?;
+                    add(s, bytes, acc);
+                }
+            }
+        } else {
+            // Some slice compressed: slice by slice, each one whole (one at a time, the buffer
+            // reused). The order of the additions per texel is the same.
+            let mut whole = alloc_bytes(n * bpt, "one coefficient slice")?;
+            for s in 0..slices {
+                self.file.read_layer(s, self.mip, &mut whole)?;
+                for (acc, bytes) in texels
+                    .chunks_mut(band_texels)
+                    .zip(whole.chunks(band_texels * bpt))
+                {
+                    add(s, bytes, acc);
+                }
+            }
+        }
+        for t in &mut texels {
+            let rgb = PcaBasis::finish([t[0], t[1], t[2]]);
+            *t = [rgb[0], rgb[1], rgb[2], 1.0];
+        }
+        Ok(LinearImage {
+            width,
+            height,
+            texels,
+        })
+    }
+}
+
+/// A zeroed buffer of `n` bytes, or [`Error::OutOfMemory`] instead of an abort.
+fn alloc_bytes(n: usize, what: &str) -> Result<Vec<u8>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| Error::OutOfMemory(format!("{n} bytes for {what}")))?;
+    v.resize(n, 0);
+    Ok(v)
 }
 
 /// The stored slices that loading `nodes` needs, ascending. Raw: the nodes' own layers. PCA: every
@@ -138,7 +242,9 @@ pub fn sample_coefficients(
     }
 }
 
-/// A PCA file's decoded coefficient slices (one mip) and basis: reconstructs any node.
+/// A PCA file's decoded coefficient slices (one mip) and basis: reconstructs any node. Holds every
+/// slice decoded to f32 (k / 2 × 16 bytes a texel); [`NodeSource`] gives the same nodes, to the bit,
+/// without (the reference its tests check it against).
 pub struct PcaImage {
     pub basis: PcaBasis,
     /// Decoded coefficients per slice.

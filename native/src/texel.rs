@@ -89,6 +89,39 @@ impl TexelFormat {
         }
     }
 
+    /// Decodes `out.len()` texels from the start of `bytes`: [`TexelFormat::decode`] of each, to the
+    /// bit, with the halves of RGBA16F converted in bulk (vectorised where the CPU can) instead of
+    /// one at a time.
+    pub fn decode_into(self, bytes: &[u8], out: &mut [[f32; 4]]) {
+        let bpt = self.bytes_per_texel();
+        let bytes = &bytes[..out.len() * bpt];
+        match self {
+            TexelFormat::Rgba16Float => {
+                use half::slice::{HalfBitsSliceExt, HalfFloatSliceExt};
+                const RUN: usize = 64;
+                let (mut bits, mut wide) = ([0u16; 4 * RUN], [0f32; 4 * RUN]);
+                for (b, o) in bytes.chunks(8 * RUN).zip(out.chunks_mut(RUN)) {
+                    let m = 4 * o.len();
+                    for (h, pair) in bits[..m].iter_mut().zip(b.chunks_exact(2)) {
+                        *h = u16::from_le_bytes([pair[0], pair[1]]);
+                    }
+                    bits[..m]
+                        .reinterpret_cast::<f16>()
+                        .convert_to_f32_slice(&mut wide[..m]);
+                    for (t, v) in o.iter_mut().zip(wide[..m].chunks_exact(4)) {
+                        let z = finite_or_zero;
+                        *t = [z(v[0]), z(v[1]), z(v[2]), z(v[3])];
+                    }
+                }
+            }
+            _ => {
+                for (i, t) in out.iter_mut().enumerate() {
+                    *t = self.decode(bytes, i * bpt);
+                }
+            }
+        }
+    }
+
     /// Encodes linear RGBA into `out` (exactly `bytes_per_texel` bytes). 8-bit formats clamp to [0, 1]
     /// and round to nearest; RGBA16F rounds to nearest half.
     #[inline]
@@ -164,6 +197,32 @@ fn srgb_to_linear_lut() -> &'static [f32; 256] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bulk_decoding_is_texel_decoding_to_the_bit() {
+        // Every binary16 pattern (NaN and infinities read as 0), and every byte of the 8-bit formats,
+        // in runs that end short of the bulk converter's.
+        let bytes: Vec<u8> = (0..=u16::MAX).flat_map(|h| h.to_le_bytes()).collect();
+        for format in [
+            TexelFormat::Rgba16Float,
+            TexelFormat::Rgba8Unorm,
+            TexelFormat::Rgba8Srgb,
+        ] {
+            let bpt = format.bytes_per_texel();
+            for texels in [bytes.len() / bpt, 1, 67] {
+                let mut out = vec![[f32::NAN; 4]; texels];
+                format.decode_into(&bytes, &mut out);
+                for (i, t) in out.iter().enumerate() {
+                    let want = format.decode(&bytes, i * bpt);
+                    assert_eq!(
+                        t.map(f32::to_bits),
+                        want.map(f32::to_bits),
+                        "{format:?} {i}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn every_8bit_srgb_code_survives_decode_then_encode() {

@@ -433,27 +433,53 @@ impl PcaBasis {
     #[inline]
     pub fn decode(&self, slice: u32, stored: [f32; 4]) -> [f32; 4] {
         let at = 4 * slice as usize;
-        [0, 1, 2, 3].map(|c| self.offset[at + c] + self.scale[at + c] * stored[c])
+        let (o, k) = (&self.offset[at..at + 4], &self.scale[at..at + 4]);
+        // Written out (not `array::map`, which the compiler leaves as a call in hot loops).
+        [
+            o[0] + k[0] * stored[0],
+            o[1] + k[1] * stored[1],
+            o[2] + k[2] * stored[2],
+            o[3] + k[3] * stored[3],
+        ]
     }
 
     /// Linear RGB from decoded coefficients (`2k` values: k for Y, then k / 2 Co and k / 2 Cg in slice
     /// order, as [`PcaBasis::decode`] gives them) and interpolated basis values: never negative, NaN or
     /// infinite.
     pub fn reconstruct(&self, coeffs: &[[f32; 4]], basis: &[f32]) -> [f32; 3] {
-        let q = (self.basis_count / 4) as usize;
-        let (mut y, mut co, mut cg) = (0.0f32, 0.0f32, 0.0f32);
-        for s in 0..q {
-            for c in 0..4 {
-                y += coeffs[s][c] * basis[4 * s + c];
+        let mut acc = [0.0f32; 3];
+        for (s, &c) in coeffs.iter().enumerate().take(self.slice_count() as usize) {
+            self.accumulate(s as u32, c, basis, &mut acc);
+        }
+        PcaBasis::finish(acc)
+    }
+
+    /// One coefficient slice's share of [`PcaBasis::reconstruct`]: adds slice `slice`'s decoded
+    /// coefficients `c` times the basis to the running (Y, Co, Cg) in `acc`. Starting from zeros and
+    /// adding slices 0, 1, … in order, then [`PcaBasis::finish`], is `reconstruct` to the bit (the same
+    /// operations in the same order): what lets a node be reconstructed one slice at a time
+    /// ([`crate::source::NodeSource`]) without every slice in memory.
+    #[inline]
+    pub fn accumulate(&self, slice: u32, c: [f32; 4], basis: &[f32], acc: &mut [f32; 3]) {
+        let q = self.basis_count / 4;
+        if slice < q {
+            let s = slice as usize;
+            for (k, &ck) in c.iter().enumerate() {
+                acc[0] += ck * basis[4 * s + k];
             }
-        }
-        for s in 0..q {
-            let c = coeffs[q + s];
+        } else {
+            let s = (slice - q) as usize;
             let (b0, b1) = (basis[2 * s], basis[2 * s + 1]);
-            co += c[0] * b0 + c[1] * b1;
-            cg += c[2] * b0 + c[3] * b1;
+            acc[1] += c[0] * b0 + c[1] * b1;
+            acc[2] += c[2] * b0 + c[3] * b1;
         }
-        ycocg_to_rgb([y, co, cg]).map(clamp_radiance)
+    }
+
+    /// The end of [`PcaBasis::reconstruct`]: (Y, Co, Cg) summed over every slice → linear RGB, never
+    /// negative, NaN or infinite.
+    #[inline]
+    pub fn finish(acc: [f32; 3]) -> [f32; 3] {
+        ycocg_to_rgb(acc).map(clamp_radiance)
     }
 }
 
@@ -598,6 +624,61 @@ mod tests {
             "pca", "pca3-f16", "pca8", "pca8-f32", "pca0-u8", "pca68-u8", "bc5", "bc7srgb",
         ] {
             assert!(Representation::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    /// `reconstruct` (one slice at a time through `accumulate`, then `finish`) is the formula it
+    /// replaced — Y over the first k / 4 slices, then Co and Cg — to the bit, for k = 4 … 64.
+    #[test]
+    fn slice_by_slice_reconstruction_is_the_whole_formula_to_the_bit() {
+        fn whole(q: usize, coeffs: &[[f32; 4]], basis: &[f32]) -> [f32; 3] {
+            let (mut y, mut co, mut cg) = (0.0f32, 0.0f32, 0.0f32);
+            for s in 0..q {
+                for c in 0..4 {
+                    y += coeffs[s][c] * basis[4 * s + c];
+                }
+            }
+            for s in 0..q {
+                let c = coeffs[q + s];
+                let (b0, b1) = (basis[2 * s], basis[2 * s + 1]);
+                co += c[0] * b0 + c[1] * b1;
+                cg += c[2] * b0 + c[3] * b1;
+            }
+            ycocg_to_rgb([y, co, cg]).map(clamp_radiance)
+        }
+        let grid = AngleGrid::uniform(8, 12).unwrap();
+        let d = (basis_rows(&grid) - 1) as usize * grid.phi_count() as usize + 1;
+        let mut seed = 0x9E37_79B9u32;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            (seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+        };
+        for k in (4..=MAX_BASIS).step_by(4) {
+            let nodes: Vec<Vec<f64>> = (0..k)
+                .map(|_| (0..d).map(|_| next() as f64).collect())
+                .collect();
+            let s = (k / 2) as usize;
+            let pca = PcaBasis::from_nodes(
+                &grid,
+                &nodes,
+                CoefficientFormat::Half,
+                vec![1.0; 4 * s],
+                vec![0.0; 4 * s],
+            )
+            .unwrap();
+            for _ in 0..500 {
+                let coeffs: Vec<[f32; 4]> = (0..s)
+                    .map(|_| [next(), next(), next(), next()].map(|x| x * 3.0))
+                    .collect();
+                let basis: Vec<f32> = (0..k).map(|_| next()).collect();
+                let want = whole(k as usize / 4, &coeffs, &basis);
+                assert_eq!(
+                    pca.reconstruct(&coeffs, &basis).map(f32::to_bits),
+                    want.map(f32::to_bits)
+                );
+            }
         }
     }
 

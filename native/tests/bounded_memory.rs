@@ -1,0 +1,234 @@
+//! Bounded memory (issue 24, item 5): turning a PCA file's nodes into values (`NodeSource`: what
+//! `abtf validate`, `diff`, `contact-sheet` and PCA → raw conversion use) takes
+//! memory that does not grow with the number of coefficient slices — a node image plus at most one
+//! stored slice, or a band of rows — and gives bit-identical results to the whole-file way
+//! (`PcaImage`: every slice decoded to f32 up front).
+//!
+//! Memory is counted, not timed: this test binary's allocator counts the bytes live on each thread,
+//! and the peak above the start is compared with a bound a whole-file decode exceeds several times
+//! over. The measured work runs on the test's own thread (none of it spawns threads), so tests running
+//! side by side do not disturb each other's counts.
+
+use abtf::convert::{convert, ConvertOptions};
+use abtf::pca::{CoefficientFormat, Representation};
+use abtf::source::{PcaImage, BAND_TEXELS};
+use abtf::{
+    write_material, AngleGrid, Compression, LinearImage, MaterialFile, NodeSource, TexelFormat,
+    WriteOptions,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::{Path, PathBuf};
+
+/// The system allocator, counting the bytes live on the calling thread and their peak.
+struct Counting;
+
+thread_local! {
+    // Const-initialised, no destructor: safe to touch from inside the allocator.
+    static LIVE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
+}
+
+fn count(delta: isize) {
+    let _ = LIVE.try_with(|live| {
+        let v = live.get() + delta;
+        live.set(v);
+        let _ = PEAK.try_with(|peak| peak.set(peak.get().max(v)));
+    });
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            count(layout.size() as isize);
+        }
+        p
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc_zeroed(layout) };
+        if !p.is_null() {
+            count(layout.size() as isize);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        count(-(layout.size() as isize));
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            count(new_size as isize - layout.size() as isize);
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// Runs `f`; returns its result and the most bytes that were live at once on this thread while it
+/// ran, above what was live when it started.
+fn peak_during<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    let start = LIVE.with(|l| l.get());
+    PEAK.with(|p| p.set(start));
+    let r = f();
+    let peak = PEAK.with(|p| p.get());
+    (r, (peak - start).max(0) as usize)
+}
+
+/// A material that needs all 16 basis functions: every node a different mix of eight texel patterns.
+fn layers(grid: &AngleGrid, w: u32, h: u32) -> Vec<LinearImage> {
+    (0..grid.measured_node_count())
+        .map(|l| {
+            let mut img = LinearImage::filled(w, h, [0.0; 4]);
+            for y in 0..h {
+                for x in 0..w {
+                    let mut rgb = [0.05f32; 3];
+                    for p in 0..8u32 {
+                        let hash = (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663))
+                            .wrapping_add(p.wrapping_mul(83_492_791))
+                            .wrapping_mul(2_654_435_761);
+                        let pattern = (hash >> 8) as f32 / (1u32 << 24) as f32;
+                        let weight = ((l * 7 + p * 3) % 11) as f32 / 11.0;
+                        rgb[(p % 3) as usize] += 0.1 * weight * pattern;
+                    }
+                    img.texels[(y * w + x) as usize] = [rgb[0], rgb[1], rgb[2], 1.0];
+                }
+            }
+            img
+        })
+        .collect()
+}
+
+fn grid() -> AngleGrid {
+    AngleGrid::uniform(4, 6).unwrap()
+}
+
+fn raw_file(dir: &Path, w: u32, h: u32, compression: Compression) -> PathBuf {
+    let path = dir.join(format!("raw-{w}x{h}-{compression:?}.abtf"));
+    let opts = WriteOptions {
+        texel_format: TexelFormat::Rgba16Float,
+        compression,
+        ..WriteOptions::default()
+    };
+    write_material(&path, grid(), &layers(&grid(), w, h), opts).unwrap();
+    path
+}
+
+fn pca(coefficients: CoefficientFormat) -> Representation {
+    Representation::Pca {
+        basis: 16,
+        coefficients,
+    }
+}
+
+/// `src` converted to `to` at `dst`.
+fn converted(src: &Path, dst: PathBuf, to: Representation, opts: &ConvertOptions) -> PathBuf {
+    convert(&MaterialFile::open(src).unwrap(), &dst, to, opts).unwrap();
+    dst
+}
+
+fn bits(img: &LinearImage) -> Vec<[u32; 4]> {
+    img.texels.iter().map(|t| t.map(f32::to_bits)).collect()
+}
+
+/// Every node, at every mip, through `NodeSource` (band by band / slice by slice) is the whole-file
+/// reconstruction (`PcaImage`) to the bit: widths that leave a short last band, a band of one row
+/// (wider than `BAND_TEXELS`), one column; uncompressed, compressed and mixed slices; f16 and u8.
+#[test]
+fn node_source_reconstructs_pca_nodes_bit_identically_to_the_whole_file_decode() {
+    let dir = tempfile::tempdir().unwrap();
+    for (w, h) in [
+        (300, 70),
+        (BAND_TEXELS as u32 / 2 + 5, 3),
+        (1, 9),
+        (128, 128),
+    ] {
+        let src = raw_file(dir.path(), w, h, Compression::None);
+        for (coefficients, compression, mips) in [
+            (CoefficientFormat::Half, Compression::None, false),
+            (CoefficientFormat::Half, Compression::Lz4, true),
+            (CoefficientFormat::Unorm8, Compression::Zstd, false),
+            (CoefficientFormat::Unorm8, Compression::None, true),
+        ] {
+            let opts = ConvertOptions {
+                compression: Some(compression),
+                mips: Some(mips),
+                ..ConvertOptions::default()
+            };
+            let name = format!("pca-{w}x{h}-{coefficients:?}-{compression:?}-{mips}.abtf");
+            let path = converted(&src, dir.path().join(name), pca(coefficients), &opts);
+            let f = MaterialFile::open(&path).unwrap();
+            assert_eq!(f.slice_count(), 8);
+            for mip in 0..f.mip_count() {
+                let whole = PcaImage::read_mip(&f, mip).unwrap();
+                let source = NodeSource::at_mip(&f, mip).unwrap();
+                for node in 0..source.node_count() {
+                    let got = source.node(node).unwrap();
+                    let want = whole.node(node);
+                    assert_eq!((got.width, got.height), (want.width, want.height));
+                    assert!(
+                        bits(&got) == bits(&want),
+                        "{w}×{h} {coefficients:?} {compression:?} mip {mip} node {node}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A PCA `NodeSource` over every node holds one node image plus at most one stored slice (and the
+/// decompressor's buffer for it) and a band of rows — not the k / 2 = 8 slices decoded to f32 that
+/// the whole-file decode holds (which this bound rejects: checked below, so the test would catch its
+/// return).
+#[test]
+fn a_pca_node_source_holds_one_node_and_one_slice_not_every_slice() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (256u32, 128u32);
+    let n = (w * h) as usize;
+    let src = raw_file(dir.path(), w, h, Compression::None);
+    for (coefficients, compression) in [
+        (CoefficientFormat::Half, Compression::None),
+        (CoefficientFormat::Half, Compression::Lz4),
+        (CoefficientFormat::Unorm8, Compression::Zstd),
+    ] {
+        let opts = ConvertOptions {
+            compression: Some(compression),
+            ..ConvertOptions::default()
+        };
+        let name = format!("pca-{coefficients:?}-{compression:?}.abtf");
+        let path = converted(&src, dir.path().join(name), pca(coefficients), &opts);
+        let f = MaterialFile::open(&path).unwrap();
+        let slice = f.layer_len(0).unwrap();
+        let image = n * 16;
+        // The node image, one stored slice and the compressed bytes' scratch, a band, the basis.
+        let bound = image + 2 * slice + BAND_TEXELS * 16 + (64 << 10);
+        let (nodes, peak) = peak_during(|| {
+            let source = NodeSource::new(&f).unwrap();
+            let mut nodes = 0;
+            for node in 0..source.node_count() {
+                let img = source.node(node).unwrap();
+                assert_eq!(img.texels.len(), n);
+                nodes += 1;
+            }
+            nodes
+        });
+        assert_eq!(nodes, grid().node_count());
+        assert!(
+            peak <= bound,
+            "{coefficients:?} {compression:?}: {peak} bytes live at once, bound {bound} (one node \
+             image is {image}, one stored slice {slice})"
+        );
+        // The whole-file decode, for contrast: every slice as f32.
+        let (_, whole) = peak_during(|| {
+            let all = PcaImage::read(&f).unwrap();
+            all.node(0).texels.len()
+        });
+        assert!(
+            whole > 2 * bound,
+            "the bound must tell the whole-file decode ({whole} bytes) from the streaming one"
+        );
+    }
+}
