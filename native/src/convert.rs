@@ -13,6 +13,8 @@ use crate::grid::AngleGrid;
 #[cfg(feature = "write")]
 use crate::image::full_mip_count;
 #[cfg(feature = "write")]
+use crate::image::LinearImage;
+#[cfg(feature = "write")]
 use crate::layout::*;
 #[cfg(feature = "write")]
 use crate::limits::{Limits, Shape};
@@ -88,8 +90,7 @@ pub fn convert(
             },
         ) => {
             let f = fit::fit(src, basis, &opts.fit)?;
-            let p = fit::project(src, &f, basis, coefficients)?;
-            write_pca(dst, src.grid(), src.metadata(), &p, mips, compression)
+            project_to_file(src, &f, dst, basis, coefficients, opts, mips, compression)
         }
         (true, Representation::Pca { .. }) => {
             // Through reconstructed RGBA16F layers in a temporary file next to the output (removed
@@ -140,6 +141,97 @@ pub fn convert(
 pub use crate::source::sample_coefficients;
 
 #[cfg(feature = "write")]
+/// Raw → PCA in memory that does not grow with k: the coefficients are projected a band of rows at a
+/// time ([`fit::project_bands`], at most [`FitOptions::band_bytes`] of accumulators) into a temporary
+/// file of f32 slices next to `dst` (k / 2 × 16 bytes a texel on disk, removed when done, whatever
+/// happens), then written one slice at a time ([`write_pca_slices`]: one slice image and its mips in
+/// memory). The same bytes as [`fit::project`] + [`write_pca`], which hold every slice and every
+/// texel's accumulators at once.
+#[allow(clippy::too_many_arguments)]
+fn project_to_file(
+    src: &MaterialFile,
+    f: &fit::Fit,
+    dst: &Path,
+    basis: u32,
+    coefficients: crate::pca::CoefficientFormat,
+    opts: &ConvertOptions,
+    mips: bool,
+    compression: Compression,
+) -> Result<()> {
+    use std::io::Read;
+    let folder = match dst.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let spill_error = |e| {
+        Error::io(
+            format!("cannot use a temporary file in {}", folder.display()),
+            e,
+        )
+    };
+    let mut spill = tempfile::tempfile_in(folder).map_err(spill_error)?;
+    let n = src.width() as u64 * src.height() as u64;
+    let texel = 16u64; // four f32
+    let mut bytes = Vec::new();
+    let b = fit::project_bands(
+        src,
+        f,
+        basis,
+        coefficients,
+        opts.fit.band_bytes,
+        |first, band| {
+            for (s, texels) in band.iter().enumerate() {
+                bytes.clear();
+                bytes.extend(texels.iter().flatten().flat_map(|c| c.to_le_bytes()));
+                spill
+                    .seek(SeekFrom::Start((s as u64 * n + first as u64) * texel))
+                    .and_then(|_| spill.write_all(&bytes))
+                    .map_err(spill_error)?;
+            }
+            Ok(())
+        },
+    )?;
+    drop(bytes);
+    let (width, height) = (src.width(), src.height());
+    let slice = |s: usize| -> Result<LinearImage> {
+        let mut texels = Vec::new();
+        texels
+            .try_reserve_exact(n as usize)
+            .map_err(|_| Error::OutOfMemory(format!("{n} texels of coefficient slice {s}")))?;
+        spill
+            .seek(SeekFrom::Start(s as u64 * n * texel))
+            .map_err(spill_error)?;
+        let mut chunk = vec![0u8; 1 << 16];
+        let mut left = n as usize;
+        while left > 0 {
+            let m = left.min(chunk.len() / texel as usize);
+            let part = &mut chunk[..m * texel as usize];
+            (&spill).read_exact(part).map_err(spill_error)?;
+            texels.extend(part.chunks_exact(texel as usize).map(|t| {
+                let c = |i: usize| f32::from_le_bytes([t[i], t[i + 1], t[i + 2], t[i + 3]]);
+                fit::stored_texel(&b, s, [c(0), c(4), c(8), c(12)])
+            }));
+            left -= m;
+        }
+        Ok(LinearImage {
+            width,
+            height,
+            texels,
+        })
+    };
+    write_pca_slices(
+        dst,
+        src.grid(),
+        src.metadata(),
+        &b,
+        (width, height),
+        slice,
+        mips,
+        compression,
+    )
+}
+
+#[cfg(feature = "write")]
 /// Writes a PCA file (format 1.1): ANGL, META, PCAB (required), LAYR, then the coefficient slices as
 /// layers (with a mip chain when `mips`).
 pub fn write_pca(
@@ -155,21 +247,47 @@ pub fn write_pca(
         .slices
         .first()
         .ok_or_else(|| Error::invalid("no coefficient slices"))?;
-    let (width, height) = (first.width, first.height);
-    let format = p.basis.format();
+    write_pca_slices(
+        path,
+        grid,
+        metadata,
+        &p.basis,
+        (first.width, first.height),
+        |s| Ok(p.stored_slice(s)),
+        mips,
+        compression,
+    )
+}
+
+#[cfg(feature = "write")]
+/// [`write_pca`] from slices made one at a time: `stored_slice(s)` gives slice `s` as stored (before
+/// the decode table, [`Projection::stored_slice`]), `width × height`; memory is one slice and its mips.
+#[allow(clippy::too_many_arguments)]
+pub fn write_pca_slices(
+    path: &Path,
+    grid: &AngleGrid,
+    metadata: &Metadata,
+    basis: &crate::pca::PcaBasis,
+    (width, height): (u32, u32),
+    mut stored_slice: impl FnMut(usize) -> Result<LinearImage>,
+    mips: bool,
+    compression: Compression,
+) -> Result<()> {
+    metadata.validate()?;
+    let format = basis.format();
     let storage = format.storage();
     let mip_count = if mips {
         full_mip_count(width, height)
     } else {
         1
     };
-    let slices = p.basis.slice_count();
+    let slices = basis.slice_count();
     let mut angles = Vec::new();
     for a in grid.theta_deg().iter().chain(grid.phi_deg()) {
         angles.extend_from_slice(&a.to_le_bytes());
     }
     let meta = metadata.to_json();
-    let pcab = p.basis.to_bytes();
+    let pcab = basis.to_bytes();
     let layer_table_len = (slices * mip_count) as usize * LAYER_ENTRY_LEN;
     let chunk_count = 4u32;
     let chunks_start = HEADER_LEN + chunk_count as usize * CHUNK_ENTRY_LEN;
@@ -192,7 +310,13 @@ pub fn write_pca(
     let mut next = tables_end.div_ceil(BLOB_ALIGN) * BLOB_ALIGN;
     let mut entries = Vec::new();
     for s in 0..slices as usize {
-        let mut img = p.stored_slice(s);
+        let mut img = stored_slice(s)?;
+        if (img.width, img.height) != (width, height) {
+            return Err(Error::invalid(format!(
+                "coefficient slice {s} is {}×{}, the file is {width}×{height}",
+                img.width, img.height
+            )));
+        }
         for mip in 0..mip_count {
             if mip > 0 {
                 img = img.downsample();

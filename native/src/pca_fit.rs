@@ -5,8 +5,9 @@
 //! the image is smaller), read one layer at a time; its leading eigenvectors are found by subspace
 //! iteration with oversampling and a Rayleigh–Ritz step (nalgebra's symmetric eigensolver). Coefficients are
 //! then the least-squares projection of every texel onto the basis *as stored* (rounded to binary16),
-//! accumulated layer by layer: memory is the sample (≤ 4 · 3 · 16384 · nodes bytes) plus one f32 per
-//! texel and coefficient, whatever the number of layers.
+//! accumulated layer by layer over a band of rows at a time ([`project_bands`]): memory is the sample
+//! (≤ 4 · 3 · 16384 · nodes bytes) plus one f32 per coefficient for each texel of a band
+//! ([`FitOptions::band_bytes`]), whatever the number of layers or the size of the image.
 
 use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
@@ -22,13 +23,21 @@ pub struct FitOptions {
     pub max_sample_texels: usize,
     /// Subspace iterations.
     pub iterations: u32,
+    /// Bytes the projection's per-texel accumulators (2k f32 a texel) may take at once: the texels
+    /// are projected a band of rows at a time that fits (at least one row), so a conversion's memory
+    /// does not grow with the image ([`project_bands`]). The result does not depend on it.
+    pub band_bytes: usize,
 }
+
+/// [`FitOptions::band_bytes`] unless told otherwise (32 MiB; a band's coefficients take as much again).
+pub const DEFAULT_BAND_BYTES: usize = 32 << 20;
 
 impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
             max_sample_texels: 16384,
             iterations: 80,
+            band_bytes: DEFAULT_BAND_BYTES,
         }
     }
 }
@@ -63,14 +72,41 @@ pub fn node_count(grid: &AngleGrid) -> usize {
 /// One layer of a raw file, decoded to YCoCg per texel.
 fn layer_ycocg(file: &MaterialFile, layer: u32) -> Result<Vec<[f32; 3]>> {
     let bytes = file.read_layer_vec(layer, 0)?;
+    Ok(texels_ycocg(file, &bytes))
+}
+
+/// Stored texels of a raw file decoded to YCoCg.
+fn texels_ycocg(file: &MaterialFile, bytes: &[u8]) -> Vec<[f32; 3]> {
     let f = file.texel_format();
     let bpt = f.bytes_per_texel();
-    Ok((0..bytes.len() / bpt)
+    (0..bytes.len() / bpt)
         .map(|i| {
-            let t = f.decode(&bytes, i * bpt);
+            let t = f.decode(bytes, i * bpt);
             rgb_to_ycocg([t[0], t[1], t[2]])
         })
-        .collect())
+        .collect()
+}
+
+/// Rows `first_row .. first_row + rows` of mip 0 of `layer`, decoded to YCoCg: read by rows when the
+/// layer is stored uncompressed, else read whole (checksum checked) and cut.
+fn rows_ycocg(
+    file: &MaterialFile,
+    layer: u32,
+    first_row: u32,
+    rows: u32,
+    buf: &mut Vec<u8>,
+) -> Result<Vec<[f32; 3]>> {
+    let row = file.width() as usize * file.texel_format().bytes_per_texel();
+    let (start, len) = (first_row as usize * row, rows as usize * row);
+    if rows == file.height() {
+        return layer_ycocg(file, layer);
+    }
+    buf.resize(len, 0);
+    if file.read_stored_rows(layer, 0, first_row, buf)? {
+        return Ok(texels_ycocg(file, buf));
+    }
+    let whole = file.read_layer_vec(layer, 0)?;
+    Ok(texels_ycocg(file, &whole[start..start + len]))
 }
 
 fn raw_only(file: &MaterialFile) -> Result<()> {
@@ -100,13 +136,20 @@ pub fn fit(file: &MaterialFile, k_max: u32, opts: &FitOptions) -> Result<Fit> {
         .collect();
     let rows = 3 * s;
     let mut a = vec![0f32; d * rows];
+    let f = file.texel_format();
+    let bpt = f.bytes_per_texel();
+    let mut bytes = Vec::new();
     for node in 0..d {
-        let texels = layer_ycocg(file, node_layer(&grid, node))?;
+        // One layer's stored bytes at a time; only the sampled texels are decoded.
+        bytes.resize(file.layer_len(0)?, 0);
+        file.read_layer(node_layer(&grid, node), 0, &mut bytes)?;
         let col = &mut a[node * rows..(node + 1) * rows];
         for (i, &t) in sample.iter().enumerate() {
-            col[3 * i..3 * i + 3].copy_from_slice(&texels[t]);
+            let c = f.decode(&bytes, t * bpt);
+            col[3 * i..3 * i + 3].copy_from_slice(&rgb_to_ycocg([c[0], c[1], c[2]]));
         }
     }
+    drop(bytes);
     let mut g = vec![0f64; d * d];
     for i in 0..d {
         for j in i..d {
@@ -318,13 +361,46 @@ impl NormalEquations {
 }
 
 /// Projects every texel of `file` onto the first `k` functions of `fit` (k a multiple of 4, at most
-/// the fit's count) and quantises the decode tables for `format`.
+/// the fit's count) and quantises the decode tables for `format`. Holds every slice in memory (what
+/// [`Projection`] is); a conversion streams them instead ([`project_bands`]).
 pub fn project(
     file: &MaterialFile,
     fit: &Fit,
     k: u32,
     format: CoefficientFormat,
 ) -> Result<Projection> {
+    let (w, h) = (file.width(), file.height());
+    let mut slices: Vec<LinearImage> = Vec::new();
+    let basis = project_bands(file, fit, k, format, DEFAULT_BAND_BYTES, |first, band| {
+        if slices.is_empty() {
+            slices = (0..band.len())
+                .map(|_| LinearImage::filled(w, h, [0.0; 4]))
+                .collect();
+        }
+        for (img, b) in slices.iter_mut().zip(band) {
+            img.texels[first..first + b.len()].copy_from_slice(b);
+        }
+        Ok(())
+    })?;
+    Ok(Projection { basis, slices })
+}
+
+/// [`project`] a band of rows at a time, in memory that does not grow with the image: the band's
+/// accumulators (2k f32 a texel, at most `band_bytes`, at least one row) and one layer's band of rows
+/// (read by rows from an uncompressed layer; a compressed one is read whole once per band). Each
+/// texel's figures are those of a whole-image projection (every texel is solved on its own, the nodes
+/// summed in the same order), so the band size changes nothing. `sink(first, slices)` gets every
+/// band in order: `slices[s]` holds the band's decoded coefficients of slice s, texels `first ..` of
+/// the image (rows bottom first). Returns the basis with its decode tables (for `Unorm8` the range of
+/// each slice and component over every texel).
+pub fn project_bands(
+    file: &MaterialFile,
+    fit: &Fit,
+    k: u32,
+    format: CoefficientFormat,
+    band_bytes: usize,
+    mut sink: impl FnMut(usize, &[Vec<[f32; 4]>]) -> Result<()>,
+) -> Result<PcaBasis> {
     raw_only(file)?;
     if k == 0 || k % 4 != 0 || k as usize > fit.nodes.len() {
         return Err(Error::invalid(format!(
@@ -349,71 +425,81 @@ pub fn project(
         })
         .collect();
     let (w, h) = (file.width(), file.height());
-    let n = w as usize * h as usize;
     let per = ku + 2 * kc; // Y: k, Co: k/2, Cg: k/2
-    let mut acc = Vec::new();
-    acc.try_reserve_exact(n * per)
-        .map_err(|_| Error::OutOfMemory(format!("{} coefficient accumulators", n * per)))?;
-    acc.resize(n * per, 0f32);
-    for node in 0..d {
-        let texels = layer_ycocg(file, node_layer(grid, node))?;
-        let b: Vec<f32> = stored.iter().map(|v| v[node] as f32).collect();
-        for (t, a) in texels.iter().zip(acc.chunks_exact_mut(per)) {
-            let (ay, ac) = a.split_at_mut(ku);
-            for j in 0..ku {
-                ay[j] += t[0] * b[j];
-            }
-            for j in 0..kc {
-                ac[j] += t[1] * b[j];
-                ac[kc + j] += t[2] * b[j];
-            }
-        }
-    }
+    let band_rows = (band_bytes / (w as usize * per * 4).max(1)).clamp(1, h as usize) as u32;
     let full = NormalEquations::new(&stored, ku);
     let chroma = NormalEquations::new(&stored[..kc], kc);
-    for a in acc.chunks_exact_mut(per) {
-        let (ay, ac) = a.split_at_mut(ku);
-        full.solve(ay);
-        let (co, cg) = ac.split_at_mut(kc);
-        chroma.solve(co);
-        chroma.solve(cg);
-    }
-    // Slices: Y four at a time, then (Co[2s], Co[2s+1], Cg[2s], Cg[2s+1]).
     let q = ku / 4;
-    let mut slices: Vec<LinearImage> = (0..2 * q)
-        .map(|_| LinearImage::filled(w, h, [0.0; 4]))
-        .collect();
-    for (i, a) in acc.chunks_exact(per).enumerate() {
-        for s in 0..q {
-            slices[s].texels[i] = [a[4 * s], a[4 * s + 1], a[4 * s + 2], a[4 * s + 3]];
-            let (co, cg) = (&a[ku..ku + kc], &a[ku + kc..]);
-            slices[q + s].texels[i] = [co[2 * s], co[2 * s + 1], cg[2 * s], cg[2 * s + 1]];
+    // Per slice and component: the range over every texel, in texel order (for Unorm8's tables).
+    let mut range = vec![(f32::MAX, f32::MIN); 4 * 2 * q];
+    let mut buf = Vec::new();
+    let mut first_row = 0u32;
+    while first_row < h {
+        let rows = band_rows.min(h - first_row);
+        let n = w as usize * rows as usize;
+        let mut acc = Vec::new();
+        acc.try_reserve_exact(n * per)
+            .map_err(|_| Error::OutOfMemory(format!("{} coefficient accumulators", n * per)))?;
+        acc.resize(n * per, 0f32);
+        for node in 0..d {
+            let texels = rows_ycocg(file, node_layer(grid, node), first_row, rows, &mut buf)?;
+            let b: Vec<f32> = stored.iter().map(|v| v[node] as f32).collect();
+            for (t, a) in texels.iter().zip(acc.chunks_exact_mut(per)) {
+                let (ay, ac) = a.split_at_mut(ku);
+                for j in 0..ku {
+                    ay[j] += t[0] * b[j];
+                }
+                for j in 0..kc {
+                    ac[j] += t[1] * b[j];
+                    ac[kc + j] += t[2] * b[j];
+                }
+            }
         }
+        for a in acc.chunks_exact_mut(per) {
+            let (ay, ac) = a.split_at_mut(ku);
+            full.solve(ay);
+            let (co, cg) = ac.split_at_mut(kc);
+            chroma.solve(co);
+            chroma.solve(cg);
+        }
+        // Slices: Y four at a time, then (Co[2s], Co[2s+1], Cg[2s], Cg[2s+1]).
+        let mut slices: Vec<Vec<[f32; 4]>> = (0..2 * q).map(|_| vec![[0.0; 4]; n]).collect();
+        for (i, a) in acc.chunks_exact(per).enumerate() {
+            for s in 0..q {
+                slices[s][i] = [a[4 * s], a[4 * s + 1], a[4 * s + 2], a[4 * s + 3]];
+                let (co, cg) = (&a[ku..ku + kc], &a[ku + kc..]);
+                slices[q + s][i] = [co[2 * s], co[2 * s + 1], cg[2 * s], cg[2 * s + 1]];
+            }
+        }
+        drop(acc);
+        if format == CoefficientFormat::Unorm8 {
+            for (s, texels) in slices.iter().enumerate() {
+                for c in 0..4 {
+                    let r = &mut range[4 * s + c];
+                    *r = texels
+                        .iter()
+                        .fold(*r, |(lo, hi), t| (lo.min(t[c]), hi.max(t[c])));
+                }
+            }
+        }
+        sink(first_row as usize * w as usize, &slices)?;
+        first_row += rows;
     }
-    drop(acc);
     let mut scale = vec![1f32; 4 * 2 * q];
     let mut offset = vec![0f32; 4 * 2 * q];
     if format == CoefficientFormat::Unorm8 {
-        for (s, img) in slices.iter().enumerate() {
-            for c in 0..4 {
-                let (lo, hi) = img.texels.iter().fold((f32::MAX, f32::MIN), |(lo, hi), t| {
-                    (lo.min(t[c]), hi.max(t[c]))
-                });
-                let (lo, hi) = (lo.max(-crate::pca::HALF_MAX), hi.min(crate::pca::HALF_MAX));
-                offset[4 * s + c] = lo;
-                scale[4 * s + c] = (hi - lo).max(0.0);
-            }
+        for (i, &(lo, hi)) in range.iter().enumerate() {
+            let (lo, hi) = (lo.max(-crate::pca::HALF_MAX), hi.min(crate::pca::HALF_MAX));
+            offset[i] = lo;
+            scale[i] = (hi - lo).max(0.0);
         }
     }
-    let basis = PcaBasis::from_nodes(grid, &fit.nodes[..ku], format, scale, offset)?;
-    Ok(Projection { basis, slices })
+    PcaBasis::from_nodes(grid, &fit.nodes[..ku], format, scale, offset)
 }
 
 impl Projection {
     /// Slice `s`'s texels as stored (before the decode table): what is encoded into the file.
     pub fn stored_slice(&self, s: usize) -> LinearImage {
-        let scale = &self.basis.decode_scale()[4 * s..4 * s + 4];
-        let offset = &self.basis.decode_offset()[4 * s..4 * s + 4];
         let img = &self.slices[s];
         LinearImage {
             width: img.width,
@@ -421,18 +507,23 @@ impl Projection {
             texels: img
                 .texels
                 .iter()
-                .map(|t| {
-                    [0, 1, 2, 3].map(|c| {
-                        if scale[c] > 0.0 {
-                            (t[c] - offset[c]) / scale[c]
-                        } else if self.basis.format() == CoefficientFormat::Half {
-                            t[c]
-                        } else {
-                            0.0
-                        }
-                    })
-                })
+                .map(|&t| stored_texel(&self.basis, s, t))
                 .collect(),
         }
     }
+}
+
+/// Decoded coefficients `t` of slice `s` as stored (the decode table undone): what is encoded.
+pub fn stored_texel(basis: &PcaBasis, s: usize, t: [f32; 4]) -> [f32; 4] {
+    let scale = &basis.decode_scale()[4 * s..4 * s + 4];
+    let offset = &basis.decode_offset()[4 * s..4 * s + 4];
+    [0, 1, 2, 3].map(|c| {
+        if scale[c] > 0.0 {
+            (t[c] - offset[c]) / scale[c]
+        } else if basis.format() == CoefficientFormat::Half {
+            t[c]
+        } else {
+            0.0
+        }
+    })
 }

@@ -1,16 +1,17 @@
 //! Bounded memory (issue 24, item 5): turning a PCA file's nodes into values (`NodeSource`: what
-//! `abtf validate`, `diff`, `contact-sheet` and PCA → raw conversion use) takes
-//! memory that does not grow with the number of coefficient slices — a node image plus at most one
-//! stored slice, or a band of rows — and gives bit-identical results to the whole-file way
-//! (`PcaImage`: every slice decoded to f32 up front).
+//! `abtf validate`, `diff`, `contact-sheet` and PCA → raw conversion use) and converting raw → PCA
+//! take memory that does not grow with the number of coefficient slices — a node image plus at most
+//! one stored slice, or a band of rows — and give bit-identical results to the whole-file way
+//! (`PcaImage`: every slice decoded to f32 up front; `pca_fit::project`: every texel's accumulators).
 //!
 //! Memory is counted, not timed: this test binary's allocator counts the bytes live on each thread,
 //! and the peak above the start is compared with a bound a whole-file decode exceeds several times
 //! over. The measured work runs on the test's own thread (none of it spawns threads), so tests running
 //! side by side do not disturb each other's counts.
 
-use abtf::convert::{convert, ConvertOptions};
+use abtf::convert::{convert, write_pca, ConvertOptions};
 use abtf::pca::{CoefficientFormat, Representation};
+use abtf::pca_fit::{self, FitOptions};
 use abtf::source::{PcaImage, BAND_TEXELS};
 use abtf::{
     write_material, AngleGrid, Compression, LinearImage, MaterialFile, NodeSource, TexelFormat,
@@ -230,5 +231,72 @@ fn a_pca_node_source_holds_one_node_and_one_slice_not_every_slice() {
             whole > 2 * bound,
             "the bound must tell the whole-file decode ({whole} bytes) from the streaming one"
         );
+    }
+}
+
+/// Raw → PCA conversion projects a band of rows at a time (`FitOptions::band_bytes`) into a
+/// temporary file and writes one slice at a time: its peak is a few slice images, not the k × 2
+/// accumulators + k / 2 slices of f32 per texel of the whole image, and the file it writes is the
+/// same, byte for byte, whatever the band (and the same as the in-memory `project` + `write_pca`).
+#[test]
+fn raw_to_pca_conversion_projects_in_bands_and_writes_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (256u32, 128u32);
+    let n = (w * h) as usize;
+    for (compression, coefficients) in [
+        (Compression::None, CoefficientFormat::Half),
+        (Compression::Lz4, CoefficientFormat::Unorm8),
+    ] {
+        let src_path = raw_file(dir.path(), w, h, compression);
+        let src = MaterialFile::open(&src_path).unwrap();
+        let to = pca(coefficients);
+        let fit = FitOptions {
+            // A small sample so the fit's matrix does not hide the projection's memory.
+            max_sample_texels: 1024,
+            ..FitOptions::default()
+        };
+        let with_band = |band_bytes: usize, name: &str| {
+            let opts = ConvertOptions {
+                compression: Some(Compression::None),
+                mips: Some(true),
+                fit: FitOptions {
+                    band_bytes,
+                    ..fit.clone()
+                },
+                ..ConvertOptions::default()
+            };
+            let dst = dir.path().join(name);
+            let ((), peak) = peak_during(|| convert(&src, &dst, to, &opts).unwrap());
+            (std::fs::read(&dst).unwrap(), peak)
+        };
+        // One row per band; a band of 40 rows (the last one short); the whole image at once.
+        let (one_row, peak) = with_band(1, "one-row.abtf");
+        let (forty, _) = with_band(40 * w as usize * 32 * 4, "forty.abtf");
+        let (whole, _) = with_band(usize::MAX, "whole.abtf");
+        assert!(one_row == whole && forty == whole, "{compression:?}");
+        // The in-memory way writes the same file.
+        let fitted = pca_fit::fit(&src, 16, &fit).unwrap();
+        let p = pca_fit::project(&src, &fitted, 16, coefficients).unwrap();
+        let mem = dir.path().join("in-memory.abtf");
+        write_pca(
+            &mem,
+            src.grid(),
+            src.metadata(),
+            &p,
+            true,
+            Compression::None,
+        )
+        .unwrap();
+        assert!(std::fs::read(&mem).unwrap() == whole, "{compression:?}");
+        // A slice read back and its mips (f32), its encoding, a layer read and decoded for the fit.
+        let image = n * 16;
+        let bound = 3 * image + (256 << 10);
+        let accumulators = n * 32 * 4;
+        assert!(
+            peak <= bound,
+            "{compression:?}: {peak} bytes live at once, bound {bound} (one f32 image is {image}; \
+             the whole image's accumulators alone are {accumulators})"
+        );
+        assert!(accumulators + 8 * image > 2 * bound);
     }
 }
