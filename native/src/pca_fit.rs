@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::grid::AngleGrid;
 use crate::image::LinearImage;
 use crate::pca::{basis_rows, rgb_to_ycocg, CoefficientFormat, PcaBasis};
-use crate::reader::MaterialFile;
+use crate::reader::{BlobRows, MaterialFile};
 use half::f16;
 
 /// How the basis is fitted.
@@ -87,13 +87,14 @@ fn texels_ycocg(file: &MaterialFile, bytes: &[u8]) -> Vec<[f32; 3]> {
         .collect()
 }
 
-/// Rows `first_row .. first_row + rows` of mip 0 of `layer`, decoded to YCoCg: read by rows when the
-/// layer is stored uncompressed, else read whole (checksum checked) and cut.
+/// The next band of `rows` rows from `first_row` on of mip 0 of `layer`, decoded to YCoCg: from the
+/// layer's reader when it is stored uncompressed (bands read in order, its checksum checked with the
+/// last), else read whole (checksum checked) and cut.
 fn rows_ycocg(
     file: &MaterialFile,
     layer: u32,
-    first_row: u32,
-    rows: u32,
+    reader: Option<&mut BlobRows<'_>>,
+    (first_row, rows): (u32, u32),
     buf: &mut Vec<u8>,
 ) -> Result<Vec<[f32; 3]>> {
     let row = file.width() as usize * file.texel_format().bytes_per_texel();
@@ -101,8 +102,9 @@ fn rows_ycocg(
     if rows == file.height() {
         return layer_ycocg(file, layer);
     }
-    buf.resize(len, 0);
-    if file.read_stored_rows(layer, 0, first_row, buf)? {
+    if let Some(r) = reader {
+        buf.resize(len, 0);
+        r.read(buf)?;
         return Ok(texels_ycocg(file, buf));
     }
     let whole = file.read_layer_vec(layer, 0)?;
@@ -387,7 +389,8 @@ pub fn project(
 
 /// [`project`] a band of rows at a time, in memory that does not grow with the image: the band's
 /// accumulators (2k f32 a texel, at most `band_bytes`, at least one row) and one layer's band of rows
-/// (read by rows from an uncompressed layer; a compressed one is read whole once per band). Each
+/// (read by rows from an uncompressed layer, its checksum checked with its last band; a compressed
+/// one is read whole once per band). Each
 /// texel's figures are those of a whole-image projection (every texel is solved on its own, the nodes
 /// summed in the same order), so the band size changes nothing. `sink(first, slices)` gets every
 /// band in order: `slices[s]` holds the band's decoded coefficients of slice s, texels `first ..` of
@@ -433,6 +436,15 @@ pub fn project_bands(
     // Per slice and component: the range over every texel, in texel order (for Unorm8's tables).
     let mut range = vec![(f32::MAX, f32::MIN); 4 * 2 * q];
     let mut buf = Vec::new();
+    // One reader per uncompressed layer, read band after band (none when one band is the image).
+    let mut readers = Vec::with_capacity(d);
+    for node in 0..d {
+        readers.push(if band_rows < h {
+            file.blob_rows(node_layer(grid, node), 0)?
+        } else {
+            None
+        });
+    }
     let mut first_row = 0u32;
     while first_row < h {
         let rows = band_rows.min(h - first_row);
@@ -441,8 +453,9 @@ pub fn project_bands(
         acc.try_reserve_exact(n * per)
             .map_err(|_| Error::OutOfMemory(format!("{} coefficient accumulators", n * per)))?;
         acc.resize(n * per, 0f32);
-        for node in 0..d {
-            let texels = rows_ycocg(file, node_layer(grid, node), first_row, rows, &mut buf)?;
+        for (node, reader) in readers.iter_mut().enumerate() {
+            let layer = node_layer(grid, node);
+            let texels = rows_ycocg(file, layer, reader.as_mut(), (first_row, rows), &mut buf)?;
             let b: Vec<f32> = stored.iter().map(|v| v[node] as f32).collect();
             for (t, a) in texels.iter().zip(acc.chunks_exact_mut(per)) {
                 let (ay, ac) = a.split_at_mut(ku);
@@ -526,4 +539,55 @@ pub fn stored_texel(basis: &PcaBasis, s: usize, t: [f32; 4]) -> [f32; 4] {
             0.0
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::writer::{write_material, WriteOptions};
+
+    /// Projecting by bands reads every uncompressed layer a band at a time and still checks its
+    /// checksum (FORMAT.md § 9): a byte changed on disk after the fit fails the projection with the
+    /// checksum error naming the layer.
+    #[test]
+    fn banded_projection_checks_each_layer_checksum() {
+        use std::io::{Seek, SeekFrom, Write};
+        let dir = tempfile::tempdir().unwrap();
+        let grid = AngleGrid::uniform(2, 3).unwrap();
+        let (w, h) = (20, 12);
+        let layers: Vec<LinearImage> = (0..grid.measured_node_count())
+            .map(|l| {
+                let mut img = LinearImage::filled(w, h, [0.0; 4]);
+                for (i, t) in img.texels.iter_mut().enumerate() {
+                    let v = ((i as u32 * 7 + l * 13) % 29) as f32 / 29.0;
+                    *t = [v, 0.5 * v, 1.0 - v, 1.0];
+                }
+                img
+            })
+            .collect();
+        let path = dir.path().join("raw.abtf");
+        write_material(&path, grid, &layers, WriteOptions::default()).unwrap();
+        let file = MaterialFile::open(&path).unwrap();
+        let fit = fit(&file, 4, &FitOptions::default()).unwrap();
+        let one_row = (w as usize) * 8 * 4;
+        let mut bands = 0;
+        project_bands(&file, &fit, 4, CoefficientFormat::Half, one_row, |_, _| {
+            bands += 1;
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(bands, h);
+        let e = file.entry(2, 0).unwrap();
+        let mut f = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
+        f.seek(SeekFrom::Start(e.offset + e.stored_len - 1))
+            .unwrap();
+        f.write_all(&[0x5a]).unwrap();
+        drop(f);
+        match project_bands(&file, &fit, 4, CoefficientFormat::Half, one_row, |_, _| {
+            Ok(())
+        }) {
+            Err(Error::Checksum(what)) => assert_eq!(what, "layer 2 mip 0"),
+            other => panic!("{:?}", other.map(|_| ())),
+        }
+    }
 }

@@ -600,49 +600,25 @@ impl MaterialFile {
         Ok(())
     }
 
-    /// Whether (layer, mip) is stored as uncompressed texels, so that
-    /// [`MaterialFile::read_stored_rows`] reads it in part.
-    pub(crate) fn rows_readable(&self, layer: u32, mip: u32) -> Result<bool> {
-        let e = self.entry(layer, mip)?;
-        Ok(self.block.is_none() && e.compression == Compression::None as u32)
-    }
-
-    /// Reads whole rows of (layer, mip) from row `first_row` on (rows bottom first) into all of `dst`
-    /// (a whole number of rows) straight from the file, when the blob is stored uncompressed as texels:
-    /// `Ok(true)`. A compressed or block-encoded blob cannot be read in part: `Ok(false)`, nothing read
-    /// (read it whole with [`MaterialFile::read_layer`]). The checksum covers the whole blob, so it is
-    /// not checked here: a caller checks it once by reading the blob whole.
-    pub(crate) fn read_stored_rows(
-        &self,
-        layer: u32,
-        mip: u32,
-        first_row: u32,
-        dst: &mut [u8],
-    ) -> Result<bool> {
-        if !self.rows_readable(layer, mip)? {
-            return Ok(false);
+    /// A reader of (layer, mip) a band of rows at a time, when the blob is stored uncompressed as
+    /// texels (`None` when it is compressed or block-encoded: read it whole with
+    /// [`MaterialFile::read_layer`]). For bounded memory: a consumer that needs every slice at once
+    /// reads a band of each instead of each whole ([`crate::source::NodeSource`]).
+    pub(crate) fn blob_rows(&self, layer: u32, mip: u32) -> Result<Option<BlobRows<'_>>> {
+        let entry = self.entry(layer, mip)?;
+        if self.block.is_some() || entry.compression != Compression::None as u32 {
+            return Ok(None);
         }
-        let e = self.entry(layer, mip)?;
-        let (w, h) = mip_size(self.width(), self.height(), mip);
-        let row = w as u64 * self.texel.bytes_per_texel() as u64;
-        let start = first_row as u64 * row;
-        let end = start + dst.len() as u64;
-        if dst.len() as u64 % row != 0 || first_row >= h || end > e.decoded_len {
-            return Err(Error::invalid(format!(
-                "rows from {first_row} ({} bytes) are not whole rows inside layer {layer} mip {mip} \
-                 ({w}×{h})",
-                dst.len()
-            )));
-        }
-        self.source
-            .read_exact_at(e.offset + start, dst)
-            .map_err(|err| {
-                Error::io(
-                    format!("reading layer {layer} mip {mip} of {}", self.name),
-                    err,
-                )
-            })?;
-        Ok(true)
+        let (w, _) = mip_size(self.width(), self.height(), mip);
+        Ok(Some(BlobRows {
+            file: self,
+            layer,
+            mip,
+            entry,
+            row_len: w as u64 * self.texel.bytes_per_texel() as u64,
+            next: 0,
+            crc: crc32fast::Hasher::new(),
+        }))
     }
 
     /// Reads (layer, mip) into a new vector ([`MaterialFile::read_layer`]).
@@ -660,6 +636,53 @@ impl MaterialFile {
         )?;
         self.read_stored(layer, mip, &mut v)?;
         Ok(v)
+    }
+}
+
+/// An uncompressed blob read in order, a band of whole rows at a time ([`MaterialFile::blob_rows`]).
+/// The checksum is kept up over the bands and checked when the last row is read, so a blob read to
+/// its end this way is checked as a whole read is (FORMAT.md § 9); the read that finishes the blob
+/// is the one that fails with [`Error::Checksum`].
+pub(crate) struct BlobRows<'a> {
+    file: &'a MaterialFile,
+    layer: u32,
+    mip: u32,
+    entry: LayerEntry,
+    row_len: u64,
+    /// Bytes of the blob read so far.
+    next: u64,
+    crc: crc32fast::Hasher,
+}
+
+impl BlobRows<'_> {
+    /// Reads the next `dst.len()` bytes (whole rows, rows bottom first) into `dst`.
+    pub(crate) fn read(&mut self, dst: &mut [u8]) -> Result<()> {
+        let (layer, mip) = (self.layer, self.mip);
+        let end = self.next + dst.len() as u64;
+        if dst.len() as u64 % self.row_len != 0 || end > self.entry.decoded_len {
+            return Err(Error::invalid(format!(
+                "{} bytes from byte {} are not whole rows inside layer {layer} mip {mip}",
+                dst.len(),
+                self.next
+            )));
+        }
+        self.file
+            .source
+            .read_exact_at(self.entry.offset + self.next, dst)
+            .map_err(|e| {
+                Error::io(
+                    format!("reading layer {layer} mip {mip} of {}", self.file.name),
+                    e,
+                )
+            })?;
+        self.crc.update(dst);
+        self.next = end;
+        if end == self.entry.decoded_len
+            && std::mem::take(&mut self.crc).finalize() != self.entry.crc32
+        {
+            return Err(Error::Checksum(format!("layer {layer} mip {mip}")));
+        }
+        Ok(())
     }
 }
 

@@ -49,8 +49,8 @@ impl<'a> NodeSource<'a> {
             None => None,
             Some(basis) => {
                 // Every slice read whole once, one at a time (checksums, decompression): a damaged
-                // file fails here, as it did when every slice was decoded up front. Later reads of an
-                // uncompressed slice go by rows and cannot check the checksum.
+                // file fails here, as it did when every slice was decoded up front (each node's reads
+                // check them again).
                 let mut buf = alloc_bytes(file.layer_len(mip)?, "one coefficient slice")?;
                 for s in 0..basis.slice_count() {
                     file.read_layer(s, mip, &mut buf)?;
@@ -133,20 +133,23 @@ impl<'a> NodeSource<'a> {
         };
         let band_texels = band_rows * w;
         let slices = basis.slice_count();
-        let mut by_rows = true;
+        let mut rows = Vec::with_capacity(slices as usize);
         for s in 0..slices {
-            by_rows &= self.file.rows_readable(s, self.mip)?;
+            match self.file.blob_rows(s, self.mip)? {
+                Some(r) => rows.push(r),
+                None => break,
+            }
         }
-        if by_rows {
+        if rows.len() == slices as usize {
             // Every slice stored uncompressed: band by band, each band's rows of every slice straight
-            // from the file (the band's accumulators stay in cache).
+            // from the file (the band's accumulators stay in cache; each slice's checksum is checked
+            // as its last band is read).
             let mut band = vec![0u8; band_texels.min(n) * bpt];
-            for (i, acc) in texels.chunks_mut(band_texels).enumerate() {
+            for acc in texels.chunks_mut(band_texels) {
                 let bytes = &mut band[..acc.len() * bpt];
-                for s in 0..slices {
-                    self.file
-                        .read_stored_rows(s, self.mip, (i * band_rows) as u32, bytes)?;
-                    add(s, bytes, acc);
+                for (s, r) in rows.iter_mut().enumerate() {
+                    r.read(bytes)?;
+                    add(s as u32, bytes, acc);
                 }
             }
         } else {

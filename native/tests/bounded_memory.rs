@@ -180,6 +180,53 @@ fn node_source_reconstructs_pca_nodes_bit_identically_to_the_whole_file_decode()
     }
 }
 
+/// Reading a slice by bands still checks its checksum (FORMAT.md § 9: every time a blob is read): a
+/// byte of an uncompressed slice changed on disk after the source was made fails the next node with
+/// the checksum error naming the slice, not with wrong values; a compressed slice is read whole and
+/// checked as before.
+#[test]
+fn a_slice_changed_after_the_source_was_made_fails_the_node_with_a_checksum_error() {
+    use std::io::{Read, Seek, SeekFrom, Write};
+    let dir = tempfile::tempdir().unwrap();
+    let src = raw_file(dir.path(), 300, 70, Compression::None);
+    for compression in [Compression::None, Compression::Lz4] {
+        let opts = ConvertOptions {
+            compression: Some(compression),
+            ..ConvertOptions::default()
+        };
+        let name = format!("pca-{compression:?}.abtf");
+        let path = converted(
+            &src,
+            dir.path().join(name),
+            pca(CoefficientFormat::Half),
+            &opts,
+        );
+        let f = MaterialFile::open(&path).unwrap();
+        let source = NodeSource::new(&f).unwrap();
+        source.node(5).unwrap();
+        // A byte near the end of slice 3 (its last band), flipped in place.
+        let e = f.entry(3, 0).unwrap();
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&path)
+            .unwrap();
+        let at = e.offset + e.stored_len - 3;
+        let mut b = [0u8];
+        file.seek(SeekFrom::Start(at)).unwrap();
+        file.read_exact(&mut b).unwrap();
+        file.seek(SeekFrom::Start(at)).unwrap();
+        file.write_all(&[b[0] ^ 0x10]).unwrap();
+        drop(file);
+        match source.node(5) {
+            Err(abtf::Error::Checksum(what)) => {
+                assert_eq!(what, "layer 3 mip 0", "{compression:?}")
+            }
+            other => panic!("{compression:?}: {:?}", other.map(|_| ())),
+        }
+    }
+}
+
 /// A PCA `NodeSource` over every node holds one node image plus at most one stored slice (and the
 /// decompressor's buffer for it) and a band of rows — not the k / 2 = 8 slices decoded to f32 that
 /// the whole-file decode holds (which this bound rejects: checked below, so the test would catch its
