@@ -6,6 +6,7 @@ mod demo;
 mod fuzz;
 mod header;
 mod keywords;
+mod peak_rss;
 mod report;
 mod run;
 mod soak;
@@ -40,7 +41,10 @@ const USAGE: &str = "usage: cargo xtask <command>
   unity-sample  the Unity demo sample's .abtf files (abtf synthesize + assemble) in target/unity-sample
   report [--quick] [--size N]
                 measure accuracy vs time (representations, orders, capture density, scene plans)
-                into docs/accuracy-vs-time.md and docs/images/ (--quick: a smoke run into target/)";
+                into docs/accuracy-vs-time.md and docs/images/ (--quick: a smoke run into target/)
+  peak-rss [--abtf PATH]... [--sizes 512,1024,2048] [--process-sizes LIST] [--dir DIR] [--fresh]
+                peak memory (GNU time %M) of validate, diff, contact-sheet, convert, render, process
+                run by a built abtf (default target/release/abtf) on materials it makes at each side";
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -89,6 +93,7 @@ fn main() {
         Some("unity-sample") => unity::run_sample(&root),
         Some("unity-package") => unity::tarball::run(&root).map(|_| ()),
         Some("report") => report::run(&root, &args[1..]),
+        Some("peak-rss") => peak_rss::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),
             Some(Ok(secs)) => fuzz::run(&root, secs),
