@@ -378,3 +378,18 @@ pub fn parse_pair(s: &str, what: &str) -> Result<(f64, f64), crate::CliError> {
         ))),
     }
 }
+
+/// How a material written from frames stores its layers, beside the texel format (whose default
+/// differs by command): the flags `assemble` and `process` share.
+#[derive(clap::Args, Clone, Copy)]
+pub struct LayerStorage {
+    /// How hard the BC7 / BC6H encoder searches (with --texel bc7 | bc7-srgb | bc6h).
+    #[arg(long, value_enum, default_value_t = Quality::Default)]
+    pub quality: Quality,
+    /// Store a full mip chain per layer.
+    #[arg(long)]
+    pub mips: bool,
+    /// Compression of each layer blob.
+    #[arg(long, value_enum, default_value_t = Compress::None)]
+    pub compress: Compress,
+}

@@ -120,3 +120,21 @@ pub fn stdout_error(e: std::io::Error) -> CliError {
 pub fn is_stdout_closed(e: &CliError) -> bool {
     std::error::Error::source(e).is_some_and(|s| s.is::<StdoutClosed>())
 }
+
+/// Prints a command's report on stdout: pretty JSON with `json`, else its text (`to_text`). A closed
+/// stdout ends the command quietly ([`out!`]).
+pub fn print_report<T: serde::Serialize>(
+    report: &T,
+    json: bool,
+    to_text: impl FnOnce(&T) -> String,
+) -> Result<()> {
+    if json {
+        crate::outln!(
+            "{}",
+            serde_json::to_string_pretty(report).expect("the report serialises")
+        );
+    } else {
+        crate::out!("{}", to_text(report));
+    }
+    Ok(())
+}

@@ -23,15 +23,8 @@ pub struct Args {
     /// Texel format stored in the file.
     #[arg(long, value_enum, default_value_t = Texel::Rgba16f)]
     pub texel: Texel,
-    /// How hard the BC7 / BC6H encoder searches (with --texel bc7 | bc7-srgb | bc6h).
-    #[arg(long, value_enum, default_value_t = Quality::Default)]
-    pub quality: Quality,
-    /// Store a full mip chain per layer.
-    #[arg(long)]
-    pub mips: bool,
-    /// Compression of each layer blob.
-    #[arg(long, value_enum, default_value_t = Compress::None)]
-    pub compress: Compress,
+    #[command(flatten)]
+    pub storage: LayerStorage,
     /// A calibration file (rotation centre, LED gains) instead of DIR/calibration.json.
     #[arg(long)]
     pub calibration: Option<PathBuf>,
@@ -62,9 +55,12 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         model,
         resample,
         texel,
-        quality,
-        mips,
-        compress,
+        storage:
+            LayerStorage {
+                quality,
+                mips,
+                compress,
+            },
         calibration,
         save_calibration,
         flat,

@@ -23,15 +23,8 @@ pub struct Args {
     /// Texel format stored in the file.
     #[arg(long, value_enum, default_value_t = Texel::Rgba8Srgb)]
     pub texel: Texel,
-    /// How hard the BC7 / BC6H encoder searches (with --texel bc7 | bc7-srgb | bc6h).
-    #[arg(long, value_enum, default_value_t = Quality::Default)]
-    pub quality: Quality,
-    /// Store a full mip chain per layer.
-    #[arg(long)]
-    pub mips: bool,
-    /// Compression of each layer blob.
-    #[arg(long, value_enum, default_value_t = Compress::None)]
-    pub compress: Compress,
+    #[command(flatten)]
+    pub storage: LayerStorage,
     /// Crop every image to X,Y,W,H pixels (X,Y = top-left corner, row 0 at the image's top).
     #[arg(long, value_name = "X,Y,W,H")]
     pub roi: Option<Roi>,
@@ -53,9 +46,12 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         out,
         color,
         texel,
-        quality,
-        mips,
-        compress,
+        storage:
+            LayerStorage {
+                quality,
+                mips,
+                compress,
+            },
         roi,
         size_mm,
         name,

@@ -5,7 +5,7 @@
 
 use crate::diff;
 use abtf_capture::error::Result;
-use abtf_capture::{out, outln};
+use abtf_capture::output::print_report;
 use std::path::PathBuf;
 
 /// Compare two materials on the same grid: per-node and overall PSNR and max abs error (linear; a
@@ -31,13 +31,5 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         json,
     } = args;
     let report = diff::diff(&a, &b, heatmap.as_deref(), quiet)?;
-    if json {
-        outln!(
-            "{}",
-            serde_json::to_string_pretty(&report).expect("the report serialises")
-        );
-    } else {
-        out!("{}", report.to_text());
-    }
-    Ok(())
+    print_report(&report, json, |r| r.to_text())
 }

@@ -4,7 +4,7 @@
 
 use crate::inspect;
 use abtf_capture::error::Result;
-use abtf_capture::{out, outln};
+use abtf_capture::output::print_report;
 use std::path::PathBuf;
 
 /// Print what a file holds: size, texel format, grid, layers, compression, metadata.
@@ -20,13 +20,5 @@ pub struct Args {
 pub fn run(args: Args, _quiet: bool) -> Result<()> {
     let Args { file, json } = args;
     let report = inspect::inspect(&file)?;
-    if json {
-        outln!(
-            "{}",
-            serde_json::to_string_pretty(&report).expect("the report serialises")
-        );
-    } else {
-        out!("{}", report.to_text());
-    }
-    Ok(())
+    print_report(&report, json, |r| r.to_text())
 }

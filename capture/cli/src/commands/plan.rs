@@ -5,7 +5,7 @@
 
 use abtf_capture::args::*;
 use abtf_capture::error::Result;
-use abtf_capture::{out, outln};
+use abtf_capture::output::print_report;
 use std::path::PathBuf;
 
 /// Which layers a scene can ever read (a superset), the remap a compacted upload needs, and the
@@ -53,13 +53,5 @@ pub fn run(args: Args, _quiet: bool) -> Result<()> {
         no_falloff,
     };
     let report = crate::plan::plan(&file, &opts)?;
-    if json {
-        outln!(
-            "{}",
-            serde_json::to_string_pretty(&report).expect("the report serialises")
-        );
-    } else {
-        out!("{}", report.to_text());
-    }
-    Ok(())
+    print_report(&report, json, |r| r.to_text())
 }
