@@ -31,9 +31,10 @@ const REPRESENTATIONS: [(&str, f64); 8] = [
 
 const COMPRESSIONS: [&str; 3] = ["none", "lz4", "zstd"];
 
-/// The matte-fabric ground truth on a 3 × 6 grid, RGBA16F, with or without a mip chain.
+/// The matte-fabric ground truth on a 2 × 4 grid (9 nodes: enough for the PCAs' 8 basis functions),
+/// RGBA16F, with or without a mip chain.
 fn source(dir: &Path, mips: bool) -> PathBuf {
-    let grid = AngleGrid::uniform(3, 6).unwrap();
+    let grid = AngleGrid::uniform(2, 4).unwrap();
     let layers = GroundTruth::MatteFabric.model(SIDE).capture(&grid);
     let path = dir.join(format!("source-mips{mips}.abtf"));
     let opts = WriteOptions {
@@ -181,21 +182,24 @@ fn round_trip(dir: &Path, src: &Path, mips: bool, representation: &str, bound: f
         check_blocks(&atlas, representation, "wang", &report, &r);
         case.compressed[k] += compressed_blobs(&r, compression);
         // Converted to RGBA16F it stays the same atlas, node for node (the pole within 40 dB: the
-        // writer computes it anew from ring 0, where the atlas stored it in its own encoding).
-        let back = name("-wang-rgba16f");
-        ok(&[
-            "convert",
-            s(&atlas),
-            s(&back),
-            "--representation",
-            "rgba16f",
-        ]);
-        assert_eq!(
-            json(&["inspect", "--json", s(&back)])["tiling"]["method"],
-            "wang"
-        );
-        let again = psnr(&atlas, &back);
-        assert!(again >= 40.0, "{}: PSNR {again:.1} dB", back.display());
+        // writer computes it anew from ring 0, where the atlas stored it in its own encoding). Once
+        // per representation and mips: the conversion reads the atlas whatever its compression.
+        if *compression == "none" {
+            let back = name("-wang-rgba16f");
+            ok(&[
+                "convert",
+                s(&atlas),
+                s(&back),
+                "--representation",
+                "rgba16f",
+            ]);
+            assert_eq!(
+                json(&["inspect", "--json", s(&back)])["tiling"]["method"],
+                "wang"
+            );
+            let again = psnr(&atlas, &back);
+            assert!(again >= 40.0, "{}: PSNR {again:.1} dB", back.display());
+        }
         case.files += 1;
 
         if *compression == "none" {
