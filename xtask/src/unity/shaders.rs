@@ -655,10 +655,14 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
     }
     eprintln!(
         "xtask: shaders: {shader_files} .shader files ({} programs) + the Shader Graph file, {} \
-         ShaderLibrary includes; {variants} variants over Unity {}; {compiles} glslang compiles passed",
+         ShaderLibrary includes; {variants} variants over Unity {}; {} glslang jobs passed ({} \
+         distinct programs compiled, {} the same as one of them after preprocessing)",
         programs.len() - 1,
         libs.len(),
-        VERSIONS.map(|v| v.1).join(" / ")
+        VERSIONS.map(|v| v.1).join(" / "),
+        compiles.compiled + compiles.same,
+        compiles.compiled,
+        compiles.same
     );
     Ok(())
 }
@@ -1040,7 +1044,34 @@ fn probe_builtin(
     }
 }
 
-/// Runs every job on all cores; the first failure stops the rest.
+/// What [`run_jobs`] did: every job passed, `compiled` of them through a whole glslang compile and the
+/// rest identical, after preprocessing, to one of those.
+struct Compiles {
+    compiled: usize,
+    same: usize,
+}
+
+/// A program as glslang compiles it: its preprocessed text without Unity's own `#pragma` lines (a
+/// keyword list, the entry points, the target: Unity's compiler reads them, glslang's code
+/// generation does not), with the stage and the entry point. Two jobs with the same key give the
+/// same SPIR-V, so one compile answers for both. `pack_matrix` changes code and is kept.
+fn compile_key(stage: &str, entry: &str, preprocessed: &[u8]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (stage, entry).hash(&mut h);
+    for line in preprocessed.split(|&b| b == b'\n') {
+        let t = line.trim_ascii_start();
+        if t.starts_with(b"#pragma") && !t.windows(11).any(|w| w == b"pack_matrix") {
+            continue;
+        }
+        line.hash(&mut h);
+    }
+    h.finish()
+}
+
+/// Runs every job on all cores; the first failure stops the rest. Each job is preprocessed first
+/// (`glslangValidator -E`, a fifth of a compile) and compiled only if no earlier job had the same
+/// program ([`compile_key`]): the Unity versions and many keyword sets differ only in `#pragma` lines.
 fn run_jobs(
     jobs: &[Job],
     programs: &[Program],
@@ -1048,9 +1079,11 @@ fn run_jobs(
     dir: &Path,
     inc: &Path,
     pkg: &Path,
-) -> Result<usize, String> {
+) -> Result<Compiles, String> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
+    let same = AtomicUsize::new(0);
+    let seen: Mutex<std::collections::HashSet<u64>> = Mutex::new(Default::default());
     let failed = AtomicBool::new(false);
     let errors = Mutex::new(Vec::new());
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
@@ -1076,6 +1109,43 @@ fn run_jobs(
                 let file: PathBuf = dir.join(format!("{}.hlsl", p.name));
                 let spv = dir.join(format!("job{i}.spv"));
                 let set = &sets[job.set];
+                // The include paths and defines of this job (what preprocessing depends on).
+                let inputs = |cmd: &mut Command| {
+                    cmd.arg(format!("-I{}", inc.display()));
+                    for d in &set.dirs {
+                        cmd.arg(format!("-I{}", d.display()));
+                    }
+                    cmd.arg(format!("-I{}", library.display()))
+                        .arg("-DSHADER_API_VULKAN=1")
+                        .arg(format!("-DUNITY_VERSION={}", job.version))
+                        // Unity's, per stage (UnityInstancing's stereo eye index, HLSLSupport's and
+                        // SRP Common.hlsl's framebuffer inputs test them).
+                        .arg(if job.stage == "vert" {
+                            "-DSHADER_STAGE_VERTEX=1"
+                        } else {
+                            "-DSHADER_STAGE_FRAGMENT=1"
+                        })
+                        .args(&set.defines);
+                    for k in &job.keywords {
+                        cmd.arg(format!("-D{k}=1"));
+                    }
+                    cmd.arg(&file);
+                };
+                let mut pre = Command::new("glslangValidator");
+                pre.args(["-D", "-E", "-S", job.stage, "-e", entry]);
+                inputs(&mut pre);
+                // A program that does not preprocess is compiled anyway, for glslang's own error.
+                if let Ok(out) = pre.output() {
+                    if out.status.success()
+                        && !seen
+                            .lock()
+                            .unwrap()
+                            .insert(compile_key(job.stage, entry, &out.stdout))
+                    {
+                        same.fetch_add(1, Ordering::Relaxed);
+                        continue;
+                    }
+                }
                 let mut cmd = Command::new("glslangValidator");
                 cmd.args([
                     "-D",
@@ -1086,26 +1156,9 @@ fn run_jobs(
                     job.stage,
                     "-e",
                     entry,
-                ])
-                .arg(format!("-I{}", inc.display()));
-                for d in &set.dirs {
-                    cmd.arg(format!("-I{}", d.display()));
-                }
-                cmd.arg(format!("-I{}", library.display()))
-                    .arg("-DSHADER_API_VULKAN=1")
-                    .arg(format!("-DUNITY_VERSION={}", job.version))
-                    // Unity's, per stage (UnityInstancing's stereo eye index, HLSLSupport's and SRP
-                    // Common.hlsl's framebuffer inputs test them).
-                    .arg(if job.stage == "vert" {
-                        "-DSHADER_STAGE_VERTEX=1"
-                    } else {
-                        "-DSHADER_STAGE_FRAGMENT=1"
-                    })
-                    .args(&set.defines);
-                for k in &job.keywords {
-                    cmd.arg(format!("-D{k}=1"));
-                }
-                cmd.arg(&file).arg("-o").arg(&spv);
+                ]);
+                inputs(&mut cmd);
+                cmd.arg("-o").arg(&spv);
                 match cmd.output() {
                     Ok(out) if out.status.success() => {
                         let _ = std::fs::remove_file(&spv);
@@ -1141,7 +1194,10 @@ fn run_jobs(
     if let Some(e) = errors.into_iter().next() {
         return Err(e);
     }
-    Ok(done.into_inner())
+    Ok(Compiles {
+        compiled: done.into_inner(),
+        same: same.into_inner(),
+    })
 }
 
 /// Every required pass is present; each lit pass declares every loader keyword as keyword.rs says.
@@ -1641,6 +1697,24 @@ fn srp_batcher_check(pkg: &Path) -> Result<String, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_compile_answers_for_programs_that_differ_only_in_unity_pragmas() {
+        let a = b"#pragma multi_compile _ _FORWARD_PLUS\nfloat4 frag() : SV_Target { return 1; }\n";
+        let b = b"  #pragma multi_compile _ _CLUSTER_LIGHT_LOOP\nfloat4 frag() : SV_Target { return 1; }\n";
+        assert_eq!(
+            compile_key("frag", "frag", a),
+            compile_key("frag", "frag", b)
+        );
+        // Code, the stage, the entry point and a layout pragma each make another program.
+        let c = b"#pragma multi_compile _ _FORWARD_PLUS\nfloat4 frag() : SV_Target { return 0; }\n";
+        let d = b"#pragma pack_matrix(row_major)\nfloat4 frag() : SV_Target { return 1; }\n";
+        let key = compile_key("frag", "frag", a);
+        assert_ne!(key, compile_key("frag", "frag", c));
+        assert_ne!(key, compile_key("frag", "frag", d));
+        assert_ne!(key, compile_key("vert", "frag", a));
+        assert_ne!(key, compile_key("frag", "frag2", a));
+    }
 
     const SOURCE: &str = "\
 #pragma multi_compile_local_fragment ABTF_BILINEAR ABTF_NEAREST ABTF_CATMULL_ROM
