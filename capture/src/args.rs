@@ -173,7 +173,7 @@ pub struct Plate {
     /// centre and backlash are the same).
     #[arg(long, conflicts_with = "colour_target")]
     pub calibration_target: bool,
-    /// The plate holds a colour target — the 24-patch ColorChecker Classic (capture/src/colour/chart.rs
+    /// The plate holds a colour target — the 24-patch ColorChecker Classic (capture/model/src/colour/chart.rs
     /// gives the layout); `simulate` shoots one, replacing --sample and --relief (add the effect
     /// camera-colour for a camera with a real camera's colour): the session `abtf calibrate` fits the
     /// camera's colour correction to.

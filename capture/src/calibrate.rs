@@ -631,7 +631,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             "{}: the patch(es) {} read far from their reference even with a correction fitted \
              without them (a chart read right stays below {IMPLAUSIBLE_DE2000}): the patch is \
              missing, covered or damaged, or the chart is not a ColorChecker Classic square to the \
-             image in the documented layout (capture/src/colour/chart.rs) — check the chart, or give \
+             image in the documented layout (capture/model/src/colour/chart.rs) — check the chart, or give \
              its rectangle with --chart X,Y,W,H",
             o.session.display(),
             wrong.join(", ")

@@ -226,11 +226,11 @@ fn the_writer_copies_encoded_slices_of_every_representation_byte_for_byte() {
             let bytes = f.read_stored_vec(s, 0).unwrap();
             let decoded = match f.pca() {
                 Some(basis) => {
-                    let storage = basis.format().storage();
                     let mut img = LinearImage::filled(w, h, [0.0; 4]);
-                    for (i, t) in img.texels.iter_mut().enumerate() {
-                        *t = storage.decode(&bytes, i * storage.bytes_per_texel());
-                    }
+                    basis
+                        .format()
+                        .storage()
+                        .decode_into(&bytes, &mut img.texels);
                     img
                 }
                 None => source.node(s).unwrap(),

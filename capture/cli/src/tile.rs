@@ -569,7 +569,6 @@ fn mapped_mip0(
 /// mips and the pole computed from the copies as for any file.
 fn write_mapped(
     file: &MaterialFile,
-    src: &NodeSource<'_>,
     output: &Path,
     (ow, oh): (u32, u32),
     map: &[(u32, u32)],
@@ -604,19 +603,22 @@ fn write_mapped(
         let bytes = file
             .read_stored_vec(slice, 0)
             .with_context(|| format!("reading slice {slice}"))?;
-        // The slice decoded, in the writer's domain: a PCA's stored coefficients, a layer's radiance.
-        let decoded = match file.pca() {
-            Some(basis) => {
-                let storage = basis.format().storage();
-                let bpt = storage.bytes_per_texel();
-                let mut img = abtf::LinearImage::filled(file.width(), file.height(), [0.0; 4]);
-                for (i, t) in img.texels.iter_mut().enumerate() {
-                    *t = storage.decode(&bytes, i * bpt);
-                }
-                img
+        // The slice decoded from those bytes, in the writer's domain: a PCA's stored coefficients,
+        // a layer's radiance (BC blocks through their texels).
+        let (sw, sh) = (file.width(), file.height());
+        let mut decoded = abtf::LinearImage::filled(sw, sh, [0.0; 4]);
+        match (file.pca(), file.block_format()) {
+            (Some(basis), _) => basis
+                .format()
+                .storage()
+                .decode_into(&bytes, &mut decoded.texels),
+            (None, Some(b)) => {
+                let mut texels = vec![0u8; file.layer_len(0).context("sizing a decoded layer")?];
+                b.decode(&bytes, sw, sh, &mut texels);
+                b.decoded().decode_into(&texels, &mut decoded.texels);
             }
-            None => src.node(slice).context("reading a layer")?,
-        };
+            (None, None) => file.texel_format().decode_into(&bytes, &mut decoded.texels),
+        }
         let mut mapped = abtf::LinearImage::filled(ow, oh, [0.0; 4]);
         for (t, &(sx, sy)) in mapped.texels.iter_mut().zip(map) {
             *t = decoded.texels[(sy * w + sx) as usize];
@@ -703,7 +705,7 @@ pub fn wrap(input: &Path, output: &Path, band: Option<u32>, quiet: bool) -> Resu
         serde_json::json!({ "method": "wrap", "band_texels": [b, b], "source_size": [w, h] }),
     );
     let (tw, th) = (map.tw as u32, map.th as u32);
-    let blocks = write_mapped(&file, &src, output, (tw, th), &map.src, metadata, quiet)?;
+    let blocks = write_mapped(&file, output, (tw, th), &map.src, metadata, quiet)?;
     let seconds = started.elapsed().as_secs_f64();
     Ok(TileReport {
         method: "wrap",
@@ -1328,7 +1330,7 @@ pub fn wang(
         .extra
         .insert("tiling".into(), serde_json::Value::Object(tiling));
     let side = 4 * t;
-    let blocks = write_mapped(&file, &src, output, (side, side), &map, metadata, quiet)?;
+    let blocks = write_mapped(&file, output, (side, side), &map, metadata, quiet)?;
     let seconds = started.elapsed().as_secs_f64();
     Ok(TileReport {
         method: "wang",

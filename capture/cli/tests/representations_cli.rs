@@ -57,13 +57,18 @@ fn check_inspect(
 ) -> serde_json::Value {
     let r = json(&["inspect", "--json", s(path)]);
     assert_eq!(r["mip_count"], mips, "{}", path.display());
+    // inspect names a PCA "pca K, F coefficients" and a raw or block format by its own name first
+    // ("rgba8-srgb", "bc7 blocks (…)").
     let name = r["representation"].as_str().unwrap();
-    let wanted = representation
-        .replace("pca", "pca ")
-        .replace("-f16", "")
-        .replace("-u8", "");
+    let named = match representation
+        .strip_prefix("pca")
+        .and_then(|p| p.split_once('-'))
+    {
+        Some((k, coefficients)) => name == format!("pca {k}, {coefficients} coefficients"),
+        None => name.split(' ').next() == Some(representation),
+    };
     assert!(
-        name.starts_with(representation) || name.starts_with(&wanted),
+        named,
         "{}: representation {name}, asked for {representation}",
         path.display()
     );

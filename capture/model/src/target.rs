@@ -11,7 +11,7 @@ pub enum Target {
     /// A flat, matte, high-contrast pattern for the rig's geometry (`abtf calibrate`).
     CalibrationTarget,
     /// A colour target — the 24-patch ColorChecker Classic — for the camera's colour (`abtf
-    /// calibrate`; the layout in capture/src/colour/chart.rs).
+    /// calibrate`; the layout in capture/model/src/colour/chart.rs).
     ColourTarget,
 }
 
