@@ -21,7 +21,7 @@ use abtf_capture::register::{
     self, register_ecc, register_features, table_turn, EccOptions, FeatureOptions, GrayFrame,
     Model, RegisterOptions, Registration, Transform,
 };
-use abtf_capture::session::{PlanRoi, Session};
+use abtf_capture::session::{ScheduleRoi, Session};
 use process_support::{simulate, Scene, Setup};
 use std::time::Instant;
 
@@ -50,7 +50,7 @@ fn setup(n: u32) -> Setup {
         backlash,
         exposures_us: vec![constants::NOMINAL_EXPOSURE_US],
         centre_offset: (12.0, -8.0),
-        roi: PlanRoi {
+        roi: ScheduleRoi {
             x: centre.0 as u32 - half,
             y: centre.1 as u32 - half,
             width: 2 * half,
@@ -177,7 +177,7 @@ fn run(n: u32) {
     // The methods, on the same frames.
     let session = Session::open(&sdir).unwrap();
     let other_led = session
-        .plan
+        .schedule
         .leds
         .iter()
         .position(|l| l.theta_deg == 47.25)

@@ -1,5 +1,5 @@
 //! `abtf calibrate CAL --out calibration.json [--json]`: what a session of a target measures, by the
-//! target its plan says it shot —
+//! target its schedule says it shot —
 //! - a **calibration target** (`--calibration-target`): the rig's geometry, below;
 //! - a **colour target** (`--colour-target`, the ColorChecker Classic): the camera's colour
 //!   ([`calibrate_colour`]), kept beside the geometry in the same file.
@@ -11,7 +11,7 @@
 //! rotation centre fitted to it at the reported angles ([`crate::geometry`]) is what a sample session
 //! then uses (`abtf process --calibration`) instead of registering itself. The file states the centre's
 //! uncertainty (twice its jackknife error over the rotations, plus its disagreement with the centre
-//! registered under a second LED where the plan has one, plus a floor of [`CENTRE_FLOOR_PX`]) and the
+//! registered under a second LED where the schedule has one, plus a floor of [`CENTRE_FLOOR_PX`]) and the
 //! frame size it was measured on.
 //!
 //! The pixel scale comes from the target's four scale marks ([`crate::scale`]): millimetres per pixel
@@ -118,7 +118,7 @@ pub fn calibrate(o: &CalibrateOptions) -> Result<Outcome> {
         )));
     }
     let session = Session::open(&o.session)?;
-    match session.plan.target {
+    match session.schedule.target {
         Some(Target::CalibrationTarget) => {
             calibrate_geometry(o, &session).map(|c| Outcome::Geometry(Box::new(c)))
         }
@@ -126,7 +126,7 @@ pub fn calibrate(o: &CalibrateOptions) -> Result<Outcome> {
             calibrate_colour(o, &session).map(|c| Outcome::Colour(Box::new(c)))
         }
         None => Err(CliError::msg(format!(
-            "{} is not a session of a target (its plan does not say it shot one): a sample's relief \
+            "{} is not a session of a target (its schedule does not say it shot one): a sample's relief \
              would bias the centre, and its colours are unknown. Shoot a flat, matte, high-contrast \
              target (--calibration-target) for the geometry or the ColorChecker (--colour-target) for \
              the colour, on the same rig (abtf scan, or abtf simulate), and calibrate with that",
@@ -151,7 +151,7 @@ fn existing(path: &Path) -> Result<Option<Calibration>> {
 }
 
 fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibrated> {
-    let plan = &session.plan;
+    let schedule = &session.schedule;
     if session.rotations.len() < MIN_ROTATIONS {
         return Err(CliError::msg(format!(
             "{} has {} rotation(s); a calibration needs at least {MIN_ROTATIONS} to fit the centre \
@@ -160,7 +160,7 @@ fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibra
             session.rotations.len()
         )));
     }
-    let cam = &plan.camera;
+    let cam = &schedule.camera;
     let g = crate::process::solve_geometry(
         session,
         &GeometryOptions {
@@ -168,12 +168,12 @@ fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibra
             refine_ecc: false,
             placement: Placement::Turntable,
             calibration: None,
-            prior_centre: plan.nominal_centre(),
+            prior_centre: schedule.nominal_centre(),
             quiet: o.quiet,
         },
     )?;
     let u = &g.uncertainty;
-    // A flat target has no relief: where the plan has no second LED to check, the lighting part is 0.
+    // A flat target has no relief: where the schedule has no second LED to check, the lighting part is 0.
     let lighting = u.centre_lighting_px.filter(|l| l.is_finite());
     let bound = u.centre_statistical_px + lighting.unwrap_or(0.0) + CENTRE_FLOOR_PX;
     if !bound.is_finite() {
@@ -204,7 +204,7 @@ fn calibrate_geometry(o: &CalibrateOptions, session: &Session) -> Result<Calibra
     if let (Some(why), false) = (&scale_missing, o.quiet) {
         crate::note!(
             "calibrate: no pixel scale ({why}); files processed with this calibration take their \
-             size in mm from the plan (--size-mm)"
+             size in mm from the schedule (--size-mm)"
         );
     }
     let calibration = Calibration {
@@ -265,7 +265,7 @@ pub struct ColourCalibrated {
     /// How the chart lies: turned clockwise from upright by this many degrees (0, 90, 180, 270),
     /// found from its colours ([`chart::Turn`]).
     pub chart_turn_deg: u32,
-    /// Per LED (plan order): arc index, θ, white-balance gains.
+    /// Per LED (schedule order): arc index, θ, white-balance gains.
     pub white_balance: Vec<crate::colour::correction::LedWhiteBalance>,
     /// The rotation centre the target's processing fitted (kept in calibration.json only where the
     /// file had no geometry yet).
@@ -325,7 +325,7 @@ const IMPLAUSIBLE_DE2000: f64 = 10.0;
 /// correction — so the fit sees what a sample's file would hold; each patch is then read in every
 /// LED's layers (all turns averaged, the central [`MEASURED_FRACTION`] of its cell).
 pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<ColourCalibrated> {
-    let plan = &session.plan;
+    let schedule = &session.schedule;
     let prior = existing(&o.out)?;
     // The processed target goes into a fresh folder of its own next to the output (unpredictable
     // name, mode 0700 on Unix): two runs never share it, and it is removed when this function returns,
@@ -368,17 +368,17 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
     });
     let (processed, file) = file?;
 
-    // Each plan LED's ring, lowest θ first (the file is θ-major).
+    // Each schedule LED's ring, lowest θ first (the file is θ-major).
     let grid = file.grid().clone();
     let (w, h) = (file.width(), file.height());
     let n_phi = grid.phi_count() as usize;
     let mut leds: Vec<(u32, f64)> = Vec::new();
     for &theta in grid.theta_deg() {
-        let led = plan
+        let led = schedule
             .leds
             .iter()
             .find(|l| (l.theta_deg - theta as f64).abs() < 0.01)
-            .expect("every ring of the processed file is a plan LED");
+            .expect("every ring of the processed file is a schedule LED");
         leds.push((led.index, led.theta_deg));
     }
     let format = file.texel_format();
@@ -478,19 +478,19 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
         });
     }
 
-    // Saturation: a texel at the sensor's full scale in any layer, in reflectance units on the plan's
+    // Saturation: a texel at the sensor's full scale in any layer, in reflectance units on the schedule's
     // scale (the shortest exposure is the last to clip). With `--flat` the texels are flat-fielded,
     // so the threshold is off by the flat field's local gain (a few percent): a texel within that of
     // full scale may pass or be refused. Each layer is read once for every way.
-    let full = ((1u64 << plan.camera.bit_depth) - 1) as f64;
-    let shortest = plan.exposures_us.iter().copied().min().unwrap_or(1) as f64;
+    let full = ((1u64 << schedule.camera.bit_depth) - 1) as f64;
+    let shortest = schedule.exposures_us.iter().copied().min().unwrap_or(1) as f64;
     for (i, &(led, theta)) in leds.iter().enumerate() {
-        let gain = plan
+        let gain = schedule
             .leds
             .iter()
             .find(|l| l.index == led)
             .map_or(1.0, |l| l.gain);
-        let clip = 0.97 * full / (plan.counts_per_unit_per_us * gain * shortest);
+        let clip = 0.97 * full / (schedule.counts_per_unit_per_us * gain * shortest);
         let mut values: Vec<Vec<Vec<[f64; 3]>>> = vec![vec![Vec::new(); PATCHES]; ways.len()];
         for j in 0..n_phi {
             let bytes = layer(i, j)?;
@@ -637,7 +637,7 @@ pub fn calibrate_colour(o: &CalibrateOptions, session: &Session) -> Result<Colou
             wrong.join(", ")
         )));
     }
-    let cam = &plan.camera;
+    let cam = &schedule.camera;
     let calibration = match prior {
         Some(mut c) => {
             c.colour = Some(best.correction.clone());

@@ -23,7 +23,7 @@
 //!   corner pairs);
 //! - *lighting*: with a reference light off the table's axis (the arc's lowest LED) the shading of a
 //!   relief turns with the table and drags the flow — and the fitted centre — toward the arc: a bias
-//!   no scatter shows. The centre is fitted a second time from registrations under the next plan LED up
+//!   no scatter shows. The centre is fitted a second time from registrations under the next schedule LED up
 //!   the arc, whose bias is larger (it grows with the light's polar angle); their distance bounds the
 //!   reference's own bias. A light on the axis (θ = 0) has no such bias by symmetry, and none is added;
 //! - *calibrated*: the calibration's stated uncertainty.
@@ -37,7 +37,7 @@ use crate::register::{
     self, fit_centre_at_angles, linear, table_turn, GrayFrame, Model, Pair, RegisterOptions,
     Registration, Transform, Turn,
 };
-use crate::session::{Calibration, JournalEntry, PlanRoi, Session};
+use crate::session::{Calibration, JournalEntry, ScheduleRoi, Session};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -109,7 +109,7 @@ pub struct Uncertainty {
     pub centre_lighting_px: Option<f64>,
     /// How it was estimated (one sentence, for people).
     pub method: String,
-    /// The plan LED whose registrations bounded the lighting bias.
+    /// The schedule LED whose registrations bounded the lighting bias.
     pub check_led: Option<u32>,
 }
 
@@ -146,7 +146,7 @@ pub struct Geometry {
 
 /// RMS over a grid of the ROI (0° frame) of the distance between where `a` and `b` (each a frame →
 /// 0° map) say a ROI point comes from, pixels; infinite (unbounded) when either has no inverse.
-pub fn disagreement_px(a: &Transform, b: &Transform, roi: PlanRoi) -> f64 {
+pub fn disagreement_px(a: &Transform, b: &Transform, roi: ScheduleRoi) -> f64 {
     let (Ok(ai), Ok(bi)) = (a.inverse(), b.inverse()) else {
         return f64::INFINITY;
     };
@@ -168,7 +168,7 @@ pub fn disagreement_px(a: &Transform, b: &Transform, roi: PlanRoi) -> f64 {
 }
 
 /// RMS distance of the ROI's points from `centre` (OpenCV coordinates), pixels.
-fn roi_radius_px(roi: PlanRoi, centre: (f64, f64)) -> f64 {
+fn roi_radius_px(roi: ScheduleRoi, centre: (f64, f64)) -> f64 {
     let (hw, hh) = (roi.width as f64 / 2.0, roi.height as f64 / 2.0);
     let (dx, dy) = (
         roi.x as f64 + hw - 0.5 - centre.0,
@@ -199,17 +199,21 @@ fn distance(a: (f64, f64), b: (f64, f64)) -> f64 {
     (a.0 - b.0).hypot(a.1 - b.1)
 }
 
-/// The plan LED that checks the lighting bias of an off-axis reference light: the lowest plan LED
+/// The schedule LED that checks the lighting bias of an off-axis reference light: the lowest schedule LED
 /// above the reference's polar angle (its bias is larger, so the two disagree by at least the
-/// reference's own bias). `None` for an on-axis reference, or when the plan has no LED above it.
+/// reference's own bias). `None` for an on-axis reference, or when the schedule has no LED above it.
 pub fn check_led(session: &Session) -> Option<usize> {
-    let plan = &session.plan;
-    if plan.reference.theta_deg == 0.0 {
+    let schedule = &session.schedule;
+    if schedule.reference.theta_deg == 0.0 {
         return None;
     }
-    (0..plan.leds.len())
-        .filter(|&l| plan.leds[l].theta_deg > plan.reference.theta_deg + 1e-9)
-        .min_by(|&a, &b| plan.leds[a].theta_deg.total_cmp(&plan.leds[b].theta_deg))
+    (0..schedule.leds.len())
+        .filter(|&l| schedule.leds[l].theta_deg > schedule.reference.theta_deg + 1e-9)
+        .min_by(|&a, &b| {
+            schedule.leds[a]
+                .theta_deg
+                .total_cmp(&schedule.leds[b].theta_deg)
+        })
 }
 
 /// The centre fitted to one registration per rotation (`None` entries skipped) at the reported angles,
@@ -269,15 +273,15 @@ pub fn solve(
     o: &GeometryOptions,
 ) -> Result<Geometry> {
     let rotations = &session.rotations;
-    let plan = &session.plan;
-    let roi = plan.roi;
+    let schedule = &session.schedule;
+    let roi = schedule.roi;
     let wrap = |a: f64| {
         let m = a.rem_euclid(360.0);
         m.min(360.0 - m)
     };
     let base = (0..rotations.len())
         .min_by(|&a, &b| wrap(rotations[a].reached_deg).total_cmp(&wrap(rotations[b].reached_deg)))
-        .expect("a plan has rotations");
+        .expect("a schedule has rotations");
     let start = o.prior_centre;
     let target = gray(&rotations[base].reference)?;
     let reg_opts = RegisterOptions {
@@ -420,7 +424,7 @@ pub fn solve(
         .collect();
     let check_centre = check_sets.and_then(|sets| fit_centre_at_angles(&sets));
     let registered_centre = fitted.map_or(start, |(c, _)| to_rig(c));
-    let off_axis = plan.reference.theta_deg != 0.0;
+    let off_axis = schedule.reference.theta_deg != 0.0;
     let (centre_statistical, centre_lighting) = match fitted {
         None => (f64::INFINITY, None),
         Some((c, s)) => (
@@ -499,9 +503,9 @@ pub fn solve(
                 "twice the jackknife error of the centre + its distance from the centre registered \
                  under LED {} (θ {}°), which bounds the reference LED's lighting bias, and the reported \
                  angle to ±{ANGLE_ACCURACY_DEG}°",
-                plan.leds[l].index, plan.leds[l].theta_deg
+                schedule.leds[l].index, schedule.leds[l].theta_deg
             ),
-            None => "the reference LED is off the table's axis and the plan has no LED above it to \
+            None => "the reference LED is off the table's axis and the schedule has no LED above it to \
                      bound the lighting bias of a relief: unbounded"
                 .into(),
         },
@@ -521,7 +525,7 @@ pub fn solve(
             centre_statistical_px: centre_statistical,
             centre_lighting_px: centre_lighting,
             method,
-            check_led: check.map(|l| plan.leds[l].index),
+            check_led: check.map(|l| schedule.leds[l].index),
         },
     })
 }
@@ -560,7 +564,7 @@ mod tests {
 
     #[test]
     fn a_centre_error_moves_a_half_turn_by_twice_itself() {
-        let roi = PlanRoi {
+        let roi = ScheduleRoi {
             x: 40,
             y: 40,
             width: 64,

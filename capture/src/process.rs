@@ -3,12 +3,12 @@
 //!
 //! [`process`] runs these stages in order, one private function each:
 //!
-//! 1. `open`: check everything cheap first — the session against its plan, every frame's header and
+//! 1. `open`: check everything cheap first — the session against its schedule, every frame's header and
 //!    size — and load the calibration; `inputs`: the darks, each LED's colour correction, the
 //!    flat-field frames and the LED gains.
 //! 2. `locate`: register each rotation's reference-lighting frame onto the reference frame of the
 //!    rotation nearest 0° ([`crate::register`]), starting from the reached angles and the rotation
-//!    centre (`--calibration`, DIR/calibration.json, the plan's nominal centre, else the image centre).
+//!    centre (`--calibration`, DIR/calibration.json, the schedule's nominal centre, else the image centre).
 //! 3. `locate` then places every rotation as a turn about one centre by its reported angle — the
 //!    calibrated centre, or the one fitted to all registrations — and bounds the placement's error
 //!    ([`crate::geometry`]); `crop_and_grid` checks the ROI lies inside every rotated frame (the error
@@ -24,7 +24,7 @@
 //!    [`abtf::Writer`] (temporary name, renamed at the end). Any error drops the writer and the
 //!    scratch folder: no output is left.
 //!
-//! φ: a table turned by R shows the sample lit from azimuth α − R (α: the arc's lab azimuth, the plan's
+//! φ: a table turned by R shows the sample lit from azimuth α − R (α: the arc's lab azimuth, the schedule's
 //! `arc_azimuth_deg`, 0 by default), so rotation j's images are stored at φ = (α − reached_j) mod 360 —
 //! the angle the table reported, not the one commanded — and the grid's φ list is the sorted set of
 //! those.
@@ -89,7 +89,7 @@ pub struct ProcessOptions {
     pub calibration: Option<PathBuf>,
     /// Where to store the rotation centre fitted from the registrations, for later scans.
     pub save_calibration: Option<PathBuf>,
-    /// Frame → 0° transforms to use instead of registering, one per rotation in plan order (OpenCV
+    /// Frame → 0° transforms to use instead of registering, one per rotation in schedule order (OpenCV
     /// coordinates): for re-processing with geometry known from elsewhere, and for measuring what the
     /// corrections and resampling alone cost.
     pub known_transforms: Option<Vec<Transform>>,
@@ -99,9 +99,9 @@ pub struct ProcessOptions {
     pub refine_ecc: bool,
     /// A session folder of a white diffuse target shot with the same LEDs and camera (`--flat`): its LED
     /// frames (every rotation, every exposure) give each LED's flat field. Overrides flat frames in
-    /// the session itself (the plan's `flat`).
+    /// the session itself (the schedule's `flat`).
     pub flat: Option<PathBuf>,
-    /// The white target's reflectance factor when the flat session's plan does not state one.
+    /// The white target's reflectance factor when the flat session's schedule does not state one.
     pub flat_reflectance: f64,
     /// Gaussian smoothing of each flat (σ, pixels): vignetting and LED beams are smooth, the white
     /// frames' noise is not. 0: none.
@@ -662,7 +662,7 @@ struct Opened {
 }
 
 /// Stage 1a, before anything is written: opens the session (and the flat-field session of
-/// `--flat`), checks every frame's header against the plan — darks, each rotation's reference and LED
+/// `--flat`), checks every frame's header against the schedule — darks, each rotation's reference and LED
 /// frames, the session's flat frames — and loads the calibration.
 ///
 /// Takes the options (the paths); gives [`Opened`]. Reads headers only, not the pixels.
@@ -699,45 +699,45 @@ fn open(opts: &ProcessOptions) -> Result<Opened> {
 struct Inputs<'a> {
     session: &'a Session,
     calibration: Option<&'a Calibration>,
-    /// Where registration starts: the calibrated centre, else the plan's nominal one, pixels (rig
+    /// Where registration starts: the calibrated centre, else the schedule's nominal one, pixels (rig
     /// convention).
     prior_centre: (f64, f64),
     /// The mean dark frame per exposure, counts.
     darks: Darks,
-    /// The colour correction and each plan LED's white-balance slot in it (plan order); `None`: camera
+    /// The colour correction and each schedule LED's white-balance slot in it (schedule order); `None`: camera
     /// colour is stored.
     colour: Option<(&'a ColourCorrection, Vec<usize>)>,
-    /// The frames each plan LED's flat field is built from; `None`: no flat field.
+    /// The frames each schedule LED's flat field is built from; `None`: no flat field.
     flat: Option<FlatFrames<'a>>,
-    /// Each plan LED's gain (the calibration's, else the plan's), a factor on
+    /// Each schedule LED's gain (the calibration's, else the schedule's), a factor on
     /// `counts_per_unit_per_us`.
     gains: Vec<f64>,
 }
 
-/// The white target's frames of each plan LED, and where they come from.
+/// The white target's frames of each schedule LED, and where they come from.
 struct FlatFrames<'a> {
-    /// Per plan LED (plan order): every frame of it, all rotations and exposures.
+    /// Per schedule LED (schedule order): every frame of it, all rotations and exposures.
     per_led: Vec<Vec<&'a JournalEntry>>,
     /// The white target's reflectance factor (0–1).
     reflectance: f64,
     /// The session the frames are in: the flat-field session, or the session itself.
     session: &'a Session,
-    /// Whether that is the session itself (the plan's `flat` frames) rather than `--flat`'s.
+    /// Whether that is the session itself (the schedule's `flat` frames) rather than `--flat`'s.
     own: bool,
 }
 
 /// Stage 1b: the inputs of the corrections — the prior centre, the darks (mean per exposure), the
-/// colour correction with each LED's white balance (every plan LED must have one), the flat-field
+/// colour correction with each LED's white balance (every schedule LED must have one), the flat-field
 /// frames per LED (from `--flat`'s session, whose frames' headers it checks, else the session's own)
 /// and the LED gains.
 ///
 /// Takes the options and [`Opened`]; gives [`Inputs`], borrowing from it. Loads the dark frames.
 fn inputs<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Inputs<'a>> {
     let session = &opened.session;
-    let plan = &session.plan;
+    let schedule = &session.schedule;
     let calibration = opened.calibration.as_ref();
     let prior_centre = calibration.map_or_else(
-        || plan.nominal_centre(),
+        || schedule.nominal_centre(),
         |c| (c.centre_px[0], c.centre_px[1]),
     );
     let darks = Darks::load(session)?;
@@ -746,7 +746,7 @@ fn inputs<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Inputs<'a>> {
         _ => None,
     };
     let flat = flat_frames(opts, opened)?;
-    let gains = plan
+    let gains = schedule
         .leds
         .iter()
         .map(|l| {
@@ -766,18 +766,18 @@ fn inputs<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Inputs<'a>> {
     })
 }
 
-/// Each plan LED's white-balance slot in the colour correction `c` (plan order); an LED without one is
+/// Each schedule LED's white-balance slot in the colour correction `c` (schedule order); an LED without one is
 /// an error.
 fn white_balance_slots(c: &ColourCorrection, session: &Session) -> Result<Vec<usize>> {
     session
-        .plan
+        .schedule
         .leds
         .iter()
         .map(|l| {
             c.led_slot(l.index, l.theta_deg).ok_or_else(|| {
                 CliError::msg(format!(
                     "the calibration's colour correction was fitted for the LEDs {} of another \
-                     rig or plan; this session's LED {} at θ {}° has no white balance there: \
+                     rig or schedule; this session's LED {} at θ {}° has no white balance there: \
                      calibrate the colour with a target shot on this rig (abtf calibrate)",
                     c.white_balance
                         .iter()
@@ -792,14 +792,14 @@ fn white_balance_slots(c: &ColourCorrection, session: &Session) -> Result<Vec<us
         .collect()
 }
 
-/// The flat-field frames of each plan LED: from the flat session (same frame size, every plan LED at
+/// The flat-field frames of each schedule LED: from the flat session (same frame size, every schedule LED at
 /// the same θ; its frames' headers checked), else the session's own (unless `--no-flat`), else none.
 fn flat_frames<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Option<FlatFrames<'a>>> {
     let session = &opened.session;
-    let plan = &session.plan;
-    let cam = &plan.camera;
+    let schedule = &session.schedule;
+    let cam = &schedule.camera;
     if let Some(fs) = &opened.flat_session {
-        let fc = &fs.plan.camera;
+        let fc = &fs.schedule.camera;
         if (fc.width, fc.height) != (cam.width, cam.height) {
             return Err(CliError::msg(format!(
                 "the flat-field session {} was shot at {}×{}, this session at {}×{}",
@@ -810,11 +810,11 @@ fn flat_frames<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Option<F
                 cam.height
             )));
         }
-        let mut per_led = Vec::with_capacity(plan.leds.len());
-        for led in &plan.leds {
-            let k = fs.plan.leds.iter().position(|o| o.index == led.index);
+        let mut per_led = Vec::with_capacity(schedule.leds.len());
+        for led in &schedule.leds {
+            let k = fs.schedule.leds.iter().position(|o| o.index == led.index);
             let k = match k {
-                Some(k) if (fs.plan.leds[k].theta_deg - led.theta_deg).abs() < 0.01 => k,
+                Some(k) if (fs.schedule.leds[k].theta_deg - led.theta_deg).abs() < 0.01 => k,
                 _ => {
                     return Err(CliError::msg(format!(
                         "the flat-field session {} has no frames of LED {} at θ {}°",
@@ -835,7 +835,7 @@ fn flat_frames<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Option<F
             .map(|e| fs.check_header(e))
             .collect::<Result<Vec<()>>>()?;
         let reflectance = fs
-            .plan
+            .schedule
             .flat
             .as_ref()
             .map_or(opts.flat_reflectance, |f| f.reflectance);
@@ -845,7 +845,7 @@ fn flat_frames<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Option<F
             session: fs,
             own: false,
         }))
-    } else if let (Some(f), false) = (&plan.flat, opts.no_flat) {
+    } else if let (Some(f), false) = (&schedule.flat, opts.no_flat) {
         Ok(Some(FlatFrames {
             per_led: session.flats.iter().map(|v| v.iter().collect()).collect(),
             reflectance: f.reflectance,
@@ -866,7 +866,7 @@ fn flat_frames<'a>(opts: &ProcessOptions, opened: &'a Opened) -> Result<Option<F
 /// coordinates), the centre used (pixels, rig convention) and a bound on the error (pixels).
 fn locate(opts: &ProcessOptions, inputs: &Inputs) -> Result<Geometry> {
     let session = inputs.session;
-    let cam = &session.plan.camera;
+    let cam = &session.schedule.camera;
     if let (Some(c), Some(size)) = (
         inputs.calibration,
         inputs.calibration.and_then(|c| c.camera_px),
@@ -895,26 +895,26 @@ fn locate(opts: &ProcessOptions, inputs: &Inputs) -> Result<Geometry> {
 
 /// What [`crop_and_grid`] gives: how frames map into the ROI and where each layer goes in the file.
 struct Layout {
-    /// Per rotation (plan order): its frame → the 0° frame (OpenCV pixel coordinates).
+    /// Per rotation (schedule order): its frame → the 0° frame (OpenCV pixel coordinates).
     transforms: Vec<Transform>,
-    /// Per rotation (plan order): the φ its images are stored at, degrees [0, 360).
+    /// Per rotation (schedule order): the φ its images are stored at, degrees [0, 360).
     phis: Vec<f32>,
-    /// Plan LED indices by ascending θ: the file's rings.
+    /// Schedule LED indices by ascending θ: the file's rings.
     theta_order: Vec<usize>,
     /// Rotation indices by ascending φ: each ring's nodes.
     phi_order: Vec<usize>,
-    /// θ rings from the plan's LEDs, φ from the reached angles, degrees.
+    /// θ rings from the schedule's LEDs, φ from the reached angles, degrees.
     grid: AngleGrid,
 }
 
 /// Stage 3 (cont.): the transforms used (the geometry's, or `known_transforms`, one per rotation),
-/// checked to keep the plan's ROI inside every rotated frame (the error says by how many pixels it
-/// falls outside), and the angle grid: θ from the plan's LEDs, φ = (α − reached) mod 360.
+/// checked to keep the schedule's ROI inside every rotated frame (the error says by how many pixels it
+/// falls outside), and the angle grid: θ from the schedule's LEDs, φ = (α − reached) mod 360.
 ///
 /// Takes the options, [`Inputs`] and the [`Geometry`]; gives the [`Layout`].
 fn crop_and_grid(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) -> Result<Layout> {
-    let plan = &inputs.session.plan;
-    let cam = &plan.camera;
+    let schedule = &inputs.session.schedule;
+    let cam = &schedule.camera;
     let rotations = &inputs.session.rotations;
     let centre = geometry.centre;
     let transforms = match &opts.known_transforms {
@@ -928,7 +928,7 @@ fn crop_and_grid(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) ->
         Some(t) => t.clone(),
         None => geometry.transforms.clone(),
     };
-    let roi = plan.roi;
+    let roi = schedule.roi;
     let roi_t = (roi.x, roi.y, roi.width, roi.height);
     for (j, t) in transforms.iter().enumerate() {
         let to_frame = t.inverse().map_err(|e| {
@@ -951,18 +951,22 @@ fn crop_and_grid(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) ->
         }
     }
 
-    let mut theta_order: Vec<usize> = (0..plan.leds.len()).collect();
-    theta_order.sort_by(|&a, &b| plan.leds[a].theta_deg.total_cmp(&plan.leds[b].theta_deg));
+    let mut theta_order: Vec<usize> = (0..schedule.leds.len()).collect();
+    theta_order.sort_by(|&a, &b| {
+        schedule.leds[a]
+            .theta_deg
+            .total_cmp(&schedule.leds[b].theta_deg)
+    });
     let phis: Vec<f32> = rotations
         .iter()
-        .map(|r| crate::session::sample_phi_at(plan.arc_azimuth(), r.reached_deg))
+        .map(|r| crate::session::sample_phi_at(schedule.arc_azimuth(), r.reached_deg))
         .collect();
     let mut phi_order: Vec<usize> = (0..rotations.len()).collect();
     phi_order.sort_by(|&a, &b| phis[a].total_cmp(&phis[b]));
     let grid = AngleGrid::new(
         theta_order
             .iter()
-            .map(|&i| plan.leds[i].theta_deg as f32)
+            .map(|&i| schedule.leds[i].theta_deg as f32)
             .collect(),
         phi_order.iter().map(|&j| phis[j]).collect(),
     )
@@ -991,16 +995,16 @@ fn crop_and_grid(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) ->
 /// reflectance, f32. Shows the progress of the frames.
 fn correct_and_warp(opts: &ProcessOptions, inputs: &Inputs, layout: &Layout) -> Result<Scratch> {
     let session = inputs.session;
-    let plan = &session.plan;
-    let cam = &plan.camera;
+    let schedule = &session.schedule;
+    let cam = &schedule.camera;
     let darks = &inputs.darks;
-    let roi = plan.roi;
+    let roi = schedule.roi;
     let scratch = Scratch::create(&opts.out)?;
     if let Some(flat) = &inputs.flat {
         write_flat_fields(opts, inputs, flat, &scratch)?;
     }
     let (rw, rh) = (roi.width, roi.height);
-    let frames_total = (session.rotations.len() * plan.leds.len()) as u64;
+    let frames_total = (session.rotations.len() * schedule.leds.len()) as u64;
     let progress = Progress::new(frames_total, "correcting and warping", opts.quiet);
     for (j, rot) in session.rotations.iter().enumerate() {
         let to_roi = Transform {
@@ -1011,7 +1015,7 @@ fn correct_and_warp(opts: &ProcessOptions, inputs: &Inputs, layout: &Layout) -> 
             ],
         }
         .then_after(&layout.transforms[j]);
-        (0..plan.leds.len())
+        (0..schedule.leds.len())
             .into_par_iter()
             .map(|l| {
                 let entries = &rot.leds[l];
@@ -1019,7 +1023,7 @@ fn correct_and_warp(opts: &ProcessOptions, inputs: &Inputs, layout: &Layout) -> 
                     .iter()
                     .map(|e| session.load(e))
                     .collect::<Result<Vec<Frame>>>()?;
-                let scale = plan.counts_per_unit_per_us * inputs.gains[l];
+                let scale = schedule.counts_per_unit_per_us * inputs.gains[l];
                 let flat = match &inputs.flat {
                     Some(_) => Some(read_planes(
                         &scratch.flat_path(l),
@@ -1058,7 +1062,7 @@ fn correct_and_warp(opts: &ProcessOptions, inputs: &Inputs, layout: &Layout) -> 
     Ok(scratch)
 }
 
-/// Each plan LED's flat field ([`build_flat`], in parallel over the LEDs) to `scratch`: counts per µs
+/// Each schedule LED's flat field ([`build_flat`], in parallel over the LEDs) to `scratch`: counts per µs
 /// per unit reflectance, one plane per channel, camera width × height, f32. The flat session's own
 /// darks subtract its frames; a flat with another channel count than the session is an error.
 fn write_flat_fields(
@@ -1067,7 +1071,7 @@ fn write_flat_fields(
     flat: &FlatFrames,
     scratch: &Scratch,
 ) -> Result<()> {
-    let plan = &inputs.session.plan;
+    let schedule = &inputs.session.schedule;
     let darks = &inputs.darks;
     let flat_darks = if flat.own {
         None
@@ -1075,10 +1079,10 @@ fn write_flat_fields(
         Some(Darks::load(flat.session)?)
     };
     let fd = flat_darks.as_ref().unwrap_or(darks);
-    (0..plan.leds.len())
+    (0..schedule.leds.len())
         .into_par_iter()
         .map(|l| {
-            let led = &plan.leds[l];
+            let led = &schedule.leds[l];
             let planes = build_flat(
                 flat.session,
                 fd,
@@ -1111,7 +1115,7 @@ fn summarise(
     geometry: &Geometry,
     layout: &Layout,
 ) -> Processed {
-    let roi = inputs.session.plan.roi;
+    let roi = inputs.session.schedule.roi;
     let registrations = &geometry.registrations;
     let reports: Vec<RotationReport> = inputs
         .session
@@ -1152,15 +1156,15 @@ fn summarise(
 /// The corrections applied, in words, in the order they are applied (the metadata's
 /// `capture.corrections`).
 fn corrections(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) -> Vec<String> {
-    let plan = &inputs.session.plan;
+    let schedule = &inputs.session.schedule;
     let gains = &inputs.gains;
     let mut corrections = vec![format!(
         "dark subtraction (mean of {} frames per exposure)",
-        plan.dark_frames
+        schedule.dark_frames
     )];
     corrections.push(format!(
         "absolute scale {} counts per unit reflectance per µs",
-        plan.counts_per_unit_per_us
+        schedule.counts_per_unit_per_us
     ));
     if let Some(flat) = &inputs.flat {
         corrections.push(format!(
@@ -1181,8 +1185,8 @@ fn corrections(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) -> V
     } else {
         format!("per-LED gain {gains:?}")
     });
-    if plan.exposures_us.len() > 1 {
-        corrections.push(format!("HDR merge of {:?} µs", plan.exposures_us));
+    if schedule.exposures_us.len() > 1 {
+        corrections.push(format!("HDR merge of {:?} µs", schedule.exposures_us));
     }
     corrections.push(match &inputs.colour {
         Some((c, _)) => format!(
@@ -1212,19 +1216,19 @@ fn corrections(opts: &ProcessOptions, inputs: &Inputs, geometry: &Geometry) -> V
     corrections
 }
 
-/// Stage 5b: the file's metadata — name, physical size (mm; [`physical_size`], which notes a plan
-/// the calibration overrules unless `quiet`), rig, camera, notes, and the `capture` record (plan hash,
+/// Stage 5b: the file's metadata — name, physical size (mm; [`physical_size`], which notes a schedule
+/// the calibration overrules unless `quiet`), rig, camera, notes, and the `capture` record (schedule hash,
 /// exposures, reference, corrections, size, registration) plus the colour calibration where used.
 fn metadata(inputs: &Inputs, processed: &Processed, quiet: bool) -> Metadata {
     let session = inputs.session;
-    let plan = &session.plan;
-    let (rw, rh) = (plan.roi.width, plan.roi.height);
-    let size = physical_size(plan.size_mm, inputs.calibration, rw, rh, quiet);
+    let schedule = &session.schedule;
+    let (rw, rh) = (schedule.roi.width, schedule.roi.height);
+    let size = physical_size(schedule.size_mm, inputs.calibration, rw, rh, quiet);
     let mut metadata = Metadata {
-        name: plan.name.clone(),
+        name: schedule.name.clone(),
         size_mm: size.mm,
-        rig: Some(plan.rig.clone()),
-        camera: Some(plan.camera.description.clone()),
+        rig: Some(schedule.rig.clone()),
+        camera: Some(schedule.camera.description.clone()),
         cosine_included: true,
         software: concat!("abtf-capture ", env!("CARGO_PKG_VERSION")).into(),
         notes: notes(processed),
@@ -1233,10 +1237,10 @@ fn metadata(inputs: &Inputs, processed: &Processed, quiet: bool) -> Metadata {
     metadata.extra.insert(
         "capture".into(),
         serde_json::json!({
-            "plan_hash": session.plan_hash,
-            "exposures_us": plan.exposures_us,
-            "reference": { "led": plan.reference.led, "theta_deg": plan.reference.theta_deg,
-                           "exposure_us": plan.reference.exposure_us },
+            "schedule_hash": session.schedule_hash,
+            "exposures_us": schedule.exposures_us,
+            "reference": { "led": schedule.reference.led, "theta_deg": schedule.reference.theta_deg,
+                           "exposure_us": schedule.reference.exposure_us },
             "corrections": processed.corrections,
             "size": size,
             "registration": {
@@ -1275,8 +1279,8 @@ fn write_file(
     scratch: &Scratch,
     metadata: Metadata,
 ) -> Result<()> {
-    let plan = &inputs.session.plan;
-    let (rw, rh) = (plan.roi.width, plan.roi.height);
+    let schedule = &inputs.session.schedule;
+    let (rw, rh) = (schedule.roi.width, schedule.roi.height);
     let write = WriteOptions {
         texel_format: opts.texel_format,
         block: opts.block,
@@ -1294,7 +1298,7 @@ fn write_file(
             writer.push_layer(&image).with_context(|| {
                 format!(
                     "cannot write the layer of LED {} at rotation {j}",
-                    plan.leds[l].index
+                    schedule.leds[l].index
                 )
             })?;
         }
@@ -1309,7 +1313,7 @@ fn write_file(
 /// its bound, the frame size, and the calibration's LED gains, colour correction and scale kept.
 fn saved_calibration(inputs: &Inputs, processed: &Processed, geometry: &Geometry) -> Calibration {
     let calibration = inputs.calibration;
-    let cam = &inputs.session.plan.camera;
+    let cam = &inputs.session.schedule.camera;
     Calibration {
         centre_px: processed.registered_centre_px,
         source: "registration".into(),
@@ -1376,7 +1380,7 @@ fn notes(p: &Processed) -> String {
 pub struct PhysicalSize {
     /// Width and height of the ROI, millimetres.
     pub mm: [f64; 2],
-    /// `calibration` (the target's scale marks), `plan` (`--size-mm`) or `default` (100 mm wide).
+    /// `calibration` (the target's scale marks), `schedule` (`--size-mm`) or `default` (100 mm wide).
     pub source: &'static str,
     /// The calibrated scale, millimetres per pixel, and the width's bound, millimetres.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -1385,11 +1389,11 @@ pub struct PhysicalSize {
     pub width_uncertainty_mm: Option<f64>,
 }
 
-/// The ROI's size in mm: from the calibration's pixel scale where it has one (a plan's differing
-/// `size_mm` is then said, and overruled: the marks were measured, the plan typed), else the plan's,
+/// The ROI's size in mm: from the calibration's pixel scale where it has one (a schedule's differing
+/// `size_mm` is then said, and overruled: the marks were measured, the schedule typed), else the schedule's,
 /// else 100 mm wide.
 fn physical_size(
-    plan_mm: Option<[f64; 2]>,
+    schedule_mm: Option<[f64; 2]>,
     calibration: Option<&Calibration>,
     rw: u32,
     rh: u32,
@@ -1398,10 +1402,10 @@ fn physical_size(
     if let Some(s) = calibration.and_then(|c| c.scale.as_ref()) {
         let mm = [rw as f64 * s.mm_per_px, rh as f64 * s.mm_per_px];
         let bound = rw as f64 * s.uncertainty_mm_per_px;
-        if let (Some(p), false) = (plan_mm, quiet) {
+        if let (Some(p), false) = (schedule_mm, quiet) {
             if (p[0] - mm[0]).abs() > (3.0 * bound).max(0.005 * mm[0]) {
                 crate::note!(
-                    "process: the plan says the ROI is {:.2} × {:.2} mm, the calibration's pixel scale \
+                    "process: the schedule says the ROI is {:.2} × {:.2} mm, the calibration's pixel scale \
                      measures {:.2} × {:.2} mm (± {:.2}); the measured size is stored",
                     p[0], p[1], mm[0], mm[1], bound
                 );
@@ -1414,10 +1418,10 @@ fn physical_size(
             width_uncertainty_mm: Some(bound),
         };
     }
-    match plan_mm {
+    match schedule_mm {
         Some(mm) => PhysicalSize {
             mm,
-            source: "plan",
+            source: "schedule",
             mm_per_px: None,
             width_uncertainty_mm: None,
         },

@@ -1,7 +1,7 @@
-//! `abtf scan`: drives the rig and a camera through a plan and journals every frame to a session folder
+//! `abtf scan`: drives the rig and a camera through a schedule and journals every frame to a session folder
 //! (capture/SESSION.md) as it arrives.
 //!
-//! The plan comes from the rig's IDENTIFY (its LED elevations) and the user's choices: N equally spaced
+//! The schedule comes from the rig's IDENTIFY (its LED elevations) and the user's choices: N equally spaced
 //! table angles in [0, 360), ascending — the table does not wrap, so one sweep from the home position is
 //! the least travel — and all LEDs or an evenly spread subset. Per rotation the table moves once; then
 //! the reference frame (the rig's on-axis light where it has one, else the arc LED nearest the zenith)
@@ -9,10 +9,10 @@
 //! at the start, all LEDs off.
 //!
 //! Resuming: the same command on the same folder continues with the first frame not yet journaled
-//! ([`SessionWriter::remaining`]); a folder of another plan is refused. A rotation interrupted half-way
+//! ([`SessionWriter::remaining`]); a folder of another schedule is refused. A rotation interrupted half-way
 //! is finished at the angle its journaled frames were taken at, or the scan stops and says so.
 //!
-//! The scan knows cameras only through [`ScanCamera`]: a [`Camera`] that can be told which planned frame
+//! The scan knows cameras only through [`ScanCamera`]: a [`Camera`] that can be told which scheduled frame
 //! comes next (the simulated camera derives its noise from it, so a resumed scan reproduces it).
 
 use crate::camera::folder::FolderCamera;
@@ -23,8 +23,8 @@ use crate::error::{CliError, Context, Result};
 use crate::rig::command::Event;
 use crate::rig::{Identity, Rig, RigError};
 use crate::session::{
-    CameraInfo, FrameKind, FrameMeta, Plan, PlanLed, PlanRoi, ReferenceLighting, SessionWriter,
-    ANGLE_AGREEMENT_DEG,
+    CameraInfo, FrameKind, FrameMeta, ReferenceLighting, Schedule, ScheduleLed, ScheduleRoi,
+    SessionWriter, ANGLE_AGREEMENT_DEG,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -44,9 +44,9 @@ pub const CAMERA_RETAKES: u32 = 3;
 /// Longest duty-cycle wait the scan accepts before it gives up (a rig asking for more is broken).
 const MAX_DUTY_WAIT: Duration = Duration::from_secs(120);
 
-/// A camera the scan drives, told the planned index of each frame before it is taken.
+/// A camera the scan drives, told the scheduled index of each frame before it is taken.
 pub trait ScanCamera: Camera {
-    /// The planned frame `key` comes next (0 = the plan's first frame). Cameras whose frames do not
+    /// The scheduled frame `key` comes next (0 = the schedule's first frame). Cameras whose frames do not
     /// depend on it ignore it.
     fn set_frame_key(&mut self, _key: u64) {}
 }
@@ -73,7 +73,7 @@ impl Camera for AnyCamera {
 
 impl ScanCamera for AnyCamera {}
 
-/// An opened camera and what the plan needs to know about it.
+/// An opened camera and what the schedule needs to know about it.
 pub struct OpenedCamera {
     pub camera: Box<dyn ScanCamera>,
     pub info: CameraInfo,
@@ -82,7 +82,7 @@ pub struct OpenedCamera {
 }
 
 /// Opens the camera `--camera SPEC` names (camera::spec lists the forms; `simulated` exists only inside
-/// `abtf simulate`). One probe frame tells the plan the camera's size and bit depth.
+/// `abtf simulate`). One probe frame tells the schedule the camera's size and bit depth.
 pub fn open_camera(spec: &str, probe_exposure_us: u32) -> Result<OpenedCamera> {
     let parsed = CameraSpec::parse(spec)?;
     let info = |d: String, f: &Frame| CameraInfo {
@@ -116,9 +116,9 @@ pub fn open_camera(spec: &str, probe_exposure_us: u32) -> Result<OpenedCamera> {
     }
 }
 
-/// The user's choices that, with the rig's IDENTIFY and the camera, make the plan.
+/// The user's choices that, with the rig's IDENTIFY and the camera, make the schedule.
 #[derive(Clone, Debug)]
-pub struct PlanOptions {
+pub struct ScheduleOptions {
     /// Sample name for the metadata.
     pub name: String,
     /// Table angles: this many, equally spaced from 0°.
@@ -133,8 +133,8 @@ pub struct PlanOptions {
     /// Dark frames at the start.
     pub dark_frames: u32,
     /// The region of the 0° frame that becomes the material.
-    pub roi: PlanRoi,
-    /// Sensor counts per unit reflectance per microsecond (see `Plan::counts_per_unit_per_us`).
+    pub roi: ScheduleRoi,
+    /// Sensor counts per unit reflectance per microsecond (see `Schedule::counts_per_unit_per_us`).
     pub counts_per_unit_per_us: f64,
     /// Nominal rotation centre, pixels; `None`: the image centre.
     pub centre_px: Option<[f64; 2]>,
@@ -146,8 +146,8 @@ pub struct PlanOptions {
     pub target: Option<crate::session::Target>,
 }
 
-/// The plan for this rig and camera.
-pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan> {
+/// The schedule for this rig and camera.
+pub fn schedule(id: &Identity, camera: &CameraInfo, o: &ScheduleOptions) -> Result<Schedule> {
     // A light at elevation 0 is on the table's axis (a ring light around the lens, PROTOCOL.md §3.1):
     // every direction it lights from is the same one, so it is the registration light, not a θ ring.
     let on_axis = id.elevations_deg.iter().filter(|&&e| e == 0.0).count();
@@ -203,11 +203,11 @@ pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan>
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .expect("the arc has at least one LED"),
     };
-    let plan = Plan {
+    let schedule = Schedule {
         name: o.name.clone(),
         leds: indices
             .iter()
-            .map(|&i| PlanLed {
+            .map(|&i| ScheduleLed {
                 index: i,
                 theta_deg: id.elevations_deg[i as usize],
                 gain: 1.0,
@@ -237,8 +237,8 @@ pub fn plan(id: &Identity, camera: &CameraInfo, o: &PlanOptions) -> Result<Plan>
         arc_azimuth_deg: Some(o.arc_azimuth_deg),
         target: o.target,
     };
-    plan.validate()?;
-    Ok(plan)
+    schedule.validate()?;
+    Ok(schedule)
 }
 
 /// How the scan runs.
@@ -266,8 +266,8 @@ pub struct ScanReport {
     pub resumed_from: u64,
     /// Frames journaled by this run.
     pub captured: u64,
-    /// Frames of the plan.
-    pub planned: u64,
+    /// Frames of the schedule.
+    pub scheduled: u64,
     /// Frames taken again because the rig switched the LEDs off during them.
     pub retakes: u64,
     /// Frames taken again because the camera failed to deliver them.
@@ -276,12 +276,12 @@ pub struct ScanReport {
     pub duty_wait_ms: u64,
 }
 
-/// A progress bar with ETA over the plan's frames, hidden when quiet or not on a terminal.
-fn bar(planned: u64, done: u64, quiet: bool) -> ProgressBar {
+/// A progress bar with ETA over the schedule's frames, hidden when quiet or not on a terminal.
+fn bar(scheduled: u64, done: u64, quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
-    let bar = ProgressBar::new(planned).with_position(done);
+    let bar = ProgressBar::new(scheduled).with_position(done);
     if let Ok(style) = ProgressStyle::with_template(
         "{spinner} {bar:40} {pos}/{len} frames ({eta} left) {wide_msg}",
     ) {
@@ -297,26 +297,26 @@ fn rig_err(what: &str, e: RigError) -> CliError {
     ))
 }
 
-/// Runs (or resumes) the scan of `plan` into `dir` with an opened rig and camera.
+/// Runs (or resumes) the scan of `schedule` into `dir` with an opened rig and camera.
 pub fn scan(
     rig: &Rig,
     camera: &mut dyn ScanCamera,
     replays_frames: bool,
-    plan: &Plan,
+    schedule: &Schedule,
     dir: &Path,
     opts: &ScanOptions,
 ) -> Result<ScanReport> {
-    let mut writer = SessionWriter::create_or_resume(dir, plan)?;
-    let order = plan.capture_order();
+    let mut writer = SessionWriter::create_or_resume(dir, schedule)?;
+    let order = schedule.capture_order();
     let done = writer.entries().len() as u64;
     let mut report = ScanReport {
         resumed_from: done,
-        planned: order.len() as u64,
+        scheduled: order.len() as u64,
         ..ScanReport::default()
     };
     if replays_frames {
         for _ in 0..done {
-            camera.capture(plan.exposures_us[0])?;
+            camera.capture(schedule.exposures_us[0])?;
         }
     }
     let remaining = writer.remaining();
@@ -334,7 +334,7 @@ pub fn scan(
     if remaining.iter().any(|m| m.rotation.is_some()) {
         rig.home().map_err(|e| rig_err("homing the table", e))?;
     }
-    let bar = bar(report.planned, done, opts.quiet);
+    let bar = bar(report.scheduled, done, opts.quiet);
     let mut at: Option<(u32, f64)> = None;
     for (k, meta) in remaining.into_iter().enumerate() {
         let index = done + k as u64;
@@ -349,7 +349,7 @@ pub fn scan(
             }
             meta.reached_deg = at.map(|a| a.1);
         }
-        let frame = take(rig, camera, plan, &meta, index, opts, &bar, &mut report)?;
+        let frame = take(rig, camera, schedule, &meta, index, opts, &bar, &mut report)?;
         writer.append(&meta, &frame).map_err(|e| {
             CliError::with_source(
                 format!(
@@ -407,13 +407,13 @@ fn move_to(rig: &Rig, j: u32, cmd: f64, want: Option<f64>, bar: &ProgressBar) ->
     Ok(reached)
 }
 
-/// Takes one planned frame: lights its LED (waiting out a duty-cycle refusal), captures, darkens, and
+/// Takes one scheduled frame: lights its LED (waiting out a duty-cycle refusal), captures, darkens, and
 /// retakes it if the rig switched the LEDs off meanwhile.
 #[allow(clippy::too_many_arguments)]
 fn take(
     rig: &Rig,
     camera: &mut dyn ScanCamera,
-    plan: &Plan,
+    schedule: &Schedule,
     meta: &FrameMeta,
     index: u64,
     opts: &ScanOptions,
@@ -465,10 +465,10 @@ fn take(
             .into_iter()
             .any(|e| matches!(e, Event::Watchdog | Event::Duty { .. }));
         if !cut || meta.kind == FrameKind::Dark {
-            if frame.width != plan.camera.width || frame.height != plan.camera.height {
+            if frame.width != schedule.camera.width || frame.height != schedule.camera.height {
                 return Err(CliError::msg(format!(
-                    "{what}: the camera gave {}×{} but the plan's camera is {}×{}",
-                    frame.width, frame.height, plan.camera.width, plan.camera.height
+                    "{what}: the camera gave {}×{} but the schedule's camera is {}×{}",
+                    frame.width, frame.height, schedule.camera.width, schedule.camera.height
                 )));
             }
             return Ok(frame);

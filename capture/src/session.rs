@@ -1,10 +1,10 @@
-//! The raw session folder that `abtf scan` writes and `abtf process` reads (capture/SESSION.md): the plan
+//! The raw session folder that `abtf scan` writes and `abtf process` reads (capture/SESSION.md): the schedule
 //! (`session.json`), an append-only journal of captured frames (`journal.csv`, one fsync'd line per
 //! frame), the frames themselves (`frames/<index>.png`, 16-bit linear, top row first) and an optional
 //! rotation-centre calibration (`calibration.json`).
 //!
-//! Reading checks everything that can be checked without decoding a frame — the plan's hash, every
-//! journal line against the plan, that every planned frame is there, that frame files exist — and
+//! Reading checks everything that can be checked without decoding a frame — the schedule's hash, every
+//! journal line against the schedule, that every scheduled frame is there, that frame files exist — and
 //! answers with an error that names the file, the line and the frame at fault.
 
 use crate::camera::Frame;
@@ -22,7 +22,7 @@ pub const FORMAT: &str = "abtf-session";
 pub const VERSION: u32 = 1;
 /// session.json and calibration.json are small; anything larger is not one.
 const MAX_JSON_BYTES: u64 = 4 << 20;
-/// A journal of a 20 × 72 plan with brackets and darks has a few thousand lines.
+/// A journal of a 20 × 72 schedule with brackets and darks has a few thousand lines.
 const MAX_JOURNAL_BYTES: u64 = 256 << 20;
 const MAX_LEDS: usize = 1024;
 const MAX_ROTATIONS: usize = 100_000;
@@ -48,12 +48,12 @@ pub fn sample_phi(reached_deg: f64) -> f32 {
     sample_phi_at(0.0, reached_deg)
 }
 
-/// A journal line's commanded angle must equal the plan's within this (degrees).
+/// A journal line's commanded angle must equal the schedule's within this (degrees).
 const COMMAND_TOLERANCE_DEG: f64 = 1e-6;
 
-/// One LED of the arc used by the plan.
+/// One LED of the arc used by the schedule.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PlanLed {
+pub struct ScheduleLed {
     /// The LED's index on the arc (as the rig protocol numbers them).
     pub index: u32,
     /// Its polar angle from the sample's normal (the zenith), degrees, [0, 90].
@@ -70,7 +70,7 @@ fn one() -> f64 {
 /// The fixed lighting each rotation is registered with.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceLighting {
-    /// The light lit for the reference frame (need not be one of the plan's LEDs): the rig's on-axis
+    /// The light lit for the reference frame (need not be one of the schedule's LEDs): the rig's on-axis
     /// ring light where it has one (θ 0), else the arc LED nearest the zenith (SESSION.md, `reference`).
     pub led: u32,
     /// Its polar angle, degrees.
@@ -81,14 +81,14 @@ pub struct ReferenceLighting {
 
 /// A region of the 0° frame, pixels, (x, y) = top-left corner, row 0 at the image's top.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct PlanRoi {
+pub struct ScheduleRoi {
     pub x: u32,
     pub y: u32,
     pub width: u32,
     pub height: u32,
 }
 
-/// The camera as the plan saw it.
+/// The camera as the schedule saw it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CameraInfo {
     /// Free text for the file's metadata ("simulated 256×256 16-bit RGB camera (seed 7)").
@@ -101,8 +101,8 @@ pub struct CameraInfo {
 
 /// Frames of a white reference target (flat field), taken with the target on the plate at 0°.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FlatPlan {
-    /// Frames per plan LED (averaged), at the plan's first exposure.
+pub struct FlatSchedule {
+    /// Frames per schedule LED (averaged), at the schedule's first exposure.
     pub frames_per_led: u32,
     /// The target's reflectance factor (a white diffuser ≈ 0.99).
     pub reflectance: f64,
@@ -110,11 +110,11 @@ pub struct FlatPlan {
 
 /// Everything a scan is asked to do; `process` derives the file's grid from it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Plan {
+pub struct Schedule {
     /// Sample name for the file's metadata.
     pub name: String,
     /// The LEDs whose frames form the grid's θ rings.
-    pub leds: Vec<PlanLed>,
+    pub leds: Vec<ScheduleLed>,
     /// Commanded table angles R_j in capture order, degrees counter-clockwise seen from above; distinct
     /// modulo 360. The sample sees the light at azimuth −R.
     pub table_deg: Vec<f64>,
@@ -124,7 +124,7 @@ pub struct Plan {
     /// Dark frames (all LEDs off) taken at each exposure of `exposures_us` and the reference exposure.
     pub dark_frames: u32,
     /// The region of the 0° frame that becomes the material.
-    pub roi: PlanRoi,
+    pub roi: ScheduleRoi,
     pub camera: CameraInfo,
     /// Free text: the rig (arc, LEDs, table).
     pub rig: String,
@@ -141,7 +141,7 @@ pub struct Plan {
     pub size_mm: Option<[f64; 2]>,
     /// Flat-field frames of a white target in this session, if any.
     #[serde(default)]
-    pub flat: Option<FlatPlan>,
+    pub flat: Option<FlatSchedule>,
     /// The LED arc's lab azimuth α, degrees counter-clockwise seen from above from the 0° frame's +u
     /// (image +x): rotation j is lit from α − R_j in the sample's frame. Sessions written before this
     /// field omit it: 0°.
@@ -157,8 +157,8 @@ pub struct Plan {
 /// cycle).
 pub use crate::target::Target;
 
-impl Plan {
-    /// The arc's lab azimuth, degrees (0 where the plan does not say).
+impl Schedule {
+    /// The arc's lab azimuth, degrees (0 where the schedule does not say).
     pub fn arc_azimuth(&self) -> f64 {
         self.arc_azimuth_deg.unwrap_or(0.0)
     }
@@ -182,9 +182,9 @@ pub enum FrameKind {
     Dark,
     /// The reference lighting, one per rotation: registration.
     Reference,
-    /// One plan LED lit, at one exposure of the bracket.
+    /// One schedule LED lit, at one exposure of the bracket.
     Led,
-    /// A white target lit by one plan LED, table at 0°.
+    /// A white target lit by one schedule LED, table at 0°.
     Flat,
 }
 
@@ -209,11 +209,11 @@ impl FrameKind {
     }
 }
 
-/// One planned or captured frame's description (a journal line without its index and file).
+/// One scheduled or captured frame's description (a journal line without its index and file).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameMeta {
     pub kind: FrameKind,
-    /// Index into `Plan::table_deg`; `None` for dark and flat frames.
+    /// Index into `Schedule::table_deg`; `None` for dark and flat frames.
     pub rotation: Option<u32>,
     /// The lit LED's index; `None` for dark frames.
     pub led: Option<u32>,
@@ -247,16 +247,16 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-impl Plan {
-    /// The plan's identity: FNV-1a 64 of its compact JSON, 16 hex digits. Two sessions with the same
-    /// hash were taken with the same plan.
+impl Schedule {
+    /// The schedule's identity: FNV-1a 64 of its compact JSON, 16 hex digits. Two sessions with the same
+    /// hash were taken with the same schedule.
     pub fn hash(&self) -> String {
-        let json = serde_json::to_vec(self).expect("a plan serialises");
+        let json = serde_json::to_vec(self).expect("a schedule serialises");
         format!("{:016x}", fnv1a64(&json))
     }
 
-    /// The plan LED with arc index `led`.
-    pub fn led(&self, led: u32) -> Option<&PlanLed> {
+    /// The schedule LED with arc index `led`.
+    pub fn led(&self, led: u32) -> Option<&ScheduleLed> {
         self.leds.iter().find(|l| l.index == led)
     }
 
@@ -325,9 +325,9 @@ impl Plan {
         out
     }
 
-    /// Checks the plan's own consistency; the error names the first offending field.
+    /// Checks the schedule's own consistency; the error names the first offending field.
     pub fn validate(&self) -> Result<()> {
-        let bad = |m: String| Err(CliError::msg(format!("the plan is invalid: {m}")));
+        let bad = |m: String| Err(CliError::msg(format!("the schedule is invalid: {m}")));
         if let Some(a) = self.arc_azimuth_deg {
             if !(a.is_finite() && (-360.0..=360.0).contains(&a)) {
                 return bad(format!(
@@ -469,8 +469,12 @@ impl Plan {
 struct SessionFile {
     format: String,
     version: u32,
-    plan_hash: String,
-    plan: Plan,
+    /// Sessions written before the scan's plan was called its schedule (issue 24) say `plan_hash`
+    /// and `plan`; the contents, and so the hash, are the same.
+    #[serde(alias = "plan_hash")]
+    schedule_hash: String,
+    #[serde(alias = "plan")]
+    schedule: Schedule,
 }
 
 /// A rotation-centre (and LED-gain) calibration, stored for later scans.
@@ -480,7 +484,7 @@ pub struct Calibration {
     pub centre_px: [f64; 2],
     /// How it was found ("calibration target", "registration", "registration of the colour target", "manual").
     pub source: String,
-    /// Per-LED relative intensities by arc index; they replace the plan's gains.
+    /// Per-LED relative intensities by arc index; they replace the schedule's gains.
     #[serde(default)]
     pub led_gain: BTreeMap<u32, f64>,
     /// How far the centre may be from the truth, pixels (`abtf calibrate`: the disagreement of
@@ -496,7 +500,7 @@ pub struct Calibration {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub colour: Option<crate::colour::correction::ColourCorrection>,
     /// The camera's scale in the sample plane (`abtf calibrate` of a calibration target with scale
-    /// marks); `abtf process` writes the file's size in millimetres from it. `None`: the plan's
+    /// marks); `abtf process` writes the file's size in millimetres from it. `None`: the schedule's
     /// `size_mm` (or 100 mm wide) stands.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scale: Option<PixelScale>,
@@ -671,11 +675,17 @@ impl JournalEntry {
 }
 
 fn journal_first_line(hash: &str) -> String {
-    format!("# abtf-session journal v{VERSION}, plan {hash}\n")
+    format!("# abtf-session journal v{VERSION}, schedule {hash}\n")
 }
 
-/// Reads session.json: format, version and the stored hash against the plan's own.
-fn read_session_file(dir: &Path) -> Result<Plan> {
+/// The first line journals had before the scan's plan was called its schedule (issue 24): still read,
+/// and a resumed scan appends below it.
+fn legacy_journal_first_line(hash: &str) -> String {
+    format!("# abtf-session journal v{VERSION}, plan {hash}")
+}
+
+/// Reads session.json: format, version and the stored hash against the schedule's own.
+fn read_session_file(dir: &Path) -> Result<Schedule> {
     let path = dir.join("session.json");
     let bytes = read_limited(&path, MAX_JSON_BYTES)?;
     let v: serde_json::Value = serde_json::from_slice(&bytes)
@@ -695,18 +705,18 @@ fn read_session_file(dir: &Path) -> Result<Plan> {
         )));
     }
     let s: SessionFile = serde_json::from_value(v)
-        .with_context(|| format!("{}: the plan is malformed", path.display()))?;
-    let actual = s.plan.hash();
-    if s.plan_hash != actual {
+        .with_context(|| format!("{}: the schedule is malformed", path.display()))?;
+    let actual = s.schedule.hash();
+    if s.schedule_hash != actual {
         return Err(CliError::msg(format!(
-            "{}: the plan's hash is {actual} but the file says {}: the plan was edited after the \
-             scan, so its frames belong to another plan",
+            "{}: the schedule's hash is {actual} but the file says {}: the schedule was edited after the \
+             scan, so its frames belong to another schedule",
             path.display(),
-            s.plan_hash
+            s.schedule_hash
         )));
     }
-    s.plan.validate()?;
-    Ok(s.plan)
+    s.schedule.validate()?;
+    Ok(s.schedule)
 }
 
 /// Reads journal.csv (a torn last line, from a crash mid-write, is ignored) and checks that it was
@@ -719,14 +729,15 @@ fn read_journal(path: &Path, hash: &str) -> Result<(Vec<JournalEntry>, u64)> {
     let mut lines = text[..complete].lines().enumerate();
     let first = lines.next().map(|(_, l)| l).unwrap_or("");
     let expected = journal_first_line(hash);
-    if first != expected.trim_end() {
+    if first != expected.trim_end() && first != legacy_journal_first_line(hash) {
         let found = first
-            .strip_prefix("# abtf-session journal v1, plan ")
-            .map(|h| format!("plan {h}"))
+            .strip_prefix("# abtf-session journal v1, schedule ")
+            .or_else(|| first.strip_prefix("# abtf-session journal v1, plan "))
+            .map(|h| format!("schedule {h}"))
             .unwrap_or_else(|| format!("`{first}`"));
         return Err(CliError::msg(format!(
-            "{}: the journal was written for {found}, but session.json holds plan {hash}: \
-             these frames come from another plan",
+            "{}: the journal was written for {found}, but session.json holds schedule {hash}: \
+             these frames come from another schedule",
             path.display()
         )));
     }
@@ -758,8 +769,8 @@ fn read_journal(path: &Path, hash: &str) -> Result<(Vec<JournalEntry>, u64)> {
     Ok((entries, complete as u64))
 }
 
-/// Checks one journal entry against the plan; the message names the problem.
-fn check_entry(plan: &Plan, e: &JournalEntry) -> std::result::Result<(), String> {
+/// Checks one journal entry against the schedule; the message names the problem.
+fn check_entry(schedule: &Schedule, e: &JournalEntry) -> std::result::Result<(), String> {
     let m = &e.meta;
     let need_rotation = matches!(m.kind, FrameKind::Reference | FrameKind::Led);
     match (need_rotation, m.rotation) {
@@ -768,20 +779,20 @@ fn check_entry(plan: &Plan, e: &JournalEntry) -> std::result::Result<(), String>
         _ => {}
     }
     if let Some(j) = m.rotation {
-        let Some(&r) = plan.table_deg.get(j as usize) else {
+        let Some(&r) = schedule.table_deg.get(j as usize) else {
             return Err(format!(
-                "rotation {j}, but the plan has {} table angles: the frame is from another plan",
-                plan.table_deg.len()
+                "rotation {j}, but the schedule has {} table angles: the frame is from another schedule",
+                schedule.table_deg.len()
             ));
         };
         match m.commanded_deg {
             Some(c) if (c - r).abs() <= COMMAND_TOLERANCE_DEG => {}
             c => {
                 return Err(format!(
-                    "rotation {j} was commanded to {}° but the plan says {r}°: the frame is from \
-                     another plan",
-                    fmt_opt(c)
-                ))
+                "rotation {j} was commanded to {}° but the schedule says {r}°: the frame is from \
+                     another schedule",
+                fmt_opt(c)
+            ))
             }
         }
         if m.reached_deg.is_none() {
@@ -793,21 +804,23 @@ fn check_entry(plan: &Plan, e: &JournalEntry) -> std::result::Result<(), String>
             if m.led.is_some() {
                 return Err("a dark frame with an LED lit".into());
             }
-            if !plan.dark_exposures().contains(&m.exposure_us) {
+            if !schedule.dark_exposures().contains(&m.exposure_us) {
                 return Err(format!(
-                    "a dark frame at {} µs, an exposure the plan does not use",
+                    "a dark frame at {} µs, an exposure the schedule does not use",
                     m.exposure_us
                 ));
             }
         }
         FrameKind::Reference => {
-            if m.led != Some(plan.reference.led) || m.exposure_us != plan.reference.exposure_us {
+            if m.led != Some(schedule.reference.led)
+                || m.exposure_us != schedule.reference.exposure_us
+            {
                 return Err(format!(
-                    "a reference frame with LED {} at {} µs; the plan's reference is LED {} at {} µs",
+                    "a reference frame with LED {} at {} µs; the schedule's reference is LED {} at {} µs",
                     fmt_opt(m.led),
                     m.exposure_us,
-                    plan.reference.led,
-                    plan.reference.exposure_us
+                    schedule.reference.led,
+                    schedule.reference.exposure_us
                 ));
             }
         }
@@ -815,57 +828,57 @@ fn check_entry(plan: &Plan, e: &JournalEntry) -> std::result::Result<(), String>
             let Some(led) = m.led else {
                 return Err(format!("a {} frame without an LED", m.kind.name()));
             };
-            if plan.led(led).is_none() {
+            if schedule.led(led).is_none() {
                 return Err(format!(
-                    "LED {led}, which the plan does not use: the frame is from another plan"
+                    "LED {led}, which the schedule does not use: the frame is from another schedule"
                 ));
             }
-            if !plan.exposures_us.contains(&m.exposure_us) {
+            if !schedule.exposures_us.contains(&m.exposure_us) {
                 return Err(format!(
-                    "exposure {} µs, which the plan does not use (it uses {:?})",
-                    m.exposure_us, plan.exposures_us
+                    "exposure {} µs, which the schedule does not use (it uses {:?})",
+                    m.exposure_us, schedule.exposures_us
                 ));
             }
-            if m.kind == FrameKind::Flat && plan.flat.is_none() {
-                return Err("a flat frame, but the plan has no flat field".into());
+            if m.kind == FrameKind::Flat && schedule.flat.is_none() {
+                return Err("a flat frame, but the schedule has no flat field".into());
             }
         }
     }
     Ok(())
 }
 
-/// The frames of one rotation, in plan order.
+/// The frames of one rotation, in schedule order.
 #[derive(Clone, Debug)]
 pub struct RotationFrames {
-    /// Index into the plan's table angles.
+    /// Index into the schedule's table angles.
     pub index: u32,
     pub commanded_deg: f64,
     /// The angle the table reported reaching (the reference frame's).
     pub reached_deg: f64,
     pub reference: JournalEntry,
-    /// Per plan LED (plan order), per exposure (plan order).
+    /// Per schedule LED (schedule order), per exposure (schedule order).
     pub leds: Vec<Vec<JournalEntry>>,
 }
 
-/// A session read and checked against its plan.
+/// A session read and checked against its schedule.
 #[derive(Clone, Debug)]
 pub struct Session {
     pub dir: PathBuf,
-    pub plan: Plan,
-    pub plan_hash: String,
+    pub schedule: Schedule,
+    pub schedule_hash: String,
     /// Dark frames by exposure (µs).
     pub darks: BTreeMap<u32, Vec<JournalEntry>>,
-    /// Flat frames per plan LED (plan order); empty without a flat field.
+    /// Flat frames per schedule LED (schedule order); empty without a flat field.
     pub flats: Vec<Vec<JournalEntry>>,
-    /// In plan order.
+    /// In schedule order.
     pub rotations: Vec<RotationFrames>,
     /// DIR/calibration.json, if present.
     pub calibration: Option<Calibration>,
 }
 
 impl Session {
-    /// Opens and checks `dir`: every planned frame must be journaled and its file present. A retaken
-    /// frame (the same planned frame journaled twice) counts once, the later one winning.
+    /// Opens and checks `dir`: every scheduled frame must be journaled and its file present. A retaken
+    /// frame (the same scheduled frame journaled twice) counts once, the later one winning.
     pub fn open(dir: &Path) -> Result<Session> {
         if !dir.is_dir() {
             return Err(CliError::msg(format!(
@@ -879,17 +892,20 @@ impl Session {
                 dir.display()
             )));
         }
-        let plan = read_session_file(dir)?;
-        let hash = plan.hash();
+        let schedule = read_session_file(dir)?;
+        let hash = schedule.hash();
         let journal_path = dir.join("journal.csv");
         let (entries, _) = read_journal(&journal_path, &hash)?;
         let mut darks: BTreeMap<u32, Vec<JournalEntry>> = BTreeMap::new();
-        let mut flats: Vec<Vec<JournalEntry>> = vec![Vec::new(); plan.leds.len()];
-        let mut refs: Vec<Option<JournalEntry>> = vec![None; plan.table_deg.len()];
+        let mut flats: Vec<Vec<JournalEntry>> = vec![Vec::new(); schedule.leds.len()];
+        let mut refs: Vec<Option<JournalEntry>> = vec![None; schedule.table_deg.len()];
         let mut leds: Vec<Vec<Vec<Option<JournalEntry>>>> =
-            vec![vec![vec![None; plan.exposures_us.len()]; plan.leds.len()]; plan.table_deg.len()];
+            vec![
+                vec![vec![None; schedule.exposures_us.len()]; schedule.leds.len()];
+                schedule.table_deg.len()
+            ];
         for (i, e) in entries.into_iter().enumerate() {
-            check_entry(&plan, &e).map_err(|m| {
+            check_entry(&schedule, &e).map_err(|m| {
                 CliError::msg(format!(
                     "{} line {} (frame {}): {m}",
                     journal_path.display(),
@@ -907,7 +923,8 @@ impl Session {
                 )));
             }
             let led_pos = |led: Option<u32>| {
-                plan.leds
+                schedule
+                    .leds
                     .iter()
                     .position(|l| Some(l.index) == led)
                     .expect("checked")
@@ -921,7 +938,7 @@ impl Session {
                 }
                 FrameKind::Led => {
                     let j = e.meta.rotation.expect("checked") as usize;
-                    let x = plan
+                    let x = schedule
                         .exposures_us
                         .iter()
                         .position(|&x| x == e.meta.exposure_us)
@@ -931,17 +948,17 @@ impl Session {
                 }
             }
         }
-        for e in plan.dark_exposures() {
+        for e in schedule.dark_exposures() {
             let n = darks.get(&e).map_or(0, Vec::len);
-            if n < plan.dark_frames as usize {
+            if n < schedule.dark_frames as usize {
                 return Err(CliError::msg(format!(
                     "the session is incomplete: {n} of {} dark frames at {e} µs are journaled",
-                    plan.dark_frames
+                    schedule.dark_frames
                 )));
             }
         }
-        if let Some(f) = &plan.flat {
-            for (l, got) in plan.leds.iter().zip(&flats) {
+        if let Some(f) = &schedule.flat {
+            for (l, got) in schedule.leds.iter().zip(&flats) {
                 if got.len() < f.frames_per_led as usize {
                     return Err(CliError::msg(format!(
                         "the session is incomplete: {} of {} flat frames of LED {} are journaled",
@@ -952,9 +969,9 @@ impl Session {
                 }
             }
         }
-        let mut rotations = Vec::with_capacity(plan.table_deg.len());
+        let mut rotations = Vec::with_capacity(schedule.table_deg.len());
         for (j, (reference, leds)) in refs.into_iter().zip(leds).enumerate() {
-            let r = plan.table_deg[j];
+            let r = schedule.table_deg[j];
             let reference = reference.ok_or_else(|| {
                 CliError::msg(format!(
                     "the session is incomplete: rotation {j} (table at {r}°) has no reference frame"
@@ -969,7 +986,7 @@ impl Session {
                         CliError::msg(format!(
                             "the session is incomplete: rotation {j} (table at {r}°) has no frame \
                              of LED {} at {} µs",
-                            plan.leds[l].index, plan.exposures_us[x]
+                            schedule.leds[l].index, schedule.exposures_us[x]
                         ))
                     })?;
                     let got = e.meta.reached_deg.expect("checked");
@@ -1000,8 +1017,8 @@ impl Session {
         };
         Ok(Session {
             dir: dir.to_path_buf(),
-            plan,
-            plan_hash: hash,
+            schedule,
+            schedule_hash: hash,
             darks,
             flats,
             rotations,
@@ -1014,15 +1031,15 @@ impl Session {
         self.dir.join(&e.file)
     }
 
-    /// Decodes a journaled frame, checking its size against the plan's camera.
+    /// Decodes a journaled frame, checking its size against the schedule's camera.
     pub fn load(&self, e: &JournalEntry) -> Result<Frame> {
         let path = self.path(e);
-        let frame = read_frame(&path, e.meta.exposure_us, self.plan.camera.bit_depth)
+        let frame = read_frame(&path, e.meta.exposure_us, self.schedule.camera.bit_depth)
             .with_context(|| format!("frame {} is unreadable", e.index))?;
-        let c = &self.plan.camera;
+        let c = &self.schedule.camera;
         if (frame.width, frame.height) != (c.width, c.height) {
             return Err(CliError::msg(format!(
-                "frame {} ({}) is {}×{} but the plan's camera is {}×{}",
+                "frame {} ({}) is {}×{} but the schedule's camera is {}×{}",
                 e.index,
                 path.display(),
                 frame.width,
@@ -1049,10 +1066,10 @@ impl Session {
                     path.display()
                 )
             })?;
-        let c = &self.plan.camera;
+        let c = &self.schedule.camera;
         if dims != (c.width, c.height) {
             return Err(CliError::msg(format!(
-                "frame {} ({}) is {}×{} but the plan's camera is {}×{}",
+                "frame {} ({}) is {}×{} but the schedule's camera is {}×{}",
                 e.index,
                 path.display(),
                 dims.0,
@@ -1092,22 +1109,22 @@ pub fn read_frame(path: &Path, exposure_us: u32, bit_depth: u8) -> Result<Frame>
     })
 }
 
-/// Writes a session: creates it (or resumes one taken with the same plan) and appends frames, each
+/// Writes a session: creates it (or resumes one taken with the same schedule) and appends frames, each
 /// PNG synced and renamed into place before its journal line is appended and synced — a crash leaves
 /// at most an unjournaled frame file, never a journal line without its frame.
 pub struct SessionWriter {
     dir: PathBuf,
-    plan: Plan,
+    schedule: Schedule,
     journal: File,
     entries: Vec<JournalEntry>,
 }
 
 impl SessionWriter {
-    /// Creates `dir` with `plan`, or resumes the session there if it was started with the same plan;
-    /// refuses a session of a different plan, naming both hashes.
-    pub fn create_or_resume(dir: &Path, plan: &Plan) -> Result<SessionWriter> {
-        plan.validate()?;
-        let hash = plan.hash();
+    /// Creates `dir` with `schedule`, or resumes the session there if it was started with the same schedule;
+    /// refuses a session of a different schedule, naming both hashes.
+    pub fn create_or_resume(dir: &Path, schedule: &Schedule) -> Result<SessionWriter> {
+        schedule.validate()?;
+        let hash = schedule.hash();
         std::fs::create_dir_all(dir.join("frames"))
             .with_context(|| format!("cannot create the session folder {}", dir.display()))?;
         let session_json = dir.join("session.json");
@@ -1117,8 +1134,8 @@ impl SessionWriter {
             let theirs = existing.hash();
             if theirs != hash {
                 return Err(CliError::msg(format!(
-                    "{} holds a session of another plan (hash {theirs}; this plan is {hash}): \
-                     resume it with its own plan or choose a new folder",
+                    "{} holds a session of another schedule (hash {theirs}; this schedule is {hash}): \
+                     resume it with its own schedule or choose a new folder",
                     dir.display()
                 )));
             }
@@ -1138,8 +1155,8 @@ impl SessionWriter {
             let file = SessionFile {
                 format: FORMAT.into(),
                 version: VERSION,
-                plan_hash: hash.clone(),
-                plan: plan.clone(),
+                schedule_hash: hash.clone(),
+                schedule: schedule.clone(),
             };
             let json = serde_json::to_vec_pretty(&file).expect("a session serialises");
             write_atomic(&session_json, &json)?;
@@ -1155,7 +1172,7 @@ impl SessionWriter {
             .with_context(|| format!("cannot open {}", journal_path.display()))?;
         Ok(SessionWriter {
             dir: dir.to_path_buf(),
-            plan: plan.clone(),
+            schedule: schedule.clone(),
             journal,
             entries,
         })
@@ -1166,9 +1183,9 @@ impl SessionWriter {
         &self.entries
     }
 
-    /// The planned frames not yet journaled, in capture order (a scan resumes with the first).
+    /// The scheduled frames not yet journaled, in capture order (a scan resumes with the first).
     pub fn remaining(&self) -> Vec<FrameMeta> {
-        self.plan
+        self.schedule
             .capture_order()
             .into_iter()
             .skip(self.entries.len())
@@ -1177,13 +1194,13 @@ impl SessionWriter {
 
     /// Saves `frame` as frames/<index>.png and journals it; returns the journal entry.
     pub fn append(&mut self, meta: &FrameMeta, frame: &Frame) -> Result<JournalEntry> {
-        let c = &self.plan.camera;
+        let c = &self.schedule.camera;
         if (frame.width, frame.height) != (c.width, c.height)
             || frame.data.len()
                 != frame.width as usize * frame.height as usize * frame.channels as usize
         {
             return Err(CliError::msg(format!(
-                "the camera gave a {}×{} frame; the plan's camera is {}×{}",
+                "the camera gave a {}×{} frame; the schedule's camera is {}×{}",
                 frame.width, frame.height, c.width, c.height
             )));
         }
@@ -1193,8 +1210,8 @@ impl SessionWriter {
             meta: meta.clone(),
             file: format!("frames/{index:06}.png"),
         };
-        check_entry(&self.plan, &entry)
-            .map_err(|m| CliError::msg(format!("frame {index} does not fit the plan: {m}")))?;
+        check_entry(&self.schedule, &entry)
+            .map_err(|m| CliError::msg(format!("frame {index} does not fit the schedule: {m}")))?;
         let path = self.dir.join(&entry.file);
         match frame.channels {
             1 => {
@@ -1237,16 +1254,16 @@ impl SessionWriter {
 mod tests {
     use super::*;
 
-    pub(crate) fn plan() -> Plan {
-        Plan {
+    pub(crate) fn schedule() -> Schedule {
+        Schedule {
             name: "t".into(),
             leds: vec![
-                PlanLed {
+                ScheduleLed {
                     index: 0,
                     theta_deg: 2.25,
                     gain: 1.0,
                 },
-                PlanLed {
+                ScheduleLed {
                     index: 5,
                     theta_deg: 24.75,
                     gain: 1.0,
@@ -1260,7 +1277,7 @@ mod tests {
                 exposure_us: 20_000,
             },
             dark_frames: 1,
-            roi: PlanRoi {
+            roi: ScheduleRoi {
                 x: 2,
                 y: 2,
                 width: 4,
@@ -1296,7 +1313,7 @@ mod tests {
     #[test]
     fn a_written_session_reads_back_and_resumes_where_it_stopped() {
         let dir = tempfile::tempdir().unwrap();
-        let p = plan();
+        let p = schedule();
         let order = p.capture_order();
         assert_eq!(order.len(), 1 + 2 * 3);
         let mut w = SessionWriter::create_or_resume(dir.path(), &p).unwrap();
@@ -1319,6 +1336,62 @@ mod tests {
         assert_eq!(s.rotations.len(), 2);
         assert_eq!(s.rotations[1].reached_deg, 90.1);
         assert_eq!(s.load(&s.rotations[1].leds[1][0]).unwrap(), frame(9));
+    }
+
+    /// A session written before the scan's plan was called its schedule (`plan_hash`, `plan`, and a
+    /// journal that begins "…, plan HASH") still opens, and a resumed scan appends to it.
+    #[test]
+    fn a_session_from_before_the_schedule_rename_reads_and_resumes() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = schedule();
+        let order = p.capture_order();
+        let mut w = SessionWriter::create_or_resume(dir.path(), &p).unwrap();
+        for m in &order[..2] {
+            let mut m = m.clone();
+            m.reached_deg = m.commanded_deg.map(|c| c + 0.1);
+            w.append(&m, &frame(7)).unwrap();
+        }
+        drop(w);
+        let json_path = dir.path().join("session.json");
+        let json = std::fs::read_to_string(&json_path).unwrap();
+        assert!(
+            json.contains("\"schedule_hash\"") && json.contains("\"schedule\""),
+            "{json}"
+        );
+        let old = json
+            .replace("\"schedule_hash\"", "\"plan_hash\"")
+            .replace("\"schedule\"", "\"plan\"");
+        std::fs::write(&json_path, old).unwrap();
+        let journal_path = dir.path().join("journal.csv");
+        let journal = std::fs::read_to_string(&journal_path).unwrap();
+        let hash = p.hash();
+        let new_first = format!("# abtf-session journal v1, schedule {hash}");
+        assert!(journal.starts_with(&new_first), "{journal}");
+        let old_first = format!("# abtf-session journal v1, plan {hash}");
+        std::fs::write(&journal_path, journal.replacen(&new_first, &old_first, 1)).unwrap();
+
+        let mut w = SessionWriter::create_or_resume(dir.path(), &p).unwrap();
+        assert_eq!(w.entries().len(), 2);
+        for m in w.remaining() {
+            let mut m = m.clone();
+            m.reached_deg = m.commanded_deg.map(|c| c + 0.1);
+            w.append(&m, &frame(9)).unwrap();
+        }
+        let s = Session::open(dir.path()).unwrap();
+        assert_eq!(s.schedule, p);
+        assert_eq!(s.schedule_hash, hash);
+        assert_eq!(s.rotations.len(), 2);
+        let journal = std::fs::read_to_string(&journal_path).unwrap();
+        assert!(
+            journal.starts_with(&old_first),
+            "a resume keeps the old first line: {journal}"
+        );
+
+        // Another schedule's legacy journal is still refused, naming its hash.
+        let other = journal.replacen(&hash, "0123456789abcdef", 1);
+        std::fs::write(&journal_path, other).unwrap();
+        let err = Session::open(dir.path()).unwrap_err().to_string();
+        assert!(err.contains("schedule 0123456789abcdef"), "{err}");
     }
 
     /// A journal line is a CSV record: a field that needs quotes (a comma in a file name) round-trips.
@@ -1350,11 +1423,11 @@ mod tests {
     }
 
     #[test]
-    fn resuming_with_another_plan_is_refused_naming_both_hashes() {
+    fn resuming_with_another_schedule_is_refused_naming_both_hashes() {
         let dir = tempfile::tempdir().unwrap();
-        let p = plan();
+        let p = schedule();
         SessionWriter::create_or_resume(dir.path(), &p).unwrap();
-        let mut q = plan();
+        let mut q = schedule();
         q.table_deg.push(180.0);
         let err = SessionWriter::create_or_resume(dir.path(), &q)
             .err()
@@ -1364,8 +1437,8 @@ mod tests {
     }
 
     #[test]
-    fn a_plan_with_a_repeated_direction_is_invalid() {
-        let mut p = plan();
+    fn a_schedule_with_a_repeated_direction_is_invalid() {
+        let mut p = schedule();
         p.table_deg = vec![0.0, 360.0];
         let err = p.validate().unwrap_err().to_string();
         assert!(err.contains("same direction"), "{err}");

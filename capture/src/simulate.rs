@@ -7,7 +7,7 @@
 //! - `DIR/truth.json` — the emulator's true rotation centre and the true table angle of every rotation,
 //!   the scenario (size, effects, seed, faults) and the ROI.
 //!
-//! Determinism: every random draw of the camera is a hash of (seed, planned frame index, pixel, channel),
+//! Determinism: every random draw of the camera is a hash of (seed, scheduled frame index, pixel, channel),
 //! and the emulator's backlash is a hash of (seed, commanded step), so the same arguments give a
 //! bit-identical session — also when a run was killed and the same command resumed it.
 
@@ -18,8 +18,8 @@ use crate::rig::emulator::{
 };
 use crate::rig::safety::DutyLimit;
 use crate::rig::{Faults, Rig, RigOptions};
-use crate::scan::{plan, scan, PlanOptions, ScanOptions, ScanReport};
-use crate::session::{sample_phi_at, CameraInfo, Plan, PlanRoi, Session};
+use crate::scan::{scan, schedule, ScanOptions, ScanReport, ScheduleOptions};
+use crate::session::{sample_phi_at, CameraInfo, Schedule, ScheduleRoi, Session};
 use abtf::{AngleGrid, Metadata, TexelFormat, WriteOptions, Writer};
 use abtf_model::SampleModel;
 use serde::Serialize;
@@ -42,7 +42,7 @@ pub const PLATE_MM: f64 = 100.0 * SAMPLE_FRACTION / ROI_FRACTION;
 /// What `abtf simulate` runs.
 #[derive(Clone, Debug)]
 pub struct SimulateOptions {
-    /// The session folder (created, or resumed when it holds the same plan).
+    /// The session folder (created, or resumed when it holds the same schedule).
     pub session: PathBuf,
     /// Table angles, equally spaced from 0°.
     pub rotations: u32,
@@ -58,7 +58,7 @@ pub struct SimulateOptions {
     /// sets a backlash of its own.
     pub faults: Faults,
     /// The ROI in the 0° frame; `None`: a centred square of [`ROI_FRACTION`] of the side.
-    pub roi: Option<PlanRoi>,
+    pub roi: Option<ScheduleRoi>,
     /// Exposure of every frame, microseconds.
     pub exposure_us: u32,
     /// Further exposures of every LED frame (HDR bracket), microseconds.
@@ -66,7 +66,7 @@ pub struct SimulateOptions {
     /// Shoot a white diffuse target of reflectance [`WHITE_REFLECTANCE`] instead of the sample: the
     /// session `abtf process --flat DIR` takes.
     pub white_target: bool,
-    /// Camera failures to inject: (planned frame, how many captures of it fail in a row).
+    /// Camera failures to inject: (scheduled frame, how many captures of it fail in a row).
     pub camera_failures: Vec<(u64, u32)>,
     /// A photograph to scan instead of the built-in sample (`--sample IMAGE`): its albedo, a diffuse
     /// surface with a faint sheen ([`SampleModel::from_photo`]).
@@ -74,7 +74,7 @@ pub struct SimulateOptions {
     /// Relief, texel pitches of height per unit luminance ([`SampleModel::with_relief`]); 0: flat.
     pub relief: f64,
     /// The rig has a ring light around the lens (`--reference-light axis`): a light on the table's
-    /// axis that the plan registers with instead of the arc's lowest LED.
+    /// axis that the schedule registers with instead of the arc's lowest LED.
     pub axis_light: bool,
     /// The arc's lab azimuth, degrees (`--arc-azimuth`; SESSION.md).
     pub arc_azimuth_deg: f64,
@@ -130,7 +130,7 @@ pub struct Truth {
     /// The emulator's true rotation centre, pixels (x right, y down, origin at the top-left pixel's
     /// corner).
     pub centre_px: [f64; 2],
-    /// Per rotation (plan order): commanded and true table angles, degrees, and the sample azimuth its
+    /// Per rotation (schedule order): commanded and true table angles, degrees, and the sample azimuth its
     /// images are stored at.
     pub rotations: Vec<TruthRotation>,
     pub size: u32,
@@ -138,7 +138,7 @@ pub struct Truth {
     pub effects: String,
     pub faults: String,
     pub seed: u32,
-    pub roi: PlanRoi,
+    pub roi: ScheduleRoi,
     /// The photograph scanned (`--sample`), `None`: the built-in sample.
     #[serde(default)]
     pub sample: Option<String>,
@@ -235,7 +235,7 @@ pub fn effects_list(e: &Effects) -> String {
 }
 
 /// Faults as the comma list `--faults` takes.
-/// Parses `--camera-faults`: a comma list of `FRAME:TIMES` (planned frame `FRAME`'s first `TIMES`
+/// Parses `--camera-faults`: a comma list of `FRAME:TIMES` (scheduled frame `FRAME`'s first `TIMES`
 /// captures fail, as a camera that times out or delivers an incomplete buffer does).
 pub fn parse_camera_failures(list: &str) -> Result<Vec<(u64, u32)>> {
     list.split(',')
@@ -287,7 +287,7 @@ pub fn simulate(o: &SimulateOptions) -> Result<Simulated> {
 }
 
 /// A simulation set up and ready to scan: the emulator runs on its pty, the host has identified the rig
-/// and planned. Tests look at the emulator's true state through [`Simulation::emulator`], also after a
+/// and scheduled. Tests look at the emulator's true state through [`Simulation::emulator`], also after a
 /// scan that failed.
 pub struct Simulation {
     opts: SimulateOptions,
@@ -296,14 +296,14 @@ pub struct Simulation {
     emulator: EmulatorHandle,
     camera: SimulatedCamera,
     rig: Option<Rig>,
-    plan: Plan,
+    schedule: Schedule,
     centre: (f64, f64),
     sample_px: f64,
     model_texels: u32,
 }
 
 impl Simulation {
-    /// Starts the emulator, connects, identifies and plans.
+    /// Starts the emulator, connects, identifies and schedules.
     pub fn start(o: &SimulateOptions) -> Result<Simulation> {
         check(o)?;
         let size = o.size;
@@ -365,7 +365,7 @@ impl Simulation {
         camera = camera.with_failures(o.camera_failures.clone());
         let roi = o.roi.unwrap_or_else(|| {
             let side = (size as f64 * ROI_FRACTION).round() as u32;
-            PlanRoi {
+            ScheduleRoi {
                 x: (size - side) / 2,
                 y: (size - side) / 2,
                 width: side,
@@ -398,10 +398,10 @@ impl Simulation {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "simulated".into());
-        let mut plan = plan(
+        let mut schedule = schedule(
             rig.identity(),
             &camera_info,
-            &PlanOptions {
+            &ScheduleOptions {
                 name,
                 rotations: o.rotations,
                 leds: o.leds,
@@ -421,10 +421,10 @@ impl Simulation {
                 target: o.target(),
             },
         )?;
-        // Faults are not part of the plan: a session a faulty line interrupted resumes on a clean one.
-        plan.rig = format!(
+        // Faults are not part of the schedule: a session a faulty line interrupted resumes on a clean one.
+        schedule.rig = format!(
             "{} (emulated on a pseudo-terminal: effects {}, seed {}{}{})",
-            plan.rig,
+            schedule.rig,
             effects_list(&o.effects),
             o.seed,
             if o.white_target {
@@ -432,7 +432,7 @@ impl Simulation {
             } else {
                 String::new()
             },
-            // The sample is part of the plan: resuming with another photograph is refused.
+            // The sample is part of the schedule: resuming with another photograph is refused.
             match (&o.sample, o.relief) {
                 _ if o.colour_target => ", colour target (ColorChecker Classic)".to_string(),
                 _ if o.calibration_target => ", calibration target".to_string(),
@@ -454,7 +454,7 @@ impl Simulation {
             emulator,
             camera,
             rig: Some(rig),
-            plan,
+            schedule,
             centre,
             sample_px,
             model_texels,
@@ -466,9 +466,9 @@ impl Simulation {
         &self.emulator
     }
 
-    /// The plan the scan follows.
-    pub fn plan(&self) -> &Plan {
-        &self.plan
+    /// The schedule the scan follows.
+    pub fn schedule(&self) -> &Schedule {
+        &self.schedule
     }
 
     /// Scans (the host's connection is closed afterwards, on every path) and writes the truth.
@@ -481,7 +481,7 @@ impl Simulation {
             &rig,
             &mut self.camera,
             false,
-            &self.plan,
+            &self.schedule,
             &o.session,
             &ScanOptions {
                 quiet: o.quiet,
@@ -495,7 +495,7 @@ impl Simulation {
         // angle.
         let steps_per_deg = self.config.steps_per_rev as f64 / 360.0;
         let rotations: Vec<TruthRotation> = self
-            .plan
+            .schedule
             .table_deg
             .iter()
             .map(|&cmd| {
@@ -528,7 +528,7 @@ impl Simulation {
             effects: effects_list(&o.effects),
             faults: self.faults.to_string(),
             seed: o.seed,
-            roi: self.plan.roi,
+            roi: self.schedule.roi,
             sample: o.sample.as_ref().map(|p| p.display().to_string()),
             relief: o.relief,
             model_texels: self.model_texels,
@@ -540,7 +540,7 @@ impl Simulation {
             chart_turn_deg: o.chart.turn.degrees(),
         };
         let truth_abtf = o.session.join("truth.abtf");
-        let thetas: Vec<f64> = self.plan.leds.iter().map(|l| l.theta_deg).collect();
+        let thetas: Vec<f64> = self.schedule.leds.iter().map(|l| l.theta_deg).collect();
         write_truth(&self.camera, &thetas, &truth, &truth_abtf)?;
         let json = serde_json::to_string_pretty(&truth).expect("truth serialises");
         crate::output::write_atomic(&o.session.join("truth.json"), json.as_bytes())?;

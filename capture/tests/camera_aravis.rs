@@ -231,8 +231,10 @@ impl abtf_capture::scan::ScanCamera for StoppedMidScan<'_> {}
 #[test]
 fn a_camera_stopped_mid_scan_is_retaken_then_stops_the_scan_clearly_and_the_scan_resumes() {
     use abtf_capture::rig::{spawn_pty, EmulatorConfig, Rig, RigOptions};
-    use abtf_capture::scan::{plan, scan, AnyCamera, PlanOptions, ScanOptions, CAMERA_RETAKES};
-    use abtf_capture::session::{CameraInfo, PlanRoi};
+    use abtf_capture::scan::{
+        scan, schedule, AnyCamera, ScanOptions, ScheduleOptions, CAMERA_RETAKES,
+    };
+    use abtf_capture::session::{CameraInfo, ScheduleRoi};
 
     let _turn = lock();
     // No duty-cycle limit: a camera timing out keeps an LED lit far longer than a frame does.
@@ -257,17 +259,17 @@ fn a_camera_stopped_mid_scan_is_retaken_then_stops_the_scan_clearly_and_the_scan
         height: 512,
         bit_depth: 16,
     };
-    let plan = plan(
+    let schedule = schedule(
         rig.identity(),
         &info,
-        &PlanOptions {
+        &ScheduleOptions {
             name: "aravis".into(),
             rotations: 2,
             leds: Some(2),
             exposure_us: 5_000,
             bracket_us: Vec::new(),
             dark_frames: 1,
-            roi: PlanRoi {
+            roi: ScheduleRoi {
                 x: 128,
                 y: 128,
                 width: 256,
@@ -293,7 +295,7 @@ fn a_camera_stopped_mid_scan_is_retaken_then_stops_the_scan_clearly_and_the_scan
         captures: 0,
         stop_at: 3,
     };
-    let err = scan(&rig, &mut stopped, false, &plan, &session, &opts)
+    let err = scan(&rig, &mut stopped, false, &schedule, &session, &opts)
         .unwrap_err()
         .chain();
     assert_eq!(stopped.captures, 3 + 1 + CAMERA_RETAKES, "bounded retakes");
@@ -317,9 +319,9 @@ fn a_camera_stopped_mid_scan_is_retaken_then_stops_the_scan_clearly_and_the_scan
     let mut fake = FakeCamera::start();
     let cam = fake.open(AravisOptions::default());
     let mut camera = AnyCamera(Box::new(cam));
-    let report = scan(&rig, &mut camera, false, &plan, &session, &opts)
+    let report = scan(&rig, &mut camera, false, &schedule, &session, &opts)
         .unwrap_or_else(|e| panic!("{}", e.chain()));
     assert_eq!(report.resumed_from, 3);
-    assert_eq!(report.resumed_from + report.captured, report.planned);
+    assert_eq!(report.resumed_from + report.captured, report.scheduled);
     abtf_capture::session::Session::open(&session).unwrap();
 }

@@ -4,7 +4,7 @@
 mod process_support;
 
 use abtf_capture::process::{process, ProcessOptions};
-use abtf_capture::session::PlanRoi;
+use abtf_capture::session::ScheduleRoi;
 use process_support::{simulate, Setup};
 use std::path::Path;
 
@@ -37,7 +37,7 @@ fn a_missing_frame_file_is_named() {
 }
 
 #[test]
-fn a_session_without_some_planned_frames_is_incomplete_naming_the_first() {
+fn a_session_without_some_scheduled_frames_is_incomplete_naming_the_first() {
     let (_d, s) = session();
     let journal = std::fs::read_to_string(s.join("journal.csv")).unwrap();
     let cut: Vec<&str> = journal.lines().take(journal.lines().count() - 1).collect();
@@ -89,7 +89,7 @@ fn a_roi_outside_a_rotated_frame_says_by_how_many_pixels() {
     let s = dir.path().join("s");
     let mut setup = Setup::small();
     // The whole frame: its corners leave the frame as soon as the table turns.
-    setup.roi = PlanRoi {
+    setup.roi = ScheduleRoi {
         x: 0,
         y: 0,
         width: 128,
@@ -104,7 +104,7 @@ fn a_roi_outside_a_rotated_frame_says_by_how_many_pixels() {
 }
 
 #[test]
-fn a_journal_from_another_plan_is_refused() {
+fn a_journal_from_another_schedule_is_refused() {
     let (_d, s) = session();
     let other = tempfile::tempdir().unwrap();
     let mut setup = Setup::small();
@@ -112,11 +112,11 @@ fn a_journal_from_another_plan_is_refused() {
     simulate(other.path(), &setup);
     std::fs::copy(other.path().join("journal.csv"), s.join("journal.csv")).unwrap();
     let err = fails(&s);
-    assert!(err.contains("another plan"), "{err}");
+    assert!(err.contains("another schedule"), "{err}");
 }
 
 #[test]
-fn an_edited_plan_is_refused_because_its_hash_no_longer_matches() {
+fn an_edited_schedule_is_refused_because_its_hash_no_longer_matches() {
     let (_d, s) = session();
     let text = std::fs::read_to_string(s.join("session.json")).unwrap();
     std::fs::write(
@@ -126,22 +126,22 @@ fn an_edited_plan_is_refused_because_its_hash_no_longer_matches() {
     .unwrap();
     let err = fails(&s);
     assert!(
-        err.contains("hash") && err.contains("another plan"),
+        err.contains("hash") && err.contains("another schedule"),
         "{err}"
     );
 }
 
 #[test]
-fn a_journal_line_that_disagrees_with_the_plan_is_named() {
+fn a_journal_line_that_disagrees_with_the_schedule_is_named() {
     let (_d, s) = session();
     let journal = std::fs::read_to_string(s.join("journal.csv")).unwrap();
-    // Rotation 1 is commanded to 120° in the plan; claim 100°.
+    // Rotation 1 is commanded to 120° in the schedule; claim 100°.
     let edited = journal.replacen(",1,0,120,", ",1,0,100,", 1);
     assert_ne!(edited, journal);
     std::fs::write(s.join("journal.csv"), edited).unwrap();
     let err = fails(&s);
     assert!(
-        err.contains("commanded to 100") && err.contains("another plan"),
+        err.contains("commanded to 100") && err.contains("another schedule"),
         "{err}"
     );
 }

@@ -47,7 +47,7 @@ fn a_simulated_session_registers_within_0_05_px_of_the_true_transform_and_reache
             && (p.centre_px[1] - scene.centre.1).abs() < 0.1
     );
 
-    // The grid: θ from the plan's LEDs, φ = (−reached) mod 360, sorted.
+    // The grid: θ from the schedule's LEDs, φ = (−reached) mod 360, sorted.
     let f = MaterialFile::open(&out).unwrap();
     assert_eq!(f.grid().theta_deg(), &[2.25, 24.75, 47.25, 69.75]);
     let mut phis: Vec<f32> = scene

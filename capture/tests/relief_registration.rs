@@ -14,7 +14,7 @@ mod process_support;
 
 use abtf_capture::calibrate::{calibrate, CalibrateOptions, Outcome};
 use abtf_capture::process::{process, ProcessOptions, Processed};
-use abtf_capture::session::{Calibration, PlanRoi};
+use abtf_capture::session::{Calibration, ScheduleRoi};
 use process_support::{simulate, Scene, Setup};
 use std::path::Path;
 
@@ -35,7 +35,7 @@ fn relief_setup(photo: &'static str, rotations: u32, offset: (f64, f64)) -> Setu
             .collect(),
         exposures_us: vec![abtf_capture::camera::simulated::constants::NOMINAL_EXPOSURE_US],
         centre_offset: offset,
-        roi: PlanRoi {
+        roi: ScheduleRoi {
             x: (size - side) / 2,
             y: (size - side) / 2,
             width: side,
@@ -232,7 +232,7 @@ fn a_calibration_target_places_relief_sessions_within_0_05_px_and_0_5_db_of_the_
             p.uncertainty.px
         );
         assert_eq!(p.geometry, "calibration");
-        // The file's size in mm is the calibrated scale's (the plan states none).
+        // The file's size in mm is the calibrated scale's (the schedule states none).
         let file = abtf::MaterialFile::open(dir.path().join("out.abtf")).unwrap();
         let size_mm = file.metadata().size_mm;
         let true_width = 128.0 * true_mm_per_px;

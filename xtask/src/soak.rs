@@ -131,7 +131,7 @@ pub fn run(root: &Path, runs: u64) -> Result<(), String> {
     }
     println!(
         "soak: {runs} faulted simulated scans: {} recovered, {} stopped clearly (and resumed to the same \
-         plan), {} stopped unclearly, {} wrong angles journaled",
+         schedule), {} stopped unclearly, {} wrong angles journaled",
         t.recovered,
         t.stopped_clearly,
         t.unclear.len(),

@@ -103,7 +103,7 @@ pub fn diff(a: &Path, b: &Path, heatmap: Option<&Path>, quiet: bool) -> Result<D
     if fa.grid() != fb.grid() {
         return Err(CliError::msg(format!(
             "{} and {} have different angle grids ({}×{} vs {}×{}, or different angles): \
-             compare captures made with the same plan",
+             compare captures made with the same scan schedule",
             a.display(),
             b.display(),
             fa.grid().theta_count(),

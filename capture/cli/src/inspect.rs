@@ -369,7 +369,8 @@ fn size_line(m: &abtf::Metadata) -> String {
                 f("width_uncertainty_mm").map_or("?".into(), |v| format!("{v:.3}"))
             )
         }
-        Some("plan") => format!("{size} (the plan's --size-mm)"),
+        // `plan`: files processed before the scan's plan was called its schedule (issue 24).
+        Some("schedule" | "plan") => format!("{size} (the scan's --size-mm)"),
         Some("default") => format!("{size} (not measured: 100 mm wide by default)"),
         _ => size,
     }

@@ -154,7 +154,7 @@ fn the_same_arguments_and_seed_give_a_bit_identical_session() {
     let (a, b) = (dir.path().join("a/s"), dir.path().join("b/s"));
     let done = abtf_capture::simulate::simulate(&options(&a)).unwrap();
     abtf_capture::simulate::simulate(&options(&b)).unwrap();
-    assert_eq!(done.report.planned, 4 + 4 * 5);
+    assert_eq!(done.report.scheduled, 4 + 4 * 5);
     assert_same_session(&a, &b);
     assert_eq!(
         std::fs::read(a.join("truth.abtf")).unwrap(),
@@ -203,8 +203,8 @@ fn a_scan_killed_at_a_random_frame_resumes_to_the_uninterrupted_result() {
             .map(String::as_str)
             .collect::<Vec<_>>(),
     );
-    let planned = journaled(&whole);
-    assert_eq!(planned, 4 + 4 * 5);
+    let scheduled = journaled(&whole);
+    assert_eq!(scheduled, 4 + 4 * 5);
 
     // A random frame from the clock, printed so a failure can be replayed.
     let nanos = std::time::SystemTime::now()
@@ -212,8 +212,8 @@ fn a_scan_killed_at_a_random_frame_resumes_to_the_uninterrupted_result() {
         .unwrap()
         .subsec_nanos() as usize;
     // Two kills, the second later than the first: the first resume is itself interrupted.
-    let first = 1 + nanos % (planned / 2);
-    let kills = [first, first + 1 + (nanos / 7919) % (planned - first - 2)];
+    let first = 1 + nanos % (scheduled / 2);
+    let kills = [first, first + 1 + (nanos / 7919) % (scheduled - first - 2)];
     let cut: PathBuf = dir.path().join("cut/s");
     for &k in &kills {
         eprintln!("SIGKILL once {k} frames are journaled");
@@ -233,9 +233,9 @@ fn a_scan_killed_at_a_random_frame_resumes_to_the_uninterrupted_result() {
         child.wait().unwrap();
     }
     let before = journaled(&cut);
-    eprintln!("{before} of {planned} frames journaled before the final resume");
+    eprintln!("{before} of {scheduled} frames journaled before the final resume");
     assert!(
-        before < planned,
+        before < scheduled,
         "the kills came too late to interrupt anything"
     );
     run_ok(
@@ -508,18 +508,18 @@ fn abtf_scan_drives_the_rig_emulator_over_its_pty_with_a_folder_camera_and_resum
     assert_eq!(journaled(&session), 4 + 2 * 3);
     let s = abtf_capture::session::Session::open(&session).unwrap();
     assert!(
-        s.plan.camera.description.contains("folder"),
+        s.schedule.camera.description.contains("folder"),
         "{}",
-        s.plan.camera.description
+        s.schedule.camera.description
     );
-    assert_eq!(s.plan.table_deg, vec![0.0, 180.0]);
+    assert_eq!(s.schedule.table_deg, vec![0.0, 180.0]);
     // Running it again resumes a finished session: nothing added.
     assert!(scan("2").status.success());
     assert_eq!(journaled(&session), 10);
-    // Another plan in the same folder is refused, clearly.
+    // Another schedule in the same folder is refused, clearly.
     let out = scan("3");
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("plan"), "{err}");
+    assert!(!out.status.success() && err.contains("schedule"), "{err}");
     assert_eq!(journaled(&session), 10);
 
     // A camera spec that names nothing lists the forms.
@@ -577,20 +577,20 @@ fn simulate_a_photograph_with_relief_calibrate_and_process_by_the_calibration() 
         args.extend(extra);
         run_ok(&args);
     };
-    // The sample with a ring light: the plan registers with it, not with an arc LED.
+    // The sample with a ring light: the schedule registers with it, not with an arc LED.
     let sample = dir.path().join("sample");
     let p = photo.to_str().unwrap();
     sim(
         &sample,
         &["--sample", p, "--relief", "4", "--reference-light", "axis"],
     );
-    let plan: serde_json::Value =
+    let schedule: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(sample.join("session.json")).unwrap())
             .unwrap();
-    assert_eq!(plan["plan"]["reference"]["theta_deg"], 0.0);
-    assert_eq!(plan["plan"]["reference"]["led"], 20);
-    assert_eq!(plan["plan"]["arc_azimuth_deg"], 0.0);
-    assert_eq!(plan["plan"]["leds"].as_array().unwrap().len(), 4);
+    assert_eq!(schedule["schedule"]["reference"]["theta_deg"], 0.0);
+    assert_eq!(schedule["schedule"]["reference"]["led"], 20);
+    assert_eq!(schedule["schedule"]["arc_azimuth_deg"], 0.0);
+    assert_eq!(schedule["schedule"]["leds"].as_array().unwrap().len(), 4);
     let truth = read_truth(&sample);
     let out = dir.path().join("sample.abtf");
     let o = Command::new(ABTF)

@@ -212,9 +212,9 @@ pub struct SimulatedCamera {
     frame_key: u64,
     /// A white diffuse target of this reflectance factor fills the plate instead of the sample.
     white: Option<f64>,
-    /// Injected camera failures: (planned frame, how many captures of it fail in a row).
+    /// Injected camera failures: (scheduled frame, how many captures of it fail in a row).
     failures: Vec<(u64, u32)>,
-    /// Failed captures so far, per planned frame.
+    /// Failed captures so far, per scheduled frame.
     failed: std::collections::HashMap<u64, u32>,
     /// The arc's lab azimuth α, degrees: a table at R sees the arc's light at α − R.
     arc_azimuth_deg: f64,
@@ -256,7 +256,7 @@ impl SimulatedCamera {
     }
 
     /// The same camera, failing like a real one mid-scan: each (frame, n) makes the first n captures
-    /// of planned frame `frame` fail with a frame timeout. Positional, never timed, so a test sees the
+    /// of scheduled frame `frame` fail with a frame timeout. Positional, never timed, so a test sees the
     /// same failures on any machine.
     pub fn with_failures(mut self, failures: Vec<(u64, u32)>) -> Self {
         self.failures = failures;
@@ -271,7 +271,7 @@ impl SimulatedCamera {
         self
     }
 
-    /// Sets the key the next frames' random draws derive from (the scan passes each planned frame's
+    /// Sets the key the next frames' random draws derive from (the scan passes each scheduled frame's
     /// index, so a resumed scan reproduces the same noise).
     pub fn set_frame_key(&mut self, key: u64) {
         self.frame_key = key;

@@ -73,8 +73,8 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         plate,
     } = args;
     use crate::rig::{safety, Rig, RigOptions};
-    use crate::scan::{open_camera, plan, scan, PlanOptions, ScanOptions};
-    use crate::session::PlanRoi;
+    use crate::scan::{open_camera, scan, schedule, ScanOptions, ScheduleOptions};
+    use crate::session::ScheduleRoi;
     safety::install_ctrlc_handler()
         .map_err(|e| CliError::with_source("cannot install the Ctrl-C handler", e))?;
     if !(position_tolerance.is_finite() && position_tolerance > 0.0 && position_tolerance <= 10.0) {
@@ -95,17 +95,17 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "sample".into());
-    let plan = plan(
+    let schedule = schedule(
         rig.identity(),
         &cam.info,
-        &PlanOptions {
+        &ScheduleOptions {
             name,
             rotations,
             leds,
             exposure_us,
             bracket_us,
             dark_frames,
-            roi: PlanRoi {
+            roi: ScheduleRoi {
                 x: roi.x,
                 y: roi.y,
                 width: roi.width,
@@ -122,7 +122,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         &rig,
         cam.camera.as_mut(),
         cam.replays_frames,
-        &plan,
+        &schedule,
         &session,
         &ScanOptions { intensity, quiet },
     )?;

@@ -42,7 +42,7 @@ pub struct Args {
     /// delay-ms=50,disconnect-after=40,stall-at=3,misreport=2,led-fail=7 (capture/PROTOCOL.md §9).
     #[arg(long, default_value = "")]
     pub faults: String,
-    /// Camera failures, FRAME:TIMES comma list: planned frame FRAME's first TIMES captures time out.
+    /// Camera failures, FRAME:TIMES comma list: scheduled frame FRAME's first TIMES captures time out.
     #[arg(long, default_value = "", value_name = "FRAME:TIMES")]
     pub camera_faults: String,
     /// Region of the 0° frame, X,Y,W,H [default: a centred square of 45 % of the side].
@@ -93,7 +93,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         plate,
     } = args;
     use crate::camera::simulated::Effects;
-    use crate::session::PlanRoi;
+    use crate::session::ScheduleRoi;
     use crate::simulate::{simulate, SimulateOptions};
     let offset = parse_pair(&centre_offset, "--centre-offset")?;
     let mut o = SimulateOptions::new(&session, rotations);
@@ -105,7 +105,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
     o.faults = faults
         .parse()
         .map_err(|e| CliError::with_source("--faults", e))?;
-    o.roi = roi.map(|r| PlanRoi {
+    o.roi = roi.map(|r| ScheduleRoi {
         x: r.x,
         y: r.y,
         width: r.width,

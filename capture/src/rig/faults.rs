@@ -215,7 +215,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// Names the lines of one direction of a conversation: what the line says, and how many times the
 /// same was said before. The n-th `LED 3 1000` the host sends is the same line in every run of a
-/// plan, however many heartbeats a timer slipped in between.
+/// schedule, however many heartbeats a timer slipped in between.
 #[derive(Debug, Default, Clone)]
 pub struct LineSchedule {
     seen: HashMap<String, u64>,

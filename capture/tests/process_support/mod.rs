@@ -9,7 +9,7 @@ use abtf_capture::camera::simulated::{constants, Effects, FixedRig, SimulatedCam
 use abtf_capture::camera::Camera;
 use abtf_capture::register::{table_turn, Transform};
 use abtf_capture::session::{
-    CameraInfo, FrameKind, Plan, PlanLed, PlanRoi, ReferenceLighting, SessionWriter,
+    CameraInfo, FrameKind, ReferenceLighting, Schedule, ScheduleLed, ScheduleRoi, SessionWriter,
 };
 use abtf_capture::synthesize::SampleModel;
 use std::path::Path;
@@ -18,7 +18,7 @@ use std::sync::Arc;
 /// What a simulated session was made of.
 pub struct Scene {
     pub camera: SimulatedCamera,
-    pub plan: Plan,
+    pub schedule: Schedule,
     /// The true rotation centre, pixels (origin at the top-left pixel's corner).
     pub centre: (f64, f64),
     /// The true table angle of each rotation (what the rig reports as reached).
@@ -34,13 +34,13 @@ pub struct Setup {
     pub backlash: Vec<f64>,
     pub exposures_us: Vec<u32>,
     pub centre_offset: (f64, f64),
-    pub roi: PlanRoi,
+    pub roi: ScheduleRoi,
     pub effects: &'static str,
     /// A photograph (tests/photos/NAME) as the sample instead of the built-in board.
     pub photo: Option<&'static str>,
     /// Relief of the sample, texel pitches per unit luminance (0: flat).
     pub relief: f64,
-    /// The reference light's polar angle, degrees: the plan's lowest LED (an arc LED, whose azimuth
+    /// The reference light's polar angle, degrees: the schedule's lowest LED (an arc LED, whose azimuth
     /// turns with the table in the sample's frame) unless set; 0: a light on the table's axis.
     pub reference_theta: Option<f64>,
     /// Shoot the calibration target instead of the sample.
@@ -66,7 +66,7 @@ impl Setup {
             backlash: vec![0.12, 0.31, -0.27, 0.18, -0.35, 0.22],
             exposures_us: vec![constants::NOMINAL_EXPOSURE_US],
             centre_offset: (6.0, -4.0),
-            roi: PlanRoi {
+            roi: ScheduleRoi {
                 x: 70,
                 y: 60,
                 width: 128,
@@ -91,7 +91,7 @@ impl Setup {
             backlash: vec![0.0, 0.2, -0.2],
             exposures_us: vec![constants::NOMINAL_EXPOSURE_US],
             centre_offset: (3.0, -2.0),
-            roi: PlanRoi {
+            roi: ScheduleRoi {
                 x: 35,
                 y: 30,
                 width: 64,
@@ -129,13 +129,13 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
     let effects = Effects::parse(s.effects).unwrap();
     let mut camera =
         SimulatedCamera::new(model, rig.clone(), s.size, s.size, s.sample_px, effects, 7);
-    let plan = Plan {
+    let schedule = Schedule {
         name: "simulated".into(),
         leds: s
             .thetas
             .iter()
             .enumerate()
-            .map(|(i, &t)| PlanLed {
+            .map(|(i, &t)| ScheduleLed {
                 index: (i * 5) as u32,
                 theta_deg: t,
                 gain: 1.0,
@@ -177,7 +177,7 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
         .zip(&s.backlash)
         .map(|(r, b)| r + b)
         .collect();
-    let mut w = SessionWriter::create_or_resume(dir, &plan).unwrap();
+    let mut w = SessionWriter::create_or_resume(dir, &schedule).unwrap();
     for (key, mut meta) in w.remaining().into_iter().enumerate() {
         let angle = meta.rotation.map(|j| reached[j as usize]).unwrap_or(0.0);
         rig.set_angle(angle);
@@ -186,9 +186,9 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
             _ => {
                 let i = meta.led.unwrap();
                 let theta = if meta.kind == FrameKind::Reference {
-                    plan.reference.theta_deg
+                    schedule.reference.theta_deg
                 } else {
-                    plan.led(i).unwrap().theta_deg
+                    schedule.led(i).unwrap().theta_deg
                 };
                 Some((i, theta, 1.0))
             }
@@ -203,7 +203,7 @@ pub fn simulate(dir: &Path, s: &Setup) -> Scene {
     }
     Scene {
         camera,
-        plan,
+        schedule,
         centre,
         reached,
     }
@@ -267,7 +267,7 @@ impl Scene {
             est.inverse().unwrap(),
             self.true_transform(j).inverse().unwrap(),
         );
-        let r = self.plan.roi;
+        let r = self.schedule.roi;
         let mut sq = 0.0;
         for y in r.y..r.y + r.height {
             for x in r.x..r.x + r.width {
@@ -280,7 +280,7 @@ impl Scene {
 
     /// Writes the truth material on the grid the processed file uses.
     pub fn write_truth(&self, path: &Path, grid: &AngleGrid) {
-        let r = self.plan.roi;
+        let r = self.schedule.roi;
         let opts = WriteOptions {
             texel_format: TexelFormat::Rgba16Float,
             metadata: Metadata::default(),

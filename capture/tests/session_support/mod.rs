@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-/// Everything a session holds that a resume could get wrong: the plan, the journal, every journaled
+/// Everything a session holds that a resume could get wrong: the schedule, the journal, every journaled
 /// frame, and that no frame file is left over beside them.
 pub fn session_contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let journal = std::fs::read_to_string(dir.join("journal.csv")).unwrap();

@@ -73,7 +73,7 @@ pub struct Colour {
     pub rotations: u32,
 }
 
-fn plan(quick: bool) -> (u32, u32, u32) {
+fn schedule(quick: bool) -> (u32, u32, u32) {
     if quick {
         (128, 4, 4)
     } else {
@@ -169,7 +169,7 @@ fn run(bin: &Path, args: &[&str]) -> Result<String, String> {
 /// Runs every correction; an error says which command failed.
 pub fn measure(root: &Path, tmp: &Path, images: &Path, quick: bool) -> Result<Colour, String> {
     let bin = super::geometry::abtf(root, quick)?;
-    let (size, leds, rotations) = plan(quick);
+    let (size, leds, rotations) = schedule(quick);
     let dir = tmp.join("colour");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;

@@ -28,21 +28,21 @@ pub struct Row {
 }
 
 /// The sizes of a run.
-struct Plan {
+struct Schedule {
     size: u32,
     leds: u32,
     cases: Vec<(&'static str, u32, (i32, i32))>,
 }
 
-fn plan(quick: bool) -> Plan {
+fn schedule(quick: bool) -> Schedule {
     if quick {
-        Plan {
+        Schedule {
             size: 128,
             leds: 4,
             cases: vec![("gravel.png", 4, (5, -3))],
         }
     } else {
-        Plan {
+        Schedule {
             size: 320,
             leds: 20,
             cases: vec![("gravel.png", 12, (11, -7)), ("coffee.png", 24, (25, -18))],
@@ -233,7 +233,7 @@ fn score(session: &Path, out: &Path) -> Result<Score, String> {
 /// Runs every case; an error says which command failed.
 pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Vec<Row>, String> {
     let bin = abtf(root, quick)?;
-    let p = plan(quick);
+    let p = schedule(quick);
     let photos = root.join("capture/tests/photos");
     let mut rows = Vec::new();
     for &(photo, rotations, offset) in &p.cases {
@@ -331,7 +331,7 @@ pub fn measure(root: &Path, tmp: &Path, quick: bool) -> Result<Vec<Row>, String>
 pub fn write(s: &mut String, rows: &Result<Vec<Row>, String>, quick: bool) {
     use std::fmt::Write as _;
     let _ = writeln!(s, "## 7. Rig geometry on samples with relief\n");
-    let p = plan(quick);
+    let p = schedule(quick);
     let _ = writeln!(
         s,
         "`abtf simulate --sample PHOTO --relief 4` (capture/tests/photos: real CC0 photographs as albedo, \

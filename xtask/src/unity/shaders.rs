@@ -134,7 +134,7 @@ const NOT_VARIANTS: &[(&str, &str, &str)] = &[
 ];
 
 /// Keyword combinations Unity never renders, per shader: (stem, the keyword dropped, the keyword it
-/// cannot be combined with, why). A planned set holding both loses the first (so the rest of the set
+/// cannot be combined with, why). A selected set holding both loses the first (so the rest of the set
 /// is still compiled).
 pub const UNRENDERED: &[(&str, &str, &str, &str)] = &[(
     "AbtfHDRP",
@@ -577,7 +577,7 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
                 .collect();
             let full = version == PRIMARY_VERSION || include_sets[set_index].version.is_some();
             let mut sets: Vec<Vec<(bool, String)>> =
-                variant_plan(&groups, full.then_some(coverage))
+                variant_selection(&groups, full.then_some(coverage))
                     .into_iter()
                     .map(|set| without_unrendered(&p.stem, set))
                     .collect();
@@ -733,7 +733,7 @@ fn covering_array(levels: &[usize], strength: usize) -> Vec<Vec<usize>> {
 
 /// The keyword sets to compile: each a list of (fragment-only, keyword). `full`: the primary
 /// version's material combinations (module docs).
-fn variant_plan(groups: &[&Group], full: Option<Coverage>) -> Vec<Vec<(bool, String)>> {
+fn variant_selection(groups: &[&Group], full: Option<Coverage>) -> Vec<Vec<(bool, String)>> {
     let (material, pipeline): (Vec<&Group>, Vec<&Group>) = groups
         .iter()
         .filter(|g| !g.branch)
@@ -947,7 +947,7 @@ const BUILTIN_PROBES: &[Probe] = &[
 ];
 
 /// Runs [`BUILTIN_PROBES`] through glslang's preprocessor against `set` for every keyword set of the
-/// Built-in shader's pipeline (Unity) keywords the plan compiles; returns how many sets it checked.
+/// Built-in shader's pipeline (Unity) keywords the variant selection compiles; returns how many sets it checked.
 fn probe_builtin(
     programs: &[Program],
     set: &IncludeSet,
@@ -981,7 +981,7 @@ fn probe_builtin(
             .iter()
             .filter(|g| !g.material && g.since <= version && version < g.before)
             .collect();
-        for s in variant_plan(&groups, Some(Coverage::Triples)) {
+        for s in variant_selection(&groups, Some(Coverage::Triples)) {
             let mut keys: Vec<String> = s.into_iter().map(|(_, k)| k).collect();
             keys.sort();
             keyword_sets.insert(keys);
@@ -1277,7 +1277,7 @@ fn check_required_passes(programs: &[Program]) -> Result<(), String> {
 /// with a shadow), lightmapped or light-probe lit (DIRLIGHTMAP_COMBINED only with a lightmap,
 /// LIGHTPROBE_SH and VERTEXLIGHT_ON only without one) and the mixed-lighting keywords
 /// SHADOWS_SHADOWMASK / LIGHTMAP_SHADOW_MIXING in every combination (shadowmask, distance
-/// shadowmask, subtractive, baked indirect). The order puts the most code last (the plan's "last
+/// shadowmask, subtractive, baked indirect). The order puts the most code last (the variant selection's "last
 /// option").
 fn builtin_sets(kind: &str, skip: &[&str]) -> Result<Option<Vec<Vec<String>>>, String> {
     const SKIPS: [&str; 6] = [
@@ -1871,12 +1871,13 @@ mod tests {
         for p in &programs {
             for version in [PRIMARY_VERSION] {
                 let groups: Vec<&Group> = p.groups.iter().collect();
-                let plan = variant_plan(&groups, Some(Coverage::Triples));
+                let selection = variant_selection(&groups, Some(Coverage::Triples));
                 for g in p.groups.iter().filter(|g| !g.material) {
                     for option in &g.options {
                         let want: Vec<&str> = option.split_whitespace().collect();
                         assert!(
-                            plan.iter()
+                            selection
+                                .iter()
                                 .any(|set| want.iter().all(|k| set.iter().any(|(_, s)| s == k))),
                             "{} at {version}: `{option}` is never compiled",
                             p.name
@@ -1960,11 +1961,11 @@ mod tests {
     }
 
     #[test]
-    fn the_plan_covers_every_material_combination_once_at_the_primary_version() {
+    fn the_selection_covers_every_material_combination_once_at_the_primary_version() {
         let g = keyword_groups(SOURCE, "test").unwrap();
         let at =
             |v: u32| -> Vec<&Group> { g.iter().filter(|x| x.since <= v && v < x.before).collect() };
-        let full = variant_plan(&at(60000000), Some(Coverage::All));
+        let full = variant_selection(&at(60000000), Some(Coverage::All));
         let with_all_pipeline_last: Vec<_> = full
             .iter()
             .filter(|s| s.iter().any(|(_, k)| k == "DIRECTIONAL_COOKIE"))
@@ -1977,9 +1978,9 @@ mod tests {
             "{with_all_pipeline_last:?}"
         ); // 3 × 2 material sets
            // Two material sets (3 × 2): the covering array is every combination too.
-        let triples = variant_plan(&at(60000000), Some(Coverage::Triples));
+        let triples = variant_selection(&at(60000000), Some(Coverage::Triples));
         assert_eq!(triples, full);
-        let later = variant_plan(&at(60010000), None);
+        let later = variant_selection(&at(60010000), None);
         assert!(later
             .iter()
             .any(|s| s.iter().any(|(_, k)| k == "_CLUSTER_LIGHT_LOOP")));

@@ -6,14 +6,14 @@
 //!   Unity ([`Gpu::from_unity`]); borrowed handles are never destroyed.
 //! - [`TargetArrays`]: array images we create and own (standalone); Unity's own images are reached
 //!   through `AccessTexture` instead (native/ffi/src/unity/).
-//! - [`Upload`]: one job — plan, staging ring, workers, completion tracking, progress, cancellation.
+//! - [`Upload`]: one job — packing, staging ring, workers, completion tracking, progress, cancellation.
 //! - [`readback`]: copies an image back to host memory (tests, benchmarks, the Unity stand-in).
 
 mod device;
 mod error;
 pub(crate) mod format;
 mod memory;
-mod plan;
+mod packing;
 pub mod readback;
 mod ring;
 mod target;

@@ -12,7 +12,7 @@
 
 use super::device::{DeviceCaps, Gpu};
 use super::error::{GpuError, GpuErrorKind, GpuResult};
-use super::plan::{pieces_of, plan, slot_bytes, Chunk, Piece, Plan};
+use super::packing::{pack, pieces_of, slot_bytes, Chunk, Packing, Piece};
 use super::ring::Ring;
 use super::target::TargetArrays;
 use abtf_core::array_split::ArraySplit;
@@ -121,7 +121,7 @@ struct Band {
 struct Shared {
     gpu: Arc<Gpu>,
     material: Arc<Material>,
-    plan: Plan,
+    packing: Packing,
     ring: Ring,
     bands: Vec<Band>,
     state: Mutex<State>,
@@ -152,7 +152,7 @@ impl Shared {
         if !self.external || st.phase != UploadPhase::Running {
             return;
         }
-        if st.retired == self.plan.chunks.len() {
+        if st.retired == self.packing.chunks.len() {
             st.phase = UploadPhase::Done;
         } else if self.stopping(st) {
             for s in st.slots.iter_mut() {
@@ -179,7 +179,7 @@ impl Shared {
         if let Slot::InFlight { chunk, .. } = st.slots[slot] {
             st.slots[slot] = Slot::Free;
             st.retired += 1;
-            st.bytes_done += self.plan.chunks[chunk].bytes;
+            st.bytes_done += self.packing.chunks[chunk].bytes;
             self.cv.notify_all();
         }
     }
@@ -198,8 +198,8 @@ impl Shared {
     fn fill(&self, slot: usize, c: usize) -> GpuResult<()> {
         // SAFETY: the slot is Filling and was claimed by this thread under the state lock.
         let dst = unsafe { self.ring.slot_mut(slot) };
-        for r in &self.plan.chunks[c].regions {
-            let p = &self.plan.pieces[r.piece];
+        for r in &self.packing.chunks[c].regions {
+            let p = &self.packing.pieces[r.piece];
             let off = r.offset as usize;
             if r.whole {
                 self.read_piece(p, &mut dst[off..off + p.bytes as usize])?;
@@ -246,7 +246,7 @@ impl Shared {
             let claimed = {
                 let mut st = self.lock();
                 loop {
-                    if self.stopping(&st) || st.next_chunk >= self.plan.chunks.len() {
+                    if self.stopping(&st) || st.next_chunk >= self.packing.chunks.len() {
                         break None;
                     }
                     if let Some(i) = st.slots.iter().position(|s| *s == Slot::Free) {
@@ -301,7 +301,7 @@ unsafe fn record_copies(
     cmd: vk::CommandBuffer,
     buffer: vk::Buffer,
     base: u64,
-    plan: &Plan,
+    packing: &Packing,
     chunk: &Chunk,
     images: &[vk::Image],
 ) {
@@ -323,7 +323,7 @@ unsafe fn record_copies(
         }
     };
     for r in &chunk.regions {
-        let p = &plan.pieces[r.piece];
+        let p = &packing.pieces[r.piece];
         if p.array != array {
             flush(array, &mut regions);
             array = p.array;
@@ -558,7 +558,7 @@ impl Submitter {
 
     /// The loop: submit filled slots, retire completed ones. `Ok(true)` when every chunk is in.
     fn run(&mut self, shared: &Shared) -> GpuResult<bool> {
-        let chunks = shared.plan.chunks.len();
+        let chunks = shared.packing.chunks.len();
         loop {
             self.retire(shared)?;
             let mut batch = Vec::new();
@@ -613,8 +613,8 @@ impl Submitter {
                             cmd,
                             ring.buffer(),
                             ring.slot_offset(slot),
-                            &shared.plan,
-                            &shared.plan.chunks[c],
+                            &shared.packing,
+                            &shared.packing.chunks[c],
                             &images,
                         )
                     }
@@ -843,7 +843,7 @@ impl Upload {
             opts.workers
         }
         .min(self.shared.ring.slots)
-        .min(self.shared.plan.chunks.len() as u32)
+        .min(self.shared.packing.chunks.len() as u32)
         .max(1);
         self.shared.lock().workers_alive = n;
         for i in 0..n {
@@ -873,7 +873,7 @@ impl Upload {
         UploadProgress {
             phase: st.phase,
             bytes_done: st.bytes_done,
-            total_bytes: self.shared.plan.total_bytes,
+            total_bytes: self.shared.packing.total_bytes,
             error: if st.phase == UploadPhase::Failed {
                 st.error.clone()
             } else {
@@ -914,7 +914,7 @@ impl Upload {
 
     /// The number of chunks (slot fills) the job needs.
     pub fn chunk_count(&self) -> usize {
-        self.shared.plan.chunks.len()
+        self.shared.packing.chunks.len()
     }
 
     /// External mode: whether a filled slot waits to be recorded.
@@ -969,8 +969,8 @@ impl Upload {
                         cmd,
                         sh.ring.buffer(),
                         sh.ring.slot_offset(slot),
-                        &sh.plan,
-                        &sh.plan.chunks[c],
+                        &sh.packing,
+                        &sh.packing.chunks[c],
                         images,
                     )
                 };
@@ -1094,9 +1094,9 @@ impl Shared {
         };
         let ps = pieces_of(&material, layers, split, blocks)?;
         let slot_bytes = slot_bytes(&ps, cap, slots)?;
-        let plan = plan(ps, slot_bytes)?;
+        let packing = pack(ps, slot_bytes)?;
         let ring = Ring::create(gpu, slot_bytes, slots)?;
-        let bands = plan
+        let bands = packing
             .banded
             .iter()
             .map(|&(piece, n)| Band {
@@ -1120,7 +1120,7 @@ impl Shared {
             cv: Condvar::new(),
             cancel: AtomicBool::new(false),
             external,
-            plan,
+            packing,
             ring,
         })
     }

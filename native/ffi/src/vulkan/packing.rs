@@ -1,4 +1,4 @@
-//! The upload plan: every (layer, mip) of a material ("piece") placed into staging-slot-sized chunks.
+//! The upload packing: every (layer, mip) of a material ("piece") placed into staging-slot-sized chunks.
 //! Pieces that fit a slot are packed whole (decoded straight into the mapped slot); a piece larger than
 //! a slot is split into bands of rows, each band a chunk of its own. A block file's pieces are its
 //! stored 4 × 4 blocks (FORMAT.md § 13) where the arrays are of its block format: a "row" is then a row
@@ -67,7 +67,7 @@ pub(crate) struct Chunk {
 }
 
 #[derive(Debug)]
-pub(crate) struct Plan {
+pub(crate) struct Packing {
     pub pieces: Vec<Piece>,
     pub chunks: Vec<Chunk>,
     pub total_bytes: u64,
@@ -152,7 +152,7 @@ pub(crate) fn slot_bytes(pieces: &[Piece], cap: u64, slots: u32) -> GpuResult<u6
 }
 
 /// Places `pieces` into chunks of at most `slot_bytes`.
-pub(crate) fn plan(pieces: Vec<Piece>, slot_bytes: u64) -> GpuResult<Plan> {
+pub(crate) fn pack(pieces: Vec<Piece>, slot_bytes: u64) -> GpuResult<Packing> {
     let mut chunks = Vec::new();
     let mut banded = Vec::new();
     let mut cur = Chunk::default();
@@ -211,7 +211,7 @@ pub(crate) fn plan(pieces: Vec<Piece>, slot_bytes: u64) -> GpuResult<Plan> {
         chunks.push(cur);
     }
     let total_bytes = pieces.iter().map(|p| p.bytes).sum();
-    Ok(Plan {
+    Ok(Packing {
         pieces,
         chunks,
         total_bytes,
@@ -252,7 +252,7 @@ mod tests {
     #[test]
     fn block_pieces_band_by_rows_of_blocks_and_stop_at_the_mip_edge() {
         // 30 × 30 texels: 8 × 8 blocks of 16 B, 128 B per block row; 384-byte slots take 3 block rows.
-        let p = plan(vec![block_piece(0, 30, 30)], 384).unwrap();
+        let p = pack(vec![block_piece(0, 30, 30)], 384).unwrap();
         assert_eq!(p.banded, vec![(0, 3)]);
         let rows: Vec<(u32, u32)> = p
             .chunks
@@ -280,7 +280,7 @@ mod tests {
             piece(2, 4, 4),
             piece(3, 32, 32),
         ];
-        let p = plan(ps, 256).unwrap();
+        let p = pack(ps, 256).unwrap();
         assert_eq!(p.chunks[0].regions.len(), 3);
         assert_eq!(p.chunks[0].bytes, 192);
         // 32 texels × 4 B = 128 B per row: 2 rows per band, 16 bands.
