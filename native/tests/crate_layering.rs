@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 /// Workspace crates by layer, lowest first: a crate's (non-dev) dependencies are in lower layers.
 const LAYERS: &[&[&str]] = &[
-    &["abtf-core"],
+    &["abtf-core", "abtf-rig"],
     &["abtf-ffi", "abtf-model"],
     &["abtf-capture", "abtf-testkit"],
     &["abtf-cli"],
@@ -20,6 +20,10 @@ const LAYERS: &[&[&str]] = &[
 
 /// Crates that may depend on the C ABI crate (tests of what Unity loads).
 const FFI_USERS: &[&str] = &["abtf-shader-tests", "abtf-unity-standin"];
+
+/// What the rig protocol crate may pull in (beyond what these pull in themselves): its fuzz target
+/// (capture/fuzz) builds this tree instrumented in the test command, so it stays the protocol's.
+const RIG_DIRECT: &[&str] = &["thiserror", "serialport", "ctrlc", "crc"];
 
 /// System-library and GPU crates the core must never pull in.
 const NOT_IN_CORE: &[&str] = &[
@@ -163,5 +167,40 @@ fn the_core_and_its_tests_link_no_vulkan_opencv_or_aravis() {
     // The check sees the tree: the core's own dependencies are in it.
     for needed in ["lz4", "zstd", "half", "abtf-testkit"] {
         assert!(names.contains(needed), "{needed} missing from {names:?}");
+    }
+}
+
+#[test]
+fn the_rig_protocol_crate_depends_on_no_workspace_crate_and_only_its_own_few() {
+    let meta = metadata();
+    let g = graph(&meta);
+    let rig = g
+        .iter()
+        .find(|(_, (name, _))| name == "abtf-rig")
+        .map(|(id, _)| id.clone())
+        .expect("abtf-rig in the resolve graph");
+    let direct: BTreeSet<&str> = g[&rig]
+        .1
+        .iter()
+        .filter(|(_, kinds)| kinds.iter().any(|k| k.as_deref() != Some("dev")))
+        .map(|(d, _)| g[d].0.as_str())
+        .collect();
+    let allowed: BTreeSet<&str> = RIG_DIRECT.iter().copied().collect();
+    assert_eq!(
+        direct, allowed,
+        "abtf-rig's dependencies changed: its fuzz target builds them all instrumented"
+    );
+    let reach = closure(&g, std::slice::from_ref(&rig));
+    let names: BTreeSet<&str> = reach.iter().map(|id| g[id].0.as_str()).collect();
+    for heavy in [
+        "abtf-core",
+        "abtf-model",
+        "image",
+        "nalgebra",
+        "glam",
+        "rayon",
+        "opencv",
+    ] {
+        assert!(!names.contains(heavy), "abtf-rig's tree holds {heavy}");
     }
 }

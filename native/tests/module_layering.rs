@@ -1,4 +1,4 @@
-//! The top-level modules of each crate (abtf-core, abtf-ffi, abtf-model, abtf-capture, abtf-cli) form no dependency
+//! The top-level modules of each crate (abtf-core, abtf-ffi, abtf-model, abtf-rig, abtf-capture, abtf-cli) form no dependency
 //! cycle, read from the `crate::` paths their code names (comments, string literals and `mod tests`
 //! left out), except the ones listed in [`KNOWN`] — which this test also requires to still exist, so
 //! the list shrinks as cycles go (docs/architecture.md).
@@ -157,6 +157,7 @@ fn the_modules_form_no_new_cycle_and_the_known_ones_remain_listed() {
         ("abtf-core", "native/src"),
         ("abtf-ffi", "native/ffi/src"),
         ("abtf-model", "capture/model/src"),
+        ("abtf-rig", "capture/rig/src"),
         ("abtf-capture", "capture/src"),
         ("abtf-cli", "capture/cli/src"),
     ] {

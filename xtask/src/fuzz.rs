@@ -121,8 +121,8 @@ fn run_target(root: &Path, target: &Target, seconds: u32, build: Build) -> Resul
         .map_err(|e| format!("cannot create {}: {e}", corpus.display()))?;
     let artifacts = fuzz_dir.join("artifacts").join(name);
     let started = SystemTime::now();
-    // Both fuzz crates build into one folder, so what they share (the abtf crate and its
-    // dependencies, instrumented) is compiled once.
+    // Both fuzz crates build into one folder, so what they share (libfuzzer-sys, instrumented) is
+    // compiled once. The rig target builds only the protocol crate (abtf-rig) and its few dependencies.
     let target_dir = crate::unity::target_dir(root).join("fuzz");
     let mut args = vec![
         "fuzz".to_string(),

@@ -1,30 +1,18 @@
-//! The capture rig: 20 high-power LEDs on a quarter arc and a rotary table, driven over a serial line
-//! by the protocol in `capture/PROTOCOL.md`.
+//! The capture rig: the protocol and the host client are the `abtf-rig` crate (capture/rig), re-exported
+//! here under their old paths; this module adds the controller firmware in software.
 //!
-//! - [`frame`]: lines, sigils, CRC-8, resynchronisation.
-//! - [`command`]: commands, replies and events as text.
-//! - [`client`]: the host side ([`Rig`]): timeouts, retries, duplicate suppression, homing before
-//!   moves, heartbeat, LEDs off on every exit path.
-//! - [`safety`]: the duty-cycle rule and the Ctrl-C hook.
+//! - [`frame`], [`command`], [`client`], [`safety`], [`error`]: `abtf_rig`'s (capture/PROTOCOL.md).
 //! - [`emulator`] on a [`pty`], with [`faults`]: the controller firmware in software, with its true state.
 
-pub mod client;
-pub mod command;
+pub use abtf_rig::{client, command, error, frame, safety, PROTOCOL_VERSION};
 // The emulator runs on a pseudo-terminal: Unix only (the Windows CLI talks to real rigs).
 #[cfg(unix)]
 pub mod emulator;
-pub mod error;
 pub mod faults;
-pub mod frame;
 #[cfg(unix)]
 pub mod pty;
-pub mod safety;
 
-pub use client::{Identity, Rig, RigOptions, RigStats, Status};
+pub use abtf_rig::{Identity, Rig, RigError, RigOptions, RigStats, Status};
 #[cfg(unix)]
 pub use emulator::{spawn_pty, EmulatorConfig, EmulatorHandle, RigTruth};
-pub use error::RigError;
 pub use faults::Faults;
-
-/// The protocol version this crate speaks (IDENTIFY's `proto=`).
-pub const PROTOCOL_VERSION: u32 = 2;

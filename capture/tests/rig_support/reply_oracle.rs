@@ -3,9 +3,9 @@
 //! the line assembler, both framings, and every reply, field and number parser the client uses. It
 //! must never panic; whatever decodes must re-encode to the same frame; accepted numbers are in range.
 
-use abtf_capture::rig::client::{interpret_reply, reported_position_range, Identity, Status};
-use abtf_capture::rig::command::{Command, Event, Fields, Reply};
-use abtf_capture::rig::frame::{decode_with, encode_with, Framing, Line, LineAssembler};
+use abtf_rig::client::{interpret_reply, reported_position_range, Identity, Status};
+use abtf_rig::command::{Command, Event, Fields, Reply};
+use abtf_rig::frame::{decode_with, encode_with, Framing, Line, LineAssembler};
 
 const IDENTIFY: &str = "proto=2 fw=oracle/1 leds=20 steps=36000 min=0 max=35999 speed=9000 maxint=1000 \
      wd=2000 duty=25/20000 elev=225,675,1125,1575,2025,2475,2925,3375,3825,4275,4725,5175,5625,6075,6525,\

@@ -187,7 +187,13 @@ pub fn install_ctrlc_handler() -> Result<(), super::RigError> {
         .get_or_init(|| {
             ctrlc::set_handler(|| {
                 all_leds_off_everywhere();
-                crate::note!("interrupted: rig LEDs switched off");
+                {
+                    use std::io::Write as _;
+                    let _ = writeln!(
+                        std::io::stderr().lock(),
+                        "interrupted: rig LEDs switched off"
+                    );
+                }
                 std::process::exit(INTERRUPTED_EXIT_CODE);
             })
             .map_err(|e| e.to_string())
