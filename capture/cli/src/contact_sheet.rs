@@ -191,29 +191,40 @@ pub fn contact_sheet(input: &Path, out: &Path, thumb: u32, quiet: bool) -> Resul
     let source =
         NodeSource::at_mip(&f, mip).with_context(|| format!("cannot read {}", input.display()))?;
     let progress = Progress::new(cells.len() as u64, "nodes", quiet);
-    let thumbs: Vec<Result<Vec<[f32; 3]>>> = cells
+    // Each thumbnail goes onto the sheet as soon as it is filtered: the memory is the sheet (the
+    // output, 3 bytes a pixel) and one node image per thread, whatever the number of nodes.
+    let sheet = std::sync::Mutex::new(RgbImage::from_pixel(
+        sheet_w,
+        sheet_h,
+        image::Rgb(BACKGROUND),
+    ));
+    cells
         .par_iter()
-        .map(|&(node, ..)| {
+        .try_for_each(|&(node, row, col, _)| -> Result<()> {
             let img = source
                 .node(node)
                 .with_context(|| format!("cannot read node {node} of {}", input.display()))?;
             let lin: Vec<[f32; 3]> = img.texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
+            drop(img);
+            let thumb = box_filter(&lin, mw, mh, layout.thumb_w, layout.thumb_h);
+            drop(lin);
+            let (ox, oy) = layout.origin(row, col);
+            let mut sheet = sheet.lock().unwrap_or_else(|e| e.into_inner());
+            for y in 0..layout.thumb_h {
+                for x in 0..layout.thumb_w {
+                    let t = thumb[(y * layout.thumb_w + x) as usize];
+                    sheet.put_pixel(ox + x, oy + y, image::Rgb(t.map(|c| srgb8(c, 1.0))));
+                }
+            }
+            drop(sheet);
             progress.inc(1);
-            Ok(box_filter(&lin, mw, mh, layout.thumb_w, layout.thumb_h))
-        })
-        .collect();
+            Ok(())
+        })?;
     progress.finish();
 
-    let mut sheet = RgbImage::from_pixel(sheet_w, sheet_h, image::Rgb(BACKGROUND));
-    for ((_, row, col, lines), thumb) in cells.iter().zip(thumbs) {
-        let thumb = thumb?;
+    let mut sheet = sheet.into_inner().unwrap_or_else(|e| e.into_inner());
+    for (_, row, col, lines) in &cells {
         let (ox, oy) = layout.origin(*row, *col);
-        for y in 0..layout.thumb_h {
-            for x in 0..layout.thumb_w {
-                let t = thumb[(y * layout.thumb_w + x) as usize];
-                sheet.put_pixel(ox + x, oy + y, image::Rgb(t.map(|c| srgb8(c, 1.0))));
-            }
-        }
         let clip = (ox as i64, ox as i64 + layout.thumb_w as i64);
         for (i, text) in lines.iter().enumerate() {
             let tx = ox as i64 + (layout.thumb_w as i64 - text_width(text, LABEL_SCALE) as i64) / 2;
