@@ -15,6 +15,9 @@
 //! angles are degrees; stored values are linear radiance ratios with cos θ included.
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod analytic;
+#[cfg(feature = "write")]
+pub mod analytic_fit;
 pub mod array_split;
 #[cfg(feature = "write")]
 pub mod atomic_file;

@@ -4,6 +4,7 @@ mod c_abi;
 mod cli_wine;
 mod demo;
 mod fuzz;
+mod gltf;
 mod header;
 mod keywords;
 mod peak_rss;
@@ -21,6 +22,7 @@ const USAGE: &str = "usage: cargo xtask <command>
   keywords      regenerate the Unity package's C# keyword names from native/src/keyword.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
   cli-wine      cross-build abtf.exe (no default features) and check its outputs under Wine equal Linux's
+  gltf          the .glb files of `abtf fit` (every model) through the Khronos glTF Validator (npm)
   fuzz [SECS]   run the fuzz targets: file format, rig line parser (default 60 s each)
   soak [N]      N (default 200) faulted simulated scans: recovered / stopped clearly / wrong angles (0)
   unity-plugins build libabtf.so + abtf.dll into unity-package/Runtime/Plugins/x86_64
@@ -93,6 +95,7 @@ fn main() {
         Some("unity-sample") => unity::run_sample(&root),
         Some("unity-package") => unity::tarball::run(&root).map(|_| ()),
         Some("report") => report::run(&root, &args[1..]),
+        Some("gltf") => gltf::check(&root),
         Some("peak-rss") => peak_rss::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),

@@ -45,6 +45,8 @@ pub fn run(root: &Path) -> Result<(), String> {
             .args(crate::run::WORKSPACE_FEATURES)
             .env("ABTF_CDYLIB", &cdylib),
     )?;
+    step("the .glb of `abtf fit` (every model) through the Khronos glTF Validator (npm, on node)");
+    crate::gltf::run(root, &crate::unity::target_dir(root).join("debug/abtf"))?;
     step("accuracy report smoke run (cargo xtask report --quick, into target/report-quick)");
     crate::report::run(root, &["--quick".to_string()])?;
     step("benchmarks compile (as tests: the tests' build, no second optimised one)");

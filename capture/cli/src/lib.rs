@@ -11,6 +11,8 @@ pub mod commands;
 pub mod contact_sheet;
 pub mod convert;
 pub mod diff;
+pub mod fit;
+pub mod gltf;
 pub mod inspect;
 pub mod manifest;
 pub mod plan;

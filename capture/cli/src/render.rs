@@ -49,7 +49,63 @@ pub struct RenderOptions {
     pub stochastic: bool,
     /// Seed of the Wang layout / hex offsets.
     pub seed: u32,
+    /// `input` is an `abtf fit` folder: render the fitted analytic material (its maps as written,
+    /// [`crate::fit::read_maps`]) instead of a measured one.
+    pub fit: bool,
     pub quiet: bool,
+}
+
+/// What a render evaluates: a measured material through the CPU reference, or a fitted analytic one.
+trait Shading: Sync {
+    /// Texels across and up (the plane's aspect, the sphere's tile aspect).
+    fn size(&self) -> (u32, u32);
+    /// Linear RGB at material coordinates (u, v) for unit tangent-space `light` and `view`.
+    fn shade(
+        &self,
+        u: f32,
+        v: f32,
+        light: [f32; 3],
+        view: [f32; 3],
+        mode: Interpolation,
+    ) -> Result<[f32; 3]>;
+}
+
+impl Shading for Material {
+    fn size(&self) -> (u32, u32) {
+        (self.width(), self.height())
+    }
+    fn shade(
+        &self,
+        u: f32,
+        v: f32,
+        light: [f32; 3],
+        view: [f32; 3],
+        mode: Interpolation,
+    ) -> Result<[f32; 3]> {
+        self.evaluate(u, v, light, view, mode)
+            .context("evaluating the material")
+    }
+}
+
+impl Shading for crate::fit::FittedMaps {
+    fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+    /// The maps bilinearly filtered (repeating, texel centres at (i + ½) / width, as a GPU samples
+    /// them), the normal renormalised, then the analytic BRDF (`abtf::analytic::reflectance`). The
+    /// interpolation mode is the measured material's; a fitted one has no directions to blend.
+    fn shade(
+        &self,
+        u: f32,
+        v: f32,
+        light: [f32; 3],
+        view: [f32; 3],
+        _: Interpolation,
+    ) -> Result<[f32; 3]> {
+        let t = self.sample(u, v);
+        let r = abtf::analytic::reflectance(&t, light.map(f64::from), view.map(f64::from));
+        Ok(r.map(|c| c as f32))
+    }
 }
 
 /// Largest `--tiles`.
@@ -120,6 +176,31 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
             opts.tiles.unwrap_or(0)
         )));
     }
+    if opts.fit {
+        if opts.sky.is_some() {
+            return Err(CliError::msg(
+                "--sky is for a measured material (its spherical-harmonics projection); a fitted one \
+                 has none",
+            ));
+        }
+        if opts.stochastic {
+            return Err(CliError::msg(
+                "--stochastic is for a measured material, not --fit",
+            ));
+        }
+        let maps = crate::fit::read_maps(&opts.input)?;
+        let surface = Surface {
+            tiling: Tiling::Repeat,
+            stochastic: false,
+            seed: opts.seed,
+        };
+        let img = match opts.shape {
+            Shape::Plane => render_plane(&maps, opts, &surface, None)?,
+            Shape::Sphere => render_sphere(&maps, opts, &surface, None)?,
+        };
+        save_png(&img, &opts.out, PngEffort::Small)?;
+        return Ok(img.dimensions());
+    }
     let material = Material::open(&opts.input)
         .with_context(|| format!("cannot open {}", opts.input.display()))?;
     let tiling = material.file().tiling().clone();
@@ -153,6 +234,7 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
             Some(Sky {
                 image,
                 probe: sh::unity_sh_constant(rgb),
+                falloff: material.metadata().observer_falloff,
             })
         }
     };
@@ -168,16 +250,17 @@ pub fn render(opts: &RenderOptions) -> Result<(u32, u32)> {
 struct Sky {
     image: sh::ShImage,
     probe: sh::UnitySh,
+    falloff: abtf::ObserverFalloff,
 }
 
 impl Sky {
     /// The ambient term at (u, v) for a tangent frame (`to_tangent`: rows t, b, n in the render's
     /// space) and the tangent-space view, with the material's observer fall-off — as
     /// AbtfShadeAmbient draws it.
-    fn ambient(&self, m: &Material, u: f32, v: f32, to_tangent: DMat3, view_ts: DVec3) -> Vec3 {
+    fn ambient(&self, u: f32, v: f32, to_tangent: DMat3, view_ts: DVec3) -> Vec3 {
         let len = view_ts.length();
         let f = if len > 0.0 {
-            m.metadata().observer_falloff.factor(view_ts.z / len) as f32
+            self.falloff.factor(view_ts.z / len) as f32
         } else {
             0.0
         };
@@ -215,13 +298,14 @@ where
 }
 
 fn render_plane(
-    m: &Material,
+    m: &impl Shading,
     opts: &RenderOptions,
     surface: &Surface,
     sky: Option<&Sky>,
 ) -> Result<RgbImage> {
     let w = opts.size;
-    let h = ((opts.size as f64 * m.height() as f64 / m.width() as f64).round() as u32).max(1);
+    let (mw, mh) = m.size();
+    let h = ((opts.size as f64 * mh as f64 / mw as f64).round() as u32).max(1);
     let light = DVec3::from(opts.light.direction()).as_vec3().to_array();
     let view = DVec3::from(opts.view.direction()).as_vec3().to_array();
     let n = opts.tiles.unwrap_or(1) as f32;
@@ -232,14 +316,12 @@ fn render_plane(
             (1.0 - (row as f32 + 0.5) / h as f32) * n,
         ];
         surface.blend(p, |u, v| {
-            let rgb = m
-                .evaluate(u, v, light, view, opts.mode)
-                .context("evaluating the material")?;
+            let rgb = m.shade(u, v, light, view, opts.mode)?;
             Ok(match sky {
                 None => rgb,
                 Some(s) => {
                     let view_ts = DVec3::from(opts.view.direction());
-                    (Vec3::from(rgb) + s.ambient(m, u, v, DMat3::IDENTITY, view_ts)).to_array()
+                    (Vec3::from(rgb) + s.ambient(u, v, DMat3::IDENTITY, view_ts)).to_array()
                 }
             })
         })
@@ -247,7 +329,7 @@ fn render_plane(
 }
 
 fn render_sphere(
-    m: &Material,
+    m: &impl Shading,
     opts: &RenderOptions,
     surface: &Surface,
     sky: Option<&Sky>,
@@ -256,7 +338,8 @@ fn render_sphere(
     let light = DVec3::from(opts.light.direction());
     // One tile spans 2π / tiles of longitude and must keep the sample's aspect at the equator.
     let tiles_u = opts.tiles.map_or(SPHERE_TILES_AROUND, |t| t as f64);
-    let tiles_v = tiles_u / 2.0 * m.width() as f64 / m.height() as f64;
+    let (mw, mh) = m.size();
+    let tiles_v = tiles_u / 2.0 * mw as f64 / mh as f64;
     let ss = SPHERE_SUPERSAMPLE;
     shade(n, n, opts.exposure, opts.quiet, |col, row| {
         let mut acc = Vec3::ZERO;
@@ -285,19 +368,18 @@ fn render_sphere(
                     // The view looks down −z: toward the viewer is +z.
                     let view_ts = to_tangent * DVec3::Z;
                     surface.blend([u, v], |u, v| {
-                        let lit = m
-                            .evaluate(
-                                u,
-                                v,
-                                (to_tangent * light).as_vec3().to_array(),
-                                view_ts.as_vec3().to_array(),
-                                opts.mode,
-                            )
-                            .context("evaluating the material")?;
+                        let lit = m.shade(
+                            u,
+                            v,
+                            (to_tangent * light).as_vec3().to_array(),
+                            view_ts.as_vec3().to_array(),
+                            opts.mode,
+                        )?;
                         Ok(match sky {
                             None => lit,
-                            Some(s) => (Vec3::from(lit) + s.ambient(m, u, v, to_tangent, view_ts))
-                                .to_array(),
+                            Some(s) => {
+                                (Vec3::from(lit) + s.ambient(u, v, to_tangent, view_ts)).to_array()
+                            }
                         })
                     })?
                 };

@@ -8,6 +8,7 @@ pub mod assemble;
 pub mod contact_sheet;
 pub mod convert;
 pub mod diff;
+pub mod fit;
 pub mod inspect;
 pub mod plan;
 pub mod render;
@@ -41,6 +42,9 @@ pub enum Command {
     /// renderer lays out without repeats). Cuts are chosen on features spanning the layers; every
     /// texel is a copy of a measured texel. Raw, BC and PCA files (a PCA keeps its basis).
     Tile(tile::Args),
+    /// Fit an analytic material (glTF PBR: base colour, normal, roughness, F0, anisotropy) to every
+    /// texel: PBR maps with their conventions, a residual map, a JSON report and a .glb.
+    Fit(fit::Args),
     #[command(flatten)]
     Capture(abtf_capture::commands::Command),
 }
@@ -57,6 +61,7 @@ pub fn run(command: Command, quiet: bool) -> Result<()> {
         Command::ContactSheet(args) => contact_sheet::run(args, quiet),
         Command::Diff(args) => diff::run(args, quiet),
         Command::Tile(args) => tile::run(args, quiet),
+        Command::Fit(args) => fit::run(args, quiet),
         Command::Capture(c) => abtf_capture::commands::run(c, quiet),
     }
 }

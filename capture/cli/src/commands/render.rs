@@ -44,6 +44,10 @@ pub struct Args {
     /// The seed of the Wang layout or of the hex offsets (AbtfSurface's tiling seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
+    /// FILE is an `abtf fit` folder: render the fitted analytic material from its maps (the glTF
+    /// model, what a glTF viewer draws) instead of a measured one.
+    #[arg(long)]
+    pub fit: bool,
     /// The PNG to write (sRGB, 8-bit).
     #[arg(long)]
     pub out: PathBuf,
@@ -63,6 +67,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         tiles,
         stochastic,
         seed,
+        fit,
         out,
     } = args;
     render(&RenderOptions {
@@ -81,6 +86,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         mode: mode.interpolation(),
         exposure,
         sky: sky.map(|s| s.0),
+        fit,
         quiet,
     })?;
     Ok(())

@@ -1,0 +1,633 @@
+//! Fitting the analytic material ([`crate::analytic`]) to one texel's measured light stack: every
+//! measured direction's value I(l), seen from straight above (v = n, the rig's camera).
+//!
+//! The unknowns split in two. The linear ones — per channel, the diffuse albedo and F0 — are solved
+//! exactly for any choice of the others (weighted least squares of two columns, kept non-negative),
+//! so the nonlinear search (Levenberg–Marquardt, nalgebra's Cholesky for its normal equations) only
+//! moves the shape: the normal's two slopes, the roughness and, for [`AnalyticModel::GgxAniso`], the
+//! anisotropy strength and direction ("variable projection"). While searching, the Fresnel factor is
+//! F0 itself (with v = n, (1 − V·H)⁵ ≤ (1 − cos 45°)⁵ = 0.002 for every light above the plane) and the
+//! diffuse term's `(1 − max F)` is folded into the albedo; the reported residual is the exact model's
+//! ([`crate::analytic::reflectance`]).
+//!
+//! The start: photometric stereo on the grey values below the stack's 80th percentile (the specular
+//! peaks left out) gives the normal and the albedo; the φ-second moment of what the diffuse part
+//! leaves over gives the direction the lobe is stretched along; a few roughnesses are tried. Outliers
+//! (cast shadows, inter-reflections, the lobe of a coat the model lacks) are down-weighted by
+//! iteratively reweighted least squares with Cauchy weights on the residual's robust scale (1.4826 ×
+//! its median absolute value).
+
+use crate::analytic::{
+    alphas, frame, lobe, reflectance, AnalyticModel, AnalyticTexel, MIN_ROUGHNESS,
+};
+use nalgebra::{SMatrix, SVector};
+
+/// One measured direction of a texel: its unit light direction (tangent frame) and value (linear RGB,
+/// π · BRDF · cos θ as the file stores it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitSample {
+    pub light: [f64; 3],
+    pub value: [f64; 3],
+}
+
+/// What a fit may change and how hard it tries.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitSettings {
+    pub model: AnalyticModel,
+    /// Levenberg–Marquardt iterations per reweighting round.
+    pub iterations: u32,
+    /// Reweighting rounds after the first (0: plain least squares).
+    pub robust_rounds: u32,
+}
+
+impl FitSettings {
+    /// The settings `abtf fit` uses for `model`.
+    pub fn new(model: AnalyticModel) -> FitSettings {
+        FitSettings {
+            model,
+            iterations: 12,
+            robust_rounds: 2,
+        }
+    }
+}
+
+/// One texel's fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TexelFit {
+    pub texel: AnalyticTexel,
+    /// The exact model's root-mean-square error over the samples and channels, unweighted.
+    pub rms: f32,
+    /// Samples the last reweighting gave less than half weight (outliers to the model).
+    pub outliers: u32,
+}
+
+/// The search's parameter vector: slopes p, q (normal ∝ (−p, −q, 1)), roughness and strength through
+/// a logistic map, and the direction in radians. Unused parameters stay at their start.
+const K: usize = 5;
+type Params = SVector<f64, K>;
+
+fn logistic(x: f64) -> f64 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+fn logit(y: f64) -> f64 {
+    let y = y.clamp(1e-4, 1.0 - 1e-4);
+    (y / (1.0 - y)).ln()
+}
+
+fn roughness_of(x: f64) -> f32 {
+    (f64::from(MIN_ROUGHNESS) + (1.0 - f64::from(MIN_ROUGHNESS)) * logistic(x)) as f32
+}
+
+fn roughness_param(r: f32) -> f64 {
+    logit((f64::from(r) - f64::from(MIN_ROUGHNESS)) / (1.0 - f64::from(MIN_ROUGHNESS)))
+}
+
+/// Slopes beyond this (a normal 84° off the surface's) are not searched.
+const MAX_SLOPE: f64 = 10.0;
+
+fn shape(model: AnalyticModel, x: &Params) -> AnalyticTexel {
+    let (p, q) = (
+        x[0].clamp(-MAX_SLOPE, MAX_SLOPE),
+        x[1].clamp(-MAX_SLOPE, MAX_SLOPE),
+    );
+    let l = (p * p + q * q + 1.0).sqrt();
+    let normal = [(-p / l) as f32, (-q / l) as f32, (1.0 / l) as f32];
+    let mut t = AnalyticTexel {
+        normal,
+        ..AnalyticTexel::default()
+    };
+    if model != AnalyticModel::Lambert {
+        t.specular = 1.0;
+        t.roughness = roughness_of(x[2]);
+    }
+    if model == AnalyticModel::GgxAniso {
+        t.anisotropy = logistic(x[3]) as f32;
+        t.anisotropy_angle = x[4].rem_euclid(std::f64::consts::TAU) as f32;
+    }
+    t
+}
+
+fn active(model: AnalyticModel) -> usize {
+    match model {
+        AnalyticModel::Lambert => 2,
+        AnalyticModel::Ggx => 3,
+        AnalyticModel::GgxAniso => 5,
+    }
+}
+
+const VIEW: [f64; 3] = [0.0, 0.0, 1.0];
+
+/// The per-sample columns for a shape: the diffuse basis N·L and the specular basis π · D · Vis · N·L.
+fn columns(t: &AnalyticTexel, samples: &[FitSample], diffuse: &mut Vec<f64>, spec: &mut Vec<f64>) {
+    diffuse.clear();
+    spec.clear();
+    let Some((n, tt, b)) = frame(t) else {
+        diffuse.resize(samples.len(), 0.0);
+        spec.resize(samples.len(), 0.0);
+        return;
+    };
+    let (at, ab) = alphas(t);
+    for s in samples {
+        let l = s.light;
+        let nl = n[0] * l[0] + n[1] * l[1] + n[2] * l[2];
+        if nl <= 0.0 || l[2] <= 0.0 {
+            diffuse.push(0.0);
+            spec.push(0.0);
+            continue;
+        }
+        diffuse.push(nl);
+        spec.push(if t.specular > 0.0 {
+            std::f64::consts::PI * lobe(n, tt, b, at, ab, l, VIEW) * nl
+        } else {
+            0.0
+        });
+    }
+}
+
+/// Weighted non-negative least squares of y ≈ a·A + b·B (b ≤ 1): returns (a, b).
+fn solve_two(
+    w: &[f64],
+    y: impl Fn(usize) -> f64,
+    a: &[f64],
+    b: &[f64],
+    with_b: bool,
+) -> (f64, f64) {
+    let (mut saa, mut sab, mut sbb, mut sya, mut syb) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..w.len() {
+        let yi = y(i);
+        saa += w[i] * a[i] * a[i];
+        sab += w[i] * a[i] * b[i];
+        sbb += w[i] * b[i] * b[i];
+        sya += w[i] * yi * a[i];
+        syb += w[i] * yi * b[i];
+    }
+    let only_a = || if saa > 0.0 { (sya / saa).max(0.0) } else { 0.0 };
+    if !with_b || sbb <= 0.0 {
+        return (only_a(), 0.0);
+    }
+    let det = saa * sbb - sab * sab;
+    let (mut ca, mut cb) = if det > 1e-12 * saa * sbb {
+        ((sya * sbb - syb * sab) / det, (syb * saa - sya * sab) / det)
+    } else {
+        (only_a(), 0.0)
+    };
+    if ca < 0.0 {
+        ca = 0.0;
+        cb = syb / sbb;
+    }
+    if !(0.0..=1.0).contains(&cb) {
+        cb = cb.clamp(0.0, 1.0);
+        ca = if saa > 0.0 {
+            ((sya - cb * sab) / saa).max(0.0)
+        } else {
+            0.0
+        };
+    }
+    (ca, cb)
+}
+
+/// Scratch buffers of one texel's search (reused across texels on a thread).
+#[derive(Default)]
+pub struct FitScratch {
+    diffuse: Vec<f64>,
+    spec: Vec<f64>,
+    weights: Vec<f64>,
+    residual: Vec<f64>,
+    trial: Vec<f64>,
+    jacobian: Vec<[f64; K]>,
+}
+
+/// The weighted residuals (3 per sample) of the best linear part for shape `x`, into `out`; returns
+/// the linear part (per channel: folded albedo, F0) and the weighted sum of squares.
+fn residuals(
+    model: AnalyticModel,
+    x: &Params,
+    samples: &[FitSample],
+    s: &mut FitScratch,
+    out: &mut Vec<f64>,
+) -> ([(f64, f64); 3], f64) {
+    let t = shape(model, x);
+    let (mut d, mut sp) = (std::mem::take(&mut s.diffuse), std::mem::take(&mut s.spec));
+    columns(&t, samples, &mut d, &mut sp);
+    let mut lin = [(0.0, 0.0); 3];
+    for (c, l) in lin.iter_mut().enumerate() {
+        *l = solve_two(
+            &s.weights,
+            |i| samples[i].value[c],
+            &d,
+            &sp,
+            model != AnalyticModel::Lambert,
+        );
+    }
+    out.clear();
+    let mut cost = 0.0;
+    for (i, smp) in samples.iter().enumerate() {
+        let sw = s.weights[i].sqrt();
+        for (c, &(a, b)) in lin.iter().enumerate() {
+            let r = sw * (a * d[i] + b * sp[i] - smp.value[c]);
+            cost += r * r;
+            out.push(r);
+        }
+    }
+    s.diffuse = d;
+    s.spec = sp;
+    (lin, cost)
+}
+
+/// Levenberg–Marquardt from `x` with the current weights; returns the final shape and cost.
+fn minimise(
+    model: AnalyticModel,
+    mut x: Params,
+    samples: &[FitSample],
+    iterations: u32,
+    s: &mut FitScratch,
+) -> (Params, f64) {
+    let k = active(model);
+    let mut res = std::mem::take(&mut s.residual);
+    let mut trial = std::mem::take(&mut s.trial);
+    let mut jac = std::mem::take(&mut s.jacobian);
+    let (_, mut cost) = residuals(model, &x, samples, s, &mut res);
+    let mut lambda = 1e-2;
+    for _ in 0..iterations {
+        // Forward differences, one column per active parameter.
+        jac.clear();
+        jac.resize(res.len(), [0.0; K]);
+        for j in 0..k {
+            let h = 1e-5 * (1.0 + x[j].abs());
+            let mut xh = x;
+            xh[j] += h;
+            residuals(model, &xh, samples, s, &mut trial);
+            for (row, (rt, r0)) in jac.iter_mut().zip(trial.iter().zip(&res)) {
+                row[j] = (rt - r0) / h;
+            }
+        }
+        let mut jtj = SMatrix::<f64, K, K>::zeros();
+        let mut jtr = Params::zeros();
+        for (row, r) in jac.iter().zip(&res) {
+            for a in 0..k {
+                jtr[a] += row[a] * r;
+                for b in a..k {
+                    jtj[(a, b)] += row[a] * row[b];
+                }
+            }
+        }
+        for a in 0..k {
+            for b in 0..a {
+                jtj[(a, b)] = jtj[(b, a)];
+            }
+        }
+        let mut improved = false;
+        for _ in 0..6 {
+            let mut m = jtj;
+            for a in 0..K {
+                m[(a, a)] = if a < k {
+                    jtj[(a, a)] * (1.0 + lambda) + 1e-12
+                } else {
+                    1.0
+                };
+            }
+            let Some(ch) = m.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let step = ch.solve(&(-jtr));
+            let xn = x + step;
+            let (_, cn) = residuals(model, &xn, samples, s, &mut trial);
+            if cn.is_finite() && cn < cost {
+                let gain = cost - cn;
+                x = xn;
+                std::mem::swap(&mut res, &mut trial);
+                let done = gain <= 1e-9 * cost.max(1e-30);
+                cost = cn;
+                lambda = (lambda * 0.3).max(1e-7);
+                improved = true;
+                if done {
+                    lambda = f64::NAN;
+                }
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved || lambda.is_nan() {
+            break;
+        }
+    }
+    s.residual = res;
+    s.trial = trial;
+    s.jacobian = jac;
+    (x, cost)
+}
+
+/// Photometric stereo on the grey values below the 80th percentile: (normal slopes, albedo moment).
+fn photometric_stereo(samples: &[FitSample]) -> (f64, f64, f64) {
+    let grey = |s: &FitSample| (s.value[0] + s.value[1] + s.value[2]) / 3.0;
+    let mut values: Vec<f64> = samples.iter().map(grey).collect();
+    values.sort_by(f64::total_cmp);
+    let cut = values
+        .get((values.len() * 4 / 5).min(values.len().saturating_sub(1)))
+        .copied()
+        .unwrap_or(0.0);
+    let mut ata = SMatrix::<f64, 3, 3>::zeros();
+    let mut aty = SVector::<f64, 3>::zeros();
+    for s in samples {
+        let y = grey(s);
+        if y > cut || s.light[2] <= 0.0 {
+            continue;
+        }
+        let l = SVector::<f64, 3>::from(s.light);
+        ata += l * l.transpose();
+        aty += l * y;
+    }
+    for d in 0..3 {
+        ata[(d, d)] += 1e-9;
+    }
+    let g = ata.cholesky().map(|c| c.solve(&aty)).unwrap_or_default();
+    if g[2] <= 0.2 * g.norm() || !g.iter().all(|v| v.is_finite()) {
+        return (0.0, 0.0, g[2].max(0.0));
+    }
+    (-g[0] / g[2], -g[1] / g[2], g.norm())
+}
+
+/// The direction the leftover (non-diffuse) energy spreads along: half the angle of its φ second
+/// moment, radians, and the moment's strength 0..1.
+fn spread_direction(samples: &[FitSample], normal: [f64; 3], albedo: f64) -> (f64, f64) {
+    let (mut c2, mut s2, mut e) = (0.0, 0.0, 0.0);
+    for s in samples {
+        let l = s.light;
+        let sin_t = l[0].hypot(l[1]);
+        if sin_t < 1e-6 {
+            continue;
+        }
+        let nl = (normal[0] * l[0] + normal[1] * l[1] + normal[2] * l[2]).max(0.0);
+        let left = ((s.value[0] + s.value[1] + s.value[2]) / 3.0 - albedo * nl).max(0.0) * sin_t;
+        let phi = l[1].atan2(l[0]);
+        c2 += left * (2.0 * phi).cos();
+        s2 += left * (2.0 * phi).sin();
+        e += left;
+    }
+    if e <= 0.0 {
+        return (0.0, 0.0);
+    }
+    (0.5 * s2.atan2(c2), (c2.hypot(s2) / e).min(1.0))
+}
+
+/// Fits one texel (module docs). `samples` holds every measured direction of the texel; `start`, when
+/// given (a neighbour's or a coarser level's fit), replaces the photometric-stereo start.
+pub fn fit_texel(
+    samples: &[FitSample],
+    settings: &FitSettings,
+    start: Option<&AnalyticTexel>,
+    s: &mut FitScratch,
+) -> TexelFit {
+    let model = settings.model;
+    s.weights.clear();
+    s.weights.resize(samples.len(), 1.0);
+    let mut x = Params::zeros();
+    match start {
+        Some(t) => {
+            let nz = f64::from(t.normal[2]).max(0.1);
+            x[0] = -f64::from(t.normal[0]) / nz;
+            x[1] = -f64::from(t.normal[1]) / nz;
+            x[2] = roughness_param(t.roughness);
+            x[3] = logit(f64::from(t.anisotropy));
+            x[4] = f64::from(t.anisotropy_angle);
+        }
+        None => {
+            let (p, q, albedo) = photometric_stereo(samples);
+            x[0] = p;
+            x[1] = q;
+            let l = (p * p + q * q + 1.0).sqrt();
+            let n = [-p / l, -q / l, 1.0 / l];
+            let (angle, moment) = spread_direction(samples, n, albedo);
+            x[3] = logit((0.2 + moment).min(0.9));
+            x[4] = angle;
+            if model != AnalyticModel::Lambert {
+                // A few roughnesses; keep the best start.
+                let mut best = (f64::INFINITY, 0.0);
+                let mut out = Vec::new();
+                for r in [0.1f32, 0.2, 0.35, 0.55, 0.8] {
+                    let mut xr = x;
+                    xr[2] = roughness_param(r);
+                    let (_, c) = residuals(model, &xr, samples, s, &mut out);
+                    if c < best.0 {
+                        best = (c, xr[2]);
+                    }
+                }
+                x[2] = best.1;
+            }
+        }
+    }
+    let (mut x, _) = minimise(model, x, samples, settings.iterations, s);
+    let mut outliers = 0;
+    for _ in 0..settings.robust_rounds {
+        let mut out = Vec::new();
+        residuals(model, &x, samples, s, &mut out);
+        // Per-sample residual magnitude (the current weights divided back out).
+        let mags: Vec<f64> = (0..samples.len())
+            .map(|i| {
+                let w = s.weights[i].sqrt().max(1e-12);
+                let r = &out[3 * i..3 * i + 3];
+                (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() / w
+            })
+            .collect();
+        let mut sorted = mags.clone();
+        sorted.sort_by(f64::total_cmp);
+        let scale = 1.4826 * sorted[sorted.len() / 2];
+        let c = 2.385 * scale.max(1e-4);
+        outliers = 0;
+        for (w, m) in s.weights.iter_mut().zip(&mags) {
+            *w = 1.0 / (1.0 + (m / c) * (m / c));
+            if *w < 0.5 {
+                outliers += 1;
+            }
+        }
+        x = minimise(model, x, samples, settings.iterations / 2 + 1, s).0;
+    }
+    let mut out = Vec::new();
+    let (lin, _) = residuals(model, &x, samples, s, &mut out);
+    let mut texel = shape(model, &x);
+    let f0 = [lin[0].1, lin[1].1, lin[2].1];
+    let fmax = f0[0].max(f0[1]).max(f0[2]);
+    let keep = if model == AnalyticModel::Lambert {
+        1.0
+    } else {
+        (1.0 - fmax).max(1e-3)
+    };
+    texel.diffuse = [0, 1, 2].map(|c| (lin[c].0 / keep) as f32);
+    texel.f0 = f0.map(|v| v as f32);
+    let mut sum = 0.0;
+    for smp in samples {
+        let r = reflectance(&texel, smp.light, VIEW);
+        for (m, y) in r.iter().zip(&smp.value) {
+            sum += (m - y) * (m - y);
+        }
+    }
+    let rms = (sum / (3 * samples.len()).max(1) as f64).sqrt() as f32;
+    TexelFit {
+        texel,
+        rms,
+        outliers,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analytic::light_direction;
+
+    /// The rig's directions: 20 rings from 2.25° to 87.75°, `phi` azimuths, and the pole.
+    fn directions(phi: u32) -> Vec<[f64; 3]> {
+        let mut d = vec![[0.0, 0.0, 1.0]];
+        for t in 0..20 {
+            let theta = 2.25 + 4.5 * t as f32;
+            for p in 0..phi {
+                d.push(light_direction(theta, 360.0 * p as f32 / phi as f32));
+            }
+        }
+        d
+    }
+
+    fn measure(t: &AnalyticTexel, dirs: &[[f64; 3]]) -> Vec<FitSample> {
+        dirs.iter()
+            .map(|&l| FitSample {
+                light: l,
+                value: reflectance(t, l, VIEW),
+            })
+            .collect()
+    }
+
+    fn angle_diff_deg(a: f32, b: f32) -> f32 {
+        // Directions are lines: modulo 180°.
+        let d = (a - b).to_degrees().rem_euclid(180.0);
+        d.min(180.0 - d)
+    }
+
+    #[test]
+    fn an_anisotropic_texel_made_by_the_model_is_found_again() {
+        let dirs = directions(24);
+        for (truth_angle, strength, roughness) in [(0.3f32, 0.8f32, 0.35f32), (2.0, 0.6, 0.5)] {
+            let truth = AnalyticTexel {
+                diffuse: [0.2, 0.1, 0.05],
+                f0: [0.7, 0.6, 0.5],
+                specular: 1.0,
+                roughness,
+                anisotropy: strength,
+                anisotropy_angle: truth_angle,
+                normal: [0.1, -0.05, (1.0f32 - 0.0125).sqrt()],
+            };
+            let samples = measure(&truth, &dirs);
+            let fit = fit_texel(
+                &samples,
+                &FitSettings::new(AnalyticModel::GgxAniso),
+                None,
+                &mut FitScratch::default(),
+            );
+            let t = fit.texel;
+            assert!(fit.rms < 2e-3, "rms {} for {truth:?}: {t:?}", fit.rms);
+            assert!(
+                angle_diff_deg(t.anisotropy_angle, truth_angle) < 3.0,
+                "{t:?} vs {truth:?}"
+            );
+            assert!((t.roughness - roughness).abs() < 0.05, "{t:?}");
+            assert!((t.anisotropy - strength).abs() < 0.08, "{t:?}");
+            for c in 0..3 {
+                assert!((t.f0[c] - truth.f0[c]).abs() < 0.05, "{t:?}");
+                assert!((t.diffuse[c] - truth.diffuse[c]).abs() < 0.02, "{t:?}");
+                assert!((t.normal[c] - truth.normal[c]).abs() < 0.02, "{t:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_lambertian_texel_gives_its_albedo_and_normal() {
+        let truth = AnalyticTexel {
+            diffuse: [0.6, 0.3, 0.1],
+            normal: [0.2, 0.1, (1.0f32 - 0.05).sqrt()],
+            ..AnalyticTexel::default()
+        };
+        let samples = measure(&truth, &directions(12));
+        for model in [AnalyticModel::Lambert, AnalyticModel::Ggx] {
+            let fit = fit_texel(
+                &samples,
+                &FitSettings::new(model),
+                None,
+                &mut FitScratch::default(),
+            );
+            assert!(fit.rms < 2e-3, "{model:?}: {fit:?}");
+            for c in 0..3 {
+                assert!(
+                    (fit.texel.diffuse[c] - truth.diffuse[c]).abs() < 0.01,
+                    "{fit:?}"
+                );
+                assert!(
+                    (fit.texel.normal[c] - truth.normal[c]).abs() < 0.01,
+                    "{fit:?}"
+                );
+            }
+        }
+    }
+
+    /// Shadowed samples (the value 0 where the model says light) are outliers the robust rounds
+    /// down-weight: the fit stays the shadow-free one.
+    #[test]
+    fn shadows_are_down_weighted() {
+        let truth = AnalyticTexel {
+            diffuse: [0.5, 0.5, 0.5],
+            ..AnalyticTexel::default()
+        };
+        let mut samples = measure(&truth, &directions(12));
+        let mut shadowed = 0;
+        for s in samples.iter_mut() {
+            // A wall to the east casts a shadow on low lights from there.
+            if s.light[0] > 0.6 && s.light[2] < 0.5 {
+                s.value = [0.0; 3];
+                shadowed += 1;
+            }
+        }
+        assert!(shadowed > 10);
+        let fit = fit_texel(
+            &samples,
+            &FitSettings::new(AnalyticModel::Lambert),
+            None,
+            &mut FitScratch::default(),
+        );
+        assert!(fit.outliers as usize >= shadowed / 2, "{fit:?}");
+        for c in 0..3 {
+            assert!((fit.texel.diffuse[c] - 0.5).abs() < 0.03, "{fit:?}");
+            assert!(
+                (fit.texel.normal[c] - truth.normal[c]).abs() < 0.03,
+                "{fit:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn black_nan_free_and_degenerate_stacks_give_a_finite_fit() {
+        let dirs = directions(4);
+        for value in [[0.0; 3], [1e-9; 3]] {
+            let samples: Vec<FitSample> = dirs
+                .iter()
+                .map(|&l| FitSample { light: l, value })
+                .collect();
+            for model in [
+                AnalyticModel::Lambert,
+                AnalyticModel::Ggx,
+                AnalyticModel::GgxAniso,
+            ] {
+                let fit = fit_texel(
+                    &samples,
+                    &FitSettings::new(model),
+                    None,
+                    &mut FitScratch::default(),
+                );
+                let t = fit.texel;
+                assert!(fit.rms.is_finite());
+                for v in t.diffuse.iter().chain(&t.f0).chain(&t.normal) {
+                    assert!(v.is_finite(), "{model:?}: {t:?}");
+                }
+                assert!(t.normal[2] > 0.0);
+            }
+        }
+    }
+}
