@@ -17,9 +17,7 @@
 //! iteratively reweighted least squares with Cauchy weights on the residual's robust scale (1.4826 ×
 //! its median absolute value).
 
-use crate::analytic::{
-    alphas, frame, lobe, reflectance, AnalyticModel, AnalyticTexel, MIN_ROUGHNESS,
-};
+use crate::analytic::{alphas, frame, reflectance, AnalyticModel, AnalyticTexel, MIN_ROUGHNESS};
 use nalgebra::{SMatrix, SVector};
 
 /// One measured direction of a texel: its unit light direction (tangent frame) and value (linear RGB,
@@ -45,8 +43,8 @@ impl FitSettings {
     pub fn new(model: AnalyticModel) -> FitSettings {
         FitSettings {
             model,
-            iterations: 12,
-            robust_rounds: 2,
+            iterations: 8,
+            robust_rounds: 1,
         }
     }
 }
@@ -118,8 +116,34 @@ fn active(model: AnalyticModel) -> usize {
 
 const VIEW: [f64; 3] = [0.0, 0.0, 1.0];
 
+/// The half vector of each sample's light with the view straight down (+z): fixed for the whole fit.
+fn halves(samples: &[FitSample], out: &mut Vec<[f64; 3]>) {
+    out.clear();
+    out.extend(samples.iter().map(|s| {
+        let h = [s.light[0], s.light[1], s.light[2] + 1.0];
+        let len = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        if len > 0.0 {
+            [h[0] / len, h[1] / len, h[2] / len]
+        } else {
+            [0.0, 0.0, 1.0]
+        }
+    }));
+}
+
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
 /// The per-sample columns for a shape: the diffuse basis N·L and the specular basis π · D · Vis · N·L.
-fn columns(t: &AnalyticTexel, samples: &[FitSample], diffuse: &mut Vec<f64>, spec: &mut Vec<f64>) {
+/// The same numbers as [`lobe`] with the view +z (the rig's camera), with what does not depend on the
+/// sample taken out of the loop: the half vectors (`h`), N·V, and Vis's view term.
+fn columns(
+    t: &AnalyticTexel,
+    samples: &[FitSample],
+    h: &[[f64; 3]],
+    diffuse: &mut Vec<f64>,
+    spec: &mut Vec<f64>,
+) {
     diffuse.clear();
     spec.clear();
     let Some((n, tt, b)) = frame(t) else {
@@ -128,68 +152,87 @@ fn columns(t: &AnalyticTexel, samples: &[FitSample], diffuse: &mut Vec<f64>, spe
         return;
     };
     let (at, ab) = alphas(t);
-    for s in samples {
+    let a2 = at * ab;
+    let nv = n[2];
+    // |(α_t T·V, α_b B·V, N·V)| with V = +z.
+    let view_term = ((at * tt[2]).powi(2) + (ab * b[2]).powi(2) + nv * nv).sqrt();
+    let with_lobe = t.specular > 0.0 && nv > 0.0;
+    for (s, h) in samples.iter().zip(h) {
         let l = s.light;
-        let nl = n[0] * l[0] + n[1] * l[1] + n[2] * l[2];
+        let nl = dot3(n, l);
         if nl <= 0.0 || l[2] <= 0.0 {
             diffuse.push(0.0);
             spec.push(0.0);
             continue;
         }
         diffuse.push(nl);
-        spec.push(if t.specular > 0.0 {
-            std::f64::consts::PI * lobe(n, tt, b, at, ab, l, VIEW) * nl
-        } else {
-            0.0
-        });
+        if !with_lobe {
+            spec.push(0.0);
+            continue;
+        }
+        let f = [ab * dot3(tt, *h), at * dot3(b, *h), a2 * dot3(n, *h)];
+        let w2 = a2 / dot3(f, f);
+        let d = a2 * w2 * w2 / std::f64::consts::PI;
+        let gl = nv * ((at * dot3(tt, l)).powi(2) + (ab * dot3(b, l)).powi(2) + nl * nl).sqrt();
+        let vis = 0.5 / (nl * view_term + gl);
+        let r = std::f64::consts::PI * d * vis * nl;
+        spec.push(if r.is_finite() { r } else { 0.0 });
     }
 }
 
-/// Weighted non-negative least squares of y ≈ a·A + b·B (b ≤ 1): returns (a, b).
-fn solve_two(
+/// Weighted non-negative least squares of y_c ≈ a_c·A + b_c·B (b_c ≤ 1) for the three channels at
+/// once (the columns' sums are the channels' common part): returns (a_c, b_c) per channel.
+fn solve_linear(
     w: &[f64],
-    y: impl Fn(usize) -> f64,
+    samples: &[FitSample],
     a: &[f64],
     b: &[f64],
     with_b: bool,
-) -> (f64, f64) {
-    let (mut saa, mut sab, mut sbb, mut sya, mut syb) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..w.len() {
-        let yi = y(i);
-        saa += w[i] * a[i] * a[i];
-        sab += w[i] * a[i] * b[i];
-        sbb += w[i] * b[i] * b[i];
-        sya += w[i] * yi * a[i];
-        syb += w[i] * yi * b[i];
+) -> [(f64, f64); 3] {
+    let (mut saa, mut sab, mut sbb) = (0.0, 0.0, 0.0);
+    let (mut sya, mut syb) = ([0.0; 3], [0.0; 3]);
+    for (i, smp) in samples.iter().enumerate() {
+        let (wa, wb) = (w[i] * a[i], w[i] * b[i]);
+        saa += wa * a[i];
+        sab += wa * b[i];
+        sbb += wb * b[i];
+        for c in 0..3 {
+            sya[c] += wa * smp.value[c];
+            syb[c] += wb * smp.value[c];
+        }
     }
-    let only_a = || if saa > 0.0 { (sya / saa).max(0.0) } else { 0.0 };
-    if !with_b || sbb <= 0.0 {
-        return (only_a(), 0.0);
-    }
-    let det = saa * sbb - sab * sab;
-    let (mut ca, mut cb) = if det > 1e-12 * saa * sbb {
-        ((sya * sbb - syb * sab) / det, (syb * saa - sya * sab) / det)
-    } else {
-        (only_a(), 0.0)
-    };
-    if ca < 0.0 {
-        ca = 0.0;
-        cb = syb / sbb;
-    }
-    if !(0.0..=1.0).contains(&cb) {
-        cb = cb.clamp(0.0, 1.0);
-        ca = if saa > 0.0 {
-            ((sya - cb * sab) / saa).max(0.0)
+    [0, 1, 2].map(|c| {
+        let (sya, syb) = (sya[c], syb[c]);
+        let only_a = || if saa > 0.0 { (sya / saa).max(0.0) } else { 0.0 };
+        if !with_b || sbb <= 0.0 {
+            return (only_a(), 0.0);
+        }
+        let det = saa * sbb - sab * sab;
+        let (mut ca, mut cb) = if det > 1e-12 * saa * sbb {
+            ((sya * sbb - syb * sab) / det, (syb * saa - sya * sab) / det)
         } else {
-            0.0
+            (only_a(), 0.0)
         };
-    }
-    (ca, cb)
+        if ca < 0.0 {
+            ca = 0.0;
+            cb = syb / sbb;
+        }
+        if !(0.0..=1.0).contains(&cb) {
+            cb = cb.clamp(0.0, 1.0);
+            ca = if saa > 0.0 {
+                ((sya - cb * sab) / saa).max(0.0)
+            } else {
+                0.0
+            };
+        }
+        (ca, cb)
+    })
 }
 
 /// Scratch buffers of one texel's search (reused across texels on a thread).
 #[derive(Default)]
 pub struct FitScratch {
+    halves: Vec<[f64; 3]>,
     diffuse: Vec<f64>,
     spec: Vec<f64>,
     weights: Vec<f64>,
@@ -209,17 +252,14 @@ fn residuals(
 ) -> ([(f64, f64); 3], f64) {
     let t = shape(model, x);
     let (mut d, mut sp) = (std::mem::take(&mut s.diffuse), std::mem::take(&mut s.spec));
-    columns(&t, samples, &mut d, &mut sp);
-    let mut lin = [(0.0, 0.0); 3];
-    for (c, l) in lin.iter_mut().enumerate() {
-        *l = solve_two(
-            &s.weights,
-            |i| samples[i].value[c],
-            &d,
-            &sp,
-            model != AnalyticModel::Lambert,
-        );
-    }
+    columns(&t, samples, &s.halves, &mut d, &mut sp);
+    let lin = solve_linear(
+        &s.weights,
+        samples,
+        &d,
+        &sp,
+        model != AnalyticModel::Lambert,
+    );
     out.clear();
     let mut cost = 0.0;
     for (i, smp) in samples.iter().enumerate() {
@@ -298,7 +338,7 @@ fn minimise(
                 let gain = cost - cn;
                 x = xn;
                 std::mem::swap(&mut res, &mut trial);
-                let done = gain <= 1e-9 * cost.max(1e-30);
+                let done = gain <= 1e-6 * cost.max(1e-30);
                 cost = cn;
                 lambda = (lambda * 0.3).max(1e-7);
                 improved = true;
@@ -381,6 +421,7 @@ pub fn fit_texel(
     s: &mut FitScratch,
 ) -> TexelFit {
     let model = settings.model;
+    halves(samples, &mut s.halves);
     s.weights.clear();
     s.weights.resize(samples.len(), 1.0);
     let mut x = Params::zeros();
@@ -406,7 +447,7 @@ pub fn fit_texel(
                 // A few roughnesses; keep the best start.
                 let mut best = (f64::INFINITY, 0.0);
                 let mut out = Vec::new();
-                for r in [0.1f32, 0.2, 0.35, 0.55, 0.8] {
+                for r in [0.15f32, 0.35, 0.7] {
                     let mut xr = x;
                     xr[2] = roughness_param(r);
                     let (_, c) = residuals(model, &xr, samples, s, &mut out);
@@ -442,7 +483,7 @@ pub fn fit_texel(
                 outliers += 1;
             }
         }
-        x = minimise(model, x, samples, settings.iterations / 2 + 1, s).0;
+        x = minimise(model, x, samples, settings.iterations / 2, s).0;
     }
     let mut out = Vec::new();
     let (lin, _) = residuals(model, &x, samples, s, &mut out);
@@ -474,7 +515,7 @@ pub fn fit_texel(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analytic::light_direction;
+    use crate::analytic::{light_direction, lobe};
 
     /// The rig's directions: 20 rings from 2.25° to 87.75°, `phi` azimuths, and the pole.
     fn directions(phi: u32) -> Vec<[f64; 3]> {
@@ -535,6 +576,49 @@ mod tests {
                 assert!((t.f0[c] - truth.f0[c]).abs() < 0.05, "{t:?}");
                 assert!((t.diffuse[c] - truth.diffuse[c]).abs() < 0.02, "{t:?}");
                 assert!((t.normal[c] - truth.normal[c]).abs() < 0.02, "{t:?}");
+            }
+        }
+    }
+
+    /// The fit's fast columns are the model's lobe (`analytic::lobe`) with the view straight down.
+    #[test]
+    fn the_fast_columns_are_the_models_lobe() {
+        let dirs = directions(24);
+        let samples: Vec<FitSample> = dirs
+            .iter()
+            .map(|&l| FitSample {
+                light: l,
+                value: [0.0; 3],
+            })
+            .collect();
+        let mut h = Vec::new();
+        halves(&samples, &mut h);
+        for (normal, strength, angle) in [
+            ([0.0f32, 0.0, 1.0], 0.0f32, 0.0f32),
+            ([0.2, -0.1, 0.9747], 0.7, 1.2),
+            ([-0.5, 0.3, 0.8124], 0.95, 4.0),
+        ] {
+            let t = AnalyticTexel {
+                specular: 1.0,
+                roughness: 0.3,
+                anisotropy: strength,
+                anisotropy_angle: angle,
+                normal,
+                ..AnalyticTexel::default()
+            };
+            let (mut d, mut sp) = (Vec::new(), Vec::new());
+            columns(&t, &samples, &h, &mut d, &mut sp);
+            let (n, tt, b) = frame(&t).unwrap();
+            let (at, ab) = alphas(&t);
+            for (i, smp) in samples.iter().enumerate() {
+                let nl = (dot3(n, smp.light)).max(0.0);
+                let want = std::f64::consts::PI * lobe(n, tt, b, at, ab, smp.light, VIEW) * nl;
+                assert!(
+                    (sp[i] - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "{i}: {} vs {want}",
+                    sp[i]
+                );
+                assert!((d[i] - nl).abs() < 1e-15);
             }
         }
     }

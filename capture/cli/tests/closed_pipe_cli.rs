@@ -147,6 +147,17 @@ fn no_printing_command_panics_when_its_reader_goes_away() {
         args(&["diff", m, m, "--json"]),
         // Writes the tile (each run replaces it), then prints its report.
         args(&["tile", m, "--out", s(&tile), "--band", "2", "--json"]),
+        // Writes the fit's folder (each run replaces its files), then prints its report.
+        args(&["fit", m, "--out", s(&d.join("fit")), "--model", "lambert"]),
+        args(&[
+            "fit",
+            m,
+            "--out",
+            s(&d.join("fit")),
+            "--model",
+            "lambert",
+            "--json",
+        ]),
     ];
     #[cfg(feature = "registration")]
     {

@@ -7,6 +7,7 @@
 //! Every figure is measured by this command on the machine that runs it; timings run in a release
 //! build (the command re-runs itself with `cargo run --release` when started from a debug build).
 
+mod analytic;
 mod colour;
 mod density;
 mod geometry;
@@ -192,6 +193,10 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
     if let Err(e) = &tiling {
         eprintln!("report: tiling not measured: {e}");
     }
+    let fits = analytic::measure(&tmp, &grid, cfg.size, cfg.directions);
+    if let Err(e) = &fits {
+        eprintln!("report: the analytic fit not measured: {e}");
+    }
     let taps = tap_census(&grid, &cfg);
 
     let png = plots::init_fonts();
@@ -211,6 +216,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
         &colour,
         &photo,
         &tiling,
+        &fits,
         started.elapsed(),
         &images,
     );
@@ -674,6 +680,7 @@ fn write_doc(
     colour: &Result<colour::Colour, String>,
     photo: &Result<photo::Photo, String>,
     tiling: &Result<tiling::Tiling, String>,
+    fits: &Result<analytic::Analytic, String>,
     elapsed: Duration,
     images: &[String],
 ) -> String {
@@ -682,7 +689,7 @@ fn write_doc(
     let ms_modes = modes();
     let _ = writeln!(
         s,
-        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans, rig geometry, colour, tiling\n"
+        "# Accuracy vs time: representations, interpolation orders, capture density, scene plans, rig geometry, colour, tiling, the analytic fit\n"
     );
     let _ = writeln!(
         s,
@@ -1119,6 +1126,7 @@ fn write_doc(
     colour::write(&mut s, colour);
     photo::write(&mut s, photo);
     tiling::write(&mut s, tiling);
+    analytic::write(&mut s, fits);
     s.push_str(
         &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/report/notes.md"))
             .unwrap_or_default(),
