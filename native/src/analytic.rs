@@ -16,16 +16,20 @@
 //! - `normal`: the shading normal in tangent space (+x = +u, +y = +v, +z out of the surface): glTF's
 //!   normal-map convention (OpenGL, +Y up).
 //!
-//! The BRDF (glTF 2.0 Appendix B with KHR_materials_specular's `fresnel_mix`):
+//! The BRDF (glTF 2.0 Appendix B's lobes, summed as three.js's `MeshPhysicalMaterial` sums them for a
+//! direct light — `RE_Direct_Physical`: the diffuse term is *not* scaled by (1 − max F) as
+//! KHR_materials_specular's `fresnel_mix` writes it; three.js is the web viewer the test command
+//! renders the `.glb` in, and a spec-exact viewer differs by F·diffuse, 4 % of a dielectric's diffuse):
 //!
 //! ```text
 //! F    = f0 + (1 − f0)·(1 − |V·H|)⁵                    (per channel, f90 = 1)
-//! f    = (1 − specular·max(F))·diffuse/π + specular·F·D·Vis
+//! f    = diffuse/π + specular·F·D·Vis
 //! D    = α_t α_b · w² / π,  w = α_t α_b / |(α_b T·H, α_t B·H, α_t α_b N·H)|²
 //! Vis  = 0.5 / (N·L·|(α_t T·V, α_b B·V, N·V)| + N·V·|(α_t T·L, α_b B·L, N·L)|)
 //! ```
 //!
-//! with N the shading normal, T the anisotropy direction made orthogonal to N, B = N × T. Values are
+//! with N the shading normal, T the anisotropy direction in the surface's tangent plane and B = +z × T
+//! (both from the geometric frame, [`frame`]). Values are
 //! what an .abtf file stores: π · f · (N·L), the radiance ratio against a white diffuser lit along the
 //! normal, for unit light L and view V in the sample's tangent frame. A light or view at or below the
 //! sample's plane (z ≤ 0), or at or below the shading normal's horizon, gives 0, as do NaN inputs.
@@ -106,14 +110,6 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 fn length(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }
@@ -127,25 +123,19 @@ fn f64s(a: [f32; 3]) -> [f64; 3] {
     a.map(f64::from)
 }
 
-/// The texel's lobe frame: the shading normal N, the anisotropy direction T (orthogonal to N) and
-/// B = N × T. `None` for a normal that is not a direction above the plane.
+/// The texel's lobe frame: the shading normal N, the anisotropy direction T in the surface's tangent
+/// plane and B = +z × T, also in that plane. T is not made orthogonal to N: KHR_materials_anisotropy's
+/// reference implementation (glTF Sample Viewer: `anisotropicT = TBN · (direction, 0)`, `anisotropicB =
+/// ng × anisotropicT` with the geometric normal) and three.js (`anisotropyT = tbn[0]·x + tbn[1]·y` with
+/// the vertex tangent frame) both build it from the geometric frame. `None` for a normal that is not a
+/// direction above the plane.
 pub fn frame(texel: &AnalyticTexel) -> Option<([f64; 3], [f64; 3], [f64; 3])> {
     let n = unit(f64s(texel.normal))?;
     if n[2] <= 0.0 {
         return None;
     }
     let (s, c) = f64::from(texel.anisotropy_angle).sin_cos();
-    let t0 = [c, s, 0.0];
-    let along = dot(n, t0);
-    // The in-plane direction made orthogonal to N; for a normal nearly in the plane along T0 (never
-    // for a fitted one, whose z stays well above 0) fall back to N × +v.
-    let t = unit([
-        t0[0] - n[0] * along,
-        t0[1] - n[1] * along,
-        t0[2] - n[2] * along,
-    ])
-    .or_else(|| unit(cross([0.0, 1.0, 0.0], n)))?;
-    Some((n, t, cross(n, t)))
+    Some((n, [c, s, 0.0], [-s, c, 0.0]))
 }
 
 /// α_t and α_b of a texel (module docs), each at least 0.001.
@@ -227,11 +217,10 @@ pub fn reflectance(texel: &AnalyticTexel, light: [f64; 3], view: [f64; 3]) -> [f
         .f0
         .map(|f0| f64::from(f0.clamp(0.0, 1.0)))
         .map(|f0| f0 + (1.0 - f0) * s);
-    let fmax = fres[0].max(fres[1]).max(fres[2]);
     let mut out = [0.0; 3];
     for c in 0..3 {
         let diffuse = f64::from(texel.diffuse[c].max(0.0));
-        let f = (1.0 - weight * fmax) * diffuse / PI + weight * fres[c] * spec;
+        let f = diffuse / PI + weight * fres[c] * spec;
         out[c] = PI * f * nl;
     }
     out

@@ -6,9 +6,8 @@
 //! so the nonlinear search (Levenberg–Marquardt, nalgebra's Cholesky for its normal equations) only
 //! moves the shape: the normal's two slopes, the roughness and, for [`AnalyticModel::GgxAniso`], the
 //! anisotropy strength and direction ("variable projection"). While searching, the Fresnel factor is
-//! F0 itself (with v = n, (1 − V·H)⁵ ≤ (1 − cos 45°)⁵ = 0.002 for every light above the plane) and the
-//! diffuse term's `(1 − max F)` is folded into the albedo; the reported residual is the exact model's
-//! ([`crate::analytic::reflectance`]).
+//! F0 itself (with v = n, (1 − V·H)⁵ ≤ (1 − cos 45°)⁵ = 0.002 for every light above the plane); the
+//! reported residual is the exact model's ([`crate::analytic::reflectance`]).
 //!
 //! The start: photometric stereo on the grey values below the stack's 80th percentile (the specular
 //! peaks left out) gives the normal and the albedo; the φ-second moment of what the diffuse part
@@ -489,13 +488,7 @@ pub fn fit_texel(
     let (lin, _) = residuals(model, &x, samples, s, &mut out);
     let mut texel = shape(model, &x);
     let f0 = [lin[0].1, lin[1].1, lin[2].1];
-    let fmax = f0[0].max(f0[1]).max(f0[2]);
-    let keep = if model == AnalyticModel::Lambert {
-        1.0
-    } else {
-        (1.0 - fmax).max(1e-3)
-    };
-    texel.diffuse = [0, 1, 2].map(|c| (lin[c].0 / keep) as f32);
+    texel.diffuse = [0, 1, 2].map(|c| lin[c].0 as f32);
     texel.f0 = f0.map(|v| v as f32);
     let mut sum = 0.0;
     for smp in samples {

@@ -1,17 +1,37 @@
-//! `cargo xtask gltf`: the `.glb` files `abtf fit` writes, through the Khronos glTF Validator (npm
-//! `gltf-validator`, the reference implementation of the glTF 2.0 specification's rules, run on
-//! node). Every model (`lambert`, `ggx`, `ggx-aniso`) of a synthesized material, and a one-rotation
-//! file, must give zero errors and zero warnings; infos and hints are printed.
+//! `cargo xtask gltf`: the `.glb` files `abtf fit` writes, in the real things that read them.
 //!
-//! Node and npm come from the system (Debian's `nodejs` and `npm` when `npm` is missing); the
-//! validator, pinned, is installed once into target/npm.
+//! - The Khronos glTF Validator (npm `gltf-validator`, the reference implementation of the glTF 2.0
+//!   specification's rules, on node): every model (`lambert`, `ggx`, `ggx-aniso`) of a synthesized
+//!   material, and a one-rotation file, must give zero errors and zero warnings.
+//! - A real browser: Debian's Chromium, headless, driven by puppeteer-core, renders the `.glb`'s plane
+//!   with three.js (tests/browser/fit-check.html) under a directional light; the picture must agree
+//!   with `abtf render --fit` (the CPU reference of the fitted model, drawn from the same maps) within
+//!   [`BROWSER_PSNR_DB`], and the same fit lit from the mirror image (θ, −φ) must not — so the
+//!   conventions (texture v, normal-map Y, anisotropy direction and rotation, sRGB, light units) are
+//!   shown end to end.
+//!
+//! Node and npm come from the system (Debian's `nodejs` and `npm` when `npm` is missing), Chromium
+//! from Debian's `chromium`; the npm packages, pinned, are installed once into target/npm.
 
 use crate::run::status;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The validator release the check pins (npm).
-const VALIDATOR: &str = "gltf-validator@2.0.0-dev.3.10";
+/// The npm packages the checks pin: the validator, three.js and puppeteer-core.
+const NPM_PACKAGES: [&str; 3] = [
+    "gltf-validator@2.0.0-dev.3.10",
+    "three@0.170.0",
+    "puppeteer-core@23.11.1",
+];
+
+/// The least PSNR (8-bit sRGB pictures) between three.js in Chromium and `abtf render --fit`.
+/// Measured 40.5–54.1 dB over the lights of [`LIGHTS`] (the remaining difference is at the sharpest
+/// highlights: three.js clamps roughness to ≥ 0.0525, SwiftShader's float precision); a convention
+/// error costs far more (the mirror-image light: below 30 dB).
+const BROWSER_PSNR_DB: f64 = 35.0;
+
+/// The lights of the browser check (θ, φ in degrees, the sample's tangent frame).
+const LIGHTS: [(u32, i32); 3] = [(30, 45), (60, 200), (10, 0)];
 
 /// Runs the validator on `path`; the JSON summary it prints is parsed here.
 const SCRIPT: &str = r#"
@@ -40,24 +60,27 @@ fn ensure_npm() -> Result<(), String> {
     Ok(())
 }
 
-/// The folder holding node_modules/gltf-validator (installed when missing).
+/// The folder holding node_modules with [`NPM_PACKAGES`] (installed when missing).
 fn validator(root: &Path) -> Result<PathBuf, String> {
     ensure_npm()?;
     let dir = crate::unity::target_dir(root).join("npm");
-    if !dir
-        .join("node_modules/gltf-validator/package.json")
-        .is_file()
-    {
+    let installed = |spec: &str| {
+        let (name, version) = spec.rsplit_once('@').expect("name@version");
+        std::fs::read_to_string(dir.join("node_modules").join(name).join("package.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .is_some_and(|v| v["version"] == version)
+    };
+    if !NPM_PACKAGES.iter().all(|p| installed(p)) {
         std::fs::create_dir_all(&dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        status(Command::new("npm").current_dir(&dir).args([
-            "install",
-            "--no-audit",
-            "--no-fund",
-            "--prefix",
-            &dir.to_string_lossy(),
-            VALIDATOR,
-        ]))?;
+        status(
+            Command::new("npm")
+                .current_dir(&dir)
+                .args(["install", "--no-audit", "--no-fund", "--prefix"])
+                .arg(&dir)
+                .args(NPM_PACKAGES),
+        )?;
     }
     Ok(dir)
 }
@@ -135,6 +158,7 @@ pub fn run(root: &Path, abtf: &Path) -> Result<(), String> {
         ]))?;
         materials.push((name, m));
     }
+    browser(root, abtf, &node_dir, &base, &materials[0].1)?;
     for (name, m) in &materials {
         let models: &[&str] = if *name == "sample" {
             &["lambert", "ggx", "ggx-aniso"]
@@ -168,4 +192,120 @@ pub fn check(root: &Path) -> Result<(), String> {
             .args(crate::run::WORKSPACE_FEATURES),
     )?;
     run(root, &crate::unity::target_dir(root).join("debug/abtf"))
+}
+
+fn read_rgb(path: &Path) -> Result<image::RgbImage, String> {
+    Ok(image::open(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .to_rgb8())
+}
+
+fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
+    if a.dimensions() != b.dimensions() {
+        return Err(format!(
+            "the browser's picture is {:?}, the CPU reference's {:?}",
+            b.dimensions(),
+            a.dimensions()
+        ));
+    }
+    let n = a.as_raw().len() as f64;
+    let mse = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(&x, &y)| (f64::from(x) - f64::from(y)).powi(2))
+        .sum::<f64>()
+        / n;
+    Ok(10.0 * (255.0f64 * 255.0 / mse.max(1e-12)).log10())
+}
+
+/// The browser check (module docs) on the `ggx-aniso` fit of `material`.
+fn browser(
+    root: &Path,
+    abtf: &Path,
+    node_dir: &Path,
+    base: &Path,
+    material: &Path,
+) -> Result<(), String> {
+    crate::system::ensure_packages(&["chromium"])?;
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|p| p.is_file())
+        .ok_or("no Chromium at /usr/bin/chromium after installing Debian's chromium")?;
+    let s = |p: &Path| p.to_string_lossy().into_owned();
+    let fit = base.join("browser-fit");
+    status(Command::new(abtf).args(["--quiet", "fit", &s(material), "--out", &s(&fit)]))?;
+    let width = read_rgb(&fit.join("base_color.png"))?.width().to_string();
+    let page = root.join("tests/browser");
+    let shoot = |theta: u32, phi: i32, out: &Path| -> Result<(), String> {
+        let r = Command::new("node")
+            .arg(page.join("fit-check.js"))
+            .args([
+                &s(&chromium),
+                &s(&node_dir.join("node_modules/three")),
+                &s(&page),
+            ])
+            .arg(fit.join("material.glb"))
+            .args([width.clone(), theta.to_string(), phi.to_string()])
+            .arg(out)
+            .env("NODE_PATH", node_dir.join("node_modules"))
+            .output()
+            .map_err(|e| format!("cannot run node: {e}"))?;
+        if !r.status.success() {
+            return Err(format!(
+                "the browser check failed ({}): {}",
+                r.status,
+                String::from_utf8_lossy(&r.stderr)
+            ));
+        }
+        Ok(())
+    };
+    for (theta, phi) in LIGHTS {
+        let cpu = base.join(format!("cpu-{theta}-{phi}.png"));
+        status(Command::new(abtf).args([
+            "--quiet",
+            "render",
+            "--fit",
+            &s(&fit),
+            "--light",
+            &format!("{theta},{phi}"),
+            "--size",
+            &width,
+            "--out",
+            &s(&cpu),
+        ]))?;
+        let shot = base.join(format!("chromium-{theta}-{phi}.png"));
+        shoot(theta, phi, &shot)?;
+        let p = psnr(&read_rgb(&cpu)?, &read_rgb(&shot)?)?;
+        println!(
+            "xtask gltf: three.js in Chromium against abtf render --fit, light {theta},{phi}: {p:.1} dB"
+        );
+        if p < BROWSER_PSNR_DB {
+            return Err(format!(
+                "three.js in Chromium and `abtf render --fit` disagree at light {theta},{phi}: {p:.1} dB \
+                 < {BROWSER_PSNR_DB} dB ({} and {})",
+                shot.display(),
+                cpu.display()
+            ));
+        }
+        if phi % 180 != 0 {
+            // The mirror image: a sign error in v, the normal map's Y or the anisotropy would pass.
+            let mirror = base.join(format!("chromium-{theta}-{}.png", -phi));
+            shoot(theta, -phi, &mirror)?;
+            let q = psnr(&read_rgb(&cpu)?, &read_rgb(&mirror)?)?;
+            println!(
+                "xtask gltf:   lit from the mirror image {theta},{}: {q:.1} dB",
+                -phi
+            );
+            if q > p - 5.0 {
+                return Err(format!(
+                    "the browser's picture lit from {theta},{} agrees with the CPU's at {theta},{phi} \
+                     as well ({q:.1} dB against {p:.1} dB): the check does not see conventions",
+                    -phi
+                ));
+            }
+        }
+    }
+    Ok(())
 }

@@ -141,8 +141,8 @@ fn brushed_metal_fits_with_each_tiles_direction_and_every_output() {
             s(&fitted),
         ]);
         let p = psnr(&png(&measured), &png(&fitted));
-        // Measured here: 27.1, 28.4 and 22.0 dB (Ward's lobe is not GGX's). A convention error
-        // shows: the same fit lit from the mirror image (θ, −φ) gives 10.9, 11.0 and 15.8 dB.
+        // Measured here: 26.8, 28.5 and 21.8 dB (Ward's lobe is not GGX's). A convention error
+        // shows: the same fit lit from the mirror image of 50,45 gives 15.8 dB.
         assert!(
             p > 20.0,
             "light {light}: render --fit against the measured material: {p:.1} dB"
