@@ -17,12 +17,9 @@ use abtf_core::{
     write_material, AngleGrid, Compression, LinearImage, MaterialFile, NodeSource, TexelFormat,
     WriteOptions,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
+use abtf_testkit::alloc::CountingAlloc;
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
-
-/// The system allocator, counting the bytes live on the calling thread and their peak.
-struct Counting;
 
 thread_local! {
     // Const-initialised, no destructor: safe to touch from inside the allocator.
@@ -38,36 +35,8 @@ fn count(delta: isize) {
     });
 }
 
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            count(layout.size() as isize);
-        }
-        p
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc_zeroed(layout) };
-        if !p.is_null() {
-            count(layout.size() as isize);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        count(-(layout.size() as isize));
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        if !p.is_null() {
-            count(new_size as isize - layout.size() as isize);
-        }
-        p
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: CountingAlloc = CountingAlloc::new(count);
 
 /// Runs `f`; returns its result and the most bytes that were live at once on this thread while it
 /// ran, above what was live when it started.
