@@ -1,7 +1,7 @@
 // Renders an `abtf fit` .glb's plane in a real browser — Chromium, headless, through puppeteer-core —
 // with three.js (fit-check.html) under one directional light, and writes the canvas as a PNG:
 //
-//   node fit-check.js CHROMIUM THREE_DIR PAGE_DIR GLB WIDTH THETA PHI OUT.png
+//   node fit-check.js CHROMIUM THREE_DIR PAGE_DIR GLB WIDTH THETA PHI OUT.png [plane|sphere]
 //
 // `cargo xtask gltf` (xtask/src/gltf.rs) runs it and compares the picture with `abtf render --fit`.
 // The page is served from 127.0.0.1 on a free port for the run (ES modules do not load from file://).
@@ -9,7 +9,7 @@ const http = require('http');
 const fs = require('fs');
 const path = require('path');
 const puppeteer = require('puppeteer-core');
-const [chromium, threeDir, pageDir, glb, width, theta, phi, out] = process.argv.slice(2);
+const [chromium, threeDir, pageDir, glb, width, theta, phi, out, shape = 'plane'] = process.argv.slice(2);
 const types = { '.html': 'text/html', '.js': 'text/javascript', '.glb': 'model/gltf-binary' };
 const server = http.createServer((req, res) => {
   const url = new URL(req.url, 'http://x');
@@ -40,7 +40,7 @@ server.listen(0, '127.0.0.1', async () => {
   try {
     const page = await browser.newPage();
     page.on('console', (m) => console.error('page:', m.text()));
-    await page.goto(`http://127.0.0.1:${port}/index.html?theta=${theta}&phi=${phi}&width=${width}`);
+    await page.goto(`http://127.0.0.1:${port}/index.html?theta=${theta}&phi=${phi}&width=${width}&shape=${shape}`);
     await page.waitForFunction('window.result !== undefined', { timeout: 60000 });
     const r = await page.evaluate('window.result');
     if (r.error) throw new Error(r.error);

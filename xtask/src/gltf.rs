@@ -4,9 +4,10 @@
 //!   specification's rules, on node): every model (`lambert`, `ggx`, `ggx-aniso`) of a synthesized
 //!   material, and a one-rotation file, must give zero errors and zero warnings.
 //! - A real browser: Debian's Chromium, headless, driven by puppeteer-core, renders the `.glb`'s plane
-//!   with three.js (tests/browser/fit-check.html) under a directional light; the picture must agree
-//!   with `abtf render --fit` (the CPU reference of the fitted model, drawn from the same maps) within
-//!   [`BROWSER_PSNR_DB`], and the same fit lit from the mirror image (θ, −φ) must not — so the
+//!   and its sphere with three.js (tests/browser/fit-check.html) under a directional light; the
+//!   pictures must agree with `abtf render --fit` (the CPU reference of the fitted model, drawn from
+//!   the same maps; `--shape sphere` for the sphere) within [`BROWSER_PSNR_DB`] and
+//!   [`SPHERE_PSNR_DB`], and the same fit lit from the mirror image (θ, −φ) must not — so the
 //!   conventions (texture v, normal-map Y, anisotropy direction and rotation, sRGB, light units) are
 //!   shown end to end.
 //!
@@ -30,7 +31,14 @@ const NPM_PACKAGES: [&str; 3] = [
 /// error costs far more (the mirror-image light: below 30 dB).
 const BROWSER_PSNR_DB: f64 = 35.0;
 
-/// The lights of the browser check (θ, φ in degrees, the sample's tangent frame).
+/// The least PSNR inside the sphere's disc (r < 0.9 of its radius) between three.js and `abtf render
+/// --fit --shape sphere`. Measured 26.7–29.6 dB: the sphere's faceted mesh, three.js's mip-mapped
+/// texture filtering and the CPU's 2 × 2 supersampling differ where the texture is minified; the
+/// mirror-image light falls well below.
+const SPHERE_PSNR_DB: f64 = 24.0;
+
+/// The lights of the browser check (θ, φ in degrees: the plane's tangent frame, the sphere's camera
+/// frame).
 const LIGHTS: [(u32, i32); 3] = [(30, 45), (60, 200), (10, 0)];
 
 /// Runs the validator on `path`; the JSON summary it prints is parsed here.
@@ -201,6 +209,24 @@ fn read_rgb(path: &Path) -> Result<image::RgbImage, String> {
 }
 
 fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
+    psnr_in(a, b, |_, _| true)
+}
+
+/// PSNR over the pixels inside the sphere's disc, r < 0.9 of the picture's half width.
+fn psnr_disc(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
+    let (w, h) = a.dimensions();
+    psnr_in(a, b, |x, y| {
+        let fx = (x as f64 + 0.5) / w as f64 * 2.0 - 1.0;
+        let fy = (y as f64 + 0.5) / h as f64 * 2.0 - 1.0;
+        fx * fx + fy * fy < 0.81
+    })
+}
+
+fn psnr_in(
+    a: &image::RgbImage,
+    b: &image::RgbImage,
+    inside: impl Fn(u32, u32) -> bool,
+) -> Result<f64, String> {
     if a.dimensions() != b.dimensions() {
         return Err(format!(
             "the browser's picture is {:?}, the CPU reference's {:?}",
@@ -208,14 +234,18 @@ fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
             a.dimensions()
         ));
     }
-    let n = a.as_raw().len() as f64;
-    let mse = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(&x, &y)| (f64::from(x) - f64::from(y)).powi(2))
-        .sum::<f64>()
-        / n;
+    let (mut sum, mut n) = (0.0, 0u64);
+    for (x, y, p) in a.enumerate_pixels() {
+        if !inside(x, y) {
+            continue;
+        }
+        let q = b.get_pixel(x, y);
+        for c in 0..3 {
+            sum += (f64::from(p[c]) - f64::from(q[c])).powi(2);
+        }
+        n += 3;
+    }
+    let mse = sum / n.max(1) as f64;
     Ok(10.0 * (255.0f64 * 255.0 / mse.max(1e-12)).log10())
 }
 
@@ -236,9 +266,17 @@ fn browser(
     let s = |p: &Path| p.to_string_lossy().into_owned();
     let fit = base.join("browser-fit");
     status(Command::new(abtf).args(["--quiet", "fit", &s(material), "--out", &s(&fit)]))?;
-    let width = read_rgb(&fit.join("base_color.png"))?.width().to_string();
+    let texels = read_rgb(&fit.join("base_color.png"))?.width();
+    let width = texels.to_string();
+    // The sphere spans twice the texels across (four tiles around, two facing the camera).
+    let sphere_side = (2 * texels).to_string();
     let page = root.join("tests/browser");
-    let shoot = |theta: u32, phi: i32, out: &Path| -> Result<(), String> {
+    let shoot = |theta: u32, phi: i32, shape: &str, out: &Path| -> Result<(), String> {
+        let width = if shape == "sphere" {
+            sphere_side.clone()
+        } else {
+            width.clone()
+        };
         let r = Command::new("node")
             .arg(page.join("fit-check.js"))
             .args([
@@ -247,8 +285,9 @@ fn browser(
                 &s(&page),
             ])
             .arg(fit.join("material.glb"))
-            .args([width.clone(), theta.to_string(), phi.to_string()])
+            .args([width, theta.to_string(), phi.to_string()])
             .arg(out)
+            .arg(shape)
             .env("NODE_PATH", node_dir.join("node_modules"))
             .output()
             .map_err(|e| format!("cannot run node: {e}"))?;
@@ -276,7 +315,7 @@ fn browser(
             &s(&cpu),
         ]))?;
         let shot = base.join(format!("chromium-{theta}-{phi}.png"));
-        shoot(theta, phi, &shot)?;
+        shoot(theta, phi, "plane", &shot)?;
         let p = psnr(&read_rgb(&cpu)?, &read_rgb(&shot)?)?;
         println!(
             "xtask gltf: three.js in Chromium against abtf render --fit, light {theta},{phi}: {p:.1} dB"
@@ -292,7 +331,7 @@ fn browser(
         if phi % 180 != 0 {
             // The mirror image: a sign error in v, the normal map's Y or the anisotropy would pass.
             let mirror = base.join(format!("chromium-{theta}-{}.png", -phi));
-            shoot(theta, -phi, &mirror)?;
+            shoot(theta, -phi, "plane", &mirror)?;
             let q = psnr(&read_rgb(&cpu)?, &read_rgb(&mirror)?)?;
             println!(
                 "xtask gltf:   lit from the mirror image {theta},{}: {q:.1} dB",
@@ -302,6 +341,50 @@ fn browser(
                 return Err(format!(
                     "the browser's picture lit from {theta},{} agrees with the CPU's at {theta},{phi} \
                      as well ({q:.1} dB against {p:.1} dB): the check does not see conventions",
+                    -phi
+                ));
+            }
+        }
+        // The sphere, as `abtf render --shape sphere` draws it (the .glb's sphere is mapped the same way).
+        let cpu_s = base.join(format!("cpu-sphere-{theta}-{phi}.png"));
+        status(Command::new(abtf).args([
+            "--quiet",
+            "render",
+            "--fit",
+            &s(&fit),
+            "--shape",
+            "sphere",
+            "--light",
+            &format!("{theta},{phi}"),
+            "--size",
+            &sphere_side,
+            "--out",
+            &s(&cpu_s),
+        ]))?;
+        let shot_s = base.join(format!("chromium-sphere-{theta}-{phi}.png"));
+        shoot(theta, phi, "sphere", &shot_s)?;
+        let ps = psnr_disc(&read_rgb(&cpu_s)?, &read_rgb(&shot_s)?)?;
+        println!("xtask gltf: the sphere, light {theta},{phi}: {ps:.1} dB inside the disc");
+        if ps < SPHERE_PSNR_DB {
+            return Err(format!(
+                "three.js in Chromium and `abtf render --fit --shape sphere` disagree at light \
+                 {theta},{phi}: {ps:.1} dB < {SPHERE_PSNR_DB} dB ({} and {})",
+                shot_s.display(),
+                cpu_s.display()
+            ));
+        }
+        if phi % 180 != 0 {
+            let mirror = base.join(format!("chromium-sphere-{theta}-{}.png", -phi));
+            shoot(theta, -phi, "sphere", &mirror)?;
+            let q = psnr_disc(&read_rgb(&cpu_s)?, &read_rgb(&mirror)?)?;
+            println!(
+                "xtask gltf:   the sphere lit from the mirror image {theta},{}: {q:.1} dB",
+                -phi
+            );
+            if q > ps - 3.0 {
+                return Err(format!(
+                    "the sphere lit from {theta},{} agrees as well as from {theta},{phi} ({q:.1} \
+                     against {ps:.1} dB): the check does not see conventions",
                     -phi
                 ));
             }

@@ -457,6 +457,7 @@ fn write_outputs(
             name
         },
         size_m,
+        aspect: f64::from(maps.width) / f64::from(maps.height),
         model,
         specular_color_factor,
         base_color: &std::fs::read(st.join("base_color.png")).context("cannot read back a map")?,

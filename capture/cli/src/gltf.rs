@@ -21,6 +21,8 @@ pub struct GlbMaterial<'a> {
     pub name: String,
     /// Width and height of the sample, metres.
     pub size_m: [f64; 2],
+    /// The maps' width over their height, texels (the sphere's tile aspect).
+    pub aspect: f64,
     pub model: AnalyticModel,
     pub specular_color_factor: f64,
     pub base_color: &'a [u8],
@@ -59,24 +61,32 @@ fn plane(w: f32, h: f32) -> Mesh {
     m
 }
 
-/// A UV sphere of `radius` metres: u around (east), v from the south pole up; the tangent is the
-/// direction of increasing u, the bitangent of increasing v.
-fn sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
+/// The material's tiles around the sphere's equator: `abtf render --shape sphere`'s default
+/// (`crate::render::SPHERE_TILES_AROUND`), so the .glb's sphere and the CPU reference's are the same
+/// picture.
+const SPHERE_TILES: f32 = crate::render::SPHERE_TILES_AROUND as f32;
+
+/// A UV sphere of `radius` metres mapped as `abtf render --shape sphere` maps it: longitude λ =
+/// atan2(x, z) (0 facing +Z, the seam at the back), latitude β = asin(y); the sample's u =
+/// [`SPHERE_TILES`] · (λ / 2π + ½) and v = [`SPHERE_TILES`] / 2 · `aspect` · (β / π + ½), so each tile
+/// keeps the sample's aspect (`aspect` = width / height) at the equator. The tangent is ∂p/∂λ (where u
+/// grows), the bitangent N × T points where v grows.
+fn sphere(radius: f32, segments: u32, rings: u32, aspect: f32) -> Mesh {
     let mut m = Mesh::default();
+    let pi = std::f32::consts::PI;
     for r in 0..=rings {
-        let v = r as f32 / rings as f32;
-        let lat = (v - 0.5) * std::f32::consts::PI;
+        let fv = r as f32 / rings as f32;
+        let lat = (fv - 0.5) * pi;
         for s in 0..=segments {
-            let u = s as f32 / segments as f32;
-            let lon = u * std::f32::consts::TAU;
-            // Increasing u turns east: counter-clockwise seen from +Y looking down is clockwise, so
-            // the longitude runs toward −Z from +X.
-            let n = normalised([lat.cos() * lon.cos(), lat.sin(), -lat.cos() * lon.sin()]);
+            let fu = s as f32 / segments as f32;
+            let lon = (fu - 0.5) * std::f32::consts::TAU;
+            let n = normalised([lon.sin() * lat.cos(), lat.sin(), lon.cos() * lat.cos()]);
             m.positions.push(n.map(|c| c * radius));
             m.normals.push(n);
-            // d(position)/du, which is never zero (also at the poles' duplicated vertices).
-            let t = normalised([-lon.sin(), 0.0, -lon.cos()]);
-            m.tangents.push([t[0], t[1], t[2], 1.0]);
+            // ∂p/∂λ normalised, never zero (also at the poles' duplicated vertices).
+            m.tangents.push([lon.cos(), 0.0, -lon.sin(), 1.0]);
+            let u = SPHERE_TILES * fu;
+            let v = SPHERE_TILES / 2.0 * aspect * fv;
             m.uvs.push([u, 1.0 - v]);
         }
     }
@@ -209,7 +219,7 @@ pub fn material_glb(m: &GlbMaterial) -> Vec<u8> {
     let radius = 0.5 * w.min(h);
     let (plane_attrs, plane_idx) = push_mesh(&plane(w, h), &mut bin, &mut views, &mut accessors);
     let (sphere_attrs, sphere_idx) = push_mesh(
-        &sphere(radius, 64, 32),
+        &sphere(radius, 128, 64, m.aspect as f32),
         &mut bin,
         &mut views,
         &mut accessors,
@@ -313,7 +323,7 @@ mod tests {
 
     #[test]
     fn the_sphere_is_closed_outward_and_its_tangents_follow_u() {
-        let s = sphere(1.0, 16, 8);
+        let s = sphere(1.0, 16, 8, 1.0);
         for tri in s.indices.chunks(3) {
             let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| s.positions[i as usize]);
             let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
