@@ -45,7 +45,7 @@ pub fn run(root: &Path) -> Result<(), String> {
             .args(crate::run::WORKSPACE_FEATURES)
             .env("ABTF_CDYLIB", &cdylib),
     )?;
-    step("the .glb of `abtf fit` (every model) through the Khronos glTF Validator (npm, on node)");
+    step("the .glb of `abtf fit`: the Khronos glTF Validator (every model) and three.js in headless Chromium");
     crate::gltf::run(root, &crate::unity::target_dir(root).join("debug/abtf"))?;
     step("accuracy report smoke run (cargo xtask report --quick, into target/report-quick)");
     crate::report::run(root, &["--quick".to_string()])?;

@@ -62,9 +62,9 @@ fn plane(w: f32, h: f32) -> Mesh {
 }
 
 /// The material's tiles around the sphere's equator: `abtf render --shape sphere`'s default
-/// (`crate::render::SPHERE_TILES_AROUND`), so the .glb's sphere and the CPU reference's are the same
+/// (`crate::sphere::SPHERE_TILES_AROUND`), so the .glb's sphere and the CPU reference's are the same
 /// picture.
-const SPHERE_TILES: f32 = crate::render::SPHERE_TILES_AROUND as f32;
+const SPHERE_TILES: f32 = crate::sphere::SPHERE_TILES_AROUND as f32;
 
 /// A UV sphere of `radius` metres mapped as `abtf render --shape sphere` maps it: longitude λ =
 /// atan2(x, z) (0 facing +Z, the seam at the back), latitude β = asin(y); the sample's u =

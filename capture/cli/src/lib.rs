@@ -17,6 +17,7 @@ pub mod inspect;
 pub mod manifest;
 pub mod plan;
 pub mod render;
+pub mod sphere;
 pub mod tile;
 pub mod validate;
 

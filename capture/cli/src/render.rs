@@ -149,8 +149,7 @@ impl Surface {
 
 /// Largest picture side accepted, pixels.
 pub const MAX_SIZE: u32 = 8192;
-/// Tiles of the material around the sphere's equator.
-pub const SPHERE_TILES_AROUND: f64 = 4.0;
+pub use crate::sphere::SPHERE_TILES_AROUND;
 /// Sub-pixel samples per axis on the sphere (smooth silhouette).
 const SPHERE_SUPERSAMPLE: u32 = 2;
 /// Linear background behind the sphere.
