@@ -18,6 +18,26 @@ pub enum PngEffort {
     Small,
 }
 
+fn encoder<W: std::io::Write>(w: W, effort: PngEffort) -> PngEncoder<W> {
+    let level = match effort {
+        PngEffort::Fast => CompressionType::Fast,
+        PngEffort::Small => CompressionType::Best,
+    };
+    PngEncoder::new_with_quality(w, level, FilterType::Adaptive)
+}
+
+/// `img` encoded as a PNG in memory (for a file that embeds it, as a .glb does, and writes it too).
+pub fn png_bytes<P>(img: &ImageBuffer<P, Vec<P::Subpixel>>, effort: PngEffort) -> Vec<u8>
+where
+    P: Pixel + PixelWithColorType,
+    [P::Subpixel]: image::EncodableLayout,
+{
+    let mut out = Vec::new();
+    img.write_with_encoder(encoder(&mut out, effort))
+        .expect("encoding a PNG into memory cannot fail");
+    out
+}
+
 /// Saves `img` as a PNG at `path` atomically (temp + rename).
 pub fn save_png<P>(
     img: &ImageBuffer<P, Vec<P::Subpixel>>,
@@ -28,29 +48,21 @@ where
     P: Pixel + PixelWithColorType,
     [P::Subpixel]: image::EncodableLayout,
 {
-    let level = match effort {
-        PngEffort::Fast => CompressionType::Fast,
-        PngEffort::Small => CompressionType::Best,
-    };
     let mut out =
         AtomicFile::create(path).with_context(|| format!("cannot write {}", path.display()))?;
     let mut w = std::io::BufWriter::new(out.file());
-    img.write_with_encoder(PngEncoder::new_with_quality(
-        &mut w,
-        level,
-        FilterType::Adaptive,
-    ))
-    .and_then(|()| {
-        w.into_inner()
-            .map(|_| ())
-            .map_err(|e| image::ImageError::from(e.into_error()))
-    })
-    .with_context(|| {
-        format!(
-            "cannot write {} (is the folder there and writable?)",
-            path.display()
-        )
-    })?;
+    img.write_with_encoder(encoder(&mut w, effort))
+        .and_then(|()| {
+            w.into_inner()
+                .map(|_| ())
+                .map_err(|e| image::ImageError::from(e.into_error()))
+        })
+        .with_context(|| {
+            format!(
+                "cannot write {} (is the folder there and writable?)",
+                path.display()
+            )
+        })?;
     out.commit()
         .with_context(|| format!("cannot write {}", path.display()))
 }

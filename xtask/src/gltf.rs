@@ -267,16 +267,8 @@ fn browser(
     let fit = base.join("browser-fit");
     status(Command::new(abtf).args(["--quiet", "fit", &s(material), "--out", &s(&fit)]))?;
     let texels = read_rgb(&fit.join("base_color.png"))?.width();
-    let width = texels.to_string();
-    // The sphere spans twice the texels across (four tiles around, two facing the camera).
-    let sphere_side = (2 * texels).to_string();
     let page = root.join("tests/browser");
-    let shoot = |theta: u32, phi: i32, shape: &str, out: &Path| -> Result<(), String> {
-        let width = if shape == "sphere" {
-            sphere_side.clone()
-        } else {
-            width.clone()
-        };
+    let shoot = |shape: Shape, theta: u32, phi: i32, out: &Path| -> Result<(), String> {
         let r = Command::new("node")
             .arg(page.join("fit-check.js"))
             .args([
@@ -285,9 +277,13 @@ fn browser(
                 &s(&page),
             ])
             .arg(fit.join("material.glb"))
-            .args([width, theta.to_string(), phi.to_string()])
+            .args([
+                shape.side(texels).to_string(),
+                theta.to_string(),
+                phi.to_string(),
+            ])
             .arg(out)
-            .arg(shape)
+            .arg(shape.name)
             .env("NODE_PATH", node_dir.join("node_modules"))
             .output()
             .map_err(|e| format!("cannot run node: {e}"))?;
@@ -301,94 +297,101 @@ fn browser(
         Ok(())
     };
     for (theta, phi) in LIGHTS {
-        let cpu = base.join(format!("cpu-{theta}-{phi}.png"));
-        status(Command::new(abtf).args([
-            "--quiet",
-            "render",
-            "--fit",
-            &s(&fit),
-            "--light",
-            &format!("{theta},{phi}"),
-            "--size",
-            &width,
-            "--out",
-            &s(&cpu),
-        ]))?;
-        let shot = base.join(format!("chromium-{theta}-{phi}.png"));
-        shoot(theta, phi, "plane", &shot)?;
-        let p = psnr(&read_rgb(&cpu)?, &read_rgb(&shot)?)?;
-        println!(
-            "xtask gltf: three.js in Chromium against abtf render --fit, light {theta},{phi}: {p:.1} dB"
-        );
-        if p < BROWSER_PSNR_DB {
-            return Err(format!(
-                "three.js in Chromium and `abtf render --fit` disagree at light {theta},{phi}: {p:.1} dB \
-                 < {BROWSER_PSNR_DB} dB ({} and {})",
-                shot.display(),
-                cpu.display()
-            ));
-        }
-        if phi % 180 != 0 {
-            // The mirror image: a sign error in v, the normal map's Y or the anisotropy would pass.
-            let mirror = base.join(format!("chromium-{theta}-{}.png", -phi));
-            shoot(theta, -phi, "plane", &mirror)?;
-            let q = psnr(&read_rgb(&cpu)?, &read_rgb(&mirror)?)?;
+        for shape in [PLANE, SPHERE] {
+            let name = shape.name;
+            let cpu = base.join(format!("cpu-{name}-{theta}-{phi}.png"));
+            status(Command::new(abtf).args([
+                "--quiet",
+                "render",
+                "--fit",
+                &s(&fit),
+                "--shape",
+                name,
+                "--light",
+                &format!("{theta},{phi}"),
+                "--size",
+                &shape.side(texels).to_string(),
+                "--out",
+                &s(&cpu),
+            ]))?;
+            let shot = base.join(format!("chromium-{name}-{theta}-{phi}.png"));
+            shoot(shape, theta, phi, &shot)?;
+            let cpu = read_rgb(&cpu)?;
+            let p = shape.psnr(&cpu, &read_rgb(&shot)?)?;
             println!(
-                "xtask gltf:   lit from the mirror image {theta},{}: {q:.1} dB",
-                -phi
+                "xtask gltf: three.js in Chromium against abtf render --fit, the {name}, light \
+                 {theta},{phi}: {p:.1} dB"
             );
-            if q > p - 5.0 {
+            if p < shape.bound_db {
                 return Err(format!(
-                    "the browser's picture lit from {theta},{} agrees with the CPU's at {theta},{phi} \
-                     as well ({q:.1} dB against {p:.1} dB): the check does not see conventions",
-                    -phi
+                    "three.js in Chromium and `abtf render --fit --shape {name}` disagree at light \
+                     {theta},{phi}: {p:.1} dB < {} dB ({})",
+                    shape.bound_db,
+                    shot.display()
                 ));
             }
-        }
-        // The sphere, as `abtf render --shape sphere` draws it (the .glb's sphere is mapped the same way).
-        let cpu_s = base.join(format!("cpu-sphere-{theta}-{phi}.png"));
-        status(Command::new(abtf).args([
-            "--quiet",
-            "render",
-            "--fit",
-            &s(&fit),
-            "--shape",
-            "sphere",
-            "--light",
-            &format!("{theta},{phi}"),
-            "--size",
-            &sphere_side,
-            "--out",
-            &s(&cpu_s),
-        ]))?;
-        let shot_s = base.join(format!("chromium-sphere-{theta}-{phi}.png"));
-        shoot(theta, phi, "sphere", &shot_s)?;
-        let ps = psnr_disc(&read_rgb(&cpu_s)?, &read_rgb(&shot_s)?)?;
-        println!("xtask gltf: the sphere, light {theta},{phi}: {ps:.1} dB inside the disc");
-        if ps < SPHERE_PSNR_DB {
-            return Err(format!(
-                "three.js in Chromium and `abtf render --fit --shape sphere` disagree at light \
-                 {theta},{phi}: {ps:.1} dB < {SPHERE_PSNR_DB} dB ({} and {})",
-                shot_s.display(),
-                cpu_s.display()
-            ));
-        }
-        if phi % 180 != 0 {
-            let mirror = base.join(format!("chromium-sphere-{theta}-{}.png", -phi));
-            shoot(theta, -phi, "sphere", &mirror)?;
-            let q = psnr_disc(&read_rgb(&cpu_s)?, &read_rgb(&mirror)?)?;
-            println!(
-                "xtask gltf:   the sphere lit from the mirror image {theta},{}: {q:.1} dB",
-                -phi
-            );
-            if q > ps - 3.0 {
-                return Err(format!(
-                    "the sphere lit from {theta},{} agrees as well as from {theta},{phi} ({q:.1} \
-                     against {ps:.1} dB): the check does not see conventions",
+            if phi % 180 != 0 {
+                // The mirror image: a sign error in v, the normal map's Y or the anisotropy would pass.
+                let mirror = base.join(format!("chromium-{name}-{theta}-{}.png", -phi));
+                shoot(shape, theta, -phi, &mirror)?;
+                let q = shape.psnr(&cpu, &read_rgb(&mirror)?)?;
+                println!(
+                    "xtask gltf:   lit from the mirror image {theta},{}: {q:.1} dB",
                     -phi
-                ));
+                );
+                if q > p - shape.mirror_margin_db {
+                    return Err(format!(
+                        "the {name} lit from {theta},{} agrees with the CPU's at {theta},{phi} as \
+                         well ({q:.1} dB against {p:.1} dB): the check does not see conventions",
+                        -phi
+                    ));
+                }
             }
         }
     }
     Ok(())
 }
+
+/// One object of the browser check: its name (`abtf render --shape`, the page's `shape`), picture
+/// side for a material `texels` wide, where it is compared, the least PSNR and how much worse the
+/// mirror-image light must be.
+#[derive(Clone, Copy)]
+struct Shape {
+    name: &'static str,
+    /// Picture side in texels of the material: 1 for the plane (texel for pixel); 2 for the sphere
+    /// (four tiles around, two facing the camera).
+    scale: u32,
+    /// Compare inside the sphere's disc only.
+    disc: bool,
+    bound_db: f64,
+    mirror_margin_db: f64,
+}
+
+impl Shape {
+    fn side(self, texels: u32) -> u32 {
+        self.scale * texels
+    }
+    fn psnr(self, a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
+        if self.disc {
+            psnr_disc(a, b)
+        } else {
+            psnr(a, b)
+        }
+    }
+}
+
+const PLANE: Shape = Shape {
+    name: "plane",
+    scale: 1,
+    disc: false,
+    bound_db: BROWSER_PSNR_DB,
+    mirror_margin_db: 5.0,
+};
+
+const SPHERE: Shape = Shape {
+    name: "sphere",
+    scale: 2,
+    disc: true,
+    bound_db: SPHERE_PSNR_DB,
+    mirror_margin_db: 3.0,
+};

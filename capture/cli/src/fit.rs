@@ -27,7 +27,7 @@ use abtf::analytic::{light_direction, AnalyticModel, AnalyticTexel};
 use abtf::analytic_fit::{fit_texel, FitSample, FitScratch, FitSettings};
 use abtf::{MaterialFile, NodeSource};
 use abtf_capture::error::Context;
-use abtf_capture::output::{save_png, write_atomic, PngEffort};
+use abtf_capture::output::{png_bytes, save_png, write_atomic, PngEffort};
 use abtf_capture::progress::Progress;
 use abtf_capture::CliError;
 use image::{Rgb, RgbImage, Rgba, RgbaImage};
@@ -320,8 +320,9 @@ fn unorm8(x: f32) -> u8 {
     (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
+/// Linear → 8-bit sRGB, clamped (the previews' encoding).
 fn srgb8(x: f32) -> u8 {
-    unorm8(abtf::texel::linear_to_srgb(x.clamp(0.0, 1.0)))
+    abtf_capture::output::srgb8(x, 1.0)
 }
 
 /// The maps as pictures, top row first.
@@ -432,12 +433,17 @@ fn write_outputs(
         .with_context(|| format!("cannot make a scratch folder in {}", parent.display()))?;
     let st = staging.path();
     std::fs::create_dir(st.join("unity")).context("cannot make the scratch folder")?;
-    let png = |img: &RgbImage, name: &str| save_png(img, &st.join(name), PngEffort::Small);
-    png(&images.base_color, "base_color.png")?;
-    png(&images.normal, "normal.png")?;
-    png(&images.metallic_roughness, "metallic_roughness.png")?;
-    png(&images.specular_color, "specular_color.png")?;
-    png(&images.anisotropy, "anisotropy.png")?;
+    // Each map encoded once: written, and the glTF ones embedded in the .glb as the same bytes.
+    let png = |img: &RgbImage, name: &str| -> Result<Vec<u8>> {
+        let bytes = png_bytes(img, PngEffort::Small);
+        write_atomic(&st.join(name), &bytes)?;
+        Ok(bytes)
+    };
+    let base_color = png(&images.base_color, "base_color.png")?;
+    let normal = png(&images.normal, "normal.png")?;
+    let metallic_roughness = png(&images.metallic_roughness, "metallic_roughness.png")?;
+    let specular_color = png(&images.specular_color, "specular_color.png")?;
+    let anisotropy = png(&images.anisotropy, "anisotropy.png")?;
     png(&images.residual, "residual.png")?;
     save_png(
         &images.urp_specular_smoothness,
@@ -460,13 +466,11 @@ fn write_outputs(
         aspect: f64::from(maps.width) / f64::from(maps.height),
         model,
         specular_color_factor,
-        base_color: &std::fs::read(st.join("base_color.png")).context("cannot read back a map")?,
-        normal: &std::fs::read(st.join("normal.png")).context("cannot read back a map")?,
-        metallic_roughness: &std::fs::read(st.join("metallic_roughness.png"))
-            .context("cannot read back a map")?,
-        specular_color: &std::fs::read(st.join("specular_color.png"))
-            .context("cannot read back a map")?,
-        anisotropy: &std::fs::read(st.join("anisotropy.png")).context("cannot read back a map")?,
+        base_color: &base_color,
+        normal: &normal,
+        metallic_roughness: &metallic_roughness,
+        specular_color: &specular_color,
+        anisotropy: &anisotropy,
     });
     write_atomic(&st.join("material.glb"), &glb)?;
 
