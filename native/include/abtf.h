@@ -228,6 +228,65 @@ typedef uint32_t AbtfKeyword;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// The analytic model of a fit (`AbtfFitOptions::model`, `AbtfFitInfo::model`).
+enum AbtfFitModel
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // Diffuse only, with the shading normal.
+    ABTF_FIT_MODEL_LAMBERT = 0,
+    // Diffuse + isotropic GGX specular (F0 colour, roughness).
+    ABTF_FIT_MODEL_GGX = 1,
+    // Diffuse + anisotropic GGX (KHR_materials_anisotropy's strength and direction).
+    ABTF_FIT_MODEL_GGX_ANISO = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AbtfFitModel AbtfFitModel;
+#else
+typedef uint32_t AbtfFitModel;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// A map of a fit (`abtf_fit_read_map`); each RGBA8, rows bottom first. The encodings (sRGB or
+// linear per channel, what each channel holds) are native/src/analytic_maps.rs's table.
+enum AbtfFitMap
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    // Diffuse albedo, sRGB (glTF baseColorTexture at metallic 0; HDRP Lit _BaseColorMap).
+    ABTF_FIT_MAP_BASE_COLOR = 0,
+    // Tangent-space normal × ½ + ½, +Y = +v (OpenGL, Unity), linear; A = 1.
+    ABTF_FIT_MAP_NORMAL = 1,
+    // G perceptual roughness, B metallic 0, R = 1, linear (glTF metallicRoughnessTexture).
+    ABTF_FIT_MAP_METALLIC_ROUGHNESS = 2,
+    // F0 / (0.04 · specular_color_factor), sRGB (KHR_materials_specular).
+    ABTF_FIT_MAP_SPECULAR_COLOR = 3,
+    // RG direction (cos, sin) × ½ + ½, B strength, linear (KHR_materials_anisotropy).
+    ABTF_FIT_MAP_ANISOTROPY = 4,
+    // Per-texel RMS error / residual_scale, linear grey.
+    ABTF_FIT_MAP_RESIDUAL = 5,
+    // RGB F0 (sRGB), A smoothness = 1 − roughness (URP Lit / Built-in Standard _SpecGlossMap).
+    ABTF_FIT_MAP_SPECULAR_SMOOTHNESS = 6,
+    // R metallic 0, G occlusion 1, B detail mask 1, A smoothness, linear (HDRP Lit _MaskMap).
+    ABTF_FIT_MAP_HDRP_MASK = 7,
+    // Diffuse / (1 − max F0), sRGB: URP Lit's _BaseMap and Built-in's _MainTex (both scale the
+    // albedo by 1 − max F0 again).
+    ABTF_FIT_MAP_ENERGY_CONSERVING_BASE_COLOR = 8,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AbtfFitMap AbtfFitMap;
+#else
+typedef uint32_t AbtfFitMap;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// A fit job (`abtf_fit_begin` … `abtf_fit_free`). Opaque.
+typedef struct AbtfFit AbtfFit;
+
 // An open material file.
 //
 // Created by `abtf_open` / `abtf_open_with_limits`, owned by the caller, freed with `abtf_close`.
@@ -248,6 +307,57 @@ typedef struct AbtfFalloff {
     // Finite, ≥ 0.
     float exponent;
 } AbtfFalloff;
+
+// What to fit (`abtf_fit_begin`).
+typedef struct AbtfFitOptions {
+    // The model asked for (`AbtfFitModel`); a one-rotation file fits GGX for GGX_ANISO (see
+    // `AbtfFitInfo::model`).
+    AbtfFitModel model;
+    // The mip whose nodes are fitted (0 = full size).
+    uint32_t mip;
+    // The maps' longer side at most, texels (the mip box-filtered by an integer factor); 0 = the
+    // mip's size.
+    uint32_t max_side;
+} AbtfFitOptions;
+
+// How far a fit is (`abtf_fit_progress`).
+typedef struct AbtfFitProgress {
+    // 1 once the job has ended (done, failed or cancelled), else 0.
+    uint32_t finished;
+    // Measured nodes read so far, of `node_count`.
+    uint32_t nodes_read;
+    uint32_t node_count;
+    // Texels fitted so far, of `texel_count`.
+    uint64_t texels_fitted;
+    uint64_t texel_count;
+} AbtfFitProgress;
+
+// A finished fit (`abtf_fit_get_info`): its size, model and error statistics (the same figures as
+// `abtf fit`'s fit.json, in the file's units: π · BRDF · cos θ).
+typedef struct AbtfFitInfo {
+    // The maps' size, texels.
+    uint32_t width;
+    uint32_t height;
+    // The model fitted (`AbtfFitModel`).
+    uint32_t model;
+    // 1 when the model differs from the one asked for (a one-rotation file: no anisotropy).
+    uint32_t model_changed;
+    // Measured directions per texel.
+    uint32_t directions;
+    uint32_t _reserved;
+    // Over every texel, direction and channel: 10 log10(1 / MSE).
+    double psnr_db;
+    // Per-texel RMS error: mean, 95th percentile, maximum.
+    double rms_mean;
+    double rms_p95;
+    double rms_max;
+    // The share of samples the robust rounds down-weighted (outliers to the model).
+    double outlier_fraction;
+    // `AbtfFitMap::SpecularColor` holds F0 / (0.04 · this).
+    double specular_color_factor;
+    // `AbtfFitMap::Residual`'s white, as an RMS error.
+    double residual_scale;
+} AbtfFitInfo;
 
 // What Vulkan offers the GPU path (`abtf_gpu_caps`).
 typedef struct AbtfGpuCaps {
@@ -568,6 +678,62 @@ AbtfStatus abtf_evaluate_with_falloff(const struct AbtfMaterial *material,
                                       AbtfInterpolation mode,
                                       const struct AbtfFalloff *falloff,
                                       float *out_rgb);
+
+// Starts fitting `material` (native/src/fitted.rs: every texel's measured directions, through the
+// decoder for a PCA or BC file) on a thread of its own and writes the job to `*out_job` (NULL on
+// failure). The job keeps the material alive: `abtf_close` may come first. A bad option (an unknown
+// model, a mip out of range) fails here; a failure while fitting (a damaged layer, no disk for the
+// scratch file in the system's temporary folder) is what `abtf_fit_wait` returns.
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `material` is NULL or live; `options` is NULL or readable; `out_job` is NULL or writable.
+AbtfStatus abtf_fit_begin(const struct AbtfMaterial *material,
+                          const struct AbtfFitOptions *options,
+                          struct AbtfFit **out_job);
+
+// Writes how far the job is to `*out_progress`. Never blocks.
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `job` is NULL or a live job; `out_progress` is NULL or writable.
+AbtfStatus abtf_fit_progress(const struct AbtfFit *job, struct AbtfFitProgress *out_progress);
+
+// Blocks until the job ends; returns ABTF_STATUS_OK for a finished fit, or the fit's failure (with
+// the last-error message): the reader's status for a damaged file, ABTF_STATUS_INVALID_ARGUMENT
+// "the fit was cancelled" after `abtf_fit_cancel`.
+//
+// # Safety
+// `job` is NULL or a live job.
+AbtfStatus abtf_fit_wait(const struct AbtfFit *job);
+
+// Asks a running job to stop (at its next node or chunk of texels); `abtf_fit_wait` then returns
+// its "cancelled" failure. A job that has ended is left as it is.
+//
+// # Safety
+// `job` is NULL or a live job.
+AbtfStatus abtf_fit_cancel(const struct AbtfFit *job);
+
+// Writes the finished fit's size, model and error statistics to `*out_info`.
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `job` is NULL or a live job; `out_info` is NULL or writable.
+AbtfStatus abtf_fit_get_info(const struct AbtfFit *job, struct AbtfFitInfo *out_info);
+
+// Writes map `map` of the finished fit to `dst`: width × height RGBA8 texels (4 bytes each), rows
+// bottom first; `dst_len` must be at least that.
+//
+// # Safety
+// Pointers follow the alignment rule (aligned for their C type; byte buffers need none).
+// `job` is NULL or a live job; `dst` is NULL or points at `dst_len` writable bytes.
+AbtfStatus abtf_fit_read_map(const struct AbtfFit *job, AbtfFitMap map, void *dst, size_t dst_len);
+
+// Frees a job (NULL is ignored); a running job is cancelled and waited for first.
+//
+// # Safety
+// `job` is NULL or a live job, not used again afterwards.
+void abtf_fit_free(struct AbtfFit *job);
 
 // The upload path for the renderer Unity reported: ABTF_RENDER_PATH_VULKAN once `UnityPluginLoad`
 // has seen a Vulkan device (and the library was built with the `vulkan` feature), else

@@ -9,15 +9,17 @@
 //!
 //! Features: `write` adds everything that makes files (the [`Writer`], the compressors' encode side,
 //! PCA fitting, [`convert`](crate::convert::convert), the [`atomic_file`] writer); the Unity plugin
-//! ships without it.
+//! ships without it. `fit` (implied by `write`) adds the analytic fit ([`analytic_fit`], [`fitted`]),
+//! which the plugin enables for its importer.
 //!
 //! Conventions: tangent space has x along u (left → right), y along v (bottom → top), z along the normal;
 //! angles are degrees; stored values are linear radiance ratios with cos θ included.
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod analytic;
-#[cfg(feature = "write")]
+#[cfg(feature = "fit")]
 pub mod analytic_fit;
+pub mod analytic_maps;
 pub mod array_split;
 #[cfg(feature = "write")]
 pub mod atomic_file;
@@ -26,6 +28,8 @@ pub mod compact;
 pub mod compression;
 pub mod convert;
 pub mod error;
+#[cfg(feature = "fit")]
+pub mod fitted;
 pub mod grid;
 pub mod image;
 pub mod keyword;

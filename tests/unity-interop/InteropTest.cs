@@ -215,7 +215,7 @@ static class InteropTest
         var files = new Dictionary<string, AbtfFile>();
         foreach (var kv in FileOf)
             files[kv.Key] = AbtfFile.Open(P(kv.Value));
-        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0, shs = 0;
+        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0, shs = 0, fits = 0;
         int tilings = 0, wangUvs = 0;
         files["pca-source"] = AbtfFile.Open(P("pca-source.abtf"));
         var layerHash = new Dictionary<string, ulong>();
@@ -564,6 +564,34 @@ static class InteropTest
                     shs++;
                     break;
                 }
+                case "fit":
+                {
+                    // AbtfFitJob (abtf_fit_begin … abtf_fit_read_map) against Rust's fit_file and map encodings.
+                    var model = (AbtfFitModel)uint.Parse(w[2]);
+                    using (AbtfFitJob job = AbtfFitJob.Begin(f, model, int.Parse(w[3]), int.Parse(w[4])))
+                    {
+                        job.Wait();
+                        AbtfFitProgress p = job.Progress();
+                        AbtfFitInfo info = job.Info();
+                        Check(p.finished == 1 && p.nodesRead == p.nodeCount && p.texelsFitted == p.texelCount
+                              && p.texelCount == (ulong)info.width * info.height && p.Fraction == 1f,
+                              at + ": the finished job counted every node and texel");
+                        Check(info.width == uint.Parse(w[5]) && info.height == uint.Parse(w[6])
+                              && (uint)info.model == uint.Parse(w[7]) && info.modelChanged == (w[2] == w[7] ? 0u : 1u)
+                              && SameDb(info.psnrDb, D(w[8])),
+                              at + ": " + info.width + " × " + info.height + " " + info.model + ", PSNR " + info.psnrDb
+                              + " equal Rust's");
+                        for (int map = 0; map < 9; map++)
+                        {
+                            byte[] got = job.ReadMap((AbtfFitMap)map);
+                            ulong want = ulong.Parse(w[9 + map], NumberStyles.HexNumber, CultureInfo.InvariantCulture);
+                            Check(got.Length == info.width * info.height * 4 && Fnv1a64(got, got.Length) == want,
+                                  at + ": map " + (AbtfFitMap)map + " equals Rust's");
+                        }
+                    }
+                    fits++;
+                    break;
+                }
                 case "accuracy":
                 {
                     // AbtfAccuracy.Compare (Runtime/Core) against the same measure computed in Rust.
@@ -587,11 +615,11 @@ static class InteropTest
             }
         }
         Check(lookups >= 100 && evaluations >= 200 && layers >= 30 && wides >= 100 && plans >= 20 && basisValues >= 20
-              && keywords == 7 && accuracies == 6 && shs >= 5 && tilings == 5 && wangUvs == 18,
+              && keywords == 7 && accuracies == 6 && shs >= 5 && tilings == 5 && wangUvs == 18 && fits == 3,
               "expected.txt covered " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
               + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues + " basis values, "
               + keywords + " keywords, " + accuracies + " accuracy figures, " + shs + " SH projections, " + tilings
-              + " tilings, " + wangUvs + " Wang uvs");
+              + " tilings, " + wangUvs + " Wang uvs, " + fits + " fits");
         Console.WriteLine("expected.txt: " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
                           + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues
                           + " basis values, " + keywords + " keywords compared with Rust");
@@ -963,6 +991,16 @@ static class InteropTest
             bool threw = false;
             try { f.ShBytes(1); } catch (ArgumentOutOfRangeException) { threw = true; }
             Check(threw, "ShBytes refuses a mip the file lacks");
+            ExpectError("fit of an unknown model", AbtfStatus.InvalidArgument, "abtf_fit_begin", "not an AbtfFitModel",
+                        () => AbtfFitJob.Begin(f, (AbtfFitModel)7, 0, 0).Dispose());
+            ExpectError("fit of mip 3", AbtfStatus.InvalidArgument, "abtf_fit_begin", "mip 3 is out of range",
+                        () => AbtfFitJob.Begin(f, AbtfFitModel.Ggx, 3, 0).Dispose());
+            using (AbtfFitJob job = AbtfFitJob.Begin(f, AbtfFitModel.GgxAniso, 0, 0))
+            {
+                job.Wait();
+                ExpectError("a fit's unknown map", AbtfStatus.InvalidArgument, "abtf_fit_read_map", "not an AbtfFitMap",
+                            () => job.ReadMap((AbtfFitMap)9));
+            }
         }
         foreach (string name in new[] { "pca.abtf", "pca-u8.abtf" })
         {

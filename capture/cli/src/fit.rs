@@ -21,23 +21,24 @@
 //! | `residual.png` | per-texel RMS error / the report's `residual_scale` | linear grey | — |
 //! | `unity/urp_specular_smoothness.png` | RGB F0, A smoothness = 1 − roughness | sRGB RGB, linear A | URP Lit, Specular workflow (`_SpecGlossMap`) |
 //! | `unity/hdrp_mask.png` | R metallic 0, G occlusion 1, B detail mask 1, A smoothness | linear | HDRP Lit mask map (`_MaskMap`) |
+//! | `unity/urp_base_color.png` | RGB diffuse / (1 − max F0): URP and Built-in scale the albedo by that again | sRGB | URP Lit `_BaseMap`, Built-in `_MainTex` |
+//!
+//! Each map's encoding has one definition, `abtf::analytic_maps`, which the Unity importer reads
+//! through the C ABI too.
 
 use crate::Result;
-use abtf::analytic::{light_direction, AnalyticModel, AnalyticTexel};
-use abtf::analytic_fit::{fit_texel, FitSample, FitScratch, FitSettings};
-use abtf::{MaterialFile, NodeSource};
+use abtf::analytic::{AnalyticModel, AnalyticTexel};
+use abtf::analytic_maps::{encode, FitMap, MapScales};
+use abtf::fitted::{error_stats, fit_file, fitted_model, FitFileOptions, FitObserver};
+pub use abtf::fitted::{ErrorStats, FittedMaps};
+use abtf::MaterialFile;
 use abtf_capture::error::Context;
 use abtf_capture::output::{png_bytes, save_png, write_atomic, PngEffort};
 use abtf_capture::progress::Progress;
 use abtf_capture::CliError;
 use image::{Rgb, RgbImage, Rgba, RgbaImage};
-use rayon::prelude::*;
 use serde::Serialize;
-use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-
-/// Scratch bytes per band of rows (every direction of the band's texels, f32 RGB).
-const BAND_BYTES: u64 = 64 << 20;
 
 /// What `abtf fit` does.
 #[derive(Clone, Debug)]
@@ -47,21 +48,6 @@ pub struct FitOptions {
     pub out: PathBuf,
     pub model: AnalyticModel,
     pub quiet: bool,
-}
-
-/// The per-texel error statistics: the exact model's RMS error over every measured direction and
-/// channel, in the file's units (π · BRDF · cos θ).
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct ErrorStats {
-    pub mean: f64,
-    pub p50: f64,
-    pub p95: f64,
-    pub p99: f64,
-    pub max: f64,
-    /// Over every texel, direction and channel: 10 log10(peak² / MSE), peak 1 (a white diffuser).
-    pub psnr_db: f64,
-    /// The share of (texel, direction) samples the robust rounds gave less than half weight.
-    pub outlier_fraction: f64,
 }
 
 /// What `abtf fit` wrote, and how well the model fits (`--json`).
@@ -92,66 +78,6 @@ pub struct FitReport {
     pub files: Vec<String>,
 }
 
-/// The fitted maps in memory, bottom row first (as `LinearImage`).
-pub struct FittedMaps {
-    pub width: u32,
-    pub height: u32,
-    pub texels: Vec<AnalyticTexel>,
-    pub rms: Vec<f32>,
-    pub outliers: Vec<u32>,
-}
-
-impl FittedMaps {
-    /// The texel at material coordinates (u, v): every map bilinearly filtered between texel centres
-    /// ((i + ½) / width), repeating, as a GPU's linear sampler does; the normal renormalised, the
-    /// anisotropy direction filtered as its (cos, sin) vector.
-    pub fn sample(&self, u: f32, v: f32) -> AnalyticTexel {
-        let (w, h) = (self.width as i64, self.height as i64);
-        let x = u * self.width as f32 - 0.5;
-        let y = v * self.height as f32 - 0.5;
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let at = |i: i64, j: i64| &self.texels[(j.rem_euclid(h) * w + i.rem_euclid(w)) as usize];
-        let (x0, y0) = (x0 as i64, y0 as i64);
-        let taps = [
-            (at(x0, y0), (1.0 - fx) * (1.0 - fy)),
-            (at(x0 + 1, y0), fx * (1.0 - fy)),
-            (at(x0, y0 + 1), (1.0 - fx) * fy),
-            (at(x0 + 1, y0 + 1), fx * fy),
-        ];
-        let mut t = AnalyticTexel {
-            diffuse: [0.0; 3],
-            f0: [0.0; 3],
-            specular: 0.0,
-            roughness: 0.0,
-            anisotropy: 0.0,
-            anisotropy_angle: 0.0,
-            normal: [0.0; 3],
-        };
-        let mut dir = [0.0f32; 2];
-        for (s, wgt) in taps {
-            for c in 0..3 {
-                t.diffuse[c] += wgt * s.diffuse[c];
-                t.f0[c] += wgt * s.f0[c];
-                t.normal[c] += wgt * s.normal[c];
-            }
-            t.specular += wgt * s.specular;
-            t.roughness += wgt * s.roughness;
-            t.anisotropy += wgt * s.anisotropy;
-            let (sn, cs) = s.anisotropy_angle.sin_cos();
-            dir[0] += wgt * cs;
-            dir[1] += wgt * sn;
-        }
-        let len =
-            (t.normal[0] * t.normal[0] + t.normal[1] * t.normal[1] + t.normal[2] * t.normal[2])
-                .sqrt()
-                .max(1e-6);
-        t.normal = t.normal.map(|c| c / len);
-        t.anisotropy_angle = dir[1].atan2(dir[0]);
-        t
-    }
-}
-
 /// Runs the fit and writes every output; returns the report.
 pub fn fit(opts: &FitOptions) -> Result<FitReport> {
     if opts.out.exists() && !opts.out.is_dir() {
@@ -162,142 +88,56 @@ pub fn fit(opts: &FitOptions) -> Result<FitReport> {
     }
     let file = MaterialFile::open(&opts.input)
         .with_context(|| format!("cannot open {}", opts.input.display()))?;
-    let grid = file.grid().clone();
-    let mut notes = Vec::new();
-    let mut model = opts.model;
-    if grid.phi_count() == 1 && model == AnalyticModel::GgxAniso {
-        notes.push(
-            "the file has one rotation (one azimuth per ring): anisotropy cannot be measured, so the \
-             fit is isotropic (ggx)"
-                .to_string(),
-        );
-        model = AnalyticModel::Ggx;
-    }
+    let (model, notes) = fitted_model(&file, opts.model);
     let representation = file.representation().name();
-    if !matches!(file.representation(), abtf::pca::Representation::Raw(_)) {
-        notes.push(format!(
-            "{representation} file: fitted through its decoder (the reconstructed nodes), so the fit \
-             includes the representation's own error"
-        ));
-    }
     let maps = fit_maps(&file, model, opts.quiet, &opts.out)?;
     let size_mm = file.metadata().size_mm;
     let size_m = [size_mm[0] / 1000.0, size_mm[1] / 1000.0];
     write_outputs(opts, model, notes, representation, &file, maps, size_m)
 }
 
-/// The measured directions of `grid` (every measured node; the pole node is their mean, not a
-/// measurement), in node order.
-fn directions(grid: &abtf::AngleGrid) -> Vec<[f64; 3]> {
-    (0..grid.measured_node_count())
-        .map(|n| {
-            let (t, p) = grid.node_angles(n).expect("a measured node");
-            light_direction(t, p)
-        })
-        .collect()
+/// The two progress bars of a fit: nodes read, then texels fitted.
+struct Bars {
+    nodes: Progress,
+    texels: Progress,
 }
 
-/// Fits every texel of `file` (module docs: band by band through a scratch file in `near`'s folder).
+impl FitObserver for Bars {
+    fn nodes_read(&self, n: u64) {
+        self.nodes.inc(n);
+    }
+    fn texels_fitted(&self, n: u64) {
+        self.nodes.finish();
+        self.texels.inc(n);
+    }
+}
+
+/// Fits every texel of `file` at full size ([`abtf::fitted::fit_file`]: band by band through a
+/// scratch file in `near`'s folder).
 pub fn fit_maps(
     file: &MaterialFile,
     model: AnalyticModel,
     quiet: bool,
     near: &Path,
 ) -> Result<FittedMaps> {
-    let (w, h) = (file.width(), file.height());
-    let grid = file.grid();
-    let dirs = directions(grid);
-    let nodes = dirs.len() as u64;
-    let row_bytes = u64::from(w) * 12 * nodes;
-    let band_rows = (BAND_BYTES / row_bytes.max(1)).clamp(1, u64::from(h)) as u32;
-    let bands: Vec<(u32, u32)> = (0..h)
-        .step_by(band_rows as usize)
-        .map(|y0| (y0, (y0 + band_rows).min(h)))
-        .collect();
-    let band_offset = |y0: u32| u64::from(y0) * u64::from(w) * 12 * nodes;
-    let scratch_dir = scratch_parent(near);
-    let mut scratch = tempfile::tempfile_in(&scratch_dir).with_context(|| {
-        format!(
-            "cannot make a scratch file in {} (the fit needs {} MiB of disk there)",
-            scratch_dir.display(),
-            (u64::from(h) * row_bytes) >> 20
-        )
-    })?;
-    let source = NodeSource::new(file).context("cannot read the material's nodes")?;
-    let progress = Progress::new(nodes, "nodes read", quiet);
-    let mut bytes = Vec::new();
-    for node in 0..nodes as u32 {
-        let img = source
-            .node(node)
-            .with_context(|| format!("cannot read node {node}"))?;
-        for &(y0, y1) in &bands {
-            let texels = u64::from(y1 - y0) * u64::from(w);
-            bytes.clear();
-            for t in &img.texels[(y0 * w) as usize..(y1 * w) as usize] {
-                for c in &t[..3] {
-                    bytes.extend_from_slice(&c.to_le_bytes());
-                }
-            }
-            scratch
-                .seek(SeekFrom::Start(
-                    band_offset(y0) + u64::from(node) * texels * 12,
-                ))
-                .and_then(|_| scratch.write_all(&bytes))
-                .context("cannot write the fit's scratch file (is the disk full?)")?;
-        }
-        progress.inc(1);
-    }
-    progress.finish();
-
-    let settings = FitSettings::new(model);
-    let texel_count = (w * h) as usize;
-    let mut maps = FittedMaps {
-        width: w,
-        height: h,
-        texels: vec![AnalyticTexel::default(); texel_count],
-        rms: vec![0.0; texel_count],
-        outliers: vec![0; texel_count],
+    let nodes = u64::from(file.grid().measured_node_count());
+    let bars = Bars {
+        nodes: Progress::new(nodes, "nodes read", quiet),
+        texels: Progress::new(
+            u64::from(file.width()) * u64::from(file.height()),
+            "texels fitted",
+            quiet,
+        ),
     };
-    let progress = Progress::new(u64::from(w) * u64::from(h), "texels fitted", quiet);
-    let mut band = Vec::new();
-    for &(y0, y1) in &bands {
-        let texels = ((y1 - y0) * w) as usize;
-        band.resize(texels * 12 * nodes as usize, 0u8);
-        scratch
-            .seek(SeekFrom::Start(band_offset(y0)))
-            .and_then(|_| scratch.read_exact(&mut band))
-            .context("cannot read the fit's scratch file back")?;
-        let value = |node: usize, i: usize, c: usize| {
-            let at = ((node * texels + i) * 3 + c) * 4;
-            f64::from(f32::from_le_bytes(band[at..at + 4].try_into().unwrap()))
-        };
-        let range = (y0 * w) as usize..(y1 * w) as usize;
-        let results: Vec<_> = (0..texels)
-            .into_par_iter()
-            .map_init(
-                || (FitScratch::default(), Vec::with_capacity(dirs.len())),
-                |(scratch, samples), i| {
-                    samples.clear();
-                    for (node, &l) in dirs.iter().enumerate() {
-                        let v = [value(node, i, 0), value(node, i, 1), value(node, i, 2)];
-                        // A NaN or infinite stored value (a hostile file) is no measurement.
-                        if v.iter().all(|x| x.is_finite()) {
-                            samples.push(FitSample { light: l, value: v });
-                        }
-                    }
-                    let fit = fit_texel(samples, &settings, None, scratch);
-                    progress.inc(1);
-                    fit
-                },
-            )
-            .collect();
-        for (k, fit) in range.zip(results) {
-            maps.texels[k] = fit.texel;
-            maps.rms[k] = fit.rms;
-            maps.outliers[k] = fit.outliers;
-        }
-    }
-    progress.finish();
+    let opts = FitFileOptions {
+        model,
+        mip: 0,
+        max_side: 0,
+        scratch_dir: Some(scratch_parent(near)),
+    };
+    let maps = fit_file(file, model, &opts, &bars).context("cannot fit the material")?;
+    bars.nodes.finish();
+    bars.texels.finish();
     Ok(maps)
 }
 
@@ -307,22 +147,6 @@ fn scratch_parent(out: &Path) -> PathBuf {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     }
-}
-
-fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
-}
-
-fn unorm8(x: f32) -> u8 {
-    (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
-}
-
-/// Linear → 8-bit sRGB, clamped (the previews' encoding).
-fn srgb8(x: f32) -> u8 {
-    abtf_capture::output::srgb8(x, 1.0)
 }
 
 /// The maps as pictures, top row first.
@@ -335,77 +159,35 @@ pub struct MapImages {
     pub residual: RgbImage,
     pub urp_specular_smoothness: RgbaImage,
     pub hdrp_mask: RgbaImage,
+    pub urp_base_color: RgbImage,
 }
 
-/// The maps' pictures (module docs' table) with `specular_color_factor` and the residual's white.
-pub fn map_images(maps: &FittedMaps, specular_color_factor: f64, residual_scale: f64) -> MapImages {
+/// The maps' pictures (module docs' table; `abtf::analytic_maps` encodes them) with `scales`.
+pub fn map_images(maps: &FittedMaps, scales: &MapScales) -> MapImages {
     let (w, h) = (maps.width, maps.height);
-    let rgb = || RgbImage::new(w, h);
-    let rgba = || RgbaImage::new(w, h);
-    let mut m = MapImages {
-        base_color: rgb(),
-        normal: rgb(),
-        metallic_roughness: rgb(),
-        specular_color: rgb(),
-        anisotropy: rgb(),
-        residual: rgb(),
-        urp_specular_smoothness: rgba(),
-        hdrp_mask: rgba(),
+    // The encoders' rows are bottom first; pictures top first.
+    let pixel = |texels: &[[u8; 4]], x: u32, y: u32| texels[((h - 1 - y) * w + x) as usize];
+    let rgb = |map: FitMap| {
+        let t = encode(map, &maps.texels, &maps.rms, scales);
+        RgbImage::from_fn(w, h, |x, y| {
+            let p = pixel(&t, x, y);
+            Rgb([p[0], p[1], p[2]])
+        })
     };
-    let spec_scale = (0.04 * specular_color_factor) as f32;
-    for y in 0..h {
-        // LinearImage rows are bottom first; pictures top first.
-        let row = h - 1 - y;
-        for x in 0..w {
-            let k = (row * w + x) as usize;
-            let t = &maps.texels[k];
-            m.base_color.put_pixel(x, y, Rgb(t.diffuse.map(srgb8)));
-            m.normal
-                .put_pixel(x, y, Rgb(t.normal.map(|c| unorm8(c * 0.5 + 0.5))));
-            m.metallic_roughness
-                .put_pixel(x, y, Rgb([255, unorm8(t.roughness), 0]));
-            m.specular_color
-                .put_pixel(x, y, Rgb(t.f0.map(|c| srgb8(c / spec_scale))));
-            let (s, c) = t.anisotropy_angle.sin_cos();
-            m.anisotropy.put_pixel(
-                x,
-                y,
-                Rgb([
-                    unorm8(c * 0.5 + 0.5),
-                    unorm8(s * 0.5 + 0.5),
-                    unorm8(t.anisotropy),
-                ]),
-            );
-            let r = unorm8((f64::from(maps.rms[k]) / residual_scale) as f32);
-            m.residual.put_pixel(x, y, Rgb([r, r, r]));
-            let smooth = unorm8(1.0 - t.roughness);
-            let f0 = t.f0.map(srgb8);
-            m.urp_specular_smoothness
-                .put_pixel(x, y, Rgba([f0[0], f0[1], f0[2], smooth]));
-            m.hdrp_mask.put_pixel(x, y, Rgba([0, 255, 255, smooth]));
-        }
-    }
-    m
-}
-
-fn error_stats(maps: &FittedMaps, directions: u32) -> ErrorStats {
-    let mut sorted: Vec<f64> = maps.rms.iter().map(|&r| f64::from(r)).collect();
-    sorted.sort_by(f64::total_cmp);
-    let n = sorted.len().max(1) as f64;
-    let mse = sorted.iter().map(|r| r * r).sum::<f64>() / n;
-    let outliers: u64 = maps.outliers.iter().map(|&o| u64::from(o)).sum();
-    ErrorStats {
-        mean: sorted.iter().sum::<f64>() / n,
-        p50: percentile(&sorted, 0.5),
-        p95: percentile(&sorted, 0.95),
-        p99: percentile(&sorted, 0.99),
-        max: sorted.last().copied().unwrap_or(0.0),
-        psnr_db: if mse > 0.0 {
-            -10.0 * mse.log10()
-        } else {
-            f64::INFINITY
-        },
-        outlier_fraction: outliers as f64 / (n * f64::from(directions.max(1))),
+    let rgba = |map: FitMap| {
+        let t = encode(map, &maps.texels, &maps.rms, scales);
+        RgbaImage::from_fn(w, h, |x, y| Rgba(pixel(&t, x, y)))
+    };
+    MapImages {
+        base_color: rgb(FitMap::BaseColor),
+        normal: rgb(FitMap::Normal),
+        metallic_roughness: rgb(FitMap::MetallicRoughness),
+        specular_color: rgb(FitMap::SpecularColor),
+        anisotropy: rgb(FitMap::Anisotropy),
+        residual: rgb(FitMap::Residual),
+        urp_specular_smoothness: rgba(FitMap::SpecularSmoothness),
+        hdrp_mask: rgba(FitMap::HdrpMask),
+        urp_base_color: rgb(FitMap::EnergyConservingBaseColor),
     }
 }
 
@@ -420,11 +202,10 @@ fn write_outputs(
 ) -> Result<FitReport> {
     let directions = file.grid().measured_node_count();
     let residual = error_stats(&maps, directions);
-    let residual_scale = residual.p99.max(1e-6);
-    let f0_max = maps.texels.iter().flat_map(|t| t.f0).fold(0.0f32, f32::max);
-    // specularColorFactor ≥ 1, so a dielectric's 0.04 · texture stays reachable at full precision.
-    let specular_color_factor = (f64::from(f0_max) / 0.04).max(1.0);
-    let images = map_images(&maps, specular_color_factor, residual_scale);
+    let scales = MapScales::for_fit(&maps.texels, residual.p99);
+    let (residual_scale, specular_color_factor) =
+        (scales.residual_scale, scales.specular_color_factor);
+    let images = map_images(&maps, &scales);
 
     let parent = scratch_parent(&opts.out);
     let staging = tempfile::Builder::new()
@@ -455,6 +236,11 @@ fn write_outputs(
         &st.join("unity/hdrp_mask.png"),
         PngEffort::Small,
     )?;
+    save_png(
+        &images.urp_base_color,
+        &st.join("unity/urp_base_color.png"),
+        PngEffort::Small,
+    )?;
     let name = file.metadata().name.clone();
     let glb = crate::gltf::material_glb(&crate::gltf::GlbMaterial {
         name: if name.is_empty() {
@@ -483,6 +269,7 @@ fn write_outputs(
         "residual.png",
         "unity/urp_specular_smoothness.png",
         "unity/hdrp_mask.png",
+        "unity/urp_base_color.png",
         "material.glb",
         "fit.json",
     ]

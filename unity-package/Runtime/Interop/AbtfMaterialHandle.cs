@@ -71,4 +71,25 @@ namespace Abtf.Interop
             return true;
         }
     }
+
+    /// <summary>An <c>AbtfFit*</c> from abtf_fit_begin, freed with abtf_fit_free (which cancels a running
+    /// fit and waits for its thread).</summary>
+    public sealed class AbtfFitHandle : SafeHandle
+    {
+        public AbtfFitHandle()
+            : base(IntPtr.Zero, true)
+        {
+        }
+
+        public override bool IsInvalid
+        {
+            get { return handle == IntPtr.Zero; }
+        }
+
+        protected override bool ReleaseHandle()
+        {
+            AbtfNative.abtf_fit_free(handle);
+            return true;
+        }
+    }
 }

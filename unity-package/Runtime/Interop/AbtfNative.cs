@@ -157,6 +157,29 @@ namespace Abtf.Interop
         [DllImport(DllName, EntryPoint = "abtf_sh_project")]
         public static extern AbtfStatus abtf_sh_project(AbtfMaterialHandle material, uint mip, IntPtr dst, UIntPtr dstLen);
 
+        [DllImport(DllName, EntryPoint = "abtf_fit_begin")]
+        public static extern AbtfStatus abtf_fit_begin(AbtfMaterialHandle material, ref AbtfFitOptions options,
+                                                       out AbtfFitHandle outJob);
+
+        [DllImport(DllName, EntryPoint = "abtf_fit_progress")]
+        public static extern AbtfStatus abtf_fit_progress(AbtfFitHandle job, out AbtfFitProgress outProgress);
+
+        [DllImport(DllName, EntryPoint = "abtf_fit_wait")]
+        public static extern AbtfStatus abtf_fit_wait(AbtfFitHandle job);
+
+        [DllImport(DllName, EntryPoint = "abtf_fit_cancel")]
+        public static extern AbtfStatus abtf_fit_cancel(AbtfFitHandle job);
+
+        [DllImport(DllName, EntryPoint = "abtf_fit_get_info")]
+        public static extern AbtfStatus abtf_fit_get_info(AbtfFitHandle job, out AbtfFitInfo outInfo);
+
+        [DllImport(DllName, EntryPoint = "abtf_fit_read_map")]
+        public static extern AbtfStatus abtf_fit_read_map(AbtfFitHandle job, AbtfFitMap map, IntPtr dst, UIntPtr dstLen);
+
+        /// <summary>Frees a fit job (cancels and waits for a running one). Called by AbtfFitHandle only.</summary>
+        [DllImport(DllName, EntryPoint = "abtf_fit_free")]
+        public static extern void abtf_fit_free(IntPtr job);
+
         [DllImport(DllName, EntryPoint = "abtf_get_pca_decode")]
         public static extern AbtfStatus abtf_get_pca_decode(AbtfMaterialHandle material, [Out] float[] scale,
                                                             [Out] float[] offset, uint capacity);

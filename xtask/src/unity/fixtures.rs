@@ -12,6 +12,7 @@
 //! values at named texels), Catmull-Rom taps (`abtf_lookup_wide`'s), and scene plans (`abtf_plan`'s
 //! slices and remap), all computed by the Rust crate.
 
+use abtf::analytic::AnalyticModel;
 use abtf::convert::{convert, ConvertOptions};
 use abtf::{
     AngleGrid, CoefficientFormat, Compression, Interpolation, LayerPlan, LinearImage, Material,
@@ -112,6 +113,25 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
     ] {
         sh_lines(path, name, &mut text)?;
     }
+    // The fit job (abtf_fit_begin): an anisotropic fit of the gradient at full size and reduced to 8
+    // texels, an isotropic one of the PCA through its decoder.
+    fit_lines(
+        &gradient,
+        "gradient",
+        AnalyticModel::GgxAniso,
+        0,
+        0,
+        &mut text,
+    )?;
+    fit_lines(
+        &gradient,
+        "gradient",
+        AnalyticModel::GgxAniso,
+        0,
+        8,
+        &mut text,
+    )?;
+    fit_lines(&pca, "pca", AnalyticModel::Ggx, 0, 0, &mut text)?;
     for k in abtf::keyword::ALL.iter().filter(|k| k.plan_bit != 0) {
         text.push_str(&format!("keyword - {} {}\n", k.plan_bit, k.name));
     }
@@ -144,6 +164,53 @@ fn sh_lines(path: &Path, name: &str, out: &mut String) -> Result<(), String> {
             fnv1a64(&bytes)
         ));
     }
+    Ok(())
+}
+
+/// `fit` lines: the analytic fit as `abtf_fit_begin` runs it (`abtf::fitted::fit_file`, the statistics
+/// and every map's encoding): name, model asked, mip, max side, width, height, model fitted, PSNR, then
+/// each map's FNV-1a in `AbtfFitMap` order.
+fn fit_lines(
+    path: &Path,
+    name: &str,
+    model: AnalyticModel,
+    mip: u32,
+    max_side: u32,
+    out: &mut String,
+) -> Result<(), String> {
+    use abtf::analytic_maps::{encode, FitMap, MapScales};
+    use abtf::fitted;
+    let m = Material::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (fitted_as, _) = fitted::fitted_model(&m, model);
+    let opts = fitted::FitFileOptions {
+        model,
+        mip,
+        max_side,
+        scratch_dir: None,
+    };
+    let maps = fitted::fit_file(&m, fitted_as, &opts, &fitted::Unobserved)
+        .map_err(|e| format!("{}: fit: {e}", path.display()))?;
+    let stats = fitted::error_stats(&maps, m.grid().measured_node_count());
+    let scales = MapScales::for_fit(&maps.texels, stats.p99);
+    let code = |m: AnalyticModel| match m {
+        AnalyticModel::Lambert => 0,
+        AnalyticModel::Ggx => 1,
+        AnalyticModel::GgxAniso => 2,
+    };
+    out.push_str(&format!(
+        "fit {name} {} {mip} {max_side} {} {} {} {:e}",
+        code(model),
+        maps.width,
+        maps.height,
+        code(fitted_as),
+        stats.psnr_db
+    ));
+    for map in FitMap::ALL {
+        let texels = encode(map, &maps.texels, &maps.rms, &scales);
+        let bytes: Vec<u8> = texels.iter().flatten().copied().collect();
+        out.push_str(&format!(" {:016x}", fnv1a64(&bytes)));
+    }
+    out.push('\n');
     Ok(())
 }
 

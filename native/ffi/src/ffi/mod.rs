@@ -1,7 +1,7 @@
 //! The C ABI: the functions, types and status codes of native/include/abtf.h (generated from this
 //! folder by cbindgen; the doc comments here become the header's comments). One file per concept:
 //! [`boundary`] (status codes, the panic boundary, the last error, NULL checks), [`material`] (open,
-//! info, read), [`lookup`], [`evaluate`] (the CPU reference), [`pca`], [`plan`] (scene-driven loading), [`tiling`]
+//! info, read), [`lookup`], [`evaluate`] (the CPU reference), [`pca`], [`plan`] (scene-driven loading), [`fit`] (the analytic fallback material), [`tiling`]
 //! [`gpu`] (the Vulkan upload path) and [`unity`] (the entry points Unity calls: plugin load/unload,
 //! device and render events, over the safe core in `crate::unity`).
 //!
@@ -21,6 +21,7 @@
 
 pub mod boundary;
 pub mod evaluate;
+pub mod fit;
 pub mod gpu;
 pub mod lookup;
 pub mod material;
@@ -34,6 +35,7 @@ pub mod unity;
 
 pub use boundary::*;
 pub use evaluate::*;
+pub use fit::*;
 pub use gpu::*;
 pub use lookup::*;
 pub use material::*;

@@ -435,3 +435,146 @@ fn evaluate_with_falloff_zeroes_out_rgb_on_every_failure() {
         abtf_close(m);
     }
 }
+
+#[test]
+fn a_fit_job_gives_the_cores_maps_and_outlives_its_material() {
+    use abtf_core::analytic::AnalyticModel;
+    use abtf_core::analytic_maps::{encode, FitMap, MapScales};
+    use abtf_core::fitted;
+    let dir = tempfile::tempdir().unwrap();
+    let path = small_file(dir.path());
+    let mut m = null_mut();
+    let mut job = null_mut();
+    // SAFETY: valid pointers throughout; the material is closed while the job still holds it.
+    unsafe {
+        assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let bad = AbtfFitOptions {
+            model: 3,
+            mip: 0,
+            max_side: 0,
+        };
+        assert_eq!(
+            abtf_fit_begin(m, &bad, &mut job),
+            AbtfStatus::InvalidArgument
+        );
+        assert!(job.is_null());
+        assert!(
+            last_error().contains("not an AbtfFitModel"),
+            "{}",
+            last_error()
+        );
+        let opts = AbtfFitOptions {
+            model: AbtfFitModel::GgxAniso as u32,
+            mip: 0,
+            max_side: 2,
+        };
+        assert_eq!(abtf_fit_begin(m, &opts, &mut job), AbtfStatus::Ok);
+        abtf_close(m);
+        assert_eq!(abtf_fit_wait(job), AbtfStatus::Ok);
+        let mut p = AbtfFitProgress::default();
+        assert_eq!(abtf_fit_progress(job, &mut p), AbtfStatus::Ok);
+        assert_eq!((p.finished, p.nodes_read, p.node_count), (1, 6, 6));
+        assert_eq!((p.texels_fitted, p.texel_count), (2, 2));
+        let mut info = AbtfFitInfo::default();
+        assert_eq!(abtf_fit_get_info(job, &mut info), AbtfStatus::Ok);
+        // 4 × 2 with at most 2 texels a side: box-filtered by 2.
+        assert_eq!((info.width, info.height, info.directions), (2, 1, 6));
+        assert_eq!(info.model, AbtfFitModel::GgxAniso as u32);
+        let file = MaterialFile::open(path.to_str().unwrap()).unwrap();
+        let core = fitted::fit_file(
+            &file,
+            AnalyticModel::GgxAniso,
+            &fitted::FitFileOptions {
+                model: AnalyticModel::GgxAniso,
+                mip: 0,
+                max_side: 2,
+                scratch_dir: None,
+            },
+            &fitted::Unobserved,
+        )
+        .unwrap();
+        let stats = fitted::error_stats(&core, 6);
+        assert_eq!(info.psnr_db, stats.psnr_db);
+        let scales = MapScales::for_fit(&core.texels, stats.p99);
+        for map in FitMap::ALL {
+            let want: Vec<u8> = encode(map, &core.texels, &core.rms, &scales)
+                .into_iter()
+                .flatten()
+                .collect();
+            let mut got = vec![0u8; 8];
+            assert_eq!(
+                abtf_fit_read_map(job, map as u32, got.as_mut_ptr().cast(), 8),
+                AbtfStatus::Ok
+            );
+            assert_eq!(got, want, "{map:?}");
+            assert_eq!(
+                abtf_fit_read_map(job, map as u32, got.as_mut_ptr().cast(), 7),
+                AbtfStatus::InvalidArgument
+            );
+        }
+        assert_eq!(
+            abtf_fit_read_map(job, 9, null_mut::<u8>().wrapping_add(1).cast(), 8),
+            AbtfStatus::InvalidArgument
+        );
+        assert_eq!(abtf_fit_wait(null()), AbtfStatus::NullArgument);
+        abtf_fit_free(job);
+        abtf_fit_free(null_mut());
+    }
+}
+
+#[test]
+fn a_cancelled_fit_fails_and_has_no_result() {
+    use abtf_core::analytic::AnalyticModel;
+    use abtf_core::fitted::{fit_file, FitFileOptions, FitObserver};
+    use std::sync::atomic::{AtomicU64, Ordering};
+    // Cancelled once the first node is read: positional, not timed.
+    struct AfterOneNode(AtomicU64);
+    impl FitObserver for AfterOneNode {
+        fn nodes_read(&self, n: u64) {
+            self.0.fetch_add(n, Ordering::Relaxed);
+        }
+        fn cancelled(&self) -> bool {
+            self.0.load(Ordering::Relaxed) >= 1
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = small_file(dir.path());
+    let file = MaterialFile::open(path.to_str().unwrap()).unwrap();
+    let opts = FitFileOptions {
+        model: AnalyticModel::Ggx,
+        mip: 0,
+        max_side: 0,
+        scratch_dir: None,
+    };
+    let watch = AfterOneNode(AtomicU64::new(0));
+    let e = fit_file(&file, AnalyticModel::Ggx, &opts, &watch).unwrap_err();
+    assert!(e.to_string().contains("cancelled"), "{e}");
+    assert_eq!(watch.0.load(Ordering::Relaxed), 1);
+    // Through the C ABI: a job cancelled before it is waited for either finished first or reports the
+    // cancellation; either way its status and its result agree.
+    let mut m = null_mut();
+    let mut job = null_mut();
+    // SAFETY: valid pointers.
+    unsafe {
+        assert_eq!(abtf_open(path.as_ptr(), &mut m), AbtfStatus::Ok);
+        let o = AbtfFitOptions {
+            model: 1,
+            mip: 0,
+            max_side: 0,
+        };
+        assert_eq!(abtf_fit_begin(m, &o, &mut job), AbtfStatus::Ok);
+        assert_eq!(abtf_fit_cancel(job), AbtfStatus::Ok);
+        let status = abtf_fit_wait(job);
+        let mut info = AbtfFitInfo::default();
+        let read = abtf_fit_get_info(job, &mut info);
+        if status == AbtfStatus::Ok {
+            assert_eq!(read, AbtfStatus::Ok);
+        } else {
+            assert_eq!(status, AbtfStatus::InvalidArgument);
+            assert_eq!(read, AbtfStatus::InvalidArgument);
+            assert!(last_error().contains("no result"), "{}", last_error());
+        }
+        abtf_fit_free(job);
+        abtf_close(m);
+    }
+}
