@@ -37,6 +37,8 @@ pub struct FitFileOptions {
     pub max_side: u32,
     /// Where the scratch file goes (the operating system's temporary folder when `None`).
     pub scratch_dir: Option<PathBuf>,
+    /// Measured nodes left out of every texel's fit (a held-out test: the fit is then judged at them).
+    pub exclude_nodes: Vec<u32>,
 }
 
 /// Told how far a fit is, from any thread; asked whether to stop.
@@ -251,7 +253,17 @@ pub fn fit_file(
     let source = NodeSource::at_mip(file, opts.mip)?;
     let (mw, mh) = source.size();
     let (factor, w, h) = fitted_size(mw, mh, opts.max_side);
-    let dirs = directions(file);
+    // The nodes fitted, in node order, and their directions.
+    let used: Vec<u32> = (0..file.grid().measured_node_count())
+        .filter(|n| !opts.exclude_nodes.contains(n))
+        .collect();
+    if used.is_empty() {
+        return Err(Error::invalid(
+            "every measured node is excluded: nothing is left to fit",
+        ));
+    }
+    let all = directions(file);
+    let dirs: Vec<[f64; 3]> = used.iter().map(|&n| all[n as usize]).collect();
     let nodes = dirs.len() as u64;
     let row_bytes = u64::from(w) * 12 * nodes;
     let band_rows = (BAND_BYTES / row_bytes.max(1)).clamp(1, u64::from(h)) as u32;
@@ -272,11 +284,12 @@ pub fn fit_file(
         )
     })?;
     let mut bytes = Vec::new();
-    for node in 0..nodes as u32 {
+    for (k, &node) in used.iter().enumerate() {
         if observer.cancelled() {
             return Err(cancelled());
         }
         let img = source.node(node)?;
+        let node = k as u32;
         let texels = reduce(&img, factor, w, h);
         for &(y0, y1) in &bands {
             let n = u64::from(y1 - y0) * u64::from(w);

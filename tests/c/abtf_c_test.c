@@ -783,6 +783,57 @@ static void check_sh_projection(const AbtfMaterial *m) {
     EXPECT_STATUS(abtf_sh_project(NULL, 0, buf, sizeof buf), ABTF_STATUS_NULL_ARGUMENT, "abtf_sh_project");
 }
 
+/* abtf_fit_begin … abtf_fit_free: the analytic fit on the library's thread. The fixture's layers are uniform
+ * colours, so every texel has the same light stack and every map is one texel repeated; the job outlives
+ * its material (closed before the wait, as an importer may); bad options fail at the start. */
+static void check_fit(const char *path) {
+    AbtfMaterial *m = NULL;
+    EXPECT_STATUS(abtf_open(path, &m), ABTF_STATUS_OK, "abtf_open");
+    if (m == NULL) return;
+    AbtfFitOptions bad = {7, 0, 0};
+    AbtfFit *job = (AbtfFit *)(uintptr_t)1;
+    EXPECT_STATUS(abtf_fit_begin(m, &bad, &job), ABTF_STATUS_INVALID_ARGUMENT, "abtf_fit_begin");
+    EXPECT_MESSAGE_HAS("not an AbtfFitModel");
+    CHECK(job == NULL);
+    AbtfFitOptions far_mip = {ABTF_FIT_MODEL_GGX, 1, 0};
+    EXPECT_STATUS(abtf_fit_begin(m, &far_mip, &job), ABTF_STATUS_INVALID_ARGUMENT, "abtf_fit_begin");
+    EXPECT_MESSAGE_HAS("mip 1 is out of range");
+    AbtfFitOptions opts = {ABTF_FIT_MODEL_GGX_ANISO, 0, 4};
+    EXPECT_STATUS(abtf_fit_begin(m, &opts, &job), ABTF_STATUS_OK, "abtf_fit_begin");
+    abtf_close(m);
+    if (job == NULL) return;
+    EXPECT_STATUS(abtf_fit_wait(job), ABTF_STATUS_OK, "abtf_fit_wait");
+    AbtfFitProgress p;
+    EXPECT_STATUS(abtf_fit_progress(job, &p), ABTF_STATUS_OK, "abtf_fit_progress");
+    CHECK(p.finished == 1);
+    CHECK(p.nodes_read == THETA_COUNT * PHI_COUNT && p.node_count == THETA_COUNT * PHI_COUNT);
+    CHECK(p.texels_fitted == 8 && p.texel_count == 8);
+    AbtfFitInfo info;
+    EXPECT_STATUS(abtf_fit_get_info(job, &info), ABTF_STATUS_OK, "abtf_fit_get_info");
+    /* 8 x 4 with at most 4 texels a side: box-filtered by 2. */
+    CHECK(info.width == 4 && info.height == 2);
+    CHECK(info.model == ABTF_FIT_MODEL_GGX_ANISO && info.model_changed == 0);
+    CHECK(info.directions == THETA_COUNT * PHI_COUNT);
+    CHECK(info.psnr_db > 10.0 && info.specular_color_factor >= 1.0 && info.residual_scale > 0.0);
+    unsigned char map[4 * 2 * 4];
+    for (uint32_t k = 0; k <= ABTF_FIT_MAP_ENERGY_CONSERVING_BASE_COLOR; k++) {
+        memset(map, 0xAB, sizeof map);
+        EXPECT_STATUS(abtf_fit_read_map(job, k, map, sizeof map), ABTF_STATUS_OK, "abtf_fit_read_map");
+        int same = 1;
+        for (int t = 1; t < 8; t++) same &= memcmp(map, map + 4 * t, 4) == 0;
+        CHECK(same);
+        if (k == ABTF_FIT_MAP_NORMAL) CHECK(map[2] >= 128 && map[3] == 255); /* z > 0, A = 1 */
+    }
+    EXPECT_STATUS(abtf_fit_read_map(job, ABTF_FIT_MAP_NORMAL, map, sizeof map - 1), ABTF_STATUS_INVALID_ARGUMENT,
+                  "abtf_fit_read_map");
+    EXPECT_MESSAGE_HAS("need 32");
+    EXPECT_STATUS(abtf_fit_read_map(job, 9, map, sizeof map), ABTF_STATUS_INVALID_ARGUMENT, "abtf_fit_read_map");
+    EXPECT_STATUS(abtf_fit_read_map(job, 0, NULL, sizeof map), ABTF_STATUS_NULL_ARGUMENT, "abtf_fit_read_map");
+    EXPECT_STATUS(abtf_fit_wait(NULL), ABTF_STATUS_NULL_ARGUMENT, "abtf_fit_wait");
+    abtf_fit_free(job);
+    abtf_fit_free(NULL);
+}
+
 /* FORMAT.md § 14's Wang layout, written from the text: lowbias32, the edge colours, the atlas index. */
 static uint32_t lowbias32(uint32_t h) {
     h ^= h >> 16;
@@ -857,6 +908,7 @@ int main(int argc, char **argv) {
         check_sh_projection(m);
         check_tiling(m);
         abtf_close(m);
+        check_fit(valid);
     }
 
     /* Same material, LZ4-compressed with mips 8x4, 4x2, 2x1, 1x1: (32 + 8 + 2 + 1) texels x 8 bytes. */

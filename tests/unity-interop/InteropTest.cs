@@ -215,7 +215,7 @@ static class InteropTest
         var files = new Dictionary<string, AbtfFile>();
         foreach (var kv in FileOf)
             files[kv.Key] = AbtfFile.Open(P(kv.Value));
-        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0, shs = 0, fits = 0;
+        int lookups = 0, evaluations = 0, layers = 0, wides = 0, plans = 0, basisValues = 0, keywords = 0, accuracies = 0, shs = 0, fits = 0, fitMaps = 0;
         int tilings = 0, wangUvs = 0;
         files["pca-source"] = AbtfFile.Open(P("pca-source.abtf"));
         var layerHash = new Dictionary<string, ulong>();
@@ -592,6 +592,14 @@ static class InteropTest
                     fits++;
                     break;
                 }
+                case "fitmap":
+                {
+                    // The Lit targets' sRGB flags (Runtime/Core/AbtfLitTargets.cs) as analytic_maps declares them.
+                    var map = (AbtfFitMap)uint.Parse(w[2]);
+                    Check(AbtfLitTargets.IsSrgb(map) == (w[3] == "1"), at + ": " + map + " sRGB as in Rust");
+                    fitMaps++;
+                    break;
+                }
                 case "accuracy":
                 {
                     // AbtfAccuracy.Compare (Runtime/Core) against the same measure computed in Rust.
@@ -615,7 +623,7 @@ static class InteropTest
             }
         }
         Check(lookups >= 100 && evaluations >= 200 && layers >= 30 && wides >= 100 && plans >= 20 && basisValues >= 20
-              && keywords == 7 && accuracies == 6 && shs >= 5 && tilings == 5 && wangUvs == 18 && fits == 3,
+              && keywords == 7 && accuracies == 6 && shs >= 5 && tilings == 5 && wangUvs == 18 && fits == 3 && fitMaps == 9,
               "expected.txt covered " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
               + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues + " basis values, "
               + keywords + " keywords, " + accuracies + " accuracy figures, " + shs + " SH projections, " + tilings

@@ -52,6 +52,7 @@ static class RuntimeLogicTest
             CheckSurfaceValidate();
             CheckPipelineDependency();
             CheckPipelineShaders();
+            CheckFitFallback();
         }
         catch (Exception e)
         {
@@ -210,6 +211,52 @@ static class RuntimeLogicTest
         string why = AbtfMaterialSetup.PipelineProblem();
         Check(why != null && why.Contains("\"MyPipeline\"") && why.Contains("HDRP"), "a custom pipeline: the problem names its tag: " + why);
         GraphicsSettings.defaultRenderPipeline = null;
+    }
+
+    /// <summary>Issue 27 item 5: the fit's Lit target follows the active pipeline; the LOD's transition heights
+    /// fall from the measured level to the fit's and refuse an order Unity's LODGroup cannot draw; the inspector's
+    /// fit row puts the fit's error beside the measured material's.</summary>
+    static void CheckFitFallback()
+    {
+        Check(AbtfFitMaterial.TargetFor(AbtfPipeline.BuiltIn) == AbtfLitTargets.BuiltIn
+              && AbtfFitMaterial.TargetFor(AbtfPipeline.Universal) == AbtfLitTargets.Universal
+              && AbtfFitMaterial.TargetFor(AbtfPipeline.HighDefinition) == AbtfLitTargets.HighDefinition
+              && AbtfFitMaterial.TargetFor(AbtfPipeline.Unsupported) == null,
+              "each pipeline's Lit target; none for a custom pipeline");
+        foreach (AbtfLitTarget t in new[] { AbtfLitTargets.BuiltIn, AbtfLitTargets.Universal, AbtfLitTargets.HighDefinition })
+        {
+            AbtfFitMap[] maps = AbtfLitTargets.MapsOf(t);
+            Check(Array.IndexOf(maps, AbtfFitMap.Normal) >= 0 && Array.IndexOf(maps, AbtfFitMap.SpecularSmoothness) >= 0
+                  && Array.IndexOf(maps, AbtfFitMap.EnergyConservingBaseColor) >= 0,
+                  t.shader + ": the normal, F0 + smoothness and the energy-conserving base colour are on it");
+        }
+        float[] h = AbtfFitLod.TransitionHeights(0.25f, 0.005f);
+        Check(h.Length == 2 && h[0] == 0.25f && h[1] == 0.005f, "the LOD heights: measured above 25 %, the fit above 0.5 %");
+        foreach (float[] bad in new[] { new[] { 0f, 0f }, new[] { 1f, 0.1f }, new[] { 0.2f, 0.2f }, new[] { 0.2f, -0.1f },
+                                        new[] { float.NaN, 0f } })
+        {
+            bool threw = false;
+            try { AbtfFitLod.TransitionHeights(bad[0], bad[1]); }
+            catch (ArgumentOutOfRangeException) { threw = true; }
+            Check(threw, "LOD heights " + bad[0] + ", " + bad[1] + " are refused");
+        }
+        var info = new AbtfMaterialInfo();
+        Check(AbtfImporterEditor.FitSummary(info) == null, "no fit tried: no fit row");
+        info.fitNote = "not fitted: the file has no measured directions";
+        Check(AbtfImporterEditor.FitSummary(info) == "Fit fallback: not fitted: the file has no measured directions",
+              "a failed fit: the row says why");
+        info.fitMaterial = new Material((Shader)null);
+        info.fitModel = "GgxAniso";
+        info.fitSize = new Vector2Int(256, 128);
+        info.fitPsnrDb = 36.44f;
+        info.fitRmsP95 = 0.0123f;
+        info.fitOutlierFraction = 0.031f;
+        info.representationPsnrDb = 48.2f;
+        info.fitNote = "drawn isotropic.";
+        string text = AbtfImporterEditor.FitSummary(info);
+        Check(text.Contains("36.4 dB PSNR against the measured values") && text.Contains("p95 0.0123")
+              && text.Contains("3.1 % of samples") && text.Contains("48.2 dB against its reference raw file")
+              && text.EndsWith("drawn isotropic."), "the fit's error beside the measured material's: " + text);
     }
 
     /// <summary>Issue 25 item 8: AbtfPipelineDependency registers "abtf/render-pipeline" at load without a

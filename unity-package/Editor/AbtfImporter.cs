@@ -32,7 +32,8 @@ namespace Abtf.Editor
     // Version 3: the tiling keywords (ABTF_TILING_WANG from the file, ABTF_TILING_HEX) and seed.
     // Version 4: the info's GPU memory in the format the arrays end in (Unity's BC7 / BC6H compression), and
     // whether Unity compressed them.
-    [ScriptedImporter(4, "abtf")]
+    // Version 5: the analytic fit beside the measured material (a Lit material, its maps and error).
+    [ScriptedImporter(5, "abtf")]
     public sealed class AbtfImporter : ScriptedImporter
     {
         [Tooltip("Largest width/height of the textures; 0 = the file's. Needs a file with mips (abtf assemble --mips).")]
@@ -84,6 +85,20 @@ namespace Abtf.Editor
         [Tooltip("Optional: the raw .abtf this file was converted from (e.g. the source of a PCA), as a project " +
                  "path (Assets/…) or an absolute path: the representation's error is measured against it.")]
         public string referenceRawPath = "";
+
+        [Tooltip("Fit an analytic material beside the measured one (abtf fit's model, through the library): a " +
+                 "URP Lit / HDRP Lit / Standard (Specular setup) material for a far level of detail (GameObject > " +
+                 "ABTF > Add Fit LOD) and for what the ABTF shader cannot draw (HDRP path tracing, lightmap " +
+                 "baking: Tools > ABTF > Use Fit Materials). Takes about 2.8 µs of CPU per texel and direction.")]
+        public bool fitFallback = true;
+
+        [Tooltip("The analytic model: Lambert, GGX, or anisotropic GGX (the glTF keeps the anisotropy; Unity's " +
+                 "Lit shaders draw it isotropic). A one-rotation file is fitted isotropic.")]
+        public AbtfFitModel fitModel = AbtfFitModel.GgxAniso;
+
+        [Tooltip("The fit's maps at most this many texels on their longer side (the arrays' first mip, box-" +
+                 "filtered); 0 = that mip's size.")]
+        [Min(0)] public int fitResolution = 256;
 
         public override void OnImportAsset(AssetImportContext ctx)
         {
@@ -278,6 +293,8 @@ namespace Abtf.Editor
                     mi.accuracyNote += " Not included: the error of Unity's " + compressed + " compression at import.";
             }
 
+            AbtfFitResult fit = fitFallback ? Fit(ctx, file, plan, mi, name) : null;
+
             for (int a = 0; a < arrays.Length; a++)
                 ctx.AddObjectToAsset("layers" + a, arrays[a]);
             if (tables.angleTable != null)
@@ -290,9 +307,82 @@ namespace Abtf.Editor
                 ctx.AddObjectToAsset("remap", tables.remap);
             if (tables.sh != null)
                 ctx.AddObjectToAsset("sh ambient", tables.sh);
+            if (fit != null)
+            {
+                for (int i = 0; i < fit.textures.Length; i++)
+                    ctx.AddObjectToAsset("fit " + fit.maps[i], fit.textures[i]);
+                ctx.AddObjectToAsset("fit material", fit.material);
+            }
             ctx.AddObjectToAsset("info", mi);
             ctx.AddObjectToAsset("material", material);
             ctx.SetMainObject(material);
+        }
+
+        /// <summary>The analytic fit (AbtfFitJob, on the library's thread; the bar shows it and can cancel it)
+        /// as the pipeline's Lit material, its figures in the info. A fit that cannot be made is a warning: the
+        /// measured material imports all the same.</summary>
+        private AbtfFitResult Fit(AssetImportContext ctx, AbtfFile file, AbtfArrayPlan plan, AbtfMaterialInfo mi,
+                                  string name)
+        {
+            string tag;
+            AbtfLitTarget target = AbtfFitMaterial.TargetFor(AbtfMaterialSetup.ActivePipeline(out tag));
+            if (target == null)
+            {
+                ctx.LogImportWarning(name + ": no fit material: the active render pipeline has no Lit shader this " +
+                                     "package knows (Built-in, URP and HDRP only)");
+                return null;
+            }
+            Shader lit = Shader.Find(target.shader);
+            if (lit == null)
+            {
+                ctx.LogImportWarning(name + ": no fit material: the shader \"" + target.shader + "\" is not there");
+                return null;
+            }
+            try
+            {
+                using (AbtfFitJob job = AbtfFitJob.Begin(file, fitModel, plan.FirstFileMip, fitResolution))
+                {
+                    try
+                    {
+                        // Polled for the bar only: the result is the job's, however long the wait.
+                        while (job.Progress().finished == 0)
+                        {
+                            AbtfFitProgress p = job.Progress();
+                            if (EditorUtility.DisplayCancelableProgressBar("Fitting " + name,
+                                    string.Format("{0} of {1} texels", p.texelsFitted, p.texelCount), p.Fraction))
+                                job.Cancel();
+                            System.Threading.Thread.Sleep(50);
+                        }
+                        job.Wait();
+                    }
+                    finally
+                    {
+                        EditorUtility.ClearProgressBar();
+                    }
+                    AbtfFitResult fit = AbtfFitMaterial.Create(job, target, lit, name);
+                    AbtfFitInfo info = fit.info;
+                    mi.fitMaterial = fit.material;
+                    mi.fitModel = info.model.ToString();
+                    mi.fitSize = new Vector2Int((int)info.width, (int)info.height);
+                    mi.fitPsnrDb = (float)info.psnrDb;
+                    mi.fitRmsP95 = (float)info.rmsP95;
+                    mi.fitOutlierFraction = (float)info.outlierFraction;
+                    mi.fitNote = string.Format("{0} fitted at {1} × {2} texels over {3} measured directions, drawn " +
+                                               "with {4}{5}.", info.model, info.width, info.height, info.directions,
+                                               target.shader, info.model == AbtfFitModel.GgxAniso
+                                                   ? " (isotropic there: no Lit shader of Unity's has anisotropic " +
+                                                     "GGX in the Specular workflow)" : "");
+                    if (info.modelChanged != 0)
+                        mi.fitNote += " The file has one rotation: anisotropy cannot be measured, so the fit is isotropic.";
+                    return fit;
+                }
+            }
+            catch (AbtfException e)
+            {
+                ctx.LogImportWarning(name + ": no fit material: " + e.Message);
+                mi.fitNote = "not fitted: " + e.Message;
+                return null;
+            }
         }
 
         /// <summary>The inspector's accuracy figures (AbtfAccuracy, through the library's CPU reference): the

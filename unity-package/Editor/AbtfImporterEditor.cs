@@ -44,6 +44,13 @@ namespace Abtf.Editor
             EditorGUILayout.PropertyField(serializedObject.FindProperty("scene"), true);
             EditorGUILayout.PropertyField(serializedObject.FindProperty("measureAccuracy"));
             EditorGUILayout.PropertyField(serializedObject.FindProperty("referenceRawPath"));
+            SerializedProperty fit = serializedObject.FindProperty("fitFallback");
+            EditorGUILayout.PropertyField(fit);
+            if (fit.boolValue)
+            {
+                EditorGUILayout.PropertyField(serializedObject.FindProperty("fitModel"));
+                EditorGUILayout.PropertyField(serializedObject.FindProperty("fitResolution"));
+            }
             serializedObject.ApplyModifiedProperties();
             ApplyRevertGUI();
 
@@ -58,11 +65,40 @@ namespace Abtf.Editor
                     info.textureSize.x, info.textureSize.y, info.fileSize.x, info.fileSize.y, info.thetaDeg.Length,
                     info.phiDeg.Length, info.materialLayerCount, info.arrayCount, info.sizeMm.x, info.sizeMm.y), MessageType.Info);
                 EditorGUILayout.HelpBox(Costs(info), MessageType.None);
+                string fitText = FitSummary(info);
+                if (fitText != null)
+                    EditorGUILayout.HelpBox(fitText, info.fitMaterial != null ? MessageType.None : MessageType.Warning);
             }
             else if (material == null)
             {
                 EditorGUILayout.HelpBox("The import failed: see the Console for the library's message.", MessageType.Error);
             }
+        }
+
+        /// <summary>The analytic fit's error next to the measured material's (the inspector's fit row), or null
+        /// when the import did not try to fit. The fit's PSNR is against the measured values themselves, at every
+        /// measured direction: what the measurement holds that the best single lobe does not.</summary>
+        public static string FitSummary(AbtfMaterialInfo info)
+        {
+            if (info == null || (info.fitMaterial == null && string.IsNullOrEmpty(info.fitNote)))
+                return null;
+            if (info.fitMaterial == null || float.IsNaN(info.fitPsnrDb))
+                return "Fit fallback: " + info.fitNote;
+            var sb = new System.Text.StringBuilder();
+            sb.AppendFormat("Fit fallback ({0}, {1} × {2}): {3:0.0} dB PSNR against the measured values at every " +
+                            "measured direction; per-texel RMS error p95 {4:0.0000}; {5:0.0} % of samples down-weighted. ",
+                            info.fitModel, info.fitSize.x, info.fitSize.y, info.fitPsnrDb, info.fitRmsP95,
+                            100.0 * info.fitOutlierFraction);
+            // The measured material at the same directions: its own texels (raw), or its representation's error.
+            if (!float.IsNaN(info.representationPsnrDb))
+                sb.AppendFormat("The measured material at the same directions: {0:0.0} dB against its reference raw " +
+                                "file. ", info.representationPsnrDb);
+            else if (info.pcaBasisCount > 0)
+                sb.Append("The measured material is a PCA: set a reference raw file to measure it at the same directions. ");
+            else
+                sb.Append("The measured material holds the measured values themselves at those directions. ");
+            sb.Append(info.fitNote);
+            return sb.ToString().TrimEnd();
         }
 
         /// <summary>What the chosen representation, order and scene plan cost: GPU memory, slices loaded and

@@ -66,6 +66,30 @@ namespace Abtf
         [Tooltip("What the figures above compared, in words.")]
         public string accuracyNote = "";
 
+        [Tooltip("The analytic fit's material (the importer's Fit Fallback): the pipeline's Lit shader with the " +
+                 "fitted maps; null when not fitted.")]
+        public Material fitMaterial;
+
+        [Tooltip("The fitted model (Lambert, Ggx, GgxAniso).")]
+        public string fitModel = "";
+
+        [Tooltip("Texels of the fit's maps.")]
+        public Vector2Int fitSize;
+
+        [Tooltip("The fit against the measured values at every measured direction: 10 log10(1 / MSE) over texels, " +
+                 "directions and channels, dB (NaN: not fitted).")]
+        public float fitPsnrDb = float.NaN;
+
+        [Tooltip("The 95th percentile of the per-texel RMS error (the file's units: π · BRDF · cos θ).")]
+        public float fitRmsP95 = float.NaN;
+
+        [Tooltip("The share of samples the fit's robust rounds down-weighted (shadows, inter-reflection, lobes " +
+                 "the model lacks).")]
+        public float fitOutlierFraction = float.NaN;
+
+        [Tooltip("What was fitted, and how it is drawn, in words.")]
+        public string fitNote = "";
+
         [Tooltip("Texture arrays the layers were split over (SystemInfo.maxTextureArraySlices).")]
         public int arrayCount = 1;
 

@@ -46,6 +46,11 @@ namespace Abtf
                  "with different seeds do not look alike).")]
         [Min(0)] public int tilingSeed;
 
+        [Tooltip("Draw the analytic fit instead (the import's Fit Fallback: the pipeline's Lit material, tiled " +
+                 "alike): for HDRP path tracing and lightmap baking, which the ABTF shader takes no part in. " +
+                 "Tools > ABTF > Use Fit Materials sets it on every surface.")]
+        public bool useFit;
+
         [Tooltip("Size of the surface in metres along u and v; (0, 0) = from the mesh bounds × scale " +
                  "(the two largest extents, assuming uv 0..1 spans them).")]
         public Vector2 surfaceSizeMetres;
@@ -208,24 +213,34 @@ namespace Abtf
             return new Vector2(surface.x * 1000f / info.sizeMm.x, surface.y * 1000f / info.sizeMm.y);
         }
 
-        /// <summary>Puts a per-object copy of the material, with the tiling set, on the renderer.</summary>
+        /// <summary>Puts a per-object copy of the material, with the tiling set, on the renderer (of the fit's
+        /// material with <see cref="useFit"/>, when the import made one).</summary>
         public void Apply()
         {
             var r = GetComponent<Renderer>();
             if (r == null || material == null)
                 return;
-            if (_instance == null || _instance.shader != material.shader)
+            bool fit = useFit && info != null && info.fitMaterial != null;
+            Material source = fit ? info.fitMaterial : material;
+            if (_instance == null || _instance.shader != source.shader)
             {
                 DestroyInstance();
-                _instance = new Material(material);
-                _instance.name = material.name + " (ABTF surface)";
+                _instance = new Material(source);
+                _instance.name = source.name + " (ABTF surface)";
                 _instance.hideFlags = HideFlags.DontSave;
             }
             else
             {
-                _instance.CopyPropertiesFromMaterial(material);
+                _instance.CopyPropertiesFromMaterial(source);
             }
             Vector2 t = Tiling();
+            if (fit)
+            {
+                // The Lit shaders' [MainTexture] scale applies to all of their maps.
+                _instance.mainTextureScale = t;
+                r.sharedMaterial = _instance;
+                return;
+            }
             _instance.SetVector(AbtfShaderIds.Tiling, new Vector4(t.x, t.y, 0f, 0f));
             if (overrideTiling)
             {

@@ -35,6 +35,10 @@ const USAGE: &str = "usage: cargo xtask <command>
                 tarball): with ABTF_UNITY_BUILTIN_SHADERS / ABTF_UNITY_URP_PACKAGES /
                 ABTF_UNITY_HDRP_PACKAGES also against copies of Unity's own Built-in includes / URP,
                 HDRP and SRP core packages
+  unity-lit-names
+                only the fit materials' Lit property and keyword names (unity-package/Runtime/Core/
+                AbtfLitTargets.cs) against the Lit shaders of the copies those variables name (also
+                part of unity-check and unity-shaders)
   unity-glslang-copy SRC DST
                 the glslang-compilable copy of the SRP packages in SRC (a project's Packages/) that
                 those checks use, into DST (to compile a pass by hand)
@@ -84,6 +88,9 @@ fn main() {
                     },
                 )
             })
+        }
+        Some("unity-lit-names") => {
+            unity::lit_names::check(&root.join(unity::PACKAGE_DIR)).map(|_| ())
         }
         Some("unity-glslang-copy") => match (args.get(1), args.get(2)) {
             (Some(src), Some(dst)) => {

@@ -134,6 +134,7 @@ pub fn fit_maps(
         mip: 0,
         max_side: 0,
         scratch_dir: Some(scratch_parent(near)),
+        exclude_nodes: Vec::new(),
     };
     let maps = fit_file(file, model, &opts, &bars).context("cannot fit the material")?;
     bars.nodes.finish();

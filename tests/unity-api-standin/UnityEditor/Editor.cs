@@ -63,6 +63,8 @@ namespace UnityEditor
     {
         public static void DisplayProgressBar(string title, string info, float progress) { }
         public static void ClearProgressBar() { }
+        // Editor/Mono/EditorUtility.bindings.cs: 6000.0.78f1 line 188, 2022.3.76f1 line 186.
+        public static bool DisplayCancelableProgressBar(string title, string info, float progress) { return false; }
         public static bool DisplayDialog(string title, string message, string ok) { return false; }
         public static void CompressTexture(Texture2D texture, TextureFormat format, TextureCompressionQuality quality) { }
         // Editor/Mono/EditorUtility.bindings.cs: 6000.0.78f1 line 123, 2022.3.76f1 line 122.
@@ -85,6 +87,10 @@ namespace UnityEditor
         public static string[] FindAssets(string filter, string[] searchInFolders) { return null; }
         public static string GUIDToAssetPath(string guid) { return null; }
         public static T LoadAssetAtPath<T>(string assetPath) where T : Object { return null; }
+        // Modules/AssetDatabase/Editor/ScriptBindings/AssetDatabase.bindings.cs: GetAssetPath 6000.0.78f1
+        // line 315 / 2022.3.76f1 line 239, LoadAllAssetsAtPath line 394 / 307.
+        public static string GetAssetPath(Object assetObject) { return null; }
+        public static Object[] LoadAllAssetsAtPath(string assetPath) { return null; }
         public static void ImportAsset(string path, ImportAssetOptions options) { }
         public static bool DeleteAsset(string path) { return false; }
         // The same file: 6000.0.78f1 line 301, 2022.3.76f1 line 226.
@@ -144,6 +150,10 @@ namespace UnityEditor
     public sealed class Selection
     {
         public static Object activeObject { get { return null; } set { } }
+        // Editor/Mono/Selection/Selection.bindings.cs (2022.3.76f1: Editor/Mono/Selection.bindings.cs):
+        // gameObjects line 60, activeGameObject line 67.
+        public static GameObject[] gameObjects { get { return null; } }
+        public static GameObject activeGameObject { get { return null; } set { } }
     }
 
     public class PreviewRenderUtility
@@ -222,5 +232,7 @@ namespace UnityEditor.SceneManagement
     public sealed class EditorSceneManager
     {
         public static UnityEngine.SceneManagement.Scene NewScene(NewSceneSetup setup, NewSceneMode mode) { return default(UnityEngine.SceneManagement.Scene); }
+        // Editor/Mono/EditorSceneManager.bindings.cs line 233 (6000.0.78f1 and 2022.3.76f1).
+        public static void MarkAllScenesDirty() { }
     }
 }

@@ -120,6 +120,11 @@ namespace UnityEngine
         public Vector3 position { get { return default(Vector3); } set { } }
         public Quaternion rotation { get { return default(Quaternion); } set { } }
         public Vector3 localScale { get { return default(Vector3); } set { } }
+        // Runtime/Transform/ScriptBindings/Transform.bindings.cs (both versions): localPosition line 29,
+        // localRotation line 60, SetParent(Transform, bool) line 106.
+        public Vector3 localPosition { get { return default(Vector3); } set { } }
+        public Quaternion localRotation { get { return default(Quaternion); } set { } }
+        public void SetParent(Transform parent, bool worldPositionStays) { }
         public Vector3 lossyScale { get { return default(Vector3); } }
         // Runtime/Transform/ScriptBindings/Transform.bindings.cs lines 48-54 (both versions).
         public Vector3 right { get { return default(Vector3); } set { } }
@@ -139,6 +144,8 @@ namespace UnityEngine
         public static void Log(object message) { }
         public static void LogError(object message, Object context) { }
         public static void LogWarning(object message) { }
+        // Runtime/Export/Debug/Debug.bindings.cs: 6000.0.78f1 line 216, 2022.3.76f1 line 195.
+        public static void LogWarning(object message, Object context) { }
         public static void LogException(Exception exception) { }
     }
 

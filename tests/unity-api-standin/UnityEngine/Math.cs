@@ -9,6 +9,9 @@ namespace UnityEngine
         public Vector2(float x, float y) { this.x = x; this.y = y; }
         public static Vector2 one { get { return default(Vector2); } }
         public static Vector2 operator /(Vector2 a, float d) { return a; }
+        // Runtime/Export/Math/Vector2.cs lines 369 and 379 (6000.0.78f1 and 2022.3.76f1).
+        public static bool operator ==(Vector2 lhs, Vector2 rhs) { return lhs.x == rhs.x && lhs.y == rhs.y; }
+        public static bool operator !=(Vector2 lhs, Vector2 rhs) { return !(lhs == rhs); }
     }
 
     public struct Vector2Int
@@ -25,6 +28,8 @@ namespace UnityEngine
         public float z;
         public Vector3(float x, float y, float z) { this.x = x; this.y = y; this.z = z; }
         public static Vector3 one { get { return default(Vector3); } }
+        // Runtime/Export/Math/Vector3.cs line 425 (6000.0.78f1 and 2022.3.76f1).
+        public static Vector3 zero { get { return default(Vector3); } }
         public static Vector3 operator +(Vector3 a, Vector3 b) { return a; }
         public static Vector3 operator -(Vector3 a) { return a; }
     }

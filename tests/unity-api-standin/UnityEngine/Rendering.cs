@@ -70,6 +70,10 @@ namespace UnityEngine
         public void SetVector(int nameID, Vector4 value) { }
         public void SetFloat(int nameID, float value) { }
         public void SetFloat(string name, float value) { }
+        // Runtime/Export/Shaders/Material.cs line 124 (6000.0.78f1 and 2022.3.76f1).
+        public void SetColor(string name, Color value) { }
+        // Runtime/Export/Shaders/Material.bindings.cs: mainTextureScale 6000.0.78f1 line 101, 2022.3.76f1 line 98.
+        public Vector2 mainTextureScale { get { return default(Vector2); } set { } }
         public void EnableKeyword(string keyword) { }
         public void DisableKeyword(string keyword) { }
         public bool IsKeywordEnabled(string keyword) { return false; }
@@ -98,8 +102,38 @@ namespace UnityEngine
         private Material standinSharedMaterial;
         // Runtime/Export/Graphics/GraphicsRenderers.bindings.cs: 2022.3.76f1 line 166, 6000.0.78f1 line 176.
         public Material sharedMaterial { get { return standinSharedMaterial; } set { standinSharedMaterial = value; } }
+        // The same file: sharedMaterials 6000.0.78f1 line 177, 2022.3.76f1 line 167.
+        public Material[] sharedMaterials { get { return new[] { standinSharedMaterial }; } set { } }
         // Runtime/Export/Graphics/GraphicsRenderers.bindings.cs: 6000.0.78f1 line 98, 2022.3.76f1 line 92 (UInt32).
         public uint renderingLayerMask { get { return 0; } set { } }
+        // The same file: shadowCastingMode 6000.0.78f1 line 83, 2022.3.76f1 line 79.
+        public Rendering.ShadowCastingMode shadowCastingMode { get { return 0; } set { } }
+    }
+
+    // Runtime/Export/Graphics/LOD.bindings.cs, identical in 6000.0.78f1 and 2022.3.76f1: LODFadeMode line 12,
+    // struct LOD line 20 (its constructor line 23), class LODGroup : Component line 43, RecalculateBounds
+    // line 73, GetLODs line 74, SetLODs line 81.
+    public enum LODFadeMode { None = 0, CrossFade = 1, SpeedTree = 2 }
+
+    public struct LOD
+    {
+        public LOD(float screenRelativeTransitionHeight, Renderer[] renderers)
+        {
+            this.screenRelativeTransitionHeight = screenRelativeTransitionHeight;
+            this.fadeTransitionWidth = 0;
+            this.renderers = renderers;
+        }
+        public float screenRelativeTransitionHeight;
+        public float fadeTransitionWidth;
+        public Renderer[] renderers;
+    }
+
+    public class LODGroup : Component
+    {
+        public LODFadeMode fadeMode { get { return 0; } set { } }
+        public void RecalculateBounds() { }
+        public LOD[] GetLODs() { return null; }
+        public void SetLODs(LOD[] lods) { }
     }
 
     public class MeshRenderer : Renderer
@@ -206,6 +240,10 @@ namespace UnityEngine
 
 namespace UnityEngine.Rendering
 {
+    // Runtime/Export/Graphics/GraphicsEnums.cs (namespace UnityEngine.Rendering): 6000.0.78f1 line 1381,
+    // 2022.3.76f1 line 1348.
+    public enum ShadowCastingMode { Off = 0, On = 1, TwoSided = 2, ShadowsOnly = 3 }
+
     public enum GraphicsDeviceType { Direct3D11 = 2, Metal = 16, Direct3D12 = 18, Vulkan = 21 }
 
     // Runtime/Export/RenderPipeline/RenderPipelineAsset.cs (6000.0.78f1 line 76, 2022.3.76f1 line 68):

@@ -193,7 +193,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<(), String> {
     if let Err(e) = &tiling {
         eprintln!("report: tiling not measured: {e}");
     }
-    let fits = analytic::measure(&tmp, &grid, cfg.size, cfg.directions);
+    let fits = analytic::measure(&tmp, &cfg.images, &grid, cfg.size, cfg.directions);
     if let Err(e) = &fits {
         eprintln!("report: the analytic fit not measured: {e}");
     }

@@ -132,6 +132,13 @@ pub fn write(dir: &Path) -> Result<Vec<PathBuf>, String> {
         &mut text,
     )?;
     fit_lines(&pca, "pca", AnalyticModel::Ggx, 0, 0, &mut text)?;
+    for map in abtf::analytic_maps::FitMap::ALL {
+        text.push_str(&format!(
+            "fitmap - {} {}\n",
+            map as u32,
+            u32::from(map.srgb())
+        ));
+    }
     for k in abtf::keyword::ALL.iter().filter(|k| k.plan_bit != 0) {
         text.push_str(&format!("keyword - {} {}\n", k.plan_bit, k.name));
     }
@@ -187,6 +194,7 @@ fn fit_lines(
         mip,
         max_side,
         scratch_dir: None,
+        exclude_nodes: Vec::new(),
     };
     let maps = fitted::fit_file(&m, fitted_as, &opts, &fitted::Unobserved)
         .map_err(|e| format!("{}: fit: {e}", path.display()))?;

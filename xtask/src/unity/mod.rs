@@ -16,6 +16,7 @@ mod bindings;
 mod csharp;
 mod fixtures;
 mod layout;
+pub mod lit_names;
 pub mod plugins;
 mod sample;
 pub mod shaders;

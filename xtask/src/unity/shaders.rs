@@ -267,7 +267,7 @@ fn builtin_glslang_defines() -> Vec<String> {
 /// The `RELEASE@DIR` entries of the environment variable `env` (separated like PATH): each release,
 /// its `UNITY_VERSION` and its folder, which must hold every file of `required` (else the error says
 /// to name `what`).
-fn release_copies(
+pub(super) fn release_copies(
     env: &str,
     required: &[&str],
     what: &str,
@@ -664,6 +664,8 @@ pub fn check(root: &Path, pkg: &Path, coverage: Coverage) -> Result<(), String> 
         compiles.compiled,
         compiles.same
     );
+    // The fit's Lit materials' names against the same copies of Unity's files.
+    super::lit_names::check(pkg)?;
     Ok(())
 }
 

@@ -244,6 +244,7 @@ pub unsafe extern "C" fn abtf_fit_begin(
             mip: o.mip,
             max_side: o.max_side,
             scratch_dir: None,
+            exclude_nodes: Vec::new(),
         };
         let thread = std::thread::Builder::new()
             .name("abtf-fit".into())

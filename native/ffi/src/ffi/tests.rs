@@ -489,6 +489,7 @@ fn a_fit_job_gives_the_cores_maps_and_outlives_its_material() {
                 mip: 0,
                 max_side: 2,
                 scratch_dir: None,
+                exclude_nodes: Vec::new(),
             },
             &fitted::Unobserved,
         )
@@ -545,6 +546,7 @@ fn a_cancelled_fit_fails_and_has_no_result() {
         mip: 0,
         max_side: 0,
         scratch_dir: None,
+        exclude_nodes: Vec::new(),
     };
     let watch = AfterOneNode(AtomicU64::new(0));
     let e = fit_file(&file, AnalyticModel::Ggx, &opts, &watch).unwrap_err();
