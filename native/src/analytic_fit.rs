@@ -240,8 +240,17 @@ pub struct FitScratch {
     jacobian: Vec<[f64; K]>,
 }
 
-/// The weighted residuals (3 per sample) of the best linear part for shape `x`, into `out`; returns
-/// the linear part (per channel: folded albedo, F0) and the weighted sum of squares.
+/// The weight of the prior that keeps the normal flat where the samples do not say otherwise: two extra
+/// residuals, this times each slope. Where the lights measure a slope it costs next to nothing (a 45°
+/// tilt adds 1e-6 to a sum of squares of typically 1e-2); where they cannot — every light in one plane,
+/// as a one-rotation file's or one whose rotations are a half turn apart, leaves the slope across that
+/// plane trading against the albedo alone — it holds that slope at 0 instead of letting round-off
+/// decide it (issue 27: a fit with half the rotations held out went to 5 dB at them without it).
+const SLOPE_PRIOR: f64 = 1e-3;
+
+/// The weighted residuals (3 per sample, then the two slope-prior terms) of the best linear part for
+/// shape `x`, into `out`; returns the linear part (per channel: folded albedo, F0) and the weighted
+/// sum of squares.
 fn residuals(
     model: AnalyticModel,
     x: &Params,
@@ -268,6 +277,11 @@ fn residuals(
             cost += r * r;
             out.push(r);
         }
+    }
+    for slope in [x[0], x[1]] {
+        let r = SLOPE_PRIOR * slope.clamp(-MAX_SLOPE, MAX_SLOPE);
+        cost += r * r;
+        out.push(r);
     }
     s.diffuse = d;
     s.spec = sp;

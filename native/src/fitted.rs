@@ -165,18 +165,51 @@ pub fn error_stats(maps: &FittedMaps, directions: u32) -> ErrorStats {
     }
 }
 
-/// The model fitted for `requested` on `file`, and what the user should know: a one-rotation file
-/// cannot show anisotropy (`ggx-aniso` becomes `ggx`); a PCA or BC file is fitted through its
-/// decoder, so the fit includes the representation's error.
-pub fn fitted_model(file: &MaterialFile, requested: AnalyticModel) -> (AnalyticModel, Vec<String>) {
+/// The distinct azimuths of the measured nodes not in `exclude`, modulo a half turn (degrees, 0.01°
+/// apart): the anisotropic lobe is symmetric under a half turn, so φ and φ + 180° tell it nothing new.
+fn distinct_half_turn_azimuths(file: &MaterialFile, exclude: &[u32]) -> usize {
+    let grid = file.grid();
+    let mut seen: Vec<f32> = Vec::new();
+    for n in 0..grid.measured_node_count() {
+        if exclude.contains(&n) {
+            continue;
+        }
+        let (t, p) = grid.node_angles(n).expect("a measured node");
+        if t <= 0.0 {
+            continue; // at the pole every azimuth is the same direction
+        }
+        let a = p.rem_euclid(180.0);
+        if !seen
+            .iter()
+            .any(|&s| (s - a).abs() < 0.01 || (s - a).abs() > 179.99)
+        {
+            seen.push(a);
+        }
+    }
+    seen.len()
+}
+
+/// The model fitted for `requested` on `file` (its nodes but `exclude`), and what the user should
+/// know: anisotropy needs two azimuths that are not a half turn apart (a one-rotation file, or one
+/// whose rotations are 180° apart, cannot show it: `ggx-aniso` becomes `ggx`); a PCA or BC file is
+/// fitted through its decoder, so the fit includes the representation's error.
+pub fn fitted_model(
+    file: &MaterialFile,
+    requested: AnalyticModel,
+    exclude: &[u32],
+) -> (AnalyticModel, Vec<String>) {
     let mut notes = Vec::new();
     let mut model = requested;
-    if file.grid().phi_count() == 1 && model == AnalyticModel::GgxAniso {
-        notes.push(
+    if model == AnalyticModel::GgxAniso && distinct_half_turn_azimuths(file, exclude) < 2 {
+        notes.push(if file.grid().phi_count() == 1 {
             "the file has one rotation (one azimuth per ring): anisotropy cannot be measured, so the \
              fit is isotropic (ggx)"
-                .to_string(),
-        );
+                .to_string()
+        } else {
+            "the azimuths fitted are all a half turn apart (the anisotropic lobe looks the same from \
+             φ and φ + 180°): anisotropy cannot be measured, so the fit is isotropic (ggx)"
+                .to_string()
+        });
         model = AnalyticModel::Ggx;
     }
     if !matches!(file.representation(), Representation::Raw(_)) {
@@ -391,6 +424,76 @@ mod tests {
         assert_eq!(fitted_size(300, 100, 256), (2, 150, 50));
         assert_eq!(fitted_size(257, 3, 256), (2, 129, 2));
         assert_eq!(fitted_size(100, 100, 256), (1, 100, 100));
+    }
+
+    fn file_with(phi: Vec<f32>, dir: &std::path::Path) -> MaterialFile {
+        let grid = crate::AngleGrid::new(vec![30.0, 60.0], phi).unwrap();
+        let layers: Vec<_> = (0..grid.measured_node_count())
+            .map(|i| LinearImage::filled(2, 2, [0.1 + i as f32 * 0.01, 0.2, 0.3, 1.0]))
+            .collect();
+        let path = dir.join("f.abtf");
+        crate::write_material(&path, grid, &layers, crate::WriteOptions::default()).unwrap();
+        MaterialFile::open(&path).unwrap()
+    }
+
+    #[test]
+    fn anisotropy_needs_two_azimuths_that_are_not_a_half_turn_apart() {
+        let dir = tempfile::tempdir().unwrap();
+        let aniso = AnalyticModel::GgxAniso;
+        let half_turn = file_with(vec![0.0, 180.0], dir.path());
+        let (m, notes) = fitted_model(&half_turn, aniso, &[]);
+        assert_eq!(m, AnalyticModel::Ggx);
+        assert!(
+            notes[0].contains("half a turn") || notes[0].contains("half turn"),
+            "{notes:?}"
+        );
+        let four = file_with(vec![0.0, 90.0, 180.0, 270.0], dir.path());
+        assert_eq!(fitted_model(&four, aniso, &[]).0, aniso);
+        // Holding out φ 90° and 270° on both rings leaves 0° and 180° only.
+        let odd: Vec<u32> = [1, 3, 5, 7].to_vec();
+        assert_eq!(fitted_model(&four, aniso, &odd).0, AnalyticModel::Ggx);
+        // A file of one rotation says so; isotropic models stay as asked.
+        let one = file_with(vec![0.0], dir.path());
+        let (m, notes) = fitted_model(&one, aniso, &[]);
+        assert_eq!(m, AnalyticModel::Ggx);
+        assert!(notes[0].contains("one rotation"), "{notes:?}");
+        assert_eq!(
+            fitted_model(&one, AnalyticModel::Lambert, &[]).0,
+            AnalyticModel::Lambert
+        );
+    }
+
+    #[test]
+    fn excluded_nodes_are_left_out_and_excluding_all_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = file_with(vec![0.0, 90.0, 180.0, 270.0], dir.path());
+        let opts = |exclude: Vec<u32>| FitFileOptions {
+            model: AnalyticModel::Lambert,
+            mip: 0,
+            max_side: 0,
+            scratch_dir: None,
+            exclude_nodes: exclude,
+        };
+        struct Count(std::sync::atomic::AtomicU64);
+        impl FitObserver for Count {
+            fn nodes_read(&self, n: u64) {
+                self.0.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+        let c = Count(std::sync::atomic::AtomicU64::new(0));
+        fit_file(&f, AnalyticModel::Lambert, &opts(vec![1, 3]), &c).unwrap();
+        assert_eq!(c.0.load(std::sync::atomic::Ordering::Relaxed), 6);
+        let e = fit_file(
+            &f,
+            AnalyticModel::Lambert,
+            &opts((0..8).collect()),
+            &Unobserved,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("every measured node is excluded"),
+            "{e}"
+        );
     }
 
     #[test]

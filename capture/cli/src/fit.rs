@@ -88,7 +88,7 @@ pub fn fit(opts: &FitOptions) -> Result<FitReport> {
     }
     let file = MaterialFile::open(&opts.input)
         .with_context(|| format!("cannot open {}", opts.input.display()))?;
-    let (model, notes) = fitted_model(&file, opts.model);
+    let (model, notes) = fitted_model(&file, opts.model, &[]);
     let representation = file.representation().name();
     let maps = fit_maps(&file, model, opts.quiet, &opts.out)?;
     let size_mm = file.metadata().size_mm;

@@ -82,7 +82,6 @@ fn held_out_rows(tmp: &Path, images: &Path) -> Result<Vec<HeldOutRow>, String> {
         let file = MaterialFile::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let grid = file.grid().clone();
         let (w, h) = (file.width(), file.height());
-        let (model, _) = fitted_model(&file, AnalyticModel::GgxAniso);
         // Every other rotation held out (φ index odd).
         let held: Vec<u32> = (0..grid.theta_count())
             .flat_map(|t| (1..grid.phi_count()).step_by(2).map(move |p| (t, p)))
@@ -91,6 +90,8 @@ fn held_out_rows(tmp: &Path, images: &Path) -> Result<Vec<HeldOutRow>, String> {
         if held.is_empty() {
             return Err(format!("{name}: one rotation, nothing to hold out"));
         }
+        // The model both fits can show: anisotropy only where the kept rotations measure it.
+        let (model, _) = fitted_model(&file, AnalyticModel::GgxAniso, &held);
         let opts = |exclude: Vec<u32>| FitFileOptions {
             model,
             mip: 0,

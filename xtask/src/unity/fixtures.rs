@@ -188,7 +188,7 @@ fn fit_lines(
     use abtf::analytic_maps::{encode, FitMap, MapScales};
     use abtf::fitted;
     let m = Material::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let (fitted_as, _) = fitted::fitted_model(&m, model);
+    let (fitted_as, _) = fitted::fitted_model(&m, model, &[]);
     let opts = fitted::FitFileOptions {
         model,
         mip,

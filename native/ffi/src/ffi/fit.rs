@@ -283,7 +283,7 @@ fn fit(
     opts: &FitFileOptions,
     counters: &Counters,
 ) -> Result<Fitted, (AbtfStatus, String)> {
-    let (model, _notes) = fitted::fitted_model(m, requested);
+    let (model, _notes) = fitted::fitted_model(m, requested, &[]);
     let maps = fitted::fit_file(m, model, opts, counters)
         .map_err(|e| (AbtfStatus::from(&e), e.to_string()))?;
     let directions = m.grid().measured_node_count();
