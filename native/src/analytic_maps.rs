@@ -16,7 +16,11 @@
 //! | [`FitMap::Residual`] | RMS error / `residual_scale` | 〃 | 〃 | 1 | — (where the model fails) |
 //! | [`FitMap::SpecularSmoothness`] | F0 (sRGB) | 〃 | 〃 | smoothness = 1 − roughness | URP Lit Specular workflow and Built-in Standard (Specular setup) `_SpecGlossMap`, HDRP Lit `_SpecularColorMap` (RGB) |
 //! | [`FitMap::HdrpMask`] | metallic 0 | occlusion 1 | detail mask 1 | smoothness | HDRP Lit `_MaskMap` |
-//! | [`FitMap::EnergyConservingBaseColor`] | diffuse / (1 − max F0) (sRGB) | 〃 | 〃 | 1 | URP Lit / Built-in Standard `_BaseMap` / `_MainTex` |
+//! | [`FitMap::EnergyConservingBaseColor`] | diffuse / (1 − max F0) (sRGB) | 〃 | 〃 | 1 | URP Lit / Built-in Standard `_BaseMap` / `_MainTex`, HDRP Lit Specular Color `_BaseColorMap` |
+//! | [`FitMap::HdrpAnisoBaseColor`] | metallic-workflow base colour b (sRGB) | 〃 | 〃 | 1 | HDRP Lit Anisotropy `_BaseColorMap` |
+//! | [`FitMap::HdrpAnisoMask`] | metallic m | occlusion 1 | detail mask 1 | smoothness of the mean α | HDRP Lit Anisotropy `_MaskMap` |
+//! | [`FitMap::HdrpTangent`] | direction cos · ½ + ½ | direction sin · ½ + ½ | ½ (z = 0) | 1 | HDRP Lit `_TangentMap` |
+//! | [`FitMap::HdrpAnisotropy`] | HDRP anisotropy a | a | a | 1 | HDRP Lit `_AnisotropyMap` (× `_Anisotropy` = 1) |
 //!
 //! The last one exists because URP's and Built-in's specular workflow scale the albedo by one minus
 //! the specular colour's largest channel (URP `BRDF.hlsl` `InitializeBRDFData`: `oneMinusReflectivity
@@ -24,6 +28,14 @@
 //! `EnergyConservationBetweenDiffuseAndSpecular`), and the fitted model does not (three.js's
 //! `RE_Direct_Physical`, [`crate::analytic`]): dividing by it first gives the fitted diffuse back
 //! (clamped to 1 where max F0 is close to 1).
+//!
+//! HDRP Lit's Anisotropy material type is a metallic workflow (diffuse = b · (1 − m), F0 = lerp(0.04,
+//! b, m): HDRP Lit.hlsl `ComputeDiffuseColor`, `ComputeFresnel0` with `DEFAULT_SPECULAR_VALUE`) with
+//! Imageworks' parametrisation of the lobe (SRP core CommonMaterial.hlsl `ConvertValueAnisotropyToValueTB`:
+//! α_T = α (1 + a), α_B = α (1 − a), α = perceptual roughness²). The fit's lobe (glTF: α_t = mix(α, 1,
+//! s²) along the direction, α_b = α) maps onto it exactly — α = (α_t + α_b) / 2, a = (α_t − α_b) /
+//! (α_t + α_b) ≥ 0, the tangent along the direction — and its colours in the least-squares sense:
+//! [`metallic_workflow`].
 
 use crate::analytic::AnalyticTexel;
 use crate::texel::linear_to_srgb;
@@ -41,11 +53,15 @@ pub enum FitMap {
     SpecularSmoothness = 6,
     HdrpMask = 7,
     EnergyConservingBaseColor = 8,
+    HdrpAnisoBaseColor = 9,
+    HdrpAnisoMask = 10,
+    HdrpTangent = 11,
+    HdrpAnisotropy = 12,
 }
 
 impl FitMap {
     /// Every map, in code order.
-    pub const ALL: [FitMap; 9] = [
+    pub const ALL: [FitMap; 13] = [
         FitMap::BaseColor,
         FitMap::Normal,
         FitMap::MetallicRoughness,
@@ -55,6 +71,10 @@ impl FitMap {
         FitMap::SpecularSmoothness,
         FitMap::HdrpMask,
         FitMap::EnergyConservingBaseColor,
+        FitMap::HdrpAnisoBaseColor,
+        FitMap::HdrpAnisoMask,
+        FitMap::HdrpTangent,
+        FitMap::HdrpAnisotropy,
     ];
 
     /// The map of a C ABI code.
@@ -70,6 +90,7 @@ impl FitMap {
                 | FitMap::SpecularColor
                 | FitMap::SpecularSmoothness
                 | FitMap::EnergyConservingBaseColor
+                | FitMap::HdrpAnisoBaseColor
         )
     }
 }
@@ -103,6 +124,47 @@ fn unorm8(x: f32) -> u8 {
 
 fn srgb8(x: f32) -> u8 {
     (linear_to_srgb(x) * 255.0 + 0.5) as u8
+}
+
+/// The metallic-workflow colours closest to a texel's diffuse and F0 (HDRP Lit's Anisotropy type):
+/// (base colour b, metallic m) minimising Σ_c (b_c (1 − m) − diffuse_c)² + (0.04 (1 − m) + m b_c −
+/// F0_c)², b in [0, 1], m on a grid of 1/64 — for each m the b_c are a one-variable least squares.
+/// A dielectric (F0 0.04) gives m = 0 and b = the diffuse; a bare metal (diffuse 0) m = 1 and b = F0.
+pub fn metallic_workflow(diffuse: [f32; 3], f0: [f32; 3]) -> ([f32; 3], f32) {
+    let mut best = (f64::INFINITY, [0.0f32; 3], 0.0f32);
+    for step in 0..=64 {
+        let m = f64::from(step) / 64.0;
+        let (a, c) = (1.0 - m, 0.04 * (1.0 - m));
+        let denom = a * a + m * m;
+        let mut b = [0.0f32; 3];
+        let mut cost = 0.0;
+        for ch in 0..3 {
+            let (d, f) = (f64::from(diffuse[ch]), f64::from(f0[ch]));
+            let bc = if denom > 0.0 {
+                ((a * d + m * (f - c)) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            cost += (bc * a - d).powi(2) + (c + m * bc - f).powi(2);
+            b[ch] = bc as f32;
+        }
+        if cost < best.0 {
+            best = (cost, b, m as f32);
+        }
+    }
+    (best.1, best.2)
+}
+
+/// HDRP's (α, a) for a texel's lobe (module docs): the mean of the two α, and the anisotropy.
+pub fn hdrp_anisotropy(t: &AnalyticTexel) -> (f64, f64) {
+    let (at, ab) = crate::analytic::alphas(t);
+    let alpha = 0.5 * (at + ab);
+    let a = if at + ab > 0.0 {
+        (at - ab) / (at + ab)
+    } else {
+        0.0
+    };
+    (alpha, a)
 }
 
 /// One texel of `map`. `rms` is the texel's RMS error (only [`FitMap::Residual`] reads it).
@@ -146,6 +208,23 @@ pub fn encode_texel(map: FitMap, t: &AnalyticTexel, rms: f32, scales: &MapScales
             let keep = (1.0 - reflectivity).max(1e-3);
             let c = t.diffuse.map(|d| srgb8(d / keep));
             [c[0], c[1], c[2], 255]
+        }
+        FitMap::HdrpAnisoBaseColor => {
+            let c = metallic_workflow(t.diffuse, t.f0).0.map(srgb8);
+            [c[0], c[1], c[2], 255]
+        }
+        FitMap::HdrpAnisoMask => {
+            let m = metallic_workflow(t.diffuse, t.f0).1;
+            let (alpha, _) = hdrp_anisotropy(t);
+            [unorm8(m), 255, 255, unorm8(1.0 - alpha.sqrt() as f32)]
+        }
+        FitMap::HdrpTangent => {
+            let (s, c) = t.anisotropy_angle.sin_cos();
+            [unorm8(c * 0.5 + 0.5), unorm8(s * 0.5 + 0.5), 128, 255]
+        }
+        FitMap::HdrpAnisotropy => {
+            let a = unorm8(hdrp_anisotropy(t).1 as f32);
+            [a, a, a, 255]
         }
     }
 }
@@ -215,6 +294,26 @@ mod tests {
         near(srgb(ec[1]) * (1.0 - 0.7), 0.3, 0.003);
         let r = encode_texel(FitMap::Residual, &t, 0.05, &scales);
         near(lin(r[0]), 0.5, 0.003);
+    }
+
+    #[test]
+    fn hdrps_anisotropic_lobe_is_the_fits_and_its_metallic_colours_fit_both_ends() {
+        let t = texel();
+        let (at, ab) = crate::analytic::alphas(&t);
+        let (alpha, a) = hdrp_anisotropy(&t);
+        // Imageworks: α_T = α (1 + a), α_B = α (1 − a).
+        assert!((alpha * (1.0 + a) - at).abs() < 1e-9 && (alpha * (1.0 - a) - ab).abs() < 1e-9);
+        assert!(a > 0.0);
+        let (b, m) = metallic_workflow([0.3, 0.2, 0.1], [0.04; 3]);
+        assert_eq!(m, 0.0);
+        assert!((b[0] - 0.3).abs() < 1e-6 && (b[2] - 0.1).abs() < 1e-6);
+        let (b, m) = metallic_workflow([0.0; 3], [0.9, 0.6, 0.3]);
+        assert_eq!(m, 1.0);
+        assert!((b[0] - 0.9).abs() < 1e-6 && (b[2] - 0.3).abs() < 1e-6);
+        let scales = MapScales::for_fit(&[t], 0.1);
+        let tangent = encode_texel(FitMap::HdrpTangent, &t, 0.0, &scales);
+        let anis = encode_texel(FitMap::Anisotropy, &t, 0.0, &scales);
+        assert_eq!((tangent[0], tangent[1], tangent[2]), (anis[0], anis[1], 128));
     }
 
     #[test]

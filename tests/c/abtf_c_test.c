@@ -816,7 +816,7 @@ static void check_fit(const char *path) {
     CHECK(info.directions == THETA_COUNT * PHI_COUNT);
     CHECK(info.psnr_db > 10.0 && info.specular_color_factor >= 1.0 && info.residual_scale > 0.0);
     unsigned char map[4 * 2 * 4];
-    for (uint32_t k = 0; k <= ABTF_FIT_MAP_ENERGY_CONSERVING_BASE_COLOR; k++) {
+    for (uint32_t k = 0; k <= ABTF_FIT_MAP_HDRP_ANISOTROPY; k++) {
         memset(map, 0xAB, sizeof map);
         EXPECT_STATUS(abtf_fit_read_map(job, k, map, sizeof map), ABTF_STATUS_OK, "abtf_fit_read_map");
         int same = 1;
@@ -827,7 +827,7 @@ static void check_fit(const char *path) {
     EXPECT_STATUS(abtf_fit_read_map(job, ABTF_FIT_MAP_NORMAL, map, sizeof map - 1), ABTF_STATUS_INVALID_ARGUMENT,
                   "abtf_fit_read_map");
     EXPECT_MESSAGE_HAS("need 32");
-    EXPECT_STATUS(abtf_fit_read_map(job, 9, map, sizeof map), ABTF_STATUS_INVALID_ARGUMENT, "abtf_fit_read_map");
+    EXPECT_STATUS(abtf_fit_read_map(job, 13, map, sizeof map), ABTF_STATUS_INVALID_ARGUMENT, "abtf_fit_read_map");
     EXPECT_STATUS(abtf_fit_read_map(job, 0, NULL, sizeof map), ABTF_STATUS_NULL_ARGUMENT, "abtf_fit_read_map");
     EXPECT_STATUS(abtf_fit_wait(NULL), ABTF_STATUS_NULL_ARGUMENT, "abtf_fit_wait");
     abtf_fit_free(job);

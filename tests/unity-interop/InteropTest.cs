@@ -581,7 +581,7 @@ static class InteropTest
                               && SameDb(info.psnrDb, D(w[8])),
                               at + ": " + info.width + " × " + info.height + " " + info.model + ", PSNR " + info.psnrDb
                               + " equal Rust's");
-                        for (int map = 0; map < 9; map++)
+                        for (int map = 0; map < 13; map++)
                         {
                             byte[] got = job.ReadMap((AbtfFitMap)map);
                             ulong want = ulong.Parse(w[9 + map], NumberStyles.HexNumber, CultureInfo.InvariantCulture);
@@ -623,7 +623,7 @@ static class InteropTest
             }
         }
         Check(lookups >= 100 && evaluations >= 200 && layers >= 30 && wides >= 100 && plans >= 20 && basisValues >= 20
-              && keywords == 7 && accuracies == 6 && shs >= 5 && tilings == 5 && wangUvs == 18 && fits == 3 && fitMaps == 9,
+              && keywords == 7 && accuracies == 6 && shs >= 5 && tilings == 5 && wangUvs == 18 && fits == 3 && fitMaps == 13,
               "expected.txt covered " + lookups + " lookups, " + wides + " Catmull-Rom lookups, " + evaluations
               + " evaluations, " + layers + " layer reads, " + plans + " plans, " + basisValues + " basis values, "
               + keywords + " keywords, " + accuracies + " accuracy figures, " + shs + " SH projections, " + tilings
@@ -1007,7 +1007,7 @@ static class InteropTest
             {
                 job.Wait();
                 ExpectError("a fit's unknown map", AbtfStatus.InvalidArgument, "abtf_fit_read_map", "not an AbtfFitMap",
-                            () => job.ReadMap((AbtfFitMap)9));
+                            () => job.ReadMap((AbtfFitMap)13));
             }
         }
         foreach (string name in new[] { "pca.abtf", "pca-u8.abtf" })

@@ -218,18 +218,26 @@ static class RuntimeLogicTest
     /// fit row puts the fit's error beside the measured material's.</summary>
     static void CheckFitFallback()
     {
-        Check(AbtfFitMaterial.TargetFor(AbtfPipeline.BuiltIn) == AbtfLitTargets.BuiltIn
-              && AbtfFitMaterial.TargetFor(AbtfPipeline.Universal) == AbtfLitTargets.Universal
-              && AbtfFitMaterial.TargetFor(AbtfPipeline.HighDefinition) == AbtfLitTargets.HighDefinition
-              && AbtfFitMaterial.TargetFor(AbtfPipeline.Unsupported) == null,
-              "each pipeline's Lit target; none for a custom pipeline");
-        foreach (AbtfLitTarget t in new[] { AbtfLitTargets.BuiltIn, AbtfLitTargets.Universal, AbtfLitTargets.HighDefinition })
+        AbtfFitModel iso = AbtfFitModel.Ggx, aniso = AbtfFitModel.GgxAniso;
+        Check(AbtfFitMaterial.TargetFor(AbtfPipeline.BuiltIn, aniso) == AbtfLitTargets.BuiltIn
+              && AbtfFitMaterial.TargetFor(AbtfPipeline.Universal, aniso) == AbtfLitTargets.Universal
+              && AbtfFitMaterial.TargetFor(AbtfPipeline.HighDefinition, iso) == AbtfLitTargets.HighDefinition
+              && AbtfFitMaterial.TargetFor(AbtfPipeline.HighDefinition, aniso) == AbtfLitTargets.HighDefinitionAnisotropic
+              && AbtfFitMaterial.TargetFor(AbtfPipeline.Unsupported, iso) == null,
+              "each pipeline's Lit target (HDRP's Anisotropy type for an anisotropic fit); none for a custom pipeline");
+        foreach (AbtfLitTarget t in new[] { AbtfLitTargets.BuiltIn, AbtfLitTargets.Universal, AbtfLitTargets.HighDefinition,
+                                            AbtfLitTargets.HighDefinitionAnisotropic })
         {
             AbtfFitMap[] maps = AbtfLitTargets.MapsOf(t);
-            Check(Array.IndexOf(maps, AbtfFitMap.Normal) >= 0 && Array.IndexOf(maps, AbtfFitMap.SpecularSmoothness) >= 0
-                  && Array.IndexOf(maps, AbtfFitMap.EnergyConservingBaseColor) >= 0,
-                  t.shader + ": the normal, F0 + smoothness and the energy-conserving base colour are on it");
+            bool metallic = t == AbtfLitTargets.HighDefinitionAnisotropic;
+            Check(Array.IndexOf(maps, AbtfFitMap.Normal) >= 0
+                  && Array.IndexOf(maps, metallic ? AbtfFitMap.HdrpAnisoMask : AbtfFitMap.SpecularSmoothness) >= 0
+                  && Array.IndexOf(maps, metallic ? AbtfFitMap.HdrpAnisoBaseColor : AbtfFitMap.EnergyConservingBaseColor) >= 0,
+                  t.shader + ": the normal, the specular and smoothness and the matching base colour are on it");
         }
+        Check(Array.IndexOf(AbtfLitTargets.MapsOf(AbtfLitTargets.HighDefinitionAnisotropic), AbtfFitMap.HdrpTangent) >= 0
+              && Array.IndexOf(AbtfLitTargets.MapsOf(AbtfLitTargets.HighDefinitionAnisotropic), AbtfFitMap.HdrpAnisotropy) >= 0,
+              "HDRP's anisotropic fit carries its tangent and anisotropy maps");
         float[] h = AbtfFitLod.TransitionHeights(0.25f, 0.005f);
         Check(h.Length == 2 && h[0] == 0.25f && h[1] == 0.005f, "the LOD heights: measured above 25 %, the fit above 0.5 %");
         foreach (float[] bad in new[] { new[] { 0f, 0f }, new[] { 1f, 0.1f }, new[] { 0.2f, 0.2f }, new[] { 0.2f, -0.1f },

@@ -325,7 +325,8 @@ namespace Abtf.Editor
                                   string name)
         {
             string tag;
-            AbtfLitTarget target = AbtfFitMaterial.TargetFor(AbtfMaterialSetup.ActivePipeline(out tag));
+            AbtfPipeline pipeline = AbtfMaterialSetup.ActivePipeline(out tag);
+            AbtfLitTarget target = AbtfFitMaterial.TargetFor(pipeline, fitModel);
             if (target == null)
             {
                 ctx.LogImportWarning(name + ": no fit material: the active render pipeline has no Lit shader this " +
@@ -359,7 +360,7 @@ namespace Abtf.Editor
                     {
                         EditorUtility.ClearProgressBar();
                     }
-                    AbtfFitResult fit = AbtfFitMaterial.Create(job, target, lit, name);
+                    AbtfFitResult fit = AbtfFitMaterial.Create(job, pipeline, lit, name);
                     AbtfFitInfo info = fit.info;
                     mi.fitMaterial = fit.material;
                     mi.fitModel = info.model.ToString();
@@ -367,11 +368,14 @@ namespace Abtf.Editor
                     mi.fitPsnrDb = (float)info.psnrDb;
                     mi.fitRmsP95 = (float)info.rmsP95;
                     mi.fitOutlierFraction = (float)info.outlierFraction;
+                    bool anisotropicThere = fit.target == AbtfLitTargets.HighDefinitionAnisotropic;
                     mi.fitNote = string.Format("{0} fitted at {1} × {2} texels over {3} measured directions, drawn " +
                                                "with {4}{5}.", info.model, info.width, info.height, info.directions,
-                                               target.shader, info.model == AbtfFitModel.GgxAniso
-                                                   ? " (isotropic there: no Lit shader of Unity's has anisotropic " +
-                                                     "GGX in the Specular workflow)" : "");
+                                               fit.target.shader, info.model == AbtfFitModel.GgxAniso
+                                                   ? (anisotropicThere
+                                                      ? " (its Anisotropy type: a metallic workflow, the lobe exact)"
+                                                      : " (isotropic there: it has no anisotropic lobe)")
+                                                   : "");
                     if (info.modelChanged != 0)
                         mi.fitNote += " The file has one rotation: anisotropy cannot be measured, so the fit is isotropic.";
                     return fit;

@@ -16,6 +16,8 @@ namespace Abtf
         public AbtfFitMap[] maps = new AbtfFitMap[0];
         public Material material;
         public AbtfFitInfo info;
+        /// <summary>The Lit target the material follows.</summary>
+        public AbtfLitTarget target;
 
         /// <summary>Destroys what the fit made (an import that fails after it).</summary>
         public void Destroy()
@@ -30,14 +32,18 @@ namespace Abtf
 
     public static class AbtfFitMaterial
     {
-        /// <summary>The Lit target of a pipeline, or null where there is none (a custom pipeline).</summary>
-        public static AbtfLitTarget TargetFor(AbtfPipeline pipeline)
+        /// <summary>The Lit target of a pipeline for a fit of <paramref name="model"/>, or null where there is
+        /// none (a custom pipeline). HDRP draws an anisotropic fit with its Anisotropy material type; URP Lit
+        /// and Standard have no anisotropic lobe.</summary>
+        public static AbtfLitTarget TargetFor(AbtfPipeline pipeline, AbtfFitModel model)
         {
             switch (pipeline)
             {
                 case AbtfPipeline.BuiltIn: return AbtfLitTargets.BuiltIn;
                 case AbtfPipeline.Universal: return AbtfLitTargets.Universal;
-                case AbtfPipeline.HighDefinition: return AbtfLitTargets.HighDefinition;
+                case AbtfPipeline.HighDefinition:
+                    return model == AbtfFitModel.GgxAniso ? AbtfLitTargets.HighDefinitionAnisotropic
+                                                          : AbtfLitTargets.HighDefinition;
                 default: return null;
             }
         }
@@ -59,15 +65,18 @@ namespace Abtf
             return t;
         }
 
-        /// <summary>The fit's textures and a material of <paramref name="shader"/> (the target's Lit
-        /// shader) carrying them. Throws AbtfException when the fit failed.</summary>
-        public static AbtfFitResult Create(AbtfFitJob job, AbtfLitTarget target, Shader shader, string name)
+        /// <summary>The fit's textures and a material of <paramref name="shader"/> (the pipeline's Lit shader,
+        /// <see cref="TargetFor"/>'s for the fitted model) carrying them. Throws AbtfException when the fit
+        /// failed.</summary>
+        public static AbtfFitResult Create(AbtfFitJob job, AbtfPipeline pipeline, Shader shader, string name)
         {
+            AbtfFitInfo info = job.Info();
+            AbtfLitTarget target = TargetFor(pipeline, info.model);
             if (target == null)
-                throw new ArgumentNullException("target");
+                throw new ArgumentException("the pipeline " + pipeline + " has no Lit target", "pipeline");
             if (shader == null)
                 throw new ArgumentNullException("shader", "no shader named \"" + target.shader + "\" is available");
-            var result = new AbtfFitResult { info = job.Info(), maps = AbtfLitTargets.MapsOf(target) };
+            var result = new AbtfFitResult { info = info, target = target, maps = AbtfLitTargets.MapsOf(target) };
             try
             {
                 result.textures = new Texture2D[result.maps.Length];
@@ -101,7 +110,7 @@ namespace Abtf
                 m.SetColor(c, Color.white);
             foreach (string k in target.keywords)
                 m.EnableKeyword(k);
-            if (target == AbtfLitTargets.HighDefinition)
+            if (target.shader == AbtfLitTargets.HighDefinition.shader)
                 ValidateHdrp(m);
         }
 

@@ -21,7 +21,8 @@
 //! | `residual.png` | per-texel RMS error / the report's `residual_scale` | linear grey | — |
 //! | `unity/urp_specular_smoothness.png` | RGB F0, A smoothness = 1 − roughness | sRGB RGB, linear A | URP Lit, Specular workflow (`_SpecGlossMap`) |
 //! | `unity/hdrp_mask.png` | R metallic 0, G occlusion 1, B detail mask 1, A smoothness | linear | HDRP Lit mask map (`_MaskMap`) |
-//! | `unity/urp_base_color.png` | RGB diffuse / (1 − max F0): URP and Built-in scale the albedo by that again | sRGB | URP Lit `_BaseMap`, Built-in `_MainTex` |
+//! | `unity/urp_base_color.png` | RGB diffuse / (1 − max F0): URP, Built-in and HDRP's Specular Color type scale the albedo by that again | sRGB | URP Lit `_BaseMap`, Built-in `_MainTex`, HDRP `_BaseColorMap` |
+//! | `unity/hdrp_aniso_base_color.png`, `unity/hdrp_aniso_mask.png`, `unity/hdrp_tangent.png`, `unity/hdrp_anisotropy.png` | (ggx-aniso only) HDRP Lit's Anisotropy type: metallic-workflow base colour and mask (R metallic, A smoothness), the tangent map (RG direction), the anisotropy a | sRGB / linear | HDRP `_BaseColorMap`, `_MaskMap`, `_TangentMap`, `_AnisotropyMap` |
 //!
 //! Each map's encoding has one definition, `abtf::analytic_maps`, which the Unity importer reads
 //! through the C ABI too.
@@ -161,6 +162,8 @@ pub struct MapImages {
     pub urp_specular_smoothness: RgbaImage,
     pub hdrp_mask: RgbaImage,
     pub urp_base_color: RgbImage,
+    /// HDRP Lit's Anisotropy type: its base colour, mask, tangent and anisotropy maps.
+    pub hdrp_aniso: [(&'static str, RgbaImage); 4],
 }
 
 /// The maps' pictures (module docs' table; `abtf::analytic_maps` encodes them) with `scales`.
@@ -189,6 +192,12 @@ pub fn map_images(maps: &FittedMaps, scales: &MapScales) -> MapImages {
         urp_specular_smoothness: rgba(FitMap::SpecularSmoothness),
         hdrp_mask: rgba(FitMap::HdrpMask),
         urp_base_color: rgb(FitMap::EnergyConservingBaseColor),
+        hdrp_aniso: [
+            ("unity/hdrp_aniso_base_color.png", rgba(FitMap::HdrpAnisoBaseColor)),
+            ("unity/hdrp_aniso_mask.png", rgba(FitMap::HdrpAnisoMask)),
+            ("unity/hdrp_tangent.png", rgba(FitMap::HdrpTangent)),
+            ("unity/hdrp_anisotropy.png", rgba(FitMap::HdrpAnisotropy)),
+        ],
     }
 }
 
@@ -242,6 +251,14 @@ fn write_outputs(
         &st.join("unity/urp_base_color.png"),
         PngEffort::Small,
     )?;
+    // HDRP draws an anisotropic fit with its Anisotropy type (a metallic workflow): its own maps.
+    let mut extra = Vec::new();
+    if model == AnalyticModel::GgxAniso {
+        for (name, img) in &images.hdrp_aniso {
+            save_png(img, &st.join(name), PngEffort::Small)?;
+            extra.push(name.to_string());
+        }
+    }
     let name = file.metadata().name.clone();
     let glb = crate::gltf::material_glb(&crate::gltf::GlbMaterial {
         name: if name.is_empty() {
@@ -276,6 +293,7 @@ fn write_outputs(
     ]
     .map(String::from)
     .to_vec();
+    files.extend(extra);
     files.sort();
     let report = FitReport {
         input: opts.input.display().to_string(),

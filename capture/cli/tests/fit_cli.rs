@@ -78,6 +78,17 @@ fn brushed_metal_fits_with_each_tiles_direction_and_every_output() {
         let p = out.join(f.as_str().unwrap());
         assert!(p.is_file(), "{} missing", p.display());
     }
+    // An anisotropic fit also carries HDRP Lit's Anisotropy maps; its tangent map is the
+    // anisotropy map's direction (RG) with z = 0.
+    let files = report["files"].to_string();
+    for f in ["unity/hdrp_tangent.png", "unity/hdrp_anisotropy.png", "unity/hdrp_aniso_mask.png"] {
+        assert!(files.contains(f), "{f} not in {files}");
+    }
+    let tangent = image::open(out.join("unity/hdrp_tangent.png")).unwrap().to_rgba8();
+    let direction = image::open(out.join("anisotropy.png")).unwrap().to_rgb8();
+    for (t, d) in tangent.pixels().zip(direction.pixels()) {
+        assert_eq!((t[0], t[1], t[2]), (d[0], d[1], 128));
+    }
     // No scratch left beside the output.
     let left: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
@@ -214,6 +225,10 @@ fn a_one_rotation_file_is_fitted_isotropic_and_says_so() {
     let report = json(&["fit", s(&m), "--out", s(&out), "--json"]);
     assert_eq!(report["requested_model"], "ggx-aniso");
     assert_eq!(report["model"], "ggx");
+    assert!(
+        !report["files"].to_string().contains("hdrp_tangent"),
+        "an isotropic fit has no HDRP anisotropy maps: {report}"
+    );
     let notes = report["notes"].to_string();
     assert!(
         notes.contains("one rotation") && notes.contains("isotropic"),

@@ -15,13 +15,18 @@
 //   (LitDataIndividualLayer.hlsl), which the energy-conserving base map undoes; smoothness is the mask
 //   map's alpha. HDRP sets the keywords itself from these properties (HDMaterial.ValidateMaterial, which
 //   AbtfFitMaterial calls); the list here is what it turns on, for when that call is unavailable.
+// - HDRP's Anisotropy type (_MaterialID 2) for an anisotropic fit: a metallic workflow (Lit.hlsl
+//   ComputeDiffuseColor / ComputeFresnel0), the lobe in Imageworks' parametrisation (SRP core
+//   CommonMaterial.hlsl ConvertValueAnisotropyToValueTB: α_T = α (1 + a), α_B = α (1 − a)) along _TangentMap
+//   (read as a normal map, LitDataIndividualLayer.hlsl), a = _AnisotropyMap.r × _Anisotropy: the fit's lobe
+//   maps onto it exactly and its colours by least squares (native/src/analytic_maps.rs).
 // - Built-in builtin_shaders 6000.0.30f1 DefaultResourcesExtra/StandardSpecular.shader and
 //   CGIncludes/UnityStandardInput.cginc: smoothness = _SpecGlossMap's alpha × _GlossMapScale under
 //   _SPECGLOSSMAP; the albedo is scaled by 1 − max F0 (UnityStandardUtils.cginc,
 //   EnergyConservationBetweenDiffuseAndSpecular).
 // Unity's normal maps are tangent space with +Y along +v, as the fit's; a runtime RGBA normal map with A = 1
-// reads correctly through UnpackNormalmapRGorAG (a × r = r) and UnpackNormalRGB alike. None of these shaders
-// has anisotropic GGX in its Specular workflow, so a ggx-aniso fit draws isotropic here (the glTF keeps it).
+// reads correctly through UnpackNormalmapRGorAG (a × r = r) and UnpackNormalRGB alike. URP Lit and Standard
+// have no anisotropic GGX, so a ggx-aniso fit draws isotropic there; HDRP draws it anisotropic.
 
 using Abtf.Interop;
 
@@ -121,6 +126,32 @@ namespace Abtf
                     "_NORMALMAP_TANGENT_SPACE" });
         // end lit-target
 
+        // lit-target HDRP anisotropic: HDRP/Lit
+        public static readonly AbtfLitTarget HighDefinitionAnisotropic = new AbtfLitTarget(
+            "HDRP/Lit",
+            new[]
+            {
+                new AbtfLitTexture("_BaseColorMap", AbtfFitMap.HdrpAnisoBaseColor),
+                new AbtfLitTexture("_MaskMap", AbtfFitMap.HdrpAnisoMask),
+                new AbtfLitTexture("_NormalMap", AbtfFitMap.Normal),
+                new AbtfLitTexture("_TangentMap", AbtfFitMap.HdrpTangent),
+                new AbtfLitTexture("_AnisotropyMap", AbtfFitMap.HdrpAnisotropy),
+            },
+            new[]
+            {
+                new AbtfLitFloat("_MaterialID", 2f),
+                new AbtfLitFloat("_Anisotropy", 1f),
+                new AbtfLitFloat("_MetallicRemapMin", 0f),
+                new AbtfLitFloat("_MetallicRemapMax", 1f),
+                new AbtfLitFloat("_SmoothnessRemapMin", 0f),
+                new AbtfLitFloat("_SmoothnessRemapMax", 1f),
+                new AbtfLitFloat("_NormalScale", 1f),
+            },
+            new[] { "_BaseColor" },
+            new[] { "_MATERIAL_FEATURE_ANISOTROPY", "_TANGENTMAP", "_ANISOTROPYMAP", "_MASKMAP", "_NORMALMAP",
+                    "_NORMALMAP_TANGENT_SPACE" });
+        // end lit-target
+
         // lit-target Built-in: Standard (Specular setup)
         public static readonly AbtfLitTarget BuiltIn = new AbtfLitTarget(
             "Standard (Specular setup)",
@@ -156,7 +187,8 @@ namespace Abtf
         public static bool IsSrgb(AbtfFitMap map)
         {
             return map == AbtfFitMap.BaseColor || map == AbtfFitMap.SpecularColor
-                   || map == AbtfFitMap.SpecularSmoothness || map == AbtfFitMap.EnergyConservingBaseColor;
+                   || map == AbtfFitMap.SpecularSmoothness || map == AbtfFitMap.EnergyConservingBaseColor
+                   || map == AbtfFitMap.HdrpAnisoBaseColor;
         }
     }
 }

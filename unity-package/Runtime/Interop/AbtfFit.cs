@@ -37,9 +37,17 @@ namespace Abtf.Interop
         SpecularSmoothness = 6,
         /// <summary>R metallic 0, G occlusion 1, B detail mask 1, A smoothness (HDRP Lit _MaskMap).</summary>
         HdrpMask = 7,
-        /// <summary>Diffuse / (1 − max F0), sRGB: URP Lit _BaseMap, Built-in _MainTex (they scale the albedo by
-        /// 1 − max F0 again).</summary>
+        /// <summary>Diffuse / (1 − max F0), sRGB: URP Lit _BaseMap, Built-in _MainTex, HDRP Specular Color
+        /// _BaseColorMap (they scale the albedo by 1 − max F0 again).</summary>
         EnergyConservingBaseColor = 8,
+        /// <summary>HDRP Lit Anisotropy (a metallic workflow): the base colour, sRGB.</summary>
+        HdrpAnisoBaseColor = 9,
+        /// <summary>HDRP Lit Anisotropy's _MaskMap: R metallic, G occlusion 1, B detail 1, A smoothness.</summary>
+        HdrpAnisoMask = 10,
+        /// <summary>HDRP Lit's _TangentMap: the anisotropy direction (cos, sin, 0) × ½ + ½, linear.</summary>
+        HdrpTangent = 11,
+        /// <summary>HDRP Lit's _AnisotropyMap: its anisotropy a (α_T = α (1 + a), α_B = α (1 − a)).</summary>
+        HdrpAnisotropy = 12,
     }
 
     /// <summary>Mirror of <c>AbtfFitOptions</c>.</summary>

@@ -5,7 +5,8 @@
 //! named by the same variables as the shader checks:
 //!
 //! - `ABTF_UNITY_URP_PACKAGES`: `com.unity.render-pipelines.universal/Shaders/Lit.shader`;
-//! - `ABTF_UNITY_HDRP_PACKAGES`: `com.unity.render-pipelines.high-definition/Runtime/Material/Lit/Lit.shader`;
+//! - `ABTF_UNITY_HDRP_PACKAGES`: `com.unity.render-pipelines.high-definition/Runtime/Material/Lit/Lit.shader`
+//!   (both HDRP targets: Specular Color and Anisotropy);
 //! - `ABTF_UNITY_BUILTIN_SHADERS` (a `CGIncludes` folder): `../DefaultResourcesExtra/StandardSpecular.shader`.
 //!
 //! The C# marks each target's block with `// lit-target LABEL: SHADER` and `// end lit-target`; inside,
@@ -129,7 +130,7 @@ pub fn missing(t: &Target, shader: &str) -> Vec<String> {
 fn unity_file(label: &str, dir: &Path) -> Option<PathBuf> {
     match label {
         "URP" => Some(dir.join("com.unity.render-pipelines.universal/Shaders/Lit.shader")),
-        "HDRP" => Some(
+        "HDRP" | "HDRP anisotropic" => Some(
             dir.join("com.unity.render-pipelines.high-definition/Runtime/Material/Lit/Lit.shader"),
         ),
         "Built-in" => Some(dir.join("../DefaultResourcesExtra/StandardSpecular.shader")),
@@ -143,7 +144,7 @@ pub fn check(pkg: &Path) -> Result<usize, String> {
     let path = pkg.join(TARGETS_CS);
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let targets = targets(&text)?;
-    for label in ["URP", "HDRP", "Built-in"] {
+    for label in ["URP", "HDRP", "HDRP anisotropic", "Built-in"] {
         if !targets.iter().any(|t| t.label == label) {
             return Err(format!("{TARGETS_CS}: no lit-target {label}"));
         }
@@ -152,6 +153,7 @@ pub fn check(pkg: &Path) -> Result<usize, String> {
     for (label, env) in [
         ("URP", super::shaders::URP_PACKAGES_ENV),
         ("HDRP", super::shaders::HDRP_PACKAGES_ENV),
+        ("HDRP anisotropic", super::shaders::HDRP_PACKAGES_ENV),
         ("Built-in", super::shaders::BUILTIN_SHADERS_ENV),
     ] {
         let t = targets.iter().find(|t| t.label == label).expect("checked");
@@ -230,7 +232,7 @@ mod tests {
         let t = targets(&text).unwrap();
         assert_eq!(
             t.iter().map(|t| t.label.as_str()).collect::<Vec<_>>(),
-            ["URP", "HDRP", "Built-in"]
+            ["URP", "HDRP", "HDRP anisotropic", "Built-in"]
         );
     }
 }

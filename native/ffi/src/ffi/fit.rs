@@ -53,9 +53,17 @@ pub enum AbtfFitMap {
     SpecularSmoothness = 6,
     /// R metallic 0, G occlusion 1, B detail mask 1, A smoothness, linear (HDRP Lit _MaskMap).
     HdrpMask = 7,
-    /// Diffuse / (1 − max F0), sRGB: URP Lit's _BaseMap and Built-in's _MainTex (both scale the
-    /// albedo by 1 − max F0 again).
+    /// Diffuse / (1 − max F0), sRGB: URP Lit's _BaseMap, Built-in's _MainTex and HDRP Lit Specular
+    /// Color's _BaseColorMap (all scale the albedo by 1 − max F0 again).
     EnergyConservingBaseColor = 8,
+    /// HDRP Lit Anisotropy (a metallic workflow): the base colour, sRGB.
+    HdrpAnisoBaseColor = 9,
+    /// HDRP Lit Anisotropy's _MaskMap: R metallic, G occlusion 1, B detail mask 1, A smoothness.
+    HdrpAnisoMask = 10,
+    /// HDRP Lit's _TangentMap: the anisotropy direction (cos, sin, 0) × ½ + ½, linear.
+    HdrpTangent = 11,
+    /// HDRP Lit's _AnisotropyMap: its anisotropy a (α_T = α (1 + a), α_B = α (1 − a)) in R, G, B.
+    HdrpAnisotropy = 12,
 }
 
 /// An `AbtfFitMap` passed in from C (checked).
@@ -73,6 +81,11 @@ const _: () = {
     assert!(
         AbtfFitMap::EnergyConservingBaseColor as u32 == FitMap::EnergyConservingBaseColor as u32
     );
+    assert!(AbtfFitMap::HdrpAnisoBaseColor as u32 == FitMap::HdrpAnisoBaseColor as u32);
+    assert!(AbtfFitMap::HdrpAnisoMask as u32 == FitMap::HdrpAnisoMask as u32);
+    assert!(AbtfFitMap::HdrpTangent as u32 == FitMap::HdrpTangent as u32);
+    assert!(AbtfFitMap::HdrpAnisotropy as u32 == FitMap::HdrpAnisotropy as u32);
+    assert!(FitMap::ALL.len() == 13);
 };
 
 /// What to fit (`abtf_fit_begin`).

@@ -514,7 +514,7 @@ fn a_fit_job_gives_the_cores_maps_and_outlives_its_material() {
             );
         }
         assert_eq!(
-            abtf_fit_read_map(job, 9, null_mut::<u8>().wrapping_add(1).cast(), 8),
+            abtf_fit_read_map(job, 13, null_mut::<u8>().wrapping_add(1).cast(), 8),
             AbtfStatus::InvalidArgument
         );
         assert_eq!(abtf_fit_wait(null()), AbtfStatus::NullArgument);
