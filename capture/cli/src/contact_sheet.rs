@@ -153,15 +153,29 @@ fn box_filter(src: &[[f32; 3]], sw: u32, sh: u32, tw: u32, th: u32) -> Vec<[f32;
     out
 }
 
-/// Makes the sheet and writes it; returns its size.
-pub fn contact_sheet(input: &Path, out: &Path, thumb: u32, quiet: bool) -> Result<(u32, u32)> {
+fn check_thumb(thumb: u32) -> Result<()> {
     if thumb == 0 || thumb > MAX_THUMB {
         return Err(CliError::msg(format!(
             "--thumb {thumb} is outside 1..={MAX_THUMB} pixels"
         )));
     }
+    Ok(())
+}
+
+/// Makes the sheet and writes it; returns its size.
+pub fn contact_sheet(input: &Path, out: &Path, thumb: u32, quiet: bool) -> Result<(u32, u32)> {
+    check_thumb(thumb)?;
     let f =
         MaterialFile::open(input).with_context(|| format!("cannot open {}", input.display()))?;
+    let sheet = sheet(&f, &input.display().to_string(), thumb, quiet)?;
+    save_png(&sheet, out, PngEffort::Small)?;
+    Ok(sheet.dimensions())
+}
+
+/// The sheet of an open file (`name`: how errors name it), `thumb` pixels a thumbnail wide (1..=
+/// [`MAX_THUMB`]); `quiet`: no progress bar.
+pub fn sheet(f: &MaterialFile, name: &str, thumb: u32, quiet: bool) -> Result<RgbImage> {
+    check_thumb(thumb)?;
     let grid = f.grid().clone();
     let layout = SheetLayout::new(f.width(), f.height(), thumb, &grid);
     let (sheet_w, sheet_h) = layout.size();
@@ -188,8 +202,7 @@ pub fn contact_sheet(input: &Path, out: &Path, thumb: u32, quiet: bool) -> Resul
         cells.push((node, row, col, layout.label(t, p)));
     }
     // Nodes, not stored slices: a PCA file shows its reconstruction.
-    let source =
-        NodeSource::at_mip(&f, mip).with_context(|| format!("cannot read {}", input.display()))?;
+    let source = NodeSource::at_mip(f, mip).with_context(|| format!("cannot read {name}"))?;
     let progress = Progress::new(cells.len() as u64, "nodes", quiet);
     // Each thumbnail goes onto the sheet as soon as it is filtered: the memory is the sheet (the
     // output, 3 bytes a pixel) and one node image per thread, whatever the number of nodes.
@@ -203,7 +216,7 @@ pub fn contact_sheet(input: &Path, out: &Path, thumb: u32, quiet: bool) -> Resul
         .try_for_each(|&(node, row, col, _)| -> Result<()> {
             let img = source
                 .node(node)
-                .with_context(|| format!("cannot read node {node} of {}", input.display()))?;
+                .with_context(|| format!("cannot read node {node} of {name}"))?;
             let lin: Vec<[f32; 3]> = img.texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
             drop(img);
             let thumb = box_filter(&lin, mw, mh, layout.thumb_w, layout.thumb_h);
@@ -241,8 +254,7 @@ pub fn contact_sheet(input: &Path, out: &Path, thumb: u32, quiet: bool) -> Resul
             });
         }
     }
-    save_png(&sheet, out, PngEffort::Small)?;
-    Ok((sheet_w, sheet_h))
+    Ok(sheet)
 }
 
 #[cfg(test)]
