@@ -14,6 +14,7 @@ mod soak;
 mod system;
 mod test;
 mod unity;
+mod web_shader;
 
 const USAGE: &str = "usage: cargo xtask <command>
   demo          the simulated rig end to end: simulate, process, diff, validate, previews, contact sheet
@@ -22,6 +23,8 @@ const USAGE: &str = "usage: cargo xtask <command>
   keywords      regenerate the Unity package's C# keyword names from native/src/keyword.rs
   c-abi         build libabtf and run the C test program under AddressSanitizer
   cli-wine      cross-build abtf.exe (no default features) and check its outputs under Wine equal Linux's
+  web-shader    regenerate abtf view's WebGL2 fragment shader (capture/cli/src/view/abtf_web.frag.glsl)
+                from shaders/web/abtf_web.hlsl: glslang → SPIR-V → SPIRV-Cross → GLSL ES 3.00
   gltf          the .glb files of `abtf fit` (every model) through the Khronos glTF Validator (npm)
   fuzz [SECS]   run the fuzz targets: file format, rig line parser (default 60 s each)
   soak [N]      N (default 200) faulted simulated scans: recovered / stopped clearly / wrong angles (0)
@@ -96,6 +99,7 @@ fn main() {
         Some("unity-package") => unity::tarball::run(&root).map(|_| ()),
         Some("report") => report::run(&root, &args[1..]),
         Some("gltf") => gltf::check(&root),
+        Some("web-shader") => web_shader::run(&root),
         Some("peak-rss") => peak_rss::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),

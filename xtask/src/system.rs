@@ -18,6 +18,8 @@ pub const TEST_PACKAGES: &[&str] = &[
     "libvulkan1",
     "vulkan-validationlayers",
     "glslang-tools",
+    // `abtf view`'s fragment shader: HLSL → SPIR-V (glslang) → GLSL ES 3.00 (xtask/src/web_shader.rs).
+    "spirv-cross",
     "libopencv-dev",
     "clang",
     "libclang-dev",
