@@ -20,5 +20,6 @@ pub mod render;
 pub mod sphere;
 pub mod tile;
 pub mod validate;
+pub mod view;
 
 pub use abtf_capture::{CliError, Result};

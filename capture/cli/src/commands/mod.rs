@@ -14,6 +14,7 @@ pub mod plan;
 pub mod render;
 pub mod tile;
 pub mod validate;
+pub mod view;
 
 /// Every command of `abtf`.
 #[derive(clap::Subcommand)]
@@ -45,6 +46,9 @@ pub enum Command {
     /// Fit an analytic material (glTF PBR: base colour, normal, roughness, F0, anisotropy) to every
     /// texel: PBR maps with their conventions, a residual map, a JSON report and a .glb.
     Fit(fit::Args),
+    /// Look at one or two captures in the browser: a page on 127.0.0.1 (a per-run token in the URL)
+    /// draws the material on a plane under a draggable light (WebGL2, the shaders' own lookup).
+    View(view::Args),
     #[command(flatten)]
     Capture(abtf_capture::commands::Command),
 }
@@ -62,6 +66,7 @@ pub fn run(command: Command, quiet: bool) -> Result<()> {
         Command::Diff(args) => diff::run(args, quiet),
         Command::Tile(args) => tile::run(args, quiet),
         Command::Fit(args) => fit::run(args, quiet),
+        Command::View(args) => view::run(args, quiet),
         Command::Capture(c) => abtf_capture::commands::run(c, quiet),
     }
 }

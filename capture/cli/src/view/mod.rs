@@ -1,0 +1,454 @@
+//! `abtf view`: a capture in the browser. A small HTTP server on 127.0.0.1 serves one page (WebGL2,
+//! [`PAGE`]) and the named `.abtf` files' data through [`routes`]: their info, every node decoded
+//! through abtf's reader ([`abtf::NodeSource`]: raw, BC and PCA alike) and their contact sheets.
+//!
+//! What keeps it local and private:
+//! - it listens on 127.0.0.1 only, on a free port by default (`--port 0`);
+//! - every request must carry the run's token (128 bits from the OS's random source, hex) as the first
+//!   path segment, and the `Host` this server is reached at; others get 403;
+//! - files are named by their index on the command line: no part of a request becomes a path, and
+//!   `..`, `.` and percent-encoded segments are refused (400) rather than interpreted.
+//!
+//! A bad request gets a 4xx with a plain-text reason and the server goes on; Ctrl-C (SIGINT) stops the
+//! workers and the command returns normally (exit 0).
+
+pub mod routes;
+
+use abtf::image::mip_size;
+use abtf::{MaterialFile, NodeSource, Representation, TexelFormat, Tiling};
+use abtf_capture::error::{CliError, Context, Result};
+use abtf_capture::note;
+use routes::{LayerFormat, Reject, Route};
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
+
+/// The page: HTML, CSS and JS in one file; the fragment shader ([`FRAGMENT_SHADER`]) is put in at
+/// `{{ABTF_WEB_FRAG}}` and the number of files at `{{ABTF_FILE_COUNT}}` ([`page`]).
+pub const PAGE: &str = include_str!("page.html");
+
+/// The page's fragment shader: GLSL ES 3.00 that `cargo xtask web-shader` generates from
+/// shaders/web/abtf_web.hlsl (which includes shaders/abtf.hlsl, the one HLSL lookup).
+pub const FRAGMENT_SHADER: &str = include_str!("abtf_web.frag.glsl");
+
+/// Requests served at once (threads).
+pub const WORKERS: usize = 4;
+
+/// The thumbnail width of the contact-sheet route, pixels (`abtf contact-sheet`'s default).
+pub const SHEET_THUMB: u32 = 96;
+
+/// What `abtf view` was asked to do.
+#[derive(Clone, Debug)]
+pub struct ViewOptions {
+    /// The `.abtf` files, served as file 0, 1, … in this order.
+    pub files: Vec<PathBuf>,
+    /// The port on 127.0.0.1; 0: a free one the system picks.
+    pub port: u16,
+    /// Open the page in the default browser.
+    pub open: bool,
+}
+
+/// One served file: the open file, its info.json and, made when first asked for, its contact sheet
+/// and a node source per mip (a PCA's reads every coefficient slice once to check it).
+struct Served<'a> {
+    name: &'a str,
+    file: &'a MaterialFile,
+    info: Vec<u8>,
+    sheet: OnceLock<std::result::Result<Vec<u8>, String>>,
+    sources: Vec<OnceLock<std::result::Result<NodeSource<'a>, String>>>,
+}
+
+/// Opens every file (an error names the one at fault; nothing is served then), binds, prints the URL
+/// and serves until Ctrl-C.
+pub fn view(opts: &ViewOptions) -> Result<()> {
+    let opened = open_files(&opts.files)?;
+    let files: Vec<Served> = opened
+        .iter()
+        .enumerate()
+        .map(|(index, (name, file))| Served {
+            name,
+            file,
+            info: serde_json::to_vec_pretty(&info(index, name, file))
+                .expect("info.json serialises"),
+            sheet: OnceLock::new(),
+            sources: (0..file.mip_count()).map(|_| OnceLock::new()).collect(),
+        })
+        .collect();
+    let server = tiny_http::Server::http(("127.0.0.1", opts.port)).map_err(|e| {
+        CliError::msg(format!(
+            "cannot listen on 127.0.0.1:{}: {e}{}",
+            opts.port,
+            if opts.port == 0 {
+                ""
+            } else {
+                " (is the port in use? --port 0 picks a free one)"
+            }
+        ))
+    })?;
+    let port = server
+        .server_addr()
+        .to_ip()
+        .map(|a| a.port())
+        .ok_or_else(|| CliError::msg("the server has no IP address"))?;
+    let token = token()?;
+    let page = page(files.len());
+    let url = format!("http://127.0.0.1:{port}/{token}/");
+
+    let (stop_tx, stop_rx) = std::sync::mpsc::channel::<()>();
+    ctrlc::set_handler(move || {
+        let _ = stop_tx.send(());
+    })
+    .map_err(|e| CliError::with_source("cannot catch Ctrl-C", e))?;
+
+    let names: Vec<&str> = files.iter().map(|f| f.name).collect();
+    println!("abtf view: serving {} at {url}", names.join(", "));
+    println!("abtf view: press Ctrl-C to stop");
+    let _ = std::io::stdout().flush();
+    if opts.open {
+        open_browser(&url);
+    }
+    let served = Server {
+        files: &files,
+        page: &page,
+        token: &token,
+        port,
+    };
+    let stopping = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        for _ in 0..WORKERS {
+            s.spawn(|| loop {
+                match server.recv() {
+                    Ok(request) => served.answer(request),
+                    // recv fails once unblocked: the server is stopping.
+                    Err(_) if stopping.load(Ordering::SeqCst) => break,
+                    // A connection that could not be accepted: the next one may be.
+                    Err(e) => note!("note: a connection failed: {e}"),
+                }
+            });
+        }
+        // Ctrl-C, or the handler gone (cannot happen while this runs): stop every worker.
+        let _ = stop_rx.recv();
+        stopping.store(true, Ordering::SeqCst);
+        for _ in 0..WORKERS {
+            server.unblock();
+        }
+    });
+    println!("abtf view: stopped");
+    Ok(())
+}
+
+/// The page as served for `files` files.
+pub fn page(files: usize) -> String {
+    PAGE.replace("{{ABTF_WEB_FRAG}}", FRAGMENT_SHADER)
+        .replace("{{ABTF_FILE_COUNT}}", &files.to_string())
+}
+
+/// Opens and checks every file, each with its name (the file name, not the path: what the page
+/// labels it with).
+fn open_files(paths: &[PathBuf]) -> Result<Vec<(String, MaterialFile)>> {
+    if paths.is_empty() || paths.len() > 2 {
+        return Err(CliError::msg(format!(
+            "abtf view takes one or two .abtf files, not {}",
+            paths.len()
+        )));
+    }
+    let mut out = Vec::new();
+    for path in paths {
+        if path.extension().and_then(|e| e.to_str()) != Some("abtf") {
+            return Err(CliError::msg(format!(
+                "{} is not an .abtf file (abtf view serves ABTF materials only)",
+                path.display()
+            )));
+        }
+        let file =
+            MaterialFile::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| path.display().to_string());
+        out.push((name, file));
+    }
+    Ok(out)
+}
+
+/// The layer formats the layer route gives for `file`: f16 always; rgba8 for files whose layers
+/// read as 8-bit texels (raw rgba8-srgb / rgba8, BC7).
+pub fn layer_formats(file: &MaterialFile) -> Vec<LayerFormat> {
+    let eight_bit = file.pca().is_none()
+        && matches!(
+            file.texel_format(),
+            TexelFormat::Rgba8Srgb | TexelFormat::Rgba8Unorm
+        );
+    if eight_bit {
+        vec![LayerFormat::Rgba8, LayerFormat::F16]
+    } else {
+        vec![LayerFormat::F16]
+    }
+}
+
+/// File `index`'s info.json: what the page needs to fetch and draw it.
+pub fn info(index: usize, name: &str, file: &MaterialFile) -> serde_json::Value {
+    let grid = file.grid();
+    let mips: Vec<[u32; 2]> = (0..file.mip_count())
+        .map(|m| {
+            let (w, h) = mip_size(file.width(), file.height(), m);
+            [w, h]
+        })
+        .collect();
+    let (major, minor) = file.version();
+    let tiling = match file.tiling() {
+        Tiling::Repeat => serde_json::json!({ "method": "repeat" }),
+        Tiling::Wang { tile } => serde_json::json!({ "method": "wang", "tile": tile }),
+    };
+    serde_json::json!({
+        "index": index,
+        "name": name,
+        "format_version": format!("{major}.{minor}"),
+        "file_bytes": file.file_len(),
+        // Texels of mip 0, and every mip's [width, height].
+        "width": file.width(),
+        "height": file.height(),
+        "mips": mips,
+        // Degrees; node t × phi_count + p is (theta_deg[t], phi_deg[p]), node_count − 1 the pole.
+        "theta_deg": grid.theta_deg(),
+        "phi_deg": grid.phi_deg(),
+        "node_count": grid.node_count(),
+        "pole_node": grid.pole_node(),
+        "representation": file.representation().name(),
+        "pca_basis": match file.representation() {
+            Representation::Pca { basis, .. } => Some(basis),
+            _ => None,
+        },
+        // What the layer route gives (the first is the page's choice) and whether rgba8 is sRGB.
+        "layer_formats": layer_formats(file).iter().map(|f| f.name()).collect::<Vec<_>>(),
+        "rgba8_srgb": file.texel_format() == TexelFormat::Rgba8Srgb,
+        "tiling": tiling,
+        "metadata": file.metadata(),
+    })
+}
+
+/// A fresh token: 128 bits from the OS's random source, as 32 lower-case hex digits.
+pub fn token() -> Result<String> {
+    let mut bytes = [0u8; 16];
+    getrandom::fill(&mut bytes).map_err(|e| {
+        CliError::msg(format!(
+            "cannot read the operating system's random source for the access token: {e}"
+        ))
+    })?;
+    Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// Opens `url` in the default browser; a failure is a note (the URL is printed either way).
+fn open_browser(url: &str) {
+    let mut cmd = if cfg!(target_os = "windows") {
+        let mut c = std::process::Command::new("cmd");
+        // `start`'s first quoted argument is the window title.
+        c.args(["/c", "start", ""]).arg(url);
+        c
+    } else if cfg!(target_os = "macos") {
+        let mut c = std::process::Command::new("open");
+        c.arg(url);
+        c
+    } else {
+        let mut c = std::process::Command::new("xdg-open");
+        c.arg(url);
+        c
+    };
+    cmd.stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
+    match cmd.spawn() {
+        Ok(mut child) => {
+            // Reaped in the background; a launcher that fails says so as a note.
+            std::thread::spawn(move || match child.wait() {
+                Ok(status) if !status.success() => {
+                    note!("note: the browser did not open ({status}); open the URL above by hand")
+                }
+                Err(e) => note!("note: the browser did not open ({e}); open the URL above by hand"),
+                _ => {}
+            });
+        }
+        Err(e) => note!(
+            "note: cannot start a browser ({:?}: {e}); open the URL above by hand",
+            cmd.get_program()
+        ),
+    }
+}
+
+/// The request handling every worker shares.
+struct Server<'a> {
+    files: &'a [Served<'a>],
+    page: &'a str,
+    token: &'a str,
+    port: u16,
+}
+
+/// A response body and its content type.
+struct Body {
+    bytes: Vec<u8>,
+    content_type: &'static str,
+}
+
+impl Server<'_> {
+    fn answer(&self, request: tiny_http::Request) {
+        let host = request
+            .headers()
+            .iter()
+            .find(|h| h.field.equiv("Host"))
+            .map(|h| h.value.as_str().to_owned());
+        let method = request.method().as_str().to_owned();
+        let result = routes::route(
+            &method,
+            request.url(),
+            host.as_deref(),
+            self.token,
+            self.port,
+            self.files.len(),
+        )
+        .and_then(|route| self.body(&route));
+        let (status, body) = match result {
+            Ok(body) => (200, body),
+            Err(Reject { status, reason }) => (
+                status,
+                Body {
+                    bytes: format!("{status}: {reason}\n").into_bytes(),
+                    content_type: "text/plain; charset=utf-8",
+                },
+            ),
+        };
+        let header = |k: &str, v: &str| {
+            tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).expect("a valid header")
+        };
+        // Content-Length, never chunked: the body is in memory and the page shows progress by it.
+        let response = tiny_http::Response::from_data(body.bytes)
+            .with_chunked_threshold(usize::MAX)
+            .with_status_code(status)
+            .with_header(header("Content-Type", body.content_type))
+            .with_header(header("Cache-Control", "no-store"))
+            .with_header(header("X-Content-Type-Options", "nosniff"))
+            .with_header(header("Referrer-Policy", "no-referrer"))
+            .with_header(header(
+                "Content-Security-Policy",
+                "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; \
+                 connect-src 'self'; img-src 'self'; frame-ancestors 'none'",
+            ));
+        // A client that went away is its own business.
+        let _ = request.respond(response);
+    }
+
+    fn body(&self, route: &Route) -> std::result::Result<Body, Reject> {
+        let internal = |e: String| Reject {
+            status: 500,
+            reason: e,
+        };
+        match *route {
+            Route::Page => Ok(Body {
+                bytes: self.page.as_bytes().to_vec(),
+                content_type: "text/html; charset=utf-8",
+            }),
+            Route::Info { file } => Ok(Body {
+                bytes: self.files[file].info.clone(),
+                content_type: "application/json",
+            }),
+            Route::ContactSheet { file } => {
+                let f = &self.files[file];
+                let png = f.sheet.get_or_init(|| {
+                    crate::contact_sheet::sheet(f.file, f.name, SHEET_THUMB, true)
+                        .map(|img| {
+                            abtf_capture::output::png_bytes(
+                                &img,
+                                abtf_capture::output::PngEffort::Fast,
+                            )
+                        })
+                        .map_err(|e| e.chain())
+                });
+                Ok(Body {
+                    bytes: png.clone().map_err(internal)?,
+                    content_type: "image/png",
+                })
+            }
+            Route::Layer {
+                file,
+                node,
+                mip,
+                format,
+            } => {
+                let f = &self.files[file];
+                let bytes = layer_bytes(f, node, mip, format)?;
+                Ok(Body {
+                    bytes,
+                    content_type: "application/octet-stream",
+                })
+            }
+        }
+    }
+}
+
+/// Node `node` of `f` at `mip` in `format` (module docs of [`routes`]).
+fn layer_bytes(
+    f: &Served<'_>,
+    node: u32,
+    mip: u32,
+    format: LayerFormat,
+) -> std::result::Result<Vec<u8>, Reject> {
+    let not_found = |reason: String| Reject {
+        status: 404,
+        reason,
+    };
+    let nodes = f.file.grid().node_count();
+    if node >= nodes {
+        return Err(not_found(format!(
+            "not found: node {node} (the file has {nodes} nodes, 0..{})",
+            nodes - 1
+        )));
+    }
+    let Some(slot) = f.sources.get(mip as usize) else {
+        return Err(not_found(format!(
+            "not found: mip {mip} (the file has {} mips)",
+            f.file.mip_count()
+        )));
+    };
+    let internal = |e: String| Reject {
+        status: 500,
+        reason: format!("cannot read node {node} at mip {mip} of {}: {e}", f.name),
+    };
+    match format {
+        LayerFormat::Rgba8 => {
+            if !layer_formats(f.file).contains(&LayerFormat::Rgba8) {
+                return Err(Reject {
+                    status: 400,
+                    reason: format!(
+                        "bad request: {} is {}: its nodes come as format=f16 only",
+                        f.name,
+                        f.file.representation().name()
+                    ),
+                });
+            }
+            // 8-bit layers (raw or BC7, read as texels): node n is slice n, as stored.
+            f.file
+                .read_layer_vec(node, mip)
+                .map_err(|e| internal(e.to_string()))
+        }
+        LayerFormat::F16 => {
+            let source = slot
+                .get_or_init(|| NodeSource::at_mip(f.file, mip).map_err(|e| e.to_string()))
+                .as_ref()
+                .map_err(|e| internal(e.clone()))?;
+            let image = source.node(node).map_err(|e| internal(e.to_string()))?;
+            Ok(f16_bytes(&image.texels))
+        }
+    }
+}
+
+/// Linear RGBA texels as little-endian IEEE 754 binary16, 8 bytes a texel (what WebGL2 uploads as
+/// RGBA16F / HALF_FLOAT).
+pub fn f16_bytes(texels: &[[f32; 4]]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(texels.len() * 8);
+    for t in texels {
+        for c in t {
+            out.extend_from_slice(&half::f16::from_f32(*c).to_le_bytes());
+        }
+    }
+    out
+}

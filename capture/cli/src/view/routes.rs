@@ -1,0 +1,345 @@
+//! What a request to `abtf view`'s server asks for: the request target parsed into a [`Route`], or
+//! the 4xx answer that refuses it. Pure (no sockets, no files), so every rule is tested here.
+//!
+//! The routes, under the run's token (`/<token>/…`, 32 lower-case hex digits):
+//!
+//! | path | answer |
+//! | --- | --- |
+//! | `/<token>/` | the page |
+//! | `/<token>/api/<i>/info.json` | file `i`'s grid, size, mips, representation and metadata |
+//! | `/<token>/api/<i>/layer/<n>?mip=M&format=F` | node `n` of file `i` at mip `M` (default 0): linear RGBA as little-endian f16 (`F` = `f16`, the default) or the stored 8-bit texels (`F` = `rgba8`, 8-bit files only) |
+//! | `/<token>/api/<i>/contact-sheet.png` | file `i`'s contact sheet (`abtf contact-sheet`'s picture) |
+//!
+//! Files are named by their index on the command line: no part of a request ever becomes a path. A
+//! request without the token, or with another one, is refused (403) before anything else is looked
+//! at; so is one whose `Host` is not this server's own address (a page elsewhere reaching the port
+//! through DNS rebinding). `..`, `.`, empty segments, a backslash and any percent-encoding are refused
+//! (400) rather than interpreted.
+
+/// What a request asks for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Route {
+    /// The page.
+    Page,
+    /// File `file`'s info.json.
+    Info { file: usize },
+    /// Node `node` of file `file` at mip `mip`.
+    Layer {
+        file: usize,
+        node: u32,
+        mip: u32,
+        format: LayerFormat,
+    },
+    /// File `file`'s contact sheet.
+    ContactSheet { file: usize },
+}
+
+/// How the layer route encodes a node's texels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LayerFormat {
+    /// Linear RGBA, 4 × IEEE 754 binary16 a texel, little-endian: 8 bytes a texel.
+    F16,
+    /// The file's own 8-bit texels (sRGB-encoded RGB for an rgba8-srgb file, linear for rgba8): 4 bytes
+    /// a texel.
+    Rgba8,
+}
+
+impl LayerFormat {
+    /// The name in `format=` and in info.json's `layer_formats`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LayerFormat::F16 => "f16",
+            LayerFormat::Rgba8 => "rgba8",
+        }
+    }
+}
+
+/// A refused request: its status code and the plain-text reason sent with it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Reject {
+    pub status: u16,
+    pub reason: String,
+}
+
+fn reject(status: u16, reason: impl Into<String>) -> Reject {
+    Reject {
+        status,
+        reason: reason.into(),
+    }
+}
+
+/// Parses one request: `method`, the request target as sent (`url`, not decoded), the `Host` header
+/// (None: absent), the run's `token`, the server's `port` and the number of files served.
+pub fn route(
+    method: &str,
+    url: &str,
+    host: Option<&str>,
+    token: &str,
+    port: u16,
+    files: usize,
+) -> Result<Route, Reject> {
+    let (path, query) = url.split_once('?').unwrap_or((url, ""));
+    // The token comes first: without it nothing else about the request is worth an answer.
+    let rest = path
+        .strip_prefix('/')
+        .and_then(|p| p.strip_prefix(token))
+        .filter(|rest| rest.is_empty() || rest.starts_with('/'));
+    let Some(rest) = rest else {
+        return Err(reject(
+            403,
+            "forbidden: the path must start with this run's token (the URL `abtf view` printed)",
+        ));
+    };
+    let host_ok = host.is_some_and(|h| {
+        h.eq_ignore_ascii_case(&format!("127.0.0.1:{port}"))
+            || h.eq_ignore_ascii_case(&format!("localhost:{port}"))
+    });
+    if !host_ok {
+        return Err(reject(
+            403,
+            format!(
+                "forbidden: the Host header must be 127.0.0.1:{port} or localhost:{port} (got {})",
+                host.unwrap_or("none")
+            ),
+        ));
+    }
+    if method != "GET" && method != "HEAD" {
+        return Err(reject(
+            405,
+            format!("method {method} is not allowed: GET only"),
+        ));
+    }
+    if url.contains('%') || url.contains('\\') {
+        return Err(reject(
+            400,
+            "bad request: percent-encoding and backslashes are not accepted in paths",
+        ));
+    }
+    if rest.is_empty() {
+        // `/<token>`: the page's relative URLs need the trailing slash; the browser follows this.
+        return Err(reject(404, format!("not found: the page is /{token}/")));
+    }
+    let segments: Vec<&str> = rest[1..].split('/').collect();
+    if segments == [""] {
+        return Ok(Route::Page);
+    }
+    if segments
+        .iter()
+        .any(|s| s.is_empty() || *s == "." || *s == "..")
+    {
+        return Err(reject(
+            400,
+            "bad request: empty, `.` and `..` path segments are not accepted",
+        ));
+    }
+    let not_found = || reject(404, format!("not found: {path}"));
+    let file = |s: &str| -> Result<usize, Reject> {
+        let i = parse_index(s).ok_or_else(not_found)?;
+        if i >= files {
+            return Err(reject(
+                404,
+                format!(
+                    "not found: file {i} (this run serves {files} file{}, 0..{})",
+                    if files == 1 { "" } else { "s" },
+                    files - 1
+                ),
+            ));
+        }
+        Ok(i)
+    };
+    let route = match segments.as_slice() {
+        ["api", i, "info.json"] => Route::Info { file: file(i)? },
+        ["api", i, "contact-sheet.png"] => Route::ContactSheet { file: file(i)? },
+        ["api", i, "layer", n] => {
+            let file = file(i)?;
+            let node = parse_index(n)
+                .and_then(|n| u32::try_from(n).ok())
+                .ok_or_else(not_found)?;
+            let (mut mip, mut format) = (0, LayerFormat::F16);
+            for pair in query.split('&').filter(|p| !p.is_empty()) {
+                match pair.split_once('=') {
+                    Some(("mip", m)) => {
+                        mip = parse_index(m)
+                            .and_then(|m| u32::try_from(m).ok())
+                            .ok_or_else(|| {
+                                reject(400, format!("bad request: mip `{m}` is not a number"))
+                            })?;
+                    }
+                    Some(("format", "f16")) => format = LayerFormat::F16,
+                    Some(("format", "rgba8")) => format = LayerFormat::Rgba8,
+                    Some(("format", f)) => {
+                        return Err(reject(
+                            400,
+                            format!("bad request: format `{f}` is not f16 or rgba8"),
+                        ))
+                    }
+                    _ => {
+                        return Err(reject(
+                            400,
+                            format!(
+                                "bad request: unknown query `{pair}` (mip=M, format=f16|rgba8)"
+                            ),
+                        ))
+                    }
+                }
+            }
+            Route::Layer {
+                file,
+                node,
+                mip,
+                format,
+            }
+        }
+        _ => return Err(not_found()),
+    };
+    Ok(route)
+}
+
+/// A decimal index without sign, leading zeros or anything else (`0`, `17`; not `+1`, `01`, `1e3`).
+fn parse_index(s: &str) -> Option<usize> {
+    if s.is_empty() || !s.bytes().all(|b| b.is_ascii_digit()) || (s.len() > 1 && s.starts_with('0'))
+    {
+        return None;
+    }
+    s.parse().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: &str = "0123456789abcdef0123456789abcdef";
+    const HOST: Option<&str> = Some("127.0.0.1:4000");
+
+    fn get(url: &str) -> Result<Route, Reject> {
+        route("GET", url, HOST, T, 4000, 2)
+    }
+
+    fn status(url: &str) -> u16 {
+        get(url).expect_err(url).status
+    }
+
+    #[test]
+    fn the_routes_map_to_files_by_index() {
+        assert_eq!(get(&format!("/{T}/")), Ok(Route::Page));
+        assert_eq!(get(&format!("/{T}/?x=1")), Ok(Route::Page));
+        assert_eq!(
+            get(&format!("/{T}/api/1/info.json")),
+            Ok(Route::Info { file: 1 })
+        );
+        assert_eq!(
+            get(&format!("/{T}/api/0/contact-sheet.png")),
+            Ok(Route::ContactSheet { file: 0 })
+        );
+        assert_eq!(
+            get(&format!("/{T}/api/0/layer/12")),
+            Ok(Route::Layer {
+                file: 0,
+                node: 12,
+                mip: 0,
+                format: LayerFormat::F16
+            })
+        );
+        assert_eq!(
+            get(&format!("/{T}/api/1/layer/0?mip=3&format=rgba8")),
+            Ok(Route::Layer {
+                file: 1,
+                node: 0,
+                mip: 3,
+                format: LayerFormat::Rgba8
+            })
+        );
+        assert_eq!(
+            route(
+                "HEAD",
+                &format!("/{T}/"),
+                Some("localhost:4000"),
+                T,
+                4000,
+                1
+            ),
+            Ok(Route::Page)
+        );
+    }
+
+    #[test]
+    fn a_missing_or_wrong_token_is_forbidden_before_anything_else() {
+        for url in [
+            "/",
+            "/api/0/info.json",
+            "/0123456789abcdef0123456789abcdee/",
+            &format!("/{}/", &T[..31]),
+            &format!("/{T}x/"),
+            &format!("/x/{T}/"),
+            &format!("/%2e%2e/{T}/"),
+            &format!("http://127.0.0.1:4000/{T}/"),
+            "",
+            "*",
+        ] {
+            assert_eq!(status(url), 403, "{url}");
+        }
+        // POST with a wrong token: still 403 (the method is looked at after the token).
+        assert_eq!(
+            route("POST", "/x/", HOST, T, 4000, 1).unwrap_err().status,
+            403
+        );
+    }
+
+    #[test]
+    fn another_host_is_forbidden() {
+        for host in [None, Some("evil.example:4000"), Some("127.0.0.1:4001")] {
+            let r = route("GET", &format!("/{T}/"), host, T, 4000, 1).unwrap_err();
+            assert_eq!(r.status, 403, "{host:?}");
+            assert!(r.reason.contains("Host"), "{}", r.reason);
+        }
+    }
+
+    #[test]
+    fn traversal_and_encodings_are_refused() {
+        for url in [
+            format!("/{T}/../etc/passwd"),
+            format!("/{T}/api/0/../../x"),
+            format!("/{T}/./"),
+            format!("/{T}//api/0/info.json"),
+            format!("/{T}/api/0/info.json/"),
+            format!("/{T}/api/0/layer/"),
+            format!("/{T}/%2e%2e/%2e%2e/etc/passwd"),
+            format!("/{T}/api/%30/info.json"),
+            format!("/{T}/..%2fetc"),
+            format!("/{T}/api\\0\\info.json"),
+        ] {
+            assert_eq!(status(&url), 400, "{url}");
+        }
+    }
+
+    #[test]
+    fn unknown_paths_files_and_nodes_are_not_found() {
+        for url in [
+            format!("/{T}"),
+            format!("/{T}/index.html"),
+            format!("/{T}/etc/passwd"),
+            format!("/{T}/api/2/info.json"),
+            format!("/{T}/api/01/info.json"),
+            format!("/{T}/api/-1/info.json"),
+            format!("/{T}/api/x/info.json"),
+            format!("/{T}/api/0/layer/+1"),
+            format!("/{T}/api/0/layer/99999999999"),
+            format!("/{T}/api/0/layer/1/2"),
+            format!("/{T}/api/0"),
+        ] {
+            assert_eq!(status(&url), 404, "{url}");
+        }
+    }
+
+    #[test]
+    fn bad_queries_and_methods_name_the_problem() {
+        let r = get(&format!("/{T}/api/0/layer/1?mip=x")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("mip `x`")), (400, true));
+        let r = get(&format!("/{T}/api/0/layer/1?format=png")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("format `png`")), (400, true));
+        let r = get(&format!("/{T}/api/0/layer/1?size=2")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("size=2")), (400, true));
+        let r = route("POST", &format!("/{T}/"), HOST, T, 4000, 1).unwrap_err();
+        assert_eq!(r.status, 405);
+    }
+}

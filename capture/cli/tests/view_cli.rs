@@ -1,0 +1,424 @@
+//! `abtf view` over real HTTP: the command runs as a user runs it (`--no-open --port 0`), the tests
+//! read the URL it prints and talk to it through a TCP socket, byte for byte: the page loads with the
+//! token, a missing or wrong token or another Host is forbidden, unknown paths are not found,
+//! traversal is refused, the server goes on answering after bad requests, every node's bytes are what
+//! abtf's reader decodes (raw, 8-bit and PCA), info.json describes the file, the contact sheet is
+//! `abtf contact-sheet`'s picture, and SIGINT ends it with exit 0. No sleeps: every wait is on a line
+//! of the command's output or on a socket.
+
+mod cli_support;
+
+use abtf::{write_material, AngleGrid, MaterialFile, NodeSource, TexelFormat, WriteOptions};
+use abtf_testkit::materials::GroundTruth;
+use cli_support::{abtf, ok, s};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdout, Command, Stdio};
+use std::time::Duration;
+
+/// 4 rings × 6 azimuths; 24 × 16 texels (not square, so rows and columns cannot be swapped unseen).
+fn grid() -> AngleGrid {
+    AngleGrid::new(
+        vec![10.0, 30.0, 50.0, 70.0],
+        (0..6).map(|p| 60.0 * p as f32).collect(),
+    )
+    .unwrap()
+}
+
+fn layers() -> Vec<abtf::LinearImage> {
+    let full = GroundTruth::BrushedMetal.model(24).capture(&grid());
+    // 24 × 16: the bottom 16 rows of each 24 × 24 capture.
+    full.into_iter()
+        .map(|img| abtf::LinearImage {
+            width: 24,
+            height: 16,
+            texels: img.texels[..24 * 16].to_vec(),
+        })
+        .collect()
+}
+
+fn material(dir: &Path, name: &str, texel_format: TexelFormat, mips: bool) -> PathBuf {
+    let path = dir.join(name);
+    let opts = WriteOptions {
+        texel_format,
+        mips,
+        ..WriteOptions::default()
+    };
+    write_material(&path, grid(), &layers(), opts).unwrap();
+    path
+}
+
+/// A running `abtf view`: its port and token; killed when dropped (a failing test leaves nothing).
+struct Viewer {
+    child: Child,
+    stdout: BufReader<ChildStdout>,
+    port: u16,
+    token: String,
+}
+
+impl Viewer {
+    fn start(files: &[&Path]) -> Viewer {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_abtf"))
+            .arg("view")
+            .args(files)
+            .args(["--no-open", "--port", "0"])
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("abtf runs");
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        // The first line names the URL: http://127.0.0.1:PORT/TOKEN/
+        let mut line = String::new();
+        stdout.read_line(&mut line).unwrap();
+        let url = line
+            .split_whitespace()
+            .find(|w| w.starts_with("http://"))
+            .unwrap_or_else(|| panic!("no URL in `{line}`"));
+        let rest = url.strip_prefix("http://127.0.0.1:").expect(url);
+        let (port, path) = rest.split_once('/').unwrap();
+        let token = path.trim_end_matches('/').to_string();
+        assert_eq!(token.len(), 32, "{url}");
+        assert!(token.bytes().all(|b| b.is_ascii_hexdigit()), "{url}");
+        let mut next = String::new();
+        stdout.read_line(&mut next).unwrap();
+        assert!(next.contains("Ctrl-C"), "{next}");
+        Viewer {
+            child,
+            stdout,
+            port: port.parse().unwrap(),
+            token,
+        }
+    }
+
+    /// GET `path` with this server's Host.
+    fn get(&self, path: &str) -> Reply {
+        self.request("GET", path, Some(&format!("127.0.0.1:{}", self.port)))
+    }
+
+    /// GET `/<token>/<rest>`.
+    fn api(&self, rest: &str) -> Reply {
+        self.get(&format!("/{}/{rest}", self.token))
+    }
+
+    /// One request, sent verbatim (no client normalises the path), with `Connection: close`.
+    fn request(&self, method: &str, path: &str, host: Option<&str>) -> Reply {
+        let mut stream = TcpStream::connect(("127.0.0.1", self.port)).unwrap();
+        stream
+            .set_read_timeout(Some(Duration::from_secs(120)))
+            .unwrap();
+        let host = host.map(|h| format!("Host: {h}\r\n")).unwrap_or_default();
+        write!(
+            stream,
+            "{method} {path} HTTP/1.1\r\n{host}Connection: close\r\n\r\n"
+        )
+        .unwrap();
+        let mut raw = Vec::new();
+        stream.read_to_end(&mut raw).unwrap();
+        let split = raw
+            .windows(4)
+            .position(|w| w == b"\r\n\r\n")
+            .expect("a header");
+        let head = String::from_utf8(raw[..split].to_vec()).unwrap();
+        let mut lines = head.lines();
+        let status: u16 = lines
+            .next()
+            .unwrap()
+            .split(' ')
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap();
+        let headers: Vec<(String, String)> = lines
+            .filter_map(|l| l.split_once(':'))
+            .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
+            .collect();
+        let header = |k: &str| {
+            headers
+                .iter()
+                .find(|(n, _)| n == k)
+                .map(|(_, v)| v.clone())
+                .unwrap_or_default()
+        };
+        let body = raw[split + 4..].to_vec();
+        if method != "HEAD" {
+            assert_eq!(header("content-length"), body.len().to_string(), "{path}");
+        }
+        Reply {
+            status,
+            content_type: header("content-type"),
+            body,
+        }
+    }
+
+    /// SIGINT, as Ctrl-C sends it: the command says it stopped and exits 0.
+    fn interrupt(mut self) {
+        #[cfg(unix)]
+        {
+            use nix::sys::signal::{kill, Signal};
+            use nix::unistd::Pid;
+            kill(Pid::from_raw(self.child.id() as i32), Signal::SIGINT).unwrap();
+            let mut rest = String::new();
+            self.stdout.read_to_string(&mut rest).unwrap();
+            assert!(rest.contains("abtf view: stopped"), "{rest}");
+            let status = self.child.wait().unwrap();
+            assert_eq!(status.code(), Some(0), "{status}");
+        }
+    }
+}
+
+impl Drop for Viewer {
+    fn drop(&mut self) {
+        if let Ok(None) = self.child.try_wait() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+struct Reply {
+    status: u16,
+    content_type: String,
+    body: Vec<u8>,
+}
+
+impl Reply {
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).into_owned()
+    }
+    fn json(&self) -> serde_json::Value {
+        assert_eq!(self.content_type, "application/json");
+        serde_json::from_slice(&self.body).unwrap()
+    }
+    /// A refusal: `status`, in plain text, saying `why`.
+    fn refused(&self, status: u16, why: &str) {
+        assert_eq!(self.status, status, "{}", self.text());
+        assert!(
+            self.content_type.starts_with("text/plain"),
+            "{}",
+            self.content_type
+        );
+        assert!(
+            self.text().contains(why),
+            "`{}` does not say `{why}`",
+            self.text()
+        );
+    }
+}
+
+/// Little-endian f16 of linear RGBA texels: what the layer route's format=f16 must send.
+fn f16_bytes(texels: &[[f32; 4]]) -> Vec<u8> {
+    texels
+        .iter()
+        .flatten()
+        .flat_map(|c| half::f16::from_f32(*c).to_le_bytes())
+        .collect()
+}
+
+#[test]
+fn the_page_info_and_every_node_come_over_http_and_bad_requests_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let raw = material(dir.path(), "brushed.abtf", TexelFormat::Rgba16Float, true);
+    let pca = dir.path().join("brushed-pca.abtf");
+    ok(&["convert", s(&raw), s(&pca), "--representation", "pca4-f16"]);
+    let v = Viewer::start(&[&raw, &pca]);
+
+    // The page, with the shader and the file count put in.
+    let page = v.api("");
+    assert_eq!(page.status, 200);
+    assert_eq!(page.content_type, "text/html; charset=utf-8");
+    let html = page.text();
+    assert!(html.contains("<title>abtf view</title>"));
+    assert!(html.contains("const FILE_COUNT = 2;"));
+    assert!(html.contains("uniform AbtfWeb") && html.contains("sampler2DArray abtfLayers"));
+    assert!(!html.contains("{{"), "a placeholder was left in the page");
+
+    // The token: missing, wrong, a prefix of it; another Host.
+    v.get("/").refused(403, "token");
+    v.get("/api/0/info.json").refused(403, "token");
+    v.get("/0123456789abcdef0123456789abcdef/")
+        .refused(403, "token");
+    v.get(&format!("/{}/", &v.token[..31]))
+        .refused(403, "token");
+    v.request("GET", &format!("/{}/", v.token), Some("evil.example"))
+        .refused(403, "Host");
+    v.request("GET", &format!("/{}/", v.token), None)
+        .refused(403, "Host");
+
+    // Unknown paths, files and nodes; traversal, encoded or not.
+    v.api("index.html").refused(404, "not found");
+    v.api("api/2/info.json").refused(404, "file 2");
+    v.api("api/0/layer/25").refused(404, "node 25");
+    v.api("api/0/layer/0?mip=9").refused(404, "mip 9");
+    v.api("../../../../etc/passwd").refused(400, "`..`");
+    v.api("api/0/../../etc/passwd").refused(400, "`..`");
+    v.api("%2e%2e/%2e%2e/etc/passwd")
+        .refused(400, "percent-encoding");
+    v.api("api/0/layer/%30").refused(400, "percent-encoding");
+    v.api("api/0/layer/0?format=rgba8").refused(400, "f16 only");
+    v.api("api/0/layer/0?format=png")
+        .refused(400, "format `png`");
+    v.request(
+        "POST",
+        &format!("/{}/", v.token),
+        Some(&format!("127.0.0.1:{}", v.port)),
+    )
+    .refused(405, "GET only");
+    // Still answering.
+    assert_eq!(v.api("").status, 200);
+
+    // info.json: what the file says.
+    let f = MaterialFile::open(&raw).unwrap();
+    let info = v.api("api/0/info.json").json();
+    assert_eq!(info["index"], 0);
+    assert_eq!(info["name"], "brushed.abtf");
+    assert_eq!(
+        (info["width"].as_u64(), info["height"].as_u64()),
+        (Some(24), Some(16))
+    );
+    assert_eq!(
+        info["theta_deg"],
+        serde_json::json!([10.0, 30.0, 50.0, 70.0])
+    );
+    assert_eq!(
+        info["phi_deg"],
+        serde_json::json!([0.0, 60.0, 120.0, 180.0, 240.0, 300.0])
+    );
+    assert_eq!(info["node_count"], 25);
+    assert_eq!(info["pole_node"], 24);
+    assert_eq!(info["representation"], "rgba16f");
+    assert_eq!(info["layer_formats"], serde_json::json!(["f16"]));
+    assert_eq!(
+        info["mips"],
+        serde_json::json!([[24, 16], [12, 8], [6, 4], [3, 2], [1, 1]])
+    );
+    assert_eq!(info["mips"].as_array().unwrap().len() as u32, f.mip_count());
+    assert_eq!(info["tiling"]["method"], "repeat");
+    assert_eq!(
+        info["metadata"]["size_mm"],
+        serde_json::json!(f.metadata().size_mm)
+    );
+    assert_eq!(
+        info["metadata"]["observer_falloff"]["strength"],
+        serde_json::json!(f.metadata().observer_falloff.strength)
+    );
+    let pca_info = v.api("api/1/info.json").json();
+    assert_eq!(pca_info["name"], "brushed-pca.abtf");
+    assert_eq!(pca_info["representation"], "pca4-f16");
+    assert_eq!(pca_info["pca_basis"], 4);
+    assert_eq!(pca_info["node_count"], 25);
+
+    // Every node at every mip: what abtf's reader decodes (a PCA through its reconstruction).
+    for (index, path) in [(0, &raw), (1, &pca)] {
+        let file = MaterialFile::open(path).unwrap();
+        for mip in 0..file.mip_count() {
+            let source = NodeSource::at_mip(&file, mip).unwrap();
+            for node in 0..file.grid().node_count() {
+                let r = v.api(&format!("api/{index}/layer/{node}?mip={mip}"));
+                assert_eq!(r.status, 200, "{}", r.text());
+                assert_eq!(r.content_type, "application/octet-stream");
+                let want = f16_bytes(&source.node(node).unwrap().texels);
+                assert!(r.body == want, "file {index} node {node} mip {mip} differs");
+            }
+        }
+    }
+    // The explicit default says the same.
+    assert!(v.api("api/0/layer/3?mip=0&format=f16").body == v.api("api/0/layer/3").body);
+
+    // The contact sheet: abtf contact-sheet's picture (thumbnails 96 wide).
+    let sheet = v.api("api/0/contact-sheet.png");
+    assert_eq!(
+        (sheet.status, sheet.content_type.as_str()),
+        (200, "image/png")
+    );
+    let served = image::load_from_memory(&sheet.body).unwrap().to_rgb8();
+    let out = dir.path().join("sheet.png");
+    ok(&["contact-sheet", s(&raw), "--out", s(&out)]);
+    let made = image::open(&out).unwrap().to_rgb8();
+    assert!(
+        served == made,
+        "the served contact sheet differs from abtf contact-sheet's"
+    );
+
+    v.interrupt();
+}
+
+#[test]
+fn an_8_bit_file_serves_its_stored_texels_and_linear_f16() {
+    let dir = tempfile::tempdir().unwrap();
+    let srgb = material(dir.path(), "srgb.abtf", TexelFormat::Rgba8Srgb, false);
+    let v = Viewer::start(&[&srgb]);
+    let info = v.api("api/0/info.json").json();
+    assert_eq!(info["layer_formats"], serde_json::json!(["rgba8", "f16"]));
+    assert_eq!(info["rgba8_srgb"], true);
+    assert!(v.api("").text().contains("const FILE_COUNT = 1;"));
+    v.api("api/1/info.json").refused(404, "serves 1 file");
+    let file = MaterialFile::open(&srgb).unwrap();
+    let source = NodeSource::new(&file).unwrap();
+    for node in [0, 7, 24] {
+        let r = v.api(&format!("api/0/layer/{node}?format=rgba8"));
+        assert_eq!(r.status, 200, "{}", r.text());
+        assert!(
+            r.body == file.read_layer_vec(node, 0).unwrap(),
+            "node {node}"
+        );
+        assert_eq!(r.body.len(), 24 * 16 * 4);
+        let f16 = v.api(&format!("api/0/layer/{node}?format=f16"));
+        assert!(f16.body == f16_bytes(&source.node(node).unwrap().texels));
+    }
+    v.interrupt();
+}
+
+#[test]
+fn a_file_that_is_not_an_abtf_fails_at_start_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = material(dir.path(), "good.abtf", TexelFormat::Rgba8Srgb, false);
+    let text = dir.path().join("notes.txt");
+    std::fs::write(&text, "not a material").unwrap();
+    let broken = dir.path().join("broken.abtf");
+    std::fs::write(&broken, "not a material either").unwrap();
+    let missing = dir.path().join("missing.abtf");
+    for (args, says) in [
+        (
+            vec![s(&text)],
+            format!("{} is not an .abtf file", text.display()),
+        ),
+        (
+            vec![s(&good), s(&text)],
+            format!("{} is not an .abtf file", text.display()),
+        ),
+        (
+            vec![s(&broken)],
+            format!("cannot open {}", broken.display()),
+        ),
+        (
+            vec![s(&missing)],
+            format!("cannot open {}", missing.display()),
+        ),
+    ] {
+        let mut all = vec!["view"];
+        all.extend(&args);
+        all.push("--no-open");
+        let out = abtf(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.starts_with("error: ") && err.contains(&says), "{err}");
+        assert!(out.stdout.is_empty(), "something was served for {args:?}");
+    }
+}
+
+#[test]
+fn a_port_in_use_is_an_error_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = material(dir.path(), "good.abtf", TexelFormat::Rgba8Srgb, false);
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port().to_string();
+    let out = abtf(&["view", s(&good), "--no-open", "--port", &port]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&format!("cannot listen on 127.0.0.1:{port}")),
+        "{err}"
+    );
+}
