@@ -69,7 +69,7 @@ fn ensure_npm() -> Result<(), String> {
 }
 
 /// The folder holding node_modules with [`NPM_PACKAGES`] (installed when missing).
-fn validator(root: &Path) -> Result<PathBuf, String> {
+pub(crate) fn validator(root: &Path) -> Result<PathBuf, String> {
     ensure_npm()?;
     let dir = crate::unity::target_dir(root).join("npm");
     let installed = |spec: &str| {
@@ -202,13 +202,13 @@ pub fn check(root: &Path) -> Result<(), String> {
     run(root, &crate::unity::target_dir(root).join("debug/abtf"))
 }
 
-fn read_rgb(path: &Path) -> Result<image::RgbImage, String> {
+pub(crate) fn read_rgb(path: &Path) -> Result<image::RgbImage, String> {
     Ok(image::open(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?
         .to_rgb8())
 }
 
-fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
+pub(crate) fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
     psnr_in(a, b, |_, _| true)
 }
 
@@ -249,6 +249,16 @@ fn psnr_in(
     Ok(10.0 * (255.0f64 * 255.0 / mse.max(1e-12)).log10())
 }
 
+/// Debian's Chromium (installed when missing).
+pub(crate) fn chromium() -> Result<PathBuf, String> {
+    crate::system::ensure_packages(&["chromium"])?;
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|p| p.is_file())
+        .ok_or_else(|| "no Chromium at /usr/bin/chromium after installing Debian's chromium".into())
+}
+
 /// The browser check (module docs) on the `ggx-aniso` fit of `material`.
 fn browser(
     root: &Path,
@@ -257,12 +267,7 @@ fn browser(
     base: &Path,
     material: &Path,
 ) -> Result<(), String> {
-    crate::system::ensure_packages(&["chromium"])?;
-    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .map(PathBuf::from)
-        .find(|p| p.is_file())
-        .ok_or("no Chromium at /usr/bin/chromium after installing Debian's chromium")?;
+    let chromium = chromium()?;
     let s = |p: &Path| p.to_string_lossy().into_owned();
     let fit = base.join("browser-fit");
     status(Command::new(abtf).args(["--quiet", "fit", &s(material), "--out", &s(&fit)]))?;

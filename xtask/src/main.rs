@@ -14,6 +14,7 @@ mod soak;
 mod system;
 mod test;
 mod unity;
+mod view_check;
 mod web_shader;
 
 const USAGE: &str = "usage: cargo xtask <command>
@@ -25,6 +26,7 @@ const USAGE: &str = "usage: cargo xtask <command>
   cli-wine      cross-build abtf.exe (no default features) and check its outputs under Wine equal Linux's
   web-shader    regenerate abtf view's WebGL2 fragment shader (capture/cli/src/view/abtf_web.frag.glsl)
                 from shaders/web/abtf_web.hlsl: glslang → SPIR-V → SPIRV-Cross → GLSL ES 3.00
+  view-check    abtf view's page in headless Chromium (WebGL2) against abtf render, pixel for pixel
   gltf          the .glb files of `abtf fit` (every model) through the Khronos glTF Validator (npm)
   fuzz [SECS]   run the fuzz targets: file format, rig line parser (default 60 s each)
   soak [N]      N (default 200) faulted simulated scans: recovered / stopped clearly / wrong angles (0)
@@ -100,6 +102,7 @@ fn main() {
         Some("report") => report::run(&root, &args[1..]),
         Some("gltf") => gltf::check(&root),
         Some("web-shader") => web_shader::run(&root),
+        Some("view-check") => view_check::check(&root),
         Some("peak-rss") => peak_rss::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),
