@@ -5,13 +5,31 @@
 //
 // JOBS.json: [{ "url": "http://127.0.0.1:PORT/TOKEN/?theta=…&size=WxH", "out": "shot.png" }, …]. The
 // page sizes its canvas by ?size=, streams the file's nodes and sets window.abtfView.ready once every
-// node is drawn (or window.abtfView.error). Prints one JSON line: the browser's version and, per job,
-// what the page reported. `cargo xtask view-check` (xtask/src/view_check.rs) runs it and compares the
+// node is drawn (or window.abtfView.error). After the first job the light is dragged on the page's
+// disc (straight up from the centre, half way out: θ 45°, φ 90°) and the readout must follow. Prints
+// one JSON line: the browser's version and, per job, what the page reported. `cargo xtask view-check` (xtask/src/view_check.rs) runs it and compares the
 // pictures with `abtf render`.
 const fs = require('fs');
 const puppeteer = require('puppeteer-core');
 const [chromium, jobsPath] = process.argv.slice(2);
 const jobs = JSON.parse(fs.readFileSync(jobsPath, 'utf8'));
+// Drags on the light disc from its centre to half its radius straight up; the page's light and its
+// θ/φ readout must say θ 45°, φ 90° (up on screen is +v, 90° counter-clockwise from +u).
+async function drag(page) {
+  const b = await (await page.$('#disc')).boundingBox();
+  const r = b.width / 2 - 6, cx = b.x + b.width / 2, cy = b.y + b.height / 2;
+  await page.mouse.move(cx + 1, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx, cy - r / 2, { steps: 4 });
+  await page.mouse.up();
+  await page.waitForFunction(() => document.getElementById('readout').textContent.includes('45.0°'),
+    { timeout: 10000, polling: 100 }).catch(() => {});
+  const v = await page.evaluate(() => ({ ...window.abtfView.view, readout: document.getElementById('readout').textContent }));
+  if (Math.abs(v.theta - 45) > 0.5 || Math.abs(v.phi - 90) > 0.5 || !v.readout.includes('θ 45.0°') || !v.readout.includes('φ 90.0°')) {
+    throw new Error(`dragging the light on the disc to θ 45°, φ 90° gave ${JSON.stringify(v)}`);
+  }
+}
+
 (async () => {
   const browser = await puppeteer.launch({
     executablePath: chromium,
@@ -36,6 +54,7 @@ const jobs = JSON.parse(fs.readFileSync(jobsPath, 'utf8'));
       if (r.error) throw new Error(`${job.url}: ${r.error}`);
       fs.writeFileSync(job.out, Buffer.from(r.png.split(',')[1], 'base64'));
       results.push({ out: job.out, files: r.files });
+      if (results.length === 1) await drag(page);
     }
     console.log(JSON.stringify({ version: await browser.version(), results }));
   } finally {

@@ -7,8 +7,9 @@
 //! must agree with `abtf render` (the CPU reference, `Material::evaluate`) at the same light and
 //! interpolation within [`VIEW_PSNR_DB`]; the same page lit from the mirror image (θ, −φ) must not (a
 //! sign error in v or φ would pass otherwise). Both an rgba8-srgb file (the browser decodes the
-//! stored sRGB texels) and an RGBA16F one (the server's f16 of the linear nodes). The server is
-//! stopped as Ctrl-C stops it (SIGINT) and must exit 0.
+//! stored sRGB texels) and an RGBA16F one (the server's f16 of the linear nodes). Dragging the light
+//! on the page's disc must move the light and its θ/φ readout (view-check.js). The server is stopped as
+//! Ctrl-C stops it (SIGINT) and must exit 0.
 
 use crate::run::status;
 use std::io::{BufRead, BufReader};

@@ -59,13 +59,19 @@ struct Viewer {
 
 impl Viewer {
     fn start(files: &[&Path]) -> Viewer {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_abtf"))
-            .arg("view")
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_abtf"));
+        cmd.arg("view")
             .args(files)
             .args(["--no-open", "--port", "0"])
+            .stderr(Stdio::inherit());
+        Viewer::spawn(cmd)
+    }
+
+    /// Runs `cmd` (an `abtf view`) and waits for the URL it prints.
+    fn spawn(mut cmd: Command) -> Viewer {
+        let mut child = cmd
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
             .spawn()
             .expect("abtf runs");
         let mut stdout = BufReader::new(child.stdout.take().unwrap());
@@ -406,6 +412,28 @@ fn a_file_that_is_not_an_abtf_fails_at_start_naming_it() {
         assert!(err.starts_with("error: ") && err.contains(&says), "{err}");
         assert!(out.stdout.is_empty(), "something was served for {args:?}");
     }
+}
+
+#[test]
+fn a_browser_that_cannot_start_is_a_note_and_the_server_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = material(dir.path(), "good.abtf", TexelFormat::Rgba8Srgb, false);
+    // No xdg-open / open / cmd on an empty PATH.
+    let empty = dir.path().join("no-programs");
+    std::fs::create_dir(&empty).unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_abtf"));
+    cmd.arg("view")
+        .arg(&good)
+        .env("PATH", &empty)
+        .stderr(Stdio::piped());
+    let mut v = Viewer::spawn(cmd);
+    let mut stderr = BufReader::new(v.child.stderr.take().unwrap());
+    let mut note = String::new();
+    stderr.read_line(&mut note).unwrap();
+    assert!(note.starts_with("note: cannot start a browser"), "{note}");
+    assert!(note.contains("open the URL above by hand"), "{note}");
+    assert_eq!(v.api("").status, 200);
+    v.interrupt();
 }
 
 #[test]
