@@ -436,6 +436,56 @@ fn a_browser_that_cannot_start_is_a_note_and_the_server_goes_on() {
     v.interrupt();
 }
 
+/// The browser is opened on a launch file that redirects to the URL: the token is in the file
+/// (this user's only), never in the launcher's arguments (the process list). A stand-in xdg-open
+/// writes its arguments and the file it was given into a FIFO the test reads.
+#[cfg(target_os = "linux")]
+#[test]
+fn the_browser_opens_a_launch_file_and_the_token_is_not_an_argument() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let good = material(dir.path(), "good.abtf", TexelFormat::Rgba8Srgb, false);
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let fifo = dir.path().join("launched");
+    nix::unistd::mkfifo(&fifo, nix::sys::stat::Mode::S_IRWXU).unwrap();
+    let script = bin.join("xdg-open");
+    std::fs::write(
+        &script,
+        format!(
+            "#!/bin/sh\n{{ echo \"$@\"; cat \"$1\"; ls -l \"$1\"; }} > '{}'\n",
+            fifo.display()
+        ),
+    )
+    .unwrap();
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_abtf"));
+    cmd.arg("view")
+        .arg(&good)
+        .env("PATH", format!("{}:/usr/bin:/bin", bin.display()))
+        .stderr(Stdio::inherit());
+    let v = Viewer::spawn(cmd);
+    // Read on a thread, so a launcher that never runs fails the test (a deadline) instead of hanging it.
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || tx.send(std::fs::read_to_string(&fifo).unwrap()));
+    let launched = rx
+        .recv_timeout(Duration::from_secs(60))
+        .expect("the stand-in xdg-open was never run");
+    let mut lines = launched.lines();
+    let argv = lines.next().unwrap();
+    assert!(!argv.contains(&v.token), "the token is an argument: {argv}");
+    assert!(argv.ends_with(".html"), "{argv}");
+    let url = format!("http://127.0.0.1:{}/{}/", v.port, v.token);
+    assert!(launched.contains(&format!("url={url}")), "{launched}");
+    let listing = lines.last().unwrap();
+    assert!(
+        listing.starts_with("-rw-------"),
+        "the launch file is readable by others: {listing}"
+    );
+    assert_eq!(v.api("").status, 200);
+    v.interrupt();
+}
+
 #[test]
 fn a_port_in_use_is_an_error_naming_it() {
     let dir = tempfile::tempdir().unwrap();

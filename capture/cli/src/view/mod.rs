@@ -7,7 +7,9 @@
 //! - every request must carry the run's token (128 bits from the OS's random source, hex) as the first
 //!   path segment, and the `Host` this server is reached at; others get 403;
 //! - files are named by their index on the command line: no part of a request becomes a path, and
-//!   `..`, `.` and percent-encoded segments are refused (400) rather than interpreted.
+//!   `..`, `.` and percent-encoded segments are refused (400) rather than interpreted;
+//! - the browser is opened on a launch file that redirects to the URL ([`open_browser`]), so the
+//!   token never shows in the process list.
 //!
 //! A bad request gets a 4xx with a plain-text reason and the server goes on; Ctrl-C (SIGINT) stops the
 //! workers and the command returns normally (exit 0).
@@ -105,9 +107,8 @@ pub fn view(opts: &ViewOptions) -> Result<()> {
     println!("abtf view: serving {} at {url}", names.join(", "));
     println!("abtf view: press Ctrl-C to stop");
     let _ = std::io::stdout().flush();
-    if opts.open {
-        open_browser(&url);
-    }
+    // Kept until the server stops: the browser may read it late.
+    let _launch = if opts.open { open_browser(&url) } else { None };
     let served = Server {
         files: &files,
         page: &page,
@@ -239,20 +240,45 @@ pub fn token() -> Result<String> {
     Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
 }
 
-/// Opens `url` in the default browser; a failure is a note (the URL is printed either way).
-fn open_browser(url: &str) {
+/// Opens `url` in the default browser through a launch file: a temporary HTML file (readable by this
+/// user only) that redirects to it, so the token is never an argument of the browser's process,
+/// which other users of the machine could read (`ps`) — Jupyter's way. The file lives as long as the
+/// returned handle. A failure is a note (the URL is printed either way).
+fn open_browser(url: &str) -> Option<tempfile::NamedTempFile> {
+    let launch = tempfile::Builder::new()
+        .prefix("abtf-view-")
+        .suffix(".html")
+        .tempfile()
+        .and_then(|mut f| {
+            writeln!(
+                f,
+                "<!doctype html><meta charset=\"utf-8\"><title>abtf view</title>\
+                 <meta http-equiv=\"refresh\" content=\"0; url={url}\">\
+                 <a href=\"{url}\">abtf view</a>"
+            )?;
+            f.flush()?;
+            Ok(f)
+        });
+    let launch = match launch {
+        Ok(f) => f,
+        Err(e) => {
+            note!("note: cannot write the browser's launch file ({e}); open the URL above by hand");
+            return None;
+        }
+    };
+    let target = launch.path().as_os_str().to_owned();
     let mut cmd = if cfg!(target_os = "windows") {
         let mut c = std::process::Command::new("cmd");
         // `start`'s first quoted argument is the window title.
-        c.args(["/c", "start", ""]).arg(url);
+        c.args(["/c", "start", ""]).arg(&target);
         c
     } else if cfg!(target_os = "macos") {
         let mut c = std::process::Command::new("open");
-        c.arg(url);
+        c.arg(&target);
         c
     } else {
         let mut c = std::process::Command::new("xdg-open");
-        c.arg(url);
+        c.arg(&target);
         c
     };
     cmd.stdin(std::process::Stdio::null())
@@ -274,6 +300,7 @@ fn open_browser(url: &str) {
             cmd.get_program()
         ),
     }
+    Some(launch)
 }
 
 /// The request handling every worker shares.

@@ -79,11 +79,12 @@ pub fn route(
     files: usize,
 ) -> Result<Route, Reject> {
     let (path, query) = url.split_once('?').unwrap_or((url, ""));
-    // The token comes first: without it nothing else about the request is worth an answer.
-    let rest = path
-        .strip_prefix('/')
-        .and_then(|p| p.strip_prefix(token))
-        .filter(|rest| rest.is_empty() || rest.starts_with('/'));
+    // The token comes first: without it nothing else about the request is worth an answer. Compared
+    // in constant time (another user of the machine can reach the port and time the answers).
+    let rest = path.strip_prefix('/').and_then(|p| {
+        let end = p.find('/').unwrap_or(p.len());
+        same_secret(&p[..end], token).then(|| &p[end..])
+    });
     let Some(rest) = rest else {
         return Err(reject(
             403,
@@ -193,6 +194,16 @@ pub fn route(
         _ => return Err(not_found()),
     };
     Ok(route)
+}
+
+/// Whether `given` is `secret`, in time that depends on their lengths only.
+fn same_secret(given: &str, secret: &str) -> bool {
+    given.len() == secret.len()
+        && given
+            .bytes()
+            .zip(secret.bytes())
+            .fold(0u8, |acc, (a, b)| acc | (a ^ b))
+            == 0
 }
 
 /// A decimal index without sign, leading zeros or anything else (`0`, `17`; not `+1`, `01`, `1e3`).
