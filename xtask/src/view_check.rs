@@ -7,7 +7,8 @@
 //! must agree with `abtf render` (the CPU reference, `Material::evaluate`) at the same light and
 //! interpolation within [`VIEW_PSNR_DB`]; the same page lit from the mirror image (θ, −φ) must not (a
 //! sign error in v or φ would pass otherwise). Both an rgba8-srgb file (the browser decodes the
-//! stored sRGB texels) and an RGBA16F one (the server's f16 of the linear nodes). Dragging the light
+//! stored sRGB texels), an RGBA16F one (the server's f16 of the linear nodes) and an RGBA16F one with
+//! a full mip chain (streamed coarsest level first). Dragging the light
 //! on the page's disc must move the light and its θ/φ readout (view-check.js). The server is stopped as
 //! Ctrl-C stops it (SIGINT) and must exit 0.
 
@@ -144,7 +145,24 @@ pub fn run(root: &Path, abtf: &Path) -> Result<(), String> {
         "--representation",
         "rgba16f",
     ]))?;
-    for (label, material) in [("rgba8-srgb", &srgb), ("rgba16f", &f16)] {
+    // With a full mip chain: the page streams the coarsest level first and must end on mip 0.
+    let mips = base.join("f16-mips.abtf");
+    status(Command::new(abtf).args([
+        "--quiet",
+        "assemble",
+        "--manifest",
+        &s(&frames.join("frames.csv")),
+        "--out",
+        &s(&mips),
+        "--texel",
+        "rgba16f",
+        "--mips",
+    ]))?;
+    for (label, material) in [
+        ("rgba8-srgb", &srgb),
+        ("rgba16f", &f16),
+        ("rgba16f-mips", &mips),
+    ] {
         let viewer = Viewer::start(abtf, material)?;
         let mut jobs = Vec::new();
         let mut shots = Vec::new();

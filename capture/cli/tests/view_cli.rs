@@ -329,8 +329,21 @@ fn the_page_info_and_every_node_come_over_http_and_bad_requests_are_refused() {
             }
         }
     }
-    // The explicit default says the same.
+    // The explicit default says the same; a run of nodes is the nodes one after the other.
     assert!(v.api("api/0/layer/3?mip=0&format=f16").body == v.api("api/0/layer/3").body);
+    for (index, mip) in [(0, 0), (0, 2), (1, 1)] {
+        let run = v.api(&format!("api/{index}/layer/0?mip={mip}&count=25"));
+        assert_eq!(run.status, 200, "{}", run.text());
+        let singles: Vec<u8> = (0..25)
+            .flat_map(|n| v.api(&format!("api/{index}/layer/{n}?mip={mip}")).body)
+            .collect();
+        assert!(
+            run.body == singles,
+            "file {index} mip {mip}: the run differs"
+        );
+    }
+    v.api("api/0/layer/20?count=6").refused(404, "node 25");
+    v.api("api/0/layer/0?count=0").refused(400, "count `0`");
 
     // The contact sheet: abtf contact-sheet's picture (thumbnails 96 wide).
     let sheet = v.api("api/0/contact-sheet.png");
@@ -370,6 +383,8 @@ fn an_8_bit_file_serves_its_stored_texels_and_linear_f16() {
             "node {node}"
         );
         assert_eq!(r.body.len(), 24 * 16 * 4);
+        let run = v.api(&format!("api/0/layer/{node}?format=rgba8&count=1"));
+        assert!(run.body == r.body);
         let f16 = v.api(&format!("api/0/layer/{node}?format=f16"));
         assert!(f16.body == f16_bytes(&source.node(node).unwrap().texels));
     }

@@ -77,17 +77,20 @@ pub fn view(opts: &ViewOptions) -> Result<()> {
             sources: (0..file.mip_count()).map(|_| OnceLock::new()).collect(),
         })
         .collect();
-    let server = tiny_http::Server::http(("127.0.0.1", opts.port)).map_err(|e| {
-        CliError::msg(format!(
-            "cannot listen on 127.0.0.1:{}: {e}{}",
-            opts.port,
-            if opts.port == 0 {
-                ""
-            } else {
-                " (is the port in use? --port 0 picks a free one)"
-            }
-        ))
-    })?;
+    let server = listen(opts.port)
+        .map_err(|e| e.to_string())
+        .and_then(|l| tiny_http::Server::from_listener(l, None).map_err(|e| e.to_string()))
+        .map_err(|e| {
+            CliError::msg(format!(
+                "cannot listen on 127.0.0.1:{}: {e}{}",
+                opts.port,
+                if opts.port == 0 {
+                    ""
+                } else {
+                    " (is the port in use? --port 0 picks a free one)"
+                }
+            ))
+        })?;
     let port = server
         .server_addr()
         .to_ip()
@@ -137,6 +140,24 @@ pub fn view(opts: &ViewOptions) -> Result<()> {
     });
     println!("abtf view: stopped");
     Ok(())
+}
+
+/// A listening socket on 127.0.0.1:`port` (0: a free one) with TCP_NODELAY, which the connections
+/// it accepts inherit (Linux, macOS and Windows copy it to accepted sockets): tiny_http writes a
+/// response's header and body separately, and with Nagle's algorithm the tail of a small body waited
+/// for the browser's delayed ACK — 45 ms a request for 1 KiB nodes (a 16 × 16 mip), measured on
+/// Linux, which made streaming a 481-node file with 9 mips take 40 s instead of a few.
+/// SO_REUSEADDR on Unix as std's `TcpListener::bind` sets it (a port in TIME_WAIT can be taken again;
+/// a listening one cannot).
+fn listen(port: u16) -> std::io::Result<std::net::TcpListener> {
+    use socket2::{Domain, Protocol, Socket, Type};
+    let socket = Socket::new(Domain::IPV4, Type::STREAM, Some(Protocol::TCP))?;
+    socket.set_tcp_nodelay(true)?;
+    #[cfg(unix)]
+    socket.set_reuse_address(true)?;
+    socket.bind(&std::net::SocketAddr::from(([127, 0, 0, 1], port)).into())?;
+    socket.listen(128)?;
+    Ok(socket.into())
 }
 
 /// The page as served for `files` files.
@@ -398,11 +419,12 @@ impl Server<'_> {
             Route::Layer {
                 file,
                 node,
+                count,
                 mip,
                 format,
             } => {
                 let f = &self.files[file];
-                let bytes = layer_bytes(f, node, mip, format)?;
+                let bytes = layer_bytes(f, node, count, mip, format)?;
                 Ok(Body {
                     bytes,
                     content_type: "application/octet-stream",
@@ -412,10 +434,16 @@ impl Server<'_> {
     }
 }
 
-/// Node `node` of `f` at `mip` in `format` (module docs of [`routes`]).
+/// The most bytes one layer request answers with (`count` nodes at a mip): larger asks get a 400
+/// saying so. The page asks for a few MiB at a time.
+pub const MAX_LAYER_RESPONSE_BYTES: u64 = 64 << 20;
+
+/// Nodes `node` … `node + count − 1` of `f` at `mip` in `format`, one after the other (module docs of
+/// [`routes`]).
 fn layer_bytes(
     f: &Served<'_>,
     node: u32,
+    count: u32,
     mip: u32,
     format: LayerFormat,
 ) -> std::result::Result<Vec<u8>, Reject> {
@@ -424,9 +452,11 @@ fn layer_bytes(
         reason,
     };
     let nodes = f.file.grid().node_count();
-    if node >= nodes {
+    let end = u64::from(node) + u64::from(count);
+    if end > u64::from(nodes) {
         return Err(not_found(format!(
-            "not found: node {node} (the file has {nodes} nodes, 0..{})",
+            "not found: node {} (the file has {nodes} nodes, 0..{})",
+            end - 1,
             nodes - 1
         )));
     }
@@ -436,36 +466,54 @@ fn layer_bytes(
             f.file.mip_count()
         )));
     };
-    let internal = |e: String| Reject {
-        status: 500,
-        reason: format!("cannot read node {node} at mip {mip} of {}: {e}", f.name),
-    };
-    match format {
-        LayerFormat::Rgba8 => {
-            if !layer_formats(f.file).contains(&LayerFormat::Rgba8) {
-                return Err(Reject {
-                    status: 400,
-                    reason: format!(
-                        "bad request: {} is {}: its nodes come as format=f16 only",
-                        f.name,
-                        f.file.representation().name()
-                    ),
-                });
-            }
-            // 8-bit layers (raw or BC7, read as texels): node n is slice n, as stored.
-            f.file
-                .read_layer_vec(node, mip)
-                .map_err(|e| internal(e.to_string()))
+    let eight_bit = match format {
+        LayerFormat::Rgba8 if !layer_formats(f.file).contains(&LayerFormat::Rgba8) => {
+            return Err(Reject {
+                status: 400,
+                reason: format!(
+                    "bad request: {} is {}: its nodes come as format=f16 only",
+                    f.name,
+                    f.file.representation().name()
+                ),
+            });
         }
-        LayerFormat::F16 => {
+        LayerFormat::Rgba8 => true,
+        LayerFormat::F16 => false,
+    };
+    let (w, h) = mip_size(f.file.width(), f.file.height(), mip);
+    let total = u64::from(w) * u64::from(h) * if eight_bit { 4 } else { 8 } * u64::from(count);
+    if total > MAX_LAYER_RESPONSE_BYTES {
+        return Err(Reject {
+            status: 400,
+            reason: format!(
+                "bad request: {count} nodes at mip {mip} are {total} bytes, more than the \
+                 {MAX_LAYER_RESPONSE_BYTES} one answer holds: ask for fewer (count=K)"
+            ),
+        });
+    }
+    let mut out = Vec::with_capacity(total as usize);
+    for n in node..node + count {
+        let internal = |e: String| Reject {
+            status: 500,
+            reason: format!("cannot read node {n} at mip {mip} of {}: {e}", f.name),
+        };
+        if eight_bit {
+            // 8-bit layers (raw or BC7, read as texels): node n is slice n, as stored.
+            out.extend(
+                f.file
+                    .read_layer_vec(n, mip)
+                    .map_err(|e| internal(e.to_string()))?,
+            );
+        } else {
             let source = slot
                 .get_or_init(|| NodeSource::at_mip(f.file, mip).map_err(|e| e.to_string()))
                 .as_ref()
                 .map_err(|e| internal(e.clone()))?;
-            let image = source.node(node).map_err(|e| internal(e.to_string()))?;
-            Ok(f16_bytes(&image.texels))
+            let image = source.node(n).map_err(|e| internal(e.to_string()))?;
+            out.extend(f16_bytes(&image.texels));
         }
     }
+    Ok(out)
 }
 
 /// Linear RGBA texels as little-endian IEEE 754 binary16, 8 bytes a texel (what WebGL2 uploads as

@@ -7,7 +7,7 @@
 //! | --- | --- |
 //! | `/<token>/` | the page |
 //! | `/<token>/api/<i>/info.json` | file `i`'s grid, size, mips, representation and metadata |
-//! | `/<token>/api/<i>/layer/<n>?mip=M&format=F` | node `n` of file `i` at mip `M` (default 0): linear RGBA as little-endian f16 (`F` = `f16`, the default) or the stored 8-bit texels (`F` = `rgba8`, 8-bit files only) |
+//! | `/<token>/api/<i>/layer/<n>?mip=M&count=K&format=F` | nodes `n` … `n + K − 1` (`K` default 1) of file `i` at mip `M` (default 0), one after the other: linear RGBA as little-endian f16 (`F` = `f16`, the default) or the stored 8-bit texels (`F` = `rgba8`, 8-bit files only) |
 //! | `/<token>/api/<i>/contact-sheet.png` | file `i`'s contact sheet (`abtf contact-sheet`'s picture) |
 //!
 //! Files are named by their index on the command line: no part of a request ever becomes a path. A
@@ -23,10 +23,11 @@ pub enum Route {
     Page,
     /// File `file`'s info.json.
     Info { file: usize },
-    /// Node `node` of file `file` at mip `mip`.
+    /// Nodes `node` … `node + count − 1` of file `file` at mip `mip`.
     Layer {
         file: usize,
         node: u32,
+        count: u32,
         mip: u32,
         format: LayerFormat,
     },
@@ -156,7 +157,7 @@ pub fn route(
             let node = parse_index(n)
                 .and_then(|n| u32::try_from(n).ok())
                 .ok_or_else(not_found)?;
-            let (mut mip, mut format) = (0, LayerFormat::F16);
+            let (mut mip, mut count, mut format) = (0, 1, LayerFormat::F16);
             for pair in query.split('&').filter(|p| !p.is_empty()) {
                 match pair.split_once('=') {
                     Some(("mip", m)) => {
@@ -164,6 +165,14 @@ pub fn route(
                             .and_then(|m| u32::try_from(m).ok())
                             .ok_or_else(|| {
                                 reject(400, format!("bad request: mip `{m}` is not a number"))
+                            })?;
+                    }
+                    Some(("count", k)) => {
+                        count = parse_index(k)
+                            .and_then(|k| u32::try_from(k).ok())
+                            .filter(|&k| k >= 1)
+                            .ok_or_else(|| {
+                                reject(400, format!("bad request: count `{k}` is not a number ≥ 1"))
                             })?;
                     }
                     Some(("format", "f16")) => format = LayerFormat::F16,
@@ -178,7 +187,7 @@ pub fn route(
                         return Err(reject(
                             400,
                             format!(
-                                "bad request: unknown query `{pair}` (mip=M, format=f16|rgba8)"
+                                "bad request: unknown query `{pair}` (mip=M, count=K, format=f16|rgba8)"
                             ),
                         ))
                     }
@@ -187,6 +196,7 @@ pub fn route(
             Route::Layer {
                 file,
                 node,
+                count,
                 mip,
                 format,
             }
@@ -247,15 +257,17 @@ mod tests {
             Ok(Route::Layer {
                 file: 0,
                 node: 12,
+                count: 1,
                 mip: 0,
                 format: LayerFormat::F16
             })
         );
         assert_eq!(
-            get(&format!("/{T}/api/1/layer/0?mip=3&format=rgba8")),
+            get(&format!("/{T}/api/1/layer/0?mip=3&format=rgba8&count=24")),
             Ok(Route::Layer {
                 file: 1,
                 node: 0,
+                count: 24,
                 mip: 3,
                 format: LayerFormat::Rgba8
             })
@@ -348,6 +360,8 @@ mod tests {
         assert_eq!((r.status, r.reason.contains("mip `x`")), (400, true));
         let r = get(&format!("/{T}/api/0/layer/1?format=png")).unwrap_err();
         assert_eq!((r.status, r.reason.contains("format `png`")), (400, true));
+        let r = get(&format!("/{T}/api/0/layer/1?count=0")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("count `0`")), (400, true));
         let r = get(&format!("/{T}/api/0/layer/1?size=2")).unwrap_err();
         assert_eq!((r.status, r.reason.contains("size=2")), (400, true));
         let r = route("POST", &format!("/{T}/"), HOST, T, 4000, 1).unwrap_err();
