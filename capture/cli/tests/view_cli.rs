@@ -501,6 +501,53 @@ fn the_browser_opens_a_launch_file_and_the_token_is_not_an_argument() {
     v.interrupt();
 }
 
+/// Many small answers on one keep-alive connection, as a browser fetches a file's small mips: each
+/// must come at once. Without TCP_NODELAY on the server's sockets the tail of every answer waited
+/// for the client's delayed ACK (40 ms on Linux: 100 answers took 4.5 s); the bound is generous.
+#[test]
+fn small_answers_on_a_kept_alive_connection_are_not_held_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = material(dir.path(), "mips.abtf", TexelFormat::Rgba16Float, true);
+    let v = Viewer::start(&[&m]);
+    let mut stream = TcpStream::connect(("127.0.0.1", v.port)).unwrap();
+    stream
+        .set_read_timeout(Some(Duration::from_secs(60)))
+        .unwrap();
+    let mut reader = BufReader::new(stream.try_clone().unwrap());
+    let started = std::time::Instant::now();
+    for n in 0..100 {
+        // Mip 1: 12 × 8 texels, 768 bytes: header and body in two writes. The request in one write,
+        // as a browser sends it (write! would send it in pieces, which Nagle holds on this side).
+        let request = format!(
+            "GET /{}/api/0/layer/{}?mip=1 HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n\r\n",
+            v.token,
+            n % 25,
+            v.port
+        );
+        stream.write_all(request.as_bytes()).unwrap();
+        let mut length = None;
+        loop {
+            let mut line = String::new();
+            reader.read_line(&mut line).unwrap();
+            if line == "\r\n" {
+                break;
+            }
+            if let Some(l) = line.to_ascii_lowercase().strip_prefix("content-length:") {
+                length = Some(l.trim().parse::<usize>().unwrap());
+            }
+        }
+        let mut body = vec![0; length.expect("a Content-Length")];
+        reader.read_exact(&mut body).unwrap();
+        assert_eq!(body.len(), 12 * 8 * 8);
+    }
+    let took = started.elapsed();
+    assert!(
+        took < Duration::from_secs(2),
+        "100 small answers took {took:?}"
+    );
+    v.interrupt();
+}
+
 #[test]
 fn a_port_in_use_is_an_error_naming_it() {
     let dir = tempfile::tempdir().unwrap();
