@@ -13,7 +13,7 @@ use std::process::ExitCode;
     about = "ABTF measured materials: capture a sample on the rig or its simulator (scan, simulate, \
              rig-emulator, process, calibrate), build and convert .abtf files (assemble, synthesize, \
              convert, tile), check them (inspect, validate, diff, contact-sheet), preview them (render) \
-             and plan what a scene loads (plan)"
+             or look at them in the browser (view) and plan what a scene loads (plan)"
 )]
 struct Cli {
     /// Show no progress bars.
