@@ -143,10 +143,10 @@ pub fn view(opts: &ViewOptions) -> Result<()> {
 }
 
 /// A listening socket on 127.0.0.1:`port` (0: a free one) with TCP_NODELAY, which the connections
-/// it accepts inherit (Linux, macOS and Windows copy it to accepted sockets): tiny_http writes a
-/// response's header and body separately, and with Nagle's algorithm the tail of a small body waited
-/// for the browser's delayed ACK — 45 ms a request for 1 KiB nodes (a 16 × 16 mip), measured on
-/// Linux, which made streaming a 481-node file with 9 mips take 40 s instead of a few.
+/// it accepts inherit (on Linux: view_cli.rs's kept-alive test fails without it; macOS and Windows
+/// are said to copy the option too, not checked here): tiny_http writes a response's header and body
+/// separately, and with Nagle's algorithm the tail of a small body waited for the browser's delayed
+/// ACK — 45 ms a request for 1 KiB nodes (a 16 × 16 mip), measured on Linux.
 /// SO_REUSEADDR on Unix as std's `TcpListener::bind` sets it (a port in TIME_WAIT can be taken again;
 /// a listening one cannot).
 fn listen(port: u16) -> std::io::Result<std::net::TcpListener> {
@@ -177,7 +177,11 @@ fn open_files(paths: &[PathBuf]) -> Result<Vec<(String, MaterialFile)>> {
     }
     let mut out = Vec::new();
     for path in paths {
-        if path.extension().and_then(|e| e.to_str()) != Some("abtf") {
+        let is_abtf = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("abtf"));
+        if !is_abtf {
             return Err(CliError::msg(format!(
                 "{} is not an .abtf file (abtf view serves ABTF materials only)",
                 path.display()
