@@ -248,7 +248,13 @@ pub struct FitScratch {
 /// decide it (issue 27: a fit with half the rotations held out went to 5 dB at them without it).
 const SLOPE_PRIOR: f64 = 1e-3;
 
-/// The weighted residuals (3 per sample, then the two slope-prior terms) of the best linear part for
+/// The same kind of prior on the anisotropy strength, toward an isotropic lobe: where the measured
+/// azimuths cannot tell a round lobe from a thin line between them (a line of α_b at its floor, along an
+/// azimuth no light measured, costs the data nothing and is enormous there), the round one is kept.
+/// A brushed metal's measured anisotropy outweighs it by orders of magnitude.
+const ANISOTROPY_PRIOR: f64 = 1e-2;
+
+/// The weighted residuals (3 per sample, then the two slope-prior terms and the anisotropy's) of the best linear part for
 /// shape `x`, into `out`; returns the linear part (per channel: folded albedo, F0) and the weighted
 /// sum of squares.
 fn residuals(
@@ -280,6 +286,11 @@ fn residuals(
     }
     for slope in [x[0], x[1]] {
         let r = SLOPE_PRIOR * slope.clamp(-MAX_SLOPE, MAX_SLOPE);
+        cost += r * r;
+        out.push(r);
+    }
+    if model == AnalyticModel::GgxAniso {
+        let r = ANISOTROPY_PRIOR * logistic(x[3]);
         cost += r * r;
         out.push(r);
     }
@@ -585,6 +596,94 @@ mod tests {
                 assert!((t.normal[c] - truth.normal[c]).abs() < 0.02, "{t:?}");
             }
         }
+    }
+
+    /// One texel of a scan of gravel with relief (§ 10 of the report: `abtf simulate --sample
+    /// capture/tests/photos/gravel.png --relief 3`, 6 LEDs × 8 rotations, then `abtf tile --method
+    /// wang`; texel 497): (θ, φ, value, held out). Every other rotation held out leaves four azimuths a
+    /// quarter turn apart, which cannot tell a round lobe from a thin line along the diagonal between
+    /// them; without the anisotropy prior this texel fitted such a line (strength 0.9998, roughness at
+    /// its floor, F0 1) and predicted 441 at a held-out light whose value is 0.3.
+    const GRAVEL_TEXEL: [(f32, f32, [f64; 3], bool); 48] = [
+        (2.2500, 0.0000, [0.253662, 0.253662, 0.253662], false),
+        (2.2500, 45.0000, [0.250244, 0.250244, 0.250244], true),
+        (2.2500, 90.0000, [0.251709, 0.251709, 0.251709], false),
+        (2.2500, 135.0000, [0.256836, 0.256836, 0.256836], true),
+        (2.2500, 180.0000, [0.263184, 0.263184, 0.263184], false),
+        (2.2500, 225.0000, [0.267334, 0.267334, 0.267334], true),
+        (2.2500, 270.0000, [0.266113, 0.266113, 0.266113], false),
+        (2.2500, 315.0000, [0.260010, 0.260010, 0.260010], true),
+        (15.7500, 0.0000, [0.208496, 0.208496, 0.208496], false),
+        (15.7500, 45.0000, [0.195190, 0.195190, 0.195190], true),
+        (15.7500, 90.0000, [0.203979, 0.203979, 0.203979], false),
+        (15.7500, 135.0000, [0.226196, 0.226196, 0.226196], true),
+        (15.7500, 180.0000, [0.261230, 0.261230, 0.261230], false),
+        (15.7500, 225.0000, [0.299805, 0.299805, 0.299805], true),
+        (15.7500, 270.0000, [0.299072, 0.299072, 0.299072], false),
+        (15.7500, 315.0000, [0.246948, 0.246948, 0.246948], true),
+        (29.2500, 0.0000, [0.167969, 0.167969, 0.167969], false),
+        (29.2500, 45.0000, [0.146118, 0.146118, 0.146118], true),
+        (29.2500, 90.0000, [0.153442, 0.153442, 0.153442], false),
+        (29.2500, 135.0000, [0.182251, 0.182251, 0.182251], true),
+        (29.2500, 180.0000, [0.237793, 0.237793, 0.237793], false),
+        (29.2500, 225.0000, [0.301270, 0.301270, 0.301270], true),
+        (29.2500, 270.0000, [0.311279, 0.311279, 0.311279], false),
+        (29.2500, 315.0000, [0.214600, 0.214600, 0.214600], true),
+        (47.2500, 0.0000, [0.116089, 0.116089, 0.116089], false),
+        (47.2500, 45.0000, [0.082886, 0.082886, 0.082886], true),
+        (47.2500, 90.0000, [0.085876, 0.085876, 0.085876], false),
+        (47.2500, 135.0000, [0.123901, 0.123901, 0.123901], true),
+        (47.2500, 180.0000, [0.189453, 0.189453, 0.189453], false),
+        (47.2500, 225.0000, [0.273682, 0.273682, 0.273682], true),
+        (47.2500, 270.0000, [0.286865, 0.286865, 0.286865], false),
+        (47.2500, 315.0000, [0.167480, 0.167480, 0.167480], true),
+        (60.7500, 0.0000, [0.070923, 0.070923, 0.070923], false),
+        (60.7500, 45.0000, [0.031464, 0.031464, 0.031464], true),
+        (60.7500, 90.0000, [0.033966, 0.033966, 0.033966], false),
+        (60.7500, 135.0000, [0.077271, 0.077271, 0.077271], true),
+        (60.7500, 180.0000, [0.139771, 0.139771, 0.139771], false),
+        (60.7500, 225.0000, [0.227783, 0.227783, 0.227783], true),
+        (60.7500, 270.0000, [0.240356, 0.240356, 0.240356], false),
+        (60.7500, 315.0000, [0.129395, 0.129395, 0.129395], true),
+        (74.2500, 0.0000, [0.027832, 0.027832, 0.027832], false),
+        (74.2500, 45.0000, [0.002689, 0.002689, 0.002689], true),
+        (74.2500, 90.0000, [0.000000, 0.000000, 0.000000], false),
+        (74.2500, 135.0000, [0.028351, 0.028351, 0.028351], true),
+        (74.2500, 180.0000, [0.092957, 0.092957, 0.092957], false),
+        (74.2500, 225.0000, [0.163086, 0.163086, 0.163086], true),
+        (74.2500, 270.0000, [0.177734, 0.177734, 0.177734], false),
+        (74.2500, 315.0000, [0.086121, 0.086121, 0.086121], true),
+    ];
+
+    #[test]
+    fn a_lobe_between_the_measured_azimuths_stays_round() {
+        let kept: Vec<FitSample> = GRAVEL_TEXEL
+            .iter()
+            .filter(|s| !s.3)
+            .map(|&(t, p, value, _)| FitSample {
+                light: light_direction(t, p),
+                value,
+            })
+            .collect();
+        let fit = fit_texel(
+            &kept,
+            &FitSettings::new(AnalyticModel::GgxAniso),
+            None,
+            &mut FitScratch::default(),
+        );
+        assert!(fit.texel.anisotropy < 0.5, "{:?}", fit.texel);
+        let mut worst = 0.0f64;
+        for &(t, p, value, held) in &GRAVEL_TEXEL {
+            if held {
+                let r = reflectance(&fit.texel, light_direction(t, p), VIEW);
+                worst = worst.max((r[0] - value[0]).abs());
+            }
+        }
+        assert!(
+            worst < 0.15,
+            "worst held-out error {worst}: {:?}",
+            fit.texel
+        );
     }
 
     /// The fit's fast columns are the model's lobe (`analytic::lobe`) with the view straight down.

@@ -313,7 +313,10 @@ mod tests {
         let scales = MapScales::for_fit(&[t], 0.1);
         let tangent = encode_texel(FitMap::HdrpTangent, &t, 0.0, &scales);
         let anis = encode_texel(FitMap::Anisotropy, &t, 0.0, &scales);
-        assert_eq!((tangent[0], tangent[1], tangent[2]), (anis[0], anis[1], 128));
+        assert_eq!(
+            (tangent[0], tangent[1], tangent[2]),
+            (anis[0], anis[1], 128)
+        );
     }
 
     #[test]

@@ -193,7 +193,10 @@ pub fn map_images(maps: &FittedMaps, scales: &MapScales) -> MapImages {
         hdrp_mask: rgba(FitMap::HdrpMask),
         urp_base_color: rgb(FitMap::EnergyConservingBaseColor),
         hdrp_aniso: [
-            ("unity/hdrp_aniso_base_color.png", rgba(FitMap::HdrpAnisoBaseColor)),
+            (
+                "unity/hdrp_aniso_base_color.png",
+                rgba(FitMap::HdrpAnisoBaseColor),
+            ),
             ("unity/hdrp_aniso_mask.png", rgba(FitMap::HdrpAnisoMask)),
             ("unity/hdrp_tangent.png", rgba(FitMap::HdrpTangent)),
             ("unity/hdrp_anisotropy.png", rgba(FitMap::HdrpAnisotropy)),

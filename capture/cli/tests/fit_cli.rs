@@ -81,10 +81,16 @@ fn brushed_metal_fits_with_each_tiles_direction_and_every_output() {
     // An anisotropic fit also carries HDRP Lit's Anisotropy maps; its tangent map is the
     // anisotropy map's direction (RG) with z = 0.
     let files = report["files"].to_string();
-    for f in ["unity/hdrp_tangent.png", "unity/hdrp_anisotropy.png", "unity/hdrp_aniso_mask.png"] {
+    for f in [
+        "unity/hdrp_tangent.png",
+        "unity/hdrp_anisotropy.png",
+        "unity/hdrp_aniso_mask.png",
+    ] {
         assert!(files.contains(f), "{f} not in {files}");
     }
-    let tangent = image::open(out.join("unity/hdrp_tangent.png")).unwrap().to_rgba8();
+    let tangent = image::open(out.join("unity/hdrp_tangent.png"))
+        .unwrap()
+        .to_rgba8();
     let direction = image::open(out.join("anisotropy.png")).unwrap().to_rgb8();
     for (t, d) in tangent.pixels().zip(direction.pixels()) {
         assert_eq!((t[0], t[1], t[2]), (d[0], d[1], 128));
