@@ -48,6 +48,8 @@ pub struct FitOptions {
     /// The folder the maps, the report and the .glb go to (created; files in it are replaced).
     pub out: PathBuf,
     pub model: AnalyticModel,
+    /// The maps' longer side at most (texels; 0 = the file's size): [`FitFileOptions::max_side`].
+    pub max_side: u32,
     pub quiet: bool,
 }
 
@@ -91,7 +93,7 @@ pub fn fit(opts: &FitOptions) -> Result<FitReport> {
         .with_context(|| format!("cannot open {}", opts.input.display()))?;
     let (model, notes) = fitted_model(&file, opts.model, &[]);
     let representation = file.representation().name();
-    let maps = fit_maps(&file, model, opts.quiet, &opts.out)?;
+    let maps = fit_maps(&file, model, opts.max_side, opts.quiet, &opts.out)?;
     let size_mm = file.metadata().size_mm;
     let size_m = [size_mm[0] / 1000.0, size_mm[1] / 1000.0];
     write_outputs(opts, model, notes, representation, &file, maps, size_m)
@@ -113,27 +115,25 @@ impl FitObserver for Bars {
     }
 }
 
-/// Fits every texel of `file` at full size ([`abtf::fitted::fit_file`]: band by band through a
-/// scratch file in `near`'s folder).
+/// Fits every texel of `file`, its maps at most `max_side` texels on their longer side (0 = full
+/// size; [`abtf::fitted::fit_file`]: band by band through a scratch file in `near`'s folder).
 pub fn fit_maps(
     file: &MaterialFile,
     model: AnalyticModel,
+    max_side: u32,
     quiet: bool,
     near: &Path,
 ) -> Result<FittedMaps> {
     let nodes = u64::from(file.grid().measured_node_count());
+    let (_, w, h) = abtf::fitted::fitted_size(file.width(), file.height(), max_side);
     let bars = Bars {
         nodes: Progress::new(nodes, "nodes read", quiet),
-        texels: Progress::new(
-            u64::from(file.width()) * u64::from(file.height()),
-            "texels fitted",
-            quiet,
-        ),
+        texels: Progress::new(u64::from(w) * u64::from(h), "texels fitted", quiet),
     };
     let opts = FitFileOptions {
         model,
         mip: 0,
-        max_side: 0,
+        max_side,
         scratch_dir: Some(scratch_parent(near)),
         exclude_nodes: Vec::new(),
     };

@@ -220,6 +220,17 @@ fn brushed_metal_fits_with_each_tiles_direction_and_every_output() {
     assert_eq!(again["model"], "ggx");
     let doc2 = std::fs::read(out.join("material.glb")).unwrap();
     assert_ne!(doc2, glb);
+
+    // --max-side fits a box-filtered copy (the Unity importer's Fit resolution): the least integer
+    // factor that brings 32 to at most 12 texels is 3, which gives ceil(32 / 3) = 11.
+    let small = json(&["fit", s(&m), "--out", s(&out), "--max-side", "12", "--json"]);
+    assert_eq!(
+        (small["width"].as_u64(), small["height"].as_u64()),
+        (Some(11), Some(11)),
+        "{small}"
+    );
+    let base = png(&out.join("base_color.png"));
+    assert_eq!(base.dimensions(), (11, 11));
 }
 
 #[test]

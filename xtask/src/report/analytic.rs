@@ -235,7 +235,7 @@ pub fn measure(
         ] {
             eprintln!("report: fitting {} with {}", g.name(), model.name());
             let t = Instant::now();
-            let maps = abtf_cli::fit::fit_maps(&file, model, true, &tmp.join("fit"))
+            let maps = abtf_cli::fit::fit_maps(&file, model, 0, true, &tmp.join("fit"))
                 .map_err(|e| format!("{} {}: {e}", g.name(), model.name()))?;
             let fit_time = t.elapsed();
             let texel = |x: u32, y: u32| &maps.texels[(y * size + x) as usize];

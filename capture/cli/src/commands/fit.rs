@@ -42,6 +42,10 @@ pub struct Args {
     /// The analytic model (a one-rotation file cannot show anisotropy: ggx-aniso becomes ggx).
     #[arg(long, value_enum, default_value_t = ModelArg::GgxAniso)]
     pub model: ModelArg,
+    /// Fit a smaller copy: the maps at most this many texels on their longer side (each node
+    /// box-filtered by an integer factor; what the Unity importer's Fit resolution does). 0 = full size.
+    #[arg(long, default_value_t = 0)]
+    pub max_side: u32,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -75,6 +79,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         input: args.file,
         out: args.out,
         model: args.model.model(),
+        max_side: args.max_side,
         quiet,
     })?;
     print_report(&report, args.json, text)
