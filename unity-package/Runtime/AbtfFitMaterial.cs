@@ -60,8 +60,9 @@ namespace Abtf
             t.filterMode = FilterMode.Trilinear;
             t.anisoLevel = 4;
             t.SetPixelData(rgba, 0);
-            // Mips from mip 0, then the CPU copy freed (the import keeps the GPU texture and its asset data).
-            t.Apply(true, true);
+            // Mips from mip 0. The CPU copy is kept (makeNoLongerReadable false): a few hundred KiB at the
+            // default 256², and what the import serialises the sub-asset from.
+            t.Apply(true, false);
             return t;
         }
 

@@ -142,28 +142,7 @@ pub fn run(root: &Path, abtf: &Path) -> Result<(), String> {
     let s = |p: &Path| p.to_string_lossy().into_owned();
     let mut materials = Vec::new();
     for (name, thetas, phis) in [("sample", "6", "8"), ("one-rotation", "6", "1")] {
-        let frames = base.join(format!("{name}-frames"));
-        let m = base.join(format!("{name}.abtf"));
-        status(Command::new(abtf).args([
-            "--quiet",
-            "synthesize",
-            "--out",
-            &s(&frames),
-            "--size",
-            "64",
-            "--thetas",
-            thetas,
-            "--phis",
-            phis,
-        ]))?;
-        status(Command::new(abtf).args([
-            "--quiet",
-            "assemble",
-            "--manifest",
-            &s(&frames.join("frames.csv")),
-            "--out",
-            &s(&m),
-        ]))?;
+        let (_, m) = synthesized(abtf, &base, name, thetas, phis)?;
         materials.push((name, m));
     }
     browser(root, abtf, &node_dir, &base, &materials[0].1)?;
@@ -188,6 +167,42 @@ pub fn run(root: &Path, abtf: &Path) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// A synthesized 64² sample (`abtf synthesize`, `thetas` × `phis` directions) assembled as RGBA8 sRGB
+/// into `base/NAME.abtf`; returns its frames' folder (`base/NAME-frames`, with `frames.csv`) and the
+/// file. Shared by this check and `view-check`.
+pub fn synthesized(
+    abtf: &Path,
+    base: &Path,
+    name: &str,
+    thetas: &str,
+    phis: &str,
+) -> Result<(PathBuf, PathBuf), String> {
+    let s = |p: &Path| p.to_string_lossy().into_owned();
+    let frames = base.join(format!("{name}-frames"));
+    let m = base.join(format!("{name}.abtf"));
+    status(Command::new(abtf).args([
+        "--quiet",
+        "synthesize",
+        "--out",
+        &s(&frames),
+        "--size",
+        "64",
+        "--thetas",
+        thetas,
+        "--phis",
+        phis,
+    ]))?;
+    status(Command::new(abtf).args([
+        "--quiet",
+        "assemble",
+        "--manifest",
+        &s(&frames.join("frames.csv")),
+        "--out",
+        &s(&m),
+    ]))?;
+    Ok((frames, m))
 }
 
 /// `cargo xtask gltf` on its own: builds the command line as the test command does (the workspace's

@@ -114,28 +114,7 @@ pub fn run(root: &Path, abtf: &Path) -> Result<(), String> {
     let _ = std::fs::remove_dir_all(&base);
     std::fs::create_dir_all(&base).map_err(|e| format!("cannot create {}: {e}", base.display()))?;
     let s = |p: &Path| p.to_string_lossy().into_owned();
-    let frames = base.join("frames");
-    status(Command::new(abtf).args([
-        "--quiet",
-        "synthesize",
-        "--out",
-        &s(&frames),
-        "--size",
-        "64",
-        "--thetas",
-        "6",
-        "--phis",
-        "8",
-    ]))?;
-    let srgb = base.join("srgb.abtf");
-    status(Command::new(abtf).args([
-        "--quiet",
-        "assemble",
-        "--manifest",
-        &s(&frames.join("frames.csv")),
-        "--out",
-        &s(&srgb),
-    ]))?;
+    let (frames, srgb) = crate::gltf::synthesized(abtf, &base, "srgb", "6", "8")?;
     let f16 = base.join("f16.abtf");
     status(Command::new(abtf).args([
         "--quiet",

@@ -479,11 +479,13 @@ fn a_fit_job_gives_the_cores_maps_and_outlives_its_material() {
         assert_eq!(abtf_fit_get_info(job, &mut info), AbtfStatus::Ok);
         // 4 × 2 with at most 2 texels a side: box-filtered by 2.
         assert_eq!((info.width, info.height, info.directions), (2, 1, 6));
-        assert_eq!(info.model, AbtfFitModel::GgxAniso as u32);
+        // The file's two rotations are a half turn apart: no anisotropy to measure, so GGX, and said so.
+        assert_eq!(info.model, AbtfFitModel::Ggx as u32);
+        assert_eq!(info.model_changed, 1);
         let file = MaterialFile::open(path.to_str().unwrap()).unwrap();
         let core = fitted::fit_file(
             &file,
-            AnalyticModel::GgxAniso,
+            AnalyticModel::Ggx,
             &fitted::FitFileOptions {
                 model: AnalyticModel::GgxAniso,
                 mip: 0,
