@@ -272,9 +272,17 @@ enum AbtfFitMap
     ABTF_FIT_MAP_SPECULAR_SMOOTHNESS = 6,
     // R metallic 0, G occlusion 1, B detail mask 1, A smoothness, linear (HDRP Lit _MaskMap).
     ABTF_FIT_MAP_HDRP_MASK = 7,
-    // Diffuse / (1 − max F0), sRGB: URP Lit's _BaseMap and Built-in's _MainTex (both scale the
-    // albedo by 1 − max F0 again).
+    // Diffuse / (1 − max F0), sRGB: URP Lit's _BaseMap, Built-in's _MainTex and HDRP Lit Specular
+    // Color's _BaseColorMap (all scale the albedo by 1 − max F0 again).
     ABTF_FIT_MAP_ENERGY_CONSERVING_BASE_COLOR = 8,
+    // HDRP Lit Anisotropy (a metallic workflow): the base colour, sRGB.
+    ABTF_FIT_MAP_HDRP_ANISO_BASE_COLOR = 9,
+    // HDRP Lit Anisotropy's _MaskMap: R metallic, G occlusion 1, B detail mask 1, A smoothness.
+    ABTF_FIT_MAP_HDRP_ANISO_MASK = 10,
+    // HDRP Lit's _TangentMap: the anisotropy direction (cos, sin, 0) × ½ + ½, linear.
+    ABTF_FIT_MAP_HDRP_TANGENT = 11,
+    // HDRP Lit's _AnisotropyMap: its anisotropy a (α_T = α (1 + a), α_B = α (1 − a)) in R, G, B.
+    ABTF_FIT_MAP_HDRP_ANISOTROPY = 12,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L

@@ -377,7 +377,8 @@ namespace Abtf.Editor
                                                       : " (isotropic there: it has no anisotropic lobe)")
                                                    : "");
                     if (info.modelChanged != 0)
-                        mi.fitNote += " The file has one rotation: anisotropy cannot be measured, so the fit is isotropic.";
+                        mi.fitNote += " The file's azimuths cannot show anisotropy (one rotation, or rotations a half turn " +
+                                      "apart), so the fit is isotropic.";
                     return fit;
                 }
             }
