@@ -37,8 +37,8 @@
 //! (α_t + α_b) ≥ 0, the tangent along the direction — and its colours in the least-squares sense:
 //! [`metallic_workflow`].
 
-use crate::analytic::AnalyticTexel;
-use crate::texel::linear_to_srgb;
+use crate::analytic::{AnalyticModel, AnalyticTexel};
+use crate::texel::{linear_to_srgb, srgb_to_linear};
 
 /// One fitted map (module docs' table). The numbers are the C ABI's `AbtfFitMap`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -229,6 +229,52 @@ pub fn encode_texel(map: FitMap, t: &AnalyticTexel, rms: f32, scales: &MapScales
     }
 }
 
+/// The glTF maps' pixels of one texel (RGB of [`FitMap::BaseColor`], [`FitMap::Normal`],
+/// [`FitMap::MetallicRoughness`], [`FitMap::SpecularColor`], [`FitMap::Anisotropy`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GltfPixels {
+    pub base_color: [u8; 3],
+    pub normal: [u8; 3],
+    pub metallic_roughness: [u8; 3],
+    pub specular_color: [u8; 3],
+    pub anisotropy: [u8; 3],
+}
+
+/// The texel a glTF viewer reads from those maps: the inverse of [`encode_texel`] for the five glTF
+/// maps, up to their 8-bit rounding (the normal renormalised, F0 at most 1). `abtf render --fit` draws
+/// the fitted model through it, as the files carry it.
+pub fn decode_gltf_texel(
+    model: AnalyticModel,
+    specular_color_factor: f64,
+    p: &GltfPixels,
+) -> AnalyticTexel {
+    let lin = |v: u8| f32::from(v) / 255.0;
+    let srgb = |v: u8| srgb_to_linear(lin(v));
+    let n = p.normal.map(|c| lin(c) * 2.0 - 1.0);
+    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-6);
+    let a = p.anisotropy;
+    let (dc, ds) = (lin(a[0]) * 2.0 - 1.0, lin(a[1]) * 2.0 - 1.0);
+    AnalyticTexel {
+        diffuse: p.base_color.map(srgb),
+        f0: p
+            .specular_color
+            .map(|c| (f64::from(srgb(c)) * 0.04 * specular_color_factor).min(1.0) as f32),
+        specular: if model == AnalyticModel::Lambert {
+            0.0
+        } else {
+            1.0
+        },
+        roughness: lin(p.metallic_roughness[1]),
+        anisotropy: if model == AnalyticModel::GgxAniso {
+            lin(a[2])
+        } else {
+            0.0
+        },
+        anisotropy_angle: ds.atan2(dc),
+        normal: n.map(|c| c / len),
+    }
+}
+
 /// The whole `map`, texel for texel (the texels' order: rows bottom first).
 pub fn encode(
     map: FitMap,
@@ -317,6 +363,37 @@ mod tests {
             (tangent[0], tangent[1], tangent[2]),
             (anis[0], anis[1], 128)
         );
+    }
+
+    #[test]
+    fn the_gltf_maps_decode_to_the_texel_they_encode() {
+        let t = texel();
+        let scales = MapScales::for_fit(&[t], 0.1);
+        let rgb = |m: FitMap| {
+            let p = encode_texel(m, &t, 0.0, &scales);
+            [p[0], p[1], p[2]]
+        };
+        let d = decode_gltf_texel(
+            AnalyticModel::GgxAniso,
+            scales.specular_color_factor,
+            &GltfPixels {
+                base_color: rgb(FitMap::BaseColor),
+                normal: rgb(FitMap::Normal),
+                metallic_roughness: rgb(FitMap::MetallicRoughness),
+                specular_color: rgb(FitMap::SpecularColor),
+                anisotropy: rgb(FitMap::Anisotropy),
+            },
+        );
+        let near = |a: f32, b: f32| assert!((a - b).abs() < 0.01, "{a} vs {b}: {d:?}");
+        for c in 0..3 {
+            near(d.diffuse[c], t.diffuse[c]);
+            near(d.f0[c], t.f0[c]);
+            near(d.normal[c], t.normal[c]);
+        }
+        near(d.roughness, t.roughness);
+        near(d.anisotropy, t.anisotropy);
+        near(d.anisotropy_angle, t.anisotropy_angle);
+        assert_eq!(d.specular, 1.0);
     }
 
     #[test]

@@ -29,8 +29,6 @@ const CHUNK: usize = 256;
 /// What [`fit_file`] fits.
 #[derive(Clone, Debug)]
 pub struct FitFileOptions {
-    /// The model asked for ([`fitted_model`] may change it).
-    pub model: AnalyticModel,
     /// The mip whose nodes are fitted.
     pub mip: u32,
     /// The fitted maps' longer side at most (texels); 0 = the mip's size.
@@ -468,7 +466,6 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let f = file_with(vec![0.0, 90.0, 180.0, 270.0], dir.path());
         let opts = |exclude: Vec<u32>| FitFileOptions {
-            model: AnalyticModel::Lambert,
             mip: 0,
             max_side: 0,
             scratch_dir: None,

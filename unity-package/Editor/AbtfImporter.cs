@@ -346,9 +346,9 @@ namespace Abtf.Editor
                     try
                     {
                         // Polled for the bar only: the result is the job's, however long the wait.
-                        while (job.Progress().finished == 0)
+                        AbtfFitProgress p;
+                        while ((p = job.Progress()).finished == 0)
                         {
-                            AbtfFitProgress p = job.Progress();
                             if (EditorUtility.DisplayCancelableProgressBar("Fitting " + name,
                                     string.Format("{0} of {1} texels", p.texelsFitted, p.texelCount), p.Fraction))
                                 job.Cancel();

@@ -28,8 +28,8 @@
 //! through the C ABI too.
 
 use crate::Result;
-use abtf::analytic::{AnalyticModel, AnalyticTexel};
-use abtf::analytic_maps::{encode, FitMap, MapScales};
+use abtf::analytic::AnalyticModel;
+use abtf::analytic_maps::{decode_gltf_texel, encode, FitMap, GltfPixels, MapScales};
 use abtf::fitted::{error_stats, fit_file, fitted_model, FitFileOptions, FitObserver};
 pub use abtf::fitted::{ErrorStats, FittedMaps};
 use abtf::MaterialFile;
@@ -99,9 +99,11 @@ pub fn fit(opts: &FitOptions) -> Result<FitReport> {
     write_outputs(opts, model, notes, representation, &file, maps, size_m)
 }
 
-/// The two progress bars of a fit: nodes read, then texels fitted.
+/// The two progress bars of a fit: nodes read, then texels fitted (every node is read before the
+/// first texel is fitted: the nodes' bar is cleared then, once).
 struct Bars {
     nodes: Progress,
+    nodes_done: std::sync::Once,
     texels: Progress,
 }
 
@@ -110,7 +112,7 @@ impl FitObserver for Bars {
         self.nodes.inc(n);
     }
     fn texels_fitted(&self, n: u64) {
-        self.nodes.finish();
+        self.nodes_done.call_once(|| self.nodes.finish());
         self.texels.inc(n);
     }
 }
@@ -128,10 +130,10 @@ pub fn fit_maps(
     let (_, w, h) = abtf::fitted::fitted_size(file.width(), file.height(), max_side);
     let bars = Bars {
         nodes: Progress::new(nodes, "nodes read", quiet),
+        nodes_done: std::sync::Once::new(),
         texels: Progress::new(u64::from(w) * u64::from(h), "texels fitted", quiet),
     };
     let opts = FitFileOptions {
-        model,
         mip: 0,
         max_side,
         scratch_dir: Some(scratch_parent(near)),
@@ -375,36 +377,21 @@ pub fn read_maps(dir: &Path) -> Result<FittedMaps> {
             )));
         }
     }
-    let lin = |v: u8| f32::from(v) / 255.0;
-    let srgb = |v: u8| abtf::texel::srgb_to_linear(f32::from(v) / 255.0);
     let mut texels = Vec::with_capacity((w * h) as usize);
     for row in 0..h {
         let y = h - 1 - row;
         for x in 0..w {
-            let n = normal.get_pixel(x, y).0.map(|c| lin(c) * 2.0 - 1.0);
-            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-6);
-            let a = aniso.get_pixel(x, y).0;
-            let (dc, ds) = (lin(a[0]) * 2.0 - 1.0, lin(a[1]) * 2.0 - 1.0);
-            texels.push(AnalyticTexel {
-                diffuse: base.get_pixel(x, y).0.map(srgb),
-                f0: spec
-                    .get_pixel(x, y)
-                    .0
-                    .map(|c| (srgb(c) as f64 * 0.04 * factor).min(1.0) as f32),
-                specular: if model == AnalyticModel::Lambert {
-                    0.0
-                } else {
-                    1.0
+            texels.push(decode_gltf_texel(
+                model,
+                factor,
+                &GltfPixels {
+                    base_color: base.get_pixel(x, y).0,
+                    normal: normal.get_pixel(x, y).0,
+                    metallic_roughness: mr.get_pixel(x, y).0,
+                    specular_color: spec.get_pixel(x, y).0,
+                    anisotropy: aniso.get_pixel(x, y).0,
                 },
-                roughness: lin(mr.get_pixel(x, y).0[1]),
-                anisotropy: if model == AnalyticModel::GgxAniso {
-                    lin(a[2])
-                } else {
-                    0.0
-                },
-                anisotropy_angle: ds.atan2(dc),
-                normal: n.map(|c| c / len),
-            });
+            ));
         }
     }
     Ok(FittedMaps {

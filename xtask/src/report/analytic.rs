@@ -93,7 +93,6 @@ fn held_out_rows(tmp: &Path, images: &Path) -> Result<Vec<HeldOutRow>, String> {
         // The model both fits can show: anisotropy only where the kept rotations measure it.
         let (model, _) = fitted_model(&file, AnalyticModel::GgxAniso, &held);
         let opts = |exclude: Vec<u32>| FitFileOptions {
-            model,
             mip: 0,
             max_side: 0,
             scratch_dir: Some(tmp.to_path_buf()),

@@ -190,7 +190,6 @@ fn fit_lines(
     let m = Material::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let (fitted_as, _) = fitted::fitted_model(&m, model, &[]);
     let opts = fitted::FitFileOptions {
-        model,
         mip,
         max_side,
         scratch_dir: None,

@@ -253,7 +253,6 @@ pub unsafe extern "C" fn abtf_fit_begin(
         });
         let worker = shared.clone();
         let opts = FitFileOptions {
-            model: requested,
             mip: o.mip,
             max_side: o.max_side,
             scratch_dir: None,

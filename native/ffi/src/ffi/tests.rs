@@ -487,7 +487,6 @@ fn a_fit_job_gives_the_cores_maps_and_outlives_its_material() {
             &file,
             AnalyticModel::Ggx,
             &fitted::FitFileOptions {
-                model: AnalyticModel::GgxAniso,
                 mip: 0,
                 max_side: 2,
                 scratch_dir: None,
@@ -544,7 +543,6 @@ fn a_cancelled_fit_fails_and_has_no_result() {
     let path = small_file(dir.path());
     let file = MaterialFile::open(path.to_str().unwrap()).unwrap();
     let opts = FitFileOptions {
-        model: AnalyticModel::Ggx,
         mip: 0,
         max_side: 0,
         scratch_dir: None,
