@@ -190,6 +190,23 @@ pub struct Plate {
     pub chart_turn: u32,
 }
 
+/// `--view` of `scan` and `simulate`: the session filling in, in the browser, while it is scanned
+/// (served by the `abtf` command line: abtf-cli's `view::live`).
+#[derive(clap::Args, Clone, Debug, Default, PartialEq, Eq)]
+pub struct LiveView {
+    /// Show the session filling in, in the browser: the frames so far on a contact sheet and, once a
+    /// rotation is complete, a relightable preview (`abtf view`'s page). After the scan the viewer
+    /// stays up until Ctrl-C.
+    #[arg(long)]
+    pub view: bool,
+    /// With --view: the viewer's port on 127.0.0.1 (0: a free one).
+    #[arg(long, value_name = "PORT", default_value_t = 0, requires = "view")]
+    pub view_port: u16,
+    /// With --view: print the viewer's URL only; do not open a browser.
+    #[arg(long, requires = "view")]
+    pub view_no_open: bool,
+}
+
 /// `--chart-turn`: 0, 90, 180 or 270.
 pub fn chart_turn(s: &str) -> std::result::Result<u32, String> {
     s.parse::<u32>()

@@ -23,8 +23,8 @@ use crate::error::{CliError, Context, Result};
 use crate::rig::command::Event;
 use crate::rig::{Identity, Rig, RigError};
 use crate::session::{
-    CameraInfo, FrameKind, FrameMeta, ReferenceLighting, Schedule, ScheduleLed, ScheduleRoi,
-    SessionWriter, ANGLE_AGREEMENT_DEG,
+    CameraInfo, FrameKind, FrameMeta, JournalEntry, ReferenceLighting, Schedule, ScheduleLed,
+    ScheduleRoi, SessionWriter, ANGLE_AGREEMENT_DEG,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -241,6 +241,29 @@ pub fn schedule(id: &Identity, camera: &CameraInfo, o: &ScheduleOptions) -> Resu
     Ok(schedule)
 }
 
+/// Told what a scan journals, as it journals it (`abtf scan --view` shows the session filling in). The
+/// calls come from the scan's own thread, in capture order, after the frame's file and journal line
+/// are in place: an observer that takes long holds the scan up, so one with real work to do hands it
+/// to a thread of its own. Every method has a no-op default.
+pub trait ScanObserver: Send + Sync {
+    /// The scan of `schedule` into the session folder `dir` begins; `journaled`: the frames earlier
+    /// runs journaled (a resume), empty for a new session.
+    fn started(&self, _dir: &Path, _schedule: &Schedule, _journaled: &[JournalEntry]) {}
+    /// `entry` was journaled: its file is complete under the session folder; `frame` is what the
+    /// camera gave (the file's pixels).
+    fn journaled(&self, _entry: &JournalEntry, _frame: &Frame) {}
+}
+
+/// A shared [`ScanObserver`], as options hold it.
+#[derive(Clone)]
+pub struct Observer(pub std::sync::Arc<dyn ScanObserver>);
+
+impl std::fmt::Debug for Observer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Observer(..)")
+    }
+}
+
 /// How the scan runs.
 #[derive(Clone, Debug)]
 pub struct ScanOptions {
@@ -248,6 +271,8 @@ pub struct ScanOptions {
     pub intensity: f32,
     /// Show no progress bar.
     pub quiet: bool,
+    /// Told of every journaled frame; `None`: nobody.
+    pub observer: Option<Observer>,
 }
 
 impl Default for ScanOptions {
@@ -255,6 +280,7 @@ impl Default for ScanOptions {
         ScanOptions {
             intensity: 1.0,
             quiet: false,
+            observer: None,
         }
     }
 }
@@ -314,6 +340,9 @@ pub fn scan(
         scheduled: order.len() as u64,
         ..ScanReport::default()
     };
+    if let Some(o) = &opts.observer {
+        o.0.started(dir, schedule, writer.entries());
+    }
     if replays_frames {
         for _ in 0..done {
             camera.capture(schedule.exposures_us[0])?;
@@ -350,7 +379,7 @@ pub fn scan(
             meta.reached_deg = at.map(|a| a.1);
         }
         let frame = take(rig, camera, schedule, &meta, index, opts, &bar, &mut report)?;
-        writer.append(&meta, &frame).map_err(|e| {
+        let entry = writer.append(&meta, &frame).map_err(|e| {
             CliError::with_source(
                 format!(
                     "frame {index}: cannot save it in {} (a full disk?); the session is kept as far as \
@@ -360,6 +389,9 @@ pub fn scan(
                 e,
             )
         })?;
+        if let Some(o) = &opts.observer {
+            o.0.journaled(&entry, &frame);
+        }
         report.captured += 1;
         bar.inc(1);
     }

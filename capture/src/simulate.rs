@@ -88,6 +88,8 @@ pub struct SimulateOptions {
     /// patch torn off (a damaged chart, which it refuses).
     pub chart: crate::colour::chart::ChartSetup,
     pub quiet: bool,
+    /// Told of every journaled frame (`abtf simulate --view`); `None`: nobody.
+    pub observer: Option<crate::scan::Observer>,
 }
 
 impl SimulateOptions {
@@ -115,6 +117,7 @@ impl SimulateOptions {
             colour_target: false,
             chart: Default::default(),
             quiet: true,
+            observer: None,
         }
     }
 
@@ -485,6 +488,7 @@ impl Simulation {
             &o.session,
             &ScanOptions {
                 quiet: o.quiet,
+                observer: o.observer.clone(),
                 ..ScanOptions::default()
             },
         );

@@ -41,16 +41,63 @@ pub enum Command {
     Synthesize(synthesize::Args),
 }
 
+/// What the command line adds around a scan (abtf-cli's `--view`, which this crate cannot serve:
+/// the viewer lives in abtf-cli).
+#[derive(Clone, Debug, Default)]
+pub struct ScanHooks {
+    /// Told of every journaled frame.
+    pub observer: Option<crate::scan::Observer>,
+    /// The caller has installed the process's Ctrl-C handler, and it switches the LEDs off
+    /// ([`crate::rig::safety::all_leds_off_everywhere`]): `scan` does not install its own
+    /// ([`crate::rig::safety::install_ctrlc_handler`], which would then fail).
+    pub ctrlc_handled: bool,
+}
+
+impl Command {
+    /// The `--view` flags of a command that scans (`scan`, `simulate`), when they ask for the viewer.
+    pub fn live_view(&self) -> Option<&crate::args::LiveView> {
+        let view = match self {
+            Command::Scan(args) => &args.view,
+            #[cfg(all(unix, feature = "registration"))]
+            Command::Simulate(args) => &args.view,
+            _ => return None,
+        };
+        view.view.then_some(view)
+    }
+
+    /// The command's name, as typed.
+    pub fn name(&self) -> &'static str {
+        match self {
+            #[cfg(feature = "registration")]
+            Command::Calibrate(_) => "calibrate",
+            #[cfg(feature = "registration")]
+            Command::Process(_) => "process",
+            Command::Scan(_) => "scan",
+            #[cfg(all(unix, feature = "registration"))]
+            Command::Simulate(_) => "simulate",
+            #[cfg(unix)]
+            Command::RigEmulator(_) => "rig-emulator",
+            Command::Synthesize(_) => "synthesize",
+        }
+    }
+}
+
 /// Runs one capture command; `quiet`: no progress bars.
 pub fn run(command: Command, quiet: bool) -> Result<()> {
+    run_with(command, quiet, &ScanHooks::default())
+}
+
+/// [`run`] with `hooks` around a scan (`scan`, `simulate`; the other commands do not scan and
+/// ignore them).
+pub fn run_with(command: Command, quiet: bool, hooks: &ScanHooks) -> Result<()> {
     match command {
         #[cfg(feature = "registration")]
         Command::Calibrate(args) => calibrate::run(args, quiet),
         #[cfg(feature = "registration")]
         Command::Process(args) => process::run(args, quiet),
-        Command::Scan(args) => scan::run(args, quiet),
+        Command::Scan(args) => scan::run_with(args, quiet, hooks),
         #[cfg(all(unix, feature = "registration"))]
-        Command::Simulate(args) => simulate::run(args, quiet),
+        Command::Simulate(args) => simulate::run_with(args, quiet, hooks),
         #[cfg(unix)]
         Command::RigEmulator(args) => rig_emulator::run(args, quiet),
         Command::Synthesize(args) => synthesize::run(args, quiet),

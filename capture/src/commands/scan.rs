@@ -2,6 +2,7 @@
 //!
 //! Drive a rig over a serial port and journal every frame to a session folder (resumable).
 
+use super::ScanHooks;
 use crate::args::*;
 use crate::error::Result;
 use crate::CliError;
@@ -52,10 +53,17 @@ pub struct Args {
     pub position_tolerance: f64,
     #[command(flatten)]
     pub plate: Plate,
+    #[command(flatten)]
+    pub view: LiveView,
 }
 
 /// Runs `abtf scan`; `quiet`: no progress bars.
 pub fn run(args: Args, quiet: bool) -> Result<()> {
+    run_with(args, quiet, &ScanHooks::default())
+}
+
+/// Runs `abtf scan` with what the command line adds around it (`--view`).
+pub fn run_with(args: Args, quiet: bool, hooks: &ScanHooks) -> Result<()> {
     let Args {
         port,
         camera,
@@ -71,12 +79,15 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         size_mm,
         position_tolerance,
         plate,
+        view: _,
     } = args;
     use crate::rig::{safety, Rig, RigOptions};
     use crate::scan::{open_camera, scan, schedule, ScanOptions, ScheduleOptions};
     use crate::session::ScheduleRoi;
-    safety::install_ctrlc_handler()
-        .map_err(|e| CliError::with_source("cannot install the Ctrl-C handler", e))?;
+    if !hooks.ctrlc_handled {
+        safety::install_ctrlc_handler()
+            .map_err(|e| CliError::with_source("cannot install the Ctrl-C handler", e))?;
+    }
     if !(position_tolerance.is_finite() && position_tolerance > 0.0 && position_tolerance <= 10.0) {
         return Err(CliError::msg(format!(
             "--position-tolerance {position_tolerance}: give the rig's backlash in degrees, more than 0 and at most 10"
@@ -124,7 +135,11 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         cam.replays_frames,
         &schedule,
         &session,
-        &ScanOptions { intensity, quiet },
+        &ScanOptions {
+            intensity,
+            quiet,
+            observer: hooks.observer.clone(),
+        },
     )?;
     if !quiet {
         note!(

@@ -3,6 +3,7 @@
 //! Run the real scan against the rig emulator and the simulated camera; write the session plus
 //! DIR/truth.abtf and DIR/truth.json.
 
+use super::ScanHooks;
 use crate::args::*;
 use crate::error::Result;
 use crate::CliError;
@@ -70,10 +71,18 @@ pub struct Args {
     pub reference_light: ReferenceLight,
     #[command(flatten)]
     pub plate: Plate,
+    #[command(flatten)]
+    pub view: LiveView,
 }
 
 /// Runs `abtf simulate`; `quiet`: no progress bars.
 pub fn run(args: Args, quiet: bool) -> Result<()> {
+    run_with(args, quiet, &ScanHooks::default())
+}
+
+/// Runs `abtf simulate` with what the command line adds around it (`--view`). The simulated rig's
+/// LEDs are the emulator's: no Ctrl-C handler is needed for them.
+pub fn run_with(args: Args, quiet: bool, hooks: &ScanHooks) -> Result<()> {
     let Args {
         session,
         rotations,
@@ -91,6 +100,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         relief,
         reference_light,
         plate,
+        view: _,
     } = args;
     use crate::camera::simulated::Effects;
     use crate::session::ScheduleRoi;
@@ -126,6 +136,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
     };
     o.bracket_us = bracket_us;
     o.quiet = quiet;
+    o.observer = hooks.observer.clone();
     let done = simulate(&o)?;
     if !quiet {
         note!(
