@@ -6,7 +6,7 @@
 //! thumbnail's size, then sRGB-encoded.
 
 use abtf::image::mip_size;
-use abtf::{AngleGrid, MaterialFile, NodeSource};
+use abtf::{AngleGrid, LinearImage, MaterialFile, NodeSource};
 use abtf_capture::error::{CliError, Context, Result};
 use abtf_capture::font::{draw_text, text_width, GLYPH_H};
 use abtf_capture::output::{save_png, srgb8, PngEffort};
@@ -45,17 +45,38 @@ impl SheetLayout {
     /// The layout for a `width × height` material on `grid` with thumbnails `thumb` pixels wide
     /// (height by aspect).
     pub fn new(width: u32, height: u32, thumb: u32, grid: &AngleGrid) -> Self {
+        SheetLayout::of(
+            width,
+            height,
+            thumb,
+            grid.theta_deg(),
+            grid.phi_deg(),
+            grid.theta_count() + 1,
+        )
+    }
+
+    /// The layout of a sheet of `rows` rows and one column per `phi_deg` (at least one) whose labels
+    /// name the angles `theta_deg` × `phi_deg`: [`SheetLayout::new`] for cells that are not a file's
+    /// nodes (`abtf scan --view`'s frames so far).
+    pub fn of(
+        width: u32,
+        height: u32,
+        thumb: u32,
+        theta_deg: &[f32],
+        phi_deg: &[f32],
+        rows: u32,
+    ) -> Self {
         let thumb_h = ((thumb as f64 * height as f64 / width as f64).round() as u32).max(1);
-        let fits = grid.theta_deg().iter().all(|&t| {
-            grid.phi_deg()
+        let fits = theta_deg.iter().all(|&t| {
+            phi_deg
                 .iter()
                 .all(|&p| text_width(&label_text(t, p, 3), LABEL_SCALE) <= thumb)
         });
         SheetLayout {
             thumb_w: thumb,
             thumb_h,
-            cols: grid.phi_count().max(1),
-            rows: grid.theta_count() + 1,
+            cols: (phi_deg.len() as u32).max(1),
+            rows,
             label_lines: if fits { 1 } else { 2 },
         }
     }
@@ -102,7 +123,7 @@ impl SheetLayout {
 }
 
 /// An angle for a label: whole degrees without decimals, otherwise up to `decimals` places.
-fn angle_text(a: f32, decimals: usize) -> String {
+pub fn angle_text(a: f32, decimals: usize) -> String {
     let s = format!("{a:.decimals$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -206,29 +227,18 @@ pub fn sheet(f: &MaterialFile, name: &str, thumb: u32, quiet: bool) -> Result<Rg
     let progress = Progress::new(cells.len() as u64, "nodes", quiet);
     // Each thumbnail goes onto the sheet as soon as it is filtered: the memory is the sheet (the
     // output, 3 bytes a pixel) and one node image per thread, whatever the number of nodes.
-    let sheet = std::sync::Mutex::new(RgbImage::from_pixel(
-        sheet_w,
-        sheet_h,
-        image::Rgb(BACKGROUND),
-    ));
+    let sheet = std::sync::Mutex::new(blank(&layout));
     cells
         .par_iter()
         .try_for_each(|&(node, row, col, _)| -> Result<()> {
             let img = source
                 .node(node)
                 .with_context(|| format!("cannot read node {node} of {name}"))?;
-            let lin: Vec<[f32; 3]> = img.texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
+            debug_assert_eq!((img.width, img.height), (mw, mh));
+            let thumb = thumbnail(&img, layout.thumb_w, layout.thumb_h);
             drop(img);
-            let thumb = box_filter(&lin, mw, mh, layout.thumb_w, layout.thumb_h);
-            drop(lin);
-            let (ox, oy) = layout.origin(row, col);
             let mut sheet = sheet.lock().unwrap_or_else(|e| e.into_inner());
-            for y in 0..layout.thumb_h {
-                for x in 0..layout.thumb_w {
-                    let t = thumb[(y * layout.thumb_w + x) as usize];
-                    sheet.put_pixel(ox + x, oy + y, image::Rgb(t.map(|c| srgb8(c, 1.0))));
-                }
-            }
+            put_thumbnail(&mut sheet, &layout, row, col, &thumb);
             drop(sheet);
             progress.inc(1);
             Ok(())
@@ -237,24 +247,63 @@ pub fn sheet(f: &MaterialFile, name: &str, thumb: u32, quiet: bool) -> Result<Rg
 
     let mut sheet = sheet.into_inner().unwrap_or_else(|e| e.into_inner());
     for (_, row, col, lines) in &cells {
-        let (ox, oy) = layout.origin(*row, *col);
-        let clip = (ox as i64, ox as i64 + layout.thumb_w as i64);
-        for (i, text) in lines.iter().enumerate() {
-            let tx = ox as i64 + (layout.thumb_w as i64 - text_width(text, LABEL_SCALE) as i64) / 2;
-            let ty = (oy + layout.thumb_h + 2 + i as u32 * LINE_H) as i64;
-            draw_text(text, tx.max(clip.0), ty, LABEL_SCALE, |x, y, c| {
-                if x >= clip.0 && x < clip.1 && y >= 0 && (y as u32) < sheet_h {
-                    let color = if c == 'θ' || c == 'φ' {
-                        SYMBOL_COLOR
-                    } else {
-                        LABEL_COLOR
-                    };
-                    sheet.put_pixel(x as u32, y as u32, image::Rgb(color));
-                }
-            });
-        }
+        put_label(&mut sheet, &layout, *row, *col, lines);
     }
     Ok(sheet)
+}
+
+/// An empty sheet of `layout`'s size.
+pub fn blank(layout: &SheetLayout) -> RgbImage {
+    let (w, h) = layout.size();
+    RgbImage::from_pixel(w, h, image::Rgb(BACKGROUND))
+}
+
+/// A linear image (rows bottom first, as stored) as a `tw × th` thumbnail: box-filtered in linear
+/// space, sRGB-encoded, rows top first.
+pub fn thumbnail(img: &LinearImage, tw: u32, th: u32) -> Vec<[u8; 3]> {
+    let lin: Vec<[f32; 3]> = img.texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
+    box_filter(&lin, img.width, img.height, tw, th)
+        .into_iter()
+        .map(|t| t.map(|c| srgb8(c, 1.0)))
+        .collect()
+}
+
+/// Puts a [`thumbnail`] of `layout`'s size into cell (`row`, `col`).
+pub fn put_thumbnail(
+    sheet: &mut RgbImage,
+    layout: &SheetLayout,
+    row: u32,
+    col: u32,
+    thumb: &[[u8; 3]],
+) {
+    let (ox, oy) = layout.origin(row, col);
+    for y in 0..layout.thumb_h {
+        for x in 0..layout.thumb_w {
+            let t = thumb[(y * layout.thumb_w + x) as usize];
+            sheet.put_pixel(ox + x, oy + y, image::Rgb(t));
+        }
+    }
+}
+
+/// Writes `lines` (one or two, [`SheetLayout::label`]) under cell (`row`, `col`), clipped to its width.
+pub fn put_label(sheet: &mut RgbImage, layout: &SheetLayout, row: u32, col: u32, lines: &[String]) {
+    let sheet_h = sheet.height();
+    let (ox, oy) = layout.origin(row, col);
+    let clip = (ox as i64, ox as i64 + layout.thumb_w as i64);
+    for (i, text) in lines.iter().enumerate() {
+        let tx = ox as i64 + (layout.thumb_w as i64 - text_width(text, LABEL_SCALE) as i64) / 2;
+        let ty = (oy + layout.thumb_h + 2 + i as u32 * LINE_H) as i64;
+        draw_text(text, tx.max(clip.0), ty, LABEL_SCALE, |x, y, c| {
+            if x >= clip.0 && x < clip.1 && y >= 0 && (y as u32) < sheet_h {
+                let color = if c == 'θ' || c == 'φ' {
+                    SYMBOL_COLOR
+                } else {
+                    LABEL_COLOR
+                };
+                sheet.put_pixel(x as u32, y as u32, image::Rgb(color));
+            }
+        });
+    }
 }
 
 #[cfg(test)]

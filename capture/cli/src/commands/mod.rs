@@ -67,6 +67,10 @@ pub fn run(command: Command, quiet: bool) -> Result<()> {
         Command::Tile(args) => tile::run(args, quiet),
         Command::Fit(args) => fit::run(args, quiet),
         Command::View(args) => view::run(args, quiet),
-        Command::Capture(c) => abtf_capture::commands::run(c, quiet),
+        // `--view`: the scan with the live viewer beside it (crate::view::live).
+        Command::Capture(c) => match c.live_view().cloned() {
+            Some(view) => crate::view::live::run(c, &view, quiet),
+            None => abtf_capture::commands::run(c, quiet),
+        },
     }
 }

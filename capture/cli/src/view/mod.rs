@@ -14,6 +14,7 @@
 //! A bad request gets a 4xx with a plain-text reason and the server goes on; Ctrl-C (SIGINT) stops the
 //! workers and the command returns normally (exit 0).
 
+pub mod live;
 pub mod routes;
 
 use abtf::image::mip_size;
@@ -53,12 +54,26 @@ pub struct ViewOptions {
 
 /// One served file: the open file, its info.json and, made when first asked for, its contact sheet
 /// and a node source per mip (a PCA's reads every coefficient slice once to check it).
-struct Served<'a> {
+pub(crate) struct Served<'a> {
     name: &'a str,
     file: &'a MaterialFile,
     info: Vec<u8>,
     sheet: OnceLock<std::result::Result<Vec<u8>, String>>,
     sources: Vec<OnceLock<std::result::Result<NodeSource<'a>, String>>>,
+}
+
+impl<'a> Served<'a> {
+    /// `file`, served as file `index` under `name`.
+    pub(crate) fn new(index: usize, name: &'a str, file: &'a MaterialFile) -> Self {
+        Served {
+            name,
+            file,
+            info: serde_json::to_vec_pretty(&info(index, name, file))
+                .expect("info.json serialises"),
+            sheet: OnceLock::new(),
+            sources: (0..file.mip_count()).map(|_| OnceLock::new()).collect(),
+        }
+    }
 }
 
 /// Opens every file (an error names the one at fault; nothing is served then), binds, prints the URL
@@ -68,37 +83,11 @@ pub fn view(opts: &ViewOptions) -> Result<()> {
     let files: Vec<Served> = opened
         .iter()
         .enumerate()
-        .map(|(index, (name, file))| Served {
-            name,
-            file,
-            info: serde_json::to_vec_pretty(&info(index, name, file))
-                .expect("info.json serialises"),
-            sheet: OnceLock::new(),
-            sources: (0..file.mip_count()).map(|_| OnceLock::new()).collect(),
-        })
+        .map(|(index, (name, file))| Served::new(index, name, file))
         .collect();
-    let server = listen(opts.port)
-        .map_err(|e| e.to_string())
-        .and_then(|l| tiny_http::Server::from_listener(l, None).map_err(|e| e.to_string()))
-        .map_err(|e| {
-            CliError::msg(format!(
-                "cannot listen on 127.0.0.1:{}: {e}{}",
-                opts.port,
-                if opts.port == 0 {
-                    ""
-                } else {
-                    " (is the port in use? --port 0 picks a free one)"
-                }
-            ))
-        })?;
-    let port = server
-        .server_addr()
-        .to_ip()
-        .map(|a| a.port())
-        .ok_or_else(|| CliError::msg("the server has no IP address"))?;
-    let token = token()?;
+    let listener = Listener::bind(opts.port, "--port")?;
     let page = page(files.len());
-    let url = format!("http://127.0.0.1:{port}/{token}/");
+    let url = listener.url();
 
     let (stop_tx, stop_rx) = std::sync::mpsc::channel::<()>();
     ctrlc::set_handler(move || {
@@ -112,18 +101,78 @@ pub fn view(opts: &ViewOptions) -> Result<()> {
     let _ = std::io::stdout().flush();
     // Kept until the server stops: the browser may read it late.
     let _launch = if opts.open { open_browser(&url) } else { None };
-    let served = Server {
-        files: &files,
-        page: &page,
-        token: &token,
-        port,
-    };
+    serve(
+        &listener,
+        &FileSite {
+            files: &files,
+            page: &page,
+        },
+        &stop_rx,
+    );
+    println!("abtf view: stopped");
+    Ok(())
+}
+
+/// A run's listening server: tiny_http on 127.0.0.1, its port and the run's token.
+pub(crate) struct Listener {
+    server: tiny_http::Server,
+    port: u16,
+    token: String,
+}
+
+impl Listener {
+    /// Listens on 127.0.0.1:`port` (0: a free one) with a fresh token; `flag`: the option that gave
+    /// the port, named when it is taken.
+    pub(crate) fn bind(port: u16, flag: &str) -> Result<Listener> {
+        let server = listen(port)
+            .map_err(|e| e.to_string())
+            .and_then(|l| tiny_http::Server::from_listener(l, None).map_err(|e| e.to_string()))
+            .map_err(|e| {
+                CliError::msg(format!(
+                    "cannot listen on 127.0.0.1:{port}: {e}{}",
+                    if port == 0 {
+                        String::new()
+                    } else {
+                        format!(" (is the port in use? {flag} 0 picks a free one)")
+                    }
+                ))
+            })?;
+        let port = server
+            .server_addr()
+            .to_ip()
+            .map(|a| a.port())
+            .ok_or_else(|| CliError::msg("the server has no IP address"))?;
+        Ok(Listener {
+            server,
+            port,
+            token: token()?,
+        })
+    }
+
+    /// The URL of the root page (token included).
+    pub(crate) fn url(&self) -> String {
+        format!("http://127.0.0.1:{}/{}/", self.port, self.token)
+    }
+}
+
+/// What a server answers: which routes it has and the body of each.
+pub(crate) trait Site: Sync {
+    /// The routes.
+    fn site(&self) -> routes::Site;
+    /// The answer to `route` (one of [`Site::site`]'s).
+    fn body(&self, route: &Route) -> std::result::Result<Body, Reject>;
+}
+
+/// Answers requests on [`WORKERS`] threads until `stop` gets a message (Ctrl-C), or its sender is
+/// gone; then stops every worker and returns.
+pub(crate) fn serve(listener: &Listener, site: &dyn Site, stop: &std::sync::mpsc::Receiver<()>) {
+    let server = &listener.server;
     let stopping = AtomicBool::new(false);
     std::thread::scope(|s| {
         for _ in 0..WORKERS {
             s.spawn(|| loop {
                 match server.recv() {
-                    Ok(request) => served.answer(request),
+                    Ok(request) => answer(request, listener, site),
                     // recv fails once unblocked: the server is stopping.
                     Err(_) if stopping.load(Ordering::SeqCst) => break,
                     // A connection that could not be accepted: the next one may be.
@@ -131,15 +180,12 @@ pub fn view(opts: &ViewOptions) -> Result<()> {
                 }
             });
         }
-        // Ctrl-C, or the handler gone (cannot happen while this runs): stop every worker.
-        let _ = stop_rx.recv();
+        let _ = stop.recv();
         stopping.store(true, Ordering::SeqCst);
         for _ in 0..WORKERS {
             server.unblock();
         }
     });
-    println!("abtf view: stopped");
-    Ok(())
 }
 
 /// A listening socket on 127.0.0.1:`port` (0: a free one) with TCP_NODELAY, which the connections
@@ -328,114 +374,141 @@ fn open_browser(url: &str) -> Option<tempfile::NamedTempFile> {
     Some(launch)
 }
 
-/// The request handling every worker shares.
-struct Server<'a> {
+/// `abtf view`'s site: its files and the page.
+struct FileSite<'a> {
     files: &'a [Served<'a>],
     page: &'a str,
-    token: &'a str,
-    port: u16,
 }
 
 /// A response body and its content type.
-struct Body {
-    bytes: Vec<u8>,
-    content_type: &'static str,
+pub(crate) struct Body {
+    pub(crate) bytes: Vec<u8>,
+    pub(crate) content_type: &'static str,
 }
 
-impl Server<'_> {
-    fn answer(&self, request: tiny_http::Request) {
-        let host = request
-            .headers()
-            .iter()
-            .find(|h| h.field.equiv("Host"))
-            .map(|h| h.value.as_str().to_owned());
-        let method = request.method().as_str().to_owned();
-        let result = routes::route(
-            &method,
-            request.url(),
-            host.as_deref(),
-            self.token,
-            self.port,
-            self.files.len(),
-        )
-        .and_then(|route| self.body(&route));
-        let (status, body) = match result {
-            Ok(body) => (200, body),
-            Err(Reject { status, reason }) => (
-                status,
-                Body {
-                    bytes: format!("{status}: {reason}\n").into_bytes(),
-                    content_type: "text/plain; charset=utf-8",
-                },
-            ),
-        };
-        let header = |k: &str, v: &str| {
-            tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).expect("a valid header")
-        };
-        // Content-Length, never chunked: the body is in memory and the page shows progress by it.
-        let response = tiny_http::Response::from_data(body.bytes)
-            .with_chunked_threshold(usize::MAX)
-            .with_status_code(status)
-            .with_header(header("Content-Type", body.content_type))
-            .with_header(header("Cache-Control", "no-store"))
-            .with_header(header("X-Content-Type-Options", "nosniff"))
-            .with_header(header("Referrer-Policy", "no-referrer"))
-            .with_header(header(
-                "Content-Security-Policy",
-                "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; \
-                 connect-src 'self'; img-src 'self'; frame-ancestors 'none'",
-            ));
-        // A client that went away is its own business.
-        let _ = request.respond(response);
+impl Body {
+    pub(crate) fn html(page: &str) -> Body {
+        Body {
+            bytes: page.as_bytes().to_vec(),
+            content_type: "text/html; charset=utf-8",
+        }
+    }
+}
+
+/// Answers one request: the token, Host and path rules ([`routes`]), then `site`'s body, with the
+/// headers every answer carries.
+fn answer(request: tiny_http::Request, listener: &Listener, site: &dyn Site) {
+    let host = request
+        .headers()
+        .iter()
+        .find(|h| h.field.equiv("Host"))
+        .map(|h| h.value.as_str().to_owned());
+    let method = request.method().as_str().to_owned();
+    let result = routes::route_site(
+        &method,
+        request.url(),
+        host.as_deref(),
+        &listener.token,
+        listener.port,
+        site.site(),
+    )
+    .and_then(|route| site.body(&route));
+    let (status, body) = match result {
+        Ok(body) => (200, body),
+        Err(Reject { status, reason }) => (
+            status,
+            Body {
+                bytes: format!("{status}: {reason}\n").into_bytes(),
+                content_type: "text/plain; charset=utf-8",
+            },
+        ),
+    };
+    let header = |k: &str, v: &str| {
+        tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).expect("a valid header")
+    };
+    // Content-Length, never chunked: the body is in memory and the page shows progress by it.
+    let response = tiny_http::Response::from_data(body.bytes)
+        .with_chunked_threshold(usize::MAX)
+        .with_status_code(status)
+        .with_header(header("Content-Type", body.content_type))
+        .with_header(header("Cache-Control", "no-store"))
+        .with_header(header("X-Content-Type-Options", "nosniff"))
+        .with_header(header("Referrer-Policy", "no-referrer"))
+        .with_header(header(
+            "Content-Security-Policy",
+            "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; \
+             connect-src 'self'; img-src 'self'; frame-ancestors 'none'",
+        ));
+    // A client that went away is its own business.
+    let _ = request.respond(response);
+}
+
+impl Site for FileSite<'_> {
+    fn site(&self) -> routes::Site {
+        routes::Site::Files(self.files.len())
     }
 
     fn body(&self, route: &Route) -> std::result::Result<Body, Reject> {
-        let internal = |e: String| Reject {
-            status: 500,
-            reason: e,
-        };
         match *route {
-            Route::Page => Ok(Body {
-                bytes: self.page.as_bytes().to_vec(),
-                content_type: "text/html; charset=utf-8",
-            }),
-            Route::Info { file } => Ok(Body {
-                bytes: self.files[file].info.clone(),
-                content_type: "application/json",
-            }),
-            Route::ContactSheet { file } => {
-                let f = &self.files[file];
-                let png = f.sheet.get_or_init(|| {
-                    crate::contact_sheet::sheet(f.file, f.name, SHEET_THUMB, true)
-                        .map(|img| {
-                            abtf_capture::output::png_bytes(
-                                &img,
-                                abtf_capture::output::PngEffort::Fast,
-                            )
-                        })
-                        .map_err(|e| e.chain())
-                });
-                Ok(Body {
-                    bytes: png.clone().map_err(internal)?,
-                    content_type: "image/png",
-                })
+            Route::Page => Ok(Body::html(self.page)),
+            Route::Info { file } | Route::ContactSheet { file } | Route::Layer { file, .. } => {
+                file_body(&self.files[file], route)
             }
-            Route::Layer {
-                file,
-                node,
-                count,
-                mip,
-                format,
-            } => {
-                let f = &self.files[file];
-                let bytes = layer_bytes(f, node, count, mip, format)?;
-                Ok(Body {
-                    bytes,
-                    content_type: "application/octet-stream",
-                })
-            }
+            // Not routes of a file site.
+            Route::LivePage
+            | Route::LiveStatus
+            | Route::LiveContactSheet
+            | Route::Preview { .. } => Err(Reject {
+                status: 404,
+                reason: "not found".into(),
+            }),
         }
     }
+}
+
+/// The answer to a file route (info, contact sheet, layer) of `f`.
+pub(crate) fn file_body(f: &Served<'_>, route: &Route) -> std::result::Result<Body, Reject> {
+    let internal = |e: String| Reject {
+        status: 500,
+        reason: e,
+    };
+    match *route {
+        Route::Info { .. } => Ok(Body {
+            bytes: f.info.clone(),
+            content_type: "application/json",
+        }),
+        Route::ContactSheet { .. } => {
+            let png = f.sheet.get_or_init(|| contact_sheet_png(f.file, f.name));
+            Ok(Body {
+                bytes: png.clone().map_err(internal)?,
+                content_type: "image/png",
+            })
+        }
+        Route::Layer {
+            node,
+            count,
+            mip,
+            format,
+            ..
+        } => Ok(Body {
+            bytes: layer_bytes(f, node, count, mip, format)?,
+            content_type: "application/octet-stream",
+        }),
+        _ => Err(Reject {
+            status: 404,
+            reason: "not found".into(),
+        }),
+    }
+}
+
+/// `file`'s contact sheet as a PNG (`abtf contact-sheet`'s picture, [`SHEET_THUMB`] wide thumbnails).
+pub(crate) fn contact_sheet_png(
+    file: &MaterialFile,
+    name: &str,
+) -> std::result::Result<Vec<u8>, String> {
+    crate::contact_sheet::sheet(file, name, SHEET_THUMB, true)
+        .map(|img| abtf_capture::output::png_bytes(&img, abtf_capture::output::PngEffort::Fast))
+        .map_err(|e| e.chain())
 }
 
 /// The most bytes one layer request answers with (`count` nodes at a mip): larger asks get a 400

@@ -10,6 +10,21 @@
 //! | `/<token>/api/<i>/layer/<n>?mip=M&count=K&format=F` | nodes `n` … `n + K − 1` (`K` default 1) of file `i` at mip `M` (default 0), one after the other: linear RGBA as little-endian f16 (`F` = `f16`, the default) or the stored 8-bit texels (`F` = `rgba8`, 8-bit files only) |
 //! | `/<token>/api/<i>/contact-sheet.png` | file `i`'s contact sheet (`abtf contact-sheet`'s picture) |
 //!
+//! `abtf scan --view` and `abtf simulate --view` (a [`Site::Live`] server, [`super::live`]) answer
+//! these instead:
+//!
+//! | path | answer |
+//! | --- | --- |
+//! | `/<token>/` | the live page: progress, the contact sheet so far, a link to the preview |
+//! | `/<token>/api/live/status.json` | frames journaled and expected, rotations complete, the grid so far, the preview's generation |
+//! | `/<token>/api/live/contact-sheet.png` | the frames so far, labelled θ/φ |
+//! | `/<token>/preview/<g>/` | the page above, for generation `g` of the preview (its one file) |
+//! | `/<token>/preview/<g>/api/0/…` | the file routes above, of generation `g` of the preview |
+//!
+//! The page finds its API from its own path, so a page served at `/<token>/preview/<g>/` asks
+//! `/<token>/preview/<g>/api/0/…`: the generation in the path keeps every request of one page load on
+//! one preview while a later rotation rebuilds it.
+//!
 //! Files are named by their index on the command line: no part of a request ever becomes a path. A
 //! request without the token, or with another one, is refused (403) before anything else is looked
 //! at; so is one whose `Host` is not this server's own address (a page elsewhere reaching the port
@@ -33,6 +48,23 @@ pub enum Route {
     },
     /// File `file`'s contact sheet.
     ContactSheet { file: usize },
+    /// The live page of a scan ([`Site::Live`]).
+    LivePage,
+    /// The scan's status.json.
+    LiveStatus,
+    /// The contact sheet of the frames journaled so far.
+    LiveContactSheet,
+    /// `route` (the page, or a file route of file 0) of generation `generation` of the scan's preview.
+    Preview { generation: u64, route: Box<Route> },
+}
+
+/// Which routes a server has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Site {
+    /// `abtf view`: this many files (at least one).
+    Files(usize),
+    /// A scan's live view: the live routes, and the preview's under `preview/<g>/`.
+    Live,
 }
 
 /// How the layer route encodes a node's texels.
@@ -79,6 +111,18 @@ pub fn route(
     port: u16,
     files: usize,
 ) -> Result<Route, Reject> {
+    route_site(method, url, host, token, port, Site::Files(files))
+}
+
+/// [`route`] for a server with the routes of `site`.
+pub fn route_site(
+    method: &str,
+    url: &str,
+    host: Option<&str>,
+    token: &str,
+    port: u16,
+    site: Site,
+) -> Result<Route, Reject> {
     let (path, query) = url.split_once('?').unwrap_or((url, ""));
     // The token comes first: without it nothing else about the request is worth an answer. Compared
     // in constant time (another user of the machine can reach the port and time the answers).
@@ -121,9 +165,28 @@ pub fn route(
         // `/<token>`: the page's relative URLs need the trailing slash; the browser follows this.
         return Err(reject(404, format!("not found: the page is /{token}/")));
     }
-    let segments: Vec<&str> = rest[1..].split('/').collect();
+    let mut segments: Vec<&str> = rest[1..].split('/').collect();
+    // A live site's preview page: `preview/<g>/`, the one place besides the root with a trailing slash.
+    let preview = match (site, segments.as_slice()) {
+        (Site::Live, ["preview", g, ..]) if segments.len() >= 3 => Some(
+            parse_index(g)
+                .map(|g| g as u64)
+                .ok_or_else(|| reject(404, format!("not found: {path}")))?,
+        ),
+        _ => None,
+    };
+    if preview.is_some() {
+        segments.drain(..2);
+    }
     if segments == [""] {
-        return Ok(Route::Page);
+        return Ok(match (site, preview) {
+            (Site::Files(_), _) => Route::Page,
+            (Site::Live, None) => Route::LivePage,
+            (Site::Live, Some(generation)) => Route::Preview {
+                generation,
+                route: Box::new(Route::Page),
+            },
+        });
     }
     if segments
         .iter()
@@ -134,6 +197,35 @@ pub fn route(
             "bad request: empty, `.` and `..` path segments are not accepted",
         ));
     }
+    let not_found = || reject(404, format!("not found: {path}"));
+    let files = match (site, preview) {
+        (Site::Files(n), _) => n,
+        (Site::Live, Some(generation)) => {
+            return file_route(&segments, query, 1, path).map(|route| Route::Preview {
+                generation,
+                route: Box::new(route),
+            })
+        }
+        (Site::Live, None) => {
+            return match segments.as_slice() {
+                ["api", "live", "status.json"] => Ok(Route::LiveStatus),
+                ["api", "live", "contact-sheet.png"] => Ok(Route::LiveContactSheet),
+                ["preview", _] | ["preview"] => Err(reject(
+                    404,
+                    format!(
+                        "not found: {path} (the preview is at /{token}/preview/<generation>/, \
+                         as status.json names it)"
+                    ),
+                )),
+                _ => Err(not_found()),
+            }
+        }
+    };
+    file_route(&segments, query, files, path)
+}
+
+/// The file routes (`api/<i>/…`) of `files` files; `path`: the request's, for messages.
+fn file_route(segments: &[&str], query: &str, files: usize, path: &str) -> Result<Route, Reject> {
     let not_found = || reject(404, format!("not found: {path}"));
     let file = |s: &str| -> Result<usize, Reject> {
         let i = parse_index(s).ok_or_else(not_found)?;
@@ -149,7 +241,7 @@ pub fn route(
         }
         Ok(i)
     };
-    let route = match segments.as_slice() {
+    let route = match segments {
         ["api", i, "info.json"] => Route::Info { file: file(i)? },
         ["api", i, "contact-sheet.png"] => Route::ContactSheet { file: file(i)? },
         ["api", i, "layer", n] => {
@@ -366,5 +458,104 @@ mod tests {
         assert_eq!((r.status, r.reason.contains("size=2")), (400, true));
         let r = route("POST", &format!("/{T}/"), HOST, T, 4000, 1).unwrap_err();
         assert_eq!(r.status, 405);
+    }
+
+    fn live(url: &str) -> Result<Route, Reject> {
+        route_site("GET", url, HOST, T, 4000, Site::Live)
+    }
+
+    fn preview(generation: u64, route: Route) -> Route {
+        Route::Preview {
+            generation,
+            route: Box::new(route),
+        }
+    }
+
+    #[test]
+    fn a_live_site_serves_its_page_status_sheet_and_the_preview_by_generation() {
+        assert_eq!(live(&format!("/{T}/")), Ok(Route::LivePage));
+        assert_eq!(
+            live(&format!("/{T}/api/live/status.json")),
+            Ok(Route::LiveStatus)
+        );
+        assert_eq!(
+            live(&format!("/{T}/api/live/contact-sheet.png?n=12")),
+            Ok(Route::LiveContactSheet)
+        );
+        assert_eq!(
+            live(&format!("/{T}/preview/3/")),
+            Ok(preview(3, Route::Page))
+        );
+        assert_eq!(
+            live(&format!("/{T}/preview/1/api/0/info.json")),
+            Ok(preview(1, Route::Info { file: 0 }))
+        );
+        assert_eq!(
+            live(&format!("/{T}/preview/12/api/0/contact-sheet.png")),
+            Ok(preview(12, Route::ContactSheet { file: 0 }))
+        );
+        assert_eq!(
+            live(&format!("/{T}/preview/2/api/0/layer/5?count=3&mip=1")),
+            Ok(preview(
+                2,
+                Route::Layer {
+                    file: 0,
+                    node: 5,
+                    count: 3,
+                    mip: 1,
+                    format: LayerFormat::F16
+                }
+            ))
+        );
+    }
+
+    #[test]
+    fn a_live_site_keeps_every_rule_of_the_file_site() {
+        // The token, the Host and the method come first, as for files.
+        assert_eq!(
+            live("/api/live/status.json").unwrap_err().status,
+            403,
+            "no token"
+        );
+        let other_host = route_site(
+            "GET",
+            &format!("/{T}/api/live/status.json"),
+            Some("evil.example:4000"),
+            T,
+            4000,
+            Site::Live,
+        );
+        assert_eq!(other_host.unwrap_err().status, 403);
+        let post = route_site("POST", &format!("/{T}/"), HOST, T, 4000, Site::Live);
+        assert_eq!(post.unwrap_err().status, 405);
+        for url in [
+            format!("/{T}/preview/1/../../api/live/status.json"),
+            format!("/{T}/preview/1//"),
+            format!("/{T}/preview/1/api/0/info.json/"),
+            format!("/{T}/api/live/%73tatus.json"),
+            format!("/{T}/preview/1/./"),
+        ] {
+            assert_eq!(live(&url).unwrap_err().status, 400, "{url}");
+        }
+        for url in [
+            // The preview has one file; the live site has no file routes of its own.
+            format!("/{T}/preview/1/api/1/info.json"),
+            format!("/{T}/api/0/info.json"),
+            format!("/{T}/preview/01/"),
+            format!("/{T}/preview/x/"),
+            format!("/{T}/preview/-1/"),
+            format!("/{T}/api/live/status"),
+            format!("/{T}/api/live"),
+            format!("/{T}/preview/1/api/0/layer/1/2"),
+        ] {
+            assert_eq!(live(&url).unwrap_err().status, 404, "{url}");
+        }
+        // Without the generation the answer says where the preview is.
+        let r = live(&format!("/{T}/preview/")).unwrap_err();
+        assert_eq!(r.status, 404);
+        assert!(r.reason.contains("status.json"), "{}", r.reason);
+        // A file site has no live routes.
+        assert_eq!(status(&format!("/{T}/api/live/status.json")), 404);
+        assert_eq!(status(&format!("/{T}/preview/1/")), 400);
     }
 }
