@@ -113,6 +113,15 @@ pub struct Preview {
     sheet: OnceLock<std::result::Result<Vec<u8>, String>>,
 }
 
+impl std::fmt::Debug for Preview {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Preview")
+            .field("generation", &self.generation)
+            .field("rotations", &self.rotations)
+            .finish_non_exhaustive()
+    }
+}
+
 impl Drop for Preview {
     fn drop(&mut self) {
         let _ = std::fs::remove_file(&self.path);
@@ -287,32 +296,38 @@ impl Live {
 
     /// The worker: takes in every journaled frame, in order, until [`Live::close`].
     pub(crate) fn work(&self, queue: Receiver<Work>) {
-        let mut builder: Option<Builder> = None;
+        let mut builder = None;
         for work in queue {
-            let result = match work {
-                Work::Started {
-                    dir,
-                    schedule,
-                    journaled,
-                } => Builder::new(&dir, *schedule).and_then(|b| {
-                    let b = builder.insert(b);
-                    for e in &journaled {
-                        b.take(e, self)?;
-                    }
-                    b.rebuild_if_new(self)
-                }),
-                Work::Frame(e) => match builder.as_mut() {
-                    Some(b) => b.take(&e, self).and_then(|_| b.rebuild_if_new(self)),
-                    None => Ok(()),
-                },
-            };
-            if let Err(e) = result {
-                let mut s = self.shown();
-                if s.problem.is_none() {
-                    note!("note: the live view: {}", e.chain());
+            self.handle(&mut builder, work);
+        }
+    }
+
+    /// Does one piece of the worker's work; a failure is the live view's problem, not the scan's:
+    /// status.json says it (the first one is a note on stderr too).
+    fn handle(&self, builder: &mut Option<Builder>, work: Work) {
+        let result = match work {
+            Work::Started {
+                dir,
+                schedule,
+                journaled,
+            } => Builder::new(&dir, *schedule).and_then(|b| {
+                let b = builder.insert(b);
+                for e in &journaled {
+                    b.take(e, self)?;
                 }
-                s.problem = Some(e.chain());
+                b.rebuild_if_new(self)
+            }),
+            Work::Frame(e) => match builder.as_mut() {
+                Some(b) => b.take(&e, self).and_then(|_| b.rebuild_if_new(self)),
+                None => Ok(()),
+            },
+        };
+        if let Err(e) = result {
+            let mut s = self.shown();
+            if s.problem.is_none() {
+                note!("note: the live view: {}", e.chain());
             }
+            s.problem = Some(e.chain());
         }
     }
 }
@@ -881,4 +896,273 @@ pub fn run(command: Command, view: &LiveView, quiet: bool) -> Result<()> {
         println!("abtf {name}: viewer stopped");
     }
     scanned
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use abtf_capture::session::{
+        CameraInfo, FrameMeta, ReferenceLighting, ScheduleLed, SessionWriter,
+    };
+
+    /// A 16 × 16 grey camera, three LEDs (θ 60, 10, 35: not in θ order), three rotations, one dark
+    /// frame; the ROI a centred 6 × 6 square (inside every turned frame).
+    fn schedule() -> Schedule {
+        let led = |index, theta_deg| ScheduleLed {
+            index,
+            theta_deg,
+            gain: 1.0,
+        };
+        Schedule {
+            name: "live".into(),
+            leds: vec![led(7, 60.0), led(1, 10.0), led(4, 35.0)],
+            table_deg: vec![0.0, 120.0, 240.0],
+            exposures_us: vec![10_000],
+            reference: ReferenceLighting {
+                led: 1,
+                theta_deg: 10.0,
+                exposure_us: 10_000,
+            },
+            dark_frames: 1,
+            roi: ScheduleRoi {
+                x: 5,
+                y: 5,
+                width: 6,
+                height: 6,
+            },
+            camera: CameraInfo {
+                description: "test".into(),
+                width: 16,
+                height: 16,
+                bit_depth: 16,
+            },
+            rig: "test".into(),
+            counts_per_unit_per_us: 0.2,
+            centre_px: None,
+            size_mm: None,
+            flat: None,
+            arc_azimuth_deg: None,
+            target: None,
+        }
+    }
+
+    /// Counts of frame `meta`: 50 dark; a lit frame 50 + 200 × (1 + LED index) + 20 × rotation, so
+    /// its reflectance is (1 + LED) / 10 + rotation / 100 (scale 0.2 × 10 000 µs).
+    fn counts(meta: &FrameMeta) -> u16 {
+        match (meta.kind, meta.led, meta.rotation) {
+            (FrameKind::Dark, _, _) => 50,
+            (_, Some(l), Some(j)) => 50 + 200 * (1 + l as u16) + 20 * j as u16,
+            _ => unreachable!(),
+        }
+    }
+
+    fn reflectance(led: u32, rotation: u32) -> f32 {
+        (1 + led) as f32 / 10.0 + rotation as f32 / 100.0
+    }
+
+    /// Runs the whole scan through the live view frame by frame, calling `after` with the live view
+    /// and the number of frames journaled after each one (the worker's work done in between).
+    fn scan(after: &mut dyn FnMut(&Live, usize)) {
+        let dir = tempfile::tempdir().unwrap();
+        let session = dir.path().join("s");
+        let schedule = schedule();
+        let mut writer = SessionWriter::create_or_resume(&session, &schedule).unwrap();
+        let (live, queue) = Live::new("scan");
+        let mut builder = None;
+        let mut drain = |live: &Live| {
+            while let Ok(w) = queue.try_recv() {
+                live.handle(&mut builder, w);
+            }
+        };
+        live.started(&session, &schedule, &[]);
+        drain(&live);
+        after(&live, 0);
+        for (k, mut meta) in schedule.capture_order().into_iter().enumerate() {
+            meta.reached_deg = meta.commanded_deg.filter(|_| meta.rotation.is_some());
+            let frame = Frame {
+                width: 16,
+                height: 16,
+                channels: 1,
+                bit_depth: 16,
+                data: vec![counts(&meta); 256],
+                exposure_us: meta.exposure_us,
+            };
+            let entry = writer.append(&meta, &frame).unwrap();
+            live.journaled(&entry, &frame);
+            drain(&live);
+            after(&live, k + 1);
+        }
+        live.scan_ended(true);
+        after(&live, usize::MAX);
+    }
+
+    fn png_size(png: &[u8]) -> (u32, u32) {
+        let img = image::load_from_memory(png).unwrap();
+        (img.width(), img.height())
+    }
+
+    #[test]
+    fn the_status_counts_frames_and_rotations_and_the_preview_comes_with_each_complete_rotation() {
+        // 1 dark frame, then per rotation a reference and 3 LED frames.
+        let mut seen = Vec::new();
+        scan(&mut |live, k| {
+            let s = live.status();
+            if k == usize::MAX {
+                assert_eq!(s["state"], "complete");
+                return;
+            }
+            assert_eq!(s["state"], "scanning");
+            assert_eq!(s["frames_expected"], 13);
+            assert_eq!(s["frames_journaled"], k as u64);
+            assert_eq!(s["frames_shown"], k as u64, "the worker keeps up");
+            let complete = k.saturating_sub(1) / 4;
+            assert_eq!(s["rotations_complete"], complete as u64, "after {k} frames");
+            assert_eq!(s["rotations_expected"], 3);
+            assert_eq!(
+                s["grid"]["theta_deg"],
+                serde_json::json!([10.0, 35.0, 60.0])
+            );
+            // φ = −R mod 360 of the complete rotations, ascending.
+            let phis: Vec<f64> = [0.0, 240.0, 120.0][..complete].to_vec();
+            let mut sorted = phis.clone();
+            sorted.sort_by(f64::total_cmp);
+            assert_eq!(
+                s["grid"]["phi_deg"],
+                serde_json::json!(sorted),
+                "after {k} frames"
+            );
+            // One rebuild per complete rotation, generation counting them.
+            assert_eq!(s["generation"], complete as u64);
+            if complete == 0 {
+                assert!(s["preview"].is_null());
+                assert_eq!(live.preview(1).unwrap_err().status, 404);
+            } else {
+                assert_eq!(s["preview"]["generation"], complete as u64);
+                assert_eq!(s["preview"]["page"], format!("preview/{complete}/"));
+                assert_eq!(
+                    s["preview"]["rotations"],
+                    serde_json::json!((0..complete as u32).collect::<Vec<_>>())
+                );
+            }
+            assert!(s["problem"].is_null(), "{}", s["problem"]);
+            seen.push(k);
+        });
+        assert_eq!(seen, (0..=13).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn each_preview_holds_the_complete_rotations_on_their_grid_with_the_frames_reflectance() {
+        let mut checked = 0;
+        scan(&mut |live, k| {
+            if k == 0 || k == usize::MAX || (k - 1) % 4 != 0 {
+                return;
+            }
+            let complete = ((k - 1) / 4) as u32;
+            if complete == 0 {
+                return;
+            }
+            let p = live.preview(complete as u64).unwrap();
+            let grid = p.file.grid();
+            assert_eq!(grid.theta_deg(), [10.0, 35.0, 60.0]);
+            // Rotation j is at φ = −120 j mod 360, ascending: 0 (j 0), 120 (j 2), 240 (j 1).
+            let by_phi: Vec<u32> = match complete {
+                1 => vec![0],
+                2 => vec![0, 1],
+                _ => vec![0, 2, 1],
+            };
+            assert_eq!(grid.phi_count() as usize, by_phi.len());
+            assert_eq!((p.file.width(), p.file.height()), (6, 6));
+            let source = NodeSource::new(&p.file).unwrap();
+            // θ rings ascending are LEDs 1 (10°), 4 (35°), 7 (60°).
+            for (t, led) in [1, 4, 7].into_iter().enumerate() {
+                for (c, &j) in by_phi.iter().enumerate() {
+                    let node = source.node((t * by_phi.len() + c) as u32).unwrap();
+                    let want = reflectance(led, j);
+                    for texel in &node.texels {
+                        assert!(
+                            (texel[0] - want).abs() < 2e-3 && texel[0] == texel[2],
+                            "preview {complete}, LED {led}, rotation {j}: {texel:?}, want {want}"
+                        );
+                    }
+                }
+            }
+            checked += 1;
+        });
+        assert_eq!(checked, 3, "previews 1, 2 and 3");
+    }
+
+    #[test]
+    fn the_contact_sheet_grows_a_column_per_rotation_begun_and_fills_in_frame_by_frame() {
+        let mut sizes = Vec::new();
+        let mut lit = Vec::new();
+        scan(&mut |live, k| {
+            if k == usize::MAX {
+                return;
+            }
+            let png = live.contact_sheet();
+            sizes.push(png_size(&png));
+            let img = image::load_from_memory(&png).unwrap().to_rgb8();
+            // Thumbnail pixels are grey (the frames are); the labels are not.
+            lit.push(
+                img.pixels()
+                    .filter(|p| p.0[0] == p.0[1] && p.0[1] == p.0[2] && p.0[0] > 40)
+                    .count(),
+            );
+        });
+        let layout = SheetLayout::of(6, 6, THUMB, &[10.0, 35.0, 60.0], &[0.0], 4);
+        let one = layout.size();
+        let col = THUMB + crate::contact_sheet::PAD;
+        // Before rotation 0 begins (the dark frame): one empty column.
+        assert_eq!(sizes[0], one);
+        assert_eq!(sizes[1], one);
+        assert_eq!(lit[1], 0);
+        // Rotation 1 begins with frame 6, rotation 2 with frame 10.
+        assert_eq!(sizes[5], one);
+        assert_eq!(sizes[6], (one.0 + col, one.1));
+        assert_eq!(sizes[10], (one.0 + 2 * col, one.1));
+        // Every reference or LED frame adds one thumbnail.
+        let thumb = (THUMB * THUMB) as usize;
+        for k in 2..=13 {
+            assert_eq!(lit[k], (k - 1) * thumb, "after {k} frames");
+        }
+    }
+
+    #[test]
+    fn a_frame_taken_at_a_turned_table_is_turned_back_onto_the_0_degree_frame() {
+        // A 9 × 9 grey frame, one bright pixel at (6, 3); the table at 90° about the centre (4.5, 4.5).
+        let mut data = vec![0u16; 81];
+        data[3 * 9 + 6] = 1000;
+        let frame = Frame {
+            width: 9,
+            height: 9,
+            channels: 1,
+            bit_depth: 16,
+            data,
+            exposure_us: 1,
+        };
+        let all = ScheduleRoi {
+            x: 0,
+            y: 0,
+            width: 9,
+            height: 9,
+        };
+        let at = |img: &LinearImage, x: u32, y: u32| img.texels[((8 - y) * 9 + x) as usize][0];
+        // At 0° the material is the frame itself (rows bottom first), divided by the scale.
+        let still = placed(&frame, None, all, (4.5, 4.5), 0.0, 10.0);
+        assert_eq!(at(&still, 6, 3), 100.0);
+        assert_eq!(still.texels.iter().filter(|t| t[0] != 0.0).count(), 1);
+        // The table turned by +90° (counter-clockwise seen from above) carried the sample point at
+        // (5, 6) of the 0° frame to (6, 3): that is where its texel is found.
+        let turned = placed(&frame, None, all, (4.5, 4.5), 90.0, 10.0);
+        assert!(
+            (at(&turned, 5, 6) - 100.0).abs() < 1e-3,
+            "{:?}",
+            turned.texels
+        );
+        assert!(turned.texels.iter().all(|t| t[0] == t[1] && t[3] == 1.0));
+        // The dark is subtracted first.
+        let dark = vec![10.0; 81];
+        let darker = placed(&frame, Some(&dark), all, (4.5, 4.5), 0.0, 10.0);
+        assert_eq!((at(&darker, 6, 3), at(&darker, 0, 0)), (99.0, -1.0));
+    }
 }

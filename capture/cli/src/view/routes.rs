@@ -168,6 +168,15 @@ pub fn route_site(
     let mut segments: Vec<&str> = rest[1..].split('/').collect();
     // A live site's preview page: `preview/<g>/`, the one place besides the root with a trailing slash.
     let preview = match (site, segments.as_slice()) {
+        (Site::Live, ["preview"] | ["preview", ""] | ["preview", _]) => {
+            return Err(reject(
+                404,
+                format!(
+                    "not found: {path} (the preview is at /{token}/preview/<generation>/, as \
+                     status.json names it)"
+                ),
+            ))
+        }
         (Site::Live, ["preview", g, ..]) if segments.len() >= 3 => Some(
             parse_index(g)
                 .map(|g| g as u64)
@@ -210,13 +219,6 @@ pub fn route_site(
             return match segments.as_slice() {
                 ["api", "live", "status.json"] => Ok(Route::LiveStatus),
                 ["api", "live", "contact-sheet.png"] => Ok(Route::LiveContactSheet),
-                ["preview", _] | ["preview"] => Err(reject(
-                    404,
-                    format!(
-                        "not found: {path} (the preview is at /{token}/preview/<generation>/, \
-                         as status.json names it)"
-                    ),
-                )),
                 _ => Err(not_found()),
             }
         }
