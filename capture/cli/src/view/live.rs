@@ -1122,8 +1122,8 @@ mod tests {
         assert_eq!(sizes[10], (one.0 + 2 * col, one.1));
         // Every reference or LED frame adds one thumbnail.
         let thumb = (THUMB * THUMB) as usize;
-        for k in 2..=13 {
-            assert_eq!(lit[k], (k - 1) * thumb, "after {k} frames");
+        for (k, &n) in lit.iter().enumerate().skip(2) {
+            assert_eq!(n, (k - 1) * thumb, "after {k} frames");
         }
     }
 
