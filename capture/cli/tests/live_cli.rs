@@ -1,6 +1,7 @@
 //! `abtf simulate --view` over real HTTP: the command runs as a user runs it (`--view --view-no-open`),
 //! the test reads the URL it prints and talks to it through a TCP socket while and after it scans.
-//! The session is what it is without `--view` (bit for bit); status.json counts every frame and
+//! The session — begun without `--view`, resumed with it — is what a scan without `--view` writes
+//! (bit for bit); status.json counts every frame and
 //! rotation and names the preview's generation; the contact sheet has a column per rotation; the
 //! preview is served through `abtf view`'s own page and routes under `preview/<g>/`, is close to the
 //! simulator's truth, and the generation before the last is still served, the one before that not;
@@ -51,12 +52,16 @@ struct Live {
     stdout: BufReader<ChildStdout>,
     port: u16,
     token: String,
+    /// The command: `simulate` or `scan`.
+    name: String,
 }
 
 impl Live {
-    fn start(session: &Path) -> Live {
+    /// `abtf ARGS --view --view-no-open --view-port 0`, once it has printed its URL.
+    fn start(args: &[String]) -> Live {
+        let name = args[0].clone();
         let mut child = Command::new(env!("CARGO_BIN_EXE_abtf"))
-            .args(simulate_args(session))
+            .args(args)
             .args(["--view", "--view-no-open", "--view-port", "0"])
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
@@ -66,7 +71,7 @@ impl Live {
         let mut stdout = BufReader::new(child.stdout.take().unwrap());
         let mut line = String::new();
         stdout.read_line(&mut line).unwrap();
-        assert!(line.starts_with("abtf simulate: "), "{line}");
+        assert!(line.starts_with(&format!("abtf {name}: ")), "{line}");
         let url = line
             .split_whitespace()
             .find(|w| w.starts_with("http://"))
@@ -83,6 +88,7 @@ impl Live {
             stdout,
             port: port.parse().unwrap(),
             token,
+            name,
         }
     }
 
@@ -167,7 +173,8 @@ impl Live {
         kill(Pid::from_raw(self.child.id() as i32), Signal::SIGINT).unwrap();
         let mut rest = String::new();
         self.stdout.read_to_string(&mut rest).unwrap();
-        assert!(rest.contains("abtf simulate: viewer stopped"), "{rest}");
+        let stopped = format!("abtf {}: viewer stopped", self.name);
+        assert!(rest.contains(&stopped), "{rest}");
         let status = self.child.wait().unwrap();
         assert_eq!(status.code(), Some(0), "{status}");
     }
@@ -225,7 +232,18 @@ fn f16s(bytes: &[u8]) -> Vec<f32> {
 fn simulate_view_serves_the_session_filling_in_then_stays_up_until_ctrl_c() {
     let dir = tempfile::tempdir().unwrap();
     let session = dir.path().join("live/s");
-    let mut live = Live::start(&session);
+    // A scan the rig dropped after rotation 0: --view resumes it, the journaled frames shown first.
+    let out = Command::new(env!("CARGO_BIN_EXE_abtf"))
+        .args(simulate_args(&session))
+        .args(["--faults", "disconnect-after=25"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        session_support::journaled(&session),
+        4 + (1 + LEDS as usize)
+    );
+    let mut live = Live::start(&simulate_args(&session));
 
     // Answering from the start, whatever the scan has done by now.
     let page = live.api("");
@@ -379,4 +397,82 @@ fn the_view_options_need_view() {
         assert!(err.contains("--view"), "{err}");
         assert!(!dir.path().join("s").exists(), "nothing is scanned");
     }
+}
+
+/// `abtf scan --view` on the rig emulator with a folder camera: the same viewer (the scan's own
+/// Ctrl-C handler is the viewer's), a preview per rotation, SIGINT after the scan exits 0.
+#[test]
+fn scan_view_serves_a_scan_of_the_rig_emulator() {
+    let dir = tempfile::tempdir().unwrap();
+    let shots = dir.path().join("shots");
+    cli_support::ok(&[
+        "synthesize",
+        "--out",
+        shots.to_str().unwrap(),
+        "--size",
+        "64",
+        "--thetas",
+        "2",
+        "--phis",
+        "6",
+    ]);
+    let mut emulator = Command::new(env!("CARGO_BIN_EXE_abtf"))
+        .args(["rig-emulator", "--fast"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    struct Kill(Child);
+    impl Drop for Kill {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let mut line = String::new();
+    BufReader::new(emulator.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let _emulator = Kill(emulator);
+    let port = line.trim().to_string();
+    let session = dir.path().join("session");
+    let args: Vec<String> = [
+        "scan",
+        "--quiet",
+        "--port",
+        &port,
+        "--camera",
+        &format!("folder:{}", shots.join("frames").display()),
+        "--rotations",
+        "2",
+        "--leds",
+        "2",
+        "--roi",
+        "8,8,48,48",
+        "--session",
+        session.to_str().unwrap(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let mut live = Live::start(&args);
+    let done = live.line();
+    assert!(done.contains("abtf scan: scan complete"), "{done}");
+    let s = live.wait_for("built the last preview", |s| {
+        s["frames_shown"] == 10 && s["generation"] == 2
+    });
+    assert_eq!(s["command"], "scan");
+    assert_eq!(
+        (s["state"].as_str(), s["rotations_complete"].as_u64()),
+        (Some("complete"), Some(2))
+    );
+    assert_eq!(s["grid"]["phi_deg"], serde_json::json!([0.0, 180.0]));
+    assert!(s["problem"].is_null(), "{}", s["problem"]);
+    let info = live.api("preview/2/api/0/info.json").json();
+    assert_eq!(
+        (info["width"].as_u64(), info["node_count"].as_u64()),
+        (Some(48), Some(5))
+    );
+    assert_eq!(live.api("preview/2/api/0/layer/0").status, 200);
+    live.interrupt();
+    assert_eq!(session_support::journaled(&session), 10);
 }
