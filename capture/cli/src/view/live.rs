@@ -1,5 +1,5 @@
 //! `abtf scan --view` and `abtf simulate --view`: the session filling in, in the browser. The scan
-//! runs as it always does; `abtf view`'s server ([`super::Listener`], [`super::serve`]: 127.0.0.1,
+//! runs as it always does; `abtf view`'s server (`Listener`, `serve` in [`super`]: 127.0.0.1,
 //! the run's token, the Host rule, the same answers and headers) runs beside it on threads of its own,
 //! with the live routes ([`routes::Site::Live`]):
 //!

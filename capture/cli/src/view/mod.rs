@@ -13,6 +13,11 @@
 //!
 //! A bad request gets a 4xx with a plain-text reason and the server goes on; Ctrl-C (SIGINT) stops the
 //! workers and the command returns normally (exit 0).
+//!
+//! The server is in pieces that `abtf scan --view` / `abtf simulate --view` ([`live`]) run too:
+//! `Listener` (the socket, the port and the token), `serve` (the workers until a stop), the
+//! answer with its headers (every rule above), and a `Site` — the routes a server has and its body
+//! for each: `abtf view`'s files here, the scan's live view and its preview there.
 
 pub mod live;
 pub mod routes;
