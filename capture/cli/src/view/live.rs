@@ -13,7 +13,7 @@
 //!   one file it reads as file 0 under `/<token>/preview/<g>/api/0/…`.
 //!
 //! **The preview.** Once every frame of a rotation (all LEDs at one table angle) is journaled, the
-//! preview is rebuilt: an `.abtf` (RGBA16F, linear reflectance, cosine included, written with
+//! preview is rebuilt: an `.abtf` (RGBA16F with mips, linear reflectance, cosine included, written with
 //! abtf's [`Writer`] like `abtf assemble`) of every complete rotation, each a φ column at the angle the
 //! table reported, each θ ring an LED. It is *not* what `abtf process` makes, and says so in its
 //! notes: every rotation is placed by the table angle the rig reported about the nominal rotation
@@ -220,7 +220,7 @@ impl Live {
 
     /// status.json: where the scan stands (`state`: starting, scanning, complete, failed), frames
     /// journaled / expected / shown on the sheet, rotations complete / expected, the grid so far (θ of
-    /// the rings, φ of the complete rotations, degrees), the preview (`null` before the first rotation
+    /// the rings, φ of the complete rotations whose frames the sheet shows, degrees), the preview (`null` before the first rotation
     /// is complete; else its generation, rotations and page) and `generation` (0 before the first
     /// preview, one more at each rebuild).
     pub fn status(&self) -> serde_json::Value {
@@ -715,6 +715,8 @@ impl Builder {
         };
         let opts = WriteOptions {
             texel_format: TexelFormat::Rgba16Float,
+            // The page loads the coarsest mip first: a large ROI shows at once and sharpens.
+            mips: true,
             metadata,
             ..WriteOptions::default()
         };
