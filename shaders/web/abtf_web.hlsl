@@ -1,36 +1,60 @@
-// abtf_web.hlsl — the fragment shader of `abtf view`'s page: the material on a plane seen from above,
-// lit by one directional light, through shaders/abtf.hlsl (the one HLSL lookup, included unchanged).
+// abtf_web.hlsl — the fragment shaders of `abtf view`'s page: the material on a mesh (a plane, a sphere,
+// a draped cloth) under one directional light, seen by an orthographic camera, through shaders/abtf.hlsl
+// and shaders/abtf_pca.hlsl (the one HLSL lookup and PCA reconstruction, included unchanged).
 //
-// `cargo xtask web-shader` compiles this file with glslang (HLSL → SPIR-V) and SPIRV-Cross (SPIR-V →
-// GLSL ES 3.00) into capture/cli/src/view/abtf_web.frag.glsl, which the page (WebGL2) uses as it is;
-// xtask/src/web_shader.rs says which fix-ups the WebGL2 text gets. Do not edit the .glsl by hand.
+// Two entry points, each compiled on its own by `cargo xtask web-shader` (glslang HLSL → SPIR-V,
+// SPIRV-Cross → GLSL ES 3.00) into capture/cli/src/view/: `main` → abtf_web.frag.glsl (raw and BC
+// layers: nearest, bilinear and Catmull-Rom) and `mainPca` → abtf_web_pca.frag.glsl (PCA files,
+// reconstructed per pixel: nearest and bilinear, as Unity's AbtfLighting.hlsl draws them). The page
+// (WebGL2) uses them as they are; xtask/src/web_shader.rs says which fix-ups the WebGL2 text gets. Do
+// not edit the .glsl by hand.
 //
 // Interface (what the page binds; the names survive into the GLSL):
 // - `AbtfWeb`, a uniform block (std140): the angle lists as float4 arrays, four angles per element
-//   (degrees, ABTF_WEB_MAX_ANGLES each at most), the grid counts, the light and view in the sample's
-//   tangent frame (any non-zero length), the interpolation mode, the observer fall-off and the exposure.
-// - `Layers`: every node of the material as one texture array (layer n = node n, the pole last), linear
-//   RGBA (RGBA16F, or SRGB8_ALPHA8 / RGBA8 for 8-bit files: the sampler decodes sRGB before filtering),
-//   linear filtering, REPEAT, sampled at an explicit LOD.
-// - The varying `uv` (TEXCOORD0): material coordinates, u right, v up (uv (0, 0) is the first stored row).
+//   (degrees, ABTF_WEB_MAX_ANGLES each at most), the grid counts and interpolation mode, the light and
+//   the direction toward the camera in the page's world frame (any non-zero length), the observer
+//   fall-off, the exposure and the texture's size for the mip choice.
+// - `AbtfWebPca` (mainPca only): k, the basis texture's size and the coefficient decode tables
+//   (abtf::pca::PcaBasis: decode_scale / decode_offset, 4 per slice).
+// - main: `Layers`, every node as one texture array (layer n = node n, the pole last), linear RGBA
+//   (RGBA16F, SRGB8_ALPHA8 / RGBA8, or BC7 / BC6H blocks: the sampler decodes before filtering),
+//   linear filtering, REPEAT. mainPca: `Coeffs`, the k / 2 coefficient slices as stored (RGBA16F or
+//   RGBA8), linear, REPEAT; `Basis`, the k / 4 basis slices (RGBA16F, (φ count + 1) × rows), linear,
+//   CLAMP_TO_EDGE.
+// - The varyings: `uv` (material coordinates, u right, v up; (0, 0) is the first stored row), and the
+//   surface frame in the world: `normalWS` and `tangentWS` (∂p/∂u; need not be unit or orthogonal).
+//   The tangent frame is (T, N × T, N) with T the tangent made orthogonal to N — `abtf render`'s
+//   sphere (capture/cli/src/render.rs: DMat3::from_rows(tangent, normal.cross(tangent), normal)).
 // - The output: linear RGB × exposure, encoded to sRGB here (abtf::texel::linear_to_srgb: clamped to
-//   [0, 1], the piecewise curve), A = 1 — a WebGL2 canvas shows the values it is given as sRGB.
+//   [0, 1], the piecewise curve), A = 1 — a WebGL2 canvas shows the values it is given as sRGB. With
+//   _AbtfSurface.w = 1 the output is linear RGB × exposure instead, unclamped, for a float render
+//   target (the page's difference view and its read-back).
 
 #define ABTF_WEB_MAX_ANGLES 256
+#define ABTF_CATMULL_ROM
 
 cbuffer AbtfWeb
 {
     float4 _AbtfTheta[ABTF_WEB_MAX_ANGLES / 4]; // θ of ring i in _AbtfTheta[i >> 2][i & 3], degrees
     float4 _AbtfPhi[ABTF_WEB_MAX_ANGLES / 4];   // φ of azimuth i in _AbtfPhi[i >> 2][i & 3], degrees
     uint4 _AbtfCounts;                          // θ count, φ count, pole layer, interpolation mode
-    float4 _AbtfLight;                          // xyz: the light direction, tangent frame
-    float4 _AbtfView;                           // xyz: the view direction, tangent frame
-    float4 _AbtfShading;                        // fall-off strength, fall-off exponent, exposure, LOD
+    float4 _AbtfLight;                          // xyz: the light direction, world
+    float4 _AbtfView;                           // xyz: toward the (orthographic) camera, world
+    float4 _AbtfShading;                        // fall-off strength, fall-off exponent, exposure, -
+    float4 _AbtfSurface;                        // xy: texels of the texture's level 0, z: its last
+                                                // level, w: 1 = linear output (else sRGB)
 };
 
 #define ABTF_THETA(i) _AbtfTheta[(i) >> 2][(i) & 3]
 #define ABTF_PHI(i) _AbtfPhi[(i) >> 2][(i) & 3]
-#include "abtf.hlsl"
+#include "abtf_pca.hlsl"
+
+cbuffer AbtfWebPca
+{
+    uint4 _AbtfPcaSize;                          // k, basis rows, basis columns, -
+    float4 _AbtfPcaScale[ABTF_PCA_TABLE];        // per coefficient slice: decoded = offset + scale × stored
+    float4 _AbtfPcaOffset[ABTF_PCA_TABLE];
+};
 
 // abtf::texel::linear_to_srgb per channel: clamped to [0, 1] (NaN → 0), then the sRGB curve.
 float3 AbtfWebLinearToSrgb(float3 l)
@@ -43,17 +67,87 @@ float3 AbtfWebLinearToSrgb(float3 l)
                   c.z <= 0.0031308 ? c.z * 12.92 : hi.z);
 }
 
-Texture2DArray Layers;
-SamplerState LayersSampler;
+float4 AbtfWebOutput(float3 rgb)
+{
+    float3 c = rgb * _AbtfShading.z;
+    return _AbtfSurface.w > 0.5 ? float4(c, 1.0) : float4(AbtfWebLinearToSrgb(c), 1.0);
+}
 
-float4 main(float2 uv : TEXCOORD0) : SV_Target
+AbtfGrid AbtfWebGrid()
 {
     AbtfGrid grid;
     grid.thetaCount = _AbtfCounts.x;
     grid.phiCount = _AbtfCounts.y;
     grid.poleLayer = _AbtfCounts.z;
     grid.layersPerArray = _AbtfCounts.z + 1;
-    float3 rgb = AbtfEvaluate(Layers, LayersSampler, uv, _AbtfShading.w, _AbtfLight.xyz, _AbtfView.xyz,
-                              grid, _AbtfCounts.w, _AbtfShading.x, _AbtfShading.y);
-    return float4(AbtfWebLinearToSrgb(rgb * _AbtfShading.z), 1.0);
+    return grid;
+}
+
+// The light and view in the tangent frame (module notes): world vectors onto (T, N × T, N).
+void AbtfWebTangentFrame(float3 normalWS, float3 tangentWS, out float3 lightTS, out float3 viewTS)
+{
+    float3 n = normalize(normalWS);
+    float3 t = tangentWS - dot(tangentWS, n) * n;
+    t = dot(t, t) > 0.0 ? normalize(t) : (abs(n.x) < 0.9 ? normalize(cross(float3(0, 1, 0), n))
+                                                          : normalize(cross(float3(0, 0, 1), n)));
+    float3 b = cross(n, t);
+    lightTS = float3(dot(_AbtfLight.xyz, t), dot(_AbtfLight.xyz, b), dot(_AbtfLight.xyz, n));
+    viewTS = float3(dot(_AbtfView.xyz, t), dot(_AbtfView.xyz, b), dot(_AbtfView.xyz, n));
+}
+
+// The level of detail of the texture at uv: log2 of the texels a pixel spans along its longer screen
+// axis (isotropic, as a GPU's own choice), clamped to the texture's levels. In uniform control flow
+// (the derivatives are taken before any branch of the lookup).
+float AbtfWebLod(float2 uv)
+{
+    float2 dx = ddx(uv) * _AbtfSurface.xy;
+    float2 dy = ddy(uv) * _AbtfSurface.xy;
+    float rho2 = max(dot(dx, dx), dot(dy, dy));
+    return clamp(0.5 * log2(max(rho2, 1e-20)), 0.0, _AbtfSurface.z);
+}
+
+Texture2DArray Layers;
+SamplerState LayersSampler;
+
+float4 main(float2 uv : TEXCOORD0, float3 normalWS : TEXCOORD1, float3 tangentWS : TEXCOORD2) : SV_Target
+{
+    float lod = AbtfWebLod(uv);
+    float3 lightTS, viewTS;
+    AbtfWebTangentFrame(normalWS, tangentWS, lightTS, viewTS);
+    AbtfGrid grid = AbtfWebGrid();
+    float3 rgb;
+    if (_AbtfCounts.w == ABTF_MODE_CATMULL_ROM)
+        rgb = AbtfEvaluate16(Layers, LayersSampler, uv, lod, lightTS, viewTS, grid, _AbtfShading.x,
+                             _AbtfShading.y);
+    else
+        rgb = AbtfEvaluate(Layers, LayersSampler, uv, lod, lightTS, viewTS, grid, _AbtfCounts.w,
+                           _AbtfShading.x, _AbtfShading.y);
+    return AbtfWebOutput(rgb);
+}
+
+Texture2DArray Coeffs;
+SamplerState CoeffsSampler;
+Texture2DArray Basis;
+SamplerState BasisSampler;
+
+float4 mainPca(float2 uv : TEXCOORD0, float3 normalWS : TEXCOORD1, float3 tangentWS : TEXCOORD2) : SV_Target
+{
+    float lod = AbtfWebLod(uv);
+    float3 lightTS, viewTS;
+    AbtfWebTangentFrame(normalWS, tangentWS, lightTS, viewTS);
+    AbtfPcaParams p;
+    p.basisCount = min(_AbtfPcaSize.x, (uint)ABTF_PCA_MAX_BASIS);
+    p.basisRows = _AbtfPcaSize.y;
+    p.basisCols = _AbtfPcaSize.z;
+    p.pad = 0u;
+    [unroll] for (uint s = 0; s < ABTF_PCA_TABLE; ++s)
+    {
+        p.decodeScale[s] = _AbtfPcaScale[s];
+        p.decodeOffset[s] = _AbtfPcaOffset[s];
+    }
+    // Catmull-Rom is drawn bilinear (abtf_pca.hlsl has no 16-tap basis path; Unity does the same).
+    uint mode = _AbtfCounts.w == ABTF_MODE_NEAREST ? ABTF_MODE_NEAREST : ABTF_MODE_BILINEAR;
+    float3 rgb = AbtfPcaEvaluate(Coeffs, CoeffsSampler, Basis, BasisSampler, uv, lod, lightTS, viewTS,
+                                 AbtfWebGrid(), mode, p, _AbtfShading.x, _AbtfShading.y);
+    return AbtfWebOutput(rgb);
 }

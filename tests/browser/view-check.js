@@ -1,14 +1,15 @@
 // Draws `abtf view`'s page in a real browser — Debian's Chromium, headless, through puppeteer-core —
-// once per job, and writes each canvas as a PNG:
+// once per job, and writes each canvas (or, for a `page` job, the whole page) as a PNG:
 //
 //   node view-check.js CHROMIUM JOBS.json
 //
-// JOBS.json: [{ "url": "http://127.0.0.1:PORT/TOKEN/?theta=…&size=WxH", "out": "shot.png" }, …]. The
-// page sizes its canvas by ?size=, streams the file's nodes and sets window.abtfView.ready once every
-// node is drawn (or window.abtfView.error). After the first job the light is dragged on the page's
-// disc (straight up from the centre, half way out: θ 45°, φ 90°) and the readout must follow. Prints
-// one JSON line: the browser's version and, per job, what the page reported. `cargo xtask view-check` (xtask/src/view_check.rs) runs it and compares the
-// pictures with `abtf render`.
+// JOBS.json: [{ "url": "http://127.0.0.1:PORT/TOKEN/?theta=…&size=WxH", "out": "shot.png", "page": false }, …].
+// The page sizes its canvas by ?size=, streams the files' data and sets window.abtfView.ready once
+// everything is drawn (or window.abtfView.error). After the first job the light is dragged on the
+// page's disc (straight up from the centre, half way out: θ 45°, φ 90°) and the readout must follow.
+// Prints one JSON line: the browser's version and, per job, what the page reported (each file's upload
+// path, the difference view's figures). `cargo xtask view-check` (xtask/src/view_check.rs) runs it and
+// compares the pictures with `abtf render` and the figures with `abtf diff`.
 const fs = require('fs');
 const puppeteer = require('puppeteer-core');
 const [chromium, jobsPath] = process.argv.slice(2);
@@ -49,12 +50,17 @@ async function drag(page) {
       const r = await page.evaluate(() => ({
         error: window.abtfView.error,
         files: window.abtfView.files,
+        difference: window.abtfView.difference,
         png: document.getElementById('gl').toDataURL('image/png'),
       }));
       if (r.error) throw new Error(`${job.url}: ${r.error}`);
-      fs.writeFileSync(job.out, Buffer.from(r.png.split(',')[1], 'base64'));
-      results.push({ out: job.out, files: r.files });
-      if (results.length === 1) await drag(page);
+      if (job.page) {
+        await page.screenshot({ path: job.out });
+      } else {
+        fs.writeFileSync(job.out, Buffer.from(r.png.split(',')[1], 'base64'));
+      }
+      results.push({ out: job.out, files: r.files, difference: r.difference });
+      if (results.length === 1 && !job.page) await drag(page);
     }
     console.log(JSON.stringify({ version: await browser.version(), results }));
   } finally {

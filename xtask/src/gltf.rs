@@ -228,7 +228,7 @@ pub(crate) fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, Stri
 }
 
 /// PSNR over the pixels inside the sphere's disc, r < 0.9 of the picture's half width.
-fn psnr_disc(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
+pub(crate) fn psnr_disc(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
     let (w, h) = a.dimensions();
     psnr_in(a, b, |x, y| {
         let fx = (x as f64 + 0.5) / w as f64 * 2.0 - 1.0;
@@ -237,7 +237,7 @@ fn psnr_disc(a: &image::RgbImage, b: &image::RgbImage) -> Result<f64, String> {
     })
 }
 
-fn psnr_in(
+pub(crate) fn psnr_in(
     a: &image::RgbImage,
     b: &image::RgbImage,
     inside: impl Fn(u32, u32) -> bool,

@@ -109,7 +109,7 @@ fn main() {
         Some("report") => report::run(&root, &args[1..]),
         Some("gltf") => gltf::check(&root),
         Some("web-shader") => web_shader::run(&root),
-        Some("view-check") => view_check::check(&root),
+        Some("view-check") => view_check::check(&root, &args[1..]),
         Some("peak-rss") => peak_rss::run(&root, &args[1..]),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u32>()) {
             None => fuzz::run(&root, 60),

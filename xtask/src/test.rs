@@ -48,7 +48,11 @@ pub fn run(root: &Path) -> Result<(), String> {
     step("the .glb of `abtf fit`: the Khronos glTF Validator (every model) and three.js in headless Chromium");
     crate::gltf::run(root, &crate::unity::target_dir(root).join("debug/abtf"))?;
     step("abtf view's page in headless Chromium (the GLSL generated from shaders/abtf.hlsl) against abtf render");
-    crate::view_check::run(root, &crate::unity::target_dir(root).join("debug/abtf"))?;
+    crate::view_check::run(
+        root,
+        &crate::unity::target_dir(root).join("debug/abtf"),
+        None,
+    )?;
     step("accuracy report smoke run (cargo xtask report --quick, into target/report-quick)");
     crate::report::run(root, &["--quick".to_string()])?;
     step("benchmarks compile (as tests: the tests' build, no second optimised one)");

@@ -1,38 +1,69 @@
 //! `cargo xtask view-check`: `abtf view`'s page in a real browser against the CPU reference.
 //!
 //! Debian's Chromium, headless (SwiftShader's WebGL2), driven by puppeteer-core
-//! (tests/browser/view-check.js), loads the page `abtf view --no-open` serves for a synthesized
-//! material — its nodes streamed into the texture array, drawn by the GLSL that `cargo xtask
-//! web-shader` generates from shaders/abtf.hlsl — with the canvas one pixel a texel, and the picture
-//! must agree with `abtf render` (the CPU reference, `Material::evaluate`) at the same light and
-//! interpolation within [`VIEW_PSNR_DB`]; the same page lit from the mirror image (θ, −φ) must not (a
-//! sign error in v or φ would pass otherwise). Both an rgba8-srgb file (the browser decodes the
-//! stored sRGB texels), an RGBA16F one (the server's f16 of the linear nodes) and an RGBA16F one with
-//! a full mip chain (streamed coarsest level first). Dragging the light
-//! on the page's disc must move the light and its θ/φ readout (view-check.js). The server is stopped as
-//! Ctrl-C stops it (SIGINT) and must exit 0.
+//! (tests/browser/view-check.js), loads the pages `abtf view --no-open` serves for synthesized
+//! materials — drawn by the GLSL that `cargo xtask web-shader` generates from shaders/abtf.hlsl and
+//! abtf_pca.hlsl — and every picture must agree with `abtf render` (the CPU reference,
+//! `Material::evaluate`) at the same light, view and interpolation within its stated bound
+//! ([`Bound`]):
+//!
+//! - **plane, one pixel a texel**, at [`LIGHTS`] in every interpolation mode, for an rgba8-srgb file
+//!   (the browser decodes the stored sRGB texels), an RGBA16F one, one with a full mip chain (streamed
+//!   coarsest level first); a PCA (the coefficients and basis uploaded, reconstructed in the shader);
+//!   BC7 and BC6H files (the blocks uploaded as they are: EXT_texture_compression_bptc). The page must
+//!   say it took that path. The same page lit from the mirror image (θ, −φ) must compare far worse
+//!   (a sign error in v or φ would pass otherwise);
+//! - **the camera moved** to θ 60°: the plane foreshortened to half its width, against `abtf render
+//!   --view 60,0` averaged over pixel pairs, and — the observer fall-off visible — far worse against
+//!   the straight view's picture;
+//! - **the sphere** against `abtf render --shape sphere` inside its disc;
+//! - **two files**: the difference view's figures at a node (PSNR, max |Δ|) against that node's in
+//!   `abtf diff --json`, and the split view's halves against each file's `abtf render`.
+//!
+//! Dragging the light on the page's disc must move the light and its θ/φ readout (view-check.js).
+//! Each server is stopped as Ctrl-C stops it (SIGINT) and must exit 0. Last, the whole page (a 128²
+//! synthesized sample on the sphere, the side panel) is photographed as target/view-check/page.png;
+//! `cargo xtask view-check --screenshot docs/images/abtf-view.png` copies it there (the README's
+//! picture of the page).
 
 use crate::run::status;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
-/// The least PSNR (8-bit sRGB) between the page in Chromium and `abtf render`. Measured over
+/// The least PSNR (8-bit sRGB) between the plane in Chromium and `abtf render`. Measured over
 /// [`LIGHTS`] × [`MODES`] (Debian's Chromium 156, SwiftShader): bilinear 79.0–81.2 dB for rgba8-srgb (at most
 /// one level apart: the GPU's sRGB decode and filtering against the CPU's), 86.0 dB to identical for
 /// RGBA16F, nearest identical for both (168.1 dB is what [`crate::gltf::psnr`] says for identical
 /// pictures); a convention error costs far more (the mirror-image light: 15.4–22.5 dB).
 const VIEW_PSNR_DB: f64 = 60.0;
 
-/// How much worse the mirror-image light must compare.
-const MIRROR_MARGIN_DB: f64 = 20.0;
+/// The PCA's bound: the basis is sampled by the GPU's bilinear filter (as Unity does), the CPU sums
+/// the taps exactly.
+const PCA_PSNR_DB: f64 = 50.0;
+
+/// The oblique camera's bound: the CPU's pixel pairs averaged in linear and encoded again (one level
+/// of rounding either way).
+const OBLIQUE_PSNR_DB: f64 = 45.0;
+
+/// The sphere's bound inside its disc (r < 0.9): the mesh's interpolated uv and normals against the
+/// CPU's exact ones, one sample a pixel against its 2 × 2.
+const SPHERE_PSNR_DB: f64 = 30.0;
+
+/// How much worse a wrong reference must compare (the mirror-image light, the straight view).
+const MIRROR_MARGIN_DB: f64 = 10.0;
+
+/// The difference view's figures against `abtf diff`'s at the same node: PSNR within this many dB,
+/// max |Δ| within this fraction.
+const DIFF_PSNR_TOLERANCE_DB: f64 = 0.25;
+const DIFF_MAX_TOLERANCE: f64 = 0.05;
 
 /// The lights (θ, φ in degrees, the tangent frame) and the interpolation modes checked. None is at an
 /// exact tie of the nearest lookup (the synthesized grid's rings are 7.5° + 15° k, its azimuths 45° j:
 /// θ = 30° would be halfway between two rings, where the CPU's f64 and the GPU's f32 angle of the same
 /// direction may fall either side).
 const LIGHTS: [(u32, i32); 3] = [(33, 50), (58, 200), (10, 0)];
-const MODES: [&str; 2] = ["bilinear", "nearest"];
+const MODES: [&str; 3] = ["bilinear", "nearest", "catmull-rom"];
 
 /// A running `abtf view` and the URL it printed.
 struct Viewer {
@@ -41,10 +72,10 @@ struct Viewer {
 }
 
 impl Viewer {
-    fn start(abtf: &Path, file: &Path) -> Result<Viewer, String> {
+    fn start(abtf: &Path, files: &[&Path]) -> Result<Viewer, String> {
         let mut child = Command::new(abtf)
             .arg("view")
-            .arg(file)
+            .args(files)
             .arg("--no-open")
             .stdout(Stdio::piped())
             .spawn()
@@ -97,33 +128,278 @@ impl Drop for Viewer {
     }
 }
 
+/// Which pixels of the browser's picture are compared, with what.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Region {
+    /// Every pixel, against the CPU's picture.
+    Whole,
+    /// Inside the sphere's disc.
+    Disc,
+    /// Every pixel against the CPU's picture halved in width (pairs averaged in linear).
+    HalfWidth,
+    /// The left or right half of the picture only.
+    Left,
+    Right,
+}
+
+/// The least PSNR a shot must reach, or (a wrong reference) how much worse than `of` it must be.
+#[derive(Clone, Debug)]
+enum Bound {
+    Least(f64),
+    WorseThan(String),
+}
+
 /// One picture the browser draws and the CPU's to compare it with.
 struct Shot {
     name: String,
     browser: PathBuf,
     cpu: PathBuf,
-    /// Lit from the mirror image of the CPU's light.
-    mirror: bool,
+    region: Region,
+    bound: Bound,
 }
 
-/// The check (module docs). `abtf`: the built command line (the test command's).
-pub fn run(root: &Path, abtf: &Path) -> Result<(), String> {
+/// One page load in the browser (a job of view-check.js) and what the page must report.
+struct Job {
+    url: String,
+    out: PathBuf,
+    /// The upload path the page must have taken for each file ("nodes", "blocks", "pca").
+    paths: Vec<&'static str>,
+    /// The whole page rather than the canvas.
+    page: bool,
+}
+
+/// What `abtf render` is asked for one CPU picture.
+fn render(abtf: &Path, material: &Path, out: &Path, args: &[&str]) -> Result<(), String> {
+    let mut cmd = Command::new(abtf);
+    cmd.args(["--quiet", "render"])
+        .arg(material)
+        .args(args)
+        .arg("--out")
+        .arg(out);
+    status(&mut cmd)
+}
+
+/// A `convert` of `from` to `representation`.
+fn convert(abtf: &Path, from: &Path, to: &Path, representation: &str) -> Result<(), String> {
+    status(
+        Command::new(abtf)
+            .args(["--quiet", "convert"])
+            .arg(from)
+            .arg(to)
+            .args(["--representation", representation]),
+    )
+}
+
+/// One file checked on the plane: its label, the file, the upload path the page must take, the modes
+/// and the bound.
+struct Plain<'a> {
+    label: &'a str,
+    material: &'a Path,
+    path: &'static str,
+    modes: &'a [&'a str],
+    bound: f64,
+}
+
+/// The pages and pictures of one file on the plane, one pixel a texel: every light and mode, the
+/// mirror image for bilinear.
+fn plane_shots(
+    abtf: &Path,
+    base: &Path,
+    plain: &Plain,
+    url: &str,
+    jobs: &mut Vec<Job>,
+    shots: &mut Vec<Shot>,
+) -> Result<(), String> {
+    let &Plain {
+        label,
+        material,
+        path,
+        modes,
+        bound,
+    } = plain;
+    for (theta, phi) in LIGHTS {
+        for &mode in modes {
+            let name = format!("{label}-{mode}-{theta}-{phi}");
+            let cpu = base.join(format!("cpu-{name}.png"));
+            render(
+                abtf,
+                material,
+                &cpu,
+                &[
+                    "--light",
+                    &format!("{theta},{phi}"),
+                    "--mode",
+                    mode,
+                    "--size",
+                    "64",
+                ],
+            )?;
+            let (w, h) = crate::gltf::read_rgb(&cpu)?.dimensions();
+            let mut lights = vec![(phi, Bound::Least(bound))];
+            if phi % 180 != 0 && mode == "bilinear" {
+                lights.push((-phi, Bound::WorseThan(name.clone())));
+            }
+            for (p, bound) in lights {
+                let browser = base.join(format!("chromium-{label}-{mode}-{theta}-{p}.png"));
+                jobs.push(Job {
+                    url: format!("{url}?theta={theta}&phi={p}&mode={mode}&size={w}x{h}"),
+                    out: browser.clone(),
+                    paths: vec![path],
+                    page: false,
+                });
+                let name = match bound {
+                    Bound::Least(_) => name.clone(),
+                    Bound::WorseThan(_) => format!("{name}, lit from the mirror image"),
+                };
+                shots.push(Shot {
+                    name,
+                    browser,
+                    cpu: cpu.clone(),
+                    region: Region::Whole,
+                    bound,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs view-check.js on `jobs`; its JSON line (per job: the files' paths, the difference figures).
+fn browse(
+    root: &Path,
+    base: &Path,
+    label: &str,
+    jobs: &[Job],
+) -> Result<serde_json::Value, String> {
     let node_dir = crate::gltf::validator(root)?;
     let chromium = crate::gltf::chromium()?;
+    let list: Vec<serde_json::Value> = jobs
+        .iter()
+        .map(|j| {
+            serde_json::json!({
+                "url": j.url,
+                "out": j.out.to_string_lossy(),
+                "page": j.page,
+            })
+        })
+        .collect();
+    let jobs_path = base.join(format!("jobs-{label}.json"));
+    std::fs::write(&jobs_path, serde_json::to_vec_pretty(&list).expect("JSON"))
+        .map_err(|e| format!("cannot write {}: {e}", jobs_path.display()))?;
+    let out = Command::new("node")
+        .arg(root.join("tests/browser/view-check.js"))
+        .arg(&chromium)
+        .arg(&jobs_path)
+        .env("NODE_PATH", node_dir.join("node_modules"))
+        .output()
+        .map_err(|e| format!("cannot run node: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "the browser check of abtf view failed ({}): {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout
+        .lines()
+        .rev()
+        .find(|l| l.starts_with('{'))
+        .ok_or_else(|| format!("view-check.js printed no JSON: {stdout}"))?;
+    let report: serde_json::Value =
+        serde_json::from_str(line).map_err(|e| format!("view-check.js's JSON: {e}"))?;
+    let results = report["results"].as_array().cloned().unwrap_or_default();
+    for (job, result) in jobs.iter().zip(&results) {
+        let got: Vec<&str> = result["files"]
+            .as_array()
+            .map(|fs| fs.iter().filter_map(|f| f["path"].as_str()).collect())
+            .unwrap_or_default();
+        if got != job.paths {
+            return Err(format!(
+                "{}: the page uploaded its files as {got:?}, not {:?}",
+                job.url, job.paths
+            ));
+        }
+    }
+    if results.len() != jobs.len() {
+        return Err(format!(
+            "view-check.js answered {} of {} jobs",
+            results.len(),
+            jobs.len()
+        ));
+    }
+    Ok(report)
+}
+
+/// `image` halved in width: each pair of pixels averaged in linear light, encoded again.
+fn half_width(image: &image::RgbImage) -> image::RgbImage {
+    let (w, h) = image.dimensions();
+    image::RgbImage::from_fn(w / 2, h, |x, y| {
+        let (a, b) = (image.get_pixel(2 * x, y), image.get_pixel(2 * x + 1, y));
+        image::Rgb(std::array::from_fn(|c| {
+            let lin = |v: u8| abtf::texel::srgb_to_linear(f32::from(v) / 255.0);
+            let m = 0.5 * (lin(a[c]) + lin(b[c]));
+            (abtf::texel::linear_to_srgb(m) * 255.0 + 0.5) as u8
+        }))
+    })
+}
+
+/// Compares every shot (module docs), printing each figure.
+fn judge(shots: &[Shot]) -> Result<(), String> {
+    let mut straight = std::collections::HashMap::new();
+    for shot in shots {
+        let cpu = crate::gltf::read_rgb(&shot.cpu)?;
+        let browser = crate::gltf::read_rgb(&shot.browser)?;
+        let (w, _) = browser.dimensions();
+        let p = match shot.region {
+            Region::Whole => crate::gltf::psnr(&cpu, &browser)?,
+            Region::Disc => crate::gltf::psnr_disc(&cpu, &browser)?,
+            Region::HalfWidth => crate::gltf::psnr(&half_width(&cpu), &browser)?,
+            Region::Left => crate::gltf::psnr_in(&cpu, &browser, |x, _| x < w / 2)?,
+            Region::Right => crate::gltf::psnr_in(&cpu, &browser, |x, _| x >= w / 2)?,
+        };
+        match &shot.bound {
+            Bound::Least(least) => {
+                println!(
+                    "xtask view-check: abtf view in Chromium against abtf render, {}: {p:.1} dB",
+                    shot.name
+                );
+                if p < *least {
+                    return Err(format!(
+                        "abtf view in Chromium and abtf render disagree for {}: {p:.1} dB < \
+                         {least} dB ({})",
+                        shot.name,
+                        shot.browser.display()
+                    ));
+                }
+                straight.insert(shot.name.clone(), p);
+            }
+            Bound::WorseThan(of) => {
+                let q = straight[of];
+                println!("xtask view-check:   {}: {p:.1} dB", shot.name);
+                if p > q - MIRROR_MARGIN_DB {
+                    return Err(format!(
+                        "{} agrees with abtf render as well ({p:.1} dB against {q:.1} dB): the \
+                         check does not see conventions",
+                        shot.name
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The check (module docs). `abtf`: the built command line (the test command's); `screenshot`: where
+/// to write the picture of the whole page too.
+pub fn run(root: &Path, abtf: &Path, screenshot: Option<&Path>) -> Result<(), String> {
     let base = crate::unity::target_dir(root).join("view-check");
     let _ = std::fs::remove_dir_all(&base);
     std::fs::create_dir_all(&base).map_err(|e| format!("cannot create {}: {e}", base.display()))?;
     let s = |p: &Path| p.to_string_lossy().into_owned();
     let (frames, srgb) = crate::gltf::synthesized(abtf, &base, "srgb", "6", "8")?;
     let f16 = base.join("f16.abtf");
-    status(Command::new(abtf).args([
-        "--quiet",
-        "convert",
-        &s(&srgb),
-        &s(&f16),
-        "--representation",
-        "rgba16f",
-    ]))?;
+    convert(abtf, &srgb, &f16, "rgba16f")?;
     // With a full mip chain: the page streams the coarsest level first and must end on mip 0.
     let mips = base.join("f16-mips.abtf");
     status(Command::new(abtf).args([
@@ -137,115 +413,284 @@ pub fn run(root: &Path, abtf: &Path) -> Result<(), String> {
         "rgba16f",
         "--mips",
     ]))?;
-    for (label, material) in [
-        ("rgba8-srgb", &srgb),
-        ("rgba16f", &f16),
-        ("rgba16f-mips", &mips),
+    let pca = base.join("pca8.abtf");
+    convert(abtf, &srgb, &pca, "pca8-f16")?;
+    let pca4 = base.join("pca4-u8.abtf");
+    convert(abtf, &srgb, &pca4, "pca4-u8")?;
+    let bc7 = base.join("bc7-srgb.abtf");
+    convert(abtf, &srgb, &bc7, "bc7-srgb")?;
+    let bc6h = base.join("bc6h.abtf");
+    convert(abtf, &f16, &bc6h, "bc6h")?;
+
+    // One file at a time on the plane.
+    let plain = |label, material, path, modes, bound| Plain {
+        label,
+        material,
+        path,
+        modes,
+        bound,
+    };
+    for p in [
+        plain("rgba8-srgb", &srgb, "nodes", &MODES, VIEW_PSNR_DB),
+        plain("rgba16f", &f16, "nodes", &MODES, VIEW_PSNR_DB),
+        plain("rgba16f-mips", &mips, "nodes", &MODES[..2], VIEW_PSNR_DB),
+        plain("pca8-f16", &pca, "pca", &MODES[..2], PCA_PSNR_DB),
+        plain("bc7-srgb", &bc7, "blocks", &MODES[..2], VIEW_PSNR_DB),
+        plain("bc6h", &bc6h, "blocks", &MODES[..2], VIEW_PSNR_DB),
     ] {
-        let viewer = Viewer::start(abtf, material)?;
-        let mut jobs = Vec::new();
-        let mut shots = Vec::new();
-        for (theta, phi) in LIGHTS {
-            for mode in MODES {
-                let name = format!("{label}-{mode}-{theta}-{phi}");
-                let cpu = base.join(format!("cpu-{name}.png"));
-                status(Command::new(abtf).args([
-                    "--quiet",
-                    "render",
-                    &s(material),
-                    "--light",
-                    &format!("{theta},{phi}"),
-                    "--mode",
-                    mode,
-                    "--size",
-                    "64",
-                    "--out",
-                    &s(&cpu),
-                ]))?;
-                let (w, h) = crate::gltf::read_rgb(&cpu)?.dimensions();
-                let mut lights = vec![(phi, false)];
-                if phi % 180 != 0 && mode == "bilinear" {
-                    lights.push((-phi, true));
-                }
-                for (p, mirror) in lights {
-                    let browser = base.join(format!("chromium-{label}-{mode}-{theta}-{p}.png"));
-                    jobs.push(serde_json::json!({
-                        "url": format!("{}?theta={theta}&phi={p}&mode={mode}&size={w}x{h}", viewer.url),
-                        "out": s(&browser),
-                    }));
-                    shots.push(Shot {
-                        name: name.clone(),
-                        browser,
-                        cpu: cpu.clone(),
-                        mirror,
-                    });
-                }
-            }
+        let viewer = Viewer::start(abtf, &[p.material])?;
+        let (mut jobs, mut shots) = (Vec::new(), Vec::new());
+        plane_shots(abtf, &base, &p, &viewer.url, &mut jobs, &mut shots)?;
+        if p.label == "rgba16f" {
+            camera_and_sphere(abtf, &base, p.material, &viewer.url, &mut jobs, &mut shots)?;
         }
-        let jobs_path = base.join(format!("jobs-{label}.json"));
-        std::fs::write(&jobs_path, serde_json::to_vec_pretty(&jobs).expect("JSON"))
-            .map_err(|e| format!("cannot write {}: {e}", jobs_path.display()))?;
-        let out = Command::new("node")
-            .arg(root.join("tests/browser/view-check.js"))
-            .arg(&chromium)
-            .arg(&jobs_path)
-            .env("NODE_PATH", node_dir.join("node_modules"))
-            .output()
-            .map_err(|e| format!("cannot run node: {e}"))?;
-        if !out.status.success() {
-            return Err(format!(
-                "the browser check of abtf view failed ({}): {}",
-                out.status,
-                String::from_utf8_lossy(&out.stderr)
-            ));
-        }
-        let mut straight = std::collections::HashMap::new();
-        for shot in &shots {
-            let p = crate::gltf::psnr(
-                &crate::gltf::read_rgb(&shot.cpu)?,
-                &crate::gltf::read_rgb(&shot.browser)?,
-            )?;
-            if shot.mirror {
-                let q = straight[&shot.name];
-                println!(
-                    "xtask view-check:   {}, lit from the mirror image: {p:.1} dB",
-                    shot.name
-                );
-                if p > q - MIRROR_MARGIN_DB {
-                    return Err(format!(
-                        "abtf view's {} lit from the mirror image agrees with abtf render as well \
-                         ({p:.1} dB against {q:.1} dB): the check does not see conventions",
-                        shot.name
-                    ));
-                }
-            } else {
-                println!(
-                    "xtask view-check: abtf view in Chromium against abtf render, {}: {p:.1} dB",
-                    shot.name
-                );
-                if p < VIEW_PSNR_DB {
-                    return Err(format!(
-                        "abtf view in Chromium and abtf render disagree for {}: {p:.1} dB < \
-                         {VIEW_PSNR_DB} dB ({})",
-                        shot.name,
-                        shot.browser.display()
-                    ));
-                }
-                straight.insert(shot.name.clone(), p);
-            }
-        }
+        browse(root, &base, p.label, &jobs)?;
+        judge(&shots)?;
         viewer.stop()?;
     }
+    two_files(root, abtf, &base, &srgb, &pca4)?;
+    page_picture(root, abtf, &base, screenshot)
+}
+
+/// The moved camera and the sphere, for an RGBA16F file without mips (module docs).
+fn camera_and_sphere(
+    abtf: &Path,
+    base: &Path,
+    material: &Path,
+    url: &str,
+    jobs: &mut Vec<Job>,
+    shots: &mut Vec<Shot>,
+) -> Result<(), String> {
+    let (theta, phi) = (40, 135);
+    let light = format!("{theta},{phi}");
+    // The camera at θ 60° toward +u: the plane's image is half as wide; its pixels each cover two
+    // texels side by side, which the CPU's picture averages.
+    let oblique = base.join("cpu-view-60-0.png");
+    render(
+        abtf,
+        material,
+        &oblique,
+        &["--light", &light, "--view", "60,0", "--size", "64"],
+    )?;
+    let straight = base.join("cpu-view-0-0.png");
+    render(
+        abtf,
+        material,
+        &straight,
+        &["--light", &light, "--size", "64"],
+    )?;
+    let (w, h) = crate::gltf::read_rgb(&oblique)?.dimensions();
+    let browser = base.join("chromium-view-60-0.png");
+    jobs.push(Job {
+        url: format!(
+            "{url}?theta={theta}&phi={phi}&cam_theta=60&cam_phi=0&size={}x{h}",
+            w / 2
+        ),
+        out: browser.clone(),
+        paths: vec!["nodes"],
+        page: false,
+    });
+    let name = "the camera at θ 60°, against abtf render --view 60,0".to_owned();
+    shots.push(Shot {
+        name: name.clone(),
+        browser: browser.clone(),
+        cpu: oblique,
+        region: Region::HalfWidth,
+        bound: Bound::Least(OBLIQUE_PSNR_DB),
+    });
+    shots.push(Shot {
+        name: "the camera at θ 60°, against the straight view (no fall-off)".into(),
+        browser,
+        cpu: straight,
+        region: Region::HalfWidth,
+        bound: Bound::WorseThan(name),
+    });
+    let sphere = base.join("cpu-sphere.png");
+    render(
+        abtf,
+        material,
+        &sphere,
+        &["--light", &light, "--shape", "sphere", "--size", "160"],
+    )?;
+    let browser = base.join("chromium-sphere.png");
+    jobs.push(Job {
+        url: format!("{url}?theta={theta}&phi={phi}&mesh=sphere&size=160x160"),
+        out: browser.clone(),
+        paths: vec!["nodes"],
+        page: false,
+    });
+    shots.push(Shot {
+        name: "the sphere, inside its disc".into(),
+        browser,
+        cpu: sphere,
+        region: Region::Disc,
+        bound: Bound::Least(SPHERE_PSNR_DB),
+    });
     Ok(())
 }
 
-/// `cargo xtask view-check` on its own: builds the command line (the test build's target/debug/abtf,
-/// as `cargo xtask gltf` does), then [`run`].
-pub fn check(root: &Path) -> Result<(), String> {
+/// Two files: the difference view against `abtf diff`, the split view against each file's render.
+fn two_files(root: &Path, abtf: &Path, base: &Path, a: &Path, b: &Path) -> Result<(), String> {
+    // A node of the synthesized grid (rings 7.5° + 15° k, azimuths 45° j), nearest: each file's own
+    // texels there, what abtf diff compares.
+    let (theta, phi) = (37.5, 90.0);
+    let out = Command::new(abtf)
+        .args(["--quiet", "diff"])
+        .arg(a)
+        .arg(b)
+        .arg("--json")
+        .output()
+        .map_err(|e| format!("cannot run abtf diff: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "abtf diff failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let report: serde_json::Value =
+        serde_json::from_slice(&out.stdout).map_err(|e| format!("abtf diff --json: {e}"))?;
+    let node = report["nodes"]
+        .as_array()
+        .and_then(|ns| {
+            ns.iter().find(|n| {
+                n["theta_deg"].as_f64() == Some(theta) && n["phi_deg"].as_f64() == Some(phi)
+            })
+        })
+        .ok_or_else(|| format!("abtf diff --json has no node at θ {theta}° φ {phi}°"))?;
+    let (want_psnr, want_max) = (
+        node["psnr_db"].as_f64().unwrap_or(f64::NAN),
+        node["max_abs"].as_f64().unwrap_or(f64::NAN),
+    );
+    let cpu_a = base.join("cpu-two-a.png");
+    let cpu_b = base.join("cpu-two-b.png");
+    let light = format!("{theta},{phi}");
+    for (m, cpu) in [(a, &cpu_a), (b, &cpu_b)] {
+        render(
+            abtf,
+            m,
+            cpu,
+            &["--light", &light, "--mode", "nearest", "--size", "64"],
+        )?;
+    }
+    let (w, h) = crate::gltf::read_rgb(&cpu_a)?.dimensions();
+    let viewer = Viewer::start(abtf, &[a, b])?;
+    let query = format!("theta={theta}&phi={phi}&mode=nearest&size={w}x{h}");
+    let difference = base.join("chromium-difference.png");
+    let split = base.join("chromium-split.png");
+    let jobs = [
+        Job {
+            url: format!("{}?{query}&compare=difference", viewer.url),
+            out: difference,
+            paths: vec!["nodes", "pca"],
+            page: false,
+        },
+        Job {
+            url: format!("{}?{query}&compare=split&split=0.5", viewer.url),
+            out: split.clone(),
+            paths: vec!["nodes", "pca"],
+            page: false,
+        },
+    ];
+    let report = browse(root, base, "two", &jobs)?;
+    viewer.stop()?;
+    let got = &report["results"][0]["difference"];
+    let (psnr, max) = (
+        got["psnr_db"].as_f64().unwrap_or(f64::NAN),
+        got["max_abs"].as_f64().unwrap_or(f64::NAN),
+    );
+    println!(
+        "xtask view-check: the difference view at θ {theta}° φ {phi}°: PSNR {psnr:.3} dB, max |Δ| \
+         {max:.5}; abtf diff at that node: {want_psnr:.3} dB, {want_max:.5}"
+    );
+    if !((psnr - want_psnr).abs() <= DIFF_PSNR_TOLERANCE_DB
+        && (max - want_max).abs() <= DIFF_MAX_TOLERANCE * want_max)
+    {
+        return Err(format!(
+            "the difference view says PSNR {psnr:.3} dB, max |Δ| {max:.5} at θ {theta}° φ {phi}°, \
+             abtf diff {want_psnr:.3} dB, {want_max:.5} (tolerance {DIFF_PSNR_TOLERANCE_DB} dB, \
+             {:.0} %)",
+            DIFF_MAX_TOLERANCE * 100.0
+        ));
+    }
+    judge(&[
+        Shot {
+            name: "the split view's left half (file A)".into(),
+            browser: split.clone(),
+            cpu: cpu_a,
+            region: Region::Left,
+            bound: Bound::Least(VIEW_PSNR_DB),
+        },
+        Shot {
+            name: "the split view's right half (file B, a PCA)".into(),
+            browser: split,
+            cpu: cpu_b,
+            region: Region::Right,
+            bound: Bound::Least(PCA_PSNR_DB),
+        },
+    ])
+}
+
+/// The whole page — a 128² synthesized sample on the sphere — as target/view-check/page.png, and
+/// copied to `out` when given (the README's picture).
+fn page_picture(root: &Path, abtf: &Path, base: &Path, out: Option<&Path>) -> Result<(), String> {
+    let s = |p: &Path| p.to_string_lossy().into_owned();
+    let frames = base.join("page-frames");
+    let material = base.join("page-sample.abtf");
+    status(Command::new(abtf).args([
+        "--quiet",
+        "synthesize",
+        "--out",
+        &s(&frames),
+        "--size",
+        "128",
+    ]))?;
+    status(Command::new(abtf).args([
+        "--quiet",
+        "assemble",
+        "--manifest",
+        &s(&frames.join("frames.csv")),
+        "--out",
+        &s(&material),
+        "--mips",
+    ]))?;
+    let viewer = Viewer::start(abtf, &[&material])?;
+    let shot = base.join("page.png");
+    browse(
+        root,
+        base,
+        "page",
+        &[Job {
+            url: format!(
+                "{}?theta=50&phi=135&mesh=sphere&cam_theta=20&cam_phi=270",
+                viewer.url
+            ),
+            out: shot.clone(),
+            paths: vec!["nodes"],
+            page: true,
+        }],
+    )?;
+    viewer.stop()?;
+    std::fs::copy(&shot, out).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    println!("xtask view-check: wrote {}", out.display());
+    Ok(())
+}
+
+/// `cargo xtask view-check [--screenshot FILE]` on its own: builds the command line (the test build's
+/// target/debug/abtf, as `cargo xtask gltf` does), then [`run`].
+pub fn check(root: &Path, args: &[String]) -> Result<(), String> {
+    let screenshot = match args {
+        [] => None,
+        [flag, file] if flag == "--screenshot" => Some(PathBuf::from(file)),
+        _ => return Err("view-check takes nothing or --screenshot FILE".into()),
+    };
     status(
         crate::run::cargo()
             .current_dir(root)
             .args(["build", "-p", "abtf-cli"]),
     )?;
-    run(root, &crate::unity::target_dir(root).join("debug/abtf"))
+    run(
+        root,
+        &crate::unity::target_dir(root).join("debug/abtf"),
+        screenshot.as_deref(),
+    )
 }

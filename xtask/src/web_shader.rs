@@ -1,11 +1,12 @@
-//! `cargo xtask web-shader`: the fragment shader of `abtf view`'s page (WebGL2, GLSL ES 3.00),
-//! generated from the repository's HLSL so the browser runs the same lookup as Unity and the Vulkan
-//! harness (shaders/abtf.hlsl, the one HLSL definition):
+//! `cargo xtask web-shader`: the fragment shaders of `abtf view`'s page (WebGL2, GLSL ES 3.00),
+//! generated from the repository's HLSL so the browser runs the same lookup and PCA reconstruction as
+//! Unity and the Vulkan harness (shaders/abtf.hlsl and shaders/abtf_pca.hlsl, the one HLSL
+//! definition). One per entry point of shaders/web/abtf_web.hlsl ([`OUTPUTS`]):
 //!
 //! ```text
-//! shaders/web/abtf_web.hlsl ─ glslangValidator -D -V -S frag -e main ─► SPIR-V
-//!                           ─ spirv-cross --es --version 300        ─► GLSL ES 3.00
-//!                           ─ fix-ups (below)                        ─► capture/cli/src/view/abtf_web.frag.glsl
+//! shaders/web/abtf_web.hlsl ─ glslangValidator -D -V -S frag -e ENTRY ─► SPIR-V
+//!                           ─ spirv-cross --es --version 300         ─► GLSL ES 3.00
+//!                           ─ fix-ups (below)                         ─► capture/cli/src/view/*.frag.glsl
 //! ```
 //!
 //! The fix-ups for WebGL2 (each a plain text edit, checked to apply exactly once):
@@ -13,11 +14,12 @@
 //! - `precision mediump float;` → `highp`: SPIRV-Cross writes mediump as the ES default and qualifies
 //!   its own declarations highp; the default still applies to anything it leaves unqualified, and the
 //!   lookup is float32 by design (shaders/abtf.hlsl: half breaks its tie rules);
-//! - the combined image-sampler SPIRV-Cross makes of `Layers` + `LayersSampler`
-//!   (`SPIRV_Cross_CombinedLayersLayersSampler`) → `abtfLayers`, the name the page binds;
-//! - the uniform block's instance, which SPIRV-Cross names by SPIR-V id (`_383`, changing with every
-//!   edit of the HLSL) → `abtfWeb`. The block itself keeps its HLSL name `AbtfWeb` (std140, which
-//!   the page fills by the offsets of shaders/web/abtf_web.hlsl's cbuffer).
+//! - each combined image-sampler SPIRV-Cross makes of a texture and its sampler (`Layers` +
+//!   `LayersSampler` → `SPIRV_Cross_CombinedLayersLayersSampler`) → the name the page binds
+//!   (`abtfLayers`; [`Output::samplers`]);
+//! - each uniform block's instance, which SPIRV-Cross names by SPIR-V id (`_383`, changing with every
+//!   edit of the HLSL) → a fixed name (`abtfWeb`; [`Output::blocks`]). The blocks keep their HLSL
+//!   names (`AbtfWeb`, std140, which the page fills by the offsets of the HLSL's cbuffers).
 //!
 //! The generated text is committed (the page embeds it with include_str!, so building abtf needs
 //! neither tool); the test below regenerates it and fails while the committed file is stale.
@@ -30,34 +32,65 @@ use std::process::Command;
 /// The HLSL entry, relative to the workspace root.
 pub const HLSL_PATH: &str = "shaders/web/abtf_web.hlsl";
 
-/// The generated GLSL the page embeds, relative to the workspace root.
-pub const GLSL_PATH: &str = "capture/cli/src/view/abtf_web.frag.glsl";
+/// One generated shader: an entry point of [`HLSL_PATH`] and where its GLSL goes.
+pub struct Output {
+    /// The HLSL entry point.
+    pub entry: &'static str,
+    /// The generated GLSL the page embeds, relative to the workspace root.
+    pub path: &'static str,
+    /// SPIRV-Cross's combined image-sampler names → the page's.
+    pub samplers: &'static [(&'static str, &'static str)],
+    /// Uniform blocks (HLSL cbuffer names) → their instance names.
+    pub blocks: &'static [(&'static str, &'static str)],
+}
+
+/// The page's two fragment shaders: raw and block layers, and PCA.
+pub const OUTPUTS: [Output; 2] = [
+    Output {
+        entry: "main",
+        path: "capture/cli/src/view/abtf_web.frag.glsl",
+        samplers: &[("SPIRV_Cross_CombinedLayersLayersSampler", "abtfLayers")],
+        blocks: &[("AbtfWeb", "abtfWeb")],
+    },
+    Output {
+        entry: "mainPca",
+        path: "capture/cli/src/view/abtf_web_pca.frag.glsl",
+        samplers: &[
+            ("SPIRV_Cross_CombinedCoeffsCoeffsSampler", "abtfCoeffs"),
+            ("SPIRV_Cross_CombinedBasisBasisSampler", "abtfBasis"),
+        ],
+        blocks: &[("AbtfWeb", "abtfWeb"), ("AbtfWebPca", "abtfWebPca")],
+    },
+];
 
 /// The Debian packages of the two tools.
 pub const PACKAGES: &[&str] = &["glslang-tools", "spirv-cross"];
 
-/// `cargo xtask web-shader`: regenerates [`GLSL_PATH`] (installing the tools when missing).
+/// `cargo xtask web-shader`: regenerates every [`OUTPUTS`] file (installing the tools when missing).
 pub fn run(root: &Path) -> Result<(), String> {
     crate::system::ensure_packages(PACKAGES)?;
-    let text = generate(root)?;
-    let path = root.join(GLSL_PATH);
-    if std::fs::read_to_string(&path).ok().as_deref() == Some(text.as_str()) {
-        println!("{} is up to date", path.display());
-        return Ok(());
+    for out in &OUTPUTS {
+        let text = generate(root, out)?;
+        let path = root.join(out.path);
+        if std::fs::read_to_string(&path).ok().as_deref() == Some(text.as_str()) {
+            println!("{} is up to date", path.display());
+            continue;
+        }
+        abtf::atomic_file::write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
+        println!("wrote {}", path.display());
     }
-    abtf::atomic_file::write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
-    println!("wrote {}", path.display());
     Ok(())
 }
 
-/// The GLSL ES 3.00 text of [`HLSL_PATH`] (module docs), from the tools on the PATH.
-pub fn generate(root: &Path) -> Result<String, String> {
+/// The GLSL ES 3.00 text of `out`'s entry point of [`HLSL_PATH`] (module docs), from the tools on
+/// the PATH.
+pub fn generate(root: &Path, out: &Output) -> Result<String, String> {
     let dir = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
     let spv = dir.path().join("abtf_web.spv");
     let hlsl = root.join(HLSL_PATH);
     let mut glslang = Command::new("glslangValidator");
     glslang
-        .args(["-D", "-V", "-S", "frag", "-e", "main"])
+        .args(["-D", "-V", "-S", "frag", "-e", out.entry])
         .arg(format!("-I{}", root.join("shaders").display()))
         .arg("-o")
         .arg(&spv)
@@ -66,7 +99,7 @@ pub fn generate(root: &Path) -> Result<String, String> {
     let mut cross = Command::new("spirv-cross");
     cross.args(["--es", "--version", "300"]).arg(&spv);
     let glsl = tool(&mut cross, "spirv-cross", "spirv-cross")?;
-    fix_up(&glsl)
+    fix_up(&glsl, out)
 }
 
 /// Runs a tool; its stdout, or an error with its output (or how to install it).
@@ -85,15 +118,15 @@ fn tool(cmd: &mut Command, name: &str, package: &str) -> Result<String, String> 
     String::from_utf8(out.stdout).map_err(|_| format!("{name} wrote something that is not UTF-8"))
 }
 
-/// The header put after `#version`.
+/// The header put after `#version` (`{ENTRY}`: the entry point).
 const HEADER: &str =
-    "// Generated by `cargo xtask web-shader` from shaders/web/abtf_web.hlsl (which includes
-// shaders/abtf.hlsl): glslang → SPIR-V → SPIRV-Cross → GLSL ES 3.00, with the WebGL2 fix-ups of
-// xtask/src/web_shader.rs. Do not edit: edit the HLSL and run `cargo xtask web-shader`.
+    "// Generated by `cargo xtask web-shader` from shaders/web/abtf_web.hlsl's {ENTRY} (which includes
+// shaders/abtf.hlsl and abtf_pca.hlsl): glslang → SPIR-V → SPIRV-Cross → GLSL ES 3.00, with the
+// WebGL2 fix-ups of xtask/src/web_shader.rs. Do not edit: edit the HLSL and run `cargo xtask web-shader`.
 ";
 
-/// The WebGL2 fix-ups of the module docs on SPIRV-Cross's text.
-pub fn fix_up(glsl: &str) -> Result<String, String> {
+/// The WebGL2 fix-ups of the module docs on SPIRV-Cross's text for `out`.
+pub fn fix_up(glsl: &str, out: &Output) -> Result<String, String> {
     let once = |text: &str, from: &str, to: &str| -> Result<String, String> {
         match text.matches(from).count() {
             1 => Ok(text.replacen(from, to, 1)),
@@ -106,38 +139,43 @@ pub fn fix_up(glsl: &str) -> Result<String, String> {
     let text = once(
         glsl,
         "#version 300 es\n",
-        &format!("#version 300 es\n{HEADER}"),
+        &format!("#version 300 es\n{}", HEADER.replace("{ENTRY}", out.entry)),
     )?;
     if !text.starts_with("#version 300 es\n") {
         return Err("SPIRV-Cross's output does not start with `#version 300 es`".into());
     }
     let text = once(&text, "precision mediump float;", "precision highp float;")?;
-    const SAMPLER: &str = "SPIRV_Cross_CombinedLayersLayersSampler";
-    if !text.contains(&format!("uniform highp sampler2DArray {SAMPLER};")) {
-        return Err(format!(
-            "SPIRV-Cross's output declares no `uniform highp sampler2DArray {SAMPLER}`"
-        ));
+    let mut text = text;
+    for (sampler, name) in out.samplers {
+        if !text.contains(&format!("uniform highp sampler2DArray {sampler};")) {
+            return Err(format!(
+                "SPIRV-Cross's output declares no `uniform highp sampler2DArray {sampler}`"
+            ));
+        }
+        text = text.replace(sampler, name);
     }
-    let text = text.replace(SAMPLER, "abtfLayers");
-    // The block's instance: `} _NNN;` right after `uniform AbtfWeb`'s members.
-    let block = text
-        .find("uniform AbtfWeb\n{")
-        .ok_or("SPIRV-Cross's output has no `uniform AbtfWeb` block")?;
-    let close = text[block..]
-        .find("\n} ")
-        .map(|i| block + i + 3)
-        .ok_or("the AbtfWeb block does not close")?;
-    let end = text[close..]
-        .find(";\n")
-        .map(|i| close + i)
-        .ok_or("the AbtfWeb block's instance has no `;`")?;
-    let instance = &text[close..end];
-    if !(instance.starts_with('_') && instance[1..].bytes().all(|b| b.is_ascii_digit())) {
-        return Err(format!(
-            "the AbtfWeb block's instance is `{instance}`, not SPIRV-Cross's `_<id>`"
-        ));
+    for (block_name, name) in out.blocks {
+        // The block's instance: `} _NNN;` right after the block's members.
+        let block = text
+            .find(&format!("uniform {block_name}\n{{"))
+            .ok_or_else(|| format!("SPIRV-Cross's output has no `uniform {block_name}` block"))?;
+        let close = text[block..]
+            .find("\n} ")
+            .map(|i| block + i + 3)
+            .ok_or_else(|| format!("the {block_name} block does not close"))?;
+        let end = text[close..]
+            .find(";\n")
+            .map(|i| close + i)
+            .ok_or_else(|| format!("the {block_name} block's instance has no `;`"))?;
+        let instance = text[close..end].to_owned();
+        if !(instance.starts_with('_') && instance[1..].bytes().all(|b| b.is_ascii_digit())) {
+            return Err(format!(
+                "the {block_name} block's instance is `{instance}`, not SPIRV-Cross's `_<id>`"
+            ));
+        }
+        text = replace_identifier(&text, &instance, name);
     }
-    Ok(replace_identifier(&text, instance, "abtfWeb"))
+    Ok(text)
 }
 
 /// `text` with every whole identifier `from` replaced by `to`.
@@ -173,15 +211,18 @@ mod tests {
     }
 
     #[test]
-    fn the_committed_web_shader_is_what_the_hlsl_generates() {
+    fn the_committed_web_shaders_are_what_the_hlsl_generates() {
         let root = root();
-        let generated = generate(&root).unwrap();
-        let committed = std::fs::read_to_string(root.join(GLSL_PATH)).unwrap_or_default();
-        assert!(
-            committed == generated,
-            "{GLSL_PATH} is stale (or was made by other versions of glslang / spirv-cross): run \
-             `cargo xtask web-shader`"
-        );
+        for out in &OUTPUTS {
+            let generated = generate(&root, out).unwrap();
+            let committed = std::fs::read_to_string(root.join(out.path)).unwrap_or_default();
+            assert!(
+                committed == generated,
+                "{} is stale (or was made by other versions of glslang / spirv-cross): run \
+                 `cargo xtask web-shader`",
+                out.path
+            );
+        }
     }
 
     #[test]
@@ -194,7 +235,7 @@ mod tests {
 
     #[test]
     fn an_unexpected_output_names_the_fix_up_that_no_longer_applies() {
-        let e = fix_up("#version 300 es\nprecision highp float;\n").unwrap_err();
+        let e = fix_up("#version 300 es\nprecision highp float;\n", &OUTPUTS[0]).unwrap_err();
         assert!(e.contains("precision mediump float;"), "{e}");
     }
 }

@@ -26,13 +26,18 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
-/// The page: HTML, CSS and JS in one file; the fragment shader ([`FRAGMENT_SHADER`]) is put in at
-/// `{{ABTF_WEB_FRAG}}` and the number of files at `{{ABTF_FILE_COUNT}}` ([`page`]).
+/// The page: HTML, CSS and JS in one file; the fragment shaders ([`FRAGMENT_SHADER`],
+/// [`FRAGMENT_SHADER_PCA`]) are put in at `{{ABTF_WEB_FRAG}}` and `{{ABTF_WEB_FRAG_PCA}}`, the number
+/// of files at `{{ABTF_FILE_COUNT}}` ([`page`]).
 pub const PAGE: &str = include_str!("page.html");
 
 /// The page's fragment shader: GLSL ES 3.00 that `cargo xtask web-shader` generates from
 /// shaders/web/abtf_web.hlsl (which includes shaders/abtf.hlsl, the one HLSL lookup).
 pub const FRAGMENT_SHADER: &str = include_str!("abtf_web.frag.glsl");
+
+/// The page's fragment shader for PCA files (the coefficients and basis on the GPU, reconstructed per
+/// pixel by shaders/abtf_pca.hlsl), generated the same way.
+pub const FRAGMENT_SHADER_PCA: &str = include_str!("abtf_web_pca.frag.glsl");
 
 /// Requests served at once (threads).
 pub const WORKERS: usize = 4;
@@ -162,7 +167,8 @@ fn listen(port: u16) -> std::io::Result<std::net::TcpListener> {
 
 /// The page as served for `files` files.
 pub fn page(files: usize) -> String {
-    PAGE.replace("{{ABTF_WEB_FRAG}}", FRAGMENT_SHADER)
+    PAGE.replace("{{ABTF_WEB_FRAG_PCA}}", FRAGMENT_SHADER_PCA)
+        .replace("{{ABTF_WEB_FRAG}}", FRAGMENT_SHADER)
         .replace("{{ABTF_FILE_COUNT}}", &files.to_string())
 }
 
@@ -249,9 +255,41 @@ pub fn info(index: usize, name: &str, file: &MaterialFile) -> serde_json::Value 
         // What the layer route gives (the first is the page's choice) and whether rgba8 is sRGB.
         "layer_formats": layer_formats(file).iter().map(|f| f.name()).collect::<Vec<_>>(),
         "rgba8_srgb": file.texel_format() == TexelFormat::Rgba8Srgb,
+        // The slices as stored (the slice route): `format` names what a GPU uploads — a texel format,
+        // a block format, or `pca-rgba16f` / `pca-rgba8` coefficients — and `bytes` one slice's size
+        // at every mip.
+        "stored": {
+            "format": stored_format(file),
+            "slices": file.slice_count(),
+            "bytes": (0..file.mip_count())
+                .map(|m| file.stored_layer_len(m).unwrap_or(0))
+                .collect::<Vec<_>>(),
+        },
+        // A PCA file's basis (the pca-basis route) and coefficient decode tables, 4 per slice:
+        // decoded = offset + scale × stored (abtf::pca::PcaBasis).
+        "pca": file.pca().map(|p| serde_json::json!({
+            "basis_count": p.basis_count(),
+            "basis_slices": p.basis_slices(),
+            "rows": p.rows(),
+            "cols": p.cols(),
+            "decode_scale": p.decode_scale(),
+            "decode_offset": p.decode_offset(),
+        })),
         "tiling": tiling,
         "metadata": file.metadata(),
     })
+}
+
+/// What file's slices are as stored (info.json's `stored.format`).
+pub fn stored_format(file: &MaterialFile) -> String {
+    match file.representation() {
+        Representation::Raw(t) => t.name().to_owned(),
+        Representation::Block(b) => b.name().to_owned(),
+        Representation::Pca { coefficients, .. } => match coefficients {
+            abtf::pca::CoefficientFormat::Half => "pca-rgba16f".to_owned(),
+            abtf::pca::CoefficientFormat::Unorm8 => "pca-rgba8".to_owned(),
+        },
+    }
 }
 
 /// A fresh token: 128 bits from the OS's random source, as 32 lower-case hex digits.
@@ -420,6 +458,30 @@ impl Server<'_> {
                     content_type: "image/png",
                 })
             }
+            Route::Slice {
+                file,
+                slice,
+                count,
+                mip,
+            } => Ok(Body {
+                bytes: stored_bytes(&self.files[file], slice, count, mip)?,
+                content_type: "application/octet-stream",
+            }),
+            Route::PcaBasis { file } => {
+                let f = &self.files[file];
+                let basis = f.file.pca().ok_or_else(|| Reject {
+                    status: 404,
+                    reason: format!(
+                        "not found: {} is {}, not a PCA: it has no basis",
+                        f.name,
+                        f.file.representation().name()
+                    ),
+                })?;
+                Ok(Body {
+                    bytes: basis.texture().to_vec(),
+                    content_type: "application/octet-stream",
+                })
+            }
             Route::Layer {
                 file,
                 node,
@@ -516,6 +578,53 @@ fn layer_bytes(
             let image = source.node(n).map_err(|e| internal(e.to_string()))?;
             out.extend(f16_bytes(&image.texels));
         }
+    }
+    Ok(out)
+}
+
+/// Stored slices `slice` … `slice + count − 1` of `f` at `mip`, one after the other, as a GPU uploads
+/// them ([`abtf::MaterialFile::read_stored`]).
+fn stored_bytes(
+    f: &Served<'_>,
+    slice: u32,
+    count: u32,
+    mip: u32,
+) -> std::result::Result<Vec<u8>, Reject> {
+    let slices = f.file.slice_count();
+    let end = u64::from(slice) + u64::from(count);
+    if end > u64::from(slices) {
+        return Err(Reject {
+            status: 404,
+            reason: format!(
+                "not found: slice {} (the file has {slices} slices, 0..{})",
+                end - 1,
+                slices - 1
+            ),
+        });
+    }
+    let len = f.file.stored_layer_len(mip).map_err(|_| Reject {
+        status: 404,
+        reason: format!(
+            "not found: mip {mip} (the file has {} mips)",
+            f.file.mip_count()
+        ),
+    })?;
+    let total = len as u64 * u64::from(count);
+    if total > MAX_LAYER_RESPONSE_BYTES {
+        return Err(Reject {
+            status: 400,
+            reason: format!(
+                "bad request: {count} slices at mip {mip} are {total} bytes, more than the \
+                 {MAX_LAYER_RESPONSE_BYTES} one answer holds: ask for fewer (count=K)"
+            ),
+        });
+    }
+    let mut out = Vec::with_capacity(total as usize);
+    for s in slice..slice + count {
+        out.extend(f.file.read_stored_vec(s, mip).map_err(|e| Reject {
+            status: 500,
+            reason: format!("cannot read slice {s} at mip {mip} of {}: {e}", f.name),
+        })?);
     }
     Ok(out)
 }

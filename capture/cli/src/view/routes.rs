@@ -8,6 +8,8 @@
 //! | `/<token>/` | the page |
 //! | `/<token>/api/<i>/info.json` | file `i`'s grid, size, mips, representation and metadata |
 //! | `/<token>/api/<i>/layer/<n>?mip=M&count=K&format=F` | nodes `n` … `n + K − 1` (`K` default 1) of file `i` at mip `M` (default 0), one after the other: linear RGBA as little-endian f16 (`F` = `f16`, the default) or the stored 8-bit texels (`F` = `rgba8`, 8-bit files only) |
+//! | `/<token>/api/<i>/slice/<s>?mip=M&count=K` | stored slices `s` … `s + K − 1` of file `i` at mip `M`, as a GPU uploads them ([`abtf::MaterialFile::read_stored`]): the texels of a raw file, the BC7 / BC6H blocks of a block file, the coefficient slices of a PCA |
+//! | `/<token>/api/<i>/pca-basis.bin` | a PCA file's basis texture as stored ([`abtf::pca::PcaBasis::texture`]: RGBA16F, slice-major, the pole row first) |
 //! | `/<token>/api/<i>/contact-sheet.png` | file `i`'s contact sheet (`abtf contact-sheet`'s picture) |
 //!
 //! Files are named by their index on the command line: no part of a request ever becomes a path. A
@@ -31,6 +33,15 @@ pub enum Route {
         mip: u32,
         format: LayerFormat,
     },
+    /// Stored slices `slice` … `slice + count − 1` of file `file` at mip `mip`.
+    Slice {
+        file: usize,
+        slice: u32,
+        count: u32,
+        mip: u32,
+    },
+    /// File `file`'s PCA basis texture.
+    PcaBasis { file: usize },
     /// File `file`'s contact sheet.
     ContactSheet { file: usize },
 }
@@ -152,6 +163,32 @@ pub fn route(
     let route = match segments.as_slice() {
         ["api", i, "info.json"] => Route::Info { file: file(i)? },
         ["api", i, "contact-sheet.png"] => Route::ContactSheet { file: file(i)? },
+        ["api", i, "pca-basis.bin"] => Route::PcaBasis { file: file(i)? },
+        ["api", i, "slice", n] => {
+            let file = file(i)?;
+            let slice = parse_index(n)
+                .and_then(|n| u32::try_from(n).ok())
+                .ok_or_else(not_found)?;
+            let (mut mip, mut count) = (0, 1);
+            for pair in query.split('&').filter(|p| !p.is_empty()) {
+                match pair.split_once('=') {
+                    Some(("mip", m)) => mip = query_number(m, "mip", 0)?,
+                    Some(("count", k)) => count = query_number(k, "count", 1)?,
+                    _ => {
+                        return Err(reject(
+                            400,
+                            format!("bad request: unknown query `{pair}` (mip=M, count=K)"),
+                        ))
+                    }
+                }
+            }
+            Route::Slice {
+                file,
+                slice,
+                count,
+                mip,
+            }
+        }
         ["api", i, "layer", n] => {
             let file = file(i)?;
             let node = parse_index(n)
@@ -160,21 +197,8 @@ pub fn route(
             let (mut mip, mut count, mut format) = (0, 1, LayerFormat::F16);
             for pair in query.split('&').filter(|p| !p.is_empty()) {
                 match pair.split_once('=') {
-                    Some(("mip", m)) => {
-                        mip = parse_index(m)
-                            .and_then(|m| u32::try_from(m).ok())
-                            .ok_or_else(|| {
-                                reject(400, format!("bad request: mip `{m}` is not a number"))
-                            })?;
-                    }
-                    Some(("count", k)) => {
-                        count = parse_index(k)
-                            .and_then(|k| u32::try_from(k).ok())
-                            .filter(|&k| k >= 1)
-                            .ok_or_else(|| {
-                                reject(400, format!("bad request: count `{k}` is not a number ≥ 1"))
-                            })?;
-                    }
+                    Some(("mip", m)) => mip = query_number(m, "mip", 0)?,
+                    Some(("count", k)) => count = query_number(k, "count", 1)?,
                     Some(("format", "f16")) => format = LayerFormat::F16,
                     Some(("format", "rgba8")) => format = LayerFormat::Rgba8,
                     Some(("format", f)) => {
@@ -204,6 +228,23 @@ pub fn route(
         _ => return Err(not_found()),
     };
     Ok(route)
+}
+
+/// A query value `name=value` that must be a decimal number ≥ `least`.
+fn query_number(value: &str, name: &str, least: u32) -> Result<u32, Reject> {
+    parse_index(value)
+        .and_then(|v| u32::try_from(v).ok())
+        .filter(|&v| v >= least)
+        .ok_or_else(|| {
+            reject(
+                400,
+                if least == 0 {
+                    format!("bad request: {name} `{value}` is not a number")
+                } else {
+                    format!("bad request: {name} `{value}` is not a number ≥ {least}")
+                },
+            )
+        })
 }
 
 /// Whether `given` is `secret`, in time that depends on their lengths only.
@@ -271,6 +312,19 @@ mod tests {
                 mip: 3,
                 format: LayerFormat::Rgba8
             })
+        );
+        assert_eq!(
+            get(&format!("/{T}/api/1/slice/3?count=2&mip=1")),
+            Ok(Route::Slice {
+                file: 1,
+                slice: 3,
+                count: 2,
+                mip: 1
+            })
+        );
+        assert_eq!(
+            get(&format!("/{T}/api/0/pca-basis.bin")),
+            Ok(Route::PcaBasis { file: 0 })
         );
         assert_eq!(
             route(
@@ -364,6 +418,12 @@ mod tests {
         assert_eq!((r.status, r.reason.contains("count `0`")), (400, true));
         let r = get(&format!("/{T}/api/0/layer/1?size=2")).unwrap_err();
         assert_eq!((r.status, r.reason.contains("size=2")), (400, true));
+        let r = get(&format!("/{T}/api/0/slice/1?format=f16")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("format=f16")), (400, true));
+        let r = get(&format!("/{T}/api/0/slice/1?count=x")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("count `x`")), (400, true));
+        assert_eq!(status(&format!("/{T}/api/2/slice/0")), 404);
+        assert_eq!(status(&format!("/{T}/api/0/slice/01")), 404);
         let r = route("POST", &format!("/{T}/"), HOST, T, 4000, 1).unwrap_err();
         assert_eq!(r.status, 405);
     }
