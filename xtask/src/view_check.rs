@@ -670,8 +670,16 @@ fn page_picture(root: &Path, abtf: &Path, base: &Path, out: Option<&Path>) -> Re
         }],
     )?;
     viewer.stop()?;
-    std::fs::copy(&shot, out).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
-    println!("xtask view-check: wrote {}", out.display());
+    let dims = crate::gltf::read_rgb(&shot)?.dimensions();
+    if dims != (1200, 800) {
+        return Err(format!(
+            "the page's picture is {dims:?}, not the 1200 × 800 viewport"
+        ));
+    }
+    if let Some(out) = out {
+        std::fs::copy(&shot, out).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+        println!("xtask view-check: wrote {}", out.display());
+    }
     Ok(())
 }
 
