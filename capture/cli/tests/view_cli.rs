@@ -391,6 +391,70 @@ fn an_8_bit_file_serves_its_stored_texels_and_linear_f16() {
     v.interrupt();
 }
 
+/// `abtf convert SRC DST --representation R`.
+fn convert(src: &Path, dst: &Path, representation: &str) {
+    let out = Command::new(env!("CARGO_BIN_EXE_abtf"))
+        .args(["--quiet", "convert"])
+        .arg(src)
+        .arg(dst)
+        .args(["--representation", representation])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn pca_and_block_files_serve_their_stored_slices_and_the_basis() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = material(dir.path(), "src.abtf", TexelFormat::Rgba16Float, true);
+    let pca = dir.path().join("pca.abtf");
+    convert(&src, &pca, "pca8-u8");
+    let bc6h = dir.path().join("bc6h.abtf");
+    convert(&src, &bc6h, "bc6h");
+    let v = Viewer::start(&[&pca, &bc6h]);
+    // The PCA: its coefficient slices as stored, its basis texture and decode tables.
+    let file = MaterialFile::open(&pca).unwrap();
+    let basis = file.pca().unwrap();
+    let info = v.api("api/0/info.json").json();
+    assert_eq!(info["stored"]["format"], "pca-rgba8");
+    assert_eq!(info["stored"]["slices"], 4);
+    assert_eq!(info["pca"]["basis_count"], 8);
+    assert_eq!(info["pca"]["rows"], basis.rows());
+    assert_eq!(info["pca"]["cols"], basis.cols());
+    let scale: Vec<f32> = serde_json::from_value(info["pca"]["decode_scale"].clone()).unwrap();
+    assert_eq!(scale, basis.decode_scale());
+    for mip in 0..file.mip_count() {
+        assert_eq!(
+            info["stored"]["bytes"][mip as usize],
+            file.stored_layer_len(mip).unwrap()
+        );
+    }
+    let r = v.api("api/0/slice/1?count=3&mip=1");
+    assert_eq!(r.status, 200, "{}", r.text());
+    let want: Vec<u8> = (1..4)
+        .flat_map(|s| file.read_stored_vec(s, 1).unwrap())
+        .collect();
+    assert!(r.body == want);
+    assert!(v.api("api/0/pca-basis.bin").body == basis.texture());
+    v.api("api/0/slice/4").refused(404, "4 slices");
+    v.api("api/0/slice/0?mip=9").refused(404, "mip 9");
+    v.api("api/0/slice/0?format=f16").refused(400, "format=f16");
+    // The BC6H file: its blocks as a GPU uploads them (16 bytes a 4 × 4 block); no basis.
+    let file = MaterialFile::open(&bc6h).unwrap();
+    let info = v.api("api/1/info.json").json();
+    assert_eq!(info["stored"]["format"], "bc6h");
+    assert!(info["pca"].is_null());
+    let r = v.api("api/1/slice/24");
+    assert_eq!(r.body.len(), (24 / 4) * (16 / 4) * 16);
+    assert!(r.body == file.read_stored_vec(24, 0).unwrap());
+    v.api("api/1/pca-basis.bin").refused(404, "not a PCA");
+    // The page has both shaders.
+    let page = v.api("").text();
+    assert!(page.contains("uniform highp sampler2DArray abtfLayers;"));
+    assert!(page.contains("uniform highp sampler2DArray abtfCoeffs;"));
+    v.interrupt();
+}
+
 #[test]
 fn a_file_that_is_not_an_abtf_fails_at_start_naming_it() {
     let dir = tempfile::tempdir().unwrap();

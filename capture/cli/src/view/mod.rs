@@ -1,6 +1,8 @@
 //! `abtf view`: a capture in the browser. A small HTTP server on 127.0.0.1 serves one page (WebGL2,
-//! [`PAGE`]) and the named `.abtf` files' data through [`routes`]: their info, every node decoded
-//! through abtf's reader ([`abtf::NodeSource`]: raw, BC and PCA alike) and their contact sheets.
+//! [`PAGE`]) and the named `.abtf` files' data through [`routes`]: their info; their slices as stored
+//! (raw texels, BC7 / BC6H blocks, PCA coefficients) and a PCA's basis, which the page uploads as
+//! they are; every node decoded through abtf's reader ([`abtf::NodeSource`]: raw, BC and PCA alike)
+//! for a browser that cannot take them so; and their contact sheets.
 //!
 //! What keeps it local and private:
 //! - it listens on 127.0.0.1 only, on a free port by default (`--port 0`);
