@@ -400,7 +400,11 @@ fn convert(src: &Path, dst: &Path, representation: &str) {
         .args(["--representation", representation])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]

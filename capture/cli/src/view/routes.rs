@@ -427,4 +427,60 @@ mod tests {
         let r = route("POST", &format!("/{T}/"), HOST, T, 4000, 1).unwrap_err();
         assert_eq!(r.status, 405);
     }
+
+    proptest::proptest! {
+        // Seeded: the same cases on every run.
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 2000,
+            failure_persistence: None,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0xAB7F_0028),
+            ..proptest::test_runner::Config::default()
+        })]
+        /// Any request target — bytes of a path alphabet with traversal, encodings and queries mixed
+        /// in — gets an answer, never a panic; one that is served carries the token, names a file
+        /// that exists and has no `.` or `..` segment, `%` or backslash.
+        #[test]
+        fn hostile_targets_are_answered_and_never_escape(
+            parts in proptest::collection::vec(
+                proptest::prop_oneof![
+                    proptest::strategy::Just(format!("/{T}")),
+                    proptest::strategy::Just("/".to_owned()),
+                    proptest::strategy::Just("..".to_owned()),
+                    proptest::strategy::Just("%2e".to_owned()),
+                    proptest::strategy::Just("\\".to_owned()),
+                    proptest::strategy::Just("api".to_owned()),
+                    proptest::strategy::Just("layer".to_owned()),
+                    proptest::strategy::Just("slice".to_owned()),
+                    proptest::strategy::Just("info.json".to_owned()),
+                    proptest::strategy::Just("pca-basis.bin".to_owned()),
+                    proptest::strategy::Just("?mip=1&count=2".to_owned()),
+                    "[0-9]{1,3}",
+                    "[ -~]{0,6}",
+                ],
+                0..10,
+            ),
+            files in 1usize..3,
+        ) {
+            let url: String = parts.concat();
+            if let Ok(r) = route("GET", &url, HOST, T, 4000, files) {
+                proptest::prop_assert!(url.starts_with(&format!("/{T}/")), "{url}");
+                let path = url.split('?').next().unwrap_or_default();
+                proptest::prop_assert!(
+                    !path.split('/').any(|s| s == ".." || s == ".")
+                        && !url.contains('%')
+                        && !url.contains('\\'),
+                    "{url}"
+                );
+                let file = match r {
+                    Route::Page => 0,
+                    Route::Info { file }
+                    | Route::ContactSheet { file }
+                    | Route::PcaBasis { file }
+                    | Route::Layer { file, .. }
+                    | Route::Slice { file, .. } => file,
+                };
+                proptest::prop_assert!(file < files, "{url}");
+            }
+        }
+    }
 }
