@@ -329,6 +329,15 @@ fn simulate_view_serves_the_session_filling_in_then_stays_up_until_ctrl_c() {
         .as_str()
         .unwrap()
         .contains("not registered"));
+    // Its stored slices too (what the page uploads as they are): RGBA16F, 8 bytes a texel.
+    let slice = live.api(&format!("preview/{g}/api/0/slice/0?count=2"));
+    assert_eq!(slice.status, 200, "{}", slice.text());
+    assert_eq!(
+        slice.body.len() as u32,
+        2 * 8 * truth.width() * truth.height()
+    );
+    live.api(&format!("preview/{g}/api/0/pca-basis.bin"))
+        .refused(404, "not a PCA");
     let sheet = live.api(&format!("preview/{g}/api/0/contact-sheet.png"));
     assert_eq!(
         (sheet.status, sheet.content_type.as_str()),

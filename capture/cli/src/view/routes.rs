@@ -8,6 +8,8 @@
 //! | `/<token>/` | the page |
 //! | `/<token>/api/<i>/info.json` | file `i`'s grid, size, mips, representation and metadata |
 //! | `/<token>/api/<i>/layer/<n>?mip=M&count=K&format=F` | nodes `n` … `n + K − 1` (`K` default 1) of file `i` at mip `M` (default 0), one after the other: linear RGBA as little-endian f16 (`F` = `f16`, the default) or the stored 8-bit texels (`F` = `rgba8`, 8-bit files only) |
+//! | `/<token>/api/<i>/slice/<s>?mip=M&count=K` | stored slices `s` … `s + K − 1` of file `i` at mip `M`, as a GPU uploads them ([`abtf::MaterialFile::read_stored`]): the texels of a raw file, the BC7 / BC6H blocks of a block file, the coefficient slices of a PCA |
+//! | `/<token>/api/<i>/pca-basis.bin` | a PCA file's basis texture as stored ([`abtf::pca::PcaBasis::texture`]: RGBA16F, slice-major, the pole row first) |
 //! | `/<token>/api/<i>/contact-sheet.png` | file `i`'s contact sheet (`abtf contact-sheet`'s picture) |
 //!
 //! `abtf scan --view` and `abtf simulate --view` (a [`Site::Live`] server, [`super::live`]) answer
@@ -46,6 +48,15 @@ pub enum Route {
         mip: u32,
         format: LayerFormat,
     },
+    /// Stored slices `slice` … `slice + count − 1` of file `file` at mip `mip`.
+    Slice {
+        file: usize,
+        slice: u32,
+        count: u32,
+        mip: u32,
+    },
+    /// File `file`'s PCA basis texture.
+    PcaBasis { file: usize },
     /// File `file`'s contact sheet.
     ContactSheet { file: usize },
     /// The live page of a scan ([`Site::Live`]).
@@ -246,6 +257,32 @@ fn file_route(segments: &[&str], query: &str, files: usize, path: &str) -> Resul
     let route = match segments {
         ["api", i, "info.json"] => Route::Info { file: file(i)? },
         ["api", i, "contact-sheet.png"] => Route::ContactSheet { file: file(i)? },
+        ["api", i, "pca-basis.bin"] => Route::PcaBasis { file: file(i)? },
+        ["api", i, "slice", n] => {
+            let file = file(i)?;
+            let slice = parse_index(n)
+                .and_then(|n| u32::try_from(n).ok())
+                .ok_or_else(not_found)?;
+            let (mut mip, mut count) = (0, 1);
+            for pair in query.split('&').filter(|p| !p.is_empty()) {
+                match pair.split_once('=') {
+                    Some(("mip", m)) => mip = query_number(m, "mip", 0)?,
+                    Some(("count", k)) => count = query_number(k, "count", 1)?,
+                    _ => {
+                        return Err(reject(
+                            400,
+                            format!("bad request: unknown query `{pair}` (mip=M, count=K)"),
+                        ))
+                    }
+                }
+            }
+            Route::Slice {
+                file,
+                slice,
+                count,
+                mip,
+            }
+        }
         ["api", i, "layer", n] => {
             let file = file(i)?;
             let node = parse_index(n)
@@ -254,21 +291,8 @@ fn file_route(segments: &[&str], query: &str, files: usize, path: &str) -> Resul
             let (mut mip, mut count, mut format) = (0, 1, LayerFormat::F16);
             for pair in query.split('&').filter(|p| !p.is_empty()) {
                 match pair.split_once('=') {
-                    Some(("mip", m)) => {
-                        mip = parse_index(m)
-                            .and_then(|m| u32::try_from(m).ok())
-                            .ok_or_else(|| {
-                                reject(400, format!("bad request: mip `{m}` is not a number"))
-                            })?;
-                    }
-                    Some(("count", k)) => {
-                        count = parse_index(k)
-                            .and_then(|k| u32::try_from(k).ok())
-                            .filter(|&k| k >= 1)
-                            .ok_or_else(|| {
-                                reject(400, format!("bad request: count `{k}` is not a number ≥ 1"))
-                            })?;
-                    }
+                    Some(("mip", m)) => mip = query_number(m, "mip", 0)?,
+                    Some(("count", k)) => count = query_number(k, "count", 1)?,
                     Some(("format", "f16")) => format = LayerFormat::F16,
                     Some(("format", "rgba8")) => format = LayerFormat::Rgba8,
                     Some(("format", f)) => {
@@ -298,6 +322,23 @@ fn file_route(segments: &[&str], query: &str, files: usize, path: &str) -> Resul
         _ => return Err(not_found()),
     };
     Ok(route)
+}
+
+/// A query value `name=value` that must be a decimal number ≥ `least`.
+fn query_number(value: &str, name: &str, least: u32) -> Result<u32, Reject> {
+    parse_index(value)
+        .and_then(|v| u32::try_from(v).ok())
+        .filter(|&v| v >= least)
+        .ok_or_else(|| {
+            reject(
+                400,
+                if least == 0 {
+                    format!("bad request: {name} `{value}` is not a number")
+                } else {
+                    format!("bad request: {name} `{value}` is not a number ≥ {least}")
+                },
+            )
+        })
 }
 
 /// Whether `given` is `secret`, in time that depends on their lengths only.
@@ -365,6 +406,19 @@ mod tests {
                 mip: 3,
                 format: LayerFormat::Rgba8
             })
+        );
+        assert_eq!(
+            get(&format!("/{T}/api/1/slice/3?count=2&mip=1")),
+            Ok(Route::Slice {
+                file: 1,
+                slice: 3,
+                count: 2,
+                mip: 1
+            })
+        );
+        assert_eq!(
+            get(&format!("/{T}/api/0/pca-basis.bin")),
+            Ok(Route::PcaBasis { file: 0 })
         );
         assert_eq!(
             route(
@@ -458,6 +512,12 @@ mod tests {
         assert_eq!((r.status, r.reason.contains("count `0`")), (400, true));
         let r = get(&format!("/{T}/api/0/layer/1?size=2")).unwrap_err();
         assert_eq!((r.status, r.reason.contains("size=2")), (400, true));
+        let r = get(&format!("/{T}/api/0/slice/1?format=f16")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("format=f16")), (400, true));
+        let r = get(&format!("/{T}/api/0/slice/1?count=x")).unwrap_err();
+        assert_eq!((r.status, r.reason.contains("count `x`")), (400, true));
+        assert_eq!(status(&format!("/{T}/api/2/slice/0")), 404);
+        assert_eq!(status(&format!("/{T}/api/0/slice/01")), 404);
         let r = route("POST", &format!("/{T}/"), HOST, T, 4000, 1).unwrap_err();
         assert_eq!(r.status, 405);
     }
@@ -559,5 +619,66 @@ mod tests {
         // A file site has no live routes.
         assert_eq!(status(&format!("/{T}/api/live/status.json")), 404);
         assert_eq!(status(&format!("/{T}/preview/1/")), 400);
+    }
+
+    proptest::proptest! {
+        // Seeded: the same cases on every run.
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 2000,
+            failure_persistence: None,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0xAB7F_0028),
+            ..proptest::test_runner::Config::default()
+        })]
+        /// Any request target — bytes of a path alphabet with traversal, encodings and queries mixed
+        /// in — gets an answer, never a panic; one that is served carries the token, names a file
+        /// that exists and has no `.` or `..` segment, `%` or backslash.
+        #[test]
+        fn hostile_targets_are_answered_and_never_escape(
+            parts in proptest::collection::vec(
+                proptest::prop_oneof![
+                    proptest::strategy::Just(format!("/{T}")),
+                    proptest::strategy::Just("/".to_owned()),
+                    proptest::strategy::Just("..".to_owned()),
+                    proptest::strategy::Just("%2e".to_owned()),
+                    proptest::strategy::Just("\\".to_owned()),
+                    proptest::strategy::Just("api".to_owned()),
+                    proptest::strategy::Just("layer".to_owned()),
+                    proptest::strategy::Just("slice".to_owned()),
+                    proptest::strategy::Just("info.json".to_owned()),
+                    proptest::strategy::Just("pca-basis.bin".to_owned()),
+                    proptest::strategy::Just("?mip=1&count=2".to_owned()),
+                    "[0-9]{1,3}",
+                    "[ -~]{0,6}",
+                ],
+                0..10,
+            ),
+            files in 1usize..3,
+        ) {
+            let url: String = parts.concat();
+            if let Ok(r) = route("GET", &url, HOST, T, 4000, files) {
+                proptest::prop_assert!(url.starts_with(&format!("/{T}/")), "{url}");
+                let path = url.split('?').next().unwrap_or_default();
+                proptest::prop_assert!(
+                    !path.split('/').any(|s| s == ".." || s == ".")
+                        && !url.contains('%')
+                        && !url.contains('\\'),
+                    "{url}"
+                );
+                let file = match r {
+                    Route::Page => 0,
+                    Route::Info { file }
+                    | Route::ContactSheet { file }
+                    | Route::PcaBasis { file }
+                    | Route::Layer { file, .. }
+                    | Route::Slice { file, .. } => file,
+                    // A file site has no live routes.
+                    Route::LivePage
+                    | Route::LiveStatus
+                    | Route::LiveContactSheet
+                    | Route::Preview { .. } => usize::MAX,
+                };
+                proptest::prop_assert!(file < files, "{url}");
+            }
+        }
     }
 }
