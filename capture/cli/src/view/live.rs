@@ -552,12 +552,11 @@ impl Builder {
             })
             .collect();
         let calibrated = dir.join("calibration.json");
-        let centre_px = match calibrated.exists() {
-            true => Calibration::load(&calibrated)
-                .map(|c| (c.centre_px[0], c.centre_px[1]))
-                .unwrap_or_else(|_| schedule.nominal_centre()),
-            false => schedule.nominal_centre(),
-        };
+        // None, or one that cannot be read (`process`'s to refuse): the preview makes do.
+        let centre_px = Calibration::load(&calibrated).ok().map_or_else(
+            || schedule.nominal_centre(),
+            |c| (c.centre_px[0], c.centre_px[1]),
+        );
         let r = schedule.roi;
         let layout = SheetLayout::of(r.width, r.height, THUMB, &[], &[], 1);
         let temp = tempfile::Builder::new()
