@@ -8,15 +8,16 @@
 // everything is drawn (or window.abtfView.error). After the first job the light is dragged on the
 // page's disc (straight up from the centre, half way out: θ 45°, φ 90°) and the readout must follow.
 // Prints one JSON line: the browser's version and, per job, what the page reported (each file's upload
-// path, the difference view's figures). `cargo xtask view-check` (xtask/src/view_check.rs) runs it and
+// path, the difference view's figures; for the first, the dragged light and its picture). `cargo xtask view-check` (xtask/src/view_check.rs) runs it and
 // compares the pictures with `abtf render` and the figures with `abtf diff`.
 const fs = require('fs');
 const puppeteer = require('puppeteer-core');
 const [chromium, jobsPath] = process.argv.slice(2);
 const jobs = JSON.parse(fs.readFileSync(jobsPath, 'utf8'));
 // Drags on the light disc from its centre to half its radius straight up; the page's light and its
-// θ/φ readout must say θ 45°, φ 90° (up on screen is +v, 90° counter-clockwise from +u).
-async function drag(page) {
+// θ/φ readout must say θ 45°, φ 90° (up on screen is +v, 90° counter-clockwise from +u). The canvas
+// after the drag is written to `out` and the light it was drawn under returned, for the CPU reference.
+async function drag(page, out) {
   const b = await (await page.$('#disc')).boundingBox();
   const r = b.width / 2 - 6, cx = b.x + b.width / 2, cy = b.y + b.height / 2;
   await page.mouse.move(cx + 1, cy);
@@ -29,6 +30,11 @@ async function drag(page) {
   if (Math.abs(v.theta - 45) > 0.5 || Math.abs(v.phi - 90) > 0.5 || !v.readout.includes('θ 45.0°') || !v.readout.includes('φ 90.0°')) {
     throw new Error(`dragging the light on the disc to θ 45°, φ 90° gave ${JSON.stringify(v)}`);
   }
+  // The redraw the drag asked for, then the canvas.
+  await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
+  const png = await page.evaluate(() => document.getElementById('gl').toDataURL('image/png'));
+  fs.writeFileSync(out, Buffer.from(png.split(',')[1], 'base64'));
+  return { theta: v.theta, phi: v.phi, out };
 }
 
 (async () => {
@@ -60,7 +66,9 @@ async function drag(page) {
         fs.writeFileSync(job.out, Buffer.from(r.png.split(',')[1], 'base64'));
       }
       results.push({ out: job.out, files: r.files, difference: r.difference });
-      if (results.length === 1 && !job.page) await drag(page);
+      if (results.length === 1 && !job.page) {
+        results[0].dragged = await drag(page, job.out.replace(/\.png$/, '-dragged.png'));
+      }
     }
     console.log(JSON.stringify({ version: await browser.version(), results }));
   } finally {

@@ -444,12 +444,66 @@ pub fn run(root: &Path, abtf: &Path, screenshot: Option<&Path>) -> Result<(), St
         if p.label == "rgba16f" {
             camera_and_sphere(abtf, &base, p.material, &viewer.url, &mut jobs, &mut shots)?;
         }
-        browse(root, &base, p.label, &jobs)?;
+        let report = browse(root, &base, p.label, &jobs)?;
+        shots.extend(dragged(abtf, &base, &p, &report, &jobs[0])?);
         judge(&shots)?;
         viewer.stop()?;
     }
     two_files(root, abtf, &base, &srgb, &pca4)?;
     page_picture(root, abtf, &base, screenshot)
+}
+
+/// The first page after the light was dragged on its disc (view-check.js): it must have changed,
+/// and agree with `abtf render` under the light the page reports (the first job's mode).
+fn dragged(
+    abtf: &Path,
+    base: &Path,
+    p: &Plain,
+    report: &serde_json::Value,
+    first: &Job,
+) -> Result<Vec<Shot>, String> {
+    let d = &report["results"][0]["dragged"];
+    let (Some(theta), Some(phi), Some(out)) =
+        (d["theta"].as_f64(), d["phi"].as_f64(), d["out"].as_str())
+    else {
+        return Err(format!("view-check.js reported no dragged light: {d}"));
+    };
+    let browser = PathBuf::from(out);
+    let before = crate::gltf::psnr(
+        &crate::gltf::read_rgb(&first.out)?,
+        &crate::gltf::read_rgb(&browser)?,
+    )?;
+    println!(
+        "xtask view-check: {}: the light dragged to θ {theta:.3}° φ {phi:.3}°; before and after: {before:.1} dB",
+        p.label
+    );
+    if before > 40.0 {
+        return Err(format!(
+            "{}: dragging the light did not change the picture ({before:.1} dB)",
+            p.label
+        ));
+    }
+    let cpu = base.join(format!("cpu-{}-dragged.png", p.label));
+    render(
+        abtf,
+        p.material,
+        &cpu,
+        &[
+            "--light",
+            &format!("{theta},{phi}"),
+            "--mode",
+            p.modes[0],
+            "--size",
+            "64",
+        ],
+    )?;
+    Ok(vec![Shot {
+        name: format!("{}, after the drag", p.label),
+        browser,
+        cpu,
+        region: Region::Whole,
+        bound: Bound::Least(p.bound),
+    }])
 }
 
 /// The moved camera and the sphere, for an RGBA16F file without mips (module docs).
