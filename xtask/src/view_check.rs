@@ -20,7 +20,8 @@
 //! - **two files**: the difference view's figures at a node (PSNR, max |Δ|) against that node's in
 //!   `abtf diff --json`, and the split view's halves against each file's `abtf render`.
 //!
-//! Dragging the light on the page's disc must move the light and its θ/φ readout (view-check.js).
+//! Dragging the light on the page's disc must move the light and its θ/φ readout (view-check.js), and
+//! the picture must change and agree with `abtf render` under the light the page then reports.
 //! Each server is stopped as Ctrl-C stops it (SIGINT) and must exit 0. Last, the whole page (a 128²
 //! synthesized sample on the sphere, the side panel) is photographed as target/view-check/page.png;
 //! `cargo xtask view-check --screenshot docs/images/abtf-view.png` copies it there (the README's
