@@ -202,7 +202,7 @@ const VIEW_REQUESTS: &[(&str, u16)] = &[
 /// stop each with "abtf view: stopped" and exit 0.
 fn view(mut linux: Command, mut windows: Command) -> Result<(), String> {
     let start = |cmd: &mut Command,
-                     what: &str|
+                 what: &str|
      -> Result<
         (
             std::process::Child,

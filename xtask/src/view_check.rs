@@ -218,6 +218,7 @@ fn plane_shots(
         modes,
         bound,
     } = plain;
+    let width = texels_across(material)?;
     for (theta, phi) in LIGHTS {
         for &mode in modes {
             let name = format!("{label}-{mode}-{theta}-{phi}");
@@ -232,7 +233,7 @@ fn plane_shots(
                     "--mode",
                     mode,
                     "--size",
-                    "64",
+                    &width,
                 ],
             )?;
             let (w, h) = crate::gltf::read_rgb(&cpu)?.dimensions();
@@ -330,6 +331,13 @@ fn browse(
         ));
     }
     Ok(report)
+}
+
+/// The width of `material`'s mip 0 in texels, as `--size` (one pixel a texel).
+fn texels_across(material: &Path) -> Result<String, String> {
+    abtf::MaterialFile::open(material)
+        .map(|f| f.width().to_string())
+        .map_err(|e| format!("cannot open {}: {e}", material.display()))
 }
 
 /// `image` halved in width: each pair of pixels averaged in linear light, encoded again.
@@ -485,6 +493,7 @@ fn dragged(
         ));
     }
     let cpu = base.join(format!("cpu-{}-dragged.png", p.label));
+    let width = texels_across(p.material)?;
     render(
         abtf,
         p.material,
@@ -495,7 +504,7 @@ fn dragged(
             "--mode",
             p.modes[0],
             "--size",
-            "64",
+            &width,
         ],
     )?;
     Ok(vec![Shot {
@@ -738,22 +747,63 @@ fn page_picture(root: &Path, abtf: &Path, base: &Path, out: Option<&Path>) -> Re
     Ok(())
 }
 
-/// `cargo xtask view-check [--screenshot FILE]` on its own: builds the command line (the test build's
-/// target/debug/abtf, as `cargo xtask gltf` does), then [`run`].
+/// `cargo xtask view-check [--screenshot FILE] [--material FILE]…` on its own: builds the command
+/// line (the test build's target/debug/abtf, as `cargo xtask gltf` does), then [`run`], and checks
+/// each `--material` on the plane as it is (one pixel a texel, every light and mode, the drag) —
+/// e.g. the demo's `target/demo/material.abtf`.
 pub fn check(root: &Path, args: &[String]) -> Result<(), String> {
-    let screenshot = match args {
-        [] => None,
-        [flag, file] if flag == "--screenshot" => Some(PathBuf::from(file)),
-        _ => return Err("view-check takes nothing or --screenshot FILE".into()),
-    };
+    let (mut screenshot, mut materials) = (None, Vec::new());
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        match (flag.as_str(), it.next()) {
+            ("--screenshot", Some(f)) => screenshot = Some(PathBuf::from(f)),
+            ("--material", Some(f)) => materials.push(PathBuf::from(f)),
+            _ => {
+                return Err(
+                    "view-check takes --screenshot FILE and --material FILE (any number)".into(),
+                )
+            }
+        }
+    }
     status(
         crate::run::cargo()
             .current_dir(root)
             .args(["build", "-p", "abtf-cli"]),
     )?;
-    run(
-        root,
-        &crate::unity::target_dir(root).join("debug/abtf"),
-        screenshot.as_deref(),
-    )
+    let abtf = crate::unity::target_dir(root).join("debug/abtf");
+    run(root, &abtf, screenshot.as_deref())?;
+    let base = crate::unity::target_dir(root).join("view-check");
+    for (i, material) in materials.iter().enumerate() {
+        let label = format!("material-{i}");
+        let f = abtf::MaterialFile::open(material)
+            .map_err(|e| format!("cannot open {}: {e}", material.display()))?;
+        let path = if f.pca().is_some_and(|p| p.basis_count() <= 16) {
+            "pca"
+        } else if f.block_format().is_some() && f.width() % 4 == 0 && f.height() % 4 == 0 {
+            "blocks"
+        } else {
+            "nodes"
+        };
+        let bound = if path == "pca" {
+            PCA_PSNR_DB
+        } else {
+            VIEW_PSNR_DB
+        };
+        let p = Plain {
+            label: &label,
+            material,
+            path,
+            modes: &MODES,
+            bound,
+        };
+        println!("xtask view-check: {label} is {}", material.display());
+        let viewer = Viewer::start(&abtf, &[material])?;
+        let (mut jobs, mut shots) = (Vec::new(), Vec::new());
+        plane_shots(&abtf, &base, &p, &viewer.url, &mut jobs, &mut shots)?;
+        let report = browse(root, &base, &label, &jobs)?;
+        shots.extend(dragged(&abtf, &base, &p, &report, &jobs[0])?);
+        judge(&shots)?;
+        viewer.stop()?;
+    }
+    Ok(())
 }
