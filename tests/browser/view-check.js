@@ -3,7 +3,9 @@
 //
 //   node view-check.js CHROMIUM JOBS.json
 //
-// JOBS.json: [{ "url": "http://127.0.0.1:PORT/TOKEN/?theta=…&size=WxH", "out": "shot.png", "page": false }, …].
+// JOBS.json: [{ "url": "http://127.0.0.1:PORT/TOKEN/?theta=…&size=WxH", "out": "shot.png", "page": false,
+// "live": false }, …]; a `live` job's url is `abtf simulate --view`'s live page, whose preview link
+// is followed once the scan is complete.
 // The page sizes its canvas by ?size=, streams the files' data and sets window.abtfView.ready once
 // everything is drawn (or window.abtfView.error). After the first job the light is dragged on the
 // page's disc (straight up from the centre, half way out: θ 45°, φ 90°) and the readout must follow.
@@ -50,6 +52,24 @@ async function drag(page, out) {
     page.on('console', (m) => console.error('page:', m.text()));
     page.on('pageerror', (e) => console.error('page error:', e.message));
     for (const job of jobs) {
+      let live = null;
+      if (job.live) {
+        // `abtf simulate --view`'s live page: wait for the scan to complete (the server stays up),
+        // its contact sheet to load and the preview's link; photograph it; then open the preview.
+        await page.goto(job.url);
+        await page.waitForFunction(() => document.querySelector('#preview a') &&
+          document.getElementById('state').textContent.startsWith('complete') &&
+          document.getElementById('sheet').complete && document.getElementById('sheet').naturalWidth > 0,
+        { timeout: 300000, polling: 250 });
+        live = await page.evaluate(() => ({
+          state: document.getElementById('state').textContent,
+          rotations: document.getElementById('rotations').textContent,
+          sheet: [document.getElementById('sheet').naturalWidth, document.getElementById('sheet').naturalHeight],
+          preview: document.querySelector('#preview a').href,
+        }));
+        await page.screenshot({ path: job.out.replace(/\.png$/, '-live-page.png') });
+        job.url = live.preview;
+      }
       await page.goto(job.url);
       await page.waitForFunction('window.abtfView && (window.abtfView.ready || window.abtfView.error)',
         { timeout: 120000, polling: 100 });
@@ -65,8 +85,8 @@ async function drag(page, out) {
       } else {
         fs.writeFileSync(job.out, Buffer.from(r.png.split(',')[1], 'base64'));
       }
-      results.push({ out: job.out, files: r.files, difference: r.difference });
-      if (results.length === 1 && !job.page) {
+      results.push({ out: job.out, files: r.files, difference: r.difference, live });
+      if (results.length === 1 && !job.page && !job.live) {
         results[0].dragged = await drag(page, job.out.replace(/\.png$/, '-dragged.png'));
       }
     }

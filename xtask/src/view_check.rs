@@ -74,10 +74,26 @@ struct Viewer {
 
 impl Viewer {
     fn start(abtf: &Path, files: &[&Path]) -> Result<Viewer, String> {
-        let mut child = Command::new(abtf)
-            .arg("view")
-            .args(files)
-            .arg("--no-open")
+        let mut cmd = Command::new(abtf);
+        cmd.arg("view").args(files).arg("--no-open");
+        Viewer::spawn(cmd)
+    }
+
+    /// `abtf simulate --view` of a small session into `session` (its viewer stays up after the scan).
+    fn live(abtf: &Path, session: &Path) -> Result<Viewer, String> {
+        let mut cmd = Command::new(abtf);
+        cmd.args(["simulate", "--quiet", "--session"])
+            .arg(session)
+            .args(["--rotations", "4", "--leds", "5", "--size", "64"])
+            .args(["--view", "--view-no-open"]);
+        Viewer::spawn(cmd)
+    }
+
+    /// Runs `cmd` and reads the URL from its first line.
+    fn spawn(mut cmd: Command) -> Result<Viewer, String> {
+        let abtf = PathBuf::from(cmd.get_program());
+        let mut child = cmd
+            .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .spawn()
             .map_err(|e| format!("cannot run {}: {e}", abtf.display()))?;
@@ -108,6 +124,10 @@ impl Viewer {
 
     /// SIGINT (what Ctrl-C sends); the command must exit 0.
     fn stop(mut self) -> Result<(), String> {
+        self.interrupt()
+    }
+
+    fn interrupt(&mut self) -> Result<(), String> {
         status(Command::new("kill").args(["-INT", &self.child.id().to_string()]))?;
         let code = self
             .child
@@ -167,6 +187,8 @@ struct Job {
     paths: Vec<&'static str>,
     /// The whole page rather than the canvas.
     page: bool,
+    /// `url` is `abtf simulate --view`'s live page: the preview it links to is drawn.
+    live: bool,
 }
 
 /// What `abtf render` is asked for one CPU picture.
@@ -248,6 +270,7 @@ fn plane_shots(
                     out: browser.clone(),
                     paths: vec![path],
                     page: false,
+                    live: false,
                 });
                 let name = match bound {
                     Bound::Least(_) => name.clone(),
@@ -282,6 +305,7 @@ fn browse(
                 "url": j.url,
                 "out": j.out.to_string_lossy(),
                 "page": j.page,
+                "live": j.live,
             })
         })
         .collect();
@@ -459,6 +483,7 @@ pub fn run(root: &Path, abtf: &Path, screenshot: Option<&Path>) -> Result<(), St
         viewer.stop()?;
     }
     two_files(root, abtf, &base, &srgb, &pca4)?;
+    live(root, abtf, &base)?;
     page_picture(root, abtf, &base, screenshot)
 }
 
@@ -553,6 +578,7 @@ fn camera_and_sphere(
         out: browser.clone(),
         paths: vec!["nodes"],
         page: false,
+        live: false,
     });
     let name = "the camera at θ 60°, against abtf render --view 60,0".to_owned();
     shots.push(Shot {
@@ -582,6 +608,7 @@ fn camera_and_sphere(
         out: browser.clone(),
         paths: vec!["nodes"],
         page: false,
+        live: false,
     });
     shots.push(Shot {
         name: "the sphere, inside its disc".into(),
@@ -647,12 +674,14 @@ fn two_files(root: &Path, abtf: &Path, base: &Path, a: &Path, b: &Path) -> Resul
             out: difference,
             paths: vec!["nodes", "pca"],
             page: false,
+            live: false,
         },
         Job {
             url: format!("{}?{query}&compare=split&split=0.5", viewer.url),
             out: split.clone(),
             paths: vec!["nodes", "pca"],
             page: false,
+            live: false,
         },
     ];
     let report = browse(root, base, "two", &jobs)?;
@@ -694,6 +723,74 @@ fn two_files(root: &Path, abtf: &Path, base: &Path, a: &Path, b: &Path) -> Resul
     ])
 }
 
+/// `abtf simulate --view` (issue 28's item 5): the live page in Chromium once the scan is complete —
+/// its state, rotations and contact sheet — and the preview it links to drawn by abtf view's page;
+/// then Ctrl-C must stop the command with exit 0 and the session must be complete.
+fn live(root: &Path, abtf: &Path, base: &Path) -> Result<(), String> {
+    let session = base.join("live-session");
+    let mut viewer = Viewer::live(abtf, &session)?;
+    let out = base.join("chromium-live-preview.png");
+    let report = browse(
+        root,
+        base,
+        "live",
+        &[Job {
+            url: viewer.url.clone(),
+            out: out.clone(),
+            paths: vec!["nodes"],
+            page: false,
+            live: true,
+        }],
+    )?;
+    viewer.interrupt()?;
+    let live = &report["results"][0]["live"];
+    let (state, rotations) = (
+        live["state"].as_str().unwrap_or_default(),
+        live["rotations"].as_str().unwrap_or_default(),
+    );
+    let sheet = (
+        live["sheet"][0].as_u64().unwrap_or(0),
+        live["sheet"][1].as_u64().unwrap_or(0),
+    );
+    println!(
+        "xtask view-check: abtf simulate --view in Chromium: `{state}`, `{rotations}`, its contact \
+         sheet {} × {}, the preview drawn",
+        sheet.0, sheet.1
+    );
+    // Every frame journaled: 5 LEDs × 4 rotations and the reference frames the scan adds.
+    let counts: Vec<u64> = state
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|n| n.parse().ok())
+        .collect();
+    let complete = state.starts_with("complete")
+        && matches!(counts[..], [done, of] if done == of && done >= 20);
+    if !complete || !rotations.contains("4 / 4") || sheet.0 < 100 {
+        return Err(format!(
+            "abtf simulate --view's live page says `{state}`, `{rotations}`, sheet {sheet:?}: not \
+             the complete 5 LEDs × 4 rotations"
+        ));
+    }
+    // The preview is drawn (not the background alone): its pixels vary.
+    let picture = crate::gltf::read_rgb(&out)?;
+    let lum: Vec<f64> = picture.pixels().map(|p| f64::from(p[1])).collect();
+    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
+    let var = lum.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / lum.len() as f64;
+    if var < 4.0 {
+        return Err(format!(
+            "abtf simulate --view's preview draws a flat picture (mean {mean:.1}, variance \
+             {var:.2}): {}",
+            out.display()
+        ));
+    }
+    if !session.join("session.json").exists() {
+        return Err(format!(
+            "the live session {} has no session.json",
+            session.display()
+        ));
+    }
+    Ok(())
+}
+
 /// The whole page — a 128² synthesized sample on the sphere — as target/view-check/page.png, and
 /// copied to `out` when given (the README's picture).
 fn page_picture(root: &Path, abtf: &Path, base: &Path, out: Option<&Path>) -> Result<(), String> {
@@ -731,6 +828,7 @@ fn page_picture(root: &Path, abtf: &Path, base: &Path, out: Option<&Path>) -> Re
             out: shot.clone(),
             paths: vec!["nodes"],
             page: true,
+            live: false,
         }],
     )?;
     viewer.stop()?;
@@ -748,7 +846,7 @@ fn page_picture(root: &Path, abtf: &Path, base: &Path, out: Option<&Path>) -> Re
 }
 
 /// `cargo xtask view-check [--screenshot FILE] [--material FILE]…` on its own: builds the command
-/// line (the test build's target/debug/abtf, as `cargo xtask gltf` does), then [`run`], and checks
+/// line (the workspace's test build, target/debug/abtf, as `cargo xtask gltf` does), then [`run`], and checks
 /// each `--material` on the plane as it is (one pixel a texel, every light and mode, the drag) —
 /// e.g. the demo's `target/demo/material.abtf`.
 pub fn check(root: &Path, args: &[String]) -> Result<(), String> {
@@ -765,10 +863,13 @@ pub fn check(root: &Path, args: &[String]) -> Result<(), String> {
             }
         }
     }
+    // The workspace's test build (abtf with `registration`, which `simulate --view` needs), as the
+    // test command makes it.
     status(
         crate::run::cargo()
             .current_dir(root)
-            .args(["build", "-p", "abtf-cli"]),
+            .args(["test", "--workspace", "--no-run"])
+            .args(crate::run::WORKSPACE_FEATURES),
     )?;
     let abtf = crate::unity::target_dir(root).join("debug/abtf");
     run(root, &abtf, screenshot.as_deref())?;
