@@ -18,7 +18,9 @@
 //!   the straight view's picture;
 //! - **the sphere** against `abtf render --shape sphere` inside its disc;
 //! - **two files**: the difference view's figures at a node (PSNR, max |Δ|) against that node's in
-//!   `abtf diff --json`, and the split view's halves against each file's `abtf render`.
+//!   `abtf diff --json`, and the split view's halves against each file's `abtf render`;
+//! - **`abtf simulate --view`**: the live page complete and its preview drawn; then that session —
+//!   the demo's pipeline in small: simulate with the demo's effects, `abtf process` — on the plane.
 //!
 //! Dragging the light on the page's disc must move the light and its θ/φ readout (view-check.js), and
 //! the picture must change and agree with `abtf render` under the light the page then reports.
@@ -85,6 +87,13 @@ impl Viewer {
         cmd.args(["simulate", "--quiet", "--session"])
             .arg(session)
             .args(["--rotations", "4", "--leds", "5", "--size", "64"])
+            // The demo's effects (xtask/src/demo.rs), its centre offset scaled to the size.
+            .args([
+                "--effects",
+                "noise,dark,backlash",
+                "--centre-offset",
+                "3,-2",
+            ])
             .args(["--view", "--view-no-open"]);
         Viewer::spawn(cmd)
     }
@@ -725,7 +734,9 @@ fn two_files(root: &Path, abtf: &Path, base: &Path, a: &Path, b: &Path) -> Resul
 
 /// `abtf simulate --view` (issue 28's item 5): the live page in Chromium once the scan is complete —
 /// its state, rotations and contact sheet — and the preview it links to drawn by abtf view's page;
-/// then Ctrl-C must stop the command with exit 0 and the session must be complete.
+/// then Ctrl-C must stop the command with exit 0; and the session — the demo's effects, in small —
+/// processed as `cargo xtask demo` processes it must relight in the page as `abtf render` draws it
+/// (every light and mode, the drag).
 fn live(root: &Path, abtf: &Path, base: &Path) -> Result<(), String> {
     let session = base.join("live-session");
     let mut viewer = Viewer::live(abtf, &session)?;
@@ -782,13 +793,31 @@ fn live(root: &Path, abtf: &Path, base: &Path) -> Result<(), String> {
             out.display()
         ));
     }
-    if !session.join("session.json").exists() {
-        return Err(format!(
-            "the live session {} has no session.json",
-            session.display()
-        ));
-    }
-    Ok(())
+    // The session is the demo's in small: processed as the demo processes it, the material must
+    // relight in the browser as `abtf render` draws it.
+    let material = base.join("live-processed.abtf");
+    status(
+        Command::new(abtf)
+            .args(["--quiet", "process"])
+            .arg(&session)
+            .arg("--out")
+            .arg(&material)
+            .args(["--mips", "--compress", "lz4"]),
+    )?;
+    let p = Plain {
+        label: "simulated-processed",
+        material: &material,
+        path: "nodes",
+        modes: &MODES,
+        bound: VIEW_PSNR_DB,
+    };
+    let viewer = Viewer::start(abtf, &[&material])?;
+    let (mut jobs, mut shots) = (Vec::new(), Vec::new());
+    plane_shots(abtf, base, &p, &viewer.url, &mut jobs, &mut shots)?;
+    let report = browse(root, base, p.label, &jobs)?;
+    shots.extend(dragged(abtf, base, &p, &report, &jobs[0])?);
+    judge(&shots)?;
+    viewer.stop()
 }
 
 /// The whole page — a 128² synthesized sample on the sphere — as target/view-check/page.png, and
