@@ -460,6 +460,37 @@ fn pca_and_block_files_serve_their_stored_slices_and_the_basis() {
 }
 
 #[test]
+fn a_damaged_layer_is_a_500_naming_it_and_the_server_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = material(dir.path(), "damaged.abtf", TexelFormat::Rgba8Srgb, false);
+    // One byte of one node's texels flipped: the file opens (its directory is intact), that node's
+    // checksum fails when it is read.
+    let file = MaterialFile::open(&path).unwrap();
+    let entry = file.entry(7, 0).unwrap();
+    drop(file);
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes[entry.offset as usize + 5] ^= 0x40;
+    std::fs::write(&path, &bytes).unwrap();
+    let v = Viewer::start(&[&path]);
+    for route in [
+        "api/0/layer/7?format=rgba8",
+        "api/0/layer/7?format=f16",
+        "api/0/layer/6?count=3&format=rgba8",
+        "api/0/slice/7",
+    ] {
+        let r = v.api(route);
+        r.refused(500, "7");
+        assert!(r.text().to_lowercase().contains("checksum"), "{route}: {}", r.text());
+    }
+    // Every other node, and the rest of the API, still answer.
+    assert_eq!(v.api("api/0/layer/6?format=rgba8").status, 200);
+    assert_eq!(v.api("api/0/layer/6?format=f16").status, 200);
+    assert_eq!(v.api("api/0/slice/8").status, 200);
+    assert_eq!(v.api("api/0/info.json").status, 200);
+    v.interrupt();
+}
+
+#[test]
 fn a_file_that_is_not_an_abtf_fails_at_start_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     let good = material(dir.path(), "good.abtf", TexelFormat::Rgba8Srgb, false);
