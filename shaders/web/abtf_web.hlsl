@@ -21,7 +21,11 @@
 //   linear filtering, REPEAT. mainPca: `Coeffs`, the k / 2 coefficient slices as stored (RGBA16F or
 //   RGBA8), linear, REPEAT; `Basis`, the k / 4 basis slices (RGBA16F, (φ count + 1) × rows), linear,
 //   CLAMP_TO_EDGE.
-// - The varyings: `uv` (material coordinates, u right, v up; (0, 0) is the first stored row), and the
+// - The varyings: `uv` — the surface point in tile units (native/src/tiling.rs): with
+//   _AbtfTiling.x = 0 the material coordinates themselves (u right, v up; (0, 0) is the first stored
+//   row; the sampler repeats), 1 a Wang atlas laid out without repeats (AbtfWangUV), 2 stochastic hex
+//   tiling of a repeating material (AbtfHexTiling, three taps blended), each with seed _AbtfTiling.y —
+//   shaders/abtf_tiling.hlsl, as `abtf render --tiles N [--stochastic] --seed S` lays it out; and the
 //   surface frame in the world: `normalWS` and `tangentWS` (∂p/∂u; need not be unit or orthogonal).
 //   The tangent frame is (T, N × T, N) with T the tangent made orthogonal to N — `abtf render`'s
 //   sphere (capture/cli/src/render.rs: DMat3::from_rows(tangent, normal.cross(tangent), normal)).
@@ -43,11 +47,13 @@ cbuffer AbtfWeb
     float4 _AbtfShading;                        // fall-off strength, fall-off exponent, exposure, -
     float4 _AbtfSurface;                        // xy: texels of the texture's level 0, z: its last
                                                 // level, w: 1 = linear output (else sRGB)
+    uint4 _AbtfTiling;                          // x: 0 as stored, 1 Wang layout, 2 hex; y: seed
 };
 
 #define ABTF_THETA(i) _AbtfTheta[(i) >> 2][(i) & 3]
 #define ABTF_PHI(i) _AbtfPhi[(i) >> 2][(i) & 3]
 #include "abtf_pca.hlsl"
+#include "abtf_tiling.hlsl"
 
 cbuffer AbtfWebPca
 {
@@ -95,15 +101,32 @@ void AbtfWebTangentFrame(float3 normalWS, float3 tangentWS, out float3 lightTS, 
     viewTS = float3(dot(_AbtfView.xyz, t), dot(_AbtfView.xyz, b), dot(_AbtfView.xyz, n));
 }
 
-// The level of detail of the texture at uv: log2 of the texels a pixel spans along its longer screen
-// axis (isotropic, as a GPU's own choice), clamped to the texture's levels. In uniform control flow
-// (the derivatives are taken before any branch of the lookup).
-float AbtfWebLod(float2 uv)
+// The level of detail of the texture at surface point p: log2 of the texels a pixel spans along its
+// longer screen axis (isotropic, as a GPU's own choice), from the surface point's derivatives
+// (AbtfTiledUvDerivatives: a Wang uv jumps at cell borders), clamped to the texture's levels. In
+// uniform control flow (the derivatives are taken before any branch of the lookup).
+float AbtfWebLod(float2 p)
 {
-    float2 dx = ddx(uv) * _AbtfSurface.xy;
-    float2 dy = ddy(uv) * _AbtfSurface.xy;
+    bool wang = _AbtfTiling.x == 1u;
+    float2 dx = AbtfTiledUvDerivatives(ddx(p), wang) * _AbtfSurface.xy;
+    float2 dy = AbtfTiledUvDerivatives(ddy(p), wang) * _AbtfSurface.xy;
     float rho2 = max(dot(dx, dx), dot(dy, dy));
     return clamp(0.5 * log2(max(rho2, 1e-20)), 0.0, _AbtfSurface.z);
+}
+
+// The material uvs and weights of surface point p (the module notes): one tap, or hex tiling's three.
+AbtfHexTaps AbtfWebTaps(float2 p)
+{
+    if (_AbtfTiling.x == 2u)
+        return AbtfHexTiling(p, _AbtfTiling.y);
+    AbtfHexTaps t;
+    t.uv[0] = _AbtfTiling.x == 1u ? AbtfWangUV(p, _AbtfTiling.y) : p;
+    t.uv[1] = t.uv[0];
+    t.uv[2] = t.uv[0];
+    t.weight[0] = 1.0;
+    t.weight[1] = 0.0;
+    t.weight[2] = 0.0;
+    return t;
 }
 
 Texture2DArray Layers;
@@ -115,13 +138,19 @@ float4 main(float2 uv : TEXCOORD0, float3 normalWS : TEXCOORD1, float3 tangentWS
     float3 lightTS, viewTS;
     AbtfWebTangentFrame(normalWS, tangentWS, lightTS, viewTS);
     AbtfGrid grid = AbtfWebGrid();
-    float3 rgb;
-    if (_AbtfCounts.w == ABTF_MODE_CATMULL_ROM)
-        rgb = AbtfEvaluate16(Layers, LayersSampler, uv, lod, lightTS, viewTS, grid, _AbtfShading.x,
-                             _AbtfShading.y);
-    else
-        rgb = AbtfEvaluate(Layers, LayersSampler, uv, lod, lightTS, viewTS, grid, _AbtfCounts.w,
-                           _AbtfShading.x, _AbtfShading.y);
+    AbtfHexTaps taps = AbtfWebTaps(uv);
+    float3 rgb = float3(0.0, 0.0, 0.0);
+    [unroll] for (uint i = 0; i < 3; ++i)
+    {
+        if (taps.weight[i] == 0.0)
+            continue;
+        if (_AbtfCounts.w == ABTF_MODE_CATMULL_ROM)
+            rgb += taps.weight[i] * AbtfEvaluate16(Layers, LayersSampler, taps.uv[i], lod, lightTS, viewTS,
+                                                   grid, _AbtfShading.x, _AbtfShading.y);
+        else
+            rgb += taps.weight[i] * AbtfEvaluate(Layers, LayersSampler, taps.uv[i], lod, lightTS, viewTS,
+                                                 grid, _AbtfCounts.w, _AbtfShading.x, _AbtfShading.y);
+    }
     return AbtfWebOutput(rgb);
 }
 
@@ -147,7 +176,15 @@ float4 mainPca(float2 uv : TEXCOORD0, float3 normalWS : TEXCOORD1, float3 tangen
     }
     // Catmull-Rom is drawn bilinear (abtf_pca.hlsl has no 16-tap basis path; Unity does the same).
     uint mode = _AbtfCounts.w == ABTF_MODE_NEAREST ? ABTF_MODE_NEAREST : ABTF_MODE_BILINEAR;
-    float3 rgb = AbtfPcaEvaluate(Coeffs, CoeffsSampler, Basis, BasisSampler, uv, lod, lightTS, viewTS,
-                                 AbtfWebGrid(), mode, p, _AbtfShading.x, _AbtfShading.y);
+    AbtfHexTaps taps = AbtfWebTaps(uv);
+    float3 rgb = float3(0.0, 0.0, 0.0);
+    [unroll] for (uint i = 0; i < 3; ++i)
+    {
+        if (taps.weight[i] == 0.0)
+            continue;
+        rgb += taps.weight[i] * AbtfPcaEvaluate(Coeffs, CoeffsSampler, Basis, BasisSampler, taps.uv[i], lod,
+                                                lightTS, viewTS, AbtfWebGrid(), mode, p, _AbtfShading.x,
+                                                _AbtfShading.y);
+    }
     return AbtfWebOutput(rgb);
 }

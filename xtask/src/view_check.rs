@@ -17,6 +17,8 @@
 //!   --view 60,0` averaged over pixel pairs, and — the observer fall-off visible — far worse against
 //!   the straight view's picture;
 //! - **the sphere** against `abtf render --shape sphere` inside its disc;
+//! - **the layouts**: a Wang atlas laid out without repeats and stochastic hex tiling, against
+//!   `abtf render --tiles N [--stochastic] --seed S` (and far from another seed's);
 //! - **two files**: the difference view's figures at a node (PSNR, max |Δ|) against that node's in
 //!   `abtf diff --json`, and the split view's halves against each file's `abtf render`;
 //! - **`abtf simulate --view`**: the live page complete and its preview drawn; then that session —
@@ -491,6 +493,7 @@ pub fn run(root: &Path, abtf: &Path, screenshot: Option<&Path>) -> Result<(), St
         judge(&shots)?;
         viewer.stop()?;
     }
+    layouts(root, abtf, &base, &srgb)?;
     two_files(root, abtf, &base, &srgb, &pca4)?;
     live(root, abtf, &base)?;
     page_picture(root, abtf, &base, screenshot)
@@ -626,6 +629,84 @@ fn camera_and_sphere(
         region: Region::Disc,
         bound: Bound::Least(SPHERE_PSNR_DB),
     });
+    Ok(())
+}
+
+/// The surface layouts of shaders/abtf_tiling.hlsl against `abtf render --tiles N [--stochastic]
+/// --seed S`: a Wang atlas (`abtf tile --method wang` of `srgb`) laid out without repeats, and
+/// stochastic hex tiling of `srgb`; the same page against the CPU's picture of another seed must
+/// compare far worse (the seed reaches the shader).
+fn layouts(root: &Path, abtf: &Path, base: &Path, srgb: &Path) -> Result<(), String> {
+    let wang = base.join("wang.abtf");
+    status(
+        Command::new(abtf)
+            .args(["--quiet", "tile"])
+            .arg(srgb)
+            .arg("--out")
+            .arg(&wang)
+            .args(["--method", "wang"]),
+    )?;
+    let cases: [(&str, &Path, &str, &[&str]); 2] = [
+        ("wang", &wang, "wang", &["--tiles", "3"]),
+        (
+            "stochastic",
+            srgb,
+            "stochastic",
+            &["--tiles", "2", "--stochastic"],
+        ),
+    ];
+    let (theta, phi) = (33, 50);
+    for (label, material, layout, args) in cases {
+        let width = texels_across(material)?;
+        let mut shots = Vec::new();
+        let cpu_at = |seed: u32| -> Result<PathBuf, String> {
+            let cpu = base.join(format!("cpu-{label}-{seed}.png"));
+            let mut a = vec![
+                "--light".to_owned(),
+                format!("{theta},{phi}"),
+                "--size".into(),
+                width.clone(),
+            ];
+            a.extend(args.iter().map(|s| s.to_string()));
+            a.extend(["--seed".to_owned(), seed.to_string()]);
+            let a: Vec<&str> = a.iter().map(String::as_str).collect();
+            render(abtf, material, &cpu, &a)?;
+            Ok(cpu)
+        };
+        let (cpu, other) = (cpu_at(7)?, cpu_at(8)?);
+        let (w, h) = crate::gltf::read_rgb(&cpu)?.dimensions();
+        let tiles = args[1];
+        let viewer = Viewer::start(abtf, &[material])?;
+        let browser = base.join(format!("chromium-{label}.png"));
+        let job = Job {
+            url: format!(
+                "{}?theta={theta}&phi={phi}&layout={layout}&tiles={tiles}&seed=7&size={w}x{h}",
+                viewer.url
+            ),
+            out: browser.clone(),
+            paths: vec!["nodes"],
+            page: false,
+            live: false,
+        };
+        browse(root, base, label, &[job])?;
+        viewer.stop()?;
+        let name = format!("the {label} layout, {tiles} × {tiles} tiles, seed 7");
+        shots.push(Shot {
+            name: name.clone(),
+            browser: browser.clone(),
+            cpu,
+            region: Region::Whole,
+            bound: Bound::Least(VIEW_PSNR_DB),
+        });
+        shots.push(Shot {
+            name: format!("the {label} layout against the CPU's seed 8"),
+            browser,
+            cpu: other,
+            region: Region::Whole,
+            bound: Bound::WorseThan(name),
+        });
+        judge(&shots)?;
+    }
     Ok(())
 }
 

@@ -480,7 +480,11 @@ fn a_damaged_layer_is_a_500_naming_it_and_the_server_goes_on() {
     ] {
         let r = v.api(route);
         r.refused(500, "7");
-        assert!(r.text().to_lowercase().contains("checksum"), "{route}: {}", r.text());
+        assert!(
+            r.text().to_lowercase().contains("checksum"),
+            "{route}: {}",
+            r.text()
+        );
     }
     // Every other node, and the rest of the API, still answer.
     assert_eq!(v.api("api/0/layer/6?format=rgba8").status, 200);

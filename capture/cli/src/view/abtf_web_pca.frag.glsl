@@ -14,6 +14,7 @@ layout(std140) uniform AbtfWeb
     highp vec4 _AbtfView;
     highp vec4 _AbtfShading;
     highp vec4 _AbtfSurface;
+    uvec4 _AbtfTiling;
 } abtfWeb;
 
 layout(std140) uniform AbtfWebPca
@@ -33,851 +34,985 @@ layout(location = 0) out highp vec4 _entryPointOutput;
 
 void main()
 {
-    highp vec2 _2176 = dFdx(uv);
-    highp vec2 _2180 = _2176 * abtfWeb._AbtfSurface.xy;
-    highp vec2 _2182 = dFdy(uv);
-    highp vec2 _2186 = _2182 * abtfWeb._AbtfSurface.xy;
-    highp float _2200 = clamp(0.5 * log2(max(max(dot(_2180, _2180), dot(_2186, _2186)), 9.9999996826552253889678874634872e-21)), 0.0, abtfWeb._AbtfSurface.z);
-    highp vec3 _2206 = normalize(normalWS);
-    highp vec3 _2213 = tangentWS - (_2206 * dot(tangentWS, _2206));
-    highp vec3 _2219 = normalize(_2213);
-    highp vec3 _2226 = normalize(cross(vec3(0.0, 1.0, 0.0), _2206));
-    highp vec3 _2229 = normalize(cross(vec3(0.0, 0.0, 1.0), _2206));
-    bvec3 _2230 = bvec3(abs(_2206.x) < 0.89999997615814208984375);
-    highp vec3 _2231 = vec3(_2230.x ? _2226.x : _2229.x, _2230.y ? _2226.y : _2229.y, _2230.z ? _2226.z : _2229.z);
-    bvec3 _2232 = bvec3(dot(_2213, _2213) > 0.0);
-    highp vec3 _2233 = vec3(_2232.x ? _2219.x : _2231.x, _2232.y ? _2219.y : _2231.y, _2232.z ? _2219.z : _2231.z);
-    highp vec3 _2236 = cross(_2206, _2233);
-    highp float _2241 = dot(abtfWeb._AbtfLight.xyz, _2233);
-    highp float _2246 = dot(abtfWeb._AbtfLight.xyz, _2236);
-    highp float _2251 = dot(abtfWeb._AbtfLight.xyz, _2206);
-    highp vec3 _2252 = vec3(_2241, _2246, _2251);
-    highp float _2257 = dot(abtfWeb._AbtfView.xyz, _2233);
-    highp float _2262 = dot(abtfWeb._AbtfView.xyz, _2236);
-    highp float _2267 = dot(abtfWeb._AbtfView.xyz, _2206);
-    highp vec3 _2268 = vec3(_2257, _2262, _2267);
-    uint _2119 = min(abtfWebPca._AbtfPcaSize.x, 16u);
-    highp vec4 _4685[32];
-    highp vec4 _4686[32];
-    for (uint _5517 = 0u; _5517 < 32u; )
+    bool _2714 = abtfWeb._AbtfTiling.x == 1u;
+    highp vec2 _2716 = dFdx(uv);
+    highp vec2 _2749 = _2716 * 0.25;
+    bvec2 _2751 = bvec2(_2714);
+    highp vec2 _2722 = vec2(_2751.x ? _2749.x : _2716.x, _2751.y ? _2749.y : _2716.y) * abtfWeb._AbtfSurface.xy;
+    highp vec2 _2724 = dFdy(uv);
+    highp vec2 _2757 = _2724 * 0.25;
+    bvec2 _2759 = bvec2(_2714);
+    highp vec2 _2730 = vec2(_2759.x ? _2757.x : _2724.x, _2759.y ? _2757.y : _2724.y) * abtfWeb._AbtfSurface.xy;
+    highp float _2744 = clamp(0.5 * log2(max(max(dot(_2722, _2722), dot(_2730, _2730)), 9.9999996826552253889678874634872e-21)), 0.0, abtfWeb._AbtfSurface.z);
+    highp vec3 _2766 = normalize(normalWS);
+    highp vec3 _2773 = tangentWS - (_2766 * dot(tangentWS, _2766));
+    highp vec3 _2779 = normalize(_2773);
+    highp vec3 _2786 = normalize(cross(vec3(0.0, 1.0, 0.0), _2766));
+    highp vec3 _2789 = normalize(cross(vec3(0.0, 0.0, 1.0), _2766));
+    bvec3 _2790 = bvec3(abs(_2766.x) < 0.89999997615814208984375);
+    highp vec3 _2791 = vec3(_2790.x ? _2786.x : _2789.x, _2790.y ? _2786.y : _2789.y, _2790.z ? _2786.z : _2789.z);
+    bvec3 _2792 = bvec3(dot(_2773, _2773) > 0.0);
+    highp vec3 _2793 = vec3(_2792.x ? _2779.x : _2791.x, _2792.y ? _2779.y : _2791.y, _2792.z ? _2779.z : _2791.z);
+    highp vec3 _2796 = cross(_2766, _2793);
+    highp float _2801 = dot(abtfWeb._AbtfLight.xyz, _2793);
+    highp float _2806 = dot(abtfWeb._AbtfLight.xyz, _2796);
+    highp float _2811 = dot(abtfWeb._AbtfLight.xyz, _2766);
+    highp vec3 _2812 = vec3(_2801, _2806, _2811);
+    highp float _2817 = dot(abtfWeb._AbtfView.xyz, _2793);
+    highp float _2822 = dot(abtfWeb._AbtfView.xyz, _2796);
+    highp float _2827 = dot(abtfWeb._AbtfView.xyz, _2766);
+    highp vec3 _2828 = vec3(_2817, _2822, _2827);
+    uint _2626 = min(abtfWebPca._AbtfPcaSize.x, 16u);
+    highp vec4 _6035[32];
+    highp vec4 _6036[32];
+    for (uint _6978 = 0u; _6978 < 32u; )
     {
-        _4685[_5517] = abtfWebPca._AbtfPcaScale[_5517];
-        _4686[_5517] = abtfWebPca._AbtfPcaOffset[_5517];
-        _5517++;
+        _6035[_6978] = abtfWebPca._AbtfPcaScale[_6978];
+        _6036[_6978] = abtfWebPca._AbtfPcaOffset[_6978];
+        _6978++;
         continue;
     }
-    uint _2151 = uint((abtfWeb._AbtfCounts.w == 0u) ? 0 : 1);
-    highp vec3 _5774;
+    uint _2658 = uint((abtfWeb._AbtfCounts.w == 0u) ? 0 : 1);
+    highp float _6981;
+    highp float _6982;
+    highp float _6983;
+    highp vec2 _6984;
+    highp vec2 _6985;
+    highp vec2 _6986;
     do
     {
-        highp float _5520;
-        do
+        if (abtfWeb._AbtfTiling.x == 2u)
         {
-            bool _5518;
-            highp vec3 _5519;
-            do
+            highp vec2 _2900 = uv * 3.4641015529632568359375;
+            highp float _2906 = _2900.x - (0.57735025882720947265625 * _2900.y);
+            highp float _2909 = 1.1547005176544189453125 * _2900.y;
+            highp vec2 _2912 = floor(vec2(_2906, _2909));
+            highp float _2917 = _2906 - _2912.x;
+            highp float _2922 = _2909 - _2912.y;
+            highp float _2926 = (1.0 - _2917) - _2922;
+            highp float _2929 = float(_2926 < 0.0);
+            highp float _2932 = (2.0 * _2929) - 1.0;
+            ivec2 _2948 = ivec2(_2912);
+            int _2950 = int(_2929);
+            ivec2 _2884[3] = ivec2[](ivec2(_2948.x + _2950, _2948.y + _2950), ivec2(_2948.x + _2950, (_2948.y + 1) - _2950), ivec2((_2948.x + 1) - _2950, _2948.y + _2950));
+            highp float _2885[3] = float[]((-_2926) * _2932, _2929 - (_2922 * _2932), _2929 - (_2917 * _2932));
+            highp float _2889[3];
+            for (uint _6979 = 0u; _6979 < 3u; )
             {
-                if (!((((floatBitsToUint(_2257) & 2139095040u) != 2139095040u) && ((floatBitsToUint(_2262) & 2139095040u) != 2139095040u)) && ((floatBitsToUint(_2267) & 2139095040u) != 2139095040u)))
-                {
-                    _5519 = vec3(0.0);
-                    _5518 = false;
-                    break;
-                }
-                highp vec3 _2432 = abs(_2268);
-                highp float _2440 = max(_2432.x, max(_2432.y, _2432.z));
-                if (!(_2440 > 0.0))
-                {
-                    _5519 = vec3(0.0);
-                    _5518 = false;
-                    break;
-                }
-                highp vec3 _2449 = _2268 / vec3(_2440);
-                _5519 = _2449 / vec3(sqrt(dot(_2449, _2449)));
-                _5518 = true;
-                break;
-            } while(false);
-            if ((!_5518) || (!(_5519.z > 0.0)))
-            {
-                _5520 = 0.0;
-                break;
-            }
-            highp float _2392 = min(_5519.z, 1.0);
-            if (_2392 >= 1.0)
-            {
-                _5520 = 1.0;
-                break;
-            }
-            _5520 = (-abtfWeb._AbtfShading.x) * (1.0 - pow(_2392, abtfWeb._AbtfShading.y)) + 1.0;
-            break;
-        } while(false);
-        if (!(_5520 > 0.0))
-        {
-            _5774 = vec3(0.0);
-            break;
-        }
-        highp float _5692;
-        highp float _5693;
-        highp float _5694;
-        highp float _5695;
-        uint _5696;
-        uint _5697;
-        uint _5698;
-        uint _5699;
-        uint _5700;
-        do
-        {
-            bool _5529;
-            highp float _5530;
-            highp float _5536;
-            do
-            {
-                bool _5521;
-                highp vec3 _5522;
-                do
-                {
-                    if (!((((floatBitsToUint(_2241) & 2139095040u) != 2139095040u) && ((floatBitsToUint(_2246) & 2139095040u) != 2139095040u)) && ((floatBitsToUint(_2251) & 2139095040u) != 2139095040u)))
-                    {
-                        _5522 = vec3(0.0);
-                        _5521 = false;
-                        break;
-                    }
-                    highp vec3 _2581 = abs(_2252);
-                    highp float _2589 = max(_2581.x, max(_2581.y, _2581.z));
-                    if (!(_2589 > 0.0))
-                    {
-                        _5522 = vec3(0.0);
-                        _5521 = false;
-                        break;
-                    }
-                    highp vec3 _2598 = _2252 / vec3(_2589);
-                    _5522 = _2598 / vec3(sqrt(dot(_2598, _2598)));
-                    _5521 = true;
-                    break;
-                } while(false);
-                if ((!_5521) || (!(_5522.z > 0.0)))
-                {
-                    _5536 = 0.0;
-                    _5530 = 0.0;
-                    _5529 = false;
-                    break;
-                }
-                highp float _2533 = length(_5522.xy);
-                highp float _2636 = abs(_5522.z);
-                highp float _2638 = abs(_2533);
-                highp float _2641 = max(_2636, _2638);
-                highp float _2650 = (_2641 > 0.0) ? (min(_2636, _2638) / _2641) : 0.0;
-                bool _2683 = _2650 > 0.4142135679721832275390625;
-                highp float _2691 = _2683 ? ((_2650 - 1.0) / (_2650 + 1.0)) : _2650;
-                highp float _2694 = _2691 * _2691;
-                highp float _2710 = ((((0.080537445843219757080078125 * _2694 + (-0.13877685368061065673828125)) * _2694 + 0.19977711141109466552734375) * _2694 + (-0.333329498767852783203125)) * _2694) * _2691 + _2691;
-                highp float _2655 = (_2650 >= 1.0) ? 45.0 : (_2683 ? (_2710 * 57.295780181884765625 + 45.0) : (_2710 * 57.295780181884765625));
-                highp float _5523;
-                if (_2638 > _2636)
-                {
-                    _5523 = 90.0 - _2655;
-                }
-                else
-                {
-                    _5523 = _2655;
-                }
-                highp float _5524;
-                if (_5522.z < 0.0)
-                {
-                    _5524 = 180.0 - _5523;
-                }
-                else
-                {
-                    _5524 = _5523;
-                }
-                highp float _2727 = abs(_5522.x);
-                highp float _2729 = abs(_5522.y);
-                highp float _2732 = max(_2727, _2729);
-                highp float _2741 = (_2732 > 0.0) ? (min(_2727, _2729) / _2732) : 0.0;
-                bool _2774 = _2741 > 0.4142135679721832275390625;
-                highp float _2782 = _2774 ? ((_2741 - 1.0) / (_2741 + 1.0)) : _2741;
-                highp float _2785 = _2782 * _2782;
-                highp float _2801 = ((((0.080537445843219757080078125 * _2785 + (-0.13877685368061065673828125)) * _2785 + 0.19977711141109466552734375) * _2785 + (-0.333329498767852783203125)) * _2785) * _2782 + _2782;
-                highp float _2746 = (_2741 >= 1.0) ? 45.0 : (_2774 ? (_2801 * 57.295780181884765625 + 45.0) : (_2801 * 57.295780181884765625));
-                highp float _5525;
-                if (_2729 > _2727)
-                {
-                    _5525 = 90.0 - _2746;
-                }
-                else
-                {
-                    _5525 = _2746;
-                }
-                highp float _5526;
-                if (_5522.x < 0.0)
-                {
-                    _5526 = 180.0 - _5525;
-                }
-                else
-                {
-                    _5526 = _5525;
-                }
-                highp float _2765 = (_5522.y < 0.0) ? (-_5526) : _5526;
-                highp float _5527;
-                if (_2765 < 0.0)
-                {
-                    _5527 = _2765 + 360.0;
-                }
-                else
-                {
-                    _5527 = _2765;
-                }
-                _5536 = (_5527 >= 360.0) ? 0.0 : _5527;
-                _5530 = (_2533 < 0.0) ? (-_5524) : _5524;
-                _5529 = true;
-                break;
-            } while(false);
-            if (!_5529)
-            {
-                _5700 = 0u;
-                _5699 = 0u;
-                _5698 = 0u;
-                _5697 = 0u;
-                _5696 = 0u;
-                _5695 = 0.0;
-                _5694 = 0.0;
-                _5693 = 0.0;
-                _5692 = 0.0;
-                break;
-            }
-            highp float _5683;
-            highp float _5684;
-            highp float _5685;
-            highp float _5686;
-            uint _5687;
-            uint _5688;
-            uint _5689;
-            uint _5690;
-            uint _5691;
-            do
-            {
-                if (((((!(((floatBitsToUint(_5530) & 2139095040u) != 2139095040u) && ((floatBitsToUint(_5536) & 2139095040u) != 2139095040u))) || (_5530 > 90.0)) || ((_2151 != 0u) && (_2151 != 1u))) || (abtfWeb._AbtfCounts.x == 0u)) || (abtfWeb._AbtfCounts.y == 0u))
-                {
-                    _5691 = 0u;
-                    _5690 = 0u;
-                    _5689 = 0u;
-                    _5688 = 0u;
-                    _5687 = 0u;
-                    _5686 = 0.0;
-                    _5685 = 0.0;
-                    _5684 = 0.0;
-                    _5683 = 0.0;
-                    break;
-                }
-                highp float _2896 = (-360.0) * floor(_5536 * 0.00277777784503996372222900390625) + _5536;
-                highp float _5857 = ((_2896 >= 360.0) || (_2896 < 0.0)) ? 0.0 : _2896;
-                highp float _2905 = max(_5530, 0.0);
-                uint _2909 = uint(abtfWeb._AbtfTheta[0].x == 0.0);
-                uint _2912 = abtfWeb._AbtfCounts.x - 1u;
-                if (_2909 > _2912)
-                {
-                    highp float _5674;
-                    do
-                    {
-                        if (false || (_2905 <= 0.0))
-                        {
-                            _5674 = 1.0;
-                            break;
-                        }
-                        _5674 = clamp((90.0 - _2905) * 0.011111111380159854888916015625, 0.0, 1.0);
-                        break;
-                    } while(false);
-                    _5691 = 1u;
-                    _5690 = abtfWeb._AbtfCounts.z;
-                    _5689 = 0u;
-                    _5688 = 0u;
-                    _5687 = 0u;
-                    _5686 = _5674;
-                    _5685 = 0.0;
-                    _5684 = 0.0;
-                    _5683 = 0.0;
-                    break;
-                }
-                uint _2927 = _2909 >> uint(2);
-                uint _2929 = _2909 & 3u;
-                uint _2933 = _2912 >> uint(2);
-                uint _2935 = _2912 & 3u;
-                highp float _5543;
-                uint _5544;
-                uint _5545;
-                do
-                {
-                    if (abtfWeb._AbtfCounts.y <= 1u)
-                    {
-                        _5545 = 0u;
-                        _5544 = 0u;
-                        _5543 = 0.0;
-                        break;
-                    }
-                    uint _3317 = (abtfWeb._AbtfCounts.y - 1u) >> uint(2);
-                    uint _3320 = (abtfWeb._AbtfCounts.y - 1u) & 3u;
-                    if ((_5857 < abtfWeb._AbtfPhi[0].x) || (_5857 >= abtfWeb._AbtfPhi[_3317][_3320]))
-                    {
-                        _5545 = abtfWeb._AbtfCounts.y - 1u;
-                        _5544 = 0u;
-                        _5543 = clamp(((_5857 >= abtfWeb._AbtfPhi[_3317][_3320]) ? (_5857 - abtfWeb._AbtfPhi[_3317][_3320]) : ((_5857 + 360.0) - abtfWeb._AbtfPhi[_3317][_3320])) / ((abtfWeb._AbtfPhi[0].x + 360.0) - abtfWeb._AbtfPhi[_3317][_3320]), 0.0, 1.0);
-                        break;
-                    }
-                    uint _5541;
-                    _5541 = 0u;
-                    uint _5775;
-                    uint _5776;
-                    for (uint _5539 = 0u, _5540 = abtfWeb._AbtfCounts.y; (_5539 < 32u) && (_5540 > 0u); _5541 = _5776, _5540 = _5775, _5539++)
-                    {
-                        uint _3408 = _5540 >> uint(1);
-                        if (abtfWeb._AbtfPhi[(_5541 + _3408) >> uint(2)][(_5541 + _3408) & 3u] <= _5857)
-                        {
-                            _5776 = _5541 + (_3408 + 1u);
-                            _5775 = _5540 - (_3408 + 1u);
-                        }
-                        else
-                        {
-                            _5776 = _5541;
-                            _5775 = _3408;
-                        }
-                    }
-                    uint _3360 = _5541 - 1u;
-                    uint _3362 = _3360 >> uint(2);
-                    uint _3364 = _3360 & 3u;
-                    _5545 = _3360;
-                    _5544 = _5541;
-                    _5543 = clamp((_5857 - abtfWeb._AbtfPhi[_3362][_3364]) / (abtfWeb._AbtfPhi[_5541 >> uint(2)][_5541 & 3u] - abtfWeb._AbtfPhi[_3362][_3364]), 0.0, 1.0);
-                    break;
-                } while(false);
-                bool _2944 = abtfWeb._AbtfCounts.y == 1u;
-                if (_2151 == 1u)
-                {
-                    highp float _5627;
-                    highp float _5634;
-                    highp float _5641;
-                    highp float _5645;
-                    uint _5649;
-                    uint _5656;
-                    uint _5663;
-                    uint _5667;
-                    uint _5671;
-                    if (_2905 < abtfWeb._AbtfTheta[_2927][_2929])
-                    {
-                        highp float _3100 = _2905 / abtfWeb._AbtfTheta[_2927][_2929];
-                        _5671 = _2944 ? 2u : 3u;
-                        _5667 = abtfWeb._AbtfCounts.z;
-                        _5663 = (_2909 * abtfWeb._AbtfCounts.y) + _5545;
-                        _5656 = _2944 ? 0u : ((_2909 * abtfWeb._AbtfCounts.y) + _5544);
-                        _5649 = 0u;
-                        _5645 = 1.0 - _3100;
-                        _5641 = _2944 ? _3100 : (_3100 * (1.0 - _5543));
-                        _5634 = _2944 ? 0.0 : (_3100 * _5543);
-                        _5627 = 0.0;
-                    }
-                    else
-                    {
-                        highp float _5628;
-                        highp float _5635;
-                        highp float _5642;
-                        highp float _5646;
-                        uint _5650;
-                        uint _5657;
-                        uint _5664;
-                        uint _5668;
-                        uint _5672;
-                        if (_2905 >= abtfWeb._AbtfTheta[_2933][_2935])
-                        {
-                            highp float _5626;
-                            do
-                            {
-                                if ((abtfWeb._AbtfTheta[_2933][_2935] >= 90.0) || (_2905 <= abtfWeb._AbtfTheta[_2933][_2935]))
-                                {
-                                    _5626 = 1.0;
-                                    break;
-                                }
-                                _5626 = clamp((90.0 - _2905) / (90.0 - abtfWeb._AbtfTheta[_2933][_2935]), 0.0, 1.0);
-                                break;
-                            } while(false);
-                            _5672 = _2944 ? 1u : 2u;
-                            _5668 = (_2912 * abtfWeb._AbtfCounts.y) + _5545;
-                            _5664 = _2944 ? 0u : ((_2912 * abtfWeb._AbtfCounts.y) + _5544);
-                            _5657 = 0u;
-                            _5650 = 0u;
-                            _5646 = _2944 ? _5626 : (_5626 * (1.0 - _5543));
-                            _5642 = _2944 ? 0.0 : (_5626 * _5543);
-                            _5635 = 0.0;
-                            _5628 = 0.0;
-                        }
-                        else
-                        {
-                            uint _3447 = abtfWeb._AbtfCounts.x - _2909;
-                            uint _5624;
-                            _5624 = _2909;
-                            uint _5779;
-                            uint _5780;
-                            for (uint _5622 = 0u, _5623 = _3447; (_5622 < 32u) && (_5623 > 0u); _5624 = _5780, _5623 = _5779, _5622++)
-                            {
-                                uint _3457 = _5623 >> uint(1);
-                                if (abtfWeb._AbtfTheta[(_5624 + _3457) >> uint(2)][(_5624 + _3457) & 3u] <= _2905)
-                                {
-                                    _5780 = _5624 + (_3457 + 1u);
-                                    _5779 = _5623 - (_3457 + 1u);
-                                }
-                                else
-                                {
-                                    _5780 = _5624;
-                                    _5779 = _3457;
-                                }
-                            }
-                            uint _2961 = _5624 - 1u;
-                            uint _2963 = _2961 >> uint(2);
-                            uint _2965 = _2961 & 3u;
-                            highp float _2982 = (_2905 - abtfWeb._AbtfTheta[_2963][_2965]) / (abtfWeb._AbtfTheta[_5624 >> uint(2)][_5624 & 3u] - abtfWeb._AbtfTheta[_2963][_2965]);
-                            highp float _5629;
-                            highp float _5636;
-                            highp float _5643;
-                            highp float _5647;
-                            uint _5651;
-                            uint _5658;
-                            uint _5665;
-                            uint _5669;
-                            if (_2944)
-                            {
-                                _5669 = _2961 * abtfWeb._AbtfCounts.y;
-                                _5665 = _5624 * abtfWeb._AbtfCounts.y;
-                                _5658 = 0u;
-                                _5651 = 0u;
-                                _5647 = 1.0 - _2982;
-                                _5643 = _2982;
-                                _5636 = 0.0;
-                                _5629 = 0.0;
-                            }
-                            else
-                            {
-                                _5669 = (_2961 * abtfWeb._AbtfCounts.y) + _5545;
-                                _5665 = (_2961 * abtfWeb._AbtfCounts.y) + _5544;
-                                _5658 = (_5624 * abtfWeb._AbtfCounts.y) + _5545;
-                                _5651 = (_5624 * abtfWeb._AbtfCounts.y) + _5544;
-                                _5647 = (1.0 - _2982) * (1.0 - _5543);
-                                _5643 = (1.0 - _2982) * _5543;
-                                _5636 = _2982 * (1.0 - _5543);
-                                _5629 = _2982 * _5543;
-                            }
-                            _5672 = _2944 ? 2u : 4u;
-                            _5668 = _5669;
-                            _5664 = _5665;
-                            _5657 = _5658;
-                            _5650 = _5651;
-                            _5646 = _5647;
-                            _5642 = _5643;
-                            _5635 = _5636;
-                            _5628 = _5629;
-                        }
-                        _5671 = _5672;
-                        _5667 = _5668;
-                        _5663 = _5664;
-                        _5656 = _5657;
-                        _5649 = _5650;
-                        _5645 = _5646;
-                        _5641 = _5642;
-                        _5634 = _5635;
-                        _5627 = _5628;
-                    }
-                    _5691 = _5671;
-                    _5690 = _5667;
-                    _5689 = _5663;
-                    _5688 = _5656;
-                    _5687 = _5649;
-                    _5686 = _5645;
-                    _5685 = _5641;
-                    _5684 = _5634;
-                    _5683 = _5627;
-                    break;
-                }
-                bool _5550;
-                uint _5554;
-                if (_2905 < abtfWeb._AbtfTheta[_2927][_2929])
-                {
-                    _5554 = _2909;
-                    _5550 = _2905 <= (abtfWeb._AbtfTheta[_2927][_2929] - _2905);
-                }
-                else
-                {
-                    uint _5555;
-                    if (_2905 >= abtfWeb._AbtfTheta[_2933][_2935])
-                    {
-                        _5555 = _2912;
-                    }
-                    else
-                    {
-                        uint _3517 = abtfWeb._AbtfCounts.x - _2909;
-                        uint _5548;
-                        _5548 = _2909;
-                        uint _5777;
-                        uint _5778;
-                        for (uint _5546 = 0u, _5547 = _3517; (_5546 < 32u) && (_5547 > 0u); _5548 = _5778, _5547 = _5777, _5546++)
-                        {
-                            uint _3527 = _5547 >> uint(1);
-                            if (abtfWeb._AbtfTheta[(_5548 + _3527) >> uint(2)][(_5548 + _3527) & 3u] <= _2905)
-                            {
-                                _5778 = _5548 + (_3527 + 1u);
-                                _5777 = _5547 - (_3527 + 1u);
-                            }
-                            else
-                            {
-                                _5778 = _5548;
-                                _5777 = _3527;
-                            }
-                        }
-                        uint _3160 = _5548 - 1u;
-                        _5555 = ((abtfWeb._AbtfTheta[_5548 >> uint(2)][_5548 & 3u] - _2905) < (_2905 - abtfWeb._AbtfTheta[_3160 >> uint(2)][_3160 & 3u])) ? _5548 : _3160;
-                    }
-                    _5554 = _5555;
-                    _5550 = false;
-                }
-                highp float _5587;
-                uint _5618;
-                if (_5550)
-                {
-                    _5618 = abtfWeb._AbtfCounts.z;
-                    _5587 = 1.0;
-                }
-                else
-                {
-                    highp float _5556;
-                    do
-                    {
-                        if ((abtfWeb._AbtfTheta[_2933][_2935] >= 90.0) || (_2905 <= abtfWeb._AbtfTheta[_2933][_2935]))
-                        {
-                            _5556 = 1.0;
-                            break;
-                        }
-                        _5556 = clamp((90.0 - _2905) / (90.0 - abtfWeb._AbtfTheta[_2933][_2935]), 0.0, 1.0);
-                        break;
-                    } while(false);
-                    _5618 = (_5554 * abtfWeb._AbtfCounts.y) + (((_5543 > 0.5) || ((_5543 == 0.5) && (_5544 < _5545))) ? _5544 : _5545);
-                    _5587 = (_5554 == _2912) ? _5556 : 1.0;
-                }
-                _5691 = 1u;
-                _5690 = _5618;
-                _5689 = 0u;
-                _5688 = 0u;
-                _5687 = 0u;
-                _5686 = _5587;
-                _5685 = 0.0;
-                _5684 = 0.0;
-                _5683 = 0.0;
-                break;
-            } while(false);
-            _5700 = _5691;
-            _5699 = _5690;
-            _5698 = _5689;
-            _5697 = _5688;
-            _5696 = _5687;
-            _5695 = _5686;
-            _5694 = _5685;
-            _5693 = _5684;
-            _5692 = _5683;
-            break;
-        } while(false);
-        bool _5752;
-        highp vec4 _5757;
-        highp vec4 _5758;
-        highp vec4 _5759;
-        highp vec4 _5760;
-        do
-        {
-            highp vec4 _4321[4];
-            for (uint _5701 = 0u; _5701 < 4u; )
-            {
-                _4321[_5701] = vec4(0.0);
-                _5701++;
+                highp float _2993 = max(_2885[_6979], 0.0);
+                highp float _2996 = _2993 * _2993;
+                _2889[_6979] = _2996 * _2996;
+                _6979++;
                 continue;
             }
-            uint _4336[4] = uint[](_5699, _5698, _5697, _5696);
-            highp float _4338[4] = float[](_5695, _5694, _5693, _5692);
-            highp float _5753;
-            highp vec2 _5754;
+            highp float _3013 = (_2889[0] + _2889[1]) + _2889[2];
+            highp vec2 _3017 = uv - floor(uv);
+            highp vec2 _5988[3];
+            highp float _5989[3];
+            for (uint _6980 = 0u; _6980 < 3u; )
+            {
+                uint _3054 = abtfWeb._AbtfTiling.y ^ 1759714724u;
+                uint _3084 = (_3054 ^ (_3054 >> uint(16))) * 2146121005u;
+                uint _3090 = (_3084 ^ (_3084 >> uint(15))) * 2221713035u;
+                uint _3059 = (_3090 ^ (_3090 >> uint(16))) ^ uint(_2884[_6980].y);
+                uint _3103 = (_3059 ^ (_3059 >> uint(16))) * 2146121005u;
+                uint _3109 = (_3103 ^ (_3103 >> uint(15))) * 2221713035u;
+                uint _3064 = (_3109 ^ (_3109 >> uint(16))) ^ uint(_2884[_6980].x);
+                uint _3122 = (_3064 ^ (_3064 >> uint(16))) * 2146121005u;
+                uint _3128 = (_3122 ^ (_3122 >> uint(15))) * 2221713035u;
+                uint _3132 = _3128 ^ (_3128 >> uint(16));
+                uint _3067 = _3132 ^ 461845907u;
+                uint _3141 = (_3067 ^ (_3067 >> uint(16))) * 2146121005u;
+                uint _3147 = (_3141 ^ (_3141 >> uint(15))) * 2221713035u;
+                _5988[_6980] = _3017 + (vec2(float(_3132 >> uint(8)), float((_3147 ^ (_3147 >> uint(16))) >> uint(8))) * 5.9604644775390625e-08);
+                _5989[_6980] = _2889[_6980] / _3013;
+                _6980++;
+                continue;
+            }
+            _6986 = _5988[0];
+            _6985 = _5988[1];
+            _6984 = _5988[2];
+            _6983 = _5989[0];
+            _6982 = _5989[1];
+            _6981 = _5989[2];
+            break;
+        }
+        highp vec2 _3162 = floor(uv);
+        ivec2 _3164 = ivec2(_3162);
+        uint _3244 = abtfWeb._AbtfTiling.y ^ 0u;
+        uint _3266 = (_3244 ^ (_3244 >> uint(16))) * 2146121005u;
+        uint _3272 = (_3266 ^ (_3266 >> uint(15))) * 2221713035u;
+        uint _3249 = (_3272 ^ (_3272 >> uint(16))) ^ uint(_3164.y);
+        uint _3285 = (_3249 ^ (_3249 >> uint(16))) * 2146121005u;
+        uint _3291 = (_3285 ^ (_3285 >> uint(15))) * 2221713035u;
+        uint _3254 = (_3291 ^ (_3291 >> uint(16))) ^ uint(_3164.x);
+        uint _3304 = (_3254 ^ (_3254 >> uint(16))) * 2146121005u;
+        uint _3310 = (_3304 ^ (_3304 >> uint(15))) * 2221713035u;
+        uint _3258 = ((_3310 ^ (_3310 >> uint(16))) >> uint(31)) & 1u;
+        uint _3325 = abtfWeb._AbtfTiling.y ^ 0u;
+        uint _3347 = (_3325 ^ (_3325 >> uint(16))) * 2146121005u;
+        uint _3353 = (_3347 ^ (_3347 >> uint(15))) * 2221713035u;
+        uint _3330 = (_3353 ^ (_3353 >> uint(16))) ^ uint(_3164.y);
+        uint _3366 = (_3330 ^ (_3330 >> uint(16))) * 2146121005u;
+        uint _3372 = (_3366 ^ (_3366 >> uint(15))) * 2221713035u;
+        uint _3335 = (_3372 ^ (_3372 >> uint(16))) ^ uint(_3164.x + 1);
+        uint _3385 = (_3335 ^ (_3335 >> uint(16))) * 2146121005u;
+        uint _3391 = (_3385 ^ (_3385 >> uint(15))) * 2221713035u;
+        uint _3406 = abtfWeb._AbtfTiling.y ^ 2654435769u;
+        uint _3428 = (_3406 ^ (_3406 >> uint(16))) * 2146121005u;
+        uint _3434 = (_3428 ^ (_3428 >> uint(15))) * 2221713035u;
+        uint _3411 = (_3434 ^ (_3434 >> uint(16))) ^ uint(_3164.y);
+        uint _3447 = (_3411 ^ (_3411 >> uint(16))) * 2146121005u;
+        uint _3453 = (_3447 ^ (_3447 >> uint(15))) * 2221713035u;
+        uint _3416 = (_3453 ^ (_3453 >> uint(16))) ^ uint(_3164.x);
+        uint _3466 = (_3416 ^ (_3416 >> uint(16))) * 2146121005u;
+        uint _3472 = (_3466 ^ (_3466 >> uint(15))) * 2221713035u;
+        uint _3420 = ((_3472 ^ (_3472 >> uint(16))) >> uint(31)) & 1u;
+        uint _3487 = abtfWeb._AbtfTiling.y ^ 2654435769u;
+        uint _3509 = (_3487 ^ (_3487 >> uint(16))) * 2146121005u;
+        uint _3515 = (_3509 ^ (_3509 >> uint(15))) * 2221713035u;
+        uint _3492 = (_3515 ^ (_3515 >> uint(16))) ^ uint(_3164.y + 1);
+        uint _3528 = (_3492 ^ (_3492 >> uint(16))) * 2146121005u;
+        uint _3534 = (_3528 ^ (_3528 >> uint(15))) * 2221713035u;
+        uint _3497 = (_3534 ^ (_3534 >> uint(16))) ^ uint(_3164.x);
+        uint _3547 = (_3497 ^ (_3497 >> uint(16))) * 2146121005u;
+        uint _3553 = (_3547 ^ (_3547 >> uint(15))) * 2221713035u;
+        highp vec2 _3174 = (vec2(uvec2((2u * _3258) + (_3258 ^ (((_3391 ^ (_3391 >> uint(16))) >> uint(31)) & 1u)), (2u * _3420) + (_3420 ^ (((_3553 ^ (_3553 >> uint(16))) >> uint(31)) & 1u)))) + (uv - _3162)) * 0.25;
+        bvec2 _2856 = bvec2(abtfWeb._AbtfTiling.x == 1u);
+        highp vec2 _2857 = vec2(_2856.x ? _3174.x : uv.x, _2856.y ? _3174.y : uv.y);
+        _6986 = _2857;
+        _6985 = _2857;
+        _6984 = _2857;
+        _6983 = 1.0;
+        _6982 = 0.0;
+        _6981 = 0.0;
+        break;
+    } while(false);
+    highp vec2 _6046[3] = vec2[](_6986, _6985, _6984);
+    highp float _6047[3] = float[](_6983, _6982, _6981);
+    highp vec3 _6988;
+    _6988 = vec3(0.0);
+    highp vec4 _5565[8];
+    highp vec4 _5627[4];
+    highp vec3 _7361;
+    for (uint _6987 = 0u; _6987 < 3u; _6988 = _7361, _6987++)
+    {
+        if (_6047[_6987] == 0.0)
+        {
+            _7361 = _6988;
+            continue;
+        }
+        highp vec3 _7245;
+        do
+        {
+            highp float _6991;
             do
             {
-                uint _3688 = uint(abtfWeb._AbtfTheta[0].x == 0.0);
-                highp float _5703;
-                uint _5706;
-                uint _5722;
-                _5722 = 4294967295u;
-                _5706 = 0u;
-                _5703 = 0.0;
-                highp float _5781;
-                uint _5784;
-                uint _5829;
-                for (uint _5702 = 0u; _5702 < 4u; _5722 = _5829, _5706 = _5784, _5703 = _5781, _5702++)
+                bool _6989;
+                highp vec3 _6990;
+                do
                 {
-                    if (_5702 < _5700)
+                    if (!((((floatBitsToUint(_2817) & 2139095040u) != 2139095040u) && ((floatBitsToUint(_2822) & 2139095040u) != 2139095040u)) && ((floatBitsToUint(_2827) & 2139095040u) != 2139095040u)))
                     {
-                        uint _5768;
-                        do
-                        {
-                            if (_4336[_5702] >= abtfWeb._AbtfCounts.z)
-                            {
-                                _5768 = 0u;
-                                break;
-                            }
-                            uint _3915 = _4336[_5702] / max(abtfWeb._AbtfCounts.y, 1u);
-                            _5768 = (_3915 < _3688) ? 0u : ((_3915 - _3688) + 1u);
-                            break;
-                        } while(false);
-                        uint _5785;
-                        if (_4336[_5702] < abtfWeb._AbtfCounts.z)
-                        {
-                            _5785 = max(_5706, _5768);
-                        }
-                        else
-                        {
-                            _5785 = _5706;
-                        }
-                        _5829 = min(_5722, _5768);
-                        _5784 = _5785;
-                        _5781 = _5703 + _4338[_5702];
+                        _6990 = vec3(0.0);
+                        _6989 = false;
+                        break;
                     }
-                    else
+                    highp vec3 _3738 = abs(_2828);
+                    highp float _3746 = max(_3738.x, max(_3738.y, _3738.z));
+                    if (!(_3746 > 0.0))
                     {
-                        _5829 = _5722;
-                        _5784 = _5706;
-                        _5781 = _5703;
+                        _6990 = vec3(0.0);
+                        _6989 = false;
+                        break;
                     }
-                }
-                if (!(_5703 > 0.0))
+                    highp vec3 _3755 = _2828 / vec3(_3746);
+                    _6990 = _3755 / vec3(sqrt(dot(_3755, _3755)));
+                    _6989 = true;
+                    break;
+                } while(false);
+                if ((!_6989) || (!(_6990.z > 0.0)))
                 {
-                    _5754 = vec2(0.0);
-                    _5753 = 0.0;
-                    _5752 = false;
+                    _6991 = 0.0;
                     break;
                 }
-                highp float _5707;
-                highp float _5714;
-                _5714 = 0.0;
-                _5707 = 0.0;
-                highp float _5788;
-                highp float _5804;
-                for (uint _5704 = 0u; _5704 < 4u; _5714 = _5804, _5707 = _5788, _5704++)
+                highp float _3698 = min(_6990.z, 1.0);
+                if (_3698 >= 1.0)
                 {
-                    if (_5704 < _5700)
+                    _6991 = 1.0;
+                    break;
+                }
+                _6991 = (-abtfWeb._AbtfShading.x) * (1.0 - pow(_3698, abtfWeb._AbtfShading.y)) + 1.0;
+                break;
+            } while(false);
+            if (!(_6991 > 0.0))
+            {
+                _7245 = vec3(0.0);
+                break;
+            }
+            highp float _7163;
+            highp float _7164;
+            highp float _7165;
+            highp float _7166;
+            uint _7167;
+            uint _7168;
+            uint _7169;
+            uint _7170;
+            uint _7171;
+            do
+            {
+                bool _7000;
+                highp float _7001;
+                highp float _7007;
+                do
+                {
+                    bool _6992;
+                    highp vec3 _6993;
+                    do
                     {
-                        uint _5738;
-                        do
+                        if (!((((floatBitsToUint(_2801) & 2139095040u) != 2139095040u) && ((floatBitsToUint(_2806) & 2139095040u) != 2139095040u)) && ((floatBitsToUint(_2811) & 2139095040u) != 2139095040u)))
                         {
-                            if (_4336[_5704] >= abtfWeb._AbtfCounts.z)
-                            {
-                                _5738 = 0u;
-                                break;
-                            }
-                            uint _3942 = _4336[_5704] / max(abtfWeb._AbtfCounts.y, 1u);
-                            _5738 = (_3942 < _3688) ? 0u : ((_3942 - _3688) + 1u);
+                            _6993 = vec3(0.0);
+                            _6992 = false;
                             break;
-                        } while(false);
-                        highp float _5806;
-                        if (_5738 > _5722)
-                        {
-                            _5806 = _5714 + _4338[_5704];
                         }
-                        else
+                        highp vec3 _3887 = abs(_2812);
+                        highp float _3895 = max(_3887.x, max(_3887.y, _3887.z));
+                        if (!(_3895 > 0.0))
                         {
-                            _5806 = _5714;
+                            _6993 = vec3(0.0);
+                            _6992 = false;
+                            break;
                         }
-                        highp float _5789;
-                        if ((_4336[_5704] < abtfWeb._AbtfCounts.z) && (_5738 == _5706))
-                        {
-                            _5789 = _5707 + _4338[_5704];
-                        }
-                        else
-                        {
-                            _5789 = _5707;
-                        }
-                        _5804 = _5806;
-                        _5788 = _5789;
+                        highp vec3 _3904 = _2812 / vec3(_3895);
+                        _6993 = _3904 / vec3(sqrt(dot(_3904, _3904)));
+                        _6992 = true;
+                        break;
+                    } while(false);
+                    if ((!_6992) || (!(_6993.z > 0.0)))
+                    {
+                        _7007 = 0.0;
+                        _7001 = 0.0;
+                        _7000 = false;
+                        break;
+                    }
+                    highp float _3839 = length(_6993.xy);
+                    highp float _3942 = abs(_6993.z);
+                    highp float _3944 = abs(_3839);
+                    highp float _3947 = max(_3942, _3944);
+                    highp float _3956 = (_3947 > 0.0) ? (min(_3942, _3944) / _3947) : 0.0;
+                    bool _3989 = _3956 > 0.4142135679721832275390625;
+                    highp float _3997 = _3989 ? ((_3956 - 1.0) / (_3956 + 1.0)) : _3956;
+                    highp float _4000 = _3997 * _3997;
+                    highp float _4016 = ((((0.080537445843219757080078125 * _4000 + (-0.13877685368061065673828125)) * _4000 + 0.19977711141109466552734375) * _4000 + (-0.333329498767852783203125)) * _4000) * _3997 + _3997;
+                    highp float _3961 = (_3956 >= 1.0) ? 45.0 : (_3989 ? (_4016 * 57.295780181884765625 + 45.0) : (_4016 * 57.295780181884765625));
+                    highp float _6994;
+                    if (_3944 > _3942)
+                    {
+                        _6994 = 90.0 - _3961;
                     }
                     else
                     {
-                        _5804 = _5714;
-                        _5788 = _5707;
+                        _6994 = _3961;
                     }
-                }
-                uint _5860 = (!(_5707 > 0.0)) ? 4294967295u : _5706;
-                uint _5709;
-                highp float _5710;
-                highp float _5711;
-                uint _5718;
-                _5718 = 0u;
-                _5711 = 0.0;
-                _5710 = 0.0;
-                _5709 = 0u;
-                uint _5790;
-                highp float _5792;
-                highp float _5798;
-                uint _5823;
-                uint _5840;
-                for (uint _5708 = 0u, _5725 = _5860; _5708 < 4u; _5725 = _5840, _5718 = _5823, _5711 = _5798, _5710 = _5792, _5709 = _5790, _5708++)
-                {
-                    if ((_5708 < _5700) && (_4336[_5708] < abtfWeb._AbtfCounts.z))
+                    highp float _6995;
+                    if (_6993.z < 0.0)
                     {
-                        uint _5723;
+                        _6995 = 180.0 - _6994;
+                    }
+                    else
+                    {
+                        _6995 = _6994;
+                    }
+                    highp float _4033 = abs(_6993.x);
+                    highp float _4035 = abs(_6993.y);
+                    highp float _4038 = max(_4033, _4035);
+                    highp float _4047 = (_4038 > 0.0) ? (min(_4033, _4035) / _4038) : 0.0;
+                    bool _4080 = _4047 > 0.4142135679721832275390625;
+                    highp float _4088 = _4080 ? ((_4047 - 1.0) / (_4047 + 1.0)) : _4047;
+                    highp float _4091 = _4088 * _4088;
+                    highp float _4107 = ((((0.080537445843219757080078125 * _4091 + (-0.13877685368061065673828125)) * _4091 + 0.19977711141109466552734375) * _4091 + (-0.333329498767852783203125)) * _4091) * _4088 + _4088;
+                    highp float _4052 = (_4047 >= 1.0) ? 45.0 : (_4080 ? (_4107 * 57.295780181884765625 + 45.0) : (_4107 * 57.295780181884765625));
+                    highp float _6996;
+                    if (_4035 > _4033)
+                    {
+                        _6996 = 90.0 - _4052;
+                    }
+                    else
+                    {
+                        _6996 = _4052;
+                    }
+                    highp float _6997;
+                    if (_6993.x < 0.0)
+                    {
+                        _6997 = 180.0 - _6996;
+                    }
+                    else
+                    {
+                        _6997 = _6996;
+                    }
+                    highp float _4071 = (_6993.y < 0.0) ? (-_6997) : _6997;
+                    highp float _6998;
+                    if (_4071 < 0.0)
+                    {
+                        _6998 = _4071 + 360.0;
+                    }
+                    else
+                    {
+                        _6998 = _4071;
+                    }
+                    _7007 = (_6998 >= 360.0) ? 0.0 : _6998;
+                    _7001 = (_3839 < 0.0) ? (-_6995) : _6995;
+                    _7000 = true;
+                    break;
+                } while(false);
+                if (!_7000)
+                {
+                    _7171 = 0u;
+                    _7170 = 0u;
+                    _7169 = 0u;
+                    _7168 = 0u;
+                    _7167 = 0u;
+                    _7166 = 0.0;
+                    _7165 = 0.0;
+                    _7164 = 0.0;
+                    _7163 = 0.0;
+                    break;
+                }
+                highp float _7154;
+                highp float _7155;
+                highp float _7156;
+                highp float _7157;
+                uint _7158;
+                uint _7159;
+                uint _7160;
+                uint _7161;
+                uint _7162;
+                do
+                {
+                    if (((((!(((floatBitsToUint(_7001) & 2139095040u) != 2139095040u) && ((floatBitsToUint(_7007) & 2139095040u) != 2139095040u))) || (_7001 > 90.0)) || ((_2658 != 0u) && (_2658 != 1u))) || (abtfWeb._AbtfCounts.x == 0u)) || (abtfWeb._AbtfCounts.y == 0u))
+                    {
+                        _7162 = 0u;
+                        _7161 = 0u;
+                        _7160 = 0u;
+                        _7159 = 0u;
+                        _7158 = 0u;
+                        _7157 = 0.0;
+                        _7156 = 0.0;
+                        _7155 = 0.0;
+                        _7154 = 0.0;
+                        break;
+                    }
+                    highp float _4202 = (-360.0) * floor(_7007 * 0.00277777784503996372222900390625) + _7007;
+                    highp float _7444 = ((_4202 >= 360.0) || (_4202 < 0.0)) ? 0.0 : _4202;
+                    highp float _4211 = max(_7001, 0.0);
+                    uint _4215 = uint(abtfWeb._AbtfTheta[0].x == 0.0);
+                    uint _4218 = abtfWeb._AbtfCounts.x - 1u;
+                    if (_4215 > _4218)
+                    {
+                        highp float _7145;
                         do
                         {
-                            if (_4336[_5708] >= abtfWeb._AbtfCounts.z)
+                            if (false || (_4211 <= 0.0))
                             {
-                                _5723 = 0u;
+                                _7145 = 1.0;
                                 break;
                             }
-                            uint _3969 = _4336[_5708] / max(abtfWeb._AbtfCounts.y, 1u);
-                            _5723 = (_3969 < _3688) ? 0u : ((_3969 - _3688) + 1u);
+                            _7145 = clamp((90.0 - _4211) * 0.011111111380159854888916015625, 0.0, 1.0);
                             break;
                         } while(false);
-                        uint _5861 = (_5725 == 4294967295u) ? _5723 : _5725;
-                        uint _5791;
-                        highp float _5793;
-                        highp float _5799;
-                        uint _5824;
-                        if (_5723 == _5861)
+                        _7162 = 1u;
+                        _7161 = abtfWeb._AbtfCounts.z;
+                        _7160 = 0u;
+                        _7159 = 0u;
+                        _7158 = 0u;
+                        _7157 = _7145;
+                        _7156 = 0.0;
+                        _7155 = 0.0;
+                        _7154 = 0.0;
+                        break;
+                    }
+                    uint _4233 = _4215 >> uint(2);
+                    uint _4235 = _4215 & 3u;
+                    uint _4239 = _4218 >> uint(2);
+                    uint _4241 = _4218 & 3u;
+                    highp float _7014;
+                    uint _7015;
+                    uint _7016;
+                    do
+                    {
+                        if (abtfWeb._AbtfCounts.y <= 1u)
                         {
-                            highp float _5796;
-                            highp float _5802;
-                            uint _5827;
-                            if (_5709 == 0u)
+                            _7016 = 0u;
+                            _7015 = 0u;
+                            _7014 = 0.0;
+                            break;
+                        }
+                        uint _4623 = (abtfWeb._AbtfCounts.y - 1u) >> uint(2);
+                        uint _4626 = (abtfWeb._AbtfCounts.y - 1u) & 3u;
+                        if ((_7444 < abtfWeb._AbtfPhi[0].x) || (_7444 >= abtfWeb._AbtfPhi[_4623][_4626]))
+                        {
+                            _7016 = abtfWeb._AbtfCounts.y - 1u;
+                            _7015 = 0u;
+                            _7014 = clamp(((_7444 >= abtfWeb._AbtfPhi[_4623][_4626]) ? (_7444 - abtfWeb._AbtfPhi[_4623][_4626]) : ((_7444 + 360.0) - abtfWeb._AbtfPhi[_4623][_4626])) / ((abtfWeb._AbtfPhi[0].x + 360.0) - abtfWeb._AbtfPhi[_4623][_4626]), 0.0, 1.0);
+                            break;
+                        }
+                        uint _7012;
+                        _7012 = 0u;
+                        uint _7362;
+                        uint _7363;
+                        for (uint _7010 = 0u, _7011 = abtfWeb._AbtfCounts.y; (_7010 < 32u) && (_7011 > 0u); _7012 = _7363, _7011 = _7362, _7010++)
+                        {
+                            uint _4714 = _7011 >> uint(1);
+                            if (abtfWeb._AbtfPhi[(_7012 + _4714) >> uint(2)][(_7012 + _4714) & 3u] <= _7444)
                             {
-                                _5827 = _4336[_5708] - ((_4336[_5708] / abtfWeb._AbtfCounts.y) * abtfWeb._AbtfCounts.y);
-                                _5802 = _5711;
-                                _5796 = _4338[_5708];
+                                _7363 = _7012 + (_4714 + 1u);
+                                _7362 = _7011 - (_4714 + 1u);
                             }
                             else
                             {
-                                highp float _5803;
-                                if (_5709 == 1u)
-                                {
-                                    _5803 = _4338[_5708];
-                                }
-                                else
-                                {
-                                    _5803 = _5711;
-                                }
-                                _5827 = _5718;
-                                _5802 = _5803;
-                                _5796 = _5710;
+                                _7363 = _7012;
+                                _7362 = _4714;
                             }
-                            _5824 = _5827;
-                            _5799 = _5802;
-                            _5793 = _5796;
-                            _5791 = _5709 + 1u;
+                        }
+                        uint _4666 = _7012 - 1u;
+                        uint _4668 = _4666 >> uint(2);
+                        uint _4670 = _4666 & 3u;
+                        _7016 = _4666;
+                        _7015 = _7012;
+                        _7014 = clamp((_7444 - abtfWeb._AbtfPhi[_4668][_4670]) / (abtfWeb._AbtfPhi[_7012 >> uint(2)][_7012 & 3u] - abtfWeb._AbtfPhi[_4668][_4670]), 0.0, 1.0);
+                        break;
+                    } while(false);
+                    bool _4250 = abtfWeb._AbtfCounts.y == 1u;
+                    if (_2658 == 1u)
+                    {
+                        highp float _7098;
+                        highp float _7105;
+                        highp float _7112;
+                        highp float _7116;
+                        uint _7120;
+                        uint _7127;
+                        uint _7134;
+                        uint _7138;
+                        uint _7142;
+                        if (_4211 < abtfWeb._AbtfTheta[_4233][_4235])
+                        {
+                            highp float _4406 = _4211 / abtfWeb._AbtfTheta[_4233][_4235];
+                            _7142 = _4250 ? 2u : 3u;
+                            _7138 = abtfWeb._AbtfCounts.z;
+                            _7134 = (_4215 * abtfWeb._AbtfCounts.y) + _7016;
+                            _7127 = _4250 ? 0u : ((_4215 * abtfWeb._AbtfCounts.y) + _7015);
+                            _7120 = 0u;
+                            _7116 = 1.0 - _4406;
+                            _7112 = _4250 ? _4406 : (_4406 * (1.0 - _7014));
+                            _7105 = _4250 ? 0.0 : (_4406 * _7014);
+                            _7098 = 0.0;
                         }
                         else
                         {
-                            _5824 = _5718;
-                            _5799 = _5711;
-                            _5793 = _5710;
-                            _5791 = _5709;
+                            highp float _7099;
+                            highp float _7106;
+                            highp float _7113;
+                            highp float _7117;
+                            uint _7121;
+                            uint _7128;
+                            uint _7135;
+                            uint _7139;
+                            uint _7143;
+                            if (_4211 >= abtfWeb._AbtfTheta[_4239][_4241])
+                            {
+                                highp float _7097;
+                                do
+                                {
+                                    if ((abtfWeb._AbtfTheta[_4239][_4241] >= 90.0) || (_4211 <= abtfWeb._AbtfTheta[_4239][_4241]))
+                                    {
+                                        _7097 = 1.0;
+                                        break;
+                                    }
+                                    _7097 = clamp((90.0 - _4211) / (90.0 - abtfWeb._AbtfTheta[_4239][_4241]), 0.0, 1.0);
+                                    break;
+                                } while(false);
+                                _7143 = _4250 ? 1u : 2u;
+                                _7139 = (_4218 * abtfWeb._AbtfCounts.y) + _7016;
+                                _7135 = _4250 ? 0u : ((_4218 * abtfWeb._AbtfCounts.y) + _7015);
+                                _7128 = 0u;
+                                _7121 = 0u;
+                                _7117 = _4250 ? _7097 : (_7097 * (1.0 - _7014));
+                                _7113 = _4250 ? 0.0 : (_7097 * _7014);
+                                _7106 = 0.0;
+                                _7099 = 0.0;
+                            }
+                            else
+                            {
+                                uint _4753 = abtfWeb._AbtfCounts.x - _4215;
+                                uint _7095;
+                                _7095 = _4215;
+                                uint _7366;
+                                uint _7367;
+                                for (uint _7093 = 0u, _7094 = _4753; (_7093 < 32u) && (_7094 > 0u); _7095 = _7367, _7094 = _7366, _7093++)
+                                {
+                                    uint _4763 = _7094 >> uint(1);
+                                    if (abtfWeb._AbtfTheta[(_7095 + _4763) >> uint(2)][(_7095 + _4763) & 3u] <= _4211)
+                                    {
+                                        _7367 = _7095 + (_4763 + 1u);
+                                        _7366 = _7094 - (_4763 + 1u);
+                                    }
+                                    else
+                                    {
+                                        _7367 = _7095;
+                                        _7366 = _4763;
+                                    }
+                                }
+                                uint _4267 = _7095 - 1u;
+                                uint _4269 = _4267 >> uint(2);
+                                uint _4271 = _4267 & 3u;
+                                highp float _4288 = (_4211 - abtfWeb._AbtfTheta[_4269][_4271]) / (abtfWeb._AbtfTheta[_7095 >> uint(2)][_7095 & 3u] - abtfWeb._AbtfTheta[_4269][_4271]);
+                                highp float _7100;
+                                highp float _7107;
+                                highp float _7114;
+                                highp float _7118;
+                                uint _7122;
+                                uint _7129;
+                                uint _7136;
+                                uint _7140;
+                                if (_4250)
+                                {
+                                    _7140 = _4267 * abtfWeb._AbtfCounts.y;
+                                    _7136 = _7095 * abtfWeb._AbtfCounts.y;
+                                    _7129 = 0u;
+                                    _7122 = 0u;
+                                    _7118 = 1.0 - _4288;
+                                    _7114 = _4288;
+                                    _7107 = 0.0;
+                                    _7100 = 0.0;
+                                }
+                                else
+                                {
+                                    _7140 = (_4267 * abtfWeb._AbtfCounts.y) + _7016;
+                                    _7136 = (_4267 * abtfWeb._AbtfCounts.y) + _7015;
+                                    _7129 = (_7095 * abtfWeb._AbtfCounts.y) + _7016;
+                                    _7122 = (_7095 * abtfWeb._AbtfCounts.y) + _7015;
+                                    _7118 = (1.0 - _4288) * (1.0 - _7014);
+                                    _7114 = (1.0 - _4288) * _7014;
+                                    _7107 = _4288 * (1.0 - _7014);
+                                    _7100 = _4288 * _7014;
+                                }
+                                _7143 = _4250 ? 2u : 4u;
+                                _7139 = _7140;
+                                _7135 = _7136;
+                                _7128 = _7129;
+                                _7121 = _7122;
+                                _7117 = _7118;
+                                _7113 = _7114;
+                                _7106 = _7107;
+                                _7099 = _7100;
+                            }
+                            _7142 = _7143;
+                            _7138 = _7139;
+                            _7134 = _7135;
+                            _7127 = _7128;
+                            _7120 = _7121;
+                            _7116 = _7117;
+                            _7112 = _7113;
+                            _7105 = _7106;
+                            _7098 = _7099;
                         }
-                        _5840 = _5861;
-                        _5823 = _5824;
-                        _5798 = _5799;
-                        _5792 = _5793;
-                        _5790 = _5791;
+                        _7162 = _7142;
+                        _7161 = _7138;
+                        _7160 = _7134;
+                        _7159 = _7127;
+                        _7158 = _7120;
+                        _7157 = _7116;
+                        _7156 = _7112;
+                        _7155 = _7105;
+                        _7154 = _7098;
+                        break;
+                    }
+                    bool _7021;
+                    uint _7025;
+                    if (_4211 < abtfWeb._AbtfTheta[_4233][_4235])
+                    {
+                        _7025 = _4215;
+                        _7021 = _4211 <= (abtfWeb._AbtfTheta[_4233][_4235] - _4211);
                     }
                     else
                     {
-                        _5840 = _5725;
-                        _5823 = _5718;
-                        _5798 = _5711;
-                        _5792 = _5710;
-                        _5790 = _5709;
+                        uint _7026;
+                        if (_4211 >= abtfWeb._AbtfTheta[_4239][_4241])
+                        {
+                            _7026 = _4218;
+                        }
+                        else
+                        {
+                            uint _4823 = abtfWeb._AbtfCounts.x - _4215;
+                            uint _7019;
+                            _7019 = _4215;
+                            uint _7364;
+                            uint _7365;
+                            for (uint _7017 = 0u, _7018 = _4823; (_7017 < 32u) && (_7018 > 0u); _7019 = _7365, _7018 = _7364, _7017++)
+                            {
+                                uint _4833 = _7018 >> uint(1);
+                                if (abtfWeb._AbtfTheta[(_7019 + _4833) >> uint(2)][(_7019 + _4833) & 3u] <= _4211)
+                                {
+                                    _7365 = _7019 + (_4833 + 1u);
+                                    _7364 = _7018 - (_4833 + 1u);
+                                }
+                                else
+                                {
+                                    _7365 = _7019;
+                                    _7364 = _4833;
+                                }
+                            }
+                            uint _4466 = _7019 - 1u;
+                            _7026 = ((abtfWeb._AbtfTheta[_7019 >> uint(2)][_7019 & 3u] - _4211) < (_4211 - abtfWeb._AbtfTheta[_4466 >> uint(2)][_4466 & 3u])) ? _7019 : _4466;
+                        }
+                        _7025 = _7026;
+                        _7021 = false;
                     }
-                }
-                _5754 = vec2(((float(_5718) + 0.5) + (((_5709 > 1u) && ((_5710 + _5711) > 0.0)) ? (_5711 / (_5710 + _5711)) : 0.0)) / float(abtfWebPca._AbtfPcaSize.z), ((float(_5722) + 0.5) + (_5714 / _5703)) / float(abtfWebPca._AbtfPcaSize.y));
-                _5753 = _5703;
-                _5752 = true;
+                    highp float _7058;
+                    uint _7089;
+                    if (_7021)
+                    {
+                        _7089 = abtfWeb._AbtfCounts.z;
+                        _7058 = 1.0;
+                    }
+                    else
+                    {
+                        highp float _7027;
+                        do
+                        {
+                            if ((abtfWeb._AbtfTheta[_4239][_4241] >= 90.0) || (_4211 <= abtfWeb._AbtfTheta[_4239][_4241]))
+                            {
+                                _7027 = 1.0;
+                                break;
+                            }
+                            _7027 = clamp((90.0 - _4211) / (90.0 - abtfWeb._AbtfTheta[_4239][_4241]), 0.0, 1.0);
+                            break;
+                        } while(false);
+                        _7089 = (_7025 * abtfWeb._AbtfCounts.y) + (((_7014 > 0.5) || ((_7014 == 0.5) && (_7015 < _7016))) ? _7015 : _7016);
+                        _7058 = (_7025 == _4218) ? _7027 : 1.0;
+                    }
+                    _7162 = 1u;
+                    _7161 = _7089;
+                    _7160 = 0u;
+                    _7159 = 0u;
+                    _7158 = 0u;
+                    _7157 = _7058;
+                    _7156 = 0.0;
+                    _7155 = 0.0;
+                    _7154 = 0.0;
+                    break;
+                } while(false);
+                _7171 = _7162;
+                _7170 = _7161;
+                _7169 = _7160;
+                _7168 = _7159;
+                _7167 = _7158;
+                _7166 = _7157;
+                _7165 = _7156;
+                _7164 = _7155;
+                _7163 = _7154;
                 break;
             } while(false);
-            if (!_5752)
+            bool _7223;
+            highp vec4 _7228;
+            highp vec4 _7229;
+            highp vec4 _7230;
+            highp vec4 _7231;
+            do
             {
-                _5760 = _4321[0];
-                _5759 = _4321[1];
-                _5758 = _4321[2];
-                _5757 = _4321[3];
+                for (uint _7172 = 0u; _7172 < 4u; )
+                {
+                    _5627[_7172] = vec4(0.0);
+                    _7172++;
+                    continue;
+                }
+                uint _5642[4] = uint[](_7170, _7169, _7168, _7167);
+                highp float _5644[4] = float[](_7166, _7165, _7164, _7163);
+                highp float _7224;
+                highp vec2 _7225;
+                do
+                {
+                    uint _4994 = uint(abtfWeb._AbtfTheta[0].x == 0.0);
+                    highp float _7174;
+                    uint _7177;
+                    uint _7193;
+                    _7193 = 4294967295u;
+                    _7177 = 0u;
+                    _7174 = 0.0;
+                    highp float _7368;
+                    uint _7371;
+                    uint _7416;
+                    for (uint _7173 = 0u; _7173 < 4u; _7193 = _7416, _7177 = _7371, _7174 = _7368, _7173++)
+                    {
+                        if (_7173 < _7171)
+                        {
+                            uint _7239;
+                            do
+                            {
+                                if (_5642[_7173] >= abtfWeb._AbtfCounts.z)
+                                {
+                                    _7239 = 0u;
+                                    break;
+                                }
+                                uint _5221 = _5642[_7173] / max(abtfWeb._AbtfCounts.y, 1u);
+                                _7239 = (_5221 < _4994) ? 0u : ((_5221 - _4994) + 1u);
+                                break;
+                            } while(false);
+                            uint _7372;
+                            if (_5642[_7173] < abtfWeb._AbtfCounts.z)
+                            {
+                                _7372 = max(_7177, _7239);
+                            }
+                            else
+                            {
+                                _7372 = _7177;
+                            }
+                            _7416 = min(_7193, _7239);
+                            _7371 = _7372;
+                            _7368 = _7174 + _5644[_7173];
+                        }
+                        else
+                        {
+                            _7416 = _7193;
+                            _7371 = _7177;
+                            _7368 = _7174;
+                        }
+                    }
+                    if (!(_7174 > 0.0))
+                    {
+                        _7225 = vec2(0.0);
+                        _7224 = 0.0;
+                        _7223 = false;
+                        break;
+                    }
+                    highp float _7178;
+                    highp float _7185;
+                    _7185 = 0.0;
+                    _7178 = 0.0;
+                    highp float _7375;
+                    highp float _7391;
+                    for (uint _7175 = 0u; _7175 < 4u; _7185 = _7391, _7178 = _7375, _7175++)
+                    {
+                        if (_7175 < _7171)
+                        {
+                            uint _7209;
+                            do
+                            {
+                                if (_5642[_7175] >= abtfWeb._AbtfCounts.z)
+                                {
+                                    _7209 = 0u;
+                                    break;
+                                }
+                                uint _5248 = _5642[_7175] / max(abtfWeb._AbtfCounts.y, 1u);
+                                _7209 = (_5248 < _4994) ? 0u : ((_5248 - _4994) + 1u);
+                                break;
+                            } while(false);
+                            highp float _7393;
+                            if (_7209 > _7193)
+                            {
+                                _7393 = _7185 + _5644[_7175];
+                            }
+                            else
+                            {
+                                _7393 = _7185;
+                            }
+                            highp float _7376;
+                            if ((_5642[_7175] < abtfWeb._AbtfCounts.z) && (_7209 == _7177))
+                            {
+                                _7376 = _7178 + _5644[_7175];
+                            }
+                            else
+                            {
+                                _7376 = _7178;
+                            }
+                            _7391 = _7393;
+                            _7375 = _7376;
+                        }
+                        else
+                        {
+                            _7391 = _7185;
+                            _7375 = _7178;
+                        }
+                    }
+                    uint _7447 = (!(_7178 > 0.0)) ? 4294967295u : _7177;
+                    uint _7180;
+                    highp float _7181;
+                    highp float _7182;
+                    uint _7189;
+                    _7189 = 0u;
+                    _7182 = 0.0;
+                    _7181 = 0.0;
+                    _7180 = 0u;
+                    uint _7377;
+                    highp float _7379;
+                    highp float _7385;
+                    uint _7410;
+                    uint _7427;
+                    for (uint _7179 = 0u, _7196 = _7447; _7179 < 4u; _7196 = _7427, _7189 = _7410, _7182 = _7385, _7181 = _7379, _7180 = _7377, _7179++)
+                    {
+                        if ((_7179 < _7171) && (_5642[_7179] < abtfWeb._AbtfCounts.z))
+                        {
+                            uint _7194;
+                            do
+                            {
+                                if (_5642[_7179] >= abtfWeb._AbtfCounts.z)
+                                {
+                                    _7194 = 0u;
+                                    break;
+                                }
+                                uint _5275 = _5642[_7179] / max(abtfWeb._AbtfCounts.y, 1u);
+                                _7194 = (_5275 < _4994) ? 0u : ((_5275 - _4994) + 1u);
+                                break;
+                            } while(false);
+                            uint _7448 = (_7196 == 4294967295u) ? _7194 : _7196;
+                            uint _7378;
+                            highp float _7380;
+                            highp float _7386;
+                            uint _7411;
+                            if (_7194 == _7448)
+                            {
+                                highp float _7383;
+                                highp float _7389;
+                                uint _7414;
+                                if (_7180 == 0u)
+                                {
+                                    _7414 = _5642[_7179] - ((_5642[_7179] / abtfWeb._AbtfCounts.y) * abtfWeb._AbtfCounts.y);
+                                    _7389 = _7182;
+                                    _7383 = _5644[_7179];
+                                }
+                                else
+                                {
+                                    highp float _7390;
+                                    if (_7180 == 1u)
+                                    {
+                                        _7390 = _5644[_7179];
+                                    }
+                                    else
+                                    {
+                                        _7390 = _7182;
+                                    }
+                                    _7414 = _7189;
+                                    _7389 = _7390;
+                                    _7383 = _7181;
+                                }
+                                _7411 = _7414;
+                                _7386 = _7389;
+                                _7380 = _7383;
+                                _7378 = _7180 + 1u;
+                            }
+                            else
+                            {
+                                _7411 = _7189;
+                                _7386 = _7182;
+                                _7380 = _7181;
+                                _7378 = _7180;
+                            }
+                            _7427 = _7448;
+                            _7410 = _7411;
+                            _7385 = _7386;
+                            _7379 = _7380;
+                            _7377 = _7378;
+                        }
+                        else
+                        {
+                            _7427 = _7196;
+                            _7410 = _7189;
+                            _7385 = _7182;
+                            _7379 = _7181;
+                            _7377 = _7180;
+                        }
+                    }
+                    _7225 = vec2(((float(_7189) + 0.5) + (((_7180 > 1u) && ((_7181 + _7182) > 0.0)) ? (_7182 / (_7181 + _7182)) : 0.0)) / float(abtfWebPca._AbtfPcaSize.z), ((float(_7193) + 0.5) + (_7185 / _7174)) / float(abtfWebPca._AbtfPcaSize.y));
+                    _7224 = _7174;
+                    _7223 = true;
+                    break;
+                } while(false);
+                if (!_7223)
+                {
+                    _7231 = _5627[0];
+                    _7230 = _5627[1];
+                    _7229 = _5627[2];
+                    _7228 = _5627[3];
+                    break;
+                }
+                for (uint _7226 = 0u; _7226 < 4u; _7226++)
+                {
+                    if (_7226 < (_2626 / 4u))
+                    {
+                        _5627[_7226] = textureLod(abtfBasis, vec3(_7225, float(_7226)), 0.0) * _7224;
+                    }
+                }
+                _7231 = _5627[0];
+                _7230 = _5627[1];
+                _7229 = _5627[2];
+                _7228 = _5627[3];
+                break;
+            } while(false);
+            if (!_7223)
+            {
+                _7245 = vec3(0.0);
                 break;
             }
-            for (uint _5755 = 0u; _5755 < 4u; _5755++)
+            highp vec4 _5948[32] = _6035;
+            highp vec4 _5949[32] = _6036;
+            for (uint _7232 = 0u; _7232 < 8u; _7232++)
             {
-                if (_5755 < (_2119 / 4u))
+                _5565[_7232] = vec4(0.0);
+                if (_7232 < (_2626 / 2u))
                 {
-                    _4321[_5755] = textureLod(abtfBasis, vec3(_5754, float(_5755)), 0.0) * _5753;
+                    _5565[_7232] = _5948[_7232] * textureLod(abtfCoeffs, vec3(_6046[_6987], float(_7232)), _2744) + _5949[_7232];
                 }
             }
-            _5760 = _4321[0];
-            _5759 = _4321[1];
-            _5758 = _4321[2];
-            _5757 = _4321[3];
+            highp vec4 _5955[8] = _5565;
+            highp vec4 _5959[4] = vec4[](_7231, _7230, _7229, _7228);
+            uint _5346 = _2626 / 4u;
+            highp float _7234;
+            highp float _7235;
+            highp float _7236;
+            _7236 = 0.0;
+            _7235 = 0.0;
+            _7234 = 0.0;
+            highp float _7440;
+            highp float _7441;
+            highp float _7442;
+            for (uint _7233 = 0u; _7233 < 4u; _7236 = _7442, _7235 = _7441, _7234 = _7440, _7233++)
+            {
+                if (_7233 < _5346)
+                {
+                    uint _5367 = _5346 + _7233;
+                    uint _5371 = _7233 >> uint(1);
+                    bvec2 _5381 = bvec2((_7233 & 1u) == 0u);
+                    highp vec2 _5382 = vec2(_5381.x ? _5959[_5371].xy.x : _5959[_5371].zw.x, _5381.y ? _5959[_5371].xy.y : _5959[_5371].zw.y);
+                    _7442 = _7236 + dot(_5955[_5367].xy, _5382);
+                    _7441 = _7235 + dot(_5955[_5367].zw, _5382);
+                    _7440 = _7234 + dot(_5955[_7233], _5959[_7233]);
+                }
+                else
+                {
+                    _7442 = _7236;
+                    _7441 = _7235;
+                    _7440 = _7234;
+                }
+            }
+            highp float _5402 = _7234 - _7235;
+            highp float _5405 = _5402 + _7236;
+            highp float _5409 = _7234 + _7235;
+            highp float _5413 = _5402 - _7236;
+            highp float _3661 = _6991 * ((_5405 > 0.0) ? min(_5405, 65504.0) : 0.0);
+            highp float _3666 = _6991 * ((_5409 > 0.0) ? min(_5409, 65504.0) : 0.0);
+            highp float _3671 = _6991 * ((_5413 > 0.0) ? min(_5413, 65504.0) : 0.0);
+            _7245 = vec3((_3661 > 0.0) ? min(_3661, 65504.0) : 0.0, (_3666 > 0.0) ? min(_3666, 65504.0) : 0.0, (_3671 > 0.0) ? min(_3671, 65504.0) : 0.0);
             break;
         } while(false);
-        if (!_5752)
-        {
-            _5774 = vec3(0.0);
-            break;
-        }
-        highp vec4 _4642[32] = _4685;
-        highp vec4 _4643[32] = _4686;
-        highp vec4 _4259[8];
-        for (uint _5761 = 0u; _5761 < 8u; _5761++)
-        {
-            _4259[_5761] = vec4(0.0);
-            if (_5761 < (_2119 / 2u))
-            {
-                _4259[_5761] = _4642[_5761] * textureLod(abtfCoeffs, vec3(uv, float(_5761)), _2200) + _4643[_5761];
-            }
-        }
-        highp vec4 _4649[8] = _4259;
-        highp vec4 _4653[4] = vec4[](_5760, _5759, _5758, _5757);
-        uint _4040 = _2119 / 4u;
-        highp float _5763;
-        highp float _5764;
-        highp float _5765;
-        _5765 = 0.0;
-        _5764 = 0.0;
-        _5763 = 0.0;
-        highp float _5853;
-        highp float _5854;
-        highp float _5855;
-        for (uint _5762 = 0u; _5762 < 4u; _5765 = _5855, _5764 = _5854, _5763 = _5853, _5762++)
-        {
-            if (_5762 < _4040)
-            {
-                uint _4061 = _4040 + _5762;
-                uint _4065 = _5762 >> uint(1);
-                bvec2 _4075 = bvec2((_5762 & 1u) == 0u);
-                highp vec2 _4076 = vec2(_4075.x ? _4653[_4065].xy.x : _4653[_4065].zw.x, _4075.y ? _4653[_4065].xy.y : _4653[_4065].zw.y);
-                _5855 = _5765 + dot(_4649[_4061].xy, _4076);
-                _5854 = _5764 + dot(_4649[_4061].zw, _4076);
-                _5853 = _5763 + dot(_4649[_5762], _4653[_5762]);
-            }
-            else
-            {
-                _5855 = _5765;
-                _5854 = _5764;
-                _5853 = _5763;
-            }
-        }
-        highp float _4096 = _5763 - _5764;
-        highp float _4099 = _4096 + _5765;
-        highp float _4103 = _5763 + _5764;
-        highp float _4107 = _4096 - _5765;
-        highp float _2355 = _5520 * ((_4099 > 0.0) ? min(_4099, 65504.0) : 0.0);
-        highp float _2360 = _5520 * ((_4103 > 0.0) ? min(_4103, 65504.0) : 0.0);
-        highp float _2365 = _5520 * ((_4107 > 0.0) ? min(_4107, 65504.0) : 0.0);
-        _5774 = vec3((_2355 > 0.0) ? min(_2355, 65504.0) : 0.0, (_2360 > 0.0) ? min(_2360, 65504.0) : 0.0, (_2365 > 0.0) ? min(_2365, 65504.0) : 0.0);
-        break;
-    } while(false);
-    highp vec3 _4159 = _5774 * abtfWeb._AbtfShading.z;
-    highp vec4 _4167 = vec4(_4159, 1.0);
-    highp vec3 _4205 = clamp(vec3(((floatBitsToUint(_4159.x) & 2139095040u) != 2139095040u) ? _4159.x : 0.0, ((floatBitsToUint(_4159.y) & 2139095040u) != 2139095040u) ? _4159.y : 0.0, ((floatBitsToUint(_4159.z) & 2139095040u) != 2139095040u) ? _4159.z : 0.0), vec3(0.0), vec3(1.0));
-    highp vec3 _4211 = (pow(max(_4205, vec3(0.003130800090730190277099609375)), vec3(0.4166666567325592041015625)) * 1.05499994754791259765625) - vec3(0.054999999701976776123046875);
-    highp vec4 _4173 = vec4((_4205.x <= 0.003130800090730190277099609375) ? (_4205.x * 12.9200000762939453125) : _4211.x, (_4205.y <= 0.003130800090730190277099609375) ? (_4205.y * 12.9200000762939453125) : _4211.y, (_4205.z <= 0.003130800090730190277099609375) ? (_4205.z * 12.9200000762939453125) : _4211.z, 1.0);
-    bvec4 _4174 = bvec4(abtfWeb._AbtfSurface.w > 0.5);
-    _entryPointOutput = vec4(_4174.x ? _4167.x : _4173.x, _4174.y ? _4167.y : _4173.y, _4174.z ? _4167.z : _4173.z, _4174.w ? _4167.w : _4173.w);
+        _7361 = _6988 + (_7245 * _6047[_6987]);
+    }
+    highp vec3 _5465 = _6988 * abtfWeb._AbtfShading.z;
+    highp vec4 _5473 = vec4(_5465, 1.0);
+    highp vec3 _5511 = clamp(vec3(((floatBitsToUint(_5465.x) & 2139095040u) != 2139095040u) ? _5465.x : 0.0, ((floatBitsToUint(_5465.y) & 2139095040u) != 2139095040u) ? _5465.y : 0.0, ((floatBitsToUint(_5465.z) & 2139095040u) != 2139095040u) ? _5465.z : 0.0), vec3(0.0), vec3(1.0));
+    highp vec3 _5517 = (pow(max(_5511, vec3(0.003130800090730190277099609375)), vec3(0.4166666567325592041015625)) * 1.05499994754791259765625) - vec3(0.054999999701976776123046875);
+    highp vec4 _5479 = vec4((_5511.x <= 0.003130800090730190277099609375) ? (_5511.x * 12.9200000762939453125) : _5517.x, (_5511.y <= 0.003130800090730190277099609375) ? (_5511.y * 12.9200000762939453125) : _5517.y, (_5511.z <= 0.003130800090730190277099609375) ? (_5511.z * 12.9200000762939453125) : _5517.z, 1.0);
+    bvec4 _5480 = bvec4(abtfWeb._AbtfSurface.w > 0.5);
+    _entryPointOutput = vec4(_5480.x ? _5473.x : _5479.x, _5480.y ? _5473.y : _5479.y, _5480.z ? _5473.z : _5479.z, _5480.w ? _5473.w : _5479.w);
 }
 
