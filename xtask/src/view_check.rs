@@ -9,7 +9,8 @@
 //!
 //! - **plane, one pixel a texel**, at [`LIGHTS`] in every interpolation mode, for an rgba8-srgb file
 //!   (the browser decodes the stored sRGB texels), an RGBA16F one, one with a full mip chain (streamed
-//!   coarsest level first); a PCA (the coefficients and basis uploaded, reconstructed in the shader);
+//!   coarsest level first); PCAs of 8 and 24 functions (the coefficients and basis uploaded,
+//!   reconstructed in the shader's two variants);
 //!   BC7 and BC6H files (the blocks uploaded as they are: EXT_texture_compression_bptc). The page must
 //!   say it took that path. The same page lit from the mirror image (θ, −φ) must compare far worse
 //!   (a sign error in v or φ would pass otherwise);
@@ -459,6 +460,9 @@ pub fn run(root: &Path, abtf: &Path, screenshot: Option<&Path>) -> Result<(), St
     ]))?;
     let pca = base.join("pca8.abtf");
     convert(abtf, &srgb, &pca, "pca8-f16")?;
+    // More basis functions than the page's default PCA variant holds: the wide one.
+    let pca24 = base.join("pca24.abtf");
+    convert(abtf, &srgb, &pca24, "pca24-f16")?;
     let pca4 = base.join("pca4-u8.abtf");
     convert(abtf, &srgb, &pca4, "pca4-u8")?;
     let bc7 = base.join("bc7-srgb.abtf");
@@ -479,6 +483,7 @@ pub fn run(root: &Path, abtf: &Path, screenshot: Option<&Path>) -> Result<(), St
         plain("rgba16f", &f16, "nodes", &MODES, VIEW_PSNR_DB),
         plain("rgba16f-mips", &mips, "nodes", &MODES[..2], VIEW_PSNR_DB),
         plain("pca8-f16", &pca, "pca", &MODES[..2], PCA_PSNR_DB),
+        plain("pca24-f16", &pca24, "pca", &MODES[..2], PCA_PSNR_DB),
         plain("bc7-srgb", &bc7, "blocks", &MODES[..2], VIEW_PSNR_DB),
         plain("bc6h", &bc6h, "blocks", &MODES[..2], VIEW_PSNR_DB),
     ] {
@@ -988,7 +993,7 @@ pub fn check(root: &Path, args: &[String]) -> Result<(), String> {
         let label = format!("material-{i}");
         let f = abtf::MaterialFile::open(material)
             .map_err(|e| format!("cannot open {}: {e}", material.display()))?;
-        let path = if f.pca().is_some_and(|p| p.basis_count() <= 16) {
+        let path = if f.pca().is_some() {
             "pca"
         } else if f.block_format().is_some() && f.width() % 4 == 0 && f.height() % 4 == 0 {
             "blocks"
@@ -1004,7 +1009,8 @@ pub fn check(root: &Path, args: &[String]) -> Result<(), String> {
             label: &label,
             material,
             path,
-            modes: &MODES,
+            // A PCA's Catmull-Rom is drawn bilinear (as Unity does): not the CPU's.
+            modes: if path == "pca" { &MODES[..2] } else { &MODES },
             bound,
         };
         println!("xtask view-check: {label} is {}", material.display());

@@ -35,8 +35,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 /// The page: HTML, CSS and JS in one file; the fragment shaders ([`FRAGMENT_SHADER`],
-/// [`FRAGMENT_SHADER_PCA`]) are put in at `{{ABTF_WEB_FRAG}}` and `{{ABTF_WEB_FRAG_PCA}}`, the number
-/// of files at `{{ABTF_FILE_COUNT}}` ([`page`]).
+/// [`FRAGMENT_SHADER_PCA`], [`FRAGMENT_SHADER_PCA64`]) are put in at `{{ABTF_WEB_FRAG}}`,
+/// `{{ABTF_WEB_FRAG_PCA}}` and `{{ABTF_WEB_FRAG_PCA64}}`, the number of files at `{{ABTF_FILE_COUNT}}`
+/// ([`page`]).
 pub const PAGE: &str = include_str!("page.html");
 
 /// The page's fragment shader: GLSL ES 3.00 that `cargo xtask web-shader` generates from
@@ -46,6 +47,10 @@ pub const FRAGMENT_SHADER: &str = include_str!("abtf_web.frag.glsl");
 /// The page's fragment shader for PCA files (the coefficients and basis on the GPU, reconstructed per
 /// pixel by shaders/abtf_pca.hlsl), generated the same way.
 pub const FRAGMENT_SHADER_PCA: &str = include_str!("abtf_web_pca.frag.glsl");
+
+/// The same for PCA files of more than 16 basis functions (up to 64, the format's most): compiled
+/// with `ABTF_PCA_MAX_BASIS=64`, dearer per pixel, so the page takes it only for those.
+pub const FRAGMENT_SHADER_PCA64: &str = include_str!("abtf_web_pca64.frag.glsl");
 
 /// Requests served at once (threads).
 pub const WORKERS: usize = 4;
@@ -220,7 +225,8 @@ fn listen(port: u16) -> std::io::Result<std::net::TcpListener> {
 
 /// The page as served for `files` files.
 pub fn page(files: usize) -> String {
-    PAGE.replace("{{ABTF_WEB_FRAG_PCA}}", FRAGMENT_SHADER_PCA)
+    PAGE.replace("{{ABTF_WEB_FRAG_PCA64}}", FRAGMENT_SHADER_PCA64)
+        .replace("{{ABTF_WEB_FRAG_PCA}}", FRAGMENT_SHADER_PCA)
         .replace("{{ABTF_WEB_FRAG}}", FRAGMENT_SHADER)
         .replace("{{ABTF_FILE_COUNT}}", &files.to_string())
 }
