@@ -937,7 +937,7 @@ fn page_picture(root: &Path, abtf: &Path, base: &Path, out: Option<&Path>) -> Re
         "page",
         &[Job {
             url: format!(
-                "{}?theta=50&phi=135&mesh=sphere&cam_theta=20&cam_phi=270",
+                "{}?theta=35&phi=120&mesh=sphere&cam_theta=15&cam_phi=270",
                 viewer.url
             ),
             out: shot.clone(),
