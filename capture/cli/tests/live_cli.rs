@@ -19,8 +19,8 @@ mod cli_support;
 mod session_support;
 
 use abtf::{MaterialFile, NodeSource};
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::TcpStream;
+use cli_support::{http_request, Reply};
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 use std::process::{Child, ChildStdout, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -107,44 +107,9 @@ impl Live {
         )
     }
 
-    /// One GET, sent verbatim, with `Connection: close`.
+    /// One GET, sent verbatim ([`http_request`]).
     fn request(&self, path: &str, host: Option<&str>) -> Reply {
-        let mut stream = TcpStream::connect(("127.0.0.1", self.port)).unwrap();
-        stream
-            .set_read_timeout(Some(Duration::from_secs(120)))
-            .unwrap();
-        let host = host.map(|h| format!("Host: {h}\r\n")).unwrap_or_default();
-        write!(
-            stream,
-            "GET {path} HTTP/1.1\r\n{host}Connection: close\r\n\r\n"
-        )
-        .unwrap();
-        let mut raw = Vec::new();
-        stream.read_to_end(&mut raw).unwrap();
-        let split = raw
-            .windows(4)
-            .position(|w| w == b"\r\n\r\n")
-            .expect("a header");
-        let head = String::from_utf8(raw[..split].to_vec()).unwrap();
-        let mut lines = head.lines();
-        let status = lines
-            .next()
-            .unwrap()
-            .split(' ')
-            .nth(1)
-            .unwrap()
-            .parse()
-            .unwrap();
-        let content_type = lines
-            .filter_map(|l| l.split_once(':'))
-            .find(|(k, _)| k.trim().eq_ignore_ascii_case("content-type"))
-            .map(|(_, v)| v.trim().to_string())
-            .unwrap_or_default();
-        Reply {
-            status,
-            content_type,
-            body: raw[split + 4..].to_vec(),
-        }
+        http_request(self.port, "GET", path, host)
     }
 
     /// status.json.
@@ -186,38 +151,6 @@ impl Drop for Live {
             let _ = self.child.kill();
             let _ = self.child.wait();
         }
-    }
-}
-
-struct Reply {
-    status: u16,
-    content_type: String,
-    body: Vec<u8>,
-}
-
-impl Reply {
-    fn text(&self) -> String {
-        String::from_utf8_lossy(&self.body).into_owned()
-    }
-
-    fn json(&self) -> serde_json::Value {
-        assert_eq!(self.status, 200, "{}", self.text());
-        assert_eq!(self.content_type, "application/json");
-        serde_json::from_slice(&self.body).unwrap()
-    }
-
-    fn refused(&self, status: u16, why: &str) {
-        assert_eq!(self.status, status, "{}", self.text());
-        assert!(
-            self.content_type.starts_with("text/plain"),
-            "{}",
-            self.content_type
-        );
-        assert!(
-            self.text().contains(why),
-            "`{}` does not say `{why}`",
-            self.text()
-        );
     }
 }
 

@@ -10,7 +10,7 @@ mod cli_support;
 
 use abtf::{write_material, AngleGrid, MaterialFile, NodeSource, TexelFormat, WriteOptions};
 use abtf_testkit::materials::GroundTruth;
-use cli_support::{abtf, ok, s};
+use cli_support::{abtf, http_request, ok, s, Reply};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
@@ -108,54 +108,9 @@ impl Viewer {
         self.get(&format!("/{}/{rest}", self.token))
     }
 
-    /// One request, sent verbatim (no client normalises the path), with `Connection: close`.
+    /// One request, sent verbatim ([`http_request`]).
     fn request(&self, method: &str, path: &str, host: Option<&str>) -> Reply {
-        let mut stream = TcpStream::connect(("127.0.0.1", self.port)).unwrap();
-        stream
-            .set_read_timeout(Some(Duration::from_secs(120)))
-            .unwrap();
-        let host = host.map(|h| format!("Host: {h}\r\n")).unwrap_or_default();
-        write!(
-            stream,
-            "{method} {path} HTTP/1.1\r\n{host}Connection: close\r\n\r\n"
-        )
-        .unwrap();
-        let mut raw = Vec::new();
-        stream.read_to_end(&mut raw).unwrap();
-        let split = raw
-            .windows(4)
-            .position(|w| w == b"\r\n\r\n")
-            .expect("a header");
-        let head = String::from_utf8(raw[..split].to_vec()).unwrap();
-        let mut lines = head.lines();
-        let status: u16 = lines
-            .next()
-            .unwrap()
-            .split(' ')
-            .nth(1)
-            .unwrap()
-            .parse()
-            .unwrap();
-        let headers: Vec<(String, String)> = lines
-            .filter_map(|l| l.split_once(':'))
-            .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
-            .collect();
-        let header = |k: &str| {
-            headers
-                .iter()
-                .find(|(n, _)| n == k)
-                .map(|(_, v)| v.clone())
-                .unwrap_or_default()
-        };
-        let body = raw[split + 4..].to_vec();
-        if method != "HEAD" {
-            assert_eq!(header("content-length"), body.len().to_string(), "{path}");
-        }
-        Reply {
-            status,
-            content_type: header("content-type"),
-            body,
-        }
+        http_request(self.port, method, path, host)
     }
 
     /// SIGINT, as Ctrl-C sends it: the command says it stopped and exits 0.
@@ -180,36 +135,6 @@ impl Drop for Viewer {
             let _ = self.child.kill();
             let _ = self.child.wait();
         }
-    }
-}
-
-struct Reply {
-    status: u16,
-    content_type: String,
-    body: Vec<u8>,
-}
-
-impl Reply {
-    fn text(&self) -> String {
-        String::from_utf8_lossy(&self.body).into_owned()
-    }
-    fn json(&self) -> serde_json::Value {
-        assert_eq!(self.content_type, "application/json");
-        serde_json::from_slice(&self.body).unwrap()
-    }
-    /// A refusal: `status`, in plain text, saying `why`.
-    fn refused(&self, status: u16, why: &str) {
-        assert_eq!(self.status, status, "{}", self.text());
-        assert!(
-            self.content_type.starts_with("text/plain"),
-            "{}",
-            self.content_type
-        );
-        assert!(
-            self.text().contains(why),
-            "`{}` does not say `{why}`",
-            self.text()
-        );
     }
 }
 
