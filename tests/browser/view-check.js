@@ -3,6 +3,8 @@
 //
 //   node view-check.js CHROMIUM JOBS.json
 //
+// Jobs on the same files (the same URL but for the view in its query) after the first are drawn by
+// the loaded page's window.abtfView.apply, as a user changing the controls would, not by a reload.
 // JOBS.json: [{ "url": "http://127.0.0.1:PORT/TOKEN/?theta=…&size=WxH", "out": "shot.png", "page": false,
 // "live": false }, …]; a `live` job's url is `abtf simulate --view`'s live page, whose preview link
 // is followed once the scan is complete.
@@ -51,6 +53,7 @@ async function drag(page, out) {
     await page.setViewport({ width: 1200, height: 800, deviceScaleFactor: 1 });
     page.on('console', (m) => console.error('page:', m.text()));
     page.on('pageerror', (e) => console.error('page error:', e.message));
+    let loaded = null;
     for (const job of jobs) {
       let live = null;
       if (job.live) {
@@ -70,9 +73,18 @@ async function drag(page, out) {
         await page.screenshot({ path: job.out.replace(/\.png$/, '-live-page.png') });
         job.url = live.preview;
       }
-      await page.goto(job.url);
-      await page.waitForFunction('window.abtfView && (window.abtfView.ready || window.abtfView.error)',
-        { timeout: 120000, polling: 100 });
+      // Another view of the files the page has loaded: set by abtfView.apply, not by loading the
+      // page (and compiling its shaders) again; anything that changes what is loaded reloads.
+      const u = new URL(job.url);
+      const loadKey = `${u.origin}${u.pathname}?upload=${u.searchParams.get('upload')}&budget=${u.searchParams.get('budget_mib')}`;
+      if (!job.page && !job.live && loadKey === loaded) {
+        await page.evaluate((search) => window.abtfView.apply(search), u.search);
+      } else {
+        await page.goto(job.url);
+        await page.waitForFunction('window.abtfView && (window.abtfView.ready || window.abtfView.error)',
+          { timeout: 120000, polling: 100 });
+        loaded = job.page || job.live ? null : loadKey;
+      }
       const r = await page.evaluate(() => ({
         error: window.abtfView.error,
         files: window.abtfView.files,
