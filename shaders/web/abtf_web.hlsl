@@ -129,27 +129,44 @@ AbtfHexTaps AbtfWebTaps(float2 p)
     return t;
 }
 
+// What both entry points take from the varyings: the mip, the light and view in the tangent frame,
+// and the material uvs of the surface point.
+struct AbtfWebPixel
+{
+    float lod;
+    float3 lightTS;
+    float3 viewTS;
+    AbtfHexTaps taps;
+};
+
+AbtfWebPixel AbtfWebPixelAt(float2 uv, float3 normalWS, float3 tangentWS)
+{
+    AbtfWebPixel px;
+    px.lod = AbtfWebLod(uv);
+    AbtfWebTangentFrame(normalWS, tangentWS, px.lightTS, px.viewTS);
+    px.taps = AbtfWebTaps(uv);
+    return px;
+}
+
 Texture2DArray Layers;
 SamplerState LayersSampler;
 
 float4 main(float2 uv : TEXCOORD0, float3 normalWS : TEXCOORD1, float3 tangentWS : TEXCOORD2) : SV_Target
 {
-    float lod = AbtfWebLod(uv);
-    float3 lightTS, viewTS;
-    AbtfWebTangentFrame(normalWS, tangentWS, lightTS, viewTS);
+    AbtfWebPixel px = AbtfWebPixelAt(uv, normalWS, tangentWS);
     AbtfGrid grid = AbtfWebGrid();
-    AbtfHexTaps taps = AbtfWebTaps(uv);
     float3 rgb = float3(0.0, 0.0, 0.0);
     [unroll] for (uint i = 0; i < 3; ++i)
     {
-        if (taps.weight[i] == 0.0)
+        if (px.taps.weight[i] == 0.0)
             continue;
         if (_AbtfCounts.w == ABTF_MODE_CATMULL_ROM)
-            rgb += taps.weight[i] * AbtfEvaluate16(Layers, LayersSampler, taps.uv[i], lod, lightTS, viewTS,
-                                                   grid, _AbtfShading.x, _AbtfShading.y);
+            rgb += px.taps.weight[i] * AbtfEvaluate16(Layers, LayersSampler, px.taps.uv[i], px.lod, px.lightTS,
+                                                      px.viewTS, grid, _AbtfShading.x, _AbtfShading.y);
         else
-            rgb += taps.weight[i] * AbtfEvaluate(Layers, LayersSampler, taps.uv[i], lod, lightTS, viewTS,
-                                                 grid, _AbtfCounts.w, _AbtfShading.x, _AbtfShading.y);
+            rgb += px.taps.weight[i] * AbtfEvaluate(Layers, LayersSampler, px.taps.uv[i], px.lod, px.lightTS,
+                                                    px.viewTS, grid, _AbtfCounts.w, _AbtfShading.x,
+                                                    _AbtfShading.y);
     }
     return AbtfWebOutput(rgb);
 }
@@ -161,9 +178,7 @@ SamplerState BasisSampler;
 
 float4 mainPca(float2 uv : TEXCOORD0, float3 normalWS : TEXCOORD1, float3 tangentWS : TEXCOORD2) : SV_Target
 {
-    float lod = AbtfWebLod(uv);
-    float3 lightTS, viewTS;
-    AbtfWebTangentFrame(normalWS, tangentWS, lightTS, viewTS);
+    AbtfWebPixel px = AbtfWebPixelAt(uv, normalWS, tangentWS);
     AbtfPcaParams p;
     p.basisCount = min(_AbtfPcaSize.x, (uint)ABTF_PCA_MAX_BASIS);
     p.basisRows = _AbtfPcaSize.y;
@@ -176,15 +191,14 @@ float4 mainPca(float2 uv : TEXCOORD0, float3 normalWS : TEXCOORD1, float3 tangen
     }
     // Catmull-Rom is drawn bilinear (abtf_pca.hlsl has no 16-tap basis path; Unity does the same).
     uint mode = _AbtfCounts.w == ABTF_MODE_NEAREST ? ABTF_MODE_NEAREST : ABTF_MODE_BILINEAR;
-    AbtfHexTaps taps = AbtfWebTaps(uv);
     float3 rgb = float3(0.0, 0.0, 0.0);
     [unroll] for (uint i = 0; i < 3; ++i)
     {
-        if (taps.weight[i] == 0.0)
+        if (px.taps.weight[i] == 0.0)
             continue;
-        rgb += taps.weight[i] * AbtfPcaEvaluate(Coeffs, CoeffsSampler, Basis, BasisSampler, taps.uv[i], lod,
-                                                lightTS, viewTS, AbtfWebGrid(), mode, p, _AbtfShading.x,
-                                                _AbtfShading.y);
+        rgb += px.taps.weight[i] * AbtfPcaEvaluate(Coeffs, CoeffsSampler, Basis, BasisSampler, px.taps.uv[i],
+                                                   px.lod, px.lightTS, px.viewTS, AbtfWebGrid(), mode, p,
+                                                   _AbtfShading.x, _AbtfShading.y);
     }
     return AbtfWebOutput(rgb);
 }

@@ -301,6 +301,25 @@ fn plane_shots(
     Ok(())
 }
 
+/// One file on the plane under its own `abtf view` ([`plane_shots`], then the drag: [`dragged`]),
+/// with the jobs and shots `more` adds for the same server (its URL).
+fn plane_check(
+    root: &Path,
+    abtf: &Path,
+    base: &Path,
+    p: &Plain,
+    more: impl FnOnce(&str, &mut Vec<Job>, &mut Vec<Shot>) -> Result<(), String>,
+) -> Result<(), String> {
+    let viewer = Viewer::start(abtf, &[p.material])?;
+    let (mut jobs, mut shots) = (Vec::new(), Vec::new());
+    plane_shots(abtf, base, p, &viewer.url, &mut jobs, &mut shots)?;
+    more(&viewer.url, &mut jobs, &mut shots)?;
+    let report = browse(root, base, p.label, &jobs)?;
+    shots.extend(dragged(abtf, base, p, &report, &jobs[0])?);
+    judge(&shots)?;
+    viewer.stop()
+}
+
 /// Runs view-check.js on `jobs`; its JSON line (per job: the files' paths, the difference figures).
 fn browse(
     root: &Path,
@@ -487,16 +506,12 @@ pub fn run(root: &Path, abtf: &Path, screenshot: Option<&Path>) -> Result<(), St
         plain("bc7-srgb", &bc7, "blocks", &MODES[..2], VIEW_PSNR_DB),
         plain("bc6h", &bc6h, "blocks", &MODES[..2], VIEW_PSNR_DB),
     ] {
-        let viewer = Viewer::start(abtf, &[p.material])?;
-        let (mut jobs, mut shots) = (Vec::new(), Vec::new());
-        plane_shots(abtf, &base, &p, &viewer.url, &mut jobs, &mut shots)?;
-        if p.label == "rgba16f" {
-            camera_and_sphere(abtf, &base, p.material, &viewer.url, &mut jobs, &mut shots)?;
-        }
-        let report = browse(root, &base, p.label, &jobs)?;
-        shots.extend(dragged(abtf, &base, &p, &report, &jobs[0])?);
-        judge(&shots)?;
-        viewer.stop()?;
+        plane_check(root, abtf, &base, &p, |url, jobs, shots| {
+            if p.label == "rgba16f" {
+                camera_and_sphere(abtf, &base, p.material, url, jobs, shots)?;
+            }
+            Ok(())
+        })?;
     }
     layouts(root, abtf, &base, &srgb)?;
     two_files(root, abtf, &base, &srgb, &pca4)?;
@@ -897,13 +912,7 @@ fn live(root: &Path, abtf: &Path, base: &Path) -> Result<(), String> {
         modes: &MODES,
         bound: VIEW_PSNR_DB,
     };
-    let viewer = Viewer::start(abtf, &[&material])?;
-    let (mut jobs, mut shots) = (Vec::new(), Vec::new());
-    plane_shots(abtf, base, &p, &viewer.url, &mut jobs, &mut shots)?;
-    let report = browse(root, base, p.label, &jobs)?;
-    shots.extend(dragged(abtf, base, &p, &report, &jobs[0])?);
-    judge(&shots)?;
-    viewer.stop()
+    plane_check(root, abtf, base, &p, |_, _, _| Ok(()))
 }
 
 /// The whole page — a 128² synthesized sample on the sphere — as target/view-check/page.png, and
@@ -1014,13 +1023,7 @@ pub fn check(root: &Path, args: &[String]) -> Result<(), String> {
             bound,
         };
         println!("xtask view-check: {label} is {}", material.display());
-        let viewer = Viewer::start(&abtf, &[material])?;
-        let (mut jobs, mut shots) = (Vec::new(), Vec::new());
-        plane_shots(&abtf, &base, &p, &viewer.url, &mut jobs, &mut shots)?;
-        let report = browse(root, &base, &label, &jobs)?;
-        shots.extend(dragged(&abtf, &base, &p, &report, &jobs[0])?);
-        judge(&shots)?;
-        viewer.stop()?;
+        plane_check(root, &abtf, &base, &p, |_, _, _| Ok(()))?;
     }
     Ok(())
 }
